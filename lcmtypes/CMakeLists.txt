@@ -1,0 +1,43 @@
+# Generates C++ headers (target pcvpc_lcmtypes) and the Java jar for lcm-spy from lcmtypes/*.lcm.
+file(GLOB LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
+
+set(CPP_OUT ${CMAKE_CURRENT_BINARY_DIR}/cpp)
+set(JAVA_OUT ${CMAKE_CURRENT_BINARY_DIR}/java)
+set(CLASS_OUT ${CMAKE_CURRENT_BINARY_DIR}/classes)
+set(JAR ${CMAKE_CURRENT_BINARY_DIR}/pcvpc_lcmtypes.jar)
+
+set(HPP_FILES)
+set(JAVA_FILES)
+foreach(lcm ${LCM_FILES})
+  get_filename_component(base ${lcm} NAME_WE)        # pcvpc_imu_t
+  string(REGEX REPLACE "^pcvpc_" "" type ${base})    # imu_t
+  list(APPEND HPP_FILES ${CPP_OUT}/pcvpc/${type}.hpp)
+  list(APPEND JAVA_FILES ${JAVA_OUT}/pcvpc/${type}.java)
+endforeach()
+
+add_custom_command(
+  OUTPUT ${HPP_FILES}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CPP_OUT}
+  COMMAND ${LCM_GEN} --cpp --cpp-hpath ${CPP_OUT} ${LCM_FILES}
+  DEPENDS ${LCM_FILES}
+  COMMENT "lcm-gen --cpp")
+
+set(LCM_JAR /usr/share/java/lcm.jar)
+add_custom_command(
+  OUTPUT ${JAR}
+  COMMAND ${CMAKE_COMMAND} -E remove_directory ${JAVA_OUT}
+  COMMAND ${CMAKE_COMMAND} -E remove_directory ${CLASS_OUT}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${JAVA_OUT}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CLASS_OUT}
+  COMMAND ${LCM_GEN} --java --jpath ${JAVA_OUT} ${LCM_FILES}
+  COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -cp ${LCM_JAR} -d ${CLASS_OUT} ${JAVA_FILES}
+  COMMAND ${Java_JAR_EXECUTABLE} cf ${JAR} -C ${CLASS_OUT} .
+  DEPENDS ${LCM_FILES}
+  COMMENT "lcm-gen --java + javac + jar -> pcvpc_lcmtypes.jar")
+
+add_custom_target(pcvpc_lcmtypes_gen ALL DEPENDS ${HPP_FILES} ${JAR})
+
+add_library(pcvpc_lcmtypes INTERFACE)
+add_dependencies(pcvpc_lcmtypes pcvpc_lcmtypes_gen)
+target_include_directories(pcvpc_lcmtypes INTERFACE ${CPP_OUT})
+target_link_libraries(pcvpc_lcmtypes INTERFACE PkgConfig::LCM)

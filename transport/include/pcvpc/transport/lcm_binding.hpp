@@ -1,0 +1,57 @@
+#pragma once
+/// @file
+/// Binds node logic to a real LCM instance: the only place (with *_main.cpp) that uses lcm::LCM.
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "pcvpc/transport/publisher.hpp"
+
+namespace pcvpc::transport {
+
+/// Publisher over a non-owning lcm::LCM.
+class LcmPublisher : public Publisher {
+ public:
+  explicit LcmPublisher(lcm::LCM* lcm) : lcm_(lcm) {}
+  void publishRaw(const std::string& channel, const void* data, int size) override {
+    lcm_->publish(channel, data, static_cast<unsigned int>(size));
+  }
+
+ private:
+  lcm::LCM* lcm_;
+};
+
+/// Raw-payload subscriptions: handler(data, size, recv_utime).
+class LcmSubscriptions {
+ public:
+  using Handler = std::function<void(const void* data, int size, std::int64_t recv_utime)>;
+  explicit LcmSubscriptions(lcm::LCM* lcm) : lcm_(lcm) {}
+  ~LcmSubscriptions();
+  void subscribe(const std::string& channel, Handler handler);
+
+ private:
+  struct Entry {
+    Handler handler;
+    void onMessage(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  };
+  lcm::LCM* lcm_;
+  std::map<std::string, std::unique_ptr<Entry>> entries_;
+  std::map<std::string, lcm::Subscription*> subs_;
+};
+
+/// Installs SIGINT/SIGTERM handlers that set a flag; returns that flag.
+const volatile bool& installStopFlag();
+
+/// Wall clock in microseconds (CLOCK_REALTIME), for process runners only.
+std::int64_t wallUtime();
+
+/// Runs `lcm.handleTimeout` until stop; calls `tick(now_utime)` every `period_us` of wall time.
+/// Returns 0 on a clean stop.
+int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std::int64_t)>& tick);
+
+}  // namespace pcvpc::transport

@@ -1,0 +1,105 @@
+#include "pcvpc/transport/hygiene.hpp"
+
+#include <cmath>
+#include <cstdlib>
+
+#include "pcvpc/transport/channels.hpp"
+
+namespace pcvpc::transport {
+namespace {
+
+bool fin(double v) { return std::isfinite(v); }
+template <std::size_t N>
+bool fin(const double (&a)[N]) {
+  for (double v : a) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+template <std::size_t N, std::size_t M>
+bool fin(const double (&a)[N][M]) {
+  for (const auto& row : a) {
+    if (!fin(row)) return false;
+  }
+  return true;
+}
+template <class Row>
+bool finRows(const std::vector<Row>& rows) {
+  for (const auto& r : rows) {
+    if (!fin(r)) return false;
+  }
+  return true;
+}
+template <std::size_t M>
+bool finRows(const std::vector<std::vector<double>>& rows) {
+  for (const auto& r : rows) {
+    if (r.size() != M) return false;
+    for (double v : r) {
+      if (!std::isfinite(v)) return false;
+    }
+  }
+  return true;
+}
+bool finVec(const std::vector<double>& v) {
+  for (double x : v) {
+    if (!std::isfinite(x)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string resolveLcmUrl(const std::string& flag_value) {
+  if (!flag_value.empty()) return flag_value;
+  const char* env = std::getenv("LCM_DEFAULT_URL");
+  if (env != nullptr && env[0] != '\0') return env;
+  return kDefaultLcmUrl;
+}
+
+bool allFinite(const imu_t& m) { return fin(m.gyro) && fin(m.accel); }
+bool allFinite(const velocity_t& m) { return fin(m.v_body) && fin(m.sigma); }
+bool allFinite(const heading_t& m) { return fin(m.yaw) && fin(m.sigma); }
+bool allFinite(const image_t& m) {
+  return fin(m.fx) && fin(m.fy) && fin(m.cx) && fin(m.cy) && fin(m.distortion) &&
+         static_cast<std::size_t>(m.size) == m.data.size();
+}
+bool allFinite(const tag_detection_t& m) {
+  // Geometry fields of a non-detection are don't-care but must still be numbers.
+  return fin(m.corners_px) && fin(m.center_px) && fin(m.q_cl) && fin(m.bearing) && fin(m.distance) &&
+         fin(m.p_c) && fin(m.q_ct) && fin(m.reprojection_error_px) && fin(m.decision_margin);
+}
+bool allFinite(const state_estimate_t& m) {
+  return fin(m.v_w) && fin(m.q_wb) && fin(m.omega_b) && fin(m.q_cl) && fin(m.distance) &&
+         fin(m.feature_age_s) && fin(m.gyro_bias) && fin(m.accel_bias) && fin(m.sigma_v_w) &&
+         fin(m.sigma_att) && fin(m.sigma_bearing) && fin(m.sigma_distance);
+}
+bool allFinite(const control_cmd_t& m) { return fin(m.thrust) && fin(m.omega_b); }
+bool allFinite(const mpc_plan_t& m) {
+  return fin(m.dt) && finRows<12>(m.x) && finRows<4>(m.u) && finRows<2>(m.s_pred) &&
+         fin(m.cost_total) && fin(m.cost_visual) && fin(m.cost_perception) && fin(m.cost_action) &&
+         fin(m.cost_input) && fin(m.solve_ms) && fin(m.min_image_margin);
+}
+bool allFinite(const reference_t& m) {
+  return fin(m.dt) && finRows<2>(m.s_star) && finVec(m.d_star) && finRows<3>(m.v_star) &&
+         finRows<4>(m.q_star);
+}
+bool allFinite(const truth_t& m) {
+  return fin(m.p_w) && fin(m.v_w) && fin(m.q_wb) && fin(m.omega_b) && fin(m.landmark_p_w) &&
+         fin(m.landmark_q_wl) && fin(m.q_cl) && fin(m.s_true) && fin(m.d_true) && fin(m.motor_thrust_n);
+}
+bool allFinite(const sim_status_t& m) { return fin(m.progress); }
+bool allFinite(const node_health_t&) { return true; }
+
+node_health_t makeHealth(std::int64_t utime, const std::string& node, const InputCounters& c) {
+  node_health_t h;
+  h.utime = utime;
+  h.node = node;
+  h.received = c.received;
+  h.dropped_decode = c.dropped_decode;
+  h.dropped_nonfinite = c.dropped_nonfinite;
+  h.dropped_order = c.dropped_order;
+  h.dropped_invalid = c.dropped_invalid;
+  return h;
+}
+
+}  // namespace pcvpc::transport

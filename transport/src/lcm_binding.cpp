@@ -1,0 +1,57 @@
+#include "pcvpc/transport/lcm_binding.hpp"
+
+#include <csignal>
+#include <ctime>
+
+namespace pcvpc::transport {
+namespace {
+volatile bool g_stop = false;
+void onSignal(int) { g_stop = true; }
+}  // namespace
+
+void LcmSubscriptions::Entry::onMessage(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  handler(rbuf->data, static_cast<int>(rbuf->data_size), rbuf->recv_utime);
+}
+
+void LcmSubscriptions::subscribe(const std::string& channel, Handler handler) {
+  auto entry = std::make_unique<Entry>();
+  entry->handler = std::move(handler);
+  // LCM treats the channel as a regex; anchor it so "TAG" does not also match "TAGS".
+  subs_[channel] = lcm_->subscribe("^" + channel + "$", &Entry::onMessage, entry.get());
+  entries_[channel] = std::move(entry);
+}
+
+LcmSubscriptions::~LcmSubscriptions() {
+  for (auto& kv : subs_) lcm_->unsubscribe(kv.second);
+}
+
+const volatile bool& installStopFlag() {
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  return g_stop;
+}
+
+std::int64_t wallUtime() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std::int64_t)>& tick) {
+  const volatile bool& stop = installStopFlag();
+  std::int64_t next = wallUtime();
+  while (!stop) {
+    const std::int64_t now = wallUtime();
+    if (now >= next) {
+      tick(now);
+      next += period_us;
+      if (next < now) next = now + period_us;  // fell behind: skip, do not burst
+      continue;
+    }
+    const int wait_ms = static_cast<int>((next - now + 999) / 1000);
+    if (lcm.handleTimeout(wait_ms) < 0) return 1;
+  }
+  return 0;
+}
+
+}  // namespace pcvpc::transport

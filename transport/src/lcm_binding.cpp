@@ -2,6 +2,10 @@
 
 #include <csignal>
 #include <ctime>
+#include <iostream>
+
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/hygiene.hpp"
 
 namespace pcvpc::transport {
 namespace {
@@ -52,6 +56,34 @@ int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std:
     if (lcm.handleTimeout(wait_ms) < 0) return 1;
   }
   return 0;
+}
+
+int runNodeOverLcm(Node& node, const std::string& lcm_url) {
+  lcm::LCM lcm(lcm_url);
+  if (!lcm.good()) {
+    std::cerr << node.name() << ": cannot open LCM at " << lcm_url << std::endl;
+    return 1;
+  }
+  LcmPublisher pub(&lcm);
+  LcmSubscriptions subs(&lcm);
+  for (const std::string& ch : node.inputChannels()) {
+    subs.subscribe(ch, [&node, &pub, ch](const void* data, int size, std::int64_t) {
+      node.receive(ch, data, size, wallUtime(), pub);
+    });
+  }
+  const std::int64_t period = node.tickPeriodUs() > 0 ? node.tickPeriodUs() : 100000;
+  std::int64_t next_health = wallUtime();
+  std::cerr << node.name() << ": running on " << lcm_url << std::endl;
+  const int rc = spinLcm(lcm, period, [&](std::int64_t now) {
+    if (node.tickPeriodUs() > 0) node.tick(now, pub);
+    if (now >= next_health) {
+      pub.publish(kNodeHealth, makeHealth(now, node.name(), node.counters()));
+      next_health = now + 1000000;
+    }
+  });
+  std::cerr << node.name() << ": stopped; inputs accepted " << node.counters().received << ", dropped "
+            << node.counters().dropped() << std::endl;
+  return rc;
 }
 
 }  // namespace pcvpc::transport

@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include "pcvpc/transport/node.hpp"
 #include "pcvpc/transport/publisher.hpp"
 
 namespace pcvpc::transport {
@@ -53,5 +54,10 @@ std::int64_t wallUtime();
 /// Runs `lcm.handleTimeout` until stop; calls `tick(now_utime)` every `period_us` of wall time.
 /// Returns 0 on a clean stop.
 int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std::int64_t)>& tick);
+
+/// The LCM process runner of a Node: opens `lcm_url`, subscribes the node's input channels
+/// (payloads handed over with the wall clock as now), calls tick() at the node's period, publishes
+/// NODE_HEALTH at 1 Hz, and returns on SIGINT/SIGTERM (0) or an LCM failure (1).
+int runNodeOverLcm(Node& node, const std::string& lcm_url);
 
 }  // namespace pcvpc::transport

@@ -1,0 +1,37 @@
+#pragma once
+/// @file
+/// The uniform face of every node's logic, used by the three runners (LCM process, lockstep,
+/// log replay): raw payloads in, encoded messages out through an injected Publisher, time from the
+/// caller. Implementations decode with decodeChecked() and count what they drop.
+///
+/// Latency model: a node handles a message at the `now_utime` it is given. The lockstep runner
+/// models a node's compute latency by delivering its inputs later; the LCM runner passes the wall
+/// clock.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pcvpc/transport/hygiene.hpp"
+#include "pcvpc/transport/publisher.hpp"
+
+namespace pcvpc::transport {
+
+class Node {
+ public:
+  virtual ~Node() = default;
+  /// Short name ("perception", "estimator", "controller", "sim").
+  virtual std::string name() const = 0;
+  /// Channels this node subscribes to.
+  virtual std::vector<std::string> inputChannels() const = 0;
+  /// Handles one payload from `channel` at time now_utime [us]; may publish immediately.
+  virtual void receive(const std::string& channel, const void* data, int size, std::int64_t now_utime,
+                       Publisher& out) = 0;
+  /// Periodic work (e.g. 100 Hz estimate, 20 Hz command playback); 0 means no periodic work.
+  virtual std::int64_t tickPeriodUs() const = 0;
+  virtual void tick(std::int64_t now_utime, Publisher& out) = 0;
+  /// Input hygiene counters.
+  virtual const InputCounters& counters() const = 0;
+};
+
+}  // namespace pcvpc::transport

@@ -1,0 +1,6 @@
+add_executable(params_probe params_probe.cpp)
+set_target_properties(params_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_link_libraries(params_probe PRIVATE pcvpc_params)
+
+pcvpc_add_test(NAME params_tests LABEL core SOURCES params_test.cpp LIBS pcvpc_params)
+add_dependencies(params_tests params_probe)

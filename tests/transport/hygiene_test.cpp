@@ -1,0 +1,102 @@
+// Bad payloads are counted and dropped, never crash: truncated, random bytes, wrong type,
+// trailing garbage, non-finite values, out-of-order timestamps.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "sample_messages.hpp"
+
+namespace pcvpc {
+namespace {
+
+using transport::decodeChecked;
+using transport::InputCounters;
+
+TEST(Hygiene, TruncatedMessageIsCountedAndDropped) {
+  const auto bytes = test::encode(test::samplePlan(1));
+  InputCounters c;
+  for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{7}, std::size_t{8}, bytes.size() / 2,
+                        bytes.size() - 1}) {
+    EXPECT_FALSE(decodeChecked<mpc_plan_t>(bytes.data(), static_cast<int>(n), &c)) << n;
+  }
+  EXPECT_EQ(c.dropped_decode, 6);
+  EXPECT_EQ(c.received, 0);
+}
+
+TEST(Hygiene, RandomBytesNeverDecodeAndNeverCrash) {
+  std::mt19937 rng(42);
+  InputCounters c;
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::vector<std::uint8_t> junk(static_cast<std::size_t>(1 + rng() % 600));
+    for (auto& b : junk) b = static_cast<std::uint8_t>(rng());
+    EXPECT_FALSE(decodeChecked<image_t>(junk.data(), static_cast<int>(junk.size()), &c));
+    EXPECT_FALSE(decodeChecked<imu_t>(junk.data(), static_cast<int>(junk.size()), &c));
+  }
+  EXPECT_EQ(c.dropped(), 4000);
+}
+
+TEST(Hygiene, WrongTypeFailsOnFingerprint) {
+  const auto bytes = test::encode(test::sampleImu(1));
+  InputCounters c;
+  EXPECT_FALSE(decodeChecked<heading_t>(bytes.data(), static_cast<int>(bytes.size()), &c));
+  EXPECT_EQ(c.dropped_decode, 1);
+}
+
+TEST(Hygiene, TrailingBytesAreRejected) {
+  auto bytes = test::encode(test::sampleImu(1));
+  bytes.push_back(0);
+  InputCounters c;
+  EXPECT_FALSE(decodeChecked<imu_t>(bytes.data(), static_cast<int>(bytes.size()), &c));
+  EXPECT_EQ(c.dropped_decode, 1);
+}
+
+TEST(Hygiene, NonFiniteFieldsAreCountedSeparately) {
+  InputCounters c;
+  auto imu = test::sampleImu(1);
+  imu.gyro[2] = std::nan("");
+  auto b1 = test::encode(imu);
+  EXPECT_FALSE(decodeChecked<imu_t>(b1.data(), static_cast<int>(b1.size()), &c));
+  auto est = test::sampleEstimate(1);
+  est.distance = INFINITY;
+  auto b2 = test::encode(est);
+  EXPECT_FALSE(decodeChecked<state_estimate_t>(b2.data(), static_cast<int>(b2.size()), &c));
+  auto plan = test::samplePlan(1);
+  plan.x[7][4] = -INFINITY;
+  auto b3 = test::encode(plan);
+  EXPECT_FALSE(decodeChecked<mpc_plan_t>(b3.data(), static_cast<int>(b3.size()), &c));
+  auto cmd = test::sampleControl(1);
+  cmd.thrust = std::nan("");
+  auto b4 = test::encode(cmd);
+  EXPECT_FALSE(decodeChecked<control_cmd_t>(b4.data(), static_cast<int>(b4.size()), &c));
+  EXPECT_EQ(c.dropped_nonfinite, 4);
+  EXPECT_EQ(c.dropped_decode, 0);
+  // A clean message still passes afterwards.
+  auto ok = test::encode(test::sampleControl(2));
+  EXPECT_TRUE(decodeChecked<control_cmd_t>(ok.data(), static_cast<int>(ok.size()), &c));
+  EXPECT_EQ(c.received, 1);
+}
+
+TEST(Hygiene, MonotonicGateRejectsRepeatsAndReordering) {
+  transport::MonotonicGate g;
+  EXPECT_TRUE(g.accept(10));
+  EXPECT_FALSE(g.accept(10));
+  EXPECT_FALSE(g.accept(5));
+  EXPECT_TRUE(g.accept(11));
+}
+
+TEST(Hygiene, HealthMessageCarriesCounters) {
+  InputCounters c;
+  c.received = 5;
+  c.dropped_decode = 1;
+  c.dropped_order = 2;
+  const node_health_t h = transport::makeHealth(99, "controller", c);
+  EXPECT_EQ(h.node, "controller");
+  EXPECT_EQ(h.received, 5);
+  EXPECT_EQ(h.dropped_decode, 1);
+  EXPECT_EQ(h.dropped_order, 2);
+  EXPECT_EQ(c.dropped(), 3);
+}
+
+}  // namespace
+}  // namespace pcvpc

@@ -1,5 +1,6 @@
 #include "pcvpc/model/quaternion.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace pcvpc::model {

@@ -76,8 +76,15 @@ class PcvpcModel {
   Vec2 compensatedImage(const Quat& q_wb, const Quat& q_cl) const;
 
  private:
+  /// f(x, u) and, when kWithJacobians, its Jacobians (each pointer may be null): one kernel so
+  /// that f, jacobians and the RK4 sensitivities can never disagree.
+  template <bool kWithJacobians>
+  void evaluate(const State& x, const Input& u, State* xd, StateJacobian* A,
+                InputJacobian* B) const;
+
   CameraMount mount_;
   double gravity_;
+  Mat3 R_cb_;  ///< rotation matrix of q_bc⁻¹ (camera <- body), cached
 };
 
 }  // namespace pcvpc::model

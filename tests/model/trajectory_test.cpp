@@ -1,0 +1,105 @@
+// Reference trajectories: velocity, acceleration and heading rate are the time derivatives of
+// position and heading (central differences), the arc stays on its circle, and the speed profile
+// starts and ends at rest after covering the path length.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "pcvpc/model/trajectory.hpp"
+
+namespace pcvpc::model {
+namespace {
+
+double wrapPi(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+/// Checks derivative consistency at many interior times (away from the profile's kinks).
+void expectDerivativesConsistent(const Trajectory& traj, double tol) {
+  const double h = 1e-5;
+  const int n = 400;
+  for (int i = 1; i < n; ++i) {
+    const double t = traj.duration() * i / n;
+    const TrajectorySample s = traj.sample(t), sp = traj.sample(t + h), sm = traj.sample(t - h);
+    // Skip samples straddling a discontinuity of the acceleration (trapezoid corners).
+    if ((sp.a_w - sm.a_w).norm() > 1e-6) continue;
+    EXPECT_LT(((sp.p_w - sm.p_w) / (2 * h) - s.v_w).norm(), tol) << "t=" << t;
+    EXPECT_LT(((sp.v_w - sm.v_w) / (2 * h) - s.a_w).norm(), tol) << "t=" << t;
+    EXPECT_NEAR(wrapPi(sp.yaw - sm.yaw) / (2 * h), s.yaw_rate, tol) << "t=" << t;
+  }
+}
+
+TEST(Trajectory, TrapezoidalProfileCoversLengthAndStartsAndEndsAtRest) {
+  const TrapezoidalProfile p(12.0, 3.0, 0.3);
+  double s, v, a;
+  p.at(0.0, &s, &v, &a);
+  EXPECT_EQ(s, 0.0);
+  EXPECT_EQ(v, 0.0);
+  p.at(p.duration(), &s, &v, &a);
+  EXPECT_NEAR(s, 12.0, 1e-12);
+  EXPECT_NEAR(v, 0.0, 1e-12);
+  p.at(0.5 * p.duration(), &s, &v, &a);
+  EXPECT_NEAR(v, 3.0, 1e-12);
+  EXPECT_NEAR(s, 6.0, 1e-9);  // symmetric profile
+  // Speed is the derivative of arc length everywhere, continuous across the corners.
+  for (int i = 1; i < 1000; ++i) {
+    const double t = p.duration() * i / 1000.0, h = 1e-6;
+    double s1, s2, v0, dummy;
+    p.at(t + h, &s1, &dummy, &dummy);
+    p.at(t - h, &s2, &dummy, &dummy);
+    p.at(t, &dummy, &v0, &dummy);
+    EXPECT_NEAR((s1 - s2) / (2 * h), v0, 1e-5);
+  }
+  EXPECT_THROW(TrapezoidalProfile(1.0, 1.0, 0.6), std::invalid_argument);
+}
+
+TEST(Trajectory, ArcDerivativesAndGeometryAreConsistentOverPasses) {
+  ArcSpec spec = quarterCircleSpec(8.0, 3);
+  const ArcTrajectory arc(spec);
+  expectDerivativesConsistent(arc, 2e-4);
+  for (int i = 0; i <= 300; ++i) {
+    const TrajectorySample s = arc.sample(arc.duration() * i / 300.0);
+    EXPECT_NEAR((s.p_w - spec.centre_w).norm(), spec.radius_m, 1e-9);
+    EXPECT_NEAR(s.v_w.dot(s.p_w - spec.centre_w), 0.0, 1e-9);  // tangential velocity
+    EXPECT_NEAR(s.yaw, yawTowards(s.p_w, spec.yaw_target_w), 1e-12);
+  }
+  // Passes alternate: pass 1 ends where pass 2 starts, pass 2 ends at the start point.
+  const double tp = arc.passDuration();
+  const Vec3 start = spec.centre_w + spec.radius_m * Vec3(std::cos(spec.phi_start_rad),
+                                                          std::sin(spec.phi_start_rad), 0);
+  const Vec3 end = spec.centre_w +
+                   spec.radius_m * Vec3(std::cos(spec.phi_end_rad), std::sin(spec.phi_end_rad), 0);
+  EXPECT_LT((arc.sample(0).p_w - start).norm(), 1e-9);
+  EXPECT_LT((arc.sample(tp).p_w - end).norm(), 1e-9);
+  EXPECT_LT((arc.sample(2 * tp).p_w - start).norm(), 1e-9);
+  EXPECT_LT((arc.sample(3 * tp).p_w - end).norm(), 1e-9);
+  EXPECT_NEAR(arc.sample(0.5 * tp).v_w.norm(), 8.0, 1e-9);
+}
+
+TEST(Trajectory, FixedHeadingCircleIsOneFullTurnAtFixedYaw) {
+  const ArcTrajectory circle(fixedHeadingCircleSpec(2.0));
+  expectDerivativesConsistent(circle, 2e-4);
+  EXPECT_LT((circle.sample(0).p_w - Vec3(-4, 0, 3)).norm(), 1e-9);
+  EXPECT_LT((circle.sample(circle.duration()).p_w - Vec3(-4, 0, 3)).norm(), 1e-9);
+  EXPECT_LT((circle.sample(0.5 * circle.duration()).p_w - Vec3(4, 0, 3)).norm(), 1e-6);
+  EXPECT_EQ(circle.sample(1.0).yaw, 0.0);
+  EXPECT_EQ(circle.sample(1.0).yaw_rate, 0.0);
+}
+
+TEST(Trajectory, WaypointsAreVisitedInOrderWithConsistentDerivatives) {
+  WaypointSpec spec;
+  spec.points_w = {Vec3(0, 0, 2), Vec3(3, 0, 2), Vec3(3, 4, 3)};
+  spec.v_max_mps = 2.0;
+  const WaypointTrajectory traj(spec);
+  expectDerivativesConsistent(traj, 2e-4);
+  EXPECT_LT((traj.sample(0).p_w - spec.points_w[0]).norm(), 1e-12);
+  EXPECT_LT((traj.sample(traj.duration()).p_w - spec.points_w[2]).norm(), 1e-9);
+  double best = 1e9;  // passes the corner
+  for (int i = 0; i <= 2000; ++i) {
+    best =
+        std::min(best, (traj.sample(traj.duration() * i / 2000.0).p_w - spec.points_w[1]).norm());
+  }
+  EXPECT_LT(best, 5e-3);
+}
+
+}  // namespace
+}  // namespace pcvpc::model

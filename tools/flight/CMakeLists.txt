@@ -1,0 +1,2 @@
+add_executable(pcvpc_lcm_selftest lcm_selftest.cpp)
+target_link_libraries(pcvpc_lcm_selftest PRIVATE pcvpc_transport)

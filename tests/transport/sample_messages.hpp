@@ -138,6 +138,7 @@ inline reference_t sampleReference(int s) {
   m.utime = 9000 + s;
   m.num_nodes = 21;
   m.dt = 0.05;
+  m.mission_time_s = 1.25;
   m.s_star = rows(21, 2, s);
   m.d_star = std::vector<double>(21, 2.0);
   m.v_star = rows(21, 3, s);

@@ -80,7 +80,7 @@ bool allFinite(const mpc_plan_t& m) {
          fin(m.cost_input) && fin(m.solve_ms) && fin(m.min_image_margin);
 }
 bool allFinite(const reference_t& m) {
-  return fin(m.dt) && finRows<2>(m.s_star) && finVec(m.d_star) && finRows<3>(m.v_star) &&
+  return fin(m.dt) && fin(m.mission_time_s) && finRows<2>(m.s_star) && finVec(m.d_star) && finRows<3>(m.v_star) &&
          finRows<4>(m.q_star);
 }
 bool allFinite(const truth_t& m) {

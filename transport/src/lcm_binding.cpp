@@ -53,7 +53,8 @@ int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std:
       continue;
     }
     const int wait_ms = static_cast<int>((next - now + 999) / 1000);
-    if (lcm.handleTimeout(wait_ms) < 0) return 1;
+    // A signal interrupts select() and handleTimeout returns -1: that is a stop, not a failure.
+    if (lcm.handleTimeout(wait_ms) < 0) return stop ? 0 : 1;
   }
   return 0;
 }

@@ -1,0 +1,145 @@
+#pragma once
+/// @file
+/// VelocityAttitudeFeatureEstimator: the estimator's logic (no transport, time only from message
+/// utime). It owns the ErrorStateFilter and adds what a real sensor stream needs:
+///
+/// - Input hygiene: non-finite, out-of-order (per stream), invalid and too-old messages are
+///   rejected and counted (transport::InputCounters); gated measurements are counted in stats().
+/// - Initialisation from the first measurements: roll/pitch from the averaged specific force of
+///   the last `init_accel_samples` IMU samples, yaw from HEADING, v_w from VELOCITY.
+/// - Time alignment: the filter state lives at IMU sample times. Between two samples the IMU is
+///   linearly interpolated and each propagation sub-step uses its mid-point value. Every
+///   measurement is applied at its own utime: a measurement newer than the last IMU sample waits
+///   for the next one; an older one (a TAG arrives 30–60 ms after its image) rolls the filter back
+///   to the snapshot just before its time, is applied there, and the buffered IMU samples and
+///   measurements after it are replayed. Replays reuse the gating decision taken the first time a
+///   measurement was applied, so counts and results do not depend on arrival order.
+/// - Feature bookkeeping: valid while a detection was fused within `feature_lost_age_s`; a
+///   detection after that (or after `tag_max_consecutive_outliers` gated ones) re-initialises it.
+/// - Stale streams are reported in the estimate's flags (state_estimate_t::FLAG_*), never
+///   silently extrapolated: the estimate's utime is that of the last IMU sample used.
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+
+#include "pcvpc/estimator/error_state_filter.hpp"
+#include "pcvpc/estimator/estimator_params.hpp"
+#include "pcvpc/heading_t.hpp"
+#include "pcvpc/imu_t.hpp"
+#include "pcvpc/state_estimate_t.hpp"
+#include "pcvpc/tag_detection_t.hpp"
+#include "pcvpc/transport/hygiene.hpp"
+#include "pcvpc/velocity_t.hpp"
+
+namespace pcvpc::estimator {
+
+/// Filter-level counters (beyond message hygiene).
+struct EstimatorStats {
+  std::int64_t imu_samples = 0;  ///< IMU samples propagated
+  std::int64_t velocity_fused = 0;
+  std::int64_t velocity_gated = 0;  ///< VELOCITY rejected by the Mahalanobis gate
+  std::int64_t heading_fused = 0;
+  std::int64_t heading_gated = 0;            ///< HEADING rejected by the Mahalanobis gate
+  std::int64_t tag_fused = 0;                ///< detections fused as updates
+  std::int64_t tag_gated = 0;                ///< detections rejected as outliers
+  std::int64_t tag_not_detected = 0;         ///< TAG messages with detected == false
+  std::int64_t feature_initialisations = 0;  ///< feature (re-)initialised from a detection
+  std::int64_t too_old = 0;             ///< older than the history (also counted dropped_invalid)
+  std::int64_t rollbacks = 0;           ///< delayed measurements applied by roll-back and replay
+  std::int64_t resets = 0;              ///< filter reset after an IMU gap > imu_max_gap_s
+  std::int64_t unused_before_init = 0;  ///< aiding measurements from before initialisation
+};
+
+class VelocityAttitudeFeatureEstimator {
+ public:
+  explicit VelocityAttitudeFeatureEstimator(const EstimatorParams& params);
+
+  /// Each returns false when the message is rejected: hygiene (counted in counters()) or, when it
+  /// could be applied at once, the Mahalanobis gate (counted in stats()).
+  bool onImu(const imu_t& m);
+  bool onVelocity(const velocity_t& m);
+  bool onHeading(const heading_t& m);
+  bool onTag(const tag_detection_t& m);
+
+  /// The estimate at the last IMU sample; nullopt before initialisation. Stale-stream flags and
+  /// feature_age_s are computed against now_utime [us] (the caller's clock: sim or wall time).
+  std::optional<state_estimate_t> estimate(std::int64_t now_utime) const;
+  /// FLAG_* bits for now_utime (FLAG_NOT_INITIALISED before initialisation).
+  std::int32_t flags(std::int64_t now_utime) const;
+
+  /// Initialises explicitly (replay tools, tests) at `utime` [us] with velocity v_w [m/s] and
+  /// attitude q_wb; covariance from the params' init sigmas, zero biases, no feature.
+  void initialise(std::int64_t utime, const Vec3& v_w, const Quat& q_wb);
+  bool initialised() const { return !history_.empty(); }
+  /// The current filter state (nullptr before initialisation).
+  const FilterState* state() const { return history_.empty() ? nullptr : &history_.back().state; }
+
+  const transport::InputCounters& counters() const { return counters_; }
+  const EstimatorStats& stats() const { return stats_; }
+  const EstimatorParams& params() const { return filter_.params(); }
+  const ErrorStateFilter& filter() const { return filter_; }
+
+ private:
+  struct ImuSample {
+    std::int64_t utime = 0;
+    Vec3 gyro = Vec3::Zero();
+    Vec3 accel = Vec3::Zero();
+    bool valid = false;  ///< false for the snapshot of an explicit initialise()
+  };
+  /// Filter state at an IMU sample time, after every measurement with utime ≤ that time.
+  struct Snapshot {
+    ImuSample imu;
+    FilterState state;
+  };
+  enum class Kind { kVelocity, kHeading, kTag };
+  enum class Decision { kUndecided, kFuse, kGate, kInitFeature };
+  struct Measurement {
+    Kind kind = Kind::kVelocity;
+    std::int64_t utime = 0;
+    Vec3 v_body = Vec3::Zero();    ///< VELOCITY [m/s]
+    double yaw = 0.0;              ///< HEADING [rad]
+    double sigma = 0.0;            ///< VELOCITY / HEADING noise [m/s] / [rad]
+    Quat q_cl = Quat::Identity();  ///< TAG
+    double distance = 0.0;         ///< TAG [m]
+    Decision decision = Decision::kUndecided;
+  };
+
+  /// Inserts a measurement in time order and applies it (now, by roll-back, or when the next IMU
+  /// sample arrives). Returns the decision if it was applied at once.
+  Decision addMeasurement(const Measurement& m);
+  /// Replays interval (a, b] on s: measurements in (a.utime, b.utime] at their own times.
+  void processInterval(const ImuSample& a, const ImuSample& b, FilterState& s);
+  /// Propagates s to t_target [us] inside the IMU interval (a, b].
+  void propagateTo(FilterState& s, std::int64_t t_target, const ImuSample& a,
+                   const ImuSample& b) const;
+  /// Applies one measurement to s, deciding (and recording) fuse / gate / init the first time.
+  void apply(Measurement& m, FilterState& s);
+  /// True (when initialised) if utime is older than the history or implausibly far ahead.
+  bool outsideWindow(std::int64_t utime);
+  /// True (and counted in stats) when initialised after utime: accepted but not usable.
+  bool predatesInitialisation(std::int64_t utime);
+  void tryInitialise();
+  void resetFilter();
+  void prune();
+
+  ErrorStateFilter filter_;
+  std::int64_t history_us_;
+  std::int64_t max_step_us_;
+
+  std::deque<Snapshot> history_;    ///< oldest first; back() is the current state
+  std::deque<Measurement> meas_;    ///< sorted by utime; (history_.front().utime, ∞)
+  std::deque<ImuSample> init_imu_;  ///< IMU samples before initialisation
+  std::optional<velocity_t> init_velocity_;
+  std::optional<heading_t> init_heading_;
+  std::int64_t init_utime_ = 0;  ///< time of the current initialisation [us]
+
+  transport::MonotonicGate imu_gate_, velocity_gate_, heading_gate_, tag_gate_;
+  std::int64_t last_imu_utime_ = 0, last_velocity_utime_ = 0, last_heading_utime_ = 0,
+               last_tag_utime_ = 0;  ///< last accepted message per stream (0: none) [us]
+
+  transport::InputCounters counters_;
+  EstimatorStats stats_;
+};
+
+}  // namespace pcvpc::estimator

@@ -1,0 +1,46 @@
+#pragma once
+/// @file
+/// EstimatorNode: the estimator behind the uniform transport::Node face (LCM process runner,
+/// lockstep runner, log replay). Subscribes IMU, VELOCITY, HEADING and TAG, decodes with
+/// transport::decodeChecked, and publishes STATE_ESTIMATE from tick() at publish_rate_hz.
+/// Before initialisation it publishes a message with FLAG_NOT_INITIALISED set, identity
+/// quaternions and zeros elsewhere (finite, so consumers' hygiene does not drop it).
+
+#include <string>
+#include <vector>
+
+#include "pcvpc/estimator/estimator.hpp"
+#include "pcvpc/transport/node.hpp"
+
+namespace pcvpc::estimator {
+
+class EstimatorNode : public transport::Node {
+ public:
+  explicit EstimatorNode(const EstimatorParams& params);
+
+  std::string name() const override { return "estimator"; }
+  std::vector<std::string> inputChannels() const override;
+  void receive(const std::string& channel, const void* data, int size, std::int64_t now_utime,
+               transport::Publisher& out) override;
+  /// 1e6 / publish_rate_hz [us].
+  std::int64_t tickPeriodUs() const override;
+  /// Publishes makeEstimate(now_utime) on STATE_ESTIMATE.
+  void tick(std::int64_t now_utime, transport::Publisher& out) override;
+  /// Decode failures plus the estimator's own counters (each message counted once).
+  const transport::InputCounters& counters() const override { return counters_; }
+
+  /// The message tick() publishes at now_utime [us].
+  state_estimate_t makeEstimate(std::int64_t now_utime) const;
+
+  const VelocityAttitudeFeatureEstimator& estimator() const { return estimator_; }
+  VelocityAttitudeFeatureEstimator& estimator() { return estimator_; }
+
+ private:
+  void refreshCounters();
+
+  VelocityAttitudeFeatureEstimator estimator_;
+  transport::InputCounters decode_counters_;  ///< decodeChecked() drops (and its own received)
+  transport::InputCounters counters_;         ///< merged view
+};
+
+}  // namespace pcvpc::estimator

@@ -1,0 +1,430 @@
+#include "pcvpc/estimator/estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pcvpc/model/bearing.hpp"
+
+namespace pcvpc::estimator {
+namespace {
+
+std::int64_t toUs(double s) { return static_cast<std::int64_t>(std::llround(s * 1e6)); }
+
+/// feature_age_s published when no detection has ever been fused [s].
+constexpr double kNoFeatureAgeS = 1e9;
+
+}  // namespace
+
+VelocityAttitudeFeatureEstimator::VelocityAttitudeFeatureEstimator(const EstimatorParams& params)
+    : filter_(params),
+      history_us_(toUs(params.history_length_s)),
+      max_step_us_(std::max<std::int64_t>(1, toUs(params.max_propagation_step_s))) {}
+
+// --- Inputs ---------------------------------------------------------------------------------
+
+bool VelocityAttitudeFeatureEstimator::onImu(const imu_t& m) {
+  if (!transport::allFinite(m)) {
+    ++counters_.dropped_nonfinite;
+    return false;
+  }
+  const Vec3 gyro(m.gyro[0], m.gyro[1], m.gyro[2]);
+  const Vec3 accel(m.accel[0], m.accel[1], m.accel[2]);
+  if (m.utime <= 0 || gyro.norm() > params().gyro_max_rad_s ||
+      accel.norm() > params().accel_max_m_s2) {
+    ++counters_.dropped_invalid;
+    return false;
+  }
+  if ((initialised() && m.utime <= history_.back().state.utime) || !imu_gate_.accept(m.utime)) {
+    ++counters_.dropped_order;
+    return false;
+  }
+  ++counters_.received;
+  last_imu_utime_ = m.utime;
+  const ImuSample sample{m.utime, gyro, accel, true};
+
+  if (initialised() && m.utime - history_.back().state.utime > toUs(params().imu_max_gap_s)) {
+    resetFilter();  // the state is meaningless after such a gap: start again from measurements
+    ++stats_.resets;
+  }
+  if (!initialised()) {
+    init_imu_.push_back(sample);
+    while (static_cast<int>(init_imu_.size()) > params().init_accel_samples) init_imu_.pop_front();
+    tryInitialise();
+    return true;
+  }
+  Snapshot next;
+  next.imu = sample;
+  next.state = history_.back().state;
+  processInterval(history_.back().imu, sample, next.state);
+  history_.push_back(next);
+  ++stats_.imu_samples;
+  prune();
+  return true;
+}
+
+bool VelocityAttitudeFeatureEstimator::onVelocity(const velocity_t& m) {
+  if (!transport::allFinite(m)) {
+    ++counters_.dropped_nonfinite;
+    return false;
+  }
+  const bool out_of_window = outsideWindow(m.utime);
+  if (m.utime <= 0 || m.sigma < 0.0 || m.sigma > 100.0 || out_of_window) {
+    ++counters_.dropped_invalid;
+    return false;
+  }
+  if (!velocity_gate_.accept(m.utime)) {
+    ++counters_.dropped_order;
+    return false;
+  }
+  ++counters_.received;
+  last_velocity_utime_ = m.utime;
+  if (predatesInitialisation(m.utime)) return true;
+  if (!initialised()) {
+    init_velocity_ = m;
+    tryInitialise();
+    return true;
+  }
+  Measurement meas;
+  meas.kind = Kind::kVelocity;
+  meas.utime = m.utime;
+  meas.v_body = Vec3(m.v_body[0], m.v_body[1], m.v_body[2]);
+  meas.sigma = m.sigma > 0.0 ? m.sigma : params().velocity_sigma_m_s;
+  const Decision d = addMeasurement(meas);
+  return d != Decision::kGate;
+}
+
+bool VelocityAttitudeFeatureEstimator::onHeading(const heading_t& m) {
+  if (!transport::allFinite(m)) {
+    ++counters_.dropped_nonfinite;
+    return false;
+  }
+  const bool out_of_window = outsideWindow(m.utime);
+  if (m.utime <= 0 || m.sigma < 0.0 || m.sigma > 10.0 || std::abs(m.yaw) > 4.0 * M_PI ||
+      out_of_window) {
+    ++counters_.dropped_invalid;
+    return false;
+  }
+  if (!heading_gate_.accept(m.utime)) {
+    ++counters_.dropped_order;
+    return false;
+  }
+  ++counters_.received;
+  last_heading_utime_ = m.utime;
+  if (predatesInitialisation(m.utime)) return true;
+  if (!initialised()) {
+    init_heading_ = m;
+    tryInitialise();
+    return true;
+  }
+  Measurement meas;
+  meas.kind = Kind::kHeading;
+  meas.utime = m.utime;
+  meas.yaw = m.yaw;
+  meas.sigma = m.sigma > 0.0 ? m.sigma : params().heading_sigma_rad;
+  const Decision d = addMeasurement(meas);
+  return d != Decision::kGate;
+}
+
+bool VelocityAttitudeFeatureEstimator::onTag(const tag_detection_t& m) {
+  if (!transport::allFinite(m)) {
+    ++counters_.dropped_nonfinite;
+    return false;
+  }
+  const Quat q(m.q_cl[0], m.q_cl[1], m.q_cl[2], m.q_cl[3]);
+  const bool out_of_window = outsideWindow(m.utime);
+  const bool bad_geometry =
+      m.detected && (!(m.distance >= params().min_distance_m && m.distance < 1e4) ||
+                     std::abs(q.norm() - 1.0) > 0.1);
+  if (m.utime <= 0 || bad_geometry || out_of_window) {
+    ++counters_.dropped_invalid;
+    return false;
+  }
+  if (!tag_gate_.accept(m.utime)) {
+    ++counters_.dropped_order;
+    return false;
+  }
+  ++counters_.received;
+  last_tag_utime_ = m.utime;
+  if (!m.detected) {
+    ++stats_.tag_not_detected;
+    return true;
+  }
+  if (!initialised()) {
+    ++stats_.unused_before_init;
+    return true;
+  }
+  if (predatesInitialisation(m.utime)) return true;
+  Measurement meas;
+  meas.kind = Kind::kTag;
+  meas.utime = m.utime;
+  meas.q_cl = q.normalized();
+  meas.distance = m.distance;
+  const Decision d = addMeasurement(meas);
+  return d != Decision::kGate;
+}
+
+// --- Time alignment -------------------------------------------------------------------------
+
+bool VelocityAttitudeFeatureEstimator::predatesInitialisation(std::int64_t utime) {
+  if (!initialised() || utime >= init_utime_) return false;
+  ++stats_.unused_before_init;
+  return true;
+}
+
+bool VelocityAttitudeFeatureEstimator::outsideWindow(std::int64_t utime) {
+  if (!initialised()) return false;
+  if (utime < init_utime_) return false;  // from before initialisation: valid, just not usable
+  if (utime < history_.front().state.utime) {
+    ++stats_.too_old;  // before the oldest snapshot: cannot be fused at its own time any more
+    return true;
+  }
+  // Far ahead of the IMU: a clock fault; accepting it would also block its stream's gate.
+  return utime > history_.back().state.utime + toUs(params().imu_max_gap_s);
+}
+
+VelocityAttitudeFeatureEstimator::Decision VelocityAttitudeFeatureEstimator::addMeasurement(
+    const Measurement& m) {
+  const auto pos =
+      std::upper_bound(meas_.begin(), meas_.end(), m.utime,
+                       [](std::int64_t t, const Measurement& e) { return t < e.utime; });
+  const std::size_t idx = static_cast<std::size_t>(pos - meas_.begin());
+  meas_.insert(pos, m);
+  const std::size_t last = history_.size() - 1;
+  if (m.utime > history_[last].state.utime) return Decision::kUndecided;  // waits for the IMU
+
+  // Roll back to the last snapshot at or before the measurement, apply, replay up to now.
+  const auto snap =
+      std::upper_bound(history_.begin(), history_.end(), m.utime,
+                       [](std::int64_t t, const Snapshot& s) { return t < s.state.utime; });
+  std::size_t j = static_cast<std::size_t>(snap - history_.begin()) - 1;
+  if (j < last) ++stats_.rollbacks;
+  FilterState s = history_[j].state;
+  if (s.utime == m.utime) {
+    apply(meas_[idx], s);
+    if (history_[j].imu.valid) s.omega_b = history_[j].imu.gyro - s.x.gyro_bias;
+    history_[j].state = s;
+  }
+  for (; j < last; ++j) {
+    processInterval(history_[j].imu, history_[j + 1].imu, s);
+    history_[j + 1].state = s;
+  }
+  return meas_[idx].decision;
+}
+
+void VelocityAttitudeFeatureEstimator::processInterval(const ImuSample& a, const ImuSample& b,
+                                                       FilterState& s) {
+  auto it = std::upper_bound(meas_.begin(), meas_.end(), s.utime,
+                             [](std::int64_t t, const Measurement& e) { return t < e.utime; });
+  for (; it != meas_.end() && it->utime <= b.utime; ++it) {
+    propagateTo(s, it->utime, a, b);
+    apply(*it, s);
+  }
+  propagateTo(s, b.utime, a, b);
+  s.omega_b = b.gyro - s.x.gyro_bias;
+}
+
+void VelocityAttitudeFeatureEstimator::propagateTo(FilterState& s, std::int64_t t_target,
+                                                   const ImuSample& a, const ImuSample& b) const {
+  const double span = static_cast<double>(b.utime - a.utime);
+  while (s.utime < t_target) {
+    const std::int64_t h = std::min(t_target - s.utime, max_step_us_);
+    Vec3 gyro = b.gyro;
+    Vec3 accel = b.accel;
+    if (a.valid && span > 0.0) {
+      // Linear interpolation of the IMU at the sub-step mid-point (second-order accurate).
+      const double alpha = (static_cast<double>(s.utime - a.utime) + 0.5 * h) / span;
+      gyro = a.gyro + alpha * (b.gyro - a.gyro);
+      accel = a.accel + alpha * (b.accel - a.accel);
+    }
+    filter_.propagate(s, gyro, accel, 1e-6 * static_cast<double>(h));
+    s.utime += h;
+  }
+}
+
+void VelocityAttitudeFeatureEstimator::apply(Measurement& m, FilterState& s) {
+  const bool first = m.decision == Decision::kUndecided;
+  switch (m.kind) {
+    case Kind::kVelocity: {
+      if (first) {
+        const bool gate = s.velocity_reject_run < params().gate_max_consecutive_rejections;
+        const UpdateResult r = filter_.updateVelocity(s, m.v_body, m.sigma, gate);
+        m.decision = r.outcome == UpdateOutcome::kFused ? Decision::kFuse : Decision::kGate;
+        ++(m.decision == Decision::kFuse ? stats_.velocity_fused : stats_.velocity_gated);
+      } else if (m.decision == Decision::kFuse) {
+        filter_.updateVelocity(s, m.v_body, m.sigma, false);
+      }
+      s.velocity_reject_run = m.decision == Decision::kFuse ? 0 : s.velocity_reject_run + 1;
+      break;
+    }
+    case Kind::kHeading: {
+      if (first) {
+        const bool gate = s.heading_reject_run < params().gate_max_consecutive_rejections;
+        const UpdateResult r = filter_.updateHeading(s, m.yaw, m.sigma, gate);
+        m.decision = r.outcome == UpdateOutcome::kFused ? Decision::kFuse : Decision::kGate;
+        ++(m.decision == Decision::kFuse ? stats_.heading_fused : stats_.heading_gated);
+      } else if (m.decision == Decision::kFuse) {
+        filter_.updateHeading(s, m.yaw, m.sigma, false);
+      }
+      s.heading_reject_run = m.decision == Decision::kFuse ? 0 : s.heading_reject_run + 1;
+      break;
+    }
+    case Kind::kTag: {
+      if (first) {
+        const double age_s = 1e-6 * static_cast<double>(m.utime - s.last_fused_image_utime);
+        if (!s.x.has_feature || age_s > params().feature_lost_age_s ||
+            s.tag_outlier_run >= params().tag_max_consecutive_outliers) {
+          m.decision = Decision::kInitFeature;
+          ++stats_.feature_initialisations;
+        } else {
+          const UpdateResult r = filter_.updateTag(s, m.q_cl, m.distance, true);
+          m.decision = r.outcome == UpdateOutcome::kFused ? Decision::kFuse : Decision::kGate;
+          ++(m.decision == Decision::kFuse ? stats_.tag_fused : stats_.tag_gated);
+          if (m.decision == Decision::kFuse) {
+            s.last_fused_image_utime = m.utime;
+            s.tag_outlier_run = 0;
+          } else {
+            ++s.tag_outlier_run;
+          }
+          break;
+        }
+      }
+      if (m.decision == Decision::kInitFeature ||
+          (m.decision == Decision::kFuse && !s.x.has_feature)) {
+        filter_.initialiseFeature(s, m.q_cl, m.distance);
+        s.last_fused_image_utime = m.utime;
+      } else if (m.decision == Decision::kFuse) {
+        filter_.updateTag(s, m.q_cl, m.distance, false);
+        s.last_fused_image_utime = m.utime;
+        s.tag_outlier_run = 0;
+      } else {
+        ++s.tag_outlier_run;
+      }
+      break;
+    }
+  }
+}
+
+// --- Initialisation and bookkeeping ---------------------------------------------------------
+
+void VelocityAttitudeFeatureEstimator::tryInitialise() {
+  if (static_cast<int>(init_imu_.size()) < params().init_accel_samples || !init_velocity_ ||
+      !init_heading_) {
+    return;
+  }
+  Vec3 f = Vec3::Zero();
+  for (const ImuSample& s : init_imu_) f += s.accel;
+  f /= static_cast<double>(init_imu_.size());
+  if (f.norm() < 0.5 * model::kGravity) return;  // not a gravity-dominated specific force
+  // At rest the specific force is R_wbᵀ (0, 0, g) = g (−sin θ, cos θ sin φ, cos θ cos φ).
+  const double roll = std::atan2(f.y(), f.z());
+  const double pitch = std::atan2(-f.x(), std::hypot(f.y(), f.z()));
+  const Quat q_wb = model::fromEulerZyx(roll, pitch, init_heading_->yaw);
+  const Vec3 v_b(init_velocity_->v_body[0], init_velocity_->v_body[1], init_velocity_->v_body[2]);
+
+  const ImuSample last = init_imu_.back();
+  Snapshot snap;
+  snap.imu = last;
+  snap.state.utime = last.utime;
+  snap.state.x.v_w = q_wb * v_b;
+  snap.state.x.q_wb = q_wb;
+  snap.state.P = filter_.initialCovariance();
+  snap.state.omega_b = last.gyro;
+  history_.clear();
+  history_.push_back(snap);
+  init_utime_ = snap.state.utime;
+  meas_.clear();
+  init_imu_.clear();
+  init_velocity_.reset();
+  init_heading_.reset();
+}
+
+void VelocityAttitudeFeatureEstimator::initialise(std::int64_t utime, const Vec3& v_w,
+                                                  const Quat& q_wb) {
+  resetFilter();
+  Snapshot snap;
+  snap.imu.utime = utime;
+  snap.imu.valid = false;
+  snap.state.utime = utime;
+  snap.state.x.v_w = v_w;
+  snap.state.x.q_wb = q_wb.normalized();
+  snap.state.P = filter_.initialCovariance();
+  history_.push_back(snap);
+  init_utime_ = utime;
+}
+
+void VelocityAttitudeFeatureEstimator::resetFilter() {
+  history_.clear();
+  meas_.clear();
+  init_imu_.clear();
+  init_velocity_.reset();
+  init_heading_.reset();
+}
+
+void VelocityAttitudeFeatureEstimator::prune() {
+  const std::int64_t horizon = history_.back().state.utime - history_us_;
+  while (history_.size() > 1 && history_[1].state.utime <= horizon) history_.pop_front();
+  const std::int64_t t0 = history_.front().state.utime;
+  while (!meas_.empty() && meas_.front().utime <= t0) meas_.pop_front();
+}
+
+// --- Output ---------------------------------------------------------------------------------
+
+std::int32_t VelocityAttitudeFeatureEstimator::flags(std::int64_t now_utime) const {
+  const auto stale = [now_utime](std::int64_t last, double timeout_s) {
+    return last == 0 || now_utime - last > toUs(timeout_s);
+  };
+  std::int32_t f = 0;
+  if (stale(last_imu_utime_, params().imu_stall_timeout_s)) f |= state_estimate_t::FLAG_IMU_STALE;
+  if (stale(last_velocity_utime_, params().velocity_stall_timeout_s)) {
+    f |= state_estimate_t::FLAG_VELOCITY_STALE;
+  }
+  if (stale(last_heading_utime_, params().heading_stall_timeout_s)) {
+    f |= state_estimate_t::FLAG_HEADING_STALE;
+  }
+  if (stale(last_tag_utime_, params().tag_stall_timeout_s)) f |= state_estimate_t::FLAG_TAG_STALE;
+  if (!initialised()) f |= state_estimate_t::FLAG_NOT_INITIALISED;
+  return f;
+}
+
+std::optional<state_estimate_t> VelocityAttitudeFeatureEstimator::estimate(
+    std::int64_t now_utime) const {
+  if (!initialised()) return std::nullopt;
+  const FilterState& s = history_.back().state;
+  state_estimate_t e;
+  e.utime = s.utime;
+  for (int i = 0; i < 3; ++i) {
+    e.v_w[i] = s.x.v_w[i];
+    e.omega_b[i] = s.omega_b[i];
+    e.gyro_bias[i] = s.x.gyro_bias[i];
+    e.accel_bias[i] = s.x.accel_bias[i];
+    e.sigma_v_w[i] = std::sqrt(std::max(s.P(kEv + i, kEv + i), 0.0));
+    e.sigma_att[i] = std::sqrt(std::max(s.P(kEtheta + i, kEtheta + i), 0.0));
+  }
+  model::toWxyz(s.x.q_wb, e.q_wb);
+  const double ref_s = 1e-6 * static_cast<double>(std::max(now_utime, s.utime));
+  if (s.x.has_feature) {
+    model::toWxyz(s.x.q_cl, e.q_cl);
+    e.distance = s.x.d;
+    e.feature_age_s = ref_s - 1e-6 * static_cast<double>(s.last_fused_image_utime);
+    e.feature_valid = e.feature_age_s <= params().feature_lost_age_s;
+    const Eigen::Matrix2d Pbb = s.P.block<2, 2>(kEbeta, kEbeta);
+    const double tr = Pbb.trace();
+    const double lmax = 0.5 * tr + std::sqrt(std::max(0.25 * tr * tr - Pbb.determinant(), 0.0));
+    e.sigma_bearing = std::sqrt(std::max(lmax, 0.0));
+    e.sigma_distance = std::sqrt(std::max(s.P(kEd, kEd), 0.0));
+  } else {
+    // No feature: identity bearing, zero distance, infinite-like uncertainty; feature_valid false.
+    model::toWxyz(Quat::Identity(), e.q_cl);
+    e.distance = 0.0;
+    e.feature_age_s = s.last_fused_image_utime > 0
+                          ? ref_s - 1e-6 * static_cast<double>(s.last_fused_image_utime)
+                          : kNoFeatureAgeS;
+    e.feature_valid = false;
+    e.sigma_bearing = M_PI;
+    e.sigma_distance = 1e6;
+  }
+  e.flags = flags(now_utime);
+  return e;
+}
+
+}  // namespace pcvpc::estimator

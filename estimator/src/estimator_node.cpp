@@ -1,0 +1,74 @@
+#include "pcvpc/estimator/estimator_node.hpp"
+
+#include <cmath>
+
+#include "pcvpc/transport/channels.hpp"
+
+namespace pcvpc::estimator {
+
+EstimatorNode::EstimatorNode(const EstimatorParams& params) : estimator_(params) {}
+
+std::vector<std::string> EstimatorNode::inputChannels() const {
+  return {transport::kImu, transport::kVelocity, transport::kHeading, transport::kTag};
+}
+
+void EstimatorNode::receive(const std::string& channel, const void* data, int size,
+                            std::int64_t /*now_utime*/, transport::Publisher& /*out*/) {
+  if (channel == transport::kImu) {
+    if (auto m = transport::decodeChecked<imu_t>(data, size, &decode_counters_)) {
+      estimator_.onImu(*m);
+    }
+  } else if (channel == transport::kVelocity) {
+    if (auto m = transport::decodeChecked<velocity_t>(data, size, &decode_counters_)) {
+      estimator_.onVelocity(*m);
+    }
+  } else if (channel == transport::kHeading) {
+    if (auto m = transport::decodeChecked<heading_t>(data, size, &decode_counters_)) {
+      estimator_.onHeading(*m);
+    }
+  } else if (channel == transport::kTag) {
+    if (auto m = transport::decodeChecked<tag_detection_t>(data, size, &decode_counters_)) {
+      estimator_.onTag(*m);
+    }
+  } else {
+    ++decode_counters_.dropped_invalid;  // not one of our channels
+  }
+  refreshCounters();
+}
+
+void EstimatorNode::refreshCounters() {
+  const transport::InputCounters& e = estimator_.counters();
+  counters_.received = e.received;
+  counters_.dropped_decode = decode_counters_.dropped_decode + e.dropped_decode;
+  counters_.dropped_nonfinite = decode_counters_.dropped_nonfinite + e.dropped_nonfinite;
+  counters_.dropped_order = e.dropped_order;
+  counters_.dropped_invalid = decode_counters_.dropped_invalid + e.dropped_invalid;
+}
+
+std::int64_t EstimatorNode::tickPeriodUs() const {
+  return static_cast<std::int64_t>(std::llround(1e6 / estimator_.params().publish_rate_hz));
+}
+
+state_estimate_t EstimatorNode::makeEstimate(std::int64_t now_utime) const {
+  if (auto e = estimator_.estimate(now_utime)) return *e;
+  state_estimate_t e{};
+  e.utime = now_utime;
+  e.q_wb[0] = 1.0;
+  e.q_cl[0] = 1.0;
+  e.feature_valid = false;
+  e.feature_age_s = 0.0;
+  e.sigma_bearing = M_PI;
+  e.sigma_distance = 1e6;
+  for (int i = 0; i < 3; ++i) {
+    e.sigma_v_w[i] = 1e6;
+    e.sigma_att[i] = M_PI;
+  }
+  e.flags = estimator_.flags(now_utime);
+  return e;
+}
+
+void EstimatorNode::tick(std::int64_t now_utime, transport::Publisher& out) {
+  out.publish(transport::kStateEstimate, makeEstimate(now_utime));
+}
+
+}  // namespace pcvpc::estimator

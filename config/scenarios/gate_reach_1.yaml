@@ -1,0 +1,20 @@
+# Gate reaching, paper Table I start 1 (same as the built-in `gate_reach_1`).
+name: gate_reach_1
+duration_s: 20.0
+seed: 1
+initial:
+  p_w: [-2.0, 6.0, 3.0]
+  v_w: [0.0, 0.0, 0.0]
+  yaw_deg: -30.0
+landmark:
+  p_w: [6.0, 0.0, 3.0]
+  q_wl: [0.5, -0.5, 0.5, -0.5]       # tag upright, facing -x_W (the start area)
+mission:
+  type: gate_reach
+  d_star_m: 2.0
+  s_star: [0.0, 0.0]
+bounds:
+  min_altitude_m: 0.3
+  max_distance_m: 40.0
+  max_tilt_deg: 80.0
+  stop_on_failure: true

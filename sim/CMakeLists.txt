@@ -1,0 +1,22 @@
+# Simulator: rigid-body quadrotor with body-rate loop, motors, drag, sensors and a rendered camera
+# (library pcvpc_sim, no LCM inside), and the real-time LCM node pcvpc_sim (src/sim_main.cpp).
+file(GLOB SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(REMOVE_ITEM SIM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/sim_main.cpp)
+add_library(pcvpc_sim ${SIM_SOURCES})
+target_include_directories(pcvpc_sim PUBLIC include)
+target_link_libraries(pcvpc_sim
+  PUBLIC pcvpc_model pcvpc_params pcvpc_transport pcvpc_lcmtypes Eigen3::Eigen
+  PRIVATE apriltag::apriltag apriltag::apriltag-utils ${OpenCV_LIBS})
+target_include_directories(pcvpc_sim PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim_main.cpp)
+  add_executable(pcvpc_sim_node src/sim_main.cpp)
+  set_target_properties(pcvpc_sim_node PROPERTIES OUTPUT_NAME pcvpc_sim)
+  target_link_libraries(pcvpc_sim_node PRIVATE pcvpc_sim pcvpc_transport)
+endif()
+
+file(GLOB SIM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+if(SIM_BENCH_SOURCES)
+  pcvpc_add_bench_source(${SIM_BENCH_SOURCES})
+  pcvpc_add_bench_libs(pcvpc_sim)
+endif()

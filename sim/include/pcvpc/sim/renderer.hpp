@@ -1,0 +1,168 @@
+#pragma once
+/// @file
+/// Camera image renderer of the simulator (DESIGN §6): ground/sky split at the horizon, the square
+/// gate frame and the AprilTag at the landmark, seen through the camera model (pinhole +
+/// plumb-bob).
+///
+/// **Landmark frame L** (DESIGN §2 only fixes "origin at the tag centre"; defined here, used by the
+/// whole stack):
+///   - origin at the tag centre; x_L and y_L lie in the tag plane, z_L is the plane normal;
+///   - seen by a viewer facing the printed side with the tag upright, x_L points to the right and
+///     y_L points down (the bitmap's column and row directions); z_L = x_L × y_L points INTO the
+///     tag, away from that viewer, so the printed side faces -z_L;
+///   - the tag corners in AprilTag's detection order are, in L (s = black-border edge
+///   `tag_size_m`):
+///     (-s/2, +s/2, 0), (+s/2, +s/2, 0), (+s/2, -s/2, 0), (-s/2, -s/2, 0) — exactly OpenCV's
+///     SOLVEPNP_IPPE_SQUARE object points, so the PnP rotation/translation of the tag are
+///     q_cl-frame = q_c L and p_c^{L} directly (and AprilTag's own pose, whose tag frame is the
+///     same);
+///   - default q_wl = (0.5, -0.5, 0.5, -0.5) (w, x, y, z): x_L = -y_W, y_L = -z_W, z_L = +x_W, i.e.
+///     the tag stands upright and faces the start area (-x_W). It equals the default camera mount
+///     q_bc, so a level camera with yaw 0 looking at it has C ≡ L up to translation.
+///
+/// The gate frame is a square of outer edge `gate_outer_m` with bars `gate_bar_m` wide, in the tag
+/// plane and centred on the tag. The tag bitmap (AprilTag library, `apriltag_to_image`) includes
+/// the white border outside the black border: for tag36h11 it is 10×10 cells of which the central
+/// 8×8 form the black-border square of edge `tag_size_m`, so one cell is tag_size_m / 8 and the
+/// bitmap spans 1.25 · tag_size_m. The gate opening between the tag board and the gate bars is
+/// see-through. The back of the tag board (seen from +z_L) is a plain grey.
+///
+/// Geometry: pixel (u, v) has its centre at integer coordinates (OpenCV/AprilTag convention); the
+/// image covers [-0.5, W-0.5] × [-0.5, H-0.5]. Every pixel is an inverse map: its footprint (four
+/// corners, precomputed once through the undistortion of the camera model) is cast onto the ground
+/// and landmark planes; pixels whose footprint lies in one constant-colour region take that colour,
+/// the others (edges) are supersampled with a 21-point Fibonacci lattice (area anti-aliasing). With
+/// distortion the same inverse map is exact for the distorted camera; pixels the distortion
+/// polynomial cannot reach (strong barrel folds over beyond its maximum radius) are black. Only
+/// points with camera depth z_C > near_plane_m are drawn (nothing from behind the camera). The
+/// landmark is always drawn over the ground/sky (it never hides behind the ground).
+///
+/// Not thread-safe (per-frame scratch buffers); use one renderer per thread.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pcvpc/image_t.hpp"
+#include "pcvpc/model/camera.hpp"
+#include "pcvpc/model/quaternion.hpp"
+
+namespace pcvpc::params {
+class ParamReader;
+}
+
+namespace pcvpc::sim {
+
+using model::Quat;
+using model::Vec2;
+using model::Vec3;
+
+/// Scene appearance and image formation. Grey levels are scene radiance in digital numbers (DN)
+/// before exposure: pixel = clamp(round(exposure_gain · level + exposure_offset_dn + noise)).
+struct RenderParams {
+  std::string tag_family = "tag36h11";  ///< tag36h11, tag25h9, tag16h5 or tagStandard41h12
+  int tag_id = 0;                       ///< tag id in the family [-]
+  double tag_size_m = 1.0;              ///< black-border edge of the tag (AprilTag's tagsize) [m]
+  double gate_outer_m = 2.0;            ///< outer edge of the square gate frame; 0 = no gate [m]
+  double gate_bar_m = 0.2;              ///< width of the gate bars [m]
+
+  double sky_level_dn = 200.0;        ///< sky radiance [DN]
+  double ground_level_dn = 90.0;      ///< ground radiance [DN]
+  double gate_level_dn = 60.0;        ///< gate bars [DN]
+  double tag_black_level_dn = 20.0;   ///< black tag cells [DN]
+  double tag_white_level_dn = 240.0;  ///< white tag cells [DN]
+  double tag_back_level_dn = 150.0;   ///< back side of the tag board [DN]
+
+  double exposure_gain = 1.0;       ///< multiplies every level [-]
+  double exposure_offset_dn = 0.0;  ///< added after the gain [DN]
+  double noise_sigma_dn = 0.0;      ///< additive Gaussian pixel noise, 1-sigma [DN]; 0 = off
+  double blur_sigma_px = 0.0;       ///< Gaussian optical blur, 1-sigma [px]; 0 = off
+  double near_plane_m = 0.05;       ///< nothing closer than this camera depth is drawn [m]
+
+  void load(params::ParamReader& r);
+};
+
+/// Per-frame switches (fault injection).
+struct RenderOptions {
+  bool draw_landmark = true;     ///< false: gate and tag not drawn (occlusion)
+  bool blank = false;            ///< true: the whole frame is black (lens covered / camera fault)
+  std::uint64_t noise_seed = 0;  ///< seed of this frame's pixel noise (deterministic)
+};
+
+/// Camera pose in W from the body pose and the camera mount: p_wc = p_wb + R_wb p_cb_b,
+/// q_wc = q_wb ⊗ q_bc.
+void cameraPoseFromBody(const Vec3& p_wb, const Quat& q_wb, const model::CameraMount& mount,
+                        Vec3* p_wc, Quat* q_wc);
+
+/// Tag corners in L, AprilTag detection order (= SOLVEPNP_IPPE_SQUARE object points) [m].
+std::array<Vec3, 4> tagCornersInL(double tag_size_m);
+/// Corners of a square of edge `edge_m` centred in the tag plane, same order as tagCornersInL.
+std::array<Vec3, 4> squareCornersInL(double edge_m);
+
+class SceneRenderer {
+ public:
+  /// Throws std::invalid_argument for an unknown family, an id outside the family or a gate that
+  /// does not fit its bars (2 · gate_bar_m > gate_outer_m).
+  explicit SceneRenderer(const model::CameraIntrinsics& intrinsics = model::CameraIntrinsics(),
+                         const RenderParams& params = RenderParams());
+  ~SceneRenderer();
+  SceneRenderer(const SceneRenderer&) = delete;
+  SceneRenderer& operator=(const SceneRenderer&) = delete;
+
+  const RenderParams& params() const { return p_; }
+  const model::PinholeCamera& camera() const { return camera_; }
+
+  /// Renders the frame seen by a camera at (p_wc, q_wc) [m, C -> W] with the landmark at
+  /// (p_wl, q_wl) [m, L -> W] into `img`: fills width, height, stride (= width), format "mono8",
+  /// intrinsics, distortion, size and data; leaves utime and seq untouched.
+  void render(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl, const Quat& q_wl, image_t* img,
+              const RenderOptions& options = RenderOptions());
+  /// Convenience overload returning a new message (utime = seq = 0).
+  image_t render(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl, const Quat& q_wl,
+                 const RenderOptions& options = RenderOptions());
+
+  /// True projected tag corners (distorted pixels, AprilTag order). Returns false when a corner is
+  /// not in front of the camera (z_C <= near_plane_m); corners outside the image are still given.
+  bool tagCornersPx(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl, const Quat& q_wl,
+                    std::array<Vec2, 4>* corners_px) const;
+  /// Projected tag centre [px]; false when behind the near plane.
+  bool tagCenterPx(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl, const Quat& q_wl,
+                   Vec2* center_px) const;
+  /// Outer and inner gate corners (same order as the tag corners) [px]; false when any of them is
+  /// behind the near plane or there is no gate.
+  bool gateCornersPx(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl, const Quat& q_wl,
+                     std::array<Vec2, 4>* outer_px, std::array<Vec2, 4>* inner_px) const;
+  /// True when all four tag corners are in front of the camera and inside the image.
+  bool tagInView(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl, const Quat& q_wl) const;
+
+  /// Number of tag bitmap cells per side (10 for tag36h11) and of black-border cells (8).
+  int bitmapCells() const { return cells_; }
+  int borderCells() const { return border_cells_; }
+
+ private:
+  bool projectL(const Vec3& p_L, const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl,
+                const Quat& q_wl, Vec2* px) const;
+
+  model::CameraIntrinsics k_;
+  model::PinholeCamera camera_;
+  RenderParams p_;
+  int width_ = 0, height_ = 0;
+  int cells_ = 0, border_cells_ = 0;
+  std::vector<float> bitmap_;  // cells_ × cells_ radiance, row-major (row = +y_L)
+
+  // Undistorted normalised coordinates of the pixel-corner grid (W+1)×(H+1), corner (i, j) at
+  // pixel coordinates (i - 0.5, j - 0.5).
+  std::vector<float> grid_x_, grid_y_;
+  // Tiles of kTile×kTile pixels with the normalised bounding box of their corner-grid points.
+  struct Tile {
+    int u0, v0, u1, v1;            // pixel range [u0, u1) × [v0, v1)
+    float xmin, xmax, ymin, ymax;  // normalised bbox
+  };
+  std::vector<Tile> tiles_;
+  std::vector<int> dead_pixels_;  // pixels the distortion model cannot reach (rendered black)
+  std::vector<float> frame_;      // W × H radiance scratch
+  std::vector<float> noise_;      // Gaussian table (unit sigma)
+};
+
+}  // namespace pcvpc::sim

@@ -1,0 +1,117 @@
+// pcvpc_sim: the simulator in real time over LCM. Publishes IMU, VELOCITY, HEADING, CAMERA,
+// SIM_STATUS, NODE_HEALTH (and SIM_TRUTH, optionally on its own LCM URL) at wall-clock pace with
+// utime = CLOCK_REALTIME at start + simulated time; subscribes CONTROL. Exits when the scenario
+// ends: 0 finished (or stopped by SIGINT/SIGTERM), 3 failed, 2 bad config/scenario, 1 LCM error.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <iostream>
+
+#include "pcvpc/params/params.hpp"
+#include "pcvpc/sim/simulator.hpp"
+#include "pcvpc/sim/truth_channel.hpp"
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/lcm_binding.hpp"
+
+namespace {
+
+/// Sends SIM_TRUTH to its own LCM instance, everything else to the main one.
+class RoutingPublisher : public pcvpc::transport::Publisher {
+ public:
+  RoutingPublisher(lcm::LCM* main, lcm::LCM* truth) : main_(main), truth_(truth) {}
+  void publishRaw(const std::string& channel, const void* data, int size) override {
+    lcm::LCM* l = channel == pcvpc::sim::kSimTruth ? truth_ : main_;
+    l->publish(channel, data, static_cast<unsigned int>(size));
+  }
+
+ private:
+  lcm::LCM* main_;
+  lcm::LCM* truth_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"pcvpc_sim: quadrotor simulator (rate loop, sensors, rendered camera) over LCM"};
+  std::string lcm_url, truth_url, config, scenario_arg = "gate_reach_3";
+  double speed = 8.0;
+  int passes = 1;
+  std::int64_t seed = -1;
+  bool no_camera = false;
+  app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or udpm ttl=0)");
+  app.add_option("--truth-lcm-url", truth_url, "LCM URL for SIM_TRUTH (default: --lcm-url)");
+  app.add_option("--config", config, "simulator params YAML (config/sim.yaml)");
+  app.add_option(
+         "--scenario", scenario_arg,
+         "built-in name (gate_reach_1..5, quarter_circle, circle_fixed_heading) or a YAML file")
+      ->capture_default_str();
+  app.add_option("--speed", speed, "peak speed of trajectory scenarios [m/s]")
+      ->capture_default_str();
+  app.add_option("--passes", passes, "passes of trajectory scenarios")->capture_default_str();
+  app.add_option("--seed", seed, "override the scenario's noise seed (>= 0)");
+  app.add_flag("--no-camera", no_camera, "do not render CAMERA frames");
+  CLI11_PARSE(app, argc, argv);
+
+  return pcvpc::params::runOrExit2([&]() -> int {
+    namespace sim = pcvpc::sim;
+    namespace tr = pcvpc::transport;
+    const auto params = pcvpc::params::loadParams<sim::SimParams>(config);
+    sim::Scenario scenario;
+    try {
+      scenario = sim::loadScenario(scenario_arg, speed, passes);
+    } catch (const std::invalid_argument& e) {  // unknown built-in name: a config error too
+      throw pcvpc::params::ConfigError(std::string("--scenario: ") + e.what());
+    }
+    if (seed >= 0) scenario.seed = seed;
+
+    const std::string url = tr::resolveLcmUrl(lcm_url);
+    lcm::LCM lcm(url);
+    if (!lcm.good()) {
+      std::cerr << "sim: cannot open LCM at " << url << std::endl;
+      return 1;
+    }
+    std::unique_ptr<lcm::LCM> truth_lcm;
+    if (!truth_url.empty() && truth_url != url) {
+      truth_lcm = std::make_unique<lcm::LCM>(truth_url);
+      if (!truth_lcm->good()) {
+        std::cerr << "sim: cannot open truth LCM at " << truth_url << std::endl;
+        return 1;
+      }
+    }
+    RoutingPublisher pub(&lcm, truth_lcm ? truth_lcm.get() : &lcm);
+
+    // Simulated time runs with the monotonic clock from the CLOCK_REALTIME origin.
+    const std::int64_t start = tr::wallUtime();
+    const auto t0 = std::chrono::steady_clock::now();
+    auto simNow = [&] {
+      return start + std::chrono::duration_cast<std::chrono::microseconds>(
+                         std::chrono::steady_clock::now() - t0)
+                         .count();
+    };
+    sim::Simulator simulator(params, scenario, start);
+    simulator.setCameraEnabled(!no_camera);
+
+    tr::LcmSubscriptions subs(&lcm);
+    subs.subscribe(tr::kControl, [&](const void* data, int size, std::int64_t) {
+      simulator.receiveControl(data, size, simNow());
+    });
+    const volatile bool& stop = tr::installStopFlag();
+    std::cerr << "sim: scenario '" << scenario.name << "' (" << scenario.duration_s << " s, seed "
+              << scenario.seed << ") on " << url << std::endl;
+    while (!stop && !simulator.done()) {
+      if (lcm.handleTimeout(1) < 0 && !stop) {
+        std::cerr << "sim: LCM failure" << std::endl;
+        return 1;
+      }
+      simulator.advanceTo(simNow(), pub);
+    }
+    const auto st = simulator.status();
+    std::cerr << "sim: "
+              << (stop                                            ? "stopped"
+                  : st.state == pcvpc::sim_status_t::STATE_FAILED ? "FAILED"
+                                                                  : "finished")
+              << (st.reason.empty() ? "" : ": " + st.reason) << "; commands rejected "
+              << st.commands_rejected << std::endl;
+    return st.state == pcvpc::sim_status_t::STATE_FAILED ? 3 : 0;
+  });
+}

@@ -1,0 +1,269 @@
+// Scenarios (built-ins vs the paper, YAML files, validation) and CONTROL handling (hold, rejection,
+// timeout failsafe, status).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "pcvpc/model/trajectory.hpp"
+#include "pcvpc/params/params.hpp"
+#include "pcvpc/transport/channels.hpp"
+#include "sim_test_util.hpp"
+
+namespace pcvpc::sim {
+namespace {
+
+using transport::RecordingPublisher;
+
+double yawDeg(const Quat& q) { return model::yawOf(q) * 180.0 / M_PI; }
+
+TEST(Scenario, GateReachingStartsAreThePapersTableI) {
+  const double y[] = {6, 3, 0, -3, -6};
+  const double yaw[] = {-30, -15, 0, 15, 30};
+  for (int i = 0; i < 5; ++i) {
+    const Scenario s = builtinScenario("gate_reach_" + std::to_string(i + 1));
+    EXPECT_LT((s.initial.p_w - Vec3(-2, y[i], 3)).norm(), 1e-12);
+    EXPECT_NEAR(yawDeg(s.initial.q_wb), yaw[i], 1e-9);
+    EXPECT_EQ(s.initial.v_w.norm(), 0.0);
+    EXPECT_LT((s.landmark.p_w - Vec3(6, 0, 3)).norm(), 1e-12);
+    EXPECT_EQ(s.mission.type, "gate_reach");
+    EXPECT_EQ(s.mission.d_star_m, 2.0);
+    // Each start faces the gate within 10°: the paper's headings point at the landmark.
+    const Vec3 to = s.landmark.p_w - s.initial.p_w;
+    EXPECT_NEAR(yaw[i], std::atan2(to.y(), to.x()) * 180.0 / M_PI, 10.0);
+  }
+  EXPECT_THROW(builtinScenario("gate_reach_6"), std::invalid_argument);
+  EXPECT_THROW(builtinScenario("nope"), std::invalid_argument);
+}
+
+TEST(Scenario, QuarterCircleStartsAtRestAtTheArcStartFacingTheCentre) {
+  for (double v : {1.0, 8.0, 10.0}) {
+    const Scenario s = builtinScenario("quarter_circle", v, 3);
+    const model::ArcTrajectory traj(model::quarterCircleSpec(v, 3));
+    const Vec3 expect = Vec3(6, 0, 3) + 8.0 * Vec3(std::cos(0.75 * M_PI), std::sin(0.75 * M_PI), 0);
+    EXPECT_LT((s.initial.p_w - expect).norm(), 1e-9);
+    EXPECT_NEAR(yawDeg(s.initial.q_wb), -45.0, 1e-9);  // towards (6, 0, 3)
+    EXPECT_EQ(s.initial.v_w.norm(), 0.0);
+    EXPECT_NEAR(s.duration_s, traj.duration() + 2.0, 1e-12);
+    EXPECT_EQ(s.mission.passes, 3);
+    EXPECT_EQ(s.mission.speed_mps, v);
+    ASSERT_NE(s.mission.trajectory(), nullptr);
+  }
+  const Scenario c = builtinScenario("circle_fixed_heading", 2.0);
+  EXPECT_LT((c.initial.p_w - Vec3(-4, 0, 3)).norm(), 1e-9);
+  EXPECT_NEAR(yawDeg(c.initial.q_wb), 0.0, 1e-9);
+}
+
+TEST(Scenario, ExampleYamlFilesLoadAndMatchTheBuiltins) {
+  const std::string dir = std::string(PCVPC_SOURCE_DIR) + "/config/scenarios";
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(loadScenario(e.path().string())) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 3);
+  const Scenario a = loadScenario(dir + "/gate_reach_1.yaml");
+  const Scenario b = builtinScenario("gate_reach_1");
+  EXPECT_LT((a.initial.p_w - b.initial.p_w).norm(), 1e-12);
+  EXPECT_NEAR(yawDeg(a.initial.q_wb), yawDeg(b.initial.q_wb), 1e-9);
+  EXPECT_EQ(a.duration_s, b.duration_s);
+  EXPECT_EQ(a.seed, b.seed);
+  const Scenario q = loadScenario(dir + "/quarter_circle_8mps.yaml");
+  const Scenario qb = builtinScenario("quarter_circle", 8.0, 3);
+  EXPECT_LT((q.initial.p_w - qb.initial.p_w).norm(), 1e-5);
+  EXPECT_NEAR(yawDeg(q.initial.q_wb), yawDeg(qb.initial.q_wb), 1e-9);
+  EXPECT_NEAR(q.duration_s, qb.duration_s, 0.01);
+  EXPECT_EQ(q.mission.passes, 3);
+  const Scenario f = loadScenario(dir + "/gate_reach_3_faults.yaml");
+  EXPECT_EQ(f.faults.occlusions.size(), 2u);
+  EXPECT_EQ(f.faults.dropouts.size(), 1u);
+  EXPECT_EQ(f.faults.occlusions[1].mode, "blank");
+}
+
+TEST(Scenario, ConfigSimYamlHoldsTheDefaults) {
+  const SimParams f =
+      params::loadParams<SimParams>(std::string(PCVPC_SOURCE_DIR) + "/config/sim.yaml");
+  const SimParams d;
+  EXPECT_EQ(f.physics_hz, d.physics_hz);
+  EXPECT_EQ(f.vehicle.mass_kg, d.vehicle.mass_kg);
+  EXPECT_EQ(f.vehicle.inertia_kg_m2, d.vehicle.inertia_kg_m2);
+  EXPECT_EQ(f.motors.tau_down_s, d.motors.tau_down_s);
+  EXPECT_EQ(f.rate_control.p_1_s, d.rate_control.p_1_s);
+  EXPECT_EQ(f.sensors.gyro_noise_density_rad_s_sqrt_hz, d.sensors.gyro_noise_density_rad_s_sqrt_hz);
+  EXPECT_EQ(f.sensors.accel_random_walk_m_s3_sqrt_hz, d.sensors.accel_random_walk_m_s3_sqrt_hz);
+  EXPECT_EQ(f.camera.fx_px, d.camera.fx_px);
+  EXPECT_EQ(f.camera_mount.p_cb_b, d.camera_mount.p_cb_b);
+  EXPECT_EQ(f.render.gate_bar_m, d.render.gate_bar_m);
+  EXPECT_EQ(f.command.timeout_s, d.command.timeout_s);
+}
+
+std::string configErrorOf(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const params::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scenario, InvalidFilesNameTheKeyAndTheRange) {
+  auto scen = [](const std::string& y) {
+    return [y] { params::loadParamsFromString<Scenario>(y, "s.yaml"); };
+  };
+  std::string e = configErrorOf(scen("bounds: {min_altitude_m: -1}\n"));
+  EXPECT_NE(e.find("bounds.min_altitude_m"), std::string::npos) << e;
+  EXPECT_NE(e.find("s.yaml"), std::string::npos) << e;
+  EXPECT_NE(configErrorOf(scen("initial: {yaw_deg: 10, q_wb: [1, 0, 0, 0]}\n")).find("yaw_deg"),
+            std::string::npos);
+  EXPECT_NE(configErrorOf(scen("faults: {dropouts: [{stream: lidar, t0_s: 1, t1_s: 2}]}\n"))
+                .find("stream"),
+            std::string::npos);
+  EXPECT_NE(configErrorOf(scen("faults: {occlusions: [{t0_s: 3, t1_s: 2}]}\n")).find("t1_s"),
+            std::string::npos);
+  EXPECT_NE(configErrorOf(scen("duration_s: .nan\n")).find("duration_s"), std::string::npos);
+  EXPECT_NE(configErrorOf(scen("unknown_key: 1\n")).find("unknown_key"), std::string::npos);
+  auto par = [](const std::string& y) {
+    return [y] { params::loadParamsFromString<SimParams>(y, "p.yaml"); };
+  };
+  EXPECT_NE(configErrorOf(par("physics_hz: 3000\n")).find("physics_hz"), std::string::npos);
+  EXPECT_NE(configErrorOf(par("physics_hz: 100\n")).find("physics_hz"), std::string::npos);
+  EXPECT_NE(configErrorOf(par("motors: {tau_up_s: 0}\n")).find("motors.tau_up_s"),
+            std::string::npos);
+  EXPECT_NE(configErrorOf(par("sensors: {truth_hz: 50}\n")).find("sensors.truth_hz"),
+            std::string::npos);
+  EXPECT_NE(configErrorOf(par("motors: {max_thrust_n: 3}\n")).find("max_thrust_n"),
+            std::string::npos);
+  EXPECT_THROW(loadScenario("/nonexistent/scenario.yaml"), params::ConfigError);
+}
+
+// ------------------------------------------------------------------ commands
+
+TEST(Commands, LastValidCommandIsHeldBetweenMessages) {
+  Simulator sim(test::quietParams(), test::hoverScenario(), test::kStart);
+  sim.setCameraEnabled(false);
+  RecordingPublisher out;
+  ASSERT_TRUE(sim.applyControl(test::command(test::kStart, 9.81, Vec3(0.5, 0, 0)), test::kStart));
+  sim.advanceTo(test::kStart + 190000, out);  // 0.19 s, below the 0.2 s timeout
+  EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kCommand);
+  EXPECT_NEAR(sim.state().omega_b.x(), 0.5, 0.03);
+  sim.advanceTo(test::kStart + 210000, out);  // past the timeout: failsafe
+  EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kFailsafe);
+}
+
+TEST(Commands, BadCommandsAreRejectedCountedAndTheLastValidOneKept) {
+  const SimParams p = test::quietParams();
+  Simulator sim(p, test::hoverScenario(), test::kStart);
+  sim.setCameraEnabled(false);
+  RecordingPublisher out;
+  const std::int64_t t0 = test::kStart;
+  ASSERT_TRUE(sim.applyControl(test::command(t0 + 10, 9.81, Vec3(0.2, 0, 0)), t0));
+  const std::uint8_t garbage[] = {1, 2, 3, 4, 5, 6, 7};
+  EXPECT_FALSE(sim.receiveControl(garbage, sizeof(garbage), t0));
+  EXPECT_FALSE(sim.receiveControl(nullptr, 0, t0));
+  // Encoded but with a NaN thrust / out-of-range values / bad mode / stale utime.
+  std::vector<control_cmd_t> bad = {
+      test::command(t0 + 20, NAN, Vec3::Zero()),     test::command(t0 + 30, 99.0, Vec3::Zero()),
+      test::command(t0 + 40, -1.0, Vec3::Zero()),    test::command(t0 + 50, 9.81, Vec3(0, 40.0, 0)),
+      test::command(t0 + 60, 9.81, Vec3::Zero(), 7), test::command(t0 + 5, 9.81, Vec3::Zero())};
+  bad[0].omega_b[2] = INFINITY;
+  for (const auto& c : bad) {
+    std::vector<std::uint8_t> buf(c.getEncodedSize());
+    c.encode(buf.data(), 0, static_cast<int>(buf.size()));
+    EXPECT_FALSE(sim.receiveControl(buf.data(), static_cast<int>(buf.size()), t0));
+  }
+  // Truncated valid payload.
+  const control_cmd_t ok = test::command(t0 + 70, 9.81, Vec3::Zero());
+  std::vector<std::uint8_t> buf(ok.getEncodedSize());
+  ok.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  EXPECT_FALSE(sim.receiveControl(buf.data(), static_cast<int>(buf.size()) - 3, t0));
+  EXPECT_EQ(sim.status().commands_rejected, 9);
+  EXPECT_EQ(sim.counters().dropped_decode, 3);
+  EXPECT_EQ(sim.counters().dropped_nonfinite, 1);
+  EXPECT_EQ(sim.counters().dropped_invalid, 4);
+  EXPECT_EQ(sim.counters().dropped_order, 1);
+  EXPECT_EQ(sim.counters().received, 1);
+  sim.advanceTo(t0 + 100000, out);
+  EXPECT_NEAR(sim.state().omega_b.x(), 0.2, 0.02);  // still the valid command
+  const auto health = test::decodeAll<node_health_t>(out, transport::kNodeHealth);
+  EXPECT_TRUE(health.empty());  // 1 Hz: none yet
+  sim.advanceTo(t0 + 1000000, out);
+  const auto h = test::decodeAll<node_health_t>(out, transport::kNodeHealth);
+  ASSERT_EQ(h.size(), 1u);
+  EXPECT_EQ(h[0].node, "sim");
+  EXPECT_EQ(h[0].dropped_invalid, 4);
+}
+
+TEST(Commands, TimeoutHoversThenDescendsAndLands) {
+  Scenario sc = test::hoverScenario(12.0);
+  sc.initial.p_w.z() = 2.0;
+  sc.bounds.min_altitude_m = 0.0;
+  const SimParams p = test::quietParams();
+  Simulator sim(p, sc, test::kStart);
+  sim.setCameraEnabled(false);
+  RecordingPublisher out;
+  std::int64_t cmd_t = test::kStart;
+  // 0.5 s of commands rolling the vehicle and climbing, then silence.
+  test::run(sim, 0.5, out, [&](std::int64_t now) {
+    if ((now - test::kStart) % 50000 == 0)
+      sim.applyControl(test::command(cmd_t += 50000, 10.5, Vec3(0.3, 0, 0)), now);
+  });
+  EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kCommand);
+  test::run(sim, 0.3, out);
+  EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kFailsafe);
+  test::run(sim, 1.2, out);  // ~1.5 s into the failsafe hover: level, no vertical speed
+  const double tilt = std::acos((sim.state().q_wb * Vec3::UnitZ()).z());
+  EXPECT_LT(tilt, 0.02);
+  EXPECT_LT(std::fabs(sim.state().v_w.z()), 0.05);
+  test::run(sim, 1.5, out);  // descending at the configured speed
+  EXPECT_NEAR(sim.state().v_w.z(), -p.command.failsafe_descent_mps, 0.05);
+  test::run(sim, 6.0, out);  // lands softly and rests
+  EXPECT_TRUE(sim.state().on_ground);
+  EXPECT_EQ(sim.status().state, +sim_status_t::STATE_RUNNING);
+  // A valid command resumes command following.
+  EXPECT_TRUE(sim.applyControl(test::command(cmd_t += 50000, 12.0, Vec3::Zero()), sim.nowUtime()));
+  EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kCommand);
+}
+
+TEST(Status, FinishesAfterTheDurationAndFailsBelowMinimumAltitude) {
+  {
+    Simulator sim(test::quietParams(), test::hoverScenario(2.0), test::kStart);
+    sim.setCameraEnabled(false);
+    RecordingPublisher out;
+    test::run(sim, 3.0, out, nullptr, 10000);
+    EXPECT_TRUE(sim.done());
+    const auto st = sim.status();
+    EXPECT_EQ(st.state, +sim_status_t::STATE_FINISHED);
+    EXPECT_EQ(st.progress, 1.0);
+    EXPECT_EQ(st.scenario, "gate_reach_3");
+    const auto all = test::decodeAll<sim_status_t>(out, transport::kSimStatus);
+    ASSERT_FALSE(all.empty());
+    EXPECT_EQ(all.back().state, +sim_status_t::STATE_FINISHED);
+    EXPECT_EQ(all.back().utime, test::kStart + 2000000);
+    EXPECT_EQ(all.front().state, +sim_status_t::STATE_RUNNING);
+    EXPECT_NEAR(all.front().progress, 0.05, 1e-9);
+  }
+  {
+    Scenario sc = test::hoverScenario(10.0);
+    sc.initial.p_w.z() = 1.0;
+    Simulator sim(test::quietParams(), sc, test::kStart);
+    sim.setCameraEnabled(false);
+    RecordingPublisher out;
+    std::int64_t cmd_t = test::kStart;
+    test::run(sim, 5.0, out, [&](std::int64_t now) {
+      if ((now - test::kStart) % 50000 == 0)
+        sim.applyControl(test::command(cmd_t += 50000, 8.5, Vec3::Zero()), now);
+    });
+    EXPECT_TRUE(sim.done());
+    const auto st = sim.status();
+    EXPECT_EQ(st.state, +sim_status_t::STATE_FAILED);
+    EXPECT_NE(st.reason.find("min_altitude_m"), std::string::npos) << st.reason;
+    EXPECT_LT(sim.state().p_w.z(), 0.3);
+    EXPECT_GT(sim.state().p_w.z(), 0.28);
+    const auto all = test::decodeAll<sim_status_t>(out, transport::kSimStatus);
+    EXPECT_EQ(all.back().state, +sim_status_t::STATE_FAILED);
+  }
+}
+
+}  // namespace
+}  // namespace pcvpc::sim

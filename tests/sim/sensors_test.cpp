@@ -1,0 +1,306 @@
+// Sensor streams: noise statistics against the configured densities, bias random walk, latency,
+// rates and timestamps, determinism per seed, fault injection.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "pcvpc/heading_t.hpp"
+#include "pcvpc/image_t.hpp"
+#include "pcvpc/imu_t.hpp"
+#include "pcvpc/sim/sensors.hpp"
+#include "pcvpc/sim/truth_channel.hpp"
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/velocity_t.hpp"
+#include "sim_test_util.hpp"
+
+namespace pcvpc::sim {
+namespace {
+
+using transport::RecordingPublisher;
+
+/// Per-axis white-noise sigma from first differences (removes constant signals and biases; the
+/// random walk adds only σ_rw² Δt, negligible here): var(x_{k+1} − x_k) = 2 σ².
+Vec3 sigmaFromDifferences(const std::vector<Vec3>& x) {
+  Vec3 s2 = Vec3::Zero();
+  for (std::size_t i = 1; i < x.size(); ++i) s2 += (x[i] - x[i - 1]).cwiseAbs2();
+  return (s2 / (2.0 * (x.size() - 1))).cwiseSqrt();
+}
+
+TEST(Sensors, ImuNoiseDensityMatchesTheConfiguration) {
+  SimParams p;  // noise on, defaults (ADIS16448)
+  Simulator sim(p, test::hoverScenario(), test::kStart);
+  sim.setCameraEnabled(false);
+  RecordingPublisher out;
+  test::run(sim, 20.0, out, nullptr, 5000);  // hovering before any command: truth is constant
+  const auto imu = test::decodeAll<imu_t>(out, transport::kImu);
+  ASSERT_EQ(imu.size(), 4000u);
+  std::vector<Vec3> g, a;
+  for (const auto& m : imu) {
+    g.emplace_back(m.gyro[0], m.gyro[1], m.gyro[2]);
+    a.emplace_back(m.accel[0], m.accel[1], m.accel[2]);
+  }
+  const Vec3 gd = sigmaFromDifferences(g) / std::sqrt(p.sensors.imu_hz);
+  const Vec3 ad = sigmaFromDifferences(a) / std::sqrt(p.sensors.imu_hz);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(gd[i], p.sensors.gyro_noise_density_rad_s_sqrt_hz,
+                0.1 * p.sensors.gyro_noise_density_rad_s_sqrt_hz);
+    EXPECT_NEAR(ad[i], p.sensors.accel_noise_density_m_s2_sqrt_hz,
+                0.1 * p.sensors.accel_noise_density_m_s2_sqrt_hz);
+  }
+  // Hover reads +g along z_B (plus bias and noise).
+  double az = 0;
+  for (const auto& v : a) az += v.z();
+  EXPECT_NEAR(az / a.size(), 9.81, 0.2);
+}
+
+TEST(Sensors, BiasRandomWalkGrowsWithTheConfiguredDensity) {
+  // Ensemble of independent IMUs with white noise and turn-on bias off: after T seconds each bias
+  // axis has variance σ_rw² T.
+  ImuErrorModel::Params ip;
+  ip.gyro_noise_density = ip.accel_noise_density = 0.0;
+  const double T = 5.0;
+  const int steps = static_cast<int>(T * ip.rate_hz);
+  double vg = 0, va = 0;
+  const int n = 2000;
+  for (int k = 0; k < n; ++k) {
+    ImuErrorModel m(ip, streamSeed(k, kStreamImu));
+    Vec3 g, a;
+    for (int i = 0; i < steps; ++i) {
+      g.setZero();
+      a.setZero();
+      m.apply(&g, &a);
+    }
+    vg += m.gyroBias().squaredNorm();
+    va += m.accelBias().squaredNorm();
+  }
+  EXPECT_NEAR(std::sqrt(vg / (3 * n)), ip.gyro_random_walk * std::sqrt(T),
+              0.1 * ip.gyro_random_walk * std::sqrt(T));
+  EXPECT_NEAR(std::sqrt(va / (3 * n)), ip.accel_random_walk * std::sqrt(T),
+              0.1 * ip.accel_random_walk * std::sqrt(T));
+}
+
+TEST(Sensors, VelocityAndHeadingSigmaMatchTheConfiguration) {
+  SimParams p;
+  Simulator sim(p, test::hoverScenario(), test::kStart);
+  sim.setCameraEnabled(false);
+  RecordingPublisher out;
+  test::run(sim, 20.0, out, nullptr, 10000);
+  const auto vel = test::decodeAll<velocity_t>(out, transport::kVelocity);
+  const auto head = test::decodeAll<heading_t>(out, transport::kHeading);
+  ASSERT_EQ(vel.size(), 1000u);
+  ASSERT_EQ(head.size(), 1000u);
+  double s2 = 0, h2 = 0;
+  for (const auto& m : vel) {
+    for (int i = 0; i < 3; ++i) s2 += m.v_body[i] * m.v_body[i];  // true velocity is zero
+    EXPECT_EQ(m.sigma, p.sensors.velocity_sigma_mps);
+  }
+  for (const auto& m : head) h2 += m.yaw * m.yaw;  // true yaw is zero
+  EXPECT_NEAR(std::sqrt(s2 / (3.0 * vel.size())), p.sensors.velocity_sigma_mps,
+              0.1 * p.sensors.velocity_sigma_mps);
+  const double sh = p.sensors.heading_sigma_deg * M_PI / 180.0;
+  EXPECT_NEAR(std::sqrt(h2 / head.size()), sh, 0.1 * sh);
+  EXPECT_NEAR(head[0].sigma, sh, 1e-15);
+}
+
+TEST(Sensors, BodyVelocityIsTheWorldVelocityRotatedIntoTheBody) {
+  Scenario sc = test::hoverScenario(2.0);
+  sc.initial.v_w = Vec3(1.0, 2.0, 0.0);
+  sc.initial.q_wb = Quat(Eigen::AngleAxisd(0.6, Vec3::UnitZ()));
+  Simulator sim(test::quietParams(), sc, test::kStart);
+  sim.setCameraEnabled(false);
+  RecordingPublisher out;
+  sim.advanceTo(test::kStart + 20000, out);  // first VELOCITY sample
+  const auto vel = test::decodeAll<velocity_t>(out, transport::kVelocity);
+  ASSERT_EQ(vel.size(), 1u);
+  const Vec3 expect = sim.state().q_wb.conjugate() * sim.state().v_w;
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(vel[0].v_body[i], expect[i], 1e-12);
+  const auto head = test::decodeAll<heading_t>(out, transport::kHeading);
+  ASSERT_EQ(head.size(), 1u);
+  EXPECT_NEAR(head[0].yaw, model::yawOf(sim.state().q_wb), 1e-12);
+}
+
+TEST(Sensors, StreamsHaveTheirRatesAndLatenciesAndTimestamps) {
+  SimParams p = test::quietParams();
+  p.sensors.imu_latency_s = 0.003;
+  p.sensors.velocity_latency_s = 0.021;
+  p.sensors.camera_latency_s = 0.040;
+  Simulator sim(p, test::hoverScenario(), test::kStart);
+  // Record the advanceTo() target at which each message appeared.
+  std::vector<std::pair<std::string, std::int64_t>> seen;  // channel, delivery window end
+  std::vector<std::int64_t> utimes;
+  std::int64_t window_end = 0;
+  transport::CallbackPublisher cb([&](const std::string& ch, const void* data, int size) {
+    std::int64_t utime = 0;
+    if (ch == transport::kImu) {
+      imu_t m;
+      m.decode(data, 0, size);
+      utime = m.utime;
+    } else if (ch == transport::kVelocity) {
+      velocity_t m;
+      m.decode(data, 0, size);
+      utime = m.utime;
+    } else if (ch == transport::kCamera) {
+      image_t m;
+      m.decode(data, 0, size);
+      utime = m.utime;
+    } else {
+      return;
+    }
+    seen.emplace_back(ch, window_end);
+    utimes.push_back(utime);
+  });
+  for (std::int64_t t = test::kStart + 1000; t <= test::kStart + 1000000; t += 1000) {
+    window_end = t;
+    sim.advanceTo(t, cb);
+  }
+  std::map<std::string, int> count;
+  std::vector<std::int64_t> cam_utimes;
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    const auto& [ch, end] = seen[i];
+    ++count[ch];
+    const std::int64_t latency = ch == transport::kImu        ? 3000
+                                 : ch == transport::kVelocity ? 21000
+                                                              : 40000;
+    EXPECT_EQ(end, utimes[i] + latency) << ch;  // delivered in the 1 ms window of utime + latency
+    if (ch == transport::kCamera) cam_utimes.push_back(utimes[i]);
+  }
+  EXPECT_EQ(count[transport::kImu], 199);      // samples at 5..995 ms (+3 ms) inside 1 s
+  EXPECT_EQ(count[transport::kVelocity], 48);  // 20..960 ms (+21 ms)
+  EXPECT_EQ(count[transport::kCamera], 28);    // exposures 33..933 ms (+40 ms)
+  for (std::size_t k = 0; k < cam_utimes.size(); ++k) {
+    const double nominal = test::kStart + (k + 1) * 1e6 / 30.0;
+    EXPECT_LE(std::fabs(cam_utimes[k] - nominal), 1000.0);  // on the 1 ms physics grid
+  }
+}
+
+/// Full 3 s run with camera, noise (pixel noise too) and a few commands; returns every record.
+RecordingPublisher fullRun(std::int64_t seed) {
+  SimParams p;
+  p.render.noise_sigma_dn = 2.0;
+  Scenario sc = builtinScenario("gate_reach_2");
+  sc.seed = seed;
+  sc.faults.frame_drop_probability = 0.2;
+  Simulator sim(p, sc, test::kStart);
+  RecordingPublisher out;
+  std::int64_t cmd_t = test::kStart;
+  test::run(
+      sim, 3.0, out,
+      [&](std::int64_t now) {
+        if ((now - test::kStart) % 50000 == 0) {
+          sim.applyControl(test::command(cmd_t += 50000, 9.9, Vec3(0.1, -0.05, 0.02)), now);
+        }
+      },
+      2000);
+  return out;
+}
+
+TEST(Determinism, OneSeedGivesByteIdenticalStreamsAnotherSeedDiffers) {
+  const RecordingPublisher a = fullRun(5), b = fullRun(5), c = fullRun(6);
+  ASSERT_EQ(a.records.size(), b.records.size());
+  for (std::size_t i = 0; i < a.records.size(); ++i) {
+    ASSERT_EQ(a.records[i].channel, b.records[i].channel) << i;
+    ASSERT_EQ(a.records[i].data, b.records[i].data) << a.records[i].channel << " #" << i;
+  }
+  // Another seed: every noisy stream differs (and frame drops fall elsewhere).
+  auto first = [](const RecordingPublisher& r, const std::string& ch) {
+    for (const auto& rec : r.records) {
+      if (rec.channel == ch) return rec.data;
+    }
+    return std::vector<std::uint8_t>();
+  };
+  for (const char* ch :
+       {transport::kImu, transport::kVelocity, transport::kHeading, transport::kCamera}) {
+    EXPECT_NE(first(a, ch), first(c, ch)) << ch;
+    EXPECT_FALSE(first(a, ch).empty()) << ch;
+  }
+}
+
+TEST(Faults, DropsOcclusionsAndDropoutsRemoveOrBlankTheRightMessages) {
+  SimParams p = test::quietParams();
+  Scenario sc = test::hoverScenario(3.0);
+  sc.faults.occlusions.push_back({{0.5, 0.7}, "tag"});
+  sc.faults.occlusions.push_back({{1.0, 1.1}, "blank"});
+  sc.faults.dropouts.push_back({{1.5, 2.0}, "velocity"});
+  sc.faults.dropouts.push_back({{2.0, 2.5}, "camera"});
+  Simulator sim(p, sc, test::kStart);
+  RecordingPublisher out;
+  test::run(sim, 3.0, out, nullptr, 10000);
+  const auto imgs = test::decodeAll<image_t>(out, transport::kCamera);
+  const auto vel = test::decodeAll<velocity_t>(out, transport::kVelocity);
+  int tagless = 0, blank = 0;
+  std::int64_t last_seq = -1;
+  std::vector<std::uint8_t> reference;
+  for (const auto& img : imgs) {
+    const double t = (img.utime - test::kStart) / 1e6;
+    EXPECT_FALSE(t >= 2.0 && t < 2.5) << t;  // camera dropout
+    EXPECT_GT(img.seq, last_seq);
+    last_seq = img.seq;
+    int dark = 0;  // tag black cells are 20 DN; the scene without the tag has no pixel below 60
+    for (std::uint8_t v : img.data) dark += v < 40 ? 1 : 0;
+    const bool is_blank =
+        std::all_of(img.data.begin(), img.data.end(), [](std::uint8_t v) { return v == 0; });
+    if (t >= 0.5 && t < 0.7) {
+      EXPECT_EQ(dark, 0) << t;
+      ++tagless;
+    } else if (t >= 1.0 && t < 1.1) {
+      EXPECT_TRUE(is_blank) << t;
+      ++blank;
+    } else {
+      EXPECT_GT(dark, 100) << t;
+    }
+  }
+  EXPECT_EQ(tagless, 6);
+  EXPECT_EQ(blank, 3);
+  EXPECT_EQ(imgs.size(), 90u - 15u);  // 15 frames inside the camera dropout
+  for (const auto& m : vel) {
+    const double t = (m.utime - test::kStart) / 1e6;
+    EXPECT_FALSE(t >= 1.5 && t < 2.0) << t;
+  }
+  EXPECT_EQ(vel.size(), 150u - 25u);
+}
+
+TEST(Truth, BearingDistanceAndInViewFollowFromTheGeometry) {
+  for (double yaw_deg : {0.0, 25.0, 180.0}) {
+    Scenario sc = test::hoverScenario(1.0);
+    sc.initial.q_wb = Quat(Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Vec3::UnitZ()));
+    Simulator sim(test::quietParams(), sc, test::kStart);
+    const truth_t t = sim.truth();
+    const SimParams& p = sim.params();
+    // Camera centre and axes, from the mount written out: forward camera (z_C = x_B, x_C = -y_B).
+    const Eigen::Matrix3d R_wb = sim.state().q_wb.toRotationMatrix();
+    const Vec3 p_wc = sim.state().p_w + R_wb * p.camera_mount.p_cb_b;
+    Eigen::Matrix3d R_bc;
+    R_bc.col(0) = -Vec3::UnitY();
+    R_bc.col(1) = -Vec3::UnitZ();
+    R_bc.col(2) = Vec3::UnitX();
+    const Vec3 p_c = (R_wb * R_bc).transpose() * (sc.landmark.p_w - p_wc);
+    const Vec3 n = model::fromWxyz(t.q_cl) * Vec3::UnitZ();
+    EXPECT_LT((n - p_c.normalized()).norm(), 1e-12);
+    EXPECT_NEAR(t.d_true, p_c.norm(), 1e-12);
+    // Minimal rotation: the rotation axis is perpendicular to e_z.
+    EXPECT_NEAR(t.q_cl[3], 0.0, 1e-12);
+    if (p_c.z() > 0) {
+      EXPECT_NEAR(t.s_true[0], p_c.x() / p_c.z(), 1e-12);
+      EXPECT_NEAR(t.s_true[1], p_c.y() / p_c.z(), 1e-12);
+    }
+    EXPECT_EQ(t.tag_in_view, yaw_deg < 90.0);
+    EXPECT_EQ(t.utime, test::kStart);
+  }
+}
+
+TEST(Truth, PublishedOnItsOwnChannelAtOneHundredHertz) {
+  Simulator sim(test::quietParams(), test::hoverScenario(), test::kStart);
+  sim.setCameraEnabled(false);
+  RecordingPublisher out;
+  test::run(sim, 1.0, out, nullptr, 10000);
+  const auto truth = test::decodeAll<truth_t>(out, kSimTruth);
+  ASSERT_EQ(truth.size(), 100u);
+  EXPECT_EQ(truth[1].utime - truth[0].utime, 10000);
+  const auto status = test::decodeAll<sim_status_t>(out, transport::kSimStatus);
+  EXPECT_EQ(status.size(), 10u);
+  EXPECT_EQ(std::string(kSimTruth), "SIM_TRUTH");
+}
+
+}  // namespace
+}  // namespace pcvpc::sim

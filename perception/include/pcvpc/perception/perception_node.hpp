@@ -1,0 +1,49 @@
+#pragma once
+/// @file
+/// The perception node: CAMERA in, TAG out for every frame, behind the transport::Node interface
+/// used by the LCM process runner, the lockstep runner and log replay.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pcvpc/perception/tag_perception.hpp"
+#include "pcvpc/transport/node.hpp"
+
+namespace pcvpc::perception {
+
+class PerceptionNode : public transport::Node {
+ public:
+  /// Optional clock [us] read after processing to stamp processed_utime (the LCM runner passes
+  /// the wall clock); without it processed_utime = the now_utime handed to receive().
+  using Clock = std::function<std::int64_t()>;
+
+  explicit PerceptionNode(const PerceptionParams& params, Clock processed_clock = nullptr);
+
+  std::string name() const override { return "perception"; }
+  std::vector<std::string> inputChannels() const override;
+  /// Decodes CAMERA with decodeChecked and publishes one TAG. A payload that is not an image_t
+  /// is answered with reason "decode_failed", utime = now_utime and image_seq = -1; a frame with
+  /// NaN/Inf intrinsics with "nonfinite"; a frame whose utime is not after the previous frame's
+  /// with "out_of_order" (not processed). Consumers should only use messages with detected = true.
+  void receive(const std::string& channel, const void* data, int size, std::int64_t now_utime,
+               transport::Publisher& out) override;
+  std::int64_t tickPeriodUs() const override { return 0; }
+  void tick(std::int64_t, transport::Publisher&) override {}
+  /// Decode / non-finite / order drops of this node plus the logic's received / invalid counts.
+  const transport::InputCounters& counters() const override { return counters_; }
+
+  const TagPerception& perception() const { return perception_; }
+
+ private:
+  void syncCounters();
+
+  TagPerception perception_;
+  Clock clock_;
+  transport::InputCounters decode_counters_;  // decodeChecked's own tallies
+  transport::InputCounters counters_;         // merged view
+  transport::MonotonicGate gate_;
+};
+
+}  // namespace pcvpc::perception

@@ -1,0 +1,104 @@
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "pcvpc/params/params.hpp"
+#include "pcvpc/perception/perception_params.hpp"
+
+namespace pcvpc::perception {
+namespace {
+
+using params::ConfigError;
+using params::loadParams;
+using params::loadParamsFromString;
+
+std::string errorOf(const std::string& yaml) {
+  try {
+    loadParamsFromString<PerceptionParams>(yaml, "test.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PerceptionParams, ShippedConfigEqualsTheBuiltInDefaults) {
+  const PerceptionParams d;
+  const auto p =
+      loadParams<PerceptionParams>(std::string(PCVPC_SOURCE_DIR) + "/config/perception.yaml");
+  EXPECT_EQ(p.family, d.family);
+  EXPECT_EQ(p.accepted_ids, d.accepted_ids);
+  EXPECT_EQ(p.tag_size_m, d.tag_size_m);
+  EXPECT_EQ(p.quad_decimate, d.quad_decimate);
+  EXPECT_EQ(p.quad_sigma, d.quad_sigma);
+  EXPECT_EQ(p.nthreads, d.nthreads);
+  EXPECT_EQ(p.refine_edges, d.refine_edges);
+  EXPECT_EQ(p.decode_sharpening, d.decode_sharpening);
+  EXPECT_EQ(p.quad_min_cluster_pixels, d.quad_min_cluster_pixels);
+  EXPECT_EQ(p.quad_min_white_black_diff, d.quad_min_white_black_diff);
+  EXPECT_EQ(p.quad_max_line_fit_mse, d.quad_max_line_fit_mse);
+  EXPECT_EQ(p.min_decision_margin, d.min_decision_margin);
+  EXPECT_EQ(p.max_hamming, d.max_hamming);
+  EXPECT_EQ(p.max_reprojection_error_px, d.max_reprojection_error_px);
+  EXPECT_EQ(p.refine_corners, d.refine_corners);
+  EXPECT_EQ(p.rectify_fallback, d.rectify_fallback);
+  EXPECT_EQ(p.pose_method, d.pose_method);
+  EXPECT_EQ(p.pose_refine_lm, d.pose_refine_lm);
+}
+
+TEST(PerceptionParams, ReadsEveryKey) {
+  const auto p = loadParamsFromString<PerceptionParams>(R"(
+family: tag25h9
+accepted_ids: [3, 7]
+tag_size_m: 0.5
+quad_decimate: 1.5
+quad_sigma: 0.8
+nthreads: 2
+refine_edges: false
+decode_sharpening: 0.5
+quad_min_cluster_pixels: 9
+quad_min_white_black_diff: 12
+quad_max_line_fit_mse: 20
+min_decision_margin: 35
+max_hamming: 0
+max_reprojection_error_px: 1.5
+refine_corners: distorted
+rectify_fallback: false
+pose_method: apriltag
+pose_refine_lm: false
+)");
+  EXPECT_EQ(p.family, "tag25h9");
+  EXPECT_EQ(p.accepted_ids, (std::vector<int>{3, 7}));
+  EXPECT_DOUBLE_EQ(p.tag_size_m, 0.5);
+  EXPECT_DOUBLE_EQ(p.quad_decimate, 1.5);
+  EXPECT_DOUBLE_EQ(p.quad_sigma, 0.8);
+  EXPECT_EQ(p.nthreads, 2);
+  EXPECT_FALSE(p.refine_edges);
+  EXPECT_DOUBLE_EQ(p.decode_sharpening, 0.5);
+  EXPECT_EQ(p.quad_min_cluster_pixels, 9);
+  EXPECT_EQ(p.quad_min_white_black_diff, 12);
+  EXPECT_DOUBLE_EQ(p.quad_max_line_fit_mse, 20);
+  EXPECT_DOUBLE_EQ(p.min_decision_margin, 35);
+  EXPECT_EQ(p.max_hamming, 0);
+  EXPECT_DOUBLE_EQ(p.max_reprojection_error_px, 1.5);
+  EXPECT_EQ(p.refine_corners, "distorted");
+  EXPECT_FALSE(p.rectify_fallback);
+  EXPECT_EQ(p.pose_method, "apriltag");
+  EXPECT_FALSE(p.pose_refine_lm);
+}
+
+TEST(PerceptionParams, BadValuesNameTheFileAndKey) {
+  EXPECT_NE(errorOf("quad_decimate: 0.5").find("quad_decimate"), std::string::npos);
+  EXPECT_NE(errorOf("quad_decimate: 0.5").find("test.yaml"), std::string::npos);
+  EXPECT_NE(errorOf("family: tag99h9").find("family"), std::string::npos);
+  EXPECT_NE(errorOf("pose_method: epnp").find("pose_method"), std::string::npos);
+  EXPECT_NE(errorOf("accepted_ids: [0.5]").find("accepted_ids"), std::string::npos);
+  EXPECT_NE(errorOf("accepted_ids: []").find("accepted_ids"), std::string::npos);
+  EXPECT_NE(errorOf("max_hamming: 3").find("max_hamming"), std::string::npos);
+  EXPECT_NE(errorOf("tag_size_m: .nan").find("tag_size_m"), std::string::npos);
+  EXPECT_NE(errorOf("refine_corners: sometimes").find("refine_corners"), std::string::npos);
+  EXPECT_NE(errorOf("quad_decimat: 2").find("quad_decimat"), std::string::npos);  // unknown key
+  EXPECT_EQ(errorOf("quad_decimate: 3"), "");
+}
+
+}  // namespace
+}  // namespace pcvpc::perception

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   double speed = 8.0;
   int passes = 1;
   std::int64_t seed = -1;
+  double duration_s = 0.0;
   bool no_camera = false;
   app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or udpm ttl=0)");
   app.add_option("--truth-lcm-url", truth_url, "LCM URL for SIM_TRUTH (default: --lcm-url)");
@@ -49,6 +50,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--passes", passes, "passes of trajectory scenarios")->capture_default_str();
   app.add_option("--seed", seed, "override the scenario's noise seed (>= 0)");
+  app.add_option("--duration", duration_s, "override the scenario's duration (0: keep it) [s]")
+      ->check(CLI::Range(0.0, 3600.0));
   app.add_flag("--no-camera", no_camera, "do not render CAMERA frames");
   CLI11_PARSE(app, argc, argv);
 
@@ -63,6 +66,7 @@ int main(int argc, char** argv) {
       throw pcvpc::params::ConfigError(std::string("--scenario: ") + e.what());
     }
     if (seed >= 0) scenario.seed = seed;
+    if (duration_s > 0.0) scenario.duration_s = duration_s;
 
     const std::string url = tr::resolveLcmUrl(lcm_url);
     lcm::LCM lcm(url);

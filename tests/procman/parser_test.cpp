@@ -286,8 +286,9 @@ TEST(ProcmanParser, ShippedPmdFilesParseAndDescribeTheFlightStack) {
   }
   // The sim's scenario and speed come from the launcher, not from the .pmd file.
   const ExecLine sim = parseExecLine(c.commands[c.findCommand("sim")].exec, flyEnv);
-  const std::vector<std::string> tail(sim.argv.end() - 4, sim.argv.end());
-  EXPECT_EQ(tail, (std::vector<std::string>{"--scenario", "quarter_circle", "--speed", "8"}));
+  const std::vector<std::string> tail(sim.argv.end() - 8, sim.argv.end());
+  EXPECT_EQ(tail, (std::vector<std::string>{"--scenario", "quarter_circle", "--speed", "8", "--passes", "1",
+                                            "--duration", "0"}));
   EXPECT_NE(std::find(sim.argv.begin(), sim.argv.end(), "udpm://t"), sim.argv.end());
 
   // The flight logger records the flight network into the run directory.

@@ -1,2 +1,14 @@
 add_executable(pcvpc_lcm_selftest lcm_selftest.cpp)
 target_link_libraries(pcvpc_lcm_selftest PRIVATE pcvpc_transport)
+
+add_executable(pcvpc_lockstep lockstep_main.cpp)
+target_link_libraries(pcvpc_lockstep PRIVATE pcvpc_runner)
+
+add_executable(pcvpc_flight_report flight_report_main.cpp)
+target_link_libraries(pcvpc_flight_report PRIVATE pcvpc_runner)
+
+add_executable(pcvpc_logdump logdump_main.cpp)
+target_link_libraries(pcvpc_logdump PRIVATE pcvpc_runner)
+
+add_executable(pcvpc_mission_config mission_config_main.cpp)
+target_link_libraries(pcvpc_mission_config PRIVATE pcvpc_runner yaml-cpp)

@@ -1,0 +1,25 @@
+# PCVPC controller: the OCP (single shooting, exact sensitivities), NLopt solvers, reference
+# generation, failsafe, and the ControllerNode; pcvpc_controller is the LCM process.
+add_library(pcvpc_controller
+  src/params.cpp
+  src/ocp.cpp
+  src/ocp_solver.cpp
+  src/reference_generator.cpp
+  src/mpc_controller.cpp
+  src/failsafe.cpp
+  src/controller_node.cpp)
+target_include_directories(pcvpc_controller PUBLIC include)
+target_link_libraries(pcvpc_controller PUBLIC pcvpc_model pcvpc_params pcvpc_transport pcvpc_lcmtypes
+  Eigen3::Eigen PRIVATE NLopt::nlopt)
+
+add_executable(pcvpc_controller_main src/controller_main.cpp)
+set_target_properties(pcvpc_controller_main PROPERTIES OUTPUT_NAME pcvpc_controller)
+target_link_libraries(pcvpc_controller_main PRIVATE pcvpc_controller pcvpc_transport)
+
+# Closed-loop flight on the prediction model (header-only harness shared with the tests).
+add_library(pcvpc_controller_model_loop INTERFACE)
+target_include_directories(pcvpc_controller_model_loop INTERFACE bench)
+target_link_libraries(pcvpc_controller_model_loop INTERFACE pcvpc_controller)
+
+pcvpc_add_bench_source(bench/solver_bench.cpp)
+pcvpc_add_bench_libs(pcvpc_controller pcvpc_controller_model_loop)

@@ -1,0 +1,100 @@
+#pragma once
+/// @file
+/// One receding-horizon step of PCVPC without any transport: reference from the mission clock,
+/// warm start by shifting the previous plan in time (hover the first time), one solve, and the
+/// fallback to the shifted previous plan when the solve fails or its iterate violates the FOV
+/// constraint (DESIGN §5).
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "pcvpc/controller/ocp.hpp"
+#include "pcvpc/controller/ocp_solver.hpp"
+#include "pcvpc/controller/params.hpp"
+#include "pcvpc/controller/reference_generator.hpp"
+
+namespace pcvpc::controller {
+
+/// A solved (or fallen-back) plan; u[k] is held on [t_s + k dt, t_s + (k+1) dt), t_s = start_utime.
+struct Plan {
+  bool valid = false;
+  std::int64_t estimate_utime = 0;  ///< estimate the plan was solved from [us]
+  std::int64_t start_utime = 0;     ///< time of node 0 (≥ estimate_utime) [us]
+  int horizon = 0;
+  double dt_s = 0.0;
+  std::array<State, kMaxHorizon + 1> x;  ///< predicted states, x[0] = estimate propagated to start
+  std::array<Input, kMaxHorizon> u;      ///< inputs
+  std::array<Vec2, kMaxHorizon + 1> s_pred;  ///< predicted real-camera image coordinates
+  CostTerms cost;
+  double solve_ms = 0.0;  ///< wall time of the solve [ms] (measurement only)
+  int evaluations = 0;    ///< objective evaluations
+  int status = 0;         ///< mpc_plan_t::STATUS_*
+  int nlopt_code = 0;
+  bool fallback = false;       ///< true when u is the shifted previous plan
+  double max_violation = 0.0;  ///< max FOV constraint value over nodes 1..N (≤ 0 feasible)
+  double min_image_margin = 0.0;
+  std::string message;  ///< solver message when it failed
+};
+
+/// One solve request. The plan starts at start_utime; the estimate (taken at estimate_utime) is
+/// propagated there with the command the vehicle holds meanwhile (playback-delay and latency
+/// compensation: the plan's intervals then coincide with the playback ticks).
+struct SolveRequest {
+  State x_estimate = State::Zero();  ///< [v_w, q_wb, q_cl, d] at estimate_utime
+  Vec3 omega_b = Vec3::Zero();       ///< estimated body rate, seeds the first warm start [rad/s]
+  std::int64_t estimate_utime = 0;   ///< [us]
+  std::int64_t start_utime = 0;      ///< node 0 of the plan, ≥ estimate_utime [us]
+  Input u_held = Input(model::kGravity, 0.0, 0.0, 0.0);  ///< command held until start_utime
+  double mission_time_s = 0.0;                           ///< mission clock at start_utime [s]
+};
+
+class MpcController {
+ public:
+  /// Uses `solver` when given (tests inject doubles), else the one selected by params.solver.
+  explicit MpcController(const ControllerParams& params,
+                         std::unique_ptr<OcpSolver> solver = nullptr);
+
+  /// Solves the request: predicts to start_utime, references from the mission clock, warm start,
+  /// solve, fallback.
+  const Plan& solve(const SolveRequest& request);
+  /// Solves from x0 = [v_w, q_wb, q_cl, d] at estimate_utime (plan starts there), mission time t
+  /// [s]; omega_b (the estimated body rate) only seeds the first warm start.
+  const Plan& solve(const State& x0, const Vec3& omega_b, std::int64_t estimate_utime,
+                    double mission_time_s);
+
+  const Plan& plan() const { return plan_; }
+  const HorizonReference& reference() const { return problem_.reference(); }
+  std::int64_t failures() const { return failures_; }
+  OcpProblem& problem() { return problem_; }
+  const ReferenceGenerator& referenceGenerator() const { return refgen_; }
+  OcpSolver& solver() { return *solver_; }
+  /// Forgets the previous plan: the next solve starts from hover (cold start).
+  void reset() { has_previous_ = false; }
+  /// Cold-start every solve (tests comparing warm and cold starts).
+  void setAlwaysColdStart(bool cold) { always_cold_ = cold; }
+
+  /// The estimate propagated with u over [0, duration_s] (RK4 steps of at most 10 ms).
+  State predict(const State& x, const Input& u, double duration_s) const;
+  /// Inputs of `previous` re-timed to start at utime (linear interpolation of the
+  /// piecewise-constant sequence, the last input repeated past the end); writes 4N values into U.
+  static void shiftInputs(const Plan& previous, std::int64_t utime, Eigen::VectorXd* U);
+
+ private:
+  void hoverWarmStart(const Vec3& omega_b, Eigen::VectorXd* U) const;
+  void fillPlan(const Eigen::VectorXd& U);
+
+  ControllerParams params_;
+  OcpProblem problem_;
+  ReferenceGenerator refgen_;
+  std::unique_ptr<OcpSolver> solver_;
+  Plan plan_;
+  Plan previous_;
+  bool has_previous_ = false;
+  bool always_cold_ = false;
+  std::int64_t failures_ = 0;
+  Eigen::VectorXd u_warm_, u_;
+};
+
+}  // namespace pcvpc::controller

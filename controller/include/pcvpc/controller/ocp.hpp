@@ -1,0 +1,150 @@
+#pragma once
+/// @file
+/// The PCVPC optimal control problem (paper eq. (7)–(12), DESIGN §5) transcribed by single
+/// shooting: the decision variables are the N inputs U = [u_0, …, u_{N-1}] (4N values, u = [c,
+/// ω_b]); the states come from an RK4 rollout x_{k+1} = step(x_k, u_k) from the fixed x_0 (the
+/// estimate).
+///
+///   J(U) = Σ_{k=1..N} w_k ‖r_x(x_k)‖² + Σ_{k=0..N-1} ‖r_u(u_k)‖²,   w_N = terminal_scale
+///   r_x = [ σ √Q_s (s_c* − s*),  √Q_d (d − d*),  √Q_p s_c,  √Q_v (v_w − v*),  √Q_q e_q ]
+///   r_u = [ √R_c (c − c*),  √R_ω (ω_b − ω*) ]
+///   s_c* = [n(q_bc⁻¹ ⊗ q_wb ⊗ q_bc ⊗ q_cl)]_z   rotation-compensated image, eq. (9)
+///   s_c  = [n(q_cl)]_z                            real image, eq. (10)
+///   e_q  = quatErrorVector(q_wb, q*)              sign-safe attitude error, eq. (11)
+///   σ    = d (q_s_scaling: distance), d* (reference_distance) or 1 (none)
+///   FOV at k = 1..N (n = n(q_cl_k)):  n_x − s_max,x n_z ≤ 0,  s_min,x n_z − n_x ≤ 0,
+///                                      n_y − s_max,y n_z ≤ 0,  s_min,y n_z − n_y ≤ 0,  n_z,min −
+///                                      n_z ≤ 0
+///
+/// Derivatives are exact: the cost gradient by an adjoint (backward) sweep through the step
+/// sensitivities Φ_k = ∂x_{k+1}/∂x_k, Γ_k = ∂x_{k+1}/∂u_k (PcvpcModel::stepWithSensitivities, which
+/// includes the quaternion renormalisation); the FOV Jacobian by forward sensitivities ∂x_k/∂u_j.
+///
+/// The rollout is cached per U: NLopt evaluates objective and constraints at the same point, so the
+/// second call reuses the states and sensitivities. No heap allocation after construction.
+
+#include <Eigen/Core>
+#include <array>
+
+#include "pcvpc/controller/params.hpp"
+#include "pcvpc/model/pcvpc_model.hpp"
+
+namespace pcvpc::controller {
+
+using model::Input;
+using model::kNu;
+using model::kNx;
+using model::Quat;
+using model::State;
+
+constexpr int kMaxHorizon = 40;    ///< upper bound of OcpParams::horizon
+constexpr int kFovPerNode = 5;     ///< FOV constraint rows per node
+constexpr int kNumResiduals = 11;  ///< state residual rows per node
+
+/// The reference over the horizon, node k at time t_0 + k dt (k = 0..N).
+struct HorizonReference {
+  int num_nodes = 0;                           ///< N + 1
+  std::array<Vec2, kMaxHorizon + 1> s_star;    ///< virtual-camera image reference [-]
+  std::array<double, kMaxHorizon + 1> d_star;  ///< distance reference [m]
+  std::array<Vec3, kMaxHorizon + 1> v_star;    ///< velocity reference in W [m/s]
+  std::array<Quat, kMaxHorizon + 1> q_star;    ///< attitude reference q_wb*
+  std::array<Input, kMaxHorizon + 1> u_star;   ///< input reference [c* m/s², ω* rad/s]
+};
+
+/// Cost split into the paper's terms.
+struct CostTerms {
+  double visual = 0;      ///< L_vs: image + distance
+  double perception = 0;  ///< L_p
+  double action = 0;      ///< L_a: velocity + attitude
+  double input = 0;       ///< input regulariser
+  double total() const { return visual + perception + action + input; }
+};
+
+class OcpProblem {
+ public:
+  using Residual = Eigen::Matrix<double, kNumResiduals, 1>;
+  using ResidualJacobian = Eigen::Matrix<double, kNumResiduals, kNx>;
+  using FovValues = Eigen::Matrix<double, kFovPerNode, 1>;
+  using FovJacobian = Eigen::Matrix<double, kFovPerNode, 4>;  // w.r.t. q_cl (w, x, y, z)
+
+  OcpProblem(const OcpParams& params, const model::CameraMount& mount);
+
+  int horizon() const { return n_; }
+  double dt() const { return dt_; }
+  int numVariables() const { return kNu * n_; }
+  int numFovConstraints() const { return kFovPerNode * n_; }
+  const OcpParams& params() const { return params_; }
+  const model::PcvpcModel& model() const { return model_; }
+
+  /// Sets x_0 (the estimate) and invalidates the cache.
+  void setInitialState(const State& x0);
+  const State& initialState() const { return x0_; }
+  /// Reference to fill in place (num_nodes = N + 1); call referenceChanged() afterwards.
+  HorizonReference& reference() { return ref_; }
+  const HorizonReference& reference() const { return ref_; }
+  void referenceChanged() { cache_valid_ = false; }
+
+  /// Input box bounds (per input, the same at every node).
+  const Input& inputLower() const { return u_lo_; }
+  const Input& inputUpper() const { return u_hi_; }
+
+  /// Objective J(U); when grad != nullptr also ∂J/∂U (4N values).
+  double cost(const double* U, double* grad);
+  /// FOV constraints g(U) ≤ 0 (5N values, node-major, node 1 first); when jac != nullptr also the
+  /// row-major Jacobian ∂g/∂U (5N × 4N, NLopt layout jac[i * 4N + j]) for the rows of nodes
+  /// 1..jac_last_node (default all; rows of later nodes are left untouched).
+  void fovConstraints(const double* U, double* g, double* jac, int jac_last_node = kMaxHorizon);
+  /// Gauss–Newton Hessian 2 Σ J_rᵀ J_r of the objective at U (4N × 4N, full symmetric).
+  void gaussNewtonHessian(const double* U, Eigen::MatrixXd* H);
+
+  /// Rolls out U (cached); states(k), k = 0..N, are valid afterwards.
+  void rollout(const double* U, bool with_sensitivities);
+  const State& state(int k) const { return xs_[k]; }
+  /// Cost terms at U.
+  CostTerms costTerms(const double* U);
+  /// max_k,i g_i(x_k) at U (≤ 0 when feasible).
+  double maxFovViolation(const double* U);
+  /// min over nodes 1..N of the FOV margin in normalised image coordinates at U (≥ 0 inside;
+  /// negative outside, −1 behind the camera).
+  double minImageMargin(const double* U);
+
+  /// Residuals (and optionally ∂r/∂x) of the state cost at node k (weights applied, w_k included).
+  void stateResidual(int k, const State& x, Residual* r, ResidualJacobian* J) const;
+  /// FOV constraint values (and optionally ∂g/∂q_cl) of a state.
+  void fovAt(const State& x, FovValues* g, FovJacobian* J) const;
+  /// Real-camera image coordinates [n(q_cl)]_z of a state.
+  static Vec2 imageOf(const State& x);
+
+ private:
+  bool cacheHit(const double* U, bool need_sens) const;
+  double inputCost(int k, const Input& u, Input* grad) const;
+
+  OcpParams params_;
+  model::PcvpcModel model_;
+  int n_;
+  double dt_;
+  Quat q_bc_, q_cb_;
+  Input u_lo_, u_hi_;
+  Input sqrt_r_;  // √R per input
+  // √weights of the state residual rows, without the terminal factor.
+  Residual sqrt_w_;
+  double sqrt_terminal_;
+  int scaling_;  // 0 distance, 1 reference distance, 2 none
+
+  State x0_;
+  HorizonReference ref_;
+
+  // Rollout cache.
+  Eigen::VectorXd cached_u_;
+  bool cache_valid_ = false;
+  bool cache_sens_ = false;
+  std::array<State, kMaxHorizon + 1> xs_;
+  std::array<model::StateJacobian, kMaxHorizon> phi_;
+  std::array<model::InputJacobian, kMaxHorizon> gamma_;
+  // Forward sensitivities ∂x_k/∂u_j (j < k), overwritten node by node.
+  std::array<model::InputJacobian, kMaxHorizon> sens_;
+  // Gauss–Newton curvature of the state cost from node k on, M_k = W_k + Φ_kᵀ M_{k+1} Φ_k.
+  std::array<model::StateJacobian, kMaxHorizon + 1> curv_;
+};
+
+}  // namespace pcvpc::controller

@@ -1,0 +1,110 @@
+#pragma once
+/// @file
+/// Solvers of the single-shooting OCP (ocp.hpp) behind one interface (STYLE habit 8: several NLopt
+/// algorithms, and test doubles, implement it).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "pcvpc/controller/ocp.hpp"
+#include "pcvpc/controller/params.hpp"
+
+namespace nlopt {
+class opt;
+}
+
+namespace pcvpc::controller {
+
+/// Outcome of one solve.
+struct SolveResult {
+  /// mpc_plan_t::STATUS_OK, STATUS_MAXEVAL or STATUS_ROUNDOFF when the iterate is usable, else
+  /// STATUS_FAILED_SHIFTED (the caller falls back to the shifted previous plan).
+  int status = 0;
+  int nlopt_code = 0;   ///< nlopt_result of the run (negative: failure)
+  int evaluations = 0;  ///< objective evaluations
+  double cost = 0.0;    ///< objective at the returned U
+  std::string message;  ///< why it failed ("" on success)
+  bool usable() const;  ///< status is OK, MAXEVAL or ROUNDOFF
+};
+
+class OcpSolver {
+ public:
+  virtual ~OcpSolver() = default;
+  virtual std::string name() const = 0;
+  /// Minimises problem's objective subject to its FOV constraints and input bounds, starting from
+  /// U (4N values); writes the result into U. `warm_started`: U is the shifted previous solution
+  /// (close to the optimum), not a cold guess. Never throws.
+  virtual SolveResult solve(OcpProblem& problem, Eigen::VectorXd& U, bool warm_started) = 0;
+};
+
+/// NLopt gradient-based algorithms on the OCP. With the Gauss–Newton preconditioner the decision
+/// variables are z with U = U_warm + L⁻ᵀ z (L Lᵀ = Gauss–Newton Hessian at U_warm + Levenberg
+/// term): SLSQP's initial identity quasi-Newton matrix then equals the Gauss–Newton Hessian, so its
+/// first step is a Gauss–Newton SQP step. The input bounds become linear rows of the one
+/// mconstraint that also holds the FOV rows.
+///
+/// Constraint screening: the dense QP inside SLSQP (and the dual inside CCSA) costs grow with the
+/// number of rows, so each run is handed only the rows near activity at the warm start (see
+/// SolverParams::screen_*) when the start is warm (a shifted previous optimum). After a run every
+/// FOV row at every node and every bound is checked; violated rows are added and the run repeated
+/// from the warm start; the last allowed run hands every row. Cold starts hand every row.
+class NloptOcpSolver : public OcpSolver {
+ public:
+  enum class Algorithm { kSlsqp, kCcsaq, kMma, kAuglagSlsqp, kAuglagLbfgs };
+
+  /// "slsqp", "ccsaq", "mma", "auglag_slsqp", "auglag_lbfgs"; throws std::invalid_argument else.
+  static Algorithm parseAlgorithm(const std::string& name);
+
+  NloptOcpSolver(Algorithm algorithm, const SolverParams& params, int num_variables,
+                 int num_fov_constraints);
+  ~NloptOcpSolver() override;
+
+  std::string name() const override;
+  SolveResult solve(OcpProblem& problem, Eigen::VectorXd& U, bool warm_started) override;
+
+  /// Rows handed to NLopt in the last run (FOV rows + bound rows) and solver runs of the last
+  /// solve.
+  int lastRows() const { return last_rows_; }
+  int lastRounds() const { return last_rounds_; }
+
+ private:
+  using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+  static double objectiveThunk(unsigned n, const double* z, double* grad, void* data);
+  static void constraintThunk(unsigned m, double* c, unsigned n, const double* z, double* grad,
+                              void* data);
+  void toInputs(const double* z);  // u_ = u_ws_ + T z
+  void selectRows(bool screen);    // screening at the warm start (all rows when !screen)
+  bool addViolatedRows();          // after a run; true when rows were added
+  void installConstraint();        // hands the selected rows to NLopt
+
+  Algorithm algorithm_;
+  SolverParams params_;
+  bool precondition_;
+  int nv_, nfov_;
+  std::unique_ptr<nlopt::opt> opt_;
+  std::unique_ptr<nlopt::opt> local_;
+  OcpProblem* problem_ = nullptr;  // valid during solve()
+  // Workspace (sized at construction).
+  Eigen::VectorXd u_ws_, u_, grad_u_, lo_, hi_, g_all_;
+  Eigen::MatrixXd hessian_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;  // L Lᵀ = Gauss–Newton Hessian; U = U_ws + L⁻ᵀ z
+  RowMajorMatrix jac_u_;
+  Eigen::MatrixXd jac_sel_t_;  // selected FOV rows, transposed (4N × rows), then L⁻¹ applied
+  RowMajorMatrix bound_rows_;  // rows of T = L⁻ᵀ for the selected bound rows (upper, then lower)
+  std::vector<double> z_, zlo_, zhi_, tol_;
+  std::vector<int> fov_sel_, upper_sel_, lower_sel_;  // selected FOV rows / bounded inputs
+  int last_node_ = 0;                                 // last node with a selected FOV row
+  std::vector<char> fov_in_, upper_in_, lower_in_;
+  int last_rows_ = 0;
+  int last_rounds_ = 0;
+};
+
+/// Builds the solver selected by params.algorithm for the problem dimensions.
+std::unique_ptr<OcpSolver> makeSolver(const SolverParams& params, const OcpProblem& problem);
+
+}  // namespace pcvpc::controller

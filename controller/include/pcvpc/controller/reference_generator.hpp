@@ -1,0 +1,60 @@
+#pragma once
+/// @file
+/// Turns the mission into the OCP reference (s*, d*, v*, q*, u*) over the horizon (paper §IV-A,
+/// DESIGN §5 "Reference generation"). The controller knows the landmark's position in W from the
+/// mission, never the vehicle's position.
+///
+/// - gate_reach: s* = mission.s_star (0), d* = mission.d_star_m, v* = 0, q* = level with yaw
+///   gate_yaw (0: facing +x_W), u* = hover.
+/// - trajectory: at node k, t_k = t_mission + k dt, the trajectory sample (p, v, a, yaw) gives a
+///   virtual camera at p with identity body attitude:
+///       p_c* = q_bc⁻¹ ⊙ (p_l − p − p_b^{cb}),  s* = [p_c*]_z,  d* = |p_c*|,
+///   v* = v, q* = attitude whose thrust axis is a − g_w with heading yaw, u* = (|a − g_w|, ω*) with
+///   ω* = q*⁻¹ ⊙ (0, 0, yaw_rate).
+/// - reference_image: s*, d* from a detection (bearing in the real camera at attitude ref_q_wb)
+///   rotated into the virtual camera, v* = 0, q* = level with the heading of ref_q_wb.
+
+#include <memory>
+
+#include "pcvpc/controller/ocp.hpp"
+#include "pcvpc/controller/params.hpp"
+#include "pcvpc/model/trajectory.hpp"
+
+namespace pcvpc::controller {
+
+class ReferenceGenerator {
+ public:
+  /// Throws std::invalid_argument for an unusable mission (e.g. bad waypoints).
+  ReferenceGenerator(const MissionParams& mission, const model::CameraMount& mount,
+                     double gravity = model::kGravity);
+
+  /// Fills nodes 0..N of `out` for the horizon starting at mission time t [s] (clamped at 0).
+  void generate(double mission_time_s, int horizon, double dt_s, HorizonReference* out) const;
+
+  /// The trajectory of a trajectory mission (nullptr otherwise).
+  const model::Trajectory* trajectory() const { return trajectory_.get(); }
+  const MissionParams& mission() const { return mission_; }
+
+  /// Attitude q_wb whose body z axis is along a_w − g_w and whose heading is `yaw` [rad].
+  static Quat attitudeFromAcceleration(const Vec3& a_w, double yaw,
+                                       double gravity = model::kGravity);
+  /// Virtual-camera feature (s*, d*) of a body at p_w with identity attitude.
+  static void virtualCameraFeature(const Vec3& p_w, const Vec3& landmark_p_w,
+                                   const model::CameraMount& mount, Vec2* s_star, double* d_star);
+  /// Virtual-camera image coordinates of a bearing n_c seen by the real camera at attitude q_wb.
+  static Vec2 virtualImageOfBearing(const Vec3& n_c, const Quat& q_wb,
+                                    const model::CameraMount& mount);
+
+ private:
+  MissionParams mission_;
+  model::CameraMount mount_;
+  double gravity_;
+  std::unique_ptr<model::Trajectory> trajectory_;
+  int type_;  // 0 gate reach, 1 trajectory, 2 reference image
+  // Constant reference (gate reach, reference image).
+  Vec2 s_const_;
+  double d_const_;
+  Quat q_const_;
+};
+
+}  // namespace pcvpc::controller

@@ -1,0 +1,143 @@
+#include "pcvpc/controller/mpc_controller.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "pcvpc/mpc_plan_t.hpp"
+
+namespace pcvpc::controller {
+
+MpcController::MpcController(const ControllerParams& params, std::unique_ptr<OcpSolver> solver)
+    : params_(params),
+      problem_(params.ocp, params.camera_mount),
+      refgen_(params.mission, params.camera_mount),
+      solver_(solver ? std::move(solver) : makeSolver(params.solver, problem_)) {
+  u_warm_.setZero(problem_.numVariables());
+  u_.setZero(problem_.numVariables());
+}
+
+void MpcController::shiftInputs(const Plan& previous, std::int64_t utime, Eigen::VectorXd* U) {
+  const int n_prev = previous.horizon;
+  const int n = static_cast<int>(U->size()) / kNu;
+  const double shift =
+      std::max(0.0, 1e-6 * static_cast<double>(utime - previous.start_utime) / previous.dt_s);
+  for (int k = 0; k < n; ++k) {
+    const double j = k + shift;
+    const int i0 = static_cast<int>(std::floor(j));
+    const double a = j - i0;
+    const int lo = std::min(i0, n_prev - 1);
+    const int hi = std::min(i0 + 1, n_prev - 1);
+    U->segment<kNu>(kNu * k) = (1.0 - a) * previous.u[lo] + a * previous.u[hi];
+  }
+}
+
+void MpcController::hoverWarmStart(const Vec3& omega_b, Eigen::VectorXd* U) const {
+  const int n = problem_.horizon();
+  for (int k = 0; k < n; ++k) U->segment<kNu>(kNu * k) << model::kGravity, 0.0, 0.0, 0.0;
+  if (omega_b.allFinite()) {
+    U->segment<3>(1) =
+        omega_b.cwiseMax(-params_.ocp.omega_max_rad_s).cwiseMin(params_.ocp.omega_max_rad_s);
+  }
+}
+
+void MpcController::fillPlan(const Eigen::VectorXd& U) {
+  const int n = problem_.horizon();
+  plan_.horizon = n;
+  plan_.dt_s = problem_.dt();
+  problem_.rollout(U.data(), false);
+  for (int k = 0; k <= n; ++k) {
+    plan_.x[k] = problem_.state(k);
+    plan_.s_pred[k] = OcpProblem::imageOf(plan_.x[k]);
+  }
+  for (int k = 0; k < n; ++k) plan_.u[k] = U.segment<kNu>(kNu * k);
+  plan_.cost = problem_.costTerms(U.data());
+  plan_.max_violation = problem_.maxFovViolation(U.data());
+  plan_.min_image_margin = problem_.minImageMargin(U.data());
+}
+
+State MpcController::predict(const State& x, const Input& u, double duration_s) const {
+  if (!(duration_s > 0.0)) return x;
+  const int steps = static_cast<int>(std::ceil(duration_s / 0.01));
+  const double h = duration_s / steps;
+  State xp = x;
+  for (int i = 0; i < steps; ++i) xp = problem_.model().step(xp, u, h);
+  return xp;
+}
+
+const Plan& MpcController::solve(const State& x0, const Vec3& omega_b, std::int64_t estimate_utime,
+                                 double mission_time_s) {
+  SolveRequest r;
+  r.x_estimate = x0;
+  r.omega_b = omega_b;
+  r.estimate_utime = estimate_utime;
+  r.start_utime = estimate_utime;
+  r.mission_time_s = mission_time_s;
+  return solve(r);
+}
+
+const Plan& MpcController::solve(const SolveRequest& req) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const std::int64_t start_utime = std::max(req.start_utime, req.estimate_utime);
+  const double mission_time_s = req.mission_time_s;
+  const Vec3& omega_b = req.omega_b;
+  State x0 = req.x_estimate;
+  if (x0.allFinite()) {
+    x0.segment<4>(model::kIdxQwb).normalize();
+    x0.segment<4>(model::kIdxQcl).normalize();
+    if (req.u_held.allFinite()) {
+      x0 = predict(x0, req.u_held, 1e-6 * static_cast<double>(start_utime - req.estimate_utime));
+    }
+  }
+  refgen_.generate(mission_time_s, problem_.horizon(), problem_.dt(), &problem_.reference());
+  problem_.referenceChanged();
+  problem_.setInitialState(x0);
+  const bool warm = has_previous_ && !always_cold_;
+  if (warm) {
+    shiftInputs(previous_, start_utime, &u_warm_);
+  } else {
+    hoverWarmStart(omega_b, &u_warm_);
+  }
+  // The warm start must itself respect the input bounds (it is also the fallback).
+  for (int k = 0; k < problem_.horizon(); ++k) {
+    auto u = u_warm_.segment<kNu>(kNu * k);
+    u = u.cwiseMax(problem_.inputLower()).cwiseMin(problem_.inputUpper());
+  }
+  u_ = u_warm_;
+
+  const SolveResult res = solver_->solve(problem_, u_, warm);
+  int status = res.status;
+  bool use_iterate = res.usable() && u_.allFinite();
+  if (!use_iterate) status = mpc_plan_t::STATUS_FAILED_SHIFTED;
+  if (use_iterate) {
+    const double viol = problem_.maxFovViolation(u_.data());
+    if (!(viol <= params_.solver.fov_tolerance)) {
+      status = mpc_plan_t::STATUS_INFEASIBLE;
+      // Publish the shifted previous plan unless it violates the constraint even more (e.g. the
+      // estimate itself is at the image edge and no input can fix node 1).
+      const double viol_shifted = problem_.maxFovViolation(u_warm_.data());
+      use_iterate = std::isfinite(viol) && !(viol_shifted < viol);
+    }
+  }
+  if (!use_iterate) u_ = u_warm_;
+  if (status == mpc_plan_t::STATUS_FAILED_SHIFTED || status == mpc_plan_t::STATUS_INFEASIBLE) {
+    ++failures_;
+  }
+  fillPlan(u_);
+  plan_.valid = true;
+  plan_.estimate_utime = req.estimate_utime;
+  plan_.start_utime = start_utime;
+  plan_.evaluations = res.evaluations;
+  plan_.status = status;
+  plan_.nlopt_code = res.nlopt_code;
+  plan_.fallback = !use_iterate;
+  plan_.message = res.message;
+  plan_.solve_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+  previous_ = plan_;
+  has_previous_ = true;
+  return plan_;
+}
+
+}  // namespace pcvpc::controller

@@ -1,0 +1,327 @@
+#include "pcvpc/controller/ocp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace pcvpc::controller {
+namespace {
+
+using model::Mat4;
+using model::Vec4;
+using Mat34 = Eigen::Matrix<double, 3, 4>;
+using Mat23 = Eigen::Matrix<double, 2, 3>;
+using Mat24 = Eigen::Matrix<double, 2, 4>;
+
+// Below this optical-axis component the image coordinates [n]_z are evaluated with n_z held at the
+// floor: keeps the cost finite for iterates that point the camera away (never at a solution, the
+// FOV constraint keeps n_z ≥ n_z_min).
+constexpr double kNzFloor = 1e-3;
+
+// n = q ⊙ e_z in the homogeneous form q e_z q* (equal for unit q) and ∂n/∂(w, x, y, z).
+inline void bearingWithJacobian(const Vec4& q, Vec3* n, Mat34* J) {
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  *n << 2.0 * (x * z + w * y), 2.0 * (y * z - w * x), w * w - x * x - y * y + z * z;
+  if (J) {
+    *J << 2 * y, 2 * z, 2 * w, 2 * x,  //
+        -2 * x, -2 * w, 2 * z, 2 * y,  //
+        2 * w, -2 * x, -2 * y, 2 * z;
+  }
+}
+
+// s = [n]_z and ∂s/∂n.
+inline void imageWithJacobian(const Vec3& n, Vec2* s, Mat23* J) {
+  if (n.z() >= kNzFloor) {
+    const double iz = 1.0 / n.z();
+    *s << n.x() * iz, n.y() * iz;
+    if (J) *J << iz, 0.0, -n.x() * iz * iz, 0.0, iz, -n.y() * iz * iz;
+  } else {
+    const double iz = 1.0 / kNzFloor;
+    *s << n.x() * iz, n.y() * iz;
+    if (J) *J << iz, 0.0, 0.0, 0.0, iz, 0.0;
+  }
+}
+
+inline Vec4 wxyz(const Quat& q) { return Vec4(q.w(), q.x(), q.y(), q.z()); }
+
+}  // namespace
+
+OcpProblem::OcpProblem(const OcpParams& params, const model::CameraMount& mount)
+    : params_(params),
+      model_(mount),
+      n_(std::clamp(params.horizon, 1, kMaxHorizon)),
+      dt_(params.dt_s) {
+  q_bc_ = model_.mount().q_bc.normalized();
+  q_cb_ = q_bc_.conjugate();
+  u_lo_ << params.thrust_min_m_s2, -params.omega_max_rad_s;
+  u_hi_ << params.thrust_max_m_s2, params.omega_max_rad_s;
+  const CostWeights& w = params.weights;
+  sqrt_r_ << std::sqrt(w.r_thrust_s4_per_m2), w.r_omega_s2_per_rad2.cwiseSqrt();
+  const Vec2 qp = params.perception_objective ? Vec2(w.q_p.cwiseSqrt()) : Vec2::Zero();
+  sqrt_w_ << w.q_s.cwiseSqrt(), std::sqrt(w.q_d_per_m2), qp, w.q_v_s2_per_m2.cwiseSqrt(),
+      w.q_q_per_rad2.cwiseSqrt();
+  sqrt_terminal_ = std::sqrt(w.terminal_scale);
+  scaling_ = w.q_s_scaling == "distance" ? 0 : (w.q_s_scaling == "reference_distance" ? 1 : 2);
+  x0_.setConstant(std::numeric_limits<double>::quiet_NaN());
+  cached_u_.resize(numVariables());
+  ref_.num_nodes = n_ + 1;
+  for (int k = 0; k <= kMaxHorizon; ++k) {
+    ref_.s_star[k].setZero();
+    ref_.d_star[k] = 2.0;
+    ref_.v_star[k].setZero();
+    ref_.q_star[k].setIdentity();
+    ref_.u_star[k] << model::kGravity, 0.0, 0.0, 0.0;
+  }
+}
+
+void OcpProblem::setInitialState(const State& x0) {
+  x0_ = x0;
+  cache_valid_ = false;
+}
+
+bool OcpProblem::cacheHit(const double* U, bool need_sens) const {
+  if (!cache_valid_ || (need_sens && !cache_sens_)) return false;
+  return std::memcmp(cached_u_.data(), U, sizeof(double) * numVariables()) == 0;
+}
+
+void OcpProblem::rollout(const double* U, bool with_sensitivities) {
+  if (cacheHit(U, with_sensitivities)) return;
+  xs_[0] = x0_;
+  for (int k = 0; k < n_; ++k) {
+    const Input u = Eigen::Map<const Input>(U + kNu * k);
+    if (with_sensitivities) {
+      xs_[k + 1] = model_.stepWithSensitivities(xs_[k], u, dt_, &phi_[k], &gamma_[k]);
+    } else {
+      xs_[k + 1] = model_.step(xs_[k], u, dt_);
+    }
+  }
+  std::memcpy(cached_u_.data(), U, sizeof(double) * numVariables());
+  cache_valid_ = true;
+  cache_sens_ = with_sensitivities;
+}
+
+void OcpProblem::stateResidual(int k, const State& x, Residual* r, ResidualJacobian* J) const {
+  const double wk = k == n_ ? sqrt_terminal_ : 1.0;
+  const Vec4 qwb = x.segment<4>(model::kIdxQwb);
+  const Vec4 qcl = x.segment<4>(model::kIdxQcl);
+  const double d = x[model::kIdxD];
+  const Quat Qwb(qwb[0], qwb[1], qwb[2], qwb[3]);
+  const Quat Qcl(qcl[0], qcl[1], qcl[2], qcl[3]);
+
+  // Visual servoing with rotational compensation, eq. (8)–(9): q_v = q_bc⁻¹ ⊗ q_wb ⊗ q_bc ⊗ q_cl is
+  // linear in q_wb (for fixed q_cl) and in q_cl (for fixed q_wb).
+  const Mat4 m_cl = model::quatLeft(q_cb_ * Qwb * q_bc_);  // ∂q_v/∂q_cl
+  const Vec4 qv = m_cl * qcl;
+  Vec3 nv;
+  Mat34 dnv;
+  bearingWithJacobian(qv, &nv, J ? &dnv : nullptr);
+  Vec2 sv;
+  Mat23 dsv;
+  imageWithJacobian(nv, &sv, J ? &dsv : nullptr);
+  const Vec2 es = sv - ref_.s_star[k];
+  double sigma = 1.0;
+  if (scaling_ == 0) sigma = d;
+  if (scaling_ == 1) sigma = ref_.d_star[k];
+  const Vec2 ws = wk * sqrt_w_.head<2>();
+
+  // Perception, eq. (10).
+  Vec3 n;
+  Mat34 dn;
+  bearingWithJacobian(qcl, &n, J ? &dn : nullptr);
+  Vec2 s;
+  Mat23 ds;
+  imageWithJacobian(n, &s, J ? &ds : nullptr);
+
+  // Attitude error, eq. (11): e = q*⁻¹ ⊗ q_wb is linear in q_wb.
+  const Mat4 m_att = model::quatLeft(ref_.q_star[k].conjugate());
+  const Vec4 e = m_att * qwb;
+  const double sgn = e[0] < 0.0 ? -2.0 : 2.0;
+
+  Residual& rr = *r;
+  rr.segment<2>(0) = ws.cwiseProduct(sigma * es);
+  rr[2] = wk * sqrt_w_[2] * (d - ref_.d_star[k]);
+  rr.segment<2>(3) = wk * sqrt_w_.segment<2>(3).cwiseProduct(s);
+  rr.segment<3>(5) =
+      wk * sqrt_w_.segment<3>(5).cwiseProduct(x.segment<3>(model::kIdxV) - ref_.v_star[k]);
+  rr.segment<3>(8) = wk * sqrt_w_.segment<3>(8).cwiseProduct(sgn * e.tail<3>());
+  if (!J) return;
+
+  ResidualJacobian& JJ = *J;
+  JJ.setZero();
+  const Mat4 m_wb = model::quatLeft(q_cb_) * model::quatRight(q_bc_ * Qcl);  // ∂q_v/∂q_wb
+  const Mat24 dsv_dqv = dsv * dnv;
+  JJ.block<2, 4>(0, model::kIdxQwb) = ws.asDiagonal() * (sigma * dsv_dqv * m_wb);
+  JJ.block<2, 4>(0, model::kIdxQcl) = ws.asDiagonal() * (sigma * dsv_dqv * m_cl);
+  if (scaling_ == 0) JJ.block<2, 1>(0, model::kIdxD) = ws.cwiseProduct(es);
+  JJ(2, model::kIdxD) = wk * sqrt_w_[2];
+  JJ.block<2, 4>(3, model::kIdxQcl) = (wk * sqrt_w_.segment<2>(3)).asDiagonal() * (ds * dn);
+  for (int i = 0; i < 3; ++i) JJ(5 + i, model::kIdxV + i) = wk * sqrt_w_[5 + i];
+  JJ.block<3, 4>(8, model::kIdxQwb) =
+      (wk * sgn * sqrt_w_.segment<3>(8)).asDiagonal() * m_att.bottomRows<3>();
+}
+
+double OcpProblem::inputCost(int k, const Input& u, Input* grad) const {
+  const Input du = u - ref_.u_star[k];
+  const Input r = sqrt_r_.cwiseProduct(du);
+  if (grad) *grad = 2.0 * sqrt_r_.cwiseProduct(r);
+  return r.squaredNorm();
+}
+
+double OcpProblem::cost(const double* U, double* grad) {
+  rollout(U, grad != nullptr);
+  double J = 0.0;
+  Residual r;
+  if (!grad) {
+    for (int k = 1; k <= n_; ++k) {
+      stateResidual(k, xs_[k], &r, nullptr);
+      J += r.squaredNorm();
+    }
+    for (int k = 0; k < n_; ++k) J += inputCost(k, Eigen::Map<const Input>(U + kNu * k), nullptr);
+    return J;
+  }
+  // Adjoint sweep: λ_N = ∇ℓ_N, λ_k = ∇ℓ_k + Φ_kᵀ λ_{k+1}; ∂J/∂u_k = ∇_u ℓ_k + Γ_kᵀ λ_{k+1}.
+  ResidualJacobian Jr;
+  State lambda = State::Zero();
+  for (int k = n_; k >= 1; --k) {
+    stateResidual(k, xs_[k], &r, &Jr);
+    J += r.squaredNorm();
+    State g = 2.0 * Jr.transpose() * r;
+    if (k < n_) g.noalias() += phi_[k].transpose() * lambda;
+    lambda = g;
+    Input gu;
+    J += inputCost(k - 1, Eigen::Map<const Input>(U + kNu * (k - 1)), &gu);
+    gu.noalias() += gamma_[k - 1].transpose() * lambda;
+    Eigen::Map<Input>(grad + kNu * (k - 1)) = gu;
+  }
+  return J;
+}
+
+void OcpProblem::fovAt(const State& x, FovValues* g, FovJacobian* J) const {
+  Vec3 n;
+  Mat34 dn;
+  bearingWithJacobian(x.segment<4>(model::kIdxQcl), &n, J ? &dn : nullptr);
+  const Vec2& smax = params_.s_max;
+  const Vec2& smin = params_.s_min;
+  *g << n.x() - smax.x() * n.z(), smin.x() * n.z() - n.x(), n.y() - smax.y() * n.z(),
+      smin.y() * n.z() - n.y(), params_.n_z_min - n.z();
+  if (J) {
+    Eigen::Matrix<double, kFovPerNode, 3> gn;
+    gn << 1, 0, -smax.x(),  //
+        -1, 0, smin.x(),    //
+        0, 1, -smax.y(),    //
+        0, -1, smin.y(),    //
+        0, 0, -1;
+    *J = gn * dn;
+  }
+}
+
+void OcpProblem::fovConstraints(const double* U, double* g, double* jac, int jac_last_node) {
+  rollout(U, jac != nullptr);
+  FovValues gk;
+  FovJacobian Jq;
+  const int nv = numVariables();
+  const int last = std::min(jac_last_node, n_);
+  for (int k = 1; k <= n_; ++k) {
+    const bool want_jac = jac != nullptr && k <= last;
+    fovAt(xs_[k], &gk, want_jac ? &Jq : nullptr);
+    Eigen::Map<FovValues>(g + kFovPerNode * (k - 1)) = gk;
+    if (!want_jac) continue;
+    // Forward sensitivities: ∂x_k/∂u_j = Φ_{k-1} ∂x_{k-1}/∂u_j (j < k-1), ∂x_k/∂u_{k-1} = Γ_{k-1}.
+    const model::StateJacobian& phi = phi_[k - 1];
+    for (int j = 0; j + 1 < k; ++j) {
+      const model::InputJacobian t = phi * sens_[j];
+      sens_[j] = t;
+    }
+    sens_[k - 1] = gamma_[k - 1];
+    using RowBlock = Eigen::Matrix<double, kFovPerNode, Eigen::Dynamic, Eigen::RowMajor>;
+    Eigen::Map<RowBlock> rows(jac + static_cast<std::ptrdiff_t>(kFovPerNode) * (k - 1) * nv,
+                              kFovPerNode, nv);
+    for (int j = 0; j < k; ++j) {
+      rows.block<kFovPerNode, kNu>(0, kNu * j).noalias() =
+          Jq * sens_[j].middleRows<4>(model::kIdxQcl);
+    }
+    rows.rightCols(nv - kNu * k).setZero();  // causality: u_j, j ≥ k, does not reach node k
+  }
+}
+
+void OcpProblem::gaussNewtonHessian(const double* U, Eigen::MatrixXd* H) {
+  // H = Σ_k S_kᵀ W_k S_k + 2R with W_k = 2 J_rᵀ J_r and S_k = ∂x_k/∂U. With the backward curvature
+  // M_k = W_k + Φ_kᵀ M_{k+1} Φ_k: H_ij = (∂x_{j+1}/∂u_i)ᵀ M_{j+1} Γ_j for i ≤ j.
+  rollout(U, true);
+  const int nv = numVariables();
+  H->setZero(nv, nv);
+  Residual r;
+  ResidualJacobian Jr;
+  for (int k = n_; k >= 1; --k) {
+    stateResidual(k, xs_[k], &r, &Jr);
+    curv_[k].noalias() = 2.0 * Jr.transpose() * Jr;
+    if (k < n_) {
+      const model::StateJacobian mp = curv_[k + 1] * phi_[k];
+      curv_[k].noalias() += phi_[k].transpose() * mp;
+    }
+  }
+  for (int j = 0; j < n_; ++j) {
+    // sens_[i] = ∂x_{j+1}/∂u_i for i ≤ j.
+    const model::StateJacobian& phi = phi_[j];
+    for (int i = 0; i < j; ++i) {
+      const model::InputJacobian t = phi * sens_[i];
+      sens_[i] = t;
+    }
+    sens_[j] = gamma_[j];
+    const model::InputJacobian q = curv_[j + 1] * gamma_[j];
+    for (int i = 0; i <= j; ++i) {
+      H->block<kNu, kNu>(kNu * j, kNu * i).noalias() = q.transpose() * sens_[i];  // H_ji = H_ijᵀ
+    }
+    H->block<kNu, kNu>(kNu * j, kNu * j).diagonal() += 2.0 * sqrt_r_.cwiseAbs2();
+  }
+  H->triangularView<Eigen::StrictlyUpper>() = H->transpose();
+}
+
+CostTerms OcpProblem::costTerms(const double* U) {
+  rollout(U, false);
+  CostTerms t;
+  Residual r;
+  for (int k = 1; k <= n_; ++k) {
+    stateResidual(k, xs_[k], &r, nullptr);
+    t.visual += r.head<3>().squaredNorm();
+    t.perception += r.segment<2>(3).squaredNorm();
+    t.action += r.tail<6>().squaredNorm();
+  }
+  for (int k = 0; k < n_; ++k)
+    t.input += inputCost(k, Eigen::Map<const Input>(U + kNu * k), nullptr);
+  return t;
+}
+
+double OcpProblem::maxFovViolation(const double* U) {
+  rollout(U, false);
+  double worst = -std::numeric_limits<double>::infinity();
+  FovValues g;
+  for (int k = 1; k <= n_; ++k) {
+    fovAt(xs_[k], &g, nullptr);
+    worst = std::max(worst, g.maxCoeff());
+  }
+  return worst;
+}
+
+Vec2 OcpProblem::imageOf(const State& x) {
+  Vec3 n;
+  bearingWithJacobian(x.segment<4>(model::kIdxQcl), &n, nullptr);
+  return Vec2(n.x() / n.z(), n.y() / n.z());
+}
+
+double OcpProblem::minImageMargin(const double* U) {
+  rollout(U, false);
+  double margin = std::numeric_limits<double>::infinity();
+  for (int k = 1; k <= n_; ++k) {
+    Vec3 n;
+    bearingWithJacobian(xs_[k].segment<4>(model::kIdxQcl), &n, nullptr);
+    if (!(n.z() > 0.0)) return -1.0;
+    const Vec2 s(n.x() / n.z(), n.y() / n.z());
+    const Vec2 hi = params_.s_max - s;
+    const Vec2 lo = s - params_.s_min;
+    margin = std::min({margin, hi.minCoeff(), lo.minCoeff()});
+  }
+  return margin;
+}
+
+}  // namespace pcvpc::controller

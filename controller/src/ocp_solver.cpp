@@ -1,0 +1,373 @@
+#include "pcvpc/controller/ocp_solver.hpp"
+
+#include <nlopt.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "pcvpc/mpc_plan_t.hpp"
+
+namespace pcvpc::controller {
+namespace {
+
+using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Value returned for a non-finite objective or constraint: makes the solver's line search back off.
+constexpr double kBadCost = 1e30;
+constexpr double kBadConstraint = 1e3;
+
+int statusOf(nlopt::result r) {
+  switch (r) {
+    case nlopt::SUCCESS:
+    case nlopt::STOPVAL_REACHED:
+    case nlopt::FTOL_REACHED:
+    case nlopt::XTOL_REACHED:
+      return mpc_plan_t::STATUS_OK;
+    case nlopt::MAXEVAL_REACHED:
+    case nlopt::MAXTIME_REACHED:
+      return mpc_plan_t::STATUS_MAXEVAL;
+    case nlopt::ROUNDOFF_LIMITED:
+      return mpc_plan_t::STATUS_ROUNDOFF;
+    default:
+      return mpc_plan_t::STATUS_FAILED_SHIFTED;
+  }
+}
+
+}  // namespace
+
+bool SolveResult::usable() const {
+  return status == mpc_plan_t::STATUS_OK || status == mpc_plan_t::STATUS_MAXEVAL ||
+         status == mpc_plan_t::STATUS_ROUNDOFF;
+}
+
+NloptOcpSolver::Algorithm NloptOcpSolver::parseAlgorithm(const std::string& name) {
+  if (name == "slsqp") return Algorithm::kSlsqp;
+  if (name == "ccsaq") return Algorithm::kCcsaq;
+  if (name == "mma") return Algorithm::kMma;
+  if (name == "auglag_slsqp") return Algorithm::kAuglagSlsqp;
+  if (name == "auglag_lbfgs") return Algorithm::kAuglagLbfgs;
+  throw std::invalid_argument("unknown NLopt algorithm '" + name + "'");
+}
+
+NloptOcpSolver::NloptOcpSolver(Algorithm algorithm, const SolverParams& params, int num_variables,
+                               int num_fov_constraints)
+    : algorithm_(algorithm),
+      params_(params),
+      precondition_(params.preconditioner == "gauss_newton"),
+      nv_(num_variables),
+      nfov_(num_fov_constraints) {
+  const unsigned n = static_cast<unsigned>(nv_);
+  switch (algorithm_) {
+    case Algorithm::kSlsqp:
+      opt_ = std::make_unique<nlopt::opt>(nlopt::LD_SLSQP, n);
+      break;
+    case Algorithm::kCcsaq:
+    case Algorithm::kMma:
+      opt_ = std::make_unique<nlopt::opt>(
+          algorithm_ == Algorithm::kCcsaq ? nlopt::LD_CCSAQ : nlopt::LD_MMA, n);
+      opt_->set_param("dual_maxeval", params_.ccsa_dual_maxeval);
+      if (params_.ccsa_inner_maxeval > 0)
+        opt_->set_param("inner_maxeval", params_.ccsa_inner_maxeval);
+      break;
+    case Algorithm::kAuglagSlsqp:
+    case Algorithm::kAuglagLbfgs:
+      opt_ = std::make_unique<nlopt::opt>(nlopt::AUGLAG, n);
+      local_ = std::make_unique<nlopt::opt>(
+          algorithm_ == Algorithm::kAuglagSlsqp ? nlopt::LD_SLSQP : nlopt::LD_LBFGS, n);
+      local_->set_ftol_rel(params_.ftol_rel);
+      local_->set_xtol_abs(params_.xtol_abs);
+      local_->set_maxeval(params_.inner_maxeval);
+      opt_->set_local_optimizer(*local_);
+      break;
+  }
+  opt_->set_min_objective(&NloptOcpSolver::objectiveThunk, this);
+  opt_->set_maxtime(params_.maxtime_s);
+  opt_->set_ftol_rel(params_.ftol_rel);
+  opt_->set_xtol_abs(params_.xtol_abs);
+
+  u_ws_.setZero(nv_);
+  u_.setZero(nv_);
+  grad_u_.setZero(nv_);
+  lo_.setZero(nv_);
+  hi_.setZero(nv_);
+  g_all_.setZero(nfov_);
+  hessian_.setZero(nv_, nv_);
+  llt_ = Eigen::LLT<Eigen::MatrixXd>(nv_);
+  llt_.compute(Eigen::MatrixXd::Identity(nv_, nv_));
+  jac_u_.setZero(nfov_, nv_);
+  jac_sel_t_.setZero(nv_, nfov_);
+  bound_rows_.setZero(2 * nv_, nv_);
+  z_.assign(n, 0.0);
+  zlo_.assign(n, -HUGE_VAL);
+  zhi_.assign(n, HUGE_VAL);
+  const auto total = static_cast<std::size_t>(nfov_ + 2 * nv_);
+  tol_.reserve(total);
+  fov_sel_.reserve(static_cast<std::size_t>(nfov_));
+  upper_sel_.reserve(n);
+  lower_sel_.reserve(n);
+  fov_in_.assign(static_cast<std::size_t>(nfov_), 0);
+  upper_in_.assign(n, 0);
+  lower_in_.assign(n, 0);
+}
+
+NloptOcpSolver::~NloptOcpSolver() = default;
+
+std::string NloptOcpSolver::name() const {
+  switch (algorithm_) {
+    case Algorithm::kSlsqp:
+      return "slsqp";
+    case Algorithm::kCcsaq:
+      return "ccsaq";
+    case Algorithm::kMma:
+      return "mma";
+    case Algorithm::kAuglagSlsqp:
+      return "auglag_slsqp";
+    case Algorithm::kAuglagLbfgs:
+      return "auglag_lbfgs";
+  }
+  return "?";
+}
+
+void NloptOcpSolver::toInputs(const double* z) {
+  const Eigen::Map<const Eigen::VectorXd> zm(z, nv_);
+  if (precondition_) {
+    u_ = zm;
+    llt_.matrixU().solveInPlace(u_);  // L⁻ᵀ z
+    u_ += u_ws_;
+  } else {
+    u_ = u_ws_ + zm;
+  }
+}
+
+double NloptOcpSolver::objectiveThunk(unsigned n, const double* z, double* grad, void* data) {
+  auto* self = static_cast<NloptOcpSolver*>(data);
+  self->toInputs(z);
+  const double J = self->problem_->cost(self->u_.data(), grad ? self->grad_u_.data() : nullptr);
+  if (!std::isfinite(J) || (grad && !self->grad_u_.allFinite())) {
+    if (grad) Eigen::Map<Eigen::VectorXd>(grad, n).setZero();
+    return kBadCost;
+  }
+  if (grad) {
+    Eigen::Map<Eigen::VectorXd> g(grad, n);
+    g = self->grad_u_;
+    if (self->precondition_) self->llt_.matrixL().solveInPlace(g);  // Tᵀ ∇_U J = L⁻¹ ∇_U J
+  }
+  return J;
+}
+
+void NloptOcpSolver::constraintThunk(unsigned m, double* c, unsigned n, const double* z,
+                                     double* grad, void* data) {
+  auto* self = static_cast<NloptOcpSolver*>(data);
+  const int mf = static_cast<int>(self->fov_sel_.size());
+  self->toInputs(z);
+  self->problem_->fovConstraints(self->u_.data(), self->g_all_.data(),
+                                 grad && mf > 0 ? self->jac_u_.data() : nullptr, self->last_node_);
+  int row = 0;
+  for (int i : self->fov_sel_) c[row++] = self->g_all_[i];
+  for (int j : self->upper_sel_) c[row++] = self->u_[j] - self->hi_[j];
+  for (int j : self->lower_sel_) c[row++] = self->lo_[j] - self->u_[j];
+  bool finite = Eigen::Map<Eigen::VectorXd>(c, m).allFinite();
+  if (grad) {
+    Eigen::Map<RowMajorMatrix> G(grad, m, n);
+    if (mf > 0) {
+      auto sel = self->jac_sel_t_.leftCols(mf);
+      for (int i = 0; i < mf; ++i) {
+        sel.col(i) = self->jac_u_.row(self->fov_sel_[static_cast<std::size_t>(i)]).transpose();
+      }
+      // Rows of J T = J L⁻ᵀ, i.e. (L⁻¹ Jᵀ)ᵀ.
+      if (self->precondition_) self->llt_.matrixL().solveInPlace(sel);
+      G.topRows(mf) = sel.transpose();
+    }
+    const int mb = static_cast<int>(m) - mf;
+    if (mb > 0) G.bottomRows(mb) = self->bound_rows_.topRows(mb);
+    finite = finite && G.allFinite();
+    if (!finite) G.setZero();
+  }
+  if (!finite) {
+    for (unsigned i = 0; i < m; ++i) {
+      if (!std::isfinite(c[i])) c[i] = kBadConstraint;
+    }
+  }
+}
+
+void NloptOcpSolver::selectRows(bool screen) {
+  fov_sel_.clear();
+  upper_sel_.clear();
+  lower_sel_.clear();
+  std::fill(fov_in_.begin(), fov_in_.end(), 0);
+  std::fill(upper_in_.begin(), upper_in_.end(), 0);
+  std::fill(lower_in_.begin(), lower_in_.end(), 0);
+  problem_->fovConstraints(u_ws_.data(), g_all_.data(), nullptr);
+  const double margin = screen ? params_.screen_fov_margin : -1.0;
+  for (int i = 0; i < nfov_; ++i) {
+    if (margin < 0.0 || !(g_all_[i] <= -margin)) {
+      fov_sel_.push_back(i);
+      fov_in_[static_cast<std::size_t>(i)] = 1;
+    }
+  }
+  if (!precondition_) return;  // native box bounds
+  const double frac = screen ? params_.screen_bound_fraction : -1.0;
+  for (int j = 0; j < nv_; ++j) {
+    const double band = frac * (hi_[j] - lo_[j]);
+    if (frac < 0.0 || u_ws_[j] > hi_[j] - band) {
+      upper_sel_.push_back(j);
+      upper_in_[static_cast<std::size_t>(j)] = 1;
+    }
+    if (frac < 0.0 || u_ws_[j] < lo_[j] + band) {
+      lower_sel_.push_back(j);
+      lower_in_[static_cast<std::size_t>(j)] = 1;
+    }
+  }
+}
+
+bool NloptOcpSolver::addViolatedRows() {
+  bool added = false;
+  problem_->fovConstraints(u_.data(), g_all_.data(), nullptr);
+  for (int i = 0; i < nfov_; ++i) {
+    const auto is = static_cast<std::size_t>(i);
+    // Rows that are violated, or nearly so, join (a margin keeps the next run from stopping on
+    // the boundary of a row it cannot see).
+    if (!fov_in_[is] && !(g_all_[i] <= -0.1 * std::max(params_.screen_fov_margin, 0.0))) {
+      fov_sel_.push_back(i);
+      fov_in_[is] = 1;
+      added = true;
+    }
+  }
+  std::sort(fov_sel_.begin(), fov_sel_.end());
+  if (!precondition_) return added;
+  for (int j = 0; j < nv_; ++j) {
+    const auto js = static_cast<std::size_t>(j);
+    if (!upper_in_[js] && u_[j] > hi_[j] - 1e-9) {
+      upper_sel_.push_back(j);
+      upper_in_[js] = 1;
+      added = true;
+    }
+    if (!lower_in_[js] && u_[j] < lo_[j] + 1e-9) {
+      lower_sel_.push_back(j);
+      lower_in_[js] = 1;
+      added = true;
+    }
+  }
+  return added;
+}
+
+void NloptOcpSolver::installConstraint() {
+  opt_->remove_inequality_constraints();
+  last_node_ = fov_sel_.empty() ? 0 : fov_sel_.back() / kFovPerNode + 1;
+  // Bound rows: ∂u_j/∂z = row j of T = L⁻ᵀ = (L⁻¹ e_j)ᵀ; constant during a solve.
+  int row = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int j : pass == 0 ? upper_sel_ : lower_sel_) {
+      auto e = bound_rows_.row(row++).transpose();
+      e.setZero();
+      e[j] = pass == 0 ? 1.0 : -1.0;
+      if (precondition_) llt_.matrixL().solveInPlace(e);
+    }
+  }
+  const std::size_t mf = fov_sel_.size();
+  const std::size_t m = mf + upper_sel_.size() + lower_sel_.size();
+  last_rows_ = static_cast<int>(m);
+  if (m == 0) return;
+  tol_.assign(m, 1e-9);
+  std::fill(tol_.begin(), tol_.begin() + static_cast<std::ptrdiff_t>(mf), params_.fov_tolerance);
+  opt_->add_inequality_mconstraint(&NloptOcpSolver::constraintThunk, this, tol_);
+}
+
+SolveResult NloptOcpSolver::solve(OcpProblem& problem, Eigen::VectorXd& U, bool warm_started) {
+  SolveResult res;
+  if (problem.numVariables() != nv_ || problem.numFovConstraints() != nfov_ || U.size() != nv_) {
+    res.status = mpc_plan_t::STATUS_FAILED_SHIFTED;
+    res.message = "dimension mismatch";
+    return res;
+  }
+  if (!U.allFinite() || !problem.initialState().allFinite()) {
+    res.status = mpc_plan_t::STATUS_FAILED_SHIFTED;
+    res.nlopt_code = nlopt::FAILURE;
+    res.message = "non-finite initial state or warm start";
+    return res;
+  }
+  problem_ = &problem;
+  const int N = nv_ / kNu;
+  for (int k = 0; k < N; ++k) {
+    lo_.segment<kNu>(kNu * k) = problem.inputLower();
+    hi_.segment<kNu>(kNu * k) = problem.inputUpper();
+  }
+  u_ws_ = U.cwiseMax(lo_).cwiseMin(hi_);
+  std::fill(z_.begin(), z_.end(), 0.0);
+
+  if (precondition_) {
+    problem.gaussNewtonHessian(u_ws_.data(), &hessian_);
+    const double mu = params_.levenberg * hessian_.trace() / nv_ + 1e-12;
+    hessian_.diagonal().array() += mu;
+    llt_.compute(hessian_);
+    if (llt_.info() != Eigen::Success || !hessian_.allFinite()) {
+      // Jacobi fallback; identity when even the diagonal is unusable.
+      const Eigen::VectorXd diag = hessian_.diagonal();
+      hessian_.setIdentity();
+      if (diag.allFinite()) hessian_.diagonal() = diag.cwiseMax(1e-12);
+      llt_.compute(hessian_);
+    }
+    std::fill(zlo_.begin(), zlo_.end(), -HUGE_VAL);
+    std::fill(zhi_.begin(), zhi_.end(), HUGE_VAL);
+  } else {
+    for (int i = 0; i < nv_; ++i) {
+      zlo_[static_cast<std::size_t>(i)] = lo_[i] - u_ws_[i];
+      zhi_[static_cast<std::size_t>(i)] = hi_[i] - u_ws_[i];
+    }
+  }
+  opt_->set_lower_bounds(zlo_);
+  opt_->set_upper_bounds(zhi_);
+  opt_->set_maxeval(warm_started ? params_.maxeval : params_.cold_maxeval);
+  selectRows(warm_started);
+
+  nlopt::result r = nlopt::FAILURE;
+  last_rounds_ = 0;
+  for (int round = 0; round < params_.screen_max_rounds; ++round) {
+    installConstraint();
+    ++last_rounds_;
+    double f = 0.0;
+    try {
+      r = opt_->optimize(z_, f);
+    } catch (const nlopt::roundoff_limited&) {
+      r = nlopt::ROUNDOFF_LIMITED;  // z_ holds the last (best) iterate
+    } catch (const nlopt::forced_stop&) {
+      r = nlopt::FORCED_STOP;
+      res.message = "forced stop";
+    } catch (const std::exception& e) {
+      r = nlopt::FAILURE;
+      res.message = e.what();
+    }
+    res.evaluations += opt_->get_numevals();
+    if (statusOf(r) == mpc_plan_t::STATUS_FAILED_SHIFTED) break;
+    toInputs(z_.data());
+    if (!u_.allFinite() || !addViolatedRows()) break;
+    // Rows it could not see were violated: the iterate may lie far outside the feasible set, where
+    // the problem is strongly nonlinear, so the next run restarts from the warm start, and the
+    // last allowed run sees every row.
+    if (round + 1 < params_.screen_max_rounds) {
+      std::fill(z_.begin(), z_.end(), 0.0);
+      if (round + 2 == params_.screen_max_rounds) selectRows(false);
+    }
+  }
+  res.nlopt_code = static_cast<int>(r);
+  res.status = statusOf(r);
+  toInputs(z_.data());
+  U = u_.cwiseMax(lo_).cwiseMin(hi_);
+  res.cost = problem.cost(U.data(), nullptr);
+  if (!U.allFinite() || !std::isfinite(res.cost) || res.cost >= kBadCost) {
+    res.status = mpc_plan_t::STATUS_FAILED_SHIFTED;
+    if (res.message.empty()) res.message = "non-finite solution";
+  } else if (!res.usable() && res.message.empty()) {
+    res.message = "nlopt result " + std::to_string(res.nlopt_code);
+  }
+  problem_ = nullptr;
+  return res;
+}
+
+std::unique_ptr<OcpSolver> makeSolver(const SolverParams& params, const OcpProblem& problem) {
+  return std::make_unique<NloptOcpSolver>(NloptOcpSolver::parseAlgorithm(params.algorithm), params,
+                                          problem.numVariables(), problem.numFovConstraints());
+}
+
+}  // namespace pcvpc::controller

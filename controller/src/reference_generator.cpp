@@ -1,0 +1,117 @@
+#include "pcvpc/controller/reference_generator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "pcvpc/model/bearing.hpp"
+
+namespace pcvpc::controller {
+namespace {
+
+Quat levelWithYaw(double yaw) { return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())); }
+
+}  // namespace
+
+ReferenceGenerator::ReferenceGenerator(const MissionParams& mission,
+                                       const model::CameraMount& mount, double gravity)
+    : mission_(mission), mount_(mount), gravity_(gravity) {
+  mount_.q_bc.normalize();
+  if (mission.type == "gate_reach") {
+    type_ = 0;
+    s_const_ = mission.s_star;
+    d_const_ = mission.d_star_m;
+    q_const_ = levelWithYaw(mission.gate_yaw_rad);
+  } else if (mission.type == "trajectory") {
+    type_ = 1;
+    if (mission.trajectory == "quarter_circle") {
+      model::ArcSpec spec = model::quarterCircleSpec(mission.speed_mps, mission.passes);
+      spec.centre_w = mission.landmark_p_w;
+      spec.yaw_target_w = mission.landmark_p_w;
+      spec.ramp_fraction = mission.ramp_fraction;
+      trajectory_ = std::make_unique<model::ArcTrajectory>(spec);
+    } else if (mission.trajectory == "circle_fixed_heading") {
+      model::ArcSpec spec = model::fixedHeadingCircleSpec(mission.speed_mps);
+      spec.passes = mission.passes;
+      trajectory_ = std::make_unique<model::ArcTrajectory>(spec);
+    } else if (mission.trajectory == "waypoints") {
+      model::WaypointSpec spec;
+      for (std::size_t i = 0; i + 2 < mission.waypoints_w.size(); i += 3) {
+        spec.points_w.emplace_back(mission.waypoints_w[i], mission.waypoints_w[i + 1],
+                                   mission.waypoints_w[i + 2]);
+      }
+      spec.v_max_mps = mission.speed_mps;
+      spec.ramp_fraction = mission.ramp_fraction;
+      spec.yaw_target_w = mission.landmark_p_w;
+      trajectory_ = std::make_unique<model::WaypointTrajectory>(spec);
+    } else {
+      throw std::invalid_argument("unknown trajectory '" + mission.trajectory + "'");
+    }
+  } else if (mission.type == "reference_image") {
+    type_ = 2;
+    s_const_ = virtualImageOfBearing(mission.ref_bearing_c.normalized(), mission.ref_q_wb, mount_);
+    d_const_ = mission.ref_distance_m;
+    q_const_ = levelWithYaw(model::yawOf(mission.ref_q_wb.normalized()));
+  } else {
+    throw std::invalid_argument("unknown mission type '" + mission.type + "'");
+  }
+}
+
+Quat ReferenceGenerator::attitudeFromAcceleration(const Vec3& a_w, double yaw, double gravity) {
+  Vec3 z_b = a_w + Vec3(0.0, 0.0, gravity);  // thrust direction: a − g_w
+  if (z_b.norm() < 1e-6) z_b = Vec3::UnitZ();
+  z_b.normalize();
+  // ZYX convention (heading = yawOf): body x lies in the vertical plane of the heading h, so it is
+  // perpendicular to m = e_z × h and to z_b.
+  const Vec3 h(std::cos(yaw), std::sin(yaw), 0.0);
+  const Vec3 m = Vec3::UnitZ().cross(h);
+  Vec3 x_b = m.cross(z_b);
+  if (x_b.norm() < 1e-6) x_b = h;  // thrust along ±m (sideways, horizontal): no unique answer
+  x_b.normalize();
+  const Vec3 y_b = z_b.cross(x_b);
+  model::Mat3 R;
+  R << x_b, y_b, z_b;
+  return Quat(R).normalized();
+}
+
+void ReferenceGenerator::virtualCameraFeature(const Vec3& p_w, const Vec3& landmark_p_w,
+                                              const model::CameraMount& mount, Vec2* s_star,
+                                              double* d_star) {
+  // Identity body attitude: B = W, so p_c* = q_bc⁻¹ ⊙ (p_l − p − p_b^{cb}).
+  const Vec3 p_c = mount.q_bc.normalized().conjugate() * (landmark_p_w - p_w - mount.p_cb_b);
+  *d_star = p_c.norm();
+  *s_star = model::homogeneous(p_c);
+}
+
+Vec2 ReferenceGenerator::virtualImageOfBearing(const Vec3& n_c, const Quat& q_wb,
+                                               const model::CameraMount& mount) {
+  const Quat q_bc = mount.q_bc.normalized();
+  const Vec3 n_w = q_wb.normalized() * (q_bc * n_c);
+  return model::homogeneous(q_bc.conjugate() * n_w);
+}
+
+void ReferenceGenerator::generate(double mission_time_s, int horizon, double dt_s,
+                                  HorizonReference* out) const {
+  const int nodes = std::clamp(horizon, 1, kMaxHorizon) + 1;
+  out->num_nodes = nodes;
+  const double t0 = std::max(0.0, mission_time_s);
+  for (int k = 0; k < nodes; ++k) {
+    if (type_ != 1) {
+      out->s_star[k] = s_const_;
+      out->d_star[k] = d_const_;
+      out->v_star[k].setZero();
+      out->q_star[k] = q_const_;
+      out->u_star[k] << gravity_, 0.0, 0.0, 0.0;
+      continue;
+    }
+    const model::TrajectorySample smp = trajectory_->sample(t0 + k * dt_s);
+    virtualCameraFeature(smp.p_w, mission_.landmark_p_w, mount_, &out->s_star[k], &out->d_star[k]);
+    out->v_star[k] = smp.v_w;
+    const Quat q = attitudeFromAcceleration(smp.a_w, smp.yaw, gravity_);
+    out->q_star[k] = q;
+    const Vec3 thrust = smp.a_w + Vec3(0.0, 0.0, gravity_);
+    out->u_star[k] << thrust.norm(), q.conjugate() * Vec3(0.0, 0.0, smp.yaw_rate);
+  }
+}
+
+}  // namespace pcvpc::controller

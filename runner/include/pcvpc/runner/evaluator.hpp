@@ -1,0 +1,108 @@
+#pragma once
+/// @file
+/// Flight evaluation from the message stream (DESIGN §7 success criteria). Used identically by the
+/// lockstep runner (fed live) and by `./pcvpc fly` (fed from the flight log afterwards). It reads
+/// SIM_TRUTH: evaluation is allowed to, the flight nodes are not.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pcvpc/model/trajectory.hpp"
+
+namespace pcvpc::runner {
+
+struct EvaluationSpec {
+  enum class Kind { kGateReach, kTrajectory };
+  Kind kind = Kind::kGateReach;
+  std::string scenario;                      ///< name, for reports
+  // Gate reaching.
+  model::Vec3 goal_p_w{3.9, 0.0, 2.95};      ///< body position where s* = 0, d = d* [m]
+  double converge_pos_m = 0.3;               ///< [m]
+  double converge_vel_mps = 0.3;             ///< [m/s]
+  double converge_time_limit_s = 15.0;       ///< [s] since the start
+  bool require_every_frame = true;           ///< tag detected in every camera frame
+  // Trajectory tracking.
+  std::shared_ptr<const model::Trajectory> trajectory;  ///< reference in W (mission clock)
+  double max_tracking_error_m = 1.5;         ///< [m]
+  double max_tag_lost_s = 0.2;               ///< longest stretch without a detection [s]
+  // Both.
+  double min_altitude_m = 0.3;               ///< [m]
+  double image_half_width = 1.19;            ///< image edge |s_x| with the default camera [-]
+  double image_half_height = 0.89;           ///< image edge |s_y| [-]
+};
+
+/// One SIM_TRUTH sample with what the evaluator derived for it.
+struct TrackPoint {
+  double t_s;                 ///< since the first truth sample [s]
+  model::Vec3 p_w, v_w;
+  model::Quat q_wb;
+  double yaw_rad;
+  double s_x, s_y, d;         ///< true image coordinates and distance
+  bool in_view;
+  bool has_ref;
+  model::Vec3 p_ref_w;        ///< reference position (trajectory runs) [m]
+  double tracking_error_m;    ///< |p - p_ref| (NaN before the mission clock starts)
+  double mission_time_s;      ///< NaN before the mission clock starts
+};
+
+struct FlightSummary {
+  std::string scenario;
+  bool success = false;
+  std::string reason;            ///< why it failed ("" on success)
+  double duration_s = 0;
+  double time_to_converge_s = -1;  ///< gate reaching, -1 if never
+  double average_speed_mps = 0;    ///< gate reaching: path length / time to converge
+  double final_position_error_m = 0;
+  double tracking_rmse_m = 0, tracking_max_m = 0;
+  double max_altitude_change_m = 0;
+  double min_plan_fov_margin = 0;  ///< min over MPC_PLAN.min_image_margin [-]
+  double min_true_fov_margin = 0;  ///< min over truth of the distance of s to the image edge [-]
+  double tag_lost_total_s = 0, tag_lost_longest_s = 0;
+  int frames = 0, detections = 0;
+  double solve_p50_ms = 0, solve_p99_ms = 0, solve_max_ms = 0;
+  int solver_failures = 0;
+  int failsafe_commands = 0;
+  double mean_abs_s = 0;           ///< mean |s_c| of the true feature [-]
+  std::string sim_state;           ///< last SIM_STATUS state ("finished"/"failed"/"running")
+  std::string sim_reason;
+  std::string toJson() const;
+};
+
+class FlightEvaluator {
+ public:
+  explicit FlightEvaluator(const EvaluationSpec& spec);
+  /// Feeds one message (any channel; unknown channels are ignored).
+  void observe(const std::string& channel, std::int64_t utime, const void* data, int size);
+  FlightSummary summary() const;
+  const std::vector<TrackPoint>& track() const { return track_; }
+  /// Detections: (t_s, s_x, s_y, distance) in the real camera, for image-space plots.
+  struct FeaturePoint {
+    double t_s, s_x, s_y, d;
+  };
+  const std::vector<FeaturePoint>& features() const { return features_; }
+
+ private:
+  EvaluationSpec spec_;
+  std::vector<TrackPoint> track_;
+  std::vector<FeaturePoint> features_;
+  std::vector<double> solve_ms_;
+  std::int64_t t0_ = -1;
+  // Mission clock, from REFERENCE.
+  bool have_ref_ = false;
+  std::int64_t ref_utime_ = 0;
+  double ref_mission_s_ = 0;
+  // Tag loss bookkeeping over TAG messages (one per frame).
+  std::int64_t last_detect_utime_ = -1;
+  std::int64_t first_frame_utime_ = -1;
+  double tag_lost_total_s_ = 0, tag_lost_longest_s_ = 0;
+  std::int64_t last_frame_utime_ = -1;
+  std::int64_t lost_start_utime_ = -1;
+  int frames_ = 0, detections_ = 0;
+  double min_plan_margin_ = 1e9;
+  int solver_failures_ = 0, failsafe_ = 0;
+  std::string sim_state_ = "running", sim_reason_;
+};
+
+}  // namespace pcvpc::runner

@@ -1,0 +1,160 @@
+#pragma once
+/// @file
+/// Classical image-based visual servoing (IBVS) baseline for one point feature (Chaumette &
+/// Hutchinson 2006, "Visual servo control, Part I"), flown in the same lockstep harness as PCVPC
+/// to show what the predictive controller adds (issue 8, item 6).
+///
+/// The law works in the "virtual camera" V of the reference generator: the real camera rotated to
+/// the attitude it would have at an identity body attitude (R_wv = R(q_bc)), so V translates with
+/// the vehicle but never rotates and the body's roll/pitch (used for acceleration) do not disturb
+/// the image error. In V, for the tag centre with image coordinates s = [n_v]_z, bearing n_v,
+/// depth Z = d·n_z,v and distance d:
+///
+///   ṡ = L_v(s, Z) v_v                     (L_v: translational 2×3 block of the point interaction
+///                                           matrix, model::pointInteractionMatrix)
+///   ḋ = −n_vᵀ v_v
+///   v_v = −λ L_v⁺ (s − s*) + λ_d (d − d*) n_v
+///
+/// L_v n_v = 0 (moving along the ray leaves the image unchanged) and L_v⁺ maps into the row space
+/// of L_v, orthogonal to n_v, so the two loops are exactly decoupled: ṡ = −λ (s − s*),
+/// ḋ = −λ_d (d − d*). The commanded world velocity v_cmd = R_wv v_v (feedback part limited to
+/// max_feedback_speed_mps) + v* (reference velocity, trajectory tracking) is tracked by a simple
+/// velocity controller: a = k_v (v_cmd − v_w) + a*, thrust direction a − g_w, collective thrust
+/// c = (a − g_w)·z_b, body rates from the attitude error to the attitude of that thrust direction
+/// with the heading that faces the landmark (from the estimated bearing).
+///
+/// The node receives only STATE_ESTIMATE (velocity, attitude, bearing, distance: never a
+/// position) and publishes CONTROL (and REFERENCE, so evaluation can follow the mission clock).
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "pcvpc/control_cmd_t.hpp"
+#include "pcvpc/controller/failsafe.hpp"
+#include "pcvpc/controller/ocp.hpp"
+#include "pcvpc/controller/params.hpp"
+#include "pcvpc/controller/reference_generator.hpp"
+#include "pcvpc/reference_t.hpp"
+#include "pcvpc/state_estimate_t.hpp"
+#include "pcvpc/transport/node.hpp"
+
+namespace pcvpc::params {
+class ParamReader;
+}
+
+namespace pcvpc::runner {
+
+struct ExperimentOptions;
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+/// Gains and limits of the IBVS baseline. Defaults are used by the ibvs-baseline experiment.
+struct IbvsParams {
+  double lambda_per_s = 1.0;            ///< image-error gain λ (ṡ = −λ (s − s*)) [1/s]
+  double lambda_d_per_s = 0.8;          ///< distance gain λ_d (ḋ = −λ_d (d − d*)) [1/s]
+  double max_feedback_speed_mps = 3.0;  ///< limit on |R_wv v_v| (the visual feedback part) [m/s]
+  double k_v_per_s = 2.5;               ///< velocity loop gain [1/s]
+  double max_accel_m_s2 = 4.0;  ///< horizontal acceleration limit of the feedback part [m/s²]
+  double max_vertical_accel_m_s2 =
+      3.0;                   ///< vertical acceleration limit of the feedback part [m/s²]
+  double k_att_per_s = 8.0;  ///< roll/pitch attitude gain [1/s]
+  double k_yaw_per_s = 3.0;  ///< heading gain [1/s]
+  /// Trajectory tracking: add the reference's v*, a* and heading rate (from the same virtual
+  /// camera references the PCVPC controller uses).
+  bool feedforward = true;
+  double rate_hz = 50.0;  ///< CONTROL rate [Hz]
+
+  void load(params::ParamReader& r);
+};
+
+/// Classical 6-DOF IBVS for one point: v_c = −λ L⁺ (s − s*) with L = L(s, Z) the interaction
+/// matrix at the current feature (ViSP's vpServo EYEINHAND_CAMERA with CURRENT interaction).
+/// Returns the camera twist (v [m/s], ω [rad/s]) in the camera frame.
+Vec6 ibvsCameraTwist(const model::Vec2& s, const model::Vec2& s_star, double Z, double lambda);
+
+/// Translational IBVS in a non-rotating camera with a distance loop:
+/// v = −λ L_v⁺ (s − s*) + λ_d (d − d*) n, with L_v the translational 2×3 block of L(s, Z) and n the
+/// unit bearing of the point. Returns v in that camera's frame [m/s].
+model::Vec3 ibvsTranslationalVelocity(const model::Vec2& s, const model::Vec2& s_star, double Z,
+                                      const model::Vec3& n, double d, double d_star, double lambda,
+                                      double lambda_d);
+
+/// The IBVS + velocity-controller law, stateless (one command from one estimate).
+class IbvsLaw {
+ public:
+  IbvsLaw(const IbvsParams& params, const controller::ControllerParams& controller_params);
+
+  struct Output {
+    model::Input u;            ///< [c m/s², ω_b rad/s], within the OCP bounds
+    model::Vec2 s_v;           ///< virtual-camera image coordinates of the estimate [-]
+    model::Vec2 s_star;        ///< reference [-]
+    double d = 0, d_star = 0;  ///< distance and its reference [m]
+    model::Vec3 v_cmd_w;       ///< commanded velocity [m/s]
+    model::Vec3 a_cmd_w;       ///< commanded acceleration [m/s²]
+    double yaw_cmd_rad = 0;
+  };
+  /// Command for the estimate (v_w, q_wb, q_cl, d) with the reference node `ref_k` of `ref`.
+  Output command(const model::Vec3& v_w, const model::Quat& q_wb, const model::Quat& q_cl, double d,
+                 const controller::HorizonReference& ref, int ref_k = 0) const;
+
+  const IbvsParams& params() const { return params_; }
+
+ private:
+  IbvsParams params_;
+  controller::ControllerParams cp_;
+  double gravity_;
+};
+
+/// The IBVS controller as a node named "controller" (it replaces the PCVPC controller through
+/// TrialConfig::controller_factory). Inputs: STATE_ESTIMATE only. Outputs at rate_hz: CONTROL
+/// (MODE_MPC for an IBVS command — the message has no dedicated mode —, MODE_FAILSAFE for the
+/// controller's failsafe law when the estimate is stale or the feature invalid, MODE_IDLE before
+/// the first usable estimate) and, once the mission clock runs (first valid feature), REFERENCE.
+class IbvsControllerNode : public transport::Node {
+ public:
+  IbvsControllerNode(const IbvsParams& params,
+                     const controller::ControllerParams& controller_params);
+
+  std::string name() const override { return "controller"; }
+  std::vector<std::string> inputChannels() const override;
+  void receive(const std::string& channel, const void* data, int size, std::int64_t now_utime,
+               transport::Publisher& out) override;
+  std::int64_t tickPeriodUs() const override;
+  void tick(std::int64_t now_utime, transport::Publisher& out) override;
+  const transport::InputCounters& counters() const override { return counters_; }
+
+  /// The command tick() publishes at now_utime (fills `ref_msg` when the mission runs).
+  control_cmd_t commandAt(std::int64_t now_utime);
+  std::int64_t commands() const { return commands_; }
+  const IbvsLaw& law() const { return law_; }
+
+ private:
+  IbvsParams params_;
+  controller::ControllerParams cp_;
+  IbvsLaw law_;
+  controller::ReferenceGenerator refgen_;
+  controller::FailsafeLaw failsafe_;
+  transport::InputCounters counters_;
+  transport::MonotonicGate gate_;
+  bool has_estimate_ = false;
+  state_estimate_t last_{};
+  bool mission_started_ = false;
+  std::int64_t mission_t0_utime_ = 0;
+  controller::HorizonReference ref_;
+  reference_t ref_msg_;
+  bool ref_pending_ = false;
+  std::int64_t commands_ = 0;
+};
+
+/// The ibvs-baseline experiment: gate reaching from the five Table I starts and the quarter circle
+/// at a few speeds, PCVPC and IBVS side by side in the same harness. Writes summary.json (rows with
+/// task, controller, trials, successes and start or speed_mps), summary.md, trials.csv, track files
+/// and PNG plots (paths). Returns 0 when every PCVPC flight succeeded, 1 otherwise (IBVS failures
+/// are a result, not a failed check).
+int ibvsBaselineExperiment(const ExperimentOptions& opt, int jobs);
+
+}  // namespace pcvpc::runner

@@ -1,0 +1,91 @@
+#pragma once
+/// @file
+/// Lockstep runner: hosts the simulator and the node objects in one process, advances simulated
+/// time deterministically, models each node's compute latency by delivering its inputs late, and
+/// runs as fast as the CPU allows. Same configuration and seed → identical message streams.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <queue>
+#include <string>
+#include <vector>
+
+#include "pcvpc/transport/node.hpp"
+#include "pcvpc/transport/publisher.hpp"
+
+namespace pcvpc::params {
+class ParamReader;
+}
+namespace pcvpc::sim {
+class Simulator;
+}
+
+namespace pcvpc::runner {
+
+/// Compute latency of each node, modelled as a delay between a message's publication and the
+/// node handling it (a node that handles an input L later publishes its outputs L later).
+struct LatencyParams {
+  std::int64_t perception_us = 8000;   ///< detection + PnP time [us] (measured p50 ≈ a few ms)
+  std::int64_t estimator_us = 100;     ///< estimator update [us]
+  std::int64_t controller_us = 4000;   ///< solve time [us] when controller_latency = "fixed"
+  /// "fixed" (deterministic) or "measured" (the previous solve's wall time; not reproducible).
+  std::string controller_latency = "fixed";
+  void load(params::ParamReader& r);
+};
+
+struct LockstepParams {
+  std::int64_t step_us = 1000;  ///< scheduler granularity: sim outputs are collected every step [us]
+  LatencyParams latency;
+  void load(params::ParamReader& r);
+};
+
+/// Sees every message published by any participant, with its publication time.
+using MessageObserver =
+    std::function<void(const std::string& channel, std::int64_t utime, const void* data, int size)>;
+
+class LockstepRunner {
+ public:
+  LockstepRunner(std::unique_ptr<sim::Simulator> sim, std::vector<std::unique_ptr<transport::Node>> nodes,
+                 const LockstepParams& params);
+  ~LockstepRunner();
+
+  void setObserver(MessageObserver observer) { observer_ = std::move(observer); }
+
+  /// Runs until the simulator reports finished/failed or `max_utime` is reached.
+  void run(std::int64_t max_utime);
+  /// Advances by one scheduler step; false once the simulator is done.
+  bool step();
+
+  std::int64_t nowUtime() const { return now_; }
+  sim::Simulator& simulator() { return *sim_; }
+  const std::vector<std::unique_ptr<transport::Node>>& nodes() const { return nodes_; }
+
+ private:
+  struct Event {
+    std::int64_t utime;
+    std::uint64_t seq;  // FIFO among equal times: determinism
+    int target;         // index into nodes_, or -1 for the simulator
+    std::string channel;
+    std::vector<std::uint8_t> data;
+    bool operator>(const Event& o) const { return utime != o.utime ? utime > o.utime : seq > o.seq; }
+  };
+  class BusPublisher;
+
+  void publish(const std::string& channel, std::int64_t utime, const void* data, int size);
+  std::int64_t inputLatency(int target) const;
+  void processEventsUpTo(std::int64_t t);
+
+  std::unique_ptr<sim::Simulator> sim_;
+  std::vector<std::unique_ptr<transport::Node>> nodes_;
+  std::vector<std::vector<std::string>> inputs_;
+  std::vector<std::int64_t> next_tick_;
+  LockstepParams params_;
+  MessageObserver observer_;
+  std::priority_queue<Event, std::vector<Event>, std::greater<Event>> queue_;
+  std::uint64_t seq_ = 0;
+  std::int64_t now_ = 0;
+  std::int64_t measured_controller_us_ = 0;
+};
+
+}  // namespace pcvpc::runner

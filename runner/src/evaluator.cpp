@@ -1,0 +1,236 @@
+#include "pcvpc/runner/evaluator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "pcvpc/model/quaternion.hpp"
+#include "pcvpc/sim/truth_channel.hpp"
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/hygiene.hpp"
+
+namespace pcvpc::runner {
+namespace {
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double rank = std::ceil(p / 100.0 * static_cast<double>(v.size()));
+  const auto idx = static_cast<std::size_t>(std::clamp(rank, 1.0, static_cast<double>(v.size()))) - 1;
+  return v[idx];
+}
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream os;
+  os << std::setprecision(6) << v;
+  return os.str();
+}
+
+std::string quote(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
+}  // namespace
+
+FlightEvaluator::FlightEvaluator(const EvaluationSpec& spec) : spec_(spec) {}
+
+void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, const void* data, int size) {
+  transport::InputCounters c;
+  if (channel == sim::kSimTruth) {
+    const auto m = transport::decodeChecked<truth_t>(data, size, &c);
+    if (!m) return;
+    if (t0_ < 0) t0_ = m->utime;
+    TrackPoint p{};
+    p.t_s = 1e-6 * static_cast<double>(m->utime - t0_);
+    p.p_w = model::Vec3(m->p_w[0], m->p_w[1], m->p_w[2]);
+    p.v_w = model::Vec3(m->v_w[0], m->v_w[1], m->v_w[2]);
+    p.q_wb = model::fromWxyz(m->q_wb);
+    p.yaw_rad = model::yawOf(p.q_wb);
+    p.s_x = m->s_true[0];
+    p.s_y = m->s_true[1];
+    p.d = m->d_true;
+    p.in_view = m->tag_in_view;
+    p.has_ref = false;
+    p.tracking_error_m = std::nan("");
+    p.mission_time_s = std::nan("");
+    if (have_ref_) {
+      p.mission_time_s = ref_mission_s_ + 1e-6 * static_cast<double>(m->utime - ref_utime_);
+      if (spec_.kind == EvaluationSpec::Kind::kTrajectory && spec_.trajectory) {
+        p.p_ref_w = spec_.trajectory->sample(p.mission_time_s).p_w;
+        p.has_ref = true;
+        p.tracking_error_m = (p.p_w - p.p_ref_w).norm();
+      }
+    }
+    track_.push_back(p);
+  } else if (channel == transport::kTag) {
+    const auto m = transport::decodeChecked<tag_detection_t>(data, size, &c);
+    if (!m) return;
+    ++frames_;
+    if (first_frame_utime_ < 0) first_frame_utime_ = m->utime;
+    if (m->detected) {
+      ++detections_;
+      if (last_frame_utime_ >= 0 && last_detect_utime_ != last_frame_utime_) {
+        // End of a lost stretch: from the first missed frame to this detection.
+        const std::int64_t start = last_detect_utime_ >= 0 ? lost_start_utime_ : first_frame_utime_;
+        const double lost = 1e-6 * static_cast<double>(m->utime - start);
+        tag_lost_total_s_ += lost;
+        tag_lost_longest_s_ = std::max(tag_lost_longest_s_, lost);
+      }
+      last_detect_utime_ = m->utime;
+      const double nz = m->bearing[2];
+      if (nz > 1e-6) {
+        features_.push_back({t0_ >= 0 ? 1e-6 * static_cast<double>(m->utime - t0_) : 0.0, m->bearing[0] / nz,
+                             m->bearing[1] / nz, m->distance});
+      }
+    } else if (last_frame_utime_ < 0 || last_detect_utime_ == last_frame_utime_) {
+      lost_start_utime_ = m->utime;  // first missed frame of a stretch
+    }
+    last_frame_utime_ = m->utime;
+  } else if (channel == transport::kMpcPlan) {
+    const auto m = transport::decodeChecked<mpc_plan_t>(data, size, &c);
+    if (!m) return;
+    solve_ms_.push_back(m->solve_ms);
+    min_plan_margin_ = std::min(min_plan_margin_, m->min_image_margin);
+    solver_failures_ = std::max(solver_failures_, m->failures);
+  } else if (channel == transport::kReference) {
+    const auto m = transport::decodeChecked<reference_t>(data, size, &c);
+    if (!m) return;
+    have_ref_ = true;
+    ref_utime_ = m->utime;
+    ref_mission_s_ = m->mission_time_s;
+  } else if (channel == transport::kControl) {
+    const auto m = transport::decodeChecked<control_cmd_t>(data, size, &c);
+    if (!m) return;
+    if (have_ref_ && m->mode == control_cmd_t::MODE_FAILSAFE) ++failsafe_;
+  } else if (channel == transport::kSimStatus) {
+    const auto m = transport::decodeChecked<sim_status_t>(data, size, &c);
+    if (!m) return;
+    sim_state_ = m->state == sim_status_t::STATE_FAILED     ? "failed"
+                 : m->state == sim_status_t::STATE_FINISHED ? "finished"
+                                                            : "running";
+    sim_reason_ = m->reason;
+  }
+  (void)utime;
+}
+
+FlightSummary FlightEvaluator::summary() const {
+  FlightSummary s;
+  s.scenario = spec_.scenario;
+  s.frames = frames_;
+  s.detections = detections_;
+  s.sim_state = sim_state_;
+  s.sim_reason = sim_reason_;
+  s.solve_p50_ms = percentile(solve_ms_, 50);
+  s.solve_p99_ms = percentile(solve_ms_, 99);
+  s.solve_max_ms = solve_ms_.empty() ? 0.0 : *std::max_element(solve_ms_.begin(), solve_ms_.end());
+  s.solver_failures = solver_failures_;
+  s.failsafe_commands = failsafe_;
+  s.min_plan_fov_margin = solve_ms_.empty() ? 0.0 : min_plan_margin_;
+  s.tag_lost_total_s = tag_lost_total_s_;
+  s.tag_lost_longest_s = tag_lost_longest_s_;
+  if (last_frame_utime_ >= 0 && last_detect_utime_ != last_frame_utime_) {
+    const std::int64_t start = last_detect_utime_ >= 0 ? lost_start_utime_ : first_frame_utime_;
+    const double lost = 1e-6 * static_cast<double>(last_frame_utime_ - start) + 1.0 / 30.0;
+    s.tag_lost_total_s += lost;
+    s.tag_lost_longest_s = std::max(s.tag_lost_longest_s, lost);
+  }
+  if (track_.empty()) {
+    s.reason = "no truth samples";
+    return s;
+  }
+  s.duration_s = track_.back().t_s;
+
+  double min_alt = 1e9, max_dz = 0, min_margin = 1e9, sum_s = 0, sum_e2 = 0, max_e = 0;
+  int n_e = 0;
+  bool left_image = false;
+  const double z0 = track_.front().p_w.z();
+  for (const auto& p : track_) {
+    min_alt = std::min(min_alt, p.p_w.z());
+    max_dz = std::max(max_dz, std::abs(p.p_w.z() - z0));
+    const double margin =
+        std::min(spec_.image_half_width - std::abs(p.s_x), spec_.image_half_height - std::abs(p.s_y));
+    min_margin = std::min(min_margin, p.in_view ? margin : std::min(margin, 0.0));
+    if (!p.in_view) left_image = true;
+    sum_s += std::hypot(p.s_x, p.s_y);
+    if (std::isfinite(p.tracking_error_m)) {
+      sum_e2 += p.tracking_error_m * p.tracking_error_m;
+      max_e = std::max(max_e, p.tracking_error_m);
+      ++n_e;
+    }
+  }
+  s.max_altitude_change_m = max_dz;
+  s.min_true_fov_margin = min_margin;
+  s.mean_abs_s = sum_s / static_cast<double>(track_.size());
+  s.tracking_rmse_m = n_e > 0 ? std::sqrt(sum_e2 / n_e) : 0.0;
+  s.tracking_max_m = max_e;
+
+  std::vector<std::string> why;
+  if (sim_state_ == "failed") why.push_back("sim failed: " + sim_reason_);
+  if (min_alt < spec_.min_altitude_m) why.push_back("altitude below " + num(spec_.min_altitude_m) + " m");
+
+  if (spec_.kind == EvaluationSpec::Kind::kGateReach) {
+    // Converged: within the ball and slow, and staying so until the end of the run.
+    int first_ok = -1;
+    for (std::size_t i = 0; i < track_.size(); ++i) {
+      const bool ok = (track_[i].p_w - spec_.goal_p_w).norm() < spec_.converge_pos_m &&
+                      track_[i].v_w.norm() < spec_.converge_vel_mps;
+      if (ok && first_ok < 0) first_ok = static_cast<int>(i);
+      if (!ok) first_ok = -1;
+    }
+    s.final_position_error_m = (track_.back().p_w - spec_.goal_p_w).norm();
+    if (first_ok >= 0) {
+      s.time_to_converge_s = track_[static_cast<std::size_t>(first_ok)].t_s;
+      double len = 0;
+      for (int i = 1; i <= first_ok; ++i) {
+        len += (track_[static_cast<std::size_t>(i)].p_w - track_[static_cast<std::size_t>(i - 1)].p_w).norm();
+      }
+      s.average_speed_mps = s.time_to_converge_s > 0 ? len / s.time_to_converge_s : 0.0;
+    }
+    if (first_ok < 0 || s.time_to_converge_s > spec_.converge_time_limit_s) {
+      why.push_back("not converged within " + num(spec_.converge_time_limit_s) + " s (final error " +
+                    num(s.final_position_error_m) + " m)");
+    }
+    if (spec_.require_every_frame && detections_ < frames_) {
+      why.push_back("tag missed in " + std::to_string(frames_ - detections_) + " of " +
+                    std::to_string(frames_) + " frames");
+    }
+  } else {
+    if (n_e == 0) why.push_back("mission never started");
+    if (max_e > spec_.max_tracking_error_m) why.push_back("tracking error " + num(max_e) + " m");
+    if (s.tag_lost_longest_s > spec_.max_tag_lost_s) why.push_back("tag lost " + num(s.tag_lost_longest_s) + " s");
+    if (left_image) why.push_back("tag left the image");
+    if (failsafe_ > 0) why.push_back("controller in failsafe");
+  }
+  if (frames_ == 0) why.push_back("no camera frames processed");
+  for (const auto& w : why) s.reason += (s.reason.empty() ? "" : "; ") + w;
+  s.success = why.empty();
+  return s;
+}
+
+std::string FlightSummary::toJson() const {
+  std::ostringstream o;
+  o << "{\"scenario\": " << quote(scenario) << ", \"success\": " << (success ? "true" : "false")
+    << ", \"reason\": " << quote(reason) << ", \"duration_s\": " << num(duration_s)
+    << ", \"time_to_converge_s\": " << num(time_to_converge_s) << ", \"average_speed_mps\": " << num(average_speed_mps)
+    << ", \"final_position_error_m\": " << num(final_position_error_m)
+    << ", \"tracking_rmse_m\": " << num(tracking_rmse_m) << ", \"tracking_max_m\": " << num(tracking_max_m)
+    << ", \"max_altitude_change_m\": " << num(max_altitude_change_m)
+    << ", \"min_plan_fov_margin\": " << num(min_plan_fov_margin)
+    << ", \"min_true_fov_margin\": " << num(min_true_fov_margin)
+    << ", \"tag_lost_total_s\": " << num(tag_lost_total_s) << ", \"tag_lost_longest_s\": " << num(tag_lost_longest_s)
+    << ", \"frames\": " << frames << ", \"detections\": " << detections
+    << ", \"solve_p50_ms\": " << num(solve_p50_ms) << ", \"solve_p99_ms\": " << num(solve_p99_ms)
+    << ", \"solve_max_ms\": " << num(solve_max_ms) << ", \"solver_failures\": " << solver_failures
+    << ", \"failsafe_commands\": " << failsafe_commands << ", \"mean_abs_s\": " << num(mean_abs_s)
+    << ", \"sim_state\": " << quote(sim_state) << ", \"sim_reason\": " << quote(sim_reason) << "}";
+  return o.str();
+}
+
+}  // namespace pcvpc::runner

@@ -1,0 +1,132 @@
+#include "pcvpc/runner/lockstep.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include "pcvpc/params/params.hpp"
+#include "pcvpc/sim/simulator.hpp"
+#include "pcvpc/transport/channels.hpp"
+
+namespace pcvpc::runner {
+
+void LatencyParams::load(params::ParamReader& r) {
+  r.read("perception_us", perception_us, 0, 200000);
+  r.read("estimator_us", estimator_us, 0, 50000);
+  r.read("controller_us", controller_us, 0, 200000);
+  r.read("controller_latency", controller_latency, {"fixed", "measured"});
+}
+
+void LockstepParams::load(params::ParamReader& r) {
+  r.read("step_us", step_us, 100, 10000);
+  r.section("latency", [&](params::ParamReader& s) { latency.load(s); });
+}
+
+/// Publisher handed to a participant while it runs at `utime`.
+class LockstepRunner::BusPublisher : public transport::Publisher {
+ public:
+  BusPublisher(LockstepRunner* runner, std::int64_t utime) : runner_(runner), utime_(utime) {}
+  void publishRaw(const std::string& channel, const void* data, int size) override {
+    runner_->publish(channel, utime_, data, size);
+  }
+
+ private:
+  LockstepRunner* runner_;
+  std::int64_t utime_;
+};
+
+LockstepRunner::LockstepRunner(std::unique_ptr<sim::Simulator> sim,
+                               std::vector<std::unique_ptr<transport::Node>> nodes,
+                               const LockstepParams& params)
+    : sim_(std::move(sim)), nodes_(std::move(nodes)), params_(params) {
+  now_ = sim_->nowUtime();
+  for (const auto& n : nodes_) {
+    inputs_.push_back(n->inputChannels());
+    next_tick_.push_back(n->tickPeriodUs() > 0 ? now_ + n->tickPeriodUs() : INT64_MAX);
+  }
+  measured_controller_us_ = params_.latency.controller_us;
+}
+
+LockstepRunner::~LockstepRunner() = default;
+
+std::int64_t LockstepRunner::inputLatency(int target) const {
+  if (target < 0) return 0;  // the plant reacts at once; actuation lag is in the sim
+  const std::string name = nodes_[static_cast<std::size_t>(target)]->name();
+  if (name == "perception") return params_.latency.perception_us;
+  if (name == "estimator") return params_.latency.estimator_us;
+  if (name == "controller") {
+    return params_.latency.controller_latency == "measured" ? measured_controller_us_
+                                                            : params_.latency.controller_us;
+  }
+  return 0;
+}
+
+void LockstepRunner::publish(const std::string& channel, std::int64_t utime, const void* data, int size) {
+  if (observer_) observer_(channel, utime, data, size);
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  if (channel == transport::kControl) {
+    queue_.push(Event{utime, seq_++, -1, channel, std::vector<std::uint8_t>(p, p + size)});
+  }
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const auto& in = inputs_[i];
+    if (std::find(in.begin(), in.end(), channel) == in.end()) continue;
+    const int target = static_cast<int>(i);
+    queue_.push(Event{utime + inputLatency(target), seq_++, target, channel,
+                      std::vector<std::uint8_t>(p, p + size)});
+  }
+}
+
+void LockstepRunner::processEventsUpTo(std::int64_t t) {
+  // Ticks and events interleave in time order; handling one may enqueue more at or before t.
+  while (true) {
+    std::int64_t t_event = queue_.empty() ? INT64_MAX : queue_.top().utime;
+    std::int64_t t_tick = INT64_MAX;
+    std::size_t tick_node = 0;
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+      if (next_tick_[i] < t_tick) {
+        t_tick = next_tick_[i];
+        tick_node = i;
+      }
+    }
+    if (std::min(t_event, t_tick) > t) return;
+    if (t_event <= t_tick) {
+      Event e = queue_.top();
+      queue_.pop();
+      if (e.target < 0) {
+        sim_->receiveControl(e.data.data(), static_cast<int>(e.data.size()), e.utime);
+        continue;
+      }
+      auto& node = *nodes_[static_cast<std::size_t>(e.target)];
+      BusPublisher pub(this, e.utime);
+      const auto t0 = std::chrono::steady_clock::now();
+      node.receive(e.channel, e.data.data(), static_cast<int>(e.data.size()), e.utime, pub);
+      if (node.name() == "controller" && e.channel == transport::kStateEstimate) {
+        measured_controller_us_ = std::chrono::duration_cast<std::chrono::microseconds>(
+                                      std::chrono::steady_clock::now() - t0)
+                                      .count();
+      }
+    } else {
+      auto& node = *nodes_[tick_node];
+      BusPublisher pub(this, t_tick);
+      node.tick(t_tick, pub);
+      next_tick_[tick_node] += node.tickPeriodUs();
+    }
+  }
+}
+
+bool LockstepRunner::step() {
+  if (sim_->done()) return false;
+  const std::int64_t t = now_ + params_.step_us;
+  // The simulator's outputs of (now, t] are delivered at t (quantised to the step).
+  BusPublisher sim_pub(this, t);
+  sim_->advanceTo(t, sim_pub);
+  processEventsUpTo(t);
+  now_ = t;
+  return !sim_->done();
+}
+
+void LockstepRunner::run(std::int64_t max_utime) {
+  while (now_ < max_utime && step()) {
+  }
+}
+
+}  // namespace pcvpc::runner

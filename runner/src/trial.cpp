@@ -1,0 +1,101 @@
+#include "pcvpc/runner/trial.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "pcvpc/controller/controller_node.hpp"
+#include "pcvpc/estimator/estimator_node.hpp"
+#include "pcvpc/params/params.hpp"
+#include "pcvpc/perception/perception_node.hpp"
+#include "pcvpc/runner/log_io.hpp"
+#include "pcvpc/sim/simulator.hpp"
+
+namespace pcvpc::runner {
+
+void StackParams::load(params::ParamReader& r) {
+  r.section("sim", [&](params::ParamReader& s) { sim.load(s); });
+  r.section("perception", [&](params::ParamReader& s) { perception.load(s); });
+  r.section("estimator", [&](params::ParamReader& s) { estimator.load(s); });
+  r.section("controller", [&](params::ParamReader& s) { controller.load(s); });
+  r.section("lockstep", [&](params::ParamReader& s) { lockstep.load(s); });
+}
+
+Mission makeMission(const std::string& name, double speed_mps, int passes, const model::CameraMount& mount) {
+  Mission m;
+  m.scenario = sim::builtinScenario(name, speed_mps, passes);  // throws on an unknown name
+  const sim::Mission& sm = m.scenario.mission;
+  m.mission.landmark_p_w = m.scenario.landmark.p_w;
+  m.eval.scenario = name;
+  if (sm.type == "gate_reach") {
+    m.mission.type = "gate_reach";
+    m.mission.d_star_m = sm.d_star_m;
+    m.mission.s_star = sm.s_star;
+    m.mission.gate_yaw_rad = 0.0;
+    m.eval.kind = EvaluationSpec::Kind::kGateReach;
+    // Body position at which a level, yaw-0 camera sees the tag centre at s*, distance d*.
+    const model::Vec3 ray_c = model::Vec3(sm.s_star.x(), sm.s_star.y(), 1.0).normalized();
+    const model::Vec3 ray_w = mount.q_bc * ray_c;  // body = world axes at identity attitude
+    m.eval.goal_p_w = m.scenario.landmark.p_w - sm.d_star_m * ray_w - mount.p_cb_b;
+    // Run length: the convergence limit plus time to show it stays converged.
+    m.scenario.duration_s = std::max(m.scenario.duration_s, m.eval.converge_time_limit_s + 3.0);
+  } else if (sm.type == "quarter_circle" || sm.type == "circle_fixed_heading") {
+    m.mission.type = "trajectory";
+    m.mission.trajectory = sm.type;
+    m.mission.speed_mps = sm.speed_mps;
+    m.mission.passes = sm.passes;
+    m.eval.kind = EvaluationSpec::Kind::kTrajectory;
+    m.eval.trajectory = std::shared_ptr<const model::Trajectory>(sm.trajectory().release());
+    m.mission.ramp_fraction =
+        std::static_pointer_cast<const model::ArcTrajectory>(m.eval.trajectory)->spec().ramp_fraction;
+  } else {
+    throw std::invalid_argument("makeMission: scenario '" + name + "' has mission type '" + sm.type +
+                                "' that the controller cannot fly");
+  }
+  return m;
+}
+
+TrialOutcome runTrial(const TrialConfig& config) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  sim::Scenario scenario = config.mission.scenario;
+  scenario.seed = static_cast<std::int64_t>(config.seed);
+  controller::ControllerParams cp = config.stack.controller;
+  cp.mission = config.mission.mission;
+
+  constexpr std::int64_t kStartUtime = 1'000'000'000;  // arbitrary, non-zero epoch of sim time
+  auto simulator = std::make_unique<sim::Simulator>(config.stack.sim, scenario, kStartUtime);
+  std::vector<std::unique_ptr<transport::Node>> nodes;
+  nodes.push_back(std::make_unique<perception::PerceptionNode>(config.stack.perception));
+  nodes.push_back(std::make_unique<estimator::EstimatorNode>(config.stack.estimator));
+  controller::ControllerNode* ctrl = nullptr;
+  if (config.controller_factory) {
+    nodes.push_back(config.controller_factory(cp));
+  } else {
+    auto controller_node = std::make_unique<controller::ControllerNode>(cp);
+    ctrl = controller_node.get();
+    nodes.push_back(std::move(controller_node));
+  }
+
+  LockstepRunner runner(std::move(simulator), std::move(nodes), config.stack.lockstep);
+  auto evaluator = std::make_shared<FlightEvaluator>(config.mission.eval);
+  std::unique_ptr<LogWriter> log;
+  if (!config.log_path.empty()) log = std::make_unique<LogWriter>(config.log_path);
+  runner.setObserver([&](const std::string& ch, std::int64_t t, const void* data, int size) {
+    evaluator->observe(ch, t, data, size);
+    if (log) log->write(ch, t, data, size);
+  });
+  const auto max_utime =
+      kStartUtime + static_cast<std::int64_t>(std::llround((scenario.duration_s + 1.0) * 1e6));
+  runner.run(max_utime);
+
+  TrialOutcome out;
+  out.summary = evaluator->summary();
+  out.evaluator = evaluator;
+  out.sim_time_s = 1e-6 * static_cast<double>(runner.nowUtime() - kStartUtime);
+  out.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  out.controller_solves = ctrl != nullptr ? ctrl->solves() : 0;
+  return out;
+}
+
+}  // namespace pcvpc::runner

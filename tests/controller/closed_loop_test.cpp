@@ -1,0 +1,157 @@
+// Closed loop of the ControllerNode on the model itself (no noise, ideal feature from geometry),
+// DESIGN §7 scenarios: gate reaching from the five Table I starts, with and without the perception
+// objective, and the quarter circle at 8 m/s. Position is integrated by the test harness only.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "model_loop.hpp"
+
+namespace pcvpc::controller {
+namespace {
+
+using bench::flyOnModel;
+using bench::LoopOptions;
+using bench::LoopResult;
+
+struct TableIStart {
+  double y_m;
+  double heading_deg;
+};
+constexpr TableIStart kStarts[5] = {{6, -30}, {3, -15}, {0, 0}, {-3, 15}, {-6, 30}};
+
+// Goal point of gate reaching: the real camera centre d* in front of the landmark along +x_W
+// (s* = 0 in the world-aligned virtual camera) with the body level at yaw 0.
+Vec3 gateGoal(const ControllerParams& p) {
+  return p.mission.landmark_p_w - Vec3(p.mission.d_star_m, 0.0, 0.0) - p.camera_mount.p_cb_b;
+}
+
+LoopResult flyGate(const ControllerParams& p, const TableIStart& s, double duration_s) {
+  ControllerNode node(p);
+  LoopOptions o;
+  o.duration_s = duration_s;
+  return flyOnModel(node, Vec3(-2.0, s.y_m, 3.0), s.heading_deg * M_PI / 180.0,
+                    p.mission.landmark_p_w, o);
+}
+
+double meanImageNorm(const LoopResult& r) {
+  double sum = 0;
+  for (const auto& s : r.samples) sum += s.s_c.norm();
+  return sum / static_cast<double>(r.samples.size());
+}
+
+class GateReaching : public ::testing::TestWithParam<int> {};
+
+TEST_P(GateReaching, ConvergesFromTableIStartAndPerceptionKeepsTagCloserToCentre) {
+  const TableIStart start = kStarts[GetParam()];
+  ControllerParams with;
+  ControllerParams without;
+  without.ocp.perception_objective = false;
+  // Converged well within the 15 s of DESIGN §7: fly 10 s and judge the end.
+  const LoopResult a = flyGate(with, start, 10.0);
+  const LoopResult b = flyGate(without, start, 10.0);
+  const Vec3 goal = gateGoal(with);
+  for (const LoopResult* r : {&a, &b}) {
+    const auto& end = r->samples.back();
+    EXPECT_LT((end.p_w - goal).norm(), 0.3) << "final position " << end.p_w.transpose();
+    EXPECT_LT(end.v_w.norm(), 0.3);
+    EXPECT_EQ(r->failures, 0);
+    // The tag stays inside the image (the hard constraint is |s| ≤ (0.9, 0.65) at the nodes;
+    // the image edge is at (1.19, 0.89)).
+    for (const auto& s : r->samples) {
+      ASSERT_TRUE(s.in_front);
+      ASSERT_LT(std::abs(s.s_c.x()), 0.92) << "t " << s.t_s;
+      ASSERT_LT(std::abs(s.s_c.y()), 0.67) << "t " << s.t_s;
+      ASSERT_NE(s.mode, int{control_cmd_t::MODE_FAILSAFE}) << "t " << s.t_s;
+    }
+  }
+  // The vehicle really flew there (not a degenerate start).
+  EXPECT_GT((a.samples.front().p_w - goal).norm(), 5.0);
+  EXPECT_LT(meanImageNorm(a), meanImageNorm(b)) << "perception objective did not help";
+}
+
+INSTANTIATE_TEST_SUITE_P(TableI, GateReaching, ::testing::Range(0, 5));
+
+TEST(ClosedLoop, QuarterCircleAt8mpsStaysInFovAndTracks) {
+  ControllerParams p;
+  p.mission.type = "trajectory";
+  p.mission.trajectory = "quarter_circle";
+  p.mission.speed_mps = 8.0;
+  p.mission.passes = 1;
+  ControllerNode node(p);
+  const model::Trajectory& traj = *node.mpc().referenceGenerator().trajectory();
+  const auto s0 = traj.sample(0.0);
+  LoopOptions o;
+  o.duration_s = traj.duration() + 0.5;
+  const LoopResult r = flyOnModel(node, s0.p_w, s0.yaw, p.mission.landmark_p_w, o);
+  double max_err = 0, max_speed = 0;
+  for (const auto& s : r.samples) {
+    ASSERT_TRUE(s.in_front);
+    EXPECT_LT(std::abs(s.s_c.x()), 0.92) << "t " << s.t_s;
+    EXPECT_LT(std::abs(s.s_c.y()), 0.67) << "t " << s.t_s;
+    max_err = std::max(max_err, (s.p_w - traj.sample(s.t_s).p_w).norm());
+    max_speed = std::max(max_speed, s.v_w.norm());
+  }
+  EXPECT_EQ(r.failures, 0);
+  EXPECT_LT(max_err, 0.5);    // DESIGN §7 failure threshold is 1.5 m
+  EXPECT_GT(max_speed, 7.5);  // it did fly the 8 m/s profile
+  const auto& end = r.samples.back();
+  EXPECT_LT((end.p_w - traj.sample(traj.duration()).p_w).norm(), 0.3);
+}
+
+class AlternativeAlgorithm : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(AlternativeAlgorithm, FliesTheQuarterCircleInsideTheFov) {
+  // The other NLopt algorithms behind the OcpSolver interface fly the same mission.
+  ControllerParams p;
+  p.solver.algorithm = GetParam();
+  p.mission.type = "trajectory";
+  p.mission.speed_mps = 6.0;
+  ControllerNode node(p);
+  const model::Trajectory& traj = *node.mpc().referenceGenerator().trajectory();
+  const auto s0 = traj.sample(0.0);
+  LoopOptions o;
+  o.duration_s = traj.duration();
+  const LoopResult r = flyOnModel(node, s0.p_w, s0.yaw, p.mission.landmark_p_w, o);
+  for (const auto& s : r.samples) {
+    ASSERT_TRUE(s.in_front);
+    EXPECT_LT(std::abs(s.s_c.x()), 0.92) << "t " << s.t_s;
+    EXPECT_LT(std::abs(s.s_c.y()), 0.67) << "t " << s.t_s;
+    EXPECT_LT((s.p_w - traj.sample(s.t_s).p_w).norm(), 0.5) << "t " << s.t_s;
+  }
+  EXPECT_LE(r.failures, 2) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(Nlopt, AlternativeAlgorithm,
+                         ::testing::Values("ccsaq", "auglag_slsqp", "auglag_lbfgs"));
+
+TEST(ClosedLoop, WarmStartNeedsFewerEvaluationsThanColdStart) {
+  // The same closed-loop sequence of estimates solved warm (shifted previous plan) and cold (hover
+  // every time): the cold controller only observes, the warm one flies.
+  ControllerParams p;
+  ControllerNode node(p);
+  LoopOptions o;
+  o.duration_s = 2.0;
+  const LoopResult flight =
+      flyOnModel(node, Vec3(-2.0, 3.0, 3.0), -15.0 * M_PI / 180.0, p.mission.landmark_p_w, o);
+  ASSERT_GT(flight.samples.size(), 50u);
+  // Replay a subset of the flown states through two fresh controllers.
+  MpcController warm(p), cold(p);
+  cold.setAlwaysColdStart(true);
+  long warm_evals = 0, cold_evals = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < flight.samples.size(); i += 4) {
+    const auto& s = flight.samples[i];
+    const State x =
+        bench::stateFromGeometry(s.p_w, s.v_w, s.q_wb, p.mission.landmark_p_w, p.camera_mount);
+    const auto utime = static_cast<std::int64_t>(1000000 + std::llround(s.t_s * 1e6));
+    warm_evals += warm.solve(x, Vec3::Zero(), utime, s.t_s).evaluations;
+    cold_evals += cold.solve(x, Vec3::Zero(), utime, s.t_s).evaluations;
+    ++n;
+  }
+  EXPECT_LT(warm_evals * 2, cold_evals)
+      << "warm " << warm_evals << " cold " << cold_evals << " over " << n << " solves";
+}
+
+}  // namespace
+}  // namespace pcvpc::controller

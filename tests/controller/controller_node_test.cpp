@@ -1,0 +1,310 @@
+// ControllerNode: message hygiene, modes, playback timing, rate limiting, message conversions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "model_loop.hpp"
+#include "pcvpc/controller/controller_node.hpp"
+#include "pcvpc/params/params.hpp"
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/publisher.hpp"
+
+namespace pcvpc::controller {
+namespace {
+
+constexpr std::int64_t kT0 = 5000000;
+
+state_estimate_t hoverEstimate(std::int64_t utime, bool feature_valid = true) {
+  const ControllerParams p;
+  const State x =
+      bench::stateFromGeometry(Vec3(-2.0, 0.0, 3.0), Vec3::Zero(), model::Quat::Identity(),
+                               p.mission.landmark_p_w, p.camera_mount);
+  state_estimate_t e{};
+  e.utime = utime;
+  for (int i = 0; i < 3; ++i) e.v_w[i] = x[i];
+  for (int i = 0; i < 4; ++i) e.q_wb[i] = x[3 + i];
+  for (int i = 0; i < 4; ++i) e.q_cl[i] = x[7 + i];
+  e.distance = x[11];
+  e.feature_valid = feature_valid;
+  return e;
+}
+
+std::vector<std::uint8_t> encode(const state_estimate_t& e) {
+  std::vector<std::uint8_t> b(static_cast<std::size_t>(e.getEncodedSize()));
+  e.encode(b.data(), 0, static_cast<int>(b.size()));
+  return b;
+}
+
+template <class Msg>
+std::vector<Msg> decodeAll(const transport::RecordingPublisher& pub, const std::string& ch) {
+  std::vector<Msg> out;
+  for (const auto& r : pub.records) {
+    if (r.channel != ch) continue;
+    Msg m;
+    EXPECT_EQ(m.decode(r.data.data(), 0, static_cast<int>(r.data.size())),
+              static_cast<int>(r.data.size()));
+    out.push_back(m);
+  }
+  return out;
+}
+
+void send(ControllerNode& node, const state_estimate_t& e, std::int64_t now,
+          transport::Publisher& pub) {
+  const auto b = encode(e);
+  node.receive(transport::kStateEstimate, b.data(), static_cast<int>(b.size()), now, pub);
+}
+
+TEST(ControllerNode, IdleBeforeFirstEstimateWithHoverThrust) {
+  ControllerNode node{ControllerParams()};
+  const control_cmd_t c = node.commandAt(kT0);
+  EXPECT_EQ(c.mode, int{control_cmd_t::MODE_IDLE});
+  EXPECT_NEAR(c.thrust, model::kGravity, 1e-12);
+  EXPECT_EQ(c.omega_b[0], 0.0);
+}
+
+TEST(ControllerNode, SolvesOnEstimateAndPublishesPlanAndReference) {
+  ControllerNode node{ControllerParams()};
+  transport::RecordingPublisher pub;
+  send(node, hoverEstimate(kT0), kT0 + 3000, pub);
+  const auto plans = decodeAll<mpc_plan_t>(pub, transport::kMpcPlan);
+  const auto refs = decodeAll<reference_t>(pub, transport::kReference);
+  ASSERT_EQ(plans.size(), 1u);
+  ASSERT_EQ(refs.size(), 1u);
+  EXPECT_EQ(plans[0].utime, kT0 + 3000);
+  EXPECT_EQ(plans[0].estimate_utime, kT0);
+  EXPECT_EQ(plans[0].horizon, 20);
+  EXPECT_EQ(plans[0].num_nodes, 21);
+  EXPECT_EQ(plans[0].status, mpc_plan_t::STATUS_OK);
+  EXPECT_GT(plans[0].iterations, 0);
+  EXPECT_GE(plans[0].min_image_margin, -1e-4);
+  EXPECT_NEAR(
+      plans[0].cost_total,
+      plans[0].cost_visual + plans[0].cost_perception + plans[0].cost_action + plans[0].cost_input,
+      1e-9 * plans[0].cost_total);
+  // Node 0 of the plan is the estimate.
+  const auto e = hoverEstimate(kT0);
+  EXPECT_NEAR(plans[0].x[0][11], e.distance, 1e-9);
+  // No tick yet: the plan starts at now, the estimate propagated over the 3 ms (hover: unchanged).
+  EXPECT_EQ(plans[0].start_utime, kT0 + 3000);
+  EXPECT_EQ(refs[0].utime, kT0 + 3000);
+  EXPECT_EQ(refs[0].num_nodes, 21);
+  EXPECT_NEAR(refs[0].mission_time_s, 0.003, 1e-12);  // clock started at the estimate
+  EXPECT_DOUBLE_EQ(refs[0].d_star[0], 2.0);           // gate reach default
+  EXPECT_TRUE(transport::allFinite(plans[0]));
+  // The command right after is the plan's first input, mode MPC.
+  const control_cmd_t c = node.commandAt(kT0 + 10000);
+  EXPECT_EQ(c.mode, int{control_cmd_t::MODE_MPC});
+  EXPECT_EQ(c.estimate_utime, kT0);
+  EXPECT_DOUBLE_EQ(c.thrust, plans[0].u[0][0]);
+}
+
+TEST(ControllerNode, PlaysTheQueuedPlanBackByElapsedIntervals) {
+  ControllerParams p;
+  ControllerNode node(p);
+  transport::RecordingPublisher pub;
+  send(node, hoverEstimate(kT0), kT0, pub);
+  const mpc_plan_t plan = decodeAll<mpc_plan_t>(pub, transport::kMpcPlan).at(0);
+  // No new estimates: the estimate goes stale after 0.2 s, so check 0.05..0.15 s.
+  for (int k = 1; k <= 3; ++k) {
+    const std::int64_t now = kT0 + k * 50000 + 100;  // just inside interval k
+    const control_cmd_t c = node.commandAt(now);
+    EXPECT_EQ(c.mode, int{control_cmd_t::MODE_PLAN_HOLD}) << k;
+    EXPECT_DOUBLE_EQ(c.thrust, plan.u[static_cast<std::size_t>(k)][0]) << k;
+    EXPECT_DOUBLE_EQ(c.omega_b[2], plan.u[static_cast<std::size_t>(k)][3]) << k;
+  }
+  // tick() publishes exactly commandAt().
+  transport::RecordingPublisher tick_pub;
+  node.tick(kT0 + 60000, tick_pub);
+  const auto cmds = decodeAll<control_cmd_t>(tick_pub, transport::kControl);
+  ASSERT_EQ(cmds.size(), 1u);
+  EXPECT_DOUBLE_EQ(cmds[0].thrust, plan.u[1][0]);
+  EXPECT_EQ(node.tickPeriodUs(), 50000);
+}
+
+TEST(ControllerNode, PlanStartsAtTheNextTickFromThePropagatedEstimate) {
+  ControllerParams p;
+  ControllerNode node(p);
+  transport::RecordingPublisher pub;
+  send(node, hoverEstimate(kT0), kT0, pub);
+  node.tick(kT0, pub);  // publishes u[0] of the first plan, held by the vehicle from now
+  const control_cmd_t held = decodeAll<control_cmd_t>(pub, transport::kControl).at(0);
+  // An estimate taken at +20 ms, delivered at +23 ms: the plan must start at the next tick
+  // (+50 ms) from the estimate propagated with the held command over 30 ms.
+  state_estimate_t e = hoverEstimate(kT0 + 20000);
+  send(node, e, kT0 + 23000, pub);
+  const auto plans = decodeAll<mpc_plan_t>(pub, transport::kMpcPlan);
+  ASSERT_EQ(plans.size(), 2u);
+  EXPECT_EQ(plans[1].estimate_utime, kT0 + 20000);
+  EXPECT_EQ(plans[1].start_utime, kT0 + 50000);
+  const model::PcvpcModel model(p.camera_mount);
+  State x = ControllerNode::stateOf(e);
+  model::Input u;
+  u << held.thrust, held.omega_b[0], held.omega_b[1], held.omega_b[2];
+  for (int i = 0; i < 3; ++i) x = model.step(x, u, 0.01);
+  for (int i = 0; i < 12; ++i)
+    EXPECT_NEAR(plans[1].x[0][static_cast<std::size_t>(i)], x[i], 1e-9) << i;
+  // The tick at +50 ms plays that plan's first input.
+  const control_cmd_t c = node.commandAt(kT0 + 50000);
+  EXPECT_EQ(c.mode, int{control_cmd_t::MODE_MPC});
+  EXPECT_DOUBLE_EQ(c.thrust, plans[1].u[0][0]);
+  EXPECT_DOUBLE_EQ(node.commandAt(kT0 + 100000).thrust, plans[1].u[1][0]);
+}
+
+TEST(ControllerNode, StaleEstimateOrInvalidFeatureMeansFailsafe) {
+  ControllerParams p;
+  ControllerNode node(p);
+  transport::RecordingPublisher pub;
+  send(node, hoverEstimate(kT0), kT0, pub);
+  // Judged against now: 0.19 s old is fine, 0.21 s old is stale.
+  EXPECT_NE(node.commandAt(kT0 + 190000).mode, int{control_cmd_t::MODE_FAILSAFE});
+  const control_cmd_t stale = node.commandAt(kT0 + 210000);
+  EXPECT_EQ(stale.mode, int{control_cmd_t::MODE_FAILSAFE});
+  // Hovering level at rest: the failsafe is level hover.
+  EXPECT_NEAR(stale.thrust, model::kGravity, 1e-9);
+  EXPECT_NEAR(std::abs(stale.omega_b[0]) + std::abs(stale.omega_b[1]), 0.0, 1e-9);
+  // Very old: level hover thrust, zero rates.
+  const control_cmd_t dead = node.commandAt(kT0 + 5000000);
+  EXPECT_EQ(dead.mode, int{control_cmd_t::MODE_FAILSAFE});
+  EXPECT_NEAR(dead.thrust, model::kGravity, 1e-12);
+
+  // A fresh estimate with the feature lost: failsafe, no solve.
+  const std::int64_t solves = node.solves();
+  send(node, hoverEstimate(kT0 + 300000, false), kT0 + 300000, pub);
+  EXPECT_EQ(node.solves(), solves);
+  EXPECT_EQ(node.commandAt(kT0 + 310000).mode, int{control_cmd_t::MODE_FAILSAFE});
+}
+
+TEST(ControllerNode, FailsafeLevelsATiltedMovingVehicle) {
+  ControllerParams p;
+  ControllerNode node(p);
+  transport::RecordingPublisher pub;
+  state_estimate_t e = hoverEstimate(kT0, false);
+  const model::Quat q = model::fromEulerZyx(0.3, 0.0, 0.5);  // rolled right, yawed
+  model::toWxyz(q, e.q_wb);
+  e.v_w[0] = 1.0;  // moving forward in W
+  send(node, e, kT0, pub);
+  const control_cmd_t c = node.commandAt(kT0 + 10000);
+  EXPECT_EQ(c.mode, int{control_cmd_t::MODE_FAILSAFE});
+  // Roll back (negative x rate), thrust keeps the vertical component (g / cos(roll)).
+  EXPECT_LT(c.omega_b[0], -0.5);
+  EXPECT_GT(c.thrust, model::kGravity);
+  EXPECT_LE(c.thrust, p.ocp.thrust_max_m_s2);
+  // Velocity +x_W: the desired acceleration is −x_W, i.e. pitch back: body-frame rate has a
+  // component that tilts the thrust towards −x_W. Check the effect on the attitude instead of
+  // signs: one small step with the command reduces the roll and turns the thrust towards −x_W.
+  const model::PcvpcModel model(p.camera_mount);
+  const State x = bench::stateFromGeometry(Vec3(-2, 0, 3), Vec3(1, 0, 0), q, p.mission.landmark_p_w,
+                                           p.camera_mount);
+  model::Input u;
+  u << c.thrust, c.omega_b[0], c.omega_b[1], c.omega_b[2];
+  const State xn = model.step(x, u, 0.05);
+  const model::Quat qn = model::fromWxyz(Vec4(xn.segment<4>(model::kIdxQwb)));
+  EXPECT_LT(std::abs(model::eulerZyxOf(qn).x()), 0.3);
+  EXPECT_LT((qn * Vec3::UnitZ()).x(), (q * Vec3::UnitZ()).x());
+}
+
+TEST(ControllerNode, RejectsNanOutOfOrderAndGarbage) {
+  ControllerNode node{ControllerParams()};
+  transport::RecordingPublisher pub;
+  state_estimate_t e = hoverEstimate(kT0);
+  e.v_w[1] = std::numeric_limits<double>::quiet_NaN();
+  send(node, e, kT0, pub);
+  EXPECT_EQ(node.counters().dropped_nonfinite, 1);
+  EXPECT_EQ(node.solves(), 0);
+  EXPECT_EQ(node.commandAt(kT0).mode, int{control_cmd_t::MODE_IDLE});
+
+  send(node, hoverEstimate(kT0 + 10000), kT0 + 10000, pub);
+  EXPECT_EQ(node.solves(), 1);
+  send(node, hoverEstimate(kT0 + 10000), kT0 + 20000, pub);  // duplicate time
+  send(node, hoverEstimate(kT0 + 5000), kT0 + 20000, pub);   // older
+  EXPECT_EQ(node.counters().dropped_order, 2);
+  const std::uint8_t junk[7] = {1, 2, 3, 4, 5, 6, 7};
+  node.receive(transport::kStateEstimate, junk, 7, kT0 + 30000, pub);
+  EXPECT_EQ(node.counters().dropped_decode, 1);
+  // Zero quaternion / non-positive distance are invalid.
+  state_estimate_t z = hoverEstimate(kT0 + 40000);
+  z.q_wb[0] = z.q_wb[1] = z.q_wb[2] = z.q_wb[3] = 0.0;
+  send(node, z, kT0 + 40000, pub);
+  state_estimate_t d = hoverEstimate(kT0 + 50000);
+  d.distance = 0.0;
+  send(node, d, kT0 + 50000, pub);
+  EXPECT_EQ(node.counters().dropped_invalid, 2);
+  EXPECT_EQ(node.counters().received, 5);  // decoded (NaN and junk excluded)
+  // Never a non-finite command.
+  for (std::int64_t t = kT0; t < kT0 + 2000000; t += 50000) {
+    const control_cmd_t c = node.commandAt(t);
+    EXPECT_TRUE(transport::allFinite(c));
+  }
+}
+
+TEST(ControllerNode, RateLimitsSolvesAndStartsMissionClockAtFirstValidFeature) {
+  ControllerParams p;
+  p.max_solve_rate_hz = 25.0;  // every 40 ms
+  ControllerNode node(p);
+  transport::RecordingPublisher pub;
+  send(node, hoverEstimate(kT0, false), kT0, pub);  // feature not valid yet
+  EXPECT_FALSE(node.missionStarted());
+  for (int i = 1; i <= 10; ++i) send(node, hoverEstimate(kT0 + i * 10000), kT0 + i * 10000, pub);
+  EXPECT_TRUE(node.missionStarted());
+  EXPECT_DOUBLE_EQ(node.missionTime(kT0 + 10000), 0.0);
+  EXPECT_NEAR(node.missionTime(kT0 + 110000), 0.1, 1e-12);
+  EXPECT_EQ(node.solves(), 3);  // at 10, 50, 90 ms
+  const auto refs = decodeAll<reference_t>(pub, transport::kReference);
+  ASSERT_EQ(refs.size(), 3u);
+  EXPECT_NEAR(refs[2].mission_time_s, 0.08, 1e-12);
+}
+
+TEST(ControllerNode, TrajectoryReferenceFollowsMissionClock) {
+  ControllerParams p = params::loadParamsFromString<ControllerParams>(
+      "mission: {type: trajectory, trajectory: quarter_circle, speed_mps: 4.0}\n");
+  ControllerNode node(p);
+  transport::RecordingPublisher pub;
+  send(node, hoverEstimate(kT0), kT0, pub);
+  send(node, hoverEstimate(kT0 + 500000), kT0 + 500000, pub);
+  const auto refs = decodeAll<reference_t>(pub, transport::kReference);
+  ASSERT_EQ(refs.size(), 2u);
+  const model::Trajectory& traj = *node.mpc().referenceGenerator().trajectory();
+  // Node k of the second reference is the trajectory at 0.5 s + k dt seen by the virtual camera.
+  for (int k : {0, 7, 20}) {
+    Vec2 s;
+    double d;
+    ReferenceGenerator::virtualCameraFeature(traj.sample(0.5 + 0.05 * k).p_w,
+                                             p.mission.landmark_p_w, p.camera_mount, &s, &d);
+    EXPECT_NEAR(refs[1].s_star[static_cast<std::size_t>(k)][0], s.x(), 1e-12);
+    EXPECT_NEAR(refs[1].d_star[static_cast<std::size_t>(k)], d, 1e-12);
+  }
+}
+
+TEST(ControllerParams, LoadsConfigFileAndRejectsBadValues) {
+  const auto p = params::loadParams<ControllerParams>(PCVPC_SOURCE_DIR "/config/controller.yaml");
+  const ControllerParams d;
+  EXPECT_EQ(p.ocp.horizon, d.ocp.horizon);
+  EXPECT_EQ(p.solver.algorithm, d.solver.algorithm);
+  EXPECT_EQ(p.ocp.weights.q_s, d.ocp.weights.q_s);
+  EXPECT_EQ(p.mission.landmark_p_w, d.mission.landmark_p_w);
+  const auto qc = params::loadParams<ControllerParams>(PCVPC_SOURCE_DIR
+                                                       "/config/controller_quarter_circle.yaml");
+  EXPECT_EQ(qc.mission.type, "trajectory");
+  EXPECT_EQ(qc.mission.passes, 3);
+  const auto circ = params::loadParams<ControllerParams>(
+      PCVPC_SOURCE_DIR "/config/controller_circle_fixed_heading.yaml");
+  EXPECT_EQ(circ.mission.trajectory, "circle_fixed_heading");
+  EXPECT_THROW(params::loadParamsFromString<ControllerParams>("ocp: {horizon: 0}\n"),
+               params::ConfigError);
+  EXPECT_THROW(params::loadParamsFromString<ControllerParams>("solver: {algorithm: newton}\n"),
+               params::ConfigError);
+  EXPECT_THROW(params::loadParamsFromString<ControllerParams>("ocp: {thrust_min_m_s2: 20}\n"),
+               params::ConfigError);
+  EXPECT_THROW(params::loadParamsFromString<ControllerParams>("ocp: {weigths: {}}\n"),
+               params::ConfigError);
+  EXPECT_THROW(params::loadParamsFromString<ControllerParams>("mission: {waypoints_w: [1, 2]}\n"),
+               params::ConfigError);
+  const auto q = params::loadParamsFromString<ControllerParams>(
+      "ocp: {perception_objective: false}\nmission: {gate_yaw_deg: 90}\n");
+  EXPECT_FALSE(q.ocp.perception_objective);
+  EXPECT_NEAR(q.mission.gate_yaw_rad, M_PI / 2, 1e-12);
+}
+
+}  // namespace
+}  // namespace pcvpc::controller

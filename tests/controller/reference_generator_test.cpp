@@ -1,0 +1,155 @@
+// ReferenceGenerator: virtual-camera references against geometry, attitude from acceleration,
+// reference image conversion, and consistency with the rotation-compensated image of the model.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "model_loop.hpp"
+#include "pcvpc/controller/reference_generator.hpp"
+#include "pcvpc/model/bearing.hpp"
+
+namespace pcvpc::controller {
+namespace {
+
+TEST(ReferenceGenerator, AttitudeFromAccelerationAlignsThrustAndHeading) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> a(-8.0, 8.0), yaw(-M_PI, M_PI);
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 acc(a(rng), a(rng), 0.5 * a(rng));
+    const double psi = yaw(rng);
+    const model::Quat q = ReferenceGenerator::attitudeFromAcceleration(acc, psi);
+    const Vec3 thrust = acc + Vec3(0, 0, model::kGravity);
+    EXPECT_LT(((q * Vec3::UnitZ()) - thrust.normalized()).norm(), 1e-12);
+    // Body x lies in the vertical plane of the heading, pointing forward.
+    const Vec3 xb = q * Vec3::UnitX();
+    const Vec3 h(std::cos(psi), std::sin(psi), 0.0);
+    EXPECT_NEAR(xb.dot(Vec3::UnitZ().cross(h)), 0.0, 1e-12);
+    EXPECT_GT(xb.dot(h), 0.0);
+  }
+  // Hover: level with the yaw.
+  const model::Quat q0 = ReferenceGenerator::attitudeFromAcceleration(Vec3::Zero(), 0.7);
+  EXPECT_NEAR(model::yawOf(q0), 0.7, 1e-12);
+  EXPECT_NEAR(model::eulerZyxOf(q0).head<2>().norm(), 0.0, 1e-12);
+}
+
+TEST(ReferenceGenerator, VirtualCameraFeatureIsWhatALevelBodyAtThePointWouldSee) {
+  // Oracle: the model's rotation-compensated image of the real bearing seen from a body at p with
+  // identity attitude equals (s*, d*).
+  const model::CameraMount mount;
+  const model::PcvpcModel model(mount);
+  const Vec3 landmark(6, 0, 3);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> x(-3, 3), y(-5, 5), z(2, 4);
+  for (int i = 0; i < 100; ++i) {
+    const Vec3 p(x(rng), y(rng), z(rng));
+    Vec2 s;
+    double d;
+    ReferenceGenerator::virtualCameraFeature(p, landmark, mount, &s, &d);
+    const State st =
+        bench::stateFromGeometry(p, Vec3::Zero(), model::Quat::Identity(), landmark, mount);
+    const model::StateView v = model::unpackState(st);
+    EXPECT_LT((model.compensatedImage(v.q_wb, v.q_cl) - s).norm(), 1e-12);
+    EXPECT_NEAR(v.d, d, 1e-12);
+    // s* for a point straight in front (camera centre on the x axis through the landmark) is 0.
+  }
+  Vec2 s;
+  double d;
+  ReferenceGenerator::virtualCameraFeature(landmark - Vec3(2, 0, 0) - mount.p_cb_b, landmark, mount,
+                                           &s, &d);
+  EXPECT_LT(s.norm(), 1e-12);
+  EXPECT_NEAR(d, 2.0, 1e-12);
+}
+
+TEST(ReferenceGenerator, CompensatedImageDoesNotDependOnAttitudeForFixedPosition) {
+  // The rotation compensation (eq. (9)) makes s_c* a function of the relative position only (up
+  // to the small lever arm of the camera): rotating the body about the camera centre leaves it.
+  const model::CameraMount mount;
+  const model::PcvpcModel model(mount);
+  const Vec3 landmark(6, 0, 3);
+  const Vec3 cam_centre(0.0, 2.0, 3.3);
+  Vec2 s_ref = Vec2::Zero();
+  for (int i = 0; i < 5; ++i) {
+    const model::Quat q = model::fromEulerZyx(0.2 * i - 0.4, 0.1 * i - 0.2, 0.3 * i - 0.5);
+    const Vec3 p = cam_centre - q * mount.p_cb_b;
+    const model::StateView v =
+        model::unpackState(bench::stateFromGeometry(p, Vec3::Zero(), q, landmark, mount));
+    const Vec2 s = model.compensatedImage(v.q_wb, v.q_cl);
+    if (i == 0) s_ref = s;
+    EXPECT_LT((s - s_ref).norm(), 1e-12);
+  }
+}
+
+TEST(ReferenceGenerator, ReferenceImageIsConvertedToTheVirtualCamera) {
+  MissionParams m;
+  m.type = "reference_image";
+  const model::CameraMount mount;
+  // A detection taken from a known pose: the reference must equal the virtual-camera feature of
+  // that pose.
+  const Vec3 landmark(6, 0, 3), p(1.0, 1.5, 2.6);
+  const model::Quat q = model::fromEulerZyx(0.1, -0.15, -0.3);
+  const Vec3 p_c = bench::landmarkInCamera(p, q, landmark, mount);
+  m.ref_bearing_c = p_c.normalized();
+  m.ref_distance_m = p_c.norm();
+  m.ref_q_wb = q;
+  const ReferenceGenerator gen(m, mount);
+  HorizonReference ref;
+  gen.generate(1.0, 20, 0.05, &ref);
+  Vec2 s;
+  double d;
+  ReferenceGenerator::virtualCameraFeature(p + q * mount.p_cb_b - mount.p_cb_b, landmark, mount, &s,
+                                           &d);
+  EXPECT_LT((ref.s_star[0] - s).norm(), 1e-12);
+  EXPECT_NEAR(ref.d_star[20], d, 1e-12);
+  EXPECT_NEAR(model::yawOf(ref.q_star[5]), -0.3, 1e-12);
+  EXPECT_NEAR(ref.v_star[3].norm(), 0.0, 0.0);
+}
+
+TEST(ReferenceGenerator, TrajectoryReferenceUsesVelocityAccelerationAndHeading) {
+  MissionParams m;
+  m.type = "trajectory";
+  m.trajectory = "quarter_circle";
+  m.speed_mps = 8.0;
+  const model::CameraMount mount;
+  const ReferenceGenerator gen(m, mount);
+  HorizonReference ref;
+  const double t0 = 1.3;
+  gen.generate(t0, 20, 0.05, &ref);
+  for (int k = 0; k <= 20; ++k) {
+    const auto smp = gen.trajectory()->sample(t0 + 0.05 * k);
+    EXPECT_LT((ref.v_star[k] - smp.v_w).norm(), 1e-12);
+    EXPECT_NEAR(model::yawOf(ref.q_star[k]), smp.yaw, 1e-9);
+    const Vec3 thrust = smp.a_w + Vec3(0, 0, model::kGravity);
+    EXPECT_NEAR(ref.u_star[k][0], thrust.norm(), 1e-12);
+    EXPECT_LT((ref.q_star[k] * Vec3::UnitZ() - thrust.normalized()).norm(), 1e-12);
+    // The reference body rate turns the heading at the trajectory's yaw rate.
+    EXPECT_NEAR((ref.q_star[k] * Vec3(ref.u_star[k].tail<3>())).z(), smp.yaw_rate, 1e-12);
+  }
+  // Gate reach: constant.
+  MissionParams g;
+  const ReferenceGenerator gg(g, mount);
+  gg.generate(3.0, 20, 0.05, &ref);
+  EXPECT_EQ(ref.num_nodes, 21);
+  EXPECT_LT(ref.s_star[10].norm(), 1e-15);
+  EXPECT_DOUBLE_EQ(ref.d_star[10], 2.0);
+}
+
+TEST(ReferenceGenerator, WaypointMissionAndBadMissionsAreRejected) {
+  MissionParams m;
+  m.type = "trajectory";
+  m.trajectory = "waypoints";
+  m.waypoints_w = {0, 0, 3, 2, 0, 3, 2, 2, 3};
+  m.speed_mps = 1.0;
+  const ReferenceGenerator gen(m, model::CameraMount());
+  HorizonReference ref;
+  gen.generate(0.0, 20, 0.05, &ref);
+  Vec2 s;
+  double d;
+  ReferenceGenerator::virtualCameraFeature(Vec3(0, 0, 3), m.landmark_p_w, model::CameraMount(), &s,
+                                           &d);
+  EXPECT_LT((ref.s_star[0] - s).norm(), 1e-12);
+  m.waypoints_w = {0, 0, 3};
+  EXPECT_THROW(ReferenceGenerator(m, model::CameraMount()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pcvpc::controller

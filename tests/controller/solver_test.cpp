@@ -1,0 +1,208 @@
+// NLopt solvers on the PCVPC OCP: feasibility of returned plans, failure handling, warm start.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "pcvpc/controller/mpc_controller.hpp"
+#include "pcvpc/controller/ocp_solver.hpp"
+#include "pcvpc/model/bearing.hpp"
+#include "pcvpc/mpc_plan_t.hpp"
+#include "test_problems.hpp"
+
+namespace pcvpc::controller {
+namespace {
+
+using testing::randomState;
+
+// Independent check of a plan: roll the inputs through PcvpcModel::step and test the image
+// coordinates of every node against the bounds (in image units, with the n_z > 0 requirement).
+double worstImageExcess(const OcpParams& prm, const model::CameraMount& mount, const State& x0,
+                        const Eigen::VectorXd& U) {
+  const model::PcvpcModel model(mount);
+  State x = x0;
+  double worst = -1e9;
+  for (int k = 0; k < prm.horizon; ++k) {
+    x = model.step(x, U.segment<kNu>(kNu * k), prm.dt_s);
+    const Vec3 n = model::bearingOf(model::fromWxyz(Vec4(x.segment<4>(model::kIdxQcl))));
+    if (n.z() <= 0) return 1e9;
+    const Vec2 s = model::homogeneous(n);
+    worst = std::max({worst, (s - prm.s_max).maxCoeff(), (prm.s_min - s).maxCoeff()});
+  }
+  return worst;
+}
+
+struct AlgoCase {
+  const char* algorithm;
+  const char* preconditioner;
+};
+void PrintTo(const AlgoCase& c, std::ostream* os) { *os << c.algorithm << "/" << c.preconditioner; }
+
+class SolverFeasibility : public ::testing::TestWithParam<AlgoCase> {};
+
+TEST_P(SolverFeasibility, ReturnedPlanMeetsFovAtEveryNode) {
+  // Feasible by construction: a slowly moving vehicle whose hover warm start keeps the landmark in
+  // view, but whose reference (heading turned 70° away from the landmark's side, large sideways
+  // reference velocity, no perception objective) pulls the landmark out of the image.
+  std::mt19937 rng(2024);
+  ControllerParams prm;
+  prm.ocp.perception_objective = false;
+  prm.ocp.weights.q_q_per_rad2 = Vec3(2.0, 2.0, 20.0);
+  prm.solver.algorithm = GetParam().algorithm;
+  prm.solver.preconditioner = GetParam().preconditioner;
+  prm.solver.maxeval = 300;
+  prm.solver.ftol_rel = 1e-9;
+  OcpProblem problem(prm.ocp, prm.camera_mount);
+  auto solver = makeSolver(prm.solver, problem);
+  std::uniform_real_distribution<double> edge(0.6, 0.85), small(-0.3, 0.3), dist(3.0, 10.0),
+      yaw(-0.5, 0.5);
+  int solved = 0, active = 0, trials = 0;
+  while (trials < 6) {
+    const double side = trials % 2 ? 1.0 : -1.0;
+    const Vec2 s0(side * edge(rng), 0.3 * small(rng));
+    const double yaw0 = yaw(rng);
+    const State x0 = model::packState(Vec3(small(rng), small(rng), small(rng)),
+                                      model::fromEulerZyx(0.0, 0.0, yaw0),
+                                      model::bearingQuatFromImage(s0), dist(rng));
+    problem.setInitialState(x0);
+    Eigen::VectorXd U = Eigen::VectorXd::Zero(problem.numVariables());
+    for (int k = 0; k < problem.horizon(); ++k) U.segment<kNu>(kNu * k) << model::kGravity, 0, 0, 0;
+    if (problem.maxFovViolation(U.data()) > 0.0) continue;  // want a feasible warm start
+    ++trials;
+    HorizonReference& ref = problem.reference();
+    for (int k = 0; k < ref.num_nodes; ++k) {
+      // Landmark on the right (s_x > 0) → turn left (positive yaw) to push it further right.
+      ref.q_star[k] = model::fromEulerZyx(0.0, 0.0, yaw0 + side * 1.2);
+      ref.v_star[k] = Vec3(0.0, -side * 3.0, 0.0);
+      ref.s_star[k] = Vec2(-side * 0.5, 0.0);
+    }
+    problem.referenceChanged();
+    const SolveResult res = solver->solve(problem, U, false);
+    if (!res.usable()) continue;
+    ++solved;
+    const double viol = problem.maxFovViolation(U.data());
+    EXPECT_LE(viol, 1e-4) << GetParam().algorithm << " trial " << trials;
+    EXPECT_LE(worstImageExcess(prm.ocp, prm.camera_mount, x0, U), 1e-3);  // 1e-4 in n, ≈ in s
+    if (problem.minImageMargin(U.data()) < 0.02) ++active;
+    const Eigen::VectorXd lo = problem.inputLower().replicate(problem.horizon(), 1);
+    const Eigen::VectorXd hi = problem.inputUpper().replicate(problem.horizon(), 1);
+    EXPECT_TRUE((U.array() >= lo.array() - 1e-9).all());
+    EXPECT_TRUE((U.array() <= hi.array() + 1e-9).all());
+  }
+  EXPECT_GE(solved, 5) << GetParam().algorithm;
+  EXPECT_GE(active, 3) << "the constraint was rarely active; the test would not catch a violation";
+}
+
+INSTANTIATE_TEST_SUITE_P(Algorithms, SolverFeasibility,
+                         ::testing::Values(AlgoCase{"slsqp", "gauss_newton"},
+                                           AlgoCase{"slsqp", "none"}),
+                         [](const ::testing::TestParamInfo<AlgoCase>& i) {
+                           return std::string(i.param.algorithm) + "_" + i.param.preconditioner;
+                         });
+
+TEST(Solver, SlsqpLowersTheCostFromTheWarmStart) {
+  std::mt19937 rng(9);
+  ControllerParams prm;
+  OcpProblem problem(prm.ocp, prm.camera_mount);
+  auto solver = makeSolver(prm.solver, problem);
+  problem.setInitialState(randomState(rng, Vec2(0.2, 0.1)));
+  Eigen::VectorXd U(problem.numVariables());
+  for (int k = 0; k < problem.horizon(); ++k) U.segment<kNu>(kNu * k) << model::kGravity, 0, 0, 0;
+  const double j0 = problem.cost(U.data(), nullptr);
+  const SolveResult res = solver->solve(problem, U, false);
+  ASSERT_TRUE(res.usable()) << res.message;
+  EXPECT_LT(res.cost, 0.5 * j0);
+  EXPECT_NEAR(res.cost, problem.cost(U.data(), nullptr), 1e-9 * j0);
+}
+
+// Test hook through the OcpSolver interface: the real NLopt solver until told to fail.
+class SwitchableSolver : public OcpSolver {
+ public:
+  SwitchableSolver(const SolverParams& p, const OcpProblem& problem)
+      : inner_(makeSolver(p, problem)) {}
+  std::string name() const override { return "switchable"; }
+  SolveResult solve(OcpProblem& problem, Eigen::VectorXd& U, bool warm) override {
+    if (!fail) return inner_->solve(problem, U, warm);
+    U.setConstant(std::numeric_limits<double>::quiet_NaN());  // garbage must not leak out
+    SolveResult r;
+    r.status = mpc_plan_t::STATUS_FAILED_SHIFTED;
+    r.message = "forced";
+    return r;
+  }
+  bool fail = false;
+
+ private:
+  std::unique_ptr<OcpSolver> inner_;
+};
+
+TEST(MpcController, FailedSolveFallsBackToShiftedPreviousPlan) {
+  ControllerParams prm;
+  std::mt19937 rng(1);
+  const State x0 = randomState(rng, Vec2(0.1, 0.0));
+  const OcpProblem dims(prm.ocp, prm.camera_mount);
+  auto solver = std::make_unique<SwitchableSolver>(prm.solver, dims);
+  SwitchableSolver* hook = solver.get();
+  MpcController mpc(prm, std::move(solver));
+  const Plan first = mpc.solve(x0, Vec3::Zero(), 1000000, 0.0);
+  ASSERT_FALSE(first.fallback);
+  EXPECT_EQ(mpc.failures(), 0);
+
+  hook->fail = true;
+  const std::int64_t later = first.estimate_utime + 2 * 50000;  // two intervals later
+  const Plan& p = mpc.solve(x0, Vec3::Zero(), later, 0.1);
+  EXPECT_TRUE(p.fallback);
+  EXPECT_EQ(p.status, mpc_plan_t::STATUS_FAILED_SHIFTED);
+  EXPECT_EQ(mpc.failures(), 1);
+  EXPECT_EQ(p.estimate_utime, later);
+  for (int k = 0; k < p.horizon; ++k) {
+    const int j = std::min(k + 2, first.horizon - 1);  // last input repeated past the end
+    EXPECT_LT((p.u[k] - first.u[j]).norm(), 1e-12) << k;
+  }
+  // A fractional shift interpolates between neighbouring inputs.
+  Eigen::VectorXd U(kNu * first.horizon);
+  MpcController::shiftInputs(first, first.estimate_utime + 25000, &U);
+  EXPECT_LT((U.segment<kNu>(0) - 0.5 * (first.u[0] + first.u[1])).norm(), 1e-12);
+
+  // The first solve of a controller whose solver fails falls back to hover.
+  auto solver2 = std::make_unique<SwitchableSolver>(prm.solver, dims);
+  solver2->fail = true;
+  MpcController cold(prm, std::move(solver2));
+  const Plan& h = cold.solve(x0, Vec3::Zero(), 1000000, 0.0);
+  EXPECT_TRUE(h.fallback);
+  for (int k = 0; k < h.horizon; ++k) EXPECT_DOUBLE_EQ(h.u[k][0], model::kGravity);
+}
+
+TEST(MpcController, NanEstimateMakesNloptFailAndKeepsShiftedPlan) {
+  ControllerParams prm;
+  std::mt19937 rng(4);
+  const State x0 = randomState(rng, Vec2(0.1, 0.0));
+  MpcController mpc(prm);
+  const Plan good = mpc.solve(x0, Vec3::Zero(), 1000000, 0.0);
+  ASSERT_FALSE(good.fallback);
+  State bad = x0;
+  bad[model::kIdxD] = std::numeric_limits<double>::quiet_NaN();
+  const Plan& p = mpc.solve(bad, Vec3::Zero(), 1050000, 0.05);
+  EXPECT_TRUE(p.fallback);
+  EXPECT_EQ(p.status, mpc_plan_t::STATUS_FAILED_SHIFTED);
+  EXPECT_EQ(mpc.failures(), 1);
+  for (int k = 0; k + 1 < p.horizon; ++k) {
+    EXPECT_LT((p.u[k] - good.u[k + 1]).norm(), 1e-12);  // shifted by exactly one interval
+  }
+  // And it recovers on the next good estimate.
+  const Plan& p3 = mpc.solve(x0, Vec3::Zero(), 1100000, 0.1);
+  EXPECT_FALSE(p3.fallback);
+  EXPECT_EQ(mpc.failures(), 1);
+}
+
+TEST(MpcController, MaxevalOneStillReturnsAUsableBoundedPlan) {
+  ControllerParams prm;
+  prm.solver.maxeval = 1;
+  prm.solver.cold_maxeval = 1;
+  std::mt19937 rng(8);
+  MpcController mpc(prm);
+  const Plan& p = mpc.solve(randomState(rng, Vec2(0.0, 0.0)), Vec3::Zero(), 1000000, 0.0);
+  EXPECT_EQ(p.evaluations, 1);
+  for (int k = 0; k < p.horizon; ++k) EXPECT_TRUE(p.u[k].allFinite());
+}
+
+}  // namespace
+}  // namespace pcvpc::controller

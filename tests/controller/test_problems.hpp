@@ -1,0 +1,54 @@
+#pragma once
+// Random OCP instances for the controller tests: states in front of the landmark, bearings inside
+// (or right at the edge of) the FOV, references from the real reference generator.
+
+#include <random>
+
+#include "pcvpc/controller/ocp.hpp"
+#include "pcvpc/controller/reference_generator.hpp"
+#include "pcvpc/model/bearing.hpp"
+
+namespace pcvpc::controller::testing {
+
+struct RandomProblem {
+  State x0;
+  Eigen::VectorXd U;
+};
+
+/// A state with bearing at image coordinates s (real camera), random velocity/attitude.
+inline State randomState(std::mt19937& rng, const Vec2& s) {
+  std::uniform_real_distribution<double> uv(-4.0, 4.0), tilt(-0.4, 0.4), yaw(-1.0, 1.0),
+      dist(1.5, 12.0), twist(-M_PI, M_PI);
+  const Vec3 v(uv(rng), uv(rng), 0.5 * uv(rng));
+  const model::Quat q_wb = model::fromEulerZyx(tilt(rng), tilt(rng), yaw(rng));
+  // Bearing quaternion with an arbitrary twist about the bearing (the cost must not care).
+  const model::Quat q_cl =
+      model::bearingQuatFromImage(s) * model::Quat(Eigen::AngleAxisd(twist(rng), Vec3::UnitZ()));
+  return model::packState(v, q_wb, q_cl, dist(rng));
+}
+
+/// Inputs near hover with random perturbations inside the bounds.
+inline Eigen::VectorXd randomInputs(std::mt19937& rng, int horizon, double spread = 1.0) {
+  std::uniform_real_distribution<double> uc(-3.0, 3.0), uw(-1.5, 1.5);
+  Eigen::VectorXd U(kNu * horizon);
+  for (int k = 0; k < horizon; ++k) {
+    U.segment<kNu>(kNu * k) << model::kGravity + spread * uc(rng), spread * uw(rng),
+        spread * uw(rng), spread * uw(rng);
+  }
+  return U;
+}
+
+/// Fills the problem's reference from a quarter-circle mission at a random time.
+inline void randomTrajectoryReference(std::mt19937& rng, const model::CameraMount& mount,
+                                      OcpProblem* p) {
+  MissionParams m;
+  m.type = "trajectory";
+  m.trajectory = "quarter_circle";
+  m.speed_mps = 6.0;
+  const ReferenceGenerator gen(m, mount);
+  std::uniform_real_distribution<double> t(0.0, 3.0);
+  gen.generate(t(rng), p->horizon(), p->dt(), &p->reference());
+  p->referenceChanged();
+}
+
+}  // namespace pcvpc::controller::testing

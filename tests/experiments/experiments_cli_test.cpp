@@ -1,0 +1,239 @@
+// Every experiment of `pcvpc_experiment` in a reduced form (--quick, one trial, few speeds, short
+// flights): it runs, its outputs parse (summary.json with a `rows` list whose rows carry `trials`
+// and `successes`, summary.md with a table, CSVs, PNG files), the exit code agrees with the rows,
+// and a flight that must fail (thrust bound far below the weight) is reported as failed.
+// The flights' success is not asserted here (the controller is tuned elsewhere); structure is.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ExperimentRun {
+  int rc = -1;
+  std::string dir;
+};
+
+std::string readFile(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// Runs `pcvpc_experiment name --out <fresh dir> --jobs 2 args...`.
+ExperimentRun runExperiment(const std::string& name, const std::string& tag,
+                            const std::string& args) {
+  ExperimentRun r;
+  r.dir = std::string(PCVPC_BINARY_DIR) + "/tests/experiments_out/" + tag;
+  fs::remove_all(r.dir);
+  fs::create_directories(r.dir);
+  const std::string cmd = std::string(PCVPC_BINARY_DIR) + "/bin/pcvpc_experiment " + name +
+                          " --out '" + r.dir + "' --jobs 2 " + args + " > '" + r.dir +
+                          "/stdout.txt' 2> '" + r.dir + "/stderr.txt'";
+  const int st = std::system(cmd.c_str());
+  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+bool isPng(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  char magic[8] = {};
+  f.read(magic, 8);
+  return f.gcount() == 8 && std::string(magic, 8) == std::string("\x89PNG\r\n\x1a\n", 8) &&
+         fs::file_size(p) > 1000;
+}
+
+/// Parses summary.json (JSON is YAML) and checks the common structure; returns the rows.
+YAML::Node checkSummary(const ExperimentRun& r, const std::string& experiment) {
+  const fs::path json = fs::path(r.dir) / "summary.json";
+  EXPECT_TRUE(fs::exists(json)) << readFile(fs::path(r.dir) / "stderr.txt");
+  if (!fs::exists(json)) return YAML::Node();
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(json.string());
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "summary.json does not parse: " << e.what();
+    return YAML::Node();
+  }
+  EXPECT_EQ(root["experiment"].as<std::string>(), experiment);
+  const YAML::Node rows = root["rows"];
+  EXPECT_TRUE(rows.IsSequence());
+  EXPECT_GT(rows.size(), 0u);
+  for (const auto& row : rows) {
+    EXPECT_TRUE(row["trials"].IsDefined() && row["successes"].IsDefined());
+    const int trials = row["trials"].as<int>(), successes = row["successes"].as<int>();
+    EXPECT_GE(successes, 0);
+    EXPECT_LE(successes, trials);
+  }
+  const std::string md = readFile(fs::path(r.dir) / "summary.md");
+  EXPECT_EQ(md.rfind("# ", 0), 0u) << "summary.md has no title";
+  EXPECT_NE(md.find("| trials |"), std::string::npos) << "summary.md has no table";
+  EXPECT_NE(md.find("|---|"), std::string::npos);
+  return rows;
+}
+
+void expectPngs(const ExperimentRun& r, const std::vector<std::string>& names) {
+  for (const auto& n : names)
+    EXPECT_TRUE(isPng(fs::path(r.dir) / n)) << n << " missing or not a PNG";
+}
+
+int totalSuccesses(const YAML::Node& rows, int* trials) {
+  int s = 0;
+  *trials = 0;
+  for (const auto& row : rows) {
+    s += row["successes"].as<int>();
+    *trials += row["trials"].as<int>();
+  }
+  return s;
+}
+
+/// Lines of a CSV (header included).
+int csvLines(const fs::path& p) {
+  std::ifstream f(p);
+  std::string line;
+  int n = 0;
+  while (std::getline(f, line)) n += line.empty() ? 0 : 1;
+  return n;
+}
+
+TEST(Experiments, GateReachReducedRunsAndReports) {
+  const ExperimentRun r = runExperiment("gate-reach", "gate_reach", "--quick --trials 1");
+  ASSERT_TRUE(r.rc == 0 || r.rc == 1) << "exit code " << r.rc;
+  const YAML::Node rows = checkSummary(r, "gate-reach");
+  ASSERT_EQ(rows.size(), 5u);
+  std::set<int> starts;
+  for (const auto& row : rows) starts.insert(row["start"].as<int>());
+  EXPECT_EQ(starts, (std::set<int>{1, 2, 3, 4, 5}));
+  int trials = 0;
+  const int ok = totalSuccesses(rows, &trials);
+  EXPECT_EQ(r.rc == 0, ok == trials);
+  EXPECT_EQ(csvLines(fs::path(r.dir) / "trials.csv"), 6);
+  expectPngs(r, {"paths.png", "reference_image.png", "initial_image_1.png", "initial_image_5.png"});
+}
+
+TEST(Experiments, QuarterCircleReducedRunsAndReports) {
+  const ExperimentRun r =
+      runExperiment("quarter-circle", "quarter_circle", "--quick --trials 1 --speeds 2");
+  ASSERT_TRUE(r.rc == 0 || r.rc == 1) << "exit code " << r.rc;
+  const YAML::Node rows = checkSummary(r, "quarter-circle");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_DOUBLE_EQ(rows[0]["speed_mps"].as<double>(), 2.0);
+  EXPECT_EQ(r.rc == 0, rows[0]["successes"].as<int>() == 1);
+  EXPECT_EQ(csvLines(fs::path(r.dir) / "trials.csv"), 2);
+  expectPngs(r, {"path_v2.png", "altitude.png"});
+}
+
+TEST(Experiments, SuccessRateReducedRunsAndReports) {
+  const ExperimentRun r =
+      runExperiment("success-rate", "success_rate", "--quick --trials 1 --speeds 2");
+  ASSERT_TRUE(r.rc == 0 || r.rc == 1) << "exit code " << r.rc;
+  const YAML::Node rows = checkSummary(r, "success-rate");
+  ASSERT_EQ(rows.size(), 2u);
+  std::set<bool> perception;
+  for (const auto& row : rows) {
+    EXPECT_DOUBLE_EQ(row["speed_mps"].as<double>(), 2.0);
+    perception.insert(row["perception"].as<bool>());
+  }
+  EXPECT_EQ(perception.size(), 2u);
+  expectPngs(r, {"features_v2_with.png", "features_v2_without.png"});
+}
+
+TEST(Experiments, CircleFixedHeadingReducedRunsAndReports) {
+  const ExperimentRun r = runExperiment("circle-fixed-heading", "circle_fixed_heading",
+                                        "--quick --trials 1 --speeds 2");
+  ASSERT_TRUE(r.rc == 0 || r.rc == 1) << "exit code " << r.rc;
+  const YAML::Node rows = checkSummary(r, "circle-fixed-heading");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(r.rc == 0, rows[0]["successes"].as<int>() == 1);
+  expectPngs(r, {"heading.png", "path.png", "image.png"});
+}
+
+TEST(Experiments, VisualPredictionReducedRunsAndReports) {
+  const ExperimentRun r =
+      runExperiment("visual-prediction", "visual_prediction", "--quick --trials 1 --speeds 2");
+  ASSERT_EQ(r.rc, 0) << readFile(fs::path(r.dir) / "stderr.txt");
+  const YAML::Node rows = checkSummary(r, "visual-prediction");
+  ASSERT_EQ(rows.size(), 12u);  // twist truth/model × depth noise 0/5/10 % × bearing/homogeneous
+  std::set<std::string> configs;
+  for (const auto& row : rows) {
+    const std::string model = row["model"].as<std::string>();
+    EXPECT_TRUE(model == "bearing" || model == "homogeneous");
+    configs.insert(row["twist"].as<std::string>() + "/" + model + "/" +
+                   row["depth_noise_percent"].as<std::string>());
+    EXPECT_GT(row["trials"].as<int>(), 10);
+    EXPECT_EQ(row["successes"].as<int>(), row["trials"].as<int>());
+    EXPECT_GE(row["err_mean_k20"].as<double>(), 0.0);
+  }
+  EXPECT_EQ(configs.size(), 12u);
+  EXPECT_EQ(csvLines(fs::path(r.dir) / "error_vs_step.csv"), 1 + 12 * 21);
+  EXPECT_GT(csvLines(fs::path(r.dir) / "windows.csv"), 1);
+  expectPngs(r, {"error_vs_step.png", "error_vs_step_depth_noise.png", "prediction_image.png"});
+  for (const auto& e : fs::directory_iterator(r.dir)) {
+    EXPECT_NE(e.path().extension(), ".lcmlog") << "flight log left behind: " << e.path();
+  }
+}
+
+TEST(Experiments, IbvsBaselineReducedRunsAndReports) {
+  const ExperimentRun r =
+      runExperiment("ibvs-baseline", "ibvs_baseline", "--quick --trials 1 --speeds 2");
+  ASSERT_TRUE(r.rc == 0 || r.rc == 1) << "exit code " << r.rc;
+  const YAML::Node rows = checkSummary(r, "ibvs-baseline");
+  ASSERT_EQ(rows.size(), 6u);  // gate starts 1, 3 and the quarter circle at 2 m/s, × 2 controllers
+  int pcvpc_ok = 0, pcvpc_n = 0, ibvs_rows = 0;
+  for (const auto& row : rows) {
+    const std::string c = row["controller"].as<std::string>(), task = row["task"].as<std::string>();
+    EXPECT_TRUE(c == "pcvpc" || c == "ibvs");
+    if (task == "gate_reach") {
+      EXPECT_TRUE(row["start"].IsDefined());
+    } else {
+      EXPECT_EQ(task, "quarter_circle");
+      EXPECT_DOUBLE_EQ(row["speed_mps"].as<double>(), 2.0);
+    }
+    if (c == "pcvpc") {
+      pcvpc_ok += row["successes"].as<int>();
+      pcvpc_n += row["trials"].as<int>();
+    } else {
+      ++ibvs_rows;
+    }
+  }
+  EXPECT_EQ(ibvs_rows, 3);
+  EXPECT_EQ(r.rc == 0, pcvpc_ok == pcvpc_n);
+  EXPECT_EQ(csvLines(fs::path(r.dir) / "trials.csv"), 7);
+  expectPngs(r, {"gate_paths.png", "gate_image.png", "qc_v2_paths.png", "qc_v2_image.png",
+                 "qc_v2_altitude.png"});
+}
+
+TEST(Experiments, AFailingFlightIsReportedAsFailed) {
+  // Collective thrust bounded at 3 m/s² (< g): every controller must let the vehicle fall.
+  const std::string cfg = std::string(PCVPC_BINARY_DIR) + "/tests/experiments_out/weak_thrust.yaml";
+  fs::create_directories(fs::path(cfg).parent_path());
+  std::ofstream(cfg) << "controller:\n  ocp:\n    thrust_min_m_s2: 0.5\n    thrust_max_m_s2: 3.0\n";
+  const ExperimentRun r = runExperiment("quarter-circle", "failing_quarter_circle",
+                                        "--trials 1 --speeds 2 --config '" + cfg + "'");
+  EXPECT_EQ(r.rc, 1);
+  const YAML::Node rows = checkSummary(r, "quarter-circle");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0]["successes"].as<int>(), 0);
+  const std::string csv = readFile(fs::path(r.dir) / "trials.csv");
+  EXPECT_NE(csv.find("altitude"), std::string::npos) << csv;  // the reason names the fall
+
+  const ExperimentRun b = runExperiment("ibvs-baseline", "failing_ibvs",
+                                        "--quick --trials 1 --speeds 2 --config '" + cfg + "'");
+  EXPECT_EQ(b.rc, 1);
+  const YAML::Node brows = checkSummary(b, "ibvs-baseline");
+  for (const auto& row : brows)
+    EXPECT_EQ(row["successes"].as<int>(), 0) << row["controller"].as<std::string>();
+}
+
+}  // namespace

@@ -1,0 +1,15 @@
+pcvpc_add_test(NAME runner_tests LABEL integration SOURCES lockstep_test.cpp no_truth_test.cpp
+  LIBS pcvpc_runner TIMEOUT 600)
+
+add_test(NAME integration.replay_and_jar
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_and_jar_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/tools/java/classes)
+set_tests_properties(integration.replay_and_jar PROPERTIES LABELS integration TIMEOUT 600)
+
+# Real-time multi-process flights (private network namespace; need root, as CI is). Run alone so
+# the real-time nodes get the CPU they need.
+foreach(mode flight fault)
+  add_test(NAME integration.multiprocess_${mode}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${mode})
+  set_tests_properties(integration.multiprocess_${mode} PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
+endforeach()

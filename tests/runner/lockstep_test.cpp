@@ -1,0 +1,183 @@
+// Lockstep runner: determinism, latency modelling, and the evaluator's success criteria.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "pcvpc/controller/controller_node.hpp"
+#include "pcvpc/estimator/estimator_node.hpp"
+#include "pcvpc/perception/perception_node.hpp"
+#include "pcvpc/runner/evaluator.hpp"
+#include "pcvpc/runner/log_io.hpp"
+#include "pcvpc/runner/trial.hpp"
+#include "pcvpc/sim/simulator.hpp"
+#include "pcvpc/sim/truth_channel.hpp"
+#include "pcvpc/transport/channels.hpp"
+
+namespace pcvpc::runner {
+namespace {
+
+/// The CONTROL payloads of a short gate-reaching flight, in order.
+std::vector<std::vector<std::uint8_t>> controlStream(std::uint64_t seed, double seconds) {
+  TrialConfig tc;
+  tc.mission = makeMission("gate_reach_3", 0, 1);
+  tc.mission.scenario.duration_s = seconds;
+  tc.seed = seed;
+  const std::string log = ::testing::TempDir() + "det_" + std::to_string(seed) + "_" +
+                          std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + ".lcmlog";
+  tc.log_path = log;
+  runTrial(tc);
+  std::vector<std::vector<std::uint8_t>> out;
+  readLog(log, [&](const std::string& ch, std::int64_t, const void* d, int n) {
+    if (ch == transport::kControl) {
+      const auto* p = static_cast<const std::uint8_t*>(d);
+      out.emplace_back(p, p + n);
+    }
+  });
+  std::filesystem::remove(log);
+  return out;
+}
+
+TEST(Lockstep, SameSeedGivesAnIdenticalControlStream) {
+  const auto a = controlStream(7, 2.0);
+  const auto b = controlStream(7, 2.0);
+  ASSERT_GT(a.size(), 20u);  // 20 Hz playback over (at least) the first second
+  EXPECT_EQ(a, b);
+  const auto c = controlStream(8, 2.0);  // other sensor noise → other commands
+  EXPECT_NE(a, c);
+}
+
+TEST(Lockstep, ControllerLatencyDelaysItsInputs) {
+  // With a large modelled controller latency the first command from a plan is published later.
+  auto first_mpc_command = [](std::int64_t controller_us) {
+    TrialConfig tc;
+    tc.mission = makeMission("gate_reach_3", 0, 1);
+    tc.mission.scenario.duration_s = 1.0;
+    tc.stack.lockstep.latency.controller_us = controller_us;
+    auto sim = std::make_unique<sim::Simulator>(tc.stack.sim, tc.mission.scenario, 1'000'000);
+    std::vector<std::unique_ptr<transport::Node>> nodes;
+    nodes.push_back(std::make_unique<perception::PerceptionNode>(tc.stack.perception));
+    nodes.push_back(std::make_unique<estimator::EstimatorNode>(tc.stack.estimator));
+    controller::ControllerParams cp = tc.stack.controller;
+    cp.mission = tc.mission.mission;
+    nodes.push_back(std::make_unique<controller::ControllerNode>(cp));
+    LockstepRunner runner(std::move(sim), std::move(nodes), tc.stack.lockstep);
+    std::int64_t first_plan = -1;
+    runner.setObserver([&](const std::string& ch, std::int64_t t, const void*, int) {
+      if (ch == transport::kMpcPlan && first_plan < 0) first_plan = t;
+    });
+    runner.run(2'100'000);
+    return first_plan;
+  };
+  const std::int64_t fast = first_mpc_command(1000);
+  const std::int64_t slow = first_mpc_command(40000);
+  ASSERT_GT(fast, 0);
+  ASSERT_GT(slow, 0);
+  EXPECT_GE(slow - fast, 39000 - 1000);  // the plan is 39 ms later (±1 ms scheduler step)
+}
+
+// --- Evaluator on hand-made streams (independent of the flight stack) ---------------------------
+
+template <class Msg>
+void feed(FlightEvaluator& e, const std::string& ch, const Msg& m) {
+  std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(b.data(), 0, static_cast<int>(b.size()));
+  e.observe(ch, m.utime, b.data(), static_cast<int>(b.size()));
+}
+
+truth_t truthAt(std::int64_t utime, const model::Vec3& p, const model::Vec3& v) {
+  truth_t t{};
+  t.utime = utime;
+  for (int i = 0; i < 3; ++i) {
+    t.p_w[i] = p[i];
+    t.v_w[i] = v[i];
+  }
+  t.q_wb[0] = 1;
+  t.landmark_q_wl[0] = 1;
+  t.q_cl[0] = 1;
+  t.d_true = 2;
+  t.tag_in_view = true;
+  return t;
+}
+
+tag_detection_t tagAt(std::int64_t utime, bool detected) {
+  tag_detection_t m{};
+  m.utime = utime;
+  m.detected = detected;
+  m.bearing[2] = 1;
+  m.q_cl[0] = 1;
+  m.q_ct[0] = 1;
+  m.distance = 2;
+  m.reason = detected ? "" : "no_tag";
+  return m;
+}
+
+TEST(FlightEvaluator, GateReachConvergenceTimeAndAverageSpeed) {
+  EvaluationSpec spec;
+  spec.goal_p_w = model::Vec3(4, 0, 3);
+  FlightEvaluator e(spec);
+  // 0→4 m along x at 1 m/s over 4 s, then hover at the goal for 2 s.
+  for (int k = 0; k <= 600; ++k) {
+    const double t = 0.01 * k;
+    const double x = std::min(t, 4.0);
+    feed(e, sim::kSimTruth, truthAt(1000000 + 10000 * k, model::Vec3(x, 0, 3), model::Vec3(t < 4 ? 1.0 : 0.0, 0, 0)));
+    if (k % 3 == 0) feed(e, transport::kTag, tagAt(1000000 + 10000 * k, true));
+  }
+  const auto s = e.summary();
+  EXPECT_TRUE(s.success) << s.reason;
+  EXPECT_NEAR(s.time_to_converge_s, 4.0, 0.02);  // |v| < 0.3 only once stopped, |p - goal| < 0.3
+  EXPECT_NEAR(s.average_speed_mps, 1.0, 0.02);
+  EXPECT_EQ(s.frames, s.detections);
+}
+
+TEST(FlightEvaluator, TrajectoryFailsOnTagLossLongerThanLimit) {
+  EvaluationSpec spec;
+  spec.kind = EvaluationSpec::Kind::kTrajectory;
+  model::WaypointSpec w;
+  w.points_w = {model::Vec3(0, 0, 3), model::Vec3(5, 0, 3)};
+  w.v_max_mps = 2;
+  spec.trajectory = std::make_shared<model::WaypointTrajectory>(w);
+  FlightEvaluator e(spec);
+  reference_t ref{};
+  ref.utime = 1000000;
+  ref.mission_time_s = 0;
+  ref.num_nodes = 0;
+  feed(e, transport::kReference, ref);
+  for (int k = 0; k <= 300; ++k) {
+    const auto t = 1000000 + 10000 * k;
+    const auto r = spec.trajectory->sample(0.01 * k);
+    feed(e, sim::kSimTruth, truthAt(t, r.p_w, r.v_w));
+    // Frames every 30 ms; frames in [1.0, 1.3) s are missed: a 0.3 s loss.
+    if (k % 3 == 0) feed(e, transport::kTag, tagAt(t, !(k >= 100 && k < 130)));
+  }
+  const auto s = e.summary();
+  EXPECT_FALSE(s.success);
+  EXPECT_NEAR(s.tag_lost_longest_s, 0.30, 1e-6);
+  EXPECT_NE(s.reason.find("tag lost"), std::string::npos) << s.reason;
+  EXPECT_NEAR(s.tracking_max_m, 0.0, 1e-9);
+}
+
+TEST(FlightEvaluator, TrajectoryFailsOnTrackingError) {
+  EvaluationSpec spec;
+  spec.kind = EvaluationSpec::Kind::kTrajectory;
+  model::WaypointSpec w;
+  w.points_w = {model::Vec3(0, 0, 3), model::Vec3(5, 0, 3)};
+  spec.trajectory = std::make_shared<model::WaypointTrajectory>(w);
+  FlightEvaluator e(spec);
+  reference_t ref{};
+  ref.utime = 1000000;
+  feed(e, transport::kReference, ref);
+  for (int k = 0; k <= 100; ++k) {
+    const auto r = spec.trajectory->sample(0.01 * k);
+    feed(e, sim::kSimTruth, truthAt(1000000 + 10000 * k, r.p_w + model::Vec3(0, 2.0, 0), r.v_w));
+    if (k % 3 == 0) feed(e, transport::kTag, tagAt(1000000 + 10000 * k, true));
+  }
+  const auto s = e.summary();
+  EXPECT_FALSE(s.success);
+  EXPECT_NEAR(s.tracking_max_m, 2.0, 1e-9);
+  EXPECT_NE(s.reason.find("tracking error"), std::string::npos) << s.reason;
+}
+
+}  // namespace
+}  // namespace pcvpc::runner

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Integration, real time, multi-process, inside a private network namespace (fly.sh --isolated):
+#   flight  — pcvpc_procman launches sim, perception, estimator, controller and the loggers; a 10 s
+#             gate reach from (-2, 0, 3) succeeds; the log holds every channel at plausible rates;
+#             SIM_TRUTH travelled on a separate LCM URL that only the truth logger heard (it is not
+#             in flight.lcmlog), so the flight succeeded without any position information.
+#   fault   — the controller is killed mid-flight: procman respawns it, the sim fails safe in
+#             between, the flight ends without a sim failure and no other node crashed.
+set -euo pipefail
+ROOT=$1
+BIN=$2
+MODE=$3
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+export PCVPC_BUILD_DIR=$BIN PCVPC_RUN_DIR=$TMP/run
+
+json_bool() { grep -o "\"$1\": [a-z]*" "$2" | head -1 | awk '{print $2}'; }
+json_num() { grep -o "\"$1\": [-0-9.e+]*" "$2" | head -1 | awk '{print $2}'; }
+
+case $MODE in
+  flight)
+    "$ROOT/tools/fly.sh" gate_reach_3 --isolated --duration 10 --no-plots >"$TMP/fly.txt" 2>&1 || true
+    cat "$TMP/fly.txt" | tail -12
+    test -s "$TMP/run/summary.json" || { echo "no summary.json"; exit 1; }
+    [[ $(json_bool success "$TMP/run/summary.json") == true ]] || { echo "gate reach failed"; exit 1; }
+    "$BIN/bin/pcvpc_bench" latency --log "$TMP/run/flight.lcmlog" > "$TMP/lat.txt"
+    tail -1 "$TMP/lat.txt"
+    last=$(tail -1 "$TMP/lat.txt")
+    rate() { echo "$last" | grep -o "\"rate_hz_$1\": [0-9.e+]*" | awk '{print $2}'; }
+    check() {  # channel min max
+      local r; r=$(rate "$1")
+      [[ -n $r ]] || { echo "channel $1 missing from the log"; exit 1; }
+      awk -v r="$r" -v lo="$2" -v hi="$3" 'BEGIN { exit !(r >= lo && r <= hi) }' \
+        || { echo "channel $1 at $r Hz, expected [$2, $3]"; exit 1; }
+    }
+    check IMU 180 220
+    check VELOCITY 45 55
+    check HEADING 45 55
+    check CAMERA 27 33
+    check TAG 27 33
+    check STATE_ESTIMATE 90 140
+    check CONTROL 18 80
+    check MPC_PLAN 10 80
+    check SIM_STATUS 8 12
+    if "$BIN/bin/pcvpc_logdump" "$TMP/run/flight.lcmlog" --channel SIM_TRUTH --max 1 | grep -q SIM_TRUTH; then
+      echo "SIM_TRUTH reached the flight bus"; exit 1
+    fi
+    "$BIN/bin/pcvpc_logdump" "$TMP/run/truth.lcmlog" --channel SIM_TRUTH --max 1 | grep -q SIM_TRUTH \
+      || { echo "truth logger heard no SIM_TRUTH"; exit 1; }
+    echo "multi-process flight passed"
+    ;;
+  fault)
+    ( sleep 5; pkill -TERM -f "$BIN/bin/pcvpc_controller" || true; sleep 0.2; pkill -KILL -f "$BIN/bin/pcvpc_controller" || true ) &
+    killer=$!
+    "$ROOT/tools/fly.sh" gate_reach_3 --isolated --duration 14 --no-plots >"$TMP/fly.txt" 2>&1 || true
+    wait $killer || true
+    tail -12 "$TMP/fly.txt"
+    stats=$TMP/run/process_stats.json
+    test -s "$stats" || { echo "no process stats"; exit 1; }
+    restarts() { grep -o "{\"name\": \"$1\"[^}]*" "$stats" | grep -o '"restarts": [0-9]*' | awk '{print $2}'; }
+    [[ $(restarts controller) -ge 1 ]] || { echo "controller was not respawned"; exit 1; }
+    for n in estimator perception; do
+      [[ $(restarts $n) -eq 0 ]] || { echo "$n crashed"; exit 1; }
+    done
+    sim_state=$(grep -o '"sim_state": "[a-z]*"' "$TMP/run/summary.json" | awk -F'"' '{print $4}')
+    [[ $sim_state == finished ]] || { echo "sim ended '$sim_state': $(grep -o '"sim_reason": "[^"]*"' "$TMP/run/summary.json")"; exit 1; }
+    echo "controller kill: respawned, vehicle failed safe and recovered or landed"
+    ;;
+esac

@@ -1,0 +1,88 @@
+// pcvpc_flight_report --log FILE --scenario NAME [--speed V] [--passes N]
+//                     [--process-stats FILE] --out DIR [--no-plots]
+// Evaluates a recorded flight (DESIGN §7 criteria): prints the summary, writes DIR/summary.json
+// (with a boolean `success`) and the PNG plots (path, altitude, image-space feature track).
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <regex>
+#include <sstream>
+
+#include "pcvpc/params/params.hpp"
+#include "pcvpc/runner/evaluator.hpp"
+#include "pcvpc/runner/log_io.hpp"
+#include "pcvpc/runner/plots.hpp"
+#include "pcvpc/runner/trial.hpp"
+
+namespace {
+/// One line per command of pcvpc_procman's --stats JSON: name, mean CPU, max RSS, restarts.
+std::string processTable(const std::string& json) {
+  static const std::regex row(
+      "\\{\"name\": \"([^\"]*)\".*?\"restarts\": (\\d+).*?\"cpu_total_s\": ([^,]*), \"cpu_mean_percent\": ([^,]*), "
+      "\"max_rss_mb\": ([^,]*),");
+  std::ostringstream o;
+  for (auto it = std::sregex_iterator(json.begin(), json.end(), row); it != std::sregex_iterator(); ++it) {
+    o << "    " << std::left << std::setw(14) << (*it)[1].str() << " cpu " << std::setw(8) << (*it)[4].str()
+      << " %  (" << (*it)[3].str() << " s)  max rss " << (*it)[5].str() << " MB  restarts " << (*it)[2].str() << "\n";
+  }
+  return o.str().empty() ? std::string("    (no process stats)\n") : o.str();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Evaluate a recorded flight"};
+  std::string log, scenario = "quarter_circle", stats, out, truth_log;
+  double speed = 8.0;
+  int passes = 1;
+  bool no_plots = false;
+  app.add_option("--log", log, "flight LCM log")->required();
+  app.add_option("--truth-log", truth_log, "separate SIM_* log (when truth was on its own URL)");
+  app.add_option("--scenario", scenario, "scenario flown");
+  app.add_option("--speed", speed, "peak reference speed [m/s]");
+  app.add_option("--passes", passes, "trajectory passes");
+  app.add_option("--process-stats", stats, "pcvpc_procman --stats JSON (per-process CPU)");
+  app.add_option("--out", out, "output directory")->required();
+  app.add_flag("--no-plots", no_plots, "skip the PNG plots");
+  CLI11_PARSE(app, argc, argv);
+
+  return pcvpc::params::runOrExit2([&] {
+    const auto mission = pcvpc::runner::makeMission(scenario, speed, passes);
+    pcvpc::runner::FlightEvaluator eval(mission.eval);
+    auto feed = [&](const std::string& ch, std::int64_t t, const void* d, int n) { eval.observe(ch, t, d, n); };
+    const auto events = pcvpc::runner::readLog(log, feed);
+    if (!truth_log.empty() && std::filesystem::exists(truth_log)) pcvpc::runner::readLog(truth_log, feed);
+    const auto s = eval.summary();
+    std::string processes = "[]";
+    if (!stats.empty() && std::filesystem::exists(stats)) {
+      std::ifstream f(stats);
+      std::stringstream ss;
+      ss << f.rdbuf();
+      processes = ss.str();
+      while (!processes.empty() && (processes.back() == '\n' || processes.back() == ' ')) processes.pop_back();
+    }
+    std::filesystem::create_directories(out);
+    std::string json = s.toJson();
+    json.pop_back();  // '}'
+    json += ", \"log_events\": " + std::to_string(events) + ", \"processes\": " + processes + "}";
+    std::ofstream(out + "/summary.json") << json << "\n";
+    int plots = 0;
+    if (!no_plots) plots = pcvpc::runner::writeFlightPlots(out, eval, mission.scenario.landmark.p_w);
+
+    std::cout << std::fixed << std::setprecision(3);
+    std::cout << "flight " << scenario << " at " << speed << " m/s: " << (s.success ? "SUCCESS" : "FAILED")
+              << (s.reason.empty() ? "" : " (" + s.reason + ")") << "\n"
+              << "  duration " << s.duration_s << " s, frames " << s.frames << ", detections " << s.detections
+              << "\n  tracking error rmse " << s.tracking_rmse_m << " m, max " << s.tracking_max_m
+              << " m; final position error " << s.final_position_error_m << " m\n"
+              << "  min FOV margin: plan " << s.min_plan_fov_margin << ", true " << s.min_true_fov_margin
+              << "; tag lost total " << s.tag_lost_total_s << " s, longest " << s.tag_lost_longest_s << " s\n"
+              << "  solve p50 " << s.solve_p50_ms << " ms, p99 " << s.solve_p99_ms << " ms; solver failures "
+              << s.solver_failures << "\n"
+              << "  per-process CPU (pcvpc_procman):\n" << processTable(processes)
+              << "  wrote " << out << "/summary.json and " << plots << " plots\n";
+    return s.success ? 0 : 3;
+  });
+}

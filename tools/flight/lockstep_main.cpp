@@ -1,0 +1,53 @@
+// pcvpc_lockstep SCENARIO [--speed V] [--passes N] [--seed S] [--config STACK.yaml] [--out DIR]
+//                [--no-perception-objective] [--log]
+// One flight of the whole stack on the lockstep runner (deterministic, faster than real time):
+// prints the summary; with --out writes summary.json, plots and (with --log) flight.lcmlog.
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "pcvpc/params/params.hpp"
+#include "pcvpc/runner/plots.hpp"
+#include "pcvpc/runner/trial.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Fly one scenario on the lockstep runner"};
+  std::string scenario = "quarter_circle", config, out;
+  double speed = 8.0;
+  int passes = 1;
+  std::uint64_t seed = 1;
+  bool no_perception = false, log = false;
+  app.add_option("scenario", scenario, "gate_reach_1..5, quarter_circle, circle_fixed_heading");
+  app.add_option("--speed", speed, "peak reference speed [m/s]")->check(CLI::Range(0.1, 20.0));
+  app.add_option("--passes", passes, "trajectory passes")->check(CLI::Range(1, 20));
+  app.add_option("--seed", seed, "noise seed");
+  app.add_option("--config", config, "stack params YAML (sections sim, perception, estimator, controller, lockstep)");
+  app.add_option("--out", out, "output directory (summary.json, plots)");
+  app.add_flag("--no-perception-objective", no_perception, "switch the perception cost off");
+  app.add_flag("--log", log, "write every message to DIR/flight.lcmlog");
+  CLI11_PARSE(app, argc, argv);
+
+  return pcvpc::params::runOrExit2([&] {
+    pcvpc::runner::TrialConfig tc;
+    tc.stack = pcvpc::params::loadParams<pcvpc::runner::StackParams>(config);
+    if (no_perception) tc.stack.controller.ocp.perception_objective = false;
+    tc.mission = pcvpc::runner::makeMission(scenario, speed, passes, tc.stack.controller.camera_mount);
+    tc.seed = seed;
+    if (!out.empty()) {
+      std::filesystem::create_directories(out);
+      if (log) tc.log_path = out + "/flight.lcmlog";
+    }
+    const auto r = pcvpc::runner::runTrial(tc);
+    std::cout << r.summary.toJson() << std::endl;
+    std::cerr << "simulated " << r.sim_time_s << " s in " << r.wall_time_s << " s wall ("
+              << r.sim_time_s / r.wall_time_s << "x real time), " << r.controller_solves << " solves"
+              << std::endl;
+    if (!out.empty()) {
+      std::ofstream(out + "/summary.json") << r.summary.toJson() << "\n";
+      pcvpc::runner::writeFlightPlots(out, *r.evaluator, tc.mission.scenario.landmark.p_w);
+    }
+    return r.summary.success ? 0 : 3;
+  });
+}

@@ -1,0 +1,85 @@
+// pcvpc_logdump FILE [--channel REGEX] [--max N]: prints decoded project messages of an LCM log
+// as one text line each (time, channel, key fields) — a quick look without lcm-spy.
+#include <CLI/CLI.hpp>
+
+#include <iomanip>
+#include <iostream>
+#include <regex>
+
+#include "pcvpc/model/quaternion.hpp"
+#include "pcvpc/runner/log_io.hpp"
+#include "pcvpc/sim/truth_channel.hpp"
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/hygiene.hpp"
+
+namespace {
+using namespace pcvpc;
+template <std::size_t N>
+std::string arr(const double (&a)[N]) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(3) << "(";
+  for (std::size_t i = 0; i < N; ++i) o << (i ? ", " : "") << a[i];
+  return o.str() + ")";
+}
+std::string rpy(const double (&q)[4]) {
+  const auto e = model::eulerZyxOf(model::fromWxyz(q)) * 180.0 / M_PI;
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(1) << "rpy(" << e.x() << ", " << e.y() << ", " << e.z() << ")deg";
+  return o.str();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Print decoded messages of an LCM log"};
+  std::string file, channel = ".*";
+  long max = -1;
+  app.add_option("file", file)->required();
+  app.add_option("--channel", channel, "channel regex");
+  app.add_option("--max", max, "stop after N printed messages");
+  CLI11_PARSE(app, argc, argv);
+  const std::regex re(channel);
+  long printed = 0;
+  transport::InputCounters c;
+  std::int64_t t0 = -1;
+  runner::readLog(file, [&](const std::string& ch, std::int64_t t, const void* d, int n) {
+    if ((max >= 0 && printed >= max) || !std::regex_match(ch, re)) return;
+    if (t0 < 0) t0 = t;
+    std::ostringstream o;
+    o << std::fixed << std::setprecision(3) << 1e-6 * static_cast<double>(t - t0) << " " << ch << " ";
+    if (ch == transport::kStateEstimate) {
+      auto m = transport::decodeChecked<state_estimate_t>(d, n, &c);
+      if (!m) return;
+      o << "v_w" << arr(m->v_w) << " " << rpy(m->q_wb) << " w_b" << arr(m->omega_b) << " q_cl" << arr(m->q_cl)
+        << " d=" << m->distance << " valid=" << static_cast<int>(m->feature_valid) << " flags=" << m->flags;
+    } else if (ch == sim::kSimTruth) {
+      auto m = transport::decodeChecked<truth_t>(d, n, &c);
+      if (!m) return;
+      o << "p_w" << arr(m->p_w) << " v_w" << arr(m->v_w) << " " << rpy(m->q_wb) << " w_b" << arr(m->omega_b)
+        << " q_cl" << arr(m->q_cl) << " s" << arr(m->s_true) << " d=" << m->d_true << " in_view=" << static_cast<int>(m->tag_in_view);
+    } else if (ch == transport::kControl) {
+      auto m = transport::decodeChecked<control_cmd_t>(d, n, &c);
+      if (!m) return;
+      o << "c=" << m->thrust << " w_b" << arr(m->omega_b) << " mode=" << static_cast<int>(m->mode);
+    } else if (ch == transport::kTag) {
+      auto m = transport::decodeChecked<tag_detection_t>(d, n, &c);
+      if (!m) return;
+      o << "detected=" << static_cast<int>(m->detected) << " " << m->reason << " bearing" << arr(m->bearing) << " d=" << m->distance
+        << " reproj=" << m->reprojection_error_px;
+    } else if (ch == transport::kMpcPlan) {
+      auto m = transport::decodeChecked<mpc_plan_t>(d, n, &c);
+      if (!m) return;
+      o << "status=" << m->status << " it=" << m->iterations << " solve_ms=" << m->solve_ms << " J=" << m->cost_total
+        << " margin=" << m->min_image_margin << " u0=(" << m->u[0][0] << ", " << m->u[0][1] << ", " << m->u[0][2]
+        << ", " << m->u[0][3] << ")";
+    } else if (ch == transport::kSimStatus) {
+      auto m = transport::decodeChecked<sim_status_t>(d, n, &c);
+      if (!m) return;
+      o << "state=" << static_cast<int>(m->state) << " " << m->reason << " progress=" << m->progress;
+    } else {
+      o << n << " bytes";
+    }
+    std::cout << o.str() << "\n";
+    ++printed;
+  });
+  return 0;
+}

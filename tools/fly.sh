@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# ./pcvpc fly [SCENARIO] [--speed V] [--passes N] [--duration S] [--isolated] [--lcm-url URL] [--no-plots]
+# Real-time flight of the whole stack over LCM udpm through pcvpc_procman (procman/pcvpc.pmd,
+# script "fly"). Every flight channel is recorded by lcm-logger to runs/<timestamp>/flight.lcmlog;
+# SIM_TRUTH goes on a separate LCM URL that only the truth logger hears (truth.lcmlog), so no
+# flight node could read it. At the scenario's end: summary.json and PNG plots next to the logs.
+set -euo pipefail
+ROOT=$(cd "$(dirname "$(readlink -f "$0")")/.." && pwd)
+BUILD=${PCVPC_BUILD_DIR:-$ROOT/build}
+BIN=$BUILD/bin
+
+scenario=quarter_circle
+speed=8
+passes=1
+duration=0
+isolated=0
+url=""
+plots=()
+while (($#)); do
+  case $1 in
+    --speed) speed=$2; shift 2 ;;
+    --passes) passes=$2; shift 2 ;;
+    --duration) duration=$2; shift 2 ;;
+    --isolated) isolated=1; shift ;;
+    --lcm-url) url=$2; shift 2 ;;
+    --no-plots) plots+=(--no-plots); shift ;;
+    -h|--help) sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -*) echo "fly: unknown option $1" >&2; exit 2 ;;
+    *) scenario=$1; shift ;;
+  esac
+done
+# TTL 0: nothing leaves the host. CAMERA frames are 300 kB: give receivers a large UDP buffer.
+url=${url:-${LCM_DEFAULT_URL:-udpm://239.255.76.67:7667?ttl=0&recv_buf_size=8388608}}
+truth_url=${TRUTH_LCM_URL:-udpm://239.255.76.68:7668?ttl=0}
+
+if ((isolated)) && [[ -z ${PCVPC_IN_NETNS:-} ]]; then
+  # Private network namespace: loopback only, multicast routed to lo. Nothing can leave it.
+  exec unshare -n env PCVPC_IN_NETNS=1 bash -c \
+    'ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo && exec "$0" "$@"' \
+    "$0" "$scenario" --speed "$speed" --passes "$passes" --duration "$duration" --lcm-url "$url" "${plots[@]}"
+fi
+
+if ! "$BIN/pcvpc_lcm_selftest" --lcm-url "$url" >/dev/null 2>&1; then
+  cat >&2 <<MSG
+[fly] LCM's multicast self-test failed for $url: this host has no multicast route on loopback.
+[fly] Fix it once with:
+        sudo ip link set lo multicast on
+        sudo ip route add 224.0.0.0/4 dev lo
+[fly] or run the flight in a private network namespace: ./pcvpc fly $scenario --speed $speed --isolated
+MSG
+  exit 1
+fi
+
+run_dir=${PCVPC_RUN_DIR:-$ROOT/runs/$(date +%Y%m%d-%H%M%S)}
+mkdir -p "$run_dir/logs" "$run_dir/config"
+cp "$ROOT"/config/{sim,perception,estimator}.yaml "$run_dir/config/"
+"$BIN/pcvpc_mission_config" --scenario "$scenario" --speed "$speed" --passes "$passes" \
+  --base "$ROOT/config/controller.yaml" --out "$run_dir/config/controller.yaml" >/dev/null
+echo "[fly] scenario $scenario at $speed m/s; LCM $url (truth on $truth_url); run dir $run_dir"
+
+export PCVPC_BIN=$BIN PCVPC_CONFIG=$run_dir/config PCVPC_RUN_DIR=$run_dir LCM_URL=$url TRUTH_LCM_URL=$truth_url
+export SCENARIO=$scenario SPEED=$speed PASSES=$passes DURATION=$duration
+rc=0
+"$BIN/pcvpc_procman" "$ROOT/procman/pcvpc.pmd" --script fly --log-dir "$run_dir/logs" \
+  --stats "$run_dir/process_stats.json" || rc=$?
+((rc == 0)) || echo "[fly] pcvpc_procman exited with $rc (see $run_dir/logs)" >&2
+
+"$BIN/pcvpc_flight_report" --log "$run_dir/flight.lcmlog" --truth-log "$run_dir/truth.lcmlog" \
+  --scenario "$scenario" --speed "$speed" --passes "$passes" --process-stats "$run_dir/process_stats.json" \
+  --out "$run_dir" "${plots[@]}"

@@ -1,0 +1,2 @@
+add_executable(pcvpc_replay replay_main.cpp)
+target_link_libraries(pcvpc_replay PRIVATE pcvpc_runner)

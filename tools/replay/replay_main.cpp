@@ -1,0 +1,264 @@
+// pcvpc_replay --log FILE --node controller|estimator|perception [--config FILE] --out DIR
+// Offline tuning: feeds one node's recorded inputs from a flight log, in time order and as fast as
+// possible (the node sees the recorded receive times as its clock), writes its outputs to
+// DIR/replay.lcmlog and DIR/report.json (per step: solve time, cost terms, FOV margin, or
+// estimate/detection deltas, and the difference to the recorded outputs) and DIR/summary.txt.
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "pcvpc/controller/controller_node.hpp"
+#include "pcvpc/estimator/estimator_node.hpp"
+#include "pcvpc/model/bearing.hpp"
+#include "pcvpc/params/params.hpp"
+#include "pcvpc/perception/perception_node.hpp"
+#include "pcvpc/runner/log_io.hpp"
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/hygiene.hpp"
+
+namespace {
+
+using namespace pcvpc;
+
+struct Recorded {
+  std::string channel;
+  std::int64_t t;
+  std::vector<std::uint8_t> data;
+};
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream o;
+  o << std::setprecision(7) << v;
+  return o.str();
+}
+
+double angleBetween(const double (&a)[3], const double (&b)[3]) {
+  const model::Vec3 x(a[0], a[1], a[2]), y(b[0], b[1], b[2]);
+  return std::atan2(x.cross(y).norm(), x.dot(y));
+}
+
+double quatAngle(const double (&a)[4], const double (&b)[4]) {
+  return model::quatLog(model::fromWxyz(a).conjugate() * model::fromWxyz(b)).norm();
+}
+
+struct Stats {
+  std::vector<double> v;
+  void add(double x) {
+    if (std::isfinite(x)) v.push_back(x);
+  }
+  double pct(double p) const {
+    if (v.empty()) return NAN;
+    std::vector<double> s = v;
+    std::sort(s.begin(), s.end());
+    return s[std::min(s.size() - 1, static_cast<std::size_t>(std::ceil(p / 100.0 * s.size())) - (p > 0 ? 1 : 0))];
+  }
+  double max() const { return v.empty() ? NAN : *std::max_element(v.begin(), v.end()); }
+  double mean() const {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? NAN : s / v.size();
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Replay one node's recorded inputs from a flight log"};
+  std::string log, node_name, config, out;
+  app.add_option("--log", log, "flight LCM log")->required()->check(CLI::ExistingFile);
+  app.add_option("--node", node_name, "node to replay")->required()->check(CLI::IsMember({"controller", "estimator", "perception"}));
+  app.add_option("--config", config, "the node's params YAML (default: the flight's <log dir>/config/<node>.yaml if present, else built-in defaults)");
+  app.add_option("--out", out, "output directory")->required();
+  CLI11_PARSE(app, argc, argv);
+
+  return params::runOrExit2([&] {
+    if (config.empty()) {
+      const auto guess = std::filesystem::path(log).parent_path() / "config" / (node_name + ".yaml");
+      if (std::filesystem::exists(guess)) config = guess.string();
+    }
+    std::unique_ptr<transport::Node> node;
+    if (node_name == "controller") {
+      node = std::make_unique<controller::ControllerNode>(params::loadParams<controller::ControllerParams>(config));
+    } else if (node_name == "estimator") {
+      node = std::make_unique<estimator::EstimatorNode>(params::loadParams<estimator::EstimatorParams>(config));
+    } else {
+      node = std::make_unique<perception::PerceptionNode>(params::loadParams<perception::PerceptionParams>(config));
+    }
+    std::filesystem::create_directories(out);
+
+    // Read the whole log: inputs of the node and its recorded outputs.
+    const auto inputs = node->inputChannels();
+    const std::vector<std::string> outputs =
+        node_name == "controller" ? std::vector<std::string>{transport::kMpcPlan, transport::kControl, transport::kReference}
+        : node_name == "estimator" ? std::vector<std::string>{transport::kStateEstimate}
+                                   : std::vector<std::string>{transport::kTag};
+    std::vector<Recorded> in_events;
+    std::map<std::string, std::vector<Recorded>> recorded;
+    runner::readLog(log, [&](const std::string& ch, std::int64_t t, const void* d, int n) {
+      const auto* p = static_cast<const std::uint8_t*>(d);
+      if (std::find(inputs.begin(), inputs.end(), ch) != inputs.end()) {
+        in_events.push_back({ch, t, std::vector<std::uint8_t>(p, p + n)});
+      } else if (std::find(outputs.begin(), outputs.end(), ch) != outputs.end()) {
+        recorded[ch].push_back({ch, t, std::vector<std::uint8_t>(p, p + n)});
+      }
+    });
+    if (in_events.empty()) throw std::runtime_error("no " + node_name + " inputs in " + log);
+
+    runner::LogWriter writer(out + "/replay.lcmlog");
+    std::vector<Recorded> produced;
+    transport::CallbackPublisher pub([&](const std::string& ch, const void* d, int n) {
+      const auto* p = static_cast<const std::uint8_t*>(d);
+      produced.push_back({ch, 0, std::vector<std::uint8_t>(p, p + n)});
+    });
+    auto flush = [&](std::int64_t t) {
+      for (auto& r : produced) {
+        r.t = t;
+        writer.write(r.channel, t, r.data.data(), static_cast<int>(r.data.size()));
+      }
+    };
+    std::vector<Recorded> all_out;
+    const std::int64_t period = node->tickPeriodUs();
+    std::int64_t next_tick = period > 0 ? in_events.front().t + period : INT64_MAX;
+    const auto wall0 = std::chrono::steady_clock::now();
+    for (const auto& e : in_events) {
+      while (next_tick <= e.t) {
+        node->tick(next_tick, pub);
+        flush(next_tick);
+        all_out.insert(all_out.end(), produced.begin(), produced.end());
+        produced.clear();
+        next_tick += period;
+      }
+      node->receive(e.channel, e.data.data(), static_cast<int>(e.data.size()), e.t, pub);
+      flush(e.t);
+      all_out.insert(all_out.end(), produced.begin(), produced.end());
+      produced.clear();
+    }
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+    // Per-step report and comparison to the recorded outputs.
+    std::ostringstream steps;
+    std::ostringstream summary;
+    transport::InputCounters c;
+    int n_steps = 0, matched = 0;
+    Stats solve_ms, diff_u0, diff_cost, margin, diff_v, diff_att, diff_bearing, diff_d, det_mismatch;
+    if (node_name == "controller") {
+      std::map<std::int64_t, mpc_plan_t> rec;
+      for (const auto& r : recorded[transport::kMpcPlan]) {
+        if (auto m = transport::decodeChecked<mpc_plan_t>(r.data.data(), static_cast<int>(r.data.size()), &c)) rec[m->estimate_utime] = *m;
+      }
+      for (const auto& o : all_out) {
+        if (o.channel != transport::kMpcPlan) continue;
+        auto m = transport::decodeChecked<mpc_plan_t>(o.data.data(), static_cast<int>(o.data.size()), &c);
+        if (!m) continue;
+        solve_ms.add(m->solve_ms);
+        margin.add(m->min_image_margin);
+        double du = NAN, dj = NAN;
+        auto it = rec.find(m->estimate_utime);
+        if (it != rec.end() && !it->second.u.empty() && !m->u.empty()) {
+          du = 0;
+          for (int j = 0; j < 4; ++j) du = std::max(du, std::abs(m->u[0][j] - it->second.u[0][j]));
+          dj = m->cost_total - it->second.cost_total;
+          diff_u0.add(du);
+          diff_cost.add(std::abs(dj));
+          ++matched;
+        }
+        steps << (n_steps ? ",\n  " : "\n  ") << "{\"estimate_utime\": " << m->estimate_utime << ", \"solve_ms\": " << num(m->solve_ms)
+              << ", \"iterations\": " << m->iterations << ", \"status\": " << m->status
+              << ", \"cost_total\": " << num(m->cost_total) << ", \"cost_visual\": " << num(m->cost_visual)
+              << ", \"cost_perception\": " << num(m->cost_perception) << ", \"cost_action\": " << num(m->cost_action)
+              << ", \"cost_input\": " << num(m->cost_input) << ", \"min_image_margin\": " << num(m->min_image_margin)
+              << ", \"u0\": [" << num(m->u[0][0]) << ", " << num(m->u[0][1]) << ", " << num(m->u[0][2]) << ", " << num(m->u[0][3]) << "]"
+              << ", \"diff_u0_max\": " << num(du) << ", \"diff_cost\": " << num(dj) << "}";
+        ++n_steps;
+      }
+      summary << "solves " << n_steps << " (matched to recorded " << matched << "); solve ms p50 " << solve_ms.pct(50)
+              << ", p99 " << solve_ms.pct(99) << ", max " << solve_ms.max() << "; min FOV margin "
+              << (margin.v.empty() ? NAN : *std::min_element(margin.v.begin(), margin.v.end()))
+              << "; |u0 - recorded| mean " << diff_u0.mean() << ", max " << diff_u0.max() << "; |cost - recorded| mean "
+              << diff_cost.mean() << "\n";
+    } else if (node_name == "estimator") {
+      std::map<std::int64_t, state_estimate_t> rec;
+      for (const auto& r : recorded[transport::kStateEstimate]) {
+        if (auto m = transport::decodeChecked<state_estimate_t>(r.data.data(), static_cast<int>(r.data.size()), &c)) rec[m->utime] = *m;
+      }
+      for (const auto& o : all_out) {
+        auto m = transport::decodeChecked<state_estimate_t>(o.data.data(), static_cast<int>(o.data.size()), &c);
+        if (!m) continue;
+        double dv = NAN, da = NAN, db = NAN, dd = NAN;
+        // Nearest recorded estimate (tick phases may differ by up to one IMU period).
+        auto it = rec.lower_bound(m->utime);
+        if (it != rec.begin() && (it == rec.end() || std::llabs(std::prev(it)->first - m->utime) < std::llabs(it->first - m->utime))) --it;
+        if (it != rec.end() && std::llabs(it->first - m->utime) <= 5000) {
+          const auto& r = it->second;
+          dv = std::sqrt(std::pow(m->v_w[0] - r.v_w[0], 2) + std::pow(m->v_w[1] - r.v_w[1], 2) + std::pow(m->v_w[2] - r.v_w[2], 2));
+          da = quatAngle(m->q_wb, r.q_wb);
+          const model::Vec3 nb = model::bearingOf(model::fromWxyz(m->q_cl)), rb = model::bearingOf(model::fromWxyz(r.q_cl));
+          db = std::atan2(nb.cross(rb).norm(), nb.dot(rb));
+          dd = m->distance - r.distance;
+          diff_v.add(dv);
+          diff_att.add(da);
+          diff_bearing.add(db);
+          diff_d.add(std::abs(dd));
+          ++matched;
+        }
+        steps << (n_steps ? ",\n  " : "\n  ") << "{\"utime\": " << m->utime << ", \"feature_valid\": " << (m->feature_valid ? "true" : "false")
+              << ", \"flags\": " << m->flags << ", \"diff_v_mps\": " << num(dv) << ", \"diff_att_rad\": " << num(da)
+              << ", \"diff_bearing_rad\": " << num(db) << ", \"diff_distance_m\": " << num(dd) << "}";
+        ++n_steps;
+      }
+      summary << "estimates " << n_steps << " (matched to recorded " << matched << "); |dv| mean " << diff_v.mean()
+              << " m/s, max " << diff_v.max() << "; attitude diff max " << diff_att.max() << " rad; bearing diff max "
+              << diff_bearing.max() << " rad; |dd| max " << diff_d.max() << " m\n";
+    } else {
+      std::map<std::int64_t, tag_detection_t> rec;
+      for (const auto& r : recorded[transport::kTag]) {
+        if (auto m = transport::decodeChecked<tag_detection_t>(r.data.data(), static_cast<int>(r.data.size()), &c)) rec[m->utime] = *m;
+      }
+      int detected = 0;
+      for (const auto& o : all_out) {
+        auto m = transport::decodeChecked<tag_detection_t>(o.data.data(), static_cast<int>(o.data.size()), &c);
+        if (!m) continue;
+        detected += m->detected ? 1 : 0;
+        double db = NAN, dd = NAN;
+        int mismatch = 0;
+        auto it = rec.find(m->utime);
+        if (it != rec.end()) {
+          mismatch = it->second.detected != m->detected;
+          det_mismatch.add(mismatch);
+          if (m->detected && it->second.detected) {
+            db = angleBetween(m->bearing, it->second.bearing);
+            dd = m->distance - it->second.distance;
+            diff_bearing.add(db);
+            diff_d.add(std::abs(dd));
+          }
+          ++matched;
+        }
+        const double proc_ms = 1e-3 * static_cast<double>(m->processed_utime - m->utime);
+        steps << (n_steps ? ",\n  " : "\n  ") << "{\"utime\": " << m->utime << ", \"detected\": " << (m->detected ? "true" : "false")
+              << ", \"reason\": \"" << m->reason << "\", \"distance_m\": " << num(m->distance)
+              << ", \"reprojection_error_px\": " << num(m->reprojection_error_px) << ", \"latency_ms\": " << num(proc_ms)
+              << ", \"detection_mismatch\": " << mismatch << ", \"diff_bearing_rad\": " << num(db)
+              << ", \"diff_distance_m\": " << num(dd) << "}";
+        ++n_steps;
+      }
+      summary << "frames " << n_steps << ", detected " << detected << " (matched to recorded " << matched
+              << "); detection mismatches " << det_mismatch.mean() * det_mismatch.v.size() << "; bearing diff max "
+              << diff_bearing.max() << " rad; |dd| max " << diff_d.max() << " m\n";
+    }
+    std::ofstream(out + "/report.json") << "{\"node\": \"" << node_name << "\", \"log\": \"" << log << "\", \"config\": \""
+                                        << config << "\", \"inputs\": " << in_events.size() << ", \"outputs\": " << all_out.size()
+                                        << ", \"wall_s\": " << num(wall_s) << ", \"steps\": [" << steps.str() << "\n]}\n";
+    const std::string text = "replay " + node_name + " of " + log + ": " + std::to_string(in_events.size()) + " inputs, " +
+                             std::to_string(all_out.size()) + " outputs in " + num(wall_s) + " s\n" + summary.str();
+    std::ofstream(out + "/summary.txt") << text;
+    std::cout << text;
+    return 0;
+  });
+}

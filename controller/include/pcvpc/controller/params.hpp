@@ -53,11 +53,17 @@ struct OcpParams {
   CostWeights weights;
   double thrust_min_m_s2 = 2.0;         ///< collective thrust lower bound c_min [m/s²], eq. (12)
   double thrust_max_m_s2 = 16.0;        ///< collective thrust upper bound c_max [m/s²], eq. (12)
-  Vec3 omega_max_rad_s{6.0, 6.0, 3.0};  ///< |ω_b| bounds per axis [rad/s], eq. (12)
+  /// |ω_b| bounds per axis [rad/s], eq. (12). Well inside what the vehicle can do: the model has
+  /// no rate-loop lag (t63 ≈ 58 ms in the simulator), and at 6 rad/s the plan's pitch/roll steps
+  /// overshoot so far that the vehicle flips (measured in the full-stack lockstep runs).
+  Vec3 omega_max_rad_s{2.5, 2.5, 1.5};
   /// Hard FOV constraint s_min ≤ [n]_z ≤ s_max on the real camera (eq. (7)), written smoothly as
   /// n_x − s_max,x n_z ≤ 0, s_min,x n_z − n_x ≤ 0 (same for y), plus n_z ≥ n_z_min.
-  Vec2 s_max{0.9, 0.65};    ///< [-] normalised image coordinates (image edge: 1.19, 0.89)
-  Vec2 s_min{-0.9, -0.65};  ///< [-]
+  /// [-] normalised image coordinates (image edge: 1.19, 0.89). s_y is kept to 0.55 (DESIGN says
+  /// 0.65): the unmodelled rate lag makes the real pitch overshoot the plan by ≈0.1 in s_y when a
+  /// gate reach starts, which at 0.65 pushed the tag's upper corners out of the image.
+  Vec2 s_max{0.9, 0.55};
+  Vec2 s_min{-0.9, -0.55};  ///< [-]
   double n_z_min = 0.1;     ///< minimum optical-axis component of the bearing [-]
 
   void load(params::ParamReader& r);

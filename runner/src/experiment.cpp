@@ -305,13 +305,15 @@ int quarterCircle(const ExperimentOptions& opt, int jobs) {
   for (std::size_t i = 0; i < speeds.size(); ++i) {
     if (!(speeds[i] == 1.0 || speeds[i] == 9.0 || speeds.size() <= 2)) continue;
     const auto& o = out[i * static_cast<std::size_t>(trials)];
+    const model::Vec3 tc_landmark = cfgs[i * static_cast<std::size_t>(trials)].mission.scenario.landmark.p_w;
     const std::string tag = "v" + num(speeds[i]);
     writeTrack(dir + "/track_" + tag + ".dat", *o.evaluator, mount);
     writeArrows(dir + "/axes_" + tag + ".dat", *o.evaluator, mount, 20);
     runGnuplot(dir + "/path_" + tag + ".gp",
                std::string(kHead) + "set output '" + dir + "/path_" + tag + ".png'\nset title 'Quarter circle at " +
                    num(speeds[i]) + " m/s: path and camera axes (blue z_c, red x_c)'\nset xlabel 'x_W [m]'\n"
-                   "set ylabel 'y_W [m]'\nset size ratio -1\n" + gateLine(o.evaluator->track().empty() ? model::Vec3(6, 0, 3) : model::Vec3(6, 0, 3)) +
+                   "set ylabel 'y_W [m]'\nset size ratio -1\nset xrange [-3:7]\nset yrange [-7:7]\n" +
+                   gateLine(tc_landmark) +
                    "plot '" + dir + "/track_" + tag + ".dat' u 12:13 w l dt 2 lc rgb 'gray40' t 'reference', '" + dir +
                    "/track_" + tag + ".dat' u 2:3 w l lw 2 lc rgb 'black' t 'flown', '" + dir + "/axes_" + tag +
                    ".dat' u 1:2:3:4 w vectors lc rgb 'blue' t 'z_c', '' u 1:2:5:6 w vectors lc rgb 'red' t 'x_c'\n");

@@ -56,7 +56,7 @@ struct OcpParams {
   /// |ω_b| bounds per axis [rad/s], eq. (12). Well inside what the vehicle can do: the model has
   /// no rate-loop lag (t63 ≈ 58 ms in the simulator), and at 6 rad/s the plan's pitch/roll steps
   /// overshoot so far that the vehicle flips (measured in the full-stack lockstep runs).
-  Vec3 omega_max_rad_s{2.5, 2.5, 1.5};
+  Vec3 omega_max_rad_s{3.0, 3.0, 1.5};
   /// Hard FOV constraint s_min ≤ [n]_z ≤ s_max on the real camera (eq. (7)), written smoothly as
   /// n_x − s_max,x n_z ≤ 0, s_min,x n_z − n_x ≤ 0 (same for y), plus n_z ≥ n_z_min.
   /// [-] normalised image coordinates (image edge: 1.19, 0.89). s_y is kept to 0.55 (DESIGN says

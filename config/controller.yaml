@@ -23,8 +23,8 @@ ocp:
   thrust_min_m_s2: 2.0
   thrust_max_m_s2: 16.0
   omega_max_rad_s: [3.0, 3.0, 1.5]
-  s_max: [0.9, 0.55]          # hard FOV constraint on [n(q_cl)]_z at every node
-  s_min: [-0.9, -0.55]
+  s_max: [0.9, 0.5]          # hard FOV constraint on [n(q_cl)]_z at every node
+  s_min: [-0.9, -0.5]
   n_z_min: 0.1
 
 solver:

@@ -1,6 +1,7 @@
 #include "pcvpc/transport/lcm_binding.hpp"
 
 #include <csignal>
+#include <algorithm>
 #include <ctime>
 #include <iostream>
 
@@ -41,7 +42,8 @@ std::int64_t wallUtime() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
 }
 
-int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std::int64_t)>& tick) {
+int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std::int64_t)>& tick,
+            const std::function<void()>& after_handle) {
   const volatile bool& stop = installStopFlag();
   std::int64_t next = wallUtime();
   while (!stop) {
@@ -55,6 +57,7 @@ int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std:
     const int wait_ms = static_cast<int>((next - now + 999) / 1000);
     // A signal interrupts select() and handleTimeout returns -1: that is a stop, not a failure.
     if (lcm.handleTimeout(wait_ms) < 0) return stop ? 0 : 1;
+    if (after_handle) after_handle();
   }
   return 0;
 }
@@ -67,11 +70,31 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url) {
   }
   LcmPublisher pub(&lcm);
   LcmSubscriptions subs(&lcm);
+  // Latest-only channels: a payload waits in `latest` until LCM's queue is drained, so only the
+  // newest one is handled.
+  const auto latest_only = node.latestOnlyChannels();
+  std::map<std::string, std::vector<std::uint8_t>> latest;
   for (const std::string& ch : node.inputChannels()) {
-    subs.subscribe(ch, [&node, &pub, ch](const void* data, int size, std::int64_t) {
+    const bool conflate = std::find(latest_only.begin(), latest_only.end(), ch) != latest_only.end();
+    subs.subscribe(ch, [&node, &pub, &latest, ch, conflate](const void* data, int size, std::int64_t) {
+      if (conflate) {
+        const auto* p = static_cast<const std::uint8_t*>(data);
+        latest[ch].assign(p, p + size);
+        return;
+      }
       node.receive(ch, data, size, wallUtime(), pub);
     });
   }
+  auto flushLatest = [&] {
+    if (latest.empty()) return;
+    while (lcm.handleTimeout(0) > 0) {  // drain what is queued: keep only the newest
+    }
+    auto pending = std::move(latest);
+    latest.clear();
+    for (auto& kv : pending) {
+      node.receive(kv.first, kv.second.data(), static_cast<int>(kv.second.size()), wallUtime(), pub);
+    }
+  };
   const std::int64_t period = node.tickPeriodUs() > 0 ? node.tickPeriodUs() : 100000;
   std::int64_t next_health = wallUtime();
   std::cerr << node.name() << ": running on " << lcm_url << std::endl;
@@ -81,7 +104,7 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url) {
       pub.publish(kNodeHealth, makeHealth(now, node.name(), node.counters()));
       next_health = now + 1000000;
     }
-  });
+  }, flushLatest);
   std::cerr << node.name() << ": stopped; inputs accepted " << node.counters().received << ", dropped "
             << node.counters().dropped() << std::endl;
   return rc;

@@ -41,6 +41,8 @@ class ControllerNode : public transport::Node {
   std::int64_t tickPeriodUs() const override;
   void tick(std::int64_t now_utime, transport::Publisher& out) override;
   const transport::InputCounters& counters() const override { return counters_; }
+  /// Real time: solve from the newest estimate only, never work through a backlog.
+  std::vector<std::string> latestOnlyChannels() const override { return inputChannels(); }
 
   /// Handles an estimate that passed decoding (validates it, may solve and publish).
   void handleEstimate(const state_estimate_t& est, std::int64_t now_utime,

@@ -51,9 +51,10 @@ const volatile bool& installStopFlag();
 /// Wall clock in microseconds (CLOCK_REALTIME), for process runners only.
 std::int64_t wallUtime();
 
-/// Runs `lcm.handleTimeout` until stop; calls `tick(now_utime)` every `period_us` of wall time.
-/// Returns 0 on a clean stop.
-int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std::int64_t)>& tick);
+/// Runs `lcm.handleTimeout` until stop; calls `tick(now_utime)` every `period_us` of wall time and
+/// `after_handle()` (if set) after every handleTimeout. Returns 0 on a clean stop.
+int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std::int64_t)>& tick,
+            const std::function<void()>& after_handle = nullptr);
 
 /// The LCM process runner of a Node: opens `lcm_url`, subscribes the node's input channels
 /// (payloads handed over with the wall clock as now), calls tick() at the node's period, publishes

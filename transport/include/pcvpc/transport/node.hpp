@@ -32,6 +32,9 @@ class Node {
   virtual void tick(std::int64_t now_utime, Publisher& out) = 0;
   /// Input hygiene counters.
   virtual const InputCounters& counters() const = 0;
+  /// Channels of which a real-time runner may hand over only the newest pending message (a
+  /// controller that solves on each estimate must not work through a backlog of stale ones).
+  virtual std::vector<std::string> latestOnlyChannels() const { return {}; }
 };
 
 }  // namespace pcvpc::transport

@@ -13,3 +13,7 @@ foreach(mode flight fault)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${mode})
   set_tests_properties(integration.multiprocess_${mode} PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
 endforeach()
+
+add_test(NAME integration.live_logplayer_replay
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_replay_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(integration.live_logplayer_replay PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)

@@ -47,6 +47,14 @@ case $MODE in
     fi
     "$BIN/bin/pcvpc_logdump" "$TMP/run/truth.lcmlog" --channel SIM_TRUTH --max 1 | grep -q SIM_TRUTH \
       || { echo "truth logger heard no SIM_TRUTH"; exit 1; }
+    # The same start on the lockstep runner: both succeed, final errors within 0.3 m of each other.
+    "$BIN/bin/pcvpc_lockstep" gate_reach_3 --out "$TMP/lockstep" >/dev/null 2>&1 || true
+    [[ $(json_bool success "$TMP/lockstep/summary.json") == true ]] || { echo "lockstep gate reach failed"; exit 1; }
+    rt=$(json_num final_position_error_m "$TMP/run/summary.json")
+    ls=$(json_num final_position_error_m "$TMP/lockstep/summary.json")
+    echo "final position error: real time $rt m, lockstep $ls m"
+    awk -v a="$rt" -v b="$ls" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= 0.3) }' \
+      || { echo "real-time and lockstep final errors differ by more than 0.3 m"; exit 1; }
     echo "multi-process flight passed"
     ;;
   fault)

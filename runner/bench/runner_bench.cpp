@@ -52,7 +52,8 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
       if (auto m = transport::decodeChecked<tag_detection_t>(d, n, &c); m && m->detected) tags.push_back({m->utime, t});
     } else if (ch == transport::kStateEstimate) {
       if (auto m = transport::decodeChecked<state_estimate_t>(d, n, &c); m && m->feature_valid) {
-        ests.push_back({m->utime, m->utime - static_cast<std::int64_t>(std::llround(m->feature_age_s * 1e6)), t});
+        // feature_age_s is measured against the estimator's clock at publication (≈ receive time t).
+        ests.push_back({m->utime, t - static_cast<std::int64_t>(std::llround(m->feature_age_s * 1e6)), t});
       }
     } else if (ch == transport::kControl) {
       if (auto m = transport::decodeChecked<control_cmd_t>(d, n, &c)) ctls.push_back({m->estimate_utime, t, m->mode});

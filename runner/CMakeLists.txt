@@ -1,5 +1,5 @@
 # Lockstep runner, flight evaluation (reads truth: evaluation only) and plots.
-add_library(pcvpc_runner src/lockstep.cpp src/evaluator.cpp src/plots.cpp src/log_io.cpp src/trial.cpp src/experiment.cpp
+add_library(pcvpc_runner src/lockstep.cpp src/evaluator.cpp src/plots.cpp src/log_io.cpp src/trial.cpp src/experiment.cpp src/report.cpp
   src/visual_prediction.cpp src/ibvs_baseline.cpp)
 target_include_directories(pcvpc_runner PUBLIC include)
 target_link_libraries(pcvpc_runner PUBLIC pcvpc_sim pcvpc_perception pcvpc_estimator pcvpc_controller

@@ -19,18 +19,12 @@
 
 #include "pcvpc/runner/ibvs_baseline.hpp"
 #include "pcvpc/runner/plots.hpp"
+#include "pcvpc/runner/report.hpp"
 #include "pcvpc/runner/visual_prediction.hpp"
 #include "pcvpc/sim/renderer.hpp"
 
 namespace pcvpc::runner {
 namespace {
-
-std::string num(double v, int precision = 4) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream o;
-  o << std::setprecision(precision) << v;
-  return o.str();
-}
 
 std::string fmtDuration(double s) {
   const int t = static_cast<int>(std::round(std::max(0.0, s)));
@@ -40,30 +34,7 @@ std::string fmtDuration(double s) {
   return o.str();
 }
 
-/// A row of an experiment's table: ordered key → JSON value text (already formatted).
-struct Row {
-  std::vector<std::pair<std::string, std::string>> fields;
-  Row& set(const std::string& k, double v) { return raw(k, num(v)); }
-  Row& set(const std::string& k, int v) { return raw(k, std::to_string(v)); }
-  Row& set(const std::string& k, bool v) { return raw(k, v ? "true" : "false"); }
-  Row& set(const std::string& k, const std::string& v) { return raw(k, "\"" + v + "\""); }
-  Row& raw(const std::string& k, const std::string& v) {
-    fields.emplace_back(k, v);
-    return *this;
-  }
-};
-
-double mean(const std::vector<double>& v) {
-  double s = 0;
-  int n = 0;
-  for (double x : v) {
-    if (std::isfinite(x)) {
-      s += x;
-      ++n;
-    }
-  }
-  return n ? s / n : NAN;
-}
+double mean(const std::vector<double>& v) { return meanFinite(v); }
 
 void writeSummary(const std::string& dir, const std::string& name, const std::vector<Row>& rows,
                   double wall_s, const std::string& md_title, const std::string& md_notes,
@@ -81,22 +52,9 @@ void writeSummary(const std::string& dir, const std::string& name, const std::ve
   j << "\n]}\n";
   std::ofstream m(dir + "/summary.md");
   m << "# " << md_title << "\n\n";
-  if (!rows.empty()) {
-    m << "|";
-    for (const auto& f : rows[0].fields) m << " " << f.first << " |";
-    m << "\n|";
-    for (std::size_t k = 0; k < rows[0].fields.size(); ++k) m << "---|";
-    m << "\n";
-    for (const auto& r : rows) {
-      m << "|";
-      for (const auto& f : r.fields) {
-        std::string v = f.second;
-        if (v.size() >= 2 && v.front() == '"') v = v.substr(1, v.size() - 2);
-        m << " " << v << " |";
-      }
-      m << "\n";
-    }
-  }
+  std::vector<Fields> table;
+  for (const auto& r : rows) table.push_back(r.fields);
+  writeMarkdownTable(m, table);
   m << "\nWall time " << num(wall_s, 4) << " s on " << jobs << " parallel jobs (seed " << opt.seed << ").\n";
   if (!md_notes.empty()) m << "\n" << md_notes << "\n";
 }

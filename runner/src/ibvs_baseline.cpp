@@ -1,3 +1,4 @@
+#include "pcvpc/runner/report.hpp"
 #include "pcvpc/runner/ibvs_baseline.hpp"
 
 #include <algorithm>
@@ -218,56 +219,6 @@ void IbvsControllerNode::tick(std::int64_t now_utime, transport::Publisher& out)
 // The experiment.
 namespace {
 
-std::string num(double v, int precision = 4) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream o;
-  o << std::setprecision(precision) << v;
-  return o.str();
-}
-
-std::string jsonString(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += (c == '\n' ? ' ' : c);
-  }
-  return o + "\"";
-}
-
-double meanFinite(const std::vector<double>& v) {
-  double s = 0;
-  int n = 0;
-  for (double x : v) {
-    if (std::isfinite(x)) {
-      s += x;
-      ++n;
-    }
-  }
-  return n ? s / n : NAN;
-}
-
-/// An ordered list of (key, JSON value text).
-using Fields = std::vector<std::pair<std::string, std::string>>;
-
-void writeTable(std::ostream& m, const std::vector<Fields>& rows) {
-  if (rows.empty()) return;
-  m << "|";
-  for (const auto& f : rows[0]) m << " " << f.first << " |";
-  m << "\n|";
-  for (std::size_t k = 0; k < rows[0].size(); ++k) m << "---|";
-  m << "\n";
-  for (const auto& r : rows) {
-    m << "|";
-    for (const auto& f : r) {
-      std::string v = f.second;
-      if (v.size() >= 2 && v.front() == '"') v = v.substr(1, v.size() - 2);
-      m << " " << v << " |";
-    }
-    m << "\n";
-  }
-  m << "\n";
-}
-
 struct Cell {
   std::string task;  // "gate_reach" | "quarter_circle"
   int start = 0;
@@ -476,9 +427,11 @@ int ibvsBaselineExperiment(const ExperimentOptions& opt, int jobs) {
          "and rate bounds "
          "as PCVPC; no field-of-view constraint and no prediction.\n\n";
     m << "## Gate reaching (Table I starts)\n\n";
-    writeTable(m, gate_rows);
+    writeMarkdownTable(m, gate_rows);
+    m << "\n";
     m << "## Quarter circle\n\n";
-    writeTable(m, qc_rows);
+    writeMarkdownTable(m, qc_rows);
+    m << "\n";
     m << "Totals: PCVPC " << ok_by_ctrl[0] << "/" << n_by_ctrl[0] << ", IBVS " << ok_by_ctrl[1]
       << "/" << n_by_ctrl[1]
       << " flights succeeded (success criteria of DESIGN §7). min_fov_margin: smallest distance of "

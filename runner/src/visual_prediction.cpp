@@ -1,3 +1,4 @@
+#include "pcvpc/runner/report.hpp"
 #include "pcvpc/runner/visual_prediction.hpp"
 
 #include <algorithm>
@@ -155,12 +156,6 @@ bool predictWindow(const std::vector<TruthSample>& truth, std::size_t i0, int st
 // ------------------------------------------------------------------------------------------------
 namespace {
 
-std::string num(double v, int precision = 4) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream o;
-  o << std::setprecision(precision) << v;
-  return o.str();
-}
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return NAN;

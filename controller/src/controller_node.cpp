@@ -57,7 +57,10 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
     ++counters_.dropped_nonfinite;
     return;
   }
-  if (!gate_.accept(est.utime)) {
+  // In order: a newer IMU time, or the same one with a newer fused image (the estimator publishes
+  // right after fusing a detection as well as at its fixed rate).
+  if (has_estimate_ && (est.utime < last_.utime ||
+                        (est.utime == last_.utime && est.image_utime <= last_.image_utime))) {
     ++counters_.dropped_order;
     return;
   }
@@ -74,9 +77,12 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
     mission_t0_utime_ = est.utime;
   }
   const double min_period_us = 1e6 / params_.max_solve_rate_hz;
-  if (has_solved_ && static_cast<double>(est.utime - last_solve_utime_) < min_period_us - 500.0) {
+  const bool new_image = est.image_utime > last_solved_image_utime_;
+  if (has_solved_ && !(params_.solve_on_new_image && new_image) &&
+      static_cast<double>(est.utime - last_solve_utime_) < min_period_us - 500.0) {
     return;
   }
+  last_solved_image_utime_ = est.image_utime;
   has_solved_ = true;
   last_solve_utime_ = est.utime;
   ++solves_;
@@ -85,7 +91,11 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   req.omega_b = Eigen::Map<const Vec3>(est.omega_b);
   req.estimate_utime = est.utime;
   req.start_utime = est.utime;
-  if (params_.compensate_playback_delay) {
+  if (params_.publish_on_solve) {
+    // The plan starts now: its first input is published as soon as it is solved.
+    req.start_utime = std::max(now_utime, est.utime);
+    req.u_held = has_ticked_ ? last_command_ : failsafe_.hover();
+  } else if (params_.compensate_playback_delay) {
     const std::int64_t next_tick = has_ticked_ ? last_tick_utime_ + tickPeriodUs() : now_utime;
     req.start_utime = std::max({next_tick, now_utime, est.utime});
     req.u_held = has_ticked_ ? last_command_ : failsafe_.hover();
@@ -96,6 +106,7 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   if (transport::allFinite(plan_msg_)) out.publish(transport::kMpcPlan, plan_msg_);
   toReferenceMessage(mpc_.reference(), plan.start_utime, plan.dt_s, req.mission_time_s, &ref_msg_);
   if (transport::allFinite(ref_msg_)) out.publish(transport::kReference, ref_msg_);
+  if (params_.publish_on_solve) publishCommand(now_utime, out);
 }
 
 control_cmd_t ControllerNode::commandAt(std::int64_t now_utime) const {
@@ -142,7 +153,9 @@ control_cmd_t ControllerNode::commandAt(std::int64_t now_utime) const {
   return cmd;
 }
 
-void ControllerNode::tick(std::int64_t now_utime, transport::Publisher& out) {
+void ControllerNode::tick(std::int64_t now_utime, transport::Publisher& out) { publishCommand(now_utime, out); }
+
+void ControllerNode::publishCommand(std::int64_t now_utime, transport::Publisher& out) {
   const control_cmd_t cmd = commandAt(now_utime);
   out.publish(transport::kControl, cmd);
   last_command_ << cmd.thrust, cmd.omega_b[0], cmd.omega_b[1], cmd.omega_b[2];

@@ -93,6 +93,8 @@ void ControllerParams::load(params::ParamReader& r) {
   r.read("playback_rate_hz", playback_rate_hz, 1.0, 1000.0);
   r.read("stale_timeout_s", stale_timeout_s, 0.001, 10.0);
   r.read("compensate_playback_delay", compensate_playback_delay);
+  r.read("publish_on_solve", publish_on_solve);
+  r.read("solve_on_new_image", solve_on_new_image);
 }
 
 }  // namespace pcvpc::controller

@@ -401,6 +401,7 @@ std::optional<state_estimate_t> VelocityAttitudeFeatureEstimator::estimate(
     e.sigma_att[i] = std::sqrt(std::max(s.P(kEtheta + i, kEtheta + i), 0.0));
   }
   model::toWxyz(s.x.q_wb, e.q_wb);
+  e.image_utime = s.last_fused_image_utime;
   const double ref_s = 1e-6 * static_cast<double>(std::max(now_utime, s.utime));
   if (s.x.has_feature) {
     model::toWxyz(s.x.q_cl, e.q_cl);

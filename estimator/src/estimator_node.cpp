@@ -13,7 +13,7 @@ std::vector<std::string> EstimatorNode::inputChannels() const {
 }
 
 void EstimatorNode::receive(const std::string& channel, const void* data, int size,
-                            std::int64_t /*now_utime*/, transport::Publisher& /*out*/) {
+                            std::int64_t now_utime, transport::Publisher& out) {
   if (channel == transport::kImu) {
     if (auto m = transport::decodeChecked<imu_t>(data, size, &decode_counters_)) {
       estimator_.onImu(*m);
@@ -28,7 +28,11 @@ void EstimatorNode::receive(const std::string& channel, const void* data, int si
     }
   } else if (channel == transport::kTag) {
     if (auto m = transport::decodeChecked<tag_detection_t>(data, size, &decode_counters_)) {
-      estimator_.onTag(*m);
+      // A fused detection goes out at once (low image → command latency), besides the fixed rate.
+      if (estimator_.onTag(*m) && m->detected && estimator_.params().publish_on_tag) {
+        const auto e = estimator_.estimate(now_utime);
+        if (e && e->image_utime == m->utime) out.publish(transport::kStateEstimate, *e);  // fused now
+      }
     }
   } else {
     ++decode_counters_.dropped_invalid;  // not one of our channels

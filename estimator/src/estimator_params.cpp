@@ -6,6 +6,7 @@ namespace pcvpc::estimator {
 
 void EstimatorParams::load(params::ParamReader& r) {
   r.read("publish_rate_hz", publish_rate_hz, 1.0, 1000.0);
+  r.read("publish_on_tag", publish_on_tag);
 
   r.read("gyro_noise_rad_s_sqrt_hz", gyro_noise_rad_s_sqrt_hz, 1e-7, 1.0);
   r.read("gyro_bias_rw_rad_s2_sqrt_hz", gyro_bias_rw_rad_s2_sqrt_hz, 0.0, 1.0);

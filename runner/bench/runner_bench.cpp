@@ -4,6 +4,7 @@
 //   quarter-circle flight with rendering, detection, estimation and NMPC on one core.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <map>
@@ -72,11 +73,17 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
     }
     if (ci >= ctls.size()) break;
     lat_ms.add(1e-3 * static_cast<double>(ctls[ci].t - tg.exposure));
+    if (std::getenv("PCVPC_LATENCY_TRACE") != nullptr) {
+      std::cout << "exposure " << tg.exposure << " tag +" << 1e-3 * (tg.t - tg.exposure) << " ms, estimate +"
+                << 1e-3 * (ests[ei].t - tg.exposure) << " ms, control +" << 1e-3 * (ctls[ci].t - tg.exposure)
+                << " ms\n";
+    }
   }
   tools::JsonLine j;
   j.add("bench", std::string("latency"));
   j.add("detections", static_cast<std::int64_t>(tags.size())).add("samples", static_cast<std::int64_t>(lat_ms.size()));
-  j.add("latency_p50_ms", lat_ms.percentile(50)).add("latency_p99_ms", lat_ms.percentile(99)).add("latency_max_ms", lat_ms.max());
+  j.add("latency_p50_ms", lat_ms.percentile(50)).add("latency_p90_ms", lat_ms.percentile(90));
+  j.add("latency_p99_ms", lat_ms.percentile(99)).add("latency_max_ms", lat_ms.max());
   for (const auto& kv : times) {
     const auto& v = kv.second;
     if (v.size() < 3) continue;

@@ -308,3 +308,43 @@ TEST(ControllerParams, LoadsConfigFileAndRejectsBadValues) {
 
 }  // namespace
 }  // namespace pcvpc::controller
+
+namespace pcvpc::controller {
+namespace {
+
+TEST(ControllerNode, LowLatencyModeSolvesOnANewImageAndPublishesTheFirstInputAtOnce) {
+  ControllerParams p;
+  p.max_solve_rate_hz = 25.0;  // every 40 ms
+  p.publish_on_solve = true;
+  p.solve_on_new_image = true;
+  ControllerNode node(p);
+  transport::RecordingPublisher pub;
+  auto est = hoverEstimate(kT0);
+  est.image_utime = kT0 - 5000;
+  send(node, est, kT0, pub);
+  EXPECT_EQ(node.solves(), 1);
+  // A CONTROL went out with the solve, from the fresh plan (MODE_MPC), stamped at the solve.
+  auto cmds = decodeAll<control_cmd_t>(pub, transport::kControl);
+  ASSERT_EQ(cmds.size(), 1u);
+  EXPECT_EQ(int{cmds[0].mode}, int{control_cmd_t::MODE_MPC});
+  EXPECT_EQ(cmds[0].utime, kT0);
+  // 10 ms later, same image: rate-limited, no solve. Same IMU time with a newer image: in order,
+  // and solved despite the rate limit.
+  auto later = hoverEstimate(kT0 + 10000);
+  later.image_utime = est.image_utime;
+  send(node, later, kT0 + 10000, pub);
+  EXPECT_EQ(node.solves(), 1);
+  auto fresh = later;
+  fresh.image_utime = kT0 + 2000;
+  send(node, fresh, kT0 + 10500, pub);
+  EXPECT_EQ(node.solves(), 2);
+  EXPECT_EQ(node.counters().dropped_order, 0);
+  // The same IMU time and the same image again is a duplicate.
+  send(node, fresh, kT0 + 11000, pub);
+  EXPECT_EQ(node.counters().dropped_order, 1);
+  cmds = decodeAll<control_cmd_t>(pub, transport::kControl);
+  EXPECT_EQ(cmds.size(), 2u);
+}
+
+}  // namespace
+}  // namespace pcvpc::controller

@@ -101,6 +101,37 @@ TEST(EstimatorNode, PublishesFiniteEstimatesAtTheConfiguredRateMatchingTheLibrar
       << direct.counters().dropped() << " too_old " << direct.stats().too_old;
 }
 
+TEST(EstimatorNode, PublishOnTagSendsAnEstimateRightAfterEachFusedDetection) {
+  EstimatorParams p;
+  p.publish_on_tag = true;
+  EstimatorNode node(p);
+  SensorConfig cfg;
+  SyntheticFlight flight(aggressiveSpec(), cfg, 5);
+  const auto ev = flight.generate(100.0, 102.0);
+  transport::RecordingPublisher pub;
+  std::size_t published = 0;
+  for (const Event& e : ev) {
+    const std::size_t before = pub.records.size();
+    deliver(node, e, pub);
+    if (pub.records.size() > before) {
+      // Only a fused TAG detection makes the node publish outside tick(), and the estimate
+      // carries exactly that image.
+      ASSERT_EQ(e.kind, Event::Kind::kTag);
+      const auto m = decodeEstimates(pub).back();
+      EXPECT_FALSE(m.flags & state_estimate_t::FLAG_NOT_INITIALISED);
+      EXPECT_EQ(m.image_utime, e.tag.utime);
+      EXPECT_TRUE(m.feature_valid);
+      ++published;
+    }
+  }
+  EXPECT_GE(published, 10u);
+  // With the option off, receive() never publishes.
+  EstimatorNode quiet{EstimatorParams{}};
+  transport::RecordingPublisher none;
+  for (const Event& e : ev) deliver(quiet, e, none);
+  EXPECT_TRUE(none.records.empty());
+}
+
 TEST(EstimatorNode, UndecodableAndNonFinitePayloadsAreCountedNotFatal) {
   EstimatorNode node{EstimatorParams{}};
   transport::RecordingPublisher pub;

@@ -47,6 +47,8 @@ class ControllerNode : public transport::Node {
   /// Handles an estimate that passed decoding (validates it, may solve and publish).
   void handleEstimate(const state_estimate_t& est, std::int64_t now_utime,
                       transport::Publisher& out);
+  /// Publishes commandAt(now_utime) and remembers it as the command the vehicle holds.
+  void publishCommand(std::int64_t now_utime, transport::Publisher& out);
   /// The command tick() publishes at now_utime.
   control_cmd_t commandAt(std::int64_t now_utime) const;
 
@@ -81,6 +83,7 @@ class ControllerNode : public transport::Node {
   std::int64_t last_tick_utime_ = 0;
   model::Input last_command_;  // published at the last tick, held by the vehicle since
   bool has_solved_ = false;
+  std::int64_t last_solved_image_utime_ = 0;  // image of the estimate the last solve used
   std::int64_t last_solve_utime_ = 0;
   std::int64_t solves_ = 0;
   mpc_plan_t plan_msg_;

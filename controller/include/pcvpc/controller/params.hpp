@@ -159,6 +159,12 @@ struct ControllerParams {
   /// held meanwhile (compensates estimate latency and the playback phase; without it a plan
   /// solved between ticks is played up to one tick late and can leave the FOV between nodes).
   bool compensate_playback_delay = true;
+  /// Publish a fresh plan's first input as soon as it is solved (the plan then starts at the solve
+  /// time; the 20 Hz playback continues from it). Lowers image → command latency.
+  bool publish_on_solve = false;
+  /// Solve on an estimate that carries a newer fused image even within the max_solve_rate_hz
+  /// period.
+  bool solve_on_new_image = false;
 
   void load(params::ParamReader& r);
 };

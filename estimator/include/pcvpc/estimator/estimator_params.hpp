@@ -17,6 +17,8 @@ namespace pcvpc::estimator {
 struct EstimatorParams {
   // --- Output ---------------------------------------------------------------------------------
   double publish_rate_hz = 100.0;  ///< STATE_ESTIMATE rate of the node [Hz]
+  /// Also publish an estimate right after each fused TAG detection (event-driven, low latency).
+  bool publish_on_tag = false;
 
   // --- IMU noise (continuous-time densities) ---------------------------------------------------
   double gyro_noise_rad_s_sqrt_hz = 3.39e-4;    ///< gyro white noise [rad/s/√Hz]

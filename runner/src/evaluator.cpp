@@ -7,19 +7,12 @@
 
 #include "pcvpc/model/quaternion.hpp"
 #include "pcvpc/sim/truth_channel.hpp"
+#include "pcvpc/tools/bench.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
 namespace pcvpc::runner {
 namespace {
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double rank = std::ceil(p / 100.0 * static_cast<double>(v.size()));
-  const auto idx = static_cast<std::size_t>(std::clamp(rank, 1.0, static_cast<double>(v.size()))) - 1;
-  return v[idx];
-}
 
 std::string num(double v) {
   if (!std::isfinite(v)) return "null";
@@ -73,13 +66,11 @@ void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, co
     const auto m = transport::decodeChecked<tag_detection_t>(data, size, &c);
     if (!m) return;
     ++frames_;
-    if (first_frame_utime_ < 0) first_frame_utime_ = m->utime;
     if (m->detected) {
       ++detections_;
       if (last_frame_utime_ >= 0 && last_detect_utime_ != last_frame_utime_) {
         // End of a lost stretch: from the first missed frame to this detection.
-        const std::int64_t start = last_detect_utime_ >= 0 ? lost_start_utime_ : first_frame_utime_;
-        const double lost = 1e-6 * static_cast<double>(m->utime - start);
+        const double lost = 1e-6 * static_cast<double>(m->utime - lost_start_utime_);
         tag_lost_total_s_ += lost;
         tag_lost_longest_s_ = std::max(tag_lost_longest_s_, lost);
       }
@@ -127,17 +118,18 @@ FlightSummary FlightEvaluator::summary() const {
   s.detections = detections_;
   s.sim_state = sim_state_;
   s.sim_reason = sim_reason_;
-  s.solve_p50_ms = percentile(solve_ms_, 50);
-  s.solve_p99_ms = percentile(solve_ms_, 99);
-  s.solve_max_ms = solve_ms_.empty() ? 0.0 : *std::max_element(solve_ms_.begin(), solve_ms_.end());
+  tools::Samples solve;
+  for (double v : solve_ms_) solve.add(v);
+  s.solve_p50_ms = solve_ms_.empty() ? 0.0 : solve.percentile(50);
+  s.solve_p99_ms = solve_ms_.empty() ? 0.0 : solve.percentile(99);
+  s.solve_max_ms = solve_ms_.empty() ? 0.0 : solve.max();
   s.solver_failures = solver_failures_;
   s.failsafe_commands = failsafe_;
   s.min_plan_fov_margin = solve_ms_.empty() ? 0.0 : min_plan_margin_;
   s.tag_lost_total_s = tag_lost_total_s_;
   s.tag_lost_longest_s = tag_lost_longest_s_;
   if (last_frame_utime_ >= 0 && last_detect_utime_ != last_frame_utime_) {
-    const std::int64_t start = last_detect_utime_ >= 0 ? lost_start_utime_ : first_frame_utime_;
-    const double lost = 1e-6 * static_cast<double>(last_frame_utime_ - start) + 1.0 / 30.0;
+    const double lost = 1e-6 * static_cast<double>(last_frame_utime_ - lost_start_utime_) + 1.0 / 30.0;
     s.tag_lost_total_s += lost;
     s.tag_lost_longest_s = std::max(s.tag_lost_longest_s, lost);
   }

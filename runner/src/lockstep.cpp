@@ -42,6 +42,12 @@ LockstepRunner::LockstepRunner(std::unique_ptr<sim::Simulator> sim,
   for (const auto& n : nodes_) {
     inputs_.push_back(n->inputChannels());
     next_tick_.push_back(n->tickPeriodUs() > 0 ? now_ + n->tickPeriodUs() : INT64_MAX);
+    const std::string name = n->name();
+    if (name == "controller") controller_index_ = static_cast<int>(latency_us_.size());
+    latency_us_.push_back(name == "perception"   ? params_.latency.perception_us
+                          : name == "estimator"  ? params_.latency.estimator_us
+                          : name == "controller" ? params_.latency.controller_us
+                                                 : 0);
   }
   measured_controller_us_ = params_.latency.controller_us;
 }
@@ -50,14 +56,10 @@ LockstepRunner::~LockstepRunner() = default;
 
 std::int64_t LockstepRunner::inputLatency(int target) const {
   if (target < 0) return 0;  // the plant reacts at once; actuation lag is in the sim
-  const std::string name = nodes_[static_cast<std::size_t>(target)]->name();
-  if (name == "perception") return params_.latency.perception_us;
-  if (name == "estimator") return params_.latency.estimator_us;
-  if (name == "controller") {
-    return params_.latency.controller_latency == "measured" ? measured_controller_us_
-                                                            : params_.latency.controller_us;
+  if (target == controller_index_ && params_.latency.controller_latency == "measured") {
+    return measured_controller_us_;
   }
-  return 0;
+  return latency_us_[static_cast<std::size_t>(target)];
 }
 
 void LockstepRunner::publish(const std::string& channel, std::int64_t utime, const void* data, int size) {
@@ -99,7 +101,7 @@ void LockstepRunner::processEventsUpTo(std::int64_t t) {
       BusPublisher pub(this, e.utime);
       const auto t0 = std::chrono::steady_clock::now();
       node.receive(e.channel, e.data.data(), static_cast<int>(e.data.size()), e.utime, pub);
-      if (node.name() == "controller" && e.channel == transport::kStateEstimate) {
+      if (e.target == controller_index_ && e.channel == transport::kStateEstimate) {
         measured_controller_us_ = std::chrono::duration_cast<std::chrono::microseconds>(
                                       std::chrono::steady_clock::now() - t0)
                                       .count();

@@ -75,6 +75,14 @@ int main(int argc, char** argv) {
       auto m = transport::decodeChecked<sim_status_t>(d, n, &c);
       if (!m) return;
       o << "state=" << static_cast<int>(m->state) << " " << m->reason << " progress=" << m->progress;
+    } else if (ch == transport::kReference) {
+      auto m = transport::decodeChecked<reference_t>(d, n, &c);
+      if (!m) return;
+      o << "mission_t=" << m->mission_time_s << " nodes=" << m->num_nodes;
+      if (m->num_nodes > 0) {
+        o << " s*0=(" << m->s_star[0][0] << ", " << m->s_star[0][1] << ") d*0=" << m->d_star[0] << " v*0=("
+          << m->v_star[0][0] << ", " << m->v_star[0][1] << ", " << m->v_star[0][2] << ")";
+      }
     } else {
       o << n << " bytes";
     }

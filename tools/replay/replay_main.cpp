@@ -19,6 +19,7 @@
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/perception/perception_node.hpp"
 #include "pcvpc/runner/log_io.hpp"
+#include "pcvpc/tools/bench.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
@@ -48,24 +49,6 @@ double quatAngle(const double (&a)[4], const double (&b)[4]) {
   return model::quatLog(model::fromWxyz(a).conjugate() * model::fromWxyz(b)).norm();
 }
 
-struct Stats {
-  std::vector<double> v;
-  void add(double x) {
-    if (std::isfinite(x)) v.push_back(x);
-  }
-  double pct(double p) const {
-    if (v.empty()) return NAN;
-    std::vector<double> s = v;
-    std::sort(s.begin(), s.end());
-    return s[std::min(s.size() - 1, static_cast<std::size_t>(std::ceil(p / 100.0 * s.size())) - (p > 0 ? 1 : 0))];
-  }
-  double max() const { return v.empty() ? NAN : *std::max_element(v.begin(), v.end()); }
-  double mean() const {
-    double s = 0;
-    for (double x : v) s += x;
-    return v.empty() ? NAN : s / v.size();
-  }
-};
 
 }  // namespace
 
@@ -147,7 +130,7 @@ int main(int argc, char** argv) {
     std::ostringstream summary;
     transport::InputCounters c;
     int n_steps = 0, matched = 0;
-    Stats solve_ms, diff_u0, diff_cost, margin, diff_v, diff_att, diff_bearing, diff_d, det_mismatch;
+    tools::Samples solve_ms, diff_u0, diff_cost, margin, diff_v, diff_att, diff_bearing, diff_d, det_mismatch;
     if (node_name == "controller") {
       std::map<std::int64_t, mpc_plan_t> rec;
       for (const auto& r : recorded[transport::kMpcPlan]) {
@@ -178,9 +161,9 @@ int main(int argc, char** argv) {
               << ", \"diff_u0_max\": " << num(du) << ", \"diff_cost\": " << num(dj) << "}";
         ++n_steps;
       }
-      summary << "solves " << n_steps << " (matched to recorded " << matched << "); solve ms p50 " << solve_ms.pct(50)
-              << ", p99 " << solve_ms.pct(99) << ", max " << solve_ms.max() << "; min FOV margin "
-              << (margin.v.empty() ? NAN : *std::min_element(margin.v.begin(), margin.v.end()))
+      summary << "solves " << n_steps << " (matched to recorded " << matched << "); solve ms p50 " << solve_ms.percentile(50)
+              << ", p99 " << solve_ms.percentile(99) << ", max " << solve_ms.max() << "; min FOV margin "
+              << (margin.values().empty() ? NAN : *std::min_element(margin.values().begin(), margin.values().end()))
               << "; |u0 - recorded| mean " << diff_u0.mean() << ", max " << diff_u0.max() << "; |cost - recorded| mean "
               << diff_cost.mean() << "\n";
     } else if (node_name == "estimator") {
@@ -249,7 +232,7 @@ int main(int argc, char** argv) {
         ++n_steps;
       }
       summary << "frames " << n_steps << ", detected " << detected << " (matched to recorded " << matched
-              << "); detection mismatches " << det_mismatch.mean() * det_mismatch.v.size() << "; bearing diff max "
+              << "); detection mismatches " << det_mismatch.mean() * det_mismatch.values().size() << "; bearing diff max "
               << diff_bearing.max() << " rad; |dd| max " << diff_d.max() << " m\n";
     }
     std::ofstream(out + "/report.json") << "{\"node\": \"" << node_name << "\", \"log\": \"" << log << "\", \"config\": \""

@@ -95,7 +95,6 @@ class FlightEvaluator {
   double ref_mission_s_ = 0;
   // Tag loss bookkeeping over TAG messages (one per frame).
   std::int64_t last_detect_utime_ = -1;
-  std::int64_t first_frame_utime_ = -1;
   double tag_lost_total_s_ = 0, tag_lost_longest_s_ = 0;
   std::int64_t last_frame_utime_ = -1;
   std::int64_t lost_start_utime_ = -1;

@@ -80,6 +80,8 @@ class LockstepRunner {
   std::vector<std::unique_ptr<transport::Node>> nodes_;
   std::vector<std::vector<std::string>> inputs_;
   std::vector<std::int64_t> next_tick_;
+  std::vector<std::int64_t> latency_us_;  // modelled input latency of each node [us]
+  int controller_index_ = -1;             // the node named "controller", -1 if none
   LockstepParams params_;
   MessageObserver observer_;
   std::priority_queue<Event, std::vector<Event>, std::greater<Event>> queue_;

@@ -31,6 +31,14 @@ for node in controller estimator perception; do
   fi
   test -s "$TMP/r1_$node/report.json"
 done
+# Replaying a lockstep log with the recorded tick phase reproduces the recorded plans exactly.
+grep -q '"diff_u0_max": 0,' "$TMP/r1_controller/report.json" || { echo "no plan matched the recording"; exit 1; }
+if grep -Eq '"diff_u0_max": ([1-9]|0\.[0-9]*[1-9])' "$TMP/r1_controller/report.json"; then
+  echo "controller replay differs from the recorded plans"; exit 1
+fi
+if grep -Eq '"diff_v_mps": ([1-9]|0\.[0-9]*[1-9])' "$TMP/r1_estimator/report.json"; then
+  echo "estimator replay differs from the recorded estimates"; exit 1
+fi
 # Solve times differ run to run; everything else in the controller report must match.
 strip_times() { sed -E 's/"(solve_ms|wall_s)": [0-9.e+-]+/"\1": X/g' "$1"; }
 diff <(strip_times "$TMP/r1_controller/report.json") <(strip_times "$TMP/r2_controller/report.json") >/dev/null \

@@ -55,10 +55,15 @@ double quatAngle(const double (&a)[4], const double (&b)[4]) {
 int main(int argc, char** argv) {
   CLI::App app{"Replay one node's recorded inputs from a flight log"};
   std::string log, node_name, config, out;
+  std::int64_t input_latency_us = 0;
   app.add_option("--log", log, "flight LCM log")->required()->check(CLI::ExistingFile);
   app.add_option("--node", node_name, "node to replay")->required()->check(CLI::IsMember({"controller", "estimator", "perception"}));
   app.add_option("--config", config, "the node's params YAML (default: the flight's <log dir>/config/<node>.yaml if present, else built-in defaults)");
   app.add_option("--out", out, "output directory")->required();
+  app.add_option("--input-latency-us", input_latency_us,
+                 "hand each input to the node this long after its log time (the lockstep runner's "
+                 "modelled latency of that node, e.g. 4000 for the controller) [us]")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{1000000}));
   CLI11_PARSE(app, argc, argv);
 
   return params::runOrExit2([&] {
@@ -109,8 +114,18 @@ int main(int argc, char** argv) {
     std::vector<Recorded> all_out;
     const std::int64_t period = node->tickPeriodUs();
     std::int64_t next_tick = period > 0 ? in_events.front().t + period : INT64_MAX;
+    // Keep the recorded tick phase when the log has the node's periodic output (the controller's
+    // playback, the estimator's fixed-rate estimates): the controller's plans depend on it.
+    const std::string periodic = node_name == "controller" ? transport::kControl
+                                 : node_name == "estimator" ? transport::kStateEstimate
+                                                            : "";
+    if (period > 0 && !periodic.empty() && !recorded[periodic].empty()) {
+      next_tick = recorded[periodic].front().t;
+      while (next_tick <= in_events.front().t) next_tick += period;
+    }
     const auto wall0 = std::chrono::steady_clock::now();
-    for (const auto& e : in_events) {
+    for (auto e : in_events) {
+      e.t += input_latency_us;
       while (next_tick <= e.t) {
         node->tick(next_tick, pub);
         flush(next_tick);

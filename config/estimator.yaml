@@ -3,7 +3,7 @@
 # defaults (a test checks that this file and the defaults agree).
 
 publish_rate_hz: 100.0                 # STATE_ESTIMATE rate [Hz]
-publish_on_tag: false                  # also publish right after each fused TAG detection (low latency)
+publish_on_tag: true                  # also publish right after each fused TAG detection (low latency)
 
 # IMU noise, ADIS16448-like (DESIGN §6)
 gyro_noise_rad_s_sqrt_hz: 3.39e-4      # [rad/s/sqrt(Hz)]

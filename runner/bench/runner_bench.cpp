@@ -34,7 +34,7 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
   }
   std::map<std::string, std::vector<std::int64_t>> times;
   struct Tag {
-    std::int64_t exposure, t;
+    std::int64_t exposure, processed, t;
   };
   struct Est {
     std::int64_t utime, image_utime, t;
@@ -46,11 +46,16 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
   std::vector<Tag> tags;
   std::vector<Est> ests;
   std::vector<Ctl> ctls;
+  std::map<std::int64_t, std::int64_t> camera_t;  // exposure -> logger receive time
   transport::InputCounters c;
   runner::readLog(path, [&](const std::string& ch, std::int64_t t, const void* d, int n) {
     times[ch].push_back(t);
-    if (ch == transport::kTag) {
-      if (auto m = transport::decodeChecked<tag_detection_t>(d, n, &c); m && m->detected) tags.push_back({m->utime, t});
+    if (ch == transport::kCamera) {
+      if (auto m = transport::decodeChecked<image_t>(d, n, &c)) camera_t[m->utime] = t;
+    } else if (ch == transport::kTag) {
+      if (auto m = transport::decodeChecked<tag_detection_t>(d, n, &c); m && m->detected) {
+        tags.push_back({m->utime, m->processed_utime, t});
+      }
     } else if (ch == transport::kStateEstimate) {
       if (auto m = transport::decodeChecked<state_estimate_t>(d, n, &c); m && m->feature_valid) {
         // feature_age_s is measured against the estimator's clock at publication (≈ receive time t).
@@ -62,7 +67,9 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
   });
   // For each detection: the first estimate (after the detection arrived) whose fused image is this
   // one or newer, then the first fresh-plan CONTROL solved from that estimate or a later one.
-  tools::Samples lat_ms;
+  // Stages (all from exposure, ms): CAMERA at the logger, TAG ready in perception (its own stamp),
+  // TAG at the logger, fused estimate at the logger, CONTROL at the logger.
+  tools::Samples lat_ms, camera_ms, ready_ms, tag_ms, est_ms;
   std::size_t ei = 0, ci = 0;
   for (const auto& tg : tags) {
     while (ei < ests.size() && (ests[ei].t < tg.t || ests[ei].image_utime < tg.exposure - 500)) ++ei;
@@ -73,17 +80,34 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
     }
     if (ci >= ctls.size()) break;
     lat_ms.add(1e-3 * static_cast<double>(ctls[ci].t - tg.exposure));
+    if (auto it = camera_t.find(tg.exposure); it != camera_t.end()) {
+      camera_ms.add(1e-3 * static_cast<double>(it->second - tg.exposure));
+    }
+    ready_ms.add(1e-3 * static_cast<double>(tg.processed - tg.exposure));
+    tag_ms.add(1e-3 * static_cast<double>(tg.t - tg.exposure));
+    est_ms.add(1e-3 * static_cast<double>(ests[ei].t - tg.exposure));
     if (std::getenv("PCVPC_LATENCY_TRACE") != nullptr) {
       std::cout << "exposure " << tg.exposure << " tag +" << 1e-3 * (tg.t - tg.exposure) << " ms, estimate +"
                 << 1e-3 * (ests[ei].t - tg.exposure) << " ms, control +" << 1e-3 * (ctls[ci].t - tg.exposure)
                 << " ms\n";
     }
   }
+  const auto stage = [](const char* name, const tools::Samples& s) {
+    std::cout << "stage exposure -> " << name << ": p50 " << s.percentile(50) << " ms, p90 " << s.percentile(90)
+              << " ms, p99 " << s.percentile(99) << " ms, max " << s.max() << " ms (" << s.size() << ")\n";
+  };
+  stage("CAMERA received (logger)", camera_ms);
+  stage("TAG ready (perception)", ready_ms);
+  stage("TAG received (logger)", tag_ms);
+  stage("fused STATE_ESTIMATE received (logger)", est_ms);
+  stage("CONTROL received (logger)", lat_ms);
   tools::JsonLine j;
   j.add("bench", std::string("latency"));
   j.add("detections", static_cast<std::int64_t>(tags.size())).add("samples", static_cast<std::int64_t>(lat_ms.size()));
   j.add("latency_p50_ms", lat_ms.percentile(50)).add("latency_p90_ms", lat_ms.percentile(90));
   j.add("latency_p99_ms", lat_ms.percentile(99)).add("latency_max_ms", lat_ms.max());
+  j.add("camera_p99_ms", camera_ms.percentile(99)).add("tag_ready_p99_ms", ready_ms.percentile(99));
+  j.add("tag_p99_ms", tag_ms.percentile(99)).add("estimate_p99_ms", est_ms.percentile(99));
   for (const auto& kv : times) {
     const auto& v = kv.second;
     if (v.size() < 3) continue;

@@ -124,6 +124,7 @@ TEST(ControllerNode, PlaysTheQueuedPlanBackByElapsedIntervals) {
 
 TEST(ControllerNode, PlanStartsAtTheNextTickFromThePropagatedEstimate) {
   ControllerParams p;
+  p.publish_on_solve = false;  // the tick-aligned scheme (the default starts plans at the solve)
   ControllerNode node(p);
   transport::RecordingPublisher pub;
   send(node, hoverEstimate(kT0), kT0, pub);

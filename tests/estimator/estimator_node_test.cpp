@@ -59,6 +59,7 @@ std::vector<state_estimate_t> decodeEstimates(const transport::RecordingPublishe
 TEST(EstimatorNode, PublishesFiniteEstimatesAtTheConfiguredRateMatchingTheLibrary) {
   EstimatorParams p;
   p.publish_rate_hz = 250.0;
+  p.publish_on_tag = false;  // only the fixed-rate estimates (the default adds one per detection)
   EstimatorNode node(p);
   EXPECT_EQ(node.tickPeriodUs(), 4000);
   EXPECT_EQ(EstimatorNode(EstimatorParams{}).tickPeriodUs(), 10000);
@@ -126,7 +127,9 @@ TEST(EstimatorNode, PublishOnTagSendsAnEstimateRightAfterEachFusedDetection) {
   }
   EXPECT_GE(published, 10u);
   // With the option off, receive() never publishes.
-  EstimatorNode quiet{EstimatorParams{}};
+  EstimatorParams off;
+  off.publish_on_tag = false;
+  EstimatorNode quiet{off};
   transport::RecordingPublisher none;
   for (const Event& e : ev) deliver(quiet, e, none);
   EXPECT_TRUE(none.records.empty());

@@ -5,6 +5,7 @@
 // estimate/detection deltas, and the difference to the recorded outputs) and DIR/summary.txt.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -49,21 +50,63 @@ double quatAngle(const double (&a)[4], const double (&b)[4]) {
   return model::quatLog(model::fromWxyz(a).conjugate() * model::fromWxyz(b)).norm();
 }
 
+/// Phase of a node's periodic output in a log that may also hold event-driven messages of the same
+/// channel: the densest 1 ms bin of t mod period, refined to the median of that bin.
+std::int64_t tickPhase(const std::vector<std::int64_t>& times, std::int64_t period) {
+  const std::int64_t bins = std::max<std::int64_t>(1, period / 1000);
+  std::vector<std::vector<std::int64_t>> hist(static_cast<std::size_t>(bins));
+  for (std::int64_t t : times) {
+    const std::int64_t m = ((t % period) + period) % period;
+    hist[static_cast<std::size_t>(std::min(bins - 1, m * bins / period))].push_back(m);
+  }
+  auto& best = *std::max_element(hist.begin(), hist.end(),
+                                 [](const auto& a, const auto& b) { return a.size() < b.size(); });
+  std::nth_element(best.begin(), best.begin() + static_cast<long>(best.size() / 2), best.end());
+  const std::int64_t phase = best[best.size() / 2];
+  return times.front() - (((times.front() % period) + period) % period) + phase;
+}
+
+/// Median delay from a STATE_ESTIMATE in the log to the MPC_PLAN solved from it (the last estimate
+/// with that utime logged before the plan); 0 when nothing pairs up.
+std::int64_t controllerInputLatency(const std::vector<Recorded>& inputs, const std::vector<Recorded>& plans) {
+  std::multimap<std::int64_t, std::int64_t> est_t;  // estimate utime -> log time
+  transport::InputCounters c;
+  for (const auto& r : inputs) {
+    if (r.channel != transport::kStateEstimate) continue;
+    if (auto m = transport::decodeChecked<state_estimate_t>(r.data.data(), static_cast<int>(r.data.size()), &c)) {
+      est_t.emplace(m->utime, r.t);
+    }
+  }
+  std::vector<std::int64_t> d;
+  for (const auto& r : plans) {
+    auto m = transport::decodeChecked<mpc_plan_t>(r.data.data(), static_cast<int>(r.data.size()), &c);
+    if (!m) continue;
+    std::int64_t best = -1;
+    for (auto [it, end] = est_t.equal_range(m->estimate_utime); it != end; ++it) {
+      if (it->second <= r.t) best = std::max(best, it->second);
+    }
+    if (best >= 0) d.push_back(r.t - best);
+  }
+  if (d.empty()) return 0;
+  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Replay one node's recorded inputs from a flight log"};
   std::string log, node_name, config, out;
-  std::int64_t input_latency_us = 0;
+  std::string input_latency = "auto";
   app.add_option("--log", log, "flight LCM log")->required()->check(CLI::ExistingFile);
   app.add_option("--node", node_name, "node to replay")->required()->check(CLI::IsMember({"controller", "estimator", "perception"}));
   app.add_option("--config", config, "the node's params YAML (default: the flight's <log dir>/config/<node>.yaml if present, else built-in defaults)");
   app.add_option("--out", out, "output directory")->required();
-  app.add_option("--input-latency-us", input_latency_us,
-                 "hand each input to the node this long after its log time (the lockstep runner's "
-                 "modelled latency of that node, e.g. 4000 for the controller) [us]")
-      ->check(CLI::Range(std::int64_t{0}, std::int64_t{1000000}));
+  app.add_option("--input-latency-us", input_latency,
+                 "hand each input to the node this long after its log time [us], 0..1000000, or "
+                 "auto: for the controller the median delay in the log from an estimate to the plan "
+                 "solved from it (the lockstep runner's modelled latency), 0 for the other nodes")
+      ->check(CLI::IsMember({"auto"}) | CLI::Range(std::int64_t{0}, std::int64_t{1000000}));
   CLI11_PARSE(app, argc, argv);
 
   return params::runOrExit2([&] {
@@ -120,8 +163,16 @@ int main(int argc, char** argv) {
                                  : node_name == "estimator" ? transport::kStateEstimate
                                                             : "";
     if (period > 0 && !periodic.empty() && !recorded[periodic].empty()) {
-      next_tick = recorded[periodic].front().t;
+      std::vector<std::int64_t> times;
+      for (const auto& r : recorded[periodic]) times.push_back(r.t);
+      next_tick = tickPhase(times, period);
       while (next_tick <= in_events.front().t) next_tick += period;
+    }
+    std::int64_t input_latency_us = 0;
+    if (input_latency != "auto") {
+      input_latency_us = std::stoll(input_latency);
+    } else if (node_name == "controller") {
+      input_latency_us = controllerInputLatency(in_events, recorded[transport::kMpcPlan]);
     }
     const auto wall0 = std::chrono::steady_clock::now();
     for (auto e : in_events) {
@@ -147,9 +198,13 @@ int main(int argc, char** argv) {
     int n_steps = 0, matched = 0;
     tools::Samples solve_ms, diff_u0, diff_cost, margin, diff_v, diff_att, diff_bearing, diff_d, det_mismatch;
     if (node_name == "controller") {
-      std::map<std::int64_t, mpc_plan_t> rec;
+      // Keyed by (estimate, plan start): the estimator publishes a second estimate with the same
+      // IMU time right after fusing a detection, and the controller solves both.
+      std::map<std::pair<std::int64_t, std::int64_t>, mpc_plan_t> rec;
       for (const auto& r : recorded[transport::kMpcPlan]) {
-        if (auto m = transport::decodeChecked<mpc_plan_t>(r.data.data(), static_cast<int>(r.data.size()), &c)) rec[m->estimate_utime] = *m;
+        if (auto m = transport::decodeChecked<mpc_plan_t>(r.data.data(), static_cast<int>(r.data.size()), &c)) {
+          rec[{m->estimate_utime, m->start_utime}] = *m;
+        }
       }
       for (const auto& o : all_out) {
         if (o.channel != transport::kMpcPlan) continue;
@@ -158,7 +213,7 @@ int main(int argc, char** argv) {
         solve_ms.add(m->solve_ms);
         margin.add(m->min_image_margin);
         double du = NAN, dj = NAN;
-        auto it = rec.find(m->estimate_utime);
+        auto it = rec.find({m->estimate_utime, m->start_utime});
         if (it != rec.end() && !it->second.u.empty() && !m->u.empty()) {
           du = 0;
           for (int j = 0; j < 4; ++j) du = std::max(du, std::abs(m->u[0][j] - it->second.u[0][j]));
@@ -176,7 +231,7 @@ int main(int argc, char** argv) {
               << ", \"diff_u0_max\": " << num(du) << ", \"diff_cost\": " << num(dj) << "}";
         ++n_steps;
       }
-      summary << "solves " << n_steps << " (matched to recorded " << matched << "); solve ms p50 " << solve_ms.percentile(50)
+      summary << "input latency " << input_latency_us << " us; solves " << n_steps << " (matched to recorded " << matched << "); solve ms p50 " << solve_ms.percentile(50)
               << ", p99 " << solve_ms.percentile(99) << ", max " << solve_ms.max() << "; min FOV margin "
               << (margin.values().empty() ? NAN : *std::min_element(margin.values().begin(), margin.values().end()))
               << "; |u0 - recorded| mean " << diff_u0.mean() << ", max " << diff_u0.max() << "; |cost - recorded| mean "

@@ -161,10 +161,10 @@ struct ControllerParams {
   bool compensate_playback_delay = true;
   /// Publish a fresh plan's first input as soon as it is solved (the plan then starts at the solve
   /// time; the 20 Hz playback continues from it). Lowers image → command latency.
-  bool publish_on_solve = false;
+  bool publish_on_solve = true;
   /// Solve on an estimate that carries a newer fused image even within the max_solve_rate_hz
   /// period.
-  bool solve_on_new_image = false;
+  bool solve_on_new_image = true;
 
   void load(params::ParamReader& r);
 };

@@ -18,7 +18,7 @@ struct EstimatorParams {
   // --- Output ---------------------------------------------------------------------------------
   double publish_rate_hz = 100.0;  ///< STATE_ESTIMATE rate of the node [Hz]
   /// Also publish an estimate right after each fused TAG detection (event-driven, low latency).
-  bool publish_on_tag = false;
+  bool publish_on_tag = true;
 
   // --- IMU noise (continuous-time densities) ---------------------------------------------------
   double gyro_noise_rad_s_sqrt_hz = 3.39e-4;    ///< gyro white noise [rad/s/√Hz]

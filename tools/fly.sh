@@ -67,4 +67,5 @@ rc=0
 
 "$BIN/pcvpc_flight_report" --log "$run_dir/flight.lcmlog" --truth-log "$run_dir/truth.lcmlog" \
   --scenario "$scenario" --speed "$speed" --passes "$passes" --process-stats "$run_dir/process_stats.json" \
+  --stalls "$run_dir/stalls.csv" \
   --out "$run_dir" "${plots[@]}"

@@ -291,10 +291,17 @@ TEST(ProcmanParser, ShippedPmdFilesParseAndDescribeTheFlightStack) {
                                             "--duration", "0"}));
   EXPECT_NE(std::find(sim.argv.begin(), sim.argv.end(), "udpm://t"), sim.argv.end());
 
-  // The flight logger records the flight network into the run directory.
+  // The flight logger records the flight network into the run directory; the stall probe
+  // records the machine's CPU availability next to it.
   bool logger_found = false;
+  bool probe_found = false;
   for (std::size_t i : c.commandsIn(TargetKind::kGroup, "logging")) {
     const ExecLine line = parseExecLine(c.commands[i].exec, flyEnv);
+    if (line.argv[0] == "/b/pcvpc_stallprobe") {
+      probe_found = true;
+      EXPECT_EQ(line.argv, (std::vector<std::string>{"/b/pcvpc_stallprobe", "--out", "/r/stalls.csv"}));
+      continue;
+    }
     EXPECT_EQ(line.argv[0], "lcm-logger");
     if (line.argv.back() == "/r/flight.lcmlog") {
       logger_found = true;
@@ -303,6 +310,7 @@ TEST(ProcmanParser, ShippedPmdFilesParseAndDescribeTheFlightStack) {
     }
   }
   EXPECT_TRUE(logger_found);
+  EXPECT_TRUE(probe_found);
 
   // "fly" waits for the sim to stop, and ends with nothing left running.
   const Script& fly = *c.findScript("fly");

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Integration, real time, multi-process, inside a private network namespace (fly.sh --isolated):
-#   flight  — pcvpc_procman launches sim, perception, estimator, controller and the loggers; a 10 s
-#             gate reach from (-2, 0, 3) succeeds; the log holds every channel at plausible rates;
+#   flight  — pcvpc_procman launches sim, perception, estimator, controller, the loggers and the
+#             stall probe; a 10 s gate reach from (-2, 0, 3) succeeds; the log holds every channel
+#             at plausible rates;
 #             SIM_TRUTH travelled on a separate LCM URL that only the truth logger heard (it is not
 #             in flight.lcmlog), so the flight succeeded without any position information.
 #   fault   — the controller is killed mid-flight: procman respawns it, the sim fails safe in
@@ -23,8 +24,11 @@ case $MODE in
     cat "$TMP/fly.txt" | tail -12
     test -s "$TMP/run/summary.json" || { echo "no summary.json"; exit 1; }
     [[ $(json_bool success "$TMP/run/summary.json") == true ]] || { echo "gate reach failed"; exit 1; }
+    # The stall probe ran next to the flight and the latency benchmark read its record.
+    head -1 "$TMP/run/stalls.csv" | grep -qx 'start_utime,duration_ms,cpu' || { echo "no stalls.csv"; exit 1; }
     "$BIN/bin/pcvpc_bench" latency --log "$TMP/run/flight.lcmlog" > "$TMP/lat.txt"
     tail -1 "$TMP/lat.txt"
+    tail -1 "$TMP/lat.txt" | grep -q '"latency_p99_ms_no_stall"' || { echo "latency bench ignored stalls.csv"; exit 1; }
     last=$(tail -1 "$TMP/lat.txt")
     rate() { echo "$last" | grep -o "\"rate_hz_$1\": [0-9.e+]*" | awk '{print $2}'; }
     check() {  # channel min max

@@ -12,3 +12,6 @@ target_link_libraries(pcvpc_logdump PRIVATE pcvpc_runner)
 
 add_executable(pcvpc_mission_config mission_config_main.cpp)
 target_link_libraries(pcvpc_mission_config PRIVATE pcvpc_runner yaml-cpp)
+
+add_executable(pcvpc_stallprobe stallprobe_main.cpp)
+target_link_libraries(pcvpc_stallprobe PRIVATE pcvpc_tools)

@@ -1,9 +1,11 @@
 // pcvpc_flight_report --log FILE --scenario NAME [--speed V] [--passes N]
-//                     [--process-stats FILE] --out DIR [--no-plots]
+//                     [--process-stats FILE] [--stalls CSV] --out DIR [--no-plots]
 // Evaluates a recorded flight (DESIGN §7 criteria): prints the summary, writes DIR/summary.json
 // (with a boolean `success`) and the PNG plots (path, altitude, image-space feature track).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -13,6 +15,7 @@
 
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/runner/evaluator.hpp"
+#include "pcvpc/runner/latency.hpp"
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/runner/plots.hpp"
 #include "pcvpc/runner/trial.hpp"
@@ -44,6 +47,8 @@ int main(int argc, char** argv) {
   app.add_option("--speed", speed, "peak reference speed [m/s]");
   app.add_option("--passes", passes, "trajectory passes");
   app.add_option("--process-stats", stats, "pcvpc_procman --stats JSON (per-process CPU)");
+  std::string stalls_csv;
+  app.add_option("--stalls", stalls_csv, "pcvpc_stallprobe CSV of machine stalls during the flight");
   app.add_option("--out", out, "output directory")->required();
   app.add_flag("--no-plots", no_plots, "skip the PNG plots");
   CLI11_PARSE(app, argc, argv);
@@ -63,9 +68,27 @@ int main(int argc, char** argv) {
       processes = ss.str();
       while (!processes.empty() && (processes.back() == '\n' || processes.back() == ' ')) processes.pop_back();
     }
+    std::vector<pcvpc::tools::Stall> stalls;
+    const bool have_stalls = !stalls_csv.empty() && std::filesystem::exists(stalls_csv);
+    if (have_stalls) stalls = pcvpc::tools::readStallCsv(stalls_csv);
+    const auto lat = pcvpc::runner::analyseLatency(log, stalls);
+    std::int64_t n_stalls = 0;
+    double worst_stall = 0.0;
+    for (const auto& st : stalls) {
+      n_stalls += st.duration_ms >= pcvpc::runner::kLatencyStallMs;
+      worst_stall = std::max(worst_stall, st.duration_ms);
+    }
     std::filesystem::create_directories(out);
     std::string json = s.toJson();
     json.pop_back();  // '}'
+    const auto num = [](double v) { return std::isfinite(v) ? std::to_string(v) : std::string("null"); };
+    json += ", \"latency_p50_ms\": " + num(lat.control_ms.percentile(50)) +
+            ", \"latency_p99_ms\": " + num(lat.control_ms.percentile(99));
+    if (have_stalls) {
+      json += ", \"latency_p99_ms_no_stall\": " + num(lat.control_no_stall_ms.percentile(99)) +
+              ", \"stall_frames\": " + std::to_string(lat.stall_frames) +
+              ", \"machine_stalls_5ms\": " + std::to_string(n_stalls) + ", \"machine_stall_max_ms\": " + num(worst_stall);
+    }
     json += ", \"log_events\": " + std::to_string(events) + ", \"processes\": " + processes + "}";
     std::ofstream(out + "/summary.json") << json << "\n";
     int plots = 0;
@@ -81,7 +104,14 @@ int main(int argc, char** argv) {
               << "; tag lost total " << s.tag_lost_total_s << " s, longest " << s.tag_lost_longest_s << " s\n"
               << "  solve p50 " << s.solve_p50_ms << " ms, p99 " << s.solve_p99_ms << " ms; solver failures "
               << s.solver_failures << "\n"
-              << "  per-process CPU (pcvpc_procman):\n" << processTable(processes)
+              << "  image exposure -> CONTROL latency p50 " << lat.control_ms.percentile(50) << " ms, p99 "
+              << lat.control_ms.percentile(99) << " ms over " << lat.control_ms.size() << " frames\n";
+    if (have_stalls) {
+      std::cout << "  machine stalls (CPU unavailable >= " << pcvpc::runner::kLatencyStallMs << " ms): " << n_stalls
+                << ", worst " << worst_stall << " ms; " << lat.stall_frames << " frames overlapped one; p99 of the others "
+                << lat.control_no_stall_ms.percentile(99) << " ms\n";
+    }
+    std::cout << "  per-process CPU (pcvpc_procman):\n" << processTable(processes)
               << "  wrote " << out << "/summary.json and " << plots << " plots\n";
     return s.success ? 0 : 3;
   });

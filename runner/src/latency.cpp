@@ -1,0 +1,94 @@
+#include "pcvpc/runner/latency.hpp"
+
+#include <cmath>
+
+#include "pcvpc/runner/log_io.hpp"
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/hygiene.hpp"
+
+namespace pcvpc::runner {
+
+LatencyAnalysis analyseLatency(const std::string& log_path, const std::vector<tools::Stall>& stalls,
+                               double stall_min_ms) {
+  struct Tag {
+    std::int64_t exposure, processed, t;
+  };
+  struct Est {
+    std::int64_t utime, image_utime, t;
+  };
+  struct Ctl {
+    std::int64_t estimate_utime, t;
+    int mode;
+  };
+  std::map<std::string, std::vector<std::int64_t>> times;
+  std::vector<Tag> tags;
+  std::vector<Est> ests;
+  std::vector<Ctl> ctls;
+  std::map<std::int64_t, std::int64_t> camera_t;  // exposure -> logger receive time
+  transport::InputCounters c;
+  readLog(log_path, [&](const std::string& ch, std::int64_t t, const void* d, int n) {
+    times[ch].push_back(t);
+    if (ch == transport::kCamera) {
+      if (auto m = transport::decodeChecked<image_t>(d, n, &c)) camera_t[m->utime] = t;
+    } else if (ch == transport::kTag) {
+      if (auto m = transport::decodeChecked<tag_detection_t>(d, n, &c); m && m->detected) {
+        tags.push_back({m->utime, m->processed_utime, t});
+      }
+    } else if (ch == transport::kStateEstimate) {
+      if (auto m = transport::decodeChecked<state_estimate_t>(d, n, &c); m && m->feature_valid) {
+        ests.push_back({m->utime, m->image_utime, t});
+      }
+    } else if (ch == transport::kControl) {
+      if (auto m = transport::decodeChecked<control_cmd_t>(d, n, &c))
+        ctls.push_back({m->estimate_utime, t, m->mode});
+    }
+  });
+
+  LatencyAnalysis a;
+  a.detections = static_cast<std::int64_t>(tags.size());
+  const auto ms = [](std::int64_t us) { return 1e-3 * static_cast<double>(us); };
+  std::size_t ei = 0, ci = 0;
+  for (const auto& tg : tags) {
+    while (ei < ests.size() && (ests[ei].t < tg.t || ests[ei].image_utime < tg.exposure)) ++ei;
+    if (ei >= ests.size()) break;
+    while (ci < ctls.size() &&
+           (ctls[ci].t < ests[ei].t || ctls[ci].estimate_utime < ests[ei].utime ||
+            ctls[ci].mode != control_cmd_t::MODE_MPC)) {
+      ++ci;
+    }
+    if (ci >= ctls.size()) break;
+    const double latency = ms(ctls[ci].t - tg.exposure);
+    a.control_ms.add(latency);
+    if (tools::overlapsStall(stalls, tg.exposure, ctls[ci].t, stall_min_ms)) {
+      ++a.stall_frames;
+    } else {
+      a.control_no_stall_ms.add(latency);
+    }
+    if (auto it = camera_t.find(tg.exposure); it != camera_t.end())
+      a.camera_ms.add(ms(it->second - tg.exposure));
+    a.tag_ready_ms.add(ms(tg.processed - tg.exposure));
+    a.tag_ms.add(ms(tg.t - tg.exposure));
+    a.estimate_ms.add(ms(ests[ei].t - tg.exposure));
+    a.exposures_utime.push_back(tg.exposure);
+  }
+
+  for (const auto& [channel, v] : times) {
+    if (v.size() < 3) continue;
+    tools::Samples dt;
+    for (std::size_t i = 1; i < v.size(); ++i) dt.add(ms(v[i] - v[i - 1]));
+    ChannelTiming ct;
+    ct.messages = static_cast<std::int64_t>(v.size());
+    ct.rate_hz =
+        static_cast<double>(v.size() - 1) / (1e-6 * static_cast<double>(v.back() - v.front()));
+    ct.period_p50_ms = dt.percentile(50);
+    double var = 0;
+    const double mean = dt.mean();
+    for (double x : dt.values()) var += (x - mean) * (x - mean);
+    ct.jitter_ms = std::sqrt(var / static_cast<double>(dt.size()));
+    ct.max_gap_ms = dt.max();
+    a.channels[channel] = ct;
+  }
+  return a;
+}
+
+}  // namespace pcvpc::runner

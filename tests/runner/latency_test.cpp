@@ -1,0 +1,109 @@
+// analyseLatency on a log we build with known timing: each stage's latency is what we wrote, the
+// matching skips plan-hold commands, estimates of older images and frames without a detection, and
+// a stall marks exactly the frame it overlaps.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <vector>
+
+#include "pcvpc/runner/latency.hpp"
+#include "pcvpc/runner/log_io.hpp"
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/hygiene.hpp"
+
+namespace pcvpc::runner {
+namespace {
+
+template <typename T>
+void put(LogWriter& w, const char* channel, std::int64_t t, const T& msg) {
+  std::vector<std::uint8_t> buf(static_cast<std::size_t>(msg.getEncodedSize()));
+  msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  w.write(channel, t, buf.data(), static_cast<int>(buf.size()));
+}
+
+state_estimate_t estimate(std::int64_t utime, std::int64_t image_utime) {
+  state_estimate_t e{};
+  e.utime = utime;
+  e.q_wb[0] = e.q_cl[0] = 1.0;
+  e.distance = 5.0;
+  e.feature_valid = true;
+  e.image_utime = image_utime;
+  return e;
+}
+
+control_cmd_t command(std::int64_t utime, std::int64_t estimate_utime, std::int8_t mode) {
+  control_cmd_t c{};
+  c.utime = utime;
+  c.estimate_utime = estimate_utime;
+  c.thrust = 9.81;
+  c.mode = mode;
+  return c;
+}
+
+TEST(LatencyAnalysis, RecoversTheStageLatenciesWeWroteAndMarksStalledFrames) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("pcvpc_latency_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "flight.lcmlog").string();
+  constexpr std::int64_t kT0 = 1797000000000000, kPeriod = 33333;
+  constexpr int kFrames = 20;
+  {
+    LogWriter w(path);
+    for (int k = 0; k < kFrames; ++k) {
+      const std::int64_t e = kT0 + k * kPeriod;
+      image_t img{};
+      img.utime = e;
+      img.seq = k;
+      img.width = img.height = img.stride = 0;
+      img.format = "mono8";
+      put(w, transport::kCamera, e + 3000, img);
+      // A plan-hold command from the previous estimate, and an estimate of the previous image:
+      // neither may be matched to this frame.
+      put(w, transport::kControl, e + 3500,
+          command(e + 3500, e - kPeriod + 4000, control_cmd_t::MODE_PLAN_HOLD));
+      tag_detection_t tag{};
+      tag.utime = e;
+      tag.processed_utime = e + 5000;
+      tag.image_seq = k;
+      tag.detected = k != 7;  // frame 7: nothing detected, not a sample
+      tag.tag_id = 0;
+      tag.q_cl[0] = tag.q_ct[0] = 1.0;
+      tag.distance = 5.0;
+      put(w, transport::kTag, e + 5200, tag);
+      put(w, transport::kStateEstimate, e + 5500, estimate(e + 2000, e - kPeriod));
+      put(w, transport::kStateEstimate, e + 6000, estimate(e + 4000, e));
+      put(w, transport::kControl, e + 7000,
+          command(e + 7000, e + 4000, control_cmd_t::MODE_PLAN_HOLD));
+      put(w, transport::kControl, e + 9000 + 100 * k,
+          command(e + 9000, e + 4000, control_cmd_t::MODE_MPC));
+    }
+  }
+  // One 30 ms stall inside frame 12's window (exposure .. CONTROL), one 3 ms stall (too short).
+  const std::vector<tools::Stall> stalls = {{kT0 + 12 * kPeriod + 1000, 30.0, 1},
+                                            {kT0 + 15 * kPeriod + 1000, 3.0, 0}};
+  const LatencyAnalysis a = analyseLatency(path, stalls);
+  EXPECT_EQ(a.detections, kFrames - 1);
+  ASSERT_EQ(a.control_ms.size(), static_cast<std::size_t>(kFrames - 1));
+  std::size_t i = 0;
+  for (int k = 0; k < kFrames; ++k) {
+    if (k == 7) continue;
+    EXPECT_EQ(a.exposures_utime[i], kT0 + k * kPeriod);
+    EXPECT_NEAR(a.control_ms.values()[i], 9.0 + 0.1 * k, 1e-9) << k;
+    EXPECT_NEAR(a.camera_ms.values()[i], 3.0, 1e-9);
+    EXPECT_NEAR(a.tag_ready_ms.values()[i], 5.0, 1e-9);
+    EXPECT_NEAR(a.tag_ms.values()[i], 5.2, 1e-9);
+    EXPECT_NEAR(a.estimate_ms.values()[i], 6.0, 1e-9);
+    ++i;
+  }
+  EXPECT_EQ(a.stall_frames, 1);
+  EXPECT_EQ(a.control_no_stall_ms.size(), a.control_ms.size() - 1);
+  for (double v : a.control_no_stall_ms.values()) EXPECT_GT(std::abs(v - (9.0 + 0.1 * 12)), 1e-6);
+  ASSERT_EQ(a.channels.count(transport::kCamera), 1u);
+  EXPECT_NEAR(a.channels.at(transport::kCamera).rate_hz, 1e6 / kPeriod, 1e-6);
+  EXPECT_EQ(a.channels.at(transport::kControl).messages, 3 * kFrames);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace pcvpc::runner

@@ -1,0 +1,84 @@
+// pcvpc_stallprobe --out FILE [--period-ms P] [--threshold-ms T] [--rt-priority N] [--duration S]
+// Runs the machine stall probe (pcvpc/tools/stall_probe.hpp) until SIGINT/SIGTERM or --duration:
+// appends every stall to FILE as it happens (CSV start_utime,duration_ms,cpu; flushed, so a kill
+// loses nothing) and at the end prints per-CPU wake-up lateness percentiles and one JSON line.
+// `./pcvpc fly` runs it in the "logging" group next to the flight (runs/<ts>/stalls.csv).
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "pcvpc/tools/bench.hpp"
+#include "pcvpc/tools/stall_probe.hpp"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void onSignal(int) { g_stop = 1; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"pcvpc_stallprobe: records when this machine's CPUs were unavailable"};
+  std::string out;
+  double duration_s = 0.0;
+  pcvpc::tools::StallProbeOptions o;
+  app.add_option("--out", out, "stall CSV to write")->required();
+  app.add_option("--period-ms", o.period_ms, "wake-up period [ms]")->check(CLI::Range(0.1, 100.0));
+  app.add_option("--threshold-ms", o.threshold_ms, "lateness recorded as a stall [ms]")
+      ->check(CLI::Range(0.1, 1000.0));
+  app.add_option("--rt-priority", o.rt_priority, "SCHED_FIFO priority, 0 = normal scheduling")
+      ->check(CLI::Range(0, 99));
+  app.add_option("--duration", duration_s, "stop after this long [s] (0: run until SIGINT/SIGTERM)")
+      ->check(CLI::Range(0.0, 1e7));
+  CLI11_PARSE(app, argc, argv);
+
+  std::ofstream csv(out);
+  if (!csv) {
+    std::cerr << "pcvpc_stallprobe: cannot write " << out << std::endl;
+    return 2;
+  }
+  pcvpc::tools::writeStallCsvHeader(csv);
+  csv.flush();
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+
+  pcvpc::tools::StallProbe probe(o, [&csv](const pcvpc::tools::Stall& s) {
+    pcvpc::tools::writeStallCsvLine(csv, s);
+    csv.flush();
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  probe.start();
+  std::cerr << "pcvpc_stallprobe: " << probe.cpus().size() << " CPU(s), "
+            << (probe.realtime()
+                    ? "SCHED_FIFO " + std::to_string(o.rt_priority)
+                    : std::string("normal scheduling (SCHED_FIFO not permitted or off): "
+                                  "ordinary scheduling delays count too"))
+            << ", stalls > " << o.threshold_ms << " ms to " << out << std::endl;
+  while (!g_stop && (duration_s <= 0.0 ||
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() <
+                         duration_s)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  probe.stop();
+  const double span_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const auto stalls = probe.stalls();
+  pcvpc::tools::JsonLine j;
+  j.add("probe", std::string("stalls")).add("seconds", span_s).add("realtime", probe.realtime());
+  j.add("threshold_ms", o.threshold_ms).add("stalls", static_cast<std::int64_t>(stalls.size()));
+  for (std::size_t i = 0; i < probe.cpus().size(); ++i) {
+    const auto& h = probe.lateness(i);
+    const std::string c = "cpu" + std::to_string(probe.cpus()[i]);
+    std::int64_t n5 = 0;
+    for (const auto& s : stalls) n5 += (s.cpu == probe.cpus()[i] && s.duration_ms >= 5.0) ? 1 : 0;
+    std::cout << c << ": " << h.count() << " wake-ups, lateness p50 " << h.percentile(50)
+              << " ms, p99 " << h.percentile(99) << " ms, p99.9 " << h.percentile(99.9)
+              << " ms, max " << h.max() << " ms; stalls >= 5 ms: " << n5 << "\n";
+    j.add(c + "_p99_ms", h.percentile(99)).add(c + "_max_ms", h.max()).add(c + "_stalls_5ms", n5);
+  }
+  j.print();
+  return 0;
+}

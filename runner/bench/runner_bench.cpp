@@ -1,5 +1,6 @@
-// pcvpc_bench latency --log FILE: image exposure → CONTROL publish latency, per-channel rates and
-//   jitter, from a real-time flight log (log timestamps are receive times at the logger).
+// pcvpc_bench latency --log FILE [--stalls CSV]: image exposure → CONTROL publish latency stage by
+//   stage, per-channel rates and jitter, from a real-time flight log (runner/latency.hpp);
+//   PCVPC_LATENCY_TRACE=1 prints every frame.
 // pcvpc_bench lockstep [--speed V] [--seconds S]: simulated seconds per wall second of a
 //   quarter-circle flight with rendering, detection, estimation and NMPC on one core.
 #include <algorithm>
@@ -57,6 +58,13 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
     std::cout << "stage exposure -> " << name << ": p50 " << s.percentile(50) << " ms, p90 " << s.percentile(90)
               << " ms, p99 " << s.percentile(99) << " ms, max " << s.max() << " ms (" << s.size() << ")\n";
   };
+  if (std::getenv("PCVPC_LATENCY_TRACE") != nullptr) {
+    for (const auto& f : a.frames) {
+      std::cout << "exposure " << f.exposure_utime << ": CAMERA +" << f.camera_ms << " ms, TAG ready +" << f.tag_ready_ms
+                << ", TAG +" << f.tag_ms << ", estimate +" << f.estimate_ms << ", CONTROL +" << f.control_ms
+                << (f.stall ? "  [machine stall]" : "") << "\n";
+    }
+  }
   stage("CAMERA received (logger)", a.camera_ms);
   stage("TAG ready (perception)", a.tag_ready_ms);
   stage("TAG received (logger)", a.tag_ms);
@@ -76,7 +84,10 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
   }
   tools::JsonLine j;
   j.add("bench", std::string("latency"));
-  j.add("detections", a.detections).add("samples", static_cast<std::int64_t>(a.control_ms.size()));
+  std::cout << "detections " << a.detections << ", never fused by the estimator " << a.unfused_detections
+            << " (not timed), timed " << a.control_ms.size() << "\n";
+  j.add("detections", a.detections).add("unfused_detections", a.unfused_detections);
+  j.add("samples", static_cast<std::int64_t>(a.control_ms.size()));
   j.add("latency_p50_ms", a.control_ms.percentile(50)).add("latency_p90_ms", a.control_ms.percentile(90));
   j.add("latency_p99_ms", a.control_ms.percentile(99)).add("latency_max_ms", a.control_ms.max());
   if (!stalls_path.empty()) {

@@ -1,6 +1,7 @@
 #include "pcvpc/runner/latency.hpp"
 
 #include <cmath>
+#include <set>
 
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/transport/channels.hpp"
@@ -47,8 +48,16 @@ LatencyAnalysis analyseLatency(const std::string& log_path, const std::vector<to
   LatencyAnalysis a;
   a.detections = static_cast<std::int64_t>(tags.size());
   const auto ms = [](std::int64_t us) { return 1e-3 * static_cast<double>(us); };
+  // Detections the estimator never fused (before it initialised, or rejected by its gate) never
+  // reach the controller: counted, not timed.
+  std::set<std::int64_t> fused;
+  for (const auto& e : ests) fused.insert(e.image_utime);
   std::size_t ei = 0, ci = 0;
   for (const auto& tg : tags) {
+    if (fused.count(tg.exposure) == 0) {
+      ++a.unfused_detections;
+      continue;
+    }
     while (ei < ests.size() && (ests[ei].t < tg.t || ests[ei].image_utime < tg.exposure)) ++ei;
     if (ei >= ests.size()) break;
     while (ci < ctls.size() &&
@@ -57,19 +66,26 @@ LatencyAnalysis analyseLatency(const std::string& log_path, const std::vector<to
       ++ci;
     }
     if (ci >= ctls.size()) break;
-    const double latency = ms(ctls[ci].t - tg.exposure);
-    a.control_ms.add(latency);
-    if (tools::overlapsStall(stalls, tg.exposure, ctls[ci].t, stall_min_ms)) {
+    LatencyAnalysis::Frame f;
+    f.exposure_utime = tg.exposure;
+    const auto cam = camera_t.find(tg.exposure);
+    f.camera_ms = cam != camera_t.end() ? ms(cam->second - tg.exposure) : std::nan("");
+    f.tag_ready_ms = ms(tg.processed - tg.exposure);
+    f.tag_ms = ms(tg.t - tg.exposure);
+    f.estimate_ms = ms(ests[ei].t - tg.exposure);
+    f.control_ms = ms(ctls[ci].t - tg.exposure);
+    f.stall = tools::overlapsStall(stalls, tg.exposure, ctls[ci].t, stall_min_ms);
+    if (std::isfinite(f.camera_ms)) a.camera_ms.add(f.camera_ms);
+    a.tag_ready_ms.add(f.tag_ready_ms);
+    a.tag_ms.add(f.tag_ms);
+    a.estimate_ms.add(f.estimate_ms);
+    a.control_ms.add(f.control_ms);
+    if (f.stall) {
       ++a.stall_frames;
     } else {
-      a.control_no_stall_ms.add(latency);
+      a.control_no_stall_ms.add(f.control_ms);
     }
-    if (auto it = camera_t.find(tg.exposure); it != camera_t.end())
-      a.camera_ms.add(ms(it->second - tg.exposure));
-    a.tag_ready_ms.add(ms(tg.processed - tg.exposure));
-    a.tag_ms.add(ms(tg.t - tg.exposure));
-    a.estimate_ms.add(ms(ests[ei].t - tg.exposure));
-    a.exposures_utime.push_back(tg.exposure);
+    a.frames.push_back(f);
   }
 
   for (const auto& [channel, v] : times) {

@@ -1,6 +1,6 @@
 // analyseLatency on a log we build with known timing: each stage's latency is what we wrote, the
-// matching skips plan-hold commands, estimates of older images and frames without a detection, and
-// a stall marks exactly the frame it overlaps.
+// matching skips plan-hold commands, estimates of older images, frames without a detection and
+// detections the estimator never fused, and a stall marks exactly the frame it overlaps.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -71,8 +71,10 @@ TEST(LatencyAnalysis, RecoversTheStageLatenciesWeWroteAndMarksStalledFrames) {
       tag.q_cl[0] = tag.q_ct[0] = 1.0;
       tag.distance = 5.0;
       put(w, transport::kTag, e + 5200, tag);
-      put(w, transport::kStateEstimate, e + 5500, estimate(e + 2000, e - kPeriod));
-      put(w, transport::kStateEstimate, e + 6000, estimate(e + 4000, e));
+      // Frame 9's detection is rejected by the estimator: estimates keep the previous fused image.
+      put(w, transport::kStateEstimate, e + 5500,
+          estimate(e + 2000, e - (k == 10 ? 2 : 1) * kPeriod));
+      put(w, transport::kStateEstimate, e + 6000, estimate(e + 4000, k == 9 ? e - kPeriod : e));
       put(w, transport::kControl, e + 7000,
           command(e + 7000, e + 4000, control_cmd_t::MODE_PLAN_HOLD));
       put(w, transport::kControl, e + 9000 + 100 * k,
@@ -84,11 +86,13 @@ TEST(LatencyAnalysis, RecoversTheStageLatenciesWeWroteAndMarksStalledFrames) {
                                             {kT0 + 15 * kPeriod + 1000, 3.0, 0}};
   const LatencyAnalysis a = analyseLatency(path, stalls);
   EXPECT_EQ(a.detections, kFrames - 1);
-  ASSERT_EQ(a.control_ms.size(), static_cast<std::size_t>(kFrames - 1));
+  EXPECT_EQ(a.unfused_detections, 1);
+  ASSERT_EQ(a.control_ms.size(), static_cast<std::size_t>(kFrames - 2));
   std::size_t i = 0;
   for (int k = 0; k < kFrames; ++k) {
-    if (k == 7) continue;
-    EXPECT_EQ(a.exposures_utime[i], kT0 + k * kPeriod);
+    if (k == 7 || k == 9) continue;
+    EXPECT_EQ(a.frames[i].exposure_utime, kT0 + k * kPeriod);
+    EXPECT_EQ(a.frames[i].stall, k == 12);
     EXPECT_NEAR(a.control_ms.values()[i], 9.0 + 0.1 * k, 1e-9) << k;
     EXPECT_NEAR(a.camera_ms.values()[i], 3.0, 1e-9);
     EXPECT_NEAR(a.tag_ready_ms.values()[i], 5.0, 1e-9);

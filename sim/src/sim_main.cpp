@@ -53,6 +53,9 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "override the scenario's duration (0: keep it) [s]")
       ->check(CLI::Range(0.0, 3600.0));
   app.add_flag("--no-camera", no_camera, "do not render CAMERA frames");
+  int rt_priority = 0;
+  app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority 1..99 (0: normal scheduling)")
+      ->check(CLI::Range(0, 99));
   CLI11_PARSE(app, argc, argv);
 
   return pcvpc::params::runOrExit2([&]() -> int {
@@ -69,6 +72,7 @@ int main(int argc, char** argv) {
     if (duration_s > 0.0) scenario.duration_s = duration_s;
 
     const std::string url = tr::resolveLcmUrl(lcm_url);
+    tr::setRealtimePriority(rt_priority, "sim");
     lcm::LCM lcm(url);
     if (!lcm.good()) {
       std::cerr << "sim: cannot open LCM at " << url << std::endl;

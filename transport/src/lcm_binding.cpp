@@ -1,9 +1,14 @@
 #include "pcvpc/transport/lcm_binding.hpp"
 
-#include <csignal>
+#include <sched.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstring>
 #include <ctime>
 #include <iostream>
+#include <stdexcept>
 
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
@@ -34,6 +39,22 @@ const volatile bool& installStopFlag() {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   return g_stop;
+}
+
+bool setRealtimePriority(int priority, const std::string& who) {
+  if (priority < 0 || priority > 99) {
+    throw std::invalid_argument("--rt-priority " + std::to_string(priority) + ": allowed 0..99");
+  }
+  if (priority == 0) return false;
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+    std::cerr << who << ": SCHED_FIFO " << priority << " not permitted (" << std::strerror(errno)
+              << "); running with normal scheduling" << std::endl;
+    return false;
+  }
+  std::cerr << who << ": SCHED_FIFO priority " << priority << std::endl;
+  return true;
 }
 
 std::int64_t wallUtime() {
@@ -75,15 +96,17 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url) {
   const auto latest_only = node.latestOnlyChannels();
   std::map<std::string, std::vector<std::uint8_t>> latest;
   for (const std::string& ch : node.inputChannels()) {
-    const bool conflate = std::find(latest_only.begin(), latest_only.end(), ch) != latest_only.end();
-    subs.subscribe(ch, [&node, &pub, &latest, ch, conflate](const void* data, int size, std::int64_t) {
-      if (conflate) {
-        const auto* p = static_cast<const std::uint8_t*>(data);
-        latest[ch].assign(p, p + size);
-        return;
-      }
-      node.receive(ch, data, size, wallUtime(), pub);
-    });
+    const bool conflate =
+        std::find(latest_only.begin(), latest_only.end(), ch) != latest_only.end();
+    subs.subscribe(ch,
+                   [&node, &pub, &latest, ch, conflate](const void* data, int size, std::int64_t) {
+                     if (conflate) {
+                       const auto* p = static_cast<const std::uint8_t*>(data);
+                       latest[ch].assign(p, p + size);
+                       return;
+                     }
+                     node.receive(ch, data, size, wallUtime(), pub);
+                   });
   }
   auto flushLatest = [&] {
     if (latest.empty()) return;
@@ -92,21 +115,25 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url) {
     auto pending = std::move(latest);
     latest.clear();
     for (auto& kv : pending) {
-      node.receive(kv.first, kv.second.data(), static_cast<int>(kv.second.size()), wallUtime(), pub);
+      node.receive(kv.first, kv.second.data(), static_cast<int>(kv.second.size()), wallUtime(),
+                   pub);
     }
   };
   const std::int64_t period = node.tickPeriodUs() > 0 ? node.tickPeriodUs() : 100000;
   std::int64_t next_health = wallUtime();
   std::cerr << node.name() << ": running on " << lcm_url << std::endl;
-  const int rc = spinLcm(lcm, period, [&](std::int64_t now) {
-    if (node.tickPeriodUs() > 0) node.tick(now, pub);
-    if (now >= next_health) {
-      pub.publish(kNodeHealth, makeHealth(now, node.name(), node.counters()));
-      next_health = now + 1000000;
-    }
-  }, flushLatest);
-  std::cerr << node.name() << ": stopped; inputs accepted " << node.counters().received << ", dropped "
-            << node.counters().dropped() << std::endl;
+  const int rc = spinLcm(
+      lcm, period,
+      [&](std::int64_t now) {
+        if (node.tickPeriodUs() > 0) node.tick(now, pub);
+        if (now >= next_health) {
+          pub.publish(kNodeHealth, makeHealth(now, node.name(), node.counters()));
+          next_health = now + 1000000;
+        }
+      },
+      flushLatest);
+  std::cerr << node.name() << ": stopped; inputs accepted " << node.counters().received
+            << ", dropped " << node.counters().dropped() << std::endl;
   return rc;
 }
 

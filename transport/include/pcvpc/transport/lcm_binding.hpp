@@ -48,6 +48,12 @@ class LcmSubscriptions {
 /// Installs SIGINT/SIGTERM handlers that set a flag; returns that flag.
 const volatile bool& installStopFlag();
 
+/// Runs the calling process under SCHED_FIFO at `priority` (1..99; 0 leaves it alone). Call it
+/// before creating lcm::LCM so that LCM's receive thread inherits the policy. Where real-time
+/// scheduling is not permitted it prints one line naming `who` and carries on with normal
+/// scheduling (returns false); a priority outside 0..99 throws std::invalid_argument.
+bool setRealtimePriority(int priority, const std::string& who);
+
 /// Wall clock in microseconds (CLOCK_REALTIME), for process runners only.
 std::int64_t wallUtime();
 

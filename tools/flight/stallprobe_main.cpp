@@ -1,7 +1,8 @@
 // pcvpc_stallprobe --out FILE [--period-ms P] [--threshold-ms T] [--rt-priority N] [--duration S]
 // Runs the machine stall probe (pcvpc/tools/stall_probe.hpp) until SIGINT/SIGTERM or --duration:
-// appends every stall to FILE as it happens (CSV start_utime,duration_ms,cpu; flushed, so a kill
-// loses nothing) and at the end prints per-CPU wake-up lateness percentiles and one JSON line.
+// appends every stall to FILE within 20 ms of it (CSV start_utime,duration_ms,cpu; flushed, so a
+// kill loses at most the last 20 ms) and at the end prints per-CPU wake-up lateness percentiles and
+// one JSON line.
 // `./pcvpc fly` runs it in the "logging" group next to the flight (runs/<ts>/stalls.csv).
 #include <CLI/CLI.hpp>
 
@@ -44,10 +45,14 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
 
-  pcvpc::tools::StallProbe probe(o, [&csv](const pcvpc::tools::Stall& s) {
-    pcvpc::tools::writeStallCsvLine(csv, s);
+  // The probe threads only record; this thread writes (no file I/O on the real-time threads).
+  pcvpc::tools::StallProbe probe(o);
+  std::size_t written = 0;
+  const auto writeNew = [&] {
+    const auto all = probe.stalls();
+    for (; written < all.size(); ++written) pcvpc::tools::writeStallCsvLine(csv, all[written]);
     csv.flush();
-  });
+  };
   const auto t0 = std::chrono::steady_clock::now();
   probe.start();
   std::cerr << "pcvpc_stallprobe: " << probe.cpus().size() << " CPU(s), "
@@ -60,8 +65,10 @@ int main(int argc, char** argv) {
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() <
                          duration_s)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    writeNew();
   }
   probe.stop();
+  writeNew();
   const double span_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

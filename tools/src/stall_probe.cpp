@@ -51,8 +51,7 @@ double LatenessHistogram::percentile(double p) const {
   return max_ms_;  // in the overflow bin
 }
 
-StallProbe::StallProbe(StallProbeOptions options, StallCallback on_stall)
-    : o_(options), on_stall_(std::move(on_stall)) {
+StallProbe::StallProbe(StallProbeOptions options) : o_(options) {
   if (!(o_.period_ms > 0.0) || !(o_.threshold_ms > 0.0) || o_.rt_priority < 0 ||
       o_.rt_priority > 99) {
     throw std::invalid_argument("StallProbe: period and threshold must be > 0, rt_priority 0..99");
@@ -125,7 +124,6 @@ void StallProbe::run(std::size_t i) {
       s.cpu = cpus_[i];
       std::lock_guard<std::mutex> lock(mutex_);
       stalls_.push_back(s);
-      if (on_stall_) on_stall_(s);
     }
     if (now - next > period_ns) next = now;  // resume the grid from now, no catch-up burst
   }

@@ -14,7 +14,6 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
-#include <functional>
 #include <iosfwd>
 #include <mutex>
 #include <string>
@@ -54,9 +53,7 @@ class LatenessHistogram {
 
 class StallProbe {
  public:
-  using StallCallback = std::function<void(const Stall&)>;
-  /// `on_stall` is called from the probe threads (serialised by the probe).
-  explicit StallProbe(StallProbeOptions options, StallCallback on_stall = {});
+  explicit StallProbe(StallProbeOptions options);
   ~StallProbe();
   StallProbe(const StallProbe&) = delete;
   StallProbe& operator=(const StallProbe&) = delete;
@@ -68,7 +65,7 @@ class StallProbe {
   /// All threads run at SCHED_FIFO (false: not permitted here, or rt_priority 0; the probe then
   /// also sees ordinary scheduling delays).
   bool realtime() const { return realtime_all_; }
-  std::vector<Stall> stalls() const;
+  std::vector<Stall> stalls() const;  ///< so far, in the order they were seen (any thread)
   /// Lateness of every wake-up of the thread on cpus()[i] (valid after stop()).
   const LatenessHistogram& lateness(std::size_t i) const { return hist_[i]; }
 
@@ -76,7 +73,6 @@ class StallProbe {
   void run(std::size_t i);
 
   StallProbeOptions o_;
-  StallCallback on_stall_;
   std::vector<int> cpus_;
   std::vector<LatenessHistogram> hist_;
   std::vector<std::thread> threads_;

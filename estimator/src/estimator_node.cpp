@@ -1,5 +1,6 @@
 #include "pcvpc/estimator/estimator_node.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "pcvpc/transport/channels.hpp"
@@ -28,16 +29,25 @@ void EstimatorNode::receive(const std::string& channel, const void* data, int si
     }
   } else if (channel == transport::kTag) {
     if (auto m = transport::decodeChecked<tag_detection_t>(data, size, &decode_counters_)) {
-      // A fused detection goes out at once (low image → command latency), besides the fixed rate.
-      if (estimator_.onTag(*m) && m->detected && estimator_.params().publish_on_tag) {
-        const auto e = estimator_.estimate(now_utime);
-        if (e && e->image_utime == m->utime) out.publish(transport::kStateEstimate, *e);  // fused now
-      }
+      estimator_.onTag(*m);
     }
   } else {
     ++decode_counters_.dropped_invalid;  // not one of our channels
   }
+  publishOnNewImage(now_utime, out);
   refreshCounters();
+}
+
+void EstimatorNode::publishOnNewImage(std::int64_t now_utime, transport::Publisher& out) {
+  // A newly fused detection goes out at once (low image → command latency), besides the fixed
+  // rate: on its TAG, or on the IMU sample it waited for when it was newer than the IMU.
+  if (!estimator_.params().publish_on_tag) return;
+  const FilterState* s = estimator_.state();
+  if (s == nullptr || s->last_fused_image_utime <= published_image_utime_) return;
+  const auto e = estimator_.estimate(now_utime);
+  if (!e || !e->feature_valid) return;
+  out.publish(transport::kStateEstimate, *e);
+  published_image_utime_ = e->image_utime;
 }
 
 void EstimatorNode::refreshCounters() {
@@ -72,7 +82,9 @@ state_estimate_t EstimatorNode::makeEstimate(std::int64_t now_utime) const {
 }
 
 void EstimatorNode::tick(std::int64_t now_utime, transport::Publisher& out) {
-  out.publish(transport::kStateEstimate, makeEstimate(now_utime));
+  const state_estimate_t e = makeEstimate(now_utime);
+  out.publish(transport::kStateEstimate, e);
+  if (e.feature_valid) published_image_utime_ = std::max(published_image_utime_, e.image_utime);
 }
 
 }  // namespace pcvpc::estimator

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "pcvpc/estimator/estimator_node.hpp"
@@ -105,34 +106,51 @@ TEST(EstimatorNode, PublishesFiniteEstimatesAtTheConfiguredRateMatchingTheLibrar
 TEST(EstimatorNode, PublishOnTagSendsAnEstimateRightAfterEachFusedDetection) {
   EstimatorParams p;
   p.publish_on_tag = true;
-  EstimatorNode node(p);
-  SensorConfig cfg;
-  SyntheticFlight flight(aggressiveSpec(), cfg, 5);
-  const auto ev = flight.generate(100.0, 102.0);
-  transport::RecordingPublisher pub;
-  std::size_t published = 0;
-  for (const Event& e : ev) {
-    const std::size_t before = pub.records.size();
-    deliver(node, e, pub);
-    if (pub.records.size() > before) {
-      // Only a fused TAG detection makes the node publish outside tick(), and the estimate
-      // carries exactly that image.
-      ASSERT_EQ(e.kind, Event::Kind::kTag);
+  // Detections arrive at once or after up to 2 ms: most are newer than the last IMU sample and
+  // wait for the next one (5 ms grid), some can be fused on arrival.
+  for (const double latency_max_s : {0.0, 0.002}) {
+    EstimatorNode node(p);
+    SensorConfig cfg;
+    cfg.tag_latency_max_s = latency_max_s;
+    SyntheticFlight flight(aggressiveSpec(), cfg, 5);
+    const auto ev = flight.generate(100.0, 102.0);
+    transport::RecordingPublisher pub;
+    std::int64_t newest_detection = 0;
+    std::set<std::int64_t> images;
+    std::size_t on_tag = 0, on_imu = 0;
+    for (const Event& e : ev) {
+      const std::size_t before = pub.records.size();
+      deliver(node, e, pub);
+      if (e.kind == Event::Kind::kTag && e.tag.detected)
+        newest_detection = std::max(newest_detection, e.tag.utime);
+      if (pub.records.size() == before) continue;
+      // Without tick() the node publishes only when a detection has just been fused: on its TAG or
+      // on the IMU sample it waited for; the estimate carries the newest detection, once.
+      ASSERT_EQ(pub.records.size(), before + 1);
+      ASSERT_TRUE(e.kind == Event::Kind::kTag || e.kind == Event::Kind::kImu);
+      ++(e.kind == Event::Kind::kTag ? on_tag : on_imu);
       const auto m = decodeEstimates(pub).back();
       EXPECT_FALSE(m.flags & state_estimate_t::FLAG_NOT_INITIALISED);
-      EXPECT_EQ(m.image_utime, e.tag.utime);
       EXPECT_TRUE(m.feature_valid);
-      ++published;
+      EXPECT_EQ(m.image_utime, newest_detection);
+      EXPECT_TRUE(images.insert(m.image_utime).second) << "image published twice";
     }
+    // Every detection the filter used (fused, or (re-)initialising the feature) went out at once.
+    const auto& st = node.estimator().stats();
+    EXPECT_EQ(static_cast<std::int64_t>(images.size()), st.tag_fused + st.feature_initialisations);
+    EXPECT_GE(images.size(), 40u);
+    EXPECT_GT(on_imu, 0u) << "no detection waited for the IMU";
+    if (latency_max_s > 0.0) {
+      EXPECT_GT(on_tag, 0u) << "no detection was fused on arrival";
+    }
+    // With the option off, receive() never publishes.
+    EstimatorParams off;
+    off.publish_on_tag = false;
+    EstimatorNode quiet{off};
+    transport::RecordingPublisher none;
+    for (const Event& e : ev) deliver(quiet, e, none);
+    EXPECT_TRUE(none.records.empty());
   }
-  EXPECT_GE(published, 10u);
-  // With the option off, receive() never publishes.
-  EstimatorParams off;
-  off.publish_on_tag = false;
-  EstimatorNode quiet{off};
-  transport::RecordingPublisher none;
-  for (const Event& e : ev) deliver(quiet, e, none);
-  EXPECT_TRUE(none.records.empty());
 }
 
 TEST(EstimatorNode, UndecodableAndNonFinitePayloadsAreCountedNotFatal) {

@@ -38,7 +38,10 @@ class EstimatorNode : public transport::Node {
  private:
   void refreshCounters();
 
+  void publishOnNewImage(std::int64_t now_utime, transport::Publisher& out);
+
   VelocityAttitudeFeatureEstimator estimator_;
+  std::int64_t published_image_utime_ = 0;  ///< newest fused image already in a published estimate
   transport::InputCounters decode_counters_;  ///< decodeChecked() drops (and its own received)
   transport::InputCounters counters_;         ///< merged view
 };

@@ -32,7 +32,7 @@ ocp:
 solver:
   algorithm: slsqp            # slsqp | ccsaq | mma | auglag_slsqp | auglag_lbfgs
   preconditioner: gauss_newton  # gauss_newton | none
-  maxeval: 8                  # per warm-started run (8: same results as 16, half the worst solve time)
+  maxeval: 16                 # per warm-started run
   cold_maxeval: 200           # per cold-started run (first solve)
   maxtime_s: 0.0              # 0 = off (deterministic lockstep runs)
   ftol_rel: 1.0e-6

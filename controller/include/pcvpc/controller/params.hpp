@@ -77,7 +77,7 @@ struct SolverParams {
   /// warm start, so the solver's initial identity Hessian is the Gauss–Newton one (input bounds
   /// become linear inequality rows); "none": optimise the inputs directly with box bounds.
   std::string preconditioner = "gauss_newton";
-  int maxeval = 8;  ///< objective evaluations per warm-started solver run [-] (0 = no cap)
+  int maxeval = 16;  ///< objective evaluations per warm-started solver run [-] (0 = no cap)
   /// Evaluations of a cold-started run (the first solve, from hover): SQP iterates approach the
   /// optimum from outside the FOV set and only feasible iterates are kept, so a cold start needs
   /// more than a warm one [-] (0 = no cap).

@@ -58,9 +58,12 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
     return;
   }
   // In order: a newer IMU time, or the same one with a newer fused image (the estimator publishes
-  // right after fusing a detection as well as at its fixed rate).
+  // right after fusing a detection as well as at its fixed rate). The same IMU time with the same
+  // image is a repeat of what we have (its fixed-rate estimate right after that publication, or
+  // while the IMU is late): ignored, not an error.
+  if (has_estimate_ && est.utime == last_.utime && est.image_utime == last_.image_utime) return;
   if (has_estimate_ && (est.utime < last_.utime ||
-                        (est.utime == last_.utime && est.image_utime <= last_.image_utime))) {
+                        (est.utime == last_.utime && est.image_utime < last_.image_utime))) {
     ++counters_.dropped_order;
     return;
   }

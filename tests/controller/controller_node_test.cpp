@@ -217,9 +217,15 @@ TEST(ControllerNode, RejectsNanOutOfOrderAndGarbage) {
 
   send(node, hoverEstimate(kT0 + 10000), kT0 + 10000, pub);
   EXPECT_EQ(node.solves(), 1);
-  send(node, hoverEstimate(kT0 + 10000), kT0 + 20000, pub);  // duplicate time
-  send(node, hoverEstimate(kT0 + 5000), kT0 + 20000, pub);   // older
+  send(node, hoverEstimate(kT0 + 10000), kT0 + 20000, pub);  // a repeat: ignored, not a drop
+  EXPECT_EQ(node.counters().dropped_order, 0);
+  EXPECT_EQ(node.solves(), 1);
+  send(node, hoverEstimate(kT0 + 5000), kT0 + 20000, pub);  // older
+  auto older_image = hoverEstimate(kT0 + 10000);
+  older_image.image_utime -= 1;  // same IMU time, older image
+  send(node, older_image, kT0 + 20000, pub);
   EXPECT_EQ(node.counters().dropped_order, 2);
+  EXPECT_EQ(node.solves(), 1);
   const std::uint8_t junk[7] = {1, 2, 3, 4, 5, 6, 7};
   node.receive(transport::kStateEstimate, junk, 7, kT0 + 30000, pub);
   EXPECT_EQ(node.counters().dropped_decode, 1);
@@ -231,7 +237,7 @@ TEST(ControllerNode, RejectsNanOutOfOrderAndGarbage) {
   d.distance = 0.0;
   send(node, d, kT0 + 50000, pub);
   EXPECT_EQ(node.counters().dropped_invalid, 2);
-  EXPECT_EQ(node.counters().received, 5);  // decoded (NaN and junk excluded)
+  EXPECT_EQ(node.counters().received, 6);  // decoded (NaN and junk excluded), the repeat included
   // Never a non-finite command.
   for (std::int64_t t = kT0; t < kT0 + 2000000; t += 50000) {
     const control_cmd_t c = node.commandAt(t);
@@ -340,9 +346,10 @@ TEST(ControllerNode, LowLatencyModeSolvesOnANewImageAndPublishesTheFirstInputAtO
   send(node, fresh, kT0 + 10500, pub);
   EXPECT_EQ(node.solves(), 2);
   EXPECT_EQ(node.counters().dropped_order, 0);
-  // The same IMU time and the same image again is a duplicate.
+  // The same IMU time and the same image again is a repeat: no solve, not counted as a drop.
   send(node, fresh, kT0 + 11000, pub);
-  EXPECT_EQ(node.counters().dropped_order, 1);
+  EXPECT_EQ(node.solves(), 2);
+  EXPECT_EQ(node.counters().dropped_order, 0);
   cmds = decodeAll<control_cmd_t>(pub, transport::kControl);
   EXPECT_EQ(cmds.size(), 2u);
 }

@@ -85,8 +85,10 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
   tools::JsonLine j;
   j.add("bench", std::string("latency"));
   std::cout << "detections " << a.detections << ", never fused by the estimator " << a.unfused_detections
-            << " (not timed), timed " << a.control_ms.size() << "\n";
+            << ", no fresh CONTROL before the log ends " << a.unanswered_detections << " (neither timed), timed "
+            << a.control_ms.size() << "\n";
   j.add("detections", a.detections).add("unfused_detections", a.unfused_detections);
+  j.add("unanswered_detections", a.unanswered_detections);
   j.add("samples", static_cast<std::int64_t>(a.control_ms.size()));
   j.add("latency_p50_ms", a.control_ms.percentile(50)).add("latency_p90_ms", a.control_ms.percentile(90));
   j.add("latency_p99_ms", a.control_ms.percentile(99)).add("latency_max_ms", a.control_ms.max());

@@ -59,13 +59,15 @@ LatencyAnalysis analyseLatency(const std::string& log_path, const std::vector<to
       continue;
     }
     while (ei < ests.size() && (ests[ei].t < tg.t || ests[ei].image_utime < tg.exposure)) ++ei;
-    if (ei >= ests.size()) break;
-    while (ci < ctls.size() &&
+    while (ei < ests.size() && ci < ctls.size() &&
            (ctls[ci].t < ests[ei].t || ctls[ci].estimate_utime < ests[ei].utime ||
             ctls[ci].mode != control_cmd_t::MODE_MPC)) {
       ++ci;
     }
-    if (ci >= ctls.size()) break;
+    if (ei >= ests.size() || ci >= ctls.size()) {  // the log ends before a fresh CONTROL
+      ++a.unanswered_detections;
+      continue;
+    }
     LatencyAnalysis::Frame f;
     f.exposure_utime = tg.exposure;
     const auto cam = camera_t.find(tg.exposure);

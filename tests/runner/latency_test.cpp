@@ -77,8 +77,11 @@ TEST(LatencyAnalysis, RecoversTheStageLatenciesWeWroteAndMarksStalledFrames) {
       put(w, transport::kStateEstimate, e + 6000, estimate(e + 4000, k == 9 ? e - kPeriod : e));
       put(w, transport::kControl, e + 7000,
           command(e + 7000, e + 4000, control_cmd_t::MODE_PLAN_HOLD));
-      put(w, transport::kControl, e + 9000 + 100 * k,
-          command(e + 9000, e + 4000, control_cmd_t::MODE_MPC));
+      // The last frame's fresh CONTROL never comes (the flight ended): counted, not timed.
+      if (k + 1 < kFrames) {
+        put(w, transport::kControl, e + 9000 + 100 * k,
+            command(e + 9000, e + 4000, control_cmd_t::MODE_MPC));
+      }
     }
   }
   // One 30 ms stall inside frame 12's window (exposure .. CONTROL), one 3 ms stall (too short).
@@ -87,10 +90,11 @@ TEST(LatencyAnalysis, RecoversTheStageLatenciesWeWroteAndMarksStalledFrames) {
   const LatencyAnalysis a = analyseLatency(path, stalls);
   EXPECT_EQ(a.detections, kFrames - 1);
   EXPECT_EQ(a.unfused_detections, 1);
-  ASSERT_EQ(a.control_ms.size(), static_cast<std::size_t>(kFrames - 2));
+  EXPECT_EQ(a.unanswered_detections, 1);
+  ASSERT_EQ(a.control_ms.size(), static_cast<std::size_t>(kFrames - 3));
   std::size_t i = 0;
   for (int k = 0; k < kFrames; ++k) {
-    if (k == 7 || k == 9) continue;
+    if (k == 7 || k == 9 || k == kFrames - 1) continue;
     EXPECT_EQ(a.frames[i].exposure_utime, kT0 + k * kPeriod);
     EXPECT_EQ(a.frames[i].stall, k == 12);
     EXPECT_NEAR(a.control_ms.values()[i], 9.0 + 0.1 * k, 1e-9) << k;
@@ -105,7 +109,7 @@ TEST(LatencyAnalysis, RecoversTheStageLatenciesWeWroteAndMarksStalledFrames) {
   for (double v : a.control_no_stall_ms.values()) EXPECT_GT(std::abs(v - (9.0 + 0.1 * 12)), 1e-6);
   ASSERT_EQ(a.channels.count(transport::kCamera), 1u);
   EXPECT_NEAR(a.channels.at(transport::kCamera).rate_hz, 1e6 / kPeriod, 1e-6);
-  EXPECT_EQ(a.channels.at(transport::kControl).messages, 3 * kFrames);
+  EXPECT_EQ(a.channels.at(transport::kControl).messages, 3 * kFrames - 1);
   std::filesystem::remove_all(dir);
 }
 

@@ -105,8 +105,9 @@ int main(int argc, char** argv) {
               << "  solve p50 " << s.solve_p50_ms << " ms, p99 " << s.solve_p99_ms << " ms; solver failures "
               << s.solver_failures << "\n"
               << "  image exposure -> CONTROL latency p50 " << lat.control_ms.percentile(50) << " ms, p99 "
-              << lat.control_ms.percentile(99) << " ms over " << lat.control_ms.size() << " fused detections ("
-              << lat.unfused_detections << " never fused)\n";
+              << lat.control_ms.percentile(99) << " ms over " << lat.control_ms.size() << " detections ("
+              << lat.unfused_detections << " never fused, " << lat.unanswered_detections
+              << " after the last fresh CONTROL)\n";
     if (have_stalls) {
       std::cout << "  machine stalls (CPU unavailable >= " << pcvpc::runner::kLatencyStallMs << " ms): " << n_stalls
                 << ", worst " << worst_stall << " ms; " << lat.stall_frames << " frames overlapped one; p99 of the others "

@@ -30,8 +30,9 @@ struct ChannelTiming {
 };
 
 struct LatencyAnalysis {
-  std::int64_t detections = 0;          ///< TAG messages with a detection
-  std::int64_t unfused_detections = 0;  ///< of those, never in an estimate (not timed)
+  std::int64_t detections = 0;             ///< TAG messages with a detection
+  std::int64_t unfused_detections = 0;     ///< of those, never in an estimate (not timed)
+  std::int64_t unanswered_detections = 0;  ///< fused, but the log ends before a fresh CONTROL
   // Per matched frame, from exposure [ms]:
   tools::Samples camera_ms;     ///< CAMERA at the logger
   tools::Samples tag_ready_ms;  ///< TAG ready in perception (tag_detection_t.processed_utime)

@@ -9,7 +9,7 @@ set_tests_properties(integration.replay_and_jar PROPERTIES LABELS integration TI
 
 # Real-time multi-process flights (private network namespace; need root, as CI is). Run alone so
 # the real-time nodes get the CPU they need.
-foreach(mode flight fault)
+foreach(mode flight hard_start fault)
   add_test(NAME integration.multiprocess_${mode}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${mode})
   set_tests_properties(integration.multiprocess_${mode} PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)

@@ -5,6 +5,8 @@
 #             at plausible rates;
 #             SIM_TRUTH travelled on a separate LCM URL that only the truth logger heard (it is not
 #             in flight.lcmlog), so the flight succeeded without any position information.
+#   hard_start — a 10 s real-time gate reach from Table I start 1 (-2, 6, 3), heading -30 deg,
+#             succeeds.
 #   fault   — the controller is killed mid-flight: procman respawns it, the sim fails safe in
 #             between, the flight ends without a sim failure and no other node crashed.
 set -euo pipefail
@@ -60,6 +62,15 @@ case $MODE in
     awk -v a="$rt" -v b="$ls" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= 0.3) }' \
       || { echo "real-time and lockstep final errors differ by more than 0.3 m"; exit 1; }
     echo "multi-process flight passed"
+    ;;
+  hard_start)
+    # The hardest Table I start in real time (8 m out, heading -30 deg, tag near the image edge):
+    # lockstep results alone missed a controller change that crashed it (docs/results.md).
+    "$ROOT/tools/fly.sh" gate_reach_1 --isolated --duration 10 --no-plots >"$TMP/fly.txt" 2>&1 || true
+    tail -10 "$TMP/fly.txt"
+    test -s "$TMP/run/summary.json" || { echo "no summary.json"; exit 1; }
+    [[ $(json_bool success "$TMP/run/summary.json") == true ]] || { echo "gate reach from start 1 failed"; exit 1; }
+    echo "real-time gate reach from Table I start 1 passed"
     ;;
   fault)
     ( sleep 5; pkill -TERM -f "$BIN/bin/pcvpc_controller" || true; sleep 0.2; pkill -KILL -f "$BIN/bin/pcvpc_controller" || true ) &

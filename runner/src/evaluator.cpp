@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "pcvpc/model/quaternion.hpp"
+#include "pcvpc/runner/report.hpp"
 #include "pcvpc/sim/truth_channel.hpp"
 #include "pcvpc/tools/bench.hpp"
 #include "pcvpc/transport/channels.hpp"
@@ -14,21 +15,7 @@
 namespace pcvpc::runner {
 namespace {
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream os;
-  os << std::setprecision(6) << v;
-  return os.str();
-}
-
-std::string quote(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
-}
+constexpr int kDigits = 6;  // significant digits of the summary's numbers
 
 }  // namespace
 
@@ -165,7 +152,7 @@ FlightSummary FlightEvaluator::summary() const {
 
   std::vector<std::string> why;
   if (sim_state_ == "failed") why.push_back("sim failed: " + sim_reason_);
-  if (min_alt < spec_.min_altitude_m) why.push_back("altitude below " + num(spec_.min_altitude_m) + " m");
+  if (min_alt < spec_.min_altitude_m) why.push_back("altitude below " + num(spec_.min_altitude_m, kDigits) + " m");
 
   if (spec_.kind == EvaluationSpec::Kind::kGateReach) {
     // Converged: within the ball and slow, and staying so until the end of the run.
@@ -186,8 +173,8 @@ FlightSummary FlightEvaluator::summary() const {
       s.average_speed_mps = s.time_to_converge_s > 0 ? len / s.time_to_converge_s : 0.0;
     }
     if (first_ok < 0 || s.time_to_converge_s > spec_.converge_time_limit_s) {
-      why.push_back("not converged within " + num(spec_.converge_time_limit_s) + " s (final error " +
-                    num(s.final_position_error_m) + " m)");
+      why.push_back("not converged within " + num(spec_.converge_time_limit_s, kDigits) + " s (final error " +
+                    num(s.final_position_error_m, kDigits) + " m)");
     }
     if (spec_.require_every_frame && detections_ < frames_) {
       why.push_back("tag missed in " + std::to_string(frames_ - detections_) + " of " +
@@ -195,8 +182,8 @@ FlightSummary FlightEvaluator::summary() const {
     }
   } else {
     if (n_e == 0) why.push_back("mission never started");
-    if (max_e > spec_.max_tracking_error_m) why.push_back("tracking error " + num(max_e) + " m");
-    if (s.tag_lost_longest_s > spec_.max_tag_lost_s) why.push_back("tag lost " + num(s.tag_lost_longest_s) + " s");
+    if (max_e > spec_.max_tracking_error_m) why.push_back("tracking error " + num(max_e, kDigits) + " m");
+    if (s.tag_lost_longest_s > spec_.max_tag_lost_s) why.push_back("tag lost " + num(s.tag_lost_longest_s, kDigits) + " s");
     if (left_image) why.push_back("tag left the image");
     if (failsafe_ > 0) why.push_back("controller in failsafe");
   }
@@ -208,20 +195,20 @@ FlightSummary FlightEvaluator::summary() const {
 
 std::string FlightSummary::toJson() const {
   std::ostringstream o;
-  o << "{\"scenario\": " << quote(scenario) << ", \"success\": " << (success ? "true" : "false")
-    << ", \"reason\": " << quote(reason) << ", \"duration_s\": " << num(duration_s)
-    << ", \"time_to_converge_s\": " << num(time_to_converge_s) << ", \"average_speed_mps\": " << num(average_speed_mps)
-    << ", \"final_position_error_m\": " << num(final_position_error_m)
-    << ", \"tracking_rmse_m\": " << num(tracking_rmse_m) << ", \"tracking_max_m\": " << num(tracking_max_m)
-    << ", \"max_altitude_change_m\": " << num(max_altitude_change_m)
-    << ", \"min_plan_fov_margin\": " << num(min_plan_fov_margin)
-    << ", \"min_true_fov_margin\": " << num(min_true_fov_margin)
-    << ", \"tag_lost_total_s\": " << num(tag_lost_total_s) << ", \"tag_lost_longest_s\": " << num(tag_lost_longest_s)
+  o << "{\"scenario\": " << jsonString(scenario) << ", \"success\": " << (success ? "true" : "false")
+    << ", \"reason\": " << jsonString(reason) << ", \"duration_s\": " << num(duration_s, kDigits)
+    << ", \"time_to_converge_s\": " << num(time_to_converge_s, kDigits) << ", \"average_speed_mps\": " << num(average_speed_mps, kDigits)
+    << ", \"final_position_error_m\": " << num(final_position_error_m, kDigits)
+    << ", \"tracking_rmse_m\": " << num(tracking_rmse_m, kDigits) << ", \"tracking_max_m\": " << num(tracking_max_m, kDigits)
+    << ", \"max_altitude_change_m\": " << num(max_altitude_change_m, kDigits)
+    << ", \"min_plan_fov_margin\": " << num(min_plan_fov_margin, kDigits)
+    << ", \"min_true_fov_margin\": " << num(min_true_fov_margin, kDigits)
+    << ", \"tag_lost_total_s\": " << num(tag_lost_total_s, kDigits) << ", \"tag_lost_longest_s\": " << num(tag_lost_longest_s, kDigits)
     << ", \"frames\": " << frames << ", \"detections\": " << detections
-    << ", \"solve_p50_ms\": " << num(solve_p50_ms) << ", \"solve_p99_ms\": " << num(solve_p99_ms)
-    << ", \"solve_max_ms\": " << num(solve_max_ms) << ", \"solver_failures\": " << solver_failures
-    << ", \"failsafe_commands\": " << failsafe_commands << ", \"mean_abs_s\": " << num(mean_abs_s)
-    << ", \"sim_state\": " << quote(sim_state) << ", \"sim_reason\": " << quote(sim_reason) << "}";
+    << ", \"solve_p50_ms\": " << num(solve_p50_ms, kDigits) << ", \"solve_p99_ms\": " << num(solve_p99_ms, kDigits)
+    << ", \"solve_max_ms\": " << num(solve_max_ms, kDigits) << ", \"solver_failures\": " << solver_failures
+    << ", \"failsafe_commands\": " << failsafe_commands << ", \"mean_abs_s\": " << num(mean_abs_s, kDigits)
+    << ", \"sim_state\": " << jsonString(sim_state) << ", \"sim_reason\": " << jsonString(sim_reason) << "}";
   return o.str();
 }
 

@@ -18,6 +18,7 @@
 #include "pcvpc/runner/latency.hpp"
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/runner/plots.hpp"
+#include "pcvpc/runner/report.hpp"
 #include "pcvpc/runner/trial.hpp"
 
 namespace {
@@ -81,13 +82,12 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(out);
     std::string json = s.toJson();
     json.pop_back();  // '}'
-    const auto num = [](double v) { return std::isfinite(v) ? std::to_string(v) : std::string("null"); };
-    json += ", \"latency_p50_ms\": " + num(lat.control_ms.percentile(50)) +
-            ", \"latency_p99_ms\": " + num(lat.control_ms.percentile(99));
+    json += ", \"latency_p50_ms\": " + pcvpc::runner::num(lat.control_ms.percentile(50), 6) +
+            ", \"latency_p99_ms\": " + pcvpc::runner::num(lat.control_ms.percentile(99), 6);
     if (have_stalls) {
-      json += ", \"latency_p99_ms_no_stall\": " + num(lat.control_no_stall_ms.percentile(99)) +
+      json += ", \"latency_p99_ms_no_stall\": " + pcvpc::runner::num(lat.control_no_stall_ms.percentile(99), 6) +
               ", \"stall_frames\": " + std::to_string(lat.stall_frames) +
-              ", \"machine_stalls_5ms\": " + std::to_string(n_stalls) + ", \"machine_stall_max_ms\": " + num(worst_stall);
+              ", \"machine_stalls_5ms\": " + std::to_string(n_stalls) + ", \"machine_stall_max_ms\": " + pcvpc::runner::num(worst_stall, 6);
     }
     json += ", \"log_events\": " + std::to_string(events) + ", \"processes\": " + processes + "}";
     std::ofstream(out + "/summary.json") << json << "\n";

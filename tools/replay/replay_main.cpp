@@ -20,6 +20,7 @@
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/perception/perception_node.hpp"
 #include "pcvpc/runner/log_io.hpp"
+#include "pcvpc/runner/report.hpp"
 #include "pcvpc/tools/bench.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
@@ -34,12 +35,7 @@ struct Recorded {
   std::vector<std::uint8_t> data;
 };
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream o;
-  o << std::setprecision(7) << v;
-  return o.str();
-}
+constexpr int kDigits = 7;  // significant digits in report.json
 
 double angleBetween(const double (&a)[3], const double (&b)[3]) {
   const model::Vec3 x(a[0], a[1], a[2]), y(b[0], b[1], b[2]);
@@ -222,13 +218,13 @@ int main(int argc, char** argv) {
           diff_cost.add(std::abs(dj));
           ++matched;
         }
-        steps << (n_steps ? ",\n  " : "\n  ") << "{\"estimate_utime\": " << m->estimate_utime << ", \"solve_ms\": " << num(m->solve_ms)
+        steps << (n_steps ? ",\n  " : "\n  ") << "{\"estimate_utime\": " << m->estimate_utime << ", \"solve_ms\": " << runner::num(m->solve_ms, kDigits)
               << ", \"iterations\": " << m->iterations << ", \"status\": " << m->status
-              << ", \"cost_total\": " << num(m->cost_total) << ", \"cost_visual\": " << num(m->cost_visual)
-              << ", \"cost_perception\": " << num(m->cost_perception) << ", \"cost_action\": " << num(m->cost_action)
-              << ", \"cost_input\": " << num(m->cost_input) << ", \"min_image_margin\": " << num(m->min_image_margin)
-              << ", \"u0\": [" << num(m->u[0][0]) << ", " << num(m->u[0][1]) << ", " << num(m->u[0][2]) << ", " << num(m->u[0][3]) << "]"
-              << ", \"diff_u0_max\": " << num(du) << ", \"diff_cost\": " << num(dj) << "}";
+              << ", \"cost_total\": " << runner::num(m->cost_total, kDigits) << ", \"cost_visual\": " << runner::num(m->cost_visual, kDigits)
+              << ", \"cost_perception\": " << runner::num(m->cost_perception, kDigits) << ", \"cost_action\": " << runner::num(m->cost_action, kDigits)
+              << ", \"cost_input\": " << runner::num(m->cost_input, kDigits) << ", \"min_image_margin\": " << runner::num(m->min_image_margin, kDigits)
+              << ", \"u0\": [" << runner::num(m->u[0][0], kDigits) << ", " << runner::num(m->u[0][1], kDigits) << ", " << runner::num(m->u[0][2], kDigits) << ", " << runner::num(m->u[0][3], kDigits) << "]"
+              << ", \"diff_u0_max\": " << runner::num(du, kDigits) << ", \"diff_cost\": " << runner::num(dj, kDigits) << "}";
         ++n_steps;
       }
       summary << "input latency " << input_latency_us << " us; solves " << n_steps << " (matched to recorded " << matched << "); solve ms p50 " << solve_ms.percentile(50)
@@ -262,8 +258,8 @@ int main(int argc, char** argv) {
           ++matched;
         }
         steps << (n_steps ? ",\n  " : "\n  ") << "{\"utime\": " << m->utime << ", \"feature_valid\": " << (m->feature_valid ? "true" : "false")
-              << ", \"flags\": " << m->flags << ", \"diff_v_mps\": " << num(dv) << ", \"diff_att_rad\": " << num(da)
-              << ", \"diff_bearing_rad\": " << num(db) << ", \"diff_distance_m\": " << num(dd) << "}";
+              << ", \"flags\": " << m->flags << ", \"diff_v_mps\": " << runner::num(dv, kDigits) << ", \"diff_att_rad\": " << runner::num(da, kDigits)
+              << ", \"diff_bearing_rad\": " << runner::num(db, kDigits) << ", \"diff_distance_m\": " << runner::num(dd, kDigits) << "}";
         ++n_steps;
       }
       summary << "estimates " << n_steps << " (matched to recorded " << matched << "); |dv| mean " << diff_v.mean()
@@ -295,10 +291,10 @@ int main(int argc, char** argv) {
         }
         const double proc_ms = 1e-3 * static_cast<double>(m->processed_utime - m->utime);
         steps << (n_steps ? ",\n  " : "\n  ") << "{\"utime\": " << m->utime << ", \"detected\": " << (m->detected ? "true" : "false")
-              << ", \"reason\": \"" << m->reason << "\", \"distance_m\": " << num(m->distance)
-              << ", \"reprojection_error_px\": " << num(m->reprojection_error_px) << ", \"latency_ms\": " << num(proc_ms)
-              << ", \"detection_mismatch\": " << mismatch << ", \"diff_bearing_rad\": " << num(db)
-              << ", \"diff_distance_m\": " << num(dd) << "}";
+              << ", \"reason\": \"" << m->reason << "\", \"distance_m\": " << runner::num(m->distance, kDigits)
+              << ", \"reprojection_error_px\": " << runner::num(m->reprojection_error_px, kDigits) << ", \"latency_ms\": " << runner::num(proc_ms, kDigits)
+              << ", \"detection_mismatch\": " << mismatch << ", \"diff_bearing_rad\": " << runner::num(db, kDigits)
+              << ", \"diff_distance_m\": " << runner::num(dd, kDigits) << "}";
         ++n_steps;
       }
       summary << "frames " << n_steps << ", detected " << detected << " (matched to recorded " << matched
@@ -307,9 +303,9 @@ int main(int argc, char** argv) {
     }
     std::ofstream(out + "/report.json") << "{\"node\": \"" << node_name << "\", \"log\": \"" << log << "\", \"config\": \""
                                         << config << "\", \"inputs\": " << in_events.size() << ", \"outputs\": " << all_out.size()
-                                        << ", \"wall_s\": " << num(wall_s) << ", \"steps\": [" << steps.str() << "\n]}\n";
+                                        << ", \"wall_s\": " << runner::num(wall_s, kDigits) << ", \"steps\": [" << steps.str() << "\n]}\n";
     const std::string text = "replay " + node_name + " of " + log + ": " + std::to_string(in_events.size()) + " inputs, " +
-                             std::to_string(all_out.size()) + " outputs in " + num(wall_s) + " s\n" + summary.str();
+                             std::to_string(all_out.size()) + " outputs in " + runner::num(wall_s, kDigits) + " s\n" + summary.str();
     std::ofstream(out + "/summary.txt") << text;
     std::cout << text;
     return 0;

@@ -71,14 +71,9 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
   stage("fused STATE_ESTIMATE received (logger)", a.estimate_ms);
   stage("CONTROL received (logger)", a.control_ms);
   if (!stalls_path.empty()) {
-    std::int64_t n = 0;
-    double worst = 0;
-    for (const auto& st : stalls) {
-      n += st.duration_ms >= runner::kLatencyStallMs;
-      worst = std::max(worst, st.duration_ms);
-    }
-    std::cout << "machine stalls (" << stalls_path << "): " << n << " >= " << runner::kLatencyStallMs
-              << " ms, worst " << worst << " ms; frames overlapping one: " << a.stall_frames << " of "
+    const auto c = tools::countStalls(stalls, runner::kLatencyStallMs);
+    std::cout << "machine stalls (" << stalls_path << "): " << c.count << " >= " << runner::kLatencyStallMs
+              << " ms, worst " << c.worst_ms << " ms; frames overlapping one: " << a.stall_frames << " of "
               << a.control_ms.size() << "; latency over the other frames p50 " << a.control_no_stall_ms.percentile(50)
               << " ms, p99 " << a.control_no_stall_ms.percentile(99) << " ms\n";
   }

@@ -84,6 +84,15 @@ TEST(OverlapsStall, AgreesWithBruteForceOverAGrid) {
   std::uniform_real_distribution<double> dur(0.0, 40.0);
   std::vector<Stall> stalls;
   for (int i = 0; i < 30; ++i) stalls.push_back({start(rng), dur(rng), i % 2});
+  std::int64_t n5 = 0;
+  double worst = 0.0;
+  for (const auto& s : stalls) {
+    if (s.duration_ms >= 5.0) ++n5;
+    if (s.duration_ms > worst) worst = s.duration_ms;
+  }
+  EXPECT_EQ(countStalls(stalls, 5.0).count, n5);
+  EXPECT_DOUBLE_EQ(countStalls(stalls, 5.0).worst_ms, worst);
+  EXPECT_EQ(countStalls({}, 5.0).count, 0);
   for (int k = 0; k < 2000; ++k) {
     const std::int64_t t0 = start(rng),
                        t1 = t0 + std::uniform_int_distribution<std::int64_t>(0, 60000)(rng);

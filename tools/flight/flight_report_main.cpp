@@ -73,12 +73,7 @@ int main(int argc, char** argv) {
     const bool have_stalls = !stalls_csv.empty() && std::filesystem::exists(stalls_csv);
     if (have_stalls) stalls = pcvpc::tools::readStallCsv(stalls_csv);
     const auto lat = pcvpc::runner::analyseLatency(log, stalls);
-    std::int64_t n_stalls = 0;
-    double worst_stall = 0.0;
-    for (const auto& st : stalls) {
-      n_stalls += st.duration_ms >= pcvpc::runner::kLatencyStallMs;
-      worst_stall = std::max(worst_stall, st.duration_ms);
-    }
+    const auto stall_count = pcvpc::tools::countStalls(stalls, pcvpc::runner::kLatencyStallMs);
     std::filesystem::create_directories(out);
     std::string json = s.toJson();
     json.pop_back();  // '}'
@@ -87,7 +82,7 @@ int main(int argc, char** argv) {
     if (have_stalls) {
       json += ", \"latency_p99_ms_no_stall\": " + pcvpc::runner::num(lat.control_no_stall_ms.percentile(99), 6) +
               ", \"stall_frames\": " + std::to_string(lat.stall_frames) +
-              ", \"machine_stalls_5ms\": " + std::to_string(n_stalls) + ", \"machine_stall_max_ms\": " + pcvpc::runner::num(worst_stall, 6);
+              ", \"machine_stalls_5ms\": " + std::to_string(stall_count.count) + ", \"machine_stall_max_ms\": " + pcvpc::runner::num(stall_count.worst_ms, 6);
     }
     json += ", \"log_events\": " + std::to_string(events) + ", \"processes\": " + processes + "}";
     std::ofstream(out + "/summary.json") << json << "\n";
@@ -109,8 +104,8 @@ int main(int argc, char** argv) {
               << lat.unfused_detections << " never fused, " << lat.unanswered_detections
               << " after the last fresh CONTROL)\n";
     if (have_stalls) {
-      std::cout << "  machine stalls (CPU unavailable >= " << pcvpc::runner::kLatencyStallMs << " ms): " << n_stalls
-                << ", worst " << worst_stall << " ms; " << lat.stall_frames << " frames overlapped one; p99 of the others "
+      std::cout << "  machine stalls (CPU unavailable >= " << pcvpc::runner::kLatencyStallMs << " ms): " << stall_count.count
+                << ", worst " << stall_count.worst_ms << " ms; " << lat.stall_frames << " frames overlapped one; p99 of the others "
                 << lat.control_no_stall_ms.percentile(99) << " ms\n";
     }
     std::cout << "  per-process CPU (pcvpc_procman):\n" << processTable(processes)

@@ -76,16 +76,7 @@ int main(int argc, char** argv) {
   pcvpc::tools::JsonLine j;
   j.add("probe", std::string("stalls")).add("seconds", span_s).add("realtime", probe.realtime());
   j.add("threshold_ms", o.threshold_ms).add("stalls", static_cast<std::int64_t>(stalls.size()));
-  for (std::size_t i = 0; i < probe.cpus().size(); ++i) {
-    const auto& h = probe.lateness(i);
-    const std::string c = "cpu" + std::to_string(probe.cpus()[i]);
-    std::int64_t n5 = 0;
-    for (const auto& s : stalls) n5 += (s.cpu == probe.cpus()[i] && s.duration_ms >= 5.0) ? 1 : 0;
-    std::cout << c << ": " << h.count() << " wake-ups, lateness p50 " << h.percentile(50)
-              << " ms, p99 " << h.percentile(99) << " ms, p99.9 " << h.percentile(99.9)
-              << " ms, max " << h.max() << " ms; stalls >= 5 ms: " << n5 << "\n";
-    j.add(c + "_p99_ms", h.percentile(99)).add(c + "_max_ms", h.max()).add(c + "_stalls_5ms", n5);
-  }
+  pcvpc::tools::reportLateness(probe, std::cout, j);
   j.print();
   return 0;
 }

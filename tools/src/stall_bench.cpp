@@ -26,26 +26,14 @@ PCVPC_REGISTER_BENCH(
   const auto stalls = probe.stalls();
   pcvpc::tools::JsonLine j;
   j.add("bench", std::string("stalls")).add("seconds", seconds).add("realtime", probe.realtime());
-  double worst = 0.0;
-  std::int64_t n5 = 0, n25 = 0;
-  for (const auto& s : stalls) {
-    n5 += s.duration_ms >= 5.0;
-    n25 += s.duration_ms >= 25.0;
-  }
-  for (std::size_t i = 0; i < probe.cpus().size(); ++i) {
-    const auto& h = probe.lateness(i);
-    std::cout << "cpu" << probe.cpus()[i] << ": " << h.count() << " wake-ups, lateness p50 "
-              << h.percentile(50) << " ms, p99 " << h.percentile(99) << " ms, p99.9 "
-              << h.percentile(99.9) << " ms, max " << h.max() << " ms\n";
-    const std::string c = "cpu" + std::to_string(probe.cpus()[i]);
-    j.add(c + "_p50_ms", h.percentile(50)).add(c + "_p99_ms", h.percentile(99));
-    j.add(c + "_p999_ms", h.percentile(99.9)).add(c + "_max_ms", h.max());
-    worst = std::max(worst, h.max());
-  }
+  pcvpc::tools::reportLateness(probe, std::cout, j);
+  const auto c5 = pcvpc::tools::countStalls(stalls, 5.0);
+  const auto c25 = pcvpc::tools::countStalls(stalls, 25.0);
   std::cout << (probe.realtime() ? "SCHED_FIFO" : "normal scheduling (SCHED_FIFO not permitted)")
-            << "; stalls >= 5 ms: " << n5 << " (" << n5 / seconds << " /s), >= 25 ms: " << n25
-            << ", worst " << worst << " ms\n";
-  j.add("stalls_5ms_per_s", n5 / seconds).add("stalls_25ms", n25).add("max_ms", worst);
+            << "; stalls >= 5 ms: " << c5.count << " (" << c5.count / seconds
+            << " /s), >= 25 ms: " << c25.count << ", worst " << c5.worst_ms << " ms\n";
+  j.add("stalls_5ms_per_s", c5.count / seconds).add("stalls_25ms", c25.count);
+  j.add("max_ms", c5.worst_ms);
   j.print();
   return 0;
 }

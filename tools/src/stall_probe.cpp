@@ -166,6 +166,32 @@ std::vector<Stall> readStallCsv(const std::string& path) {
   return out;
 }
 
+StallCount countStalls(const std::vector<Stall>& stalls, double min_ms) {
+  StallCount c;
+  for (const Stall& s : stalls) {
+    c.count += s.duration_ms >= min_ms ? 1 : 0;
+    c.worst_ms = std::max(c.worst_ms, s.duration_ms);
+  }
+  return c;
+}
+
+void reportLateness(const StallProbe& probe, std::ostream& os, JsonLine& j) {
+  const auto stalls = probe.stalls();
+  for (std::size_t i = 0; i < probe.cpus().size(); ++i) {
+    const int cpu = probe.cpus()[i];
+    const LatenessHistogram& h = probe.lateness(i);
+    std::int64_t n5 = 0;
+    for (const Stall& s : stalls) n5 += (s.cpu == cpu && s.duration_ms >= 5.0) ? 1 : 0;
+    os << "cpu" << cpu << ": " << h.count() << " wake-ups, lateness p50 " << h.percentile(50)
+       << " ms, p99 " << h.percentile(99) << " ms, p99.9 " << h.percentile(99.9) << " ms, max "
+       << h.max() << " ms; stalls >= 5 ms: " << n5 << "\n";
+    const std::string c = "cpu" + std::to_string(cpu);
+    j.add(c + "_p50_ms", h.percentile(50)).add(c + "_p99_ms", h.percentile(99));
+    j.add(c + "_p999_ms", h.percentile(99.9)).add(c + "_max_ms", h.max());
+    j.add(c + "_stalls_5ms", n5);
+  }
+}
+
 bool overlapsStall(const std::vector<Stall>& stalls, std::int64_t t0_utime, std::int64_t t1_utime,
                    double min_ms) {
   for (const Stall& s : stalls) {

@@ -20,6 +20,8 @@
 #include <thread>
 #include <vector>
 
+#include "pcvpc/tools/bench.hpp"
+
 namespace pcvpc::tools {
 
 /// One late wake-up: the CPU was unavailable for at least [start_utime, start_utime + duration].
@@ -89,6 +91,17 @@ void writeStallCsvHeader(std::ostream& os);
 void writeStallCsvLine(std::ostream& os, const Stall& s);
 /// Reads such a CSV; throws std::runtime_error naming the file and line on malformed content.
 std::vector<Stall> readStallCsv(const std::string& path);
+
+/// How many stalls last at least min_ms, and the longest stall of all.
+struct StallCount {
+  std::int64_t count = 0;
+  double worst_ms = 0.0;
+};
+StallCount countStalls(const std::vector<Stall>& stalls, double min_ms);
+
+/// One line per CPU to `os` (wake-ups, lateness p50/p99/p99.9/max, stalls >= 5 ms) and the same
+/// as cpu<N>_* keys in `j`; call after stop().
+void reportLateness(const StallProbe& probe, std::ostream& os, JsonLine& j);
 
 /// True when [t0_utime, t1_utime] overlaps a stall of at least min_ms.
 bool overlapsStall(const std::vector<Stall>& stalls, std::int64_t t0_utime, std::int64_t t1_utime,

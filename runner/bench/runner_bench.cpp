@@ -54,6 +54,10 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
     }
   }
   const runner::LatencyAnalysis a = runner::analyseLatency(path, stalls);
+  using Frame = runner::LatencyAnalysis::Frame;
+  const tools::Samples camera = a.stage(&Frame::camera_ms), ready = a.stage(&Frame::tag_ready_ms);
+  const tools::Samples tag = a.stage(&Frame::tag_ms), estimate = a.stage(&Frame::estimate_ms);
+  const tools::Samples control = a.stage(&Frame::control_ms), clear = a.stage(&Frame::control_ms, true);
   const auto stage = [](const char* name, const tools::Samples& s) {
     std::cout << "stage exposure -> " << name << ": p50 " << s.percentile(50) << " ms, p90 " << s.percentile(90)
               << " ms, p99 " << s.percentile(99) << " ms, max " << s.max() << " ms (" << s.size() << ")\n";
@@ -65,34 +69,34 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
                 << (f.stall ? "  [machine stall]" : "") << "\n";
     }
   }
-  stage("CAMERA received (logger)", a.camera_ms);
-  stage("TAG ready (perception)", a.tag_ready_ms);
-  stage("TAG received (logger)", a.tag_ms);
-  stage("fused STATE_ESTIMATE received (logger)", a.estimate_ms);
-  stage("CONTROL received (logger)", a.control_ms);
+  stage("CAMERA received (logger)", camera);
+  stage("TAG ready (perception)", ready);
+  stage("TAG received (logger)", tag);
+  stage("fused STATE_ESTIMATE received (logger)", estimate);
+  stage("CONTROL received (logger)", control);
   if (!stalls_path.empty()) {
     const auto c = tools::countStalls(stalls, runner::kLatencyStallMs);
     std::cout << "machine stalls (" << stalls_path << "): " << c.count << " >= " << runner::kLatencyStallMs
-              << " ms, worst " << c.worst_ms << " ms; frames overlapping one: " << a.stall_frames << " of "
-              << a.control_ms.size() << "; latency over the other frames p50 " << a.control_no_stall_ms.percentile(50)
-              << " ms, p99 " << a.control_no_stall_ms.percentile(99) << " ms\n";
+              << " ms, worst " << c.worst_ms << " ms; frames overlapping one: " << a.stallFrames() << " of "
+              << control.size() << "; latency over the other frames p50 " << clear.percentile(50)
+              << " ms, p99 " << clear.percentile(99) << " ms\n";
   }
   tools::JsonLine j;
   j.add("bench", std::string("latency"));
   std::cout << "detections " << a.detections << ", never fused by the estimator " << a.unfused_detections
             << ", no fresh CONTROL before the log ends " << a.unanswered_detections << " (neither timed), timed "
-            << a.control_ms.size() << "\n";
+            << control.size() << "\n";
   j.add("detections", a.detections).add("unfused_detections", a.unfused_detections);
   j.add("unanswered_detections", a.unanswered_detections);
-  j.add("samples", static_cast<std::int64_t>(a.control_ms.size()));
-  j.add("latency_p50_ms", a.control_ms.percentile(50)).add("latency_p90_ms", a.control_ms.percentile(90));
-  j.add("latency_p99_ms", a.control_ms.percentile(99)).add("latency_max_ms", a.control_ms.max());
+  j.add("samples", static_cast<std::int64_t>(control.size()));
+  j.add("latency_p50_ms", control.percentile(50)).add("latency_p90_ms", control.percentile(90));
+  j.add("latency_p99_ms", control.percentile(99)).add("latency_max_ms", control.max());
   if (!stalls_path.empty()) {
-    j.add("stall_frames", a.stall_frames).add("latency_p50_ms_no_stall", a.control_no_stall_ms.percentile(50));
-    j.add("latency_p99_ms_no_stall", a.control_no_stall_ms.percentile(99));
+    j.add("stall_frames", a.stallFrames()).add("latency_p50_ms_no_stall", clear.percentile(50));
+    j.add("latency_p99_ms_no_stall", clear.percentile(99));
   }
-  j.add("camera_p99_ms", a.camera_ms.percentile(99)).add("tag_ready_p99_ms", a.tag_ready_ms.percentile(99));
-  j.add("tag_p99_ms", a.tag_ms.percentile(99)).add("estimate_p99_ms", a.estimate_ms.percentile(99));
+  j.add("camera_p99_ms", camera.percentile(99)).add("tag_ready_p99_ms", ready.percentile(99));
+  j.add("tag_p99_ms", tag.percentile(99)).add("estimate_p99_ms", estimate.percentile(99));
   for (const auto& [channel, ct] : a.channels) {
     std::cout << channel << ": " << ct.rate_hz << " Hz, period p50 " << ct.period_p50_ms << " ms, jitter (std) "
               << ct.jitter_ms << " ms, max gap " << ct.max_gap_ms << " ms\n";

@@ -1,5 +1,6 @@
 #include "pcvpc/runner/latency.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -8,6 +9,20 @@
 #include "pcvpc/transport/hygiene.hpp"
 
 namespace pcvpc::runner {
+
+tools::Samples LatencyAnalysis::stage(double Frame::*ms, bool clear_only) const {
+  tools::Samples out;
+  for (const Frame& f : frames) {
+    if ((clear_only && f.stall) || !std::isfinite(f.*ms)) continue;
+    out.add(f.*ms);
+  }
+  return out;
+}
+
+std::int64_t LatencyAnalysis::stallFrames() const {
+  return static_cast<std::int64_t>(
+      std::count_if(frames.begin(), frames.end(), [](const Frame& f) { return f.stall; }));
+}
 
 LatencyAnalysis analyseLatency(const std::string& log_path, const std::vector<tools::Stall>& stalls,
                                double stall_min_ms) {
@@ -77,16 +92,6 @@ LatencyAnalysis analyseLatency(const std::string& log_path, const std::vector<to
     f.estimate_ms = ms(ests[ei].t - tg.exposure);
     f.control_ms = ms(ctls[ci].t - tg.exposure);
     f.stall = tools::overlapsStall(stalls, tg.exposure, ctls[ci].t, stall_min_ms);
-    if (std::isfinite(f.camera_ms)) a.camera_ms.add(f.camera_ms);
-    a.tag_ready_ms.add(f.tag_ready_ms);
-    a.tag_ms.add(f.tag_ms);
-    a.estimate_ms.add(f.estimate_ms);
-    a.control_ms.add(f.control_ms);
-    if (f.stall) {
-      ++a.stall_frames;
-    } else {
-      a.control_no_stall_ms.add(f.control_ms);
-    }
     a.frames.push_back(f);
   }
 

@@ -91,22 +91,25 @@ TEST(LatencyAnalysis, RecoversTheStageLatenciesWeWroteAndMarksStalledFrames) {
   EXPECT_EQ(a.detections, kFrames - 1);
   EXPECT_EQ(a.unfused_detections, 1);
   EXPECT_EQ(a.unanswered_detections, 1);
-  ASSERT_EQ(a.control_ms.size(), static_cast<std::size_t>(kFrames - 3));
+  ASSERT_EQ(a.frames.size(), static_cast<std::size_t>(kFrames - 3));
   std::size_t i = 0;
   for (int k = 0; k < kFrames; ++k) {
     if (k == 7 || k == 9 || k == kFrames - 1) continue;
     EXPECT_EQ(a.frames[i].exposure_utime, kT0 + k * kPeriod);
     EXPECT_EQ(a.frames[i].stall, k == 12);
-    EXPECT_NEAR(a.control_ms.values()[i], 9.0 + 0.1 * k, 1e-9) << k;
-    EXPECT_NEAR(a.camera_ms.values()[i], 3.0, 1e-9);
-    EXPECT_NEAR(a.tag_ready_ms.values()[i], 5.0, 1e-9);
-    EXPECT_NEAR(a.tag_ms.values()[i], 5.2, 1e-9);
-    EXPECT_NEAR(a.estimate_ms.values()[i], 6.0, 1e-9);
+    EXPECT_NEAR(a.frames[i].control_ms, 9.0 + 0.1 * k, 1e-9) << k;
+    EXPECT_NEAR(a.frames[i].camera_ms, 3.0, 1e-9);
+    EXPECT_NEAR(a.frames[i].tag_ready_ms, 5.0, 1e-9);
+    EXPECT_NEAR(a.frames[i].tag_ms, 5.2, 1e-9);
+    EXPECT_NEAR(a.frames[i].estimate_ms, 6.0, 1e-9);
     ++i;
   }
-  EXPECT_EQ(a.stall_frames, 1);
-  EXPECT_EQ(a.control_no_stall_ms.size(), a.control_ms.size() - 1);
-  for (double v : a.control_no_stall_ms.values()) EXPECT_GT(std::abs(v - (9.0 + 0.1 * 12)), 1e-6);
+  EXPECT_EQ(a.stallFrames(), 1);
+  using Frame = LatencyAnalysis::Frame;
+  const tools::Samples clear = a.stage(&Frame::control_ms, true);
+  EXPECT_EQ(clear.size(), a.frames.size() - 1);
+  for (double v : clear.values()) EXPECT_GT(std::abs(v - (9.0 + 0.1 * 12)), 1e-6);
+  EXPECT_NEAR(a.stage(&Frame::tag_ms).percentile(50), 5.2, 1e-9);
   ASSERT_EQ(a.channels.count(transport::kCamera), 1u);
   EXPECT_NEAR(a.channels.at(transport::kCamera).rate_hz, 1e6 / kPeriod, 1e-6);
   EXPECT_EQ(a.channels.at(transport::kControl).messages, 3 * kFrames - 1);

@@ -73,15 +73,18 @@ int main(int argc, char** argv) {
     const bool have_stalls = !stalls_csv.empty() && std::filesystem::exists(stalls_csv);
     if (have_stalls) stalls = pcvpc::tools::readStallCsv(stalls_csv);
     const auto lat = pcvpc::runner::analyseLatency(log, stalls);
+    using Frame = pcvpc::runner::LatencyAnalysis::Frame;
+    const pcvpc::tools::Samples latency = lat.stage(&Frame::control_ms);
+    const pcvpc::tools::Samples latency_clear = lat.stage(&Frame::control_ms, true);
     const auto stall_count = pcvpc::tools::countStalls(stalls, pcvpc::runner::kLatencyStallMs);
     std::filesystem::create_directories(out);
     std::string json = s.toJson();
     json.pop_back();  // '}'
-    json += ", \"latency_p50_ms\": " + pcvpc::runner::num(lat.control_ms.percentile(50), 6) +
-            ", \"latency_p99_ms\": " + pcvpc::runner::num(lat.control_ms.percentile(99), 6);
+    json += ", \"latency_p50_ms\": " + pcvpc::runner::num(latency.percentile(50), 6) +
+            ", \"latency_p99_ms\": " + pcvpc::runner::num(latency.percentile(99), 6);
     if (have_stalls) {
-      json += ", \"latency_p99_ms_no_stall\": " + pcvpc::runner::num(lat.control_no_stall_ms.percentile(99), 6) +
-              ", \"stall_frames\": " + std::to_string(lat.stall_frames) +
+      json += ", \"latency_p99_ms_no_stall\": " + pcvpc::runner::num(latency_clear.percentile(99), 6) +
+              ", \"stall_frames\": " + std::to_string(lat.stallFrames()) +
               ", \"machine_stalls_5ms\": " + std::to_string(stall_count.count) + ", \"machine_stall_max_ms\": " + pcvpc::runner::num(stall_count.worst_ms, 6);
     }
     json += ", \"log_events\": " + std::to_string(events) + ", \"processes\": " + processes + "}";
@@ -99,14 +102,14 @@ int main(int argc, char** argv) {
               << "; tag lost total " << s.tag_lost_total_s << " s, longest " << s.tag_lost_longest_s << " s\n"
               << "  solve p50 " << s.solve_p50_ms << " ms, p99 " << s.solve_p99_ms << " ms; solver failures "
               << s.solver_failures << "\n"
-              << "  image exposure -> CONTROL latency p50 " << lat.control_ms.percentile(50) << " ms, p99 "
-              << lat.control_ms.percentile(99) << " ms over " << lat.control_ms.size() << " detections ("
+              << "  image exposure -> CONTROL latency p50 " << latency.percentile(50) << " ms, p99 "
+              << latency.percentile(99) << " ms over " << latency.size() << " detections ("
               << lat.unfused_detections << " never fused, " << lat.unanswered_detections
               << " after the last fresh CONTROL)\n";
     if (have_stalls) {
       std::cout << "  machine stalls (CPU unavailable >= " << pcvpc::runner::kLatencyStallMs << " ms): " << stall_count.count
-                << ", worst " << stall_count.worst_ms << " ms; " << lat.stall_frames << " frames overlapped one; p99 of the others "
-                << lat.control_no_stall_ms.percentile(99) << " ms\n";
+                << ", worst " << stall_count.worst_ms << " ms; " << lat.stallFrames() << " frames overlapped one; p99 of the others "
+                << latency_clear.percentile(99) << " ms\n";
     }
     std::cout << "  per-process CPU (pcvpc_procman):\n" << processTable(processes)
               << "  wrote " << out << "/summary.json and " << plots << " plots\n";

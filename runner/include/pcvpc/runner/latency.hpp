@@ -33,21 +33,21 @@ struct LatencyAnalysis {
   std::int64_t detections = 0;             ///< TAG messages with a detection
   std::int64_t unfused_detections = 0;     ///< of those, never in an estimate (not timed)
   std::int64_t unanswered_detections = 0;  ///< fused, but the log ends before a fresh CONTROL
-  // Per matched frame, from exposure [ms]:
-  tools::Samples camera_ms;     ///< CAMERA at the logger
-  tools::Samples tag_ready_ms;  ///< TAG ready in perception (tag_detection_t.processed_utime)
-  tools::Samples tag_ms;        ///< TAG at the logger
-  tools::Samples estimate_ms;   ///< fused STATE_ESTIMATE at the logger
-  tools::Samples control_ms;    ///< CONTROL at the logger: the latency
-  tools::Samples control_no_stall_ms;  ///< the latency of frames not marked by a stall
-  std::int64_t stall_frames = 0;       ///< frames marked by a machine stall
+  /// One timed detection; stage times from its exposure [ms].
   struct Frame {
     std::int64_t exposure_utime = 0;
-    double camera_ms = 0.0;  ///< NaN when the log has no CAMERA of this exposure
-    double tag_ready_ms = 0.0, tag_ms = 0.0, estimate_ms = 0.0, control_ms = 0.0;
-    bool stall = false;  ///< overlapped a machine stall
+    double camera_ms = 0.0;     ///< CAMERA at the logger; NaN when the log lacks that frame
+    double tag_ready_ms = 0.0;  ///< TAG ready in perception (tag_detection_t.processed_utime)
+    double tag_ms = 0.0;        ///< TAG at the logger
+    double estimate_ms = 0.0;   ///< fused STATE_ESTIMATE at the logger
+    double control_ms = 0.0;    ///< fresh-plan CONTROL at the logger: the latency
+    bool stall = false;         ///< overlapped a machine stall
   };
   std::vector<Frame> frames;  ///< the timed detections, in order
+
+  /// One stage over the frames (NaN skipped); clear_only: the frames without a stall.
+  tools::Samples stage(double Frame::*ms, bool clear_only = false) const;
+  std::int64_t stallFrames() const;
   std::map<std::string, ChannelTiming> channels;
 };
 

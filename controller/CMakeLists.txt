@@ -14,7 +14,7 @@ target_link_libraries(pcvpc_controller PUBLIC pcvpc_model pcvpc_params pcvpc_tra
 
 add_executable(pcvpc_controller_main src/controller_main.cpp)
 set_target_properties(pcvpc_controller_main PROPERTIES OUTPUT_NAME pcvpc_controller)
-target_link_libraries(pcvpc_controller_main PRIVATE pcvpc_controller pcvpc_transport)
+target_link_libraries(pcvpc_controller_main PRIVATE pcvpc_controller pcvpc_transport pcvpc_params)
 
 # Closed-loop flight on the prediction model (header-only harness shared with the tests).
 add_library(pcvpc_controller_model_loop INTERFACE)

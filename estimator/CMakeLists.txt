@@ -9,7 +9,7 @@ target_link_libraries(pcvpc_estimator PUBLIC pcvpc_model pcvpc_params pcvpc_tran
 
 add_executable(pcvpc_estimator_main src/estimator_main.cpp)
 set_target_properties(pcvpc_estimator_main PROPERTIES OUTPUT_NAME pcvpc_estimator)
-target_link_libraries(pcvpc_estimator_main PRIVATE pcvpc_estimator pcvpc_transport)
+target_link_libraries(pcvpc_estimator_main PRIVATE pcvpc_estimator pcvpc_transport pcvpc_params)
 
 pcvpc_add_bench_source(bench/estimator_bench.cpp)
 pcvpc_add_bench_libs(pcvpc_estimator)

@@ -1,0 +1,52 @@
+#pragma once
+/// @file
+/// main() of a flight-node process: flags --lcm-url, --config and --rt-priority; loads the node's
+/// params from the YAML (a bad config exits 2 naming file, key and range), builds the node, asks
+/// for SCHED_FIFO before LCM starts its receive thread, and runs the node over LCM. A bad flag
+/// also exits 2.
+/// Header-only; the executable links pcvpc_params and pcvpc_transport.
+///
+///     int main(int argc, char** argv) {
+///       return pcvpc::transport::nodeMain<EstimatorParams>(argc, argv, "estimator", "PCVPC
+///       estimator: ...",
+///           [](const EstimatorParams& p) { return std::make_unique<EstimatorNode>(p); });
+///     }
+
+#include <CLI/CLI.hpp>
+
+#include <memory>
+#include <string>
+
+#include "pcvpc/params/params.hpp"
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/lcm_binding.hpp"
+#include "pcvpc/transport/node.hpp"
+
+namespace pcvpc::transport {
+
+template <typename Params, typename MakeNode>
+int nodeMain(int argc, char** argv, const std::string& name, const std::string& description,
+             MakeNode make_node) {
+  CLI::App app{description};
+  std::string lcm_url;
+  std::string config;
+  int rt_priority = 0;
+  app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or udpm ttl=0)");
+  app.add_option("--config", config, name + " params YAML (built-in defaults without it)");
+  app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority 1..99 (0: normal scheduling)")
+      ->check(CLI::Range(0, 99));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints help or the error
+    return code == 0 ? 0 : 2;      // a bad flag is a bad config: exit 2
+  }
+  return params::runOrExit2([&]() -> int {
+    const auto params = params::loadParams<Params>(config);
+    const std::unique_ptr<Node> node = make_node(params);
+    setRealtimePriority(rt_priority, name);
+    return runNodeOverLcm(*node, resolveLcmUrl(lcm_url));
+  });
+}
+
+}  // namespace pcvpc::transport

@@ -126,8 +126,7 @@ control_cmd_t ControllerNode::commandAt(std::int64_t now_utime) const {
     const Vec3 v_w = Eigen::Map<const Vec3>(last_.v_w);
     const model::Quat q_wb = model::fromWxyz(last_.q_wb);
     if (age_s > params_.stale_timeout_s) {
-      u = age_s <= params_.failsafe.max_estimate_age_s ? failsafe_.command(v_w, q_wb)
-                                                       : failsafe_.hover();
+      u = failsafe_.forAge(age_s, v_w, q_wb);
     } else if (!last_.feature_valid || !plan.valid) {
       u = failsafe_.command(v_w, q_wb);
     } else {
@@ -146,17 +145,13 @@ control_cmd_t ControllerNode::commandAt(std::int64_t now_utime) const {
       }
     }
   }
-  if (!u.allFinite()) {
-    u = failsafe_.hover();
-    mode = control_cmd_t::MODE_FAILSAFE;
-  }
-  cmd.thrust = u[0];
-  for (int i = 0; i < 3; ++i) cmd.omega_b[i] = u[1 + i];
-  cmd.mode = mode;
+  failsafe_.fill(u, mode, &cmd);
   return cmd;
 }
 
-void ControllerNode::tick(std::int64_t now_utime, transport::Publisher& out) { publishCommand(now_utime, out); }
+void ControllerNode::tick(std::int64_t now_utime, transport::Publisher& out) {
+  publishCommand(now_utime, out);
+}
 
 void ControllerNode::publishCommand(std::int64_t now_utime, transport::Publisher& out) {
   const control_cmd_t cmd = commandAt(now_utime);

@@ -35,4 +35,19 @@ model::Input FailsafeLaw::command(const Vec3& v_w, const model::Quat& q_wb_in) c
   return u;
 }
 
+model::Input FailsafeLaw::forAge(double age_s, const Vec3& v_w, const model::Quat& q_wb) const {
+  return age_s <= params_.max_estimate_age_s ? command(v_w, q_wb) : hover();
+}
+
+void FailsafeLaw::fill(const model::Input& u_in, std::int8_t mode, control_cmd_t* cmd) const {
+  model::Input u = u_in;
+  if (!u.allFinite()) {
+    u = hover();
+    mode = control_cmd_t::MODE_FAILSAFE;
+  }
+  cmd->thrust = u[0];
+  for (int i = 0; i < 3; ++i) cmd->omega_b[i] = u[1 + i];
+  cmd->mode = mode;
+}
+
 }  // namespace pcvpc::controller

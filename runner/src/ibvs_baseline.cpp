@@ -1,5 +1,5 @@
-#include "pcvpc/runner/report.hpp"
 #include "pcvpc/runner/ibvs_baseline.hpp"
+#include "pcvpc/runner/report.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -178,8 +178,7 @@ control_cmd_t IbvsControllerNode::commandAt(std::int64_t now_utime) {
     const Quat q_wb = model::fromWxyz(last_.q_wb).normalized();
     mode = control_cmd_t::MODE_FAILSAFE;
     if (age_s > cp_.stale_timeout_s) {
-      u = age_s <= cp_.failsafe.max_estimate_age_s ? failsafe_.command(v_w, q_wb)
-                                                   : failsafe_.hover();
+      u = failsafe_.forAge(age_s, v_w, q_wb);
     } else if (!last_.feature_valid) {
       u = failsafe_.command(v_w, q_wb);
     } else {
@@ -195,13 +194,7 @@ control_cmd_t IbvsControllerNode::commandAt(std::int64_t now_utime) {
       ref_pending_ = transport::allFinite(ref_msg_);
     }
   }
-  if (!u.allFinite()) {
-    u = failsafe_.hover();
-    mode = control_cmd_t::MODE_FAILSAFE;
-  }
-  cmd.thrust = u[0];
-  for (int i = 0; i < 3; ++i) cmd.omega_b[i] = u[1 + i];
-  cmd.mode = mode;
+  failsafe_.fill(u, mode, &cmd);
   return cmd;
 }
 

@@ -6,6 +6,7 @@
 
 #include "model_loop.hpp"
 #include "pcvpc/controller/controller_node.hpp"
+#include "pcvpc/controller/failsafe.hpp"
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/publisher.hpp"
@@ -203,6 +204,30 @@ TEST(ControllerNode, FailsafeLevelsATiltedMovingVehicle) {
   const model::Quat qn = model::fromWxyz(Vec4(xn.segment<4>(model::kIdxQwb)));
   EXPECT_LT(std::abs(model::eulerZyxOf(qn).x()), 0.3);
   EXPECT_LT((qn * Vec3::UnitZ()).x(), (q * Vec3::UnitZ()).x());
+}
+
+TEST(FailsafeLaw, NonFiniteInputBecomesLevelHoverAndOldEstimatesGetHover) {
+  const ControllerParams p;
+  const FailsafeLaw law(p.failsafe, p.ocp);
+  control_cmd_t cmd{};
+  model::Input u;
+  u << 12.0, 0.5, -0.25, 0.125;
+  law.fill(u, control_cmd_t::MODE_MPC, &cmd);
+  EXPECT_EQ(cmd.thrust, 12.0);
+  EXPECT_EQ(cmd.omega_b[2], 0.125);
+  EXPECT_EQ(int{cmd.mode}, int{control_cmd_t::MODE_MPC});
+  u[2] = std::numeric_limits<double>::quiet_NaN();
+  law.fill(u, control_cmd_t::MODE_MPC, &cmd);
+  EXPECT_NEAR(cmd.thrust, model::kGravity, 1e-12);
+  EXPECT_EQ(cmd.omega_b[0], 0.0);
+  EXPECT_EQ(cmd.omega_b[1], 0.0);
+  EXPECT_EQ(int{cmd.mode}, int{control_cmd_t::MODE_FAILSAFE});
+  // Moving and tilted: the levelling law while the estimate is young enough, hover after.
+  const Vec3 v_w(1.0, 0.0, 0.0);
+  const model::Quat q = model::fromEulerZyx(0.3, 0.0, 0.5);
+  EXPECT_EQ(law.forAge(p.failsafe.max_estimate_age_s, v_w, q), law.command(v_w, q));
+  EXPECT_EQ(law.forAge(p.failsafe.max_estimate_age_s + 1e-3, v_w, q), law.hover());
+  EXPECT_NE(law.command(v_w, q), law.hover());
 }
 
 TEST(ControllerNode, RejectsNanOutOfOrderAndGarbage) {

@@ -4,6 +4,7 @@
 /// vehicle and hold zero velocity with a P law on the estimated velocity and attitude. There is no
 /// position, so the vehicle drifts slowly; that is the best possible without the feature.
 
+#include "pcvpc/control_cmd_t.hpp"
 #include "pcvpc/controller/params.hpp"
 #include "pcvpc/model/pcvpc_model.hpp"
 
@@ -21,6 +22,11 @@ class FailsafeLaw {
   model::Input command(const Vec3& v_w, const model::Quat& q_wb) const;
   /// Level hover thrust with zero rates (no usable estimate at all).
   model::Input hover() const;
+  /// The failsafe for an estimate age_s old: command() while it is at most max_estimate_age_s
+  /// old, hover() beyond.
+  model::Input forAge(double age_s, const Vec3& v_w, const model::Quat& q_wb) const;
+  /// Writes u and mode into cmd; a non-finite u becomes hover() in MODE_FAILSAFE.
+  void fill(const model::Input& u, std::int8_t mode, control_cmd_t* cmd) const;
 
  private:
   FailsafeParams params_;

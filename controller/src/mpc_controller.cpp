@@ -106,21 +106,7 @@ const Plan& MpcController::solve(const SolveRequest& req) {
   }
   u_ = u_warm_;
 
-  SolveResult res = solver_->solve(problem_, u_, warm);
-  if (res.usable() && u_.allFinite() &&
-      !(problem_.maxFovViolation(u_.data()) <= params_.solver.fov_tolerance)) {
-    // SLSQP can stop on the objective tolerance with the FOV constraint still violated by a
-    // little (seen near the image edge right after a start); one more warm run from that iterate
-    // restores feasibility. Kept only when it is usable.
-    u_retry_ = u_;
-    const SolveResult again = solver_->solve(problem_, u_retry_, true);
-    if (again.usable() && u_retry_.allFinite()) {
-      u_ = u_retry_;
-      const int evaluations = res.evaluations + again.evaluations;
-      res = again;
-      res.evaluations = evaluations;
-    }
-  }
+  const SolveResult res = solver_->solve(problem_, u_, warm);
   int status = res.status;
   bool use_iterate = res.usable() && u_.allFinite();
   if (!use_iterate) status = mpc_plan_t::STATUS_FAILED_SHIFTED;

@@ -275,6 +275,25 @@ void NloptOcpSolver::installConstraint() {
 }
 
 SolveResult NloptOcpSolver::solve(OcpProblem& problem, Eigen::VectorXd& U, bool warm_started) {
+  SolveResult res = solveOnce(problem, U, warm_started);
+  if (res.usable() && U.allFinite() &&
+      !(problem.maxFovViolation(U.data()) <= params_.fov_tolerance)) {
+    // SLSQP can stop on the objective tolerance with the FOV constraint still violated by a
+    // little (seen near the image edge right after a start); one more warm run from that iterate
+    // restores feasibility. Kept only when it is usable.
+    u_retry_ = U;
+    const SolveResult again = solveOnce(problem, u_retry_, true);
+    if (again.usable() && u_retry_.allFinite()) {
+      U = u_retry_;
+      const int evaluations = res.evaluations + again.evaluations;
+      res = again;
+      res.evaluations = evaluations;
+    }
+  }
+  return res;
+}
+
+SolveResult NloptOcpSolver::solveOnce(OcpProblem& problem, Eigen::VectorXd& U, bool warm_started) {
   SolveResult res;
   if (problem.numVariables() != nv_ || problem.numFovConstraints() != nfov_ || U.size() != nv_) {
     res.status = mpc_plan_t::STATUS_FAILED_SHIFTED;

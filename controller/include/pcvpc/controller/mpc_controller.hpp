@@ -94,7 +94,7 @@ class MpcController {
   bool has_previous_ = false;
   bool always_cold_ = false;
   std::int64_t failures_ = 0;
-  Eigen::VectorXd u_warm_, u_, u_retry_;
+  Eigen::VectorXd u_warm_, u_;
 };
 
 }  // namespace pcvpc::controller

@@ -52,6 +52,9 @@ class OcpSolver {
 /// SolverParams::screen_*) when the start is warm (a shifted previous optimum). After a run every
 /// FOV row at every node and every bound is checked; violated rows are added and the run repeated
 /// from the warm start; the last allowed run hands every row. Cold starts hand every row.
+///
+/// Feasibility re-run: when a usable result still violates a FOV row by more than fov_tolerance
+/// (SLSQP stopping on its objective tolerance), the whole solve runs once more, warm, from it.
 class NloptOcpSolver : public OcpSolver {
  public:
   enum class Algorithm { kSlsqp, kCcsaq, kMma, kAuglagSlsqp, kAuglagLbfgs };
@@ -72,6 +75,8 @@ class NloptOcpSolver : public OcpSolver {
   int lastRounds() const { return last_rounds_; }
 
  private:
+  /// One solve: screened rows, repeated with the rows it missed (screen_max_rounds).
+  SolveResult solveOnce(OcpProblem& problem, Eigen::VectorXd& U, bool warm_started);
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
   static double objectiveThunk(unsigned n, const double* z, double* grad, void* data);
@@ -102,6 +107,7 @@ class NloptOcpSolver : public OcpSolver {
   std::vector<char> fov_in_, upper_in_, lower_in_;
   int last_rows_ = 0;
   int last_rounds_ = 0;
+  Eigen::VectorXd u_retry_;  ///< the feasibility re-run's iterate
 };
 
 /// Builds the solver selected by params.algorithm for the problem dimensions.

@@ -75,14 +75,7 @@ int waitExit(pid_t pid, double timeout_s = 20.0) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-std::string pmdQuote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
+using testing::pmdQuote;
 
 TEST(ProcmanLauncher, ExitsWithZeroWhenItsScriptCompletesAndStopsWhatIsLeft) {
   TempDir d;

@@ -20,17 +20,10 @@ using testing::readPid;
 using testing::TempDir;
 using testing::writeFile;
 
-std::string pmdString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
+using testing::pmdQuote;
 
 std::string cmd(const std::string& name, const std::string& exec, const std::string& extra = "") {
-  return "cmd " + pmdString(name) + " { exec = " + pmdString(exec) + "; " + extra + " }\n";
+  return "cmd " + pmdQuote(name) + " { exec = " + pmdQuote(exec) + "; " + extra + " }\n";
 }
 
 struct Fixture {

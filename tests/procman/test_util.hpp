@@ -34,6 +34,17 @@ class TempDir {
   std::string path_;
 };
 
+/// A .pmd string literal (quotes and backslashes escaped), written out independently of the
+/// parser's own formatting.
+inline std::string pmdQuote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
 inline void writeFile(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
 }

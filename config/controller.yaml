@@ -6,6 +6,8 @@ max_solve_rate_hz: 50.0       # solves at most this often, on STATE_ESTIMATE [Hz
 playback_rate_hz: 20.0        # CONTROL playback of the queued plan [Hz]
 publish_on_solve: true       # publish a fresh plan's first input at once (plan starts at the solve)
 solve_on_new_image: true     # solve on an estimate with a newer fused image despite the rate limit
+predict_solve_time: true     # real time: start the plan after the solve (previous solve's duration)
+max_predicted_solve_s: 0.1    # cap on that prediction [s]
 stale_timeout_s: 0.2          # estimate older than this (judged against now) -> failsafe [s]
 
 ocp:

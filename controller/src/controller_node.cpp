@@ -96,7 +96,8 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   req.start_utime = est.utime;
   if (params_.publish_on_solve) {
     // The plan starts now: its first input is published as soon as it is solved.
-    req.start_utime = std::max(now_utime, est.utime);
+    req.start_utime = std::max(now_utime, est.utime) +
+                      (params_.predict_solve_time ? predicted_solve_us_ : 0);
     req.u_held = has_ticked_ ? last_command_ : failsafe_.hover();
   } else if (params_.compensate_playback_delay) {
     const std::int64_t next_tick = has_ticked_ ? last_tick_utime_ + tickPeriodUs() : now_utime;
@@ -105,6 +106,8 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   }
   req.mission_time_s = missionTime(req.start_utime);
   const Plan& plan = mpc_.solve(req);
+  predicted_solve_us_ = static_cast<std::int64_t>(
+      std::llround(1e3 * std::clamp(plan.solve_ms, 0.0, 1e3 * params_.max_predicted_solve_s)));
   toPlanMessage(plan, now_utime, mpc_.failures(), &plan_msg_);
   if (transport::allFinite(plan_msg_)) out.publish(transport::kMpcPlan, plan_msg_);
   toReferenceMessage(mpc_.reference(), plan.start_utime, plan.dt_s, req.mission_time_s, &ref_msg_);

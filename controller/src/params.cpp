@@ -95,6 +95,8 @@ void ControllerParams::load(params::ParamReader& r) {
   r.read("compensate_playback_delay", compensate_playback_delay);
   r.read("publish_on_solve", publish_on_solve);
   r.read("solve_on_new_image", solve_on_new_image);
+  r.read("predict_solve_time", predict_solve_time);
+  r.read("max_predicted_solve_s", max_predicted_solve_s, 0.0, 1.0);
 }
 
 }  // namespace pcvpc::controller

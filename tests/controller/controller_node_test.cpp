@@ -284,7 +284,11 @@ TEST(ControllerNode, RateLimitsSolvesAndStartsMissionClockAtFirstValidFeature) {
   EXPECT_EQ(node.solves(), 3);  // at 10, 50, 90 ms
   const auto refs = decodeAll<reference_t>(pub, transport::kReference);
   ASSERT_EQ(refs.size(), 3u);
-  EXPECT_NEAR(refs[2].mission_time_s, 0.08, 1e-12);
+  // The third plan starts where the solve received at 90 ms is predicted to end (the previous
+  // solve's duration later); its reference is on the mission clock there.
+  EXPECT_GE(refs[2].utime, kT0 + 90000);
+  EXPECT_NEAR(refs[2].mission_time_s, 1e-6 * static_cast<double>(refs[2].utime - (kT0 + 10000)),
+              1e-12);
 }
 
 TEST(ControllerNode, TrajectoryReferenceFollowsMissionClock) {
@@ -297,11 +301,15 @@ TEST(ControllerNode, TrajectoryReferenceFollowsMissionClock) {
   const auto refs = decodeAll<reference_t>(pub, transport::kReference);
   ASSERT_EQ(refs.size(), 2u);
   const model::Trajectory& traj = *node.mpc().referenceGenerator().trajectory();
-  // Node k of the second reference is the trajectory at 0.5 s + k dt seen by the virtual camera.
+  // Node k of the second reference is the trajectory at its start (0.5 s plus the predicted solve
+  // time) + k dt seen by the virtual camera.
+  const double t1 = refs[1].mission_time_s;
+  EXPECT_NEAR(t1, 0.5 + 1e-6 * static_cast<double>(refs[1].utime - (kT0 + 500000)), 1e-12);
+  EXPECT_GE(t1, 0.5);
   for (int k : {0, 7, 20}) {
     Vec2 s;
     double d;
-    ReferenceGenerator::virtualCameraFeature(traj.sample(0.5 + 0.05 * k).p_w,
+    ReferenceGenerator::virtualCameraFeature(traj.sample(t1 + 0.05 * k).p_w,
                                              p.mission.landmark_p_w, p.camera_mount, &s, &d);
     EXPECT_NEAR(refs[1].s_star[static_cast<std::size_t>(k)][0], s.x(), 1e-12);
     EXPECT_NEAR(refs[1].d_star[static_cast<std::size_t>(k)], d, 1e-12);
@@ -377,6 +385,44 @@ TEST(ControllerNode, LowLatencyModeSolvesOnANewImageAndPublishesTheFirstInputAtO
   EXPECT_EQ(node.counters().dropped_order, 0);
   cmds = decodeAll<control_cmd_t>(pub, transport::kControl);
   EXPECT_EQ(cmds.size(), 2u);
+}
+
+TEST(ControllerNode, PlanStartsWhereThePreviousSolveTimeSaysThisSolveWillEnd) {
+  // Real-time scheme: the plan is published when the solve ends, so it starts there — the
+  // estimate is propagated over the previous solve's measured duration (none before the first).
+  ControllerParams p;
+  p.publish_on_solve = true;
+  p.predict_solve_time = true;
+  ControllerNode node(p);
+  transport::RecordingPublisher pub;
+  auto est = hoverEstimate(kT0);
+  est.image_utime = kT0 - 5000;
+  send(node, est, kT0 + 1000, pub);
+  const double first_solve_ms = node.mpc().plan().solve_ms;
+  ASSERT_GT(first_solve_ms, 0.0);
+  auto next = hoverEstimate(kT0 + 30000);
+  next.image_utime = kT0 + 25000;
+  send(node, next, kT0 + 31000, pub);
+  auto plans = decodeAll<mpc_plan_t>(pub, transport::kMpcPlan);
+  ASSERT_EQ(plans.size(), 2u);
+  EXPECT_EQ(plans[0].start_utime, kT0 + 1000);
+  EXPECT_EQ(plans[1].start_utime, kT0 + 31000 + std::llround(1e3 * first_solve_ms));
+  EXPECT_EQ(plans[1].estimate_utime, kT0 + 30000);
+
+  // The prediction is capped (here at zero), and off it is the receive time.
+  for (const bool on : {true, false}) {
+    ControllerParams q = p;
+    q.predict_solve_time = on;
+    q.max_predicted_solve_s = 0.0;
+    if (!on) q.max_predicted_solve_s = 1.0;
+    ControllerNode capped(q);
+    transport::RecordingPublisher out;
+    send(capped, est, kT0 + 1000, out);
+    send(capped, next, kT0 + 31000, out);
+    plans = decodeAll<mpc_plan_t>(out, transport::kMpcPlan);
+    ASSERT_EQ(plans.size(), 2u);
+    EXPECT_EQ(plans[1].start_utime, kT0 + 31000) << (on ? "capped at 0" : "off");
+  }
 }
 
 }  // namespace

@@ -112,7 +112,11 @@ int main(int argc, char** argv) {
     }
     std::unique_ptr<transport::Node> node;
     if (node_name == "controller") {
-      node = std::make_unique<controller::ControllerNode>(params::loadParams<controller::ControllerParams>(config));
+      auto cp = params::loadParams<controller::ControllerParams>(config);
+      // Inputs are handed over after --input-latency-us, the lockstep runner's model of the solve
+      // time; predicting the measured wall-clock solve time as well would make replays differ.
+      cp.predict_solve_time = false;
+      node = std::make_unique<controller::ControllerNode>(cp);
     } else if (node_name == "estimator") {
       node = std::make_unique<estimator::EstimatorNode>(params::loadParams<estimator::EstimatorParams>(config));
     } else {

@@ -85,6 +85,7 @@ class ControllerNode : public transport::Node {
   bool has_solved_ = false;
   std::int64_t last_solved_image_utime_ = 0;  // image of the estimate the last solve used
   std::int64_t last_solve_utime_ = 0;
+  std::int64_t predicted_solve_us_ = 0;  // the previous solve's duration, capped
   std::int64_t solves_ = 0;
   mpc_plan_t plan_msg_;
   reference_t ref_msg_;

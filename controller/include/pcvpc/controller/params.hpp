@@ -165,6 +165,14 @@ struct ControllerParams {
   /// Solve on an estimate that carries a newer fused image even within the max_solve_rate_hz
   /// period.
   bool solve_on_new_image = true;
+  /// With publish_on_solve: start the plan where the solve will end, not where it begins — the
+  /// estimate is propagated (command held) over the previous solve's measured duration, capped at
+  /// max_predicted_solve_s. Without it a slow solve's plan is played from its second or third
+  /// interval, the vehicle meanwhile flies the old command, and the next warm start is off (seen
+  /// as 30–66 ms solves at the start of a gate reach). Real-time runs only: the lockstep runner
+  /// and log replay model compute time as input delay and turn it off (wall-clock dependent).
+  bool predict_solve_time = true;
+  double max_predicted_solve_s = 0.1;  ///< cap on that prediction [s]
 
   void load(params::ParamReader& r);
 };

@@ -44,6 +44,7 @@ solver:
   screen_fov_margin: 0.2      # FOV rows within this of activity are handed to NLopt
   screen_bound_fraction: 0.25 # bound rows within this fraction of the range are handed to NLopt
   screen_max_rounds: 3
+  move_blocks: [1, 1, 1, 1, 2, 2, 2, 2, 4, 4]  # input-change blocks [intervals], sum = horizon; [] = none
   inner_maxeval: 30           # AUGLAG inner solves
   ccsa_dual_maxeval: 200      # CCSAQ/MMA dual iterations
   ccsa_inner_maxeval: 10      # CCSAQ/MMA inner iterations

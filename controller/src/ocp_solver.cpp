@@ -57,7 +57,23 @@ NloptOcpSolver::NloptOcpSolver(Algorithm algorithm, const SolverParams& params, 
       precondition_(params.preconditioner == "gauss_newton"),
       nv_(num_variables),
       nfov_(num_fov_constraints) {
-  const unsigned n = static_cast<unsigned>(nv_);
+  const int horizon = nv_ / kNu;
+  block_start_.push_back(0);
+  if (params_.move_blocks.empty()) {
+    for (int k = 1; k <= horizon; ++k) block_start_.push_back(k);
+  } else {
+    for (int len : params_.move_blocks) {
+      if (len < 1) throw std::invalid_argument("move_blocks: block lengths must be positive");
+      block_start_.push_back(block_start_.back() + len);
+    }
+    if (block_start_.back() != horizon) {
+      throw std::invalid_argument("move_blocks: block lengths sum to " +
+                                  std::to_string(block_start_.back()) + ", the horizon is " +
+                                  std::to_string(horizon));
+    }
+  }
+  nz_ = kNu * (static_cast<int>(block_start_.size()) - 1);
+  const unsigned n = static_cast<unsigned>(nz_);
   switch (algorithm_) {
     case Algorithm::kSlsqp:
       opt_ = std::make_unique<nlopt::opt>(nlopt::LD_SLSQP, n);
@@ -88,20 +104,23 @@ NloptOcpSolver::NloptOcpSolver(Algorithm algorithm, const SolverParams& params, 
 
   u_ws_.setZero(nv_);
   u_.setZero(nv_);
+  delta_.setZero(nz_);
   grad_u_.setZero(nv_);
   lo_.setZero(nv_);
   hi_.setZero(nv_);
   g_all_.setZero(nfov_);
   hessian_.setZero(nv_, nv_);
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(nv_);
-  llt_.compute(Eigen::MatrixXd::Identity(nv_, nv_));
+  hessian_b_.setZero(nv_, nz_);
+  hessian_z_.setZero(nz_, nz_);
+  llt_ = Eigen::LLT<Eigen::MatrixXd>(nz_);
+  llt_.compute(Eigen::MatrixXd::Identity(nz_, nz_));
   jac_u_.setZero(nfov_, nv_);
-  jac_sel_t_.setZero(nv_, nfov_);
-  bound_rows_.setZero(2 * nv_, nv_);
+  jac_sel_t_.setZero(nz_, nfov_);
+  bound_rows_.setZero(2 * nz_, nz_);
   z_.assign(n, 0.0);
   zlo_.assign(n, -HUGE_VAL);
   zhi_.assign(n, HUGE_VAL);
-  const auto total = static_cast<std::size_t>(nfov_ + 2 * nv_);
+  const auto total = static_cast<std::size_t>(nfov_ + 2 * nz_);
   tol_.reserve(total);
   fov_sel_.reserve(static_cast<std::size_t>(nfov_));
   upper_sel_.reserve(n);
@@ -129,15 +148,38 @@ std::string NloptOcpSolver::name() const {
   return "?";
 }
 
+int NloptOcpSolver::numBlocks() const { return static_cast<int>(block_start_.size()) - 1; }
+
 void NloptOcpSolver::toInputs(const double* z) {
-  const Eigen::Map<const Eigen::VectorXd> zm(z, nv_);
-  if (precondition_) {
-    u_ = zm;
-    llt_.matrixU().solveInPlace(u_);  // L⁻ᵀ z
-    u_ += u_ws_;
-  } else {
-    u_ = u_ws_ + zm;
+  const Eigen::Map<const Eigen::VectorXd> zm(z, nz_);
+  delta_ = zm;
+  if (precondition_) llt_.matrixU().solveInPlace(delta_);  // L⁻ᵀ z
+  for (int b = 0; b < numBlocks(); ++b) {
+    for (int k = block_start_[b]; k < block_start_[b + 1]; ++k) {
+      u_.segment<kNu>(kNu * k) = u_ws_.segment<kNu>(kNu * k) + delta_.segment<kNu>(kNu * b);
+    }
   }
+}
+
+void NloptOcpSolver::sumOverBlocks(const double* per_interval, double* per_block) const {
+  for (int b = 0; b < numBlocks(); ++b) {
+    Eigen::Map<Eigen::Matrix<double, kNu, 1>> out(per_block + kNu * b);
+    out.setZero();
+    for (int k = block_start_[b]; k < block_start_[b + 1]; ++k) {
+      out += Eigen::Map<const Eigen::Matrix<double, kNu, 1>>(per_interval + kNu * k);
+    }
+  }
+}
+
+double NloptOcpSolver::boundExcess(int jz, bool upper, const Eigen::VectorXd& u) const {
+  const int b = jz / kNu;
+  const int i = jz % kNu;
+  double excess = -HUGE_VAL;
+  for (int k = block_start_[b]; k < block_start_[b + 1]; ++k) {
+    const int j = kNu * k + i;
+    excess = std::max(excess, upper ? u[j] - hi_[j] : lo_[j] - u[j]);
+  }
+  return excess;
 }
 
 double NloptOcpSolver::objectiveThunk(unsigned n, const double* z, double* grad, void* data) {
@@ -150,8 +192,8 @@ double NloptOcpSolver::objectiveThunk(unsigned n, const double* z, double* grad,
   }
   if (grad) {
     Eigen::Map<Eigen::VectorXd> g(grad, n);
-    g = self->grad_u_;
-    if (self->precondition_) self->llt_.matrixL().solveInPlace(g);  // Tᵀ ∇_U J = L⁻¹ ∇_U J
+    self->sumOverBlocks(self->grad_u_.data(), grad);               // Bᵀ ∇_U J
+    if (self->precondition_) self->llt_.matrixL().solveInPlace(g);  // Tᵀ Bᵀ ∇_U J = L⁻¹ Bᵀ ∇_U J
   }
   return J;
 }
@@ -165,17 +207,19 @@ void NloptOcpSolver::constraintThunk(unsigned m, double* c, unsigned n, const do
                                  grad && mf > 0 ? self->jac_u_.data() : nullptr, self->last_node_);
   int row = 0;
   for (int i : self->fov_sel_) c[row++] = self->g_all_[i];
-  for (int j : self->upper_sel_) c[row++] = self->u_[j] - self->hi_[j];
-  for (int j : self->lower_sel_) c[row++] = self->lo_[j] - self->u_[j];
+  for (int j : self->upper_sel_) c[row++] = self->boundExcess(j, true, self->u_);
+  for (int j : self->lower_sel_) c[row++] = self->boundExcess(j, false, self->u_);
   bool finite = Eigen::Map<Eigen::VectorXd>(c, m).allFinite();
   if (grad) {
     Eigen::Map<RowMajorMatrix> G(grad, m, n);
     if (mf > 0) {
       auto sel = self->jac_sel_t_.leftCols(mf);
       for (int i = 0; i < mf; ++i) {
-        sel.col(i) = self->jac_u_.row(self->fov_sel_[static_cast<std::size_t>(i)]).transpose();
+        self->sumOverBlocks(
+            self->jac_u_.row(self->fov_sel_[static_cast<std::size_t>(i)]).data(),
+            sel.col(i).data());  // Bᵀ Jᵀ
       }
-      // Rows of J T = J L⁻ᵀ, i.e. (L⁻¹ Jᵀ)ᵀ.
+      // Rows of J B T = J B L⁻ᵀ, i.e. (L⁻¹ Bᵀ Jᵀ)ᵀ.
       if (self->precondition_) self->llt_.matrixL().solveInPlace(sel);
       G.topRows(mf) = sel.transpose();
     }
@@ -208,13 +252,16 @@ void NloptOcpSolver::selectRows(bool screen) {
   }
   if (!precondition_) return;  // native box bounds
   const double frac = screen ? params_.screen_bound_fraction : -1.0;
-  for (int j = 0; j < nv_; ++j) {
-    const double band = frac * (hi_[j] - lo_[j]);
-    if (frac < 0.0 || u_ws_[j] > hi_[j] - band) {
+  for (int j = 0; j < nz_; ++j) {
+    // A block's row is handed when one of its intervals is near the bound. The input range is the
+    // same at every interval.
+    const int j0 = kNu * block_start_[j / kNu] + j % kNu;
+    const double band = frac * (hi_[j0] - lo_[j0]);
+    if (frac < 0.0 || boundExcess(j, true, u_ws_) > -band) {
       upper_sel_.push_back(j);
       upper_in_[static_cast<std::size_t>(j)] = 1;
     }
-    if (frac < 0.0 || u_ws_[j] < lo_[j] + band) {
+    if (frac < 0.0 || boundExcess(j, false, u_ws_) > -band) {
       lower_sel_.push_back(j);
       lower_in_[static_cast<std::size_t>(j)] = 1;
     }
@@ -236,14 +283,14 @@ bool NloptOcpSolver::addViolatedRows() {
   }
   std::sort(fov_sel_.begin(), fov_sel_.end());
   if (!precondition_) return added;
-  for (int j = 0; j < nv_; ++j) {
+  for (int j = 0; j < nz_; ++j) {
     const auto js = static_cast<std::size_t>(j);
-    if (!upper_in_[js] && u_[j] > hi_[j] - 1e-9) {
+    if (!upper_in_[js] && boundExcess(j, true, u_) > -1e-9) {
       upper_sel_.push_back(j);
       upper_in_[js] = 1;
       added = true;
     }
-    if (!lower_in_[js] && u_[j] < lo_[j] + 1e-9) {
+    if (!lower_in_[js] && boundExcess(j, false, u_) > -1e-9) {
       lower_sel_.push_back(j);
       lower_in_[js] = 1;
       added = true;
@@ -255,7 +302,8 @@ bool NloptOcpSolver::addViolatedRows() {
 void NloptOcpSolver::installConstraint() {
   opt_->remove_inequality_constraints();
   last_node_ = fov_sel_.empty() ? 0 : fov_sel_.back() / kFovPerNode + 1;
-  // Bound rows: ∂u_j/∂z = row j of T = L⁻ᵀ = (L⁻¹ e_j)ᵀ; constant during a solve.
+  // Bound rows of block variable j: ∂δ_j/∂z = row j of T = L⁻ᵀ = (L⁻¹ e_j)ᵀ; constant during a
+  // solve.
   int row = 0;
   for (int pass = 0; pass < 2; ++pass) {
     for (int j : pass == 0 ? upper_sel_ : lower_sel_) {
@@ -317,22 +365,33 @@ SolveResult NloptOcpSolver::solveOnce(OcpProblem& problem, Eigen::VectorXd& U, b
 
   if (precondition_) {
     problem.gaussNewtonHessian(u_ws_.data(), &hessian_);
-    const double mu = params_.levenberg * hessian_.trace() / nv_ + 1e-12;
-    hessian_.diagonal().array() += mu;
-    llt_.compute(hessian_);
-    if (llt_.info() != Eigen::Success || !hessian_.allFinite()) {
+    // Bᵀ H B: H's columns summed over each block (H B), then its rows (H is symmetric, so the
+    // rows of H B are summed as the columns of (H B)ᵀ = Bᵀ H).
+    for (int j = 0; j < nz_; ++j) {
+      const int b = j / kNu;
+      const int i = j % kNu;
+      auto col = hessian_b_.col(j);
+      col.setZero();
+      for (int k = block_start_[b]; k < block_start_[b + 1]; ++k) col += hessian_.col(kNu * k + i);
+    }
+    for (int j = 0; j < nz_; ++j) sumOverBlocks(hessian_b_.col(j).data(), hessian_z_.col(j).data());
+    const double mu = params_.levenberg * hessian_z_.trace() / nz_ + 1e-12;
+    hessian_z_.diagonal().array() += mu;
+    llt_.compute(hessian_z_);
+    if (llt_.info() != Eigen::Success || !hessian_z_.allFinite()) {
       // Jacobi fallback; identity when even the diagonal is unusable.
-      const Eigen::VectorXd diag = hessian_.diagonal();
-      hessian_.setIdentity();
-      if (diag.allFinite()) hessian_.diagonal() = diag.cwiseMax(1e-12);
-      llt_.compute(hessian_);
+      const Eigen::VectorXd diag = hessian_z_.diagonal();
+      hessian_z_.setIdentity();
+      if (diag.allFinite()) hessian_z_.diagonal() = diag.cwiseMax(1e-12);
+      llt_.compute(hessian_z_);
     }
     std::fill(zlo_.begin(), zlo_.end(), -HUGE_VAL);
     std::fill(zhi_.begin(), zhi_.end(), HUGE_VAL);
   } else {
-    for (int i = 0; i < nv_; ++i) {
-      zlo_[static_cast<std::size_t>(i)] = lo_[i] - u_ws_[i];
-      zhi_[static_cast<std::size_t>(i)] = hi_[i] - u_ws_[i];
+    // δ_j may move every interval of its block only as far as the tightest allows.
+    for (int j = 0; j < nz_; ++j) {
+      zlo_[static_cast<std::size_t>(j)] = boundExcess(j, false, u_ws_);
+      zhi_[static_cast<std::size_t>(j)] = -boundExcess(j, true, u_ws_);
     }
   }
   opt_->set_lower_bounds(zlo_);

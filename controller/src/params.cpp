@@ -46,6 +46,13 @@ void SolverParams::load(params::ParamReader& r) {
   r.read("screen_fov_margin", screen_fov_margin, -1.0, 10.0);
   r.read("screen_bound_fraction", screen_bound_fraction, -1.0, 1.0);
   r.read("screen_max_rounds", screen_max_rounds, 1, 20);
+  std::vector<double> blocks(move_blocks.begin(), move_blocks.end());
+  r.read("move_blocks", blocks, 1.0, 1000.0);
+  move_blocks.clear();
+  for (double b : blocks) {
+    if (b != std::floor(b)) r.fail("move_blocks", "block lengths must be whole intervals");
+    move_blocks.push_back(static_cast<int>(b));
+  }
   r.read("inner_maxeval", inner_maxeval, 1, 100000);
   r.read("ccsa_dual_maxeval", ccsa_dual_maxeval, 1, 100000);
   r.read("ccsa_inner_maxeval", ccsa_inner_maxeval, 0, 100000);
@@ -95,6 +102,13 @@ void ControllerParams::load(params::ParamReader& r) {
   r.read("compensate_playback_delay", compensate_playback_delay);
   r.read("publish_on_solve", publish_on_solve);
   r.read("solve_on_new_image", solve_on_new_image);
+  int blocked = 0;
+  for (int b : solver.move_blocks) blocked += b;
+  if (!solver.move_blocks.empty() && blocked != ocp.horizon) {
+    r.fail("solver.move_blocks", "block lengths sum to " + std::to_string(blocked) +
+                                     ", must equal ocp.horizon (" + std::to_string(ocp.horizon) +
+                                     ")");
+  }
   r.read("predict_solve_time", predict_solve_time);
   r.read("max_predicted_solve_s", max_predicted_solve_s, 0.0, 1.0);
 }

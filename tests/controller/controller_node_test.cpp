@@ -332,6 +332,25 @@ TEST(ControllerParams, LoadsConfigFileAndRejectsBadValues) {
   EXPECT_EQ(circ.mission.trajectory, "circle_fixed_heading");
   EXPECT_THROW(params::loadParamsFromString<ControllerParams>("ocp: {horizon: 0}\n"),
                params::ConfigError);
+  EXPECT_EQ(p.solver.move_blocks, d.solver.move_blocks);
+  // Move blocks must cover the horizon exactly, in whole intervals; [] switches blocking off.
+  try {
+    params::loadParamsFromString<ControllerParams>("ocp: {horizon: 10}\n");
+    ADD_FAILURE() << "default blocks (20 intervals) accepted for a 10-interval horizon";
+  } catch (const params::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver.move_blocks"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ocp.horizon (10)"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(params::loadParamsFromString<ControllerParams>(
+                   "solver: {move_blocks: [1.5, 18.5]}\n"),
+               params::ConfigError);
+  EXPECT_TRUE(params::loadParamsFromString<ControllerParams>(
+                  "ocp: {horizon: 10}\nsolver: {move_blocks: []}\n")
+                  .solver.move_blocks.empty());
+  EXPECT_EQ(params::loadParamsFromString<ControllerParams>(
+                "ocp: {horizon: 10}\nsolver: {move_blocks: [2, 3, 5]}\n")
+                .solver.move_blocks,
+            (std::vector<int>{2, 3, 5}));
   EXPECT_THROW(params::loadParamsFromString<ControllerParams>("solver: {algorithm: newton}\n"),
                params::ConfigError);
   EXPECT_THROW(params::loadParamsFromString<ControllerParams>("ocp: {thrust_min_m_s2: 20}\n"),

@@ -5,6 +5,7 @@
 
 #include "pcvpc/controller/mpc_controller.hpp"
 #include "pcvpc/controller/ocp_solver.hpp"
+#include "pcvpc/controller/reference_generator.hpp"
 #include "pcvpc/model/bearing.hpp"
 #include "pcvpc/mpc_plan_t.hpp"
 #include "test_problems.hpp"
@@ -113,6 +114,100 @@ TEST(Solver, SlsqpLowersTheCostFromTheWarmStart) {
   EXPECT_LT(res.cost, 0.5 * j0);
   EXPECT_NEAR(res.cost, problem.cost(U.data(), nullptr), 1e-9 * j0);
 }
+
+TEST(Solver, BlocksOfOneIntervalAreTheUnblockedSolver) {
+  // The move-blocking map with every block one interval long must be the identity, bit for bit
+  // (the lockstep experiments with blocking off are unchanged by it).
+  std::mt19937 rng(31);
+  for (const char* pre : {"gauss_newton", "none"}) {
+    ControllerParams unblocked;
+    unblocked.solver.preconditioner = pre;
+    unblocked.solver.move_blocks.clear();
+    ControllerParams ones = unblocked;
+    ones.solver.move_blocks.assign(static_cast<std::size_t>(ones.ocp.horizon), 1);
+    OcpProblem problem(unblocked.ocp, unblocked.camera_mount);
+    auto a = makeSolver(unblocked.solver, problem);
+    auto b = makeSolver(ones.solver, problem);
+    for (int trial = 0; trial < 4; ++trial) {
+      problem.setInitialState(randomState(rng, Vec2(0.5, 0.2)));
+      testing::randomTrajectoryReference(rng, unblocked.camera_mount, &problem);
+      const Eigen::VectorXd U0 = testing::randomInputs(rng, problem.horizon(), 0.3);
+      Eigen::VectorXd Ua = U0, Ub = U0;
+      const bool warm = trial % 2 == 1;
+      const SolveResult ra = a->solve(problem, Ua, warm);
+      const SolveResult rb = b->solve(problem, Ub, warm);
+      EXPECT_EQ(ra.evaluations, rb.evaluations) << pre << " trial " << trial;
+      EXPECT_EQ(ra.status, rb.status);
+      EXPECT_TRUE((Ua.array() == Ub.array()).all()) << pre << " trial " << trial;
+    }
+  }
+}
+
+class BlockedSolve : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(BlockedSolve, ChangesTheWarmStartBlockwiseAndIsStationaryAlongEachBlock) {
+  // With no FOV row or bound active at the optimum, the blocked solution is a stationary point of
+  // the cost restricted to U_warm + B δ: central differences of the cost (not the solver's own
+  // gradient) along every block direction vanish, and the change to the warm start is constant
+  // over each block.
+  std::mt19937 rng(77);
+  ControllerParams prm;
+  prm.solver.preconditioner = GetParam();
+  prm.solver.move_blocks = {1, 2, 3, 4, 10};
+  prm.solver.maxeval = 500;
+  prm.solver.ftol_rel = 1e-12;
+  prm.solver.xtol_abs = 1e-10;
+  OcpProblem problem(prm.ocp, prm.camera_mount);
+  auto solver = makeSolver(prm.solver, problem);
+  const std::vector<int>& blocks = prm.solver.move_blocks;
+  int checked = 0;
+  for (int trial = 0; trial < 8 && checked < 3; ++trial) {
+    // A gentle gate reach: level, slow, 2.5–3.5 m from the landmark (reference 2 m), tag near the
+    // image centre; the optimum stays clear of the bounds and the image edge.
+    std::uniform_real_distribution<double> small(-0.2, 0.2), dist(2.5, 3.5);
+    problem.setInitialState(model::packState(
+        Vec3(small(rng), small(rng), small(rng)), model::fromEulerZyx(0.0, 0.0, small(rng)),
+        model::bearingQuatFromImage(Vec2(small(rng), small(rng))), dist(rng)));
+    ReferenceGenerator(prm.mission, prm.camera_mount)
+        .generate(0.0, problem.horizon(), problem.dt(), &problem.reference());
+    problem.referenceChanged();
+    const Eigen::VectorXd U0 = testing::randomInputs(rng, problem.horizon(), 0.1);
+    Eigen::VectorXd U = U0;
+    const SolveResult res = solver->solve(problem, U, true);
+    if (!res.usable() || problem.minImageMargin(U.data()) < 0.05) continue;
+    const Eigen::VectorXd lo = problem.inputLower().replicate(problem.horizon(), 1);
+    const Eigen::VectorXd hi = problem.inputUpper().replicate(problem.horizon(), 1);
+    if (((U - lo).minCoeff() < 1e-3) || ((hi - U).minCoeff() < 1e-3)) continue;  // bound active
+    ++checked;
+    Eigen::VectorXd g0(problem.numVariables());
+    problem.cost(U0.data(), g0.data());
+    int k0 = 0;
+    for (int len : blocks) {
+      for (int i = 0; i < kNu; ++i) {
+        const double change = U[kNu * k0 + i] - U0[kNu * k0 + i];
+        Eigen::VectorXd d = Eigen::VectorXd::Zero(problem.numVariables());
+        double slope0 = 0.0;
+        for (int k = k0; k < k0 + len; ++k) {
+          EXPECT_NEAR(U[kNu * k + i] - U0[kNu * k + i], change, 1e-12) << "block at " << k0;
+          d[kNu * k + i] = 1.0;
+          slope0 += g0[kNu * k + i];
+        }
+        const double h = 1e-5;
+        const Eigen::VectorXd up = U + h * d, down = U - h * d;
+        const double slope =
+            (problem.cost(up.data(), nullptr) - problem.cost(down.data(), nullptr)) / (2 * h);
+        EXPECT_LT(std::abs(slope), 1e-3 * std::abs(slope0) + 1e-6)
+            << GetParam() << " block at " << k0 << " input " << i << ": slope " << slope
+            << " (at the warm start " << slope0 << ")";
+      }
+      k0 += len;
+    }
+  }
+  EXPECT_GE(checked, 2) << "too few unconstrained optima to check";
+}
+
+INSTANTIATE_TEST_SUITE_P(Preconditioners, BlockedSolve,
+                         ::testing::Values("gauss_newton", "none"));
 
 // Test hook through the OcpSolver interface: the real NLopt solver until told to fail.
 class SwitchableSolver : public OcpSolver {

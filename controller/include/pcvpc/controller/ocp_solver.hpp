@@ -53,6 +53,10 @@ class OcpSolver {
 /// FOV row at every node and every bound is checked; violated rows are added and the run repeated
 /// from the warm start; the last allowed run hands every row. Cold starts hand every row.
 ///
+/// Move blocking (SolverParams::move_blocks): U = U_warm + B δ, δ holding one input change per
+/// block of intervals; z then parametrises δ, and a block's bound rows are the tightest of its
+/// intervals.
+///
 /// Feasibility re-run: when a usable result still violates a FOV row by more than fov_tolerance
 /// (SLSQP stopping on its objective tolerance), the whole solve runs once more, warm, from it.
 class NloptOcpSolver : public OcpSolver {
@@ -82,7 +86,13 @@ class NloptOcpSolver : public OcpSolver {
   static double objectiveThunk(unsigned n, const double* z, double* grad, void* data);
   static void constraintThunk(unsigned m, double* c, unsigned n, const double* z, double* grad,
                               void* data);
-  void toInputs(const double* z);  // u_ = u_ws_ + T z
+  int numBlocks() const;
+  void toInputs(const double* z);  // δ = T z, u_ = u_ws_ + B δ
+  // Bᵀ x: per-interval values (kNu each) summed over each block.
+  void sumOverBlocks(const double* per_interval, double* per_block) const;
+  // Largest excess over the upper (lo − u below the lower) bound of block variable jz's input in
+  // the intervals of its block.
+  double boundExcess(int jz, bool upper, const Eigen::VectorXd& u) const;
   void selectRows(bool screen);    // screening at the warm start (all rows when !screen)
   bool addViolatedRows();          // after a run; true when rows were added
   void installConstraint();        // hands the selected rows to NLopt
@@ -91,18 +101,22 @@ class NloptOcpSolver : public OcpSolver {
   SolverParams params_;
   bool precondition_;
   int nv_, nfov_;
+  int nz_;                         // decision variables: kNu per move block
+  std::vector<int> block_start_;   // first interval of each block, then the horizon
   std::unique_ptr<nlopt::opt> opt_;
   std::unique_ptr<nlopt::opt> local_;
   OcpProblem* problem_ = nullptr;  // valid during solve()
   // Workspace (sized at construction).
-  Eigen::VectorXd u_ws_, u_, grad_u_, lo_, hi_, g_all_;
-  Eigen::MatrixXd hessian_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;  // L Lᵀ = Gauss–Newton Hessian; U = U_ws + L⁻ᵀ z
+  Eigen::VectorXd u_ws_, u_, delta_, grad_u_, lo_, hi_, g_all_;
+  Eigen::MatrixXd hessian_;            // Gauss–Newton Hessian in U (4N × 4N)
+  Eigen::MatrixXd hessian_b_;          // H B
+  Eigen::MatrixXd hessian_z_;          // Bᵀ H B + Levenberg term
+  Eigen::LLT<Eigen::MatrixXd> llt_;  // L Lᵀ = Bᵀ H B; U = U_ws + B L⁻ᵀ z
   RowMajorMatrix jac_u_;
-  Eigen::MatrixXd jac_sel_t_;  // selected FOV rows, transposed (4N × rows), then L⁻¹ applied
+  Eigen::MatrixXd jac_sel_t_;  // selected FOV rows, Bᵀ Jᵀ (n_z × rows), then L⁻¹ applied
   RowMajorMatrix bound_rows_;  // rows of T = L⁻ᵀ for the selected bound rows (upper, then lower)
   std::vector<double> z_, zlo_, zhi_, tol_;
-  std::vector<int> fov_sel_, upper_sel_, lower_sel_;  // selected FOV rows / bounded inputs
+  std::vector<int> fov_sel_, upper_sel_, lower_sel_;  // selected FOV rows / bounded block vars
   int last_node_ = 0;                                 // last node with a selected FOV row
   std::vector<char> fov_in_, upper_in_, lower_in_;
   int last_rows_ = 0;

@@ -97,6 +97,12 @@ struct SolverParams {
   /// the warm start is within this fraction of the input range from the bound [-].
   double screen_bound_fraction = 0.25;
   int screen_max_rounds = 3;  ///< solver runs per solve including re-runs with added rows [-]
+  /// Move blocking of the correction to the warm start: block b holds the same input change over
+  /// move_blocks[b] consecutive intervals (lengths sum to ocp.horizon); the warm start keeps its
+  /// per-interval detail. Empty: one block per interval (no blocking). Fewer decision variables
+  /// make SLSQP's dense QP — O(rows · n²) per iteration — cheaper: the default's 40 variables
+  /// instead of 80 solve 3–5× faster with the same lockstep results (docs/results.md). [intervals]
+  std::vector<int> move_blocks{1, 1, 1, 1, 2, 2, 2, 2, 4, 4};
   int inner_maxeval = 30;     ///< AUGLAG: evaluations of each inner solve [-]
   /// CCSAQ/MMA: cap on the iterations of the internal dual problem (NLopt's default, 100000, makes
   /// a single outer iteration take seconds with 100+ constraints) [-].

@@ -198,28 +198,40 @@ int main(int argc, char** argv) {
     int n_steps = 0, matched = 0;
     tools::Samples solve_ms, diff_u0, diff_cost, margin, diff_v, diff_att, diff_bearing, diff_d, det_mismatch;
     if (node_name == "controller") {
-      // Keyed by (estimate, plan start): the estimator publishes a second estimate with the same
-      // IMU time right after fusing a detection, and the controller solves both.
-      std::map<std::pair<std::int64_t, std::int64_t>, mpc_plan_t> rec;
+      // A replayed plan is compared with the recorded plan of the same estimate whose start is
+      // nearest: the estimator publishes a second estimate with the same IMU time right after
+      // fusing a detection and the controller solves both (a lockstep log pairs them exactly by
+      // start); in a real-time log the recorded starts are the controller's wall-clock receive
+      // times plus its predicted solve time, which the replay only approximates.
+      std::multimap<std::int64_t, mpc_plan_t> rec;
       for (const auto& r : recorded[transport::kMpcPlan]) {
         if (auto m = transport::decodeChecked<mpc_plan_t>(r.data.data(), static_cast<int>(r.data.size()), &c)) {
-          rec[{m->estimate_utime, m->start_utime}] = *m;
+          rec.emplace(m->estimate_utime, *m);
         }
       }
+      tools::Samples start_diff_us;
       for (const auto& o : all_out) {
         if (o.channel != transport::kMpcPlan) continue;
         auto m = transport::decodeChecked<mpc_plan_t>(o.data.data(), static_cast<int>(o.data.size()), &c);
         if (!m) continue;
         solve_ms.add(m->solve_ms);
         margin.add(m->min_image_margin);
-        double du = NAN, dj = NAN;
-        auto it = rec.find({m->estimate_utime, m->start_utime});
-        if (it != rec.end() && !it->second.u.empty() && !m->u.empty()) {
+        double du = NAN, dj = NAN, ds = NAN;
+        const mpc_plan_t* match = nullptr;
+        for (auto [it, end] = rec.equal_range(m->estimate_utime); it != end; ++it) {
+          if (!match || std::llabs(it->second.start_utime - m->start_utime) <
+                            std::llabs(match->start_utime - m->start_utime)) {
+            match = &it->second;
+          }
+        }
+        if (match && !match->u.empty() && !m->u.empty()) {
           du = 0;
-          for (int j = 0; j < 4; ++j) du = std::max(du, std::abs(m->u[0][j] - it->second.u[0][j]));
-          dj = m->cost_total - it->second.cost_total;
+          for (int j = 0; j < 4; ++j) du = std::max(du, std::abs(m->u[0][j] - match->u[0][j]));
+          dj = m->cost_total - match->cost_total;
+          ds = static_cast<double>(m->start_utime - match->start_utime);
           diff_u0.add(du);
           diff_cost.add(std::abs(dj));
+          start_diff_us.add(std::abs(ds));
           ++matched;
         }
         steps << (n_steps ? ",\n  " : "\n  ") << "{\"estimate_utime\": " << m->estimate_utime << ", \"solve_ms\": " << runner::num(m->solve_ms, kDigits)
@@ -228,10 +240,12 @@ int main(int argc, char** argv) {
               << ", \"cost_perception\": " << runner::num(m->cost_perception, kDigits) << ", \"cost_action\": " << runner::num(m->cost_action, kDigits)
               << ", \"cost_input\": " << runner::num(m->cost_input, kDigits) << ", \"min_image_margin\": " << runner::num(m->min_image_margin, kDigits)
               << ", \"u0\": [" << runner::num(m->u[0][0], kDigits) << ", " << runner::num(m->u[0][1], kDigits) << ", " << runner::num(m->u[0][2], kDigits) << ", " << runner::num(m->u[0][3], kDigits) << "]"
-              << ", \"diff_u0_max\": " << runner::num(du, kDigits) << ", \"diff_cost\": " << runner::num(dj, kDigits) << "}";
+              << ", \"diff_u0_max\": " << runner::num(du, kDigits) << ", \"diff_cost\": " << runner::num(dj, kDigits)
+              << ", \"diff_start_us\": " << runner::num(ds, kDigits) << "}";
         ++n_steps;
       }
-      summary << "input latency " << input_latency_us << " us; solves " << n_steps << " (matched to recorded " << matched << "); solve ms p50 " << solve_ms.percentile(50)
+      summary << "input latency " << input_latency_us << " us; solves " << n_steps << " (matched to recorded " << matched
+              << " by estimate, plan starts differing by p50 " << start_diff_us.percentile(50) << " us); solve ms p50 " << solve_ms.percentile(50)
               << ", p99 " << solve_ms.percentile(99) << ", max " << solve_ms.max() << "; min FOV margin "
               << (margin.values().empty() ? NAN : *std::min_element(margin.values().begin(), margin.values().end()))
               << "; |u0 - recorded| mean " << diff_u0.mean() << ", max " << diff_u0.max() << "; |cost - recorded| mean "

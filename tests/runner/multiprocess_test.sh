@@ -4,7 +4,8 @@
 #             stall probe; a 10 s gate reach from (-2, 0, 3) succeeds; the log holds every channel
 #             at plausible rates;
 #             SIM_TRUTH travelled on a separate LCM URL that only the truth logger heard (it is not
-#             in flight.lcmlog), so the flight succeeded without any position information.
+#             in flight.lcmlog), so the flight succeeded without any position information; the
+#             controller's replay of the log pairs its plans with the recorded ones.
 #   hard_start — a 10 s real-time gate reach from Table I start 1 (-2, 6, 3), heading -30 deg,
 #             succeeds.
 #   fault   — the controller is killed mid-flight: procman respawns it, the sim fails safe in
@@ -53,6 +54,14 @@ case $MODE in
     fi
     "$BIN/bin/pcvpc_logdump" "$TMP/run/truth.lcmlog" --channel SIM_TRUTH --max 1 | grep -q SIM_TRUTH \
       || { echo "truth logger heard no SIM_TRUTH"; exit 1; }
+    # Offline replay of the real-time log pairs (nearly) every replayed plan with a recorded one
+    # of the same estimate (wall-clock plan starts cannot be matched exactly).
+    "$BIN/bin/pcvpc_replay" --log "$TMP/run/flight.lcmlog" --node controller --out "$TMP/replay" >"$TMP/replay.txt"
+    tail -1 "$TMP/replay.txt"
+    solves=$(grep -o 'solves [0-9]*' "$TMP/replay.txt" | awk '{print $2}')
+    matched=$(grep -o 'matched to recorded [0-9]*' "$TMP/replay.txt" | awk '{print $4}')
+    awk -v s="$solves" -v m="$matched" 'BEGIN { exit !(s > 100 && m >= 0.9 * s) }' \
+      || { echo "replay matched $matched of $solves plans to the recording"; exit 1; }
     # The same start on the lockstep runner: both succeed, final errors within 0.3 m of each other.
     "$BIN/bin/pcvpc_lockstep" gate_reach_3 --out "$TMP/lockstep" >/dev/null 2>&1 || true
     [[ $(json_bool success "$TMP/lockstep/summary.json") == true ]] || { echo "lockstep gate reach failed"; exit 1; }

@@ -299,7 +299,7 @@ TEST(ProcmanParser, ShippedPmdFilesParseAndDescribeTheFlightStack) {
     const ExecLine line = parseExecLine(c.commands[i].exec, flyEnv);
     if (line.argv[0] == "/b/pcvpc_stallprobe") {
       probe_found = true;
-      EXPECT_EQ(line.argv, (std::vector<std::string>{"/b/pcvpc_stallprobe", "--out", "/r/stalls.csv"}));
+      EXPECT_EQ(line.argv, (std::vector<std::string>{"/b/pcvpc_stallprobe", "--period-ms", "5", "--out", "/r/stalls.csv"}));
       continue;
     }
     EXPECT_EQ(line.argv[0], "lcm-logger");

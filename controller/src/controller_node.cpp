@@ -96,8 +96,8 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   req.start_utime = est.utime;
   if (params_.publish_on_solve) {
     // The plan starts now: its first input is published as soon as it is solved.
-    req.start_utime = std::max(now_utime, est.utime) +
-                      (params_.predict_solve_time ? predicted_solve_us_ : 0);
+    req.start_utime =
+        std::max(now_utime, est.utime) + (params_.predict_solve_time ? predicted_solve_us_ : 0);
     req.u_held = has_ticked_ ? last_command_ : failsafe_.hover();
   } else if (params_.compensate_playback_delay) {
     const std::int64_t next_tick = has_ticked_ ? last_tick_utime_ + tickPeriodUs() : now_utime;

@@ -192,7 +192,7 @@ double NloptOcpSolver::objectiveThunk(unsigned n, const double* z, double* grad,
   }
   if (grad) {
     Eigen::Map<Eigen::VectorXd> g(grad, n);
-    self->sumOverBlocks(self->grad_u_.data(), grad);               // Bᵀ ∇_U J
+    self->sumOverBlocks(self->grad_u_.data(), grad);                // Bᵀ ∇_U J
     if (self->precondition_) self->llt_.matrixL().solveInPlace(g);  // Tᵀ Bᵀ ∇_U J = L⁻¹ Bᵀ ∇_U J
   }
   return J;
@@ -215,9 +215,8 @@ void NloptOcpSolver::constraintThunk(unsigned m, double* c, unsigned n, const do
     if (mf > 0) {
       auto sel = self->jac_sel_t_.leftCols(mf);
       for (int i = 0; i < mf; ++i) {
-        self->sumOverBlocks(
-            self->jac_u_.row(self->fov_sel_[static_cast<std::size_t>(i)]).data(),
-            sel.col(i).data());  // Bᵀ Jᵀ
+        self->sumOverBlocks(self->jac_u_.row(self->fov_sel_[static_cast<std::size_t>(i)]).data(),
+                            sel.col(i).data());  // Bᵀ Jᵀ
       }
       // Rows of J B T = J B L⁻ᵀ, i.e. (L⁻¹ Bᵀ Jᵀ)ᵀ.
       if (self->precondition_) self->llt_.matrixL().solveInPlace(sel);

@@ -309,8 +309,8 @@ TEST(ControllerNode, TrajectoryReferenceFollowsMissionClock) {
   for (int k : {0, 7, 20}) {
     Vec2 s;
     double d;
-    ReferenceGenerator::virtualCameraFeature(traj.sample(t1 + 0.05 * k).p_w,
-                                             p.mission.landmark_p_w, p.camera_mount, &s, &d);
+    ReferenceGenerator::virtualCameraFeature(traj.sample(t1 + 0.05 * k).p_w, p.mission.landmark_p_w,
+                                             p.camera_mount, &s, &d);
     EXPECT_NEAR(refs[1].s_star[static_cast<std::size_t>(k)][0], s.x(), 1e-12);
     EXPECT_NEAR(refs[1].d_star[static_cast<std::size_t>(k)], d, 1e-12);
   }
@@ -341,9 +341,9 @@ TEST(ControllerParams, LoadsConfigFileAndRejectsBadValues) {
     EXPECT_NE(std::string(e.what()).find("solver.move_blocks"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("ocp.horizon (10)"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(params::loadParamsFromString<ControllerParams>(
-                   "solver: {move_blocks: [1.5, 18.5]}\n"),
-               params::ConfigError);
+  EXPECT_THROW(
+      params::loadParamsFromString<ControllerParams>("solver: {move_blocks: [1.5, 18.5]}\n"),
+      params::ConfigError);
   EXPECT_TRUE(params::loadParamsFromString<ControllerParams>(
                   "ocp: {horizon: 10}\nsolver: {move_blocks: []}\n")
                   .solver.move_blocks.empty());

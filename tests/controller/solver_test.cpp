@@ -206,8 +206,7 @@ TEST_P(BlockedSolve, ChangesTheWarmStartBlockwiseAndIsStationaryAlongEachBlock) 
   EXPECT_GE(checked, 2) << "too few unconstrained optima to check";
 }
 
-INSTANTIATE_TEST_SUITE_P(Preconditioners, BlockedSolve,
-                         ::testing::Values("gauss_newton", "none"));
+INSTANTIATE_TEST_SUITE_P(Preconditioners, BlockedSolve, ::testing::Values("gauss_newton", "none"));
 
 // Test hook through the OcpSolver interface: the real NLopt solver until told to fail.
 class SwitchableSolver : public OcpSolver {

@@ -93,24 +93,24 @@ class NloptOcpSolver : public OcpSolver {
   // Largest excess over the upper (lo − u below the lower) bound of block variable jz's input in
   // the intervals of its block.
   double boundExcess(int jz, bool upper, const Eigen::VectorXd& u) const;
-  void selectRows(bool screen);    // screening at the warm start (all rows when !screen)
-  bool addViolatedRows();          // after a run; true when rows were added
-  void installConstraint();        // hands the selected rows to NLopt
+  void selectRows(bool screen);  // screening at the warm start (all rows when !screen)
+  bool addViolatedRows();        // after a run; true when rows were added
+  void installConstraint();      // hands the selected rows to NLopt
 
   Algorithm algorithm_;
   SolverParams params_;
   bool precondition_;
   int nv_, nfov_;
-  int nz_;                         // decision variables: kNu per move block
-  std::vector<int> block_start_;   // first interval of each block, then the horizon
+  int nz_;                        // decision variables: kNu per move block
+  std::vector<int> block_start_;  // first interval of each block, then the horizon
   std::unique_ptr<nlopt::opt> opt_;
   std::unique_ptr<nlopt::opt> local_;
   OcpProblem* problem_ = nullptr;  // valid during solve()
   // Workspace (sized at construction).
   Eigen::VectorXd u_ws_, u_, delta_, grad_u_, lo_, hi_, g_all_;
-  Eigen::MatrixXd hessian_;            // Gauss–Newton Hessian in U (4N × 4N)
-  Eigen::MatrixXd hessian_b_;          // H B
-  Eigen::MatrixXd hessian_z_;          // Bᵀ H B + Levenberg term
+  Eigen::MatrixXd hessian_;          // Gauss–Newton Hessian in U (4N × 4N)
+  Eigen::MatrixXd hessian_b_;        // H B
+  Eigen::MatrixXd hessian_z_;        // Bᵀ H B + Levenberg term
   Eigen::LLT<Eigen::MatrixXd> llt_;  // L Lᵀ = Bᵀ H B; U = U_ws + B L⁻ᵀ z
   RowMajorMatrix jac_u_;
   Eigen::MatrixXd jac_sel_t_;  // selected FOV rows, Bᵀ Jᵀ (n_z × rows), then L⁻¹ applied

@@ -51,8 +51,8 @@ struct OcpParams {
   /// Perception objective L_p on/off (off reproduces the paper's "without perception" rows).
   bool perception_objective = true;
   CostWeights weights;
-  double thrust_min_m_s2 = 2.0;         ///< collective thrust lower bound c_min [m/s²], eq. (12)
-  double thrust_max_m_s2 = 16.0;        ///< collective thrust upper bound c_max [m/s²], eq. (12)
+  double thrust_min_m_s2 = 2.0;   ///< collective thrust lower bound c_min [m/s²], eq. (12)
+  double thrust_max_m_s2 = 16.0;  ///< collective thrust upper bound c_max [m/s²], eq. (12)
   /// |ω_b| bounds per axis [rad/s], eq. (12). Well inside what the vehicle can do: the model has
   /// no rate-loop lag (t63 ≈ 58 ms in the simulator), and at 6 rad/s the plan's pitch/roll steps
   /// overshoot so far that the vehicle flips (measured in the full-stack lockstep runs).
@@ -64,7 +64,7 @@ struct OcpParams {
   /// gate reach starts, which at 0.65 pushed the tag's upper corners out of the image.
   Vec2 s_max{0.9, 0.5};
   Vec2 s_min{-0.9, -0.5};  ///< [-]
-  double n_z_min = 0.1;     ///< minimum optical-axis component of the bearing [-]
+  double n_z_min = 0.1;    ///< minimum optical-axis component of the bearing [-]
 
   void load(params::ParamReader& r);
 };
@@ -103,7 +103,7 @@ struct SolverParams {
   /// make SLSQP's dense QP — O(rows · n²) per iteration — cheaper: the default's 40 variables
   /// instead of 80 solve 3–5× faster with the same lockstep results (docs/results.md). [intervals]
   std::vector<int> move_blocks{1, 1, 1, 1, 2, 2, 2, 2, 4, 4};
-  int inner_maxeval = 30;     ///< AUGLAG: evaluations of each inner solve [-]
+  int inner_maxeval = 30;  ///< AUGLAG: evaluations of each inner solve [-]
   /// CCSAQ/MMA: cap on the iterations of the internal dual problem (NLopt's default, 100000, makes
   /// a single outer iteration take seconds with 100+ constraints) [-].
   int ccsa_dual_maxeval = 200;

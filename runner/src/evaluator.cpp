@@ -13,6 +13,21 @@
 #include "pcvpc/transport/hygiene.hpp"
 
 namespace pcvpc::runner {
+
+ImageBounds ImageBounds::of(const model::CameraIntrinsics& camera, const controller::OcpParams& ocp) {
+  ImageBounds b;
+  b.edge_min = {(-0.5 - camera.cx_px) / camera.fx_px, (-0.5 - camera.cy_px) / camera.fy_px};
+  b.edge_max = {(camera.width_px - 0.5 - camera.cx_px) / camera.fx_px,
+                (camera.height_px - 0.5 - camera.cy_px) / camera.fy_px};
+  b.fov_min = ocp.s_min;
+  b.fov_max = ocp.s_max;
+  return b;
+}
+
+double ImageBounds::marginToEdge(double s_x, double s_y) const {
+  return std::min({s_x - edge_min.x(), edge_max.x() - s_x, s_y - edge_min.y(), edge_max.y() - s_y});
+}
+
 namespace {
 
 constexpr int kDigits = 6;  // significant digits of the summary's numbers
@@ -133,8 +148,7 @@ FlightSummary FlightEvaluator::summary() const {
   for (const auto& p : track_) {
     min_alt = std::min(min_alt, p.p_w.z());
     max_dz = std::max(max_dz, std::abs(p.p_w.z() - z0));
-    const double margin =
-        std::min(spec_.image_half_width - std::abs(p.s_x), spec_.image_half_height - std::abs(p.s_y));
+    const double margin = spec_.image.marginToEdge(p.s_x, p.s_y);
     min_margin = std::min(min_margin, p.in_view ? margin : std::min(margin, 0.0));
     if (!p.in_view) left_image = true;
     sum_s += std::hypot(p.s_x, p.s_y);

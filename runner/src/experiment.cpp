@@ -251,10 +251,11 @@ int quarterCircle(const ExperimentOptions& opt, int jobs) {
                        .set("min_fov_margin", mean(margin))
                        .set("tag_lost_longest_s", mean(lost)));
   }
+  const ImageBounds image = ImageBounds::of(opt.stack.sim.camera, opt.stack.controller.ocp);
   writeSummary(dir, "quarter-circle", rows, wall, "Quarter circle (r = 8 m about the landmark, ±45°)",
                "Paper: succeeds up to 9 m/s; max altitude change 1.072 m at 9 m/s. min_fov_margin is the "
                "smallest distance of the true feature to the image edge in normalised coordinates (edge at "
-               "|s_x| = 1.19, |s_y| = 0.89).",
+               "|s_x| = " + num(image.edge_max.x(), 3) + ", |s_y| = " + num(image.edge_max.y(), 3) + ").",
                opt, jobs);
   const auto& mount = opt.stack.controller.camera_mount;
   std::string alt = std::string(kHead) + "set output '" + dir + "/altitude.png'\nset title 'Quarter circle: altitude'\n"
@@ -349,11 +350,9 @@ int successRate(const ExperimentOptions& opt, int jobs) {
       runGnuplot(dir + "/features_" + tag + ".gp",
                  std::string(kHead) + "set output '" + dir + "/features_" + tag + ".png'\nset title 'Feature in the image, " +
                      num(v) + " m/s, " + (perception ? "with" : "without") + " perception objective (" +
-                     std::to_string(ok) + "/" + std::to_string(trials) + " succeeded)'\n"
-                     "set xlabel 's_x [-]'\nset ylabel 's_y [-] (down)'\nset xrange [-1.25:1.25]\nset yrange [0.95:-0.95]\n"
+                     std::to_string(ok) + "/" + std::to_string(trials) + " succeeded)'\n" +
+                     imageFrameGnuplot(ImageBounds::of(opt.stack.sim.camera, opt.stack.controller.ocp)) +
                      "set cblabel 'distance [m]'\nset palette rgb 33,13,10\n"
-                     "set object 1 rect from -1.19,-0.89 to 1.19,0.89 fs empty border lc rgb 'black'\n"
-                     "set object 2 rect from -0.9,-0.65 to 0.9,0.65 fs empty border lc rgb 'red' dt 2\n"
                      "plot '" + dir + "/features_" + tag + ".dat' u 1:2:3 w p pt 7 ps 0.3 lc palette notitle\n");
       idx += static_cast<std::size_t>(trials);
     }
@@ -406,9 +405,8 @@ int circleFixedHeading(const ExperimentOptions& opt, int jobs) {
                                "set xlabel 'x_W [m]'\nset ylabel 'y_W [m]'\nset size ratio -1\n" + gateLine(model::Vec3(6, 0, 3)) +
                                "plot '" + dir + "/track.dat' u 12:13 w l dt 2 t 'reference', '' u 2:3 w l lw 2 t 'flown', '" +
                                dir + "/axes.dat' u 1:2:3:4 w vectors lc rgb 'blue' t 'z_c'\n");
-  runGnuplot(dir + "/image.gp", std::string(kHead) + "set output '" + dir + "/image.png'\nset title 'Feature track in the image'\n"
-                                "set xlabel 's_x [-]'\nset ylabel 's_y [-] (down)'\nset xrange [-1.25:1.25]\nset yrange [0.95:-0.95]\n"
-                                "set object 1 rect from -1.19,-0.89 to 1.19,0.89 fs empty border lc rgb 'black'\n"
+  runGnuplot(dir + "/image.gp", std::string(kHead) + "set output '" + dir + "/image.png'\nset title 'Feature track in the image'\n" +
+                                imageFrameGnuplot(ImageBounds::of(opt.stack.sim.camera, opt.stack.controller.ocp)) +
                                 "set cblabel 'time [s]'\nplot '" + dir + "/track.dat' u 5:6:1 w p pt 7 ps 0.4 lc palette notitle\n");
   return s.success ? 0 : 1;
 }

@@ -243,10 +243,6 @@ std::string landmarkLine(const Vec3& l) {
   return o.str();
 }
 
-const char* kImageFrame =
-    "set xlabel 's_x [-] (normalised image coordinate)'\nset ylabel 's_y [-] (down)'\n"
-    "set xrange [-1.3:1.3]\nset yrange [1.0:-1.0]\n"
-    "set object 1 rect from -1.19,-0.89 to 1.19,0.89 fs empty border lc rgb 'black'\n";
 
 }  // namespace
 
@@ -284,6 +280,7 @@ int ibvsBaselineExperiment(const ExperimentOptions& opt, int jobs) {
     }
   };
   const auto& mount = opt.stack.controller.camera_mount;
+  const ImageBounds image = ImageBounds::of(opt.stack.sim.camera, opt.stack.controller.ocp);
   for (int s : starts) {
     for (const char* ctrl : controllers) {
       Mission m = makeMission("gate_reach_" + std::to_string(s), 0, 1, mount);
@@ -466,7 +463,7 @@ int ibvsBaselineExperiment(const ExperimentOptions& opt, int jobs) {
     im << kHead << "set output '" << dir << "/gate_image.png'\n"
        << "set title 'Gate reaching: true feature track in the real image, PCVPC (solid) vs IBVS "
           "(dashed)'\n"
-       << kImageFrame << "set key outside right\nplot ";
+       << imageFrameGnuplot(image) << "set key outside right\nplot ";
     first = true;
     for (const Cell& c : cells) {
       if (c.task != "gate_reach") continue;
@@ -499,7 +496,7 @@ int ibvsBaselineExperiment(const ExperimentOptions& opt, int jobs) {
     im << kHead << "set output '" << dir << "/" << vt << "_image.png'\n"
        << "set title 'Quarter circle at " << num(v)
        << " m/s: true feature track in the real image'\n"
-       << kImageFrame << "plot '" << dir << "/track_" << vt
+       << imageFrameGnuplot(image) << "plot '" << dir << "/track_" << vt
        << "_pcvpc.dat' u 5:6 w l lw 2 lc rgb 'blue' t 'PCVPC', '" << dir << "/track_" << vt
        << "_ibvs.dat' u 5:6 w l lw 2 lc rgb 'red' t 'IBVS'\n";
     runGnuplot(dir + "/" + vt + "_image.gp", im.str());

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <sstream>
+#include <algorithm>
 
 namespace pcvpc::runner {
 
@@ -38,7 +40,28 @@ bool runGnuplot(const std::string& script_path, const std::string& script) {
   return true;
 }
 
-int writeFlightPlots(const std::string& dir, const FlightEvaluator& eval, const model::Vec3& landmark_p_w) {
+std::string imageFrameGnuplot(const ImageBounds& b) {
+  auto rect = [](int id, const model::Vec2& lo, const model::Vec2& hi, const char* style) {
+    std::ostringstream o;
+    o.precision(4);
+    o << "set object " << id << " rect from " << lo.x() << "," << lo.y() << " to " << hi.x() << ","
+      << hi.y() << " fs empty border " << style << "\n";
+    return o.str();
+  };
+  std::ostringstream o;
+  o.precision(4);
+  const double pad_x = 0.05 * (b.edge_max.x() - b.edge_min.x());
+  const double pad_y = 0.05 * (b.edge_max.y() - b.edge_min.y());
+  o << "set xlabel 's_x = x/z [-]'\nset ylabel 's_y = y/z [-] (down)'\n"
+    << "set xrange [" << b.edge_min.x() - pad_x << ":" << b.edge_max.x() + pad_x << "]\n"
+    << "set yrange [" << b.edge_max.y() + pad_y << ":" << b.edge_min.y() - pad_y << "]\n"
+    << rect(1, b.edge_min, b.edge_max, "lc rgb 'black'")
+    << rect(2, b.fov_min, b.fov_max, "lc rgb 'red' dt 2");
+  return o.str();
+}
+
+int writeFlightPlots(const std::string& dir, const FlightEvaluator& eval, const model::Vec3& landmark_p_w,
+                     const ImageBounds& bounds) {
   std::vector<std::vector<double>> track, ref, feat;
   for (const auto& p : eval.track()) {
     track.push_back({p.t_s, p.p_w.x(), p.p_w.y(), p.p_w.z(), p.s_x, p.s_y, p.d, p.tracking_error_m});
@@ -65,10 +88,7 @@ int writeFlightPlots(const std::string& dir, const FlightEvaluator& eval, const 
                   (has_ref ? ", '" + dir + "/reference.dat' u 1:4 w l dt 2 t 'reference'" : std::string()) + "\n");
   n += runGnuplot(dir + "/image.gp",
                   head + "set output '" + dir + "/image.png'\nset title 'Tag centre in the image (true), coloured by distance'\n"
-                  "set xlabel 's_x = x/z [-]'\nset ylabel 's_y = y/z [-] (down)'\nset yrange [0.95:-0.95]\n"
-                  "set xrange [-1.25:1.25]\nset cblabel 'distance [m]'\nset palette rgb 33,13,10\n"
-                  "set object 1 rect from -1.19,-0.89 to 1.19,0.89 fs empty border lc rgb 'black'\n"
-                  "set object 2 rect from -0.9,-0.65 to 0.9,0.65 fs empty border lc rgb 'red' dt 2\n"
+                  + imageFrameGnuplot(bounds) + "set cblabel 'distance [m]'\nset palette rgb 33,13,10\n"
                   "plot '" + dir + "/track.dat' u 5:6:7 w p pt 7 ps 0.4 lc palette t 'feature (image edge black, FOV constraint red)'\n");
   return n;
 }

@@ -80,7 +80,9 @@ TrialOutcome runTrial(const TrialConfig& config) {
   }
 
   LockstepRunner runner(std::move(simulator), std::move(nodes), config.stack.lockstep);
-  auto evaluator = std::make_shared<FlightEvaluator>(config.mission.eval);
+  EvaluationSpec spec = config.mission.eval;
+  spec.image = ImageBounds::of(config.stack.sim.camera, cp.ocp);
+  auto evaluator = std::make_shared<FlightEvaluator>(spec);
   std::unique_ptr<LogWriter> log;
   if (!config.log_path.empty()) log = std::make_unique<LogWriter>(config.log_path);
   runner.setObserver([&](const std::string& ch, std::int64_t t, const void* data, int size) {

@@ -8,6 +8,7 @@
 #include "pcvpc/controller/controller_node.hpp"
 #include "pcvpc/estimator/estimator_node.hpp"
 #include "pcvpc/perception/perception_node.hpp"
+#include "pcvpc/model/camera.hpp"
 #include "pcvpc/runner/evaluator.hpp"
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/runner/trial.hpp"
@@ -76,6 +77,40 @@ TEST(Lockstep, ControllerLatencyDelaysItsInputs) {
   ASSERT_GT(fast, 0);
   ASSERT_GT(slow, 0);
   EXPECT_GE(slow - fast, 39000 - 1000);  // the plan is 39 ms later (±1 ms scheduler step)
+}
+
+TEST(ImageBounds, EdgesAreWherePinholeCameraSaysTheImageEndsAndFovIsTheOcps) {
+  // An asymmetric camera; PinholeCamera::inImage is the oracle for the edges.
+  model::CameraIntrinsics k;
+  k.width_px = 800;
+  k.height_px = 600;
+  k.fx_px = 400.0;
+  k.fy_px = 380.0;
+  k.cx_px = 410.0;
+  k.cy_px = 290.0;
+  controller::OcpParams ocp;
+  ocp.s_min = model::Vec2(-0.7, -0.4);
+  ocp.s_max = model::Vec2(0.8, 0.45);
+  const ImageBounds b = ImageBounds::of(k, ocp);
+  const model::PinholeCamera cam(k);
+  const double eps = 1e-9;
+  for (int axis = 0; axis < 2; ++axis) {
+    for (const double edge : {b.edge_min[axis], b.edge_max[axis]}) {
+      const double inward = edge == b.edge_min[axis] ? 1.0 : -1.0;
+      model::Vec2 inside = model::Vec2::Zero(), outside = model::Vec2::Zero();
+      inside[axis] = edge + inward * eps;
+      outside[axis] = edge - inward * 1e-6;
+      EXPECT_TRUE(cam.inImage(cam.normalisedToPixel(inside))) << "axis " << axis << " edge " << edge;
+      EXPECT_FALSE(cam.inImage(cam.normalisedToPixel(outside))) << "axis " << axis << " edge " << edge;
+    }
+  }
+  EXPECT_EQ(b.fov_min, ocp.s_min);
+  EXPECT_EQ(b.fov_max, ocp.s_max);
+  // The margin is the distance to the nearest edge, negative outside.
+  EXPECT_NEAR(b.marginToEdge(0.0, 0.0),
+              std::min({-b.edge_min.x(), b.edge_max.x(), -b.edge_min.y(), b.edge_max.y()}), 1e-12);
+  EXPECT_NEAR(b.marginToEdge(b.edge_max.x() - 0.1, 0.0), 0.1, 1e-12);
+  EXPECT_NEAR(b.marginToEdge(0.0, b.edge_min.y() - 0.2), -0.2, 1e-12);
 }
 
 // --- Evaluator on hand-made streams (independent of the flight stack) ---------------------------

@@ -52,10 +52,24 @@ int main(int argc, char** argv) {
   app.add_option("--stalls", stalls_csv, "pcvpc_stallprobe CSV of machine stalls during the flight");
   app.add_option("--out", out, "output directory")->required();
   app.add_flag("--no-plots", no_plots, "skip the PNG plots");
+  std::string config_dir;
+  app.add_option("--config-dir", config_dir,
+                 "configs flown: sim.yaml (camera) and controller.yaml (FOV constraint) for the FOV "
+                 "margin and the image plot (default: config/ next to the log; built-in defaults "
+                 "where a file is missing)");
   CLI11_PARSE(app, argc, argv);
 
   return pcvpc::params::runOrExit2([&] {
-    const auto mission = pcvpc::runner::makeMission(scenario, speed, passes);
+    if (config_dir.empty()) config_dir = (std::filesystem::path(log).parent_path() / "config").string();
+    auto flown = [&](const std::string& file) {
+      const auto path = std::filesystem::path(config_dir) / file;
+      return std::filesystem::exists(path) ? path.string() : std::string();
+    };
+    const auto sim_params = pcvpc::params::loadParams<pcvpc::sim::SimParams>(flown("sim.yaml"));
+    const auto controller_params =
+        pcvpc::params::loadParams<pcvpc::controller::ControllerParams>(flown("controller.yaml"));
+    auto mission = pcvpc::runner::makeMission(scenario, speed, passes);
+    mission.eval.image = pcvpc::runner::ImageBounds::of(sim_params.camera, controller_params.ocp);
     pcvpc::runner::FlightEvaluator eval(mission.eval);
     auto feed = [&](const std::string& ch, std::int64_t t, const void* d, int n) { eval.observe(ch, t, d, n); };
     const auto events = pcvpc::runner::readLog(log, feed);
@@ -90,7 +104,7 @@ int main(int argc, char** argv) {
     json += ", \"log_events\": " + std::to_string(events) + ", \"processes\": " + processes + "}";
     std::ofstream(out + "/summary.json") << json << "\n";
     int plots = 0;
-    if (!no_plots) plots = pcvpc::runner::writeFlightPlots(out, eval, mission.scenario.landmark.p_w);
+    if (!no_plots) plots = pcvpc::runner::writeFlightPlots(out, eval, mission.scenario.landmark.p_w, mission.eval.image);
 
     std::cout << std::fixed << std::setprecision(3);
     std::cout << "flight " << scenario << " at " << speed << " m/s: " << (s.success ? "SUCCESS" : "FAILED")

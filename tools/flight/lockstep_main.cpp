@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
               << std::endl;
     if (!out.empty()) {
       std::ofstream(out + "/summary.json") << r.summary.toJson() << "\n";
-      pcvpc::runner::writeFlightPlots(out, *r.evaluator, tc.mission.scenario.landmark.p_w);
+      pcvpc::runner::writeFlightPlots(out, *r.evaluator, tc.mission.scenario.landmark.p_w,
+                                      r.evaluator->spec().image);
     }
     return r.summary.success ? 0 : 3;
   });

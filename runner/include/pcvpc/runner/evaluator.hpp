@@ -9,9 +9,25 @@
 #include <string>
 #include <vector>
 
+#include "pcvpc/controller/params.hpp"
+#include "pcvpc/model/camera.hpp"
 #include "pcvpc/model/trajectory.hpp"
 
 namespace pcvpc::runner {
+
+/// Where the image ends and where the controller's FOV constraint lies, in normalised image
+/// coordinates s = (x/z, y/z) of the real camera.
+struct ImageBounds {
+  model::Vec2 edge_min{-1.19, -0.89}, edge_max{1.19, 0.89};  ///< outer pixel borders [-]
+  model::Vec2 fov_min{-0.9, -0.5}, fov_max{0.9, 0.5};        ///< OcpParams s_min, s_max [-]
+
+  /// Edges from the intrinsics (pixel centres at 0 … width−1, borders half a pixel beyond;
+  /// distortion ignored), FOV bounds from the OCP.
+  static ImageBounds of(const model::CameraIntrinsics& camera, const controller::OcpParams& ocp);
+  /// Distance of s to the nearest image edge (negative outside) [-].
+  double marginToEdge(double s_x, double s_y) const;
+};
+
 
 struct EvaluationSpec {
   enum class Kind { kGateReach, kTrajectory };
@@ -29,8 +45,7 @@ struct EvaluationSpec {
   double max_tag_lost_s = 0.2;               ///< longest stretch without a detection [s]
   // Both.
   double min_altitude_m = 0.3;               ///< [m]
-  double image_half_width = 1.19;            ///< image edge |s_x| with the default camera [-]
-  double image_half_height = 0.89;           ///< image edge |s_y| [-]
+  ImageBounds image;                         ///< image edges for the FOV margin (and plots)
 };
 
 /// One SIM_TRUTH sample with what the evaluator derived for it.
@@ -76,6 +91,7 @@ class FlightEvaluator {
   /// Feeds one message (any channel; unknown channels are ignored).
   void observe(const std::string& channel, std::int64_t utime, const void* data, int size);
   FlightSummary summary() const;
+  const EvaluationSpec& spec() const { return spec_; }
   const std::vector<TrackPoint>& track() const { return track_; }
   /// Detections: (t_s, s_x, s_y, distance) in the real camera, for image-space plots.
   struct FeaturePoint {

@@ -11,6 +11,10 @@
 
 namespace pcvpc::runner {
 
+/// gnuplot lines for an image-plane figure: axis labels and ranges (s_y down), the image edge as a
+/// black rectangle and the FOV constraint as a red dashed one.
+std::string imageFrameGnuplot(const ImageBounds& b);
+
 /// Writes rows of numbers (one row per line, space separated) with a '#' header line.
 void writeColumns(const std::string& path, const std::string& header,
                   const std::vector<std::vector<double>>& rows);
@@ -20,8 +24,9 @@ void writeColumns(const std::string& path, const std::string& header,
 bool runGnuplot(const std::string& script_path, const std::string& script);
 
 /// The three flight figures next to a log: path.png (top view with the landmark and the reference),
-/// altitude.png, image.png (true feature track in the image, coloured by distance). Returns the
-/// number of figures written.
-int writeFlightPlots(const std::string& dir, const FlightEvaluator& eval, const model::Vec3& landmark_p_w);
+/// altitude.png, image.png (true feature track in the image, coloured by distance, with the image
+/// edge and FOV constraint of `bounds`). Returns the number of figures written.
+int writeFlightPlots(const std::string& dir, const FlightEvaluator& eval, const model::Vec3& landmark_p_w,
+                     const ImageBounds& bounds);
 
 }  // namespace pcvpc::runner

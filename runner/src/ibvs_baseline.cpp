@@ -243,7 +243,6 @@ std::string landmarkLine(const Vec3& l) {
   return o.str();
 }
 
-
 }  // namespace
 
 int ibvsBaselineExperiment(const ExperimentOptions& opt, int jobs) {

@@ -100,8 +100,8 @@ TEST(ImageBounds, EdgesAreWherePinholeCameraSaysTheImageEndsAndFovIsTheOcps) {
       model::Vec2 inside = model::Vec2::Zero(), outside = model::Vec2::Zero();
       inside[axis] = edge + inward * eps;
       outside[axis] = edge - inward * 1e-6;
-      EXPECT_TRUE(cam.inImage(cam.normalisedToPixel(inside))) << "axis " << axis << " edge " << edge;
-      EXPECT_FALSE(cam.inImage(cam.normalisedToPixel(outside))) << "axis " << axis << " edge " << edge;
+      EXPECT_TRUE(cam.inImage(cam.normalisedToPixel(inside))) << "axis " << axis << " at " << edge;
+      EXPECT_FALSE(cam.inImage(cam.normalisedToPixel(outside))) << "axis " << axis << " at " << edge;
     }
   }
   EXPECT_EQ(b.fov_min, ocp.s_min);

@@ -95,7 +95,8 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   req.estimate_utime = est.utime;
   req.start_utime = est.utime;
   if (params_.publish_on_solve) {
-    // The plan starts now: its first input is published as soon as it is solved.
+    // The plan starts when it is published — now, or where the previous solve's duration says
+    // this solve will end — and its first input goes out as soon as it is solved.
     req.start_utime =
         std::max(now_utime, est.utime) + (params_.predict_solve_time ? predicted_solve_us_ : 0);
     req.u_held = has_ticked_ ? last_command_ : failsafe_.hover();

@@ -27,7 +27,7 @@ Mat3 rotationHomogeneous(const Vec4& q) {
   const double w = q[0], x = q[1], y = q[2], z = q[3];
   Mat3 r;
   r << w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y),  //
-      2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x),    //
+      2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x),   //
       2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z;
   return r;
 }
@@ -38,14 +38,15 @@ Eigen::Matrix<double, 3, 4> rotateJacobian(const Vec4& q, const Vec3& v) {
   const Vec3 u = q.tail<3>();
   Eigen::Matrix<double, 3, 4> J;
   J.col(0) = 2 * w * v + 2 * u.cross(v);
-  J.rightCols<3>() = -2 * v * u.transpose() + 2 * (u.dot(v) * Mat3::Identity() + u * v.transpose()) -
-                     2 * w * skew(v);
+  J.rightCols<3>() = -2 * v * u.transpose() +
+                     2 * (u.dot(v) * Mat3::Identity() + u * v.transpose()) - 2 * w * skew(v);
   return J;
 }
 
 Quat quatExp(const Vec3& theta) {
   const double angle = theta.norm();
-  if (angle < 1e-12) return Quat(1.0, 0.5 * theta.x(), 0.5 * theta.y(), 0.5 * theta.z()).normalized();
+  if (angle < 1e-12)
+    return Quat(1.0, 0.5 * theta.x(), 0.5 * theta.y(), 0.5 * theta.z()).normalized();
   const Vec3 axis = theta / angle;
   const double s = std::sin(0.5 * angle);
   return Quat(std::cos(0.5 * angle), s * axis.x(), s * axis.y(), s * axis.z());
@@ -68,12 +69,13 @@ Vec3 quatErrorVector(const Quat& q, const Quat& q_ref) {
 }
 
 double yawOf(const Quat& q) {
-  return std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
+  return std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()),
+                    1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
 }
 
 Vec3 eulerZyxOf(const Quat& q) {
-  const double roll =
-      std::atan2(2.0 * (q.w() * q.x() + q.y() * q.z()), 1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y()));
+  const double roll = std::atan2(2.0 * (q.w() * q.x() + q.y() * q.z()),
+                                 1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y()));
   const double sp = std::clamp(2.0 * (q.w() * q.y() - q.z() * q.x()), -1.0, 1.0);
   return Vec3(roll, std::asin(sp), yawOf(q));
 }

@@ -9,7 +9,8 @@ namespace pcvpc::model {
 TrapezoidalProfile::TrapezoidalProfile(double length_m, double v_max_mps, double ramp_fraction)
     : length_(length_m), v_max_(v_max_mps) {
   if (!(length_m > 0) || !(v_max_mps > 0) || !(ramp_fraction > 0 && ramp_fraction <= 0.5)) {
-    throw std::invalid_argument("TrapezoidalProfile: need length > 0, v_max > 0, ramp_fraction in (0, 0.5]");
+    throw std::invalid_argument(
+        "TrapezoidalProfile: need length > 0, v_max > 0, ramp_fraction in (0, 0.5]");
   }
   const double s_ramp = ramp_fraction * length_m;
   accel_ = v_max_ * v_max_ / (2.0 * s_ramp);
@@ -79,7 +80,8 @@ TrajectorySample ArcTrajectory::sample(double t) const {
   const bool forward = pass % 2 == 0;
   const double r = spec_.radius_m;
   const double dir = (forward ? 1.0 : -1.0) * sgn_span;  // dφ/ds sign
-  const double phi = forward ? spec_.phi_start_rad + sgn_span * s / r : spec_.phi_end_rad - sgn_span * s / r;
+  const double phi =
+      forward ? spec_.phi_start_rad + sgn_span * s / r : spec_.phi_end_rad - sgn_span * s / r;
   const double phid = dir * v / r;
   const double phidd = dir * a / r;
   const Vec3 er(std::cos(phi), std::sin(phi), 0.0);
@@ -97,7 +99,8 @@ WaypointTrajectory::WaypointTrajectory(const WaypointSpec& spec)
       cumulative_(),
       profile_(
           [&] {
-            if (spec.points_w.size() < 2) throw std::invalid_argument("WaypointTrajectory: need >= 2 points");
+            if (spec.points_w.size() < 2)
+              throw std::invalid_argument("WaypointTrajectory: need >= 2 points");
             double L = 0;
             for (std::size_t i = 1; i < spec.points_w.size(); ++i) {
               L += (spec.points_w[i] - spec.points_w[i - 1]).norm();
@@ -139,8 +142,8 @@ ArcSpec fixedHeadingCircleSpec(double v_max_mps) {
   ArcSpec s;
   s.centre_w = Vec3(0.0, 0.0, 3.0);
   s.radius_m = 4.0;
-  s.phi_start_rad = M_PI;          // start at (-4, 0, 3), facing the gate at (6, 0, 3)
-  s.phi_end_rad = -M_PI;  // one full turn, clockwise seen from above
+  s.phi_start_rad = M_PI;  // start at (-4, 0, 3), facing the gate at (6, 0, 3)
+  s.phi_end_rad = -M_PI;   // one full turn, clockwise seen from above
   s.v_max_mps = v_max_mps;
   s.ramp_fraction = 0.15;
   s.passes = 1;

@@ -30,8 +30,9 @@ ParamReader ParamReader::fromString(const std::string& yaml, const std::string& 
   try {
     n = YAML::Load(yaml);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(source_name + ": YAML parse error at line " + std::to_string(e.mark.line + 1) +
-                      ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
+    throw ConfigError(source_name + ": YAML parse error at line " +
+                      std::to_string(e.mark.line + 1) + ", column " +
+                      std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
   if (!n.IsNull() && !n.IsMap()) {
     throw ConfigError(source_name + ": top level must be a mapping of key: value");
@@ -49,7 +50,8 @@ ParamReader ParamReader::fromFile(const std::string& path) {
     throw ConfigError(path + ": YAML parse error at line " + std::to_string(e.mark.line + 1) +
                       ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
-  if (!n.IsNull() && !n.IsMap()) throw ConfigError(path + ": top level must be a mapping of key: value");
+  if (!n.IsNull() && !n.IsMap())
+    throw ConfigError(path + ": top level must be a mapping of key: value");
   return ParamReader(std::make_unique<YAML::Node>(n), path, "");
 }
 
@@ -111,7 +113,8 @@ void ParamReader::read(const std::string& key, double& value, double min, double
   if (!n.IsDefined()) return;
   double v = 0;
   if (!parseDouble(n, &v)) fail(key, "expected a number in " + rangeText(min, max));
-  if (!std::isfinite(v)) fail(key, "value " + fmt(v) + " is not finite; allowed " + rangeText(min, max));
+  if (!std::isfinite(v))
+    fail(key, "value " + fmt(v) + " is not finite; allowed " + rangeText(min, max));
   if (v < min || v > max) fail(key, "value " + fmt(v) + " out of range " + rangeText(min, max));
   value = v;
 }
@@ -126,7 +129,8 @@ void ParamReader::read(const std::string& key, std::int64_t& value, std::int64_t
   try {
     std::size_t pos = 0;
     v = std::stoll(n.Scalar(), &pos);
-    if (pos != n.Scalar().size()) fail(key, "expected an integer in " + range + ", got '" + n.Scalar() + "'");
+    if (pos != n.Scalar().size())
+      fail(key, "expected an integer in " + range + ", got '" + n.Scalar() + "'");
   } catch (const ConfigError&) {
     throw;
   } catch (...) {
@@ -162,7 +166,8 @@ void ParamReader::read(const std::string& key, std::string& value,
   if (!n.IsDefined()) return;
   std::string options;
   for (const auto& a : allowed) options += (options.empty() ? "" : ", ") + a;
-  if (!n.IsScalar()) fail(key, allowed.empty() ? "expected a string" : "expected one of {" + options + "}");
+  if (!n.IsScalar())
+    fail(key, allowed.empty() ? "expected a string" : "expected one of {" + options + "}");
   const std::string& s = n.Scalar();
   if (!allowed.empty()) {
     bool ok = false;
@@ -188,7 +193,8 @@ void ParamReader::read(const std::string& key, std::vector<double>& value, doubl
     double v = 0;
     const std::string elem = key + "[" + std::to_string(i) + "]";
     if (!parseDouble(n[i], &v)) fail(elem, "expected a number in " + rangeText(min, max));
-    if (!std::isfinite(v)) fail(elem, "value " + fmt(v) + " is not finite; allowed " + rangeText(min, max));
+    if (!std::isfinite(v))
+      fail(elem, "value " + fmt(v) + " is not finite; allowed " + rangeText(min, max));
     if (v < min || v > max) fail(elem, "value " + fmt(v) + " out of range " + rangeText(min, max));
     out.push_back(v);
   }
@@ -197,8 +203,8 @@ void ParamReader::read(const std::string& key, std::vector<double>& value, doubl
 
 namespace {
 template <int N>
-void readFixed(ParamReader& r, const std::string& key, Eigen::Matrix<double, N, 1>& value, double min,
-               double max) {
+void readFixed(ParamReader& r, const std::string& key, Eigen::Matrix<double, N, 1>& value,
+               double min, double max) {
   std::vector<double> v;
   r.read(key, v, min, max, N, N);
   if (v.empty()) return;
@@ -224,13 +230,15 @@ void ParamReader::readQuaternion(const std::string& key, Eigen::Quaterniond& val
   Eigen::Vector4d wxyz = Eigen::Vector4d::Zero();
   read(key, wxyz, -1.0 - 1e-3, 1.0 + 1e-3);
   if (std::abs(wxyz.norm() - 1.0) > 1e-3) {
-    fail(key, "quaternion [w, x, y, z] must have unit norm (within 1e-3), norm is " + fmt(wxyz.norm()));
+    fail(key,
+         "quaternion [w, x, y, z] must have unit norm (within 1e-3), norm is " + fmt(wxyz.norm()));
   }
   wxyz.normalize();
   value = Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
 }
 
-void ParamReader::readDegrees(const std::string& key, double& value_rad, double min_deg, double max_deg) {
+void ParamReader::readDegrees(const std::string& key, double& value_rad, double min_deg,
+                              double max_deg) {
   double deg = value_rad * 180.0 / M_PI;
   read(key, deg, min_deg, max_deg);
   value_rad = deg * M_PI / 180.0;

@@ -30,7 +30,8 @@ const char* argValue(int argc, char** argv, const char* flag, const char* def) {
 }
 }  // namespace
 
-PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rates from a flight log (--log FILE)") {
+PCVPC_REGISTER_BENCH(
+    latency, "image-exposure -> CONTROL latency and channel rates from a flight log (--log FILE)") {
   const char* path = argValue(argc, argv, "--log", nullptr);
   if (path == nullptr) {
     std::cerr << "usage: pcvpc_bench latency --log FILE [--stalls CSV]" << std::endl;
@@ -41,7 +42,8 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
   if (stalls_path.empty()) {
     const std::string p = path;
     const auto slash = p.find_last_of('/');
-    const std::string guess = (slash == std::string::npos ? std::string(".") : p.substr(0, slash)) + "/stalls.csv";
+    const std::string guess =
+        (slash == std::string::npos ? std::string(".") : p.substr(0, slash)) + "/stalls.csv";
     if (std::ifstream(guess).good()) stalls_path = guess;
   }
   std::vector<tools::Stall> stalls;
@@ -57,15 +59,18 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
   using Frame = runner::LatencyAnalysis::Frame;
   const tools::Samples camera = a.stage(&Frame::camera_ms), ready = a.stage(&Frame::tag_ready_ms);
   const tools::Samples tag = a.stage(&Frame::tag_ms), estimate = a.stage(&Frame::estimate_ms);
-  const tools::Samples control = a.stage(&Frame::control_ms), clear = a.stage(&Frame::control_ms, true);
+  const tools::Samples control = a.stage(&Frame::control_ms),
+                       clear = a.stage(&Frame::control_ms, true);
   const auto stage = [](const char* name, const tools::Samples& s) {
-    std::cout << "stage exposure -> " << name << ": p50 " << s.percentile(50) << " ms, p90 " << s.percentile(90)
-              << " ms, p99 " << s.percentile(99) << " ms, max " << s.max() << " ms (" << s.size() << ")\n";
+    std::cout << "stage exposure -> " << name << ": p50 " << s.percentile(50) << " ms, p90 "
+              << s.percentile(90) << " ms, p99 " << s.percentile(99) << " ms, max " << s.max()
+              << " ms (" << s.size() << ")\n";
   };
   if (std::getenv("PCVPC_LATENCY_TRACE") != nullptr) {
     for (const auto& f : a.frames) {
-      std::cout << "exposure " << f.exposure_utime << ": CAMERA +" << f.camera_ms << " ms, TAG ready +" << f.tag_ready_ms
-                << ", TAG +" << f.tag_ms << ", estimate +" << f.estimate_ms << ", CONTROL +" << f.control_ms
+      std::cout << "exposure " << f.exposure_utime << ": CAMERA +" << f.camera_ms
+                << " ms, TAG ready +" << f.tag_ready_ms << ", TAG +" << f.tag_ms << ", estimate +"
+                << f.estimate_ms << ", CONTROL +" << f.control_ms
                 << (f.stall ? "  [machine stall]" : "") << "\n";
     }
   }
@@ -76,16 +81,17 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
   stage("CONTROL received (logger)", control);
   if (!stalls_path.empty()) {
     const auto c = tools::countStalls(stalls, runner::kLatencyStallMs);
-    std::cout << "machine stalls (" << stalls_path << "): " << c.count << " >= " << runner::kLatencyStallMs
-              << " ms, worst " << c.worst_ms << " ms; frames overlapping one: " << a.stallFrames() << " of "
-              << control.size() << "; latency over the other frames p50 " << clear.percentile(50)
-              << " ms, p99 " << clear.percentile(99) << " ms\n";
+    std::cout << "machine stalls (" << stalls_path << "): " << c.count
+              << " >= " << runner::kLatencyStallMs << " ms, worst " << c.worst_ms
+              << " ms; frames overlapping one: " << a.stallFrames() << " of " << control.size()
+              << "; latency over the other frames p50 " << clear.percentile(50) << " ms, p99 "
+              << clear.percentile(99) << " ms\n";
   }
   tools::JsonLine j;
   j.add("bench", std::string("latency"));
-  std::cout << "detections " << a.detections << ", never fused by the estimator " << a.unfused_detections
-            << ", no fresh CONTROL before the log ends " << a.unanswered_detections << " (neither timed), timed "
-            << control.size() << "\n";
+  std::cout << "detections " << a.detections << ", never fused by the estimator "
+            << a.unfused_detections << ", no fresh CONTROL before the log ends "
+            << a.unanswered_detections << " (neither timed), timed " << control.size() << "\n";
   j.add("detections", a.detections).add("unfused_detections", a.unfused_detections);
   j.add("unanswered_detections", a.unanswered_detections);
   j.add("samples", static_cast<std::int64_t>(control.size()));
@@ -98,15 +104,18 @@ PCVPC_REGISTER_BENCH(latency, "image-exposure -> CONTROL latency and channel rat
   j.add("camera_p99_ms", camera.percentile(99)).add("tag_ready_p99_ms", ready.percentile(99));
   j.add("tag_p99_ms", tag.percentile(99)).add("estimate_p99_ms", estimate.percentile(99));
   for (const auto& [channel, ct] : a.channels) {
-    std::cout << channel << ": " << ct.rate_hz << " Hz, period p50 " << ct.period_p50_ms << " ms, jitter (std) "
-              << ct.jitter_ms << " ms, max gap " << ct.max_gap_ms << " ms\n";
+    std::cout << channel << ": " << ct.rate_hz << " Hz, period p50 " << ct.period_p50_ms
+              << " ms, jitter (std) " << ct.jitter_ms << " ms, max gap " << ct.max_gap_ms
+              << " ms\n";
     j.add("rate_hz_" + channel, ct.rate_hz).add("jitter_ms_" + channel, ct.jitter_ms);
   }
   j.print();
   return 0;
 }
 
-PCVPC_REGISTER_BENCH(lockstep, "lockstep throughput: quarter circle with camera + detection on one core (--speed V)") {
+PCVPC_REGISTER_BENCH(
+    lockstep,
+    "lockstep throughput: quarter circle with camera + detection on one core (--speed V)") {
   tools::pinToOneCore(0);
   const double speed = std::atof(argValue(argc, argv, "--speed", "8"));
   runner::TrialConfig tc;
@@ -115,7 +124,10 @@ PCVPC_REGISTER_BENCH(lockstep, "lockstep throughput: quarter circle with camera 
   const auto r = runner::runTrial(tc);
   std::cout << "flight: " << r.summary.toJson() << "\n";
   tools::JsonLine j;
-  j.add("bench", std::string("lockstep")).add("speed_mps", speed).add("sim_s", r.sim_time_s).add("wall_s", r.wall_time_s);
+  j.add("bench", std::string("lockstep"))
+      .add("speed_mps", speed)
+      .add("sim_s", r.sim_time_s)
+      .add("wall_s", r.wall_time_s);
   j.add("realtime_factor", r.sim_time_s / r.wall_time_s).add("solves", r.controller_solves);
   j.add("solve_p50_ms", r.summary.solve_p50_ms).add("success", r.summary.success);
   j.print();

@@ -14,7 +14,8 @@
 
 namespace pcvpc::runner {
 
-ImageBounds ImageBounds::of(const model::CameraIntrinsics& camera, const controller::OcpParams& ocp) {
+ImageBounds ImageBounds::of(const model::CameraIntrinsics& camera,
+                            const controller::OcpParams& ocp) {
   ImageBounds b;
   b.edge_min = {(-0.5 - camera.cx_px) / camera.fx_px, (-0.5 - camera.cy_px) / camera.fy_px};
   b.edge_max = {(camera.width_px - 0.5 - camera.cx_px) / camera.fx_px,
@@ -36,7 +37,8 @@ constexpr int kDigits = 6;  // significant digits of the summary's numbers
 
 FlightEvaluator::FlightEvaluator(const EvaluationSpec& spec) : spec_(spec) {}
 
-void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, const void* data, int size) {
+void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, const void* data,
+                              int size) {
   transport::InputCounters c;
   if (channel == sim::kSimTruth) {
     const auto m = transport::decodeChecked<truth_t>(data, size, &c);
@@ -79,8 +81,8 @@ void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, co
       last_detect_utime_ = m->utime;
       const double nz = m->bearing[2];
       if (nz > 1e-6) {
-        features_.push_back({t0_ >= 0 ? 1e-6 * static_cast<double>(m->utime - t0_) : 0.0, m->bearing[0] / nz,
-                             m->bearing[1] / nz, m->distance});
+        features_.push_back({t0_ >= 0 ? 1e-6 * static_cast<double>(m->utime - t0_) : 0.0,
+                             m->bearing[0] / nz, m->bearing[1] / nz, m->distance});
       }
     } else if (last_frame_utime_ < 0 || last_detect_utime_ == last_frame_utime_) {
       lost_start_utime_ = m->utime;  // first missed frame of a stretch
@@ -131,7 +133,8 @@ FlightSummary FlightEvaluator::summary() const {
   s.tag_lost_total_s = tag_lost_total_s_;
   s.tag_lost_longest_s = tag_lost_longest_s_;
   if (last_frame_utime_ >= 0 && last_detect_utime_ != last_frame_utime_) {
-    const double lost = 1e-6 * static_cast<double>(last_frame_utime_ - lost_start_utime_) + 1.0 / 30.0;
+    const double lost =
+        1e-6 * static_cast<double>(last_frame_utime_ - lost_start_utime_) + 1.0 / 30.0;
     s.tag_lost_total_s += lost;
     s.tag_lost_longest_s = std::max(s.tag_lost_longest_s, lost);
   }
@@ -166,7 +169,8 @@ FlightSummary FlightEvaluator::summary() const {
 
   std::vector<std::string> why;
   if (sim_state_ == "failed") why.push_back("sim failed: " + sim_reason_);
-  if (min_alt < spec_.min_altitude_m) why.push_back("altitude below " + num(spec_.min_altitude_m, kDigits) + " m");
+  if (min_alt < spec_.min_altitude_m)
+    why.push_back("altitude below " + num(spec_.min_altitude_m, kDigits) + " m");
 
   if (spec_.kind == EvaluationSpec::Kind::kGateReach) {
     // Converged: within the ball and slow, and staying so until the end of the run.
@@ -182,13 +186,15 @@ FlightSummary FlightEvaluator::summary() const {
       s.time_to_converge_s = track_[static_cast<std::size_t>(first_ok)].t_s;
       double len = 0;
       for (int i = 1; i <= first_ok; ++i) {
-        len += (track_[static_cast<std::size_t>(i)].p_w - track_[static_cast<std::size_t>(i - 1)].p_w).norm();
+        len +=
+            (track_[static_cast<std::size_t>(i)].p_w - track_[static_cast<std::size_t>(i - 1)].p_w)
+                .norm();
       }
       s.average_speed_mps = s.time_to_converge_s > 0 ? len / s.time_to_converge_s : 0.0;
     }
     if (first_ok < 0 || s.time_to_converge_s > spec_.converge_time_limit_s) {
-      why.push_back("not converged within " + num(spec_.converge_time_limit_s, kDigits) + " s (final error " +
-                    num(s.final_position_error_m, kDigits) + " m)");
+      why.push_back("not converged within " + num(spec_.converge_time_limit_s, kDigits) +
+                    " s (final error " + num(s.final_position_error_m, kDigits) + " m)");
     }
     if (spec_.require_every_frame && detections_ < frames_) {
       why.push_back("tag missed in " + std::to_string(frames_ - detections_) + " of " +
@@ -196,8 +202,10 @@ FlightSummary FlightEvaluator::summary() const {
     }
   } else {
     if (n_e == 0) why.push_back("mission never started");
-    if (max_e > spec_.max_tracking_error_m) why.push_back("tracking error " + num(max_e, kDigits) + " m");
-    if (s.tag_lost_longest_s > spec_.max_tag_lost_s) why.push_back("tag lost " + num(s.tag_lost_longest_s, kDigits) + " s");
+    if (max_e > spec_.max_tracking_error_m)
+      why.push_back("tracking error " + num(max_e, kDigits) + " m");
+    if (s.tag_lost_longest_s > spec_.max_tag_lost_s)
+      why.push_back("tag lost " + num(s.tag_lost_longest_s, kDigits) + " s");
     if (left_image) why.push_back("tag left the image");
     if (failsafe_ > 0) why.push_back("controller in failsafe");
   }
@@ -209,20 +217,28 @@ FlightSummary FlightEvaluator::summary() const {
 
 std::string FlightSummary::toJson() const {
   std::ostringstream o;
-  o << "{\"scenario\": " << jsonString(scenario) << ", \"success\": " << (success ? "true" : "false")
-    << ", \"reason\": " << jsonString(reason) << ", \"duration_s\": " << num(duration_s, kDigits)
-    << ", \"time_to_converge_s\": " << num(time_to_converge_s, kDigits) << ", \"average_speed_mps\": " << num(average_speed_mps, kDigits)
+  o << "{\"scenario\": " << jsonString(scenario)
+    << ", \"success\": " << (success ? "true" : "false") << ", \"reason\": " << jsonString(reason)
+    << ", \"duration_s\": " << num(duration_s, kDigits)
+    << ", \"time_to_converge_s\": " << num(time_to_converge_s, kDigits)
+    << ", \"average_speed_mps\": " << num(average_speed_mps, kDigits)
     << ", \"final_position_error_m\": " << num(final_position_error_m, kDigits)
-    << ", \"tracking_rmse_m\": " << num(tracking_rmse_m, kDigits) << ", \"tracking_max_m\": " << num(tracking_max_m, kDigits)
+    << ", \"tracking_rmse_m\": " << num(tracking_rmse_m, kDigits)
+    << ", \"tracking_max_m\": " << num(tracking_max_m, kDigits)
     << ", \"max_altitude_change_m\": " << num(max_altitude_change_m, kDigits)
     << ", \"min_plan_fov_margin\": " << num(min_plan_fov_margin, kDigits)
     << ", \"min_true_fov_margin\": " << num(min_true_fov_margin, kDigits)
-    << ", \"tag_lost_total_s\": " << num(tag_lost_total_s, kDigits) << ", \"tag_lost_longest_s\": " << num(tag_lost_longest_s, kDigits)
+    << ", \"tag_lost_total_s\": " << num(tag_lost_total_s, kDigits)
+    << ", \"tag_lost_longest_s\": " << num(tag_lost_longest_s, kDigits)
     << ", \"frames\": " << frames << ", \"detections\": " << detections
-    << ", \"solve_p50_ms\": " << num(solve_p50_ms, kDigits) << ", \"solve_p99_ms\": " << num(solve_p99_ms, kDigits)
-    << ", \"solve_max_ms\": " << num(solve_max_ms, kDigits) << ", \"solver_failures\": " << solver_failures
-    << ", \"failsafe_commands\": " << failsafe_commands << ", \"mean_abs_s\": " << num(mean_abs_s, kDigits)
-    << ", \"sim_state\": " << jsonString(sim_state) << ", \"sim_reason\": " << jsonString(sim_reason) << "}";
+    << ", \"solve_p50_ms\": " << num(solve_p50_ms, kDigits)
+    << ", \"solve_p99_ms\": " << num(solve_p99_ms, kDigits)
+    << ", \"solve_max_ms\": " << num(solve_max_ms, kDigits)
+    << ", \"solver_failures\": " << solver_failures
+    << ", \"failsafe_commands\": " << failsafe_commands
+    << ", \"mean_abs_s\": " << num(mean_abs_s, kDigits)
+    << ", \"sim_state\": " << jsonString(sim_state)
+    << ", \"sim_reason\": " << jsonString(sim_reason) << "}";
   return o.str();
 }
 

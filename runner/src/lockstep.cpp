@@ -62,7 +62,8 @@ std::int64_t LockstepRunner::inputLatency(int target) const {
   return latency_us_[static_cast<std::size_t>(target)];
 }
 
-void LockstepRunner::publish(const std::string& channel, std::int64_t utime, const void* data, int size) {
+void LockstepRunner::publish(const std::string& channel, std::int64_t utime, const void* data,
+                             int size) {
   if (observer_) observer_(channel, utime, data, size);
   const auto* p = static_cast<const std::uint8_t*>(data);
   if (channel == transport::kControl) {

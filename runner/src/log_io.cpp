@@ -6,8 +6,9 @@
 
 namespace pcvpc::runner {
 
-std::int64_t readLog(const std::string& path,
-                     const std::function<void(const std::string&, std::int64_t, const void*, int)>& fn) {
+std::int64_t readLog(
+    const std::string& path,
+    const std::function<void(const std::string&, std::int64_t, const void*, int)>& fn) {
   lcm::LogFile log(path, "r");
   if (!log.good()) throw std::runtime_error("cannot open LCM log " + path);
   std::int64_t n = 0;

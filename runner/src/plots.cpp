@@ -1,12 +1,12 @@
 #include "pcvpc/runner/plots.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <sstream>
-#include <algorithm>
 
 namespace pcvpc::runner {
 
@@ -16,7 +16,8 @@ void writeColumns(const std::string& path, const std::string& header,
   f << "# " << header << "\n";
   f.precision(7);
   for (const auto& r : rows) {
-    for (std::size_t i = 0; i < r.size(); ++i) f << (i ? " " : "") << (std::isfinite(r[i]) ? r[i] : NAN);
+    for (std::size_t i = 0; i < r.size(); ++i)
+      f << (i ? " " : "") << (std::isfinite(r[i]) ? r[i] : NAN);
     f << "\n";
   }
 }
@@ -60,36 +61,52 @@ std::string imageFrameGnuplot(const ImageBounds& b) {
   return o.str();
 }
 
-int writeFlightPlots(const std::string& dir, const FlightEvaluator& eval, const model::Vec3& landmark_p_w,
-                     const ImageBounds& bounds) {
+int writeFlightPlots(const std::string& dir, const FlightEvaluator& eval,
+                     const model::Vec3& landmark_p_w, const ImageBounds& bounds) {
   std::vector<std::vector<double>> track, ref, feat;
   for (const auto& p : eval.track()) {
-    track.push_back({p.t_s, p.p_w.x(), p.p_w.y(), p.p_w.z(), p.s_x, p.s_y, p.d, p.tracking_error_m});
+    track.push_back(
+        {p.t_s, p.p_w.x(), p.p_w.y(), p.p_w.z(), p.s_x, p.s_y, p.d, p.tracking_error_m});
     if (p.has_ref) ref.push_back({p.t_s, p.p_ref_w.x(), p.p_ref_w.y(), p.p_ref_w.z()});
   }
   for (const auto& f : eval.features()) feat.push_back({f.t_s, f.s_x, f.s_y, f.d});
   writeColumns(dir + "/track.dat", "t_s x_m y_m z_m s_x s_y d_m tracking_error_m", track);
   writeColumns(dir + "/reference.dat", "t_s x_m y_m z_m", ref);
   writeColumns(dir + "/features.dat", "t_s s_x s_y d_m (detections)", feat);
-  writeColumns(dir + "/landmark.dat", "x_m y_m z_m", {{landmark_p_w.x(), landmark_p_w.y(), landmark_p_w.z()}});
+  writeColumns(dir + "/landmark.dat", "x_m y_m z_m",
+               {{landmark_p_w.x(), landmark_p_w.y(), landmark_p_w.z()}});
   const std::string head = "set terminal pngcairo size 900,700 font 'Sans,11'\nset grid\n";
   int n = 0;
   const bool has_ref = !ref.empty();
   n += runGnuplot(dir + "/path.gp",
-                  head + "set output '" + dir + "/path.png'\nset title 'Path (top view)'\n"
-                  "set xlabel 'x_W [m]'\nset ylabel 'y_W [m]'\nset size ratio -1\n"
-                  "plot '" + dir + "/track.dat' u 2:3 w l lw 2 t 'flown'" +
-                  (has_ref ? ", '" + dir + "/reference.dat' u 2:3 w l dt 2 lw 1.5 t 'reference'" : std::string()) +
-                  ", '" + dir + "/landmark.dat' u 1:2 w p pt 7 ps 2 t 'landmark (tag centre)'\n");
-  n += runGnuplot(dir + "/altitude.gp",
-                  head + "set output '" + dir + "/altitude.png'\nset title 'Altitude'\n"
-                  "set xlabel 'time [s]'\nset ylabel 'z_W [m]'\n"
-                  "plot '" + dir + "/track.dat' u 1:4 w l lw 2 t 'flown'" +
-                  (has_ref ? ", '" + dir + "/reference.dat' u 1:4 w l dt 2 t 'reference'" : std::string()) + "\n");
-  n += runGnuplot(dir + "/image.gp",
-                  head + "set output '" + dir + "/image.png'\nset title 'Tag centre in the image (true), coloured by distance'\n"
-                  + imageFrameGnuplot(bounds) + "set cblabel 'distance [m]'\nset palette rgb 33,13,10\n"
-                  "plot '" + dir + "/track.dat' u 5:6:7 w p pt 7 ps 0.4 lc palette t 'feature (image edge black, FOV constraint red)'\n");
+                  head + "set output '" + dir +
+                      "/path.png'\nset title 'Path (top view)'\n"
+                      "set xlabel 'x_W [m]'\nset ylabel 'y_W [m]'\nset size ratio -1\n"
+                      "plot '" +
+                      dir + "/track.dat' u 2:3 w l lw 2 t 'flown'" +
+                      (has_ref ? ", '" + dir + "/reference.dat' u 2:3 w l dt 2 lw 1.5 t 'reference'"
+                               : std::string()) +
+                      ", '" + dir +
+                      "/landmark.dat' u 1:2 w p pt 7 ps 2 t 'landmark (tag centre)'\n");
+  n += runGnuplot(
+      dir + "/altitude.gp",
+      head + "set output '" + dir +
+          "/altitude.png'\nset title 'Altitude'\n"
+          "set xlabel 'time [s]'\nset ylabel 'z_W [m]'\n"
+          "plot '" +
+          dir + "/track.dat' u 1:4 w l lw 2 t 'flown'" +
+          (has_ref ? ", '" + dir + "/reference.dat' u 1:4 w l dt 2 t 'reference'" : std::string()) +
+          "\n");
+  n += runGnuplot(
+      dir + "/image.gp",
+      head + "set output '" + dir +
+          "/image.png'\nset title 'Tag centre in the image (true), coloured by distance'\n" +
+          imageFrameGnuplot(bounds) +
+          "set cblabel 'distance [m]'\nset palette rgb 33,13,10\n"
+          "plot '" +
+          dir +
+          "/track.dat' u 5:6:7 w p pt 7 ps 0.4 lc palette t 'feature (image edge black, FOV "
+          "constraint red)'\n");
   return n;
 }
 

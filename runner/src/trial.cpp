@@ -21,7 +21,8 @@ void StackParams::load(params::ParamReader& r) {
   r.section("lockstep", [&](params::ParamReader& s) { lockstep.load(s); });
 }
 
-Mission makeMission(const std::string& name, double speed_mps, int passes, const model::CameraMount& mount) {
+Mission makeMission(const std::string& name, double speed_mps, int passes,
+                    const model::CameraMount& mount) {
   Mission m;
   m.scenario = sim::builtinScenario(name, speed_mps, passes);  // throws on an unknown name
   const sim::Mission& sm = m.scenario.mission;
@@ -47,10 +48,12 @@ Mission makeMission(const std::string& name, double speed_mps, int passes, const
     m.eval.kind = EvaluationSpec::Kind::kTrajectory;
     m.eval.trajectory = std::shared_ptr<const model::Trajectory>(sm.trajectory().release());
     m.mission.ramp_fraction =
-        std::static_pointer_cast<const model::ArcTrajectory>(m.eval.trajectory)->spec().ramp_fraction;
+        std::static_pointer_cast<const model::ArcTrajectory>(m.eval.trajectory)
+            ->spec()
+            .ramp_fraction;
   } else {
-    throw std::invalid_argument("makeMission: scenario '" + name + "' has mission type '" + sm.type +
-                                "' that the controller cannot fly");
+    throw std::invalid_argument("makeMission: scenario '" + name + "' has mission type '" +
+                                sm.type + "' that the controller cannot fly");
   }
   return m;
 }
@@ -97,8 +100,7 @@ TrialOutcome runTrial(const TrialConfig& config) {
   out.summary = evaluator->summary();
   out.evaluator = evaluator;
   out.sim_time_s = 1e-6 * static_cast<double>(runner.nowUtime() - kStartUtime);
-  out.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   out.controller_solves = ctrl != nullptr ? ctrl->solves() : 0;
   return out;
 }

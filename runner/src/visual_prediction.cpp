@@ -1,5 +1,5 @@
-#include "pcvpc/runner/report.hpp"
 #include "pcvpc/runner/visual_prediction.hpp"
+#include "pcvpc/runner/report.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -155,7 +155,6 @@ bool predictWindow(const std::vector<TruthSample>& truth, std::size_t i0, int st
 
 // ------------------------------------------------------------------------------------------------
 namespace {
-
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return NAN;

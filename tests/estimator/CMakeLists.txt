@@ -9,6 +9,3 @@ pcvpc_add_test(NAME estimator_tests LABEL estimator TIMEOUT 120
           estimator_accuracy_test.cpp estimator_node_test.cpp
   LIBS pcvpc_estimator pcvpc_estimator_testsupport)
 add_dependencies(estimator_tests pcvpc_estimator_main)
-# GCC 12 reports a false -Wdangling-pointer inside Eigen's binary functors for one expression in
-# error_state_filter_test.cpp (a known GCC 12 / Eigen 3.4 issue); the code is correct.
-set_source_files_properties(error_state_filter_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-dangling-pointer)

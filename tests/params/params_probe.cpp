@@ -10,8 +10,8 @@ struct MotorParams {
   void load(pcvpc::params::ParamReader& r) { r.read("tau_up_s", tau_up_s, 1e-4, 1.0); }
 };
 struct ProbeParams {
-  double mass_kg = 1.5;            ///< [kg]
-  int rate_hz = 200;               ///< [Hz]
+  double mass_kg = 1.5;  ///< [kg]
+  int rate_hz = 200;     ///< [Hz]
   bool enabled = true;
   std::string mode = "slsqp";
   Eigen::Vector3d p_cb_b{0.1, 0, 0.05};  ///< [m]
@@ -34,8 +34,8 @@ struct ProbeParams {
 int main(int argc, char** argv) {
   return pcvpc::params::runOrExit2([&] {
     const auto p = pcvpc::params::loadParams<ProbeParams>(argc > 1 ? argv[1] : "");
-    std::cout << "ok mass_kg=" << p.mass_kg << " rate_hz=" << p.rate_hz << " tau_up_s=" << p.motor.tau_up_s
-              << " yaw_rad=" << p.yaw_rad << std::endl;
+    std::cout << "ok mass_kg=" << p.mass_kg << " rate_hz=" << p.rate_hz
+              << " tau_up_s=" << p.motor.tau_up_s << " yaw_rad=" << p.yaw_rad << std::endl;
     return 0;
   });
 }

@@ -27,11 +27,13 @@ Result probe(const std::string& yaml, const std::string& name) {
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
 }
 
-void expectError(const std::string& yaml, const std::string& name, const std::vector<std::string>& parts) {
+void expectError(const std::string& yaml, const std::string& name,
+                 const std::vector<std::string>& parts) {
   const Result r = probe(yaml, name);
   EXPECT_EQ(r.rc, 2) << r.out;
   EXPECT_NE(r.out.find(name), std::string::npos) << "message must name the file: " << r.out;
-  for (const auto& s : parts) EXPECT_NE(r.out.find(s), std::string::npos) << "missing '" << s << "' in: " << r.out;
+  for (const auto& s : parts)
+    EXPECT_NE(r.out.find(s), std::string::npos) << "missing '" << s << "' in: " << r.out;
   // One line.
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
 }
@@ -42,48 +44,72 @@ TEST(ParamsConfig, DefaultsWithoutAFile) {
   char buf[256] = {0};
   ASSERT_NE(fgets(buf, sizeof buf, p), nullptr);
   EXPECT_EQ(pclose(p), 0);
-  EXPECT_NE(std::string(buf).find("ok mass_kg=1.5 rate_hz=200 tau_up_s=0.0125"), std::string::npos) << buf;
+  EXPECT_NE(std::string(buf).find("ok mass_kg=1.5 rate_hz=200 tau_up_s=0.0125"), std::string::npos)
+      << buf;
 }
 
 TEST(ParamsConfig, ValidFileIsApplied) {
   const Result r = probe("mass_kg: 2.0\nmotor:\n  tau_up_s: 0.02\nyaw_deg: 90\n", "good.yaml");
   EXPECT_EQ(r.rc, 0) << r.out;
-  EXPECT_NE(r.out.find("mass_kg=2 rate_hz=200 tau_up_s=0.02 yaw_rad=1.5708"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("mass_kg=2 rate_hz=200 tau_up_s=0.02 yaw_rad=1.5708"), std::string::npos)
+      << r.out;
 }
 
-TEST(ParamsConfig, UnknownKeyExits2) { expectError("mass_kg: 2\nmas_kg: 3\n", "unknown.yaml", {"'mas_kg'", "unknown key"}); }
+TEST(ParamsConfig, UnknownKeyExits2) {
+  expectError("mass_kg: 2\nmas_kg: 3\n", "unknown.yaml", {"'mas_kg'", "unknown key"});
+}
 TEST(ParamsConfig, UnknownNestedKeyNamesTheDottedPath) {
   expectError("motor:\n  tau_dn_s: 0.1\n", "nested.yaml", {"'motor.tau_dn_s'", "unknown key"});
 }
-TEST(ParamsConfig, WrongTypeExits2) { expectError("mass_kg: heavy\n", "type.yaml", {"'mass_kg'", "[0.1, 20]"}); }
-TEST(ParamsConfig, OutOfRangeExits2) { expectError("mass_kg: 50\n", "range.yaml", {"'mass_kg'", "out of range", "[0.1, 20]"}); }
+TEST(ParamsConfig, WrongTypeExits2) {
+  expectError("mass_kg: heavy\n", "type.yaml", {"'mass_kg'", "[0.1, 20]"});
+}
+TEST(ParamsConfig, OutOfRangeExits2) {
+  expectError("mass_kg: 50\n", "range.yaml", {"'mass_kg'", "out of range", "[0.1, 20]"});
+}
 TEST(ParamsConfig, NestedOutOfRangeExits2) {
   expectError("motor:\n  tau_up_s: 5\n", "nrange.yaml", {"'motor.tau_up_s'", "[0.0001, 1]"});
 }
-TEST(ParamsConfig, NonFiniteExits2) { expectError("mass_kg: .nan\n", "nan.yaml", {"'mass_kg'", "not finite"}); }
-TEST(ParamsConfig, InfiniteExits2) { expectError("mass_kg: .inf\n", "inf.yaml", {"'mass_kg'", "not finite"}); }
-TEST(ParamsConfig, IntegerGivenAFractionExits2) { expectError("rate_hz: 2.5\n", "int.yaml", {"'rate_hz'", "[1, 10000]"}); }
-TEST(ParamsConfig, BadBoolExits2) { expectError("enabled: maybe\n", "bool.yaml", {"'enabled'", "true or false"}); }
+TEST(ParamsConfig, NonFiniteExits2) {
+  expectError("mass_kg: .nan\n", "nan.yaml", {"'mass_kg'", "not finite"});
+}
+TEST(ParamsConfig, InfiniteExits2) {
+  expectError("mass_kg: .inf\n", "inf.yaml", {"'mass_kg'", "not finite"});
+}
+TEST(ParamsConfig, IntegerGivenAFractionExits2) {
+  expectError("rate_hz: 2.5\n", "int.yaml", {"'rate_hz'", "[1, 10000]"});
+}
+TEST(ParamsConfig, BadBoolExits2) {
+  expectError("enabled: maybe\n", "bool.yaml", {"'enabled'", "true or false"});
+}
 TEST(ParamsConfig, StringNotInAllowedSetExits2) {
   expectError("mode: bfgs\n", "enum.yaml", {"'mode'", "{slsqp, ccsaq}"});
 }
-TEST(ParamsConfig, VectorOfWrongLengthExits2) { expectError("p_cb_b: [0.1, 0]\n", "len.yaml", {"'p_cb_b'", "3"}); }
+TEST(ParamsConfig, VectorOfWrongLengthExits2) {
+  expectError("p_cb_b: [0.1, 0]\n", "len.yaml", {"'p_cb_b'", "3"});
+}
 TEST(ParamsConfig, VectorElementOutOfRangeNamesTheIndex) {
   expectError("p_cb_b: [0.1, 0, 3]\n", "elem.yaml", {"'p_cb_b[2]'", "[-1, 1]"});
 }
-TEST(ParamsConfig, NonUnitQuaternionExits2) { expectError("q_bc: [1, 1, 0, 0]\n", "quat.yaml", {"'q_bc'", "unit norm"}); }
-TEST(ParamsConfig, AngleInDegreesOutOfRange) { expectError("yaw_deg: 270\n", "deg.yaml", {"'yaw_deg'", "[-180, 180]"}); }
+TEST(ParamsConfig, NonUnitQuaternionExits2) {
+  expectError("q_bc: [1, 1, 0, 0]\n", "quat.yaml", {"'q_bc'", "unit norm"});
+}
+TEST(ParamsConfig, AngleInDegreesOutOfRange) {
+  expectError("yaw_deg: 270\n", "deg.yaml", {"'yaw_deg'", "[-180, 180]"});
+}
 TEST(ParamsConfig, MalformedYamlNamesLineAndColumn) {
   expectError("mass_kg: [1, 2\n", "syntax.yaml", {"line", "column"});
 }
 TEST(ParamsConfig, MissingFileExits2) {
-  const std::string cmd = std::string(PCVPC_BINARY_DIR) + "/tests/params_probe /nonexistent/x.yaml 2>&1";
+  const std::string cmd =
+      std::string(PCVPC_BINARY_DIR) + "/tests/params_probe /nonexistent/x.yaml 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   char buf[256] = {0};
   ASSERT_NE(fgets(buf, sizeof buf, p), nullptr);
   const int st = pclose(p);
   EXPECT_EQ(WEXITSTATUS(st), 2);
-  EXPECT_NE(std::string(buf).find("/nonexistent/x.yaml: cannot open file"), std::string::npos) << buf;
+  EXPECT_NE(std::string(buf).find("/nonexistent/x.yaml: cannot open file"), std::string::npos)
+      << buf;
 }
 
 TEST(ParamsReader, InProcessErrorsAreConfigErrors) {

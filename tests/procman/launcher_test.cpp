@@ -172,8 +172,8 @@ TEST(ProcmanLauncher, RejectsBadInputWithExitCodeTwoAndALocatedMessage) {
 TEST(ProcmanLauncher, ChecksTheShippedFlightConfigWithAllVariablesSet) {
   TempDir d;
   ::mkdir((d / "bin").c_str(), 0755);
-  for (const char* node :
-       {"pcvpc_sim", "pcvpc_perception", "pcvpc_estimator", "pcvpc_controller", "pcvpc_stallprobe"}) {
+  for (const char* node : {"pcvpc_sim", "pcvpc_perception", "pcvpc_estimator", "pcvpc_controller",
+                           "pcvpc_stallprobe"}) {
     const std::string path = d / (std::string("bin/") + node);
     writeFile(path, "#!/bin/sh\nexit 0\n");
     ::chmod(path.c_str(), 0755);

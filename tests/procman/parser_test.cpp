@@ -287,8 +287,8 @@ TEST(ProcmanParser, ShippedPmdFilesParseAndDescribeTheFlightStack) {
   // The sim's scenario and speed come from the launcher, not from the .pmd file.
   const ExecLine sim = parseExecLine(c.commands[c.findCommand("sim")].exec, flyEnv);
   const std::vector<std::string> tail(sim.argv.end() - 8, sim.argv.end());
-  EXPECT_EQ(tail, (std::vector<std::string>{"--scenario", "quarter_circle", "--speed", "8", "--passes", "1",
-                                            "--duration", "0"}));
+  EXPECT_EQ(tail, (std::vector<std::string>{"--scenario", "quarter_circle", "--speed", "8",
+                                            "--passes", "1", "--duration", "0"}));
   EXPECT_NE(std::find(sim.argv.begin(), sim.argv.end(), "udpm://t"), sim.argv.end());
 
   // The flight logger records the flight network into the run directory; the stall probe
@@ -299,7 +299,8 @@ TEST(ProcmanParser, ShippedPmdFilesParseAndDescribeTheFlightStack) {
     const ExecLine line = parseExecLine(c.commands[i].exec, flyEnv);
     if (line.argv[0] == "/b/pcvpc_stallprobe") {
       probe_found = true;
-      EXPECT_EQ(line.argv, (std::vector<std::string>{"/b/pcvpc_stallprobe", "--period-ms", "5", "--out", "/r/stalls.csv"}));
+      EXPECT_EQ(line.argv, (std::vector<std::string>{"/b/pcvpc_stallprobe", "--period-ms", "5",
+                                                     "--out", "/r/stalls.csv"}));
       continue;
     }
     EXPECT_EQ(line.argv[0], "lcm-logger");

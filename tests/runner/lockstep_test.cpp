@@ -7,8 +7,8 @@
 
 #include "pcvpc/controller/controller_node.hpp"
 #include "pcvpc/estimator/estimator_node.hpp"
-#include "pcvpc/perception/perception_node.hpp"
 #include "pcvpc/model/camera.hpp"
+#include "pcvpc/perception/perception_node.hpp"
 #include "pcvpc/runner/evaluator.hpp"
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/runner/trial.hpp"
@@ -26,7 +26,8 @@ std::vector<std::vector<std::uint8_t>> controlStream(std::uint64_t seed, double 
   tc.mission.scenario.duration_s = seconds;
   tc.seed = seed;
   const std::string log = ::testing::TempDir() + "det_" + std::to_string(seed) + "_" +
-                          std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + ".lcmlog";
+                          std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+                          ".lcmlog";
   tc.log_path = log;
   runTrial(tc);
   std::vector<std::vector<std::uint8_t>> out;
@@ -101,7 +102,8 @@ TEST(ImageBounds, EdgesAreWherePinholeCameraSaysTheImageEndsAndFovIsTheOcps) {
       inside[axis] = edge + inward * eps;
       outside[axis] = edge - inward * 1e-6;
       EXPECT_TRUE(cam.inImage(cam.normalisedToPixel(inside))) << "axis " << axis << " at " << edge;
-      EXPECT_FALSE(cam.inImage(cam.normalisedToPixel(outside))) << "axis " << axis << " at " << edge;
+      EXPECT_FALSE(cam.inImage(cam.normalisedToPixel(outside)))
+          << "axis " << axis << " at " << edge;
     }
   }
   EXPECT_EQ(b.fov_min, ocp.s_min);
@@ -157,7 +159,8 @@ TEST(FlightEvaluator, GateReachConvergenceTimeAndAverageSpeed) {
   for (int k = 0; k <= 600; ++k) {
     const double t = 0.01 * k;
     const double x = std::min(t, 4.0);
-    feed(e, sim::kSimTruth, truthAt(1000000 + 10000 * k, model::Vec3(x, 0, 3), model::Vec3(t < 4 ? 1.0 : 0.0, 0, 0)));
+    feed(e, sim::kSimTruth,
+         truthAt(1000000 + 10000 * k, model::Vec3(x, 0, 3), model::Vec3(t < 4 ? 1.0 : 0.0, 0, 0)));
     if (k % 3 == 0) feed(e, transport::kTag, tagAt(1000000 + 10000 * k, true));
   }
   const auto s = e.summary();

@@ -38,8 +38,9 @@ TEST(NoGroundTruth, NodesDoNotSubscribeToTruth) {
   pcvpc::controller::ControllerNode c{pcvpc::controller::ControllerParams()};
   pcvpc::estimator::EstimatorNode e{pcvpc::estimator::EstimatorParams()};
   pcvpc::perception::PerceptionNode p{pcvpc::perception::PerceptionParams()};
-  for (const pcvpc::transport::Node* n : {static_cast<pcvpc::transport::Node*>(&c), static_cast<pcvpc::transport::Node*>(&e),
-                                          static_cast<pcvpc::transport::Node*>(&p)}) {
+  for (const pcvpc::transport::Node* n :
+       {static_cast<pcvpc::transport::Node*>(&c), static_cast<pcvpc::transport::Node*>(&e),
+        static_cast<pcvpc::transport::Node*>(&p)}) {
     for (const auto& ch : n->inputChannels()) {
       EXPECT_NE(ch, pcvpc::sim::kSimTruth) << n->name();
       EXPECT_EQ(ch.find("SIM_"), std::string::npos) << n->name() << " subscribes " << ch;

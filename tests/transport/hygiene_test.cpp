@@ -16,8 +16,8 @@ using transport::InputCounters;
 TEST(Hygiene, TruncatedMessageIsCountedAndDropped) {
   const auto bytes = test::encode(test::samplePlan(1));
   InputCounters c;
-  for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{7}, std::size_t{8}, bytes.size() / 2,
-                        bytes.size() - 1}) {
+  for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{7}, std::size_t{8},
+                        bytes.size() / 2, bytes.size() - 1}) {
     EXPECT_FALSE(decodeChecked<mpc_plan_t>(bytes.data(), static_cast<int>(n), &c)) << n;
   }
   EXPECT_EQ(c.dropped_decode, 6);

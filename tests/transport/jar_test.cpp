@@ -22,10 +22,11 @@ TEST(LcmTypesJar, HoldsAClassForEveryType) {
   }
   ASSERT_EQ(pclose(p), 0);
   int types = 0;
-  for (const auto& e : std::filesystem::directory_iterator(std::string(PCVPC_SOURCE_DIR) + "/lcmtypes")) {
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::string(PCVPC_SOURCE_DIR) + "/lcmtypes")) {
     if (e.path().extension() != ".lcm") continue;
     std::string type = e.path().stem().string();  // pcvpc_imu_t
-    type = type.substr(6);                         // imu_t
+    type = type.substr(6);                        // imu_t
     EXPECT_EQ(classes.count("pcvpc/" + type + ".class"), 1u) << type;
     ++types;
   }

@@ -58,7 +58,8 @@ int main(int argc, char** argv) {
   while (Clock::now() < deadline) {
     for (const auto& s : samples) {
       const std::string ch = "RT_" + s.first;
-      if (col.got.count(ch) == 0) lcm.publish(ch, s.second.data(), static_cast<unsigned>(s.second.size()));
+      if (col.got.count(ch) == 0)
+        lcm.publish(ch, s.second.data(), static_cast<unsigned>(s.second.size()));
     }
     const auto until = Clock::now() + std::chrono::milliseconds(100);
     while (Clock::now() < until) lcm.handleTimeout(10);
@@ -78,6 +79,7 @@ int main(int argc, char** argv) {
       return 0;
     }
   }
-  std::fprintf(stderr, "lcm_peer: timeout, %zu of %zu types came back\n", col.got.size(), samples.size());
+  std::fprintf(stderr, "lcm_peer: timeout, %zu of %zu types came back\n", col.got.size(),
+               samples.size());
   return 1;
 }

@@ -19,9 +19,11 @@ void fill(double (&a)[N][M], int seed, int base) {
   for (std::size_t i = 0; i < N; ++i) fill(a[i], seed, base + static_cast<int>(i * M));
 }
 inline std::vector<std::vector<double>> rows(int n, int m, int seed) {
-  std::vector<std::vector<double>> r(static_cast<std::size_t>(n), std::vector<double>(static_cast<std::size_t>(m)));
+  std::vector<std::vector<double>> r(static_cast<std::size_t>(n),
+                                     std::vector<double>(static_cast<std::size_t>(m)));
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) r[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = val(seed, i * m + j);
+    for (int j = 0; j < m; ++j)
+      r[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = val(seed, i * m + j);
   return r;
 }
 
@@ -60,7 +62,8 @@ inline image_t sampleImage(int s) {
   fill(m.distortion, s, 0);
   m.size = m.stride * m.height;
   m.data.resize(static_cast<std::size_t>(m.size));
-  for (int i = 0; i < m.size; ++i) m.data[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>((i * 7 + s) & 0xff);
+  for (int i = 0; i < m.size; ++i)
+    m.data[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>((i * 7 + s) & 0xff);
   return m;
 }
 inline tag_detection_t sampleTag(int s) {
@@ -192,12 +195,18 @@ std::vector<std::uint8_t> encode(const Msg& m) {
 
 /// (channel suffix, encoded sample) for every type.
 inline std::vector<std::pair<std::string, std::vector<std::uint8_t>>> allSamples(int s) {
-  return {{"imu_t", encode(sampleImu(s))},        {"velocity_t", encode(sampleVelocity(s))},
-          {"heading_t", encode(sampleHeading(s))}, {"image_t", encode(sampleImage(s))},
-          {"tag_detection_t", encode(sampleTag(s))}, {"state_estimate_t", encode(sampleEstimate(s))},
-          {"control_cmd_t", encode(sampleControl(s))}, {"mpc_plan_t", encode(samplePlan(s))},
-          {"reference_t", encode(sampleReference(s))}, {"truth_t", encode(sampleTruth(s))},
-          {"sim_status_t", encode(sampleStatus(s))}, {"node_health_t", encode(sampleHealth(s))}};
+  return {{"imu_t", encode(sampleImu(s))},
+          {"velocity_t", encode(sampleVelocity(s))},
+          {"heading_t", encode(sampleHeading(s))},
+          {"image_t", encode(sampleImage(s))},
+          {"tag_detection_t", encode(sampleTag(s))},
+          {"state_estimate_t", encode(sampleEstimate(s))},
+          {"control_cmd_t", encode(sampleControl(s))},
+          {"mpc_plan_t", encode(samplePlan(s))},
+          {"reference_t", encode(sampleReference(s))},
+          {"truth_t", encode(sampleTruth(s))},
+          {"sim_status_t", encode(sampleStatus(s))},
+          {"node_health_t", encode(sampleHealth(s))}};
 }
 
 }  // namespace pcvpc::test

@@ -28,8 +28,12 @@ TEST(LcmUdpm, EveryTypeRoundTripsBetweenTwoProcessesInPrivateNetns) {
   const std::string url = "udpm://239.255.76.99:7699?ttl=0";
   const std::string script =
       "set -e; ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo; "
-      "'" + peer + "' echo '" + url + "' 15 & echo_pid=$!; "
-      "rc=0; '" + peer + "' send '" + url + "' 12 || rc=$?; kill $echo_pid 2>/dev/null || true; "
+      "'" +
+      peer + "' echo '" + url +
+      "' 15 & echo_pid=$!; "
+      "rc=0; '" +
+      peer + "' send '" + url +
+      "' 12 || rc=$?; kill $echo_pid 2>/dev/null || true; "
       "wait $echo_pid 2>/dev/null || true; exit $rc";
   const std::string script_path = ::testing::TempDir() + "pcvpc_udpm_roundtrip.sh";
   FILE* f = std::fopen(script_path.c_str(), "w");

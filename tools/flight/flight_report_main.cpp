@@ -25,12 +25,15 @@ namespace {
 /// One line per command of pcvpc_procman's --stats JSON: name, mean CPU, max RSS, restarts.
 std::string processTable(const std::string& json) {
   static const std::regex row(
-      "\\{\"name\": \"([^\"]*)\".*?\"restarts\": (\\d+).*?\"cpu_total_s\": ([^,]*), \"cpu_mean_percent\": ([^,]*), "
+      "\\{\"name\": \"([^\"]*)\".*?\"restarts\": (\\d+).*?\"cpu_total_s\": ([^,]*), "
+      "\"cpu_mean_percent\": ([^,]*), "
       "\"max_rss_mb\": ([^,]*),");
   std::ostringstream o;
-  for (auto it = std::sregex_iterator(json.begin(), json.end(), row); it != std::sregex_iterator(); ++it) {
-    o << "    " << std::left << std::setw(14) << (*it)[1].str() << " cpu " << std::setw(8) << (*it)[4].str()
-      << " %  (" << (*it)[3].str() << " s)  max rss " << (*it)[5].str() << " MB  restarts " << (*it)[2].str() << "\n";
+  for (auto it = std::sregex_iterator(json.begin(), json.end(), row); it != std::sregex_iterator();
+       ++it) {
+    o << "    " << std::left << std::setw(14) << (*it)[1].str() << " cpu " << std::setw(8)
+      << (*it)[4].str() << " %  (" << (*it)[3].str() << " s)  max rss " << (*it)[5].str()
+      << " MB  restarts " << (*it)[2].str() << "\n";
   }
   return o.str().empty() ? std::string("    (no process stats)\n") : o.str();
 }
@@ -49,18 +52,21 @@ int main(int argc, char** argv) {
   app.add_option("--passes", passes, "trajectory passes");
   app.add_option("--process-stats", stats, "pcvpc_procman --stats JSON (per-process CPU)");
   std::string stalls_csv;
-  app.add_option("--stalls", stalls_csv, "pcvpc_stallprobe CSV of machine stalls during the flight");
+  app.add_option("--stalls", stalls_csv,
+                 "pcvpc_stallprobe CSV of machine stalls during the flight");
   app.add_option("--out", out, "output directory")->required();
   app.add_flag("--no-plots", no_plots, "skip the PNG plots");
   std::string config_dir;
-  app.add_option("--config-dir", config_dir,
-                 "configs flown: sim.yaml (camera) and controller.yaml (FOV constraint) for the FOV "
-                 "margin and the image plot (default: config/ next to the log; built-in defaults "
-                 "where a file is missing)");
+  app.add_option(
+      "--config-dir", config_dir,
+      "configs flown: sim.yaml (camera) and controller.yaml (FOV constraint) for the FOV "
+      "margin and the image plot (default: config/ next to the log; built-in defaults "
+      "where a file is missing)");
   CLI11_PARSE(app, argc, argv);
 
   return pcvpc::params::runOrExit2([&] {
-    if (config_dir.empty()) config_dir = (std::filesystem::path(log).parent_path() / "config").string();
+    if (config_dir.empty())
+      config_dir = (std::filesystem::path(log).parent_path() / "config").string();
     auto flown = [&](const std::string& file) {
       const auto path = std::filesystem::path(config_dir) / file;
       return std::filesystem::exists(path) ? path.string() : std::string();
@@ -71,9 +77,12 @@ int main(int argc, char** argv) {
     auto mission = pcvpc::runner::makeMission(scenario, speed, passes);
     mission.eval.image = pcvpc::runner::ImageBounds::of(sim_params.camera, controller_params.ocp);
     pcvpc::runner::FlightEvaluator eval(mission.eval);
-    auto feed = [&](const std::string& ch, std::int64_t t, const void* d, int n) { eval.observe(ch, t, d, n); };
+    auto feed = [&](const std::string& ch, std::int64_t t, const void* d, int n) {
+      eval.observe(ch, t, d, n);
+    };
     const auto events = pcvpc::runner::readLog(log, feed);
-    if (!truth_log.empty() && std::filesystem::exists(truth_log)) pcvpc::runner::readLog(truth_log, feed);
+    if (!truth_log.empty() && std::filesystem::exists(truth_log))
+      pcvpc::runner::readLog(truth_log, feed);
     const auto s = eval.summary();
     std::string processes = "[]";
     if (!stats.empty() && std::filesystem::exists(stats)) {
@@ -81,7 +90,8 @@ int main(int argc, char** argv) {
       std::stringstream ss;
       ss << f.rdbuf();
       processes = ss.str();
-      while (!processes.empty() && (processes.back() == '\n' || processes.back() == ' ')) processes.pop_back();
+      while (!processes.empty() && (processes.back() == '\n' || processes.back() == ' '))
+        processes.pop_back();
     }
     std::vector<pcvpc::tools::Stall> stalls;
     const bool have_stalls = !stalls_csv.empty() && std::filesystem::exists(stalls_csv);
@@ -97,36 +107,45 @@ int main(int argc, char** argv) {
     json += ", \"latency_p50_ms\": " + pcvpc::runner::num(latency.percentile(50), 6) +
             ", \"latency_p99_ms\": " + pcvpc::runner::num(latency.percentile(99), 6);
     if (have_stalls) {
-      json += ", \"latency_p99_ms_no_stall\": " + pcvpc::runner::num(latency_clear.percentile(99), 6) +
-              ", \"stall_frames\": " + std::to_string(lat.stallFrames()) +
-              ", \"machine_stalls_5ms\": " + std::to_string(stall_count.count) + ", \"machine_stall_max_ms\": " + pcvpc::runner::num(stall_count.worst_ms, 6);
+      json +=
+          ", \"latency_p99_ms_no_stall\": " + pcvpc::runner::num(latency_clear.percentile(99), 6) +
+          ", \"stall_frames\": " + std::to_string(lat.stallFrames()) +
+          ", \"machine_stalls_5ms\": " + std::to_string(stall_count.count) +
+          ", \"machine_stall_max_ms\": " + pcvpc::runner::num(stall_count.worst_ms, 6);
     }
     json += ", \"log_events\": " + std::to_string(events) + ", \"processes\": " + processes + "}";
     std::ofstream(out + "/summary.json") << json << "\n";
     int plots = 0;
-    if (!no_plots) plots = pcvpc::runner::writeFlightPlots(out, eval, mission.scenario.landmark.p_w, mission.eval.image);
+    if (!no_plots)
+      plots = pcvpc::runner::writeFlightPlots(out, eval, mission.scenario.landmark.p_w,
+                                              mission.eval.image);
 
     std::cout << std::fixed << std::setprecision(3);
-    std::cout << "flight " << scenario << " at " << speed << " m/s: " << (s.success ? "SUCCESS" : "FAILED")
+    std::cout << "flight " << scenario << " at " << speed
+              << " m/s: " << (s.success ? "SUCCESS" : "FAILED")
               << (s.reason.empty() ? "" : " (" + s.reason + ")") << "\n"
-              << "  duration " << s.duration_s << " s, frames " << s.frames << ", detections " << s.detections
-              << "\n  tracking error rmse " << s.tracking_rmse_m << " m, max " << s.tracking_max_m
-              << " m; final position error " << s.final_position_error_m << " m\n"
-              << "  min FOV margin: plan " << s.min_plan_fov_margin << ", true " << s.min_true_fov_margin
-              << "; tag lost total " << s.tag_lost_total_s << " s, longest " << s.tag_lost_longest_s << " s\n"
-              << "  solve p50 " << s.solve_p50_ms << " ms, p99 " << s.solve_p99_ms << " ms; solver failures "
-              << s.solver_failures << "\n"
+              << "  duration " << s.duration_s << " s, frames " << s.frames << ", detections "
+              << s.detections << "\n  tracking error rmse " << s.tracking_rmse_m << " m, max "
+              << s.tracking_max_m << " m; final position error " << s.final_position_error_m
+              << " m\n"
+              << "  min FOV margin: plan " << s.min_plan_fov_margin << ", true "
+              << s.min_true_fov_margin << "; tag lost total " << s.tag_lost_total_s
+              << " s, longest " << s.tag_lost_longest_s << " s\n"
+              << "  solve p50 " << s.solve_p50_ms << " ms, p99 " << s.solve_p99_ms
+              << " ms; solver failures " << s.solver_failures << "\n"
               << "  image exposure -> CONTROL latency p50 " << latency.percentile(50) << " ms, p99 "
               << latency.percentile(99) << " ms over " << latency.size() << " detections ("
               << lat.unfused_detections << " never fused, " << lat.unanswered_detections
               << " after the last fresh CONTROL)\n";
     if (have_stalls) {
-      std::cout << "  machine stalls (CPU unavailable >= " << pcvpc::runner::kLatencyStallMs << " ms): " << stall_count.count
-                << ", worst " << stall_count.worst_ms << " ms; " << lat.stallFrames() << " frames overlapped one; p99 of the others "
+      std::cout << "  machine stalls (CPU unavailable >= " << pcvpc::runner::kLatencyStallMs
+                << " ms): " << stall_count.count << ", worst " << stall_count.worst_ms << " ms; "
+                << lat.stallFrames() << " frames overlapped one; p99 of the others "
                 << latency_clear.percentile(99) << " ms\n";
     }
-    std::cout << "  per-process CPU (pcvpc_procman):\n" << processTable(processes)
-              << "  wrote " << out << "/summary.json and " << plots << " plots\n";
+    std::cout << "  per-process CPU (pcvpc_procman):\n"
+              << processTable(processes) << "  wrote " << out << "/summary.json and " << plots
+              << " plots\n";
     return s.success ? 0 : 3;
   });
 }

@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
   app.add_option("--speed", speed, "peak reference speed [m/s]")->check(CLI::Range(0.1, 20.0));
   app.add_option("--passes", passes, "trajectory passes")->check(CLI::Range(1, 20));
   app.add_option("--seed", seed, "noise seed");
-  app.add_option("--config", config, "stack params YAML (sections sim, perception, estimator, controller, lockstep)");
+  app.add_option("--config", config,
+                 "stack params YAML (sections sim, perception, estimator, controller, lockstep)");
   app.add_option("--out", out, "output directory (summary.json, plots)");
   app.add_flag("--no-perception-objective", no_perception, "switch the perception cost off");
   app.add_flag("--log", log, "write every message to DIR/flight.lcmlog");
@@ -33,7 +34,8 @@ int main(int argc, char** argv) {
     pcvpc::runner::TrialConfig tc;
     tc.stack = pcvpc::params::loadParams<pcvpc::runner::StackParams>(config);
     if (no_perception) tc.stack.controller.ocp.perception_objective = false;
-    tc.mission = pcvpc::runner::makeMission(scenario, speed, passes, tc.stack.controller.camera_mount);
+    tc.mission =
+        pcvpc::runner::makeMission(scenario, speed, passes, tc.stack.controller.camera_mount);
     tc.seed = seed;
     if (!out.empty()) {
       std::filesystem::create_directories(out);
@@ -42,8 +44,8 @@ int main(int argc, char** argv) {
     const auto r = pcvpc::runner::runTrial(tc);
     std::cout << r.summary.toJson() << std::endl;
     std::cerr << "simulated " << r.sim_time_s << " s in " << r.wall_time_s << " s wall ("
-              << r.sim_time_s / r.wall_time_s << "x real time), " << r.controller_solves << " solves"
-              << std::endl;
+              << r.sim_time_s / r.wall_time_s << "x real time), " << r.controller_solves
+              << " solves" << std::endl;
     if (!out.empty()) {
       std::ofstream(out + "/summary.json") << r.summary.toJson() << "\n";
       pcvpc::runner::writeFlightPlots(out, *r.evaluator, tc.mission.scenario.landmark.p_w,

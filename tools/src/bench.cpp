@@ -23,14 +23,18 @@ double Samples::percentile(double p) const {
   std::vector<double> s = v_;
   std::sort(s.begin(), s.end());
   const double rank = std::ceil(p / 100.0 * static_cast<double>(s.size()));
-  const std::size_t idx = static_cast<std::size_t>(std::clamp(rank, 1.0, static_cast<double>(s.size()))) - 1;
+  const std::size_t idx =
+      static_cast<std::size_t>(std::clamp(rank, 1.0, static_cast<double>(s.size()))) - 1;
   return s[idx];
 }
 
-double Samples::max() const { return v_.empty() ? std::nan("") : *std::max_element(v_.begin(), v_.end()); }
+double Samples::max() const {
+  return v_.empty() ? std::nan("") : *std::max_element(v_.begin(), v_.end());
+}
 
 double Samples::mean() const {
-  return v_.empty() ? std::nan("") : std::accumulate(v_.begin(), v_.end(), 0.0) / static_cast<double>(v_.size());
+  return v_.empty() ? std::nan("")
+                    : std::accumulate(v_.begin(), v_.end(), 0.0) / static_cast<double>(v_.size());
 }
 
 namespace {
@@ -55,9 +59,15 @@ JsonLine& JsonLine::add(const std::string& key, double v) {
   os << std::setprecision(6) << v;
   return addRaw(key, os.str());
 }
-JsonLine& JsonLine::add(const std::string& key, std::int64_t v) { return addRaw(key, std::to_string(v)); }
-JsonLine& JsonLine::add(const std::string& key, const std::string& v) { return addRaw(key, quote(v)); }
-JsonLine& JsonLine::add(const std::string& key, bool v) { return addRaw(key, v ? "true" : "false"); }
+JsonLine& JsonLine::add(const std::string& key, std::int64_t v) {
+  return addRaw(key, std::to_string(v));
+}
+JsonLine& JsonLine::add(const std::string& key, const std::string& v) {
+  return addRaw(key, quote(v));
+}
+JsonLine& JsonLine::add(const std::string& key, bool v) {
+  return addRaw(key, v ? "true" : "false");
+}
 void JsonLine::print() const { std::cout << str() << std::endl; }
 
 double peakRssMb() {

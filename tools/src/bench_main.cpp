@@ -1,4 +1,5 @@
-// pcvpc_bench NAME [args...]: runs one registered benchmark; its last output line is one JSON object.
+// pcvpc_bench NAME [args...]: runs one registered benchmark; its last output line is one JSON
+// object.
 #include <iostream>
 
 #include "pcvpc/tools/bench.hpp"
@@ -7,7 +8,8 @@ int main(int argc, char** argv) {
   auto& reg = pcvpc::tools::benchRegistry();
   if (argc < 2 || reg.count(argv[1]) == 0) {
     std::cerr << "usage: pcvpc_bench NAME [args...]\nbenchmarks:\n";
-    for (const auto& kv : reg) std::cerr << "  " << kv.first << "  " << kv.second.description << "\n";
+    for (const auto& kv : reg)
+      std::cerr << "  " << kv.first << "  " << kv.second.description << "\n";
     return argc < 2 ? 2 : 2;
   }
   return reg.at(argv[1]).fn(argc - 1, argv + 1);

@@ -65,8 +65,9 @@ bool allFinite(const image_t& m) {
 }
 bool allFinite(const tag_detection_t& m) {
   // Geometry fields of a non-detection are don't-care but must still be numbers.
-  return fin(m.corners_px) && fin(m.center_px) && fin(m.q_cl) && fin(m.bearing) && fin(m.distance) &&
-         fin(m.p_c) && fin(m.q_ct) && fin(m.reprojection_error_px) && fin(m.decision_margin);
+  return fin(m.corners_px) && fin(m.center_px) && fin(m.q_cl) && fin(m.bearing) &&
+         fin(m.distance) && fin(m.p_c) && fin(m.q_ct) && fin(m.reprojection_error_px) &&
+         fin(m.decision_margin);
 }
 bool allFinite(const state_estimate_t& m) {
   return fin(m.v_w) && fin(m.q_wb) && fin(m.omega_b) && fin(m.q_cl) && fin(m.distance) &&
@@ -80,12 +81,13 @@ bool allFinite(const mpc_plan_t& m) {
          fin(m.cost_input) && fin(m.solve_ms) && fin(m.min_image_margin);
 }
 bool allFinite(const reference_t& m) {
-  return fin(m.dt) && fin(m.mission_time_s) && finRows<2>(m.s_star) && finVec(m.d_star) && finRows<3>(m.v_star) &&
-         finRows<4>(m.q_star);
+  return fin(m.dt) && fin(m.mission_time_s) && finRows<2>(m.s_star) && finVec(m.d_star) &&
+         finRows<3>(m.v_star) && finRows<4>(m.q_star);
 }
 bool allFinite(const truth_t& m) {
   return fin(m.p_w) && fin(m.v_w) && fin(m.q_wb) && fin(m.omega_b) && fin(m.landmark_p_w) &&
-         fin(m.landmark_q_wl) && fin(m.q_cl) && fin(m.s_true) && fin(m.d_true) && fin(m.motor_thrust_n);
+         fin(m.landmark_q_wl) && fin(m.q_cl) && fin(m.s_true) && fin(m.d_true) &&
+         fin(m.motor_thrust_n);
 }
 bool allFinite(const sim_status_t& m) { return fin(m.progress); }
 bool allFinite(const node_health_t&) { return true; }

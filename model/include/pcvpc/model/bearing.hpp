@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// Bearing-vector parametrisation of the paper §II-B (after Bloesch et al.): a landmark direction is
-/// the unit vector n = q_cl ⊙ e_z, with tangent basis N = [q_cl ⊙ e_x, q_cl ⊙ e_y].
+/// Bearing-vector parametrisation of the paper §II-B (after Bloesch et al.): a landmark direction
+/// is the unit vector n = q_cl ⊙ e_z, with tangent basis N = [q_cl ⊙ e_x, q_cl ⊙ e_y].
 
 #include "pcvpc/model/quaternion.hpp"
 
@@ -20,7 +20,8 @@ Quat bearingQuatFromVector(const Vec3& p_c);
 Vec2 homogeneous(const Vec3& p_c);
 /// Jacobian of [p]_z with respect to p (2×3).
 Eigen::Matrix<double, 2, 3> homogeneousJacobian(const Vec3& p_c);
-/// Bearing quaternion from normalised image coordinates s = (x, y): bearingQuatFromVector((x, y, 1)).
+/// Bearing quaternion from normalised image coordinates s = (x, y): bearingQuatFromVector((x, y,
+/// 1)).
 Quat bearingQuatFromImage(const Vec2& s);
 
 }  // namespace pcvpc::model

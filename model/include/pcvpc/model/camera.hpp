@@ -16,12 +16,12 @@ namespace pcvpc::model {
 
 /// Intrinsics. Defaults: 640×480, f = 268.5 px (≈100° horizontal FOV), no distortion (DESIGN §2).
 struct CameraIntrinsics {
-  int width_px = 640;                          ///< image width [px]
-  int height_px = 480;                         ///< image height [px]
-  double fx_px = 268.5;                        ///< focal length x [px]
-  double fy_px = 268.5;                        ///< focal length y [px]
-  double cx_px = 319.5;                        ///< principal point x [px]
-  double cy_px = 239.5;                        ///< principal point y [px]
+  int width_px = 640;                               ///< image width [px]
+  int height_px = 480;                              ///< image height [px]
+  double fx_px = 268.5;                             ///< focal length x [px]
+  double fy_px = 268.5;                             ///< focal length y [px]
+  double cx_px = 319.5;                             ///< principal point x [px]
+  double cy_px = 239.5;                             ///< principal point y [px]
   std::array<double, 5> distortion{0, 0, 0, 0, 0};  ///< k1, k2, p1, p2, k3 [-]
 
   void load(params::ParamReader& r);  // keys equal field names; distortion as a list of 5

@@ -1,8 +1,8 @@
 #pragma once
 /// @file
-/// Classical homogeneous-coordinate image dynamics of a point feature (Chaumette & Hutchinson 2006),
-/// used only for the prediction comparison of the paper's Fig. 7.
-/// Feature s = (x, y) = (X/Z, Y/Z) with depth Z in C; camera twist (v_c, ω_c) in C.
+/// Classical homogeneous-coordinate image dynamics of a point feature (Chaumette & Hutchinson
+/// 2006), used only for the prediction comparison of the paper's Fig. 7. Feature s = (x, y) = (X/Z,
+/// Y/Z) with depth Z in C; camera twist (v_c, ω_c) in C.
 
 #include "pcvpc/model/quaternion.hpp"
 

@@ -51,7 +51,8 @@ Quat quatExp(const Vec3& theta);
 /// Logarithm: rotation vector (axis * angle, angle in [0, pi]) of a unit quaternion, sign-safe.
 Vec3 quatLog(const Quat& q);
 /// Rotation error vector of q relative to q_ref: 2·vec(q_ref⁻¹ ⊗ q) with the sign chosen so that
-/// w ≥ 0 (q and -q give the same error). Small-angle equal to the rotation vector in the frame of q_ref.
+/// w ≥ 0 (q and -q give the same error). Small-angle equal to the rotation vector in the frame of
+/// q_ref.
 Vec3 quatErrorVector(const Quat& q, const Quat& q_ref);
 
 /// Yaw (rotation about +z_W, ZYX Euler) of q_wb [rad], in (-pi, pi].

@@ -54,13 +54,13 @@ class TrapezoidalProfile {
 /// relative to the centre, [rad]) at the centre's altitude, with a trapezoidal speed profile per
 /// pass; passes alternate direction (1: start→end, 2: end→start, 3: start→end, ...).
 struct ArcSpec {
-  Vec3 centre_w{6.0, 0.0, 3.0};  ///< arc centre [m]
-  double radius_m = 8.0;          ///< [m]
+  Vec3 centre_w{6.0, 0.0, 3.0};        ///< arc centre [m]
+  double radius_m = 8.0;               ///< [m]
   double phi_start_rad = 0.75 * M_PI;  ///< 135°: the paper's quarter circle in front of the gate
   double phi_end_rad = 1.25 * M_PI;    ///< 225°
-  double v_max_mps = 8.0;         ///< peak speed [m/s]
-  double ramp_fraction = 0.45;    ///< fraction of the arc used for each of speed-up and slow-down
-  int passes = 1;                 ///< number of passes
+  double v_max_mps = 8.0;              ///< peak speed [m/s]
+  double ramp_fraction = 0.45;  ///< fraction of the arc used for each of speed-up and slow-down
+  int passes = 1;               ///< number of passes
   YawMode yaw_mode = YawMode::kTowardsPoint;
   Vec3 yaw_target_w{6.0, 0.0, 3.0};  ///< point faced in kTowardsPoint [m]
   double fixed_yaw_rad = 0.0;        ///< heading in kFixed [rad]

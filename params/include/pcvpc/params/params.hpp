@@ -35,7 +35,8 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Reads one YAML mapping, tracking which keys were consumed so that `finish()` can reject the rest.
+/// Reads one YAML mapping, tracking which keys were consumed so that `finish()` can reject the
+/// rest.
 class ParamReader {
  public:
   /// Parses `path`; throws ConfigError naming the file when it cannot be read or parsed.
@@ -57,7 +58,8 @@ class ParamReader {
   void read(const std::string& key, std::int64_t& value, std::int64_t min, std::int64_t max);
   void read(const std::string& key, bool& value);
   /// String; when `allowed` is non-empty the value must be one of them.
-  void read(const std::string& key, std::string& value, const std::vector<std::string>& allowed = {});
+  void read(const std::string& key, std::string& value,
+            const std::vector<std::string>& allowed = {});
   /// Fixed-size vectors given as YAML sequences; every element within [min, max].
   void read(const std::string& key, Eigen::Vector2d& value, double min, double max);
   void read(const std::string& key, Eigen::Vector3d& value, double min, double max);

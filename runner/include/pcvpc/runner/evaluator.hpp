@@ -28,44 +28,43 @@ struct ImageBounds {
   double marginToEdge(double s_x, double s_y) const;
 };
 
-
 struct EvaluationSpec {
   enum class Kind { kGateReach, kTrajectory };
   Kind kind = Kind::kGateReach;
-  std::string scenario;                      ///< name, for reports
+  std::string scenario;  ///< name, for reports
   // Gate reaching.
-  model::Vec3 goal_p_w{3.9, 0.0, 2.95};      ///< body position where s* = 0, d = d* [m]
-  double converge_pos_m = 0.3;               ///< [m]
-  double converge_vel_mps = 0.3;             ///< [m/s]
-  double converge_time_limit_s = 15.0;       ///< [s] since the start
-  bool require_every_frame = true;           ///< tag detected in every camera frame
+  model::Vec3 goal_p_w{3.9, 0.0, 2.95};  ///< body position where s* = 0, d = d* [m]
+  double converge_pos_m = 0.3;           ///< [m]
+  double converge_vel_mps = 0.3;         ///< [m/s]
+  double converge_time_limit_s = 15.0;   ///< [s] since the start
+  bool require_every_frame = true;       ///< tag detected in every camera frame
   // Trajectory tracking.
   std::shared_ptr<const model::Trajectory> trajectory;  ///< reference in W (mission clock)
-  double max_tracking_error_m = 1.5;         ///< [m]
-  double max_tag_lost_s = 0.2;               ///< longest stretch without a detection [s]
+  double max_tracking_error_m = 1.5;                    ///< [m]
+  double max_tag_lost_s = 0.2;                          ///< longest stretch without a detection [s]
   // Both.
-  double min_altitude_m = 0.3;               ///< [m]
-  ImageBounds image;                         ///< image edges for the FOV margin (and plots)
+  double min_altitude_m = 0.3;  ///< [m]
+  ImageBounds image;            ///< image edges for the FOV margin (and plots)
 };
 
 /// One SIM_TRUTH sample with what the evaluator derived for it.
 struct TrackPoint {
-  double t_s;                 ///< since the first truth sample [s]
+  double t_s;  ///< since the first truth sample [s]
   model::Vec3 p_w, v_w;
   model::Quat q_wb;
   double yaw_rad;
-  double s_x, s_y, d;         ///< true image coordinates and distance
+  double s_x, s_y, d;  ///< true image coordinates and distance
   bool in_view;
   bool has_ref;
-  model::Vec3 p_ref_w;        ///< reference position (trajectory runs) [m]
-  double tracking_error_m;    ///< |p - p_ref| (NaN before the mission clock starts)
-  double mission_time_s;      ///< NaN before the mission clock starts
+  model::Vec3 p_ref_w;      ///< reference position (trajectory runs) [m]
+  double tracking_error_m;  ///< |p - p_ref| (NaN before the mission clock starts)
+  double mission_time_s;    ///< NaN before the mission clock starts
 };
 
 struct FlightSummary {
   std::string scenario;
   bool success = false;
-  std::string reason;            ///< why it failed ("" on success)
+  std::string reason;  ///< why it failed ("" on success)
   double duration_s = 0;
   double time_to_converge_s = -1;  ///< gate reaching, -1 if never
   double average_speed_mps = 0;    ///< gate reaching: path length / time to converge
@@ -79,8 +78,8 @@ struct FlightSummary {
   double solve_p50_ms = 0, solve_p99_ms = 0, solve_max_ms = 0;
   int solver_failures = 0;
   int failsafe_commands = 0;
-  double mean_abs_s = 0;           ///< mean |s_c| of the true feature [-]
-  std::string sim_state;           ///< last SIM_STATUS state ("finished"/"failed"/"running")
+  double mean_abs_s = 0;  ///< mean |s_c| of the true feature [-]
+  std::string sim_state;  ///< last SIM_STATUS state ("finished"/"failed"/"running")
   std::string sim_reason;
   std::string toJson() const;
 };

@@ -15,12 +15,12 @@ namespace pcvpc::runner {
 /// Options shared by every experiment (from the command line).
 struct ExperimentOptions {
   std::string out_dir;
-  int trials = 0;            ///< trials per row; 0 = the experiment's default
-  int jobs = 0;              ///< parallel trials; 0 = number of cores
-  std::uint64_t seed = 1;    ///< base seed; trial k of a row uses seed + k
-  StackParams stack;         ///< from --config (defaults otherwise)
+  int trials = 0;              ///< trials per row; 0 = the experiment's default
+  int jobs = 0;                ///< parallel trials; 0 = number of cores
+  std::uint64_t seed = 1;      ///< base seed; trial k of a row uses seed + k
+  StackParams stack;           ///< from --config (defaults otherwise)
   std::vector<double> speeds;  ///< override of the speed list (trajectory experiments)
-  bool quick = false;        ///< reduced form for tests: fewer rows, shorter flights
+  bool quick = false;          ///< reduced form for tests: fewer rows, shorter flights
 };
 
 /// Runs `configs` on `jobs` threads, reporting progress on stderr (a bar with ETA on a terminal,

@@ -26,16 +26,17 @@ namespace pcvpc::runner {
 /// Compute latency of each node, modelled as a delay between a message's publication and the
 /// node handling it (a node that handles an input L later publishes its outputs L later).
 struct LatencyParams {
-  std::int64_t perception_us = 8000;   ///< detection + PnP time [us] (measured p50 ≈ a few ms)
-  std::int64_t estimator_us = 100;     ///< estimator update [us]
-  std::int64_t controller_us = 4000;   ///< solve time [us] when controller_latency = "fixed"
+  std::int64_t perception_us = 8000;  ///< detection + PnP time [us] (measured p50 ≈ a few ms)
+  std::int64_t estimator_us = 100;    ///< estimator update [us]
+  std::int64_t controller_us = 4000;  ///< solve time [us] when controller_latency = "fixed"
   /// "fixed" (deterministic) or "measured" (the previous solve's wall time; not reproducible).
   std::string controller_latency = "fixed";
   void load(params::ParamReader& r);
 };
 
 struct LockstepParams {
-  std::int64_t step_us = 1000;  ///< scheduler granularity: sim outputs are collected every step [us]
+  std::int64_t step_us =
+      1000;  ///< scheduler granularity: sim outputs are collected every step [us]
   LatencyParams latency;
   void load(params::ParamReader& r);
 };
@@ -46,8 +47,8 @@ using MessageObserver =
 
 class LockstepRunner {
  public:
-  LockstepRunner(std::unique_ptr<sim::Simulator> sim, std::vector<std::unique_ptr<transport::Node>> nodes,
-                 const LockstepParams& params);
+  LockstepRunner(std::unique_ptr<sim::Simulator> sim,
+                 std::vector<std::unique_ptr<transport::Node>> nodes, const LockstepParams& params);
   ~LockstepRunner();
 
   void setObserver(MessageObserver observer) { observer_ = std::move(observer); }
@@ -68,7 +69,9 @@ class LockstepRunner {
     int target;         // index into nodes_, or -1 for the simulator
     std::string channel;
     std::vector<std::uint8_t> data;
-    bool operator>(const Event& o) const { return utime != o.utime ? utime > o.utime : seq > o.seq; }
+    bool operator>(const Event& o) const {
+      return utime != o.utime ? utime > o.utime : seq > o.seq;
+    }
   };
   class BusPublisher;
 

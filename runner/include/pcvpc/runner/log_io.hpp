@@ -15,8 +15,9 @@ namespace pcvpc::runner {
 
 /// Calls fn(channel, timestamp_us, data, size) for every event; returns the number of events.
 /// Throws std::runtime_error when the file cannot be opened.
-std::int64_t readLog(const std::string& path,
-                     const std::function<void(const std::string&, std::int64_t, const void*, int)>& fn);
+std::int64_t readLog(
+    const std::string& path,
+    const std::function<void(const std::string&, std::int64_t, const void*, int)>& fn);
 
 class LogWriter {
  public:

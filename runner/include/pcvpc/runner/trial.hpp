@@ -51,8 +51,8 @@ struct TrialConfig {
   StackParams stack;
   ControllerFactory controller_factory;  ///< empty: the PCVPC controller
   Mission mission;
-  std::uint64_t seed = 1;           ///< sensor/render noise seed (scenario seed)
-  std::string log_path;             ///< when set, every message is written to this LCM log
+  std::uint64_t seed = 1;  ///< sensor/render noise seed (scenario seed)
+  std::string log_path;    ///< when set, every message is written to this LCM log
 };
 
 struct TrialOutcome {

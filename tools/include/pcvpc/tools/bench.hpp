@@ -80,7 +80,8 @@ class Stopwatch {
  public:
   Stopwatch() : t0_(std::chrono::steady_clock::now()) {}
   double elapsedMs() const {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0_).count();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0_)
+        .count();
   }
   double elapsedUs() const { return elapsedMs() * 1e3; }
   void reset() { t0_ = std::chrono::steady_clock::now(); }
@@ -93,9 +94,9 @@ class Stopwatch {
 
 #define PCVPC_BENCH_CONCAT2(a, b) a##b
 #define PCVPC_BENCH_CONCAT(a, b) PCVPC_BENCH_CONCAT2(a, b)
-#define PCVPC_REGISTER_BENCH(name, description)                                              \
-  static int PCVPC_BENCH_CONCAT(pcvpc_bench_fn_, name)(int argc, char** argv);              \
-  static const ::pcvpc::tools::BenchRegistrar PCVPC_BENCH_CONCAT(pcvpc_bench_reg_, name)(   \
-      #name, description, &PCVPC_BENCH_CONCAT(pcvpc_bench_fn_, name));                      \
-  static int PCVPC_BENCH_CONCAT(pcvpc_bench_fn_, name)([[maybe_unused]] int argc,           \
+#define PCVPC_REGISTER_BENCH(name, description)                                           \
+  static int PCVPC_BENCH_CONCAT(pcvpc_bench_fn_, name)(int argc, char** argv);            \
+  static const ::pcvpc::tools::BenchRegistrar PCVPC_BENCH_CONCAT(pcvpc_bench_reg_, name)( \
+      #name, description, &PCVPC_BENCH_CONCAT(pcvpc_bench_fn_, name));                    \
+  static int PCVPC_BENCH_CONCAT(pcvpc_bench_fn_, name)([[maybe_unused]] int argc,         \
                                                        [[maybe_unused]] char** argv)

@@ -25,8 +25,8 @@ class Node {
   /// Channels this node subscribes to.
   virtual std::vector<std::string> inputChannels() const = 0;
   /// Handles one payload from `channel` at time now_utime [us]; may publish immediately.
-  virtual void receive(const std::string& channel, const void* data, int size, std::int64_t now_utime,
-                       Publisher& out) = 0;
+  virtual void receive(const std::string& channel, const void* data, int size,
+                       std::int64_t now_utime, Publisher& out) = 0;
   /// Periodic work (e.g. 100 Hz estimate, 20 Hz command playback); 0 means no periodic work.
   virtual std::int64_t tickPeriodUs() const = 0;
   virtual void tick(std::int64_t now_utime, Publisher& out) = 0;

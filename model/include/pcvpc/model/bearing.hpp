@@ -20,8 +20,8 @@ Quat bearingQuatFromVector(const Vec3& p_c);
 Vec2 homogeneous(const Vec3& p_c);
 /// Jacobian of [p]_z with respect to p (2×3).
 Eigen::Matrix<double, 2, 3> homogeneousJacobian(const Vec3& p_c);
-/// Bearing quaternion from normalised image coordinates s = (x, y): bearingQuatFromVector((x, y,
-/// 1)).
+/// Bearing quaternion from normalised image coordinates s = (x, y), i.e.
+/// bearingQuatFromVector((x, y, 1)).
 Quat bearingQuatFromImage(const Vec2& s);
 
 }  // namespace pcvpc::model

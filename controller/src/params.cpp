@@ -46,13 +46,7 @@ void SolverParams::load(params::ParamReader& r) {
   r.read("screen_fov_margin", screen_fov_margin, -1.0, 10.0);
   r.read("screen_bound_fraction", screen_bound_fraction, -1.0, 1.0);
   r.read("screen_max_rounds", screen_max_rounds, 1, 20);
-  std::vector<double> blocks(move_blocks.begin(), move_blocks.end());
-  r.read("move_blocks", blocks, 1.0, 1000.0);
-  move_blocks.clear();
-  for (double b : blocks) {
-    if (b != std::floor(b)) r.fail("move_blocks", "block lengths must be whole intervals");
-    move_blocks.push_back(static_cast<int>(b));
-  }
+  r.read("move_blocks", move_blocks, 1, 1000);
   r.read("inner_maxeval", inner_maxeval, 1, 100000);
   r.read("ccsa_dual_maxeval", ccsa_dual_maxeval, 1, 100000);
   r.read("ccsa_inner_maxeval", ccsa_inner_maxeval, 0, 100000);

@@ -119,10 +119,8 @@ void ParamReader::read(const std::string& key, double& value, double min, double
   value = v;
 }
 
-void ParamReader::read(const std::string& key, std::int64_t& value, std::int64_t min,
-                       std::int64_t max) {
-  YAML::Node n = child(key);
-  if (!n.IsDefined()) return;
+std::int64_t ParamReader::integer(const YAML::Node& n, const std::string& key, std::int64_t min,
+                                  std::int64_t max) const {
   const std::string range = "[" + std::to_string(min) + ", " + std::to_string(max) + "]";
   if (!n.IsScalar()) fail(key, "expected an integer in " + range);
   std::int64_t v = 0;
@@ -137,7 +135,33 @@ void ParamReader::read(const std::string& key, std::int64_t& value, std::int64_t
     fail(key, "expected an integer in " + range + ", got '" + n.Scalar() + "'");
   }
   if (v < min || v > max) fail(key, "value " + std::to_string(v) + " out of range " + range);
-  value = v;
+  return v;
+}
+
+void ParamReader::read(const std::string& key, std::int64_t& value, std::int64_t min,
+                       std::int64_t max) {
+  YAML::Node n = child(key);
+  if (!n.IsDefined()) return;
+  value = integer(n, key, min, max);
+}
+
+void ParamReader::read(const std::string& key, std::vector<int>& value, int min, int max,
+                       std::size_t min_len, std::size_t max_len) {
+  YAML::Node n = child(key);
+  if (!n.IsDefined()) return;
+  const std::string what = "expected a list of " + std::to_string(min_len) +
+                           (max_len == min_len ? "" : ".." + std::to_string(max_len)) +
+                           " integers in [" + std::to_string(min) + ", " + std::to_string(max) +
+                           "]";
+  if (!n.IsSequence()) fail(key, what);
+  if (n.size() < min_len || n.size() > max_len) {
+    fail(key, what + ", got " + std::to_string(n.size()) + " elements");
+  }
+  std::vector<int> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    out.push_back(static_cast<int>(integer(n[i], key + "[" + std::to_string(i) + "]", min, max)));
+  }
+  value = out;
 }
 
 void ParamReader::read(const std::string& key, int& value, int min, int max) {

@@ -122,4 +122,31 @@ TEST(ParamsReader, InProcessErrorsAreConfigErrors) {
   EXPECT_DOUBLE_EQ(pcvpc::params::loadParamsFromString<P>("{}\n").x, 1.0);
 }
 
+TEST(ParamsReader, IntegerListNamesTheBadElement) {
+  struct P {
+    std::vector<int> v{7};
+    void load(pcvpc::params::ParamReader& r) { r.read("v", v, 1, 10, 0, 3); }
+  };
+  using pcvpc::params::loadParamsFromString;
+  EXPECT_EQ(loadParamsFromString<P>("v: [1, 2, 10]\n").v, (std::vector<int>{1, 2, 10}));
+  EXPECT_TRUE(loadParamsFromString<P>("v: []\n").v.empty());
+  EXPECT_EQ(loadParamsFromString<P>("{}\n").v, (std::vector<int>{7}));
+  auto message = [](const std::string& yaml) {
+    try {
+      loadParamsFromString<P>(yaml, "list.yaml");
+    } catch (const pcvpc::params::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string fraction = message("v: [1, 2.5]\n");
+  EXPECT_NE(fraction.find("'v[1]'"), std::string::npos) << fraction;
+  EXPECT_NE(fraction.find("expected an integer in [1, 10]"), std::string::npos) << fraction;
+  const std::string range = message("v: [0]\n");
+  EXPECT_NE(range.find("'v[0]'"), std::string::npos) << range;
+  EXPECT_NE(range.find("out of range [1, 10]"), std::string::npos) << range;
+  EXPECT_NE(message("v: [1, 2, 3, 4]\n").find("got 4 elements"), std::string::npos);
+  EXPECT_NE(message("v: 3\n").find("expected a list"), std::string::npos);
+}
+
 }  // namespace

@@ -67,6 +67,9 @@ class ParamReader {
   /// Variable-length numeric list, with element range and length range.
   void read(const std::string& key, std::vector<double>& value, double min, double max,
             std::size_t min_len = 0, std::size_t max_len = 1u << 20);
+  /// Variable-length integer list, with element range and length range.
+  void read(const std::string& key, std::vector<int>& value, int min, int max,
+            std::size_t min_len = 0, std::size_t max_len = 1u << 20);
   /// Quaternion given as [w, x, y, z]; must have norm within 1e-3 of one, is normalised.
   void readQuaternion(const std::string& key, Eigen::Quaterniond& value);
   /// Angle given in degrees under `key` (which should end in `_deg`), stored in radians.
@@ -89,6 +92,9 @@ class ParamReader {
   ParamReader(std::unique_ptr<YAML::Node> node, std::string source, std::string prefix);
   std::string qualified(const std::string& key) const;
   YAML::Node child(const std::string& key);  // marks consumed
+  // `n` as an integer in [min, max]; fails naming `key`.
+  std::int64_t integer(const YAML::Node& n, const std::string& key, std::int64_t min,
+                       std::int64_t max) const;
 
   std::unique_ptr<YAML::Node> node_;  // a mapping or null (empty)
   std::string source_;

@@ -58,15 +58,18 @@ Mission makeMission(const std::string& name, double speed_mps, int passes,
   return m;
 }
 
+controller::ControllerParams withModelledLatency(controller::ControllerParams params) {
+  params.predict_solve_time = false;
+  return params;
+}
+
 TrialOutcome runTrial(const TrialConfig& config) {
   const auto wall0 = std::chrono::steady_clock::now();
   sim::Scenario scenario = config.mission.scenario;
   scenario.seed = static_cast<std::int64_t>(config.seed);
   controller::ControllerParams cp = config.stack.controller;
   cp.mission = config.mission.mission;
-  // The lockstep runner models the solve time as input delay (the node solves at the time it would
-  // finish), so the real-time solve-time prediction would count it twice and read the wall clock.
-  cp.predict_solve_time = false;
+  cp = withModelledLatency(cp);
 
   constexpr std::int64_t kStartUtime = 1'000'000'000;  // arbitrary, non-zero epoch of sim time
   auto simulator = std::make_unique<sim::Simulator>(config.stack.sim, scenario, kStartUtime);

@@ -63,8 +63,7 @@ TEST(Lockstep, ControllerLatencyDelaysItsInputs) {
     nodes.push_back(std::make_unique<estimator::EstimatorNode>(tc.stack.estimator));
     controller::ControllerParams cp = tc.stack.controller;
     cp.mission = tc.mission.mission;
-    cp.predict_solve_time = false;  // as runTrial does
-    nodes.push_back(std::make_unique<controller::ControllerNode>(cp));
+    nodes.push_back(std::make_unique<controller::ControllerNode>(withModelledLatency(cp)));
     LockstepRunner runner(std::move(sim), std::move(nodes), tc.stack.lockstep);
     std::int64_t first_plan = -1;
     runner.setObserver([&](const std::string& ch, std::int64_t t, const void*, int) {

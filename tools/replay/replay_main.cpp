@@ -21,6 +21,7 @@
 #include "pcvpc/perception/perception_node.hpp"
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/runner/report.hpp"
+#include "pcvpc/runner/trial.hpp"
 #include "pcvpc/tools/bench.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
@@ -121,11 +122,9 @@ int main(int argc, char** argv) {
     }
     std::unique_ptr<transport::Node> node;
     if (node_name == "controller") {
-      auto cp = params::loadParams<controller::ControllerParams>(config);
-      // Inputs are handed over after --input-latency-us, the lockstep runner's model of the solve
-      // time; predicting the measured wall-clock solve time as well would make replays differ.
-      cp.predict_solve_time = false;
-      node = std::make_unique<controller::ControllerNode>(cp);
+      // Inputs are handed over after --input-latency-us, the lockstep runner's model of the solve.
+      node = std::make_unique<controller::ControllerNode>(
+          runner::withModelledLatency(params::loadParams<controller::ControllerParams>(config)));
     } else if (node_name == "estimator") {
       node = std::make_unique<estimator::EstimatorNode>(
           params::loadParams<estimator::EstimatorParams>(config));

@@ -42,6 +42,12 @@ struct Mission {
 Mission makeMission(const std::string& name, double speed_mps, int passes,
                     const model::CameraMount& mount = model::CameraMount());
 
+/// The controller params for a runner that models compute time as input delay (the lockstep
+/// runner, log replay): the node then already solves at the time its output appears, so the
+/// real-time solve-time prediction is turned off (it would count the solve twice, and reading the
+/// wall clock would make runs differ).
+controller::ControllerParams withModelledLatency(controller::ControllerParams params);
+
 /// Builds the node that replaces the PCVPC controller in a trial (baselines); it receives the
 /// controller params with the mission filled in.
 using ControllerFactory =

@@ -272,7 +272,8 @@ TEST(ControllerNode, RejectsNanOutOfOrderAndGarbage) {
 
 TEST(ControllerNode, RateLimitsSolvesAndStartsMissionClockAtFirstValidFeature) {
   ControllerParams p;
-  p.max_solve_rate_hz = 25.0;  // every 40 ms
+  p.max_solve_rate_hz = 25.0;    // every 40 ms
+  p.predict_solve_time = false;  // plans start at the receive time (the clock, not the solve)
   ControllerNode node(p);
   transport::RecordingPublisher pub;
   send(node, hoverEstimate(kT0, false), kT0, pub);  // feature not valid yet
@@ -284,16 +285,13 @@ TEST(ControllerNode, RateLimitsSolvesAndStartsMissionClockAtFirstValidFeature) {
   EXPECT_EQ(node.solves(), 3);  // at 10, 50, 90 ms
   const auto refs = decodeAll<reference_t>(pub, transport::kReference);
   ASSERT_EQ(refs.size(), 3u);
-  // The third plan starts where the solve received at 90 ms is predicted to end (the previous
-  // solve's duration later); its reference is on the mission clock there.
-  EXPECT_GE(refs[2].utime, kT0 + 90000);
-  EXPECT_NEAR(refs[2].mission_time_s, 1e-6 * static_cast<double>(refs[2].utime - (kT0 + 10000)),
-              1e-12);
+  EXPECT_NEAR(refs[2].mission_time_s, 0.08, 1e-12);
 }
 
 TEST(ControllerNode, TrajectoryReferenceFollowsMissionClock) {
   ControllerParams p = params::loadParamsFromString<ControllerParams>(
       "mission: {type: trajectory, trajectory: quarter_circle, speed_mps: 4.0}\n");
+  p.predict_solve_time = false;  // the second plan starts at 0.5 s exactly
   ControllerNode node(p);
   transport::RecordingPublisher pub;
   send(node, hoverEstimate(kT0), kT0, pub);
@@ -301,16 +299,13 @@ TEST(ControllerNode, TrajectoryReferenceFollowsMissionClock) {
   const auto refs = decodeAll<reference_t>(pub, transport::kReference);
   ASSERT_EQ(refs.size(), 2u);
   const model::Trajectory& traj = *node.mpc().referenceGenerator().trajectory();
-  // Node k of the second reference is the trajectory at its start (0.5 s plus the predicted solve
-  // time) + k dt seen by the virtual camera.
-  const double t1 = refs[1].mission_time_s;
-  EXPECT_NEAR(t1, 0.5 + 1e-6 * static_cast<double>(refs[1].utime - (kT0 + 500000)), 1e-12);
-  EXPECT_GE(t1, 0.5);
+  // Node k of the second reference is the trajectory at 0.5 s + k dt seen by the virtual camera.
+  EXPECT_NEAR(refs[1].mission_time_s, 0.5, 1e-12);
   for (int k : {0, 7, 20}) {
     Vec2 s;
     double d;
-    ReferenceGenerator::virtualCameraFeature(traj.sample(t1 + 0.05 * k).p_w, p.mission.landmark_p_w,
-                                             p.camera_mount, &s, &d);
+    ReferenceGenerator::virtualCameraFeature(traj.sample(0.5 + 0.05 * k).p_w,
+                                             p.mission.landmark_p_w, p.camera_mount, &s, &d);
     EXPECT_NEAR(refs[1].s_star[static_cast<std::size_t>(k)][0], s.x(), 1e-12);
     EXPECT_NEAR(refs[1].d_star[static_cast<std::size_t>(k)], d, 1e-12);
   }
@@ -427,6 +422,12 @@ TEST(ControllerNode, PlanStartsWhereThePreviousSolveTimeSaysThisSolveWillEnd) {
   EXPECT_EQ(plans[0].start_utime, kT0 + 1000);
   EXPECT_EQ(plans[1].start_utime, kT0 + 31000 + std::llround(1e3 * first_solve_ms));
   EXPECT_EQ(plans[1].estimate_utime, kT0 + 30000);
+  // Its reference is on the mission clock (started by the first estimate at kT0) at that start.
+  const auto refs = decodeAll<reference_t>(pub, transport::kReference);
+  ASSERT_EQ(refs.size(), 2u);
+  EXPECT_EQ(refs[1].utime, plans[1].start_utime);
+  EXPECT_NEAR(refs[1].mission_time_s, 1e-6 * static_cast<double>(plans[1].start_utime - kT0),
+              1e-12);
 
   // The prediction is capped (here at zero), and off it is the receive time.
   for (const bool on : {true, false}) {

@@ -383,16 +383,16 @@ int successRate(const ExperimentOptions& opt, int jobs) {
       }
       const std::string tag = "v" + num(v) + (perception ? "_with" : "_without");
       writeColumns(dir + "/features_" + tag + ".dat", "s_x s_y d_m", feat);
-      runGnuplot(
-          dir + "/features_" + tag + ".gp",
-          std::string(kHead) + "set output '" + dir + "/features_" + tag +
-              ".png'\nset title 'Feature in the image, " + num(v) + " m/s, " +
-              (perception ? "with" : "without") + " perception objective (" + std::to_string(ok) +
-              "/" + std::to_string(trials) + " succeeded)'\n" +
-              imageFrameGnuplot(ImageBounds::of(opt.stack.sim.camera, opt.stack.controller.ocp)) +
-              "set cblabel 'distance [m]'\nset palette rgb 33,13,10\n"
-              "plot '" +
-              dir + "/features_" + tag + ".dat' u 1:2:3 w p pt 7 ps 0.3 lc palette notitle\n");
+      runGnuplot(dir + "/features_" + tag + ".gp",
+                 std::string(kHead) + "set output '" + dir + "/features_" + tag +
+                     ".png'\nset title 'Feature in the image, " + num(v) + " m/s, " +
+                     (perception ? "with" : "without") + " perception objective (" +
+                     std::to_string(ok) + "/" + std::to_string(trials) + " succeeded)'\n" +
+                     imageFrameGnuplot(out[idx].evaluator->spec().image) +
+                     "set cblabel 'distance [m]'\nset palette rgb 33,13,10\n"
+                     "plot '" +
+                     dir + "/features_" + tag +
+                     ".dat' u 1:2:3 w p pt 7 ps 0.3 lc palette notitle\n");
       idx += static_cast<std::size_t>(trials);
     }
   }
@@ -458,8 +458,7 @@ int circleFixedHeading(const ExperimentOptions& opt, int jobs) {
                  dir + "/axes.dat' u 1:2:3:4 w vectors lc rgb 'blue' t 'z_c'\n");
   runGnuplot(dir + "/image.gp", std::string(kHead) + "set output '" + dir +
                                     "/image.png'\nset title 'Feature track in the image'\n" +
-                                    imageFrameGnuplot(ImageBounds::of(opt.stack.sim.camera,
-                                                                      opt.stack.controller.ocp)) +
+                                    imageFrameGnuplot(e.spec().image) +
                                     "set cblabel 'time [s]'\nplot '" + dir +
                                     "/track.dat' u 5:6:1 w p pt 7 ps 0.4 lc palette notitle\n");
   return s.success ? 0 : 1;

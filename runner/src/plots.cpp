@@ -62,7 +62,7 @@ std::string imageFrameGnuplot(const ImageBounds& b) {
 }
 
 int writeFlightPlots(const std::string& dir, const FlightEvaluator& eval,
-                     const model::Vec3& landmark_p_w, const ImageBounds& bounds) {
+                     const model::Vec3& landmark_p_w) {
   std::vector<std::vector<double>> track, ref, feat;
   for (const auto& p : eval.track()) {
     track.push_back(
@@ -101,7 +101,7 @@ int writeFlightPlots(const std::string& dir, const FlightEvaluator& eval,
       dir + "/image.gp",
       head + "set output '" + dir +
           "/image.png'\nset title 'Tag centre in the image (true), coloured by distance'\n" +
-          imageFrameGnuplot(bounds) +
+          imageFrameGnuplot(eval.spec().image) +
           "set cblabel 'distance [m]'\nset palette rgb 33,13,10\n"
           "plot '" +
           dir +

@@ -117,8 +117,7 @@ int main(int argc, char** argv) {
     std::ofstream(out + "/summary.json") << json << "\n";
     int plots = 0;
     if (!no_plots)
-      plots = pcvpc::runner::writeFlightPlots(out, eval, mission.scenario.landmark.p_w,
-                                              mission.eval.image);
+      plots = pcvpc::runner::writeFlightPlots(out, eval, mission.scenario.landmark.p_w);
 
     std::cout << std::fixed << std::setprecision(3);
     std::cout << "flight " << scenario << " at " << speed

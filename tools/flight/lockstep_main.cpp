@@ -48,8 +48,7 @@ int main(int argc, char** argv) {
               << " solves" << std::endl;
     if (!out.empty()) {
       std::ofstream(out + "/summary.json") << r.summary.toJson() << "\n";
-      pcvpc::runner::writeFlightPlots(out, *r.evaluator, tc.mission.scenario.landmark.p_w,
-                                      r.evaluator->spec().image);
+      pcvpc::runner::writeFlightPlots(out, *r.evaluator, tc.mission.scenario.landmark.p_w);
     }
     return r.summary.success ? 0 : 3;
   });

@@ -18,8 +18,8 @@ namespace pcvpc::runner {
 /// Where the image ends and where the controller's FOV constraint lies, in normalised image
 /// coordinates s = (x/z, y/z) of the real camera.
 struct ImageBounds {
-  model::Vec2 edge_min{-1.19, -0.89}, edge_max{1.19, 0.89};  ///< outer pixel borders [-]
-  model::Vec2 fov_min{-0.9, -0.5}, fov_max{0.9, 0.5};        ///< OcpParams s_min, s_max [-]
+  model::Vec2 edge_min, edge_max;  ///< outer pixel borders [-]
+  model::Vec2 fov_min, fov_max;    ///< OcpParams s_min, s_max [-]
 
   /// Edges from the intrinsics (pixel centres at 0 … width−1, borders half a pixel beyond;
   /// distortion ignored), FOV bounds from the OCP.
@@ -44,7 +44,9 @@ struct EvaluationSpec {
   double max_tag_lost_s = 0.2;                          ///< longest stretch without a detection [s]
   // Both.
   double min_altitude_m = 0.3;  ///< [m]
-  ImageBounds image;            ///< image edges for the FOV margin (and plots)
+  /// Image edges for the FOV margin, and the FOV constraint (plots); the default camera and OCP
+  /// unless the runner sets the flown ones.
+  ImageBounds image = ImageBounds::of(model::CameraIntrinsics(), controller::OcpParams());
 };
 
 /// One SIM_TRUTH sample with what the evaluator derived for it.

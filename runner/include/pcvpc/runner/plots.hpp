@@ -25,8 +25,8 @@ bool runGnuplot(const std::string& script_path, const std::string& script);
 
 /// The three flight figures next to a log: path.png (top view with the landmark and the reference),
 /// altitude.png, image.png (true feature track in the image, coloured by distance, with the image
-/// edge and FOV constraint of `bounds`). Returns the number of figures written.
+/// edge and FOV constraint the evaluator was given). Returns the number of figures written.
 int writeFlightPlots(const std::string& dir, const FlightEvaluator& eval,
-                     const model::Vec3& landmark_p_w, const ImageBounds& bounds);
+                     const model::Vec3& landmark_p_w);
 
 }  // namespace pcvpc::runner

@@ -145,18 +145,26 @@ void ParamReader::read(const std::string& key, std::int64_t& value, std::int64_t
   value = integer(n, key, min, max);
 }
 
-void ParamReader::read(const std::string& key, std::vector<int>& value, int min, int max,
-                       std::size_t min_len, std::size_t max_len) {
+YAML::Node ParamReader::list(const std::string& key, const std::string& elements,
+                             std::size_t min_len, std::size_t max_len) {
   YAML::Node n = child(key);
-  if (!n.IsDefined()) return;
+  if (!n.IsDefined()) return n;
   const std::string what = "expected a list of " + std::to_string(min_len) +
-                           (max_len == min_len ? "" : ".." + std::to_string(max_len)) +
-                           " integers in [" + std::to_string(min) + ", " + std::to_string(max) +
-                           "]";
+                           (max_len == min_len ? "" : ".." + std::to_string(max_len)) + " " +
+                           elements;
   if (!n.IsSequence()) fail(key, what);
   if (n.size() < min_len || n.size() > max_len) {
     fail(key, what + ", got " + std::to_string(n.size()) + " elements");
   }
+  return n;
+}
+
+void ParamReader::read(const std::string& key, std::vector<int>& value, int min, int max,
+                       std::size_t min_len, std::size_t max_len) {
+  const YAML::Node n =
+      list(key, "integers in [" + std::to_string(min) + ", " + std::to_string(max) + "]", min_len,
+           max_len);
+  if (!n.IsDefined()) return;
   std::vector<int> out;
   for (std::size_t i = 0; i < n.size(); ++i) {
     out.push_back(static_cast<int>(integer(n[i], key + "[" + std::to_string(i) + "]", min, max)));
@@ -203,15 +211,8 @@ void ParamReader::read(const std::string& key, std::string& value,
 
 void ParamReader::read(const std::string& key, std::vector<double>& value, double min, double max,
                        std::size_t min_len, std::size_t max_len) {
-  YAML::Node n = child(key);
+  const YAML::Node n = list(key, "numbers in " + rangeText(min, max), min_len, max_len);
   if (!n.IsDefined()) return;
-  const std::string what = "expected a list of " + std::to_string(min_len) +
-                           (max_len == min_len ? "" : ".." + std::to_string(max_len)) +
-                           " numbers in " + rangeText(min, max);
-  if (!n.IsSequence()) fail(key, what);
-  if (n.size() < min_len || n.size() > max_len) {
-    fail(key, what + ", got " + std::to_string(n.size()) + " elements");
-  }
   std::vector<double> out;
   for (std::size_t i = 0; i < n.size(); ++i) {
     double v = 0;

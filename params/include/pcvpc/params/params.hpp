@@ -92,6 +92,10 @@ class ParamReader {
   ParamReader(std::unique_ptr<YAML::Node> node, std::string source, std::string prefix);
   std::string qualified(const std::string& key) const;
   YAML::Node child(const std::string& key);  // marks consumed
+  // The sequence under `key` (undefined when absent) after checking its shape and length;
+  // `elements` describes them for the message ("numbers in [0, 1]").
+  YAML::Node list(const std::string& key, const std::string& elements, std::size_t min_len,
+                  std::size_t max_len);
   // `n` as an integer in [min, max]; fails naming `key`.
   std::int64_t integer(const YAML::Node& n, const std::string& key, std::int64_t min,
                        std::int64_t max) const;

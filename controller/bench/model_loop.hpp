@@ -88,18 +88,17 @@ inline LoopResult flyOnModel(ControllerNode& node, const Vec3& p0_w, double yaw0
   std::int64_t now = opt.start_utime;
 
   transport::CallbackPublisher pub([&](const std::string& ch, const void* data, int size) {
+    transport::InputCounters counters;
     if (ch == transport::kControl) {
-      control_cmd_t c;
-      if (c.decode(data, 0, size) == size) {
-        u << c.thrust, c.omega_b[0], c.omega_b[1], c.omega_b[2];
-        mode = c.mode;
+      if (const auto c = transport::decodeChecked<control_cmd_t>(data, size, now, &counters)) {
+        u << c->thrust, c->omega_b[0], c->omega_b[1], c->omega_b[2];
+        mode = c->mode;
       }
     } else if (ch == transport::kMpcPlan) {
-      mpc_plan_t m;
-      if (m.decode(data, 0, size) == size) {
-        result.solves.push_back({1e-6 * static_cast<double>(now - opt.start_utime), m.solve_ms,
-                                 m.iterations, m.status, m.min_image_margin});
-        result.failures = m.failures;
+      if (const auto m = transport::decodeChecked<mpc_plan_t>(data, size, now, &counters)) {
+        result.solves.push_back({1e-6 * static_cast<double>(now - opt.start_utime), m->solve_ms,
+                                 m->iterations, m->status, m->min_image_margin});
+        result.failures = m->failures;
       }
     }
   });

@@ -46,7 +46,7 @@ State ControllerNode::stateOf(const state_estimate_t& est) {
 void ControllerNode::receive(const std::string& channel, const void* data, int size,
                              std::int64_t now_utime, transport::Publisher& out) {
   if (channel != transport::kStateEstimate) return;
-  const auto est = transport::decodeChecked<state_estimate_t>(data, size, &counters_);
+  const auto est = transport::decodeChecked<state_estimate_t>(data, size, now_utime, &counters_);
   if (!est) return;
   handleEstimate(*est, now_utime, out);
 }

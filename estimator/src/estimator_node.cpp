@@ -16,19 +16,20 @@ std::vector<std::string> EstimatorNode::inputChannels() const {
 void EstimatorNode::receive(const std::string& channel, const void* data, int size,
                             std::int64_t now_utime, transport::Publisher& out) {
   if (channel == transport::kImu) {
-    if (auto m = transport::decodeChecked<imu_t>(data, size, &decode_counters_)) {
+    if (auto m = transport::decodeChecked<imu_t>(data, size, now_utime, &decode_counters_)) {
       estimator_.onImu(*m);
     }
   } else if (channel == transport::kVelocity) {
-    if (auto m = transport::decodeChecked<velocity_t>(data, size, &decode_counters_)) {
+    if (auto m = transport::decodeChecked<velocity_t>(data, size, now_utime, &decode_counters_)) {
       estimator_.onVelocity(*m);
     }
   } else if (channel == transport::kHeading) {
-    if (auto m = transport::decodeChecked<heading_t>(data, size, &decode_counters_)) {
+    if (auto m = transport::decodeChecked<heading_t>(data, size, now_utime, &decode_counters_)) {
       estimator_.onHeading(*m);
     }
   } else if (channel == transport::kTag) {
-    if (auto m = transport::decodeChecked<tag_detection_t>(data, size, &decode_counters_)) {
+    if (auto m =
+            transport::decodeChecked<tag_detection_t>(data, size, now_utime, &decode_counters_)) {
       estimator_.onTag(*m);
     }
   } else {
@@ -51,12 +52,11 @@ void EstimatorNode::publishOnNewImage(std::int64_t now_utime, transport::Publish
 }
 
 void EstimatorNode::refreshCounters() {
-  const transport::InputCounters& e = estimator_.counters();
-  counters_.received = e.received;
-  counters_.dropped_decode = decode_counters_.dropped_decode + e.dropped_decode;
-  counters_.dropped_nonfinite = decode_counters_.dropped_nonfinite + e.dropped_nonfinite;
-  counters_.dropped_order = e.dropped_order;
-  counters_.dropped_invalid = decode_counters_.dropped_invalid + e.dropped_invalid;
+  // What the decoder dropped, plus the filter's own tallies (it counts what it accepts).
+  transport::InputCounters c = decode_counters_;
+  c.received = 0;
+  c += estimator_.counters();
+  counters_ = c;
 }
 
 std::int64_t EstimatorNode::tickPeriodUs() const {

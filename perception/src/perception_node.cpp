@@ -12,28 +12,23 @@ PerceptionNode::PerceptionNode(const PerceptionParams& params, Clock processed_c
 std::vector<std::string> PerceptionNode::inputChannels() const { return {transport::kCamera}; }
 
 void PerceptionNode::syncCounters() {
+  // The decoder's drops, with received and invalid from the logic (it counts what it processes).
+  counters_ = decode_counters_;
   counters_.received = perception_.counters().received;
-  counters_.dropped_decode = decode_counters_.dropped_decode;
-  counters_.dropped_nonfinite = decode_counters_.dropped_nonfinite;
-  counters_.dropped_order = decode_counters_.dropped_order;
-  counters_.dropped_invalid = perception_.counters().dropped_invalid;
+  counters_.dropped_invalid += perception_.counters().dropped_invalid;
 }
 
 void PerceptionNode::receive(const std::string& channel, const void* data, int size,
                              std::int64_t now_utime, transport::Publisher& out) {
   if (channel != transport::kCamera) return;
-  const std::int64_t before = decode_counters_.dropped_nonfinite;
-  std::optional<image_t> frame = transport::decodeChecked<image_t>(data, size, &decode_counters_);
+  std::optional<image_t> frame =
+      transport::decodeChecked<image_t>(data, size, now_utime, &decode_counters_);
+  if (!frame) {  // not a frame: counted under its reason, dropped, not answered
+    syncCounters();
+    return;
+  }
   tag_detection_t msg;
-  if (!frame) {
-    // Answer anyway. A frame that decodes but carries NaN/Inf keeps its own time stamps.
-    image_t raw;
-    if (decode_counters_.dropped_nonfinite > before && raw.decode(data, 0, size) == size) {
-      msg = emptyDetection(raw.utime, raw.seq, now_utime, reason::kNonFinite);
-    } else {
-      msg = emptyDetection(now_utime, -1, now_utime, reason::kDecodeFailed);
-    }
-  } else if (!gate_.accept(frame->utime)) {
+  if (!gate_.accept(frame->utime)) {
     ++decode_counters_.dropped_order;
     msg = emptyDetection(frame->utime, frame->seq, now_utime, reason::kOutOfOrder);
   } else {

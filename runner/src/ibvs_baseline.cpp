@@ -144,9 +144,9 @@ std::int64_t IbvsControllerNode::tickPeriodUs() const {
 }
 
 void IbvsControllerNode::receive(const std::string& channel, const void* data, int size,
-                                 std::int64_t /*now_utime*/, transport::Publisher& /*out*/) {
+                                 std::int64_t now_utime, transport::Publisher& /*out*/) {
   if (channel != transport::kStateEstimate) return;
-  const auto est = transport::decodeChecked<state_estimate_t>(data, size, &counters_);
+  const auto est = transport::decodeChecked<state_estimate_t>(data, size, now_utime, &counters_);
   if (!est) return;
   if (!gate_.accept(est->utime)) {
     ++counters_.dropped_order;

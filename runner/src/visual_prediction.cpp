@@ -223,7 +223,8 @@ int visualPredictionExperiment(const ExperimentOptions& opt, int jobs) {
       readLog(cfgs[static_cast<std::size_t>(f)].log_path,
               [&](const std::string& ch, std::int64_t, const void* data, int size) {
                 if (ch != sim::kSimTruth) return;
-                const auto m = transport::decodeChecked<truth_t>(data, size, &counters);
+                const auto m = transport::decodeChecked<truth_t>(
+                    data, size, transport::kNoReceiverClock, &counters);
                 if (!m) return;
                 TruthSample s;
                 s.utime = m->utime;

@@ -100,12 +100,13 @@ Simulator& Simulator::operator=(Simulator&&) noexcept = default;
 // ---------------------------------------------------------------- commands
 
 bool Simulator::receiveControl(const void* data, int size, std::int64_t now_utime) {
-  control_cmd_t m;
-  if (data == nullptr || size <= 0 || m.decode(data, 0, size) != size) {
-    ++counters_.dropped_decode;
+  transport::InputCounters decoded;  // its `received` is applyControl's to count
+  const auto m = transport::decodeChecked<control_cmd_t>(data, size, now_utime, &decoded);
+  if (!m) {
+    counters_ += decoded;
     return false;
   }
-  return applyControl(m, now_utime);
+  return applyControl(*m, now_utime);
 }
 
 bool Simulator::applyControl(const control_cmd_t& cmd, std::int64_t now_utime) {

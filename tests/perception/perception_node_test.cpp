@@ -1,4 +1,5 @@
-// The node: one TAG per CAMERA payload whatever the payload, counters, and the binary's flags.
+// The node: one TAG per frame, nothing for a payload that is not a frame (counted under its
+// reason), counters, and the binary's flags.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -48,62 +49,50 @@ TEST(PerceptionNode, SubscribesCameraOnlyAndHasNoPeriodicWork) {
   EXPECT_TRUE(out.records.empty());
 }
 
-TEST(PerceptionNode, AnswersEveryCameraPayloadWithOneTag) {
+TEST(PerceptionNode, AnswersEveryFrameAndDropsWhatIsNotAFrame) {
   PerceptionNode node{PerceptionParams()};
   transport::RecordingPublisher out;
   const auto good = encode(frameWithTag(1000000, 0));
   node.receive(transport::kCamera, good.data(), static_cast<int>(good.size()), 1010000, out);
-  // Random bytes and a truncated payload: not even an image_t.
+  // Random bytes, a truncated frame, nothing: not frames. Counted and dropped, no TAG (an answer
+  // stamped with the receive time would make the estimator's next real TAG look out of order).
   std::vector<std::uint8_t> junk(1000);
   for (std::size_t i = 0; i < junk.size(); ++i) junk[i] = static_cast<std::uint8_t>(i * 37 + 11);
   node.receive(transport::kCamera, junk.data(), static_cast<int>(junk.size()), 1020000, out);
   const auto good2 = encode(frameWithTag(1033333, 1));
   node.receive(transport::kCamera, good2.data(), static_cast<int>(good2.size()) / 2, 1040000, out);
   node.receive(transport::kCamera, nullptr, 0, 1050000, out);
-  // A decodable frame with a wrong format.
+  // A frame with NaN intrinsics, and one stamped 2 s before the receiver's clock.
+  image_t nan = frameWithTag(1055555, 3);
+  nan.fx = std::nan("");
+  const auto bad_nan = encode(nan);
+  node.receive(transport::kCamera, bad_nan.data(), static_cast<int>(bad_nan.size()), 1060000, out);
+  const auto old = encode(frameWithTag(1060000 - 2000000, 4));
+  node.receive(transport::kCamera, old.data(), static_cast<int>(old.size()), 1065000, out);
+  // A decodable frame with a wrong format: a frame, answered with the reason.
   image_t rgb = frameWithTag(1066666, 2);
   rgb.format = "rgb8";
   const auto bad = encode(rgb);
   node.receive(transport::kCamera, bad.data(), static_cast<int>(bad.size()), 1070000, out);
 
-  ASSERT_EQ(out.records.size(), 5u);
+  ASSERT_EQ(out.records.size(), 2u);
   const tag_detection_t m0 = decodeTag(out.records[0]);
   EXPECT_TRUE(m0.detected) << m0.reason;
   EXPECT_EQ(m0.utime, 1000000);
   EXPECT_EQ(m0.processed_utime, 1010000);
-  for (int i = 1; i <= 3; ++i) {
-    const tag_detection_t m = decodeTag(out.records[static_cast<std::size_t>(i)]);
-    EXPECT_FALSE(m.detected);
-    EXPECT_EQ(m.reason, reason::kDecodeFailed);
-    EXPECT_EQ(m.image_seq, -1);
-    EXPECT_EQ(m.utime, m.processed_utime);
-  }
-  const tag_detection_t m4 = decodeTag(out.records[4]);
-  EXPECT_EQ(m4.reason, reason::kBadFormat);
-  EXPECT_EQ(m4.utime, 1066666);
-  EXPECT_EQ(m4.image_seq, 2);
+  const tag_detection_t m1 = decodeTag(out.records[1]);
+  EXPECT_EQ(m1.reason, reason::kBadFormat);
+  EXPECT_EQ(m1.utime, 1066666);
+  EXPECT_EQ(m1.image_seq, 2);
 
   const transport::InputCounters& c = node.counters();
   EXPECT_EQ(c.received, 1);
-  EXPECT_EQ(c.dropped_decode, 3);
+  EXPECT_EQ(c.dropped_decode, 2);  // random bytes (fingerprint), nothing
+  EXPECT_EQ(c.dropped_length, 1);  // truncated: the size field claims the whole frame
+  EXPECT_EQ(c.dropped_nonfinite, 1);
+  EXPECT_EQ(c.dropped_clock, 1);
   EXPECT_EQ(c.dropped_invalid, 1);
-  EXPECT_EQ(c.dropped(), 4);
-}
-
-TEST(PerceptionNode, NonFiniteFrameKeepsItsTimeAndIsCounted) {
-  PerceptionNode node{PerceptionParams()};
-  transport::RecordingPublisher out;
-  image_t f = frameWithTag(5000000, 9);
-  f.fx = std::nan("");
-  const auto buf = encode(f);
-  node.receive(transport::kCamera, buf.data(), static_cast<int>(buf.size()), 5010000, out);
-  ASSERT_EQ(out.records.size(), 1u);
-  const tag_detection_t m = decodeTag(out.records[0]);
-  EXPECT_FALSE(m.detected);
-  EXPECT_EQ(m.reason, reason::kNonFinite);
-  EXPECT_EQ(m.utime, 5000000);
-  EXPECT_EQ(m.image_seq, 9);
-  EXPECT_EQ(node.counters().dropped_nonfinite, 1);
+  EXPECT_EQ(c.dropped(), 6);
 }
 
 TEST(PerceptionNode, OutOfOrderFrameIsAnsweredButNotProcessed) {

@@ -55,7 +55,8 @@ TEST(LatencyAnalysis, RecoversTheStageLatenciesWeWroteAndMarksStalledFrames) {
       image_t img{};
       img.utime = e;
       img.seq = k;
-      img.width = img.height = img.stride = 0;
+      img.width = img.height = img.stride = img.size = 1;  // the smallest plausible frame
+      img.data = {0};
       img.format = "mono8";
       put(w, transport::kCamera, e + 3000, img);
       // A plan-hold command from the previous estimate, and an estimate of the previous image:

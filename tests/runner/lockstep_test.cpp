@@ -150,6 +150,21 @@ tag_detection_t tagAt(std::int64_t utime, bool detected) {
   return m;
 }
 
+/// A REFERENCE whose node 0 is at utime, mission time 0 (a one-interval horizon, the smallest
+/// plausible one).
+reference_t referenceAt(std::int64_t utime) {
+  reference_t m{};
+  m.utime = utime;
+  m.num_nodes = 2;
+  m.dt = 0.05;
+  m.mission_time_s = 0;
+  m.s_star.assign(2, std::vector<double>(2, 0.0));
+  m.d_star.assign(2, 2.0);
+  m.v_star.assign(2, std::vector<double>(3, 0.0));
+  m.q_star.assign(2, std::vector<double>{1, 0, 0, 0});
+  return m;
+}
+
 TEST(FlightEvaluator, GateReachConvergenceTimeAndAverageSpeed) {
   EvaluationSpec spec;
   spec.goal_p_w = model::Vec3(4, 0, 3);
@@ -177,11 +192,7 @@ TEST(FlightEvaluator, TrajectoryFailsOnTagLossLongerThanLimit) {
   w.v_max_mps = 2;
   spec.trajectory = std::make_shared<model::WaypointTrajectory>(w);
   FlightEvaluator e(spec);
-  reference_t ref{};
-  ref.utime = 1000000;
-  ref.mission_time_s = 0;
-  ref.num_nodes = 0;
-  feed(e, transport::kReference, ref);
+  feed(e, transport::kReference, referenceAt(1000000));
   for (int k = 0; k <= 300; ++k) {
     const auto t = 1000000 + 10000 * k;
     const auto r = spec.trajectory->sample(0.01 * k);
@@ -203,9 +214,7 @@ TEST(FlightEvaluator, TrajectoryFailsOnTrackingError) {
   w.points_w = {model::Vec3(0, 0, 3), model::Vec3(5, 0, 3)};
   spec.trajectory = std::make_shared<model::WaypointTrajectory>(w);
   FlightEvaluator e(spec);
-  reference_t ref{};
-  ref.utime = 1000000;
-  feed(e, transport::kReference, ref);
+  feed(e, transport::kReference, referenceAt(1000000));
   for (int k = 0; k <= 100; ++k) {
     const auto r = spec.trajectory->sample(0.01 * k);
     feed(e, sim::kSimTruth, truthAt(1000000 + 10000 * k, r.p_w + model::Vec3(0, 2.0, 0), r.v_w));

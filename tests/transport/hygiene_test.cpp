@@ -12,15 +12,19 @@ namespace {
 
 using transport::decodeChecked;
 using transport::InputCounters;
+constexpr transport::ReceiverClock kNoClock = transport::kNoReceiverClock;
 
 TEST(Hygiene, TruncatedMessageIsCountedAndDropped) {
   const auto bytes = test::encode(test::samplePlan(1));
   InputCounters c;
   for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{7}, std::size_t{8},
                         bytes.size() / 2, bytes.size() - 1}) {
-    EXPECT_FALSE(decodeChecked<mpc_plan_t>(bytes.data(), static_cast<int>(n), &c)) << n;
+    EXPECT_FALSE(decodeChecked<mpc_plan_t>(bytes.data(), static_cast<int>(n), kNoClock, &c)) << n;
   }
-  EXPECT_EQ(c.dropped_decode, 6);
+  // Cut inside a fixed-size field: truncated; cut inside x[num_nodes][12]: the count lies.
+  EXPECT_EQ(c.dropped_decode, 5);
+  EXPECT_EQ(c.dropped_length, 1);
+  EXPECT_EQ(c.dropped(), 6);
   EXPECT_EQ(c.received, 0);
 }
 
@@ -30,8 +34,8 @@ TEST(Hygiene, RandomBytesNeverDecodeAndNeverCrash) {
   for (int trial = 0; trial < 2000; ++trial) {
     std::vector<std::uint8_t> junk(static_cast<std::size_t>(1 + rng() % 600));
     for (auto& b : junk) b = static_cast<std::uint8_t>(rng());
-    EXPECT_FALSE(decodeChecked<image_t>(junk.data(), static_cast<int>(junk.size()), &c));
-    EXPECT_FALSE(decodeChecked<imu_t>(junk.data(), static_cast<int>(junk.size()), &c));
+    EXPECT_FALSE(decodeChecked<image_t>(junk.data(), static_cast<int>(junk.size()), kNoClock, &c));
+    EXPECT_FALSE(decodeChecked<imu_t>(junk.data(), static_cast<int>(junk.size()), kNoClock, &c));
   }
   EXPECT_EQ(c.dropped(), 4000);
 }
@@ -39,7 +43,8 @@ TEST(Hygiene, RandomBytesNeverDecodeAndNeverCrash) {
 TEST(Hygiene, WrongTypeFailsOnFingerprint) {
   const auto bytes = test::encode(test::sampleImu(1));
   InputCounters c;
-  EXPECT_FALSE(decodeChecked<heading_t>(bytes.data(), static_cast<int>(bytes.size()), &c));
+  EXPECT_FALSE(
+      decodeChecked<heading_t>(bytes.data(), static_cast<int>(bytes.size()), kNoClock, &c));
   EXPECT_EQ(c.dropped_decode, 1);
 }
 
@@ -47,7 +52,7 @@ TEST(Hygiene, TrailingBytesAreRejected) {
   auto bytes = test::encode(test::sampleImu(1));
   bytes.push_back(0);
   InputCounters c;
-  EXPECT_FALSE(decodeChecked<imu_t>(bytes.data(), static_cast<int>(bytes.size()), &c));
+  EXPECT_FALSE(decodeChecked<imu_t>(bytes.data(), static_cast<int>(bytes.size()), kNoClock, &c));
   EXPECT_EQ(c.dropped_decode, 1);
 }
 
@@ -56,24 +61,25 @@ TEST(Hygiene, NonFiniteFieldsAreCountedSeparately) {
   auto imu = test::sampleImu(1);
   imu.gyro[2] = std::nan("");
   auto b1 = test::encode(imu);
-  EXPECT_FALSE(decodeChecked<imu_t>(b1.data(), static_cast<int>(b1.size()), &c));
+  EXPECT_FALSE(decodeChecked<imu_t>(b1.data(), static_cast<int>(b1.size()), kNoClock, &c));
   auto est = test::sampleEstimate(1);
   est.distance = INFINITY;
   auto b2 = test::encode(est);
-  EXPECT_FALSE(decodeChecked<state_estimate_t>(b2.data(), static_cast<int>(b2.size()), &c));
+  EXPECT_FALSE(
+      decodeChecked<state_estimate_t>(b2.data(), static_cast<int>(b2.size()), kNoClock, &c));
   auto plan = test::samplePlan(1);
   plan.x[7][4] = -INFINITY;
   auto b3 = test::encode(plan);
-  EXPECT_FALSE(decodeChecked<mpc_plan_t>(b3.data(), static_cast<int>(b3.size()), &c));
+  EXPECT_FALSE(decodeChecked<mpc_plan_t>(b3.data(), static_cast<int>(b3.size()), kNoClock, &c));
   auto cmd = test::sampleControl(1);
   cmd.thrust = std::nan("");
   auto b4 = test::encode(cmd);
-  EXPECT_FALSE(decodeChecked<control_cmd_t>(b4.data(), static_cast<int>(b4.size()), &c));
+  EXPECT_FALSE(decodeChecked<control_cmd_t>(b4.data(), static_cast<int>(b4.size()), kNoClock, &c));
   EXPECT_EQ(c.dropped_nonfinite, 4);
   EXPECT_EQ(c.dropped_decode, 0);
   // A clean message still passes afterwards.
   auto ok = test::encode(test::sampleControl(2));
-  EXPECT_TRUE(decodeChecked<control_cmd_t>(ok.data(), static_cast<int>(ok.size()), &c));
+  EXPECT_TRUE(decodeChecked<control_cmd_t>(ok.data(), static_cast<int>(ok.size()), kNoClock, &c));
   EXPECT_EQ(c.received, 1);
 }
 

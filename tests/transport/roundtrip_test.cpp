@@ -27,7 +27,7 @@ void expectRoundTrip(lcm::LCM& lcm, Inbox& inbox, const std::string& channel, co
   const auto& bytes = inbox.got[channel];
   transport::InputCounters c;
   const auto decoded =
-      transport::decodeChecked<Msg>(bytes.data(), static_cast<int>(bytes.size()), &c);
+      transport::decodeChecked<Msg>(bytes.data(), static_cast<int>(bytes.size()), transport::kNoReceiverClock, &c);
   ASSERT_TRUE(decoded.has_value()) << channel;
   EXPECT_EQ(c.received, 1);
   EXPECT_EQ(test::encode(*decoded), sent) << channel;
@@ -58,7 +58,7 @@ TEST(LcmTypes, DecodedFieldsMatchWhatWasSent) {
   const auto bytes = test::encode(plan);
   transport::InputCounters c;
   const auto d =
-      transport::decodeChecked<mpc_plan_t>(bytes.data(), static_cast<int>(bytes.size()), &c);
+      transport::decodeChecked<mpc_plan_t>(bytes.data(), static_cast<int>(bytes.size()), transport::kNoReceiverClock, &c);
   ASSERT_TRUE(d);
   ASSERT_EQ(d->x.size(), 21u);
   ASSERT_EQ(d->x[20].size(), 12u);

@@ -118,6 +118,7 @@ inline mpc_plan_t samplePlan(int s) {
   mpc_plan_t m;
   m.utime = 8000 + s;
   m.estimate_utime = 7990 + s;
+  m.start_utime = 7995 + s;
   m.horizon = 20;
   m.dt = 0.05;
   m.num_nodes = 21;
@@ -183,6 +184,10 @@ inline node_health_t sampleHealth(int s) {
   m.dropped_nonfinite = 2;
   m.dropped_order = 3;
   m.dropped_invalid = 4;
+  m.dropped_length = 5;
+  m.dropped_size = 6;
+  m.dropped_clock = 7;
+  m.handler_errors = 0;
   return m;
 }
 

@@ -71,15 +71,15 @@ std::int64_t controllerInputLatency(const std::vector<Recorded>& inputs,
   transport::InputCounters c;
   for (const auto& r : inputs) {
     if (r.channel != transport::kStateEstimate) continue;
-    if (auto m = transport::decodeChecked<state_estimate_t>(r.data.data(),
-                                                            static_cast<int>(r.data.size()), &c)) {
+    if (auto m = transport::decodeChecked<state_estimate_t>(
+            r.data.data(), static_cast<int>(r.data.size()), transport::kNoReceiverClock, &c)) {
       est_t.emplace(m->utime, r.t);
     }
   }
   std::vector<std::int64_t> d;
   for (const auto& r : plans) {
-    auto m =
-        transport::decodeChecked<mpc_plan_t>(r.data.data(), static_cast<int>(r.data.size()), &c);
+    auto m = transport::decodeChecked<mpc_plan_t>(r.data.data(), static_cast<int>(r.data.size()),
+                                                  transport::kNoReceiverClock, &c);
     if (!m) continue;
     std::int64_t best = -1;
     for (auto [it, end] = est_t.equal_range(m->estimate_utime); it != end; ++it) {
@@ -219,16 +219,16 @@ int main(int argc, char** argv) {
       // times plus its predicted solve time, which the replay only approximates.
       std::multimap<std::int64_t, mpc_plan_t> rec;
       for (const auto& r : recorded[transport::kMpcPlan]) {
-        if (auto m = transport::decodeChecked<mpc_plan_t>(r.data.data(),
-                                                          static_cast<int>(r.data.size()), &c)) {
+        if (auto m = transport::decodeChecked<mpc_plan_t>(
+                r.data.data(), static_cast<int>(r.data.size()), transport::kNoReceiverClock, &c)) {
           rec.emplace(m->estimate_utime, *m);
         }
       }
       tools::Samples start_diff_us;
       for (const auto& o : all_out) {
         if (o.channel != transport::kMpcPlan) continue;
-        auto m = transport::decodeChecked<mpc_plan_t>(o.data.data(),
-                                                      static_cast<int>(o.data.size()), &c);
+        auto m = transport::decodeChecked<mpc_plan_t>(
+            o.data.data(), static_cast<int>(o.data.size()), transport::kNoReceiverClock, &c);
         if (!m) continue;
         solve_ms.add(m->solve_ms);
         margin.add(m->min_image_margin);
@@ -281,12 +281,12 @@ int main(int argc, char** argv) {
       std::map<std::int64_t, state_estimate_t> rec;
       for (const auto& r : recorded[transport::kStateEstimate]) {
         if (auto m = transport::decodeChecked<state_estimate_t>(
-                r.data.data(), static_cast<int>(r.data.size()), &c))
+                r.data.data(), static_cast<int>(r.data.size()), transport::kNoReceiverClock, &c))
           rec[m->utime] = *m;
       }
       for (const auto& o : all_out) {
-        auto m = transport::decodeChecked<state_estimate_t>(o.data.data(),
-                                                            static_cast<int>(o.data.size()), &c);
+        auto m = transport::decodeChecked<state_estimate_t>(
+            o.data.data(), static_cast<int>(o.data.size()), transport::kNoReceiverClock, &c);
         if (!m) continue;
         double dv = NAN, da = NAN, db = NAN, dd = NAN;
         // Nearest recorded estimate (tick phases may differ by up to one IMU period).
@@ -324,14 +324,14 @@ int main(int argc, char** argv) {
     } else {
       std::map<std::int64_t, tag_detection_t> rec;
       for (const auto& r : recorded[transport::kTag]) {
-        if (auto m = transport::decodeChecked<tag_detection_t>(r.data.data(),
-                                                               static_cast<int>(r.data.size()), &c))
+        if (auto m = transport::decodeChecked<tag_detection_t>(
+                r.data.data(), static_cast<int>(r.data.size()), transport::kNoReceiverClock, &c))
           rec[m->utime] = *m;
       }
       int detected = 0;
       for (const auto& o : all_out) {
-        auto m = transport::decodeChecked<tag_detection_t>(o.data.data(),
-                                                           static_cast<int>(o.data.size()), &c);
+        auto m = transport::decodeChecked<tag_detection_t>(
+            o.data.data(), static_cast<int>(o.data.size()), transport::kNoReceiverClock, &c);
         if (!m) continue;
         detected += m->detected ? 1 : 0;
         double db = NAN, dd = NAN;

@@ -92,7 +92,36 @@ bool allFinite(const truth_t& m) {
 bool allFinite(const sim_status_t& m) { return fin(m.progress); }
 bool allFinite(const node_health_t&) { return true; }
 
-node_health_t makeHealth(std::int64_t utime, const std::string& node, const InputCounters& c) {
+InputCounters& InputCounters::operator+=(const InputCounters& o) {
+  received += o.received;
+  dropped_decode += o.dropped_decode;
+  dropped_nonfinite += o.dropped_nonfinite;
+  dropped_order += o.dropped_order;
+  dropped_invalid += o.dropped_invalid;
+  dropped_length += o.dropped_length;
+  dropped_size += o.dropped_size;
+  dropped_clock += o.dropped_clock;
+  return *this;
+}
+
+void countWireError(WireError e, InputCounters* counters) {
+  switch (e) {
+    case WireError::kNone:
+      return;
+    case WireError::kDecode:
+      ++counters->dropped_decode;
+      return;
+    case WireError::kLength:
+      ++counters->dropped_length;
+      return;
+    case WireError::kSize:
+      ++counters->dropped_size;
+      return;
+  }
+}
+
+node_health_t makeHealth(std::int64_t utime, const std::string& node, const InputCounters& c,
+                         std::int64_t handler_errors) {
   node_health_t h;
   h.utime = utime;
   h.node = node;
@@ -101,6 +130,10 @@ node_health_t makeHealth(std::int64_t utime, const std::string& node, const Inpu
   h.dropped_nonfinite = c.dropped_nonfinite;
   h.dropped_order = c.dropped_order;
   h.dropped_invalid = c.dropped_invalid;
+  h.dropped_length = c.dropped_length;
+  h.dropped_size = c.dropped_size;
+  h.dropped_clock = c.dropped_clock;
+  h.handler_errors = handler_errors;
   return h;
 }
 

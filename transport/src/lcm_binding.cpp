@@ -9,6 +9,8 @@
 #include <ctime>
 #include <iostream>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
@@ -83,6 +85,43 @@ int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std:
   return 0;
 }
 
+namespace {
+
+/// Runs one of the node's handlers; an exception it throws is counted and reported (at most once
+/// a second), never allowed to end the process. Decoding itself cannot throw (decodeChecked);
+/// this guards the node's logic (OpenCV, Eigen, the solver) against inputs nobody foresaw.
+class HandlerGuard {
+ public:
+  explicit HandlerGuard(std::string who) : who_(std::move(who)) {}
+  template <class F>
+  void run(const char* what, F&& f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      report(what, e.what());
+    } catch (...) {
+      report(what, "unknown exception");
+    }
+  }
+  std::int64_t errors() const { return errors_; }
+
+ private:
+  void report(const char* what, const char* msg) {
+    ++errors_;
+    const std::int64_t now = wallUtime();
+    if (now - last_report_utime_ < 1000000) return;
+    last_report_utime_ = now;
+    std::cerr << who_ << ": " << what << " threw (" << msg << "); input dropped, " << errors_
+              << " so far" << std::endl;
+  }
+
+  std::string who_;
+  std::int64_t errors_ = 0;
+  std::int64_t last_report_utime_ = 0;
+};
+
+}  // namespace
+
 int runNodeOverLcm(Node& node, const std::string& lcm_url) {
   lcm::LCM lcm(lcm_url);
   if (!lcm.good()) {
@@ -91,6 +130,7 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url) {
   }
   LcmPublisher pub(&lcm);
   LcmSubscriptions subs(&lcm);
+  HandlerGuard guard(node.name());
   // Latest-only channels: a payload waits in `latest` until LCM's queue is drained, so only the
   // newest one is handled.
   const auto latest_only = node.latestOnlyChannels();
@@ -98,15 +138,15 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url) {
   for (const std::string& ch : node.inputChannels()) {
     const bool conflate =
         std::find(latest_only.begin(), latest_only.end(), ch) != latest_only.end();
-    subs.subscribe(ch,
-                   [&node, &pub, &latest, ch, conflate](const void* data, int size, std::int64_t) {
-                     if (conflate) {
-                       const auto* p = static_cast<const std::uint8_t*>(data);
-                       latest[ch].assign(p, p + size);
-                       return;
-                     }
-                     node.receive(ch, data, size, wallUtime(), pub);
-                   });
+    subs.subscribe(
+        ch, [&node, &pub, &guard, &latest, ch, conflate](const void* data, int size, std::int64_t) {
+          if (conflate) {
+            const auto* p = static_cast<const std::uint8_t*>(data);
+            latest[ch].assign(p, p + size);
+            return;
+          }
+          guard.run("receive", [&] { node.receive(ch, data, size, wallUtime(), pub); });
+        });
   }
   auto flushLatest = [&] {
     if (latest.empty()) return;
@@ -115,8 +155,10 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url) {
     auto pending = std::move(latest);
     latest.clear();
     for (auto& kv : pending) {
-      node.receive(kv.first, kv.second.data(), static_cast<int>(kv.second.size()), wallUtime(),
-                   pub);
+      guard.run("receive", [&] {
+        node.receive(kv.first, kv.second.data(), static_cast<int>(kv.second.size()), wallUtime(),
+                     pub);
+      });
     }
   };
   const std::int64_t period = node.tickPeriodUs() > 0 ? node.tickPeriodUs() : 100000;
@@ -125,9 +167,9 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url) {
   const int rc = spinLcm(
       lcm, period,
       [&](std::int64_t now) {
-        if (node.tickPeriodUs() > 0) node.tick(now, pub);
+        if (node.tickPeriodUs() > 0) guard.run("tick", [&] { node.tick(now, pub); });
         if (now >= next_health) {
-          pub.publish(kNodeHealth, makeHealth(now, node.name(), node.counters()));
+          pub.publish(kNodeHealth, makeHealth(now, node.name(), node.counters(), guard.errors()));
           next_health = now + 1000000;
         }
       },

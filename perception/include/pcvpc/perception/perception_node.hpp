@@ -23,10 +23,11 @@ class PerceptionNode : public transport::Node {
 
   std::string name() const override { return "perception"; }
   std::vector<std::string> inputChannels() const override;
-  /// Decodes CAMERA with decodeChecked and publishes one TAG. A payload that is not an image_t
-  /// is answered with reason "decode_failed", utime = now_utime and image_seq = -1; a frame with
-  /// NaN/Inf intrinsics with "nonfinite"; a frame whose utime is not after the previous frame's
-  /// with "out_of_order" (not processed). Consumers should only use messages with detected = true.
+  /// Decodes CAMERA with decodeChecked and publishes one TAG per frame. A payload that fails
+  /// (not an image_t, lying lengths, sizes beyond the maxima, NaN/Inf intrinsics, utime far from
+  /// now_utime) is not a frame: it is counted under its reason and dropped without an answer. A
+  /// frame whose utime is not after the previous frame's is answered with "out_of_order" (not
+  /// processed). Consumers should only use messages with detected = true.
   void receive(const std::string& channel, const void* data, int size, std::int64_t now_utime,
                transport::Publisher& out) override;
   std::int64_t tickPeriodUs() const override { return 0; }

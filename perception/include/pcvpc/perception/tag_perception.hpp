@@ -35,8 +35,6 @@ inline constexpr const char* kBadFormat = "bad_format";       ///< format is not
 inline constexpr const char* kBadSize = "bad_size";     ///< width/height/stride/size inconsistent
 inline constexpr const char* kTruncated = "truncated";  ///< fewer bytes than stride * height
 inline constexpr const char* kBadIntrinsics = "bad_intrinsics";  ///< fx, fy ≤ 0 or non-finite
-inline constexpr const char* kDecodeFailed = "decode_failed";    ///< payload is not an image_t
-inline constexpr const char* kNonFinite = "nonfinite";      ///< NaN/Inf in the frame's intrinsics
 inline constexpr const char* kOutOfOrder = "out_of_order";  ///< utime not after the previous frame
 }  // namespace reason
 

@@ -2,8 +2,8 @@
 # Integration, the live offline-tuning path: lcm-logplayer plays a flight log's STATE_ESTIMATE
 # channel into a running pcvpc_controller (its own process, udpm inside a private network
 # namespace), and lcm-logger records the controller's fresh MPC_PLAN/REFERENCE outputs.
-# (The log's timestamps are old, so the controller's CONTROL output is FAILSAFE by its staleness
-# rule; the plans, which are what one tunes, are solved live.)
+# The controller runs with --clock message: the log's timestamps are old, and on the wall clock
+# every estimate would be dropped as more than 1 s from the receiver's clock.
 set -euo pipefail
 ROOT=$1
 BIN=$2
@@ -17,7 +17,7 @@ cat > "$TMP/run.sh" <<SH
 set -e
 ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
 URL='udpm://239.255.76.77:7677?ttl=0'
-"$BIN/bin/pcvpc_controller" --lcm-url "\$URL" --config "$TMP/controller.yaml" 2>"$TMP/controller.err" &
+"$BIN/bin/pcvpc_controller" --lcm-url "\$URL" --clock message --config "$TMP/controller.yaml" 2>"$TMP/controller.err" &
 ctl=\$!
 lcm-logger --lcm-url="\$URL" --channel='MPC_PLAN|REFERENCE|CONTROL' "$TMP/live.lcmlog" >/dev/null 2>&1 &
 lg=\$!

@@ -135,6 +135,7 @@ void expectDangerousAndRejected(const Bytes& b, WireError reason, const char* wh
   EXPECT_NO_THROW(EXPECT_FALSE(decodeChecked<Msg>(b.data(), static_cast<int>(b.size()), kNow, &c)))
       << what;
   EXPECT_EQ(c.dropped(), 1) << what;
+  EXPECT_EQ(c.decoder_threw, 0) << what;
   EXPECT_EQ(c.received, 0) << what;
 }
 
@@ -175,6 +176,11 @@ TEST(Wire, LengthsPastTheEndAndMissingTerminatorsAreLengthErrors) {
   Bytes tag = test::encode(t);
   tag[kReasonAt + 4 + 3] = 'd';  // the NUL
   EXPECT_EQ(checkWire<tag_detection_t>(tag.data(), static_cast<int>(tag.size())),
+            WireError::kLength);
+  t.reason = "ab";  // an embedded NUL: "a\0" would decode as a 2-char string, re-encode as "a"
+  Bytes nul = test::encode(t);
+  nul[kReasonAt + 4 + 1] = 0;
+  EXPECT_EQ(checkWire<tag_detection_t>(nul.data(), static_cast<int>(nul.size())),
             WireError::kLength);
   putI32(&tag, kReasonAt, 0x7fffffff);
   EXPECT_EQ(checkWire<tag_detection_t>(tag.data(), static_cast<int>(tag.size())),

@@ -101,6 +101,7 @@ InputCounters& InputCounters::operator+=(const InputCounters& o) {
   dropped_length += o.dropped_length;
   dropped_size += o.dropped_size;
   dropped_clock += o.dropped_clock;
+  decoder_threw += o.decoder_threw;
   return *this;
 }
 
@@ -133,7 +134,7 @@ node_health_t makeHealth(std::int64_t utime, const std::string& node, const Inpu
   h.dropped_length = c.dropped_length;
   h.dropped_size = c.dropped_size;
   h.dropped_clock = c.dropped_clock;
-  h.handler_errors = handler_errors;
+  h.handler_errors = handler_errors + c.decoder_threw;
   return h;
 }
 

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <ctime>
 #include <iostream>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -120,9 +121,49 @@ class HandlerGuard {
   std::int64_t last_report_utime_ = 0;
 };
 
+/// "Now" of a node run with --clock message: the utime of the newest input the node accepted,
+/// never going backwards. Every pcvpc message starts with its int64 utime, so it is read from the
+/// payload (bytes 8..15, after the fingerprint) before the node decodes it.
+class MessageClock {
+ public:
+  /// The clock to hand to the node with this payload: the current one, or, before the first
+  /// accepted input, the payload's own utime (which it then trivially agrees with).
+  std::int64_t nowFor(const void* data, int size) const {
+    if (has_now_) return now_;
+    return peekUtime(data, size).value_or(0);
+  }
+  /// After the node handled the payload: advance to its utime if it was accepted and is newer.
+  void accepted(const void* data, int size) {
+    const auto u = peekUtime(data, size);
+    if (!u || (has_now_ && *u <= now_)) return;
+    now_ = *u;
+    has_now_ = true;
+  }
+  bool started() const { return has_now_; }
+  std::int64_t now() const { return now_; }
+
+ private:
+  static std::optional<std::int64_t> peekUtime(const void* data, int size) {
+    if (data == nullptr || size < 16) return std::nullopt;
+    const auto* b = static_cast<const std::uint8_t*>(data) + 8;
+    std::uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v = (v << 8) | b[i];
+    return static_cast<std::int64_t>(v);
+  }
+
+  std::int64_t now_ = 0;
+  bool has_now_ = false;
+};
+
 }  // namespace
 
-int runNodeOverLcm(Node& node, const std::string& lcm_url) {
+NodeClock parseNodeClock(const std::string& name) {
+  if (name == "wall") return NodeClock::kWall;
+  if (name == "message") return NodeClock::kMessage;
+  throw std::invalid_argument("--clock " + name + ": allowed wall, message");
+}
+
+int runNodeOverLcm(Node& node, const std::string& lcm_url, NodeClock clock) {
   lcm::LCM lcm(lcm_url);
   if (!lcm.good()) {
     std::cerr << node.name() << ": cannot open LCM at " << lcm_url << std::endl;
@@ -131,6 +172,29 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url) {
   LcmPublisher pub(&lcm);
   LcmSubscriptions subs(&lcm);
   HandlerGuard guard(node.name());
+  const bool message_clock = clock == NodeClock::kMessage;
+  MessageClock msg_clock;
+  const std::int64_t tick_period = node.tickPeriodUs();
+  std::int64_t next_tick = 0;
+  // Hands one payload to the node at the runner's clock; with the message clock, then runs the
+  // ticks that the accepted input's time has passed.
+  auto deliver = [&](const std::string& ch, const void* data, int size) {
+    if (!message_clock) {
+      guard.run("receive", [&] { node.receive(ch, data, size, wallUtime(), pub); });
+      return;
+    }
+    const std::int64_t received_before = node.counters().received;
+    guard.run("receive", [&] { node.receive(ch, data, size, msg_clock.nowFor(data, size), pub); });
+    if (node.counters().received == received_before) return;
+    const bool first = !msg_clock.started();
+    msg_clock.accepted(data, size);
+    if (tick_period <= 0) return;
+    if (first) next_tick = msg_clock.now() + tick_period;
+    while (next_tick <= msg_clock.now()) {
+      guard.run("tick", [&] { node.tick(next_tick, pub); });
+      next_tick += tick_period;
+    }
+  };
   // Latest-only channels: a payload waits in `latest` until LCM's queue is drained, so only the
   // newest one is handled.
   const auto latest_only = node.latestOnlyChannels();
@@ -138,15 +202,14 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url) {
   for (const std::string& ch : node.inputChannels()) {
     const bool conflate =
         std::find(latest_only.begin(), latest_only.end(), ch) != latest_only.end();
-    subs.subscribe(
-        ch, [&node, &pub, &guard, &latest, ch, conflate](const void* data, int size, std::int64_t) {
-          if (conflate) {
-            const auto* p = static_cast<const std::uint8_t*>(data);
-            latest[ch].assign(p, p + size);
-            return;
-          }
-          guard.run("receive", [&] { node.receive(ch, data, size, wallUtime(), pub); });
-        });
+    subs.subscribe(ch, [&deliver, &latest, ch, conflate](const void* data, int size, std::int64_t) {
+      if (conflate) {
+        const auto* p = static_cast<const std::uint8_t*>(data);
+        latest[ch].assign(p, p + size);
+        return;
+      }
+      deliver(ch, data, size);
+    });
   }
   auto flushLatest = [&] {
     if (latest.empty()) return;
@@ -154,22 +217,21 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url) {
     }
     auto pending = std::move(latest);
     latest.clear();
-    for (auto& kv : pending) {
-      guard.run("receive", [&] {
-        node.receive(kv.first, kv.second.data(), static_cast<int>(kv.second.size()), wallUtime(),
-                     pub);
-      });
-    }
+    for (auto& kv : pending)
+      deliver(kv.first, kv.second.data(), static_cast<int>(kv.second.size()));
   };
-  const std::int64_t period = node.tickPeriodUs() > 0 ? node.tickPeriodUs() : 100000;
+  const std::int64_t period = tick_period > 0 ? tick_period : 100000;
   std::int64_t next_health = wallUtime();
-  std::cerr << node.name() << ": running on " << lcm_url << std::endl;
+  std::cerr << node.name() << ": running on " << lcm_url
+            << (message_clock ? " (message clock: now is the newest accepted input's utime)" : "")
+            << std::endl;
   const int rc = spinLcm(
       lcm, period,
       [&](std::int64_t now) {
-        if (node.tickPeriodUs() > 0) guard.run("tick", [&] { node.tick(now, pub); });
+        if (tick_period > 0 && !message_clock) guard.run("tick", [&] { node.tick(now, pub); });
         if (now >= next_health) {
-          pub.publish(kNodeHealth, makeHealth(now, node.name(), node.counters(), guard.errors()));
+          const std::int64_t stamp = message_clock ? msg_clock.now() : now;
+          pub.publish(kNodeHealth, makeHealth(stamp, node.name(), node.counters(), guard.errors()));
           next_health = now + 1000000;
         }
       },

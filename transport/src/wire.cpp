@@ -1,6 +1,7 @@
 #include "pcvpc/transport/wire.hpp"
 
 #include <cstdint>
+#include <cstring>
 
 #include "pcvpc/control_cmd_t.hpp"
 #include "pcvpc/heading_t.hpp"
@@ -55,11 +56,14 @@ class WireReader {
                                    (std::uint32_t{b[2]} << 8) | std::uint32_t{b[3]});
     return true;
   }
-  /// A string: length ≥ 1 (it counts the NUL), inside the payload, NUL-terminated there.
+  /// A string: length ≥ 1 (it counts the NUL), inside the payload, and its first NUL is the
+  /// last byte (an earlier one would decode into a std::string with an embedded NUL that
+  /// re-encodes shorter: the length field lies about where the string ends).
   bool string() {
     std::int32_t len = 0;
     if (!i32(&len)) return false;
-    if (len < 1 || len > n_ - pos_ || p_[pos_ + len - 1] != 0) return fail(WireError::kLength);
+    if (len < 1 || len > n_ - pos_ || std::memchr(p_ + pos_, 0, len) != p_ + pos_ + len - 1)
+      return fail(WireError::kLength);
     if (len > WireLimits::kMaxStringBytes) return fail(WireError::kSize);
     pos_ += len;
     return true;

@@ -36,6 +36,10 @@ struct InputCounters {
   std::int64_t dropped_length = 0;     ///< a length field lies (WireError::kLength)
   std::int64_t dropped_size = 0;       ///< sizes outside the type's maxima (WireError::kSize)
   std::int64_t dropped_clock = 0;      ///< utime more than kMaxClockSkewUs from the receiver
+  /// Not a reason of its own: of the dropped_decode, those where lcm-gen's decoder threw after
+  /// checkWire() had passed the payload — a gap in checkWire (0 unless a bug; the fuzz targets
+  /// abort on it, NODE_HEALTH reports it in handler_errors).
+  std::int64_t decoder_threw = 0;
 
   std::int64_t dropped() const {
     return dropped_decode + dropped_nonfinite + dropped_order + dropped_invalid + dropped_length +
@@ -90,6 +94,7 @@ std::optional<Msg> decodeChecked(const void* data, int size, ReceiverClock now_u
     }
   } catch (const std::exception&) {  // idem: lcm-gen throws on lengths checkWire has checked
     ++counters->dropped_decode;
+    ++counters->decoder_threw;
     return std::nullopt;
   }
   if (!allFinite(*m)) {
@@ -123,7 +128,8 @@ class MonotonicGate {
 };
 
 /// Fills a NODE_HEALTH message from counters.
-/// `handler_errors`: exceptions a process runner caught around the node's handlers.
+/// `handler_errors`: exceptions a process runner caught around the node's handlers; the
+/// message's field adds the decoder's (c.decoder_threw).
 node_health_t makeHealth(std::int64_t utime, const std::string& node, const InputCounters& c,
                          std::int64_t handler_errors = 0);
 

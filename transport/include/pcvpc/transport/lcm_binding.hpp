@@ -62,9 +62,21 @@ std::int64_t wallUtime();
 int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std::int64_t)>& tick,
             const std::function<void()>& after_handle = nullptr);
 
-/// The LCM process runner of a Node: opens `lcm_url`, subscribes the node's input channels
-/// (payloads handed over with the wall clock as now), calls tick() at the node's period, publishes
-/// NODE_HEALTH at 1 Hz, and returns on SIGINT/SIGTERM (0) or an LCM failure (1).
-int runNodeOverLcm(Node& node, const std::string& lcm_url);
+/// Where a process runner's "now" comes from.
+enum class NodeClock {
+  kWall,     ///< the wall clock (CLOCK_REALTIME, as message timestamps): flights
+  kMessage,  ///< the newest accepted input's utime: lcm-logplayer replays into live nodes
+};
+/// "wall" or "message"; anything else throws std::invalid_argument naming the choices.
+NodeClock parseNodeClock(const std::string& name);
+
+/// The LCM process runner of a Node: opens `lcm_url`, subscribes the node's input channels,
+/// hands each payload over with the runner's clock as now, calls tick() at the node's period,
+/// publishes NODE_HEALTH at 1 Hz, and returns on SIGINT/SIGTERM (0) or an LCM failure (1).
+/// With NodeClock::kMessage, now is the utime of the newest input the node accepted (so a log's
+/// old timestamps pass the receiver-clock check and staleness follows the log) and ticks run when
+/// that clock passes them; a node whose inputs stop then never times out, so flights do not use
+/// it.
+int runNodeOverLcm(Node& node, const std::string& lcm_url, NodeClock clock = NodeClock::kWall);
 
 }  // namespace pcvpc::transport

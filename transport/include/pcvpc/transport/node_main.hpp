@@ -1,8 +1,8 @@
 #pragma once
 /// @file
-/// main() of a flight-node process: flags --lcm-url, --config and --rt-priority; loads the node's
-/// params from the YAML (a bad config exits 2 naming file, key and range), builds the node, asks
-/// for SCHED_FIFO before LCM starts its receive thread, and runs the node over LCM. A bad flag
+/// main() of a flight-node process: flags --lcm-url, --config, --rt-priority and --clock; loads the
+/// node's params from the YAML (a bad config exits 2 naming file, key and range), builds the node,
+/// asks for SCHED_FIFO before LCM starts its receive thread, and runs the node over LCM. A bad flag
 /// also exits 2.
 /// Header-only; the executable links pcvpc_params and pcvpc_transport.
 ///
@@ -31,7 +31,12 @@ int nodeMain(int argc, char** argv, const std::string& name, const std::string& 
   std::string lcm_url;
   std::string config;
   int rt_priority = 0;
+  std::string clock = "wall";
   app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or udpm ttl=0)");
+  app.add_option("--clock", clock,
+                 "wall (flights) or message: now is the newest input's utime, for "
+                 "lcm-logplayer replays into live nodes")
+      ->check(CLI::IsMember({"wall", "message"}));
   app.add_option("--config", config, name + " params YAML (built-in defaults without it)");
   app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority 1..99 (0: normal scheduling)")
       ->check(CLI::Range(0, 99));
@@ -45,7 +50,7 @@ int nodeMain(int argc, char** argv, const std::string& name, const std::string& 
     const auto params = params::loadParams<Params>(config);
     const std::unique_ptr<Node> node = make_node(params);
     setRealtimePriority(rt_priority, name);
-    return runNodeOverLcm(*node, resolveLcmUrl(lcm_url));
+    return runNodeOverLcm(*node, resolveLcmUrl(lcm_url), parseNodeClock(clock));
   });
 }
 

@@ -1,0 +1,91 @@
+// Writes the seed corpus of every fuzz target: small valid encodings of each type (a 64×48
+// image, not 640×480) and length-lying mutants of them.
+//   make_seeds OUT_DIR      -> OUT_DIR/<type>/seed_NNN
+//
+// Mutants are found without a per-type layout: every int32 in an encoding whose value is a
+// plausible length (1 … remaining bytes) is a candidate length field, and is rewritten to −1, 0,
+// value + 1 and INT32_MAX — the lies that make lcm-gen's decoder throw or allocate.
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "sample_messages.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Bytes = std::vector<std::uint8_t>;
+
+void write(const fs::path& dir, int* n, const Bytes& b) {
+  char name[32];
+  std::snprintf(name, sizeof name, "seed_%03d", (*n)++);
+  std::ofstream(dir / name, std::ios::binary)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+}
+
+std::int64_t readI32(const Bytes& b, std::size_t at) {
+  return static_cast<std::int32_t>((std::uint32_t{b[at]} << 24) | (std::uint32_t{b[at + 1]} << 16) |
+                                   (std::uint32_t{b[at + 2]} << 8) | std::uint32_t{b[at + 3]});
+}
+
+void putI32(Bytes* b, std::size_t at, std::int32_t v) {
+  const auto u = static_cast<std::uint32_t>(v);
+  for (int i = 0; i < 4; ++i) (*b)[at + static_cast<std::size_t>(i)] = (u >> (24 - 8 * i)) & 0xff;
+}
+
+void writeType(const fs::path& out, const std::string& type, const std::vector<Bytes>& valid) {
+  const fs::path dir = out / type;
+  fs::create_directories(dir);
+  int n = 0;
+  for (const Bytes& v : valid) {
+    write(dir, &n, v);
+    int mutants = 0;
+    for (std::size_t at = 8; at + 4 <= v.size() && mutants < 40; ++at) {
+      const std::int64_t len = readI32(v, at);
+      if (len < 1 || len > static_cast<std::int64_t>(v.size() - at - 4)) continue;
+      for (const std::int32_t lie : {-1, 0, static_cast<std::int32_t>(len + 1), 0x7fffffff}) {
+        Bytes m = v;
+        putI32(&m, at, lie);
+        write(dir, &n, m);
+        ++mutants;
+      }
+    }
+  }
+  std::cout << type << ": " << n << " seeds\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::cerr << "usage: make_seeds OUT_DIR\n";
+    return 2;
+  }
+  using namespace pcvpc;
+  using test::encode;
+  const fs::path out = argv[1];
+  image_t big = test::sampleImage(1);
+  big.width = big.stride = 64;
+  big.height = 48;
+  big.size = 64 * 48;
+  big.data.assign(static_cast<std::size_t>(big.size), 128);
+  tag_detection_t lost = test::sampleTag(2);
+  lost.detected = false;
+  lost.reason = "no_tag";
+  writeType(out, "imu_t", {encode(test::sampleImu(1)), encode(test::sampleImu(2))});
+  writeType(out, "velocity_t", {encode(test::sampleVelocity(1))});
+  writeType(out, "heading_t", {encode(test::sampleHeading(1))});
+  writeType(out, "image_t", {encode(test::sampleImage(1)), encode(big)});
+  writeType(out, "tag_detection_t", {encode(test::sampleTag(1)), encode(lost)});
+  writeType(out, "state_estimate_t", {encode(test::sampleEstimate(1))});
+  writeType(out, "control_cmd_t", {encode(test::sampleControl(1))});
+  writeType(out, "mpc_plan_t", {encode(test::samplePlan(1))});
+  writeType(out, "reference_t", {encode(test::sampleReference(1))});
+  writeType(out, "truth_t", {encode(test::sampleTruth(1))});
+  writeType(out, "sim_status_t", {encode(test::sampleStatus(1))});
+  writeType(out, "node_health_t", {encode(test::sampleHealth(1))});
+  return 0;
+}

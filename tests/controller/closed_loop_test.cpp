@@ -1,9 +1,15 @@
 // Closed loop of the ControllerNode on the model itself (no noise, ideal feature from geometry),
 // DESIGN §7 scenarios: gate reaching from the five Table I starts, with and without the perception
 // objective, and the quarter circle at 8 m/s. Position is integrated by the test harness only.
+// The feature must stay within the FOV bound the controller flies (OcpParams s_min/s_max, eq. (7)):
+// here the controller's model is the plant, so nothing but sampling between the shooting nodes
+// can carry the true feature past the bound the plan respects.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <utility>
 
 #include "model_loop.hpp"
 
@@ -13,6 +19,7 @@ namespace {
 using bench::flyOnModel;
 using bench::LoopOptions;
 using bench::LoopResult;
+using bench::LoopSample;
 
 struct TableIStart {
   double y_m;
@@ -34,6 +41,34 @@ LoopResult flyGate(const ControllerParams& p, const TableIStart& s, double durat
                     p.mission.landmark_p_w, o);
 }
 
+// The FOV rows hold at the shooting nodes only (dt_s apart, to SolverParams::fov_tolerance); the
+// flown feature between the nodes, and while a re-plan shifts them, may pass the bound by a little
+// (≤ 0.002 measured on these flights). 0.02 [-] allows that, not a wider bound.
+constexpr double kFovSlackOnModel = 0.02;
+
+/// Whether every sample's real-camera image coordinates lie within the FOV bound of `ocp`
+/// widened by `slack` on both axes; on failure names the worst sample, its value and the bound.
+::testing::AssertionResult staysWithinFlownFov(const LoopResult& r, const OcpParams& ocp,
+                                               double slack) {
+  double worst = -1e9;
+  const LoopSample* at = nullptr;
+  for (const auto& s : r.samples) {
+    const double excess =
+        std::max((s.s_c - ocp.s_max).maxCoeff(), (ocp.s_min - s.s_c).maxCoeff()) - slack;
+    if (excess > worst) {
+      worst = excess;
+      at = &s;
+    }
+  }
+  if (at == nullptr) return ::testing::AssertionFailure() << "no samples";
+  if (worst <= 0.0) return ::testing::AssertionSuccess();
+  std::ostringstream o;
+  o << "feature at s = (" << at->s_c.x() << ", " << at->s_c.y() << ") at t " << at->t_s << " s is "
+    << worst << " beyond the flown bound [" << ocp.s_min.transpose() << "] .. ["
+    << ocp.s_max.transpose() << "] + " << slack;
+  return ::testing::AssertionFailure() << o.str();
+}
+
 double meanImageNorm(const LoopResult& r) {
   double sum = 0;
   for (const auto& s : r.samples) sum += s.s_c.norm();
@@ -51,19 +86,17 @@ TEST_P(GateReaching, ConvergesFromTableIStartAndPerceptionKeepsTagCloserToCentre
   const LoopResult a = flyGate(with, start, 10.0);
   const LoopResult b = flyGate(without, start, 10.0);
   const Vec3 goal = gateGoal(with);
-  for (const LoopResult* r : {&a, &b}) {
+  for (const auto& [r, p] : {std::pair{&a, &with}, std::pair{&b, &without}}) {
     const auto& end = r->samples.back();
     EXPECT_LT((end.p_w - goal).norm(), 0.3) << "final position " << end.p_w.transpose();
     EXPECT_LT(end.v_w.norm(), 0.3);
     EXPECT_EQ(r->failures, 0);
-    // The tag stays inside the image (the hard constraint is |s| ≤ (0.9, 0.65) at the nodes;
-    // the image edge is at (1.19, 0.89)).
     for (const auto& s : r->samples) {
       ASSERT_TRUE(s.in_front);
-      ASSERT_LT(std::abs(s.s_c.x()), 0.92) << "t " << s.t_s;
-      ASSERT_LT(std::abs(s.s_c.y()), 0.67) << "t " << s.t_s;
       ASSERT_NE(s.mode, int{control_cmd_t::MODE_FAILSAFE}) << "t " << s.t_s;
     }
+    EXPECT_TRUE(staysWithinFlownFov(*r, p->ocp, kFovSlackOnModel))
+        << (p->ocp.perception_objective ? "with" : "without") << " perception objective";
   }
   // The vehicle really flew there (not a degenerate start).
   EXPECT_GT((a.samples.front().p_w - goal).norm(), 5.0);
@@ -87,11 +120,10 @@ TEST(ClosedLoop, QuarterCircleAt8mpsStaysInFovAndTracks) {
   double max_err = 0, max_speed = 0;
   for (const auto& s : r.samples) {
     ASSERT_TRUE(s.in_front);
-    EXPECT_LT(std::abs(s.s_c.x()), 0.92) << "t " << s.t_s;
-    EXPECT_LT(std::abs(s.s_c.y()), 0.67) << "t " << s.t_s;
     max_err = std::max(max_err, (s.p_w - traj.sample(s.t_s).p_w).norm());
     max_speed = std::max(max_speed, s.v_w.norm());
   }
+  EXPECT_TRUE(staysWithinFlownFov(r, p.ocp, kFovSlackOnModel));
   EXPECT_EQ(r.failures, 0);
   EXPECT_LT(max_err, 0.5);    // DESIGN §7 failure threshold is 1.5 m
   EXPECT_GT(max_speed, 7.5);  // it did fly the 8 m/s profile
@@ -115,10 +147,9 @@ TEST_P(AlternativeAlgorithm, FliesTheQuarterCircleInsideTheFov) {
   const LoopResult r = flyOnModel(node, s0.p_w, s0.yaw, p.mission.landmark_p_w, o);
   for (const auto& s : r.samples) {
     ASSERT_TRUE(s.in_front);
-    EXPECT_LT(std::abs(s.s_c.x()), 0.92) << "t " << s.t_s;
-    EXPECT_LT(std::abs(s.s_c.y()), 0.67) << "t " << s.t_s;
     EXPECT_LT((s.p_w - traj.sample(s.t_s).p_w).norm(), 0.5) << "t " << s.t_s;
   }
+  EXPECT_TRUE(staysWithinFlownFov(r, p.ocp, kFovSlackOnModel)) << GetParam();
   EXPECT_LE(r.failures, 2) << GetParam();
 }
 

@@ -1,8 +1,11 @@
 // Every experiment of `pcvpc_experiment` in a reduced form (--quick, one trial, few speeds, short
 // flights): it runs, its outputs parse (summary.json with a `rows` list whose rows carry `trials`
-// and `successes`, summary.md with a table, CSVs, PNG files), the exit code agrees with the rows,
-// and a flight that must fail (thrust bound far below the weight) is reported as failed.
-// The flights' success is not asserted here (the controller is tuned elsewhere); structure is.
+// and `successes`, summary.md with a table, CSVs, PNG files), and a flight that must fail (thrust
+// bound far below the weight) is reported as failed with exit code 1.
+// Where the full experiment claims success (README results table, the experiments' exit codes in
+// runner/src/experiment.cpp and ibvs_baseline.cpp), the reduced form must succeed too: all five
+// Table I gate reaches, the fixed-heading circle, and every PCVPC row of the IBVS baseline; exit
+// code 0.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
@@ -88,14 +91,21 @@ void expectPngs(const ExperimentRun& r, const std::vector<std::string>& names) {
     EXPECT_TRUE(isPng(fs::path(r.dir) / n)) << n << " missing or not a PNG";
 }
 
-int totalSuccesses(const YAML::Node& rows, int* trials) {
-  int s = 0;
-  *trials = 0;
-  for (const auto& row : rows) {
-    s += row["successes"].as<int>();
-    *trials += row["trials"].as<int>();
+/// The exit code and every trial's outcome: trials.csv up to its quoted failure reason
+/// (trial, label, [controller,] success, "reason"), or stderr if there is no trials.csv.
+std::string whatHappened(const ExperimentRun& r) {
+  std::ifstream f(fs::path(r.dir) / "trials.csv");
+  if (!f)
+    return "exit code " + std::to_string(r.rc) + ", stderr:\n" +
+           readFile(fs::path(r.dir) / "stderr.txt");
+  std::string out = "exit code " + std::to_string(r.rc) + ", trials:", line;
+  while (std::getline(f, line)) {
+    const std::size_t open = line.find('"');
+    const std::size_t end = open == std::string::npos ? line.find("reason") + 6  // header
+                                                      : line.find('"', open + 1) + 1;
+    out += "\n  " + line.substr(0, end);
   }
-  return s;
+  return out;
 }
 
 /// Lines of a CSV (header included).
@@ -109,15 +119,17 @@ int csvLines(const fs::path& p) {
 
 TEST(Experiments, GateReachReducedRunsAndReports) {
   const ExperimentRun r = runExperiment("gate-reach", "gate_reach", "--quick --trials 1");
-  ASSERT_TRUE(r.rc == 0 || r.rc == 1) << "exit code " << r.rc;
+  // Exit code 0: every start converged (gateReach()); quick flies 6 s, they converge in 3.0-3.5 s.
+  EXPECT_EQ(r.rc, 0) << whatHappened(r);
   const YAML::Node rows = checkSummary(r, "gate-reach");
   ASSERT_EQ(rows.size(), 5u);
   std::set<int> starts;
-  for (const auto& row : rows) starts.insert(row["start"].as<int>());
+  for (const auto& row : rows) {
+    starts.insert(row["start"].as<int>());
+    EXPECT_EQ(row["successes"].as<int>(), row["trials"].as<int>())
+        << "start " << row["start"].as<int>() << " failed";
+  }
   EXPECT_EQ(starts, (std::set<int>{1, 2, 3, 4, 5}));
-  int trials = 0;
-  const int ok = totalSuccesses(rows, &trials);
-  EXPECT_EQ(r.rc == 0, ok == trials);
   EXPECT_EQ(csvLines(fs::path(r.dir) / "trials.csv"), 6);
   expectPngs(r, {"paths.png", "reference_image.png", "initial_image_1.png", "initial_image_5.png"});
 }
@@ -152,10 +164,11 @@ TEST(Experiments, SuccessRateReducedRunsAndReports) {
 TEST(Experiments, CircleFixedHeadingReducedRunsAndReports) {
   const ExperimentRun r = runExperiment("circle-fixed-heading", "circle_fixed_heading",
                                         "--quick --trials 1 --speeds 2");
-  ASSERT_TRUE(r.rc == 0 || r.rc == 1) << "exit code " << r.rc;
+  // README: the circle with a fixed heading reference succeeds (exit code 0 = its one trial did).
+  EXPECT_EQ(r.rc, 0) << whatHappened(r);
   const YAML::Node rows = checkSummary(r, "circle-fixed-heading");
   ASSERT_EQ(rows.size(), 1u);
-  EXPECT_EQ(r.rc == 0, rows[0]["successes"].as<int>() == 1);
+  EXPECT_EQ(rows[0]["successes"].as<int>(), 1);
   expectPngs(r, {"heading.png", "path.png", "image.png"});
 }
 
@@ -187,10 +200,12 @@ TEST(Experiments, VisualPredictionReducedRunsAndReports) {
 TEST(Experiments, IbvsBaselineReducedRunsAndReports) {
   const ExperimentRun r =
       runExperiment("ibvs-baseline", "ibvs_baseline", "--quick --trials 1 --speeds 2");
-  ASSERT_TRUE(r.rc == 0 || r.rc == 1) << "exit code " << r.rc;
+  // README: PCVPC 10/10 in the full baseline; ibvsBaselineExperiment() exits 0 only if every PCVPC
+  // trial succeeded. IBVS's rows are the comparison, not asserted.
+  EXPECT_EQ(r.rc, 0) << whatHappened(r);
   const YAML::Node rows = checkSummary(r, "ibvs-baseline");
   ASSERT_EQ(rows.size(), 6u);  // gate starts 1, 3 and the quarter circle at 2 m/s, × 2 controllers
-  int pcvpc_ok = 0, pcvpc_n = 0, ibvs_rows = 0;
+  int ibvs_rows = 0;
   for (const auto& row : rows) {
     const std::string c = row["controller"].as<std::string>(), task = row["task"].as<std::string>();
     EXPECT_TRUE(c == "pcvpc" || c == "ibvs");
@@ -201,14 +216,13 @@ TEST(Experiments, IbvsBaselineReducedRunsAndReports) {
       EXPECT_DOUBLE_EQ(row["speed_mps"].as<double>(), 2.0);
     }
     if (c == "pcvpc") {
-      pcvpc_ok += row["successes"].as<int>();
-      pcvpc_n += row["trials"].as<int>();
+      EXPECT_EQ(row["successes"].as<int>(), row["trials"].as<int>())
+          << "PCVPC " << task << " failed: " << row["failure"].as<std::string>();
     } else {
       ++ibvs_rows;
     }
   }
   EXPECT_EQ(ibvs_rows, 3);
-  EXPECT_EQ(r.rc == 0, pcvpc_ok == pcvpc_n);
   EXPECT_EQ(csvLines(fs::path(r.dir) / "trials.csv"), 7);
   expectPngs(r, {"gate_paths.png", "gate_image.png", "qc_v2_paths.png", "qc_v2_image.png",
                  "qc_v2_altitude.png"});

@@ -4,8 +4,8 @@
 // bound far below the weight) is reported as failed with exit code 1.
 // Where the full experiment claims success (README results table, the experiments' exit codes in
 // runner/src/experiment.cpp and ibvs_baseline.cpp), the reduced form must succeed too: all five
-// Table I gate reaches, the fixed-heading circle, and every PCVPC row of the IBVS baseline; exit
-// code 0.
+// Table I gate reaches, the quarter circle and the with-perception success-rate row at 8 m/s,
+// the fixed-heading circle, and every PCVPC row of the IBVS baseline; exit code 0.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
@@ -135,30 +135,38 @@ TEST(Experiments, GateReachReducedRunsAndReports) {
 }
 
 TEST(Experiments, QuarterCircleReducedRunsAndReports) {
+  // 8 m/s: the default mission; quarterCircle() exits 0 only if every speed ≤ 9 m/s succeeded.
   const ExperimentRun r =
-      runExperiment("quarter-circle", "quarter_circle", "--quick --trials 1 --speeds 2");
-  ASSERT_TRUE(r.rc == 0 || r.rc == 1) << "exit code " << r.rc;
+      runExperiment("quarter-circle", "quarter_circle", "--quick --trials 1 --speeds 8");
+  EXPECT_EQ(r.rc, 0) << whatHappened(r);
   const YAML::Node rows = checkSummary(r, "quarter-circle");
   ASSERT_EQ(rows.size(), 1u);
-  EXPECT_DOUBLE_EQ(rows[0]["speed_mps"].as<double>(), 2.0);
-  EXPECT_EQ(r.rc == 0, rows[0]["successes"].as<int>() == 1);
+  EXPECT_DOUBLE_EQ(rows[0]["speed_mps"].as<double>(), 8.0);
+  EXPECT_EQ(rows[0]["successes"].as<int>(), rows[0]["trials"].as<int>()) << "at 8 m/s";
   EXPECT_EQ(csvLines(fs::path(r.dir) / "trials.csv"), 2);
-  expectPngs(r, {"path_v2.png", "altitude.png"});
+  expectPngs(r, {"path_v8.png", "altitude.png"});
 }
 
 TEST(Experiments, SuccessRateReducedRunsAndReports) {
+  // 8 m/s, one pass (quick): Table II gives 100 % with the perception objective (80 % without,
+  // not asserted). successRate() exits 0 only if every with-perception row reaches the paper's
+  // rate, so with one trial its exit code is the with-perception row's success.
   const ExperimentRun r =
-      runExperiment("success-rate", "success_rate", "--quick --trials 1 --speeds 2");
-  ASSERT_TRUE(r.rc == 0 || r.rc == 1) << "exit code " << r.rc;
+      runExperiment("success-rate", "success_rate", "--quick --trials 1 --speeds 8");
+  EXPECT_EQ(r.rc, 0) << whatHappened(r);
   const YAML::Node rows = checkSummary(r, "success-rate");
   ASSERT_EQ(rows.size(), 2u);
   std::set<bool> perception;
   for (const auto& row : rows) {
-    EXPECT_DOUBLE_EQ(row["speed_mps"].as<double>(), 2.0);
+    EXPECT_DOUBLE_EQ(row["speed_mps"].as<double>(), 8.0);
     perception.insert(row["perception"].as<bool>());
+    if (row["perception"].as<bool>()) {
+      EXPECT_EQ(row["successes"].as<int>(), row["trials"].as<int>())
+          << "with the perception objective";
+    }
   }
   EXPECT_EQ(perception.size(), 2u);
-  expectPngs(r, {"features_v2_with.png", "features_v2_without.png"});
+  expectPngs(r, {"features_v8_with.png", "features_v8_without.png"});
 }
 
 TEST(Experiments, CircleFixedHeadingReducedRunsAndReports) {

@@ -1,9 +1,12 @@
-// Lockstep runner: determinism, latency modelling, and the evaluator's success criteria.
+// Lockstep runner: determinism, latency modelling, and the evaluator's success criteria. The
+// flights here (whole stack: simulator, camera, AprilTag, estimator, controller) also check that
+// the true feature stays near the FOV bound the controller flies.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "pcvpc/controller/controller_node.hpp"
 #include "pcvpc/estimator/estimator_node.hpp"
@@ -19,8 +22,44 @@
 namespace pcvpc::runner {
 namespace {
 
-/// The CONTROL payloads of a short gate-reaching flight, in order.
-std::vector<std::vector<std::uint8_t>> controlStream(std::uint64_t seed, double seconds) {
+// How far the true feature (SIM_TRUTH s_true) may pass the controller's FOV bound [-]. The plan
+// keeps the bound at its nodes, but the controller's model has no rate-loop lag, so the real pitch
+// overshoots the planned one when a gate reach starts: by ≈0.1 in s_y, the figure OcpParams::s_max
+// (controller/include/pcvpc/controller/params.hpp) gives for bringing s_max,y down to 0.5. More
+// than that and the FOV constraint is no longer what keeps the tag in the image.
+constexpr double kTrueFeatureSlack = 0.1;
+
+/// Whether the true feature of every SIM_TRUTH sample the evaluator saw lies within the flown FOV
+/// bound (the evaluator's ImageBounds fov_min/fov_max: the OCP's s_min/s_max) widened by `slack`;
+/// on failure names the worst sample, its value and the bound.
+::testing::AssertionResult trueFeatureStaysNearFlownFov(const FlightEvaluator& e, double slack) {
+  const ImageBounds& b = e.spec().image;
+  double worst = -1e9;
+  const TrackPoint* at = nullptr;
+  for (const auto& p : e.track()) {
+    const model::Vec2 s(p.s_x, p.s_y);
+    const double excess = std::max((s - b.fov_max).maxCoeff(), (b.fov_min - s).maxCoeff()) - slack;
+    if (excess > worst) {
+      worst = excess;
+      at = &p;
+    }
+  }
+  if (at == nullptr) return ::testing::AssertionFailure() << "no truth samples";
+  if (worst <= 0.0) return ::testing::AssertionSuccess();
+  std::ostringstream o;
+  o << "true feature at s = (" << at->s_x << ", " << at->s_y << ") at t " << at->t_s << " s is "
+    << worst << " beyond the flown bound [" << b.fov_min.transpose() << "] .. ["
+    << b.fov_max.transpose() << "] + " << slack;
+  return ::testing::AssertionFailure() << o.str();
+}
+
+/// A short gate-reaching flight: its CONTROL payloads in order, and its outcome.
+struct ShortFlight {
+  std::vector<std::vector<std::uint8_t>> control;
+  TrialOutcome outcome;
+};
+
+ShortFlight shortGateReach(std::uint64_t seed, double seconds) {
   TrialConfig tc;
   tc.mission = makeMission("gate_reach_3", 0, 1);
   tc.mission.scenario.duration_s = seconds;
@@ -29,25 +68,28 @@ std::vector<std::vector<std::uint8_t>> controlStream(std::uint64_t seed, double 
                           std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
                           ".lcmlog";
   tc.log_path = log;
-  runTrial(tc);
-  std::vector<std::vector<std::uint8_t>> out;
+  ShortFlight f;
+  f.outcome = runTrial(tc);
   readLog(log, [&](const std::string& ch, std::int64_t, const void* d, int n) {
     if (ch == transport::kControl) {
       const auto* p = static_cast<const std::uint8_t*>(d);
-      out.emplace_back(p, p + n);
+      f.control.emplace_back(p, p + n);
     }
   });
   std::filesystem::remove(log);
-  return out;
+  return f;
 }
 
 TEST(Lockstep, SameSeedGivesAnIdenticalControlStream) {
-  const auto a = controlStream(7, 2.0);
-  const auto b = controlStream(7, 2.0);
-  ASSERT_GT(a.size(), 20u);  // 20 Hz playback over (at least) the first second
-  EXPECT_EQ(a, b);
-  const auto c = controlStream(8, 2.0);  // other sensor noise → other commands
-  EXPECT_NE(a, c);
+  const ShortFlight a = shortGateReach(7, 2.0);
+  const ShortFlight b = shortGateReach(7, 2.0);
+  ASSERT_GT(a.control.size(), 20u);  // 20 Hz playback over (at least) the first second
+  EXPECT_EQ(a.control, b.control);
+  const ShortFlight c = shortGateReach(8, 2.0);  // other sensor noise → other commands
+  EXPECT_NE(a.control, c.control);
+  for (const ShortFlight* f : {&a, &c}) {
+    EXPECT_TRUE(trueFeatureStaysNearFlownFov(*f->outcome.evaluator, kTrueFeatureSlack));
+  }
 }
 
 TEST(Lockstep, ControllerLatencyDelaysItsInputs) {
@@ -65,18 +107,25 @@ TEST(Lockstep, ControllerLatencyDelaysItsInputs) {
     cp.mission = tc.mission.mission;
     nodes.push_back(std::make_unique<controller::ControllerNode>(withModelledLatency(cp)));
     LockstepRunner runner(std::move(sim), std::move(nodes), tc.stack.lockstep);
+    EvaluationSpec spec = tc.mission.eval;
+    spec.image = ImageBounds::of(tc.stack.sim.camera, cp.ocp);  // the bound this controller flies
+    FlightEvaluator evaluator(spec);
     std::int64_t first_plan = -1;
-    runner.setObserver([&](const std::string& ch, std::int64_t t, const void*, int) {
+    runner.setObserver([&](const std::string& ch, std::int64_t t, const void* data, int size) {
+      evaluator.observe(ch, t, data, size);
       if (ch == transport::kMpcPlan && first_plan < 0) first_plan = t;
     });
     runner.run(2'100'000);
-    return first_plan;
+    return std::make_pair(first_plan, trueFeatureStaysNearFlownFov(evaluator, kTrueFeatureSlack));
   };
-  const std::int64_t fast = first_mpc_command(1000);
-  const std::int64_t slow = first_mpc_command(40000);
+  const auto [fast, fast_fov] = first_mpc_command(1000);
+  const auto [slow, slow_fov] = first_mpc_command(40000);
   ASSERT_GT(fast, 0);
   ASSERT_GT(slow, 0);
   EXPECT_GE(slow - fast, 39000 - 1000);  // the plan is 39 ms later (±1 ms scheduler step)
+  // Delayed inputs still keep the tag where the controller put it.
+  EXPECT_TRUE(fast_fov) << "controller latency 1 ms";
+  EXPECT_TRUE(slow_fov) << "controller latency 40 ms";
 }
 
 TEST(ImageBounds, EdgesAreWherePinholeCameraSaysTheImageEndsAndFovIsTheOcps) {

@@ -60,8 +60,9 @@ struct OcpParams {
   /// Hard FOV constraint s_min ≤ [n]_z ≤ s_max on the real camera (eq. (7)), written smoothly as
   /// n_x − s_max,x n_z ≤ 0, s_min,x n_z − n_x ≤ 0 (same for y), plus n_z ≥ n_z_min.
   /// [-] normalised image coordinates (image edge: 1.19, 0.89). s_y is kept to 0.5 (DESIGN says
-  /// 0.65): the unmodelled rate lag makes the real pitch overshoot the plan by ≈0.1 in s_y when a
-  /// gate reach starts, which at 0.65 pushed the tag's upper corners out of the image.
+  /// 0.65): the unmodelled rate lag makes the real pitch overshoot the plan by 0.14–0.16 in s_y when
+  /// a gate reach starts (full-stack lockstep, gate reach 3), which at 0.65 pushed the tag's upper
+  /// corners out of the image.
   Vec2 s_max{0.9, 0.5};
   Vec2 s_min{-0.9, -0.5};  ///< [-]
   double n_z_min = 0.1;    ///< minimum optical-axis component of the bearing [-]

@@ -41,7 +41,7 @@ void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, co
                               int size) {
   transport::InputCounters c;
   if (channel == sim::kSimTruth) {
-    const auto m = transport::decodeChecked<truth_t>(data, size, transport::kNoReceiverClock, &c);
+    const auto m = transport::decodeChecked<truth_t>(data, size, utime, &c);
     if (!m) return;
     if (t0_ < 0) t0_ = m->utime;
     TrackPoint p{};
@@ -67,8 +67,7 @@ void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, co
     }
     track_.push_back(p);
   } else if (channel == transport::kTag) {
-    const auto m =
-        transport::decodeChecked<tag_detection_t>(data, size, transport::kNoReceiverClock, &c);
+    const auto m = transport::decodeChecked<tag_detection_t>(data, size, utime, &c);
     if (!m) return;
     ++frames_;
     if (m->detected) {
@@ -90,27 +89,23 @@ void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, co
     }
     last_frame_utime_ = m->utime;
   } else if (channel == transport::kMpcPlan) {
-    const auto m =
-        transport::decodeChecked<mpc_plan_t>(data, size, transport::kNoReceiverClock, &c);
+    const auto m = transport::decodeChecked<mpc_plan_t>(data, size, utime, &c);
     if (!m) return;
     solve_ms_.push_back(m->solve_ms);
     min_plan_margin_ = std::min(min_plan_margin_, m->min_image_margin);
     solver_failures_ = std::max(solver_failures_, m->failures);
   } else if (channel == transport::kReference) {
-    const auto m =
-        transport::decodeChecked<reference_t>(data, size, transport::kNoReceiverClock, &c);
+    const auto m = transport::decodeChecked<reference_t>(data, size, utime, &c);
     if (!m) return;
     have_ref_ = true;
     ref_utime_ = m->utime;
     ref_mission_s_ = m->mission_time_s;
   } else if (channel == transport::kControl) {
-    const auto m =
-        transport::decodeChecked<control_cmd_t>(data, size, transport::kNoReceiverClock, &c);
+    const auto m = transport::decodeChecked<control_cmd_t>(data, size, utime, &c);
     if (!m) return;
     if (have_ref_ && m->mode == control_cmd_t::MODE_FAILSAFE) ++failsafe_;
   } else if (channel == transport::kSimStatus) {
-    const auto m =
-        transport::decodeChecked<sim_status_t>(data, size, transport::kNoReceiverClock, &c);
+    const auto m = transport::decodeChecked<sim_status_t>(data, size, utime, &c);
     if (!m) return;
     sim_state_ = m->state == sim_status_t::STATE_FAILED     ? "failed"
                  : m->state == sim_status_t::STATE_FINISHED ? "finished"

@@ -45,21 +45,17 @@ LatencyAnalysis analyseLatency(const std::string& log_path, const std::vector<to
   readLog(log_path, [&](const std::string& ch, std::int64_t t, const void* d, int n) {
     times[ch].push_back(t);
     if (ch == transport::kCamera) {
-      if (auto m = transport::decodeChecked<image_t>(d, n, transport::kNoReceiverClock, &c))
-        camera_t[m->utime] = t;
+      if (auto m = transport::decodeChecked<image_t>(d, n, t, &c)) camera_t[m->utime] = t;
     } else if (ch == transport::kTag) {
-      if (auto m = transport::decodeChecked<tag_detection_t>(d, n, transport::kNoReceiverClock, &c);
-          m && m->detected) {
+      if (auto m = transport::decodeChecked<tag_detection_t>(d, n, t, &c); m && m->detected) {
         tags.push_back({m->utime, m->processed_utime, t});
       }
     } else if (ch == transport::kStateEstimate) {
-      if (auto m =
-              transport::decodeChecked<state_estimate_t>(d, n, transport::kNoReceiverClock, &c);
-          m && m->feature_valid) {
+      if (auto m = transport::decodeChecked<state_estimate_t>(d, n, t, &c); m && m->feature_valid) {
         ests.push_back({m->utime, m->image_utime, t});
       }
     } else if (ch == transport::kControl) {
-      if (auto m = transport::decodeChecked<control_cmd_t>(d, n, transport::kNoReceiverClock, &c))
+      if (auto m = transport::decodeChecked<control_cmd_t>(d, n, t, &c))
         ctls.push_back({m->estimate_utime, t, m->mode});
     }
   });

@@ -221,10 +221,9 @@ int visualPredictionExperiment(const ExperimentOptions& opt, int jobs) {
     transport::InputCounters counters;
     try {
       readLog(cfgs[static_cast<std::size_t>(f)].log_path,
-              [&](const std::string& ch, std::int64_t, const void* data, int size) {
+              [&](const std::string& ch, std::int64_t t, const void* data, int size) {
                 if (ch != sim::kSimTruth) return;
-                const auto m = transport::decodeChecked<truth_t>(
-                    data, size, transport::kNoReceiverClock, &counters);
+                const auto m = transport::decodeChecked<truth_t>(data, size, t, &counters);
                 if (!m) return;
                 TruthSample s;
                 s.utime = m->utime;

@@ -7,9 +7,15 @@ add_test(NAME integration.replay_and_jar
           ${CMAKE_BINARY_DIR}/tools/java/classes)
 set_tests_properties(integration.replay_and_jar PROPERTIES LABELS integration TIMEOUT 600)
 
+# Publishes malformed messages on every flight channel during the bus test.
+add_executable(pcvpc_bus_fuzzer bus_fuzzer.cpp)
+set_target_properties(pcvpc_bus_fuzzer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_include_directories(pcvpc_bus_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/tests/transport)
+target_link_libraries(pcvpc_bus_fuzzer PRIVATE pcvpc_transport)
+
 # Real-time multi-process flights (private network namespace; need root, as CI is). Run alone so
 # the real-time nodes get the CPU they need.
-foreach(mode flight hard_start fault)
+foreach(mode flight hard_start fault malformed)
   add_test(NAME integration.multiprocess_${mode}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${mode})
   set_tests_properties(integration.multiprocess_${mode} PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)

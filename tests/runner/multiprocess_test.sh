@@ -10,12 +10,16 @@
 #             succeeds.
 #   fault   — the controller is killed mid-flight: procman respawns it, the sim fails safe in
 #             between, the flight ends without a sim failure and no other node crashed.
+#   malformed — the bus test: during the default mission (quarter circle at 8 m/s) a publisher
+#             in the same namespace sends malformed messages (length-lying, truncated, bit-flipped
+#             after a valid fingerprint) on every flight channel at 800 messages/s; the flight
+#             succeeds, no process restarts, and every node's NODE_HEALTH counts what it dropped.
 set -euo pipefail
 ROOT=$1
 BIN=$2
 MODE=$3
 TMP=$(mktemp -d)
-trap 'rm -rf "$TMP"' EXIT
+trap '[[ -n ${PCVPC_KEEP_TMP:-} ]] || rm -rf "$TMP"' EXIT
 export PCVPC_BUILD_DIR=$BIN PCVPC_RUN_DIR=$TMP/run
 
 json_bool() { grep -o "\"$1\": [a-z]*" "$2" | head -1 | awk '{print $2}'; }
@@ -97,5 +101,42 @@ case $MODE in
     sim_state=$(grep -o '"sim_state": "[a-z]*"' "$TMP/run/summary.json" | awk -F'"' '{print $4}')
     [[ $sim_state == finished ]] || { echo "sim ended '$sim_state': $(grep -o '"sim_reason": "[^"]*"' "$TMP/run/summary.json")"; exit 1; }
     echo "controller kill: respawned, vehicle failed safe and recovered or landed"
+    ;;
+  malformed)
+    url='udpm://239.255.76.67:7667?ttl=0&recv_buf_size=8388608'
+    cat > "$TMP/bus.sh" <<SH
+set -e
+ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
+# From the nodes' start (the sim starts 2.5 s later) until the flight has ended.
+( sleep 0.6; exec "$BIN/tests/pcvpc_bus_fuzzer" --lcm-url '$url' --rate 800 --duration 120 >"$TMP/bus.txt" ) &
+fuzzer=\$!
+PCVPC_IN_NETNS=1 "$ROOT/tools/fly.sh" quarter_circle --speed 8 --isolated --lcm-url '$url' --no-plots >"$TMP/fly.txt" 2>&1 || true
+kill -TERM \$fuzzer; wait \$fuzzer || true
+SH
+    unshare -n bash "$TMP/bus.sh"
+    tail -8 "$TMP/fly.txt"
+    cat "$TMP/bus.txt"
+    test -s "$TMP/run/summary.json" || { echo "no summary.json"; exit 1; }
+    [[ $(json_bool success "$TMP/run/summary.json") == true ]] || { echo "flight under malformed traffic failed"; exit 1; }
+    rate=$(grep -o 'messages in [0-9.]* s ([0-9.]*' "$TMP/bus.txt" | awk -F'(' '{print $2}')
+    awk -v r="$rate" 'BEGIN { exit !(r >= 500) }' || { echo "malformed traffic only $rate /s"; exit 1; }
+    stats=$TMP/run/process_stats.json
+    restarts() { grep -o "{\"name\": \"$1\"[^}]*" "$stats" | grep -o '"restarts": [0-9]*' | awk '{print $2}'; }
+    for n in perception estimator controller; do
+      [[ $(restarts $n) -eq 0 ]] || { echo "$n restarted under malformed traffic"; exit 1; }
+    done
+    # Each node's last NODE_HEALTH: the malformed messages counted under a wire or plausibility
+    # reason, no handler exception. (The fuzzer's own NODE_HEALTH forgeries fail to decode.)
+    "$BIN/bin/pcvpc_logdump" "$TMP/run/flight.lcmlog" --channel NODE_HEALTH >"$TMP/health.txt" 2>/dev/null
+    for n in sim perception estimator controller; do
+      last=$(grep " node=$n " "$TMP/health.txt" | tail -1)
+      [[ -n $last ]] || { echo "no NODE_HEALTH from $n"; exit 1; }
+      echo "$last"
+      field() { echo "$last" | grep -o " $1=[0-9]*" | cut -d= -f2; }
+      wire=$(( $(field dropped_decode) + $(field dropped_length) + $(field dropped_size) + $(field dropped_nonfinite) + $(field dropped_clock) ))
+      ((wire > 0)) || { echo "$n counted no malformed message"; exit 1; }
+      (( $(field handler_errors) == 0 )) || { echo "$n caught handler exceptions"; exit 1; }
+    done
+    echo "malformed traffic: flight succeeded, no restarts, every node counted its drops"
     ;;
 esac

@@ -72,14 +72,14 @@ std::int64_t controllerInputLatency(const std::vector<Recorded>& inputs,
   for (const auto& r : inputs) {
     if (r.channel != transport::kStateEstimate) continue;
     if (auto m = transport::decodeChecked<state_estimate_t>(
-            r.data.data(), static_cast<int>(r.data.size()), transport::kNoReceiverClock, &c)) {
+            r.data.data(), static_cast<int>(r.data.size()), r.t, &c)) {
       est_t.emplace(m->utime, r.t);
     }
   }
   std::vector<std::int64_t> d;
   for (const auto& r : plans) {
     auto m = transport::decodeChecked<mpc_plan_t>(r.data.data(), static_cast<int>(r.data.size()),
-                                                  transport::kNoReceiverClock, &c);
+                                                  r.t, &c);
     if (!m) continue;
     std::int64_t best = -1;
     for (auto [it, end] = est_t.equal_range(m->estimate_utime); it != end; ++it) {
@@ -220,7 +220,7 @@ int main(int argc, char** argv) {
       std::multimap<std::int64_t, mpc_plan_t> rec;
       for (const auto& r : recorded[transport::kMpcPlan]) {
         if (auto m = transport::decodeChecked<mpc_plan_t>(
-                r.data.data(), static_cast<int>(r.data.size()), transport::kNoReceiverClock, &c)) {
+                r.data.data(), static_cast<int>(r.data.size()), r.t, &c)) {
           rec.emplace(m->estimate_utime, *m);
         }
       }
@@ -281,7 +281,7 @@ int main(int argc, char** argv) {
       std::map<std::int64_t, state_estimate_t> rec;
       for (const auto& r : recorded[transport::kStateEstimate]) {
         if (auto m = transport::decodeChecked<state_estimate_t>(
-                r.data.data(), static_cast<int>(r.data.size()), transport::kNoReceiverClock, &c))
+                r.data.data(), static_cast<int>(r.data.size()), r.t, &c))
           rec[m->utime] = *m;
       }
       for (const auto& o : all_out) {
@@ -325,7 +325,7 @@ int main(int argc, char** argv) {
       std::map<std::int64_t, tag_detection_t> rec;
       for (const auto& r : recorded[transport::kTag]) {
         if (auto m = transport::decodeChecked<tag_detection_t>(
-                r.data.data(), static_cast<int>(r.data.size()), transport::kNoReceiverClock, &c))
+                r.data.data(), static_cast<int>(r.data.size()), r.t, &c))
           rec[m->utime] = *m;
       }
       int detected = 0;

@@ -89,7 +89,9 @@ struct FlightSummary {
 class FlightEvaluator {
  public:
   explicit FlightEvaluator(const EvaluationSpec& spec);
-  /// Feeds one message (any channel; unknown channels are ignored).
+  /// Feeds one message (any channel; unknown channels are ignored) received at `utime` [us] (the
+  /// log event's or the lockstep runner's time): a message whose own utime is more than 1 s from
+  /// it is dropped like any malformed one.
   void observe(const std::string& channel, std::int64_t utime, const void* data, int size);
   FlightSummary summary() const;
   const EvaluationSpec& spec() const { return spec_; }

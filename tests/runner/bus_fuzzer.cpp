@@ -5,8 +5,7 @@
 //
 // Each message is a valid encoding of the channel's type, stamped with the current wall clock,
 // then broken one of three ways:
-//  - length-lying: an int32 that is a length field (a value 1 … remaining bytes) set to −1, 0,
-//    value + 1 or INT32_MAX;
+//  - length-lying: a candidate length field told one of the lies of wire_mutants.hpp;
 //  - truncated: cut anywhere after the fingerprint (CAMERA: a full 640×480 frame, cut);
 //  - bit-flipped: 1–8 random bits flipped after the fingerprint.
 // A mutant that decodeChecked() still accepts is a well-formed, plausible forgery (a finite,
@@ -29,11 +28,12 @@
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/lcm_binding.hpp"
 #include "sample_messages.hpp"
+#include "wire_mutants.hpp"
 
 namespace {
 
 using namespace pcvpc;
-using Bytes = std::vector<std::uint8_t>;
+using test::Bytes;
 
 /// One flight channel: a fresh valid encoding stamped `utime`, and whether decodeChecked of the
 /// channel's type accepts a payload (at the receiver clock `now`).
@@ -71,6 +71,12 @@ mpc_plan_t planOf(int horizon) {
   return m;
 }
 
+node_health_t healthOf(const std::string& node) {
+  node_health_t m = test::sampleHealth(1);
+  m.node = node;
+  return m;
+}
+
 image_t imageOf(int w, int h) {
   image_t m = test::sampleImage(1);
   m.width = m.stride = w;
@@ -80,26 +86,6 @@ image_t imageOf(int w, int h) {
   m.size = w * h;
   m.data.assign(static_cast<std::size_t>(m.size), 100);
   return m;
-}
-
-std::int64_t readI32(const Bytes& b, std::size_t at) {
-  return static_cast<std::int32_t>((std::uint32_t{b[at]} << 24) | (std::uint32_t{b[at + 1]} << 16) |
-                                   (std::uint32_t{b[at + 2]} << 8) | std::uint32_t{b[at + 3]});
-}
-
-void putI32(Bytes* b, std::size_t at, std::int32_t v) {
-  const auto u = static_cast<std::uint32_t>(v);
-  for (int i = 0; i < 4; ++i) (*b)[at + static_cast<std::size_t>(i)] = (u >> (24 - 8 * i)) & 0xff;
-}
-
-/// Offsets of the int32s of `b` that could be length fields (a value 1 … remaining bytes).
-std::vector<std::size_t> lengthCandidates(const Bytes& b) {
-  std::vector<std::size_t> at;
-  for (std::size_t i = 8; i + 4 <= b.size(); ++i) {
-    const std::int64_t v = readI32(b, i);
-    if (v >= 1 && v <= static_cast<std::int64_t>(b.size() - i - 4)) at.push_back(i);
-  }
-  return at;
 }
 
 }  // namespace
@@ -132,7 +118,7 @@ int main(int argc, char** argv) {
       channel(transport::kMpcPlan, planOf(5)),  // ≤ 2 kB (the flown horizon 20 is 3 kB)
       channel(transport::kReference, test::sampleReference(1)),
       channel(transport::kSimStatus, test::sampleStatus(1)),
-      channel(transport::kNodeHealth, test::sampleHealth(1)),
+      channel(transport::kNodeHealth, healthOf("bus_fuzzer")),  // never a real node's name
   };
   image_t full = imageOf(640, 480);
 
@@ -157,12 +143,11 @@ int main(int argc, char** argv) {
     long* kind = nullptr;  // the tally this message counts in once sent
     switch (rng() % 3) {
       case 0: {
-        const auto at = lengthCandidates(b);
+        const auto at = test::lengthCandidates(b);
         if (!at.empty()) {
           const std::size_t i = at[rng() % at.size()];
-          const std::int64_t v = readI32(b, i);
-          const std::int32_t lies[] = {-1, 0, static_cast<std::int32_t>(v + 1), 0x7fffffff};
-          putI32(&b, i, lies[rng() % 4]);
+          const auto lies = test::lyingLengths(test::readI32(b, i));
+          test::putI32(&b, i, lies[rng() % lies.size()]);
           kind = &t.lying;
           break;
         }

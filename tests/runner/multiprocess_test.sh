@@ -126,7 +126,8 @@ SH
       [[ $(restarts $n) -eq 0 ]] || { echo "$n restarted under malformed traffic"; exit 1; }
     done
     # Each node's last NODE_HEALTH: the malformed messages counted under a wire or plausibility
-    # reason, no handler exception. (The fuzzer's own NODE_HEALTH forgeries fail to decode.)
+    # reason, no handler exception. (The fuzzer's own NODE_HEALTH mutants carry the node name
+    # "bus_fuzzer", which no bit flip turns into a real node's.)
     "$BIN/bin/pcvpc_logdump" "$TMP/run/flight.lcmlog" --channel NODE_HEALTH >"$TMP/health.txt" 2>/dev/null
     for n in sim perception estimator controller; do
       last=$(grep " node=$n " "$TMP/health.txt" | tail -1)

@@ -10,24 +10,19 @@
 
 #include "pcvpc/transport/wire.hpp"
 #include "sample_messages.hpp"
+#include "wire_mutants.hpp"
 
 namespace pcvpc {
 namespace {
 
+using test::Bytes;
+using test::putI32;
 using transport::checkWire;
 using transport::decodeChecked;
 using transport::InputCounters;
 using transport::WireError;
-using Bytes = std::vector<std::uint8_t>;
 
 constexpr std::int64_t kNow = 5000;  // receiver clock for the samples (utime 1000 … 12000)
-
-/// Writes a big-endian int32 at `offset` (the LCM encoding of a length field).
-void putI32(Bytes* b, std::size_t offset, std::int32_t v) {
-  const auto u = static_cast<std::uint32_t>(v);
-  for (int i = 0; i < 4; ++i)
-    (*b)[offset + static_cast<std::size_t>(i)] = (u >> (24 - 8 * i)) & 0xff;
-}
 
 /// A valid encoding passes; every prefix and the encoding plus one byte fail. Since checkWire
 /// walks the fields itself, this is what ties its layout of Msg to lcm-gen's.

@@ -1,5 +1,7 @@
 // pcvpc_logdump FILE [--channel REGEX] [--max N]: prints decoded project messages of an LCM log
-// as one text line each (time, channel, key fields) — a quick look without lcm-spy.
+// as one text line each (time, channel, key fields) — a quick look without lcm-spy. A viewer: it
+// shows every message that decodes, whatever its timestamp (a log recorded from a replay with
+// --clock message holds old utimes at new event times), and says what did not decode.
 #include <CLI/CLI.hpp>
 
 #include <iomanip>
@@ -50,39 +52,39 @@ int main(int argc, char** argv) {
     o << std::fixed << std::setprecision(3) << 1e-6 * static_cast<double>(t - t0) << " " << ch
       << " ";
     if (ch == transport::kStateEstimate) {
-      auto m = transport::decodeChecked<state_estimate_t>(d, n, t, &c);
+      auto m = transport::decodeChecked<state_estimate_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;
       o << "v_w" << arr(m->v_w) << " " << rpy(m->q_wb) << " w_b" << arr(m->omega_b) << " q_cl"
         << arr(m->q_cl) << " d=" << m->distance << " valid=" << static_cast<int>(m->feature_valid)
         << " flags=" << m->flags;
     } else if (ch == sim::kSimTruth) {
-      auto m = transport::decodeChecked<truth_t>(d, n, t, &c);
+      auto m = transport::decodeChecked<truth_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;
       o << "p_w" << arr(m->p_w) << " v_w" << arr(m->v_w) << " " << rpy(m->q_wb) << " w_b"
         << arr(m->omega_b) << " q_cl" << arr(m->q_cl) << " s" << arr(m->s_true)
         << " d=" << m->d_true << " in_view=" << static_cast<int>(m->tag_in_view);
     } else if (ch == transport::kControl) {
-      auto m = transport::decodeChecked<control_cmd_t>(d, n, t, &c);
+      auto m = transport::decodeChecked<control_cmd_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;
       o << "c=" << m->thrust << " w_b" << arr(m->omega_b) << " mode=" << static_cast<int>(m->mode);
     } else if (ch == transport::kTag) {
-      auto m = transport::decodeChecked<tag_detection_t>(d, n, t, &c);
+      auto m = transport::decodeChecked<tag_detection_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;
       o << "detected=" << static_cast<int>(m->detected) << " " << m->reason << " bearing"
         << arr(m->bearing) << " d=" << m->distance << " reproj=" << m->reprojection_error_px;
     } else if (ch == transport::kMpcPlan) {
-      auto m = transport::decodeChecked<mpc_plan_t>(d, n, t, &c);
+      auto m = transport::decodeChecked<mpc_plan_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;
       o << "status=" << m->status << " it=" << m->iterations << " solve_ms=" << m->solve_ms
         << " J=" << m->cost_total << " margin=" << m->min_image_margin << " u0=(" << m->u[0][0]
         << ", " << m->u[0][1] << ", " << m->u[0][2] << ", " << m->u[0][3] << ")";
     } else if (ch == transport::kSimStatus) {
-      auto m = transport::decodeChecked<sim_status_t>(d, n, t, &c);
+      auto m = transport::decodeChecked<sim_status_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;
       o << "state=" << static_cast<int>(m->state) << " " << m->reason
         << " progress=" << m->progress;
     } else if (ch == transport::kReference) {
-      auto m = transport::decodeChecked<reference_t>(d, n, t, &c);
+      auto m = transport::decodeChecked<reference_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;
       o << "mission_t=" << m->mission_time_s << " nodes=" << m->num_nodes;
       if (m->num_nodes > 0) {
@@ -91,7 +93,7 @@ int main(int argc, char** argv) {
           << ")";
       }
     } else if (ch == transport::kNodeHealth) {
-      auto m = transport::decodeChecked<node_health_t>(d, n, t, &c);
+      auto m = transport::decodeChecked<node_health_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;
       o << "node=" << m->node << " received=" << m->received
         << " dropped_decode=" << m->dropped_decode << " dropped_length=" << m->dropped_length

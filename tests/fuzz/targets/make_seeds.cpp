@@ -2,9 +2,8 @@
 // image, not 640×480) and length-lying mutants of them.
 //   make_seeds OUT_DIR      -> OUT_DIR/<type>/seed_NNN
 //
-// Mutants are found without a per-type layout: every int32 in an encoding whose value is a
-// plausible length (1 … remaining bytes) is a candidate length field, and is rewritten to −1, 0,
-// value + 1 and INT32_MAX — the lies that make lcm-gen's decoder throw or allocate.
+// Mutants: the first ten candidate length fields of each encoding, each told the four lies of
+// tests/transport/wire_mutants.hpp.
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -13,11 +12,13 @@
 #include <vector>
 
 #include "sample_messages.hpp"
+#include "wire_mutants.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using Bytes = std::vector<std::uint8_t>;
+namespace test = pcvpc::test;
+using test::Bytes;
 
 void write(const fs::path& dir, int* n, const Bytes& b) {
   char name[32];
@@ -26,31 +27,18 @@ void write(const fs::path& dir, int* n, const Bytes& b) {
       .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 
-std::int64_t readI32(const Bytes& b, std::size_t at) {
-  return static_cast<std::int32_t>((std::uint32_t{b[at]} << 24) | (std::uint32_t{b[at + 1]} << 16) |
-                                   (std::uint32_t{b[at + 2]} << 8) | std::uint32_t{b[at + 3]});
-}
-
-void putI32(Bytes* b, std::size_t at, std::int32_t v) {
-  const auto u = static_cast<std::uint32_t>(v);
-  for (int i = 0; i < 4; ++i) (*b)[at + static_cast<std::size_t>(i)] = (u >> (24 - 8 * i)) & 0xff;
-}
-
 void writeType(const fs::path& out, const std::string& type, const std::vector<Bytes>& valid) {
   const fs::path dir = out / type;
   fs::create_directories(dir);
   int n = 0;
   for (const Bytes& v : valid) {
     write(dir, &n, v);
-    int mutants = 0;
-    for (std::size_t at = 8; at + 4 <= v.size() && mutants < 40; ++at) {
-      const std::int64_t len = readI32(v, at);
-      if (len < 1 || len > static_cast<std::int64_t>(v.size() - at - 4)) continue;
-      for (const std::int32_t lie : {-1, 0, static_cast<std::int32_t>(len + 1), 0x7fffffff}) {
+    const auto at = test::lengthCandidates(v);
+    for (std::size_t k = 0; k < at.size() && k < 10; ++k) {
+      for (const std::int32_t lie : test::lyingLengths(test::readI32(v, at[k]))) {
         Bytes m = v;
-        putI32(&m, at, lie);
+        test::putI32(&m, at[k], lie);
         write(dir, &n, m);
-        ++mutants;
       }
     }
   }

@@ -3,6 +3,7 @@ add_library(pcvpc_estimator
   src/estimator_params.cpp
   src/error_state_filter.cpp
   src/estimator.cpp
+  src/estimator_messages.cpp
   src/estimator_node.cpp)
 target_include_directories(pcvpc_estimator PUBLIC include)
 target_link_libraries(pcvpc_estimator PUBLIC pcvpc_model pcvpc_params pcvpc_transport pcvpc_lcmtypes)

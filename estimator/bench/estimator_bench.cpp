@@ -51,19 +51,23 @@ PCVPC_REGISTER_BENCH(estimator, "estimator: IMU propagation and delayed TAG upda
   const std::int64_t t0 = 1'000'000'000;
   const std::int64_t imu_dt = 5000, aid_dt = 20000, cam_dt = 33333, latency = 45000;
   pcvpc::tools::Samples imu_us, tag_us, vel_us;
-  std::vector<pcvpc::tag_detection_t> pending;
+  struct PendingTag {
+    std::int64_t arrival_utime;  ///< when the detector's answer reaches the estimator [us]
+    pcvpc::estimator::TagObservation tag;
+  };
+  std::vector<PendingTag> pending;
   std::int64_t next_aid = t0, next_cam = t0;
   const Vec3 landmark_b(8.0, 0.3, -0.2);  // landmark relative to the body, roughly ahead
   const Quat q_bc = params.camera_mount.q_bc;
 
   for (std::int64_t t = t0; t < t0 + static_cast<std::int64_t>(seconds * 1e6); t += imu_dt) {
     const Sway s = swayAt(1e-6 * static_cast<double>(t - t0));
-    pcvpc::imu_t imu{};
+    pcvpc::estimator::ImuSample imu;
     imu.utime = t;
     const Vec3 f = s.q.conjugate() * Vec3(0, 0, 9.81);
     for (int i = 0; i < 3; ++i) {
-      imu.gyro[i] = s.omega[i] + 4.8e-3 * N(rng);
-      imu.accel[i] = f[i] + 0.057 * N(rng);
+      imu.gyro_b[i] = s.omega[i] + 4.8e-3 * N(rng);
+      imu.accel_b[i] = f[i] + 0.057 * N(rng);
     }
     pcvpc::tools::Stopwatch sw;
     est.onImu(imu);
@@ -71,14 +75,14 @@ PCVPC_REGISTER_BENCH(estimator, "estimator: IMU propagation and delayed TAG upda
 
     if (t >= next_aid) {
       next_aid += aid_dt;
-      pcvpc::velocity_t v{};
+      pcvpc::estimator::VelocityMeasurement v;
       v.utime = t;
-      for (double& c : v.v_body) c = 0.05 * N(rng);
-      v.sigma = 0.05;
-      pcvpc::heading_t h{};
+      for (int i = 0; i < 3; ++i) v.v_b[i] = 0.05 * N(rng);
+      v.sigma_m_s = 0.05;
+      pcvpc::estimator::HeadingMeasurement h;
       h.utime = t;
-      h.yaw = pcvpc::model::yawOf(s.q) + 0.0175 * N(rng);
-      h.sigma = 0.0175;
+      h.yaw_rad = pcvpc::model::yawOf(s.q) + 0.0175 * N(rng);
+      h.sigma_rad = 0.0175;
       sw.reset();
       est.onVelocity(v);
       if (est.initialised()) vel_us.add(sw.elapsedUs());
@@ -88,18 +92,17 @@ PCVPC_REGISTER_BENCH(estimator, "estimator: IMU propagation and delayed TAG upda
       next_cam += cam_dt;
       // Landmark fixed in a yaw-free world frame; seen from the swaying camera.
       const Vec3 p_c = q_bc.conjugate() * (s.q.conjugate() * landmark_b);
-      pcvpc::tag_detection_t m{};
-      m.utime = t;
-      m.processed_utime = t + latency;
-      m.detected = true;
-      m.distance = p_c.norm() * (1.0 + 0.01 * N(rng));
-      pcvpc::model::toWxyz(pcvpc::model::bearingQuatFromVector(p_c), m.q_cl);
-      m.q_ct[0] = 1.0;
+      PendingTag m;
+      m.arrival_utime = t + latency;
+      m.tag.utime = t;
+      m.tag.detected = true;
+      m.tag.distance_m = p_c.norm() * (1.0 + 0.01 * N(rng));
+      m.tag.q_cl = pcvpc::model::bearingQuatFromVector(p_c);
       pending.push_back(m);
     }
-    while (!pending.empty() && pending.front().processed_utime <= t) {
+    while (!pending.empty() && pending.front().arrival_utime <= t) {
       sw.reset();
-      est.onTag(pending.front());
+      est.onTag(pending.front().tag);
       if (est.initialised()) tag_us.add(sw.elapsedUs());
       pending.erase(pending.begin());
     }

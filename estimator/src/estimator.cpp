@@ -22,13 +22,13 @@ VelocityAttitudeFeatureEstimator::VelocityAttitudeFeatureEstimator(const Estimat
 
 // --- Inputs ---------------------------------------------------------------------------------
 
-bool VelocityAttitudeFeatureEstimator::onImu(const imu_t& m) {
-  if (!transport::allFinite(m)) {
+bool VelocityAttitudeFeatureEstimator::onImu(const ImuSample& m) {
+  if (!m.gyro_b.allFinite() || !m.accel_b.allFinite()) {
     ++counters_.dropped_nonfinite;
     return false;
   }
-  const Vec3 gyro(m.gyro[0], m.gyro[1], m.gyro[2]);
-  const Vec3 accel(m.accel[0], m.accel[1], m.accel[2]);
+  const Vec3& gyro = m.gyro_b;
+  const Vec3& accel = m.accel_b;
   if (m.utime <= 0 || gyro.norm() > params().gyro_max_rad_s ||
       accel.norm() > params().accel_max_m_s2) {
     ++counters_.dropped_invalid;
@@ -40,7 +40,7 @@ bool VelocityAttitudeFeatureEstimator::onImu(const imu_t& m) {
   }
   ++counters_.received;
   last_imu_utime_ = m.utime;
-  const ImuSample sample{m.utime, gyro, accel, true};
+  const ImuKnot sample{m.utime, gyro, accel, true};
 
   if (initialised() && m.utime - history_.back().state.utime > toUs(params().imu_max_gap_s)) {
     resetFilter();  // the state is meaningless after such a gap: start again from measurements
@@ -62,13 +62,13 @@ bool VelocityAttitudeFeatureEstimator::onImu(const imu_t& m) {
   return true;
 }
 
-bool VelocityAttitudeFeatureEstimator::onVelocity(const velocity_t& m) {
-  if (!transport::allFinite(m)) {
+bool VelocityAttitudeFeatureEstimator::onVelocity(const VelocityMeasurement& m) {
+  if (!m.v_b.allFinite() || !std::isfinite(m.sigma_m_s)) {
     ++counters_.dropped_nonfinite;
     return false;
   }
   const bool out_of_window = outsideWindow(m.utime);
-  if (m.utime <= 0 || m.sigma < 0.0 || m.sigma > 100.0 || out_of_window) {
+  if (m.utime <= 0 || m.sigma_m_s < 0.0 || m.sigma_m_s > 100.0 || out_of_window) {
     ++counters_.dropped_invalid;
     return false;
   }
@@ -87,19 +87,19 @@ bool VelocityAttitudeFeatureEstimator::onVelocity(const velocity_t& m) {
   Measurement meas;
   meas.kind = Kind::kVelocity;
   meas.utime = m.utime;
-  meas.v_body = Vec3(m.v_body[0], m.v_body[1], m.v_body[2]);
-  meas.sigma = m.sigma > 0.0 ? m.sigma : params().velocity_sigma_m_s;
+  meas.v_body = m.v_b;
+  meas.sigma = m.sigma_m_s > 0.0 ? m.sigma_m_s : params().velocity_sigma_m_s;
   const Decision d = addMeasurement(meas);
   return d != Decision::kGate;
 }
 
-bool VelocityAttitudeFeatureEstimator::onHeading(const heading_t& m) {
-  if (!transport::allFinite(m)) {
+bool VelocityAttitudeFeatureEstimator::onHeading(const HeadingMeasurement& m) {
+  if (!std::isfinite(m.yaw_rad) || !std::isfinite(m.sigma_rad)) {
     ++counters_.dropped_nonfinite;
     return false;
   }
   const bool out_of_window = outsideWindow(m.utime);
-  if (m.utime <= 0 || m.sigma < 0.0 || m.sigma > 10.0 || std::abs(m.yaw) > 4.0 * M_PI ||
+  if (m.utime <= 0 || m.sigma_rad < 0.0 || m.sigma_rad > 10.0 || std::abs(m.yaw_rad) > 4.0 * M_PI ||
       out_of_window) {
     ++counters_.dropped_invalid;
     return false;
@@ -119,21 +119,22 @@ bool VelocityAttitudeFeatureEstimator::onHeading(const heading_t& m) {
   Measurement meas;
   meas.kind = Kind::kHeading;
   meas.utime = m.utime;
-  meas.yaw = m.yaw;
-  meas.sigma = m.sigma > 0.0 ? m.sigma : params().heading_sigma_rad;
+  meas.yaw = m.yaw_rad;
+  meas.sigma = m.sigma_rad > 0.0 ? m.sigma_rad : params().heading_sigma_rad;
   const Decision d = addMeasurement(meas);
   return d != Decision::kGate;
 }
 
-bool VelocityAttitudeFeatureEstimator::onTag(const tag_detection_t& m) {
-  if (!transport::allFinite(m)) {
+bool VelocityAttitudeFeatureEstimator::onTag(const TagObservation& m) {
+  // A non-detection carries no feature: only a detection's fields must be set.
+  if (m.detected && (!m.q_cl.coeffs().allFinite() || !std::isfinite(m.distance_m))) {
     ++counters_.dropped_nonfinite;
     return false;
   }
-  const Quat q(m.q_cl[0], m.q_cl[1], m.q_cl[2], m.q_cl[3]);
+  const Quat& q = m.q_cl;
   const bool out_of_window = outsideWindow(m.utime);
   const bool bad_geometry =
-      m.detected && (!(m.distance >= params().min_distance_m && m.distance < 1e4) ||
+      m.detected && (!(m.distance_m >= params().min_distance_m && m.distance_m < 1e4) ||
                      std::abs(q.norm() - 1.0) > 0.1);
   if (m.utime <= 0 || bad_geometry || out_of_window) {
     ++counters_.dropped_invalid;
@@ -158,7 +159,7 @@ bool VelocityAttitudeFeatureEstimator::onTag(const tag_detection_t& m) {
   meas.kind = Kind::kTag;
   meas.utime = m.utime;
   meas.q_cl = q.normalized();
-  meas.distance = m.distance;
+  meas.distance = m.distance_m;
   const Decision d = addMeasurement(meas);
   return d != Decision::kGate;
 }
@@ -211,7 +212,7 @@ VelocityAttitudeFeatureEstimator::Decision VelocityAttitudeFeatureEstimator::add
   return meas_[idx].decision;
 }
 
-void VelocityAttitudeFeatureEstimator::processInterval(const ImuSample& a, const ImuSample& b,
+void VelocityAttitudeFeatureEstimator::processInterval(const ImuKnot& a, const ImuKnot& b,
                                                        FilterState& s) {
   auto it = std::upper_bound(meas_.begin(), meas_.end(), s.utime,
                              [](std::int64_t t, const Measurement& e) { return t < e.utime; });
@@ -224,7 +225,7 @@ void VelocityAttitudeFeatureEstimator::processInterval(const ImuSample& a, const
 }
 
 void VelocityAttitudeFeatureEstimator::propagateTo(FilterState& s, std::int64_t t_target,
-                                                   const ImuSample& a, const ImuSample& b) const {
+                                                   const ImuKnot& a, const ImuKnot& b) const {
   const double span = static_cast<double>(b.utime - a.utime);
   while (s.utime < t_target) {
     const std::int64_t h = std::min(t_target - s.utime, max_step_us_);
@@ -312,16 +313,16 @@ void VelocityAttitudeFeatureEstimator::tryInitialise() {
     return;
   }
   Vec3 f = Vec3::Zero();
-  for (const ImuSample& s : init_imu_) f += s.accel;
+  for (const ImuKnot& s : init_imu_) f += s.accel;
   f /= static_cast<double>(init_imu_.size());
   if (f.norm() < 0.5 * model::kGravity) return;  // not a gravity-dominated specific force
   // At rest the specific force is R_wbᵀ (0, 0, g) = g (−sin θ, cos θ sin φ, cos θ cos φ).
   const double roll = std::atan2(f.y(), f.z());
   const double pitch = std::atan2(-f.x(), std::hypot(f.y(), f.z()));
-  const Quat q_wb = model::fromEulerZyx(roll, pitch, init_heading_->yaw);
-  const Vec3 v_b(init_velocity_->v_body[0], init_velocity_->v_body[1], init_velocity_->v_body[2]);
+  const Quat q_wb = model::fromEulerZyx(roll, pitch, init_heading_->yaw_rad);
+  const Vec3 v_b = init_velocity_->v_b;
 
-  const ImuSample last = init_imu_.back();
+  const ImuKnot last = init_imu_.back();
   Snapshot snap;
   snap.imu = last;
   snap.state.utime = last.utime;
@@ -369,60 +370,59 @@ void VelocityAttitudeFeatureEstimator::prune() {
 
 // --- Output ---------------------------------------------------------------------------------
 
-std::int32_t VelocityAttitudeFeatureEstimator::flags(std::int64_t now_utime) const {
+EstimateFlags VelocityAttitudeFeatureEstimator::flags(std::int64_t now_utime) const {
   const auto stale = [now_utime](std::int64_t last, double timeout_s) {
     return last == 0 || now_utime - last > toUs(timeout_s);
   };
-  std::int32_t f = 0;
-  if (stale(last_imu_utime_, params().imu_stall_timeout_s)) f |= state_estimate_t::FLAG_IMU_STALE;
+  EstimateFlags f;
+  if (stale(last_imu_utime_, params().imu_stall_timeout_s)) f.set(EstimateFlag::kImuStale);
   if (stale(last_velocity_utime_, params().velocity_stall_timeout_s)) {
-    f |= state_estimate_t::FLAG_VELOCITY_STALE;
+    f.set(EstimateFlag::kVelocityStale);
   }
   if (stale(last_heading_utime_, params().heading_stall_timeout_s)) {
-    f |= state_estimate_t::FLAG_HEADING_STALE;
+    f.set(EstimateFlag::kHeadingStale);
   }
-  if (stale(last_tag_utime_, params().tag_stall_timeout_s)) f |= state_estimate_t::FLAG_TAG_STALE;
-  if (!initialised()) f |= state_estimate_t::FLAG_NOT_INITIALISED;
+  if (stale(last_tag_utime_, params().tag_stall_timeout_s)) f.set(EstimateFlag::kTagStale);
+  if (!initialised()) f.set(EstimateFlag::kNotInitialised);
   return f;
 }
 
-std::optional<state_estimate_t> VelocityAttitudeFeatureEstimator::estimate(
-    std::int64_t now_utime) const {
+std::optional<Estimate> VelocityAttitudeFeatureEstimator::estimate(std::int64_t now_utime) const {
   if (!initialised()) return std::nullopt;
   const FilterState& s = history_.back().state;
-  state_estimate_t e;
+  Estimate e;
   e.utime = s.utime;
+  e.v_w = s.x.v_w;
+  e.omega_b = s.omega_b;
+  e.gyro_bias_b = s.x.gyro_bias;
+  e.accel_bias_b = s.x.accel_bias;
   for (int i = 0; i < 3; ++i) {
-    e.v_w[i] = s.x.v_w[i];
-    e.omega_b[i] = s.omega_b[i];
-    e.gyro_bias[i] = s.x.gyro_bias[i];
-    e.accel_bias[i] = s.x.accel_bias[i];
     e.sigma_v_w[i] = std::sqrt(std::max(s.P(kEv + i, kEv + i), 0.0));
-    e.sigma_att[i] = std::sqrt(std::max(s.P(kEtheta + i, kEtheta + i), 0.0));
+    e.sigma_att_w[i] = std::sqrt(std::max(s.P(kEtheta + i, kEtheta + i), 0.0));
   }
-  model::toWxyz(s.x.q_wb, e.q_wb);
+  e.q_wb = s.x.q_wb;
   e.image_utime = s.last_fused_image_utime;
   const double ref_s = 1e-6 * static_cast<double>(std::max(now_utime, s.utime));
   if (s.x.has_feature) {
-    model::toWxyz(s.x.q_cl, e.q_cl);
-    e.distance = s.x.d;
+    e.q_cl = s.x.q_cl;
+    e.distance_m = s.x.d;
     e.feature_age_s = ref_s - 1e-6 * static_cast<double>(s.last_fused_image_utime);
     e.feature_valid = e.feature_age_s <= params().feature_lost_age_s;
     const Eigen::Matrix2d Pbb = s.P.block<2, 2>(kEbeta, kEbeta);
     const double tr = Pbb.trace();
     const double lmax = 0.5 * tr + std::sqrt(std::max(0.25 * tr * tr - Pbb.determinant(), 0.0));
-    e.sigma_bearing = std::sqrt(std::max(lmax, 0.0));
-    e.sigma_distance = std::sqrt(std::max(s.P(kEd, kEd), 0.0));
+    e.sigma_bearing_rad = std::sqrt(std::max(lmax, 0.0));
+    e.sigma_distance_m = std::sqrt(std::max(s.P(kEd, kEd), 0.0));
   } else {
     // No feature: identity bearing, zero distance, infinite-like uncertainty; feature_valid false.
-    model::toWxyz(Quat::Identity(), e.q_cl);
-    e.distance = 0.0;
+    e.q_cl = Quat::Identity();
+    e.distance_m = 0.0;
     e.feature_age_s = s.last_fused_image_utime > 0
                           ? ref_s - 1e-6 * static_cast<double>(s.last_fused_image_utime)
                           : kNoFeatureAgeS;
     e.feature_valid = false;
-    e.sigma_bearing = M_PI;
-    e.sigma_distance = 1e6;
+    e.sigma_bearing_rad = M_PI;
+    e.sigma_distance_m = 1e6;
   }
   e.flags = flags(now_utime);
   return e;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pcvpc/estimator/estimator_messages.hpp"
 #include "pcvpc/transport/channels.hpp"
 
 namespace pcvpc::estimator {
@@ -17,20 +18,20 @@ void EstimatorNode::receive(const std::string& channel, const void* data, int si
                             std::int64_t now_utime, transport::Publisher& out) {
   if (channel == transport::kImu) {
     if (auto m = transport::decodeChecked<imu_t>(data, size, now_utime, &decode_counters_)) {
-      estimator_.onImu(*m);
+      estimator_.onImu(fromMessage(*m));
     }
   } else if (channel == transport::kVelocity) {
     if (auto m = transport::decodeChecked<velocity_t>(data, size, now_utime, &decode_counters_)) {
-      estimator_.onVelocity(*m);
+      estimator_.onVelocity(fromMessage(*m));
     }
   } else if (channel == transport::kHeading) {
     if (auto m = transport::decodeChecked<heading_t>(data, size, now_utime, &decode_counters_)) {
-      estimator_.onHeading(*m);
+      estimator_.onHeading(fromMessage(*m));
     }
   } else if (channel == transport::kTag) {
     if (auto m =
             transport::decodeChecked<tag_detection_t>(data, size, now_utime, &decode_counters_)) {
-      estimator_.onTag(*m);
+      estimator_.onTag(fromMessage(*m));
     }
   } else {
     ++decode_counters_.dropped_invalid;  // not one of our channels
@@ -47,7 +48,7 @@ void EstimatorNode::publishOnNewImage(std::int64_t now_utime, transport::Publish
   if (s == nullptr || s->last_fused_image_utime <= published_image_utime_) return;
   const auto e = estimator_.estimate(now_utime);
   if (!e || !e->feature_valid) return;
-  out.publish(transport::kStateEstimate, *e);
+  out.publish(transport::kStateEstimate, toMessage(*e));
   published_image_utime_ = e->image_utime;
 }
 
@@ -64,7 +65,7 @@ std::int64_t EstimatorNode::tickPeriodUs() const {
 }
 
 state_estimate_t EstimatorNode::makeEstimate(std::int64_t now_utime) const {
-  if (auto e = estimator_.estimate(now_utime)) return *e;
+  if (auto e = estimator_.estimate(now_utime)) return toMessage(*e);
   state_estimate_t e{};
   e.utime = now_utime;
   e.q_wb[0] = 1.0;
@@ -77,7 +78,7 @@ state_estimate_t EstimatorNode::makeEstimate(std::int64_t now_utime) const {
     e.sigma_v_w[i] = 1e6;
     e.sigma_att[i] = M_PI;
   }
-  e.flags = estimator_.flags(now_utime);
+  e.flags = toMessageFlags(estimator_.flags(now_utime));
   return e;
 }
 

@@ -91,7 +91,7 @@ TEST(EstimatorNode, PublishesFiniteEstimatesAtTheConfiguredRateMatchingTheLibrar
   for (const auto& m : msgs) EXPECT_TRUE(transport::allFinite(m));
   // Same numbers as calling the library directly (the node adds only decoding).
   const state_estimate_t a = node.makeEstimate(next_tick);
-  const state_estimate_t b = *direct.estimate(next_tick);
+  const state_estimate_t b = toMessage(*direct.estimate(next_tick));
   EXPECT_EQ(a.utime, b.utime);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(a.v_w[i], b.v_w[i]);
   for (int i = 0; i < 4; ++i) EXPECT_EQ(a.q_cl[i], b.q_cl[i]);

@@ -40,7 +40,7 @@ TEST(Estimator, InitialisesFromTheFirstMeasurementsInHover) {
   const auto ev = flight.generate(kT0, kT0 + 0.5);
   VelocityAttitudeFeatureEstimator est{EstimatorParams{}};
   EXPECT_FALSE(est.estimate(toUtime(kT0)).has_value());
-  EXPECT_TRUE(est.flags(toUtime(kT0)) & state_estimate_t::FLAG_NOT_INITIALISED);
+  EXPECT_TRUE(est.flags(toUtime(kT0)).has(EstimateFlag::kNotInitialised));
   std::size_t i = 0;
   while (i < ev.size() && !est.initialised()) feed(est, ev[i++]);
   ASSERT_TRUE(est.initialised());
@@ -53,8 +53,8 @@ TEST(Estimator, InitialisesFromTheFirstMeasurementsInHover) {
   EXPECT_LT(e.v_err.norm(), 0.2);        // one velocity sample, σ 0.05 per axis
   const auto m = est.estimate(est.state()->utime);
   ASSERT_TRUE(m.has_value());
-  EXPECT_FALSE(m->flags & state_estimate_t::FLAG_NOT_INITIALISED);
-  EXPECT_TRUE(transport::allFinite(*m));
+  EXPECT_FALSE(m->flags.has(EstimateFlag::kNotInitialised));
+  EXPECT_TRUE(transport::allFinite(toMessage(*m)));
 }
 
 TEST(Estimator, ConvergesFromTwentyDegreesOfAttitudeErrorWithinThreeSeconds) {
@@ -159,7 +159,7 @@ TEST(Estimator, TwentyDegreeOutlierDetectionIsRejectedAndDoesNotMoveTheFeature) 
   for (const Event& e : ev) {
     if (e.kind == Event::Kind::kTag &&
         std::count(outlier_utimes.begin(), outlier_utimes.end(), e.tag.utime)) {
-      rejected += est.onTag(e.tag) ? 0 : 1;
+      rejected += est.onTag(fromMessage(e.tag)) ? 0 : 1;
       continue;
     }
     feed(est, e);
@@ -185,21 +185,23 @@ TEST(Estimator, NonFiniteInputsAreRejectedAndCounted) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   const std::int64_t t = est.state()->utime + 5000;
-  imu_t imu{};
+  ImuSample imu;
   imu.utime = t;
-  imu.accel[2] = 9.81;
-  imu.gyro[1] = nan;
-  velocity_t vel{};
+  imu.gyro_b = Vec3(0.0, nan, 0.0);
+  imu.accel_b = Vec3(0.0, 0.0, 9.81);
+  VelocityMeasurement vel;
   vel.utime = t;
-  vel.v_body[0] = inf;
-  heading_t hdg{};
+  vel.v_b = Vec3(inf, 0.0, 0.0);
+  vel.sigma_m_s = 0.0;
+  HeadingMeasurement hdg;
   hdg.utime = t;
-  hdg.yaw = nan;
-  tag_detection_t tag{};
+  hdg.yaw_rad = nan;
+  hdg.sigma_rad = 0.0;
+  TagObservation tag;
   tag.utime = t - 40000;
   tag.detected = true;
-  tag.q_cl[0] = 1.0;
-  tag.distance = nan;
+  tag.q_cl = Quat::Identity();
+  tag.distance_m = nan;
   EXPECT_FALSE(est.onImu(imu));
   EXPECT_FALSE(est.onVelocity(vel));
   EXPECT_FALSE(est.onHeading(hdg));
@@ -211,7 +213,7 @@ TEST(Estimator, NonFiniteInputsAreRejectedAndCounted) {
   // The streams carry on afterwards, and the estimate stays finite.
   feedUntil(est, ev, kT0 + 2.0, &i);
   EXPECT_EQ(est.counters().dropped_nonfinite, 4);
-  EXPECT_TRUE(transport::allFinite(*est.estimate(est.state()->utime)));
+  EXPECT_TRUE(transport::allFinite(toMessage(*est.estimate(est.state()->utime))));
 }
 
 TEST(Estimator, OutOfOrderInvalidAndTooOldInputsAreRejectedAndCounted) {
@@ -224,35 +226,37 @@ TEST(Estimator, OutOfOrderInvalidAndTooOldInputsAreRejectedAndCounted) {
   const std::int64_t now = est.state()->utime;
   const transport::InputCounters c0 = est.counters();
 
-  imu_t imu{};
+  ImuSample imu;
   imu.utime = now;  // duplicate timestamp
-  imu.accel[2] = 9.81;
+  imu.gyro_b = Vec3::Zero();
+  imu.accel_b = Vec3(0.0, 0.0, 9.81);
   EXPECT_FALSE(est.onImu(imu));
   imu.utime = now + 5000;
-  imu.gyro[0] = 100.0;  // beyond gyro_max_rad_s
+  imu.gyro_b[0] = 100.0;  // beyond gyro_max_rad_s
   EXPECT_FALSE(est.onImu(imu));
 
-  velocity_t vel{};
+  VelocityMeasurement vel;
   vel.utime = now - 100000;  // older than the last VELOCITY on that stream
-  vel.sigma = 0.05;
+  vel.v_b = Vec3::Zero();
+  vel.sigma_m_s = 0.05;
   EXPECT_FALSE(est.onVelocity(vel));
   vel.utime = now + 1000;
-  vel.sigma = -1.0;  // negative sigma
+  vel.sigma_m_s = -1.0;  // negative sigma
   EXPECT_FALSE(est.onVelocity(vel));
 
-  tag_detection_t tag{};
+  TagObservation tag;
   tag.detected = true;
-  tag.q_cl[0] = 1.0;
-  tag.distance = 5.0;
+  tag.q_cl = Quat::Identity();
+  tag.distance_m = 5.0;
   tag.utime = now - 600'000;  // before the 0.5 s history: too old to be fused at its time
   EXPECT_FALSE(est.onTag(tag));
   tag.utime = now + 10'000'000;  // 10 s in the future
   EXPECT_FALSE(est.onTag(tag));
   tag.utime = now - 1000;
-  tag.distance = -1.0;  // impossible geometry
+  tag.distance_m = -1.0;  // impossible geometry
   EXPECT_FALSE(est.onTag(tag));
   tag.utime = now - 200'000;  // older than the last TAG accepted on that stream
-  tag.distance = 5.0;
+  tag.distance_m = 5.0;
   EXPECT_FALSE(est.onTag(tag));
 
   const transport::InputCounters& c = est.counters();
@@ -271,10 +275,10 @@ TEST(Estimator, MeasurementOlderThanTheHistoryIsRejectedAsTooOld) {
   for (const Event& e : ev) {
     if (e.kind != Event::Kind::kTag) feed(est, e);
   }
-  tag_detection_t tag{};
+  TagObservation tag;
   tag.detected = true;
-  tag.q_cl[0] = 1.0;
-  tag.distance = 5.0;
+  tag.q_cl = Quat::Identity();
+  tag.distance_m = 5.0;
   tag.utime = est.state()->utime - 600'000;  // history_length_s = 0.5
   EXPECT_FALSE(est.onTag(tag));
   EXPECT_EQ(est.stats().too_old, 1);
@@ -293,28 +297,28 @@ TEST(Estimator, StalledSensorsAreFlaggedAndTheEstimateIsNotExtrapolated) {
   std::size_t i = 0;
   feedUntil(est, ev, kT0 + 1.5, &i);
   const std::int64_t now = toUtime(kT0 + 1.5);
-  EXPECT_EQ(est.flags(now), 0);
+  EXPECT_TRUE(est.flags(now).none());
   // VELOCITY and HEADING stop for 0.5 s; IMU and TAG continue.
   while (i < ev.size() && ev[i].arrival_utime <= toUtime(kT0 + 2.0)) {
     if (ev[i].kind != Event::Kind::kVelocity && ev[i].kind != Event::Kind::kHeading)
       feed(est, ev[i]);
     ++i;
   }
-  const std::int32_t f = est.flags(toUtime(kT0 + 2.0));
-  EXPECT_TRUE(f & state_estimate_t::FLAG_VELOCITY_STALE);
-  EXPECT_TRUE(f & state_estimate_t::FLAG_HEADING_STALE);
-  EXPECT_FALSE(f & state_estimate_t::FLAG_IMU_STALE);
-  EXPECT_FALSE(f & state_estimate_t::FLAG_TAG_STALE);
+  const EstimateFlags f = est.flags(toUtime(kT0 + 2.0));
+  EXPECT_TRUE(f.has(EstimateFlag::kVelocityStale));
+  EXPECT_TRUE(f.has(EstimateFlag::kHeadingStale));
+  EXPECT_FALSE(f.has(EstimateFlag::kImuStale));
+  EXPECT_FALSE(f.has(EstimateFlag::kTagStale));
   // They resume: flags clear.
   feedUntil(est, ev, kT0 + 2.5, &i);
-  EXPECT_EQ(est.flags(toUtime(kT0 + 2.5)), 0);
+  EXPECT_TRUE(est.flags(toUtime(kT0 + 2.5)).none());
   // Everything stops: the estimate keeps the last IMU time and every stream is flagged.
   const std::int64_t last = est.state()->utime;
   const auto m = est.estimate(toUtime(kT0 + 3.0));
   ASSERT_TRUE(m.has_value());
   EXPECT_EQ(m->utime, last);
-  EXPECT_EQ(m->flags, state_estimate_t::FLAG_IMU_STALE | state_estimate_t::FLAG_VELOCITY_STALE |
-                          state_estimate_t::FLAG_HEADING_STALE | state_estimate_t::FLAG_TAG_STALE);
+  EXPECT_EQ(m->flags, EstimateFlag::kImuStale | EstimateFlag::kVelocityStale |
+                          EstimateFlag::kHeadingStale | EstimateFlag::kTagStale);
 }
 
 TEST(Estimator, FeatureIsDeclaredLostAfterItsAgeAndReacquiredOnTheNextDetection) {
@@ -326,22 +330,22 @@ TEST(Estimator, FeatureIsDeclaredLostAfterItsAgeAndReacquiredOnTheNextDetection)
   VelocityAttitudeFeatureEstimator est(p);
   std::size_t i = 0;
   feedUntil(est, ev, kT0 + 4.0, &i);
-  auto m = est.estimate(toUtime(kT0 + 4.0));
-  EXPECT_TRUE(m->feature_valid);
-  EXPECT_LT(m->feature_age_s, 0.1);
+  Estimate m = est.estimate(toUtime(kT0 + 4.0)).value();
+  EXPECT_TRUE(m.feature_valid);
+  EXPECT_LT(m.feature_age_s, 0.1);
   feedUntil(est, ev, kT0 + 4.9, &i);
-  m = est.estimate(toUtime(kT0 + 4.9));
-  EXPECT_TRUE(m->feature_valid);  // 0.9 s < feature_lost_age_s
+  m = est.estimate(toUtime(kT0 + 4.9)).value();
+  EXPECT_TRUE(m.feature_valid);  // 0.9 s < feature_lost_age_s
   feedUntil(est, ev, kT0 + 5.4, &i);
-  m = est.estimate(toUtime(kT0 + 5.4));
-  EXPECT_FALSE(m->feature_valid);
-  EXPECT_GT(m->feature_age_s, p.feature_lost_age_s);
-  EXPECT_EQ(m->flags & state_estimate_t::FLAG_TAG_STALE, 0);  // TAG messages kept coming
+  m = est.estimate(toUtime(kT0 + 5.4)).value();
+  EXPECT_FALSE(m.feature_valid);
+  EXPECT_GT(m.feature_age_s, p.feature_lost_age_s);
+  EXPECT_FALSE(m.flags.has(EstimateFlag::kTagStale));  // TAG messages kept coming
   const auto inits = est.stats().feature_initialisations;
   // The first detection after the gap re-initialises the feature; it is accurate at once.
   feedUntil(est, ev, kT0 + 5.7, &i);
-  m = est.estimate(toUtime(kT0 + 5.7));
-  EXPECT_TRUE(m->feature_valid);
+  m = est.estimate(toUtime(kT0 + 5.7)).value();
+  EXPECT_TRUE(m.feature_valid);
   EXPECT_EQ(est.stats().feature_initialisations, inits + 1);
   const Errors e = score(est, flight.trajectory(), cfg);
   EXPECT_LT(deg(e.bearing), 0.5);

@@ -1,13 +1,15 @@
 #pragma once
 /// @file
 /// Drives a VelocityAttitudeFeatureEstimator with SyntheticFlight events and scores its estimate
-/// against the generator's truth at every IMU sample.
+/// against the generator's truth at every IMU sample. The generator writes the messages a node
+/// would receive; feed() hands them to the library through the node's conversions.
 
 #include <cmath>
 #include <functional>
 #include <vector>
 
 #include "pcvpc/estimator/estimator.hpp"
+#include "pcvpc/estimator/estimator_messages.hpp"
 #include "pcvpc/model/bearing.hpp"
 #include "synthetic_flight.hpp"
 
@@ -16,16 +18,16 @@ namespace pcvpc::estimator::testing {
 inline void feed(VelocityAttitudeFeatureEstimator& est, const Event& e) {
   switch (e.kind) {
     case Event::Kind::kImu:
-      est.onImu(e.imu);
+      est.onImu(fromMessage(e.imu));
       break;
     case Event::Kind::kVelocity:
-      est.onVelocity(e.velocity);
+      est.onVelocity(fromMessage(e.velocity));
       break;
     case Event::Kind::kHeading:
-      est.onHeading(e.heading);
+      est.onHeading(fromMessage(e.heading));
       break;
     case Event::Kind::kTag:
-      est.onTag(e.tag);
+      est.onTag(fromMessage(e.tag));
       break;
   }
 }

@@ -1,7 +1,9 @@
 #pragma once
 /// @file
-/// VelocityAttitudeFeatureEstimator: the estimator's logic (no transport, time only from message
-/// utime). It owns the ErrorStateFilter and adds what a real sensor stream needs:
+/// VelocityAttitudeFeatureEstimator: the estimator's logic (no transport, time only from the
+/// inputs' utime). It takes and returns the values of estimator_io.hpp; EstimatorNode converts
+/// them to and from the messages. It owns the ErrorStateFilter and adds what a real sensor stream
+/// needs:
 ///
 /// - Input hygiene: non-finite, out-of-order (per stream), invalid and too-old messages are
 ///   rejected and counted (transport::InputCounters); gated measurements are counted in stats().
@@ -16,7 +18,7 @@
 ///   measurement was applied, so counts and results do not depend on arrival order.
 /// - Feature bookkeeping: valid while a detection was fused within `feature_lost_age_s`; a
 ///   detection after that (or after `tag_max_consecutive_outliers` gated ones) re-initialises it.
-/// - Stale streams are reported in the estimate's flags (state_estimate_t::FLAG_*), never
+/// - Stale streams are reported in the estimate's flags (EstimateFlag), never
 ///   silently extrapolated: the estimate's utime is that of the last IMU sample used.
 
 #include <cstdint>
@@ -24,13 +26,9 @@
 #include <optional>
 
 #include "pcvpc/estimator/error_state_filter.hpp"
+#include "pcvpc/estimator/estimator_io.hpp"
 #include "pcvpc/estimator/estimator_params.hpp"
-#include "pcvpc/heading_t.hpp"
-#include "pcvpc/imu_t.hpp"
-#include "pcvpc/state_estimate_t.hpp"
-#include "pcvpc/tag_detection_t.hpp"
 #include "pcvpc/transport/hygiene.hpp"
-#include "pcvpc/velocity_t.hpp"
 
 namespace pcvpc::estimator {
 
@@ -43,7 +41,7 @@ struct EstimatorStats {
   std::int64_t heading_gated = 0;            ///< HEADING rejected by the Mahalanobis gate
   std::int64_t tag_fused = 0;                ///< detections fused as updates
   std::int64_t tag_gated = 0;                ///< detections rejected as outliers
-  std::int64_t tag_not_detected = 0;         ///< TAG messages with detected == false
+  std::int64_t tag_not_detected = 0;         ///< observations with detected == false
   std::int64_t feature_initialisations = 0;  ///< feature (re-)initialised from a detection
   std::int64_t too_old = 0;             ///< older than the history (also counted dropped_invalid)
   std::int64_t rollbacks = 0;           ///< delayed measurements applied by roll-back and replay
@@ -55,18 +53,19 @@ class VelocityAttitudeFeatureEstimator {
  public:
   explicit VelocityAttitudeFeatureEstimator(const EstimatorParams& params);
 
-  /// Each returns false when the message is rejected: hygiene (counted in counters()) or, when it
-  /// could be applied at once, the Mahalanobis gate (counted in stats()).
-  bool onImu(const imu_t& m);
-  bool onVelocity(const velocity_t& m);
-  bool onHeading(const heading_t& m);
-  bool onTag(const tag_detection_t& m);
+  /// Each returns false when the input is rejected: hygiene (non-finite, out of order, invalid;
+  /// counted in counters()) or, when it could be applied at once, the Mahalanobis gate (counted
+  /// in stats()).
+  bool onImu(const ImuSample& m);
+  bool onVelocity(const VelocityMeasurement& m);
+  bool onHeading(const HeadingMeasurement& m);
+  bool onTag(const TagObservation& m);
 
   /// The estimate at the last IMU sample; nullopt before initialisation. Stale-stream flags and
   /// feature_age_s are computed against now_utime [us] (the caller's clock: sim or wall time).
-  std::optional<state_estimate_t> estimate(std::int64_t now_utime) const;
-  /// FLAG_* bits for now_utime (FLAG_NOT_INITIALISED before initialisation).
-  std::int32_t flags(std::int64_t now_utime) const;
+  std::optional<Estimate> estimate(std::int64_t now_utime) const;
+  /// Stale-stream flags for now_utime (kNotInitialised before initialisation).
+  EstimateFlags flags(std::int64_t now_utime) const;
 
   /// Initialises explicitly (replay tools, tests) at `utime` [us] with velocity v_w [m/s] and
   /// attitude q_wb; covariance from the params' init sigmas, zero biases, no feature.
@@ -81,15 +80,16 @@ class VelocityAttitudeFeatureEstimator {
   const ErrorStateFilter& filter() const { return filter_; }
 
  private:
-  struct ImuSample {
+  /// An accepted IMU sample as the time alignment uses it.
+  struct ImuKnot {
     std::int64_t utime = 0;
-    Vec3 gyro = Vec3::Zero();
-    Vec3 accel = Vec3::Zero();
-    bool valid = false;  ///< false for the snapshot of an explicit initialise()
+    Vec3 gyro = Vec3::Zero();   ///< [rad/s]
+    Vec3 accel = Vec3::Zero();  ///< [m/s²]
+    bool valid = false;         ///< false for the snapshot of an explicit initialise()
   };
   /// Filter state at an IMU sample time, after every measurement with utime ≤ that time.
   struct Snapshot {
-    ImuSample imu;
+    ImuKnot imu;
     FilterState state;
   };
   enum class Kind { kVelocity, kHeading, kTag };
@@ -109,10 +109,9 @@ class VelocityAttitudeFeatureEstimator {
   /// sample arrives). Returns the decision if it was applied at once.
   Decision addMeasurement(const Measurement& m);
   /// Replays interval (a, b] on s: measurements in (a.utime, b.utime] at their own times.
-  void processInterval(const ImuSample& a, const ImuSample& b, FilterState& s);
+  void processInterval(const ImuKnot& a, const ImuKnot& b, FilterState& s);
   /// Propagates s to t_target [us] inside the IMU interval (a, b].
-  void propagateTo(FilterState& s, std::int64_t t_target, const ImuSample& a,
-                   const ImuSample& b) const;
+  void propagateTo(FilterState& s, std::int64_t t_target, const ImuKnot& a, const ImuKnot& b) const;
   /// Applies one measurement to s, deciding (and recording) fuse / gate / init the first time.
   void apply(Measurement& m, FilterState& s);
   /// True (when initialised) if utime is older than the history or implausibly far ahead.
@@ -127,11 +126,11 @@ class VelocityAttitudeFeatureEstimator {
   std::int64_t history_us_;
   std::int64_t max_step_us_;
 
-  std::deque<Snapshot> history_;    ///< oldest first; back() is the current state
-  std::deque<Measurement> meas_;    ///< sorted by utime; (history_.front().utime, ∞)
-  std::deque<ImuSample> init_imu_;  ///< IMU samples before initialisation
-  std::optional<velocity_t> init_velocity_;
-  std::optional<heading_t> init_heading_;
+  std::deque<Snapshot> history_;  ///< oldest first; back() is the current state
+  std::deque<Measurement> meas_;  ///< sorted by utime; (history_.front().utime, ∞)
+  std::deque<ImuKnot> init_imu_;  ///< IMU samples before initialisation
+  std::optional<VelocityMeasurement> init_velocity_;
+  std::optional<HeadingMeasurement> init_heading_;
   std::int64_t init_utime_ = 0;  ///< time of the current initialisation [us]
 
   transport::MonotonicGate imu_gate_, velocity_gate_, heading_gate_, tag_gate_;

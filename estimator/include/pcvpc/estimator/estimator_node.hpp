@@ -2,7 +2,8 @@
 /// @file
 /// EstimatorNode: the estimator behind the uniform transport::Node face (LCM process runner,
 /// lockstep runner, log replay). Subscribes IMU, VELOCITY, HEADING and TAG, decodes with
-/// transport::decodeChecked, and publishes STATE_ESTIMATE from tick() at publish_rate_hz.
+/// transport::decodeChecked, converts to the estimator's values (estimator_messages.hpp) and
+/// publishes STATE_ESTIMATE from tick() at publish_rate_hz.
 /// Before initialisation it publishes a message with FLAG_NOT_INITIALISED set, identity
 /// quaternions and zeros elsewhere (finite, so consumers' hygiene does not drop it).
 
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "pcvpc/estimator/estimator.hpp"
+#include "pcvpc/state_estimate_t.hpp"
 #include "pcvpc/transport/node.hpp"
 
 namespace pcvpc::estimator {

@@ -4,6 +4,7 @@ add_library(pcvpc_perception
   src/tag_pose.cpp
   src/corner_refinement.cpp
   src/tag_perception.cpp
+  src/perception_messages.cpp
   src/perception_node.cpp)
 target_include_directories(pcvpc_perception PUBLIC include)
 target_include_directories(pcvpc_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "pcvpc/perception/perception_messages.hpp"
 #include "pcvpc/perception/synthetic_tag.hpp"
 #include "pcvpc/perception/tag_perception.hpp"
 #include "pcvpc/sim/renderer.hpp"
@@ -117,9 +118,10 @@ Result run(const std::vector<Group>& groups, pcvpc::sim::SceneRenderer& renderer
         pcvpc::sim::RenderOptions o;
         o.noise_seed = f.noise_seed;
         renderer.render(f.p_wc, f.q_wc, kLandmarkW, kLandmarkQ, &image, o);
+        const perception::ImageFrame view = *perception::frameOf(image);
         const double cpu0 = threadCpuMs();
         pcvpc::tools::Stopwatch sw;
-        const pcvpc::tag_detection_t m = tp.process(image, 0);
+        const perception::TagDetection m = tp.process(view, 0);
         const double t = sw.elapsedMs();
         all.cpu_ms.add(threadCpuMs() - cpu0);
         ms.add(t);
@@ -132,9 +134,9 @@ Result run(const std::vector<Group>& groups, pcvpc::sim::SceneRenderer& renderer
         ++all.tag_frames;
         if (!m.detected) continue;
         ++all.detected;
-        const Vec3 b(m.bearing[0], m.bearing[1], m.bearing[2]);
+        const Vec3& b = m.bearing_c;
         all.bearing_deg.add(std::atan2(b.cross(f.p_c).norm(), b.dot(f.p_c)) * 180.0 / M_PI);
-        all.distance_pct.add(100.0 * std::abs(m.distance - f.distance_m) / f.distance_m);
+        all.distance_pct.add(100.0 * std::abs(m.distance_m - f.distance_m) / f.distance_m);
       }
     }
     if (print_groups) {

@@ -2,6 +2,7 @@
 
 #include <utility>
 
+#include "pcvpc/perception/perception_messages.hpp"
 #include "pcvpc/transport/channels.hpp"
 
 namespace pcvpc::perception {
@@ -27,16 +28,20 @@ void PerceptionNode::receive(const std::string& channel, const void* data, int s
     syncCounters();
     return;
   }
-  tag_detection_t msg;
+  TagDetection det;
+  const std::optional<ImageFrame> view = frameOf(*frame);
   if (!gate_.accept(frame->utime)) {
     ++decode_counters_.dropped_order;
-    msg = emptyDetection(frame->utime, frame->seq, now_utime, reason::kOutOfOrder);
+    det = emptyDetection(frame->utime, frame->seq, now_utime, TagRejection::kOutOfOrder);
+  } else if (!view) {  // a message at odds with itself (decodeChecked never lets one through)
+    ++decode_counters_.dropped_invalid;
+    det = emptyDetection(frame->utime, frame->seq, now_utime, TagRejection::kBadSize);
   } else {
-    msg = perception_.process(*frame, now_utime);
-    if (clock_) msg.processed_utime = clock_();
+    det = perception_.process(*view, now_utime);
+    if (clock_) det.processed_utime = clock_();
   }
   syncCounters();
-  out.publish(transport::kTag, msg);
+  out.publish(transport::kTag, toMessage(det));
 }
 
 }  // namespace pcvpc::perception

@@ -44,11 +44,6 @@ constexpr FamilyEntry kFamilies[] = {
     {"tag16h5", &tag16h5_create, &tag16h5_destroy},
 };
 
-void setIdentity(double* q) {
-  q[0] = 1.0;
-  q[1] = q[2] = q[3] = 0.0;
-}
-
 /// Image of the tag centre: the diagonals' intersection in undistorted coordinates (a projective
 /// invariant of the square), mapped back into the distorted image.
 Vec2 projectiveCentrePx(const std::array<Vec2, 4>& corners_px, const model::PinholeCamera& cam) {
@@ -65,28 +60,31 @@ Vec2 projectiveCentrePx(const std::array<Vec2, 4>& corners_px, const model::Pinh
 
 }  // namespace
 
-tag_detection_t emptyDetection(std::int64_t utime, std::int64_t image_seq,
-                               std::int64_t processed_utime, const std::string& why) {
-  tag_detection_t m{};
-  m.utime = utime;
-  m.processed_utime = processed_utime;
-  m.image_seq = image_seq;
-  m.detected = false;
-  m.reason = why;
-  m.tag_id = -1;
-  for (auto& c : m.corners_px) c[0] = c[1] = 0.0;
-  m.center_px[0] = m.center_px[1] = 0.0;
-  setIdentity(m.q_cl);
-  m.bearing[0] = m.bearing[1] = 0.0;
-  m.bearing[2] = 1.0;
-  m.distance = 0.0;
-  m.p_c[0] = m.p_c[1] = m.p_c[2] = 0.0;
-  setIdentity(m.q_ct);
-  m.reprojection_error_px = 0.0;
-  m.decision_margin = 0.0;
-  m.hamming = 0;
-  return m;
+TagDetection emptyDetection(std::int64_t utime, std::int64_t image_seq,
+                            std::int64_t processed_utime, TagRejection why) {
+  TagDetection d;  // zeros and identities: finite by construction
+  d.utime = utime;
+  d.processed_utime = processed_utime;
+  d.image_seq = image_seq;
+  d.detected = false;
+  d.reason = why;
+  d.tag_id = -1;
+  return d;
 }
+
+namespace {
+
+/// True when every floating-point field is finite (a detection is never published with NaN/Inf).
+bool allFinite(const TagDetection& d) {
+  for (const Vec2& c : d.corners_px) {
+    if (!c.allFinite()) return false;
+  }
+  return d.center_px.allFinite() && d.q_cl.coeffs().allFinite() && d.bearing_c.allFinite() &&
+         std::isfinite(d.distance_m) && d.p_lc_c.allFinite() && d.q_ct.coeffs().allFinite() &&
+         std::isfinite(d.reprojection_error_px) && std::isfinite(d.decision_margin);
+}
+
+}  // namespace
 
 /// Cached undistortion maps of the last intrinsics seen, and the rectified frame.
 struct TagPerception::RectifyCache {
@@ -130,31 +128,31 @@ TagPerception::~TagPerception() {
   if (family_ != nullptr) family_destroy_(family_);
 }
 
-std::string TagPerception::validateFrame(const image_t& f) {
-  if (f.format != "mono8") return reason::kBadFormat;
-  if (f.width < kMinImageSidePx || f.height < kMinImageSidePx || f.stride < f.width)
-    return reason::kBadSize;
-  const std::int64_t needed = static_cast<std::int64_t>(f.stride) * f.height;
-  if (f.size < 0 || static_cast<std::size_t>(f.size) != f.data.size()) return reason::kBadSize;
-  if (static_cast<std::int64_t>(f.data.size()) < needed) return reason::kTruncated;
-  if (static_cast<std::int64_t>(f.data.size()) != needed) return reason::kBadSize;
-  const double k[4] = {f.fx, f.fy, f.cx, f.cy};
+TagRejection TagPerception::validateFrame(const ImageFrame& f) {
+  if (f.format != PixelFormat::kMono8) return TagRejection::kBadFormat;
+  if (f.width_px < kMinImageSidePx || f.height_px < kMinImageSidePx || f.stride_bytes < f.width_px)
+    return TagRejection::kBadSize;
+  const std::int64_t needed = static_cast<std::int64_t>(f.stride_bytes) * f.height_px;
+  if (f.data == nullptr && f.size_bytes > 0) return TagRejection::kBadSize;
+  if (static_cast<std::int64_t>(f.size_bytes) < needed) return TagRejection::kTruncated;
+  if (static_cast<std::int64_t>(f.size_bytes) != needed) return TagRejection::kBadSize;
+  const double k[4] = {f.fx_px, f.fy_px, f.cx_px, f.cy_px};
   for (double v : k) {
-    if (!std::isfinite(v)) return reason::kBadIntrinsics;
+    if (!std::isfinite(v)) return TagRejection::kBadIntrinsics;
   }
   for (double v : f.distortion) {
-    if (!std::isfinite(v)) return reason::kBadIntrinsics;
+    if (!std::isfinite(v)) return TagRejection::kBadIntrinsics;
   }
-  if (!(f.fx > 0.0) || !(f.fy > 0.0)) return reason::kBadIntrinsics;
-  return "";
+  if (!(f.fx_px > 0.0) || !(f.fy_px > 0.0)) return TagRejection::kBadIntrinsics;
+  return TagRejection::kNone;
 }
 
-tag_detection_t TagPerception::finish(tag_detection_t msg, const char* why) {
-  msg.reason = why;
-  msg.detected = msg.reason.empty();
-  if (!msg.detected) msg.tag_id = -1;
-  ++reason_counts_[msg.reason];
-  return msg;
+TagDetection TagPerception::finish(TagDetection det, TagRejection why) {
+  det.reason = why;
+  det.detected = why == TagRejection::kNone;
+  if (!det.detected) det.tag_id = -1;
+  ++reason_counts_[det.reason];
+  return det;
 }
 
 int TagPerception::detect(const image_u8_t& im, std::vector<Candidate>* accepted) {
@@ -178,12 +176,12 @@ int TagPerception::detect(const image_u8_t& im, std::vector<Candidate>* accepted
   return n;
 }
 
-const image_u8_t* TagPerception::rectified(const image_t& frame,
+const image_u8_t* TagPerception::rectified(const ImageFrame& frame,
                                            const model::PinholeCamera& camera) {
   const model::CameraIntrinsics& k = camera.intrinsics();
   auto& rc = *rectify_;
-  const std::array<double, 11> key{double(frame.width),
-                                   double(frame.height),
+  const std::array<double, 11> key{double(frame.width_px),
+                                   double(frame.height_px),
                                    k.fx_px,
                                    k.fy_px,
                                    k.cx_px,
@@ -199,25 +197,25 @@ const image_u8_t* TagPerception::rectified(const image_t& frame,
     const cv::Matx33d K(k.fx_px, 0, k.cx_px, 0, k.fy_px, k.cy_px, 0, 0, 1);
     const cv::Vec<double, 5> D(k.distortion[0], k.distortion[1], k.distortion[2], k.distortion[3],
                                k.distortion[4]);
-    const cv::Size size(frame.width, frame.height);
+    const cv::Size size(frame.width_px, frame.height_px);
     const cv::Mat K_rect = cv::getOptimalNewCameraMatrix(K, D, size, 1.0, size);
     rc.k_rect = {K_rect.at<double>(0, 0), K_rect.at<double>(1, 1), K_rect.at<double>(0, 2),
                  K_rect.at<double>(1, 2)};
     cv::initUndistortRectifyMap(K, D, cv::noArray(), K_rect, size, CV_16SC2, rc.map1, rc.map2);
     rc.key = key;
   }
-  const cv::Mat src(frame.height, frame.width, CV_8U, const_cast<std::uint8_t*>(frame.data.data()),
-                    static_cast<std::size_t>(frame.stride));
+  const cv::Mat src(frame.height_px, frame.width_px, CV_8U, const_cast<std::uint8_t*>(frame.data),
+                    static_cast<std::size_t>(frame.stride_bytes));
   cv::remap(src, rc.image, rc.map1, rc.map2, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   rc.view = std::make_unique<image_u8_t>(
       image_u8_t{rc.image.cols, rc.image.rows, static_cast<int32_t>(rc.image.step), rc.image.data});
   return rc.view.get();
 }
 
-tag_detection_t TagPerception::process(const image_t& frame, std::int64_t processed_utime) {
-  tag_detection_t msg = emptyDetection(frame.utime, frame.seq, processed_utime, "");
-  const std::string invalid = validateFrame(frame);
-  if (!invalid.empty()) {
+TagDetection TagPerception::process(const ImageFrame& frame, std::int64_t processed_utime) {
+  TagDetection msg = emptyDetection(frame.utime, frame.seq, processed_utime, TagRejection::kNone);
+  const TagRejection invalid = validateFrame(frame);
+  if (invalid != TagRejection::kNone) {
     ++counters_.dropped_invalid;
     msg.reason = invalid;
     ++reason_counts_[invalid];
@@ -226,19 +224,19 @@ tag_detection_t TagPerception::process(const image_t& frame, std::int64_t proces
   ++counters_.received;
 
   model::CameraIntrinsics k;
-  k.width_px = frame.width;
-  k.height_px = frame.height;
-  k.fx_px = frame.fx;
-  k.fy_px = frame.fy;
-  k.cx_px = frame.cx;
-  k.cy_px = frame.cy;
+  k.width_px = frame.width_px;
+  k.height_px = frame.height_px;
+  k.fx_px = frame.fx_px;
+  k.fy_px = frame.fy_px;
+  k.cx_px = frame.cx_px;
+  k.cy_px = frame.cy_px;
   for (int i = 0; i < 5; ++i) k.distortion[i] = frame.distortion[i];
   const model::PinholeCamera camera(k);
   const bool distorted = camera.hasDistortion();
 
   // Detect on the frame itself (the detector only reads the buffer it wraps).
-  const image_u8_t im{frame.width, frame.height, frame.stride,
-                      const_cast<std::uint8_t*>(frame.data.data())};
+  const image_u8_t im{frame.width_px, frame.height_px, frame.stride_bytes,
+                      const_cast<std::uint8_t*>(frame.data)};
   std::vector<Candidate> accepted;
   int n = detect(im, &accepted);
   if (accepted.empty() && distorted && params_.rectify_fallback) {
@@ -253,8 +251,8 @@ tag_detection_t TagPerception::process(const image_t& frame, std::int64_t proces
         p = camera.normalisedToPixel(Vec2((p.x() - kr[2]) / kr[0], (p.y() - kr[3]) / kr[1]));
     }
   }
-  if (n == 0) return finish(msg, reason::kNoTag);
-  if (accepted.empty()) return finish(msg, reason::kWrongId);
+  if (n == 0) return finish(msg, TagRejection::kNoTag);
+  if (accepted.empty()) return finish(msg, TagRejection::kWrongId);
   // Best first: fewest corrected bits, then highest decision margin.
   std::stable_sort(accepted.begin(), accepted.end(), [](const Candidate& a, const Candidate& b) {
     return a.hamming != b.hamming ? a.hamming < b.hamming : a.margin > b.margin;
@@ -262,19 +260,19 @@ tag_detection_t TagPerception::process(const image_t& frame, std::int64_t proces
 
   const bool refine =
       params_.refine_corners == "always" || (params_.refine_corners == "distorted" && distorted);
-  const GrayView view{frame.data.data(), frame.width, frame.height, frame.stride};
+  const GrayView view{frame.data, frame.width_px, frame.height_px, frame.stride_bytes};
 
   // The first candidate decides the reason; later ones only get a chance if it fails.
-  const char* why = reason::kNoTag;
+  TagRejection why = TagRejection::kNoTag;
   for (std::size_t ci = 0; ci < accepted.size(); ++ci) {
     Candidate& c = accepted[ci];
-    const char* cand_why = "";
+    TagRejection cand_why = TagRejection::kNone;
     TagPose pose;
     c.center = projectiveCentrePx(c.corners, camera);
     if (c.hamming > params_.max_hamming) {
-      cand_why = reason::kHamming;
+      cand_why = TagRejection::kHamming;
     } else if (c.margin < params_.min_decision_margin) {
-      cand_why = reason::kLowMargin;
+      cand_why = TagRejection::kLowMargin;
     } else {
       if (refine) {
         const CornerRefinementResult r =
@@ -287,23 +285,19 @@ tag_detection_t TagPerception::process(const image_t& frame, std::int64_t proces
       pose =
           solveTagPose(c.corners, camera, params_.tag_size_m, pose_method_, params_.pose_refine_lm);
       if (!pose.ok)
-        cand_why = reason::kPnpFailed;
+        cand_why = TagRejection::kPnpFailed;
       else if (pose.reprojection_error_px > params_.max_reprojection_error_px)
-        cand_why = reason::kReprojection;
+        cand_why = TagRejection::kReprojection;
     }
-    if (ci == 0 || cand_why[0] == '\0') {
+    if (ci == 0 || cand_why == TagRejection::kNone) {
       why = cand_why;
-      for (int j = 0; j < 4; ++j) {
-        msg.corners_px[j][0] = c.corners[j].x();
-        msg.corners_px[j][1] = c.corners[j].y();
-      }
-      msg.center_px[0] = c.center.x();
-      msg.center_px[1] = c.center.y();
+      msg.corners_px = c.corners;
+      msg.center_px = c.center;
       msg.decision_margin = c.margin;
       msg.hamming = c.hamming;
       msg.reprojection_error_px = pose.ok ? pose.reprojection_error_px : 0.0;
     }
-    if (cand_why[0] != '\0') continue;
+    if (cand_why != TagRejection::kNone) continue;
 
     // The feature (paper §II-B): bearing and distance of the tag centre from the PnP translation.
     const Vec3& t = pose.p_c;
@@ -311,18 +305,17 @@ tag_detection_t TagPerception::process(const image_t& frame, std::int64_t proces
     const Vec3 n_c = t / d;
     const Quat q_cl = model::bearingQuatFromVector(t);  // θ(t/|t|, e_z) as a rotation
     msg.tag_id = c.id;
-    msg.distance = d;
-    for (int j = 0; j < 3; ++j) {
-      msg.p_c[j] = t[j];
-      msg.bearing[j] = n_c[j];
-    }
-    model::toWxyz(q_cl, msg.q_cl);
-    model::toWxyz(pose.q_ct, msg.q_ct);
+    msg.distance_m = d;
+    msg.p_lc_c = t;
+    msg.bearing_c = n_c;
+    msg.q_cl = q_cl;
+    msg.q_ct = pose.q_ct;
     break;
   }
-  if (!transport::allFinite(msg)) {
+  if (!allFinite(msg)) {
     // Never publish NaN/Inf (a consumer's decodeChecked would drop the message).
-    return finish(emptyDetection(frame.utime, frame.seq, processed_utime, ""), reason::kPnpFailed);
+    return finish(emptyDetection(frame.utime, frame.seq, processed_utime, TagRejection::kNone),
+                  TagRejection::kPnpFailed);
   }
   return finish(msg, why);
 }

@@ -2,7 +2,7 @@
 # and accuracy on frames rendered by the simulator's renderer (label `perception`).
 pcvpc_add_test(NAME perception_tests LABEL perception
   SOURCES perception_params_test.cpp tag_pose_test.cpp corner_refinement_test.cpp
-          tag_perception_test.cpp perception_node_test.cpp
+          tag_perception_test.cpp perception_node_test.cpp perception_messages_test.cpp
   LIBS pcvpc_perception pcvpc_perception_synth apriltag::apriltag ${OpenCV_LIBS}
   TIMEOUT 120)
 target_include_directories(perception_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "pcvpc/perception/corner_refinement.hpp"
+#include "pcvpc/perception/perception_messages.hpp"
 #include "pcvpc/perception/synthetic_tag.hpp"
 #include "pcvpc/perception/tag_perception.hpp"
 
@@ -69,15 +70,11 @@ TEST(CornerRefinement, ImprovesOnAprilTagsCornersOnSharpFrames) {
     std::array<Vec2, 4> truth;
     if (!testing::trueCornersPx(s, &truth) || testing::minEdgePx(truth) < 24.0) continue;
     const image_t f = testing::renderSyntheticTag(s);
-    const tag_detection_t a = p_off.process(f, 0), b = p_on.process(f, 0);
+    const ImageFrame view = *frameOf(f);
+    const TagDetection a = p_off.process(view, 0), b = p_on.process(view, 0);
     ASSERT_TRUE(a.detected && b.detected);
-    std::array<Vec2, 4> ca, cb;
-    for (int i = 0; i < 4; ++i) {
-      ca[i] = Vec2(a.corners_px[i][0], a.corners_px[i][1]);
-      cb[i] = Vec2(b.corners_px[i][0], b.corners_px[i][1]);
-    }
-    e_off.push_back(meanCornerError(ca, truth));
-    e_on.push_back(meanCornerError(cb, truth));
+    e_off.push_back(meanCornerError(a.corners_px, truth));
+    e_on.push_back(meanCornerError(b.corners_px, truth));
   }
   ASSERT_GT(e_on.size(), 20u);
   std::sort(e_off.begin(), e_off.end());

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "pcvpc/perception/perception_messages.hpp"
 #include "pcvpc/perception/synthetic_tag.hpp"
 #include "pcvpc/perception/tag_perception.hpp"
 #include "pcvpc/sim/renderer.hpp"
@@ -79,22 +80,24 @@ Stats evaluate(const model::CameraIntrinsics& camera, const sim::RenderParams& r
     st.max_d = std::max(st.max_d, v.distance_m);
     st.max_abs_x = std::max(st.max_abs_x, std::abs(v.p_c.x() / v.p_c.z()));
     st.max_abs_roll_deg = std::max(st.max_abs_roll_deg, std::abs(v.roll_rad) * 180.0 / M_PI);
-    const tag_detection_t m = ippe.process(f, f.utime);
+    const ImageFrame view = *frameOf(f);
+    const TagDetection m = ippe.process(view, f.utime);
     EXPECT_EQ(m.utime, f.utime);
     EXPECT_EQ(m.image_seq, f.seq);
     if (!m.detected) {
       std::printf("  missed: d %.2f m, edge %.1f px, reason %s\n", v.distance_m,
-                  testing::minEdgePx(c), m.reason.c_str());
+                  testing::minEdgePx(c), reasonString(m.reason).c_str());
       continue;
     }
     ++st.detected;
-    const Vec3 b(m.bearing[0], m.bearing[1], m.bearing[2]);
+    const Vec3& b = m.bearing_c;
     st.bearing_deg.push_back(std::atan2(b.cross(v.p_c).norm(), b.dot(v.p_c)) * 180.0 / M_PI);
-    st.distance_pct.push_back(100.0 * std::abs(m.distance - v.distance_m) / v.distance_m);
-    const tag_detection_t a = apriltag.process(f, f.utime);
-    EXPECT_TRUE(a.detected) << "AprilTag pose rejected a frame IPPE accepted: " << a.reason;
+    st.distance_pct.push_back(100.0 * std::abs(m.distance_m - v.distance_m) / v.distance_m);
+    const TagDetection a = apriltag.process(view, f.utime);
+    EXPECT_TRUE(a.detected) << "AprilTag pose rejected a frame IPPE accepted: "
+                            << reasonString(a.reason);
     if (a.detected)
-      st.method_gap_pct.push_back(100.0 * std::abs(a.distance - m.distance) / m.distance);
+      st.method_gap_pct.push_back(100.0 * std::abs(a.distance_m - m.distance_m) / m.distance_m);
   }
   return st;
 }

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 
+#include "pcvpc/perception/perception_messages.hpp"
 #include "pcvpc/perception/perception_node.hpp"
 #include "pcvpc/perception/synthetic_tag.hpp"
 #include "pcvpc/transport/channels.hpp"

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "pcvpc/model/bearing.hpp"
+#include "pcvpc/perception/perception_messages.hpp"
 #include "pcvpc/perception/synthetic_tag.hpp"
 #include "pcvpc/perception/tag_perception.hpp"
 #include "pcvpc/transport/hygiene.hpp"
@@ -19,7 +20,15 @@ using model::Vec3;
 double angleDeg(const Vec3& a, const Vec3& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI;
 }
-Vec3 bearingOf(const tag_detection_t& m) { return Vec3(m.bearing[0], m.bearing[1], m.bearing[2]); }
+Vec3 bearingOf(const TagDetection& m) { return m.bearing_c; }
+/// Every numeric field finite, judged on the TAG message the node would publish.
+bool allFinite(const TagDetection& m) { return transport::allFinite(toMessage(m)); }
+/// The frames come from the renderer as CAMERA messages; the library sees a view of them.
+TagDetection process(TagPerception& tp, const image_t& f, std::int64_t processed_utime) {
+  const std::optional<ImageFrame> view = frameOf(f);
+  EXPECT_TRUE(view.has_value());
+  return view ? tp.process(*view, processed_utime) : TagDetection{};
+}
 
 testing::SyntheticTagScene sceneAt(const Vec3& p_c, double tilt, double roll) {
   testing::SyntheticTagScene s;
@@ -33,43 +42,43 @@ testing::SyntheticTagScene sceneAt(const Vec3& p_c, double tilt, double roll) {
 TEST(TagPerception, ReportsTheFeatureFromThePnpTranslation) {
   TagPerception tp{PerceptionParams()};
   const testing::SyntheticTagScene s = sceneAt(Vec3(0.9, -0.4, 5.0), 0.3, 0.5);
-  const tag_detection_t m = tp.process(testing::renderSyntheticTag(s), 123470000);
-  ASSERT_TRUE(m.detected) << m.reason;
-  EXPECT_EQ(m.reason, "");
+  const TagDetection m = process(tp, testing::renderSyntheticTag(s), 123470000);
+  ASSERT_TRUE(m.detected) << reasonString(m.reason);
+  EXPECT_EQ(m.reason, TagRejection::kNone);
   EXPECT_EQ(m.tag_id, 0);
   EXPECT_EQ(m.utime, 123456789);
   EXPECT_EQ(m.image_seq, 42);
   EXPECT_EQ(m.processed_utime, 123470000);
   // Distance and bearing against the scene geometry.
-  EXPECT_NEAR(m.distance, s.p_c.norm(), 0.005 * s.p_c.norm());
+  EXPECT_NEAR(m.distance_m, s.p_c.norm(), 0.005 * s.p_c.norm());
   EXPECT_LT(angleDeg(bearingOf(m), s.p_c), 0.05);
   // Internal consistency of the message: bearing = p_c / |p_c|, distance = |p_c|,
   // q_cl ⊙ e_z = bearing with the minimal rotation (axis ⟂ e_z, the paper's θ(a, b)).
-  const Vec3 p_c(m.p_c[0], m.p_c[1], m.p_c[2]);
-  EXPECT_NEAR(m.distance, p_c.norm(), 1e-12);
+  const Vec3& p_c = m.p_lc_c;
+  EXPECT_NEAR(m.distance_m, p_c.norm(), 1e-12);
   EXPECT_LT((bearingOf(m) - p_c.normalized()).norm(), 1e-12);
-  const Quat q_cl = model::fromWxyz(m.q_cl);
+  const Quat& q_cl = m.q_cl;
   EXPECT_NEAR(q_cl.norm(), 1.0, 1e-12);
   EXPECT_LT((q_cl * Vec3::UnitZ() - bearingOf(m)).norm(), 1e-12);
   EXPECT_NEAR(q_cl.z(), 0.0, 1e-12);
   EXPECT_GT(q_cl.w(), 0.0);
   // Orientation of the tag.
-  EXPECT_LT(model::fromWxyz(m.q_ct).angularDistance(s.q_ct) * 180.0 / M_PI, 1.0);
+  EXPECT_LT(m.q_ct.angularDistance(s.q_ct) * 180.0 / M_PI, 1.0);
   // Corners and centre in OpenCV's pixel convention (0.5 px off would fail).
   std::array<Vec2, 4> truth;
   ASSERT_TRUE(testing::trueCornersPx(s, &truth));
   for (int i = 0; i < 4; ++i) {
-    EXPECT_LT((Vec2(m.corners_px[i][0], m.corners_px[i][1]) - truth[i]).norm(), 0.1) << i;
+    EXPECT_LT((m.corners_px[i] - truth[i]).norm(), 0.1) << i;
   }
   Vec2 centre;
   ASSERT_TRUE(model::PinholeCamera(s.camera).project(s.p_c, &centre));
-  EXPECT_LT((Vec2(m.center_px[0], m.center_px[1]) - centre).norm(), 0.1);
+  EXPECT_LT((m.center_px - centre).norm(), 0.1);
   EXPECT_LT(m.reprojection_error_px, 0.2);
   EXPECT_GT(m.decision_margin, 100.0);
   EXPECT_EQ(m.hamming, 0);
-  EXPECT_TRUE(transport::allFinite(m));
+  EXPECT_TRUE(allFinite(m));
   EXPECT_EQ(tp.counters().received, 1);
-  EXPECT_EQ(tp.reasonCounts().at(""), 1);
+  EXPECT_EQ(tp.reasonCounts().at(TagRejection::kNone), 1);
 }
 
 TEST(TagPerception, BearingIsTheTagCentreNotTheCornerAverage) {
@@ -77,11 +86,11 @@ TEST(TagPerception, BearingIsTheTagCentreNotTheCornerAverage) {
   // of its corners. The reported bearing must be the centre's.
   TagPerception tp{PerceptionParams()};
   const testing::SyntheticTagScene s = sceneAt(Vec3(0.6, 0.2, 1.6), 1.0, 0.2);
-  const tag_detection_t m = tp.process(testing::renderSyntheticTag(s), 0);
-  ASSERT_TRUE(m.detected) << m.reason;
+  const TagDetection m = process(tp, testing::renderSyntheticTag(s), 0);
+  ASSERT_TRUE(m.detected) << reasonString(m.reason);
   const model::PinholeCamera cam(s.camera);
   Vec2 mean_px = Vec2::Zero();
-  for (const auto& c : m.corners_px) mean_px += 0.25 * Vec2(c[0], c[1]);
+  for (const Vec2& c : m.corners_px) mean_px += 0.25 * c;
   const double avg_err = angleDeg(cam.unproject(mean_px), s.p_c);
   EXPECT_GT(avg_err, 0.5);  // the naive estimate would be visibly wrong here
   EXPECT_LT(angleDeg(bearingOf(m), s.p_c), 0.05);
@@ -106,25 +115,25 @@ TEST(TagPerception, WorksWithTheFramesOwnIntrinsicsAndStride) {
                 padded.data.begin() + v * padded.stride);
   }
   TagPerception tp{PerceptionParams()};
-  const tag_detection_t a = tp.process(compact, 0);
-  const tag_detection_t b = tp.process(padded, 0);
+  const TagDetection a = process(tp, compact, 0);
+  const TagDetection b = process(tp, padded, 0);
   ASSERT_TRUE(a.detected && b.detected);
-  EXPECT_NEAR(a.distance, s.p_c.norm(), 0.005 * s.p_c.norm());
+  EXPECT_NEAR(a.distance_m, s.p_c.norm(), 0.005 * s.p_c.norm());
   EXPECT_LT(angleDeg(bearingOf(a), s.p_c), 0.05);
-  EXPECT_DOUBLE_EQ(a.distance, b.distance);
-  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(a.corners_px[i][0], b.corners_px[i][0]);
+  EXPECT_DOUBLE_EQ(a.distance_m, b.distance_m);
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(a.corners_px[i].x(), b.corners_px[i].x());
 }
 
 TEST(TagPerception, FrameWithoutATagIsAnsweredNoTag) {
   TagPerception tp{PerceptionParams()};
   testing::SyntheticTagScene s = sceneAt(Vec3(0, 0, -5), 0, 0);  // behind the camera: not drawn
-  const tag_detection_t m = tp.process(testing::renderSyntheticTag(s), 7);
+  const TagDetection m = process(tp, testing::renderSyntheticTag(s), 7);
   EXPECT_FALSE(m.detected);
-  EXPECT_EQ(m.reason, reason::kNoTag);
+  EXPECT_EQ(m.reason, TagRejection::kNoTag);
   EXPECT_EQ(m.tag_id, -1);
-  EXPECT_EQ(m.distance, 0.0);
+  EXPECT_EQ(m.distance_m, 0.0);
   EXPECT_EQ(m.processed_utime, 7);
-  EXPECT_TRUE(transport::allFinite(m));
+  EXPECT_TRUE(allFinite(m));
 }
 
 TEST(TagPerception, OnlyAcceptedIdsAreTheLandmark) {
@@ -132,15 +141,15 @@ TEST(TagPerception, OnlyAcceptedIdsAreTheLandmark) {
   s.tag_id = 5;
   const image_t f = testing::renderSyntheticTag(s);
   TagPerception only0{PerceptionParams()};
-  const tag_detection_t a = only0.process(f, 0);
+  const TagDetection a = process(only0, f, 0);
   EXPECT_FALSE(a.detected);
-  EXPECT_EQ(a.reason, reason::kWrongId);
+  EXPECT_EQ(a.reason, TagRejection::kWrongId);
   EXPECT_EQ(a.tag_id, -1);
   PerceptionParams p;
   p.accepted_ids = {0, 5};
   TagPerception both(p);
-  const tag_detection_t b = both.process(f, 0);
-  ASSERT_TRUE(b.detected) << b.reason;
+  const TagDetection b = process(both, f, 0);
+  ASSERT_TRUE(b.detected) << reasonString(b.reason);
   EXPECT_EQ(b.tag_id, 5);
 }
 
@@ -156,9 +165,9 @@ TEST(TagPerception, HalfVisibleTagIsNotDetected) {
   int inside = 0;
   for (const Vec2& p : c) inside += cam.inImage(p) ? 1 : 0;
   ASSERT_EQ(inside, 2);
-  const tag_detection_t m = tp.process(testing::renderSyntheticTag(s), 0);
+  const TagDetection m = process(tp, testing::renderSyntheticTag(s), 0);
   EXPECT_FALSE(m.detected);
-  EXPECT_FALSE(m.reason.empty());
+  EXPECT_NE(m.reason, TagRejection::kNone);
 }
 
 TEST(TagPerception, ThresholdsRejectWithTheirReason) {
@@ -166,17 +175,17 @@ TEST(TagPerception, ThresholdsRejectWithTheirReason) {
   PerceptionParams p;
   p.max_reprojection_error_px = 1e-3;
   TagPerception strict_reproj(p);
-  const tag_detection_t a = strict_reproj.process(f, 0);
+  const TagDetection a = process(strict_reproj, f, 0);
   EXPECT_FALSE(a.detected);
-  EXPECT_EQ(a.reason, reason::kReprojection);
+  EXPECT_EQ(a.reason, TagRejection::kReprojection);
   EXPECT_GT(a.reprojection_error_px, 1e-3);  // the rejected candidate is kept for diagnostics
   p = PerceptionParams();
   p.min_decision_margin = 1000.0;
   TagPerception strict_margin(p);
-  const tag_detection_t b = strict_margin.process(f, 0);
+  const TagDetection b = process(strict_margin, f, 0);
   EXPECT_FALSE(b.detected);
-  EXPECT_EQ(b.reason, reason::kLowMargin);
-  EXPECT_EQ(b.distance, 0.0);
+  EXPECT_EQ(b.reason, TagRejection::kLowMargin);
+  EXPECT_EQ(b.distance_m, 0.0);
 }
 
 TEST(TagPerception, AprilTagPoseMethodGivesTheSameFeature) {
@@ -184,11 +193,11 @@ TEST(TagPerception, AprilTagPoseMethodGivesTheSameFeature) {
   p.pose_method = "apriltag";
   TagPerception tp(p);
   const testing::SyntheticTagScene s = sceneAt(Vec3(-0.7, 0.4, 6.0), 0.4, -0.6);
-  const tag_detection_t m = tp.process(testing::renderSyntheticTag(s), 0);
-  ASSERT_TRUE(m.detected) << m.reason;
-  EXPECT_NEAR(m.distance, s.p_c.norm(), 0.01 * s.p_c.norm());
+  const TagDetection m = process(tp, testing::renderSyntheticTag(s), 0);
+  ASSERT_TRUE(m.detected) << reasonString(m.reason);
+  EXPECT_NEAR(m.distance_m, s.p_c.norm(), 0.01 * s.p_c.norm());
   EXPECT_LT(angleDeg(bearingOf(m), s.p_c), 0.05);
-  EXPECT_LT(model::fromWxyz(m.q_ct).angularDistance(s.q_ct) * 180.0 / M_PI, 1.5);
+  EXPECT_LT(m.q_ct.angularDistance(s.q_ct) * 180.0 / M_PI, 1.5);
 }
 
 image_t validFrame() {
@@ -213,43 +222,42 @@ TEST(TagPerception, InvalidFramesAreCountedAndAnswered) {
   struct Case {
     const char* what;
     void (*mutate)(image_t&);
-    const char* reason;
+    TagRejection reason;
   };
   const Case cases[] = {
-      {"rgb8", [](image_t& f) { f.format = "rgb8"; }, reason::kBadFormat},
-      {"empty format", [](image_t& f) { f.format = ""; }, reason::kBadFormat},
+      {"rgb8", [](image_t& f) { f.format = "rgb8"; }, TagRejection::kBadFormat},
+      {"empty format", [](image_t& f) { f.format = ""; }, TagRejection::kBadFormat},
       {"stride < width",
        [](image_t& f) {
          f.stride = 63;
          f.size = 63 * 48;
          f.data.resize(63 * 48);
        },
-       reason::kBadSize},
-      {"zero width", [](image_t& f) { f.width = 0; }, reason::kBadSize},
-      {"negative height", [](image_t& f) { f.height = -48; }, reason::kBadSize},
+       TagRejection::kBadSize},
+      {"zero width", [](image_t& f) { f.width = 0; }, TagRejection::kBadSize},
+      {"negative height", [](image_t& f) { f.height = -48; }, TagRejection::kBadSize},
       {"size > stride*height",
        [](image_t& f) {
          f.size += 5;
          f.data.resize(f.size);
        },
-       reason::kBadSize},
-      {"size field != data", [](image_t& f) { f.size -= 1; }, reason::kBadSize},
+       TagRejection::kBadSize},
       {"truncated",
        [](image_t& f) {
          f.size -= 640;
          f.data.resize(f.size);
        },
-       reason::kTruncated},
+       TagRejection::kTruncated},
       {"no data",
        [](image_t& f) {
          f.size = 0;
          f.data.clear();
        },
-       reason::kTruncated},
-      {"fx = 0", [](image_t& f) { f.fx = 0.0; }, reason::kBadIntrinsics},
-      {"fy < 0", [](image_t& f) { f.fy = -3.0; }, reason::kBadIntrinsics},
-      {"cx NaN", [](image_t& f) { f.cx = std::nan(""); }, reason::kBadIntrinsics},
-      {"k1 inf", [](image_t& f) { f.distortion[0] = INFINITY; }, reason::kBadIntrinsics},
+       TagRejection::kTruncated},
+      {"fx = 0", [](image_t& f) { f.fx = 0.0; }, TagRejection::kBadIntrinsics},
+      {"fy < 0", [](image_t& f) { f.fy = -3.0; }, TagRejection::kBadIntrinsics},
+      {"cx NaN", [](image_t& f) { f.cx = std::nan(""); }, TagRejection::kBadIntrinsics},
+      {"k1 inf", [](image_t& f) { f.distortion[0] = INFINITY; }, TagRejection::kBadIntrinsics},
       {"tiny",
        [](image_t& f) {
          f.width = f.stride = 4;
@@ -257,25 +265,25 @@ TEST(TagPerception, InvalidFramesAreCountedAndAnswered) {
          f.size = 16;
          f.data.resize(16);
        },
-       reason::kBadSize},
+       TagRejection::kBadSize},
   };
   std::int64_t n = 0;
   for (const Case& c : cases) {
     image_t f = validFrame();
     c.mutate(f);
-    const tag_detection_t m = tp.process(f, 99);
+    const TagDetection m = process(tp, f, 99);
     ++n;
     EXPECT_FALSE(m.detected) << c.what;
     EXPECT_EQ(m.reason, c.reason) << c.what;
     EXPECT_EQ(m.utime, 10) << c.what;
     EXPECT_EQ(m.image_seq, 3) << c.what;
     EXPECT_EQ(m.tag_id, -1) << c.what;
-    EXPECT_TRUE(transport::allFinite(m)) << c.what;
+    EXPECT_TRUE(allFinite(m)) << c.what;
     EXPECT_EQ(tp.counters().dropped_invalid, n) << c.what;
   }
   EXPECT_EQ(tp.counters().received, 0);
   // The valid frame itself passes.
-  EXPECT_EQ(tp.process(validFrame(), 0).reason, reason::kNoTag);
+  EXPECT_EQ(process(tp, validFrame(), 0).reason, TagRejection::kNoTag);
   EXPECT_EQ(tp.counters().received, 1);
 }
 
@@ -301,11 +309,11 @@ TEST(TagPerception, RandomFramesNeverCrashAndAlwaysAnswerFinitely) {
     f.size = std::max(0, f.stride * rows);
     f.data.resize(static_cast<std::size_t>(f.size));
     for (auto& b : f.data) b = static_cast<std::uint8_t>(byte(rng));
-    const tag_detection_t m = tp.process(f, i);
-    EXPECT_TRUE(transport::allFinite(m)) << "frame " << i;
+    const TagDetection m = process(tp, f, i);
+    EXPECT_TRUE(allFinite(m)) << "frame " << i;
     EXPECT_EQ(m.utime, i);
     if (!m.detected) {
-      EXPECT_FALSE(m.reason.empty());
+      EXPECT_NE(m.reason, TagRejection::kNone);
     }
   }
   EXPECT_EQ(tp.counters().received + tp.counters().dropped_invalid, 150);

@@ -1,7 +1,9 @@
 #pragma once
 /// @file
 /// The perception node: CAMERA in, TAG out for every frame, behind the transport::Node interface
-/// used by the LCM process runner, the lockstep runner and log replay.
+/// used by the LCM process runner, the lockstep runner and log replay. It decodes, converts the
+/// message to an ImageFrame view and the TagDetection back (perception_messages.hpp), and
+/// otherwise leaves the work to TagPerception.
 
 #include <cstdint>
 #include <functional>

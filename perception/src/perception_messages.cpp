@@ -1,0 +1,132 @@
+#include "pcvpc/perception/perception_messages.hpp"
+
+#include "pcvpc/model/quaternion.hpp"
+
+namespace pcvpc::perception {
+namespace {
+
+constexpr const char* kMono8 = "mono8";
+
+struct ReasonName {
+  TagRejection reason;
+  const char* name;
+};
+constexpr ReasonName kReasonNames[] = {
+    {TagRejection::kNone, ""},
+    {TagRejection::kNoTag, reason::kNoTag},
+    {TagRejection::kWrongId, reason::kWrongId},
+    {TagRejection::kHamming, reason::kHamming},
+    {TagRejection::kLowMargin, reason::kLowMargin},
+    {TagRejection::kPnpFailed, reason::kPnpFailed},
+    {TagRejection::kReprojection, reason::kReprojection},
+    {TagRejection::kBadFormat, reason::kBadFormat},
+    {TagRejection::kBadSize, reason::kBadSize},
+    {TagRejection::kTruncated, reason::kTruncated},
+    {TagRejection::kBadIntrinsics, reason::kBadIntrinsics},
+    {TagRejection::kOutOfOrder, reason::kOutOfOrder},
+    {TagRejection::kUnknown, reason::kUnknown},
+};
+
+}  // namespace
+
+std::string reasonString(TagRejection r) {
+  for (const ReasonName& rn : kReasonNames) {
+    if (rn.reason == r) return rn.name;
+  }
+  return reason::kUnknown;
+}
+
+TagRejection rejectionOf(const std::string& s) {
+  for (const ReasonName& rn : kReasonNames) {
+    if (s == rn.name) return rn.reason;
+  }
+  return TagRejection::kUnknown;
+}
+
+std::optional<ImageFrame> frameOf(const image_t& m) {
+  if (m.size < 0 || static_cast<std::size_t>(m.size) != m.data.size()) return std::nullopt;
+  ImageFrame f;
+  f.utime = m.utime;
+  f.seq = m.seq;
+  f.width_px = m.width;
+  f.height_px = m.height;
+  f.stride_bytes = m.stride;
+  f.format = m.format == kMono8 ? PixelFormat::kMono8 : PixelFormat::kUnsupported;
+  f.data = m.data.data();
+  f.size_bytes = m.data.size();
+  f.fx_px = m.fx;
+  f.fy_px = m.fy;
+  f.cx_px = m.cx;
+  f.cy_px = m.cy;
+  for (int i = 0; i < 5; ++i) f.distortion[static_cast<std::size_t>(i)] = m.distortion[i];
+  return f;
+}
+
+image_t toMessage(const ImageFrame& f) {
+  image_t m{};
+  m.utime = f.utime;
+  m.seq = f.seq;
+  m.width = f.width_px;
+  m.height = f.height_px;
+  m.stride = f.stride_bytes;
+  m.format = f.format == PixelFormat::kMono8 ? kMono8 : "";
+  m.fx = f.fx_px;
+  m.fy = f.fy_px;
+  m.cx = f.cx_px;
+  m.cy = f.cy_px;
+  for (int i = 0; i < 5; ++i) m.distortion[i] = f.distortion[static_cast<std::size_t>(i)];
+  if (f.data != nullptr) m.data.assign(f.data, f.data + f.size_bytes);
+  m.size = static_cast<std::int32_t>(m.data.size());
+  return m;
+}
+
+TagDetection fromMessage(const tag_detection_t& m) {
+  TagDetection d;
+  d.utime = m.utime;
+  d.processed_utime = m.processed_utime;
+  d.image_seq = m.image_seq;
+  d.detected = m.detected;
+  d.reason = rejectionOf(m.reason);
+  d.tag_id = m.tag_id;
+  for (std::size_t j = 0; j < 4; ++j)
+    d.corners_px[j] = model::Vec2(m.corners_px[j][0], m.corners_px[j][1]);
+  d.center_px = model::Vec2(m.center_px[0], m.center_px[1]);
+  d.q_cl = model::fromWxyz(m.q_cl);
+  d.bearing_c = model::Vec3(m.bearing[0], m.bearing[1], m.bearing[2]);
+  d.distance_m = m.distance;
+  d.p_lc_c = model::Vec3(m.p_c[0], m.p_c[1], m.p_c[2]);
+  d.q_ct = model::fromWxyz(m.q_ct);
+  d.reprojection_error_px = m.reprojection_error_px;
+  d.decision_margin = m.decision_margin;
+  d.hamming = m.hamming;
+  return d;
+}
+
+tag_detection_t toMessage(const TagDetection& d) {
+  tag_detection_t m{};
+  m.utime = d.utime;
+  m.processed_utime = d.processed_utime;
+  m.image_seq = d.image_seq;
+  m.detected = d.detected;
+  m.reason = reasonString(d.reason);
+  m.tag_id = d.tag_id;
+  for (std::size_t j = 0; j < 4; ++j) {
+    m.corners_px[j][0] = d.corners_px[j].x();
+    m.corners_px[j][1] = d.corners_px[j].y();
+  }
+  m.center_px[0] = d.center_px.x();
+  m.center_px[1] = d.center_px.y();
+  model::toWxyz(d.q_cl, m.q_cl);
+  for (int i = 0; i < 3; ++i) {
+    m.bearing[i] = d.bearing_c[i];
+    m.p_c[i] = d.p_lc_c[i];
+  }
+  m.distance = d.distance_m;
+  model::toWxyz(d.q_ct, m.q_ct);
+  m.reprojection_error_px = d.reprojection_error_px;
+  m.decision_margin = d.decision_margin;
+  m.hamming = d.hamming;
+  return m;
+}
+
+}  // namespace pcvpc::perception

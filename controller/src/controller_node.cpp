@@ -9,6 +9,23 @@
 namespace pcvpc::controller {
 namespace {
 
+/// The plan message's status constant for a solve's outcome.
+std::int32_t planStatusOf(SolveStatus s) {
+  switch (s) {
+    case SolveStatus::kOk:
+      return mpc_plan_t::STATUS_OK;
+    case SolveStatus::kMaxEval:
+      return mpc_plan_t::STATUS_MAXEVAL;
+    case SolveStatus::kRoundoff:
+      return mpc_plan_t::STATUS_ROUNDOFF;
+    case SolveStatus::kFailedShifted:
+      return mpc_plan_t::STATUS_FAILED_SHIFTED;
+    case SolveStatus::kInfeasible:
+      return mpc_plan_t::STATUS_INFEASIBLE;
+  }
+  return mpc_plan_t::STATUS_FAILED_SHIFTED;  // unreachable: every enumerator is handled above
+}
+
 bool normOk(const double* q) {
   const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   return n > 0.5 && n < 1.5;
@@ -190,7 +207,7 @@ void ControllerNode::toPlanMessage(const Plan& plan, std::int64_t now_utime, std
   msg->cost_total = plan.cost.total();
   msg->solve_ms = plan.solve_ms;
   msg->iterations = plan.evaluations;
-  msg->status = plan.status;
+  msg->status = planStatusOf(plan.status);
   msg->failures = static_cast<std::int32_t>(failures);
   msg->min_image_margin = plan.min_image_margin;
 }

@@ -5,8 +5,6 @@
 #include <cmath>
 #include <limits>
 
-#include "pcvpc/mpc_plan_t.hpp"
-
 namespace pcvpc::controller {
 
 MpcController::MpcController(const ControllerParams& params, std::unique_ptr<OcpSolver> solver)
@@ -107,13 +105,13 @@ const Plan& MpcController::solve(const SolveRequest& req) {
   u_ = u_warm_;
 
   const SolveResult res = solver_->solve(problem_, u_, warm);
-  int status = res.status;
+  SolveStatus status = res.status;
   bool use_iterate = res.usable() && u_.allFinite();
-  if (!use_iterate) status = mpc_plan_t::STATUS_FAILED_SHIFTED;
+  if (!use_iterate) status = SolveStatus::kFailedShifted;
   if (use_iterate) {
     const double viol = problem_.maxFovViolation(u_.data());
     if (!(viol <= params_.solver.fov_tolerance)) {
-      status = mpc_plan_t::STATUS_INFEASIBLE;
+      status = SolveStatus::kInfeasible;
       // Publish the shifted previous plan unless it violates the constraint even more (e.g. the
       // estimate itself is at the image edge and no input can fix node 1).
       const double viol_shifted = problem_.maxFovViolation(u_warm_.data());
@@ -121,7 +119,7 @@ const Plan& MpcController::solve(const SolveRequest& req) {
     }
   }
   if (!use_iterate) u_ = u_warm_;
-  if (status == mpc_plan_t::STATUS_FAILED_SHIFTED || status == mpc_plan_t::STATUS_INFEASIBLE) {
+  if (status == SolveStatus::kFailedShifted || status == SolveStatus::kInfeasible) {
     ++failures_;
   }
   fillPlan(u_);

@@ -6,8 +6,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "pcvpc/mpc_plan_t.hpp"
-
 namespace pcvpc::controller {
 namespace {
 
@@ -17,28 +15,28 @@ using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Ro
 constexpr double kBadCost = 1e30;
 constexpr double kBadConstraint = 1e3;
 
-int statusOf(nlopt::result r) {
+SolveStatus statusOf(nlopt::result r) {
   switch (r) {
     case nlopt::SUCCESS:
     case nlopt::STOPVAL_REACHED:
     case nlopt::FTOL_REACHED:
     case nlopt::XTOL_REACHED:
-      return mpc_plan_t::STATUS_OK;
+      return SolveStatus::kOk;
     case nlopt::MAXEVAL_REACHED:
     case nlopt::MAXTIME_REACHED:
-      return mpc_plan_t::STATUS_MAXEVAL;
+      return SolveStatus::kMaxEval;
     case nlopt::ROUNDOFF_LIMITED:
-      return mpc_plan_t::STATUS_ROUNDOFF;
+      return SolveStatus::kRoundoff;
     default:
-      return mpc_plan_t::STATUS_FAILED_SHIFTED;
+      return SolveStatus::kFailedShifted;
   }
 }
 
 }  // namespace
 
 bool SolveResult::usable() const {
-  return status == mpc_plan_t::STATUS_OK || status == mpc_plan_t::STATUS_MAXEVAL ||
-         status == mpc_plan_t::STATUS_ROUNDOFF;
+  return status == SolveStatus::kOk || status == SolveStatus::kMaxEval ||
+         status == SolveStatus::kRoundoff;
 }
 
 NloptOcpSolver::Algorithm NloptOcpSolver::parseAlgorithm(const std::string& name) {
@@ -343,12 +341,12 @@ SolveResult NloptOcpSolver::solve(OcpProblem& problem, Eigen::VectorXd& U, bool 
 SolveResult NloptOcpSolver::solveOnce(OcpProblem& problem, Eigen::VectorXd& U, bool warm_started) {
   SolveResult res;
   if (problem.numVariables() != nv_ || problem.numFovConstraints() != nfov_ || U.size() != nv_) {
-    res.status = mpc_plan_t::STATUS_FAILED_SHIFTED;
+    res.status = SolveStatus::kFailedShifted;
     res.message = "dimension mismatch";
     return res;
   }
   if (!U.allFinite() || !problem.initialState().allFinite()) {
-    res.status = mpc_plan_t::STATUS_FAILED_SHIFTED;
+    res.status = SolveStatus::kFailedShifted;
     res.nlopt_code = nlopt::FAILURE;
     res.message = "non-finite initial state or warm start";
     return res;
@@ -416,7 +414,7 @@ SolveResult NloptOcpSolver::solveOnce(OcpProblem& problem, Eigen::VectorXd& U, b
       res.message = e.what();
     }
     res.evaluations += opt_->get_numevals();
-    if (statusOf(r) == mpc_plan_t::STATUS_FAILED_SHIFTED) break;
+    if (statusOf(r) == SolveStatus::kFailedShifted) break;
     toInputs(z_.data());
     if (!u_.allFinite() || !addViolatedRows()) break;
     // Rows it could not see were violated: the iterate may lie far outside the feasible set, where
@@ -433,7 +431,7 @@ SolveResult NloptOcpSolver::solveOnce(OcpProblem& problem, Eigen::VectorXd& U, b
   U = u_.cwiseMax(lo_).cwiseMin(hi_);
   res.cost = problem.cost(U.data(), nullptr);
   if (!U.allFinite() || !std::isfinite(res.cost) || res.cost >= kBadCost) {
-    res.status = mpc_plan_t::STATUS_FAILED_SHIFTED;
+    res.status = SolveStatus::kFailedShifted;
     if (res.message.empty()) res.message = "non-finite solution";
   } else if (!res.usable() && res.message.empty()) {
     res.message = "nlopt result " + std::to_string(res.nlopt_code);

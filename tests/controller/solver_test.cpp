@@ -3,6 +3,7 @@
 
 #include <random>
 
+#include "pcvpc/controller/controller_node.hpp"
 #include "pcvpc/controller/mpc_controller.hpp"
 #include "pcvpc/controller/ocp_solver.hpp"
 #include "pcvpc/controller/reference_generator.hpp"
@@ -218,7 +219,7 @@ class SwitchableSolver : public OcpSolver {
     if (!fail) return inner_->solve(problem, U, warm);
     U.setConstant(std::numeric_limits<double>::quiet_NaN());  // garbage must not leak out
     SolveResult r;
-    r.status = mpc_plan_t::STATUS_FAILED_SHIFTED;
+    r.status = SolveStatus::kFailedShifted;
     r.message = "forced";
     return r;
   }
@@ -244,7 +245,7 @@ TEST(MpcController, FailedSolveFallsBackToShiftedPreviousPlan) {
   const std::int64_t later = first.estimate_utime + 2 * 50000;  // two intervals later
   const Plan& p = mpc.solve(x0, Vec3::Zero(), later, 0.1);
   EXPECT_TRUE(p.fallback);
-  EXPECT_EQ(p.status, mpc_plan_t::STATUS_FAILED_SHIFTED);
+  EXPECT_EQ(p.status, SolveStatus::kFailedShifted);
   EXPECT_EQ(mpc.failures(), 1);
   EXPECT_EQ(p.estimate_utime, later);
   for (int k = 0; k < p.horizon; ++k) {
@@ -276,7 +277,7 @@ TEST(MpcController, NanEstimateMakesNloptFailAndKeepsShiftedPlan) {
   bad[model::kIdxD] = std::numeric_limits<double>::quiet_NaN();
   const Plan& p = mpc.solve(bad, Vec3::Zero(), 1050000, 0.05);
   EXPECT_TRUE(p.fallback);
-  EXPECT_EQ(p.status, mpc_plan_t::STATUS_FAILED_SHIFTED);
+  EXPECT_EQ(p.status, SolveStatus::kFailedShifted);
   EXPECT_EQ(mpc.failures(), 1);
   for (int k = 0; k + 1 < p.horizon; ++k) {
     EXPECT_LT((p.u[k] - good.u[k + 1]).norm(), 1e-12);  // shifted by exactly one interval
@@ -296,6 +297,26 @@ TEST(MpcController, MaxevalOneStillReturnsAUsableBoundedPlan) {
   const Plan& p = mpc.solve(randomState(rng, Vec2(0.0, 0.0)), Vec3::Zero(), 1000000, 0.0);
   EXPECT_EQ(p.evaluations, 1);
   for (int k = 0; k < p.horizon; ++k) EXPECT_TRUE(p.u[k].allFinite());
+}
+
+TEST(SolveStatus, EachOutcomeIsPublishedAsItsPlanMessageConstant) {
+  // The library's statuses and the MPC_PLAN contract's constants, paired independently of the
+  // node's mapping table.
+  const std::pair<SolveStatus, std::int32_t> pairs[] = {
+      {SolveStatus::kOk, mpc_plan_t::STATUS_OK},
+      {SolveStatus::kMaxEval, mpc_plan_t::STATUS_MAXEVAL},
+      {SolveStatus::kRoundoff, mpc_plan_t::STATUS_ROUNDOFF},
+      {SolveStatus::kFailedShifted, mpc_plan_t::STATUS_FAILED_SHIFTED},
+      {SolveStatus::kInfeasible, mpc_plan_t::STATUS_INFEASIBLE},
+  };
+  for (const auto& p : pairs) {
+    Plan plan;
+    plan.horizon = 2;
+    plan.status = p.first;
+    mpc_plan_t msg;
+    ControllerNode::toPlanMessage(plan, 1000, 0, &msg);
+    EXPECT_EQ(msg.status, p.second);
+  }
 }
 
 }  // namespace

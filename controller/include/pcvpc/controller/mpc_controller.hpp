@@ -30,7 +30,7 @@ struct Plan {
   CostTerms cost;
   double solve_ms = 0.0;  ///< wall time of the solve [ms] (measurement only)
   int evaluations = 0;    ///< objective evaluations
-  int status = 0;         ///< mpc_plan_t::STATUS_*
+  SolveStatus status = SolveStatus::kOk;
   int nlopt_code = 0;
   bool fallback = false;       ///< true when u is the shifted previous plan
   double max_violation = 0.0;  ///< max FOV constraint value over nodes 1..N (≤ 0 feasible)

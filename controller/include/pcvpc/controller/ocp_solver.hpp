@@ -19,16 +19,27 @@ class opt;
 
 namespace pcvpc::controller {
 
+/// How a solve ended, and so which inputs a plan carries. The controller node maps these to
+/// mpc_plan_t::STATUS_* when it fills MPC_PLAN; the library never sees the message.
+enum class SolveStatus {
+  kOk,             ///< converged (or a stopping tolerance reached): iterate used
+  kMaxEval,        ///< stopped by maxeval / maxtime: iterate used
+  kRoundoff,       ///< NLopt roundoff_limited: last iterate used
+  kFailedShifted,  ///< solver failed: the shifted previous plan is used
+  kInfeasible,     ///< iterate violates the FOV constraint: the shifted previous plan is used
+};
+
 /// Outcome of one solve.
 struct SolveResult {
-  /// mpc_plan_t::STATUS_OK, STATUS_MAXEVAL or STATUS_ROUNDOFF when the iterate is usable, else
-  /// STATUS_FAILED_SHIFTED (the caller falls back to the shifted previous plan).
-  int status = 0;
+  /// kOk, kMaxEval or kRoundoff when the iterate is usable, else kFailedShifted (the caller
+  /// falls back to the shifted previous plan). The solver never returns kInfeasible: judging the
+  /// FOV constraint against a tolerance is MpcController's.
+  SolveStatus status = SolveStatus::kOk;
   int nlopt_code = 0;   ///< nlopt_result of the run (negative: failure)
   int evaluations = 0;  ///< objective evaluations
   double cost = 0.0;    ///< objective at the returned U
   std::string message;  ///< why it failed ("" on success)
-  bool usable() const;  ///< status is OK, MAXEVAL or ROUNDOFF
+  bool usable() const;  ///< status is kOk, kMaxEval or kRoundoff
 };
 
 class OcpSolver {

@@ -5,7 +5,7 @@
 /// them to and from the messages. It owns the ErrorStateFilter and adds what a real sensor stream
 /// needs:
 ///
-/// - Input hygiene: non-finite, out-of-order (per stream), invalid and too-old messages are
+/// - Input hygiene: non-finite, out-of-order (per stream), invalid and too-old inputs are
 ///   rejected and counted (transport::InputCounters); gated measurements are counted in stats().
 /// - Initialisation from the first measurements: roll/pitch from the averaged specific force of
 ///   the last `init_accel_samples` IMU samples, yaw from HEADING, v_w from VELOCITY.
@@ -135,7 +135,7 @@ class VelocityAttitudeFeatureEstimator {
 
   transport::MonotonicGate imu_gate_, velocity_gate_, heading_gate_, tag_gate_;
   std::int64_t last_imu_utime_ = 0, last_velocity_utime_ = 0, last_heading_utime_ = 0,
-               last_tag_utime_ = 0;  ///< last accepted message per stream (0: none) [us]
+               last_tag_utime_ = 0;  ///< last accepted input per stream (0: none) [us]
 
   transport::InputCounters counters_;
   EstimatorStats stats_;

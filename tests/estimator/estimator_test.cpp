@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <limits>
 
+#include "pcvpc/transport/hygiene.hpp"  // allFinite of the converted message
 #include "scenario.hpp"
 
 namespace pcvpc::estimator::testing {

@@ -28,7 +28,7 @@
 #include "pcvpc/estimator/error_state_filter.hpp"
 #include "pcvpc/estimator/estimator_io.hpp"
 #include "pcvpc/estimator/estimator_params.hpp"
-#include "pcvpc/transport/hygiene.hpp"
+#include "pcvpc/transport/input_counters.hpp"
 
 namespace pcvpc::estimator {
 

@@ -15,7 +15,7 @@
 #include "pcvpc/perception/perception_io.hpp"
 #include "pcvpc/perception/perception_params.hpp"
 #include "pcvpc/perception/tag_pose.hpp"
-#include "pcvpc/transport/hygiene.hpp"
+#include "pcvpc/transport/input_counters.hpp"
 
 struct apriltag_detector;
 struct apriltag_family;

@@ -1,5 +1,6 @@
 pcvpc_add_test(NAME runner_tests LABEL integration SOURCES lockstep_test.cpp no_truth_test.cpp
   LIBS pcvpc_runner TIMEOUT 600)
+pcvpc_add_test(NAME runner_replay_tests LABEL integration SOURCES replay_test.cpp LIBS pcvpc_runner)
 pcvpc_add_test(NAME runner_latency_tests LABEL core SOURCES latency_test.cpp LIBS pcvpc_runner)
 
 add_test(NAME integration.replay_and_jar

@@ -16,8 +16,8 @@ function(pcvpc_add_test)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
-# pcvpc_add_bench_source(<src...>): adds sources to the single pcvpc_bench binary (tools/).
-# Each source registers its benchmark with PCVPC_REGISTER_BENCH (tools/include/pcvpc/tools/bench.hpp).
+# pcvpc_add_bench_source(<src...>): adds sources to the single pcvpc_bench binary (bench/).
+# Each source registers its benchmark with PCVPC_REGISTER_BENCH (bench/include/pcvpc/bench/bench.hpp).
 function(pcvpc_add_bench_source)
   foreach(src ${ARGN})
     get_filename_component(abs ${src} ABSOLUTE)

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "model_loop.hpp"
-#include "pcvpc/tools/bench.hpp"
+#include "pcvpc/bench/bench.hpp"
 
 namespace {
 

@@ -7,9 +7,9 @@
 #include <random>
 #include <vector>
 
+#include "pcvpc/bench/bench.hpp"
 #include "pcvpc/estimator/estimator.hpp"
 #include "pcvpc/model/bearing.hpp"
-#include "pcvpc/tools/bench.hpp"
 
 namespace {
 

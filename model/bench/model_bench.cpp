@@ -6,9 +6,9 @@
 #include <random>
 #include <vector>
 
+#include "pcvpc/bench/bench.hpp"
 #include "pcvpc/model/bearing.hpp"
 #include "pcvpc/model/pcvpc_model.hpp"
-#include "pcvpc/tools/bench.hpp"
 
 namespace {
 
@@ -35,11 +35,11 @@ std::vector<Case> randomCases(int count) {
 
 /// Runs `fn(case)` in batches and returns ns per call per batch.
 template <class Fn>
-pcvpc::tools::Samples timeBatches(const std::vector<Case>& cases, int batches, int batch_size,
+pcvpc::bench::Samples timeBatches(const std::vector<Case>& cases, int batches, int batch_size,
                                   const Fn& fn) {
-  pcvpc::tools::Samples ns;
+  pcvpc::bench::Samples ns;
   for (int b = 0; b < batches; ++b) {
-    pcvpc::tools::Stopwatch sw;
+    pcvpc::bench::Stopwatch sw;
     for (int i = 0; i < batch_size; ++i) fn(cases[(b * batch_size + i) % cases.size()]);
     ns.add(sw.elapsedUs() * 1e3 / batch_size);
   }
@@ -49,7 +49,7 @@ pcvpc::tools::Samples timeBatches(const std::vector<Case>& cases, int batches, i
 }  // namespace
 
 PCVPC_REGISTER_BENCH(model, "PcvpcModel f, jacobians and stepWithSensitivities [ns per call]") {
-  pcvpc::tools::pinToOneCore();
+  pcvpc::bench::pinToOneCore();
   const PcvpcModel model;
   const std::vector<Case> cases = randomCases(64);
   volatile double sink = 0.0;
@@ -86,7 +86,7 @@ PCVPC_REGISTER_BENCH(model, "PcvpcModel f, jacobians and stepWithSensitivities [
   std::printf("(batch means; one rollout of 20 steps with sensitivities ≈ %.1f us)\n",
               20.0 * t_sens.percentile(50) * 1e-3);
 
-  pcvpc::tools::JsonLine j;
+  pcvpc::bench::JsonLine j;
   j.add("bench", std::string("model"))
       .add("f_p50_ns", t_f.percentile(50))
       .add("f_p99_ns", t_f.percentile(99))
@@ -96,7 +96,7 @@ PCVPC_REGISTER_BENCH(model, "PcvpcModel f, jacobians and stepWithSensitivities [
       .add("step_p99_ns", t_step.percentile(99))
       .add("step_sens_p50_ns", t_sens.percentile(50))
       .add("step_sens_p99_ns", t_sens.percentile(99))
-      .add("peak_rss_mb", pcvpc::tools::peakRssMb());
+      .add("peak_rss_mb", pcvpc::bench::peakRssMb());
   j.print();
   return 0;
 }

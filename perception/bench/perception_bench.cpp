@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "pcvpc/bench/bench.hpp"
 #include "pcvpc/perception/synthetic_tag.hpp"
 #include "pcvpc/perception/tag_perception.hpp"
 #include "pcvpc/sim/renderer.hpp"
-#include "pcvpc/tools/bench.hpp"
 
 namespace {
 

@@ -11,11 +11,11 @@
 #include <iostream>
 #include <map>
 
+#include "pcvpc/bench/bench.hpp"
+#include "pcvpc/bench/stall_probe.hpp"
 #include "pcvpc/runner/latency.hpp"
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/runner/trial.hpp"
-#include "pcvpc/tools/bench.hpp"
-#include "pcvpc/tools/stall_probe.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
@@ -46,10 +46,10 @@ PCVPC_REGISTER_BENCH(
         (slash == std::string::npos ? std::string(".") : p.substr(0, slash)) + "/stalls.csv";
     if (std::ifstream(guess).good()) stalls_path = guess;
   }
-  std::vector<tools::Stall> stalls;
+  std::vector<bench::Stall> stalls;
   if (!stalls_path.empty()) {
     try {
-      stalls = tools::readStallCsv(stalls_path);
+      stalls = bench::readStallCsv(stalls_path);
     } catch (const std::exception& e) {
       std::cerr << e.what() << std::endl;
       return 2;
@@ -57,11 +57,11 @@ PCVPC_REGISTER_BENCH(
   }
   const runner::LatencyAnalysis a = runner::analyseLatency(path, stalls);
   using Frame = runner::LatencyAnalysis::Frame;
-  const tools::Samples camera = a.stage(&Frame::camera_ms), ready = a.stage(&Frame::tag_ready_ms);
-  const tools::Samples tag = a.stage(&Frame::tag_ms), estimate = a.stage(&Frame::estimate_ms);
-  const tools::Samples control = a.stage(&Frame::control_ms),
+  const bench::Samples camera = a.stage(&Frame::camera_ms), ready = a.stage(&Frame::tag_ready_ms);
+  const bench::Samples tag = a.stage(&Frame::tag_ms), estimate = a.stage(&Frame::estimate_ms);
+  const bench::Samples control = a.stage(&Frame::control_ms),
                        clear = a.stage(&Frame::control_ms, true);
-  const auto stage = [](const char* name, const tools::Samples& s) {
+  const auto stage = [](const char* name, const bench::Samples& s) {
     std::cout << "stage exposure -> " << name << ": p50 " << s.percentile(50) << " ms, p90 "
               << s.percentile(90) << " ms, p99 " << s.percentile(99) << " ms, max " << s.max()
               << " ms (" << s.size() << ")\n";
@@ -80,14 +80,14 @@ PCVPC_REGISTER_BENCH(
   stage("fused STATE_ESTIMATE received (logger)", estimate);
   stage("CONTROL received (logger)", control);
   if (!stalls_path.empty()) {
-    const auto c = tools::countStalls(stalls, runner::kLatencyStallMs);
+    const auto c = bench::countStalls(stalls, runner::kLatencyStallMs);
     std::cout << "machine stalls (" << stalls_path << "): " << c.count
               << " >= " << runner::kLatencyStallMs << " ms, worst " << c.worst_ms
               << " ms; frames overlapping one: " << a.stallFrames() << " of " << control.size()
               << "; latency over the other frames p50 " << clear.percentile(50) << " ms, p99 "
               << clear.percentile(99) << " ms\n";
   }
-  tools::JsonLine j;
+  bench::JsonLine j;
   j.add("bench", std::string("latency"));
   std::cout << "detections " << a.detections << ", never fused by the estimator "
             << a.unfused_detections << ", no fresh CONTROL before the log ends "
@@ -116,14 +116,14 @@ PCVPC_REGISTER_BENCH(
 PCVPC_REGISTER_BENCH(
     lockstep,
     "lockstep throughput: quarter circle with camera + detection on one core (--speed V)") {
-  tools::pinToOneCore(0);
+  bench::pinToOneCore(0);
   const double speed = std::atof(argValue(argc, argv, "--speed", "8"));
   runner::TrialConfig tc;
   tc.mission = runner::makeMission("quarter_circle", speed, 1, tc.stack.controller.camera_mount);
   tc.stack.perception.nthreads = 1;
   const auto r = runner::runTrial(tc);
   std::cout << "flight: " << r.summary.toJson() << "\n";
-  tools::JsonLine j;
+  bench::JsonLine j;
   j.add("bench", std::string("lockstep"))
       .add("speed_mps", speed)
       .add("sim_s", r.sim_time_s)

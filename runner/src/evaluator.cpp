@@ -5,10 +5,10 @@
 #include <iomanip>
 #include <sstream>
 
+#include "pcvpc/bench/bench.hpp"
 #include "pcvpc/model/quaternion.hpp"
 #include "pcvpc/runner/report.hpp"
 #include "pcvpc/sim/truth_channel.hpp"
-#include "pcvpc/tools/bench.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 

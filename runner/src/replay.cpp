@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "pcvpc/bench/bench.hpp"
 #include "pcvpc/controller/controller_node.hpp"
 #include "pcvpc/estimator/estimator_node.hpp"
 #include "pcvpc/model/bearing.hpp"
@@ -15,7 +16,6 @@
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/runner/report.hpp"
 #include "pcvpc/runner/trial.hpp"
-#include "pcvpc/tools/bench.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
@@ -34,7 +34,7 @@ double quatAngle(const double (&a)[4], const double (&b)[4]) {
   return model::quatLog(model::fromWxyz(a).conjugate() * model::fromWxyz(b)).norm();
 }
 
-double minOf(const tools::Samples& s) {
+double minOf(const bench::Samples& s) {
   return s.values().empty() ? NAN : *std::min_element(s.values().begin(), s.values().end());
 }
 
@@ -163,7 +163,7 @@ ReplayComparison compareController(const std::vector<LoggedMessage>& outputs, co
       recordedOn(log, transport::kMpcPlan), [](const mpc_plan_t& m) { return m.estimate_utime; });
   ReplayComparison r;
   transport::InputCounters c;
-  tools::Samples solve_ms, diff_u0, diff_cost, margin, start_diff_us;
+  bench::Samples solve_ms, diff_u0, diff_cost, margin, start_diff_us;
   for (const auto& o : outputs) {
     if (o.channel != transport::kMpcPlan) continue;
     const auto m = decodeOutput<mpc_plan_t>(o, c);
@@ -215,7 +215,7 @@ ReplayComparison compareEstimator(const std::vector<LoggedMessage>& outputs, con
       [](const state_estimate_t& m) { return m.utime; });
   ReplayComparison r;
   transport::InputCounters c;
-  tools::Samples diff_v, diff_att, diff_bearing, diff_d;
+  bench::Samples diff_v, diff_att, diff_bearing, diff_d;
   for (const auto& o : outputs) {
     const auto m = decodeOutput<state_estimate_t>(o, c);
     if (!m) continue;
@@ -260,7 +260,7 @@ ReplayComparison comparePerception(const std::vector<LoggedMessage>& outputs, co
       recordedOn(log, transport::kTag), [](const tag_detection_t& m) { return m.utime; });
   ReplayComparison r;
   transport::InputCounters c;
-  tools::Samples diff_bearing, diff_d, det_mismatch;
+  bench::Samples diff_bearing, diff_d, det_mismatch;
   int detected = 0;
   for (const auto& o : outputs) {
     const auto m = decodeOutput<tag_detection_t>(o, c);

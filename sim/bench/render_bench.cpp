@@ -7,8 +7,8 @@
 #include <cstring>
 #include <string>
 
+#include "pcvpc/bench/bench.hpp"
 #include "pcvpc/sim/renderer.hpp"
-#include "pcvpc/tools/bench.hpp"
 
 PCVPC_REGISTER_BENCH(render, "rendering one 640x480 CAMERA frame (p50_ms, p99_ms)") {
   int frames = 400;
@@ -31,12 +31,12 @@ PCVPC_REGISTER_BENCH(render, "rendering one 640x480 CAMERA frame (p50_ms, p99_ms
       return 2;
     }
   }
-  const bool pinned = pcvpc::tools::pinToOneCore();
+  const bool pinned = pcvpc::bench::pinToOneCore();
   pcvpc::sim::SceneRenderer renderer(k, params);
   const Eigen::Vector3d p_wl(6.0, 0.0, 3.0);
   const Eigen::Quaterniond q_wl(0.5, -0.5, 0.5, -0.5);
   pcvpc::image_t img;
-  pcvpc::tools::Samples ms;
+  pcvpc::bench::Samples ms;
   for (int f = -20; f < frames; ++f) {  // 20 warm-up frames
     const double phase = 2.0 * M_PI * (f < 0 ? 0 : f) / frames;
     const double d = 1.5 + 12.5 * (0.5 - 0.5 * std::cos(phase));  // 1.5 .. 14 m
@@ -53,7 +53,7 @@ PCVPC_REGISTER_BENCH(render, "rendering one 640x480 CAMERA frame (p50_ms, p99_ms
     pcvpc::sim::cameraPoseFromBody(p_wb, q_wb, pcvpc::model::CameraMount(), &p_wc, &q_wc);
     pcvpc::sim::RenderOptions o;
     o.noise_seed = static_cast<std::uint64_t>(f + 100);
-    pcvpc::tools::Stopwatch sw;
+    pcvpc::bench::Stopwatch sw;
     renderer.render(p_wc, q_wc, p_wl, q_wl, &img, o);
     const double t = sw.elapsedMs();
     if (f >= 0) ms.add(t);
@@ -63,7 +63,7 @@ PCVPC_REGISTER_BENCH(render, "rendering one 640x480 CAMERA frame (p50_ms, p99_ms
               k.distortion[0] != 0.0 ? "on" : "off");
   std::printf("p50 %.3f ms  p90 %.3f ms  p99 %.3f ms  max %.3f ms\n", ms.percentile(50),
               ms.percentile(90), ms.percentile(99), ms.max());
-  pcvpc::tools::JsonLine j;
+  pcvpc::bench::JsonLine j;
   j.add("bench", std::string("render"))
       .add("width", k.width_px)
       .add("height", k.height_px)
@@ -74,7 +74,7 @@ PCVPC_REGISTER_BENCH(render, "rendering one 640x480 CAMERA frame (p50_ms, p99_ms
       .add("max_ms", ms.max())
       .add("target_p50_ms", 2.0)
       .add("pinned_one_core", pinned)
-      .add("peak_rss_mb", pcvpc::tools::peakRssMb());
+      .add("peak_rss_mb", pcvpc::bench::peakRssMb());
   j.print();
   return 0;
 }

@@ -7,8 +7,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "pcvpc/bench/bench.hpp"
 #include "pcvpc/sim/simulator.hpp"
-#include "pcvpc/tools/bench.hpp"
 
 namespace {
 class CountingPublisher : public pcvpc::transport::Publisher {
@@ -35,7 +35,7 @@ PCVPC_REGISTER_BENCH(sim, "simulator physics + sensors without rendering (realti
       return 2;
     }
   }
-  const bool pinned = pcvpc::tools::pinToOneCore();
+  const bool pinned = pcvpc::bench::pinToOneCore();
   pcvpc::sim::SimParams params;  // defaults: noise on, 1 kHz physics
   pcvpc::sim::Scenario sc = pcvpc::sim::builtinScenario("gate_reach_2");
   sc.duration_s = seconds + 1.0;
@@ -43,8 +43,8 @@ PCVPC_REGISTER_BENCH(sim, "simulator physics + sensors without rendering (realti
   pcvpc::sim::Simulator sim(params, sc, start);
   sim.setCameraEnabled(camera);
   CountingPublisher out;
-  pcvpc::tools::Samples chunk_us;  // wall time per 50 ms of simulated time
-  pcvpc::tools::Stopwatch total;
+  pcvpc::bench::Samples chunk_us;  // wall time per 50 ms of simulated time
+  pcvpc::bench::Stopwatch total;
   std::int64_t cmd_utime = start;
   const int chunks = static_cast<int>(seconds * 20.0);
   for (int k = 0; k < chunks; ++k) {
@@ -65,7 +65,7 @@ PCVPC_REGISTER_BENCH(sim, "simulator physics + sensors without rendering (realti
     c.omega_b[2] = 0.2 * std::sin(0.5 * t);
     c.mode = pcvpc::control_cmd_t::MODE_MPC;
     sim.applyControl(c, sim.nowUtime());
-    pcvpc::tools::Stopwatch sw;
+    pcvpc::bench::Stopwatch sw;
     sim.advanceTo(start + (k + 1) * 50000, out);
     chunk_us.add(sw.elapsedUs());
   }
@@ -81,7 +81,7 @@ PCVPC_REGISTER_BENCH(sim, "simulator physics + sensors without rendering (realti
               sim.status().state == pcvpc::sim_status_t::STATE_RUNNING
                   ? "running"
                   : sim.status().reason.c_str());
-  pcvpc::tools::JsonLine j;
+  pcvpc::bench::JsonLine j;
   j.add("bench", std::string("sim"))
       .add("camera", camera)
       .add("physics_hz", params.physics_hz)
@@ -93,7 +93,7 @@ PCVPC_REGISTER_BENCH(sim, "simulator physics + sensors without rendering (realti
       .add("chunk50ms_p99_us", chunk_us.percentile(99))
       .add("messages", out.messages)
       .add("pinned_one_core", pinned)
-      .add("peak_rss_mb", pcvpc::tools::peakRssMb());
+      .add("peak_rss_mb", pcvpc::bench::peakRssMb());
   j.print();
   return 0;
 }

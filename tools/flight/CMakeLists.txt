@@ -14,4 +14,4 @@ add_executable(pcvpc_mission_config mission_config_main.cpp)
 target_link_libraries(pcvpc_mission_config PRIVATE pcvpc_runner yaml-cpp)
 
 add_executable(pcvpc_stallprobe stallprobe_main.cpp)
-target_link_libraries(pcvpc_stallprobe PRIVATE pcvpc_tools)
+target_link_libraries(pcvpc_stallprobe PRIVATE pcvpc_bench_support)

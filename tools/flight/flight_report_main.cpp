@@ -93,14 +93,14 @@ int main(int argc, char** argv) {
       while (!processes.empty() && (processes.back() == '\n' || processes.back() == ' '))
         processes.pop_back();
     }
-    std::vector<pcvpc::tools::Stall> stalls;
+    std::vector<pcvpc::bench::Stall> stalls;
     const bool have_stalls = !stalls_csv.empty() && std::filesystem::exists(stalls_csv);
-    if (have_stalls) stalls = pcvpc::tools::readStallCsv(stalls_csv);
+    if (have_stalls) stalls = pcvpc::bench::readStallCsv(stalls_csv);
     const auto lat = pcvpc::runner::analyseLatency(log, stalls);
     using Frame = pcvpc::runner::LatencyAnalysis::Frame;
-    const pcvpc::tools::Samples latency = lat.stage(&Frame::control_ms);
-    const pcvpc::tools::Samples latency_clear = lat.stage(&Frame::control_ms, true);
-    const auto stall_count = pcvpc::tools::countStalls(stalls, pcvpc::runner::kLatencyStallMs);
+    const pcvpc::bench::Samples latency = lat.stage(&Frame::control_ms);
+    const pcvpc::bench::Samples latency_clear = lat.stage(&Frame::control_ms, true);
+    const auto stall_count = pcvpc::bench::countStalls(stalls, pcvpc::runner::kLatencyStallMs);
     std::filesystem::create_directories(out);
     std::string json = s.toJson();
     json.pop_back();  // '}'

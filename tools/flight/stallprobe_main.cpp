@@ -1,5 +1,5 @@
 // pcvpc_stallprobe --out FILE [--period-ms P] [--threshold-ms T] [--rt-priority N] [--duration S]
-// Runs the machine stall probe (pcvpc/tools/stall_probe.hpp) until SIGINT/SIGTERM or --duration:
+// Runs the machine stall probe (pcvpc/bench/stall_probe.hpp) until SIGINT/SIGTERM or --duration:
 // appends every stall to FILE within 20 ms of it (CSV start_utime,duration_ms,cpu; flushed, so a
 // kill loses at most the last 20 ms) and at the end prints per-CPU wake-up lateness percentiles and
 // one JSON line.
@@ -12,8 +12,8 @@
 #include <iostream>
 #include <thread>
 
-#include "pcvpc/tools/bench.hpp"
-#include "pcvpc/tools/stall_probe.hpp"
+#include "pcvpc/bench/bench.hpp"
+#include "pcvpc/bench/stall_probe.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   CLI::App app{"pcvpc_stallprobe: records when this machine's CPUs were unavailable"};
   std::string out;
   double duration_s = 0.0;
-  pcvpc::tools::StallProbeOptions o;
+  pcvpc::bench::StallProbeOptions o;
   app.add_option("--out", out, "stall CSV to write")->required();
   app.add_option("--period-ms", o.period_ms, "wake-up period [ms]")->check(CLI::Range(0.1, 100.0));
   app.add_option("--threshold-ms", o.threshold_ms, "lateness recorded as a stall [ms]")
@@ -40,17 +40,17 @@ int main(int argc, char** argv) {
     std::cerr << "pcvpc_stallprobe: cannot write " << out << std::endl;
     return 2;
   }
-  pcvpc::tools::writeStallCsvHeader(csv);
+  pcvpc::bench::writeStallCsvHeader(csv);
   csv.flush();
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
 
   // The probe threads only record; this thread writes (no file I/O on the real-time threads).
-  pcvpc::tools::StallProbe probe(o);
+  pcvpc::bench::StallProbe probe(o);
   std::size_t written = 0;
   const auto writeNew = [&] {
     const auto all = probe.stalls();
-    for (; written < all.size(); ++written) pcvpc::tools::writeStallCsvLine(csv, all[written]);
+    for (; written < all.size(); ++written) pcvpc::bench::writeStallCsvLine(csv, all[written]);
     csv.flush();
   };
   const auto t0 = std::chrono::steady_clock::now();
@@ -73,10 +73,10 @@ int main(int argc, char** argv) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const auto stalls = probe.stalls();
-  pcvpc::tools::JsonLine j;
+  pcvpc::bench::JsonLine j;
   j.add("probe", std::string("stalls")).add("seconds", span_s).add("realtime", probe.realtime());
   j.add("threshold_ms", o.threshold_ms).add("stalls", static_cast<std::int64_t>(stalls.size()));
-  pcvpc::tools::reportLateness(probe, std::cout, j);
+  pcvpc::bench::reportLateness(probe, std::cout, j);
   j.print();
   return 0;
 }

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "pcvpc/tools/bench.hpp"
-#include "pcvpc/tools/stall_probe.hpp"
+#include "pcvpc/bench/bench.hpp"
+#include "pcvpc/bench/stall_probe.hpp"
 
 namespace pcvpc::runner {
 

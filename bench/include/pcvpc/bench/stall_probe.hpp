@@ -20,9 +20,9 @@
 #include <thread>
 #include <vector>
 
-#include "pcvpc/tools/bench.hpp"
+#include "pcvpc/bench/bench.hpp"
 
-namespace pcvpc::tools {
+namespace pcvpc::bench {
 
 /// One late wake-up: the CPU was unavailable for at least [start_utime, start_utime + duration].
 struct Stall {
@@ -107,4 +107,4 @@ void reportLateness(const StallProbe& probe, std::ostream& os, JsonLine& j);
 bool overlapsStall(const std::vector<Stall>& stalls, std::int64_t t0_utime, std::int64_t t1_utime,
                    double min_ms);
 
-}  // namespace pcvpc::tools
+}  // namespace pcvpc::bench

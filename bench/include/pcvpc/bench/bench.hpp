@@ -4,9 +4,9 @@
 /// likes and ends with exactly one JSON object on the last line (percentiles, never assertions).
 ///
 ///     PCVPC_REGISTER_BENCH(render, "rendering one 640x480 frame") {
-///       pcvpc::tools::Samples ms;
+///       pcvpc::bench::Samples ms;
 ///       ... ms.add(elapsed_ms);
-///       pcvpc::tools::JsonLine j;
+///       pcvpc::bench::JsonLine j;
 ///       j.add("p50_ms", ms.percentile(50)).add("p99_ms", ms.percentile(99));
 ///       j.print();
 ///       return 0;
@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-namespace pcvpc::tools {
+namespace pcvpc::bench {
 
 using BenchFn = std::function<int(int argc, char** argv)>;
 
@@ -90,13 +90,19 @@ class Stopwatch {
   std::chrono::steady_clock::time_point t0_;
 };
 
-}  // namespace pcvpc::tools
+}  // namespace pcvpc::bench
+
+namespace pcvpc {
+/// The harness lived in tools/ as pcvpc::tools; code written then (the node modules' benchmarks,
+/// the latency analysis) still names it so until those files next change.
+namespace tools = bench;
+}  // namespace pcvpc
 
 #define PCVPC_BENCH_CONCAT2(a, b) a##b
 #define PCVPC_BENCH_CONCAT(a, b) PCVPC_BENCH_CONCAT2(a, b)
 #define PCVPC_REGISTER_BENCH(name, description)                                           \
   static int PCVPC_BENCH_CONCAT(pcvpc_bench_fn_, name)(int argc, char** argv);            \
-  static const ::pcvpc::tools::BenchRegistrar PCVPC_BENCH_CONCAT(pcvpc_bench_reg_, name)( \
+  static const ::pcvpc::bench::BenchRegistrar PCVPC_BENCH_CONCAT(pcvpc_bench_reg_, name)( \
       #name, description, &PCVPC_BENCH_CONCAT(pcvpc_bench_fn_, name));                    \
   static int PCVPC_BENCH_CONCAT(pcvpc_bench_fn_, name)([[maybe_unused]] int argc,         \
                                                        [[maybe_unused]] char** argv)

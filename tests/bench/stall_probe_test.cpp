@@ -15,10 +15,10 @@
 #include <set>
 #include <thread>
 
-#include "pcvpc/tools/bench.hpp"
-#include "pcvpc/tools/stall_probe.hpp"
+#include "pcvpc/bench/bench.hpp"
+#include "pcvpc/bench/stall_probe.hpp"
 
-namespace pcvpc::tools {
+namespace pcvpc::bench {
 namespace {
 
 std::int64_t wallUs() {
@@ -161,4 +161,4 @@ TEST(StallProbeProcess, ReportsAStallWeInjectOnEveryCpuWithItsDuration) {
 }
 
 }  // namespace
-}  // namespace pcvpc::tools
+}  // namespace pcvpc::bench

@@ -2,10 +2,10 @@
 // object.
 #include <iostream>
 
-#include "pcvpc/tools/bench.hpp"
+#include "pcvpc/bench/bench.hpp"
 
 int main(int argc, char** argv) {
-  auto& reg = pcvpc::tools::benchRegistry();
+  auto& reg = pcvpc::bench::benchRegistry();
   if (argc < 2 || reg.count(argv[1]) == 0) {
     std::cerr << "usage: pcvpc_bench NAME [args...]\nbenchmarks:\n";
     for (const auto& kv : reg)

@@ -1,4 +1,4 @@
-#include "pcvpc/tools/bench.hpp"
+#include "pcvpc/bench/bench.hpp"
 
 #include <sched.h>
 
@@ -11,7 +11,7 @@
 #include <numeric>
 #include <sstream>
 
-namespace pcvpc::tools {
+namespace pcvpc::bench {
 
 std::map<std::string, BenchEntry>& benchRegistry() {
   static std::map<std::string, BenchEntry> registry;
@@ -91,4 +91,4 @@ bool pinToOneCore(int core) {
   return sched_setaffinity(0, sizeof(set), &set) == 0;
 }
 
-}  // namespace pcvpc::tools
+}  // namespace pcvpc::bench

@@ -1,4 +1,4 @@
-#include "pcvpc/tools/stall_probe.hpp"
+#include "pcvpc/bench/stall_probe.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -12,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace pcvpc::tools {
+namespace pcvpc::bench {
 
 namespace {
 
@@ -202,4 +202,4 @@ bool overlapsStall(const std::vector<Stall>& stalls, std::int64_t t0_utime, std:
   return false;
 }
 
-}  // namespace pcvpc::tools
+}  // namespace pcvpc::bench

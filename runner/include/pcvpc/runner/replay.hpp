@@ -11,6 +11,7 @@
 ///     // r.outputs: what the node published; r.comparison: per step and against the recording
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -81,7 +82,7 @@ struct ReplayComparison {
   /// Largest difference to the paired recorded output; NaN when nothing matched. Controller:
   /// max |u0 - recorded u0| over the four inputs [m/s^2, rad/s]; estimator: |v_w - recorded| [m/s];
   /// perception: bearing angle [rad] between frames detected in both.
-  double max_diff = 0.0;
+  double max_diff = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::string> steps_json;  ///< one JSON object per step, for report.json
   std::string summary;                  ///< one line, ending in a newline, for summary.txt
 };
@@ -99,7 +100,8 @@ struct ReplayResult {
 
 /// Feeds `log.inputs` to `node` (fresh, of kind `kind`) in file order: each input at its log
 /// time plus the input latency, preceded by every tick due by then; compares the outputs with
-/// the recording. `input_latency_us` as in replayTiming().
+/// the recording. `input_latency_us` as in replayTiming(). Throws std::invalid_argument when
+/// `log` holds no input.
 ReplayResult replayNode(ReplayNode kind, transport::Node& node, const NodeLog& log,
                         std::optional<std::int64_t> input_latency_us = std::nullopt);
 

@@ -36,7 +36,8 @@ enable_testing()
 add_subdirectory(lcmtypes)
 # Libraries and nodes, in dependency order. A module folder joins the build once it has a
 # CMakeLists.txt.
-foreach(module params transport model sim perception estimator controller runner procman tools)
+foreach(module params transport model sim perception estimator controller runner experiments procman
+    tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -1,5 +1,6 @@
 # PCVPC controller: the OCP (single shooting, exact sensitivities), NLopt solvers, reference
-# generation, failsafe, and the ControllerNode; pcvpc_controller is the LCM process.
+# generation, failsafe, the ControllerNode, and the IBVS baseline (ibvs/); pcvpc_controller is the
+# LCM process.
 add_library(pcvpc_controller
   src/params.cpp
   src/ocp.cpp
@@ -7,7 +8,9 @@ add_library(pcvpc_controller
   src/reference_generator.cpp
   src/mpc_controller.cpp
   src/failsafe.cpp
-  src/controller_node.cpp)
+  src/controller_node.cpp
+  src/ibvs/ibvs_law.cpp
+  src/ibvs/ibvs_controller_node.cpp)
 target_include_directories(pcvpc_controller PUBLIC include)
 target_link_libraries(pcvpc_controller PUBLIC pcvpc_model pcvpc_params pcvpc_transport pcvpc_lcmtypes
   Eigen3::Eigen PRIVATE NLopt::nlopt)

@@ -1,5 +1,5 @@
 // pcvpc_bench latency --log FILE [--stalls CSV]: image exposure → CONTROL publish latency stage by
-//   stage, per-channel rates and jitter, from a real-time flight log (runner/latency.hpp);
+//   stage, per-channel rates and jitter, from a real-time flight log (experiments/latency.hpp);
 //   PCVPC_LATENCY_TRACE=1 prints every frame.
 // pcvpc_bench lockstep [--speed V] [--seconds S]: simulated seconds per wall second of a
 //   quarter-circle flight with rendering, detection, estimation and NMPC on one core.
@@ -11,7 +11,7 @@
 #include <iostream>
 #include <map>
 
-#include "pcvpc/runner/latency.hpp"
+#include "pcvpc/experiments/latency.hpp"
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/runner/trial.hpp"
 #include "pcvpc/tools/bench.hpp"
@@ -55,8 +55,8 @@ PCVPC_REGISTER_BENCH(
       return 2;
     }
   }
-  const runner::LatencyAnalysis a = runner::analyseLatency(path, stalls);
-  using Frame = runner::LatencyAnalysis::Frame;
+  const experiments::LatencyAnalysis a = experiments::analyseLatency(path, stalls);
+  using Frame = experiments::LatencyAnalysis::Frame;
   const tools::Samples camera = a.stage(&Frame::camera_ms), ready = a.stage(&Frame::tag_ready_ms);
   const tools::Samples tag = a.stage(&Frame::tag_ms), estimate = a.stage(&Frame::estimate_ms);
   const tools::Samples control = a.stage(&Frame::control_ms),
@@ -80,9 +80,9 @@ PCVPC_REGISTER_BENCH(
   stage("fused STATE_ESTIMATE received (logger)", estimate);
   stage("CONTROL received (logger)", control);
   if (!stalls_path.empty()) {
-    const auto c = tools::countStalls(stalls, runner::kLatencyStallMs);
+    const auto c = tools::countStalls(stalls, experiments::kLatencyStallMs);
     std::cout << "machine stalls (" << stalls_path << "): " << c.count
-              << " >= " << runner::kLatencyStallMs << " ms, worst " << c.worst_ms
+              << " >= " << experiments::kLatencyStallMs << " ms, worst " << c.worst_ms
               << " ms; frames overlapping one: " << a.stallFrames() << " of " << control.size()
               << "; latency over the other frames p50 " << clear.percentile(50) << " ms, p99 "
               << clear.percentile(99) << " ms\n";

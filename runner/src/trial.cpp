@@ -33,7 +33,7 @@ Mission makeMission(const std::string& name, double speed_mps, int passes,
     m.mission.d_star_m = sm.d_star_m;
     m.mission.s_star = sm.s_star;
     m.mission.gate_yaw_rad = 0.0;
-    m.eval.kind = EvaluationSpec::Kind::kGateReach;
+    m.eval.kind = experiments::EvaluationSpec::Kind::kGateReach;
     // Body position at which a level, yaw-0 camera sees the tag centre at s*, distance d*.
     const model::Vec3 ray_c = model::Vec3(sm.s_star.x(), sm.s_star.y(), 1.0).normalized();
     const model::Vec3 ray_w = mount.q_bc * ray_c;  // body = world axes at identity attitude
@@ -45,7 +45,7 @@ Mission makeMission(const std::string& name, double speed_mps, int passes,
     m.mission.trajectory = sm.type;
     m.mission.speed_mps = sm.speed_mps;
     m.mission.passes = sm.passes;
-    m.eval.kind = EvaluationSpec::Kind::kTrajectory;
+    m.eval.kind = experiments::EvaluationSpec::Kind::kTrajectory;
     m.eval.trajectory = std::shared_ptr<const model::Trajectory>(sm.trajectory().release());
     m.mission.ramp_fraction =
         std::static_pointer_cast<const model::ArcTrajectory>(m.eval.trajectory)
@@ -86,9 +86,9 @@ TrialOutcome runTrial(const TrialConfig& config) {
   }
 
   LockstepRunner runner(std::move(simulator), std::move(nodes), config.stack.lockstep);
-  EvaluationSpec spec = config.mission.eval;
-  spec.image = ImageBounds::of(config.stack.sim.camera, cp.ocp);
-  auto evaluator = std::make_shared<FlightEvaluator>(spec);
+  experiments::EvaluationSpec spec = config.mission.eval;
+  spec.image = experiments::ImageBounds::of(config.stack.sim.camera, cp.ocp);
+  auto evaluator = std::make_shared<experiments::FlightEvaluator>(spec);
   std::unique_ptr<LogWriter> log;
   if (!config.log_path.empty()) log = std::make_unique<LogWriter>(config.log_path);
   runner.setObserver([&](const std::string& ch, std::int64_t t, const void* data, int size) {

@@ -11,3 +11,10 @@ pcvpc_add_test(NAME controller_closed_loop_test LABEL controller
   SOURCES closed_loop_test.cpp
   LIBS pcvpc_controller pcvpc_controller_model_loop
   TIMEOUT 600)
+
+# The IBVS baseline against ViSP's vpServo and geometry.
+find_package(VISP REQUIRED)
+pcvpc_add_test(NAME controller_ibvs_test LABEL controller
+  SOURCES ibvs_test.cpp
+  LIBS pcvpc_controller ${VISP_LIBRARIES})
+target_include_directories(controller_ibvs_test PRIVATE ${VISP_INCLUDE_DIRS})

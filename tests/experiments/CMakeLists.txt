@@ -1,13 +1,14 @@
-# Experiments (label `experiments`): the IBVS baseline against ViSP's vpServo and geometry, the
-# visual-prediction study against point kinematics, and every experiment of pcvpc_experiment in a
-# reduced form (outputs parse; a failing flight is reported as failed).
-find_package(VISP REQUIRED)
-
+# Experiments (label `experiments`): the visual-prediction study against point kinematics, and
+# every experiment of pcvpc_experiment in a reduced form (outputs parse; a failing flight is reported
+# as failed). The flight evaluator and the latency analysis (label `core`) on hand-made streams.
 pcvpc_add_test(NAME experiments_unit_tests LABEL experiments
-  SOURCES ibvs_test.cpp visual_prediction_test.cpp
-  LIBS pcvpc_runner ${VISP_LIBRARIES}
+  SOURCES visual_prediction_test.cpp
+  LIBS pcvpc_experiments
   TIMEOUT 120)
-target_include_directories(experiments_unit_tests PRIVATE ${VISP_INCLUDE_DIRS})
+
+pcvpc_add_test(NAME experiments_evaluation_tests LABEL core
+  SOURCES evaluator_test.cpp latency_test.cpp
+  LIBS pcvpc_experiments)
 
 pcvpc_add_test(NAME experiments_cli_tests LABEL experiments
   SOURCES experiments_cli_test.cpp

@@ -1,9 +1,10 @@
 // Every experiment of `pcvpc_experiment` in a reduced form (--quick, one trial, few speeds, short
 // flights): it runs, its outputs parse (summary.json with a `rows` list whose rows carry `trials`
-// and `successes`, summary.md with a table, CSVs, PNG files), and a flight that must fail (thrust
-// bound far below the weight) is reported as failed with exit code 1.
+// and `successes`, summary.md with a table, PNG files; CSVs, data and gnuplot scripts only under
+// DIR/data), and a flight that must fail (thrust bound far below the weight) is reported as failed
+// with exit code 1.
 // Where the full experiment claims success (README results table, the experiments' exit codes in
-// runner/src/experiment.cpp and ibvs_baseline.cpp), the reduced form must succeed too: all five
+// experiments/src/*.cpp), the reduced form must succeed too: all five
 // Table I gate reaches, the quarter circle and the with-perception success-rate row at 8 m/s,
 // the fixed-heading circle, and every PCVPC row of the IBVS baseline; exit code 0.
 #include <gtest/gtest.h>
@@ -89,12 +90,19 @@ YAML::Node checkSummary(const ExperimentRun& r, const std::string& experiment) {
 void expectPngs(const ExperimentRun& r, const std::vector<std::string>& names) {
   for (const auto& n : names)
     EXPECT_TRUE(isPng(fs::path(r.dir) / n)) << n << " missing or not a PNG";
+  // What people read sits in DIR; the data behind it (and the scripts) in DIR/data.
+  for (const auto& entry : fs::directory_iterator(r.dir)) {
+    const std::string ext = entry.path().extension().string();
+    EXPECT_TRUE(ext != ".dat" && ext != ".csv" && ext != ".gp" && ext != ".lcmlog")
+        << entry.path() << " belongs in " << r.dir << "/data";
+  }
+  EXPECT_TRUE(fs::is_directory(fs::path(r.dir) / "data"));
 }
 
 /// The exit code and every trial's outcome: trials.csv up to its quoted failure reason
 /// (trial, label, [controller,] success, "reason"), or stderr if there is no trials.csv.
 std::string whatHappened(const ExperimentRun& r) {
-  std::ifstream f(fs::path(r.dir) / "trials.csv");
+  std::ifstream f(fs::path(r.dir) / "data" / "trials.csv");
   if (!f)
     return "exit code " + std::to_string(r.rc) + ", stderr:\n" +
            readFile(fs::path(r.dir) / "stderr.txt");
@@ -130,7 +138,7 @@ TEST(Experiments, GateReachReducedRunsAndReports) {
         << "start " << row["start"].as<int>() << " failed";
   }
   EXPECT_EQ(starts, (std::set<int>{1, 2, 3, 4, 5}));
-  EXPECT_EQ(csvLines(fs::path(r.dir) / "trials.csv"), 6);
+  EXPECT_EQ(csvLines(fs::path(r.dir) / "data" / "trials.csv"), 6);
   expectPngs(r, {"paths.png", "reference_image.png", "initial_image_1.png", "initial_image_5.png"});
 }
 
@@ -143,7 +151,7 @@ TEST(Experiments, QuarterCircleReducedRunsAndReports) {
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_DOUBLE_EQ(rows[0]["speed_mps"].as<double>(), 8.0);
   EXPECT_EQ(rows[0]["successes"].as<int>(), rows[0]["trials"].as<int>()) << "at 8 m/s";
-  EXPECT_EQ(csvLines(fs::path(r.dir) / "trials.csv"), 2);
+  EXPECT_EQ(csvLines(fs::path(r.dir) / "data" / "trials.csv"), 2);
   expectPngs(r, {"path_v8.png", "altitude.png"});
 }
 
@@ -197,8 +205,8 @@ TEST(Experiments, VisualPredictionReducedRunsAndReports) {
     EXPECT_GE(row["err_mean_k20"].as<double>(), 0.0);
   }
   EXPECT_EQ(configs.size(), 12u);
-  EXPECT_EQ(csvLines(fs::path(r.dir) / "error_vs_step.csv"), 1 + 12 * 21);
-  EXPECT_GT(csvLines(fs::path(r.dir) / "windows.csv"), 1);
+  EXPECT_EQ(csvLines(fs::path(r.dir) / "data" / "error_vs_step.csv"), 1 + 12 * 21);
+  EXPECT_GT(csvLines(fs::path(r.dir) / "data" / "windows.csv"), 1);
   expectPngs(r, {"error_vs_step.png", "error_vs_step_depth_noise.png", "prediction_image.png"});
   for (const auto& e : fs::directory_iterator(r.dir)) {
     EXPECT_NE(e.path().extension(), ".lcmlog") << "flight log left behind: " << e.path();
@@ -231,7 +239,7 @@ TEST(Experiments, IbvsBaselineReducedRunsAndReports) {
     }
   }
   EXPECT_EQ(ibvs_rows, 3);
-  EXPECT_EQ(csvLines(fs::path(r.dir) / "trials.csv"), 7);
+  EXPECT_EQ(csvLines(fs::path(r.dir) / "data" / "trials.csv"), 7);
   expectPngs(r, {"gate_paths.png", "gate_image.png", "qc_v2_paths.png", "qc_v2_image.png",
                  "qc_v2_altitude.png"});
 }
@@ -247,7 +255,7 @@ TEST(Experiments, AFailingFlightIsReportedAsFailed) {
   const YAML::Node rows = checkSummary(r, "quarter-circle");
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0]["successes"].as<int>(), 0);
-  const std::string csv = readFile(fs::path(r.dir) / "trials.csv");
+  const std::string csv = readFile(fs::path(r.dir) / "data" / "trials.csv");
   EXPECT_NE(csv.find("altitude"), std::string::npos) << csv;  // the reason names the fall
 
   const ExperimentRun b = runExperiment("ibvs-baseline", "failing_ibvs",

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <random>
 
+#include "pcvpc/experiments/visual_prediction.hpp"
 #include "pcvpc/model/bearing.hpp"
 #include "pcvpc/model/interaction.hpp"
-#include "pcvpc/runner/visual_prediction.hpp"
 
 namespace {
 
@@ -17,7 +17,7 @@ using pcvpc::model::State;
 using pcvpc::model::Vec2;
 using pcvpc::model::Vec3;
 namespace model = pcvpc::model;
-namespace runner = pcvpc::runner;
+namespace experiments = pcvpc::experiments;
 
 /// Oracle: a static point in the frame of a camera moving with constant twist (v_c, ω_c) in its
 /// own frame obeys Ṗ = -v_c - ω_c × P; fine RK4 (independent of both feature models).
@@ -43,7 +43,7 @@ TEST(VisualPrediction, ConstantTwistStepsMatchCartesianPointKinematics) {
     const Vec3 P1 = cartesianPoint(P, v_c, w_c, dt);
 
     Vec3 v_w, omega_b;
-    runner::bodyStateForTwist(m, v_c, w_c, &v_w, &omega_b);
+    experiments::bodyStateForTwist(m, v_c, w_c, &v_w, &omega_b);
     Vec3 vc2, wc2;
     m.cameraTwist(Quat::Identity(), v_w, omega_b, &vc2, &wc2);
     EXPECT_LT((vc2 - v_c).norm(), 1e-12);
@@ -52,7 +52,7 @@ TEST(VisualPrediction, ConstantTwistStepsMatchCartesianPointKinematics) {
     const State x =
         model::packState(v_w, Quat::Identity(), model::bearingQuatFromVector(P), P.norm());
     const model::StateView b =
-        model::unpackState(runner::bearingFeatureStepConstantTwist(m, x, omega_b, dt));
+        model::unpackState(experiments::bearingFeatureStepConstantTwist(m, x, omega_b, dt));
     EXPECT_LT((model::bearingOf(b.q_cl) - P1.normalized()).norm(), 1e-6) << trial;
     EXPECT_NEAR(b.d, P1.norm(), 1e-6) << trial;
     EXPECT_NEAR(b.q_cl.norm(), 1.0, 1e-12);
@@ -70,15 +70,15 @@ TEST(VisualPrediction, ConstantTwistStepsMatchCartesianPointKinematics) {
 
 /// Geometric truth: a body moving with constant world velocity and constant body rate past a
 /// landmark, sampled every 10 ms.
-std::vector<runner::TruthSample> rigidBodyTruth(const model::PcvpcModel& m, const Vec3& p0,
-                                                const Quat& q0, const Vec3& v_w,
-                                                const Vec3& omega_b, const Vec3& landmark,
-                                                double duration_s) {
-  std::vector<runner::TruthSample> tr;
+std::vector<experiments::TruthSample> rigidBodyTruth(const model::PcvpcModel& m, const Vec3& p0,
+                                                     const Quat& q0, const Vec3& v_w,
+                                                     const Vec3& omega_b, const Vec3& landmark,
+                                                     double duration_s) {
+  std::vector<experiments::TruthSample> tr;
   const auto& mount = m.mount();
   for (int i = 0; i * 0.01 <= duration_s + 1e-9; ++i) {
     const double t = 0.01 * i;
-    runner::TruthSample s;
+    experiments::TruthSample s;
     s.utime = 1'000'000 + 10'000 * i;
     s.v_w = v_w;
     s.q_wb = (q0 * model::quatExp(omega_b * t)).normalized();
@@ -104,9 +104,9 @@ TEST(VisualPrediction, BothModelsFollowARigidBodyTruthWithTheTrueTwist) {
   const model::PcvpcModel m;
   const auto truth = rigidBodyTruth(m, Vec3(-2, -1, 3), model::fromEulerZyx(0.05, -0.1, 0.12),
                                     Vec3(3, 1, -0.5), Vec3(0.3, -0.2, 0.8), Vec3(6, 0, 3), 1.5);
-  runner::PredictionSetup setup;  // N = 20, dt = 0.05, true twist, exact depth
-  runner::WindowPrediction w;
-  ASSERT_TRUE(runner::predictWindow(truth, 10, 5, setup, m, &w));
+  experiments::PredictionSetup setup;  // N = 20, dt = 0.05, true twist, exact depth
+  experiments::WindowPrediction w;
+  ASSERT_TRUE(experiments::predictWindow(truth, 10, 5, setup, m, &w));
   ASSERT_EQ(w.s_true.size(), 21u);
   EXPECT_TRUE(w.finite);
   EXPECT_DOUBLE_EQ(w.mission_time_s, 0.1);
@@ -128,11 +128,11 @@ TEST(VisualPrediction, RelativeDepthAndDistanceErrorsAreEquivalent) {
   const model::PcvpcModel m;
   const auto truth = rigidBodyTruth(m, Vec3(-1, 2, 2.5), model::fromEulerZyx(0.0, 0.0, -0.2),
                                     Vec3(4, -1, 0.3), Vec3(0.0, 0.1, -0.4), Vec3(6, 0, 3), 1.2);
-  runner::PredictionSetup exact, noisy;
+  experiments::PredictionSetup exact, noisy;
   noisy.depth_error = 0.10;
-  runner::WindowPrediction w0, w1;
-  ASSERT_TRUE(runner::predictWindow(truth, 0, 5, exact, m, &w0));
-  ASSERT_TRUE(runner::predictWindow(truth, 0, 5, noisy, m, &w1));
+  experiments::WindowPrediction w0, w1;
+  ASSERT_TRUE(experiments::predictWindow(truth, 0, 5, exact, m, &w0));
+  ASSERT_TRUE(experiments::predictWindow(truth, 0, 5, noisy, m, &w1));
   EXPECT_NEAR(w1.d_bearing[0], 1.1 * w1.d_true[0], 1e-12);
   EXPECT_NEAR(w1.d_homogeneous[0], 1.1 * w1.d_true[0], 1e-12);
   EXPECT_EQ(w1.s_bearing[0], w1.s_true[0]);
@@ -153,13 +153,13 @@ TEST(VisualPrediction, ModelTwistMatchesAModelConsistentTruth) {
       m.mount().q_bc.conjugate() * (q0.conjugate() * (landmark - p0) - m.mount().p_cb_b);
   State x = model::packState(Vec3(2, 0.5, 0), q0, model::bearingQuatFromVector(p_c0), p_c0.norm());
   const model::Input u = model::packInput(10.5, Vec3(0.2, -0.1, 0.4));
-  std::vector<runner::TruthSample> truth;
+  std::vector<experiments::TruthSample> truth;
   for (int i = 0; i <= 150; ++i) {
     if (i > 0) {
       for (int j = 0; j < 10; ++j) x = m.step(x, u, 0.001);
     }
     const model::StateView s = model::unpackState(x);
-    runner::TruthSample t;
+    experiments::TruthSample t;
     t.utime = 2'000'000 + 10'000 * i;
     t.v_w = s.v_w;
     t.q_wb = s.q_wb;
@@ -170,16 +170,16 @@ TEST(VisualPrediction, ModelTwistMatchesAModelConsistentTruth) {
     t.mission_time_s = 0.01 * i;
     truth.push_back(t);
   }
-  runner::PredictionSetup setup;
-  setup.twist = runner::TwistSource::kModel;
-  runner::WindowPrediction w;
-  ASSERT_TRUE(runner::predictWindow(truth, 20, 5, setup, m, &w));
+  experiments::PredictionSetup setup;
+  setup.twist = experiments::TwistSource::kModel;
+  experiments::WindowPrediction w;
+  ASSERT_TRUE(experiments::predictWindow(truth, 20, 5, setup, m, &w));
   EXPECT_LT(maxError(w.s_bearing, w.s_true), 2e-4);
   EXPECT_LT(maxError(w.s_homogeneous, w.s_true), 2e-4);
   EXPECT_LT(maxError(w.sv_bearing, w.sv_true), 2e-4);
   // A wrong thrust makes the model twist drift: the check can fail.
   for (auto& t : truth) t.thrust_m_s2 = 8.0;
-  ASSERT_TRUE(runner::predictWindow(truth, 20, 5, setup, m, &w));
+  ASSERT_TRUE(experiments::predictWindow(truth, 20, 5, setup, m, &w));
   EXPECT_GT(maxError(w.s_bearing, w.s_true), 5e-3);
 }
 
@@ -187,19 +187,19 @@ TEST(VisualPrediction, RejectsUnusableWindows) {
   const model::PcvpcModel m;
   auto truth = rigidBodyTruth(m, Vec3(-2, 0, 3), Quat::Identity(), Vec3(1, 0, 0), Vec3::Zero(),
                               Vec3(6, 0, 3), 1.5);
-  runner::PredictionSetup setup;
-  runner::WindowPrediction w;
-  EXPECT_TRUE(runner::predictWindow(truth, 0, 5, setup, m, &w));
+  experiments::PredictionSetup setup;
+  experiments::WindowPrediction w;
+  EXPECT_TRUE(experiments::predictWindow(truth, 0, 5, setup, m, &w));
   EXPECT_FALSE(
-      runner::predictWindow(truth, 60, 5, setup, m, &w));  // runs past the end (150 samples)
-  EXPECT_FALSE(runner::predictWindow(truth, 0, 3, setup, m, &w));  // 50 ms is not 3 × 10 ms
+      experiments::predictWindow(truth, 60, 5, setup, m, &w));  // runs past the end (150 samples)
+  EXPECT_FALSE(experiments::predictWindow(truth, 0, 3, setup, m, &w));  // 50 ms is not 3 × 10 ms
   auto gap = truth;
   gap[37].utime += 1000;  // a sample off the grid
-  EXPECT_FALSE(runner::predictWindow(gap, 0, 5, setup, m, &w));
-  EXPECT_TRUE(runner::predictWindow(gap, 40, 5, setup, m, &w));
+  EXPECT_FALSE(experiments::predictWindow(gap, 0, 5, setup, m, &w));
+  EXPECT_TRUE(experiments::predictWindow(gap, 40, 5, setup, m, &w));
   auto behind = truth;
   behind[55].q_cl = model::bearingQuatFromVector(Vec3(1, 0, -0.5));  // landmark behind the camera
-  EXPECT_FALSE(runner::predictWindow(behind, 50, 5, setup, m, &w));
+  EXPECT_FALSE(experiments::predictWindow(behind, 50, 5, setup, m, &w));
 }
 
 }  // namespace

@@ -1,6 +1,5 @@
 pcvpc_add_test(NAME runner_tests LABEL integration SOURCES lockstep_test.cpp no_truth_test.cpp
   LIBS pcvpc_runner TIMEOUT 600)
-pcvpc_add_test(NAME runner_latency_tests LABEL core SOURCES latency_test.cpp LIBS pcvpc_runner)
 
 add_test(NAME integration.replay_and_jar
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_and_jar_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}

@@ -1,2 +1,2 @@
 add_executable(pcvpc_experiment experiment_main.cpp)
-target_link_libraries(pcvpc_experiment PRIVATE pcvpc_runner)
+target_link_libraries(pcvpc_experiment PRIVATE pcvpc_experiments)

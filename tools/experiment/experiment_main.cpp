@@ -1,22 +1,27 @@
-// pcvpc_experiment NAME --out DIR [--trials N] [--jobs J] [--seed S] [--config FILE]
+// pcvpc_experiment NAME --out DIR [--data DIR] [--trials N] [--jobs J] [--seed S] [--config FILE]
 //                  [--speeds 6,7,8] [--quick]
+// pcvpc_experiment --list        one line per experiment: name, full-form wall time [s], title
 // The paper's experiments on the lockstep runner (full camera → AprilTag → estimator → NMPC loop),
-// trials in parallel. Writes DIR/summary.json (a `rows` list), DIR/summary.md, CSVs and PNG plots.
+// trials in parallel. Writes DIR/summary.json (a `rows` list), DIR/summary.md and the PNG figures;
+// the data behind them (CSVs, tracks, gnuplot scripts) go to --data (default DIR/data).
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <iostream>
 
+#include "pcvpc/experiments/experiment.hpp"
 #include "pcvpc/params/params.hpp"
-#include "pcvpc/runner/experiment.hpp"
 
 int main(int argc, char** argv) {
+  namespace ex = pcvpc::experiments;
   CLI::App app{"Run one of the paper's experiments"};
   std::string name, config;
-  pcvpc::runner::ExperimentOptions opt;
-  app.add_option("name", name, "experiment")
-      ->required()
-      ->check(CLI::IsMember(pcvpc::runner::experimentNames()));
-  app.add_option("--out", opt.out_dir, "output directory")->required();
+  bool list = false;
+  ex::ExperimentOptions opt;
+  app.add_option("name", name, "experiment")->check(CLI::IsMember(ex::experimentNames()));
+  app.add_flag("--list", list, "list the experiments (name, full-form wall time [s], title)");
+  app.add_option("--out", opt.out_dir, "directory of summary.json, summary.md and figures");
+  app.add_option("--data", opt.data_dir, "directory of the data files (default: OUT/data)");
   app.add_option("--trials", opt.trials, "trials per row (default: the experiment's)")
       ->check(CLI::Range(1, 1000));
   app.add_option("--jobs", opt.jobs, "parallel trials (default: number of cores)")
@@ -27,8 +32,17 @@ int main(int argc, char** argv) {
   app.add_option("--speeds", opt.speeds, "speed list [m/s]")->delimiter(',');
   app.add_flag("--quick", opt.quick, "reduced form (tests)");
   CLI11_PARSE(app, argc, argv);
+  if (list) {
+    for (const auto& e : ex::experiments())
+      std::cout << e.name << " " << std::lround(e.full_wall_s) << " " << e.title << "\n";
+    return 0;
+  }
+  if (name.empty() || opt.out_dir.empty()) {
+    std::cerr << "pcvpc_experiment: NAME and --out are required (or --list)\n" << app.help();
+    return 2;
+  }
   return pcvpc::params::runOrExit2([&] {
     opt.stack = pcvpc::params::loadParams<pcvpc::runner::StackParams>(config);
-    return pcvpc::runner::runExperiment(name, opt);
+    return ex::runExperiment(name, opt);
   });
 }

@@ -13,12 +13,12 @@
 #include <regex>
 #include <sstream>
 
+#include "pcvpc/experiments/evaluator.hpp"
+#include "pcvpc/experiments/latency.hpp"
+#include "pcvpc/experiments/plots.hpp"
+#include "pcvpc/experiments/report.hpp"
 #include "pcvpc/params/params.hpp"
-#include "pcvpc/runner/evaluator.hpp"
-#include "pcvpc/runner/latency.hpp"
 #include "pcvpc/runner/log_io.hpp"
-#include "pcvpc/runner/plots.hpp"
-#include "pcvpc/runner/report.hpp"
 #include "pcvpc/runner/trial.hpp"
 
 namespace {
@@ -75,8 +75,9 @@ int main(int argc, char** argv) {
     const auto controller_params =
         pcvpc::params::loadParams<pcvpc::controller::ControllerParams>(flown("controller.yaml"));
     auto mission = pcvpc::runner::makeMission(scenario, speed, passes);
-    mission.eval.image = pcvpc::runner::ImageBounds::of(sim_params.camera, controller_params.ocp);
-    pcvpc::runner::FlightEvaluator eval(mission.eval);
+    mission.eval.image =
+        pcvpc::experiments::ImageBounds::of(sim_params.camera, controller_params.ocp);
+    pcvpc::experiments::FlightEvaluator eval(mission.eval);
     auto feed = [&](const std::string& ch, std::int64_t t, const void* d, int n) {
       eval.observe(ch, t, d, n);
     };
@@ -96,28 +97,28 @@ int main(int argc, char** argv) {
     std::vector<pcvpc::tools::Stall> stalls;
     const bool have_stalls = !stalls_csv.empty() && std::filesystem::exists(stalls_csv);
     if (have_stalls) stalls = pcvpc::tools::readStallCsv(stalls_csv);
-    const auto lat = pcvpc::runner::analyseLatency(log, stalls);
-    using Frame = pcvpc::runner::LatencyAnalysis::Frame;
+    const auto lat = pcvpc::experiments::analyseLatency(log, stalls);
+    using Frame = pcvpc::experiments::LatencyAnalysis::Frame;
     const pcvpc::tools::Samples latency = lat.stage(&Frame::control_ms);
     const pcvpc::tools::Samples latency_clear = lat.stage(&Frame::control_ms, true);
-    const auto stall_count = pcvpc::tools::countStalls(stalls, pcvpc::runner::kLatencyStallMs);
+    const auto stall_count = pcvpc::tools::countStalls(stalls, pcvpc::experiments::kLatencyStallMs);
     std::filesystem::create_directories(out);
     std::string json = s.toJson();
     json.pop_back();  // '}'
-    json += ", \"latency_p50_ms\": " + pcvpc::runner::num(latency.percentile(50), 6) +
-            ", \"latency_p99_ms\": " + pcvpc::runner::num(latency.percentile(99), 6);
+    json += ", \"latency_p50_ms\": " + pcvpc::experiments::num(latency.percentile(50), 6) +
+            ", \"latency_p99_ms\": " + pcvpc::experiments::num(latency.percentile(99), 6);
     if (have_stalls) {
-      json +=
-          ", \"latency_p99_ms_no_stall\": " + pcvpc::runner::num(latency_clear.percentile(99), 6) +
-          ", \"stall_frames\": " + std::to_string(lat.stallFrames()) +
-          ", \"machine_stalls_5ms\": " + std::to_string(stall_count.count) +
-          ", \"machine_stall_max_ms\": " + pcvpc::runner::num(stall_count.worst_ms, 6);
+      json += ", \"latency_p99_ms_no_stall\": " +
+              pcvpc::experiments::num(latency_clear.percentile(99), 6) +
+              ", \"stall_frames\": " + std::to_string(lat.stallFrames()) +
+              ", \"machine_stalls_5ms\": " + std::to_string(stall_count.count) +
+              ", \"machine_stall_max_ms\": " + pcvpc::experiments::num(stall_count.worst_ms, 6);
     }
     json += ", \"log_events\": " + std::to_string(events) + ", \"processes\": " + processes + "}";
     std::ofstream(out + "/summary.json") << json << "\n";
     int plots = 0;
     if (!no_plots)
-      plots = pcvpc::runner::writeFlightPlots(out, eval, mission.scenario.landmark.p_w);
+      plots = pcvpc::experiments::writeFlightPlots(out, eval, mission.scenario.landmark.p_w);
 
     std::cout << std::fixed << std::setprecision(3);
     std::cout << "flight " << scenario << " at " << speed
@@ -137,7 +138,7 @@ int main(int argc, char** argv) {
               << lat.unfused_detections << " never fused, " << lat.unanswered_detections
               << " after the last fresh CONTROL)\n";
     if (have_stalls) {
-      std::cout << "  machine stalls (CPU unavailable >= " << pcvpc::runner::kLatencyStallMs
+      std::cout << "  machine stalls (CPU unavailable >= " << pcvpc::experiments::kLatencyStallMs
                 << " ms): " << stall_count.count << ", worst " << stall_count.worst_ms << " ms; "
                 << lat.stallFrames() << " frames overlapped one; p99 of the others "
                 << latency_clear.percentile(99) << " ms\n";

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <iostream>
 
+#include "pcvpc/experiments/plots.hpp"
 #include "pcvpc/params/params.hpp"
-#include "pcvpc/runner/plots.hpp"
 #include "pcvpc/runner/trial.hpp"
 
 int main(int argc, char** argv) {
@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
               << " solves" << std::endl;
     if (!out.empty()) {
       std::ofstream(out + "/summary.json") << r.summary.toJson() << "\n";
-      pcvpc::runner::writeFlightPlots(out, *r.evaluator, tc.mission.scenario.landmark.p_w);
+      pcvpc::experiments::writeFlightPlots(out, *r.evaluator, tc.mission.scenario.landmark.p_w);
     }
     return r.summary.success ? 0 : 3;
   });

@@ -1,38 +1,18 @@
 #pragma once
 /// @file
-/// Small text helpers shared by the experiments' reports (summary.json rows, summary.md tables).
+/// Forwarding header: the report helpers live in experiments/ (pcvpc/experiments/report.hpp). The
+/// log replay tool still names them runner::num; it moves to the new header with the replay
+/// library, and this file goes then.
 
-#include <ostream>
-#include <string>
-#include <utility>
-#include <vector>
+#include "pcvpc/experiments/report.hpp"
 
 namespace pcvpc::runner {
 
-/// A number as JSON text ("null" when not finite), `precision` significant digits.
-std::string num(double v, int precision = 4);
-/// A JSON string literal (quotes and backslashes escaped, newlines as spaces).
-std::string jsonString(const std::string& s);
-/// Mean of the finite values (NaN when there are none).
-double meanFinite(const std::vector<double>& v);
-
-/// An ordered list of (key, JSON value text): one row of a table.
-using Fields = std::vector<std::pair<std::string, std::string>>;
-
-/// Builder of a row: set(key, value) appends a JSON-formatted field.
-struct Row {
-  Fields fields;
-  Row& set(const std::string& k, double v) { return raw(k, num(v)); }
-  Row& set(const std::string& k, int v) { return raw(k, std::to_string(v)); }
-  Row& set(const std::string& k, bool v) { return raw(k, v ? "true" : "false"); }
-  Row& set(const std::string& k, const std::string& v) { return raw(k, jsonString(v)); }
-  Row& raw(const std::string& k, const std::string& v) {
-    fields.emplace_back(k, v);
-    return *this;
-  }
-};
-
-/// A Markdown table with the keys of the first row as the header (string quotes stripped).
-void writeMarkdownTable(std::ostream& out, const std::vector<Fields>& rows);
+using experiments::Fields;
+using experiments::jsonString;
+using experiments::meanFinite;
+using experiments::num;
+using experiments::Row;
+using experiments::writeMarkdownTable;
 
 }  // namespace pcvpc::runner

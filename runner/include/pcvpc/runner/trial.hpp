@@ -11,8 +11,8 @@
 
 #include "pcvpc/controller/params.hpp"
 #include "pcvpc/estimator/estimator_params.hpp"
+#include "pcvpc/experiments/evaluator.hpp"
 #include "pcvpc/perception/perception_params.hpp"
-#include "pcvpc/runner/evaluator.hpp"
 #include "pcvpc/runner/lockstep.hpp"
 #include "pcvpc/sim/scenario.hpp"
 #include "pcvpc/sim/sim_params.hpp"
@@ -35,7 +35,7 @@ struct StackParams {
 struct Mission {
   sim::Scenario scenario;
   controller::MissionParams mission;
-  EvaluationSpec eval;
+  experiments::EvaluationSpec eval;
 };
 /// Builds a named mission at peak speed `speed_mps` with `passes` passes (trajectory missions).
 /// Throws std::invalid_argument for an unknown name.
@@ -62,10 +62,10 @@ struct TrialConfig {
 };
 
 struct TrialOutcome {
-  FlightSummary summary;
-  std::shared_ptr<FlightEvaluator> evaluator;  ///< full tracks, for plots
-  double sim_time_s = 0;                       ///< simulated time [s]
-  double wall_time_s = 0;                      ///< wall time of the run [s]
+  experiments::FlightSummary summary;
+  std::shared_ptr<experiments::FlightEvaluator> evaluator;  ///< full tracks, for plots
+  double sim_time_s = 0;                                    ///< simulated time [s]
+  double wall_time_s = 0;                                   ///< wall time of the run [s]
   std::int64_t controller_solves = 0;
 };
 

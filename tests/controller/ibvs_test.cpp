@@ -14,11 +14,12 @@
 #include <visp3/vs/vpServo.h>
 
 #include "pcvpc/control_cmd_t.hpp"
+#include "pcvpc/controller/ibvs/ibvs_controller_node.hpp"
+#include "pcvpc/controller/ibvs/ibvs_law.hpp"
 #include "pcvpc/controller/reference_generator.hpp"
 #include "pcvpc/model/bearing.hpp"
 #include "pcvpc/model/interaction.hpp"
 #include "pcvpc/reference_t.hpp"
-#include "pcvpc/runner/ibvs_baseline.hpp"
 #include "pcvpc/state_estimate_t.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/publisher.hpp"
@@ -28,7 +29,6 @@ namespace {
 using pcvpc::model::Quat;
 using pcvpc::model::Vec2;
 using pcvpc::model::Vec3;
-namespace runner = pcvpc::runner;
 namespace controller = pcvpc::controller;
 
 TEST(IbvsLaw, SixDofCommandMatchesVispServo) {
@@ -52,8 +52,8 @@ TEST(IbvsLaw, SixDofCommandMatchesVispServo) {
       task.addFeature(p, pd);
       const vpColVector v_visp = task.computeControlLaw();
       ASSERT_EQ(v_visp.getRows(), 6u);
-      const runner::Vec6 v =
-          runner::ibvsCameraTwist(Vec2(c[0], c[1]), Vec2(c[3], c[4]), c[2], lambda);
+      const controller::Vec6 v =
+          controller::ibvsCameraTwist(Vec2(c[0], c[1]), Vec2(c[3], c[4]), c[2], lambda);
       for (int i = 0; i < 6; ++i)
         EXPECT_NEAR(v[i], v_visp[i], 1e-10) << "component " << i << " case x=" << c[0];
       // And the interaction matrix itself.
@@ -78,8 +78,8 @@ TEST(IbvsLaw, TranslationalLawDecouplesImageAndDistanceByGeometry) {
     const Vec2 s_star(0.3 * u(rng), 0.3 * u(rng));
     const double d = P.norm(), d_star = 2.0 + u(rng);
     const double lambda = 1.3, lambda_d = 0.7;
-    const Vec3 v = runner::ibvsTranslationalVelocity(s, s_star, P.z(), P.normalized(), d, d_star,
-                                                     lambda, lambda_d);
+    const Vec3 v = controller::ibvsTranslationalVelocity(s, s_star, P.z(), P.normalized(), d,
+                                                         d_star, lambda, lambda_d);
     const double h = 1e-6;
     const Vec3 Pp = P - v * h, Pm = P + v * h;
     const Vec2 s_dot = (pcvpc::model::homogeneous(Pp) - pcvpc::model::homogeneous(Pm)) / (2 * h);
@@ -108,8 +108,8 @@ Quat bearingOf(const Vec3& p_l, const Vec3& p, const Quat& q_wb, const pcvpc::mo
 
 TEST(IbvsLaw, HoversAtTheGoalAndFliesTowardsAFarLandmark) {
   controller::ControllerParams cp;
-  const runner::IbvsParams ip;
-  const runner::IbvsLaw law(ip, cp);
+  const controller::IbvsParams ip;
+  const controller::IbvsLaw law(ip, cp);
   const auto ref = gateReference(cp);
   const Vec3 landmark = cp.mission.landmark_p_w;
   // At the goal: the body position where a level, yaw-0 camera sees the tag at s* = 0, d = d*.
@@ -146,7 +146,7 @@ TEST(IbvsLaw, RespectsTheControllerBounds) {
   cp.ocp.thrust_min_m_s2 = 0.5;
   cp.ocp.thrust_max_m_s2 = 3.0;
   cp.ocp.omega_max_rad_s = Vec3(0.2, 0.3, 0.1);
-  const runner::IbvsLaw law(runner::IbvsParams(), cp);
+  const controller::IbvsLaw law(controller::IbvsParams(), cp);
   const auto ref = gateReference(cp);
   double d = 0;
   const Quat q_wb = pcvpc::model::fromEulerZyx(0.4, -0.3, 1.0);
@@ -201,7 +201,7 @@ Published decodeAll(const pcvpc::transport::RecordingPublisher& pub) {
 
 TEST(IbvsNode, UsesTheEstimateOnlyWithModesAndHygiene) {
   controller::ControllerParams cp;
-  runner::IbvsControllerNode node(runner::IbvsParams(), cp);
+  controller::IbvsControllerNode node(controller::IbvsParams(), cp);
   EXPECT_EQ(node.name(), "controller");
   ASSERT_EQ(node.inputChannels(), std::vector<std::string>{pcvpc::transport::kStateEstimate});
   EXPECT_EQ(node.tickPeriodUs(), 20000);
@@ -257,7 +257,9 @@ TEST(IbvsNode, UsesTheEstimateOnlyWithModesAndHygiene) {
 TEST(IbvsNode, SourceNeverNamesTheGroundTruth) {
   int files = 0;
   for (const char* f :
-       {"runner/include/pcvpc/runner/ibvs_baseline.hpp", "runner/src/ibvs_baseline.cpp"}) {
+       {"controller/include/pcvpc/controller/ibvs/ibvs_law.hpp",
+        "controller/include/pcvpc/controller/ibvs/ibvs_controller_node.hpp",
+        "controller/src/ibvs/ibvs_law.cpp", "controller/src/ibvs/ibvs_controller_node.cpp"}) {
     std::ifstream in(std::filesystem::path(PCVPC_SOURCE_DIR) / f);
     ASSERT_TRUE(in.good()) << f;
     std::stringstream ss;
@@ -267,7 +269,7 @@ TEST(IbvsNode, SourceNeverNamesTheGroundTruth) {
       EXPECT_EQ(ss.str().find(forbidden), std::string::npos) << f << " mentions " << forbidden;
     }
   }
-  EXPECT_EQ(files, 2);
+  EXPECT_EQ(files, 4);
 }
 
 }  // namespace

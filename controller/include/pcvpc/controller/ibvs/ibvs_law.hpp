@@ -1,8 +1,8 @@
 #pragma once
 /// @file
-/// Classical image-based visual servoing (IBVS) baseline for one point feature (Chaumette &
-/// Hutchinson 2006, "Visual servo control, Part I"), flown in the same lockstep harness as PCVPC
-/// to show what the predictive controller adds (issue 8, item 6).
+/// Classical image-based visual servoing (IBVS) for one point feature (Chaumette & Hutchinson
+/// 2006, "Visual servo control, Part I"): the baseline controller beside PCVPC, flown in the same
+/// harness to show what the predictive controller adds.
 ///
 /// The law works in the "virtual camera" V of the reference generator: the real camera rotated to
 /// the attitude it would have at an identity body attitude (R_wv = R(q_bc)), so V translates with
@@ -22,33 +22,17 @@
 /// velocity controller: a = k_v (v_cmd − v_w) + a*, thrust direction a − g_w, collective thrust
 /// c = (a − g_w)·z_b, body rates from the attitude error to the attitude of that thrust direction
 /// with the heading that faces the landmark (from the estimated bearing).
-///
-/// The node receives only STATE_ESTIMATE (velocity, attitude, bearing, distance: never a
-/// position) and publishes CONTROL (and REFERENCE, so evaluation can follow the mission clock).
-
-#include <cstdint>
-#include <memory>
-#include <string>
-#include <vector>
 
 #include <Eigen/Core>
 
-#include "pcvpc/control_cmd_t.hpp"
-#include "pcvpc/controller/failsafe.hpp"
-#include "pcvpc/controller/ocp.hpp"
 #include "pcvpc/controller/params.hpp"
 #include "pcvpc/controller/reference_generator.hpp"
-#include "pcvpc/reference_t.hpp"
-#include "pcvpc/state_estimate_t.hpp"
-#include "pcvpc/transport/node.hpp"
 
 namespace pcvpc::params {
 class ParamReader;
 }
 
-namespace pcvpc::runner {
-
-struct ExperimentOptions;
+namespace pcvpc::controller {
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
@@ -86,7 +70,7 @@ model::Vec3 ibvsTranslationalVelocity(const model::Vec2& s, const model::Vec2& s
 /// The IBVS + velocity-controller law, stateless (one command from one estimate).
 class IbvsLaw {
  public:
-  IbvsLaw(const IbvsParams& params, const controller::ControllerParams& controller_params);
+  IbvsLaw(const IbvsParams& params, const ControllerParams& controller_params);
 
   struct Output {
     model::Input u;            ///< [c m/s², ω_b rad/s], within the OCP bounds
@@ -99,62 +83,14 @@ class IbvsLaw {
   };
   /// Command for the estimate (v_w, q_wb, q_cl, d) with the reference node `ref_k` of `ref`.
   Output command(const model::Vec3& v_w, const model::Quat& q_wb, const model::Quat& q_cl, double d,
-                 const controller::HorizonReference& ref, int ref_k = 0) const;
+                 const HorizonReference& ref, int ref_k = 0) const;
 
   const IbvsParams& params() const { return params_; }
 
  private:
   IbvsParams params_;
-  controller::ControllerParams cp_;
+  ControllerParams cp_;
   double gravity_;
 };
 
-/// The IBVS controller as a node named "controller" (it replaces the PCVPC controller through
-/// TrialConfig::controller_factory). Inputs: STATE_ESTIMATE only. Outputs at rate_hz: CONTROL
-/// (MODE_MPC for an IBVS command — the message has no dedicated mode —, MODE_FAILSAFE for the
-/// controller's failsafe law when the estimate is stale or the feature invalid, MODE_IDLE before
-/// the first usable estimate) and, once the mission clock runs (first valid feature), REFERENCE.
-class IbvsControllerNode : public transport::Node {
- public:
-  IbvsControllerNode(const IbvsParams& params,
-                     const controller::ControllerParams& controller_params);
-
-  std::string name() const override { return "controller"; }
-  std::vector<std::string> inputChannels() const override;
-  void receive(const std::string& channel, const void* data, int size, std::int64_t now_utime,
-               transport::Publisher& out) override;
-  std::int64_t tickPeriodUs() const override;
-  void tick(std::int64_t now_utime, transport::Publisher& out) override;
-  const transport::InputCounters& counters() const override { return counters_; }
-
-  /// The command tick() publishes at now_utime (fills `ref_msg` when the mission runs).
-  control_cmd_t commandAt(std::int64_t now_utime);
-  std::int64_t commands() const { return commands_; }
-  const IbvsLaw& law() const { return law_; }
-
- private:
-  IbvsParams params_;
-  controller::ControllerParams cp_;
-  IbvsLaw law_;
-  controller::ReferenceGenerator refgen_;
-  controller::FailsafeLaw failsafe_;
-  transport::InputCounters counters_;
-  transport::MonotonicGate gate_;
-  bool has_estimate_ = false;
-  state_estimate_t last_{};
-  bool mission_started_ = false;
-  std::int64_t mission_t0_utime_ = 0;
-  controller::HorizonReference ref_;
-  reference_t ref_msg_;
-  bool ref_pending_ = false;
-  std::int64_t commands_ = 0;
-};
-
-/// The ibvs-baseline experiment: gate reaching from the five Table I starts and the quarter circle
-/// at a few speeds, PCVPC and IBVS side by side in the same harness. Writes summary.json (rows with
-/// task, controller, trials, successes and start or speed_mps), summary.md, trials.csv, track files
-/// and PNG plots (paths). Returns 0 when every PCVPC flight succeeded, 1 otherwise (IBVS failures
-/// are a result, not a failed check).
-int ibvsBaselineExperiment(const ExperimentOptions& opt, int jobs);
-
-}  // namespace pcvpc::runner
+}  // namespace pcvpc::controller

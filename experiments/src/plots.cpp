@@ -1,4 +1,4 @@
-#include "pcvpc/runner/plots.hpp"
+#include "pcvpc/experiments/plots.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <iostream>
 #include <sstream>
 
-namespace pcvpc::runner {
+namespace pcvpc::experiments {
 
 void writeColumns(const std::string& path, const std::string& header,
                   const std::vector<std::vector<double>>& rows) {
@@ -110,4 +110,4 @@ int writeFlightPlots(const std::string& dir, const FlightEvaluator& eval,
   return n;
 }
 
-}  // namespace pcvpc::runner
+}  // namespace pcvpc::experiments

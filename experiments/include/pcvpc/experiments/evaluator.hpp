@@ -13,7 +13,7 @@
 #include "pcvpc/model/camera.hpp"
 #include "pcvpc/model/trajectory.hpp"
 
-namespace pcvpc::runner {
+namespace pcvpc::experiments {
 
 /// Where the image ends and where the controller's FOV constraint lies, in normalised image
 /// coordinates s = (x/z, y/z) of the real camera.
@@ -123,4 +123,4 @@ class FlightEvaluator {
   std::string sim_state_ = "running", sim_reason_;
 };
 
-}  // namespace pcvpc::runner
+}  // namespace pcvpc::experiments

@@ -1,10 +1,10 @@
-#include "pcvpc/runner/report.hpp"
+#include "pcvpc/experiments/report.hpp"
 
 #include <cmath>
 #include <iomanip>
 #include <sstream>
 
-namespace pcvpc::runner {
+namespace pcvpc::experiments {
 
 std::string num(double v, int precision) {
   if (!std::isfinite(v)) return "null";
@@ -52,4 +52,4 @@ void writeMarkdownTable(std::ostream& m, const std::vector<Fields>& rows) {
   }
 }
 
-}  // namespace pcvpc::runner
+}  // namespace pcvpc::experiments

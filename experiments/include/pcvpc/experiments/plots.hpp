@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
+#include "pcvpc/experiments/evaluator.hpp"
 #include "pcvpc/model/quaternion.hpp"
-#include "pcvpc/runner/evaluator.hpp"
 
-namespace pcvpc::runner {
+namespace pcvpc::experiments {
 
 /// gnuplot lines for an image-plane figure: axis labels and ranges (s_y down), the image edge as a
 /// black rectangle and the FOV constraint as a red dashed one.
@@ -29,4 +29,4 @@ bool runGnuplot(const std::string& script_path, const std::string& script);
 int writeFlightPlots(const std::string& dir, const FlightEvaluator& eval,
                      const model::Vec3& landmark_p_w);
 
-}  // namespace pcvpc::runner
+}  // namespace pcvpc::experiments

@@ -17,7 +17,7 @@
 #include "pcvpc/tools/bench.hpp"
 #include "pcvpc/tools/stall_probe.hpp"
 
-namespace pcvpc::runner {
+namespace pcvpc::experiments {
 
 inline constexpr double kLatencyStallMs = 5.0;
 
@@ -56,4 +56,4 @@ LatencyAnalysis analyseLatency(const std::string& log_path,
                                const std::vector<tools::Stall>& stalls = {},
                                double stall_min_ms = kLatencyStallMs);
 
-}  // namespace pcvpc::runner
+}  // namespace pcvpc::experiments

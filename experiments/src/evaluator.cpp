@@ -1,18 +1,18 @@
-#include "pcvpc/runner/evaluator.hpp"
+#include "pcvpc/experiments/evaluator.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
 
+#include "pcvpc/experiments/report.hpp"
 #include "pcvpc/model/quaternion.hpp"
-#include "pcvpc/runner/report.hpp"
 #include "pcvpc/sim/truth_channel.hpp"
 #include "pcvpc/tools/bench.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
-namespace pcvpc::runner {
+namespace pcvpc::experiments {
 
 ImageBounds ImageBounds::of(const model::CameraIntrinsics& camera,
                             const controller::OcpParams& ocp) {
@@ -242,4 +242,4 @@ std::string FlightSummary::toJson() const {
   return o.str();
 }
 
-}  // namespace pcvpc::runner
+}  // namespace pcvpc::experiments

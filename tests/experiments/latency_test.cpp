@@ -7,13 +7,15 @@
 #include <filesystem>
 #include <vector>
 
-#include "pcvpc/runner/latency.hpp"
+#include "pcvpc/experiments/latency.hpp"
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
-namespace pcvpc::runner {
+namespace pcvpc::experiments {
 namespace {
+
+using runner::LogWriter;
 
 template <typename T>
 void put(LogWriter& w, const char* channel, std::int64_t t, const T& msg) {
@@ -118,4 +120,4 @@ TEST(LatencyAnalysis, RecoversTheStageLatenciesWeWroteAndMarksStalledFrames) {
 }
 
 }  // namespace
-}  // namespace pcvpc::runner
+}  // namespace pcvpc::experiments

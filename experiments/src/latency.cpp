@@ -1,4 +1,4 @@
-#include "pcvpc/runner/latency.hpp"
+#include "pcvpc/experiments/latency.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
-namespace pcvpc::runner {
+namespace pcvpc::experiments {
 
 tools::Samples LatencyAnalysis::stage(double Frame::*ms, bool clear_only) const {
   tools::Samples out;
@@ -42,7 +42,7 @@ LatencyAnalysis analyseLatency(const std::string& log_path, const std::vector<to
   std::vector<Ctl> ctls;
   std::map<std::int64_t, std::int64_t> camera_t;  // exposure -> logger receive time
   transport::InputCounters c;
-  readLog(log_path, [&](const std::string& ch, std::int64_t t, const void* d, int n) {
+  runner::readLog(log_path, [&](const std::string& ch, std::int64_t t, const void* d, int n) {
     times[ch].push_back(t);
     if (ch == transport::kCamera) {
       if (auto m = transport::decodeChecked<image_t>(d, n, t, &c)) camera_t[m->utime] = t;
@@ -114,4 +114,4 @@ LatencyAnalysis analyseLatency(const std::string& log_path, const std::vector<to
   return a;
 }
 
-}  // namespace pcvpc::runner
+}  // namespace pcvpc::experiments

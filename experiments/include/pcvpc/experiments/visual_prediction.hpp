@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Visual prediction study (paper §V-C, Fig. 7; issue 8, item 5): along an aggressive flight of the
+/// Visual prediction study (paper §V-C, Fig. 7): along an aggressive flight of the
 /// full stack, predict the tag centre's image over the MPC horizon (N = 20, dt = 0.05 s) from the
 /// TRUE state at many start times with
 ///   (a) the bearing-vector model: (q_cl, d) with q̇_cl, ḋ of eq. (5) (PcvpcModel::f), and
@@ -25,11 +25,10 @@
 #include <cstdint>
 #include <vector>
 
+#include "pcvpc/experiments/experiment.hpp"
 #include "pcvpc/model/pcvpc_model.hpp"
 
-namespace pcvpc::runner {
-
-struct ExperimentOptions;
+namespace pcvpc::experiments {
 
 /// One ground-truth sample (SIM_TRUTH).
 struct TruthSample {
@@ -82,13 +81,13 @@ bool predictWindow(const std::vector<TruthSample>& truth, std::size_t i0, int st
                    WindowPrediction* out);
 
 /// The visual-prediction experiment: one (or --trials) quarter-circle flight(s) of the full stack
-/// at
-/// --speeds[0] (default 9 m/s); windows every 0.05 s of mission time; twists truth/model × depth
+/// at --speeds[0] (default 9 m/s); windows every 0.05 s of mission time; twists truth/model × depth
 /// noise 0/5/10 % × bearing/homogeneous. Writes summary.json (rows: trials = windows, successes =
 /// windows with a finite prediction, twist, model, depth_noise_percent, error statistics at horizon
-/// steps), summary.md, error_vs_step.csv, windows.csv, error_vs_step.png (Fig. 7b),
-/// error_vs_step_depth_noise.png, prediction_image.png (Fig. 7a). Returns 0 when windows were
+/// steps), summary.md, error_vs_step.png (Fig. 7b), error_vs_step_depth_noise.png,
+/// prediction_image.png (Fig. 7a); error_vs_step.csv, windows.csv and the plot data to the data
+/// directory. Returns 0 when windows were
 /// evaluated, 1 when none could be.
-int visualPredictionExperiment(const ExperimentOptions& opt, int jobs);
+int runVisualPrediction(const ExperimentOptions& opt, int jobs);
 
-}  // namespace pcvpc::runner
+}  // namespace pcvpc::experiments

@@ -1,0 +1,105 @@
+#include "pcvpc/controller/ibvs/ibvs_controller_node.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pcvpc/controller/controller_node.hpp"
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/hygiene.hpp"
+
+namespace pcvpc::controller {
+
+using model::Quat;
+using model::Vec3;
+
+// ------------------------------------------------------------------------------------------------
+namespace {
+
+bool normOk(const double* q) {
+  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  return n > 0.5 && n < 1.5;
+}
+
+}  // namespace
+
+IbvsControllerNode::IbvsControllerNode(const IbvsParams& params,
+                                       const ControllerParams& controller_params)
+    : params_(params),
+      cp_(controller_params),
+      law_(params, controller_params),
+      refgen_(controller_params.mission, controller_params.camera_mount),
+      failsafe_(controller_params.failsafe, controller_params.ocp) {}
+
+std::vector<std::string> IbvsControllerNode::inputChannels() const {
+  return {transport::kStateEstimate};
+}
+
+std::int64_t IbvsControllerNode::tickPeriodUs() const {
+  return static_cast<std::int64_t>(std::llround(1e6 / params_.rate_hz));
+}
+
+void IbvsControllerNode::receive(const std::string& channel, const void* data, int size,
+                                 std::int64_t now_utime, transport::Publisher& /*out*/) {
+  if (channel != transport::kStateEstimate) return;
+  const auto est = transport::decodeChecked<state_estimate_t>(data, size, now_utime, &counters_);
+  if (!est) return;
+  if (!gate_.accept(est->utime)) {
+    ++counters_.dropped_order;
+    return;
+  }
+  if (est->flags & state_estimate_t::FLAG_NOT_INITIALISED) return;
+  if (!normOk(est->q_wb) ||
+      (est->feature_valid && (!normOk(est->q_cl) || !(est->distance > 0.0)))) {
+    ++counters_.dropped_invalid;
+    return;
+  }
+  last_ = *est;
+  has_estimate_ = true;
+  if (est->feature_valid && !mission_started_) {
+    mission_started_ = true;
+    mission_t0_utime_ = est->utime;
+  }
+}
+
+control_cmd_t IbvsControllerNode::commandAt(std::int64_t now_utime) {
+  control_cmd_t cmd{};
+  cmd.utime = now_utime;
+  model::Input u = failsafe_.hover();
+  std::int8_t mode = control_cmd_t::MODE_IDLE;
+  if (has_estimate_) {
+    cmd.estimate_utime = last_.utime;
+    const double age_s = 1e-6 * static_cast<double>(now_utime - last_.utime);
+    const Vec3 v_w = Eigen::Map<const Vec3>(last_.v_w);
+    const Quat q_wb = model::fromWxyz(last_.q_wb).normalized();
+    mode = control_cmd_t::MODE_FAILSAFE;
+    if (age_s > cp_.stale_timeout_s) {
+      u = failsafe_.forAge(age_s, v_w, q_wb);
+    } else if (!last_.feature_valid) {
+      u = failsafe_.command(v_w, q_wb);
+    } else {
+      const double t_mission =
+          std::max(0.0, 1e-6 * static_cast<double>(now_utime - mission_t0_utime_));
+      refgen_.generate(t_mission, 1, cp_.ocp.dt_s, &ref_);
+      const IbvsLaw::Output o =
+          law_.command(v_w, q_wb, model::fromWxyz(last_.q_cl), last_.distance, ref_, 0);
+      u = o.u;
+      mode = control_cmd_t::MODE_MPC;
+      ControllerNode::toReferenceMessage(ref_, now_utime, cp_.ocp.dt_s, t_mission, &ref_msg_);
+      ref_pending_ = transport::allFinite(ref_msg_);
+    }
+  }
+  failsafe_.fill(u, mode, &cmd);
+  return cmd;
+}
+
+void IbvsControllerNode::tick(std::int64_t now_utime, transport::Publisher& out) {
+  const control_cmd_t cmd = commandAt(now_utime);
+  ++commands_;
+  out.publish(transport::kControl, cmd);
+  if (ref_pending_) {
+    out.publish(transport::kReference, ref_msg_);
+    ref_pending_ = false;
+  }
+}
+
+}  // namespace pcvpc::controller

@@ -1,0 +1,28 @@
+# The paper's experiments and what judges and shows a flight.
+#
+# pcvpc_evaluation: the flight evaluator (reads SIM_TRUTH: evaluation only), report helpers and
+# gnuplot plots. It depends on no runner, so the lockstep trial (runner/) and the flight tools can
+# judge flights with it.
+add_library(pcvpc_evaluation src/evaluator.cpp src/report.cpp src/plots.cpp)
+target_include_directories(pcvpc_evaluation PUBLIC include)
+target_link_libraries(pcvpc_evaluation PUBLIC pcvpc_tools pcvpc_sim pcvpc_controller pcvpc_transport
+  pcvpc_model)
+
+# pcvpc_experiments: one file per experiment (trials, summary, figures), the registry behind
+# pcvpc_experiment, the parallel trial pool and the latency analysis of real-time flight logs.
+add_library(pcvpc_experiments
+  src/experiment.cpp
+  src/parallel_trials.cpp
+  src/outputs.cpp
+  src/gate_reach.cpp
+  src/quarter_circle.cpp
+  src/success_rate.cpp
+  src/circle_fixed_heading.cpp
+  src/visual_prediction.cpp
+  src/ibvs_baseline.cpp
+  src/latency.cpp)
+target_include_directories(pcvpc_experiments PUBLIC include)
+target_link_libraries(pcvpc_experiments PUBLIC pcvpc_evaluation pcvpc_runner pcvpc_tools pcvpc_sim
+  pcvpc_controller pcvpc_transport pcvpc_model pcvpc_params)
+target_include_directories(pcvpc_experiments PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(pcvpc_experiments PRIVATE ${OpenCV_LIBS})

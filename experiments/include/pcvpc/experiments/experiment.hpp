@@ -1,0 +1,52 @@
+#pragma once
+/// @file
+/// The paper's experiments (§V) on the lockstep runner, by name. Each experiment has its own file
+/// and is split the same way: the trials (what to fly), the summary (rows of summary.json and
+/// summary.md) and the figures (PNG plots, from data files).
+///
+/// Where the outputs go: summary.json, summary.md and the PNG figures (what people read) go to
+/// `out_dir`; the data behind them (trials.csv, .dat tracks, gnuplot .gp scripts) go to
+/// `data_dir`, by default `<out_dir>/data`. `./pcvpc results` writes the first to
+/// docs/results/<experiment>/ and the second to runs/<experiment>/ (not in git).
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pcvpc/runner/trial.hpp"
+
+namespace pcvpc::experiments {
+
+/// Options shared by every experiment (from the command line).
+struct ExperimentOptions {
+  std::string out_dir;         ///< summaries and figures
+  std::string data_dir;        ///< data files and gnuplot scripts; empty: `<out_dir>/data`
+  int trials = 0;              ///< trials per row; 0 = the experiment's default
+  int jobs = 0;                ///< parallel trials; 0 = number of cores
+  std::uint64_t seed = 1;      ///< base seed; trial k of a row uses seed + k
+  runner::StackParams stack;   ///< from --config (defaults otherwise)
+  std::vector<double> speeds;  ///< override of the speed list (trajectory experiments)
+  bool quick = false;          ///< reduced form for tests: fewer rows, shorter flights
+};
+
+/// One experiment of the registry.
+struct Experiment {
+  std::string name;    ///< command-line name, e.g. "gate-reach"
+  std::string title;   ///< one line, for listings
+  double full_wall_s;  ///< wall time of the full form on 2 cores (ETA of `./pcvpc results`) [s]
+  /// Runs the experiment with `jobs` parallel trials; 0, or 1 when a check it states failed.
+  std::function<int(const ExperimentOptions& options, int jobs)> run;
+};
+
+/// Every experiment, in the order `./pcvpc results` runs them.
+const std::vector<Experiment>& experiments();
+
+/// Names accepted by runExperiment().
+std::vector<std::string> experimentNames();
+
+/// Runs a named experiment and writes its outputs; returns 0, or 1 when the experiment ran but a
+/// check it states failed to hold (e.g. a flight failed), 2 for an unknown name.
+int runExperiment(const std::string& name, const ExperimentOptions& options);
+
+}  // namespace pcvpc::experiments

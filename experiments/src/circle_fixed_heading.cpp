@@ -1,0 +1,81 @@
+#include "pcvpc/experiments/circle_fixed_heading.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pcvpc/experiments/outputs.hpp"
+#include "pcvpc/experiments/parallel_trials.hpp"
+#include "pcvpc/experiments/plots.hpp"
+
+namespace pcvpc::experiments {
+namespace {
+
+/// What to fly: one circle at --speeds[0] (default 2 m/s) with heading reference 0.
+runner::TrialConfig circleTrial(const ExperimentOptions& opt, double v) {
+  runner::TrialConfig c;
+  c.stack = opt.stack;
+  c.mission = runner::makeMission("circle_fixed_heading", v, 1, c.stack.controller.camera_mount);
+  c.seed = opt.seed;
+  return c;
+}
+
+/// The single row: success, the largest heading the controller chose, tracking and FOV margin.
+Row summarise(double v, const runner::TrialOutcome& o) {
+  double max_yaw = 0;
+  for (const auto& p : o.evaluator->track()) max_yaw = std::max(max_yaw, std::abs(p.yaw_rad));
+  const auto& s = o.summary;
+  return Row()
+      .set("speed_mps", v)
+      .set("trials", 1)
+      .set("successes", s.success ? 1 : 0)
+      .set("max_heading_deg", max_yaw * 180.0 / M_PI)
+      .set("tracking_rmse_m", s.tracking_rmse_m)
+      .set("min_fov_margin", s.min_true_fov_margin);
+}
+
+/// heading.png, path.png (with camera axes) and image.png (feature track in the image).
+void plotFigures(const OutputDirs& dirs, const FlightEvaluator& e,
+                 const model::CameraMount& mount) {
+  const std::string track = dirs.datum("track.dat"), axes = dirs.datum("axes.dat");
+  writeTrack(track, e, mount);
+  writeArrows(axes, e, mount, 25);
+  runGnuplot(dirs.datum("heading.gp"),
+             std::string(kGnuplotHead) + "set output '" + dirs.figure("heading.png") +
+                 "'\n"
+                 "set title 'Circle with heading reference 0: heading the controller chose'\n"
+                 "set xlabel 'time [s]'\nset ylabel 'heading [deg]'\n"
+                 "plot '" +
+                 track + "' u 1:8 w l lw 2 t 'flown heading', 0 dt 2 t 'reference'\n");
+  runGnuplot(dirs.datum("path.gp"),
+             std::string(kGnuplotHead) + "set output '" + dirs.figure("path.png") +
+                 "'\nset title 'Circle: path and camera axes'\n"
+                 "set xlabel 'x_W [m]'\nset ylabel 'y_W [m]'\nset size ratio -1\n" +
+                 gateLine(model::Vec3(6, 0, 3)) + "plot '" + track +
+                 "' u 12:13 w l dt 2 t 'reference', '' u 2:3 w l lw 2 t 'flown', '" + axes +
+                 "' u 1:2:3:4 w vectors lc rgb 'blue' t 'z_c'\n");
+  runGnuplot(dirs.datum("image.gp"),
+             std::string(kGnuplotHead) + "set output '" + dirs.figure("image.png") +
+                 "'\nset title 'Feature track in the image'\n" + imageFrameGnuplot(e.spec().image) +
+                 "set cblabel 'time [s]'\nplot '" + track +
+                 "' u 5:6:1 w p pt 7 ps 0.4 lc palette notitle\n");
+}
+
+}  // namespace
+
+int runCircleFixedHeading(const ExperimentOptions& opt, int jobs) {
+  const OutputDirs dirs = OutputDirs::of(opt);
+  const double v = opt.speeds.empty() ? 2.0 : opt.speeds.front();
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto out = runTrials({circleTrial(opt, v)}, jobs, "circle-fixed-heading");
+  const double wall = secondsSince(t0);
+  writeTrialsCsv(dirs.datum("trials.csv"), {"circle"}, out);
+  writeSummary(
+      dirs.out, "circle-fixed-heading", {summarise(v, out[0])}, wall,
+      "Circle with a fixed heading reference (Fig. 5)",
+      "Reference heading 0 throughout; the controller turns towards the gate to keep it in view.",
+      opt, jobs);
+  plotFigures(dirs, *out[0].evaluator, opt.stack.controller.camera_mount);
+  return out[0].summary.success ? 0 : 1;
+}
+
+}  // namespace pcvpc::experiments

@@ -1,0 +1,51 @@
+#include "pcvpc/experiments/experiment.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "pcvpc/experiments/circle_fixed_heading.hpp"
+#include "pcvpc/experiments/gate_reach.hpp"
+#include "pcvpc/experiments/ibvs_baseline.hpp"
+#include "pcvpc/experiments/quarter_circle.hpp"
+#include "pcvpc/experiments/success_rate.hpp"
+#include "pcvpc/experiments/visual_prediction.hpp"
+
+namespace pcvpc::experiments {
+
+const std::vector<Experiment>& experiments() {
+  // Wall times: the full forms on the project's 2-core machine (docs/results.md).
+  static const std::vector<Experiment> kAll = {
+      {"gate-reach", "gate reaching from the five Table I starts", 6.0, runGateReach},
+      {"quarter-circle", "quarter circle at 1-10 m/s", 3.0, runQuarterCircle},
+      {"success-rate", "success rate with/without the perception objective (Table II)", 110.0,
+       runSuccessRate},
+      {"circle-fixed-heading", "circle with a fixed heading reference (Fig. 5)", 2.0,
+       runCircleFixedHeading},
+      {"visual-prediction", "bearing vs homogeneous image prediction (Fig. 7)", 1.0,
+       runVisualPrediction},
+      {"ibvs-baseline", "PCVPC vs a classical IBVS baseline", 15.0, runIbvsBaseline},
+  };
+  return kAll;
+}
+
+std::vector<std::string> experimentNames() {
+  std::vector<std::string> names;
+  for (const auto& e : experiments()) names.push_back(e.name);
+  return names;
+}
+
+int runExperiment(const std::string& name, const ExperimentOptions& options) {
+  const int jobs = options.jobs > 0
+                       ? options.jobs
+                       : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::filesystem::create_directories(options.out_dir);
+  for (const auto& e : experiments()) {
+    if (e.name == name) return e.run(options, jobs);
+  }
+  std::cerr << "unknown experiment '" << name << "'" << std::endl;
+  return 2;
+}
+
+}  // namespace pcvpc::experiments

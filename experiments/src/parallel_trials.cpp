@@ -1,0 +1,92 @@
+#include "pcvpc/experiments/parallel_trials.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+namespace pcvpc::experiments {
+
+std::string formatDuration(double seconds) {
+  const int t = static_cast<int>(std::round(std::max(0.0, seconds)));
+  std::ostringstream o;
+  if (t >= 60) o << t / 60 << "m";
+  o << std::setw(t >= 60 ? 2 : 1) << std::setfill('0') << t % 60 << "s";
+  return o.str();
+}
+
+namespace {
+
+/// Progress line: a bar on a terminal (rewritten in place), plain lines otherwise.
+std::string progressLine(const std::string& label, int done, int n, int failed, double elapsed_s,
+                         bool tty, bool final) {
+  const double eta = done > 0 ? elapsed_s / done * (n - done) : 0.0;
+  std::ostringstream o;
+  if (tty) {
+    const int width = 30, fill = n > 0 ? width * done / n : width;
+    o << "\r" << label << " [" << std::string(static_cast<std::size_t>(fill), '#')
+      << std::string(static_cast<std::size_t>(width - fill), '.') << "] " << done << "/" << n
+      << " failed " << failed << "  elapsed " << formatDuration(elapsed_s) << "  ETA "
+      << formatDuration(eta) << "   ";
+    if (final) o << "\n";
+  } else {
+    o << label << ": " << done << "/" << n << " trials done, " << failed << " failed, elapsed "
+      << formatDuration(elapsed_s) << ", ETA " << formatDuration(eta) << "\n";
+  }
+  return o.str();
+}
+
+runner::TrialOutcome runGuarded(const runner::TrialConfig& config) {
+  runner::TrialOutcome r;
+  try {
+    r = runner::runTrial(config);
+  } catch (const std::exception& e) {
+    r.summary.success = false;
+    r.summary.reason = std::string("trial threw: ") + e.what();
+    r.evaluator = std::make_shared<FlightEvaluator>(config.mission.eval);
+  }
+  return r;
+}
+
+}  // namespace
+
+std::vector<runner::TrialOutcome> runTrials(const std::vector<runner::TrialConfig>& configs,
+                                            int jobs, const std::string& label) {
+  std::vector<runner::TrialOutcome> out(configs.size());
+  std::atomic<std::size_t> next{0};
+  int done = 0, failed = 0;  // guarded by mu
+  std::mutex mu;
+  const bool tty = isatty(2) != 0;
+  const int n = static_cast<int>(configs.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  auto worker = [&] {
+    while (true) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= configs.size()) return;
+      runner::TrialOutcome r = runGuarded(configs[i]);
+      std::lock_guard<std::mutex> lock(mu);
+      out[i] = std::move(r);
+      if (!out[i].summary.success) ++failed;
+      ++done;
+      std::cerr << progressLine(label, done, n, failed, elapsed(), tty, false) << std::flush;
+    }
+  };
+  const int n_threads = std::max(1, std::min<int>(jobs, n));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < n_threads; ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (tty) std::cerr << progressLine(label, done, n, failed, elapsed(), tty, true) << std::flush;
+  return out;
+}
+
+}  // namespace pcvpc::experiments

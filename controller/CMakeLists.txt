@@ -9,6 +9,7 @@ add_library(pcvpc_controller
   src/mpc_controller.cpp
   src/failsafe.cpp
   src/controller_node.cpp
+  src/estimate_acceptance.cpp
   src/ibvs/ibvs_law.cpp
   src/ibvs/ibvs_controller_node.cpp)
 target_include_directories(pcvpc_controller PUBLIC include)

@@ -3,19 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pcvpc/controller/estimate_acceptance.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
 namespace pcvpc::controller {
-namespace {
-
-bool normOk(const double* q) {
-  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  return n > 0.5 && n < 1.5;
-}
-
-}  // namespace
-
 ControllerNode::ControllerNode(const ControllerParams& params, std::unique_ptr<OcpSolver> solver)
     : params_(params), mpc_(params, std::move(solver)), failsafe_(params.failsafe, params.ocp) {
   last_command_ = failsafe_.hover();
@@ -53,25 +45,8 @@ void ControllerNode::receive(const std::string& channel, const void* data, int s
 
 void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t now_utime,
                                     transport::Publisher& out) {
-  if (!transport::allFinite(est)) {  // handleEstimate may be called without decodeChecked
-    ++counters_.dropped_nonfinite;
-    return;
-  }
-  // In order: a newer IMU time, or the same one with a newer fused image (the estimator publishes
-  // right after fusing a detection as well as at its fixed rate). The same IMU time with the same
-  // image is a repeat of what we have (its fixed-rate estimate right after that publication, or
-  // while the IMU is late): ignored, not an error.
-  if (has_estimate_ && est.utime == last_.utime && est.image_utime == last_.image_utime) return;
-  if (has_estimate_ && (est.utime < last_.utime ||
-                        (est.utime == last_.utime && est.image_utime < last_.image_utime))) {
-    ++counters_.dropped_order;
-    return;
-  }
-  if (est.flags & state_estimate_t::FLAG_NOT_INITIALISED) return;  // not usable, not an error
-  if (!normOk(est.q_wb) || (est.feature_valid && (!normOk(est.q_cl) || !(est.distance > 0.0)))) {
-    ++counters_.dropped_invalid;
-    return;
-  }
+  // handleEstimate may be called without decodeChecked: acceptEstimate checks finiteness too.
+  if (!acceptEstimate(est, has_estimate_ ? &last_ : nullptr, &counters_)) return;
   last_ = est;
   has_estimate_ = true;
   if (!est.feature_valid) return;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "pcvpc/controller/controller_node.hpp"
+#include "pcvpc/controller/estimate_acceptance.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
@@ -13,15 +14,6 @@ using model::Quat;
 using model::Vec3;
 
 // ------------------------------------------------------------------------------------------------
-namespace {
-
-bool normOk(const double* q) {
-  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  return n > 0.5 && n < 1.5;
-}
-
-}  // namespace
-
 IbvsControllerNode::IbvsControllerNode(const IbvsParams& params,
                                        const ControllerParams& controller_params)
     : params_(params),
@@ -43,16 +35,7 @@ void IbvsControllerNode::receive(const std::string& channel, const void* data, i
   if (channel != transport::kStateEstimate) return;
   const auto est = transport::decodeChecked<state_estimate_t>(data, size, now_utime, &counters_);
   if (!est) return;
-  if (!gate_.accept(est->utime)) {
-    ++counters_.dropped_order;
-    return;
-  }
-  if (est->flags & state_estimate_t::FLAG_NOT_INITIALISED) return;
-  if (!normOk(est->q_wb) ||
-      (est->feature_valid && (!normOk(est->q_cl) || !(est->distance > 0.0)))) {
-    ++counters_.dropped_invalid;
-    return;
-  }
+  if (!acceptEstimate(*est, has_estimate_ ? &last_ : nullptr, &counters_)) return;
   last_ = *est;
   has_estimate_ = true;
   if (est->feature_valid && !mission_started_) {

@@ -49,7 +49,6 @@ class IbvsControllerNode : public transport::Node {
   ReferenceGenerator refgen_;
   FailsafeLaw failsafe_;
   transport::InputCounters counters_;
-  transport::MonotonicGate gate_;
   bool has_estimate_ = false;
   state_estimate_t last_{};
   bool mission_started_ = false;

@@ -1,0 +1,33 @@
+#pragma once
+/// @file
+/// Which STATE_ESTIMATE messages a controller acts on. Both controllers (ControllerNode and
+/// IbvsControllerNode) use this one rule, so they see the same estimates.
+
+#include "pcvpc/state_estimate_t.hpp"
+#include "pcvpc/transport/hygiene.hpp"
+
+namespace pcvpc::controller {
+
+enum class EstimateVerdict {
+  kAccept,          ///< usable: newer than the last accepted one, initialised, valid
+  kRepeat,          ///< same IMU time and same fused image as the last accepted: not an error
+  kOutOfOrder,      ///< older than the last accepted one (counted in dropped_order)
+  kNotInitialised,  ///< FLAG_NOT_INITIALISED: not usable, not an error
+  kInvalid,         ///< q_wb, or with a valid feature q_cl or distance, unusable (dropped_invalid)
+  kNonFinite,       ///< a non-finite field (dropped_nonfinite)
+};
+
+/// The verdict on `est` given the last accepted estimate (`last`, nullptr before the first).
+///
+/// In order means a newer IMU time, or the same one with a newer fused image: the estimator
+/// publishes right after fusing a detection as well as at its fixed rate. The same IMU time with
+/// the same image is a repeat of what the controller has (its fixed-rate estimate right after that
+/// publication, or while the IMU is late). Quaternions must have a norm in (0.5, 1.5) (they are
+/// normalised by the user) and a valid feature a positive distance.
+EstimateVerdict judgeEstimate(const state_estimate_t& est, const state_estimate_t* last);
+
+/// judgeEstimate() with the rejections counted in `counters`; true when `est` is accepted.
+bool acceptEstimate(const state_estimate_t& est, const state_estimate_t* last,
+                    transport::InputCounters* counters);
+
+}  // namespace pcvpc::controller

@@ -115,6 +115,79 @@ void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, co
   (void)utime;
 }
 
+namespace {
+
+/// What the whole truth track says, whatever the mission.
+struct TrackStats {
+  double min_alt = 1e9, max_dz = 0, min_margin = 1e9, sum_s = 0, sum_e2 = 0, max_e = 0;
+  int n_e = 0;  ///< samples with a tracking error (mission clock running)
+  bool left_image = false;
+};
+
+TrackStats trackStats(const std::vector<TrackPoint>& track, const ImageBounds& image) {
+  TrackStats t;
+  const double z0 = track.front().p_w.z();
+  for (const auto& p : track) {
+    t.min_alt = std::min(t.min_alt, p.p_w.z());
+    t.max_dz = std::max(t.max_dz, std::abs(p.p_w.z() - z0));
+    const double margin = image.marginToEdge(p.s_x, p.s_y);
+    t.min_margin = std::min(t.min_margin, p.in_view ? margin : std::min(margin, 0.0));
+    if (!p.in_view) t.left_image = true;
+    t.sum_s += std::hypot(p.s_x, p.s_y);
+    if (std::isfinite(p.tracking_error_m)) {
+      t.sum_e2 += p.tracking_error_m * p.tracking_error_m;
+      t.max_e = std::max(t.max_e, p.tracking_error_m);
+      ++t.n_e;
+    }
+  }
+  return t;
+}
+
+/// Gate reaching: time to converge, average speed, final error; why it failed, if it did.
+void judgeGateReach(const std::vector<TrackPoint>& track, const EvaluationSpec& spec, int frames,
+                    int detections, FlightSummary* s, std::vector<std::string>* why) {
+  // Converged: within the ball and slow, and staying so until the end of the run.
+  int first_ok = -1;
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    const bool ok = (track[i].p_w - spec.goal_p_w).norm() < spec.converge_pos_m &&
+                    track[i].v_w.norm() < spec.converge_vel_mps;
+    if (ok && first_ok < 0) first_ok = static_cast<int>(i);
+    if (!ok) first_ok = -1;
+  }
+  s->final_position_error_m = (track.back().p_w - spec.goal_p_w).norm();
+  if (first_ok >= 0) {
+    s->time_to_converge_s = track[static_cast<std::size_t>(first_ok)].t_s;
+    double len = 0;
+    for (int i = 1; i <= first_ok; ++i) {
+      len += (track[static_cast<std::size_t>(i)].p_w - track[static_cast<std::size_t>(i - 1)].p_w)
+                 .norm();
+    }
+    s->average_speed_mps = s->time_to_converge_s > 0 ? len / s->time_to_converge_s : 0.0;
+  }
+  if (first_ok < 0 || s->time_to_converge_s > spec.converge_time_limit_s) {
+    why->push_back("not converged within " + num(spec.converge_time_limit_s, kDigits) +
+                   " s (final error " + num(s->final_position_error_m, kDigits) + " m)");
+  }
+  if (spec.require_every_frame && detections < frames) {
+    why->push_back("tag missed in " + std::to_string(frames - detections) + " of " +
+                   std::to_string(frames) + " frames");
+  }
+}
+
+/// Trajectory tracking: why it failed, if it did.
+void judgeTrajectory(const TrackStats& t, const EvaluationSpec& spec, const FlightSummary& s,
+                     int failsafe_commands, std::vector<std::string>* why) {
+  if (t.n_e == 0) why->push_back("mission never started");
+  if (t.max_e > spec.max_tracking_error_m)
+    why->push_back("tracking error " + num(t.max_e, kDigits) + " m");
+  if (s.tag_lost_longest_s > spec.max_tag_lost_s)
+    why->push_back("tag lost " + num(s.tag_lost_longest_s, kDigits) + " s");
+  if (t.left_image) why->push_back("tag left the image");
+  if (failsafe_commands > 0) why->push_back("controller in failsafe");
+}
+
+}  // namespace
+
 FlightSummary FlightEvaluator::summary() const {
   FlightSummary s;
   s.scenario = spec_.scenario;
@@ -144,70 +217,21 @@ FlightSummary FlightEvaluator::summary() const {
   }
   s.duration_s = track_.back().t_s;
 
-  double min_alt = 1e9, max_dz = 0, min_margin = 1e9, sum_s = 0, sum_e2 = 0, max_e = 0;
-  int n_e = 0;
-  bool left_image = false;
-  const double z0 = track_.front().p_w.z();
-  for (const auto& p : track_) {
-    min_alt = std::min(min_alt, p.p_w.z());
-    max_dz = std::max(max_dz, std::abs(p.p_w.z() - z0));
-    const double margin = spec_.image.marginToEdge(p.s_x, p.s_y);
-    min_margin = std::min(min_margin, p.in_view ? margin : std::min(margin, 0.0));
-    if (!p.in_view) left_image = true;
-    sum_s += std::hypot(p.s_x, p.s_y);
-    if (std::isfinite(p.tracking_error_m)) {
-      sum_e2 += p.tracking_error_m * p.tracking_error_m;
-      max_e = std::max(max_e, p.tracking_error_m);
-      ++n_e;
-    }
-  }
-  s.max_altitude_change_m = max_dz;
-  s.min_true_fov_margin = min_margin;
-  s.mean_abs_s = sum_s / static_cast<double>(track_.size());
-  s.tracking_rmse_m = n_e > 0 ? std::sqrt(sum_e2 / n_e) : 0.0;
-  s.tracking_max_m = max_e;
+  const TrackStats t = trackStats(track_, spec_.image);
+  s.max_altitude_change_m = t.max_dz;
+  s.min_true_fov_margin = t.min_margin;
+  s.mean_abs_s = t.sum_s / static_cast<double>(track_.size());
+  s.tracking_rmse_m = t.n_e > 0 ? std::sqrt(t.sum_e2 / t.n_e) : 0.0;
+  s.tracking_max_m = t.max_e;
 
   std::vector<std::string> why;
   if (sim_state_ == "failed") why.push_back("sim failed: " + sim_reason_);
-  if (min_alt < spec_.min_altitude_m)
+  if (t.min_alt < spec_.min_altitude_m)
     why.push_back("altitude below " + num(spec_.min_altitude_m, kDigits) + " m");
-
   if (spec_.kind == EvaluationSpec::Kind::kGateReach) {
-    // Converged: within the ball and slow, and staying so until the end of the run.
-    int first_ok = -1;
-    for (std::size_t i = 0; i < track_.size(); ++i) {
-      const bool ok = (track_[i].p_w - spec_.goal_p_w).norm() < spec_.converge_pos_m &&
-                      track_[i].v_w.norm() < spec_.converge_vel_mps;
-      if (ok && first_ok < 0) first_ok = static_cast<int>(i);
-      if (!ok) first_ok = -1;
-    }
-    s.final_position_error_m = (track_.back().p_w - spec_.goal_p_w).norm();
-    if (first_ok >= 0) {
-      s.time_to_converge_s = track_[static_cast<std::size_t>(first_ok)].t_s;
-      double len = 0;
-      for (int i = 1; i <= first_ok; ++i) {
-        len +=
-            (track_[static_cast<std::size_t>(i)].p_w - track_[static_cast<std::size_t>(i - 1)].p_w)
-                .norm();
-      }
-      s.average_speed_mps = s.time_to_converge_s > 0 ? len / s.time_to_converge_s : 0.0;
-    }
-    if (first_ok < 0 || s.time_to_converge_s > spec_.converge_time_limit_s) {
-      why.push_back("not converged within " + num(spec_.converge_time_limit_s, kDigits) +
-                    " s (final error " + num(s.final_position_error_m, kDigits) + " m)");
-    }
-    if (spec_.require_every_frame && detections_ < frames_) {
-      why.push_back("tag missed in " + std::to_string(frames_ - detections_) + " of " +
-                    std::to_string(frames_) + " frames");
-    }
+    judgeGateReach(track_, spec_, frames_, detections_, &s, &why);
   } else {
-    if (n_e == 0) why.push_back("mission never started");
-    if (max_e > spec_.max_tracking_error_m)
-      why.push_back("tracking error " + num(max_e, kDigits) + " m");
-    if (s.tag_lost_longest_s > spec_.max_tag_lost_s)
-      why.push_back("tag lost " + num(s.tag_lost_longest_s, kDigits) + " s");
-    if (left_image) why.push_back("tag left the image");
-    if (failsafe_ > 0) why.push_back("controller in failsafe");
+    judgeTrajectory(t, spec_, s, failsafe_, &why);
   }
   if (frames_ == 0) why.push_back("no camera frames processed");
   for (const auto& w : why) s.reason += (s.reason.empty() ? "" : "; ") + w;

@@ -24,8 +24,10 @@ std::int64_t LatencyAnalysis::stallFrames() const {
       std::count_if(frames.begin(), frames.end(), [](const Frame& f) { return f.stall; }));
 }
 
-LatencyAnalysis analyseLatency(const std::string& log_path, const std::vector<tools::Stall>& stalls,
-                               double stall_min_ms) {
+namespace {
+
+/// The messages of a log the latency analysis needs, with their logger receive times [us].
+struct Streams {
   struct Tag {
     std::int64_t exposure, processed, t;
   };
@@ -36,41 +38,51 @@ LatencyAnalysis analyseLatency(const std::string& log_path, const std::vector<to
     std::int64_t estimate_utime, t;
     int mode;
   };
-  std::map<std::string, std::vector<std::int64_t>> times;
-  std::vector<Tag> tags;
-  std::vector<Est> ests;
+  std::map<std::string, std::vector<std::int64_t>> times;  ///< every channel
+  std::vector<Tag> tags;                                   ///< detections
+  std::vector<Est> ests;                                   ///< estimates with a valid feature
   std::vector<Ctl> ctls;
-  std::map<std::int64_t, std::int64_t> camera_t;  // exposure -> logger receive time
+  std::map<std::int64_t, std::int64_t> camera_t;  ///< exposure -> logger receive time
+};
+
+Streams readStreams(const std::string& log_path) {
+  Streams s;
   transport::InputCounters c;
   runner::readLog(log_path, [&](const std::string& ch, std::int64_t t, const void* d, int n) {
-    times[ch].push_back(t);
+    s.times[ch].push_back(t);
     if (ch == transport::kCamera) {
-      if (auto m = transport::decodeChecked<image_t>(d, n, t, &c)) camera_t[m->utime] = t;
+      if (auto m = transport::decodeChecked<image_t>(d, n, t, &c)) s.camera_t[m->utime] = t;
     } else if (ch == transport::kTag) {
       if (auto m = transport::decodeChecked<tag_detection_t>(d, n, t, &c); m && m->detected) {
-        tags.push_back({m->utime, m->processed_utime, t});
+        s.tags.push_back({m->utime, m->processed_utime, t});
       }
     } else if (ch == transport::kStateEstimate) {
       if (auto m = transport::decodeChecked<state_estimate_t>(d, n, t, &c); m && m->feature_valid) {
-        ests.push_back({m->utime, m->image_utime, t});
+        s.ests.push_back({m->utime, m->image_utime, t});
       }
     } else if (ch == transport::kControl) {
       if (auto m = transport::decodeChecked<control_cmd_t>(d, n, t, &c))
-        ctls.push_back({m->estimate_utime, t, m->mode});
+        s.ctls.push_back({m->estimate_utime, t, m->mode});
     }
   });
+  return s;
+}
 
-  LatencyAnalysis a;
-  a.detections = static_cast<std::int64_t>(tags.size());
-  const auto ms = [](std::int64_t us) { return 1e-3 * static_cast<double>(us); };
+double ms(std::int64_t us) { return 1e-3 * static_cast<double>(us); }
+
+/// Each fused detection's stages up to the first fresh-plan CONTROL after it.
+void timeDetections(const Streams& s, const std::vector<tools::Stall>& stalls, double stall_min_ms,
+                    LatencyAnalysis* a) {
   // Detections the estimator never fused (before it initialised, or rejected by its gate) never
   // reach the controller: counted, not timed.
   std::set<std::int64_t> fused;
-  for (const auto& e : ests) fused.insert(e.image_utime);
+  for (const auto& e : s.ests) fused.insert(e.image_utime);
+  const auto& ests = s.ests;
+  const auto& ctls = s.ctls;
   std::size_t ei = 0, ci = 0;
-  for (const auto& tg : tags) {
+  for (const auto& tg : s.tags) {
     if (fused.count(tg.exposure) == 0) {
-      ++a.unfused_detections;
+      ++a->unfused_detections;
       continue;
     }
     while (ei < ests.size() && (ests[ei].t < tg.t || ests[ei].image_utime < tg.exposure)) ++ei;
@@ -80,36 +92,49 @@ LatencyAnalysis analyseLatency(const std::string& log_path, const std::vector<to
       ++ci;
     }
     if (ei >= ests.size() || ci >= ctls.size()) {  // the log ends before a fresh CONTROL
-      ++a.unanswered_detections;
+      ++a->unanswered_detections;
       continue;
     }
     LatencyAnalysis::Frame f;
     f.exposure_utime = tg.exposure;
-    const auto cam = camera_t.find(tg.exposure);
-    f.camera_ms = cam != camera_t.end() ? ms(cam->second - tg.exposure) : std::nan("");
+    const auto cam = s.camera_t.find(tg.exposure);
+    f.camera_ms = cam != s.camera_t.end() ? ms(cam->second - tg.exposure) : std::nan("");
     f.tag_ready_ms = ms(tg.processed - tg.exposure);
     f.tag_ms = ms(tg.t - tg.exposure);
     f.estimate_ms = ms(ests[ei].t - tg.exposure);
     f.control_ms = ms(ctls[ci].t - tg.exposure);
     f.stall = tools::overlapsStall(stalls, tg.exposure, ctls[ci].t, stall_min_ms);
-    a.frames.push_back(f);
+    a->frames.push_back(f);
   }
+}
 
-  for (const auto& [channel, v] : times) {
-    if (v.size() < 3) continue;
-    tools::Samples dt;
-    for (std::size_t i = 1; i < v.size(); ++i) dt.add(ms(v[i] - v[i - 1]));
-    ChannelTiming ct;
-    ct.messages = static_cast<std::int64_t>(v.size());
-    ct.rate_hz =
-        static_cast<double>(v.size() - 1) / (1e-6 * static_cast<double>(v.back() - v.front()));
-    ct.period_p50_ms = dt.percentile(50);
-    double var = 0;
-    const double mean = dt.mean();
-    for (double x : dt.values()) var += (x - mean) * (x - mean);
-    ct.jitter_ms = std::sqrt(var / static_cast<double>(dt.size()));
-    ct.max_gap_ms = dt.max();
-    a.channels[channel] = ct;
+/// Rate, period and jitter of one channel's receive times (at least 3).
+ChannelTiming channelTiming(const std::vector<std::int64_t>& v) {
+  tools::Samples dt;
+  for (std::size_t i = 1; i < v.size(); ++i) dt.add(ms(v[i] - v[i - 1]));
+  ChannelTiming ct;
+  ct.messages = static_cast<std::int64_t>(v.size());
+  ct.rate_hz =
+      static_cast<double>(v.size() - 1) / (1e-6 * static_cast<double>(v.back() - v.front()));
+  ct.period_p50_ms = dt.percentile(50);
+  double var = 0;
+  const double mean = dt.mean();
+  for (double x : dt.values()) var += (x - mean) * (x - mean);
+  ct.jitter_ms = std::sqrt(var / static_cast<double>(dt.size()));
+  ct.max_gap_ms = dt.max();
+  return ct;
+}
+
+}  // namespace
+
+LatencyAnalysis analyseLatency(const std::string& log_path, const std::vector<tools::Stall>& stalls,
+                               double stall_min_ms) {
+  const Streams s = readStreams(log_path);
+  LatencyAnalysis a;
+  a.detections = static_cast<std::int64_t>(s.tags.size());
+  timeDetections(s, stalls, stall_min_ms, &a);
+  for (const auto& [channel, v] : s.times) {
+    if (v.size() >= 3) a.channels[channel] = channelTiming(v);
   }
   return a;
 }

@@ -53,9 +53,12 @@ void bodyStateForTwist(const model::PcvpcModel& m, const Vec3& v_c, const Vec3& 
   *v_w = q_bc * v_c - omega_b->cross(m.mount().p_cb_b);
 }
 
-bool predictWindow(const std::vector<TruthSample>& truth, std::size_t i0, int stride,
-                   const PredictionSetup& setup, const model::PcvpcModel& model,
-                   WindowPrediction* out) {
+namespace {
+
+/// Whether truth[i0 .. i0 + N·stride] exists, lies on a uniform grid of dt / stride and has the
+/// true tag centre well in front of the camera (n_z ≥ 0.1) at every sample.
+bool windowUsable(const std::vector<TruthSample>& truth, std::size_t i0, int stride,
+                  const PredictionSetup& setup) {
   const int n = setup.horizon;
   if (n < 1 || stride < 1) return false;
   const std::size_t i_end = i0 + static_cast<std::size_t>(n) * static_cast<std::size_t>(stride);
@@ -68,6 +71,47 @@ bool predictWindow(const std::vector<TruthSample>& truth, std::size_t i0, int st
       return false;
     if (model::bearingOf(truth[j].q_cl).z() < 0.1) return false;
   }
+  return true;
+}
+
+/// Twist "truth": the mean over one interval (samples first .. first + stride) of the true camera
+/// twist, trapezoid rule.
+void meanTrueTwist(const model::PcvpcModel& model, const std::vector<TruthSample>& truth,
+                   std::size_t first, int stride, Vec3* v_c, Vec3* w_c) {
+  for (int j = 0; j <= stride; ++j) {
+    const TruthSample& s = truth[first + static_cast<std::size_t>(j)];
+    Vec3 a, b;
+    model.cameraTwist(s.q_wb.normalized(), s.v_w, s.omega_b, &a, &b);
+    const double wt = (j == 0 || j == stride) ? 0.5 / stride : 1.0 / stride;
+    *v_c += wt * a;
+    *w_c += wt * b;
+  }
+}
+
+/// Twist "model": the body state (v_pred, q_pred) predicted over one interval with the MPC's model
+/// and the true inputs of sample tk held; the twist is the mean of those at both ends. Advances
+/// v_pred and q_pred.
+void predictedTwist(const model::PcvpcModel& model, const TruthSample& tk, const Quat& q_cl,
+                    double d, double dt, Vec3* v_pred, Quat* q_pred, Vec3* v_c, Vec3* w_c) {
+  const model::Input u = model::packInput(tk.thrust_m_s2, tk.omega_b);
+  const State xb = model::packState(*v_pred, *q_pred, q_cl, std::max(d, 1e-3));
+  const model::StateView next = model::unpackState(model.step(xb, u, dt));
+  Vec3 a0, b0, a1, b1;
+  model.cameraTwist(*q_pred, *v_pred, tk.omega_b, &a0, &b0);
+  model.cameraTwist(next.q_wb, next.v_w, tk.omega_b, &a1, &b1);
+  *v_c = 0.5 * (a0 + a1);
+  *w_c = 0.5 * (b0 + b1);
+  *v_pred = next.v_w;
+  *q_pred = next.q_wb.normalized();
+}
+
+}  // namespace
+
+bool predictWindow(const std::vector<TruthSample>& truth, std::size_t i0, int stride,
+                   const PredictionSetup& setup, const model::PcvpcModel& model,
+                   WindowPrediction* out) {
+  const int n = setup.horizon;
+  if (!windowUsable(truth, i0, stride, setup)) return false;
   WindowPrediction& w = *out;
   w = WindowPrediction();
   w.start_index = i0;
@@ -90,9 +134,6 @@ bool predictWindow(const std::vector<TruthSample>& truth, std::size_t i0, int st
   Vec3 v_pred = t0.v_w;
   Quat q_pred = t0.q_wb.normalized();
 
-  auto twistOf = [&](const Quat& q_wb, const Vec3& v_w, const Vec3& omega_b, Vec3* v_c, Vec3* w_c) {
-    model.cameraTwist(q_wb, v_w, omega_b, v_c, w_c);
-  };
   for (int k = 0; k <= n; ++k) {
     const auto ks = static_cast<std::size_t>(k);
     const TruthSample& tk = truth[i0 + ks * static_cast<std::size_t>(stride)];
@@ -111,26 +152,9 @@ bool predictWindow(const std::vector<TruthSample>& truth, std::size_t i0, int st
     // The constant twist of interval k.
     Vec3 v_c = Vec3::Zero(), w_c = Vec3::Zero();
     if (setup.twist == TwistSource::kTruth) {
-      for (int j = 0; j <= stride; ++j) {
-        const TruthSample& s =
-            truth[i0 + ks * static_cast<std::size_t>(stride) + static_cast<std::size_t>(j)];
-        Vec3 a, b;
-        twistOf(s.q_wb.normalized(), s.v_w, s.omega_b, &a, &b);
-        const double wt = (j == 0 || j == stride) ? 0.5 / stride : 1.0 / stride;
-        v_c += wt * a;
-        w_c += wt * b;
-      }
+      meanTrueTwist(model, truth, i0 + ks * static_cast<std::size_t>(stride), stride, &v_c, &w_c);
     } else {
-      const model::Input u = model::packInput(tk.thrust_m_s2, tk.omega_b);
-      const State xb = model::packState(v_pred, q_pred, q_cl, std::max(d, 1e-3));
-      const model::StateView next = model::unpackState(model.step(xb, u, setup.dt_s));
-      Vec3 a0, b0, a1, b1;
-      twistOf(q_pred, v_pred, tk.omega_b, &a0, &b0);
-      twistOf(next.q_wb, next.v_w, tk.omega_b, &a1, &b1);
-      v_c = 0.5 * (a0 + a1);
-      w_c = 0.5 * (b0 + b1);
-      v_pred = next.v_w;
-      q_pred = next.q_wb.normalized();
+      predictedTwist(model, tk, q_cl, d, setup.dt_s, &v_pred, &q_pred, &v_c, &w_c);
     }
     // Both feature models with that twist.
     Vec3 v_w_twist, omega_b_twist;

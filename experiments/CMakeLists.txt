@@ -26,3 +26,6 @@ target_link_libraries(pcvpc_experiments PUBLIC pcvpc_evaluation pcvpc_runner pcv
   pcvpc_controller pcvpc_transport pcvpc_model pcvpc_params)
 target_include_directories(pcvpc_experiments PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(pcvpc_experiments PRIVATE ${OpenCV_LIBS})
+
+pcvpc_add_bench_source(bench/latency_bench.cpp)
+pcvpc_add_bench_libs(pcvpc_experiments)

@@ -19,7 +19,7 @@ using pcvpc::controller::ControllerParams;
 using pcvpc::controller::Vec3;
 
 struct FlightStats {
-  pcvpc::tools::Samples ms, evals;
+  pcvpc::bench::Samples ms, evals;
   double max_err_m = 0, rms_err_m = 0, max_abs_sx = 0, max_abs_sy = 0, dz_max_m = 0;
   long fov_exits = 0, failures = 0, failsafe_ticks = 0;
 };
@@ -76,8 +76,8 @@ PCVPC_REGISTER_BENCH(solver, "PCVPC solve time, closed-loop quarter circle at 8 
       while (std::getline(ss, a, ',')) algorithms.push_back(a);
     }
   }
-  const bool pinned = pcvpc::tools::pinToOneCore(0);
-  pcvpc::tools::JsonLine j;
+  const bool pinned = pcvpc::bench::pinToOneCore(0);
+  pcvpc::bench::JsonLine j;
   j.add("speed_mps", speed).add("passes", passes).add("pinned", pinned);
   for (std::size_t a = 0; a < algorithms.size(); ++a) {
     const FlightStats st = fly(algorithms[a], speed, passes);

@@ -42,7 +42,7 @@ PCVPC_REGISTER_BENCH(estimator, "estimator: IMU propagation and delayed TAG upda
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--seconds") == 0) seconds = std::atof(argv[i + 1]);
   }
-  const bool pinned = pcvpc::tools::pinToOneCore();
+  const bool pinned = pcvpc::bench::pinToOneCore();
   pcvpc::estimator::EstimatorParams params;
   pcvpc::estimator::VelocityAttitudeFeatureEstimator est(params);
   std::mt19937_64 rng(7);
@@ -50,7 +50,7 @@ PCVPC_REGISTER_BENCH(estimator, "estimator: IMU propagation and delayed TAG upda
 
   const std::int64_t t0 = 1'000'000'000;
   const std::int64_t imu_dt = 5000, aid_dt = 20000, cam_dt = 33333, latency = 45000;
-  pcvpc::tools::Samples imu_us, tag_us, vel_us;
+  pcvpc::bench::Samples imu_us, tag_us, vel_us;
   struct PendingTag {
     std::int64_t arrival_utime;  ///< when the detector's answer reaches the estimator [us]
     pcvpc::estimator::TagObservation tag;
@@ -69,7 +69,7 @@ PCVPC_REGISTER_BENCH(estimator, "estimator: IMU propagation and delayed TAG upda
       imu.gyro_b[i] = s.omega[i] + 4.8e-3 * N(rng);
       imu.accel_b[i] = f[i] + 0.057 * N(rng);
     }
-    pcvpc::tools::Stopwatch sw;
+    pcvpc::bench::Stopwatch sw;
     est.onImu(imu);
     if (est.initialised()) imu_us.add(sw.elapsedUs());
 
@@ -118,7 +118,7 @@ PCVPC_REGISTER_BENCH(estimator, "estimator: IMU propagation and delayed TAG upda
             << " us (45 ms latency: roll-back + replay of 9 IMU intervals)\n";
   std::cout << "  velocity upd p50 " << vel_us.percentile(50) << " us  p99 "
             << vel_us.percentile(99) << " us\n";
-  pcvpc::tools::JsonLine j;
+  pcvpc::bench::JsonLine j;
   j.add("bench", std::string("estimator"))
       .add("imu_update_p50_us", imu_us.percentile(50))
       .add("imu_update_p99_us", imu_us.percentile(99))
@@ -127,7 +127,7 @@ PCVPC_REGISTER_BENCH(estimator, "estimator: IMU propagation and delayed TAG upda
       .add("velocity_update_p50_us", vel_us.percentile(50))
       .add("velocity_update_p99_us", vel_us.percentile(99))
       .add("tag_latency_ms", 45.0)
-      .add("peak_rss_mb", pcvpc::tools::peakRssMb());
+      .add("peak_rss_mb", pcvpc::bench::peakRssMb());
   j.print();
   return 0;
 }

@@ -101,7 +101,7 @@ double threadCpuMs() {
 }
 
 struct Result {
-  pcvpc::tools::Samples ms, cpu_ms, bearing_deg, distance_pct;
+  pcvpc::bench::Samples ms, cpu_ms, bearing_deg, distance_pct;
   int tag_frames = 0, detected = 0, false_detections = 0;
 };
 
@@ -112,7 +112,7 @@ Result run(const std::vector<Group>& groups, pcvpc::sim::SceneRenderer& renderer
   Result all;
   pcvpc::image_t image;
   for (const Group& g : groups) {
-    pcvpc::tools::Samples ms;
+    pcvpc::bench::Samples ms;
     for (int pass = 0; pass < passes; ++pass) {
       for (const Frame& f : g.frames) {
         pcvpc::sim::RenderOptions o;
@@ -120,7 +120,7 @@ Result run(const std::vector<Group>& groups, pcvpc::sim::SceneRenderer& renderer
         renderer.render(f.p_wc, f.q_wc, kLandmarkW, kLandmarkQ, &image, o);
         const perception::ImageFrame view = *perception::frameOf(image);
         const double cpu0 = threadCpuMs();
-        pcvpc::tools::Stopwatch sw;
+        pcvpc::bench::Stopwatch sw;
         const perception::TagDetection m = tp.process(view, 0);
         const double t = sw.elapsedMs();
         all.cpu_ms.add(threadCpuMs() - cpu0);
@@ -197,7 +197,7 @@ PCVPC_REGISTER_BENCH(perception,
       return 2;
     }
   }
-  const bool pinned = pcvpc::tools::pinToOneCore();
+  const bool pinned = pcvpc::bench::pinToOneCore();
   pcvpc::sim::SceneRenderer renderer(k, rp);
   const std::vector<Group> groups = makeViews(views, renderer);
   std::printf(
@@ -248,7 +248,7 @@ PCVPC_REGISTER_BENCH(perception,
   std::printf("thread CPU time: p50 %.3f ms  p90 %.3f ms  p99 %.3f ms  max %.3f ms\n",
               r.cpu_ms.percentile(50), r.cpu_ms.percentile(90), r.cpu_ms.percentile(99),
               r.cpu_ms.max());
-  pcvpc::tools::JsonLine j;
+  pcvpc::bench::JsonLine j;
   j.add("bench", std::string("perception"))
       .add("frames", static_cast<int>(r.ms.size()))
       .add("quad_decimate", p.quad_decimate)
@@ -267,7 +267,7 @@ PCVPC_REGISTER_BENCH(perception,
       .add("target_p50_ms", 5.0)
       .add("target_p99_ms", 10.0)
       .add("pinned_one_core", pinned)
-      .add("rss_mb", pcvpc::tools::peakRssMb())
+      .add("rss_mb", pcvpc::bench::peakRssMb())
       .add("target_rss_mb", 80.0);
   j.print();
   return 0;

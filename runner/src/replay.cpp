@@ -14,12 +14,14 @@
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/perception/perception_node.hpp"
 #include "pcvpc/runner/log_io.hpp"
-#include "pcvpc/runner/report.hpp"
+#include "pcvpc/experiments/report.hpp"
 #include "pcvpc/runner/trial.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
 namespace pcvpc::runner {
+
+using experiments::num;
 
 namespace {
 

@@ -5,9 +5,16 @@ pcvpc_add_test(NAME controller_solver_test LABEL controller
   SOURCES solver_test.cpp
   LIBS pcvpc_controller)
 pcvpc_add_test(NAME controller_node_test LABEL controller
-  SOURCES controller_node_test.cpp reference_generator_test.cpp
+  SOURCES controller_node_test.cpp reference_generator_test.cpp estimate_acceptance_test.cpp
   LIBS pcvpc_controller pcvpc_controller_model_loop pcvpc_params)
 pcvpc_add_test(NAME controller_closed_loop_test LABEL controller
   SOURCES closed_loop_test.cpp
   LIBS pcvpc_controller pcvpc_controller_model_loop
   TIMEOUT 600)
+
+# The IBVS baseline against ViSP's vpServo and geometry.
+find_package(VISP REQUIRED)
+pcvpc_add_test(NAME controller_ibvs_test LABEL controller
+  SOURCES ibvs_test.cpp
+  LIBS pcvpc_controller ${VISP_LIBRARIES})
+target_include_directories(controller_ibvs_test PRIVATE ${VISP_INCLUDE_DIRS})

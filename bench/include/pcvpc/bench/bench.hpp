@@ -92,12 +92,6 @@ class Stopwatch {
 
 }  // namespace pcvpc::bench
 
-namespace pcvpc {
-/// The harness lived in tools/ as pcvpc::tools; code written then (the node modules' benchmarks,
-/// the latency analysis) still names it so until those files next change.
-namespace tools = bench;
-}  // namespace pcvpc
-
 #define PCVPC_BENCH_CONCAT2(a, b) a##b
 #define PCVPC_BENCH_CONCAT(a, b) PCVPC_BENCH_CONCAT2(a, b)
 #define PCVPC_REGISTER_BENCH(name, description)                                           \

@@ -1,0 +1,59 @@
+#pragma once
+/// @file
+/// Image-exposure → CONTROL latency of a real-time flight log, stage by stage, and channel rates.
+/// Log timestamps are receive times at the logger; TAG carries perception's own ready time.
+///
+/// For each detection the estimator fused (some estimate carries its image; the others are only
+/// counted): the first estimate received after the detection whose image is that one or newer,
+/// then the first fresh-plan CONTROL (MODE_MPC) solved from that estimate or a later one. With
+/// machine stalls (pcvpc_stallprobe) a frame is marked when some CPU was unavailable for at least
+/// `stall_min_ms` between its exposure and that CONTROL.
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "pcvpc/bench/bench.hpp"
+#include "pcvpc/bench/stall_probe.hpp"
+
+namespace pcvpc::experiments {
+
+inline constexpr double kLatencyStallMs = 5.0;
+
+struct ChannelTiming {
+  std::int64_t messages = 0;
+  double rate_hz = 0.0;
+  double period_p50_ms = 0.0;
+  double jitter_ms = 0.0;  ///< standard deviation of the period
+  double max_gap_ms = 0.0;
+};
+
+struct LatencyAnalysis {
+  std::int64_t detections = 0;             ///< TAG messages with a detection
+  std::int64_t unfused_detections = 0;     ///< of those, never in an estimate (not timed)
+  std::int64_t unanswered_detections = 0;  ///< fused, but the log ends before a fresh CONTROL
+  /// One timed detection; stage times from its exposure [ms].
+  struct Frame {
+    std::int64_t exposure_utime = 0;
+    double camera_ms = 0.0;     ///< CAMERA at the logger; NaN when the log lacks that frame
+    double tag_ready_ms = 0.0;  ///< TAG ready in perception (tag_detection_t.processed_utime)
+    double tag_ms = 0.0;        ///< TAG at the logger
+    double estimate_ms = 0.0;   ///< fused STATE_ESTIMATE at the logger
+    double control_ms = 0.0;    ///< fresh-plan CONTROL at the logger: the latency
+    bool stall = false;         ///< overlapped a machine stall
+  };
+  std::vector<Frame> frames;  ///< the timed detections, in order
+
+  /// One stage over the frames (NaN skipped); clear_only: the frames without a stall.
+  bench::Samples stage(double Frame::*ms, bool clear_only = false) const;
+  std::int64_t stallFrames() const;
+  std::map<std::string, ChannelTiming> channels;
+};
+
+/// Throws std::runtime_error when the log cannot be read.
+LatencyAnalysis analyseLatency(const std::string& log_path,
+                               const std::vector<bench::Stall>& stalls = {},
+                               double stall_min_ms = kLatencyStallMs);
+
+}  // namespace pcvpc::experiments

@@ -1,8 +1,8 @@
 // Accuracy and consistency of the estimator over aggressive flights against the flat-trajectory
-// truth, with the estimator's accuracy targets. Every run: hover 1 s (auto-initialisation from the measurements),
-// a 2 s ramp, then the aggressive segment; ADIS16448-like IMU with turn-on biases and bias random
-// walk, velocity σ 0.05 m/s, heading σ 1°, detections at 30 Hz with σ 0.1° / 1 % and 30–60 ms
-// latency unless stated.
+// truth, with the estimator's accuracy targets. Every run: hover 1 s (auto-initialisation from the
+// measurements), a 2 s ramp, then the aggressive segment; ADIS16448-like IMU with turn-on biases
+// and bias random walk, velocity σ 0.05 m/s, heading σ 1°, detections at 30 Hz with σ 0.1° / 1 %
+// and 30–60 ms latency unless stated.
 #include <gtest/gtest.h>
 
 #include <cstdio>

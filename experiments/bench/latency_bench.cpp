@@ -9,22 +9,17 @@
 #include <iostream>
 #include <map>
 
-#include "pcvpc/experiments/latency.hpp"
-#include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/bench/bench.hpp"
 #include "pcvpc/bench/stall_probe.hpp"
+#include "pcvpc/experiments/latency.hpp"
+#include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
 namespace {
 using namespace pcvpc;
 
-const char* argValue(int argc, char** argv, const char* flag, const char* def) {
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::strcmp(argv[i], flag) == 0) return argv[i + 1];
-  }
-  return def;
-}
+using bench::argValue;
 }  // namespace
 
 PCVPC_REGISTER_BENCH(

@@ -10,12 +10,7 @@
 namespace {
 using namespace pcvpc;
 
-const char* argValue(int argc, char** argv, const char* flag, const char* def) {
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::strcmp(argv[i], flag) == 0) return argv[i + 1];
-  }
-  return def;
-}
+using bench::argValue;
 }  // namespace
 
 PCVPC_REGISTER_BENCH(

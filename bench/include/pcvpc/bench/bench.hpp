@@ -16,6 +16,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <string>
@@ -24,6 +25,14 @@
 namespace pcvpc::bench {
 
 using BenchFn = std::function<int(int argc, char** argv)>;
+
+/// The value after `flag` among a benchmark's arguments, else `fallback`.
+inline const char* argValue(int argc, char** argv, const char* flag, const char* fallback) {
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], flag) == 0) return argv[i + 1];
+  }
+  return fallback;
+}
 
 struct BenchEntry {
   std::string description;

@@ -2,7 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 
@@ -302,6 +305,218 @@ void ParamReader::finish() {
       fail(k, "unknown key (known keys: " + known + ")");
     }
   }
+}
+
+// --- FieldValidator -------------------------------------------------------------------------
+
+std::string FieldValidator::qualified(const std::string& key) const {
+  return prefix_.empty() ? key : prefix_ + "." + key;
+}
+
+void FieldValidator::fail(const std::string& key, const std::string& problem) const {
+  throw ConfigError(source_ + ": key '" + qualified(key) + "': " + problem);
+}
+
+void FieldValidator::field(const char* key, const double& v, double min, double max, const char*) {
+  if (!std::isfinite(v))
+    fail(key, "value " + fmt(v) + " is not finite; allowed " + rangeText(min, max));
+  if (v < min || v > max) fail(key, "value " + fmt(v) + " out of range " + rangeText(min, max));
+}
+
+void FieldValidator::field(const char* key, const int& v, int min, int max, const char*) {
+  if (v < min || v > max) {
+    fail(key, "value " + std::to_string(v) + " out of range [" + std::to_string(min) + ", " +
+                  std::to_string(max) + "]");
+  }
+}
+
+namespace {
+std::string lengthText(std::size_t min_len, std::size_t max_len) {
+  return std::to_string(min_len) + (max_len == min_len ? "" : ".." + std::to_string(max_len));
+}
+}  // namespace
+
+void FieldValidator::elements(const char* key, const double* v, std::size_t n, double min,
+                              double max, std::size_t min_len, std::size_t max_len) const {
+  if (n < min_len || n > max_len) {
+    fail(key, "expected a list of " + lengthText(min_len, max_len) + " numbers in " +
+                  rangeText(min, max) + ", got " + std::to_string(n) + " elements");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string elem = std::string(key) + "[" + std::to_string(i) + "]";
+    if (!std::isfinite(v[i]))
+      fail(elem, "value " + fmt(v[i]) + " is not finite; allowed " + rangeText(min, max));
+    if (v[i] < min || v[i] > max)
+      fail(elem, "value " + fmt(v[i]) + " out of range " + rangeText(min, max));
+  }
+}
+
+void FieldValidator::field(const char* key, const std::vector<int>& v, int min, int max,
+                           const char*, std::size_t min_len, std::size_t max_len) {
+  const std::string range = "[" + std::to_string(min) + ", " + std::to_string(max) + "]";
+  if (v.size() < min_len || v.size() > max_len) {
+    fail(key, "expected a list of " + lengthText(min_len, max_len) + " integers in " + range +
+                  ", got " + std::to_string(v.size()) + " elements");
+  }
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (v[i] < min || v[i] > max) {
+      fail(std::string(key) + "[" + std::to_string(i) + "]",
+           "value " + std::to_string(v[i]) + " out of range " + range);
+    }
+  }
+}
+
+void FieldValidator::choice(const char* key, const std::string& v,
+                            const std::vector<std::string>& allowed, const char*) {
+  if (allowed.empty()) return;
+  std::string options;
+  bool ok = false;
+  for (const auto& a : allowed) {
+    options += (options.empty() ? "" : ", ") + a;
+    ok = ok || a == v;
+  }
+  if (!ok) fail(key, "value '" + v + "' not one of {" + options + "}");
+}
+
+void FieldValidator::quaternion(const char* key, const Eigen::Quaterniond& q, const char*) {
+  const double norm = q.coeffs().norm();
+  if (!q.coeffs().allFinite() || std::abs(norm - 1.0) > 1e-3) {
+    fail(key, "quaternion [w, x, y, z] must have unit norm (within 1e-3), norm is " + fmt(norm));
+  }
+}
+
+void FieldValidator::degrees(const char* key, const double& rad, double min_deg, double max_deg,
+                             const char*) {
+  // The range is declared in degrees (the YAML unit); the message names the YAML key.
+  const double deg = rad * 180.0 / M_PI;
+  if (!std::isfinite(deg))
+    fail(key, "value " + fmt(deg) + " is not finite; allowed " + rangeText(min_deg, max_deg));
+  if (deg < min_deg - 1e-9 || deg > max_deg + 1e-9)
+    fail(key, "value " + fmt(deg) + " out of range " + rangeText(min_deg, max_deg));
+}
+
+// --- YamlWriter -----------------------------------------------------------------------------
+
+namespace {
+
+// The shortest decimal text that reads back (std::stod) to exactly `v`, in fixed notation for
+// ordinary magnitudes and with ".0" on whole numbers so that a real reads as one.
+std::string exact(double v) {
+  char buf[48];
+  int digits = 1;
+  for (; digits < 17; ++digits) {  // 17 significant digits always read back exactly
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  const double mag = std::abs(v);
+  if (mag >= 1.0 && mag < 1e15) {
+    const int int_digits = static_cast<int>(std::floor(std::log10(mag))) + 1;
+    std::snprintf(buf, sizeof buf, "%.*g", std::max(digits, int_digits), v);
+  }
+  std::string out = buf;
+  if (std::isfinite(v) && out.find_first_of(".e") == std::string::npos) out += ".0";
+  return out;
+}
+
+std::string join(const std::vector<std::string>& items, const std::string& sep) {
+  std::string out;
+  for (const auto& i : items) out += (out.empty() ? "" : sep) + i;
+  return out;
+}
+
+std::string intRange(int min, int max) {
+  return "[" + std::to_string(min) + ", " + std::to_string(max) + "]";
+}
+
+std::string listRange(const std::string& elements, std::size_t min_len, std::size_t max_len) {
+  if (min_len == max_len) return elements;
+  if (max_len >= FieldReader::kMaxListLength)
+    return elements + (min_len > 0 ? ", at least " + std::to_string(min_len) : "");
+  return elements + ", " + lengthText(min_len, max_len) + " elements";
+}
+
+constexpr std::size_t kLineWidth = 100;
+
+// `text` as comment lines of at most kLineWidth characters, each starting with `lead`.
+std::string commentBlock(const std::string& lead, const std::string& text) {
+  std::istringstream words(text);
+  std::string out, current, w;
+  while (words >> w) {
+    if (!current.empty() && lead.size() + 2 + current.size() + 1 + w.size() > kLineWidth) {
+      out += lead + "# " + current + "\n";
+      current.clear();
+    }
+    current += (current.empty() ? "" : " ") + w;
+  }
+  if (!current.empty()) out += lead + "# " + current + "\n";
+  return out;
+}
+
+}  // namespace
+
+void YamlWriter::line(const std::string& key, const std::string& value, const std::string& doc,
+                      const std::string& allowed) {
+  const std::string lead(static_cast<std::size_t>(indent_), ' ');
+  const std::string entry = lead + key + ": " + value;
+  const std::string comment = allowed.empty() ? doc : doc + "; " + allowed;
+  if (entry.size() + 4 + comment.size() <= kLineWidth) {
+    text_ += entry + "  # " + comment + "\n";
+  } else {
+    // Long reasons go above the key, wrapped; the allowed values stay on the line.
+    text_ += commentBlock(lead, doc);
+    text_ += entry + (allowed.empty() ? "" : "  # " + allowed) + "\n";
+  }
+}
+
+void YamlWriter::field(const char* key, const double& v, double min, double max, const char* doc) {
+  line(key, exact(v), doc, "in " + rangeText(min, max));
+}
+
+void YamlWriter::field(const char* key, const int& v, int min, int max, const char* doc) {
+  line(key, std::to_string(v), doc, "integer in " + intRange(min, max));
+}
+
+void YamlWriter::numbers(const char* key, const std::vector<double>& v, double min, double max,
+                         const char* doc, std::size_t min_len, std::size_t max_len) {
+  std::vector<std::string> items;
+  for (double x : v) items.push_back(exact(x));
+  line(key, "[" + join(items, ", ") + "]", doc,
+       listRange("each in " + rangeText(min, max), min_len, max_len));
+}
+
+void YamlWriter::field(const char* key, const std::vector<int>& v, int min, int max,
+                       const char* doc, std::size_t min_len, std::size_t max_len) {
+  std::vector<std::string> items;
+  for (int x : v) items.push_back(std::to_string(x));
+  line(key, "[" + join(items, ", ") + "]", doc,
+       listRange("integers in " + intRange(min, max), min_len, max_len));
+}
+
+void YamlWriter::flag(const char* key, const bool& v, const char* doc) {
+  line(key, v ? "true" : "false", doc, "");
+}
+
+void YamlWriter::choice(const char* key, const std::string& v,
+                        const std::vector<std::string>& allowed, const char* doc) {
+  line(key, v, doc, allowed.empty() ? "" : "one of " + join(allowed, " | "));
+}
+
+void YamlWriter::quaternion(const char* key, const Eigen::Quaterniond& q, const char* doc) {
+  line(key, "[" + join({exact(q.w()), exact(q.x()), exact(q.y()), exact(q.z())}, ", ") + "]", doc,
+       "[w, x, y, z], unit norm");
+}
+
+void YamlWriter::degrees(const char* key, const double& rad, double min_deg, double max_deg,
+                         const char* doc) {
+  line(key, exact(rad * 180.0 / M_PI), doc, "in " + rangeText(min_deg, max_deg) + " deg");
+}
+
+void YamlWriter::sectionText(const char* key, const char* doc, const std::string& body) {
+  const std::string lead(static_cast<std::size_t>(indent_), ' ');
+  if (indent_ == 0 && !text_.empty()) text_ += "\n";
+  if (doc != nullptr && doc[0] != '\0') text_ += commentBlock(lead, doc);
+  text_ += lead + key + ":\n" + body;
 }
 
 int runOrExit2(const std::function<int()>& body) {

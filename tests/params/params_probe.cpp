@@ -1,32 +1,37 @@
 // A tiny binary with a representative params struct, to test exit codes and messages of config
-// errors exactly as a node main sees them: params_probe [CONFIG] prints "ok ..." and exits 0.
+// errors exactly as a node main sees them (declared once in visit(), loaded by FieldReader):
+// params_probe [CONFIG] prints "ok ..." and exits 0.
 #include <iostream>
 
 #include "pcvpc/params/params.hpp"
 
 namespace {
 struct MotorParams {
-  double tau_up_s = 0.0125;  ///< [s]
-  void load(pcvpc::params::ParamReader& r) { r.read("tau_up_s", tau_up_s, 1e-4, 1.0); }
+  double tau_up_s = 0.0125;
+  template <class V>
+  void visit(V& v) {
+    v.field("tau_up_s", tau_up_s, 1e-4, 1.0, "time constant, spin-up [s]");
+  }
 };
 struct ProbeParams {
-  double mass_kg = 1.5;  ///< [kg]
-  int rate_hz = 200;     ///< [Hz]
+  double mass_kg = 1.5;
+  int rate_hz = 200;
   bool enabled = true;
   std::string mode = "slsqp";
-  Eigen::Vector3d p_cb_b{0.1, 0, 0.05};  ///< [m]
+  Eigen::Vector3d p_cb_b{0.1, 0, 0.05};
   Eigen::Quaterniond q_bc{0.5, -0.5, 0.5, -0.5};
   double yaw_rad = 0.0;
   MotorParams motor;
-  void load(pcvpc::params::ParamReader& r) {
-    r.read("mass_kg", mass_kg, 0.1, 20.0);
-    r.read("rate_hz", rate_hz, 1, 10000);
-    r.read("enabled", enabled);
-    r.read("mode", mode, {"slsqp", "ccsaq"});
-    r.read("p_cb_b", p_cb_b, -1.0, 1.0);
-    r.readQuaternion("q_bc", q_bc);
-    r.readDegrees("yaw_deg", yaw_rad, -180.0, 180.0);
-    r.section("motor", [&](pcvpc::params::ParamReader& m) { motor.load(m); });
+  template <class V>
+  void visit(V& v) {
+    v.field("mass_kg", mass_kg, 0.1, 20.0, "[kg]");
+    v.field("rate_hz", rate_hz, 1, 10000, "[Hz]");
+    v.flag("enabled", enabled, "switch");
+    v.choice("mode", mode, {"slsqp", "ccsaq"}, "algorithm");
+    v.field("p_cb_b", p_cb_b, -1.0, 1.0, "[m]");
+    v.quaternion("q_bc", q_bc, "camera -> body");
+    v.degrees("yaw_deg", yaw_rad, -180.0, 180.0, "heading [deg]");
+    v.section("motor", motor, "rotor");
   }
 };
 }  // namespace

@@ -2,13 +2,27 @@
 /// @file
 /// Validated YAML parameter loading shared by every component.
 ///
-/// Each component has one params struct with in-class defaults and a `load(ParamReader&)` that
-/// reads every field with its allowed range:
+/// Each component has one params struct with in-class defaults and a member template `visit`
+/// that declares every field once: its YAML key (equal to the field name), its allowed range and
+/// its description with the unit:
 ///
 ///     struct MotorParams {
-///       double tau_up_s = 0.0125;  ///< motor time constant, spin-up [s]
-///       void load(params::ParamReader& r) { r.read("tau_up_s", tau_up_s, 1e-4, 1.0); }
+///       double tau_up_s = 0.0125;
+///       double tau_down_s = 0.025;
+///       template <class V>
+///       void visit(V& v) {
+///         v.field("tau_up_s", tau_up_s, 1e-4, 1.0, "time constant, spin-up [s]");
+///         v.field("tau_down_s", tau_down_s, 1e-4, 1.0, "time constant, spin-down [s]");
+///         v.check("tau_down_s", tau_down_s >= tau_up_s, "must be at least tau_up_s");
+///       }
 ///     };
+///
+/// From that one list come loading (`loadParams`, through FieldReader and ParamReader),
+/// `validate()` of a struct built in code (FieldValidator) and the documented default YAML of
+/// config/ (`defaultYaml`, through YamlWriter). A visitor offers `field` (numbers, fixed vectors,
+/// numeric lists), `flag`, `choice`, `quaternion`, `degrees`, `section` (a nested params struct),
+/// `check` (a cross-field condition, evaluated where it stands in the list) and `normalise`
+/// (stores a loaded direction as a unit vector).
 ///
 /// Unknown keys, wrong types, out-of-range or non-finite values throw `ConfigError`, whose message
 /// is one line naming the file, the dotted key and the allowed range. Binaries catch it with
@@ -16,11 +30,15 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace YAML {
@@ -106,13 +124,227 @@ class ParamReader {
   std::set<std::string> consumed_;
 };
 
-/// Loads `params` from `path` (or keeps defaults when `path` is empty): calls params.load(reader)
-/// and then reader.finish().
+/// Loads the fields a params struct declares in `visit` from `r` (section by section; checks run
+/// where the struct places them). Does not call r.finish().
+class FieldReader {
+ public:
+  explicit FieldReader(ParamReader& r) : r_(r) {}
+
+  void field(const char* key, double& v, double min, double max, const char*) {
+    r_.read(key, v, min, max);
+  }
+  void field(const char* key, int& v, int min, int max, const char*) { r_.read(key, v, min, max); }
+  template <int N>
+  void field(const char* key, Eigen::Matrix<double, N, 1>& v, double min, double max, const char*) {
+    r_.read(key, v, min, max);
+  }
+  template <std::size_t N>
+  void field(const char* key, std::array<double, N>& v, double min, double max, const char*) {
+    std::vector<double> list(v.begin(), v.end());
+    r_.read(key, list, min, max, N, N);
+    for (std::size_t i = 0; i < N; ++i) v[i] = list[i];
+  }
+  void field(const char* key, std::vector<double>& v, double min, double max, const char*,
+             std::size_t min_len = 0, std::size_t max_len = kMaxListLength) {
+    r_.read(key, v, min, max, min_len, max_len);
+  }
+  void field(const char* key, std::vector<int>& v, int min, int max, const char*,
+             std::size_t min_len = 0, std::size_t max_len = kMaxListLength) {
+    r_.read(key, v, min, max, min_len, max_len);
+  }
+  void flag(const char* key, bool& v, const char*) { r_.read(key, v); }
+  void choice(const char* key, std::string& v, const std::vector<std::string>& allowed,
+              const char*) {
+    r_.read(key, v, allowed);
+  }
+  void quaternion(const char* key, Eigen::Quaterniond& q, const char*) {
+    r_.readQuaternion(key, q);
+  }
+  void degrees(const char* key, double& rad, double min_deg, double max_deg, const char*) {
+    r_.readDegrees(key, rad, min_deg, max_deg);
+  }
+  template <class S>
+  void section(const char* key, S& s, const char*) {
+    r_.section(key, [&s](ParamReader& child) {
+      FieldReader sub(child);
+      s.visit(sub);
+    });
+  }
+  void check(const std::string& key, bool ok, const std::string& problem) {
+    if (!ok) r_.fail(key, problem);
+  }
+  template <int N>
+  void normalise(Eigen::Matrix<double, N, 1>& v) {
+    v.normalize();
+  }
+
+  static constexpr std::size_t kMaxListLength = 1u << 20;
+
+ private:
+  ParamReader& r_;
+};
+
+/// Checks the fields of a params struct built in code against the ranges its `visit` declares;
+/// throws ConfigError "<source>: key '<a.b>': <problem>" with the same problems as loading.
+class FieldValidator {
+ public:
+  FieldValidator(std::string source, std::string prefix = "")
+      : source_(std::move(source)), prefix_(std::move(prefix)) {}
+
+  void field(const char* key, const double& v, double min, double max, const char*);
+  void field(const char* key, const int& v, int min, int max, const char*);
+  template <int N>
+  void field(const char* key, const Eigen::Matrix<double, N, 1>& v, double min, double max,
+             const char*) {
+    elements(key, v.data(), N, min, max, N, N);
+  }
+  template <std::size_t N>
+  void field(const char* key, const std::array<double, N>& v, double min, double max, const char*) {
+    elements(key, v.data(), N, min, max, N, N);
+  }
+  void field(const char* key, const std::vector<double>& v, double min, double max, const char*,
+             std::size_t min_len = 0, std::size_t max_len = FieldReader::kMaxListLength) {
+    elements(key, v.data(), v.size(), min, max, min_len, max_len);
+  }
+  void field(const char* key, const std::vector<int>& v, int min, int max, const char*,
+             std::size_t min_len = 0, std::size_t max_len = FieldReader::kMaxListLength);
+  void flag(const char*, const bool&, const char*) {}
+  void choice(const char* key, const std::string& v, const std::vector<std::string>& allowed,
+              const char*);
+  void quaternion(const char* key, const Eigen::Quaterniond& q, const char*);
+  void degrees(const char* key, const double& rad, double min_deg, double max_deg, const char*);
+  template <class S>
+  void section(const char* key, S& s, const char*) {
+    FieldValidator sub(source_, qualified(key));
+    s.visit(sub);
+  }
+  void check(const std::string& key, bool ok, const std::string& problem) const {
+    if (!ok) fail(key, problem);
+  }
+  /// A direction built in code is used as given (consumers normalise it); nothing to check.
+  template <int N>
+  void normalise(const Eigen::Matrix<double, N, 1>&) {}
+
+ private:
+  std::string qualified(const std::string& key) const;
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
+  void elements(const char* key, const double* v, std::size_t n, double min, double max,
+                std::size_t min_len, std::size_t max_len) const;
+
+  std::string source_;
+  std::string prefix_;
+};
+
+/// Writes a params struct as YAML, one `key: value  # description, range` line per field, nested
+/// sections indented by two spaces. Numbers are written with the fewest digits that read back to
+/// the same double, so a written struct loads back to itself.
+class YamlWriter {
+ public:
+  explicit YamlWriter(int indent = 0) : indent_(indent) {}
+
+  void field(const char* key, const double& v, double min, double max, const char* doc);
+  void field(const char* key, const int& v, int min, int max, const char* doc);
+  template <int N>
+  void field(const char* key, const Eigen::Matrix<double, N, 1>& v, double min, double max,
+             const char* doc) {
+    numbers(key, std::vector<double>(v.data(), v.data() + N), min, max, doc, N, N);
+  }
+  template <std::size_t N>
+  void field(const char* key, const std::array<double, N>& v, double min, double max,
+             const char* doc) {
+    numbers(key, std::vector<double>(v.begin(), v.end()), min, max, doc, N, N);
+  }
+  void field(const char* key, const std::vector<double>& v, double min, double max, const char* doc,
+             std::size_t min_len = 0, std::size_t max_len = FieldReader::kMaxListLength) {
+    numbers(key, v, min, max, doc, min_len, max_len);
+  }
+  void field(const char* key, const std::vector<int>& v, int min, int max, const char* doc,
+             std::size_t min_len = 0, std::size_t max_len = FieldReader::kMaxListLength);
+  void flag(const char* key, const bool& v, const char* doc);
+  void choice(const char* key, const std::string& v, const std::vector<std::string>& allowed,
+              const char* doc);
+  void quaternion(const char* key, const Eigen::Quaterniond& q, const char* doc);
+  void degrees(const char* key, const double& rad, double min_deg, double max_deg, const char* doc);
+  template <class S>
+  void section(const char* key, S& s, const char* doc) {
+    YamlWriter sub(indent_ + 2);
+    s.visit(sub);
+    sectionText(key, doc, sub.text());
+  }
+  void check(const std::string&, bool, const std::string&) {}
+  template <int N>
+  void normalise(const Eigen::Matrix<double, N, 1>&) {}
+
+  const std::string& text() const { return text_; }
+
+ private:
+  void line(const std::string& key, const std::string& value, const std::string& doc,
+            const std::string& allowed);
+  void numbers(const char* key, const std::vector<double>& v, double min, double max,
+               const char* doc, std::size_t min_len, std::size_t max_len);
+  void sectionText(const char* key, const char* doc, const std::string& body);
+
+  int indent_;
+  std::string text_;
+};
+
+/// Fills `p` from `r` as `p.visit` declares (structs that still have a hand-written
+/// `load(ParamReader&)` are loaded by it).
+template <class Params>
+void readFields(ParamReader& r, Params& p) {
+  FieldReader v(r);
+  p.visit(v);
+}
+
+/// Throws ConfigError naming `source`, the dotted key and the allowed range when a field of `p`
+/// (a struct built in code) is outside what its `visit` declares or a cross-field check fails.
+template <class Params>
+void validate(const Params& p, const std::string& source) {
+  Params copy = p;  // visit is one non-const list for every visitor; validation only reads
+  FieldValidator v(source);
+  copy.visit(v);
+}
+
+/// `p` after `p.validate()`: validates params built in code in a constructor's first member
+/// initialiser, before any member is built from them.
+template <class Params>
+const Params& validated(const Params& p) {
+  p.validate();
+  return p;
+}
+
+/// The YAML text of `p`: every key with its value and a comment giving description and range.
+template <class Params>
+std::string toYaml(const Params& p) {
+  Params copy = p;
+  YamlWriter w;
+  copy.visit(w);
+  return w.text();
+}
+
+namespace detail {
+template <class P, class = void>
+struct HasVisit : std::false_type {};
+template <class P>
+struct HasVisit<P, std::void_t<decltype(std::declval<P&>().visit(std::declval<FieldReader&>()))>>
+    : std::true_type {};
+
+template <class Params>
+void load(ParamReader& r, Params& p) {
+  if constexpr (HasVisit<Params>::value) {
+    readFields(r, p);
+  } else {
+    p.load(r);
+  }
+}
+}  // namespace detail
+
+/// Loads `params` from `path` (or keeps defaults when `path` is empty), then rejects unknown keys.
 template <class Params>
 Params loadParams(const std::string& path) {
   Params p;
   ParamReader r = path.empty() ? ParamReader::empty() : ParamReader::fromFile(path);
-  p.load(r);
+  detail::load(r, p);
   r.finish();
   return p;
 }
@@ -122,7 +354,7 @@ template <class Params>
 Params loadParamsFromString(const std::string& yaml, const std::string& name = "<string>") {
   Params p;
   ParamReader r = ParamReader::fromString(yaml, name);
-  p.load(r);
+  detail::load(r, p);
   r.finish();
   return p;
 }

@@ -6,11 +6,12 @@
 #include <limits>
 
 #include "pcvpc/mpc_plan_t.hpp"
+#include "pcvpc/params/params.hpp"
 
 namespace pcvpc::controller {
 
 MpcController::MpcController(const ControllerParams& params, std::unique_ptr<OcpSolver> solver)
-    : params_(params),
+    : params_(pcvpc::params::validated(params)),  // experiments build params in code
       problem_(params.ocp, params.camera_mount),
       refgen_(params.mission, params.camera_mount),
       solver_(solver ? std::move(solver) : makeSolver(params.solver, problem_)) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "pcvpc/model/bearing.hpp"
+#include "pcvpc/params/params.hpp"
 
 namespace pcvpc::estimator {
 namespace {
@@ -16,7 +17,7 @@ constexpr double kNoFeatureAgeS = 1e9;
 }  // namespace
 
 VelocityAttitudeFeatureEstimator::VelocityAttitudeFeatureEstimator(const EstimatorParams& params)
-    : filter_(params),
+    : filter_(pcvpc::params::validated(params)),  // experiments build params in code
       history_us_(toUs(params.history_length_s)),
       max_step_us_(std::max<std::int64_t>(1, toUs(params.max_propagation_step_s))) {}
 

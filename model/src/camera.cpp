@@ -3,26 +3,7 @@
 #include <cmath>
 #include <vector>
 
-#include "pcvpc/params/params.hpp"
-
 namespace pcvpc::model {
-
-void CameraIntrinsics::load(params::ParamReader& r) {
-  r.read("width_px", width_px, 1, 100000);
-  r.read("height_px", height_px, 1, 100000);
-  r.read("fx_px", fx_px, 1e-3, 1e6);
-  r.read("fy_px", fy_px, 1e-3, 1e6);
-  r.read("cx_px", cx_px, -1e6, 1e6);
-  r.read("cy_px", cy_px, -1e6, 1e6);
-  std::vector<double> dist(distortion.begin(), distortion.end());
-  r.read("distortion", dist, -100.0, 100.0, 5, 5);
-  for (int i = 0; i < 5; ++i) distortion[i] = dist[i];
-}
-
-void CameraMount::load(params::ParamReader& r) {
-  r.readQuaternion("q_bc", q_bc);
-  r.read("p_cb_b", p_cb_b, -10.0, 10.0);
-}
 
 namespace {
 

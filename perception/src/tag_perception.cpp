@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "pcvpc/model/bearing.hpp"
+#include "pcvpc/params/params.hpp"
 #include "pcvpc/perception/corner_refinement.hpp"
 
 namespace pcvpc::perception {
@@ -97,7 +98,7 @@ struct TagPerception::RectifyCache {
 };
 
 TagPerception::TagPerception(const PerceptionParams& params)
-    : params_(params),
+    : params_(pcvpc::params::validated(params)),  // experiments build params in code
       pose_method_(poseMethodFromString(params.pose_method)),
       rectify_(std::make_unique<RectifyCache>()) {
   for (const FamilyEntry& f : kFamilies) {

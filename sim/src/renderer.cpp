@@ -13,31 +13,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "pcvpc/params/params.hpp"
-
 namespace pcvpc::sim {
-
-void RenderParams::load(params::ParamReader& r) {
-  r.read("tag_family", tag_family, {"tag36h11", "tag25h9", "tag16h5", "tagStandard41h12"});
-  r.read("tag_id", tag_id, 0, 1000000);
-  r.read("tag_size_m", tag_size_m, 0.01, 100.0);
-  r.read("gate_outer_m", gate_outer_m, 0.0, 100.0);
-  r.read("gate_bar_m", gate_bar_m, 0.0, 50.0);
-  if (gate_outer_m > 0.0 && 2.0 * gate_bar_m > gate_outer_m) {
-    r.fail("gate_bar_m", "must be at most gate_outer_m / 2");
-  }
-  r.read("sky_level_dn", sky_level_dn, 0.0, 255.0);
-  r.read("ground_level_dn", ground_level_dn, 0.0, 255.0);
-  r.read("gate_level_dn", gate_level_dn, 0.0, 255.0);
-  r.read("tag_black_level_dn", tag_black_level_dn, 0.0, 255.0);
-  r.read("tag_white_level_dn", tag_white_level_dn, 0.0, 255.0);
-  r.read("tag_back_level_dn", tag_back_level_dn, 0.0, 255.0);
-  r.read("exposure_gain", exposure_gain, 0.0, 100.0);
-  r.read("exposure_offset_dn", exposure_offset_dn, -255.0, 255.0);
-  r.read("noise_sigma_dn", noise_sigma_dn, 0.0, 100.0);
-  r.read("blur_sigma_px", blur_sigma_px, 0.0, 20.0);
-  r.read("near_plane_m", near_plane_m, 1e-4, 10.0);
-}
 
 void cameraPoseFromBody(const Vec3& p_wb, const Quat& q_wb, const model::CameraMount& mount,
                         Vec3* p_wc, Quat* q_wc) {

@@ -8,6 +8,7 @@
 #include "pcvpc/image_t.hpp"
 #include "pcvpc/imu_t.hpp"
 #include "pcvpc/model/bearing.hpp"
+#include "pcvpc/params/params.hpp"
 #include "pcvpc/sim/truth_channel.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/velocity_t.hpp"
@@ -54,7 +55,7 @@ void Simulator::Schedule::advance(std::int64_t start) {
 }
 
 Simulator::Simulator(const SimParams& params, const Scenario& scenario, std::int64_t start_utime)
-    : params_(params),
+    : params_(pcvpc::params::validated(params)),  // experiments build SimParams in code
       scenario_(scenario),
       dyn_(params.vehicle, params.motors),
       rate_(params.rate_control, params.vehicle.inertia_kg_m2),

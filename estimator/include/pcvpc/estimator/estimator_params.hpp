@@ -1,8 +1,8 @@
 #pragma once
 /// @file
 /// Parameters of the velocity-attitude-feature estimator (config/estimator.yaml). YAML keys equal
-/// the field names; every field is read with its allowed range. Defaults match the simulator's
-/// ADIS16448-like IMU and sensor noise of DESIGN §6.
+/// the field names; visit() declares every field once with its allowed range and description.
+/// Defaults match the simulator's ADIS16448-like IMU and sensor noise of DESIGN §6.
 
 #include <cstdint>
 
@@ -15,71 +15,147 @@ class ParamReader;
 namespace pcvpc::estimator {
 
 struct EstimatorParams {
-  // --- Output ---------------------------------------------------------------------------------
-  double publish_rate_hz = 100.0;  ///< STATE_ESTIMATE rate of the node [Hz]
-  /// Also publish an estimate right after each fused TAG detection (event-driven, low latency).
+  // Output
+  double publish_rate_hz = 100.0;
   bool publish_on_tag = true;
-
-  // --- IMU noise (continuous-time densities) ---------------------------------------------------
-  double gyro_noise_rad_s_sqrt_hz = 3.39e-4;    ///< gyro white noise [rad/s/√Hz]
-  double gyro_bias_rw_rad_s2_sqrt_hz = 3.9e-5;  ///< gyro bias random walk [rad/s²/√Hz]
-  double accel_noise_m_s2_sqrt_hz = 4.0e-3;     ///< accelerometer white noise [m/s²/√Hz]
-  double accel_bias_rw_m_s3_sqrt_hz = 6.0e-3;   ///< accelerometer bias random walk [m/s³/√Hz]
-  double gyro_max_rad_s = 35.0;   ///< |gyro| above this is rejected as invalid [rad/s]
-  double accel_max_m_s2 = 160.0;  ///< |accel| above this is rejected as invalid [m/s²]
-
-  // --- Aiding measurements -----------------------------------------------------------------------
-  double velocity_sigma_m_s = 0.05;         ///< used when a VELOCITY message has sigma == 0 [m/s]
-  double heading_sigma_rad = 0.01745;       ///< used when a HEADING message has sigma == 0 [rad]
-  double tag_bearing_sigma_rad = 0.0026;    ///< bearing noise of a TAG detection, per axis [rad]
-  double tag_distance_sigma_rel = 0.015;    ///< distance noise of a TAG detection, relative [-]
-  double tag_distance_sigma_min_m = 0.005;  ///< floor of the distance noise [m]
-  /// Feature process noise (unmodelled landmark / model error): bearing random walk [rad/√s].
+  // IMU noise (continuous-time densities)
+  double gyro_noise_rad_s_sqrt_hz = 3.39e-4;
+  double gyro_bias_rw_rad_s2_sqrt_hz = 3.9e-5;
+  double accel_noise_m_s2_sqrt_hz = 4.0e-3;
+  double accel_bias_rw_m_s3_sqrt_hz = 6.0e-3;
+  double gyro_max_rad_s = 35.0;
+  double accel_max_m_s2 = 160.0;
+  // Aiding measurements
+  double velocity_sigma_m_s = 0.05;
+  double heading_sigma_rad = 0.01745;
+  double tag_bearing_sigma_rad = 0.0026;
+  double tag_distance_sigma_rel = 0.015;
+  double tag_distance_sigma_min_m = 0.005;
   double feature_bearing_rw_rad_sqrt_s = 0.002;
-  /// Feature process noise: distance random walk, relative to the distance [1/√s].
   double feature_distance_rw_rel_sqrt_s = 0.005;
-  /// When true, TAG detections correct the navigation states through the joint covariance
-  /// (robocentric single-landmark VIO); when false they only correct the feature (Schmidt update,
-  /// the cross-covariance is still kept consistent).
   bool tag_corrects_navigation = true;
-
-  // --- Initialisation ---------------------------------------------------------------------------
-  int init_accel_samples = 20;               ///< IMU samples averaged for roll/pitch at start [-]
-  double init_sigma_v_m_s = 0.1;             ///< initial 1σ velocity [m/s]
-  double init_sigma_roll_pitch_rad = 0.1;    ///< initial 1σ roll/pitch [rad]
-  double init_sigma_yaw_rad = 0.05;          ///< initial 1σ yaw [rad]
-  double init_sigma_gyro_bias_rad_s = 0.01;  ///< initial 1σ gyro bias [rad/s]
-  double init_sigma_accel_bias_m_s2 = 0.2;   ///< initial 1σ accelerometer bias [m/s²]
-
-  // --- Gating -----------------------------------------------------------------------------------
-  double gate_chi2_velocity = 16.27;  ///< Mahalanobis² threshold, 3 DoF (99.9 %) [-]
-  double gate_chi2_heading = 10.83;   ///< Mahalanobis² threshold, 1 DoF (99.9 %) [-]
-  double gate_chi2_tag = 16.27;       ///< Mahalanobis² threshold, 3 DoF (99.9 %) [-]
-  /// After this many consecutive gated VELOCITY (or HEADING) messages the next one is fused
-  /// ungated: a filter that has drifted away must be able to come back.
+  // Initialisation
+  int init_accel_samples = 20;
+  double init_sigma_v_m_s = 0.1;
+  double init_sigma_roll_pitch_rad = 0.1;
+  double init_sigma_yaw_rad = 0.05;
+  double init_sigma_gyro_bias_rad_s = 0.01;
+  double init_sigma_accel_bias_m_s2 = 0.2;
+  // Gating
+  double gate_chi2_velocity = 16.27;
+  double gate_chi2_heading = 10.83;
+  double gate_chi2_tag = 16.27;
   int gate_max_consecutive_rejections = 10;
-  /// After this many consecutive gated TAG detections the feature is re-initialised from the next.
   int tag_max_consecutive_outliers = 5;
+  // Feature bookkeeping
+  double feature_lost_age_s = 1.0;
+  double feature_max_sigma_rad = 0.5;
+  double min_distance_m = 0.1;
+  // Timing
+  double imu_stall_timeout_s = 0.05;
+  double velocity_stall_timeout_s = 0.2;
+  double heading_stall_timeout_s = 0.2;
+  double tag_stall_timeout_s = 0.3;
+  double imu_max_gap_s = 1.0;
+  double history_length_s = 0.5;
+  double max_propagation_step_s = 0.01;
 
-  // --- Feature bookkeeping ----------------------------------------------------------------------
-  double feature_lost_age_s =
-      1.0;  ///< feature declared lost this long after the last fused image [s]
-  double feature_max_sigma_rad = 0.5;  ///< feature dropped when its bearing 1σ exceeds this [rad]
-  double min_distance_m = 0.1;         ///< feature dropped when the distance falls below this [m]
+  model::CameraMount camera_mount;
 
-  // --- Timing -----------------------------------------------------------------------------------
-  double imu_stall_timeout_s = 0.05;      ///< FLAG_IMU_STALE after this long without IMU [s]
-  double velocity_stall_timeout_s = 0.2;  ///< FLAG_VELOCITY_STALE [s]
-  double heading_stall_timeout_s = 0.2;   ///< FLAG_HEADING_STALE [s]
-  double tag_stall_timeout_s = 0.3;       ///< FLAG_TAG_STALE (no TAG message at all) [s]
-  double imu_max_gap_s =
-      1.0;  ///< an IMU gap longer than this resets the filter (re-initialises) [s]
-  double history_length_s = 0.5;         ///< how far back delayed measurements can be fused [s]
-  double max_propagation_step_s = 0.01;  ///< longer IMU intervals are sub-stepped [s]
+  /// Declares every field once (key, range, description): params::loadParams, validate, toYaml.
+  template <class V>
+  void visit(V& v) {
+    v.field("publish_rate_hz", publish_rate_hz, 1.0, 1000.0,
+            "STATE_ESTIMATE rate of the node [Hz]");
+    v.flag("publish_on_tag", publish_on_tag,
+           "also publish an estimate right after each fused TAG detection (event-driven, low "
+           "latency)");
 
-  model::CameraMount camera_mount;  ///< camera pose on the body (section `camera_mount`)
+    v.field("gyro_noise_rad_s_sqrt_hz", gyro_noise_rad_s_sqrt_hz, 1e-7, 1.0,
+            "gyro white noise (ADIS16448-like, DESIGN §6) [rad/s/√Hz]");
+    v.field("gyro_bias_rw_rad_s2_sqrt_hz", gyro_bias_rw_rad_s2_sqrt_hz, 0.0, 1.0,
+            "gyro bias random walk [rad/s²/√Hz]");
+    v.field("accel_noise_m_s2_sqrt_hz", accel_noise_m_s2_sqrt_hz, 1e-6, 10.0,
+            "accelerometer white noise [m/s²/√Hz]");
+    v.field("accel_bias_rw_m_s3_sqrt_hz", accel_bias_rw_m_s3_sqrt_hz, 0.0, 10.0,
+            "accelerometer bias random walk [m/s³/√Hz]");
+    v.field("gyro_max_rad_s", gyro_max_rad_s, 1.0, 1000.0,
+            "|gyro| above this is rejected as invalid [rad/s]");
+    v.field("accel_max_m_s2", accel_max_m_s2, 10.0, 10000.0,
+            "|accel| above this is rejected as invalid [m/s²]");
 
+    v.field("velocity_sigma_m_s", velocity_sigma_m_s, 1e-4, 10.0,
+            "used when a VELOCITY message has sigma == 0 [m/s]");
+    v.field("heading_sigma_rad", heading_sigma_rad, 1e-5, 3.0,
+            "used when a HEADING message has sigma == 0 [rad]");
+    v.field("tag_bearing_sigma_rad", tag_bearing_sigma_rad, 1e-6, 1.0,
+            "bearing noise of a TAG detection, per axis [rad]");
+    v.field("tag_distance_sigma_rel", tag_distance_sigma_rel, 1e-5, 1.0,
+            "distance noise of a TAG detection, relative [-]");
+    v.field("tag_distance_sigma_min_m", tag_distance_sigma_min_m, 1e-6, 10.0,
+            "floor of the distance noise [m]");
+    v.field("feature_bearing_rw_rad_sqrt_s", feature_bearing_rw_rad_sqrt_s, 0.0, 1.0,
+            "feature process noise (unmodelled landmark / model error): bearing random walk "
+            "[rad/√s]");
+    v.field("feature_distance_rw_rel_sqrt_s", feature_distance_rw_rel_sqrt_s, 0.0, 1.0,
+            "feature process noise: distance random walk, relative to the distance [1/√s]");
+    v.flag("tag_corrects_navigation", tag_corrects_navigation,
+           "true: TAG detections correct the navigation states through the joint covariance "
+           "(robocentric single-landmark VIO); false: they only correct the feature (Schmidt "
+           "update, the cross-covariance is still kept consistent)");
+
+    v.field("init_accel_samples", init_accel_samples, 1, 10000,
+            "IMU samples averaged for roll/pitch at start [-]");
+    v.field("init_sigma_v_m_s", init_sigma_v_m_s, 1e-4, 100.0, "initial 1σ velocity [m/s]");
+    v.field("init_sigma_roll_pitch_rad", init_sigma_roll_pitch_rad, 1e-5, 3.2,
+            "initial 1σ roll/pitch [rad]");
+    v.field("init_sigma_yaw_rad", init_sigma_yaw_rad, 1e-5, 3.2, "initial 1σ yaw [rad]");
+    v.field("init_sigma_gyro_bias_rad_s", init_sigma_gyro_bias_rad_s, 1e-7, 1.0,
+            "initial 1σ gyro bias [rad/s]");
+    v.field("init_sigma_accel_bias_m_s2", init_sigma_accel_bias_m_s2, 1e-6, 10.0,
+            "initial 1σ accelerometer bias [m/s²]");
+
+    v.field("gate_chi2_velocity", gate_chi2_velocity, 0.1, 1e9,
+            "Mahalanobis² threshold, 3 DoF (99.9 %) [-]");
+    v.field("gate_chi2_heading", gate_chi2_heading, 0.1, 1e9,
+            "Mahalanobis² threshold, 1 DoF (99.9 %) [-]");
+    v.field("gate_chi2_tag", gate_chi2_tag, 0.1, 1e9, "Mahalanobis² threshold, 3 DoF (99.9 %) [-]");
+    v.field("gate_max_consecutive_rejections", gate_max_consecutive_rejections, 1, 1000000,
+            "after this many consecutive gated VELOCITY (or HEADING) messages the next one is "
+            "fused ungated: a filter that has drifted away must be able to come back [-]");
+    v.field("tag_max_consecutive_outliers", tag_max_consecutive_outliers, 1, 1000000,
+            "after this many consecutive gated TAG detections the feature is re-initialised from "
+            "the next [-]");
+
+    v.field("feature_lost_age_s", feature_lost_age_s, 0.01, 100.0,
+            "feature declared lost this long after the last fused image [s]");
+    v.field("feature_max_sigma_rad", feature_max_sigma_rad, 1e-3, 3.2,
+            "feature dropped when its bearing 1σ exceeds this [rad]");
+    v.field("min_distance_m", min_distance_m, 1e-3, 100.0,
+            "feature dropped when the distance falls below this [m]");
+
+    v.field("imu_stall_timeout_s", imu_stall_timeout_s, 1e-3, 100.0,
+            "FLAG_IMU_STALE after this long without IMU [s]");
+    v.field("velocity_stall_timeout_s", velocity_stall_timeout_s, 1e-3, 100.0,
+            "FLAG_VELOCITY_STALE after this long without VELOCITY [s]");
+    v.field("heading_stall_timeout_s", heading_stall_timeout_s, 1e-3, 100.0,
+            "FLAG_HEADING_STALE after this long without HEADING [s]");
+    v.field("tag_stall_timeout_s", tag_stall_timeout_s, 1e-3, 100.0,
+            "FLAG_TAG_STALE after this long without any TAG message [s]");
+    v.field("imu_max_gap_s", imu_max_gap_s, 1e-3, 100.0,
+            "an IMU gap longer than this resets the filter (re-initialises) [s]");
+    v.field("history_length_s", history_length_s, 0.0, 10.0,
+            "how far back delayed measurements can be fused [s]");
+    v.field("max_propagation_step_s", max_propagation_step_s, 1e-4, 0.1,
+            "longer IMU intervals are sub-stepped [s]");
+
+    v.section("camera_mount", camera_mount, "Camera pose on the body.");
+  }
+
+  /// Loads the fields visit() declares (for containers that read their sections by hand).
   void load(params::ParamReader& r);
+  /// Throws params::ConfigError naming the key and range of a field outside visit()'s ranges.
+  void validate() const;
 };
 
 }  // namespace pcvpc::estimator

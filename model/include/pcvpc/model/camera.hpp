@@ -8,31 +8,42 @@
 
 #include "pcvpc/model/quaternion.hpp"
 
-namespace pcvpc::params {
-class ParamReader;
-}
-
 namespace pcvpc::model {
 
 /// Intrinsics. Defaults: 640×480, f = 268.5 px (≈100° horizontal FOV), no distortion (DESIGN §2).
+/// Keys, ranges and units: visit().
 struct CameraIntrinsics {
-  int width_px = 640;                               ///< image width [px]
-  int height_px = 480;                              ///< image height [px]
-  double fx_px = 268.5;                             ///< focal length x [px]
-  double fy_px = 268.5;                             ///< focal length y [px]
-  double cx_px = 319.5;                             ///< principal point x [px]
-  double cy_px = 239.5;                             ///< principal point y [px]
-  std::array<double, 5> distortion{0, 0, 0, 0, 0};  ///< k1, k2, p1, p2, k3 [-]
+  int width_px = 640;
+  int height_px = 480;
+  double fx_px = 268.5;
+  double fy_px = 268.5;
+  double cx_px = 319.5;
+  double cy_px = 239.5;
+  std::array<double, 5> distortion{0, 0, 0, 0, 0};
 
-  void load(params::ParamReader& r);  // keys equal field names; distortion as a list of 5
+  /// Declares every field once (key, range, description): params::loadParams, validate, toYaml.
+  template <class V>
+  void visit(V& v) {
+    v.field("width_px", width_px, 1, 100000, "image width [px]");
+    v.field("height_px", height_px, 1, 100000, "image height [px]");
+    v.field("fx_px", fx_px, 1e-3, 1e6, "focal length x [px]");
+    v.field("fy_px", fy_px, 1e-3, 1e6, "focal length y [px]");
+    v.field("cx_px", cx_px, -1e6, 1e6, "principal point x [px]");
+    v.field("cy_px", cy_px, -1e6, 1e6, "principal point y [px]");
+    v.field("distortion", distortion, -100.0, 100.0, "plumb-bob k1, k2, p1, p2, k3 [-]");
+  }
 };
 
 /// Camera pose on the body. Default forward-looking mount (DESIGN §2).
 struct CameraMount {
-  Quat q_bc{0.5, -0.5, 0.5, -0.5};  ///< camera -> body rotation (w, x, y, z)
-  Vec3 p_cb_b{0.10, 0.0, 0.05};     ///< camera centre in B, p_b^{cb} [m]
+  Quat q_bc{0.5, -0.5, 0.5, -0.5};
+  Vec3 p_cb_b{0.10, 0.0, 0.05};
 
-  void load(params::ParamReader& r);  // keys q_bc [w,x,y,z], p_cb_b
+  template <class V>
+  void visit(V& v) {
+    v.quaternion("q_bc", q_bc, "camera -> body rotation");
+    v.field("p_cb_b", p_cb_b, -10.0, 10.0, "camera centre in B, p_b^{cb} [m]");
+  }
 };
 
 class PinholeCamera {

@@ -48,10 +48,6 @@
 #include "pcvpc/model/camera.hpp"
 #include "pcvpc/model/quaternion.hpp"
 
-namespace pcvpc::params {
-class ParamReader;
-}
-
 namespace pcvpc::sim {
 
 using model::Quat;
@@ -61,26 +57,53 @@ using model::Vec3;
 /// Scene appearance and image formation. Grey levels are scene radiance in digital numbers (DN)
 /// before exposure: pixel = clamp(round(exposure_gain · level + exposure_offset_dn + noise)).
 struct RenderParams {
-  std::string tag_family = "tag36h11";  ///< tag36h11, tag25h9, tag16h5 or tagStandard41h12
-  int tag_id = 0;                       ///< tag id in the family [-]
-  double tag_size_m = 1.0;              ///< black-border edge of the tag (AprilTag's tagsize) [m]
-  double gate_outer_m = 2.0;            ///< outer edge of the square gate frame; 0 = no gate [m]
-  double gate_bar_m = 0.2;              ///< width of the gate bars [m]
+  std::string tag_family = "tag36h11";
+  int tag_id = 0;
+  double tag_size_m = 1.0;
+  double gate_outer_m = 2.0;
+  double gate_bar_m = 0.2;
 
-  double sky_level_dn = 200.0;        ///< sky radiance [DN]
-  double ground_level_dn = 90.0;      ///< ground radiance [DN]
-  double gate_level_dn = 60.0;        ///< gate bars [DN]
-  double tag_black_level_dn = 20.0;   ///< black tag cells [DN]
-  double tag_white_level_dn = 240.0;  ///< white tag cells [DN]
-  double tag_back_level_dn = 150.0;   ///< back side of the tag board [DN]
+  double sky_level_dn = 200.0;
+  double ground_level_dn = 90.0;
+  double gate_level_dn = 60.0;
+  double tag_black_level_dn = 20.0;
+  double tag_white_level_dn = 240.0;
+  double tag_back_level_dn = 150.0;
 
-  double exposure_gain = 1.0;       ///< multiplies every level [-]
-  double exposure_offset_dn = 0.0;  ///< added after the gain [DN]
-  double noise_sigma_dn = 0.0;      ///< additive Gaussian pixel noise, 1-sigma [DN]; 0 = off
-  double blur_sigma_px = 0.0;       ///< Gaussian optical blur, 1-sigma [px]; 0 = off
-  double near_plane_m = 0.05;       ///< nothing closer than this camera depth is drawn [m]
+  double exposure_gain = 1.0;
+  double exposure_offset_dn = 0.0;
+  double noise_sigma_dn = 0.0;
+  double blur_sigma_px = 0.0;
+  double near_plane_m = 0.05;
 
-  void load(params::ParamReader& r);
+  /// Declares every field once (key, range, description): params::loadParams, validate, toYaml.
+  template <class V>
+  void visit(V& v) {
+    v.choice("tag_family", tag_family, {"tag36h11", "tag25h9", "tag16h5", "tagStandard41h12"},
+             "AprilTag family of the rendered tag");
+    v.field("tag_id", tag_id, 0, 1000000, "tag id in the family [-]");
+    v.field("tag_size_m", tag_size_m, 0.01, 100.0,
+            "black-border edge of the tag (AprilTag's tagsize) [m]");
+    v.field("gate_outer_m", gate_outer_m, 0.0, 100.0,
+            "outer edge of the square gate frame; 0 = no gate [m]");
+    v.field("gate_bar_m", gate_bar_m, 0.0, 50.0, "width of the gate bars [m]");
+    v.check("gate_bar_m", gate_outer_m <= 0.0 || 2.0 * gate_bar_m <= gate_outer_m,
+            "must be at most gate_outer_m / 2");
+    v.field("sky_level_dn", sky_level_dn, 0.0, 255.0, "sky radiance [DN]");
+    v.field("ground_level_dn", ground_level_dn, 0.0, 255.0, "ground radiance [DN]");
+    v.field("gate_level_dn", gate_level_dn, 0.0, 255.0, "gate bars [DN]");
+    v.field("tag_black_level_dn", tag_black_level_dn, 0.0, 255.0, "black tag cells [DN]");
+    v.field("tag_white_level_dn", tag_white_level_dn, 0.0, 255.0, "white tag cells [DN]");
+    v.field("tag_back_level_dn", tag_back_level_dn, 0.0, 255.0, "back side of the tag board [DN]");
+    v.field("exposure_gain", exposure_gain, 0.0, 100.0, "multiplies every level [-]");
+    v.field("exposure_offset_dn", exposure_offset_dn, -255.0, 255.0, "added after the gain [DN]");
+    v.field("noise_sigma_dn", noise_sigma_dn, 0.0, 100.0,
+            "additive Gaussian pixel noise, 1-sigma; 0 = off [DN]");
+    v.field("blur_sigma_px", blur_sigma_px, 0.0, 20.0,
+            "Gaussian optical blur, 1-sigma; 0 = off [px]");
+    v.field("near_plane_m", near_plane_m, 1e-4, 10.0,
+            "nothing closer than this camera depth is drawn [m]");
+  }
 };
 
 /// Per-frame switches (fault injection).

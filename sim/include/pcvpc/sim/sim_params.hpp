@@ -1,7 +1,8 @@
 #pragma once
 /// @file
 /// Simulator parameters (DESIGN §6), one struct per component, defaults in-class (3DR-Iris-like),
-/// YAML keys equal to the field names (config/sim.yaml lists every key):
+/// YAML keys equal to the field names. Each struct's visit() declares every field once with its
+/// range and description; config/sim.yaml is written from it (pcvpc_params_yaml):
 ///
 ///   physics_hz, vehicle, motors, rate_control, command, sensors, camera, camera_mount, render
 
@@ -17,30 +18,60 @@ namespace pcvpc::sim {
 
 /// Rigid body, drag and ground contact.
 struct VehicleParams {
-  double mass_kg = 1.5;                     ///< [kg]
-  Vec3 inertia_kg_m2{0.035, 0.046, 0.098};  ///< principal inertia diag(Jxx, Jyy, Jzz) [kg m^2]
-  double arm_length_m = 0.25;               ///< centre to rotor, X frame at ±45° [m]
-  double gravity_mps2 = 9.81;               ///< |g|, g_w = (0, 0, -g) [m/s^2]
-  Vec3 body_drag_n_s_m{0.05, 0.05, 0.10};   ///< linear body drag F_b = -D v_air_b [N s/m]
-  double rotor_drag_n_s_m = 0.10;           ///< rotor (induced) drag at hover, in the rotor plane:
-                                   ///< F_b = -k · mean(sqrt(T_i/T_hover)) · (v_x, v_y, 0) [N s/m]
-  double ground_clearance_m = 0.10;      ///< body-origin height when resting on the ground [m]
-  double max_touchdown_speed_mps = 1.0;  ///< faster downward speed at touchdown = crash [m/s]
-  double max_touchdown_tilt_deg = 30.0;  ///< larger tilt at touchdown = crash [deg]
+  double mass_kg = 1.5;
+  Vec3 inertia_kg_m2{0.035, 0.046, 0.098};
+  double arm_length_m = 0.25;
+  double gravity_mps2 = 9.81;
+  Vec3 body_drag_n_s_m{0.05, 0.05, 0.10};
+  double rotor_drag_n_s_m = 0.10;
+  double ground_clearance_m = 0.10;
+  double max_touchdown_speed_mps = 1.0;
+  double max_touchdown_tilt_deg = 30.0;
 
-  void load(params::ParamReader& r);
+  /// Declares every field once (key, range, description): params::loadParams, validate, toYaml.
+  template <class V>
+  void visit(V& v) {
+    v.field("mass_kg", mass_kg, 0.01, 100.0, "vehicle mass [kg]");
+    v.field("inertia_kg_m2", inertia_kg_m2, 1e-6, 100.0,
+            "principal inertia diag(Jxx, Jyy, Jzz) [kg m^2]");
+    v.field("arm_length_m", arm_length_m, 0.01, 5.0, "centre to rotor, X frame at ±45° [m]");
+    v.field("gravity_mps2", gravity_mps2, 0.0, 100.0, "|g|, g_w = (0, 0, -g) [m/s^2]");
+    v.field("body_drag_n_s_m", body_drag_n_s_m, 0.0, 100.0,
+            "linear body drag F_b = -D v_air_b [N s/m]");
+    v.field("rotor_drag_n_s_m", rotor_drag_n_s_m, 0.0, 100.0,
+            "rotor (induced) drag at hover, in the rotor plane: F_b = -k · mean(sqrt(T_i/T_hover)) "
+            "· (v_x, v_y, 0) [N s/m]");
+    v.field("ground_clearance_m", ground_clearance_m, 0.0, 5.0,
+            "body-origin height when resting on the ground [m]");
+    v.field("max_touchdown_speed_mps", max_touchdown_speed_mps, 0.0, 100.0,
+            "faster downward speed at touchdown = crash (run fails) [m/s]");
+    v.field("max_touchdown_tilt_deg", max_touchdown_tilt_deg, 0.0, 180.0,
+            "larger tilt at touchdown = crash [deg]");
+  }
   double hoverThrustPerMotorN() const { return mass_kg * gravity_mps2 / 4.0; }
 };
 
 /// Rotors: first-order thrust lag with separate spin-up/spin-down constants.
 struct MotorParams {
-  double max_thrust_n = 6.0;     ///< per rotor [N] (thrust/weight 1.63 with 1.5 kg)
-  double min_thrust_n = 0.0;     ///< per rotor, idle [N]
-  double tau_up_s = 0.0125;      ///< time constant when the command is above the thrust [s]
-  double tau_down_s = 0.025;     ///< time constant when the command is below the thrust [s]
-  double torque_coeff_m = 0.06;  ///< rotor reaction (yaw) torque per unit thrust [N m / N]
+  double max_thrust_n = 6.0;
+  double min_thrust_n = 0.0;
+  double tau_up_s = 0.0125;
+  double tau_down_s = 0.025;
+  double torque_coeff_m = 0.06;
 
-  void load(params::ParamReader& r);
+  template <class V>
+  void visit(V& v) {
+    v.field("max_thrust_n", max_thrust_n, 0.01, 1000.0,
+            "per rotor (thrust/weight 1.63 with 1.5 kg, c_max 16 m/s^2) [N]");
+    v.field("min_thrust_n", min_thrust_n, 0.0, 1000.0, "per rotor, idle [N]");
+    v.check("min_thrust_n", min_thrust_n < max_thrust_n, "must be below max_thrust_n");
+    v.field("tau_up_s", tau_up_s, 1e-4, 1.0,
+            "time constant when the command is above the thrust [s]");
+    v.field("tau_down_s", tau_down_s, 1e-4, 1.0,
+            "time constant when the command is below the thrust [s]");
+    v.field("torque_coeff_m", torque_coeff_m, 1e-5, 1.0,
+            "rotor reaction (yaw) torque per unit thrust [N m / N]");
+  }
 };
 
 /// PX4-like body-rate PID, in angular-acceleration units:
@@ -49,64 +80,120 @@ struct MotorParams {
 /// Ignoring motor lag, a P-only axis is first order with bandwidth P [rad/s]. The rate loop uses
 /// the true body rate (no gyro noise) and runs at physics_hz.
 struct RateControlParams {
-  Vec3 p_1_s{20.0, 20.0, 8.0};            ///< P gain = α per rate error [1/s]
-  Vec3 i_1_s2{10.0, 10.0, 4.0};           ///< I gain [1/s^2]
-  Vec3 d{0.05, 0.05, 0.0};                ///< D gain on the measured angular acceleration [-]
-  double d_cutoff_hz = 30.0;              ///< low-pass on the differentiated rate [Hz]
-  Vec3 i_limit_rad_s2{20.0, 20.0, 10.0};  ///< anti-windup clamp of the I term [rad/s^2]
-  bool gyroscopic_feedforward = true;     ///< add ω × J ω to the torque
+  Vec3 p_1_s{20.0, 20.0, 8.0};
+  Vec3 i_1_s2{10.0, 10.0, 4.0};
+  Vec3 d{0.05, 0.05, 0.0};
+  double d_cutoff_hz = 30.0;
+  Vec3 i_limit_rad_s2{20.0, 20.0, 10.0};
+  bool gyroscopic_feedforward = true;
 
-  void load(params::ParamReader& r);
+  template <class V>
+  void visit(V& v) {
+    v.field("p_1_s", p_1_s, 0.0, 1000.0, "P gain = α per rate error [1/s]");
+    v.field("i_1_s2", i_1_s2, 0.0, 10000.0, "I gain [1/s^2]");
+    v.field("d", d, 0.0, 10.0, "D gain on the measured angular acceleration [-]");
+    v.field("d_cutoff_hz", d_cutoff_hz, 0.1, 1000.0, "low-pass on the differentiated rate [Hz]");
+    v.field("i_limit_rad_s2", i_limit_rad_s2, 0.0, 1000.0,
+            "anti-windup clamp of the I term [rad/s^2]");
+    v.flag("gyroscopic_feedforward", gyroscopic_feedforward, "add ω × J ω to the torque");
+  }
 };
 
 /// CONTROL handling and the built-in failsafe (hover, then land).
 struct CommandParams {
-  double timeout_s = 0.2;             ///< no valid CONTROL for longer -> failsafe [s]
-  double thrust_min_mps2 = 0.0;       ///< commands outside [min, max] are rejected [m/s^2]
-  double thrust_max_mps2 = 30.0;      ///< [m/s^2] (the mixer saturates at 4·6/1.5 = 16)
-  double rate_max_rad_s = 15.0;       ///< |ω_i| above this is rejected [rad/s]
-  double failsafe_hover_s = 2.0;      ///< hover this long after a timeout, then descend [s]
-  double failsafe_descent_mps = 0.5;  ///< descent speed when landing [m/s]
-  double attitude_gain_1_s = 6.0;  ///< failsafe/hover levelling: ω_sp = k · attitude error [1/s]
-  double vertical_speed_gain_1_s =
-      3.0;  ///< failsafe/hover: c = (g + k (v_z* − v_z)) / cos(tilt) [1/s]
+  double timeout_s = 0.2;
+  double thrust_min_mps2 = 0.0;
+  double thrust_max_mps2 = 30.0;
+  double rate_max_rad_s = 15.0;
+  double failsafe_hover_s = 2.0;
+  double failsafe_descent_mps = 0.5;
+  double attitude_gain_1_s = 6.0;
+  double vertical_speed_gain_1_s = 3.0;
 
-  void load(params::ParamReader& r);
+  template <class V>
+  void visit(V& v) {
+    v.field("timeout_s", timeout_s, 0.001, 10.0,
+            "no valid CONTROL for longer -> failsafe (hover, then land) [s]");
+    v.field("thrust_min_mps2", thrust_min_mps2, 0.0, 100.0,
+            "commands outside [min, max] are rejected (counted) [m/s^2]");
+    v.field("thrust_max_mps2", thrust_max_mps2, 0.0, 100.0,
+            "upper limit; the mixer saturates at 4·6/1.5 = 16 [m/s^2]");
+    v.check("thrust_max_mps2", thrust_max_mps2 > thrust_min_mps2, "must exceed thrust_min_mps2");
+    v.field("rate_max_rad_s", rate_max_rad_s, 0.0, 100.0, "|ω_i| above this is rejected [rad/s]");
+    v.field("failsafe_hover_s", failsafe_hover_s, 0.0, 3600.0,
+            "hover this long after a timeout, then descend [s]");
+    v.field("failsafe_descent_mps", failsafe_descent_mps, 0.01, 10.0,
+            "descent speed when landing [m/s]");
+    v.field("attitude_gain_1_s", attitude_gain_1_s, 0.0, 100.0,
+            "failsafe/hover levelling: ω_sp = k · attitude error [1/s]");
+    v.field("vertical_speed_gain_1_s", vertical_speed_gain_1_s, 0.0, 100.0,
+            "failsafe/hover: c = (g + k (v_z* − v_z)) / cos(tilt) [1/s]");
+  }
 };
 
 /// IMU (ADIS16448-like), velocity, heading, camera, truth and status streams. Latencies delay the
 /// delivery; `utime` stays the measurement time. All noise can be switched off with noise_enabled.
 struct SensorParams {
-  bool noise_enabled = true;  ///< false: exact IMU/VELOCITY/HEADING (no noise, no biases)
+  bool noise_enabled = true;
 
   double imu_hz = 200.0;
   double imu_latency_s = 0.0;
-  double gyro_noise_density_rad_s_sqrt_hz = 3.39e-4;  ///< white noise [rad/s/√Hz]
-  double gyro_random_walk_rad_s2_sqrt_hz = 3.9e-5;    ///< bias random walk [rad/s^2/√Hz]
-  double gyro_turn_on_bias_sigma_rad_s = 0.005;       ///< initial bias, 1-sigma per axis [rad/s]
-  double accel_noise_density_m_s2_sqrt_hz = 4.0e-3;   ///< white noise [m/s^2/√Hz]
-  double accel_random_walk_m_s3_sqrt_hz = 6.0e-3;     ///< bias random walk [m/s^3/√Hz]
-  double accel_turn_on_bias_sigma_m_s2 = 0.05;        ///< initial bias, 1-sigma per axis [m/s^2]
+  double gyro_noise_density_rad_s_sqrt_hz = 3.39e-4;
+  double gyro_random_walk_rad_s2_sqrt_hz = 3.9e-5;
+  double gyro_turn_on_bias_sigma_rad_s = 0.005;
+  double accel_noise_density_m_s2_sqrt_hz = 4.0e-3;
+  double accel_random_walk_m_s3_sqrt_hz = 6.0e-3;
+  double accel_turn_on_bias_sigma_m_s2 = 0.05;
 
   double velocity_hz = 50.0;
   double velocity_latency_s = 0.0;
-  double velocity_sigma_mps = 0.05;  ///< white noise per body axis [m/s]
+  double velocity_sigma_mps = 0.05;
 
   double heading_hz = 50.0;
   double heading_latency_s = 0.0;
-  double heading_sigma_deg = 1.0;  ///< white noise [deg]
+  double heading_sigma_deg = 1.0;
 
   double camera_hz = 30.0;
-  double camera_latency_s = 0.0;  ///< delivery delay after the exposure time [s]
+  double camera_latency_s = 0.0;
 
-  double truth_hz = 100.0;  ///< SIM_TRUTH rate [Hz] (>= 100)
-  double status_hz = 10.0;  ///< SIM_STATUS rate [Hz]
+  double truth_hz = 100.0;
+  double status_hz = 10.0;
 
-  void load(params::ParamReader& r);
+  template <class V>
+  void visit(V& v) {
+    v.flag("noise_enabled", noise_enabled,
+           "false: exact IMU/VELOCITY/HEADING (no noise, no biases)");
+    v.field("imu_hz", imu_hz, 1.0, 2000.0, "IMU rate [Hz]");
+    v.field("imu_latency_s", imu_latency_s, 0.0, 1.0, "IMU delivery delay [s]");
+    v.field("gyro_noise_density_rad_s_sqrt_hz", gyro_noise_density_rad_s_sqrt_hz, 0.0, 1.0,
+            "gyro white noise (ADIS16448) [rad/s/√Hz]");
+    v.field("gyro_random_walk_rad_s2_sqrt_hz", gyro_random_walk_rad_s2_sqrt_hz, 0.0, 1.0,
+            "gyro bias random walk [rad/s^2/√Hz]");
+    v.field("gyro_turn_on_bias_sigma_rad_s", gyro_turn_on_bias_sigma_rad_s, 0.0, 1.0,
+            "initial gyro bias, 1-sigma per axis [rad/s]");
+    v.field("accel_noise_density_m_s2_sqrt_hz", accel_noise_density_m_s2_sqrt_hz, 0.0, 10.0,
+            "accelerometer white noise [m/s^2/√Hz]");
+    v.field("accel_random_walk_m_s3_sqrt_hz", accel_random_walk_m_s3_sqrt_hz, 0.0, 10.0,
+            "accelerometer bias random walk [m/s^3/√Hz]");
+    v.field("accel_turn_on_bias_sigma_m_s2", accel_turn_on_bias_sigma_m_s2, 0.0, 10.0,
+            "initial accelerometer bias, 1-sigma per axis [m/s^2]");
+    v.field("velocity_hz", velocity_hz, 1.0, 1000.0, "VELOCITY rate [Hz]");
+    v.field("velocity_latency_s", velocity_latency_s, 0.0, 1.0, "VELOCITY delivery delay [s]");
+    v.field("velocity_sigma_mps", velocity_sigma_mps, 0.0, 10.0, "white noise per body axis [m/s]");
+    v.field("heading_hz", heading_hz, 1.0, 1000.0, "HEADING rate [Hz]");
+    v.field("heading_latency_s", heading_latency_s, 0.0, 1.0, "HEADING delivery delay [s]");
+    v.field("heading_sigma_deg", heading_sigma_deg, 0.0, 180.0, "white noise [deg]");
+    v.field("camera_hz", camera_hz, 1.0, 500.0, "CAMERA frame rate [Hz]");
+    v.field("camera_latency_s", camera_latency_s, 0.0, 1.0,
+            "delivery delay after the exposure time [s]");
+    v.field("truth_hz", truth_hz, 100.0, 2000.0, "SIM_TRUTH rate [Hz]");
+    v.field("status_hz", status_hz, 0.1, 1000.0, "SIM_STATUS rate [Hz]");
+  }
 };
 
+/// The simulator's parameters (config/sim.yaml), one section per part.
 struct SimParams {
-  int physics_hz = 1000;  ///< RK4 + rate-loop rate [Hz]; 1e6 / physics_hz must be an integer
+  int physics_hz = 1000;
   VehicleParams vehicle;
   MotorParams motors;
   RateControlParams rate_control;
@@ -116,7 +203,33 @@ struct SimParams {
   model::CameraMount camera_mount;
   RenderParams render;
 
+  template <class V>
+  void visit(V& v) {
+    v.field("physics_hz", physics_hz, 500, 100000,
+            "RK4 + rate-loop rate; 1e6 / physics_hz must be an integer [Hz]");
+    v.check("physics_hz", 1000000 % physics_hz == 0,
+            "1e6 / physics_hz must be an integer number of microseconds "
+            "(e.g. 500, 1000, 2000, 4000, 5000)");
+    v.section("vehicle", vehicle, "Rigid body, drag and ground contact.");
+    v.section("motors", motors, "Rotors: first-order thrust lag, separate spin-up/spin-down.");
+    v.check("motors.max_thrust_n",
+            4.0 * motors.max_thrust_n > vehicle.mass_kg * vehicle.gravity_mps2,
+            "4 * max_thrust_n must exceed the weight (cannot hover)");
+    v.section("rate_control", rate_control,
+              "PX4-like body-rate PID: alpha = P e + I ∫e - D dω/dt (on the measurement); "
+              "tau = J alpha + ω×Jω.");
+    v.section("command", command, "CONTROL handling and the built-in failsafe (hover, then land).");
+    v.section("sensors", sensors,
+              "Sensor streams; latencies delay the delivery, utime stays the measurement time.");
+    v.section("camera", camera, "Camera intrinsics (DESIGN §2 default camera).");
+    v.section("camera_mount", camera_mount, "Camera pose on the body.");
+    v.section("render", render, "Scene appearance and image formation.");
+  }
+
+  /// Loads the fields visit() declares (for containers that read their sections by hand).
   void load(params::ParamReader& r);
+  /// Throws params::ConfigError naming the key and range of a field outside visit()'s ranges.
+  void validate() const;
   std::int64_t physicsPeriodUs() const { return 1000000 / physics_hz; }
 };
 

@@ -1,75 +1,149 @@
-# PCVPC controller (controller/include/pcvpc/controller/params.hpp). These are the built-in
-# defaults; every key is optional. Units are in the key names; angles in YAML only where the key
-# ends in _deg.
+# PCVPC controller (controller/include/pcvpc/controller/params.hpp).
+# Written by pcvpc_params_yaml from the struct's visit(), which declares every key once
+# with its range: change the struct, then run `build/bin/pcvpc_params_yaml --write config`.
+# Every key is optional (the value shown is the built-in default); unknown keys are rejected.
+# Keys equal the field names; units are in the names and the comments.
 
-max_solve_rate_hz: 50.0       # solves at most this often, on STATE_ESTIMATE [Hz]
-playback_rate_hz: 20.0        # CONTROL playback of the queued plan [Hz]
-publish_on_solve: true       # publish a fresh plan's first input at once (plan starts at the solve)
-solve_on_new_image: true     # solve on an estimate with a newer fused image despite the rate limit
-predict_solve_time: true     # real time: start the plan after the solve (previous solve's duration)
-max_predicted_solve_s: 0.1    # cap on that prediction [s]
-stale_timeout_s: 0.2          # estimate older than this (judged against now) -> failsafe [s]
-
+# The optimal control problem (single shooting over N inputs).
 ocp:
-  horizon: 20                 # shooting intervals N
-  dt_s: 0.05                  # interval length [s] (N dt = 1 s)
-  perception_objective: true  # L_p on/off (off: the paper's "without perception" rows)
+  horizon: 20  # number of shooting intervals N [-]; integer in [1, 40]
+  # interval length (N dt = 1 s; DESIGN §5: the paper's 0.5 s is a typo) [s]
+  dt_s: 0.05  # in [0.005, 0.5]
+  # perception objective L_p on/off (off reproduces the paper's "without perception" rows)
+  perception_objective: true
+  # Stage-cost weights: every term is Σ w r².
   weights:
-    q_s: [1.0, 1.0]           # virtual-image error; residual d (s_c* - s*) [m] -> [1/m^2]
-    q_s_scaling: distance     # distance | reference_distance | none
-    q_d_per_m2: 1.0           # (d - d*)^2
-    q_p: [2.0, 2.0]           # perception, real image coordinates [-]
-    q_v_s2_per_m2: [0.3, 0.3, 0.3]   # velocity error
-    q_q_per_rad2: [0.2, 0.2, 1.0]    # attitude error about x, y, z of q*
-    r_thrust_s4_per_m2: 0.01         # (c - c*)^2
-    r_omega_s2_per_rad2: [0.05, 0.05, 0.05]  # (omega_b - omega*)^2
-    terminal_scale: 5.0       # state weights x this at node N
-  thrust_min_m_s2: 2.0
-  thrust_max_m_s2: 16.0
-  omega_max_rad_s: [3.0, 3.0, 1.5]
-  s_max: [0.9, 0.5]          # hard FOV constraint on [n(q_cl)]_z at every node
-  s_min: [-0.9, -0.5]
-  n_z_min: 0.1
+    # visual-servoing weight on the rotation-compensated image error s_c* − s*, eq. (8)–(9), (x,
+    # y); with q_s_scaling distance the residual is d·(s_c* − s*) [m] (image error × distance
+    # ≈ lateral metres, the paper's dynamic Q_vs), so the unit is [1/m²]
+    q_s: [1.0, 1.0]  # each in [0, 1e+06]
+    # how the image error is scaled: × predicted d, × d*, or not
+    q_s_scaling: distance  # one of distance | reference_distance | none
+    q_d_per_m2: 1.0  # distance error (d − d*)² weight, eq. (8) [1/m²]; in [0, 1e+06]
+    # perception weight on the real camera's image coordinates s_c = [n(q_cl)]_z, eq. (10) [-]
+    q_p: [2.0, 2.0]  # each in [0, 1e+06]
+    # velocity error v_w − v* weight, eq. (11) [s²/m²]
+    q_v_s2_per_m2: [0.3, 0.3, 0.3]  # each in [0, 1e+06]
+    # attitude error quatErrorVector(q_wb, q*) weight about the x, y, z axes of q*, eq. (11)
+    # [1/rad²]
+    q_q_per_rad2: [0.2, 0.2, 1.0]  # each in [0, 1e+06]
+    r_thrust_s4_per_m2: 0.01  # input regulariser (c − c*)² [s⁴/m²]; in [1e-09, 1e+06]
+    # input regulariser (ω_b − ω*)² [s²/rad²]
+    r_omega_s2_per_rad2: [0.05, 0.05, 0.05]  # each in [1e-09, 1e+06]
+    terminal_scale: 5.0  # factor on all state weights at the last node N [-]; in [0, 10000]
+  thrust_min_m_s2: 2.0  # collective thrust lower bound c_min, eq. (12) [m/s²]; in [0, 50]
+  thrust_max_m_s2: 16.0  # collective thrust upper bound c_max, eq. (12) [m/s²]; in [1, 100]
+  # |ω_b| bounds per axis, eq. (12). Well inside what the vehicle can do: the model has no
+  # rate-loop lag (t63 ≈ 58 ms in the simulator), and at 6 rad/s the plan's pitch/roll steps
+  # overshoot so far that the vehicle flips (measured in the full-stack lockstep runs) [rad/s]
+  omega_max_rad_s: [3.0, 3.0, 1.5]  # each in [0.1, 50]
+  # hard FOV constraint s_min ≤ [n]_z ≤ s_max on the real camera (eq. (7)), written smoothly as
+  # n_x − s_max,x n_z ≤ 0, s_min,x n_z − n_x ≤ 0 (same for y), plus n_z ≥ n_z_min;
+  # normalised image coordinates (image edge: 1.19, 0.89). s_y is kept to 0.5 (DESIGN says 0.65):
+  # the unmodelled rate lag makes the real pitch overshoot the plan by 0.14–0.16 in s_y when a
+  # gate reach starts (full-stack lockstep, gate reach 3), which at 0.65 pushed the tag's upper
+  # corners out of the image [-]
+  s_max: [0.9, 0.5]  # each in [-5, 5]
+  s_min: [-0.9, -0.5]  # lower FOV bound, see s_max [-]; each in [-5, 5]
+  n_z_min: 0.1  # minimum optical-axis component of the bearing [-]; in [0, 0.99]
 
+# The NLopt solver (DESIGN §5: single shooting, exact gradients, one mconstraint).
 solver:
-  algorithm: slsqp            # slsqp | ccsaq | mma | auglag_slsqp | auglag_lbfgs
-  preconditioner: gauss_newton  # gauss_newton | none
-  maxeval: 16                 # per warm-started run
-  cold_maxeval: 200           # per cold-started run (first solve)
-  maxtime_s: 0.0              # 0 = off (deterministic lockstep runs)
-  ftol_rel: 1.0e-6
-  xtol_abs: 1.0e-5
-  fov_tolerance: 1.0e-4       # accepted FOV violation (bearing units)
-  levenberg: 1.0e-6
-  screen_fov_margin: 0.2      # FOV rows within this of activity are handed to NLopt
-  screen_bound_fraction: 0.25 # bound rows within this fraction of the range are handed to NLopt
-  screen_max_rounds: 3
-  move_blocks: [1, 1, 1, 1, 2, 2, 2, 2, 4, 4]  # input-change blocks [intervals], sum = horizon; [] = none
-  inner_maxeval: 30           # AUGLAG inner solves
-  ccsa_dual_maxeval: 200      # CCSAQ/MMA dual iterations
-  ccsa_inner_maxeval: 10      # CCSAQ/MMA inner iterations
+  algorithm: slsqp  # NLopt algorithm; one of slsqp | ccsaq | mma | auglag_slsqp | auglag_lbfgs
+  # gauss_newton: optimise over z with U = U_warm + L⁻ᵀ z, L Lᵀ the Gauss–Newton Hessian at
+  # the warm start, so the solver's initial identity Hessian is the Gauss–Newton one (input bounds
+  # become linear inequality rows); none: optimise the inputs directly with box bounds
+  preconditioner: gauss_newton  # one of gauss_newton | none
+  # objective evaluations per warm-started solver run (0 = no cap) [-]
+  maxeval: 16  # integer in [0, 100000]
+  # evaluations of a cold-started run (the first solve, from hover): SQP iterates approach the
+  # optimum from outside the FOV set and only feasible iterates are kept, so a cold start needs more
+  # than a warm one (0 = no cap) [-]
+  cold_maxeval: 200  # integer in [0, 100000]
+  maxtime_s: 0.0  # wall-time cap per solve (0 = off, for deterministic runs) [s]; in [0, 10]
+  ftol_rel: 1e-06  # relative objective tolerance [-]; in [0, 1]
+  xtol_abs: 1e-05  # absolute step tolerance on the decision variables [-]; in [0, 1]
+  fov_tolerance: 0.0001  # accepted FOV constraint violation (bearing units) [-]; in [0, 0.1]
+  levenberg: 1e-06  # relative Levenberg term added to the Gauss–Newton Hessian [-]; in [0, 1]
+  # constraint screening (the solver's dense QP costs grow with its row count): a FOV row of node k
+  # is handed to NLopt when its value at the warm start's rollout is above −screen_fov_margin
+  # (bearing units); every row at every node is verified after the solve and violated rows are added
+  # for another run (at most screen_max_rounds runs, the last with every row). Only for warm starts
+  # (shifted previous solutions); a negative margin hands all rows [-]
+  screen_fov_margin: 0.2  # in [-1, 10]
+  # same for the input-bound rows (Gauss–Newton preconditioner only): a bound row is handed when
+  # the warm start is within this fraction of the input range from the bound [-]
+  screen_bound_fraction: 0.25  # in [-1, 1]
+  # solver runs per solve including re-runs with added rows [-]
+  screen_max_rounds: 3  # integer in [1, 20]
+  # move blocking of the correction to the warm start: block b holds the same input change over
+  # move_blocks[b] consecutive intervals (lengths sum to ocp.horizon); the warm start keeps its
+  # per-interval detail. Empty: one block per interval (no blocking). Fewer decision variables make
+  # SLSQP's dense QP — O(rows · n²) per iteration — cheaper: the default's 40 variables
+  # instead of 80 solve 3–5× faster with the same lockstep results (docs/results.md) [intervals]
+  move_blocks: [1, 1, 1, 1, 2, 2, 2, 2, 4, 4]  # integers in [1, 1000]
+  inner_maxeval: 30  # AUGLAG: evaluations of each inner solve [-]; integer in [1, 100000]
+  # CCSAQ/MMA: cap on the iterations of the internal dual problem (NLopt's default, 100000, makes a
+  # single outer iteration take seconds with 100+ constraints) [-]
+  ccsa_dual_maxeval: 200  # integer in [1, 100000]
+  # CCSAQ/MMA: inner (conservativeness) iterations per outer iteration (0 = NLopt default) [-]
+  ccsa_inner_maxeval: 10  # integer in [0, 100000]
 
+# What the controller is asked to do; the landmark pose is part of the mission, the vehicle's
+# position never is.
 mission:
-  type: gate_reach            # gate_reach | trajectory | reference_image
-  landmark_p_w: [6.0, 0.0, 3.0]
-  d_star_m: 2.0               # gate reach
-  s_star: [0.0, 0.0]
-  gate_yaw_deg: 0.0
-  trajectory: quarter_circle  # quarter_circle | circle_fixed_heading | waypoints
-  speed_mps: 4.0
-  passes: 1
-  ramp_fraction: 0.45
-  waypoints_w: []             # flat list x0, y0, z0, x1, ... [m]
-  ref_bearing_c: [0.0, 0.0, 1.0]   # reference image: tag bearing in the real camera
-  ref_distance_m: 2.0
-  ref_q_wb: [1.0, 0.0, 0.0, 0.0]   # attitude at which the reference image was taken
+  # gate_reach: s*, d* fixed; trajectory: virtual-camera references along a trajectory;
+  # reference_image: s*, d* from a detection, as in IBVS
+  type: gate_reach  # one of gate_reach | trajectory | reference_image
+  landmark_p_w: [6.0, 0.0, 3.0]  # landmark (tag centre) position in W [m]; each in [-10000, 10000]
+  d_star_m: 2.0  # gate reach: reference distance [m]; in [0.1, 1000]
+  s_star: [0.0, 0.0]  # gate reach: reference virtual-camera image coordinates [-]; each in [-5, 5]
+  # gate reach: reference heading, 0 faces +x_W (stored in radians as gate_yaw_rad) [deg]
+  gate_yaw_deg: 0.0  # in [-180, 180] deg
+  # quarter_circle: DESIGN §7, centre = landmark, r = 8 m, ±45°; circle_fixed_heading: centre (0,
+  # 0, 3), r = 4 m, heading 0; waypoints: polyline, heading towards the landmark
+  trajectory: quarter_circle  # one of quarter_circle | circle_fixed_heading | waypoints
+  speed_mps: 4.0  # trajectory: peak reference speed [m/s]; in [0.01, 30]
+  passes: 1  # quarter circle: number of passes (alternating direction) [-]; integer in [1, 1000]
+  # fraction of the path used for each of speed-up and slow-down [-]
+  ramp_fraction: 0.45  # in [0.01, 0.5]
+  waypoints_w: []  # waypoints as a flat list x0, y0, z0, x1, ... [m]; each in [-10000, 10000]
+  # reference image: bearing of the tag in the real camera (loaded normalised) [-]
+  ref_bearing_c: [0.0, 0.0, 1.0]  # each in [-1, 1]
+  ref_distance_m: 2.0  # reference image: distance at the reference image [m]; in [0.1, 1000]
+  # reference image: attitude at which it was taken
+  ref_q_wb: [1.0, 0.0, 0.0, 0.0]  # [w, x, y, z], unit norm
 
+# Failsafe: level attitude, hold zero velocity (no position), a P law on the estimate.
 failsafe:
-  k_v_per_s: 1.0
-  max_accel_m_s2: 3.0
-  k_att_per_s: 5.0
-  max_estimate_age_s: 1.0
+  k_v_per_s: 1.0  # desired acceleration = −k_v v_w [1/s]; in [0, 20]
+  max_accel_m_s2: 3.0  # horizontal acceleration limit [m/s²]; in [0, 20]
+  k_att_per_s: 5.0  # body rate = −k_att · attitude error [1/s]; in [0, 50]
+  # beyond this age the estimate is not used at all: level hover thrust, zero rates [s]
+  max_estimate_age_s: 1.0  # in [0, 60]
 
+# Must equal the estimator's / the vehicle's mount.
 camera_mount:
-  q_bc: [0.5, -0.5, 0.5, -0.5]
-  p_cb_b: [0.10, 0.0, 0.05]
+  q_bc: [0.5, -0.5, 0.5, -0.5]  # camera -> body rotation; [w, x, y, z], unit norm
+  p_cb_b: [0.1, 0.0, 0.05]  # camera centre in B, p_b^{cb} [m]; each in [-10, 10]
+max_solve_rate_hz: 50.0  # solves at most this often (on STATE_ESTIMATE) [Hz]; in [0.1, 1000]
+playback_rate_hz: 20.0  # CONTROL playback rate [Hz]; in [1, 1000]
+# estimate older than this (judged against now) → failsafe [s]
+stale_timeout_s: 0.2  # in [0.001, 10]
+# start each plan at the next playback tick, propagating the estimate there with the command held
+# meanwhile (compensates estimate latency and the playback phase; without it a plan solved between
+# ticks is played up to one tick late and can leave the FOV between nodes)
+compensate_playback_delay: true
+# publish a fresh plan's first input as soon as it is solved (the plan then starts at the solve
+# time; the playback continues from it); lowers image → command latency
+publish_on_solve: true
+# solve on an estimate that carries a newer fused image even within the max_solve_rate_hz period
+solve_on_new_image: true
+# with publish_on_solve: start the plan where the solve will end, not where it begins — the
+# estimate is propagated (command held) over the previous solve's measured duration, capped at
+# max_predicted_solve_s. Without it a slow solve's plan is played from its second or third interval,
+# the vehicle meanwhile flies the old command, and the next warm start is off (seen as 30–66 ms
+# solves at the start of a gate reach). Real-time runs only: the lockstep runner and log replay
+# model compute time as input delay and turn it off (wall-clock dependent)
+predict_solve_time: true
+max_predicted_solve_s: 0.1  # cap on that prediction [s]; in [0, 1]

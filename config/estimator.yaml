@@ -1,57 +1,64 @@
 # Velocity-attitude-feature estimator (estimator/include/pcvpc/estimator/estimator_params.hpp).
-# Keys equal the params struct's field names; units are in the names. These are the built-in
-# defaults (a test checks that this file and the defaults agree).
+# Written by pcvpc_params_yaml from the struct's visit(), which declares every key once
+# with its range: change the struct, then run `build/bin/pcvpc_params_yaml --write config`.
+# Every key is optional (the value shown is the built-in default); unknown keys are rejected.
+# Keys equal the field names; units are in the names and the comments.
 
-publish_rate_hz: 100.0                 # STATE_ESTIMATE rate [Hz]
-publish_on_tag: true                  # also publish right after each fused TAG detection (low latency)
+publish_rate_hz: 100.0  # STATE_ESTIMATE rate of the node [Hz]; in [1, 1000]
+# also publish an estimate right after each fused TAG detection (event-driven, low latency)
+publish_on_tag: true
+# gyro white noise (ADIS16448-like, DESIGN §6) [rad/s/√Hz]
+gyro_noise_rad_s_sqrt_hz: 0.000339  # in [1e-07, 1]
+gyro_bias_rw_rad_s2_sqrt_hz: 3.9e-05  # gyro bias random walk [rad/s²/√Hz]; in [0, 1]
+accel_noise_m_s2_sqrt_hz: 0.004  # accelerometer white noise [m/s²/√Hz]; in [1e-06, 10]
+accel_bias_rw_m_s3_sqrt_hz: 0.006  # accelerometer bias random walk [m/s³/√Hz]; in [0, 10]
+gyro_max_rad_s: 35.0  # |gyro| above this is rejected as invalid [rad/s]; in [1, 1000]
+accel_max_m_s2: 160.0  # |accel| above this is rejected as invalid [m/s²]; in [10, 10000]
+velocity_sigma_m_s: 0.05  # used when a VELOCITY message has sigma == 0 [m/s]; in [0.0001, 10]
+heading_sigma_rad: 0.01745  # used when a HEADING message has sigma == 0 [rad]; in [1e-05, 3]
+tag_bearing_sigma_rad: 0.0026  # bearing noise of a TAG detection, per axis [rad]; in [1e-06, 1]
+tag_distance_sigma_rel: 0.015  # distance noise of a TAG detection, relative [-]; in [1e-05, 1]
+tag_distance_sigma_min_m: 0.005  # floor of the distance noise [m]; in [1e-06, 10]
+# feature process noise (unmodelled landmark / model error): bearing random walk [rad/√s]
+feature_bearing_rw_rad_sqrt_s: 0.002  # in [0, 1]
+# feature process noise: distance random walk, relative to the distance [1/√s]
+feature_distance_rw_rel_sqrt_s: 0.005  # in [0, 1]
+# true: TAG detections correct the navigation states through the joint covariance (robocentric
+# single-landmark VIO); false: they only correct the feature (Schmidt update, the cross-covariance
+# is still kept consistent)
+tag_corrects_navigation: true
+init_accel_samples: 20  # IMU samples averaged for roll/pitch at start [-]; integer in [1, 10000]
+init_sigma_v_m_s: 0.1  # initial 1σ velocity [m/s]; in [0.0001, 100]
+init_sigma_roll_pitch_rad: 0.1  # initial 1σ roll/pitch [rad]; in [1e-05, 3.2]
+init_sigma_yaw_rad: 0.05  # initial 1σ yaw [rad]; in [1e-05, 3.2]
+init_sigma_gyro_bias_rad_s: 0.01  # initial 1σ gyro bias [rad/s]; in [1e-07, 1]
+init_sigma_accel_bias_m_s2: 0.2  # initial 1σ accelerometer bias [m/s²]; in [1e-06, 10]
+gate_chi2_velocity: 16.27  # Mahalanobis² threshold, 3 DoF (99.9 %) [-]; in [0.1, 1e+09]
+gate_chi2_heading: 10.83  # Mahalanobis² threshold, 1 DoF (99.9 %) [-]; in [0.1, 1e+09]
+gate_chi2_tag: 16.27  # Mahalanobis² threshold, 3 DoF (99.9 %) [-]; in [0.1, 1e+09]
+# after this many consecutive gated VELOCITY (or HEADING) messages the next one is fused ungated: a
+# filter that has drifted away must be able to come back [-]
+gate_max_consecutive_rejections: 10  # integer in [1, 1000000]
+# after this many consecutive gated TAG detections the feature is re-initialised from the next [-]
+tag_max_consecutive_outliers: 5  # integer in [1, 1000000]
+# feature declared lost this long after the last fused image [s]
+feature_lost_age_s: 1.0  # in [0.01, 100]
+# feature dropped when its bearing 1σ exceeds this [rad]
+feature_max_sigma_rad: 0.5  # in [0.001, 3.2]
+min_distance_m: 0.1  # feature dropped when the distance falls below this [m]; in [0.001, 100]
+imu_stall_timeout_s: 0.05  # FLAG_IMU_STALE after this long without IMU [s]; in [0.001, 100]
+# FLAG_VELOCITY_STALE after this long without VELOCITY [s]
+velocity_stall_timeout_s: 0.2  # in [0.001, 100]
+# FLAG_HEADING_STALE after this long without HEADING [s]
+heading_stall_timeout_s: 0.2  # in [0.001, 100]
+# FLAG_TAG_STALE after this long without any TAG message [s]
+tag_stall_timeout_s: 0.3  # in [0.001, 100]
+# an IMU gap longer than this resets the filter (re-initialises) [s]
+imu_max_gap_s: 1.0  # in [0.001, 100]
+history_length_s: 0.5  # how far back delayed measurements can be fused [s]; in [0, 10]
+max_propagation_step_s: 0.01  # longer IMU intervals are sub-stepped [s]; in [0.0001, 0.1]
 
-# IMU noise, ADIS16448-like (DESIGN §6)
-gyro_noise_rad_s_sqrt_hz: 3.39e-4      # [rad/s/sqrt(Hz)]
-gyro_bias_rw_rad_s2_sqrt_hz: 3.9e-5    # [rad/s^2/sqrt(Hz)]
-accel_noise_m_s2_sqrt_hz: 4.0e-3       # [m/s^2/sqrt(Hz)]
-accel_bias_rw_m_s3_sqrt_hz: 6.0e-3     # [m/s^3/sqrt(Hz)]
-gyro_max_rad_s: 35.0                   # larger |gyro| rejected [rad/s]
-accel_max_m_s2: 160.0                  # larger |accel| rejected [m/s^2]
-
-# Aiding measurements (message sigma is used when > 0)
-velocity_sigma_m_s: 0.05               # [m/s]
-heading_sigma_rad: 0.01745             # [rad]
-tag_bearing_sigma_rad: 0.0026          # detection bearing noise per axis [rad]
-tag_distance_sigma_rel: 0.015          # detection distance noise, relative [-]
-tag_distance_sigma_min_m: 0.005        # floor [m]
-feature_bearing_rw_rad_sqrt_s: 0.002   # feature process noise [rad/sqrt(s)]
-feature_distance_rw_rel_sqrt_s: 0.005  # feature process noise, relative [1/sqrt(s)]
-tag_corrects_navigation: true          # false: Schmidt update (detections correct the feature only)
-
-# Initialisation
-init_accel_samples: 20                 # IMU samples averaged for roll/pitch [-]
-init_sigma_v_m_s: 0.1                  # [m/s]
-init_sigma_roll_pitch_rad: 0.1         # [rad]
-init_sigma_yaw_rad: 0.05               # [rad]
-init_sigma_gyro_bias_rad_s: 0.01       # [rad/s]
-init_sigma_accel_bias_m_s2: 0.2        # [m/s^2]
-
-# Mahalanobis gating (squared distance thresholds)
-gate_chi2_velocity: 16.27              # chi2(3), 99.9 %
-gate_chi2_heading: 10.83               # chi2(1), 99.9 %
-gate_chi2_tag: 16.27                   # chi2(3), 99.9 %
-gate_max_consecutive_rejections: 10    # then the next VELOCITY/HEADING is fused ungated
-tag_max_consecutive_outliers: 5        # then the next detection re-initialises the feature
-
-# Feature bookkeeping
-feature_lost_age_s: 1.0                # lost this long after the last fused image [s]
-feature_max_sigma_rad: 0.5             # dropped when the bearing sigma exceeds this [rad]
-min_distance_m: 0.1                    # dropped below this distance [m]
-
-# Timing
-imu_stall_timeout_s: 0.05              # FLAG_IMU_STALE [s]
-velocity_stall_timeout_s: 0.2          # FLAG_VELOCITY_STALE [s]
-heading_stall_timeout_s: 0.2           # FLAG_HEADING_STALE [s]
-tag_stall_timeout_s: 0.3               # FLAG_TAG_STALE [s]
-imu_max_gap_s: 1.0                     # longer IMU gap resets the filter [s]
-history_length_s: 0.5                  # delayed measurements fusable this far back [s]
-max_propagation_step_s: 0.01           # longer IMU intervals are sub-stepped [s]
-
+# Camera pose on the body.
 camera_mount:
-  q_bc: [0.5, -0.5, 0.5, -0.5]         # camera -> body (w, x, y, z)
-  p_cb_b: [0.10, 0.0, 0.05]            # camera centre in B [m]
+  q_bc: [0.5, -0.5, 0.5, -0.5]  # camera -> body rotation; [w, x, y, z], unit norm
+  p_cb_b: [0.1, 0.0, 0.05]  # camera centre in B, p_b^{cb} [m]; each in [-10, 10]

@@ -1,30 +1,39 @@
-# Perception node (pcvpc_perception): AprilTag 3 detection + square-tag PnP on CAMERA frames.
-# Keys equal the fields of pcvpc::perception::PerceptionParams; every key is optional (the
-# in-class defaults below were chosen by measurement: `pcvpc_bench perception --sweep`).
+# Perception node (pcvpc_perception): AprilTag 3 detection + square-tag PnP (perception/include/pcvpc/perception/perception_params.hpp).
+# Written by pcvpc_params_yaml from the struct's visit(), which declares every key once
+# with its range: change the struct, then run `build/bin/pcvpc_params_yaml --write config`.
+# Every key is optional (the value shown is the built-in default); unknown keys are rejected.
+# Keys equal the field names; units are in the names and the comments.
 
-# Tag
-family: tag36h11          # tag36h11 | tag36h10 | tag25h9 | tag16h5
-accepted_ids: [0]         # ids that count as the landmark
-tag_size_m: 1.0           # black-border edge [m] (AprilTag "tagsize")
-
-# AprilTag detector
-quad_decimate: 2.0        # 2: 100 % detection down to 24 px tags at ~1 ms; 3 loses small tags
-quad_sigma: 0.0           # segmentation blur [px]
-nthreads: 1
-refine_edges: true
-decode_sharpening: 0.25
-quad_min_cluster_pixels: 5
-quad_min_white_black_diff: 50   # [DN] skips noise texture (8 DN noise: p50 15 ms at 5, 6 ms at 40, 1.3 ms at 50);
-                                # tags need more black/white contrast than this (sim: 220 DN)
-quad_max_line_fit_mse: 10.0     # [px^2]
-
-# Acceptance
-min_decision_margin: 20.0
-max_hamming: 1                  # 0..2 (also the detector's bits_corrected)
-max_reprojection_error_px: 2.0  # RMS corner reprojection error [px]
-
-# Corners and pose
-refine_corners: always    # off | distorted | always: straight-edge refit in undistorted coordinates
-rectify_fallback: true    # distorted frames: retry on the undistorted image when nothing is found
-pose_method: ippe         # ippe (OpenCV IPPE_SQUARE) | apriltag (estimate_tag_pose)
-pose_refine_lm: true      # ippe: Levenberg-Marquardt polish of the reprojection error
+family: tag36h11  # AprilTag family; one of tag36h11 | tag36h10 | tag25h9 | tag16h5
+# tag ids that count as the landmark [-]
+accepted_ids: [0]  # integers in [0, 1000000], 1..1000 elements
+tag_size_m: 1.0  # black-border edge length of the tag (AprilTag "tagsize") [m]; in [0.001, 100]
+# quad detection on an image decimated by this factor; 2: 100 % detection down to 24 px tags at ~1
+# ms, 3 loses small tags [-]
+quad_decimate: 2.0  # in [1, 8]
+quad_sigma: 0.0  # Gaussian blur of the segmentation image, 0 = off [px]; in [0, 10]
+nthreads: 1  # detector worker threads [-]; integer in [1, 64]
+refine_edges: true  # snap quad edges to full-resolution gradients
+decode_sharpening: 0.25  # sharpening of the sampled payload [-]; in [0, 10]
+quad_min_cluster_pixels: 5  # smallest connected component considered [px]; integer in [0, 100000]
+# tiles with less local contrast are ignored: skips noise texture (8 DN noise: p50 15 ms at 5, 6 ms
+# at 40, 1.3 ms at 50); tags need more black/white contrast than this (sim: 220 DN) [grey levels]
+quad_min_white_black_diff: 50  # integer in [0, 255]
+quad_max_line_fit_mse: 10.0  # quad edge line-fit MSE limit [px²]; in [0, 1000]
+min_decision_margin: 20.0  # reject decodes with a lower AprilTag decision margin [-]; in [0, 1000]
+# corrected bits allowed (also the detector's bits_corrected; 3 would build a quick-decode table of
+# hundreds of MB) [-]
+max_hamming: 1  # integer in [0, 2]
+max_reprojection_error_px: 2.0  # RMS corner reprojection error limit [px]; in [0.001, 1000]
+# re-measure the border edges and fit them as straight lines in undistorted coordinates
+# (corner_refinement.hpp); distorted: only for frames with non-zero distortion
+refine_corners: always  # one of off | distorted | always
+# frames with distortion: when the frame itself yields no accepted tag, detect again on the frame
+# undistorted to a pinhole camera with the same K (strongly bent borders defeat AprilTag's
+# straight-line quads), then map the corners back and refine them in the frame
+rectify_fallback: true
+# ippe: OpenCV solvePnP(SOLVEPNP_IPPE_SQUARE) on undistorted normalised corners; apriltag:
+# AprilTag's estimate_tag_pose (homography + orthogonal iteration) on the same
+pose_method: ippe  # one of ippe | apriltag
+# ippe only: refine the IPPE pose by Levenberg–Marquardt on the reprojection error
+pose_refine_lm: true

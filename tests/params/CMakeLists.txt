@@ -4,3 +4,7 @@ target_link_libraries(params_probe PRIVATE pcvpc_params)
 
 pcvpc_add_test(NAME params_tests LABEL core SOURCES params_test.cpp LIBS pcvpc_params)
 add_dependencies(params_tests params_probe)
+
+# Field declarations: validate, YAML writing, and the shipped config/ files kept current.
+pcvpc_add_test(NAME params_fields_tests LABEL core SOURCES fields_test.cpp
+  LIBS pcvpc_config_yaml)

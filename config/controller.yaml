@@ -1,4 +1,4 @@
-# PCVPC controller (controller/include/pcvpc/controller/params.hpp).
+# PCVPC controller (controller/include/pcvpc/controller/controller_params.hpp).
 # Written by pcvpc_params_yaml from the struct's visit(), which declares every key once
 # with its range: change the struct, then run `build/bin/pcvpc_params_yaml --write config`.
 # Every key is optional (the value shown is the built-in default); unknown keys are rejected.

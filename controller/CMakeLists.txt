@@ -1,7 +1,7 @@
 # PCVPC controller: the OCP (single shooting, exact sensitivities), NLopt solvers, reference
 # generation, failsafe, and the ControllerNode; pcvpc_controller is the LCM process.
 add_library(pcvpc_controller
-  src/params.cpp
+  src/controller_params.cpp
   src/ocp.cpp
   src/ocp_solver.cpp
   src/reference_generator.cpp

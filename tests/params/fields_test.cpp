@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "config_yaml.hpp"
-#include "pcvpc/controller/params.hpp"
+#include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/estimator/estimator_params.hpp"
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/perception/perception_params.hpp"

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "pcvpc/controller/params.hpp"
+#include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/estimator/estimator_params.hpp"
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/perception/perception_params.hpp"
@@ -24,7 +24,7 @@ const Component kComponents[] = {
      "perception/include/pcvpc/perception/perception_params.hpp"},
     {"estimator", "Velocity-attitude-feature estimator",
      "estimator/include/pcvpc/estimator/estimator_params.hpp"},
-    {"controller", "PCVPC controller", "controller/include/pcvpc/controller/params.hpp"},
+    {"controller", "PCVPC controller", "controller/include/pcvpc/controller/controller_params.hpp"},
 };
 
 const Component& find(const std::string& name) {

@@ -19,9 +19,9 @@
 #include <vector>
 
 #include "pcvpc/control_cmd_t.hpp"
+#include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/controller/failsafe.hpp"
 #include "pcvpc/controller/mpc_controller.hpp"
-#include "pcvpc/controller/params.hpp"
 #include "pcvpc/mpc_plan_t.hpp"
 #include "pcvpc/reference_t.hpp"
 #include "pcvpc/state_estimate_t.hpp"

@@ -5,7 +5,7 @@
 /// position, so the vehicle drifts slowly; that is the best possible without the feature.
 
 #include "pcvpc/control_cmd_t.hpp"
-#include "pcvpc/controller/params.hpp"
+#include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/model/pcvpc_model.hpp"
 
 namespace pcvpc::controller {

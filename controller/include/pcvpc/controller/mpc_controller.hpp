@@ -10,9 +10,9 @@
 #include <memory>
 #include <string>
 
+#include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/controller/ocp.hpp"
 #include "pcvpc/controller/ocp_solver.hpp"
-#include "pcvpc/controller/params.hpp"
 #include "pcvpc/controller/reference_generator.hpp"
 
 namespace pcvpc::controller {

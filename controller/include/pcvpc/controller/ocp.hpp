@@ -26,7 +26,7 @@
 #include <Eigen/Core>
 #include <array>
 
-#include "pcvpc/controller/params.hpp"
+#include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/model/pcvpc_model.hpp"
 
 namespace pcvpc::controller {

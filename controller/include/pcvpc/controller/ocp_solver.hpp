@@ -10,8 +10,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/controller/ocp.hpp"
-#include "pcvpc/controller/params.hpp"
 
 namespace nlopt {
 class opt;

@@ -16,8 +16,8 @@
 
 #include <memory>
 
+#include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/controller/ocp.hpp"
-#include "pcvpc/controller/params.hpp"
 #include "pcvpc/model/trajectory.hpp"
 
 namespace pcvpc::controller {

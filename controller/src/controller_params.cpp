@@ -1,4 +1,4 @@
-#include "pcvpc/controller/params.hpp"
+#include "pcvpc/controller/controller_params.hpp"
 
 #include "pcvpc/params/params.hpp"
 

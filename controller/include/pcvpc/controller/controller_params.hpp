@@ -1,0 +1,325 @@
+#pragma once
+/// @file
+/// Parameters of the PCVPC controller: the optimal control problem (paper eq. (7)–(12), DESIGN §5),
+/// the NLopt solver, the mission (reference generation), the failsafe law and the real-time loop.
+/// Every field has an in-class default; each struct's visit() declares its YAML key (equal to the
+/// field name), range and description once. config/controller.yaml is written from it.
+
+#include <string>
+#include <vector>
+
+#include "pcvpc/model/camera.hpp"
+#include "pcvpc/model/quaternion.hpp"
+
+namespace pcvpc::params {
+class ParamReader;
+}
+
+namespace pcvpc::controller {
+
+using model::Vec2;
+using model::Vec3;
+using model::Vec4;
+
+/// Stage-cost weights. Every cost term is a weighted sum of squared residuals, Σ w r².
+struct CostWeights {
+  Vec2 q_s{1.0, 1.0};
+  std::string q_s_scaling = "distance";
+  double q_d_per_m2 = 1.0;
+  Vec2 q_p{2.0, 2.0};
+  Vec3 q_v_s2_per_m2{0.3, 0.3, 0.3};
+  Vec3 q_q_per_rad2{0.2, 0.2, 1.0};
+  double r_thrust_s4_per_m2 = 0.01;
+  Vec3 r_omega_s2_per_rad2{0.05, 0.05, 0.05};
+  double terminal_scale = 5.0;
+
+  /// Declares every field once (key, range, description): params::loadParams, validate, toYaml.
+  template <class V>
+  void visit(V& v) {
+    v.field(
+        "q_s", q_s, 0.0, 1e6,
+        "visual-servoing weight on the rotation-compensated image error s_c* − s*, eq. (8)–(9), "
+        "(x, y); with q_s_scaling distance the residual is d·(s_c* − s*) [m] (image error × "
+        "distance ≈ lateral metres, the paper's dynamic Q_vs), so the unit is [1/m²]");
+    v.choice("q_s_scaling", q_s_scaling, {"distance", "reference_distance", "none"},
+             "how the image error is scaled: × predicted d, × d*, or not");
+    v.field("q_d_per_m2", q_d_per_m2, 0.0, 1e6, "distance error (d − d*)² weight, eq. (8) [1/m²]");
+    v.field("q_p", q_p, 0.0, 1e6,
+            "perception weight on the real camera's image coordinates s_c = [n(q_cl)]_z, eq. (10) "
+            "[-]");
+    v.field("q_v_s2_per_m2", q_v_s2_per_m2, 0.0, 1e6,
+            "velocity error v_w − v* weight, eq. (11) [s²/m²]");
+    v.field(
+        "q_q_per_rad2", q_q_per_rad2, 0.0, 1e6,
+        "attitude error quatErrorVector(q_wb, q*) weight about the x, y, z axes of q*, eq. (11) "
+        "[1/rad²]");
+    v.field("r_thrust_s4_per_m2", r_thrust_s4_per_m2, 1e-9, 1e6,
+            "input regulariser (c − c*)² [s⁴/m²]");
+    v.field("r_omega_s2_per_rad2", r_omega_s2_per_rad2, 1e-9, 1e6,
+            "input regulariser (ω_b − ω*)² [s²/rad²]");
+    v.field("terminal_scale", terminal_scale, 0.0, 1e4,
+            "factor on all state weights at the last node N [-]");
+  }
+};
+
+/// The optimal control problem (single shooting over N inputs).
+struct OcpParams {
+  int horizon = 20;
+  double dt_s = 0.05;
+  bool perception_objective = true;
+  CostWeights weights;
+  double thrust_min_m_s2 = 2.0;
+  double thrust_max_m_s2 = 16.0;
+  Vec3 omega_max_rad_s{3.0, 3.0, 1.5};
+  Vec2 s_max{0.9, 0.5};
+  Vec2 s_min{-0.9, -0.5};
+  double n_z_min = 0.1;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("horizon", horizon, 1, 40, "number of shooting intervals N [-]");
+    v.field("dt_s", dt_s, 0.005, 0.5,
+            "interval length (N dt = 1 s; DESIGN §5: the paper's 0.5 s is a typo) [s]");
+    v.flag("perception_objective", perception_objective,
+           "perception objective L_p on/off (off reproduces the paper's \"without perception\" "
+           "rows)");
+    v.section("weights", weights, "Stage-cost weights: every term is Σ w r².");
+    v.field("thrust_min_m_s2", thrust_min_m_s2, 0.0, 50.0,
+            "collective thrust lower bound c_min, eq. (12) [m/s²]");
+    v.field("thrust_max_m_s2", thrust_max_m_s2, 1.0, 100.0,
+            "collective thrust upper bound c_max, eq. (12) [m/s²]");
+    v.check("thrust_max_m_s2", thrust_max_m_s2 > thrust_min_m_s2, "must exceed thrust_min_m_s2");
+    v.field("omega_max_rad_s", omega_max_rad_s, 0.1, 50.0,
+            "|ω_b| bounds per axis, eq. (12). Well inside what the vehicle can do: the model has "
+            "no rate-loop lag (t63 ≈ 58 ms in the simulator), and at 6 rad/s the plan's "
+            "pitch/roll steps overshoot so far that the vehicle flips (measured in the full-stack "
+            "lockstep runs) [rad/s]");
+    v.field("s_max", s_max, -5.0, 5.0,
+            "hard FOV constraint s_min ≤ [n]_z ≤ s_max on the real camera (eq. (7)), written "
+            "smoothly as n_x − s_max,x n_z ≤ 0, s_min,x n_z − n_x ≤ 0 (same for y), plus n_z ≥ "
+            "n_z_min; normalised image coordinates (image edge: 1.19, 0.89). s_y is kept to 0.5 "
+            "(DESIGN says 0.65): the unmodelled rate lag makes the real pitch overshoot the plan "
+            "by 0.14–0.16 in s_y when a gate reach starts (full-stack lockstep, gate reach 3), "
+            "which at 0.65 pushed the tag's upper corners out of the image [-]");
+    v.field("s_min", s_min, -5.0, 5.0, "lower FOV bound, see s_max [-]");
+    v.check("s_min", (s_min.array() < s_max.array()).all(), "must be below s_max component-wise");
+    v.field("n_z_min", n_z_min, 0.0, 0.99, "minimum optical-axis component of the bearing [-]");
+  }
+};
+
+/// The NLopt solver (DESIGN §5: single shooting, exact gradients, one mconstraint).
+struct SolverParams {
+  std::string algorithm = "slsqp";
+  std::string preconditioner = "gauss_newton";
+  int maxeval = 16;
+  int cold_maxeval = 200;
+  double maxtime_s = 0.0;
+  double ftol_rel = 1e-6;
+  double xtol_abs = 1e-5;
+  double fov_tolerance = 1e-4;
+  double levenberg = 1e-6;
+  double screen_fov_margin = 0.2;
+  double screen_bound_fraction = 0.25;
+  int screen_max_rounds = 3;
+  std::vector<int> move_blocks{1, 1, 1, 1, 2, 2, 2, 2, 4, 4};
+  int inner_maxeval = 30;
+  int ccsa_dual_maxeval = 200;
+  int ccsa_inner_maxeval = 10;
+
+  template <class V>
+  void visit(V& v) {
+    v.choice("algorithm", algorithm, {"slsqp", "ccsaq", "mma", "auglag_slsqp", "auglag_lbfgs"},
+             "NLopt algorithm");
+    v.choice("preconditioner", preconditioner, {"gauss_newton", "none"},
+             "gauss_newton: optimise over z with U = U_warm + L⁻ᵀ z, L Lᵀ the Gauss–Newton "
+             "Hessian at the warm start, so the solver's initial identity Hessian is the "
+             "Gauss–Newton one (input bounds become linear inequality rows); none: optimise the "
+             "inputs directly with box bounds");
+    v.field("maxeval", maxeval, 0, 100000,
+            "objective evaluations per warm-started solver run (0 = no cap) [-]");
+    v.field("cold_maxeval", cold_maxeval, 0, 100000,
+            "evaluations of a cold-started run (the first solve, from hover): SQP iterates "
+            "approach the optimum from outside the FOV set and only feasible iterates are kept, "
+            "so a cold start needs more than a warm one (0 = no cap) [-]");
+    v.field("maxtime_s", maxtime_s, 0.0, 10.0,
+            "wall-time cap per solve (0 = off, for deterministic runs) [s]");
+    v.field("ftol_rel", ftol_rel, 0.0, 1.0, "relative objective tolerance [-]");
+    v.field("xtol_abs", xtol_abs, 0.0, 1.0,
+            "absolute step tolerance on the decision variables [-]");
+    v.field("fov_tolerance", fov_tolerance, 0.0, 0.1,
+            "accepted FOV constraint violation (bearing units) [-]");
+    v.field("levenberg", levenberg, 0.0, 1.0,
+            "relative Levenberg term added to the Gauss–Newton Hessian [-]");
+    v.field("screen_fov_margin", screen_fov_margin, -1.0, 10.0,
+            "constraint screening (the solver's dense QP costs grow with its row count): a FOV "
+            "row of node k is handed to NLopt when its value at the warm start's rollout is above "
+            "−screen_fov_margin (bearing units); every row at every node is verified after the "
+            "solve and violated rows are added for another run (at most screen_max_rounds runs, "
+            "the last with every row). Only for warm starts (shifted previous solutions); a "
+            "negative margin hands all rows [-]");
+    v.field("screen_bound_fraction", screen_bound_fraction, -1.0, 1.0,
+            "same for the input-bound rows (Gauss–Newton preconditioner only): a bound row is "
+            "handed when the warm start is within this fraction of the input range from the "
+            "bound [-]");
+    v.field("screen_max_rounds", screen_max_rounds, 1, 20,
+            "solver runs per solve including re-runs with added rows [-]");
+    v.field("move_blocks", move_blocks, 1, 1000,
+            "move blocking of the correction to the warm start: block b holds the same input "
+            "change over move_blocks[b] consecutive intervals (lengths sum to ocp.horizon); the "
+            "warm start keeps its per-interval detail. Empty: one block per interval (no "
+            "blocking). Fewer decision variables make SLSQP's dense QP — O(rows · n²) per "
+            "iteration — cheaper: the default's 40 variables instead of 80 solve 3–5× faster "
+            "with the same lockstep results (docs/results.md) [intervals]");
+    v.field("inner_maxeval", inner_maxeval, 1, 100000,
+            "AUGLAG: evaluations of each inner solve [-]");
+    v.field("ccsa_dual_maxeval", ccsa_dual_maxeval, 1, 100000,
+            "CCSAQ/MMA: cap on the iterations of the internal dual problem (NLopt's default, "
+            "100000, makes a single outer iteration take seconds with 100+ constraints) [-]");
+    v.field("ccsa_inner_maxeval", ccsa_inner_maxeval, 0, 100000,
+            "CCSAQ/MMA: inner (conservativeness) iterations per outer iteration (0 = NLopt "
+            "default) [-]");
+  }
+};
+
+/// What the controller is asked to do; the landmark pose is part of the mission, the vehicle's
+/// position never is.
+struct MissionParams {
+  std::string type = "gate_reach";
+  Vec3 landmark_p_w{6.0, 0.0, 3.0};
+  // gate_reach
+  double d_star_m = 2.0;
+  Vec2 s_star{0.0, 0.0};
+  double gate_yaw_rad = 0.0;
+  // trajectory
+  std::string trajectory = "quarter_circle";
+  double speed_mps = 4.0;
+  int passes = 1;
+  double ramp_fraction = 0.45;
+  std::vector<double> waypoints_w;
+  // reference_image
+  Vec3 ref_bearing_c{0.0, 0.0, 1.0};
+  double ref_distance_m = 2.0;
+  model::Quat ref_q_wb{1.0, 0.0, 0.0, 0.0};
+
+  template <class V>
+  void visit(V& v) {
+    v.choice("type", type, {"gate_reach", "trajectory", "reference_image"},
+             "gate_reach: s*, d* fixed; trajectory: virtual-camera references along a trajectory; "
+             "reference_image: s*, d* from a detection, as in IBVS");
+    v.field("landmark_p_w", landmark_p_w, -1e4, 1e4, "landmark (tag centre) position in W [m]");
+    v.field("d_star_m", d_star_m, 0.1, 1000.0, "gate reach: reference distance [m]");
+    v.field("s_star", s_star, -5.0, 5.0,
+            "gate reach: reference virtual-camera image coordinates [-]");
+    v.degrees(
+        "gate_yaw_deg", gate_yaw_rad, -180.0, 180.0,
+        "gate reach: reference heading, 0 faces +x_W (stored in radians as gate_yaw_rad) [deg]");
+    v.choice("trajectory", trajectory, {"quarter_circle", "circle_fixed_heading", "waypoints"},
+             "quarter_circle: DESIGN §7, centre = landmark, r = 8 m, ±45°; circle_fixed_heading: "
+             "centre (0, 0, 3), r = 4 m, heading 0; waypoints: polyline, heading towards the "
+             "landmark");
+    v.field("speed_mps", speed_mps, 0.01, 30.0, "trajectory: peak reference speed [m/s]");
+    v.field("passes", passes, 1, 1000,
+            "quarter circle: number of passes (alternating direction) [-]");
+    v.field("ramp_fraction", ramp_fraction, 0.01, 0.5,
+            "fraction of the path used for each of speed-up and slow-down [-]");
+    v.field("waypoints_w", waypoints_w, -1e4, 1e4,
+            "waypoints as a flat list x0, y0, z0, x1, ... [m]");
+    v.check("waypoints_w", waypoints_w.size() % 3 == 0, "length must be a multiple of 3 (x, y, z)");
+    v.check("waypoints_w",
+            !(type == "trajectory" && trajectory == "waypoints" && waypoints_w.size() < 6),
+            "need at least two waypoints for trajectory: waypoints");
+    v.field("ref_bearing_c", ref_bearing_c, -1.0, 1.0,
+            "reference image: bearing of the tag in the real camera (loaded normalised) [-]");
+    v.check("ref_bearing_c", ref_bearing_c.norm() >= 1e-6 && ref_bearing_c.z() > 0.0,
+            "must be a direction in front of the camera (z > 0)");
+    v.normalise(ref_bearing_c);
+    v.field("ref_distance_m", ref_distance_m, 0.1, 1000.0,
+            "reference image: distance at the reference image [m]");
+    v.quaternion("ref_q_wb", ref_q_wb, "reference image: attitude at which it was taken");
+  }
+};
+
+/// Failsafe: level attitude, hold zero velocity (no position), a P law on the estimate.
+struct FailsafeParams {
+  double k_v_per_s = 1.0;
+  double max_accel_m_s2 = 3.0;
+  double k_att_per_s = 5.0;
+  double max_estimate_age_s = 1.0;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("k_v_per_s", k_v_per_s, 0.0, 20.0, "desired acceleration = −k_v v_w [1/s]");
+    v.field("max_accel_m_s2", max_accel_m_s2, 0.0, 20.0, "horizontal acceleration limit [m/s²]");
+    v.field("k_att_per_s", k_att_per_s, 0.0, 50.0, "body rate = −k_att · attitude error [1/s]");
+    v.field("max_estimate_age_s", max_estimate_age_s, 0.0, 60.0,
+            "beyond this age the estimate is not used at all: level hover thrust, zero rates [s]");
+  }
+};
+
+/// The controller node's parameters (config/controller.yaml).
+struct ControllerParams {
+  OcpParams ocp;
+  SolverParams solver;
+  MissionParams mission;
+  FailsafeParams failsafe;
+  model::CameraMount camera_mount;
+  double max_solve_rate_hz = 50.0;
+  double playback_rate_hz = 20.0;
+  double stale_timeout_s = 0.2;
+  bool compensate_playback_delay = true;
+  bool publish_on_solve = true;
+  bool solve_on_new_image = true;
+  bool predict_solve_time = true;
+  double max_predicted_solve_s = 0.1;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("ocp", ocp, "The optimal control problem (single shooting over N inputs).");
+    v.section("solver", solver,
+              "The NLopt solver (DESIGN §5: single shooting, exact gradients, one mconstraint).");
+    v.section("mission", mission,
+              "What the controller is asked to do; the landmark pose is part of the mission, the "
+              "vehicle's position never is.");
+    v.section("failsafe", failsafe,
+              "Failsafe: level attitude, hold zero velocity (no position), a P law on the "
+              "estimate.");
+    v.section("camera_mount", camera_mount, "Must equal the estimator's / the vehicle's mount.");
+    v.field("max_solve_rate_hz", max_solve_rate_hz, 0.1, 1000.0,
+            "solves at most this often (on STATE_ESTIMATE) [Hz]");
+    v.field("playback_rate_hz", playback_rate_hz, 1.0, 1000.0, "CONTROL playback rate [Hz]");
+    v.field("stale_timeout_s", stale_timeout_s, 0.001, 10.0,
+            "estimate older than this (judged against now) → failsafe [s]");
+    v.flag("compensate_playback_delay", compensate_playback_delay,
+           "start each plan at the next playback tick, propagating the estimate there with the "
+           "command held meanwhile (compensates estimate latency and the playback phase; without "
+           "it a plan solved between ticks is played up to one tick late and can leave the FOV "
+           "between nodes)");
+    v.flag("publish_on_solve", publish_on_solve,
+           "publish a fresh plan's first input as soon as it is solved (the plan then starts at "
+           "the solve time; the playback continues from it); lowers image → command latency");
+    v.flag("solve_on_new_image", solve_on_new_image,
+           "solve on an estimate that carries a newer fused image even within the "
+           "max_solve_rate_hz period");
+    int blocked = 0;
+    for (int b : solver.move_blocks) blocked += b;
+    v.check("solver.move_blocks", solver.move_blocks.empty() || blocked == ocp.horizon,
+            "block lengths sum to " + std::to_string(blocked) + ", must equal ocp.horizon (" +
+                std::to_string(ocp.horizon) + ")");
+    v.flag("predict_solve_time", predict_solve_time,
+           "with publish_on_solve: start the plan where the solve will end, not where it begins "
+           "— the estimate is propagated (command held) over the previous solve's measured "
+           "duration, capped at max_predicted_solve_s. Without it a slow solve's plan is played "
+           "from its second or third interval, the vehicle meanwhile flies the old command, and "
+           "the next warm start is off (seen as 30–66 ms solves at the start of a gate reach). "
+           "Real-time runs only: the lockstep runner and log replay model compute time as input "
+           "delay and turn it off (wall-clock dependent)");
+    v.field("max_predicted_solve_s", max_predicted_solve_s, 0.0, 1.0, "cap on that prediction [s]");
+  }
+
+  /// Loads the fields visit() declares (for containers that read their sections by hand).
+  void load(params::ParamReader& r);
+  /// Throws params::ConfigError naming the key and range of a field outside visit()'s ranges.
+  void validate() const;
+};
+
+}  // namespace pcvpc::controller

@@ -2,7 +2,7 @@
 # generation, failsafe, the ControllerNode, and the IBVS baseline (ibvs/); pcvpc_controller is the
 # LCM process.
 add_library(pcvpc_controller
-  src/params.cpp
+  src/controller_params.cpp
   src/ocp.cpp
   src/ocp_solver.cpp
   src/reference_generator.cpp

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "pcvpc/controller/params.hpp"
+#include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/model/camera.hpp"
 #include "pcvpc/model/trajectory.hpp"
 

@@ -9,7 +9,7 @@
 #include <memory>
 #include <string>
 
-#include "pcvpc/controller/params.hpp"
+#include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/estimator/estimator_params.hpp"
 #include "pcvpc/experiments/evaluator.hpp"
 #include "pcvpc/perception/perception_params.hpp"

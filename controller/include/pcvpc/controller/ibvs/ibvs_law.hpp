@@ -25,7 +25,7 @@
 
 #include <Eigen/Core>
 
-#include "pcvpc/controller/params.hpp"
+#include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/controller/reference_generator.hpp"
 
 namespace pcvpc::params {

@@ -188,7 +188,7 @@ class FieldReader {
 /// throws ConfigError "<source>: key '<a.b>': <problem>" with the same problems as loading.
 class FieldValidator {
  public:
-  FieldValidator(std::string source, std::string prefix = "")
+  explicit FieldValidator(std::string source, std::string prefix = "")
       : source_(std::move(source)), prefix_(std::move(prefix)) {}
 
   void field(const char* key, const double& v, double min, double max, const char*);

@@ -89,25 +89,39 @@ solver:
   # CCSAQ/MMA: inner (conservativeness) iterations per outer iteration (0 = NLopt default) [-]
   ccsa_inner_maxeval: 10  # integer in [0, 100000]
 
-# What the controller is asked to do; the landmark pose is part of the mission, the vehicle's
-# position never is.
+# What the controller is asked to do, as in a scenario file (whose mission section ./pcvpc fly
+# copies here); positions are relative to the landmark centre, the vehicle's position never enters.
 mission:
   # gate_reach: s*, d* fixed; trajectory: virtual-camera references along a trajectory;
   # reference_image: s*, d* from a detection, as in IBVS
   type: gate_reach  # one of gate_reach | trajectory | reference_image
-  landmark_p_w: [6.0, 0.0, 3.0]  # landmark (tag centre) position in W [m]; each in [-10000, 10000]
   d_star_m: 2.0  # gate reach: reference distance [m]; in [0.1, 1000]
   s_star: [0.0, 0.0]  # gate reach: reference virtual-camera image coordinates [-]; each in [-5, 5]
   # gate reach: reference heading, 0 faces +x_W (stored in radians as gate_yaw_rad) [deg]
   gate_yaw_deg: 0.0  # in [-180, 180] deg
-  # quarter_circle: DESIGN §7, centre = landmark, r = 8 m, ±45°; circle_fixed_heading: centre (0,
-  # 0, 3), r = 4 m, heading 0; waypoints: polyline, heading towards the landmark
-  trajectory: quarter_circle  # one of quarter_circle | circle_fixed_heading | waypoints
-  speed_mps: 4.0  # trajectory: peak reference speed [m/s]; in [0.01, 30]
-  passes: 1  # quarter circle: number of passes (alternating direction) [-]; integer in [1, 1000]
+  # arc: the `arc` section (circles too); waypoints: polyline through waypoints_l, heading towards
+  # the landmark
+  trajectory: arc  # one of arc | waypoints
+  # Trajectory arc, relative to the landmark; the default is the paper's quarter circle (DESIGN
+  # §7).
+  arc:
+    # arc centre relative to the landmark centre, horizontal (x_W, y_W) [m]
+    centre_l: [0.0, 0.0]  # each in [-10000, 10000]
+    height_m: 0.0  # arc altitude relative to the landmark centre [m]; in [-1000, 1000]
+    radius_m: 8.0  # [m]; in [0.1, 1000]
+    # start: angle of the position about the centre, from +x_W towards +y_W [deg]
+    phi_start_deg: 135.0  # in [-720, 720] deg
+    # end angle; passes alternate start → end → start; 360° apart is a full circle [deg]
+    phi_end_deg: 225.0  # in [-720, 720] deg
+    # landmark: face the landmark centre; fixed: keep heading_deg
+    heading: landmark  # one of landmark | fixed
+    heading_deg: 0.0  # reference heading for heading: fixed, 0 faces +x_W [deg]; in [-360, 360] deg
+  # waypoints relative to the landmark centre, world axes, flat x0, y0, z0, x1, ... [m]
+  waypoints_l: []  # each in [-10000, 10000]
+  speed_mps: 8.0  # trajectory: peak reference speed [m/s]; in [0.01, 30]
+  passes: 1  # trajectory: number of passes (an arc alternates direction) [-]; integer in [1, 1000]
   # fraction of the path used for each of speed-up and slow-down [-]
   ramp_fraction: 0.45  # in [0.01, 0.5]
-  waypoints_w: []  # waypoints as a flat list x0, y0, z0, x1, ... [m]; each in [-10000, 10000]
   # reference image: bearing of the tag in the real camera (loaded normalised) [-]
   ref_bearing_c: [0.0, 0.0, 1.0]  # each in [-1, 1]
   ref_distance_m: 2.0  # reference image: distance at the reference image [m]; in [0.1, 1000]

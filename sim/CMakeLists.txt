@@ -20,3 +20,8 @@ if(SIM_BENCH_SOURCES)
   pcvpc_add_bench_source(${SIM_BENCH_SOURCES})
   pcvpc_add_bench_libs(pcvpc_sim)
 endif()
+
+# The named scenarios (config/scenarios/NAME.yaml) are read from the source tree unless
+# $PCVPC_SCENARIO_DIR says otherwise.
+target_compile_definitions(pcvpc_sim PRIVATE
+  PCVPC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/config/scenarios")

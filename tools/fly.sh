@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # ./pcvpc fly [SCENARIO] [--speed V] [--passes N] [--duration S] [--isolated] [--lcm-url URL] [--no-plots]
 # Real-time flight of the whole stack over LCM udpm through pcvpc_procman (procman/pcvpc.pmd,
-# script "fly"). Every flight channel is recorded by lcm-logger to runs/<timestamp>/flight.lcmlog;
+# script "fly"). SCENARIO is a name of config/scenarios/ (default quarter_circle: the paper's
+# quarter circle at 8 m/s) or a scenario YAML file; --speed/--passes/--duration override its own.
+# The scenario as flown and the controller params derived from it go to runs/<timestamp>/config/. Every flight channel is recorded by lcm-logger to runs/<timestamp>/flight.lcmlog;
 # SIM_TRUTH goes on a separate LCM URL that only the truth logger hears (truth.lcmlog), so no
 # flight node could read it. At the scenario's end: summary.json and PNG plots next to the logs.
 set -euo pipefail
@@ -10,8 +12,8 @@ BUILD=${PCVPC_BUILD_DIR:-$ROOT/build}
 BIN=$BUILD/bin
 
 scenario=quarter_circle
-speed=8
-passes=1
+speed=0      # 0: the scenario's own
+passes=0
 duration=0
 isolated=0
 url=""
@@ -24,7 +26,7 @@ while (($#)); do
     --isolated) isolated=1; shift ;;
     --lcm-url) url=$2; shift 2 ;;
     --no-plots) plots+=(--no-plots); shift ;;
-    -h|--help) sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "fly: unknown option $1" >&2; exit 2 ;;
     *) scenario=$1; shift ;;
   esac
@@ -46,7 +48,7 @@ if ! "$BIN/pcvpc_lcm_selftest" --lcm-url "$url" >/dev/null 2>&1; then
 [fly] Fix it once with:
         sudo ip link set lo multicast on
         sudo ip route add 224.0.0.0/4 dev lo
-[fly] or run the flight in a private network namespace: ./pcvpc fly $scenario --speed $speed --isolated
+[fly] or run the flight in a private network namespace: ./pcvpc fly $scenario --isolated
 MSG
   exit 1
 fi
@@ -55,17 +57,19 @@ run_dir=${PCVPC_RUN_DIR:-$ROOT/runs/$(date +%Y%m%d-%H%M%S)}
 mkdir -p "$run_dir/logs" "$run_dir/config"
 cp "$ROOT"/config/{sim,perception,estimator}.yaml "$run_dir/config/"
 "$BIN/pcvpc_mission_config" --scenario "$scenario" --speed "$speed" --passes "$passes" \
-  --base "$ROOT/config/controller.yaml" --out "$run_dir/config/controller.yaml" >/dev/null
-echo "[fly] scenario $scenario at $speed m/s; LCM $url (truth on $truth_url); run dir $run_dir"
+  --duration "$duration" --base "$ROOT/config/controller.yaml" \
+  --out "$run_dir/config/controller.yaml" --scenario-out "$run_dir/config/scenario.yaml" >/dev/null
+flown=$run_dir/config/scenario.yaml
+echo "[fly] scenario $scenario (as flown: $flown); LCM $url (truth on $truth_url); run dir $run_dir"
 
 export PCVPC_BIN=$BIN PCVPC_CONFIG=$run_dir/config PCVPC_RUN_DIR=$run_dir LCM_URL=$url TRUTH_LCM_URL=$truth_url
-export SCENARIO=$scenario SPEED=$speed PASSES=$passes DURATION=$duration
+export SCENARIO=$flown SPEED=0 PASSES=0 DURATION=0   # the file already holds the overrides
 rc=0
 "$BIN/pcvpc_procman" "$ROOT/procman/pcvpc.pmd" --script fly --log-dir "$run_dir/logs" \
   --stats "$run_dir/process_stats.json" || rc=$?
 ((rc == 0)) || echo "[fly] pcvpc_procman exited with $rc (see $run_dir/logs)" >&2
 
 "$BIN/pcvpc_flight_report" --log "$run_dir/flight.lcmlog" --truth-log "$run_dir/truth.lcmlog" \
-  --scenario "$scenario" --speed "$speed" --passes "$passes" --process-stats "$run_dir/process_stats.json" \
+  --scenario "$flown" --process-stats "$run_dir/process_stats.json" \
   --stalls "$run_dir/stalls.csv" \
   --out "$run_dir" "${plots[@]}"

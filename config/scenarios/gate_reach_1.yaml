@@ -1,4 +1,5 @@
-# Gate reaching, paper Table I start 1 (same as the built-in `gate_reach_1`).
+# Gate reaching, paper Table I start 1: hovering 8 m in front of the landmark plane, 6 m towards +y_W,
+# yawed -30°; goal: the tag centred (s* = 0) at d* = 2 m.
 name: gate_reach_1
 duration_s: 20.0
 seed: 1
@@ -13,6 +14,7 @@ mission:
   type: gate_reach
   d_star_m: 2.0
   s_star: [0.0, 0.0]
+  gate_yaw_deg: 0.0                  # reference heading: facing +x_W, the tag's normal
 bounds:
   min_altitude_m: 0.3
   max_distance_m: 40.0

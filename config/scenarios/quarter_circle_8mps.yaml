@@ -1,15 +1,14 @@
-# Quarter circle at 8 m/s, three passes (one Table II trial; the built-in is
-# `--scenario quarter_circle --speed 8 --passes 3`). Start at rest at the arc start
-# (centre (6, 0, 3), r = 8 m, phi = 135 deg), facing the centre (yaw -45 deg).
+# One Table II trial: the quarter circle at 8 m/s, three passes (the same flight as
+# `quarter_circle --speed 8 --passes 3`), written out as a file to copy and edit.
 name: quarter_circle_8mps
-duration_s: 10.9535                   # 3 passes x 2.98451 s + 2 s; see builtinScenario()
 seed: 1
 initial:
-  p_w: [0.343146, 5.656854, 3.0]
-  yaw_deg: -45.0
+  at_path_start: true                # (0.343, 5.657, 3), facing the landmark (yaw -45°)
 landmark:
   p_w: [6.0, 0.0, 3.0]
 mission:
-  type: quarter_circle
+  type: trajectory
+  trajectory: arc
+  arc: {centre_l: [0.0, 0.0], height_m: 0.0, radius_m: 8.0, phi_start_deg: 135.0, phi_end_deg: 225.0}
   speed_mps: 8.0
   passes: 3

@@ -66,7 +66,8 @@ struct LoopResult {
 };
 
 /// Flies the node from a hovering start at p0_w with heading yaw0 [rad]. `landmark_p_w` is the true
-/// landmark (normally params.mission.landmark_p_w).
+/// landmark (the controller never sees it: a trajectory mission's path is relative to it, so fly
+/// those with the landmark at the origin).
 /// `after_estimate` (optional) runs after each estimate was handled (diagnostics).
 inline LoopResult flyOnModel(ControllerNode& node, const Vec3& p0_w, double yaw0_rad,
                              const Vec3& landmark_p_w, const LoopOptions& opt,

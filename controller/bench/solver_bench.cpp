@@ -28,7 +28,7 @@ FlightStats fly(const std::string& algorithm, double speed, int passes) {
   ControllerParams p;
   p.solver.algorithm = algorithm;
   p.mission.type = "trajectory";
-  p.mission.trajectory = "quarter_circle";
+  p.mission.trajectory = "arc";  // the default arc: the paper's quarter circle
   p.mission.speed_mps = speed;
   p.mission.passes = passes;
   p.max_solve_rate_hz = 100.0;  // one solve per estimate
@@ -37,8 +37,8 @@ FlightStats fly(const std::string& algorithm, double speed, int passes) {
   const auto s0 = traj.sample(0.0);
   pcvpc::controller::bench::LoopOptions opt;
   opt.duration_s = traj.duration() + 0.5;
-  const auto res =
-      pcvpc::controller::bench::flyOnModel(node, s0.p_w, s0.yaw, p.mission.landmark_p_w, opt);
+  // The path is relative to the landmark: fly with the landmark at the origin.
+  const auto res = pcvpc::controller::bench::flyOnModel(node, s0.p_w, s0.yaw, Vec3::Zero(), opt);
   FlightStats st;
   for (const auto& s : res.solves) {
     st.ms.add(s.solve_ms);

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "pcvpc/model/bearing.hpp"
+#include "pcvpc/model/mission.hpp"
 
 namespace pcvpc::controller {
 namespace {
@@ -24,29 +25,8 @@ ReferenceGenerator::ReferenceGenerator(const MissionParams& mission,
     q_const_ = levelWithYaw(mission.gate_yaw_rad);
   } else if (mission.type == "trajectory") {
     type_ = 1;
-    if (mission.trajectory == "quarter_circle") {
-      model::ArcSpec spec = model::quarterCircleSpec(mission.speed_mps, mission.passes);
-      spec.centre_w = mission.landmark_p_w;
-      spec.yaw_target_w = mission.landmark_p_w;
-      spec.ramp_fraction = mission.ramp_fraction;
-      trajectory_ = std::make_unique<model::ArcTrajectory>(spec);
-    } else if (mission.trajectory == "circle_fixed_heading") {
-      model::ArcSpec spec = model::fixedHeadingCircleSpec(mission.speed_mps);
-      spec.passes = mission.passes;
-      trajectory_ = std::make_unique<model::ArcTrajectory>(spec);
-    } else if (mission.trajectory == "waypoints") {
-      model::WaypointSpec spec;
-      for (std::size_t i = 0; i + 2 < mission.waypoints_w.size(); i += 3) {
-        spec.points_w.emplace_back(mission.waypoints_w[i], mission.waypoints_w[i + 1],
-                                   mission.waypoints_w[i + 2]);
-      }
-      spec.v_max_mps = mission.speed_mps;
-      spec.ramp_fraction = mission.ramp_fraction;
-      spec.yaw_target_w = mission.landmark_p_w;
-      trajectory_ = std::make_unique<model::WaypointTrajectory>(spec);
-    } else {
-      throw std::invalid_argument("unknown trajectory '" + mission.trajectory + "'");
-    }
+    // The path relative to the landmark: the controller's origin is the landmark centre.
+    trajectory_ = model::makeTrajectory(mission, Vec3::Zero());
   } else if (mission.type == "reference_image") {
     type_ = 2;
     s_const_ = virtualImageOfBearing(mission.ref_bearing_c.normalized(), mission.ref_q_wb, mount_);
@@ -105,7 +85,7 @@ void ReferenceGenerator::generate(double mission_time_s, int horizon, double dt_
       continue;
     }
     const model::TrajectorySample smp = trajectory_->sample(t0 + k * dt_s);
-    virtualCameraFeature(smp.p_w, mission_.landmark_p_w, mount_, &out->s_star[k], &out->d_star[k]);
+    virtualCameraFeature(smp.p_w, Vec3::Zero(), mount_, &out->s_star[k], &out->d_star[k]);
     out->v_star[k] = smp.v_w;
     const Quat q = attitudeFromAcceleration(smp.a_w, smp.yaw, gravity_);
     out->q_star[k] = q;

@@ -14,7 +14,8 @@ namespace {
 runner::TrialConfig circleTrial(const ExperimentOptions& opt, double v) {
   runner::TrialConfig c;
   c.stack = opt.stack;
-  c.mission = runner::makeMission("circle_fixed_heading", v, 1, c.stack.controller.camera_mount);
+  c.mission = runner::missionFor(sweptScenario(opt, "circle_fixed_heading").atSpeed(v, 1),
+                                 c.stack.controller.camera_mount);
   c.seed = opt.seed;
   return c;
 }

@@ -11,6 +11,7 @@
 #include "pcvpc/experiments/quarter_circle.hpp"
 #include "pcvpc/experiments/success_rate.hpp"
 #include "pcvpc/experiments/visual_prediction.hpp"
+#include "pcvpc/params/params.hpp"
 
 namespace pcvpc::experiments {
 
@@ -28,6 +29,28 @@ const std::vector<Experiment>& experiments() {
       {"ibvs-baseline", "PCVPC vs a classical IBVS baseline", 15.0, runIbvsBaseline},
   };
   return kAll;
+}
+
+std::vector<sim::Scenario> experimentScenarios(const ExperimentOptions& options,
+                                               const std::vector<std::string>& defaults) {
+  std::vector<sim::Scenario> out;
+  for (const std::string& s : options.scenarios.empty() ? defaults : options.scenarios) {
+    out.push_back(sim::loadScenario(s));
+  }
+  return out;
+}
+
+sim::Scenario sweptScenario(const ExperimentOptions& options, const std::string& default_name) {
+  if (options.scenarios.size() > 1) {
+    throw params::ConfigError("--scenario: this experiment sweeps one trajectory, got " +
+                              std::to_string(options.scenarios.size()));
+  }
+  sim::Scenario s = experimentScenarios(options, {default_name}).front();
+  if (s.mission.type != "trajectory") {
+    throw params::ConfigError("--scenario: '" + s.name +
+                              "' is not a trajectory mission (mission.type: trajectory)");
+  }
+  return s;
 }
 
 std::vector<std::string> experimentNames() {

@@ -18,6 +18,7 @@ constexpr int kStarts = 5;  // Table I
 /// What to fly: `trials` flights from each start, start-major.
 struct GateReachTrials {
   int trials = 1;
+  int starts = kStarts;  ///< number of start scenarios (Table I: 5)
   std::vector<runner::TrialConfig> configs;
   std::vector<std::string> labels;
   const runner::TrialConfig& first(int start) const {
@@ -28,12 +29,20 @@ struct GateReachTrials {
 GateReachTrials gateReachTrials(const ExperimentOptions& opt) {
   GateReachTrials t;
   t.trials = opt.trials > 0 ? opt.trials : 1;
+  std::vector<std::string> table_i;
   for (int start = 1; start <= kStarts; ++start) {
+    table_i.push_back("gate_reach_" + std::to_string(start));
+  }
+  const std::vector<sim::Scenario> starts = experimentScenarios(opt, table_i);
+  t.starts = static_cast<int>(starts.size());
+  for (std::size_t i = 0; i < starts.size(); ++i) {
+    const int start = static_cast<int>(i) + 1;
+    const runner::Mission mission =
+        runner::missionFor(starts[i], opt.stack.controller.camera_mount);
     for (int k = 0; k < t.trials; ++k) {
       runner::TrialConfig c;
       c.stack = opt.stack;
-      c.mission = runner::makeMission("gate_reach_" + std::to_string(start), 0, 1,
-                                      c.stack.controller.camera_mount);
+      c.mission = mission;
       if (opt.quick) c.mission.scenario.duration_s = 6.0;
       c.seed = opt.seed + static_cast<std::uint64_t>(k);
       t.configs.push_back(c);
@@ -52,7 +61,7 @@ struct GateReachSummary {
 
 GateReachSummary summarise(const GateReachTrials& t, const std::vector<runner::TrialOutcome>& out) {
   GateReachSummary g;
-  for (int start = 1; start <= kStarts; ++start) {
+  for (int start = 1; start <= t.starts; ++start) {
     int ok = 0;
     std::vector<double> ttc, spd, fin;
     for (int k = 0; k < t.trials; ++k) {
@@ -91,7 +100,7 @@ void plotPaths(const OutputDirs& dirs, const GateReachTrials& t,
                      "'\nset title 'Gate reaching: paths (top view)'\n" +
                      "set xlabel 'x_W [m]'\nset ylabel 'y_W [m]'\nset size ratio -1\n" +
                      gateLine(t.configs[0].mission.scenario.landmark.p_w) + "plot ";
-  for (int start = 1; start <= kStarts; ++start) {
+  for (int start = 1; start <= t.starts; ++start) {
     const auto& o = out[static_cast<std::size_t>((start - 1) * t.trials)];
     const std::string f = dirs.datum("track_start" + std::to_string(start) + ".dat");
     writeTrack(f, *o.evaluator, mount);
@@ -108,7 +117,7 @@ void plotPaths(const OutputDirs& dirs, const GateReachTrials& t,
 void writeImages(const OutputDirs& dirs, const GateReachTrials& t, const ExperimentOptions& opt) {
   const auto& mount = opt.stack.controller.camera_mount;
   sim::SceneRenderer renderer(opt.stack.sim.camera, opt.stack.sim.render);
-  for (int start = 0; start <= kStarts; ++start) {
+  for (int start = 0; start <= t.starts; ++start) {
     const auto& sc = t.first(std::max(1, start)).mission.scenario;
     const model::Vec3 p_wb = start == 0 ? t.configs[0].mission.eval.goal_p_w : sc.initial.p_w;
     const model::Quat q_wb = start == 0 ? model::Quat::Identity() : sc.initial.q_wb;
@@ -144,7 +153,7 @@ int runGateReach(const ExperimentOptions& opt, int jobs) {
 
   plotPaths(dirs, t, out, opt.stack.controller.camera_mount);
   writeImages(dirs, t, opt);
-  return g.successes == kStarts * t.trials ? 0 : 1;
+  return g.successes == t.starts * t.trials ? 0 : 1;
 }
 
 }  // namespace pcvpc::experiments

@@ -9,6 +9,7 @@
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
 #include "pcvpc/experiments/plots.hpp"
+#include "pcvpc/params/params.hpp"
 
 namespace pcvpc::experiments {
 namespace {
@@ -47,6 +48,10 @@ struct IbvsTrials {
 };
 
 IbvsTrials ibvsTrials(const ExperimentOptions& opt, const controller::IbvsParams& ibvs) {
+  if (!opt.scenarios.empty()) {
+    throw params::ConfigError(
+        "--scenario: ibvs-baseline flies the Table I starts and the quarter circle, as the paper");
+  }
   IbvsTrials t;
   t.trials = opt.trials > 0 ? opt.trials : 1;
   t.starts = opt.quick ? std::vector<int>{1, 3} : std::vector<int>{1, 2, 3, 4, 5};
@@ -71,16 +76,14 @@ IbvsTrials ibvsTrials(const ExperimentOptions& opt, const controller::IbvsParams
   };
   const auto& mount = opt.stack.controller.camera_mount;
   for (int s : t.starts) {
-    for (const char* ctrl : {"pcvpc", "ibvs"}) {
-      runner::Mission m = runner::makeMission("gate_reach_" + std::to_string(s), 0, 1, mount);
-      if (opt.quick) m.scenario.duration_s = 6.0;
-      add(Cell{"gate_reach", s, 0.0, ctrl, 0}, m);
-    }
+    runner::Mission m = runner::loadMission("gate_reach_" + std::to_string(s), mount);
+    if (opt.quick) m.scenario.duration_s = 6.0;
+    for (const char* ctrl : {"pcvpc", "ibvs"}) add(Cell{"gate_reach", s, 0.0, ctrl, 0}, m);
   }
+  const sim::Scenario arc = sim::loadScenario("quarter_circle");
   for (double v : t.speeds) {
-    for (const char* ctrl : {"pcvpc", "ibvs"})
-      add(Cell{"quarter_circle", 0, v, ctrl, 0},
-          runner::makeMission("quarter_circle", v, 1, mount));
+    const runner::Mission m = runner::missionFor(arc.atSpeed(v, 1), mount);
+    for (const char* ctrl : {"pcvpc", "ibvs"}) add(Cell{"quarter_circle", 0, v, ctrl, 0}, m);
   }
   return t;
 }

@@ -25,11 +25,14 @@ QuarterCircleTrials quarterCircleTrials(const ExperimentOptions& opt) {
     t.speeds = opt.quick ? std::vector<double>{1.0, 9.0}
                          : std::vector<double>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
   t.trials = opt.trials > 0 ? opt.trials : 1;
+  const sim::Scenario arc = sweptScenario(opt, "quarter_circle");
   for (double v : t.speeds) {
+    const runner::Mission mission =
+        runner::missionFor(arc.atSpeed(v, 1), opt.stack.controller.camera_mount);
     for (int k = 0; k < t.trials; ++k) {
       runner::TrialConfig c;
       c.stack = opt.stack;
-      c.mission = runner::makeMission("quarter_circle", v, 1, c.stack.controller.camera_mount);
+      c.mission = mission;
       c.seed = opt.seed + static_cast<std::uint64_t>(k);
       t.configs.push_back(c);
       t.labels.push_back("v" + num(v));

@@ -25,13 +25,13 @@ struct SuccessRateTrials {
   std::vector<std::string> labels;
 };
 
-/// One randomised trial: start pose, sensor noise (seed) and latencies.
-runner::TrialConfig randomisedTrial(const ExperimentOptions& opt, double v, bool perception,
-                                    int passes, int k) {
+/// One randomised trial of `mission` at speed v: start pose, sensor noise (seed) and latencies.
+runner::TrialConfig randomisedTrial(const ExperimentOptions& opt, const runner::Mission& mission,
+                                    double v, bool perception, int k) {
   runner::TrialConfig c;
   c.stack = opt.stack;
   c.stack.controller.ocp.perception_objective = perception;
-  c.mission = runner::makeMission("quarter_circle", v, passes, c.stack.controller.camera_mount);
+  c.mission = mission;
   const std::uint64_t seed = opt.seed + static_cast<std::uint64_t>(k) * 7919u +
                              static_cast<std::uint64_t>(std::llround(v * 100));
   std::mt19937_64 rng(seed);
@@ -54,10 +54,13 @@ SuccessRateTrials successRateTrials(const ExperimentOptions& opt) {
     t.speeds = opt.quick ? std::vector<double>{8.0} : std::vector<double>{6, 7, 8, 9, 10};
   t.trials = opt.trials > 0 ? opt.trials : 20;
   t.passes = opt.quick ? 1 : 3;
+  const sim::Scenario arc = sweptScenario(opt, "quarter_circle");
   for (double v : t.speeds) {
+    const runner::Mission mission =
+        runner::missionFor(arc.atSpeed(v, t.passes), opt.stack.controller.camera_mount);
     for (int perception = 1; perception >= 0; --perception) {
       for (int k = 0; k < t.trials; ++k) {
-        t.configs.push_back(randomisedTrial(opt, v, perception == 1, t.passes, k));
+        t.configs.push_back(randomisedTrial(opt, mission, v, perception == 1, k));
         t.labels.push_back("v" + num(v) + (perception ? "_with" : "_without"));
       }
     }

@@ -240,6 +240,8 @@ struct Study {
 std::vector<runner::TrialConfig> predictionFlights(const ExperimentOptions& opt, double speed,
                                                    int flights, const OutputDirs& dirs) {
   std::vector<runner::TrialConfig> cfgs;
+  const runner::Mission mission = runner::missionFor(
+      sweptScenario(opt, "quarter_circle").atSpeed(speed, 1), opt.stack.controller.camera_mount);
   for (int k = 0; k < flights; ++k) {
     runner::TrialConfig c;
     c.stack = opt.stack;
@@ -248,7 +250,7 @@ std::vector<runner::TrialConfig> predictionFlights(const ExperimentOptions& opt,
     c.stack.sim.sensors.truth_hz =
         std::max(c.stack.sim.sensors.truth_hz,
                  std::min(1000.0, static_cast<double>(c.stack.sim.physics_hz)));
-    c.mission = runner::makeMission("quarter_circle", speed, 1, c.stack.controller.camera_mount);
+    c.mission = mission;
     if (opt.quick) c.mission.scenario.duration_s = std::min(c.mission.scenario.duration_s, 5.0);
     c.seed = opt.seed + static_cast<std::uint64_t>(k);
     c.log_path = dirs.datum("flight_" + std::to_string(k) + ".lcmlog");

@@ -131,25 +131,4 @@ TrajectorySample WaypointTrajectory::sample(double t) const {
   return out;
 }
 
-ArcSpec quarterCircleSpec(double v_max_mps, int passes) {
-  ArcSpec s;
-  s.v_max_mps = v_max_mps;
-  s.passes = passes;
-  return s;
-}
-
-ArcSpec fixedHeadingCircleSpec(double v_max_mps) {
-  ArcSpec s;
-  s.centre_w = Vec3(0.0, 0.0, 3.0);
-  s.radius_m = 4.0;
-  s.phi_start_rad = M_PI;  // start at (-4, 0, 3), facing the gate at (6, 0, 3)
-  s.phi_end_rad = -M_PI;   // one full turn, clockwise seen from above
-  s.v_max_mps = v_max_mps;
-  s.ramp_fraction = 0.15;
-  s.passes = 1;
-  s.yaw_mode = YawMode::kFixed;
-  s.fixed_yaw_rad = 0.0;
-  return s;
-}
-
 }  // namespace pcvpc::model

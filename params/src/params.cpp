@@ -330,6 +330,14 @@ void FieldValidator::field(const char* key, const int& v, int min, int max, cons
   }
 }
 
+void FieldValidator::field(const char* key, const std::int64_t& v, std::int64_t min,
+                           std::int64_t max, const char*) {
+  if (v < min || v > max) {
+    fail(key, "value " + std::to_string(v) + " out of range [" + std::to_string(min) + ", " +
+                  std::to_string(max) + "]");
+  }
+}
+
 namespace {
 std::string lengthText(std::size_t min_len, std::size_t max_len) {
   return std::to_string(min_len) + (max_len == min_len ? "" : ".." + std::to_string(max_len));
@@ -475,6 +483,12 @@ void YamlWriter::field(const char* key, const double& v, double min, double max,
 
 void YamlWriter::field(const char* key, const int& v, int min, int max, const char* doc) {
   line(key, std::to_string(v), doc, "integer in " + intRange(min, max));
+}
+
+void YamlWriter::field(const char* key, const std::int64_t& v, std::int64_t min,
+                       std::int64_t max, const char* doc) {
+  line(key, std::to_string(v), doc,
+       "integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
 }
 
 void YamlWriter::numbers(const char* key, const std::vector<double>& v, double min, double max,

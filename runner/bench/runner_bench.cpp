@@ -19,7 +19,8 @@ PCVPC_REGISTER_BENCH(
   bench::pinToOneCore(0);
   const double speed = std::atof(argValue(argc, argv, "--speed", "8"));
   runner::TrialConfig tc;
-  tc.mission = runner::makeMission("quarter_circle", speed, 1, tc.stack.controller.camera_mount);
+  tc.mission = runner::missionFor(sim::loadScenario("quarter_circle").atSpeed(speed, 1),
+                                  tc.stack.controller.camera_mount);
   tc.stack.perception.nthreads = 1;
   const auto r = runner::runTrial(tc);
   std::cout << "flight: " << r.summary.toJson() << "\n";

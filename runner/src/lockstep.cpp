@@ -9,18 +9,6 @@
 
 namespace pcvpc::runner {
 
-void LatencyParams::load(params::ParamReader& r) {
-  r.read("perception_us", perception_us, 0, 200000);
-  r.read("estimator_us", estimator_us, 0, 50000);
-  r.read("controller_us", controller_us, 0, 200000);
-  r.read("controller_latency", controller_latency, {"fixed", "measured"});
-}
-
-void LockstepParams::load(params::ParamReader& r) {
-  r.read("step_us", step_us, 100, 10000);
-  r.section("latency", [&](params::ParamReader& s) { latency.load(s); });
-}
-
 /// Publisher handed to a participant while it runs at `utime`.
 class LockstepRunner::BusPublisher : public transport::Publisher {
  public:

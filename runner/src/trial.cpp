@@ -13,49 +13,34 @@
 
 namespace pcvpc::runner {
 
-void StackParams::load(params::ParamReader& r) {
-  r.section("sim", [&](params::ParamReader& s) { sim.load(s); });
-  r.section("perception", [&](params::ParamReader& s) { perception.load(s); });
-  r.section("estimator", [&](params::ParamReader& s) { estimator.load(s); });
-  r.section("controller", [&](params::ParamReader& s) { controller.load(s); });
-  r.section("lockstep", [&](params::ParamReader& s) { lockstep.load(s); });
-}
-
-Mission makeMission(const std::string& name, double speed_mps, int passes,
-                    const model::CameraMount& mount) {
+Mission missionFor(const sim::Scenario& scenario, const model::CameraMount& mount) {
   Mission m;
-  m.scenario = sim::builtinScenario(name, speed_mps, passes);  // throws on an unknown name
-  const sim::Mission& sm = m.scenario.mission;
-  m.mission.landmark_p_w = m.scenario.landmark.p_w;
-  m.eval.scenario = name;
+  m.scenario = scenario;
+  m.mission = scenario.mission;  // landmark-relative: the controller's params take it as it is
+  m.eval.scenario = scenario.name;
+  const sim::Mission& sm = scenario.mission;
   if (sm.type == "gate_reach") {
-    m.mission.type = "gate_reach";
-    m.mission.d_star_m = sm.d_star_m;
-    m.mission.s_star = sm.s_star;
-    m.mission.gate_yaw_rad = 0.0;
     m.eval.kind = experiments::EvaluationSpec::Kind::kGateReach;
-    // Body position at which a level, yaw-0 camera sees the tag centre at s*, distance d*.
+    // Body position at which a level camera on the reference heading sees the tag centre at s*,
+    // distance d*.
     const model::Vec3 ray_c = model::Vec3(sm.s_star.x(), sm.s_star.y(), 1.0).normalized();
-    const model::Vec3 ray_w = mount.q_bc * ray_c;  // body = world axes at identity attitude
-    m.eval.goal_p_w = m.scenario.landmark.p_w - sm.d_star_m * ray_w - mount.p_cb_b;
+    const model::Quat q_wb(Eigen::AngleAxisd(sm.gate_yaw_rad, model::Vec3::UnitZ()));
+    const model::Vec3 ray_w = q_wb * (mount.q_bc * ray_c);
+    m.eval.goal_p_w = scenario.landmark.p_w - sm.d_star_m * ray_w - q_wb * mount.p_cb_b;
     // Run length: the convergence limit plus time to show it stays converged.
     m.scenario.duration_s = std::max(m.scenario.duration_s, m.eval.converge_time_limit_s + 3.0);
-  } else if (sm.type == "quarter_circle" || sm.type == "circle_fixed_heading") {
-    m.mission.type = "trajectory";
-    m.mission.trajectory = sm.type;
-    m.mission.speed_mps = sm.speed_mps;
-    m.mission.passes = sm.passes;
+  } else if (sm.type == "trajectory") {
     m.eval.kind = experiments::EvaluationSpec::Kind::kTrajectory;
-    m.eval.trajectory = std::shared_ptr<const model::Trajectory>(sm.trajectory().release());
-    m.mission.ramp_fraction =
-        std::static_pointer_cast<const model::ArcTrajectory>(m.eval.trajectory)
-            ->spec()
-            .ramp_fraction;
+    m.eval.trajectory = std::shared_ptr<const model::Trajectory>(scenario.trajectory().release());
   } else {
-    throw std::invalid_argument("makeMission: scenario '" + name + "' has mission type '" +
-                                sm.type + "' that the controller cannot fly");
+    throw std::invalid_argument("scenario '" + scenario.name + "' has mission type '" + sm.type +
+                                "' that the runners cannot judge");
   }
   return m;
+}
+
+Mission loadMission(const std::string& name_or_file, const model::CameraMount& mount) {
+  return missionFor(sim::loadScenario(name_or_file), mount);
 }
 
 controller::ControllerParams withModelledLatency(controller::ControllerParams params) {
@@ -65,6 +50,8 @@ controller::ControllerParams withModelledLatency(controller::ControllerParams pa
 
 TrialOutcome runTrial(const TrialConfig& config) {
   const auto wall0 = std::chrono::steady_clock::now();
+  // Experiments build the stack's params in code: the same ranges as a loaded file.
+  params::validate(config.stack, "stack params");
   sim::Scenario scenario = config.mission.scenario;
   scenario.seed = static_cast<std::int64_t>(config.seed);
   controller::ControllerParams cp = config.stack.controller;

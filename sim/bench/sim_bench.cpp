@@ -37,7 +37,7 @@ PCVPC_REGISTER_BENCH(sim, "simulator physics + sensors without rendering (realti
   }
   const bool pinned = pcvpc::bench::pinToOneCore();
   pcvpc::sim::SimParams params;  // defaults: noise on, 1 kHz physics
-  pcvpc::sim::Scenario sc = pcvpc::sim::builtinScenario("gate_reach_2");
+  pcvpc::sim::Scenario sc = pcvpc::sim::loadScenario("gate_reach_2");
   sc.duration_s = seconds + 1.0;
   const std::int64_t start = 1'700'000'000'000'000;
   pcvpc::sim::Simulator sim(params, sc, start);

@@ -1,6 +1,9 @@
 #include "pcvpc/sim/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <stdexcept>
 
 #include "pcvpc/params/params.hpp"
@@ -8,6 +11,13 @@
 namespace pcvpc::sim {
 
 void InitialState::load(params::ParamReader& r) {
+  r.read("at_path_start", at_path_start);
+  if (at_path_start) {
+    for (const char* key : {"p_w", "v_w", "yaw_deg", "q_wb", "omega_b"}) {
+      if (r.has(key)) r.fail(key, "not with at_path_start: true (the start is derived)");
+    }
+    return;
+  }
   r.read("p_w", p_w, -1e4, 1e4);
   r.read("v_w", v_w, -100.0, 100.0);
   if (r.has("yaw_deg") && r.has("q_wb")) r.fail("yaw_deg", "give either yaw_deg or q_wb, not both");
@@ -18,38 +28,6 @@ void InitialState::load(params::ParamReader& r) {
   }
   r.readQuaternion("q_wb", q_wb);
   r.read("omega_b", omega_b, -50.0, 50.0);
-}
-
-void LandmarkPose::load(params::ParamReader& r) {
-  r.read("p_w", p_w, -1e4, 1e4);
-  r.readQuaternion("q_wl", q_wl);
-}
-
-void Mission::load(params::ParamReader& r) {
-  r.read("type", type, {"hover", "gate_reach", "quarter_circle", "circle_fixed_heading"});
-  r.read("d_star_m", d_star_m, 0.1, 100.0);
-  r.read("s_star", s_star, -10.0, 10.0);
-  r.read("speed_mps", speed_mps, 0.1, 30.0);
-  r.read("passes", passes, 1, 100);
-}
-
-std::unique_ptr<model::ArcTrajectory> Mission::trajectory() const {
-  if (type == "quarter_circle") {
-    return std::make_unique<model::ArcTrajectory>(model::quarterCircleSpec(speed_mps, passes));
-  }
-  if (type == "circle_fixed_heading") {
-    model::ArcSpec spec = model::fixedHeadingCircleSpec(speed_mps);
-    spec.passes = passes;
-    return std::make_unique<model::ArcTrajectory>(spec);
-  }
-  return nullptr;
-}
-
-void FailureBounds::load(params::ParamReader& r) {
-  r.read("min_altitude_m", min_altitude_m, 0.0, 1000.0);
-  r.read("max_distance_m", max_distance_m, 0.1, 1e5);
-  r.read("max_tilt_deg", max_tilt_deg, 1.0, 180.0);
-  r.read("stop_on_failure", stop_on_failure);
 }
 
 namespace {
@@ -92,67 +70,123 @@ const Occlusion* Faults::occlusionAt(double t) const {
 
 void Scenario::load(params::ParamReader& r) {
   r.read("name", name);
+  duration_from_mission = !r.has("duration_s");
   r.read("duration_s", duration_s, 0.01, 1e5);
   r.read("seed", seed, 0, std::int64_t{1} << 62);
   r.section("initial", [&](params::ParamReader& c) { initial.load(c); });
-  r.section("landmark", [&](params::ParamReader& c) { landmark.load(c); });
+  r.section("landmark", [&](params::ParamReader& c) { params::readFields(c, landmark); });
   r.read("wind_w", wind_w, -50.0, 50.0);
-  r.section("mission", [&](params::ParamReader& c) { mission.load(c); });
-  r.section("bounds", [&](params::ParamReader& c) { bounds.load(c); });
+  r.section("mission", [&](params::ParamReader& c) { params::readFields(c, mission); });
+  r.section("bounds", [&](params::ParamReader& c) { params::readFields(c, bounds); });
   r.section("faults", [&](params::ParamReader& c) { faults.load(c); });
-}
-
-std::vector<std::string> builtinScenarioNames() {
-  return {"gate_reach_1", "gate_reach_2",   "gate_reach_3",        "gate_reach_4",
-          "gate_reach_5", "quarter_circle", "circle_fixed_heading"};
-}
-
-Scenario builtinScenario(const std::string& name, double speed_mps, int passes) {
-  Scenario s;
-  s.name = name;
-  s.seed = 1;
-  if (name.rfind("gate_reach_", 0) == 0 && name.size() == 12 && name[11] >= '1' &&
-      name[11] <= '5') {
-    const int i = name[11] - '1';  // 0..4
-    const double y[] = {6.0, 3.0, 0.0, -3.0, -6.0};
-    const double yaw_deg[] = {-30.0, -15.0, 0.0, 15.0, 30.0};
-    s.initial.p_w = Vec3(-2.0, y[i], 3.0);
-    s.initial.q_wb = Quat(Eigen::AngleAxisd(yaw_deg[i] * M_PI / 180.0, Vec3::UnitZ()));
-    s.duration_s = 20.0;
-    s.seed = i + 1;
-    s.mission.type = "gate_reach";
-    s.mission.d_star_m = 2.0;
-    s.mission.s_star = Vec2::Zero();
-    return s;
+  if (initial.at_path_start && mission.type != "trajectory") {
+    r.fail("initial.at_path_start", "needs a trajectory mission (mission.type: trajectory)");
   }
-  if (name == "quarter_circle" || name == "circle_fixed_heading") {
-    if (!(speed_mps > 0.0) || passes < 1) {
-      throw std::invalid_argument("builtinScenario: speed must be > 0 and passes >= 1");
+  try {
+    deriveFromMission();
+  } catch (const std::invalid_argument& e) {
+    r.fail("mission", e.what());
+  }
+}
+
+std::unique_ptr<model::Trajectory> Scenario::trajectory() const {
+  return model::makeTrajectory(mission, landmark.p_w);
+}
+
+void Scenario::deriveFromMission() {
+  const auto traj = trajectory();  // throws std::invalid_argument for an unusable path
+  if (traj == nullptr) {
+    if (initial.at_path_start) {
+      throw std::invalid_argument("initial.at_path_start needs a trajectory mission");
     }
-    s.mission.type = name;
-    s.mission.speed_mps = speed_mps;
-    s.mission.passes = passes;
-    const auto traj = s.mission.trajectory();
-    const model::TrajectorySample s0 = traj->sample(0.0);
-    s.initial.p_w = s0.p_w;
-    s.initial.v_w = Vec3::Zero();
-    s.initial.q_wb = Quat(Eigen::AngleAxisd(s0.yaw, Vec3::UnitZ()));
-    s.duration_s = traj->duration() + 2.0;
-    return s;
+    return;
   }
-  throw std::invalid_argument("unknown built-in scenario '" + name + "'");
+  if (initial.at_path_start) {
+    const model::TrajectorySample s0 = traj->sample(0.0);
+    initial.p_w = s0.p_w;
+    initial.v_w = Vec3::Zero();
+    initial.q_wb = Quat(Eigen::AngleAxisd(s0.yaw, Vec3::UnitZ()));
+    initial.omega_b = Vec3::Zero();
+  }
+  if (duration_from_mission) duration_s = traj->duration() + kSettleS;
 }
 
-Scenario loadScenario(const std::string& name_or_file, double speed_mps, int passes) {
+Scenario Scenario::atSpeed(double speed_mps, int passes) const {
+  if (mission.type != "trajectory") {
+    throw std::invalid_argument("scenario '" + name + "' is not a trajectory mission");
+  }
+  Scenario s = *this;
+  s.mission.speed_mps = speed_mps;
+  s.mission.passes = passes;
+  params::validate(s.mission, "scenario '" + name + "' mission");
+  s.deriveFromMission();
+  return s;
+}
+
+Scenario withOverrides(const Scenario& scenario, double speed_mps, int passes,
+                       double duration_s) {
+  Scenario s = scenario;
+  if (speed_mps > 0.0 || passes > 0) {
+    if (s.mission.type != "trajectory") {
+      throw params::ConfigError(std::string(speed_mps > 0.0 ? "--speed" : "--passes") +
+                                ": scenario '" + s.name + "' is a " + s.mission.type +
+                                " mission, not a trajectory");
+    }
+    s = s.atSpeed(speed_mps > 0.0 ? speed_mps : s.mission.speed_mps,
+                  passes > 0 ? passes : s.mission.passes);
+  }
+  if (duration_s > 0.0) {
+    s.duration_s = duration_s;
+    s.duration_from_mission = false;
+  }
+  return s;
+}
+
+std::string scenarioDirectory() {
+  const char* env = std::getenv("PCVPC_SCENARIO_DIR");
+  if (env != nullptr && *env != '\0') return env;
+  return PCVPC_SCENARIO_DIR;
+}
+
+std::vector<std::string> scenarioNames() {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(scenarioDirectory(), ec)) {
+    if (e.is_regular_file() && e.path().extension() == ".yaml") {
+      names.push_back(e.path().stem().string());
+    }
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string scenarioPath(const std::string& name_or_file) {
   const auto ends_with = [&](const std::string& suffix) {
     return name_or_file.size() >= suffix.size() &&
            name_or_file.compare(name_or_file.size() - suffix.size(), suffix.size(), suffix) == 0;
   };
-  if (name_or_file.find('/') != std::string::npos || ends_with(".yaml") || ends_with(".yml")) {
-    Scenario s = params::loadParams<Scenario>(name_or_file);
-    return s;
+  std::string path = name_or_file;
+  if (name_or_file.find('/') == std::string::npos && !ends_with(".yaml") && !ends_with(".yml")) {
+    path = scenarioDirectory() + "/" + name_or_file + ".yaml";
+    if (!std::filesystem::is_regular_file(path)) {
+      std::string known;
+      for (const std::string& n : scenarioNames()) known += (known.empty() ? "" : ", ") + n;
+      throw params::ConfigError("scenario '" + name_or_file + "': unknown (known: " + known +
+                                "; or give a YAML file)");
+    }
   }
-  return builtinScenario(name_or_file, speed_mps, passes);
+  return path;
+}
+
+Scenario loadScenario(const std::string& name_or_file) {
+  const std::string path = scenarioPath(name_or_file);
+  params::ParamReader r = params::ParamReader::fromFile(path);
+  const bool named = r.has("name");
+  Scenario s;
+  s.load(r);
+  r.finish();
+  if (!named) s.name = std::filesystem::path(path).stem().string();
+  return s;
 }
 
 }  // namespace pcvpc::sim

@@ -34,23 +34,24 @@ class RoutingPublisher : public pcvpc::transport::Publisher {
 int main(int argc, char** argv) {
   CLI::App app{"pcvpc_sim: quadrotor simulator (rate loop, sensors, rendered camera) over LCM"};
   std::string lcm_url, truth_url, config, scenario_arg = "gate_reach_3";
-  double speed = 8.0;
-  int passes = 1;
+  double speed = 0.0;
+  int passes = 0;
   std::int64_t seed = -1;
   double duration_s = 0.0;
   bool no_camera = false;
   app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or udpm ttl=0)");
   app.add_option("--truth-lcm-url", truth_url, "LCM URL for SIM_TRUTH (default: --lcm-url)");
   app.add_option("--config", config, "simulator params YAML (config/sim.yaml)");
-  app.add_option(
-         "--scenario", scenario_arg,
-         "built-in name (gate_reach_1..5, quarter_circle, circle_fixed_heading) or a YAML file")
+  app.add_option("--scenario", scenario_arg,
+                 "a name of config/scenarios/ (gate_reach_1..5, quarter_circle, ...) or a YAML file")
       ->capture_default_str();
-  app.add_option("--speed", speed, "peak speed of trajectory scenarios [m/s]")
-      ->capture_default_str();
-  app.add_option("--passes", passes, "passes of trajectory scenarios")->capture_default_str();
+  app.add_option("--speed", speed,
+                 "peak speed of a trajectory scenario (0: the scenario's) [m/s]")
+      ->check(CLI::Range(0.0, 30.0));
+  app.add_option("--passes", passes, "passes of a trajectory scenario (0: the scenario's)")
+      ->check(CLI::Range(0, 1000));
   app.add_option("--seed", seed, "override the scenario's noise seed (>= 0)");
-  app.add_option("--duration", duration_s, "override the scenario's duration (0: keep it) [s]")
+  app.add_option("--duration", duration_s, "run length (0: the scenario's) [s]")
       ->check(CLI::Range(0.0, 3600.0));
   app.add_flag("--no-camera", no_camera, "do not render CAMERA frames");
   int rt_priority = 0;
@@ -62,14 +63,9 @@ int main(int argc, char** argv) {
     namespace sim = pcvpc::sim;
     namespace tr = pcvpc::transport;
     const auto params = pcvpc::params::loadParams<sim::SimParams>(config);
-    sim::Scenario scenario;
-    try {
-      scenario = sim::loadScenario(scenario_arg, speed, passes);
-    } catch (const std::invalid_argument& e) {  // unknown built-in name: a config error too
-      throw pcvpc::params::ConfigError(std::string("--scenario: ") + e.what());
-    }
+    sim::Scenario scenario =
+        sim::withOverrides(sim::loadScenario(scenario_arg), speed, passes, duration_s);
     if (seed >= 0) scenario.seed = seed;
-    if (duration_s > 0.0) scenario.duration_s = duration_s;
 
     const std::string url = tr::resolveLcmUrl(lcm_url);
     tr::setRealtimePriority(rt_priority, "sim");

@@ -27,18 +27,22 @@ struct TableIStart {
 };
 constexpr TableIStart kStarts[5] = {{6, -30}, {3, -15}, {0, 0}, {-3, 15}, {-6, 30}};
 
+// The landmark of the paper's gate; the controller itself only sees landmark-relative geometry.
+const Vec3 kLandmark(6.0, 0.0, 3.0);
+// A trajectory mission's path is relative to the landmark: flown with the landmark at the origin.
+const Vec3 kLandmarkAtOrigin = Vec3::Zero();
+
 // Goal point of gate reaching: the real camera centre d* in front of the landmark along +x_W
 // (s* = 0 in the world-aligned virtual camera) with the body level at yaw 0.
 Vec3 gateGoal(const ControllerParams& p) {
-  return p.mission.landmark_p_w - Vec3(p.mission.d_star_m, 0.0, 0.0) - p.camera_mount.p_cb_b;
+  return kLandmark - Vec3(p.mission.d_star_m, 0.0, 0.0) - p.camera_mount.p_cb_b;
 }
 
 LoopResult flyGate(const ControllerParams& p, const TableIStart& s, double duration_s) {
   ControllerNode node(p);
   LoopOptions o;
   o.duration_s = duration_s;
-  return flyOnModel(node, Vec3(-2.0, s.y_m, 3.0), s.heading_deg * M_PI / 180.0,
-                    p.mission.landmark_p_w, o);
+  return flyOnModel(node, Vec3(-2.0, s.y_m, 3.0), s.heading_deg * M_PI / 180.0, kLandmark, o);
 }
 
 // The FOV rows hold at the shooting nodes only (dt_s apart, to SolverParams::fov_tolerance); the
@@ -108,7 +112,7 @@ INSTANTIATE_TEST_SUITE_P(TableI, GateReaching, ::testing::Range(0, 5));
 TEST(ClosedLoop, QuarterCircleAt8mpsStaysInFovAndTracks) {
   ControllerParams p;
   p.mission.type = "trajectory";
-  p.mission.trajectory = "quarter_circle";
+  p.mission.trajectory = "arc";  // the default arc: the paper's quarter circle
   p.mission.speed_mps = 8.0;
   p.mission.passes = 1;
   ControllerNode node(p);
@@ -116,7 +120,7 @@ TEST(ClosedLoop, QuarterCircleAt8mpsStaysInFovAndTracks) {
   const auto s0 = traj.sample(0.0);
   LoopOptions o;
   o.duration_s = traj.duration() + 0.5;
-  const LoopResult r = flyOnModel(node, s0.p_w, s0.yaw, p.mission.landmark_p_w, o);
+  const LoopResult r = flyOnModel(node, s0.p_w, s0.yaw, kLandmarkAtOrigin, o);
   double max_err = 0, max_speed = 0;
   for (const auto& s : r.samples) {
     ASSERT_TRUE(s.in_front);
@@ -144,7 +148,7 @@ TEST_P(AlternativeAlgorithm, FliesTheQuarterCircleInsideTheFov) {
   const auto s0 = traj.sample(0.0);
   LoopOptions o;
   o.duration_s = traj.duration();
-  const LoopResult r = flyOnModel(node, s0.p_w, s0.yaw, p.mission.landmark_p_w, o);
+  const LoopResult r = flyOnModel(node, s0.p_w, s0.yaw, kLandmarkAtOrigin, o);
   for (const auto& s : r.samples) {
     ASSERT_TRUE(s.in_front);
     EXPECT_LT((s.p_w - traj.sample(s.t_s).p_w).norm(), 0.5) << "t " << s.t_s;
@@ -164,7 +168,7 @@ TEST(ClosedLoop, WarmStartNeedsFewerEvaluationsThanColdStart) {
   LoopOptions o;
   o.duration_s = 2.0;
   const LoopResult flight =
-      flyOnModel(node, Vec3(-2.0, 3.0, 3.0), -15.0 * M_PI / 180.0, p.mission.landmark_p_w, o);
+      flyOnModel(node, Vec3(-2.0, 3.0, 3.0), -15.0 * M_PI / 180.0, kLandmark, o);
   ASSERT_GT(flight.samples.size(), 50u);
   // Replay a subset of the flown states through two fresh controllers.
   MpcController warm(p), cold(p);
@@ -174,7 +178,7 @@ TEST(ClosedLoop, WarmStartNeedsFewerEvaluationsThanColdStart) {
   for (std::size_t i = 0; i < flight.samples.size(); i += 4) {
     const auto& s = flight.samples[i];
     const State x =
-        bench::stateFromGeometry(s.p_w, s.v_w, s.q_wb, p.mission.landmark_p_w, p.camera_mount);
+        bench::stateFromGeometry(s.p_w, s.v_w, s.q_wb, kLandmark, p.camera_mount);
     const auto utime = static_cast<std::int64_t>(1000000 + std::llround(s.t_s * 1e6));
     warm_evals += warm.solve(x, Vec3::Zero(), utime, s.t_s).evaluations;
     cold_evals += cold.solve(x, Vec3::Zero(), utime, s.t_s).evaluations;

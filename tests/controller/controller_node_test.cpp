@@ -15,12 +15,14 @@ namespace pcvpc::controller {
 namespace {
 
 constexpr std::int64_t kT0 = 5000000;
+// The paper's landmark; the controller only sees landmark-relative geometry.
+const Vec3 kLandmark(6.0, 0.0, 3.0);
 
 state_estimate_t hoverEstimate(std::int64_t utime, bool feature_valid = true) {
   const ControllerParams p;
   const State x =
       bench::stateFromGeometry(Vec3(-2.0, 0.0, 3.0), Vec3::Zero(), model::Quat::Identity(),
-                               p.mission.landmark_p_w, p.camera_mount);
+                               kLandmark, p.camera_mount);
   state_estimate_t e{};
   e.utime = utime;
   for (int i = 0; i < 3; ++i) e.v_w[i] = x[i];
@@ -196,8 +198,8 @@ TEST(ControllerNode, FailsafeLevelsATiltedMovingVehicle) {
   // component that tilts the thrust towards −x_W. Check the effect on the attitude instead of
   // signs: one small step with the command reduces the roll and turns the thrust towards −x_W.
   const model::PcvpcModel model(p.camera_mount);
-  const State x = bench::stateFromGeometry(Vec3(-2, 0, 3), Vec3(1, 0, 0), q, p.mission.landmark_p_w,
-                                           p.camera_mount);
+  const State x =
+      bench::stateFromGeometry(Vec3(-2, 0, 3), Vec3(1, 0, 0), q, kLandmark, p.camera_mount);
   model::Input u;
   u << c.thrust, c.omega_b[0], c.omega_b[1], c.omega_b[2];
   const State xn = model.step(x, u, 0.05);
@@ -290,7 +292,7 @@ TEST(ControllerNode, RateLimitsSolvesAndStartsMissionClockAtFirstValidFeature) {
 
 TEST(ControllerNode, TrajectoryReferenceFollowsMissionClock) {
   ControllerParams p = params::loadParamsFromString<ControllerParams>(
-      "mission: {type: trajectory, trajectory: quarter_circle, speed_mps: 4.0}\n");
+      "mission: {type: trajectory, trajectory: arc, speed_mps: 4.0}\n");
   p.predict_solve_time = false;  // the second plan starts at 0.5 s exactly
   ControllerNode node(p);
   transport::RecordingPublisher pub;
@@ -304,8 +306,9 @@ TEST(ControllerNode, TrajectoryReferenceFollowsMissionClock) {
   for (int k : {0, 7, 20}) {
     Vec2 s;
     double d;
-    ReferenceGenerator::virtualCameraFeature(traj.sample(0.5 + 0.05 * k).p_w,
-                                             p.mission.landmark_p_w, p.camera_mount, &s, &d);
+    // The path is relative to the landmark (at the origin of its samples).
+    ReferenceGenerator::virtualCameraFeature(traj.sample(0.5 + 0.05 * k).p_w, Vec3::Zero(),
+                                             p.camera_mount, &s, &d);
     EXPECT_NEAR(refs[1].s_star[static_cast<std::size_t>(k)][0], s.x(), 1e-12);
     EXPECT_NEAR(refs[1].d_star[static_cast<std::size_t>(k)], d, 1e-12);
   }
@@ -317,14 +320,8 @@ TEST(ControllerParams, LoadsConfigFileAndRejectsBadValues) {
   EXPECT_EQ(p.ocp.horizon, d.ocp.horizon);
   EXPECT_EQ(p.solver.algorithm, d.solver.algorithm);
   EXPECT_EQ(p.ocp.weights.q_s, d.ocp.weights.q_s);
-  EXPECT_EQ(p.mission.landmark_p_w, d.mission.landmark_p_w);
-  const auto qc = params::loadParams<ControllerParams>(PCVPC_SOURCE_DIR
-                                                       "/config/controller_quarter_circle.yaml");
-  EXPECT_EQ(qc.mission.type, "trajectory");
-  EXPECT_EQ(qc.mission.passes, 3);
-  const auto circ = params::loadParams<ControllerParams>(
-      PCVPC_SOURCE_DIR "/config/controller_circle_fixed_heading.yaml");
-  EXPECT_EQ(circ.mission.trajectory, "circle_fixed_heading");
+  EXPECT_EQ(p.mission.type, d.mission.type);
+  EXPECT_EQ(p.mission.arc.radius_m, d.mission.arc.radius_m);
   EXPECT_THROW(params::loadParamsFromString<ControllerParams>("ocp: {horizon: 0}\n"),
                params::ConfigError);
   EXPECT_EQ(p.solver.move_blocks, d.solver.move_blocks);
@@ -352,7 +349,7 @@ TEST(ControllerParams, LoadsConfigFileAndRejectsBadValues) {
                params::ConfigError);
   EXPECT_THROW(params::loadParamsFromString<ControllerParams>("ocp: {weigths: {}}\n"),
                params::ConfigError);
-  EXPECT_THROW(params::loadParamsFromString<ControllerParams>("mission: {waypoints_w: [1, 2]}\n"),
+  EXPECT_THROW(params::loadParamsFromString<ControllerParams>("mission: {waypoints_l: [1, 2]}\n"),
                params::ConfigError);
   const auto q = params::loadParamsFromString<ControllerParams>(
       "ocp: {perception_objective: false}\nmission: {gate_yaw_deg: 90}\n");

@@ -111,7 +111,7 @@ TEST(IbvsLaw, HoversAtTheGoalAndFliesTowardsAFarLandmark) {
   const controller::IbvsParams ip;
   const controller::IbvsLaw law(ip, cp);
   const auto ref = gateReference(cp);
-  const Vec3 landmark = cp.mission.landmark_p_w;
+  const Vec3 landmark(6.0, 0.0, 3.0);  // anywhere: the law sees only the bearing and distance
   // At the goal: the body position where a level, yaw-0 camera sees the tag at s* = 0, d = d*.
   const Vec3 goal = landmark - cp.mission.d_star_m * (cp.camera_mount.q_bc * Vec3::UnitZ()) -
                     cp.camera_mount.p_cb_b;

@@ -6,6 +6,7 @@
 
 #include "model_loop.hpp"
 #include "pcvpc/controller/reference_generator.hpp"
+#include "pcvpc/model/mission.hpp"
 #include "pcvpc/model/bearing.hpp"
 
 namespace pcvpc::controller {
@@ -107,7 +108,7 @@ TEST(ReferenceGenerator, ReferenceImageIsConvertedToTheVirtualCamera) {
 TEST(ReferenceGenerator, TrajectoryReferenceUsesVelocityAccelerationAndHeading) {
   MissionParams m;
   m.type = "trajectory";
-  m.trajectory = "quarter_circle";
+  m.trajectory = "arc";  // the default arc: the paper's quarter circle
   m.speed_mps = 8.0;
   const model::CameraMount mount;
   const ReferenceGenerator gen(m, mount);
@@ -133,21 +134,48 @@ TEST(ReferenceGenerator, TrajectoryReferenceUsesVelocityAccelerationAndHeading) 
   EXPECT_DOUBLE_EQ(ref.d_star[10], 2.0);
 }
 
+TEST(ReferenceGenerator, TrajectoryReferenceSeesOnlyThePathRelativeToTheLandmark) {
+  // The world trajectory (landmark at two different places) seen by the virtual camera gives the
+  // generator's reference, which never learns where the landmark is.
+  MissionParams m;
+  m.type = "trajectory";
+  m.arc.centre_l = Vec2(-1.0, 0.5);
+  m.arc.height_m = 1.0;
+  m.arc.radius_m = 6.0;
+  m.speed_mps = 5.0;
+  const model::CameraMount mount;
+  const ReferenceGenerator gen(m, mount);
+  HorizonReference ref;
+  gen.generate(0.7, 20, 0.05, &ref);
+  for (const Vec3& landmark : {Vec3(6, 0, 3), Vec3(-40, 12, 1)}) {
+    const auto world = model::makeTrajectory(m, landmark);
+    for (int k = 0; k <= 20; ++k) {
+      Vec2 s;
+      double d;
+      ReferenceGenerator::virtualCameraFeature(world->sample(0.7 + 0.05 * k).p_w, landmark, mount,
+                                               &s, &d);
+      EXPECT_LT((ref.s_star[k] - s).norm(), 1e-12);
+      EXPECT_NEAR(ref.d_star[k], d, 1e-12);
+    }
+  }
+}
+
 TEST(ReferenceGenerator, WaypointMissionAndBadMissionsAreRejected) {
   MissionParams m;
   m.type = "trajectory";
   m.trajectory = "waypoints";
-  m.waypoints_w = {0, 0, 3, 2, 0, 3, 2, 2, 3};
+  // (0, 0, 3), (2, 0, 3), (2, 2, 3) in the world with the landmark at (6, 0, 3).
+  m.waypoints_l = {-6, 0, 0, -4, 0, 0, -4, 2, 0};
   m.speed_mps = 1.0;
   const ReferenceGenerator gen(m, model::CameraMount());
   HorizonReference ref;
   gen.generate(0.0, 20, 0.05, &ref);
   Vec2 s;
   double d;
-  ReferenceGenerator::virtualCameraFeature(Vec3(0, 0, 3), m.landmark_p_w, model::CameraMount(), &s,
+  ReferenceGenerator::virtualCameraFeature(Vec3(0, 0, 3), Vec3(6, 0, 3), model::CameraMount(), &s,
                                            &d);
   EXPECT_LT((ref.s_star[0] - s).norm(), 1e-12);
-  m.waypoints_w = {0, 0, 3};
+  m.waypoints_l = {-6, 0, 0};
   EXPECT_THROW(ReferenceGenerator(m, model::CameraMount()), std::invalid_argument);
 }
 

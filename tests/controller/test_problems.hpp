@@ -43,7 +43,7 @@ inline void randomTrajectoryReference(std::mt19937& rng, const model::CameraMoun
                                       OcpProblem* p) {
   MissionParams m;
   m.type = "trajectory";
-  m.trajectory = "quarter_circle";
+  m.trajectory = "arc";  // the default arc: the paper's quarter circle
   m.speed_mps = 6.0;
   const ReferenceGenerator gen(m, mount);
   std::uniform_real_distribution<double> t(0.0, 3.0);

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "pcvpc/model/mission.hpp"
 #include "pcvpc/model/trajectory.hpp"
 
 namespace pcvpc::model {
@@ -53,7 +54,9 @@ TEST(Trajectory, TrapezoidalProfileCoversLengthAndStartsAndEndsAtRest) {
 }
 
 TEST(Trajectory, ArcDerivativesAndGeometryAreConsistentOverPasses) {
-  ArcSpec spec = quarterCircleSpec(8.0, 3);
+  ArcSpec spec;  // the defaults: the paper's quarter circle
+  spec.v_max_mps = 8.0;
+  spec.passes = 3;
   const ArcTrajectory arc(spec);
   expectDerivativesConsistent(arc, 2e-4);
   for (int i = 0; i <= 300; ++i) {
@@ -76,7 +79,21 @@ TEST(Trajectory, ArcDerivativesAndGeometryAreConsistentOverPasses) {
 }
 
 TEST(Trajectory, FixedHeadingCircleIsOneFullTurnAtFixedYaw) {
-  const ArcTrajectory circle(fixedHeadingCircleSpec(2.0));
+  // The paper's fixed-heading circle as a mission: r = 4 m, centred 6 m in front of the landmark
+  // at (6, 0, 3), a full turn from 180°, heading fixed at 0.
+  MissionSpec m;
+  m.type = "trajectory";
+  m.arc.centre_l = Vec2(-6.0, 0.0);
+  m.arc.radius_m = 4.0;
+  m.arc.phi_start_rad = M_PI;
+  m.arc.phi_end_rad = -M_PI;
+  m.arc.heading = "fixed";
+  m.speed_mps = 2.0;
+  m.ramp_fraction = 0.15;
+  const ArcSpec spec = arcSpec(m, Vec3(6.0, 0.0, 3.0));
+  EXPECT_EQ(spec.centre_w, Vec3(0.0, 0.0, 3.0));
+  EXPECT_EQ(spec.yaw_mode, YawMode::kFixed);
+  const ArcTrajectory circle(spec);
   expectDerivativesConsistent(circle, 2e-4);
   EXPECT_LT((circle.sample(0).p_w - Vec3(-4, 0, 3)).norm(), 1e-9);
   EXPECT_LT((circle.sample(circle.duration()).p_w - Vec3(-4, 0, 3)).norm(), 1e-9);

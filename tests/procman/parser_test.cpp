@@ -288,7 +288,7 @@ TEST(ProcmanParser, ShippedPmdFilesParseAndDescribeTheFlightStack) {
   const ExecLine sim = parseExecLine(c.commands[c.findCommand("sim")].exec, flyEnv);
   const std::vector<std::string> tail(sim.argv.end() - 8, sim.argv.end());
   EXPECT_EQ(tail, (std::vector<std::string>{"--scenario", "quarter_circle", "--speed", "8",
-                                            "--passes", "1", "--duration", "0"}));
+                                            "--passes", "0", "--duration", "0"}));
   EXPECT_NE(std::find(sim.argv.begin(), sim.argv.end(), "udpm://t"), sim.argv.end());
 
   // The flight logger records the flight network into the run directory; the stall probe
@@ -339,14 +339,14 @@ TEST(ProcmanParser, ShippedPmdFilesParseAndDescribeTheFlightStack) {
   EXPECT_EQ(*(truth_flag + 1), "udpm://l");
 
   // A missing variable is caught before anything starts.
-  const auto no_speed = [](const std::string& n) {
-    return n == "SPEED" ? std::nullopt : flyEnv(n);
+  const auto no_scenario = [](const std::string& n) {
+    return n == "SCENARIO" ? std::nullopt : flyEnv(n);
   };
   try {
-    parseExecLine(c.commands[c.findCommand("sim")].exec, no_speed);
-    FAIL() << "undefined ${SPEED} accepted";
+    parseExecLine(c.commands[c.findCommand("sim")].exec, no_scenario);
+    FAIL() << "undefined ${SCENARIO} accepted";
   } catch (const ExecError& e) {
-    EXPECT_NE(std::string(e.what()).find("${SPEED}"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("${SCENARIO}"), std::string::npos);
   }
 }
 

@@ -71,7 +71,7 @@ struct ShortFlight {
 
 ShortFlight shortGateReach(std::uint64_t seed, double seconds) {
   TrialConfig tc;
-  tc.mission = makeMission("gate_reach_3", 0, 1);
+  tc.mission = loadMission("gate_reach_3");
   tc.mission.scenario.duration_s = seconds;
   tc.seed = seed;
   const std::string log = ::testing::TempDir() + "det_" + std::to_string(seed) + "_" +
@@ -106,7 +106,7 @@ TEST(Lockstep, ControllerLatencyDelaysItsInputs) {
   // With a large modelled controller latency the first command from a plan is published later.
   auto first_mpc_command = [](std::int64_t controller_us, double fov_slack) {
     TrialConfig tc;
-    tc.mission = makeMission("gate_reach_3", 0, 1);
+    tc.mission = loadMission("gate_reach_3");
     tc.mission.scenario.duration_s = 1.0;
     tc.stack.lockstep.latency.controller_us = controller_us;
     auto sim = std::make_unique<sim::Simulator>(tc.stack.sim, tc.mission.scenario, 1'000'000);

@@ -72,7 +72,7 @@ class ReplayOfALockstepFlight : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     TrialConfig tc;
-    tc.mission = makeMission("gate_reach_3", 0, 1);
+    tc.mission = loadMission("gate_reach_3");
     tc.mission.scenario.duration_s = 2.0;
     tc.seed = 7;
     log_path_ = new std::string(::testing::TempDir() + "replay_test_" + std::to_string(::getpid()) +

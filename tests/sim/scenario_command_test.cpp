@@ -17,68 +17,170 @@ using transport::RecordingPublisher;
 
 double yawDeg(const Quat& q) { return model::yawOf(q) * 180.0 / M_PI; }
 
+std::string configErrorOf(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const params::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+
 TEST(Scenario, GateReachingStartsAreThePapersTableI) {
   const double y[] = {6, 3, 0, -3, -6};
   const double yaw[] = {-30, -15, 0, 15, 30};
   for (int i = 0; i < 5; ++i) {
-    const Scenario s = builtinScenario("gate_reach_" + std::to_string(i + 1));
+    const Scenario s = loadScenario("gate_reach_" + std::to_string(i + 1));
+    EXPECT_EQ(s.name, "gate_reach_" + std::to_string(i + 1));
     EXPECT_LT((s.initial.p_w - Vec3(-2, y[i], 3)).norm(), 1e-12);
     EXPECT_NEAR(yawDeg(s.initial.q_wb), yaw[i], 1e-9);
     EXPECT_EQ(s.initial.v_w.norm(), 0.0);
     EXPECT_LT((s.landmark.p_w - Vec3(6, 0, 3)).norm(), 1e-12);
     EXPECT_EQ(s.mission.type, "gate_reach");
     EXPECT_EQ(s.mission.d_star_m, 2.0);
+    EXPECT_EQ(s.mission.s_star, Vec2::Zero());
+    EXPECT_EQ(s.mission.gate_yaw_rad, 0.0);
+    EXPECT_EQ(s.duration_s, 20.0);
+    EXPECT_EQ(s.seed, i + 1);
     // Each start faces the gate within 10°: the paper's headings point at the landmark.
     const Vec3 to = s.landmark.p_w - s.initial.p_w;
     EXPECT_NEAR(yaw[i], std::atan2(to.y(), to.x()) * 180.0 / M_PI, 10.0);
   }
-  EXPECT_THROW(builtinScenario("gate_reach_6"), std::invalid_argument);
-  EXPECT_THROW(builtinScenario("nope"), std::invalid_argument);
+  for (const char* bad : {"gate_reach_6", "nope"}) {
+    const std::string e = configErrorOf([&] { loadScenario(bad); });
+    EXPECT_NE(e.find(std::string("'") + bad + "'"), std::string::npos) << e;
+    EXPECT_NE(e.find("known: "), std::string::npos) << e;
+    EXPECT_NE(e.find("quarter_circle"), std::string::npos) << e;
+  }
 }
 
-TEST(Scenario, QuarterCircleStartsAtRestAtTheArcStartFacingTheCentre) {
+// Pass duration of the trapezoid on a path of length L: ramps over `ramp` of L each at constant
+// acceleration (mean speed v/2), cruise in between at v.
+double trapezoidPassS(double length_m, double v, double ramp) {
+  return (2.0 * 2.0 * ramp * length_m + (1.0 - 2.0 * ramp) * length_m) / v;
+}
+
+TEST(Scenario, QuarterCircleStartsAtRestAtTheArcStartFacingTheLandmark) {
+  const Scenario base = loadScenario("quarter_circle");
+  EXPECT_EQ(base.mission.speed_mps, 8.0);  // ./pcvpc fly's default mission
+  EXPECT_EQ(base.mission.passes, 1);
   for (double v : {1.0, 8.0, 10.0}) {
-    const Scenario s = builtinScenario("quarter_circle", v, 3);
-    const model::ArcTrajectory traj(model::quarterCircleSpec(v, 3));
+    const Scenario s = base.atSpeed(v, 3);
+    // DESIGN §7: r = 8 m around the landmark (6, 0, 3), from 135°.
     const Vec3 expect = Vec3(6, 0, 3) + 8.0 * Vec3(std::cos(0.75 * M_PI), std::sin(0.75 * M_PI), 0);
     EXPECT_LT((s.initial.p_w - expect).norm(), 1e-9);
     EXPECT_NEAR(yawDeg(s.initial.q_wb), -45.0, 1e-9);  // towards (6, 0, 3)
     EXPECT_EQ(s.initial.v_w.norm(), 0.0);
-    EXPECT_NEAR(s.duration_s, traj.duration() + 2.0, 1e-12);
+    EXPECT_NEAR(s.duration_s, 3.0 * trapezoidPassS(8.0 * M_PI / 2.0, v, 0.45) + 2.0, 1e-9);
     EXPECT_EQ(s.mission.passes, 3);
     EXPECT_EQ(s.mission.speed_mps, v);
-    ASSERT_NE(s.mission.trajectory(), nullptr);
+    ASSERT_NE(s.trajectory(), nullptr);
+    // The end of the first pass is 225°, on the circle.
+    const Vec3 end = s.trajectory()->sample(trapezoidPassS(8.0 * M_PI / 2.0, v, 0.45)).p_w;
+    EXPECT_LT((end - (Vec3(6, 0, 3) + 8.0 * Vec3(std::cos(1.25 * M_PI), std::sin(1.25 * M_PI), 0)))
+                  .norm(),
+              1e-9);
   }
-  const Scenario c = builtinScenario("circle_fixed_heading", 2.0);
+  EXPECT_THROW(loadScenario("gate_reach_1").atSpeed(8.0, 1), std::invalid_argument);
+  EXPECT_THROW(base.atSpeed(0.0, 1), params::ConfigError);
+
+  // The paper's fixed-heading circle: r = 4 m around (0, 0, 3), from (-4, 0, 3), heading 0.
+  const Scenario c = loadScenario("circle_fixed_heading");
   EXPECT_LT((c.initial.p_w - Vec3(-4, 0, 3)).norm(), 1e-9);
   EXPECT_NEAR(yawDeg(c.initial.q_wb), 0.0, 1e-9);
+  EXPECT_NEAR(c.duration_s, trapezoidPassS(2.0 * M_PI * 4.0, 2.0, 0.15) + 2.0, 1e-9);
+  const auto traj = c.trajectory();
+  for (double t = 0.0; t < traj->duration(); t += 0.37) {
+    const model::TrajectorySample smp = traj->sample(t);
+    EXPECT_NEAR((smp.p_w - Vec3(0, 0, 3)).norm(), 4.0, 1e-9);
+    EXPECT_EQ(smp.yaw, 0.0);
+  }
 }
 
-TEST(Scenario, ExampleYamlFilesLoadAndMatchTheBuiltins) {
-  const std::string dir = std::string(PCVPC_SOURCE_DIR) + "/config/scenarios";
+TEST(Scenario, TrajectoryKeysChangeThePathWithoutCode) {
+  // A 5 m arc 1.5 m above the landmark, centred 1 m in front of it, 160° to 200°, two passes.
+  const Scenario s = params::loadParamsFromString<Scenario>(
+      "landmark: {p_w: [6, 0, 3]}\n"
+      "initial: {at_path_start: true}\n"
+      "mission: {type: trajectory, speed_mps: 3, passes: 2,\n"
+      "          arc: {centre_l: [-1, 0], height_m: 1.5, radius_m: 5, phi_start_deg: 160,\n"
+      "                phi_end_deg: 200}}\n",
+      "arc.yaml");
+  const Vec3 centre(5.0, 0.0, 4.5);
+  const Vec3 start = centre + 5.0 * Vec3(std::cos(160.0 * M_PI / 180), std::sin(160.0 * M_PI / 180), 0);
+  EXPECT_LT((s.initial.p_w - start).norm(), 1e-9);
+  // Facing the landmark centre, not the arc centre.
+  const Vec3 to = Vec3(6, 0, 3) - start;
+  EXPECT_NEAR(model::yawOf(s.initial.q_wb), std::atan2(to.y(), to.x()), 1e-9);
+  const double length = 5.0 * 40.0 * M_PI / 180.0;
+  EXPECT_NEAR(s.duration_s, 2.0 * trapezoidPassS(length, 3.0, 0.45) + 2.0, 1e-9);
+  EXPECT_TRUE(s.duration_from_mission);
+
+  // Waypoints relative to the landmark.
+  const Scenario w = params::loadParamsFromString<Scenario>(
+      "landmark: {p_w: [1, 2, 3]}\n"
+      "initial: {at_path_start: true}\n"
+      "mission: {type: trajectory, trajectory: waypoints, speed_mps: 1,\n"
+      "          waypoints_l: [-6, 0, 0, -4, 1, 0.5]}\n",
+      "wp.yaml");
+  EXPECT_LT((w.initial.p_w - Vec3(-5, 2, 3)).norm(), 1e-12);
+  EXPECT_LT((w.trajectory()->sample(1e3).p_w - Vec3(-3, 3, 3.5)).norm(), 1e-9);
+
+  // A start at the path needs a path; a derived start takes no explicit one.
+  EXPECT_NE(configErrorOf([] {
+              params::loadParamsFromString<Scenario>("initial: {at_path_start: true}\n", "g.yaml");
+            }).find("initial.at_path_start"),
+            std::string::npos);
+  EXPECT_NE(configErrorOf([] {
+              params::loadParamsFromString<Scenario>(
+                  "initial: {at_path_start: true, p_w: [0, 0, 3]}\n"
+                  "mission: {type: trajectory}\n",
+                  "g.yaml");
+            }).find("initial.p_w"),
+            std::string::npos);
+  EXPECT_NE(configErrorOf([] {
+              params::loadParamsFromString<Scenario>(
+                  "mission: {type: trajectory, arc: {radius_m: 0}}\n", "g.yaml");
+            }).find("mission.arc.radius_m"),
+            std::string::npos);
+}
+
+TEST(Scenario, EveryShippedFileLoads) {
   int n = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    if (e.path().extension() != ".yaml") continue;
-    EXPECT_NO_THROW(loadScenario(e.path().string())) << e.path();
+  for (const std::string& name : scenarioNames()) {
+    EXPECT_NO_THROW(loadScenario(name)) << name;
     ++n;
   }
-  EXPECT_GE(n, 3);
+  EXPECT_GE(n, 8);  // the Table I starts, quarter circle, fixed-heading circle, examples
+  const std::string dir = std::string(PCVPC_SOURCE_DIR) + "/config/scenarios";
+  EXPECT_EQ(scenarioDirectory(), dir);
+  // A path and a name give the same scenario.
   const Scenario a = loadScenario(dir + "/gate_reach_1.yaml");
-  const Scenario b = builtinScenario("gate_reach_1");
-  EXPECT_LT((a.initial.p_w - b.initial.p_w).norm(), 1e-12);
-  EXPECT_NEAR(yawDeg(a.initial.q_wb), yawDeg(b.initial.q_wb), 1e-9);
-  EXPECT_EQ(a.duration_s, b.duration_s);
-  EXPECT_EQ(a.seed, b.seed);
-  const Scenario q = loadScenario(dir + "/quarter_circle_8mps.yaml");
-  const Scenario qb = builtinScenario("quarter_circle", 8.0, 3);
-  EXPECT_LT((q.initial.p_w - qb.initial.p_w).norm(), 1e-5);
-  EXPECT_NEAR(yawDeg(q.initial.q_wb), yawDeg(qb.initial.q_wb), 1e-9);
-  EXPECT_NEAR(q.duration_s, qb.duration_s, 0.01);
+  const Scenario b = loadScenario("gate_reach_1");
+  EXPECT_EQ(a.initial.p_w, b.initial.p_w);
+  EXPECT_EQ(a.name, b.name);
+  const Scenario q = loadScenario("quarter_circle_8mps");
+  const Scenario qb = loadScenario("quarter_circle").atSpeed(8.0, 3);
+  EXPECT_LT((q.initial.p_w - qb.initial.p_w).norm(), 1e-12);
+  EXPECT_NEAR(yawDeg(q.initial.q_wb), yawDeg(qb.initial.q_wb), 1e-12);
+  EXPECT_EQ(q.duration_s, qb.duration_s);
   EXPECT_EQ(q.mission.passes, 3);
-  const Scenario f = loadScenario(dir + "/gate_reach_3_faults.yaml");
+  const Scenario f = loadScenario("gate_reach_3_faults");
   EXPECT_EQ(f.faults.occlusions.size(), 2u);
   EXPECT_EQ(f.faults.dropouts.size(), 1u);
   EXPECT_EQ(f.faults.occlusions[1].mode, "blank");
+}
+
+TEST(Scenario, CommandLineOverridesRederiveTheFlight) {
+  const Scenario q = withOverrides(loadScenario("quarter_circle"), 4.0, 2, 0.0);
+  EXPECT_EQ(q.mission.speed_mps, 4.0);
+  EXPECT_EQ(q.mission.passes, 2);
+  EXPECT_NEAR(q.duration_s, 2.0 * trapezoidPassS(4.0 * M_PI, 4.0, 0.45) + 2.0, 1e-9);
+  EXPECT_EQ(withOverrides(q, 0.0, 0, 7.5).duration_s, 7.5);
+  EXPECT_EQ(withOverrides(q, 0.0, 0, 0.0).duration_s, q.duration_s);
+  const std::string e = configErrorOf([] { withOverrides(loadScenario("gate_reach_2"), 8.0, 0, 0); });
+  EXPECT_NE(e.find("--speed"), std::string::npos) << e;
 }
 
 TEST(Scenario, ConfigSimYamlHoldsTheDefaults) {
@@ -96,15 +198,6 @@ TEST(Scenario, ConfigSimYamlHoldsTheDefaults) {
   EXPECT_EQ(f.camera_mount.p_cb_b, d.camera_mount.p_cb_b);
   EXPECT_EQ(f.render.gate_bar_m, d.render.gate_bar_m);
   EXPECT_EQ(f.command.timeout_s, d.command.timeout_s);
-}
-
-std::string configErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const params::ConfigError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(Scenario, InvalidFilesNameTheKeyAndTheRange) {

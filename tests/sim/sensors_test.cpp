@@ -178,7 +178,7 @@ TEST(Sensors, StreamsHaveTheirRatesAndLatenciesAndTimestamps) {
 RecordingPublisher fullRun(std::int64_t seed) {
   SimParams p;
   p.render.noise_sigma_dn = 2.0;
-  Scenario sc = builtinScenario("gate_reach_2");
+  Scenario sc = loadScenario("gate_reach_2");
   sc.seed = seed;
   sc.faults.frame_drop_probability = 0.2;
   Simulator sim(p, sc, test::kStart);

@@ -20,7 +20,7 @@ inline SimParams quietParams() {
 }
 
 inline Scenario hoverScenario(double duration_s = 30.0) {
-  Scenario s = builtinScenario("gate_reach_3");
+  Scenario s = loadScenario("gate_reach_3");
   s.duration_s = duration_s;
   return s;
 }

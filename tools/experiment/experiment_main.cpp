@@ -1,5 +1,5 @@
 // pcvpc_experiment NAME --out DIR [--data DIR] [--trials N] [--jobs J] [--seed S] [--config FILE]
-//                  [--speeds 6,7,8] [--quick]
+//                  [--speeds 6,7,8] [--scenario NAME|FILE[,...]] [--quick]
 // pcvpc_experiment --list        one line per experiment: name, full-form wall time [s], title
 // The paper's experiments on the lockstep runner (full camera → AprilTag → estimator → NMPC loop),
 // trials in parallel. Writes DIR/summary.json (a `rows` list), DIR/summary.md and the PNG figures;
@@ -30,6 +30,10 @@ int main(int argc, char** argv) {
   app.add_option("--config", config,
                  "stack params YAML (sections sim, perception, estimator, controller, lockstep)");
   app.add_option("--speeds", opt.speeds, "speed list [m/s]")->delimiter(',');
+  app.add_option("--scenario", opt.scenarios,
+                 "scenarios flown in place of the experiment's own (names of config/scenarios/ or "
+                 "YAML files): the gate reach's starts, or the trajectory a speed sweep flies")
+      ->delimiter(',');
   app.add_flag("--quick", opt.quick, "reduced form (tests)");
   CLI11_PARSE(app, argc, argv);
   if (list) {

@@ -1,4 +1,4 @@
-// pcvpc_flight_report --log FILE --scenario NAME [--speed V] [--passes N]
+// pcvpc_flight_report --log FILE --scenario NAME|FILE [--speed V] [--passes N]
 //                     [--process-stats FILE] [--stalls CSV] --out DIR [--no-plots]
 // Evaluates a recorded flight (DESIGN §7 criteria): prints the summary, writes DIR/summary.json
 // (with a boolean `success`) and the PNG plots (path, altitude, image-space feature track).
@@ -42,14 +42,16 @@ std::string processTable(const std::string& json) {
 int main(int argc, char** argv) {
   CLI::App app{"Evaluate a recorded flight"};
   std::string log, scenario = "quarter_circle", stats, out, truth_log;
-  double speed = 8.0;
-  int passes = 1;
+  double speed = 0.0;
+  int passes = 0;
   bool no_plots = false;
   app.add_option("--log", log, "flight LCM log")->required();
   app.add_option("--truth-log", truth_log, "separate SIM_* log (when truth was on its own URL)");
-  app.add_option("--scenario", scenario, "scenario flown");
-  app.add_option("--speed", speed, "peak reference speed [m/s]");
-  app.add_option("--passes", passes, "trajectory passes");
+  app.add_option("--scenario", scenario,
+                 "scenario flown: a name of config/scenarios/ or a YAML file (./pcvpc fly writes "
+                 "the one flown to RUN/config/scenario.yaml)");
+  app.add_option("--speed", speed, "peak reference speed (0: the scenario's) [m/s]");
+  app.add_option("--passes", passes, "trajectory passes (0: the scenario's)");
   app.add_option("--process-stats", stats, "pcvpc_procman --stats JSON (per-process CPU)");
   std::string stalls_csv;
   app.add_option("--stalls", stalls_csv,
@@ -74,7 +76,8 @@ int main(int argc, char** argv) {
     const auto sim_params = pcvpc::params::loadParams<pcvpc::sim::SimParams>(flown("sim.yaml"));
     const auto controller_params =
         pcvpc::params::loadParams<pcvpc::controller::ControllerParams>(flown("controller.yaml"));
-    auto mission = pcvpc::runner::makeMission(scenario, speed, passes);
+    auto mission = pcvpc::runner::missionFor(pcvpc::sim::withOverrides(
+        pcvpc::sim::loadScenario(scenario), speed, passes, 0.0));
     mission.eval.image =
         pcvpc::experiments::ImageBounds::of(sim_params.camera, controller_params.ocp);
     pcvpc::experiments::FlightEvaluator eval(mission.eval);

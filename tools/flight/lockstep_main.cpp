@@ -1,7 +1,8 @@
 // pcvpc_lockstep SCENARIO [--speed V] [--passes N] [--seed S] [--config STACK.yaml] [--out DIR]
 //                [--no-perception-objective] [--log]
 // One flight of the whole stack on the lockstep runner (deterministic, faster than real time):
-// prints the summary; with --out writes summary.json, plots and (with --log) flight.lcmlog.
+// SCENARIO is a name of config/scenarios/ or a YAML file. Prints the summary; with --out writes
+// summary.json, plots and (with --log) flight.lcmlog.
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
@@ -15,13 +16,17 @@
 int main(int argc, char** argv) {
   CLI::App app{"Fly one scenario on the lockstep runner"};
   std::string scenario = "quarter_circle", config, out;
-  double speed = 8.0;
-  int passes = 1;
+  double speed = 0.0;
+  int passes = 0;
   std::uint64_t seed = 1;
   bool no_perception = false, log = false;
-  app.add_option("scenario", scenario, "gate_reach_1..5, quarter_circle, circle_fixed_heading");
-  app.add_option("--speed", speed, "peak reference speed [m/s]")->check(CLI::Range(0.1, 20.0));
-  app.add_option("--passes", passes, "trajectory passes")->check(CLI::Range(1, 20));
+  app.add_option("scenario", scenario,
+                 "a name of config/scenarios/ (gate_reach_1..5, quarter_circle, ...) or a YAML file")
+      ->capture_default_str();
+  app.add_option("--speed", speed, "peak reference speed (default: the scenario's) [m/s]")
+      ->check(CLI::Range(0.1, 30.0));
+  app.add_option("--passes", passes, "trajectory passes (default: the scenario's)")
+      ->check(CLI::Range(1, 1000));
   app.add_option("--seed", seed, "noise seed");
   app.add_option("--config", config,
                  "stack params YAML (sections sim, perception, estimator, controller, lockstep)");
@@ -34,8 +39,9 @@ int main(int argc, char** argv) {
     pcvpc::runner::TrialConfig tc;
     tc.stack = pcvpc::params::loadParams<pcvpc::runner::StackParams>(config);
     if (no_perception) tc.stack.controller.ocp.perception_objective = false;
-    tc.mission =
-        pcvpc::runner::makeMission(scenario, speed, passes, tc.stack.controller.camera_mount);
+    tc.mission = pcvpc::runner::missionFor(
+        pcvpc::sim::withOverrides(pcvpc::sim::loadScenario(scenario), speed, passes, 0.0),
+        tc.stack.controller.camera_mount);
     tc.seed = seed;
     if (!out.empty()) {
       std::filesystem::create_directories(out);

@@ -15,19 +15,6 @@ using model::Quat;
 using model::Vec2;
 using model::Vec3;
 
-void IbvsParams::load(params::ParamReader& r) {
-  r.read("lambda_per_s", lambda_per_s, 0.0, 20.0);
-  r.read("lambda_d_per_s", lambda_d_per_s, 0.0, 20.0);
-  r.read("max_feedback_speed_mps", max_feedback_speed_mps, 0.0, 30.0);
-  r.read("k_v_per_s", k_v_per_s, 0.0, 50.0);
-  r.read("max_accel_m_s2", max_accel_m_s2, 0.0, 50.0);
-  r.read("max_vertical_accel_m_s2", max_vertical_accel_m_s2, 0.0, 50.0);
-  r.read("k_att_per_s", k_att_per_s, 0.0, 100.0);
-  r.read("k_yaw_per_s", k_yaw_per_s, 0.0, 100.0);
-  r.read("feedforward", feedforward);
-  r.read("rate_hz", rate_hz, 1.0, 1000.0);
-}
-
 Vec6 ibvsCameraTwist(const Vec2& s, const Vec2& s_star, double Z, double lambda) {
   const Eigen::Matrix<double, 2, 6> L = model::pointInteractionMatrix(s.x(), s.y(), Z);
   // L⁺ = Lᵀ (L Lᵀ)⁻¹ (L has full row rank 2 for a finite Z).
@@ -46,6 +33,7 @@ Vec3 ibvsTranslationalVelocity(const Vec2& s, const Vec2& s_star, double Z, cons
 // ------------------------------------------------------------------------------------------------
 IbvsLaw::IbvsLaw(const IbvsParams& params, const ControllerParams& controller_params)
     : params_(params), cp_(controller_params), gravity_(model::kGravity) {
+  params::validate(params_, "ibvs params");  // the experiment builds them in code
   cp_.camera_mount.q_bc.normalize();
 }
 

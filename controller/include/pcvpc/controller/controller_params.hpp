@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pcvpc/model/camera.hpp"
+#include "pcvpc/model/mission.hpp"
 #include "pcvpc/model/quaternion.hpp"
 
 namespace pcvpc::params {
@@ -181,63 +182,9 @@ struct SolverParams {
   }
 };
 
-/// What the controller is asked to do; the landmark pose is part of the mission, the vehicle's
-/// position never is.
-struct MissionParams {
-  std::string type = "gate_reach";
-  Vec3 landmark_p_w{6.0, 0.0, 3.0};
-  // gate_reach
-  double d_star_m = 2.0;
-  Vec2 s_star{0.0, 0.0};
-  double gate_yaw_rad = 0.0;
-  // trajectory
-  std::string trajectory = "quarter_circle";
-  double speed_mps = 4.0;
-  int passes = 1;
-  double ramp_fraction = 0.45;
-  std::vector<double> waypoints_w;
-  // reference_image
-  Vec3 ref_bearing_c{0.0, 0.0, 1.0};
-  double ref_distance_m = 2.0;
-  model::Quat ref_q_wb{1.0, 0.0, 0.0, 0.0};
-
-  template <class V>
-  void visit(V& v) {
-    v.choice("type", type, {"gate_reach", "trajectory", "reference_image"},
-             "gate_reach: s*, d* fixed; trajectory: virtual-camera references along a trajectory; "
-             "reference_image: s*, d* from a detection, as in IBVS");
-    v.field("landmark_p_w", landmark_p_w, -1e4, 1e4, "landmark (tag centre) position in W [m]");
-    v.field("d_star_m", d_star_m, 0.1, 1000.0, "gate reach: reference distance [m]");
-    v.field("s_star", s_star, -5.0, 5.0,
-            "gate reach: reference virtual-camera image coordinates [-]");
-    v.degrees(
-        "gate_yaw_deg", gate_yaw_rad, -180.0, 180.0,
-        "gate reach: reference heading, 0 faces +x_W (stored in radians as gate_yaw_rad) [deg]");
-    v.choice("trajectory", trajectory, {"quarter_circle", "circle_fixed_heading", "waypoints"},
-             "quarter_circle: DESIGN §7, centre = landmark, r = 8 m, ±45°; circle_fixed_heading: "
-             "centre (0, 0, 3), r = 4 m, heading 0; waypoints: polyline, heading towards the "
-             "landmark");
-    v.field("speed_mps", speed_mps, 0.01, 30.0, "trajectory: peak reference speed [m/s]");
-    v.field("passes", passes, 1, 1000,
-            "quarter circle: number of passes (alternating direction) [-]");
-    v.field("ramp_fraction", ramp_fraction, 0.01, 0.5,
-            "fraction of the path used for each of speed-up and slow-down [-]");
-    v.field("waypoints_w", waypoints_w, -1e4, 1e4,
-            "waypoints as a flat list x0, y0, z0, x1, ... [m]");
-    v.check("waypoints_w", waypoints_w.size() % 3 == 0, "length must be a multiple of 3 (x, y, z)");
-    v.check("waypoints_w",
-            !(type == "trajectory" && trajectory == "waypoints" && waypoints_w.size() < 6),
-            "need at least two waypoints for trajectory: waypoints");
-    v.field("ref_bearing_c", ref_bearing_c, -1.0, 1.0,
-            "reference image: bearing of the tag in the real camera (loaded normalised) [-]");
-    v.check("ref_bearing_c", ref_bearing_c.norm() >= 1e-6 && ref_bearing_c.z() > 0.0,
-            "must be a direction in front of the camera (z > 0)");
-    v.normalise(ref_bearing_c);
-    v.field("ref_distance_m", ref_distance_m, 0.1, 1000.0,
-            "reference image: distance at the reference image [m]");
-    v.quaternion("ref_q_wb", ref_q_wb, "reference image: attitude at which it was taken");
-  }
-};
+/// The mission (model/mission.hpp): the same section as a scenario file's `mission:`, every
+/// position relative to the landmark centre.
+using MissionParams = model::MissionSpec;
 
 /// Failsafe: level attitude, hold zero velocity (no position), a P law on the estimate.
 struct FailsafeParams {
@@ -278,8 +225,9 @@ struct ControllerParams {
     v.section("solver", solver,
               "The NLopt solver (DESIGN §5: single shooting, exact gradients, one mconstraint).");
     v.section("mission", mission,
-              "What the controller is asked to do; the landmark pose is part of the mission, the "
-              "vehicle's position never is.");
+              "What the controller is asked to do, as in a scenario file (whose mission section "
+              "./pcvpc fly copies here); positions are relative to the landmark centre, the "
+              "vehicle's position never enters.");
     v.section("failsafe", failsafe,
               "Failsafe: level attitude, hold zero velocity (no position), a P law on the "
               "estimate.");

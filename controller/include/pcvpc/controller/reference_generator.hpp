@@ -1,13 +1,14 @@
 #pragma once
 /// @file
 /// Turns the mission into the OCP reference (s*, d*, v*, q*, u*) over the horizon (paper §IV-A,
-/// DESIGN §5 "Reference generation"). The controller knows the landmark's position in W from the
-/// mission, never the vehicle's position.
+/// DESIGN §5 "Reference generation"). The mission's positions are relative to the landmark centre
+/// (world-aligned axes), so the generator works in that frame, p_l = 0: the controller knows
+/// neither the landmark's nor the vehicle's position in the world.
 ///
 /// - gate_reach: s* = mission.s_star (0), d* = mission.d_star_m, v* = 0, q* = level with yaw
 ///   gate_yaw (0: facing +x_W), u* = hover.
-/// - trajectory: at node k, t_k = t_mission + k dt, the trajectory sample (p, v, a, yaw) gives a
-///   virtual camera at p with identity body attitude:
+/// - trajectory: at node k, t_k = t_mission + k dt, the trajectory sample (p, v, a, yaw), p relative
+///   to the landmark, gives a virtual camera at p with identity body attitude:
 ///       p_c* = q_bc⁻¹ ⊙ (p_l − p − p_b^{cb}),  s* = [p_c*]_z,  d* = |p_c*|,
 ///   v* = v, q* = attitude whose thrust axis is a − g_w with heading yaw, u* = (|a − g_w|, ω*) with
 ///   ω* = q*⁻¹ ⊙ (0, 0, yaw_rate).
@@ -31,7 +32,7 @@ class ReferenceGenerator {
   /// Fills nodes 0..N of `out` for the horizon starting at mission time t [s] (clamped at 0).
   void generate(double mission_time_s, int horizon, double dt_s, HorizonReference* out) const;
 
-  /// The trajectory of a trajectory mission (nullptr otherwise).
+  /// The trajectory of a trajectory mission, relative to the landmark centre (nullptr otherwise).
   const model::Trajectory* trajectory() const { return trajectory_.get(); }
   const MissionParams& mission() const { return mission_; }
 

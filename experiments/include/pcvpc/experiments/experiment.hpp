@@ -27,8 +27,19 @@ struct ExperimentOptions {
   std::uint64_t seed = 1;      ///< base seed; trial k of a row uses seed + k
   runner::StackParams stack;   ///< from --config (defaults otherwise)
   std::vector<double> speeds;  ///< override of the speed list (trajectory experiments)
+  /// Scenarios (names of config/scenarios/ or YAML files) flown in place of the experiment's own:
+  /// the gate reach's starts, or the one trajectory a trajectory experiment sweeps. Empty: the
+  /// paper's.
+  std::vector<std::string> scenarios;
   bool quick = false;          ///< reduced form for tests: fewer rows, shorter flights
 };
+
+/// The scenarios an experiment flies: options.scenarios, else `defaults`.
+std::vector<sim::Scenario> experimentScenarios(const ExperimentOptions& options,
+                                               const std::vector<std::string>& defaults);
+/// The one trajectory scenario a trajectory experiment sweeps over speeds: options.scenarios
+/// (exactly one), else `default_name`. Throws params::ConfigError naming --scenario otherwise.
+sim::Scenario sweptScenario(const ExperimentOptions& options, const std::string& default_name);
 
 /// One experiment of the registry.
 struct Experiment {

@@ -102,11 +102,6 @@ class WaypointTrajectory : public Trajectory {
   TrapezoidalProfile profile_;
 };
 
-/// The paper's quarter circle (DESIGN §7) at peak speed v [m/s], `passes` passes.
-ArcSpec quarterCircleSpec(double v_max_mps, int passes = 1);
-/// The paper's fixed-heading circle: centre (0, 0, 3), r = 4 m, heading 0, one full turn at v.
-ArcSpec fixedHeadingCircleSpec(double v_max_mps = 2.0);
-
 /// Heading that faces `target` from `p` (horizontal), [rad].
 double yawTowards(const Vec3& p_w, const Vec3& target_w);
 

@@ -134,6 +134,9 @@ class FieldReader {
     r_.read(key, v, min, max);
   }
   void field(const char* key, int& v, int min, int max, const char*) { r_.read(key, v, min, max); }
+  void field(const char* key, std::int64_t& v, std::int64_t min, std::int64_t max, const char*) {
+    r_.read(key, v, min, max);
+  }
   template <int N>
   void field(const char* key, Eigen::Matrix<double, N, 1>& v, double min, double max, const char*) {
     r_.read(key, v, min, max);
@@ -193,6 +196,8 @@ class FieldValidator {
 
   void field(const char* key, const double& v, double min, double max, const char*);
   void field(const char* key, const int& v, int min, int max, const char*);
+  void field(const char* key, const std::int64_t& v, std::int64_t min, std::int64_t max,
+             const char*);
   template <int N>
   void field(const char* key, const Eigen::Matrix<double, N, 1>& v, double min, double max,
              const char*) {
@@ -244,6 +249,8 @@ class YamlWriter {
 
   void field(const char* key, const double& v, double min, double max, const char* doc);
   void field(const char* key, const int& v, int min, int max, const char* doc);
+  void field(const char* key, const std::int64_t& v, std::int64_t min, std::int64_t max,
+             const char* doc);
   template <int N>
   void field(const char* key, const Eigen::Matrix<double, N, 1>& v, double min, double max,
              const char* doc) {

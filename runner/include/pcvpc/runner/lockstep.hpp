@@ -14,9 +14,6 @@
 #include "pcvpc/transport/node.hpp"
 #include "pcvpc/transport/publisher.hpp"
 
-namespace pcvpc::params {
-class ParamReader;
-}
 namespace pcvpc::sim {
 class Simulator;
 }
@@ -26,19 +23,36 @@ namespace pcvpc::runner {
 /// Compute latency of each node, modelled as a delay between a message's publication and the
 /// node handling it (a node that handles an input L later publishes its outputs L later).
 struct LatencyParams {
-  std::int64_t perception_us = 8000;  ///< detection + PnP time [us] (measured p50 ≈ a few ms)
-  std::int64_t estimator_us = 100;    ///< estimator update [us]
-  std::int64_t controller_us = 4000;  ///< solve time [us] when controller_latency = "fixed"
-  /// "fixed" (deterministic) or "measured" (the previous solve's wall time; not reproducible).
+  std::int64_t perception_us = 8000;
+  std::int64_t estimator_us = 100;
+  std::int64_t controller_us = 4000;
   std::string controller_latency = "fixed";
-  void load(params::ParamReader& r);
+
+  template <class V>
+  void visit(V& v) {
+    v.field("perception_us", perception_us, std::int64_t{0}, std::int64_t{200000},
+            "detection + PnP time (measured p50 a few ms) [us]");
+    v.field("estimator_us", estimator_us, std::int64_t{0}, std::int64_t{50000},
+            "estimator update [us]");
+    v.field("controller_us", controller_us, std::int64_t{0}, std::int64_t{200000},
+            "solve time when controller_latency is fixed [us]");
+    v.choice("controller_latency", controller_latency, {"fixed", "measured"},
+             "fixed: deterministic; measured: the previous solve's wall time (not reproducible)");
+  }
 };
 
 struct LockstepParams {
-  std::int64_t step_us =
-      1000;  ///< scheduler granularity: sim outputs are collected every step [us]
+  std::int64_t step_us = 1000;
   LatencyParams latency;
-  void load(params::ParamReader& r);
+
+  template <class V>
+  void visit(V& v) {
+    v.field("step_us", step_us, std::int64_t{100}, std::int64_t{10000},
+            "scheduler granularity: sim outputs are collected every step [us]");
+    v.section("latency", latency,
+              "Compute latency of each node, modelled as a delay between a message's publication "
+              "and the node handling it.");
+  }
 };
 
 /// Sees every message published by any participant, with its publication time.

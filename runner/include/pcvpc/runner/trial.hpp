@@ -27,19 +27,31 @@ struct StackParams {
   estimator::EstimatorParams estimator;
   controller::ControllerParams controller;
   LockstepParams lockstep;
-  void load(params::ParamReader& r);
+
+  template <class V>
+  void visit(V& v) {
+    v.section("sim", sim, "The simulator (config/sim.yaml).");
+    v.section("perception", perception, "Tag detection and PnP (config/perception.yaml).");
+    v.section("estimator", estimator, "The velocity-attitude-feature estimator (config/estimator.yaml).");
+    v.section("controller", controller, "The PCVPC controller (config/controller.yaml).");
+    v.section("lockstep", lockstep, "The lockstep runner's scheduling and modelled latencies.");
+  }
 };
 
-/// A named mission: the plant's scenario, the controller's mission and how success is judged.
-/// Names: gate_reach_1 … gate_reach_5 (Table I), quarter_circle, circle_fixed_heading.
+/// A flight as the runners fly it, all from one scenario: the plant's scenario, the controller's
+/// mission (the scenario's `mission:` section, relative to the landmark) and how success is
+/// judged.
 struct Mission {
   sim::Scenario scenario;
   controller::MissionParams mission;
   experiments::EvaluationSpec eval;
 };
-/// Builds a named mission at peak speed `speed_mps` with `passes` passes (trajectory missions).
-/// Throws std::invalid_argument for an unknown name.
-Mission makeMission(const std::string& name, double speed_mps, int passes,
+/// The flight of `scenario` (gate_reach or trajectory missions; a gate reach runs at least its
+/// convergence limit + 3 s). Throws std::invalid_argument for a mission the runners cannot judge.
+Mission missionFor(const sim::Scenario& scenario,
+                   const model::CameraMount& mount = model::CameraMount());
+/// missionFor(sim::loadScenario(name_or_file)): a name of config/scenarios/ or a YAML path.
+Mission loadMission(const std::string& name_or_file,
                     const model::CameraMount& mount = model::CameraMount());
 
 /// The controller params for a runner that models compute time as input delay (the lockstep

@@ -1,17 +1,25 @@
 #pragma once
 /// @file
-/// Scenarios (DESIGN §7): initial state, landmark pose, mission (what the controller should do —
-/// read by the runner, not by the simulator), duration, seed, failure bounds and fault injection.
-/// Built-in named scenarios reproduce the paper's experiments; YAML files (config/scenarios/) give
-/// the same fields:
+/// Scenarios (DESIGN §7, §10): the single description of a flight — initial state, landmark
+/// pose, mission, duration, seed, failure bounds and fault injection. The sim flies the plant
+/// side; the runners derive the controller's mission from the `mission:` section (positions
+/// relative to the landmark) and the evaluation from the rest. The named scenarios are the files
+/// of config/scenarios/ (`gate_reach_1` … `gate_reach_5`, `quarter_circle`,
+/// `circle_fixed_heading`, …); every tool that takes a scenario takes a name or a path:
 ///
-///   name: gate_reach_3
-///   duration_s: 20
-///   seed: 3
+///   name: quarter_circle                  # default: the file name without .yaml
+///   duration_s: 20                        # absent for a trajectory: its duration + 2 s
+///   seed: 1
 ///   initial: {p_w: [-2, 0, 3], v_w: [0, 0, 0], yaw_deg: 0}   # or q_wb: [w, x, y, z]
+///   # initial: {at_path_start: true}     # at rest at the trajectory start, on its heading
 ///   landmark: {p_w: [6, 0, 3], q_wl: [0.5, -0.5, 0.5, -0.5]}
 ///   wind_w: [0, 0, 0]
-///   mission: {type: gate_reach, d_star_m: 2.0, s_star: [0, 0], speed_mps: 8, passes: 1}
+///   mission:                              # model/mission.hpp, relative to the landmark
+///     type: trajectory                    # gate_reach | trajectory | reference_image
+///     trajectory: arc                     # arc | waypoints (waypoints_l)
+///     arc: {centre_l: [0, 0], height_m: 0, radius_m: 8, phi_start_deg: 135, phi_end_deg: 225}
+///     speed_mps: 8
+///     passes: 3
 ///   bounds: {min_altitude_m: 0.3, max_distance_m: 40, max_tilt_deg: 80, stop_on_failure: true}
 ///   faults:
 ///     frame_drop_probability: 0.0
@@ -25,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "pcvpc/model/mission.hpp"
 #include "pcvpc/model/quaternion.hpp"
 #include "pcvpc/model/trajectory.hpp"
 
@@ -38,38 +47,50 @@ using model::Quat;
 using model::Vec2;
 using model::Vec3;
 
+/// Loaded by hand, not by a visit list: yaw_deg and q_wb are alternatives, and at_path_start
+/// excludes both.
 struct InitialState {
   Vec3 p_w{-2.0, 0.0, 3.0};      ///< [m]
   Vec3 v_w = Vec3::Zero();       ///< [m/s]
   Quat q_wb = Quat::Identity();  ///< attitude; YAML `yaw_deg` (level) or `q_wb` [w, x, y, z]
   Vec3 omega_b = Vec3::Zero();   ///< [rad/s]
+  /// At rest at the start of the mission's trajectory, level, on its reference heading (the
+  /// state above is then derived, see Scenario::deriveFromMission).
+  bool at_path_start = false;
   void load(params::ParamReader& r);
 };
 
 struct LandmarkPose {
-  Vec3 p_w{6.0, 0.0, 3.0};          ///< tag centre [m]
-  Quat q_wl{0.5, -0.5, 0.5, -0.5};  ///< L -> W; default: upright, facing -x_W (renderer.hpp)
-  void load(params::ParamReader& r);
+  Vec3 p_w{6.0, 0.0, 3.0};
+  Quat q_wl{0.5, -0.5, 0.5, -0.5};
+
+  template <class V>
+  void visit(V& v) {
+    v.field("p_w", p_w, -1e4, 1e4, "tag centre in W [m]");
+    v.quaternion("q_wl", q_wl, "L -> W; default: upright, facing -x_W (renderer.hpp)");
+  }
 };
 
-/// What the controller is asked to do (the runner configures the controller from it).
-struct Mission {
-  std::string type = "gate_reach";  ///< hover | gate_reach | quarter_circle | circle_fixed_heading
-  double d_star_m = 2.0;            ///< gate reaching: goal distance [m]
-  Vec2 s_star = Vec2::Zero();       ///< gate reaching: goal image coordinates [-]
-  double speed_mps = 8.0;           ///< trajectories: peak speed [m/s]
-  int passes = 1;                   ///< trajectories: number of passes [-]
-  void load(params::ParamReader& r);
-  /// The reference trajectory for quarter_circle / circle_fixed_heading, else nullptr.
-  std::unique_ptr<model::ArcTrajectory> trajectory() const;
-};
+/// What the controller is asked to do (the runners configure the controller from it; the sim
+/// uses it only to derive the start and the duration).
+using Mission = model::MissionSpec;
 
 struct FailureBounds {
-  double min_altitude_m = 0.3;   ///< fail below this altitude; 0 disables [m]
-  double max_distance_m = 40.0;  ///< fail farther than this from the landmark [m]
-  double max_tilt_deg = 80.0;    ///< fail when the thrust axis tilts more [deg]
-  bool stop_on_failure = true;   ///< false: keep simulating after a failure (state stays failed)
-  void load(params::ParamReader& r);
+  double min_altitude_m = 0.3;
+  double max_distance_m = 40.0;
+  double max_tilt_deg = 80.0;
+  bool stop_on_failure = true;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("min_altitude_m", min_altitude_m, 0.0, 1000.0,
+            "fail below this altitude; 0 disables [m]");
+    v.field("max_distance_m", max_distance_m, 0.1, 1e5,
+            "fail farther than this from the landmark [m]");
+    v.field("max_tilt_deg", max_tilt_deg, 1.0, 180.0, "fail when the thrust axis tilts more [deg]");
+    v.flag("stop_on_failure", stop_on_failure,
+           "false: keep simulating after a failure (the state stays failed)");
+  }
 };
 
 struct TimeWindow {
@@ -86,6 +107,7 @@ struct Dropout : TimeWindow {
   std::string stream = "camera";  ///< imu | velocity | heading | camera: no messages in the window
 };
 
+/// Loaded by hand, not by a visit list: occlusions and dropouts are sequences of windows.
 struct Faults {
   double frame_drop_probability = 0.0;  ///< each CAMERA frame is dropped with this probability
   std::vector<Occlusion> occlusions;
@@ -98,7 +120,10 @@ struct Faults {
 struct Scenario {
   std::string name = "default";
   double duration_s = 20.0;  ///< run length [s]
-  std::int64_t seed = 1;     ///< noise seed (every sensor stream derives its own)
+  /// True when `duration_s` was not given for a trajectory mission: it is then the trajectory's
+  /// duration + kSettleS, re-derived when the mission changes.
+  bool duration_from_mission = false;
+  std::int64_t seed = 1;  ///< noise seed (every sensor stream derives its own)
   InitialState initial;
   LandmarkPose landmark;
   Vec3 wind_w = Vec3::Zero();  ///< constant wind [m/s] (drag acts on the air-relative velocity)
@@ -106,25 +131,40 @@ struct Scenario {
   FailureBounds bounds;
   Faults faults;
 
+  /// Time after a trajectory's end that a derived duration adds (the vehicle comes to rest) [s].
+  static constexpr double kSettleS = 2.0;
+
   void load(params::ParamReader& r);
+  /// The mission's reference trajectory in the world frame (landmark at landmark.p_w), or nullptr
+  /// when the mission is not a trajectory.
+  std::unique_ptr<model::Trajectory> trajectory() const;
+  /// Recomputes what follows from the mission: the start (initial.at_path_start) and the run
+  /// length (duration_from_mission). Loading calls it; call it after changing the mission.
+  void deriveFromMission();
+  /// This scenario with the trajectory flown at peak speed `speed_mps` and `passes` passes (the
+  /// experiments' speed sweeps), start and duration re-derived. Throws std::invalid_argument for
+  /// a mission that is not a trajectory or values outside the mission's ranges.
+  Scenario atSpeed(double speed_mps, int passes) const;
 };
 
-/// Names of the built-in scenarios.
-std::vector<std::string> builtinScenarioNames();
+/// The command line's overrides of a scenario, 0 keeping the scenario's own: peak speed and
+/// passes (trajectory missions; start and duration re-derived) and the run length. Throws
+/// params::ConfigError naming --speed / --passes for a mission that is not a trajectory.
+Scenario withOverrides(const Scenario& scenario, double speed_mps, int passes, double duration_s);
 
-/// Built-in scenarios (DESIGN §7):
-///  - gate_reach_1 … gate_reach_5: hovering at (-2, 6, 3), (-2, 3, 3), (-2, 0, 3), (-2, -3, 3),
-///    (-2, -6, 3) with yaw -30°, -15°, 0°, 15°, 30°; goal s* = (0, 0), d* = 2 m; 20 s.
-///  - quarter_circle: at rest at the start of model::quarterCircleSpec(speed, passes), facing the
-///    arc centre; duration = trajectory duration + 2 s.
-///  - circle_fixed_heading: at rest at the start of model::fixedHeadingCircleSpec(speed) (with
-///    `passes` turns), heading 0; duration = trajectory duration + 2 s.
-/// Landmark at (6, 0, 3) with the default q_wl; seed = 1. Throws std::invalid_argument for an
-/// unknown name.
-Scenario builtinScenario(const std::string& name, double speed_mps = 8.0, int passes = 1);
+/// The directory of the named scenarios: $PCVPC_SCENARIO_DIR, else the source tree's
+/// config/scenarios.
+std::string scenarioDirectory();
 
-/// A built-in name, or a YAML file path (anything containing '/' or ending in .yaml/.yml).
-/// Throws params::ConfigError for a bad file, std::invalid_argument for an unknown name.
-Scenario loadScenario(const std::string& name_or_file, double speed_mps = 8.0, int passes = 1);
+/// Names of the scenarios in scenarioDirectory() (file names without .yaml), sorted.
+std::vector<std::string> scenarioNames();
+
+/// The file of a scenario name (scenarioDirectory()/NAME.yaml), or `name_or_file` itself when it
+/// is a path (contains '/' or ends in .yaml/.yml). Throws params::ConfigError for an unknown name.
+std::string scenarioPath(const std::string& name_or_file);
+
+/// A scenario name (a file of scenarioDirectory()) or a YAML file path (anything containing '/'
+/// or ending in .yaml/.yml). Throws params::ConfigError for a bad file or an unknown name.
+Scenario loadScenario(const std::string& name_or_file);
 
 }  // namespace pcvpc::sim

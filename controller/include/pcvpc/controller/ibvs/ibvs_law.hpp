@@ -28,31 +28,42 @@
 #include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/controller/reference_generator.hpp"
 
-namespace pcvpc::params {
-class ParamReader;
-}
-
 namespace pcvpc::controller {
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 /// Gains and limits of the IBVS baseline. Defaults are used by the ibvs-baseline experiment.
 struct IbvsParams {
-  double lambda_per_s = 1.0;            ///< image-error gain λ (ṡ = −λ (s − s*)) [1/s]
-  double lambda_d_per_s = 0.8;          ///< distance gain λ_d (ḋ = −λ_d (d − d*)) [1/s]
-  double max_feedback_speed_mps = 3.0;  ///< limit on |R_wv v_v| (the visual feedback part) [m/s]
-  double k_v_per_s = 2.5;               ///< velocity loop gain [1/s]
-  double max_accel_m_s2 = 4.0;  ///< horizontal acceleration limit of the feedback part [m/s²]
-  double max_vertical_accel_m_s2 =
-      3.0;                   ///< vertical acceleration limit of the feedback part [m/s²]
-  double k_att_per_s = 8.0;  ///< roll/pitch attitude gain [1/s]
-  double k_yaw_per_s = 3.0;  ///< heading gain [1/s]
-  /// Trajectory tracking: add the reference's v*, a* and heading rate (from the same virtual
-  /// camera references the PCVPC controller uses).
+  double lambda_per_s = 1.0;
+  double lambda_d_per_s = 0.8;
+  double max_feedback_speed_mps = 3.0;
+  double k_v_per_s = 2.5;
+  double max_accel_m_s2 = 4.0;
+  double max_vertical_accel_m_s2 = 3.0;
+  double k_att_per_s = 8.0;
+  double k_yaw_per_s = 3.0;
   bool feedforward = true;
-  double rate_hz = 50.0;  ///< CONTROL rate [Hz]
+  double rate_hz = 50.0;
 
-  void load(params::ParamReader& r);
+  template <class V>
+  void visit(V& v) {
+    v.field("lambda_per_s", lambda_per_s, 0.0, 20.0, "image-error gain λ, ṡ = −λ (s − s*) [1/s]");
+    v.field("lambda_d_per_s", lambda_d_per_s, 0.0, 20.0,
+            "distance gain λ_d, ḋ = −λ_d (d − d*) [1/s]");
+    v.field("max_feedback_speed_mps", max_feedback_speed_mps, 0.0, 30.0,
+            "limit on |R_wv v_v|, the visual feedback part [m/s]");
+    v.field("k_v_per_s", k_v_per_s, 0.0, 50.0, "velocity loop gain [1/s]");
+    v.field("max_accel_m_s2", max_accel_m_s2, 0.0, 50.0,
+            "horizontal acceleration limit of the feedback part [m/s²]");
+    v.field("max_vertical_accel_m_s2", max_vertical_accel_m_s2, 0.0, 50.0,
+            "vertical acceleration limit of the feedback part [m/s²]");
+    v.field("k_att_per_s", k_att_per_s, 0.0, 100.0, "roll/pitch attitude gain [1/s]");
+    v.field("k_yaw_per_s", k_yaw_per_s, 0.0, 100.0, "heading gain [1/s]");
+    v.flag("feedforward", feedforward,
+           "trajectory tracking: add the reference's v*, a* and heading rate (the same virtual "
+           "camera references the PCVPC controller uses)");
+    v.field("rate_hz", rate_hz, 1.0, 1000.0, "CONTROL rate [Hz]");
+  }
 };
 
 /// Classical 6-DOF IBVS for one point: v_c = −λ L⁺ (s − s*) with L = L(s, Z) the interaction

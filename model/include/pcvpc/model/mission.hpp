@@ -1,0 +1,116 @@
+#pragma once
+/// @file
+/// What the vehicle is asked to fly, as one description shared by the scenario files (the
+/// `mission:` section, DESIGN §7) and the controller's params (its `mission:` section is copied
+/// from the scenario). Every position in it is relative to the landmark centre, in world-aligned
+/// axes (x_W, y_W, z_W): the controller never learns where the landmark, or the vehicle, is in
+/// the world; only the reference heading is a world quantity, as in the paper.
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pcvpc/model/quaternion.hpp"
+#include "pcvpc/model/trajectory.hpp"
+
+namespace pcvpc::model {
+
+/// A horizontal circular arc (or full circles) around a centre given relative to the landmark.
+/// The paper's quarter circle is the default: centred on the landmark, r = 8 m, 135° → 225°.
+struct ArcPath {
+  Vec2 centre_l = Vec2::Zero();        ///< arc centre − landmark centre, horizontal [m]
+  double height_m = 0.0;               ///< arc altitude − landmark altitude [m]
+  double radius_m = 8.0;               ///< [m]
+  double phi_start_rad = 0.75 * M_PI;  ///< angle of the start about +z_W from +x_W [rad]
+  double phi_end_rad = 1.25 * M_PI;    ///< angle of the end; |end − start| = 360° is a circle
+  std::string heading = "landmark";    ///< landmark: face the landmark; fixed: heading_rad
+  double heading_rad = 0.0;            ///< heading for `fixed`, 0 faces +x_W [rad]
+
+  template <class V>
+  void visit(V& v) {
+    v.field("centre_l", centre_l, -1e4, 1e4,
+            "arc centre relative to the landmark centre, horizontal (x_W, y_W) [m]");
+    v.field("height_m", height_m, -1e3, 1e3, "arc altitude relative to the landmark centre [m]");
+    v.field("radius_m", radius_m, 0.1, 1e3, "[m]");
+    v.degrees("phi_start_deg", phi_start_rad, -720.0, 720.0,
+              "start: angle of the position about the centre, from +x_W towards +y_W [deg]");
+    v.degrees("phi_end_deg", phi_end_rad, -720.0, 720.0,
+              "end angle; passes alternate start → end → start; 360° apart is a full circle [deg]");
+    v.check("phi_end_deg", std::abs(phi_end_rad - phi_start_rad) > 1e-6,
+            "must differ from phi_start_deg");
+    v.choice("heading", heading, {"landmark", "fixed"},
+             "landmark: face the landmark centre; fixed: keep heading_deg");
+    v.degrees("heading_deg", heading_rad, -360.0, 360.0,
+              "reference heading for heading: fixed, 0 faces +x_W [deg]");
+  }
+};
+
+/// The mission: what the controller is asked to do, and, for the plant side, where the
+/// reference trajectory lies once the landmark's world position is known.
+struct MissionSpec {
+  std::string type = "gate_reach";
+  // gate_reach
+  double d_star_m = 2.0;
+  Vec2 s_star{0.0, 0.0};
+  double gate_yaw_rad = 0.0;
+  // trajectory
+  std::string trajectory = "arc";
+  ArcPath arc;
+  std::vector<double> waypoints_l;
+  double speed_mps = 8.0;
+  int passes = 1;
+  double ramp_fraction = 0.45;
+  // reference_image
+  Vec3 ref_bearing_c{0.0, 0.0, 1.0};
+  double ref_distance_m = 2.0;
+  Quat ref_q_wb{1.0, 0.0, 0.0, 0.0};
+
+  template <class V>
+  void visit(V& v) {
+    v.choice("type", type, {"gate_reach", "trajectory", "reference_image"},
+             "gate_reach: s*, d* fixed; trajectory: virtual-camera references along a trajectory; "
+             "reference_image: s*, d* from a detection, as in IBVS");
+    v.field("d_star_m", d_star_m, 0.1, 1000.0, "gate reach: reference distance [m]");
+    v.field("s_star", s_star, -5.0, 5.0,
+            "gate reach: reference virtual-camera image coordinates [-]");
+    v.degrees(
+        "gate_yaw_deg", gate_yaw_rad, -180.0, 180.0,
+        "gate reach: reference heading, 0 faces +x_W (stored in radians as gate_yaw_rad) [deg]");
+    v.choice("trajectory", trajectory, {"arc", "waypoints"},
+             "arc: the `arc` section (circles too); waypoints: polyline through waypoints_l, "
+             "heading towards the landmark");
+    v.section("arc", arc,
+              "Trajectory arc, relative to the landmark; the default is the paper's quarter "
+              "circle (DESIGN §7).");
+    v.field("waypoints_l", waypoints_l, -1e4, 1e4,
+            "waypoints relative to the landmark centre, world axes, flat x0, y0, z0, x1, ... [m]");
+    v.check("waypoints_l", waypoints_l.size() % 3 == 0, "length must be a multiple of 3 (x, y, z)");
+    v.check("waypoints_l",
+            !(type == "trajectory" && trajectory == "waypoints" && waypoints_l.size() < 6),
+            "need at least two waypoints for trajectory: waypoints");
+    v.field("speed_mps", speed_mps, 0.01, 30.0, "trajectory: peak reference speed [m/s]");
+    v.field("passes", passes, 1, 1000,
+            "trajectory: number of passes (an arc alternates direction) [-]");
+    v.field("ramp_fraction", ramp_fraction, 0.01, 0.5,
+            "fraction of the path used for each of speed-up and slow-down [-]");
+    v.field("ref_bearing_c", ref_bearing_c, -1.0, 1.0,
+            "reference image: bearing of the tag in the real camera (loaded normalised) [-]");
+    v.check("ref_bearing_c", ref_bearing_c.norm() >= 1e-6 && ref_bearing_c.z() > 0.0,
+            "must be a direction in front of the camera (z > 0)");
+    v.normalise(ref_bearing_c);
+    v.field("ref_distance_m", ref_distance_m, 0.1, 1000.0,
+            "reference image: distance at the reference image [m]");
+    v.quaternion("ref_q_wb", ref_q_wb, "reference image: attitude at which it was taken");
+  }
+};
+
+/// The arc of `mission` with the landmark centre at `landmark_p_w` (world frame).
+ArcSpec arcSpec(const MissionSpec& mission, const Vec3& landmark_p_w);
+
+/// The reference trajectory of a `trajectory` mission with the landmark centre at `landmark_p_w`:
+/// the plant side passes the true landmark position, the controller passes zero (it only knows
+/// the path relative to the landmark). nullptr for the other mission types.
+std::unique_ptr<Trajectory> makeTrajectory(const MissionSpec& mission, const Vec3& landmark_p_w);
+
+}  // namespace pcvpc::model

@@ -1,0 +1,110 @@
+// One description of a flight: the controller's mission and the evaluation derived from a scenario
+// file, by the runners and by the tool ./pcvpc fly uses (pcvpc_mission_config).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "pcvpc/controller/reference_generator.hpp"
+#include "pcvpc/model/bearing.hpp"
+#include "pcvpc/params/params.hpp"
+#include "pcvpc/runner/trial.hpp"
+
+namespace pcvpc::runner {
+namespace {
+
+using model::Vec2;
+using model::Vec3;
+
+TEST(Mission, TheControllersMissionIsTheScenariosAndHoldsNoWorldPosition) {
+  const sim::Scenario s = sim::loadScenario("quarter_circle").atSpeed(6.0, 2);
+  const Mission m = missionFor(s);
+  EXPECT_EQ(params::toYaml(m.mission), params::toYaml(s.mission));
+  // Moving the landmark (and the vehicle with it) changes nothing the controller receives.
+  sim::Scenario moved = s;
+  moved.landmark.p_w += Vec3(-30.0, 12.0, 4.0);
+  moved.deriveFromMission();
+  EXPECT_LT((moved.initial.p_w - s.initial.p_w - Vec3(-30.0, 12.0, 4.0)).norm(), 1e-9);
+  EXPECT_EQ(params::toYaml(missionFor(moved).mission), params::toYaml(m.mission));
+  // The evaluation's trajectory is the world one: the start is where the sim starts.
+  ASSERT_NE(m.eval.trajectory, nullptr);
+  EXPECT_LT((m.eval.trajectory->sample(0.0).p_w - s.initial.p_w).norm(), 1e-12);
+  EXPECT_EQ(m.eval.scenario, "quarter_circle");
+}
+
+TEST(Mission, GateGoalIsWhereALevelCameraOnTheReferenceHeadingSeesSStarAtDStar) {
+  for (double yaw_deg : {0.0, 20.0, -35.0}) {
+    sim::Scenario s = sim::loadScenario("gate_reach_3");
+    s.mission.gate_yaw_rad = yaw_deg * M_PI / 180.0;
+    s.mission.s_star = Vec2(0.1, -0.05);
+    const Mission m = missionFor(s);
+    // Independent geometry: project the landmark into the camera of a body at the goal.
+    const model::CameraMount mount;
+    const model::Quat q_wb(Eigen::AngleAxisd(s.mission.gate_yaw_rad, Vec3::UnitZ()));
+    const Vec3 p_c = (q_wb * mount.q_bc).conjugate() *
+                     (s.landmark.p_w - m.eval.goal_p_w - q_wb * mount.p_cb_b);
+    EXPECT_NEAR(p_c.norm(), 2.0, 1e-9) << yaw_deg;
+    EXPECT_LT((model::homogeneous(p_c) - s.mission.s_star).norm(), 1e-9) << yaw_deg;
+    EXPECT_GE(m.scenario.duration_s, m.eval.converge_time_limit_s + 3.0);
+  }
+}
+
+TEST(Mission, ParamsBuiltInCodeAreCheckedAgainstTheDeclaredRanges) {
+  TrialConfig tc;
+  tc.mission = loadMission("gate_reach_3");
+  tc.stack.lockstep.step_us = 5;
+  try {
+    runTrial(tc);
+    ADD_FAILURE() << "a 5 us scheduler step was accepted";
+  } catch (const params::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("lockstep.step_us"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("[100, 10000]"), std::string::npos) << e.what();
+  }
+  tc.stack.lockstep.step_us = 1000;
+  tc.stack.lockstep.latency.controller_latency = "guessed";
+  EXPECT_THROW(runTrial(tc), params::ConfigError);
+  // The written defaults load back to themselves.
+  const StackParams d;
+  EXPECT_EQ(params::toYaml(params::loadParamsFromString<StackParams>(params::toYaml(d))),
+            params::toYaml(d));
+}
+
+TEST(Mission, FlyToolWritesTheScenarioAsFlownAndTheControllerMissionFromIt) {
+  const std::string dir = std::string(PCVPC_BINARY_DIR) + "/tests/mission_config_out";
+  std::filesystem::remove_all(dir);
+  const std::string cmd = std::string(PCVPC_BINARY_DIR) +
+                          "/bin/pcvpc_mission_config --scenario quarter_circle --speed 5 "
+                          "--passes 2 --base " PCVPC_SOURCE_DIR "/config/controller.yaml --out " +
+                          dir + "/controller.yaml --scenario-out " + dir +
+                          "/scenario.yaml > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const sim::Scenario flown = sim::loadScenario(dir + "/scenario.yaml");
+  const sim::Scenario expect = sim::loadScenario("quarter_circle").atSpeed(5.0, 2);
+  EXPECT_EQ(flown.name, "quarter_circle");
+  EXPECT_EQ(flown.mission.speed_mps, 5.0);
+  EXPECT_EQ(flown.mission.passes, 2);
+  EXPECT_EQ(flown.duration_s, expect.duration_s);
+  EXPECT_EQ(flown.initial.p_w, expect.initial.p_w);
+  const auto cp =
+      params::loadParams<controller::ControllerParams>(dir + "/controller.yaml");
+  EXPECT_EQ(params::toYaml(cp.mission), params::toYaml(expect.mission));
+  // Everything else is the base file's.
+  const auto base =
+      params::loadParams<controller::ControllerParams>(PCVPC_SOURCE_DIR "/config/controller.yaml");
+  EXPECT_EQ(params::toYaml(cp.ocp), params::toYaml(base.ocp));
+
+  // A speed for a gate reach, or an unknown scenario, is a config error: exit 2.
+  const std::string bad = std::string(PCVPC_BINARY_DIR) +
+                          "/bin/pcvpc_mission_config --scenario gate_reach_1 --speed 5 --out " +
+                          dir + "/x.yaml 2> /dev/null";
+  EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
+  const std::string unknown = std::string(PCVPC_BINARY_DIR) +
+                              "/bin/pcvpc_mission_config --scenario no_such --out " + dir +
+                              "/x.yaml 2> /dev/null";
+  EXPECT_EQ(WEXITSTATUS(std::system(unknown.c_str())), 2);
+}
+
+}  // namespace
+}  // namespace pcvpc::runner

@@ -120,8 +120,23 @@ mission:
   waypoints_l: []  # each in [-10000, 10000]
   speed_mps: 8.0  # trajectory: peak reference speed [m/s]; in [0.01, 30]
   passes: 1  # trajectory: number of passes (an arc alternates direction) [-]; integer in [1, 1000]
-  # fraction of the path used for each of speed-up and slow-down [-]
+  # trapezoid: fraction of the path used for each of speed-up and slow-down [-]
   ramp_fraction: 0.45  # in [0.01, 0.5]
+  # trapezoid: the paper's (infeasible above ~9.09 m/s on its quarter circle); thrust_limited: the
+  # minimum-time profile with thrust and heading rate within reference_limits, speed_mps as a cap
+  speed_profile: trapezoid  # one of trapezoid | thrust_limited
+  # thrust_limited: |specific thrust| ≤ thrust_max − margin; a trapezoid above that is reported
+  # infeasible [m/s²]
+  thrust_margin_m_s2: 1.0  # in [0, 50]
+  # The vehicle the thrust-limited profile plans for.
+  reference_limits:
+    # c_max the profile plans for; at most the controller's ocp.thrust_max_m_s2 [m/s²]
+    thrust_max_m_s2: 16.0  # in [1, 100]
+    # linear drag / mass the profile plans for (the simulated vehicle: (0.05 + 0.10) N s/m / 1.5 kg)
+    # [1/s]
+    drag_per_s: 0.1  # in [0, 10]
+    # heading rate bound of the profile; at most ocp.omega_max_rad_s z [rad/s]
+    yaw_rate_max_rad_s: 1.5  # in [0.01, 20]
   # reference image: bearing of the tag in the real camera (loaded normalised) [-]
   ref_bearing_c: [0.0, 0.0, 1.0]  # each in [-1, 1]
   ref_distance_m: 2.0  # reference image: distance at the reference image [m]; in [0.1, 1000]

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
+#include <mutex>
+#include <set>
+#include <string>
 
 #include "pcvpc/controller/estimate_acceptance.hpp"
 #include "pcvpc/transport/channels.hpp"
@@ -9,6 +13,15 @@
 
 namespace pcvpc::controller {
 namespace {
+
+// Prints `line` to stderr the first time this process sees it (experiments build many
+// controllers for the same mission; one line says it).
+void warnOnce(const std::string& line) {
+  static std::mutex mutex;
+  static std::set<std::string> seen;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (seen.insert(line).second) std::cerr << line << std::endl;
+}
 
 /// The plan message's status constant for a solve's outcome.
 std::int32_t planStatusOf(SolveStatus s) {
@@ -32,6 +45,8 @@ std::int32_t planStatusOf(SolveStatus s) {
 ControllerNode::ControllerNode(const ControllerParams& params, std::unique_ptr<OcpSolver> solver)
     : params_(params), mpc_(params, std::move(solver)), failsafe_(params.failsafe, params.ocp) {
   last_command_ = failsafe_.hover();
+  const std::string warning = mpc_.referenceGenerator().profileWarning();
+  if (!warning.empty()) warnOnce("controller: " + warning);
 }
 
 std::vector<std::string> ControllerNode::inputChannels() const {
@@ -107,7 +122,8 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
       std::llround(1e3 * std::clamp(plan.solve_ms, 0.0, 1e3 * params_.max_predicted_solve_s)));
   toPlanMessage(plan, now_utime, mpc_.failures(), &plan_msg_);
   if (transport::allFinite(plan_msg_)) out.publish(transport::kMpcPlan, plan_msg_);
-  toReferenceMessage(mpc_.reference(), plan.start_utime, plan.dt_s, req.mission_time_s, &ref_msg_);
+  toReferenceMessage(mpc_.reference(), plan.start_utime, plan.dt_s, req.mission_time_s,
+                     mpc_.referenceGenerator().profileCheck(), &ref_msg_);
   if (transport::allFinite(ref_msg_)) out.publish(transport::kReference, ref_msg_);
   if (params_.publish_on_solve) publishCommand(now_utime, out);
 }
@@ -192,9 +208,13 @@ void ControllerNode::toPlanMessage(const Plan& plan, std::int64_t now_utime, std
 }
 
 void ControllerNode::toReferenceMessage(const HorizonReference& ref, std::int64_t utime,
-                                        double dt_s, double mission_time_s, reference_t* msg) {
+                                        double dt_s, double mission_time_s,
+                                        const ReferenceGenerator::ProfileCheck& check,
+                                        reference_t* msg) {
   const int nodes = ref.num_nodes;
   msg->utime = utime;
+  msg->flags = check.infeasible ? reference_t::FLAG_INFEASIBLE_PROFILE : 0;
+  msg->thrust_excess_m_s2 = check.thrust_excess_m_s2;
   msg->num_nodes = nodes;
   msg->dt = dt_s;
   msg->mission_time_s = mission_time_s;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "pcvpc/model/bearing.hpp"
@@ -27,6 +28,16 @@ ReferenceGenerator::ReferenceGenerator(const MissionParams& mission,
     type_ = 1;
     // The path relative to the landmark: the controller's origin is the landmark centre.
     trajectory_ = model::makeTrajectory(mission, Vec3::Zero());
+    const auto& lim = mission.reference_limits;
+    const model::TrajectoryDemand d = model::demandOf(*trajectory_, lim.drag_per_s, gravity_, 1e-3);
+    ProfileCheck& c = profile_check_;
+    c.required_thrust_m_s2 = d.max_thrust_m_s2;
+    c.available_thrust_m_s2 = lim.thrust_max_m_s2 - mission.thrust_margin_m_s2;
+    c.thrust_excess_m_s2 = std::max(0.0, c.required_thrust_m_s2 - c.available_thrust_m_s2);
+    c.required_yaw_rate_rad_s = d.max_yaw_rate_rad_s;
+    c.at_time_s = d.at_time_s;
+    c.infeasible = c.thrust_excess_m_s2 > kProfileTolerance ||
+                   c.required_yaw_rate_rad_s > lim.yaw_rate_max_rad_s + kProfileTolerance;
   } else if (mission.type == "reference_image") {
     type_ = 2;
     s_const_ = virtualImageOfBearing(mission.ref_bearing_c.normalized(), mission.ref_q_wb, mount_);
@@ -35,6 +46,21 @@ ReferenceGenerator::ReferenceGenerator(const MissionParams& mission,
   } else {
     throw std::invalid_argument("unknown mission type '" + mission.type + "'");
   }
+}
+
+std::string ReferenceGenerator::profileWarning() const {
+  const ProfileCheck& c = profile_check_;
+  if (!c.infeasible) return "";
+  std::ostringstream o;
+  o.precision(3);
+  o << "the " << mission_.speed_profile << " reference at " << mission_.speed_mps
+    << " m/s is infeasible: it needs " << c.required_thrust_m_s2
+    << " m/s² of specific thrust (drag included) at t = " << c.at_time_s << " s, "
+    << c.thrust_excess_m_s2 << " m/s² above thrust_max − margin = " << c.available_thrust_m_s2
+    << " m/s²; heading rate " << c.required_yaw_rate_rad_s << " rad/s (bound "
+    << mission_.reference_limits.yaw_rate_max_rad_s
+    << "). mission.speed_profile: thrust_limited flies the fastest feasible one";
+  return o.str();
 }
 
 Quat ReferenceGenerator::attitudeFromAcceleration(const Vec3& a_w, double yaw, double gravity) {

@@ -2,6 +2,18 @@
 
 namespace pcvpc::model {
 
+ProfileSpec profileSpec(const MissionSpec& mission) {
+  ProfileSpec p;
+  p.kind = mission.speed_profile == "thrust_limited" ? ProfileSpec::Kind::kThrustLimited
+                                                     : ProfileSpec::Kind::kTrapezoid;
+  p.limits.thrust_max_m_s2 = mission.reference_limits.thrust_max_m_s2;
+  p.limits.margin_m_s2 = mission.thrust_margin_m_s2;
+  p.limits.drag_per_s = mission.reference_limits.drag_per_s;
+  p.limits.yaw_rate_max_rad_s = mission.reference_limits.yaw_rate_max_rad_s;
+  p.limits.v_max_mps = mission.speed_mps;
+  return p;
+}
+
 ArcSpec arcSpec(const MissionSpec& mission, const Vec3& landmark_p_w) {
   const ArcPath& a = mission.arc;
   ArcSpec s;
@@ -11,6 +23,7 @@ ArcSpec arcSpec(const MissionSpec& mission, const Vec3& landmark_p_w) {
   s.phi_end_rad = a.phi_end_rad;
   s.v_max_mps = mission.speed_mps;
   s.ramp_fraction = mission.ramp_fraction;
+  s.profile = profileSpec(mission);
   s.passes = mission.passes;
   s.yaw_mode = a.heading == "fixed" ? YawMode::kFixed : YawMode::kTowardsPoint;
   s.yaw_target_w = landmark_p_w;
@@ -30,6 +43,7 @@ std::unique_ptr<Trajectory> makeTrajectory(const MissionSpec& mission, const Vec
   }
   spec.v_max_mps = mission.speed_mps;
   spec.ramp_fraction = mission.ramp_fraction;
+  spec.profile = profileSpec(mission);
   spec.yaw_mode = YawMode::kTowardsPoint;
   spec.yaw_target_w = landmark_p_w;
   return std::make_unique<WaypointTrajectory>(spec);

@@ -314,6 +314,43 @@ TEST(ControllerNode, TrajectoryReferenceFollowsMissionClock) {
   }
 }
 
+TEST(ControllerNode, ReferenceFlagsATrapezoidThatNeedsMoreThrustThanTheVehicleHas) {
+  // The paper's quarter circle at 9.5 m/s: at the end of the ramp the reference needs the
+  // tangential v²/(0.9 L) plus drag k_d v, the centripetal v²/r and gravity.
+  const double v = 9.5, L = 8.0 * M_PI / 2.0, k_d = 0.1;
+  const double need = std::sqrt(std::pow(v * v / (0.9 * L) + k_d * v, 2) +
+                                std::pow(v * v / 8.0, 2) + model::kGravity * model::kGravity);
+  for (const char* profile : {"trapezoid", "thrust_limited"}) {
+    ControllerParams p = params::loadParamsFromString<ControllerParams>(
+        std::string("mission: {type: trajectory, speed_mps: 9.5, speed_profile: ") + profile +
+        ", thrust_margin_m_s2: 1.0, reference_limits: {drag_per_s: 0.1}}\n");
+    ControllerNode node(p);
+    transport::RecordingPublisher pub;
+    send(node, hoverEstimate(kT0), kT0, pub);
+    const auto refs = decodeAll<reference_t>(pub, transport::kReference);
+    ASSERT_EQ(refs.size(), 1u) << profile;
+    const auto& check = node.mpc().referenceGenerator().profileCheck();
+    if (std::string(profile) == "trapezoid") {
+      EXPECT_EQ(refs[0].flags & reference_t::FLAG_INFEASIBLE_PROFILE,
+                reference_t::FLAG_INFEASIBLE_PROFILE);
+      EXPECT_NEAR(check.required_thrust_m_s2, need, 0.01);
+      EXPECT_NEAR(refs[0].thrust_excess_m_s2, need - 15.0, 0.01);
+      EXPECT_NE(node.mpc().referenceGenerator().profileWarning().find("infeasible"),
+                std::string::npos);
+    } else {
+      EXPECT_EQ(refs[0].flags, 0);
+      EXPECT_EQ(refs[0].thrust_excess_m_s2, 0.0);
+      EXPECT_LE(check.required_thrust_m_s2, 15.0 + ReferenceGenerator::kProfileTolerance);
+      EXPECT_EQ(node.mpc().referenceGenerator().profileWarning(), "");
+    }
+  }
+  // The profile may not plan for more than the OCP allows.
+  EXPECT_THROW(params::loadParamsFromString<ControllerParams>(
+                   "mission: {type: trajectory, speed_profile: thrust_limited,\n"
+                   "          reference_limits: {thrust_max_m_s2: 20}}\n"),
+               params::ConfigError);
+}
+
 TEST(ControllerParams, LoadsConfigFileAndRejectsBadValues) {
   const auto p = params::loadParams<ControllerParams>(PCVPC_SOURCE_DIR "/config/controller.yaml");
   const ControllerParams d;

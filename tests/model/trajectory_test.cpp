@@ -118,5 +118,118 @@ TEST(Trajectory, WaypointsAreVisitedInOrderWithConsistentDerivatives) {
   EXPECT_LT(best, 5e-3);
 }
 
+namespace thrust_limited {
+
+// The paper's quarter circle as an arc spec with the given profile.
+ArcSpec quarterCircle(double v_max, ProfileSpec::Kind kind, const ThrustLimits& limits) {
+  ArcSpec spec;
+  spec.v_max_mps = v_max;
+  spec.profile.kind = kind;
+  spec.profile.limits = limits;
+  return spec;
+}
+
+ThrustLimits pointMass() {
+  ThrustLimits l;
+  l.thrust_max_m_s2 = 16.0;
+  l.margin_m_s2 = 0.0;
+  l.drag_per_s = 0.0;
+  l.yaw_rate_max_rad_s = 100.0;  // no heading-rate limit
+  return l;
+}
+
+TEST(ThrustLimitedProfile, QuarterCircleMeetsThePointMassBound) {
+  // Rest to rest on the 8 m, 90° arc with |f| ≤ 16 m/s² and nothing else: the peak is the speed at
+  // which the centripetal demand alone uses the thrust, v⁴/r² + g² = c² (10.06 m/s), and a pass
+  // takes 2.086 s (our own forward/backward integration on a fine grid, DESIGN §10).
+  const ThrustLimits l = pointMass();
+  const ArcTrajectory arc(quarterCircle(30.0, ProfileSpec::Kind::kThrustLimited, l));
+  const double v_lateral = std::sqrt(8.0 * std::sqrt(16.0 * 16.0 - 9.81 * 9.81));
+  const auto& profile = dynamic_cast<const ThrustLimitedProfile&>(arc.profile());
+  EXPECT_NEAR(profile.peakSpeed(), v_lateral, 1e-3);
+  EXPECT_NEAR(v_lateral, 10.06, 0.005);
+  EXPECT_NEAR(arc.passDuration(), 2.086, 0.005);
+  // It never asks for more than the vehicle has.
+  const TrajectoryDemand d = demandOf(arc, 0.0, 9.81, 1e-3);
+  EXPECT_LE(d.max_thrust_m_s2, 16.0 + 0.01);
+  EXPECT_GT(d.max_thrust_m_s2, 16.0 - 0.01);  // and uses it
+  expectDerivativesConsistent(arc, 2e-3);
+  double s, v, a;
+  profile.at(0.0, &s, &v, &a);
+  EXPECT_EQ(v, 0.0);
+  profile.at(profile.duration(), &s, &v, &a);
+  EXPECT_NEAR(s, 8.0 * M_PI / 2.0, 1e-9);
+  EXPECT_NEAR(v, 0.0, 1e-9);
+}
+
+TEST(ThrustLimitedProfile, NoFeasibleTrapezoidIsFaster) {
+  // Every trapezoid (peak speed, ramp fraction on a grid) that keeps |f + drag| within the limits
+  // takes at least as long as the thrust-limited profile under the same limits.
+  ThrustLimits l;  // defaults: 16 m/s², margin 1, drag 0.1/s, heading rate 1.5 rad/s
+  l.v_max_mps = 30.0;
+  const ArcTrajectory fastest(quarterCircle(30.0, ProfileSpec::Kind::kThrustLimited, l));
+  const TrajectoryDemand df = demandOf(fastest, l.drag_per_s, 9.81, 1e-3);
+  EXPECT_LE(df.max_thrust_m_s2, 15.0 + 0.02);
+  EXPECT_LE(df.max_yaw_rate_rad_s, 1.5 + 1e-6);
+  int feasible = 0;
+  for (double v = 4.0; v <= 11.0; v += 0.25) {
+    for (double ramp = 0.05; ramp <= 0.5 + 1e-9; ramp += 0.05) {
+      ArcSpec spec = quarterCircle(v, ProfileSpec::Kind::kTrapezoid, l);
+      spec.ramp_fraction = ramp;
+      const ArcTrajectory trap(spec);
+      const TrajectoryDemand d = demandOf(trap, l.drag_per_s, 9.81, 2e-3);
+      if (d.max_thrust_m_s2 > 15.0 || d.max_yaw_rate_rad_s > 1.5) continue;
+      ++feasible;
+      EXPECT_GE(trap.passDuration(), fastest.passDuration()) << "v " << v << " ramp " << ramp;
+    }
+  }
+  EXPECT_GT(feasible, 20);
+}
+
+TEST(ThrustLimitedProfile, ThePapersTrapezoidPassesThrustLimitNearNineMetresPerSecond) {
+  // At the end of the ramp the trapezoid asks tangential v²/(0.9 L) plus centripetal v²/r, with
+  // gravity: 15.8, 16.9 and 18.2 m/s² at 9, 9.5 and 10 m/s (no drag).
+  const double L = 8.0 * M_PI / 2.0;
+  for (double v : {9.0, 9.5, 10.0}) {
+    const ArcTrajectory trap(quarterCircle(v, ProfileSpec::Kind::kTrapezoid, pointMass()));
+    const double expect =
+        std::sqrt(std::pow(v * v / (0.9 * L), 2) + std::pow(v * v / 8.0, 2) + 9.81 * 9.81);
+    EXPECT_NEAR(demandOf(trap, 0.0, 9.81, 1e-4).max_thrust_m_s2, expect, 2e-3) << v;
+  }
+  EXPECT_NEAR(demandOf(ArcTrajectory(quarterCircle(9.0, ProfileSpec::Kind::kTrapezoid, pointMass())),
+                       0.0, 9.81, 1e-4)
+                  .max_thrust_m_s2,
+              15.8, 0.05);
+}
+
+TEST(ThrustLimitedProfile, CapsAtTheRequestedSpeedAndStopsAtPolylineCorners) {
+  ThrustLimits l;
+  const ArcTrajectory slow(quarterCircle(3.0, ProfileSpec::Kind::kThrustLimited, l));
+  EXPECT_NEAR(dynamic_cast<const ThrustLimitedProfile&>(slow.profile()).peakSpeed(), 3.0, 1e-9);
+  WaypointSpec w;
+  w.points_w = {Vec3(0, 0, 3), Vec3(10, 0, 3), Vec3(10, 10, 3)};
+  w.v_max_mps = 8.0;
+  w.profile.kind = ProfileSpec::Kind::kThrustLimited;
+  w.profile.limits = l;
+  w.yaw_mode = YawMode::kFixed;
+  const WaypointTrajectory poly(w);
+  double v_corner = 1e9, v_peak = 0;
+  for (int k = 0; k <= 4000; ++k) {
+    const TrajectorySample s = poly.sample(poly.duration() * k / 4000.0);
+    v_peak = std::max(v_peak, s.v_w.norm());
+    if ((s.p_w - Vec3(10, 0, 3)).norm() < 0.05) v_corner = std::min(v_corner, s.v_w.norm());
+  }
+  EXPECT_LT(v_corner, 0.5);  // a right-angle corner cannot be taken at speed
+  EXPECT_NEAR(v_peak, 8.0, 0.05);
+  // On a straight line the limit is the thrust left after gravity and drag.
+  EXPECT_LE(demandOf(poly, l.drag_per_s, 9.81, 1e-3).max_thrust_m_s2, 15.0 + 0.02);
+  ThrustLimits weak = l;
+  weak.thrust_max_m_s2 = 10.5;  // c_max − margin below g
+  EXPECT_THROW(ArcTrajectory(quarterCircle(8.0, ProfileSpec::Kind::kThrustLimited, weak)),
+               std::invalid_argument);
+}
+
+}  // namespace thrust_limited
+
 }  // namespace
 }  // namespace pcvpc::model

@@ -147,6 +147,8 @@ inline reference_t sampleReference(int s) {
   m.d_star = std::vector<double>(21, 2.0);
   m.v_star = rows(21, 3, s);
   m.q_star = rows(21, 4, s);
+  m.flags = reference_t::FLAG_INFEASIBLE_PROFILE;
+  m.thrust_excess_m_s2 = 0.5 + s;
   return m;
 }
 inline truth_t sampleTruth(int s) {

@@ -87,6 +87,9 @@ int main(int argc, char** argv) {
       auto m = transport::decodeChecked<reference_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;
       o << "mission_t=" << m->mission_time_s << " nodes=" << m->num_nodes;
+      if (m->flags & reference_t::FLAG_INFEASIBLE_PROFILE) {
+        o << " INFEASIBLE_PROFILE(+" << m->thrust_excess_m_s2 << " m/s^2)";
+      }
       if (m->num_nodes > 0) {
         o << " s*0=(" << m->s_star[0][0] << ", " << m->s_star[0][1] << ") d*0=" << m->d_star[0]
           << " v*0=(" << m->v_star[0][0] << ", " << m->v_star[0][1] << ", " << m->v_star[0][2]

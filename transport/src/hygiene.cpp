@@ -82,7 +82,7 @@ bool allFinite(const mpc_plan_t& m) {
 }
 bool allFinite(const reference_t& m) {
   return fin(m.dt) && fin(m.mission_time_s) && finRows<2>(m.s_star) && finVec(m.d_star) &&
-         finRows<3>(m.v_star) && finRows<4>(m.q_star);
+         finRows<3>(m.v_star) && finRows<4>(m.q_star) && fin(m.thrust_excess_m_s2);
 }
 bool allFinite(const truth_t& m) {
   return fin(m.p_w) && fin(m.v_w) && fin(m.q_wb) && fin(m.omega_b) && fin(m.landmark_p_w) &&

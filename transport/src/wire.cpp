@@ -205,6 +205,7 @@ WireError checkWire<reference_t>(const void* d, int n) {
   r.fixed(2 * kF64);  // dt, mission_time_s
   // s_star[n][2], d_star[n], v_star[n][3], q_star[n][4]
   for (const int cols : {2, 1, 3, 4}) r.array(static_cast<std::int64_t>(num_nodes) * cols, kF64);
+  r.fixed(kI32 + kF64);  // flags, thrust_excess_m_s2
   r.require(num_nodes >= 2 && num_nodes <= WireLimits::kMaxHorizon + 1);
   return r.finish();
 }

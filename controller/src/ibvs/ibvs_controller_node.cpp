@@ -67,7 +67,8 @@ control_cmd_t IbvsControllerNode::commandAt(std::int64_t now_utime) {
           law_.command(v_w, q_wb, model::fromWxyz(last_.q_cl), last_.distance, ref_, 0);
       u = o.u;
       mode = control_cmd_t::MODE_MPC;
-      ControllerNode::toReferenceMessage(ref_, now_utime, cp_.ocp.dt_s, t_mission, &ref_msg_);
+      ControllerNode::toReferenceMessage(ref_, now_utime, cp_.ocp.dt_s, t_mission,
+                                         refgen_.profileCheck(), &ref_msg_);
       ref_pending_ = transport::allFinite(ref_msg_);
     }
   }

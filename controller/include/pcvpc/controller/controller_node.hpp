@@ -63,8 +63,10 @@ class ControllerNode : public transport::Node {
   /// Message conversions (one place, round-trip tested).
   static void toPlanMessage(const Plan& plan, std::int64_t now_utime, std::int64_t failures,
                             mpc_plan_t* msg);
+  /// `check` fills the profile flag and the thrust excess.
   static void toReferenceMessage(const HorizonReference& ref, std::int64_t utime, double dt_s,
-                                 double mission_time_s, reference_t* msg);
+                                 double mission_time_s,
+                                 const ReferenceGenerator::ProfileCheck& check, reference_t* msg);
   /// x = [v_w, q_wb, q_cl, d] of an estimate (quaternions normalised).
   static State stateOf(const state_estimate_t& est);
 

@@ -253,6 +253,14 @@ struct ControllerParams {
     v.check("solver.move_blocks", solver.move_blocks.empty() || blocked == ocp.horizon,
             "block lengths sum to " + std::to_string(blocked) + ", must equal ocp.horizon (" +
                 std::to_string(ocp.horizon) + ")");
+    // A thrust-limited profile plans with reference_limits: no more than the OCP may command.
+    const bool plans = mission.type == "trajectory" && mission.speed_profile == "thrust_limited";
+    v.check("mission.reference_limits.thrust_max_m_s2",
+            !plans || mission.reference_limits.thrust_max_m_s2 <= ocp.thrust_max_m_s2,
+            "the thrust-limited profile may not plan for more thrust than ocp.thrust_max_m_s2");
+    v.check("mission.reference_limits.yaw_rate_max_rad_s",
+            !plans || mission.reference_limits.yaw_rate_max_rad_s <= ocp.omega_max_rad_s.z(),
+            "the thrust-limited profile may not plan for a faster turn than ocp.omega_max_rad_s z");
     v.flag("predict_solve_time", predict_solve_time,
            "with publish_on_solve: start the plan where the solve will end, not where it begins "
            "— the estimate is propagated (command held) over the previous solve's measured "

@@ -16,6 +16,7 @@
 ///   rotated into the virtual camera, v* = 0, q* = level with the heading of ref_q_wb.
 
 #include <memory>
+#include <string>
 
 #include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/controller/ocp.hpp"
@@ -25,6 +26,22 @@ namespace pcvpc::controller {
 
 class ReferenceGenerator {
  public:
+  /// What a trajectory mission's reference asks of the vehicle (specific thrust with the drag of
+  /// mission.reference_limits, heading rate) against thrust_max − margin and the heading-rate
+  /// bound. A thrust-limited profile meets them by construction (to the grid's accuracy); a
+  /// trapezoid may not.
+  struct ProfileCheck {
+    bool infeasible = false;
+    double required_thrust_m_s2 = 0.0;   ///< largest |a + g e_z + k_d v| along the trajectory
+    double available_thrust_m_s2 = 0.0;  ///< thrust_max − margin
+    double thrust_excess_m_s2 = 0.0;     ///< max(0, required − available)
+    double required_yaw_rate_rad_s = 0.0;
+    double at_time_s = 0.0;  ///< trajectory time of the thrust peak [s]
+  };
+  /// Thrust or heading rate beyond the limits by more than this counts as infeasible (the
+  /// thrust-limited profile's grid error is far below it).
+  static constexpr double kProfileTolerance = 0.02;
+
   /// Throws std::invalid_argument for an unusable mission (e.g. bad waypoints).
   ReferenceGenerator(const MissionParams& mission, const model::CameraMount& mount,
                      double gravity = model::kGravity);
@@ -35,6 +52,9 @@ class ReferenceGenerator {
   /// The trajectory of a trajectory mission, relative to the landmark centre (nullptr otherwise).
   const model::Trajectory* trajectory() const { return trajectory_.get(); }
   const MissionParams& mission() const { return mission_; }
+  const ProfileCheck& profileCheck() const { return profile_check_; }
+  /// One line saying by how much an infeasible profile exceeds the limits ("" when feasible).
+  std::string profileWarning() const;
 
   /// Attitude q_wb whose body z axis is along a_w − g_w and whose heading is `yaw` [rad].
   static Quat attitudeFromAcceleration(const Vec3& a_w, double yaw,
@@ -52,6 +72,7 @@ class ReferenceGenerator {
   double gravity_;
   std::unique_ptr<model::Trajectory> trajectory_;
   int type_;  // 0 gate reach, 1 trajectory, 2 reference image
+  ProfileCheck profile_check_;
   // Constant reference (gate reach, reference image).
   Vec2 s_const_;
   double d_const_;

@@ -46,6 +46,25 @@ struct ArcPath {
   }
 };
 
+/// The vehicle a thrust-limited speed profile plans for (ThrustLimits). The controller checks
+/// that it asks no more than its own OCP bounds allow.
+struct ReferenceLimits {
+  double thrust_max_m_s2 = 16.0;
+  double drag_per_s = 0.1;
+  double yaw_rate_max_rad_s = 1.5;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("thrust_max_m_s2", thrust_max_m_s2, 1.0, 100.0,
+            "c_max the profile plans for; at most the controller's ocp.thrust_max_m_s2 [m/s²]");
+    v.field("drag_per_s", drag_per_s, 0.0, 10.0,
+            "linear drag / mass the profile plans for (the simulated vehicle: (0.05 + 0.10) N s/m "
+            "/ 1.5 kg) [1/s]");
+    v.field("yaw_rate_max_rad_s", yaw_rate_max_rad_s, 0.01, 20.0,
+            "heading rate bound of the profile; at most ocp.omega_max_rad_s z [rad/s]");
+  }
+};
+
 /// The mission: what the controller is asked to do, and, for the plant side, where the
 /// reference trajectory lies once the landmark's world position is known.
 struct MissionSpec {
@@ -61,6 +80,9 @@ struct MissionSpec {
   double speed_mps = 8.0;
   int passes = 1;
   double ramp_fraction = 0.45;
+  std::string speed_profile = "trapezoid";
+  double thrust_margin_m_s2 = 1.0;
+  ReferenceLimits reference_limits;
   // reference_image
   Vec3 ref_bearing_c{0.0, 0.0, 1.0};
   double ref_distance_m = 2.0;
@@ -93,7 +115,19 @@ struct MissionSpec {
     v.field("passes", passes, 1, 1000,
             "trajectory: number of passes (an arc alternates direction) [-]");
     v.field("ramp_fraction", ramp_fraction, 0.01, 0.5,
-            "fraction of the path used for each of speed-up and slow-down [-]");
+            "trapezoid: fraction of the path used for each of speed-up and slow-down [-]");
+    v.choice("speed_profile", speed_profile, {"trapezoid", "thrust_limited"},
+             "trapezoid: the paper's (infeasible above ~9.09 m/s on its quarter circle); "
+             "thrust_limited: the minimum-time profile with thrust and heading rate within "
+             "reference_limits, speed_mps as a cap");
+    v.field("thrust_margin_m_s2", thrust_margin_m_s2, 0.0, 50.0,
+            "thrust_limited: |specific thrust| ≤ thrust_max − margin; a trapezoid above that "
+            "is reported infeasible [m/s²]");
+    v.section("reference_limits", reference_limits,
+              "The vehicle the thrust-limited profile plans for.");
+    v.check("thrust_margin_m_s2",
+            reference_limits.thrust_max_m_s2 - thrust_margin_m_s2 > 9.81,
+            "reference_limits.thrust_max_m_s2 − thrust_margin_m_s2 must exceed gravity");
     v.field("ref_bearing_c", ref_bearing_c, -1.0, 1.0,
             "reference image: bearing of the tag in the real camera (loaded normalised) [-]");
     v.check("ref_bearing_c", ref_bearing_c.norm() >= 1e-6 && ref_bearing_c.z() > 0.0,
@@ -104,6 +138,9 @@ struct MissionSpec {
     v.quaternion("ref_q_wb", ref_q_wb, "reference image: attitude at which it was taken");
   }
 };
+
+/// The speed profile `mission` asks for.
+ProfileSpec profileSpec(const MissionSpec& mission);
 
 /// The arc of `mission` with the landmark centre at `landmark_p_w` (world frame).
 ArcSpec arcSpec(const MissionSpec& mission, const Vec3& landmark_p_w);

@@ -4,6 +4,7 @@
 /// used by the controller's reference generator (turned into (s*, d*, v*, q*)), by the simulator's
 /// built-in scenarios (initial pose) and by evaluation (tracking error). No vehicle state inside.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,18 +37,74 @@ enum class YawMode {
   kFixed,         ///< constant yaw
 };
 
+/// Speed along a path of length L, from rest to rest: arc length, speed and tangential
+/// acceleration over time.
+class SpeedProfile {
+ public:
+  virtual ~SpeedProfile() = default;
+  /// Time from rest at s = 0 to rest at s = L [s].
+  virtual double duration() const = 0;
+  /// Arc length s [m], speed [m/s] and tangential acceleration [m/s^2] at time t [s] (clamped).
+  virtual void at(double t, double* s, double* v, double* a) const = 0;
+};
+
 /// Trapezoidal speed profile along a path of length L: rest → v_max → rest, accelerating over
-/// `ramp_fraction` of L and decelerating over the same (cruise in between).
-class TrapezoidalProfile {
+/// `ramp_fraction` of L and decelerating over the same (cruise in between). The paper's.
+class TrapezoidalProfile : public SpeedProfile {
  public:
   TrapezoidalProfile(double length_m, double v_max_mps, double ramp_fraction);
-  double duration() const { return duration_; }
-  /// Arc length s [m], speed [m/s] and tangential acceleration [m/s^2] at time t [s].
-  void at(double t, double* s, double* v, double* a) const;
+  double duration() const override { return duration_; }
+  void at(double t, double* s, double* v, double* a) const override;
   double acceleration() const { return accel_; }
 
  private:
   double length_, v_max_, accel_, t_ramp_, t_cruise_, duration_;
+};
+
+/// What a thrust-limited profile may ask of the vehicle. The specific thrust a point mass needs
+/// to follow the path at speed v with tangential acceleration a_t is
+///     f = a_t T + v² κ + g e_z + k_d v T      (T tangent, κ = dT/ds, k_d linear drag / mass),
+/// and its heading turns at ψ̇ = v dψ/ds.
+struct ThrustLimits {
+  double thrust_max_m_s2 = 16.0;    ///< c_max of the vehicle [m/s²]
+  double margin_m_s2 = 1.0;         ///< |f| ≤ c_max − margin [m/s²]
+  double drag_per_s = 0.1;          ///< k_d [1/s]
+  double yaw_rate_max_rad_s = 1.5;  ///< |ψ̇| bound [rad/s]
+  double v_max_mps = 8.0;           ///< requested speed: a cap [m/s]
+  double gravity_m_s2 = 9.81;
+};
+
+/// Geometry of a path at arc length s, in the world frame.
+struct PathPoint {
+  Vec3 tangent = Vec3::UnitX();    ///< T = dp/ds (unit) [-]
+  Vec3 curvature = Vec3::Zero();   ///< κ = d²p/ds² [1/m]
+  double heading_per_m = 0.0;      ///< dψ/ds [rad/m]
+};
+
+/// The minimum-time speed profile from rest to rest under ThrustLimits (|f| ≤ c_max − margin,
+/// |ψ̇| ≤ ψ̇_max, v ≤ v_max): on a grid of arc length, the speed limit of each point (a_t = 0)
+/// bounds a forward pass with the largest feasible a_t and a backward pass with the largest
+/// feasible deceleration; the profile is their minimum, with constant acceleration between grid
+/// points (the classical time-optimal path-parametrisation result for a point mass with a convex
+/// acceleration set: the minimum of the two passes is the fastest feasible profile).
+class ThrustLimitedProfile : public SpeedProfile {
+ public:
+  /// Throws std::invalid_argument when the limits leave no feasible speed (c_max − margin ≤ g).
+  ThrustLimitedProfile(double length_m, const std::function<PathPoint(double s)>& path,
+                       const ThrustLimits& limits, int segments = 4000);
+  double duration() const override { return t_.back(); }
+  void at(double t, double* s, double* v, double* a) const override;
+  double peakSpeed() const;
+
+ private:
+  std::vector<double> s_, v_, t_;
+};
+
+/// Which speed profile a trajectory uses.
+struct ProfileSpec {
+  enum class Kind { kTrapezoid, kThrustLimited };
+  Kind kind = Kind::kTrapezoid;
+  ThrustLimits limits;  ///< thrust-limited only (limits.v_max_mps is overwritten by the path's)
 };
 
 /// Horizontal circular arc from angle phi_start to phi_end (about +z_W, angle of the position
@@ -60,6 +117,7 @@ struct ArcSpec {
   double phi_end_rad = 1.25 * M_PI;    ///< 225°
   double v_max_mps = 8.0;              ///< peak speed [m/s]
   double ramp_fraction = 0.45;  ///< fraction of the arc used for each of speed-up and slow-down
+  ProfileSpec profile;          ///< trapezoid (the paper's) or thrust-limited
   int passes = 1;               ///< number of passes
   YawMode yaw_mode = YawMode::kTowardsPoint;
   Vec3 yaw_target_w{6.0, 0.0, 3.0};  ///< point faced in kTowardsPoint [m]
@@ -72,19 +130,22 @@ class ArcTrajectory : public Trajectory {
   TrajectorySample sample(double t) const override;
   double duration() const override;
   const ArcSpec& spec() const { return spec_; }
-  double passDuration() const { return profile_.duration(); }
+  double passDuration() const { return profile_->duration(); }
+  const SpeedProfile& profile() const { return *profile_; }
 
  private:
   ArcSpec spec_;
-  TrapezoidalProfile profile_;
+  std::shared_ptr<const SpeedProfile> profile_;  // one pass; passes alternate direction
 };
 
-/// Polyline through waypoints with one trapezoidal speed profile over the whole path length
-/// (corners are passed at speed: use for gentle polylines or add waypoints).
+/// Polyline through waypoints with one speed profile over the whole path length. A trapezoid
+/// passes the corners at speed (use for gentle polylines or add waypoints); the thrust-limited
+/// profile stops at each corner (its curvature is unbounded there).
 struct WaypointSpec {
   std::vector<Vec3> points_w;  ///< at least two [m]
   double v_max_mps = 2.0;
   double ramp_fraction = 0.3;
+  ProfileSpec profile;
   YawMode yaw_mode = YawMode::kTowardsPoint;
   Vec3 yaw_target_w{6.0, 0.0, 3.0};
   double fixed_yaw_rad = 0.0;
@@ -94,13 +155,24 @@ class WaypointTrajectory : public Trajectory {
  public:
   explicit WaypointTrajectory(const WaypointSpec& spec);
   TrajectorySample sample(double t) const override;
-  double duration() const override { return profile_.duration(); }
+  double duration() const override { return profile_->duration(); }
 
  private:
+  Vec3 positionAt(double s) const;  // on the polyline at arc length s
   WaypointSpec spec_;
   std::vector<double> cumulative_;  // arc length at each waypoint [m]
-  TrapezoidalProfile profile_;
+  std::shared_ptr<const SpeedProfile> profile_;
 };
+
+/// What a trajectory asks of the vehicle, sampled every `dt_s`: the largest specific thrust
+/// |a + g e_z + k_d v| [m/s²] (k_d: drag_per_s) and heading rate |ψ̇| [rad/s].
+struct TrajectoryDemand {
+  double max_thrust_m_s2 = 0.0;
+  double max_yaw_rate_rad_s = 0.0;
+  double at_time_s = 0.0;  ///< where the thrust peaks [s]
+};
+TrajectoryDemand demandOf(const Trajectory& trajectory, double drag_per_s, double gravity_m_s2,
+                          double dt_s = 0.005);
 
 /// Heading that faces `target` from `p` (horizontal), [rad].
 double yawTowards(const Vec3& p_w, const Vec3& target_w);

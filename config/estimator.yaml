@@ -27,7 +27,14 @@ feature_distance_rw_rel_sqrt_s: 0.005  # in [0, 1]
 # single-landmark VIO); false: they only correct the feature (Schmidt update, the cross-covariance
 # is still kept consistent)
 tag_corrects_navigation: true
-init_accel_samples: 20  # IMU samples averaged for roll/pitch at start [-]; integer in [1, 10000]
+# IMU samples averaged for roll/pitch when starting at rest [-]
+init_accel_samples: 20  # integer in [1, 10000]
+init_rest_gyro_rad_s: 0.05  # at rest: every |gyro| of those samples below this [rad/s]; in [0, 10]
+# at rest: |body velocity| below this; otherwise the in-flight alignment [m/s]
+init_rest_speed_m_s: 0.2  # in [0, 10]
+# in-flight alignment: gravity from the IMU and every VELOCITY sample of this window (a respawned
+# estimator) [s]
+init_window_s: 0.5  # in [0.05, 10]
 init_sigma_v_m_s: 0.1  # initial 1σ velocity [m/s]; in [0.0001, 100]
 init_sigma_roll_pitch_rad: 0.1  # initial 1σ roll/pitch [rad]; in [1e-05, 3.2]
 init_sigma_yaw_rad: 0.05  # initial 1σ yaw [rad]; in [1e-05, 3.2]

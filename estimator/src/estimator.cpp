@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "pcvpc/model/bearing.hpp"
 #include "pcvpc/params/params.hpp"
@@ -49,7 +50,11 @@ bool VelocityAttitudeFeatureEstimator::onImu(const ImuSample& m) {
   }
   if (!initialised()) {
     init_imu_.push_back(sample);
-    while (static_cast<int>(init_imu_.size()) > params().init_accel_samples) init_imu_.pop_front();
+    const std::int64_t window = toUs(params().init_window_s);
+    while (static_cast<int>(init_imu_.size()) > params().init_accel_samples &&
+           init_imu_.back().utime - init_imu_.front().utime > window) {
+      init_imu_.pop_front();
+    }
     tryInitialise();
     return true;
   }
@@ -82,6 +87,10 @@ bool VelocityAttitudeFeatureEstimator::onVelocity(const VelocityMeasurement& m) 
   if (predatesInitialisation(m.utime)) return true;
   if (!initialised()) {
     init_velocity_ = m;
+    init_velocities_.push_back(m);
+    while (m.utime - init_velocities_.front().utime > toUs(params().init_window_s)) {
+      init_velocities_.pop_front();
+    }
     tryInitialise();
     return true;
   }
@@ -308,20 +317,84 @@ void VelocityAttitudeFeatureEstimator::apply(Measurement& m, FilterState& s) {
 
 // --- Initialisation and bookkeeping ---------------------------------------------------------
 
-void VelocityAttitudeFeatureEstimator::tryInitialise() {
-  if (static_cast<int>(init_imu_.size()) < params().init_accel_samples || !init_velocity_ ||
-      !init_heading_) {
-    return;
+std::optional<VelocityAttitudeFeatureEstimator::Alignment> VelocityAttitudeFeatureEstimator::align()
+    const {
+  const auto n = static_cast<std::size_t>(params().init_accel_samples);
+  if (init_imu_.size() < n || !init_velocity_ || !init_heading_) return std::nullopt;
+  bool rest = init_velocity_->v_b.norm() <= params().init_rest_speed_m_s;
+  for (std::size_t i = init_imu_.size() - n; i < init_imu_.size(); ++i) {
+    rest = rest && init_imu_[i].gyro.norm() <= params().init_rest_gyro_rad_s;
   }
+  if (!rest) return alignInFlight();
+  // At rest the specific force is gravity: R_wbᵀ (0, 0, g).
   Vec3 f = Vec3::Zero();
-  for (const ImuKnot& s : init_imu_) f += s.accel;
-  f /= static_cast<double>(init_imu_.size());
-  if (f.norm() < 0.5 * model::kGravity) return;  // not a gravity-dominated specific force
-  // At rest the specific force is R_wbᵀ (0, 0, g) = g (−sin θ, cos θ sin φ, cos θ cos φ).
+  for (std::size_t i = init_imu_.size() - n; i < init_imu_.size(); ++i) f += init_imu_[i].accel;
+  f /= static_cast<double>(n);
+  if (f.norm() < 0.5 * model::kGravity) return std::nullopt;  // not gravity-dominated
+  return Alignment{f, init_velocity_->v_b};
+}
+
+std::optional<VelocityAttitudeFeatureEstimator::Alignment>
+VelocityAttitudeFeatureEstimator::alignInFlight() const {
+  const std::int64_t t0 = init_imu_.front().utime, t1 = init_imu_.back().utime;
+  if (t1 - t0 < toUs(params().init_window_s) - 10000) return std::nullopt;  // window not full
+  // ΔR'(t) = R(t0)⁻¹ R(t) from the gyro (mid-point of each interval), F'(t) = ∫ ΔR' f dτ.
+  const std::size_t n = init_imu_.size();
+  std::vector<Quat> dq(n, Quat::Identity());
+  std::vector<Vec3> F(n, Vec3::Zero());
+  for (std::size_t k = 1; k < n; ++k) {
+    const ImuKnot &a = init_imu_[k - 1], &b = init_imu_[k];
+    const double dt = 1e-6 * static_cast<double>(b.utime - a.utime);
+    dq[k] = (dq[k - 1] * model::quatExp(0.5 * (a.gyro + b.gyro) * dt)).normalized();
+    F[k] = F[k - 1] + 0.5 * dt * (dq[k - 1] * a.accel + dq[k] * b.accel);
+  }
+  // Every VELOCITY sample inside the window: y = ΔR' v_b − F' = v_b(t0) − g_0 τ, in the t0 frame.
+  std::vector<double> tau;
+  std::vector<Vec3> y;
+  for (const VelocityMeasurement& m : init_velocities_) {
+    if (m.utime < t0 || m.utime > t1) continue;
+    std::size_t k = 1;
+    while (k + 1 < n && init_imu_[k].utime < m.utime) ++k;
+    const double span = static_cast<double>(init_imu_[k].utime - init_imu_[k - 1].utime);
+    const double w = span > 0 ? static_cast<double>(m.utime - init_imu_[k - 1].utime) / span : 1.0;
+    const Quat q = dq[k - 1].slerp(w, dq[k]);
+    tau.push_back(1e-6 * static_cast<double>(m.utime - t0));
+    y.push_back(q * m.v_b - ((1.0 - w) * F[k - 1] + w * F[k]));
+  }
+  if (tau.size() < 3) return std::nullopt;
+  double tm = 0.0;
+  Vec3 ym = Vec3::Zero();
+  for (std::size_t i = 0; i < tau.size(); ++i) {
+    tm += tau[i];
+    ym += y[i];
+  }
+  tm /= static_cast<double>(tau.size());
+  ym /= static_cast<double>(tau.size());
+  double stt = 0.0;
+  Vec3 sty = Vec3::Zero();
+  for (std::size_t i = 0; i < tau.size(); ++i) {
+    stt += (tau[i] - tm) * (tau[i] - tm);
+    sty += (tau[i] - tm) * (y[i] - ym);
+  }
+  if (stt <= 0.0) return std::nullopt;
+  const Vec3 g0 = -sty / stt;  // gravity (g e_z) in the body frame at t0
+  if (g0.norm() < 0.5 * model::kGravity || g0.norm() > 1.5 * model::kGravity) return std::nullopt;
+  // The fitted line at t1 gives the velocity there (smoothed over the window), in the t0 frame.
+  const double tau1 = 1e-6 * static_cast<double>(t1 - t0);
+  const Vec3 v1_0 = ym - g0 * (tau1 - tm) + F.back();
+  const Quat to_t1 = dq.back().conjugate();
+  return Alignment{to_t1 * g0, to_t1 * v1_0};
+}
+
+void VelocityAttitudeFeatureEstimator::tryInitialise() {
+  const std::optional<Alignment> alignment = align();
+  if (!alignment) return;
+  // Gravity in the body frame is R_wbᵀ (0, 0, g) = g (−sin θ, cos θ sin φ, cos θ cos φ).
+  const Vec3& f = alignment->gravity_b;
   const double roll = std::atan2(f.y(), f.z());
   const double pitch = std::atan2(-f.x(), std::hypot(f.y(), f.z()));
   const Quat q_wb = model::fromEulerZyx(roll, pitch, init_heading_->yaw_rad);
-  const Vec3 v_b = init_velocity_->v_b;
+  const Vec3 v_b = alignment->v_b;
 
   const ImuKnot last = init_imu_.back();
   Snapshot snap;
@@ -337,6 +410,7 @@ void VelocityAttitudeFeatureEstimator::tryInitialise() {
   meas_.clear();
   init_imu_.clear();
   init_velocity_.reset();
+  init_velocities_.clear();
   init_heading_.reset();
 }
 
@@ -359,6 +433,7 @@ void VelocityAttitudeFeatureEstimator::resetFilter() {
   meas_.clear();
   init_imu_.clear();
   init_velocity_.reset();
+  init_velocities_.clear();
   init_heading_.reset();
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
 
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/sim/simulator.hpp"
@@ -27,17 +28,65 @@ LockstepRunner::LockstepRunner(std::unique_ptr<sim::Simulator> sim,
                                const LockstepParams& params)
     : sim_(std::move(sim)), nodes_(std::move(nodes)), params_(params) {
   now_ = sim_->nowUtime();
-  for (const auto& n : nodes_) {
-    inputs_.push_back(n->inputChannels());
-    next_tick_.push_back(n->tickPeriodUs() > 0 ? now_ + n->tickPeriodUs() : INT64_MAX);
-    const std::string name = n->name();
-    if (name == "controller") controller_index_ = static_cast<int>(latency_us_.size());
-    latency_us_.push_back(name == "perception"   ? params_.latency.perception_us
-                          : name == "estimator"  ? params_.latency.estimator_us
-                          : name == "controller" ? params_.latency.controller_us
-                                                 : 0);
-  }
+  inputs_.resize(nodes_.size());
+  next_tick_.resize(nodes_.size());
+  latency_us_.resize(nodes_.size());
+  for (std::size_t i = 0; i < nodes_.size(); ++i) attach(i, now_);
   measured_controller_us_ = params_.latency.controller_us;
+}
+
+void LockstepRunner::attach(std::size_t i, std::int64_t utime) {
+  const transport::Node& n = *nodes_[i];
+  inputs_[i] = n.inputChannels();
+  next_tick_[i] = n.tickPeriodUs() > 0 ? utime + n.tickPeriodUs() : INT64_MAX;
+  const std::string name = n.name();
+  if (name == "controller") controller_index_ = static_cast<int>(i);
+  latency_us_[i] = name == "perception"   ? params_.latency.perception_us
+                   : name == "estimator"  ? params_.latency.estimator_us
+                   : name == "controller" ? params_.latency.controller_us
+                                          : 0;
+}
+
+void LockstepRunner::scheduleRestart(const std::string& name, std::int64_t kill_utime,
+                                     std::int64_t down_us, NodeFactory factory) {
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    if (nodes_[i] != nullptr && nodes_[i]->name() == name) {
+      restarts_.push_back(Restart{i, kill_utime, kill_utime + std::max<std::int64_t>(0, down_us),
+                                  std::move(factory)});
+      return;
+    }
+  }
+  throw std::invalid_argument("scheduleRestart: no node named '" + name + "'");
+}
+
+LockstepRunner::Restart* LockstepRunner::nextRestart() {
+  Restart* next = nullptr;
+  for (Restart& r : restarts_) {
+    if (r.started) continue;
+    if (next == nullptr || r.nextUtime() < next->nextUtime()) next = &r;
+  }
+  return next;
+}
+
+void LockstepRunner::carryOut(Restart& r) {
+  if (!r.killed) {
+    r.killed = true;
+    nodes_[r.node].reset();
+    inputs_[r.node].clear();
+    next_tick_[r.node] = INT64_MAX;
+    // What was on its way to the dead process is lost.
+    decltype(queue_) kept;
+    while (!queue_.empty()) {
+      if (queue_.top().target != static_cast<int>(r.node)) kept.push(queue_.top());
+      queue_.pop();
+    }
+    queue_ = std::move(kept);
+  } else {
+    r.started = true;
+    nodes_[r.node] = r.factory();
+    attach(r.node, r.start_utime);
+    ++restarts_done_;
+  }
 }
 
 LockstepRunner::~LockstepRunner() = default;
@@ -78,7 +127,13 @@ void LockstepRunner::processEventsUpTo(std::int64_t t) {
         tick_node = i;
       }
     }
-    if (std::min(t_event, t_tick) > t) return;
+    Restart* restart = nextRestart();
+    const std::int64_t t_restart = restart != nullptr ? restart->nextUtime() : INT64_MAX;
+    if (std::min({t_event, t_tick, t_restart}) > t) return;
+    if (t_restart <= std::min(t_event, t_tick)) {
+      carryOut(*restart);
+      continue;
+    }
     if (t_event <= t_tick) {
       Event e = queue_.top();
       queue_.pop();

@@ -1,8 +1,10 @@
 #include "pcvpc/runner/trial.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "pcvpc/controller/controller_node.hpp"
 #include "pcvpc/estimator/estimator_node.hpp"
@@ -60,19 +62,27 @@ TrialOutcome runTrial(const TrialConfig& config) {
 
   constexpr std::int64_t kStartUtime = 1'000'000'000;  // arbitrary, non-zero epoch of sim time
   auto simulator = std::make_unique<sim::Simulator>(config.stack.sim, scenario, kStartUtime);
+  // One factory per flight node: the initial objects and any respawned ones.
+  const StackParams& stack = config.stack;
+  const std::vector<std::pair<std::string, NodeFactory>> factories = {
+      {"perception",
+       [&stack] { return std::make_unique<perception::PerceptionNode>(stack.perception); }},
+      {"estimator", [&stack] { return std::make_unique<estimator::EstimatorNode>(stack.estimator); }},
+      {"controller", [&config, cp]() -> std::unique_ptr<transport::Node> {
+         if (config.controller_factory) return config.controller_factory(cp);
+         return std::make_unique<controller::ControllerNode>(cp);
+       }}};
   std::vector<std::unique_ptr<transport::Node>> nodes;
-  nodes.push_back(std::make_unique<perception::PerceptionNode>(config.stack.perception));
-  nodes.push_back(std::make_unique<estimator::EstimatorNode>(config.stack.estimator));
-  controller::ControllerNode* ctrl = nullptr;
-  if (config.controller_factory) {
-    nodes.push_back(config.controller_factory(cp));
-  } else {
-    auto controller_node = std::make_unique<controller::ControllerNode>(cp);
-    ctrl = controller_node.get();
-    nodes.push_back(std::move(controller_node));
-  }
+  for (const auto& [name, make] : factories) nodes.push_back(make());
 
   LockstepRunner runner(std::move(simulator), std::move(nodes), config.stack.lockstep);
+  for (const NodeRestart& r : config.restarts) {
+    const auto it = std::find_if(factories.begin(), factories.end(),
+                                 [&](const auto& f) { return f.first == r.node; });
+    if (it == factories.end()) throw std::invalid_argument("restart of unknown node " + r.node);
+    runner.scheduleRestart(r.node, kStartUtime + std::llround(r.at_s * 1e6),
+                           std::llround(r.down_s * 1e6), it->second);
+  }
   experiments::EvaluationSpec spec = config.mission.eval;
   spec.image = experiments::ImageBounds::of(config.stack.sim.camera, cp.ocp);
   auto evaluator = std::make_shared<experiments::FlightEvaluator>(spec);
@@ -91,7 +101,12 @@ TrialOutcome runTrial(const TrialConfig& config) {
   out.evaluator = evaluator;
   out.sim_time_s = 1e-6 * static_cast<double>(runner.nowUtime() - kStartUtime);
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  out.controller_solves = ctrl != nullptr ? ctrl->solves() : 0;
+  for (const auto& n : runner.nodes()) {
+    if (const auto* ctrl = dynamic_cast<const controller::ControllerNode*>(n.get())) {
+      out.controller_solves = ctrl->solves();
+    }
+  }
+  out.restarts = runner.restartsDone();
   return out;
 }
 

@@ -34,6 +34,49 @@ void feedUntil(VelocityAttitudeFeatureEstimator& est, const std::vector<Event>& 
   while (*next < ev.size() && ev[*next].arrival_utime <= toUtime(t_s)) feed(est, ev[(*next)++]);
 }
 
+TEST(Estimator, InitialisesInFlightFromGyroAccelerometerAndBodyVelocity) {
+  // A respawned estimator joins an aggressive flight (up to 7.3 m/s², 2.7 rad/s): the specific
+  // force is far from gravity, yet the roll and pitch it starts with match the truth.
+  SensorConfig cfg = defaultSensors();
+  cfg.accel_bias0 = Vec3::Zero();  // an accelerometer bias is indistinguishable from tilt
+  for (const double t_join : {kT0 + 1.3, kT0 + 2.1, kT0 + 4.6}) {
+    SyntheticFlight flight(aggressiveSpec(), cfg, 11);
+    const auto ev = flight.generate(t_join, t_join + 1.5);
+    VelocityAttitudeFeatureEstimator est{EstimatorParams{}};
+    std::size_t i = 0;
+    while (i < ev.size() && !est.initialised()) feed(est, ev[i++]);
+    ASSERT_TRUE(est.initialised()) << t_join;
+    const double t_init = toSeconds(est.state()->utime) - t_join;
+    EXPECT_GE(t_init, EstimatorParams{}.init_window_s - 0.02) << "aligned, not taken at rest";
+    EXPECT_LE(t_init, EstimatorParams{}.init_window_s + 0.05);
+    const Truth x = flight.trajectory().at(toSeconds(est.state()->utime));
+    const Vec3 f = x.q_wb.conjugate() * x.a_w;  // the motion the accelerometer also measures
+    EXPECT_GT(f.norm(), 1.0) << "the vehicle must be accelerating at t = " << t_join;
+    const Errors e = score(est, flight.trajectory(), cfg);
+    EXPECT_LT(std::abs(deg(e.roll)), 1.0) << t_join;
+    EXPECT_LT(std::abs(deg(e.pitch)), 1.0) << t_join;
+    EXPECT_LT(e.v_err.norm(), 0.15) << t_join;
+  }
+}
+
+TEST(Estimator, AtRestInitialisationWouldTiltAnAcceleratingVehicle) {
+  // The reason for the in-flight alignment: taking the averaged specific force as gravity while
+  // the vehicle accelerates is off by atan(|a_horizontal| / g).
+  SensorConfig cfg = defaultSensors();
+  cfg.accel_bias0 = Vec3::Zero();
+  SyntheticFlight flight(aggressiveSpec(), cfg, 11);
+  const auto ev = flight.generate(kT0 + 2.1, kT0 + 3.0);
+  EstimatorParams p;
+  p.init_rest_gyro_rad_s = 10.0;  // everything counts as rest
+  p.init_rest_speed_m_s = 10.0;
+  VelocityAttitudeFeatureEstimator est{p};
+  std::size_t i = 0;
+  while (i < ev.size() && !est.initialised()) feed(est, ev[i++]);
+  ASSERT_TRUE(est.initialised());
+  const Errors e = score(est, flight.trajectory(), cfg);
+  EXPECT_GT(std::max(std::abs(deg(e.roll)), std::abs(deg(e.pitch))), 5.0);
+}
+
 TEST(Estimator, InitialisesFromTheFirstMeasurementsInHover) {
   SensorConfig cfg = defaultSensors();
   cfg.accel_bias0 = Vec3::Zero();  // an accelerometer bias is indistinguishable from tilt at rest

@@ -1,5 +1,5 @@
 // pcvpc_lockstep SCENARIO [--speed V] [--passes N] [--seed S] [--config STACK.yaml] [--out DIR]
-//                [--no-perception-objective] [--log]
+//                [--no-perception-objective] [--log] [--restart NODE@T[,...]]
 // One flight of the whole stack on the lockstep runner (deterministic, faster than real time):
 // SCENARIO is a name of config/scenarios/ or a YAML file. Prints the summary; with --out writes
 // summary.json, plots and (with --log) flight.lcmlog.
@@ -33,6 +33,10 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "output directory (summary.json, plots)");
   app.add_flag("--no-perception-objective", no_perception, "switch the perception cost off");
   app.add_flag("--log", log, "write every message to DIR/flight.lcmlog");
+  std::vector<std::string> restarts;
+  app.add_option("--restart", restarts,
+                 "kill a flight node at T seconds and respawn it 0.1 s later, e.g. estimator@5")
+      ->delimiter(',');
   CLI11_PARSE(app, argc, argv);
 
   return pcvpc::params::runOrExit2([&] {
@@ -43,6 +47,23 @@ int main(int argc, char** argv) {
         pcvpc::sim::withOverrides(pcvpc::sim::loadScenario(scenario), speed, passes, 0.0),
         tc.stack.controller.camera_mount);
     tc.seed = seed;
+    for (const std::string& r : restarts) {
+      const auto at = r.find('@');
+      pcvpc::runner::NodeRestart nr;
+      nr.node = r.substr(0, at);
+      if (at == std::string::npos || (nr.node != "perception" && nr.node != "estimator" &&
+                                      nr.node != "controller")) {
+        throw pcvpc::params::ConfigError("--restart: '" + r +
+                                         "' is not NODE@SECONDS with NODE perception, estimator "
+                                         "or controller");
+      }
+      try {
+        nr.at_s = std::stod(r.substr(at + 1));
+      } catch (const std::exception&) {
+        throw pcvpc::params::ConfigError("--restart: '" + r + "' has no time in seconds");
+      }
+      tc.restarts.push_back(nr);
+    }
     if (!out.empty()) {
       std::filesystem::create_directories(out);
       if (log) tc.log_path = out + "/flight.lcmlog";

@@ -7,8 +7,14 @@
 ///
 /// - Input hygiene: non-finite, out-of-order (per stream), invalid and too-old inputs are
 ///   rejected and counted (transport::InputCounters); gated measurements are counted in stats().
-/// - Initialisation from the first measurements: roll/pitch from the averaged specific force of
-///   the last `init_accel_samples` IMU samples, yaw from HEADING, v_w from VELOCITY.
+/// - Initialisation from the first measurements, at rest or in flight (a respawned estimator):
+///   yaw from HEADING, v_w from VELOCITY, and roll/pitch from gravity in the body frame. At rest
+///   (gyro and body velocity below init_rest_*) that is the averaged specific force of the last
+///   `init_accel_samples` IMU samples. In flight the accelerometer also measures the vehicle's
+///   acceleration, which the body velocity tells: with ΔR(t) = R_end⁻¹ R(t) from the gyro,
+///       ΔR(t) v_b(t) − ∫_{t0}^{t} ΔR f_b dτ = ΔR(t0) v_b(t0) − g_end (t − t0)
+///   (v_w = R v_b, v̇_w = R f_b − g e_z), so the slope of a line fitted through every VELOCITY
+///   sample of the last `init_window_s` is gravity in the body frame at the window's end.
 /// - Time alignment: the filter state lives at IMU sample times. Between two samples the IMU is
 ///   linearly interpolated and each propagation sub-step uses its mid-point value. Every
 ///   measurement is applied at its own utime: a measurement newer than the last IMU sample waits
@@ -119,6 +125,15 @@ class VelocityAttitudeFeatureEstimator {
   /// True (and counted in stats) when initialised after utime: accepted but not usable.
   bool predatesInitialisation(std::int64_t utime);
   void tryInitialise();
+  /// Gravity g R_wbᵀ e_z and the velocity, both in the body frame at init_imu_.back().
+  struct Alignment {
+    Vec3 gravity_b;
+    Vec3 v_b;
+  };
+  /// At rest: the averaged specific force and the last VELOCITY; in flight: the velocity-aided
+  /// alignment. Nothing while the data do not determine it yet.
+  std::optional<Alignment> align() const;
+  std::optional<Alignment> alignInFlight() const;
   void resetFilter();
   void prune();
 
@@ -130,6 +145,7 @@ class VelocityAttitudeFeatureEstimator {
   std::deque<Measurement> meas_;  ///< sorted by utime; (history_.front().utime, ∞)
   std::deque<ImuKnot> init_imu_;  ///< IMU samples before initialisation
   std::optional<VelocityMeasurement> init_velocity_;
+  std::deque<VelocityMeasurement> init_velocities_;  ///< within the alignment window
   std::optional<HeadingMeasurement> init_heading_;
   std::int64_t init_utime_ = 0;  ///< time of the current initialisation [us]
 

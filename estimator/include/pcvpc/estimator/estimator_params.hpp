@@ -36,6 +36,9 @@ struct EstimatorParams {
   bool tag_corrects_navigation = true;
   // Initialisation
   int init_accel_samples = 20;
+  double init_rest_gyro_rad_s = 0.05;
+  double init_rest_speed_m_s = 0.2;
+  double init_window_s = 0.5;
   double init_sigma_v_m_s = 0.1;
   double init_sigma_roll_pitch_rad = 0.1;
   double init_sigma_yaw_rad = 0.05;
@@ -105,7 +108,14 @@ struct EstimatorParams {
            "update, the cross-covariance is still kept consistent)");
 
     v.field("init_accel_samples", init_accel_samples, 1, 10000,
-            "IMU samples averaged for roll/pitch at start [-]");
+            "IMU samples averaged for roll/pitch when starting at rest [-]");
+    v.field("init_rest_gyro_rad_s", init_rest_gyro_rad_s, 0.0, 10.0,
+            "at rest: every |gyro| of those samples below this [rad/s]");
+    v.field("init_rest_speed_m_s", init_rest_speed_m_s, 0.0, 10.0,
+            "at rest: |body velocity| below this; otherwise the in-flight alignment [m/s]");
+    v.field("init_window_s", init_window_s, 0.05, 10.0,
+            "in-flight alignment: gravity from the IMU and every VELOCITY sample of this window "
+            "(a respawned estimator) [s]");
     v.field("init_sigma_v_m_s", init_sigma_v_m_s, 1e-4, 100.0, "initial 1σ velocity [m/s]");
     v.field("init_sigma_roll_pitch_rad", init_sigma_roll_pitch_rad, 1e-5, 3.2,
             "initial 1σ roll/pitch [rad]");

@@ -55,6 +55,9 @@ struct LockstepParams {
   }
 };
 
+/// Builds a node afresh (a respawned process: new object, empty state).
+using NodeFactory = std::function<std::unique_ptr<transport::Node>()>;
+
 /// Sees every message published by any participant, with its publication time.
 using MessageObserver =
     std::function<void(const std::string& channel, std::int64_t utime, const void* data, int size)>;
@@ -71,6 +74,15 @@ class LockstepRunner {
   void run(std::int64_t max_utime);
   /// Advances by one scheduler step; false once the simulator is done.
   bool step();
+
+  /// Kills the node named `name` at `kill_utime` — the inputs on their way to it are lost, it
+  /// neither receives nor ticks — and starts `factory()` in its place `down_us` later, as a
+  /// process manager respawns a crashed process. Throws std::invalid_argument for an unknown
+  /// name. Restarts of one node must not overlap.
+  void scheduleRestart(const std::string& name, std::int64_t kill_utime, std::int64_t down_us,
+                       NodeFactory factory);
+  /// Restarts carried out so far (kills, starts).
+  int restartsDone() const { return restarts_done_; }
 
   std::int64_t nowUtime() const { return now_; }
   sim::Simulator& simulator() { return *sim_; }
@@ -92,6 +104,17 @@ class LockstepRunner {
   void publish(const std::string& channel, std::int64_t utime, const void* data, int size);
   std::int64_t inputLatency(int target) const;
   void processEventsUpTo(std::int64_t t);
+  struct Restart {
+    std::size_t node;
+    std::int64_t kill_utime, start_utime;
+    NodeFactory factory;
+    bool killed = false, started = false;
+    std::int64_t nextUtime() const { return killed ? start_utime : kill_utime; }
+  };
+  // The earliest pending kill or start, or nullptr.
+  Restart* nextRestart();
+  void carryOut(Restart& r);
+  void attach(std::size_t i, std::int64_t utime);  // inputs, tick and latency of nodes_[i]
 
   std::unique_ptr<sim::Simulator> sim_;
   std::vector<std::unique_ptr<transport::Node>> nodes_;
@@ -105,6 +128,8 @@ class LockstepRunner {
   std::uint64_t seq_ = 0;
   std::int64_t now_ = 0;
   std::int64_t measured_controller_us_ = 0;
+  std::vector<Restart> restarts_;
+  int restarts_done_ = 0;
 };
 
 }  // namespace pcvpc::runner

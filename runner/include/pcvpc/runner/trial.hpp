@@ -65,12 +65,21 @@ controller::ControllerParams withModelledLatency(controller::ControllerParams pa
 using ControllerFactory =
     std::function<std::unique_ptr<transport::Node>(const controller::ControllerParams&)>;
 
+/// A flight node killed mid-flight and respawned (a fresh object with empty state), as procman's
+/// auto_respawn does after a crash.
+struct NodeRestart {
+  std::string node;     ///< "perception" | "estimator" | "controller"
+  double at_s = 0.0;    ///< kill time since the scenario start [s]
+  double down_s = 0.1;  ///< until the new process runs [s]
+};
+
 struct TrialConfig {
   StackParams stack;
   ControllerFactory controller_factory;  ///< empty: the PCVPC controller
   Mission mission;
   std::uint64_t seed = 1;  ///< sensor/render noise seed (scenario seed)
   std::string log_path;    ///< when set, every message is written to this LCM log
+  std::vector<NodeRestart> restarts;
 };
 
 struct TrialOutcome {
@@ -78,7 +87,8 @@ struct TrialOutcome {
   std::shared_ptr<experiments::FlightEvaluator> evaluator;  ///< full tracks, for plots
   double sim_time_s = 0;                                    ///< simulated time [s]
   double wall_time_s = 0;                                   ///< wall time of the run [s]
-  std::int64_t controller_solves = 0;
+  std::int64_t controller_solves = 0;  ///< of the controller running at the end
+  int restarts = 0;                     ///< node restarts carried out
 };
 
 /// Runs one trial to the end of its scenario.

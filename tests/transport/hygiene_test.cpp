@@ -102,6 +102,10 @@ TEST(Hygiene, HealthMessageCarriesCounters) {
   EXPECT_EQ(h.dropped_decode, 1);
   EXPECT_EQ(h.dropped_order, 2);
   EXPECT_EQ(c.dropped(), 3);
+  // Nodes without a failsafe report none (the controller and the sim fill these themselves).
+  EXPECT_EQ(h.failsafe_entries, 0);
+  EXPECT_EQ(h.failsafe_exits, 0);
+  EXPECT_EQ(h.failsafe_cause, +node_health_t::FAILSAFE_NONE);
 }
 
 }  // namespace

@@ -188,6 +188,9 @@ inline node_health_t sampleHealth(int s) {
   m.dropped_size = 6;
   m.dropped_clock = 7;
   m.handler_errors = 0;
+  m.failsafe_entries = 2;
+  m.failsafe_exits = 1;
+  m.failsafe_cause = node_health_t::FAILSAFE_SOLVER_FAILURES;
   return m;
 }
 

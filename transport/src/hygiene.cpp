@@ -135,6 +135,9 @@ node_health_t makeHealth(std::int64_t utime, const std::string& node, const Inpu
   h.dropped_size = c.dropped_size;
   h.dropped_clock = c.dropped_clock;
   h.handler_errors = handler_errors + c.decoder_threw;
+  h.failsafe_entries = 0;  // nodes with a failsafe fill these (Node::health)
+  h.failsafe_exits = 0;
+  h.failsafe_cause = node_health_t::FAILSAFE_NONE;
   return h;
 }
 

@@ -231,7 +231,7 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url, NodeClock clock) {
         if (tick_period > 0 && !message_clock) guard.run("tick", [&] { node.tick(now, pub); });
         if (now >= next_health) {
           const std::int64_t stamp = message_clock ? msg_clock.now() : now;
-          pub.publish(kNodeHealth, makeHealth(stamp, node.name(), node.counters(), guard.errors()));
+          pub.publish(kNodeHealth, node.health(stamp, guard.errors()));
           next_health = now + 1000000;
         }
       },

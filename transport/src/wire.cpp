@@ -227,8 +227,9 @@ WireError checkWire<node_health_t>(const void* d, int n) {
   r.fingerprint(node_health_t::getHash());
   r.fixed(kI64);  // utime
   r.string();     // node
-  // Every remaining field is an int64 counter: the default message's size without its fixed
-  // prefix (fingerprint, utime) and its empty string (length + NUL).
+  // Every remaining field has a fixed size (int64 counters, the int32 failsafe cause): the default
+  // message's size without its fixed prefix (fingerprint, utime) and its empty string (length +
+  // NUL).
   r.fixed(node_health_t().getEncodedSize() - 2 * kI64 - (kI32 + 1));
   return r.finish();
 }

@@ -32,6 +32,11 @@ class Node {
   virtual void tick(std::int64_t now_utime, Publisher& out) = 0;
   /// Input hygiene counters.
   virtual const InputCounters& counters() const = 0;
+  /// NODE_HEALTH at utime: the input counters (makeHealth) and, for nodes with a failsafe, its
+  /// entries, exits and cause. `handler_errors`: exceptions the process runner caught.
+  virtual node_health_t health(std::int64_t utime, std::int64_t handler_errors) const {
+    return makeHealth(utime, name(), counters(), handler_errors);
+  }
   /// Channels of which a real-time runner may hand over only the newest pending message (a
   /// controller that solves on each estimate must not work through a backlog of stale ones).
   virtual std::vector<std::string> latestOnlyChannels() const { return {}; }

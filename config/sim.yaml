@@ -42,13 +42,16 @@ rate_control:
   i_limit_rad_s2: [20.0, 20.0, 10.0]  # anti-windup clamp of the I term [rad/s^2]; each in [0, 1000]
   gyroscopic_feedforward: true  # add ω × J ω to the torque
 
-# CONTROL handling and the built-in failsafe (hover, then land).
+# CONTROL handling and the autopilot's failsafe (level, hover, then land) on MODE_FAILSAFE and on a
+# command timeout.
 command:
   timeout_s: 0.2  # no valid CONTROL for longer -> failsafe (hover, then land) [s]; in [0.001, 10]
-  thrust_min_mps2: 0.0  # commands outside [min, max] are rejected (counted) [m/s^2]; in [0, 100]
+  # MPC/PLAN_HOLD commands outside [min, max] are rejected (counted) [m/s^2]
+  thrust_min_mps2: 0.0  # in [0, 100]
   thrust_max_mps2: 30.0  # upper limit; the mixer saturates at 4·6/1.5 = 16 [m/s^2]; in [0, 100]
   rate_max_rad_s: 15.0  # |ω_i| above this is rejected [rad/s]; in [0, 100]
-  failsafe_hover_s: 2.0  # hover this long after a timeout, then descend [s]; in [0, 3600]
+  # failsafe (MODE_FAILSAFE or a timeout): hold zero vertical speed this long, then descend [s]
+  failsafe_hover_s: 2.0  # in [0, 3600]
   failsafe_descent_mps: 0.5  # descent speed when landing [m/s]; in [0.01, 10]
   attitude_gain_1_s: 6.0  # failsafe/hover levelling: ω_sp = k · attitude error [1/s]; in [0, 100]
   # failsafe/hover: c = (g + k (v_z* − v_z)) / cos(tilt) [1/s]

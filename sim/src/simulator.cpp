@@ -117,8 +117,11 @@ bool Simulator::applyControl(const control_cmd_t& cmd, std::int64_t now_utime) {
   }
   const CommandParams& p = params_.command;
   const bool mode_ok = cmd.mode >= control_cmd_t::MODE_MPC && cmd.mode <= control_cmd_t::MODE_IDLE;
+  // IDLE and FAILSAFE commands only name a mode: their thrust and rates are advisory, ignored.
+  const bool follows =
+      cmd.mode == control_cmd_t::MODE_MPC || cmd.mode == control_cmd_t::MODE_PLAN_HOLD;
   bool ok = mode_ok;
-  if (cmd.mode != control_cmd_t::MODE_IDLE) {
+  if (follows) {
     ok = ok && cmd.thrust >= p.thrust_min_mps2 && cmd.thrust <= p.thrust_max_mps2;
     for (int i = 0; i < 3; ++i) ok = ok && std::fabs(cmd.omega_b[i]) <= p.rate_max_rad_s;
   }
@@ -133,6 +136,12 @@ bool Simulator::applyControl(const control_cmd_t& cmd, std::int64_t now_utime) {
   ++counters_.received;
   have_command_ = true;
   last_rx_utime_ = now_utime;
+  if (cmd.mode == control_cmd_t::MODE_FAILSAFE) {
+    // Repeated FAILSAFE commands keep the failsafe that runs (its hover timer is not restarted).
+    enterFailsafe(FailsafeCause::kCommanded, now_utime);
+    return true;
+  }
+  if (mode_ == CommandMode::kFailsafe) ++failsafe_exits_;
   if (cmd.mode == control_cmd_t::MODE_IDLE) {
     mode_ = CommandMode::kHoverHold;
   } else {
@@ -141,6 +150,14 @@ bool Simulator::applyControl(const control_cmd_t& cmd, std::int64_t now_utime) {
     mode_ = CommandMode::kCommand;
   }
   return true;
+}
+
+void Simulator::enterFailsafe(FailsafeCause cause, std::int64_t utime) {
+  if (mode_ == CommandMode::kFailsafe) return;
+  mode_ = CommandMode::kFailsafe;
+  failsafe_cause_ = cause;
+  failsafe_start_ = utime;
+  ++failsafe_entries_;
 }
 
 void Simulator::hoverSetpoint(double vz_sp, Vec3* omega_sp, double* c) const {
@@ -178,8 +195,7 @@ void Simulator::setpoint(Vec3* omega_sp, double* c) const {
 void Simulator::stepPhysics() {
   if (have_command_ && mode_ != CommandMode::kFailsafe &&
       phys_utime_ - last_rx_utime_ > std::llround(params_.command.timeout_s * 1e6)) {
-    mode_ = CommandMode::kFailsafe;
-    failsafe_start_ = phys_utime_;
+    enterFailsafe(FailsafeCause::kTimeout, phys_utime_);
   }
   Vec3 omega_sp;
   double c;
@@ -189,8 +205,15 @@ void Simulator::stepPhysics() {
   motor_cmd_ = dyn_.mixer().mix(params_.vehicle.mass_kg * c, torque);
   dyn_.step(&state_, motor_cmd_, dt_s_, scenario_.wind_w);
   double impact = 0.0;
+  const double up_z = (state_.q_wb * Vec3::UnitZ()).z();  // before contact levels the body
   const auto contact = dyn_.applyGroundContact(&state_, &impact);
   phys_utime_ += dt_us_;
+  if (contact == QuadrotorDynamics::Contact::kTouchdown ||
+      contact == QuadrotorDynamics::Contact::kCrash) {
+    touchdown_ = Touchdown{phys_utime_, impact,
+                           std::acos(std::clamp(up_z, -1.0, 1.0)) * 180.0 / M_PI,
+                           contact == QuadrotorDynamics::Contact::kCrash};
+  }
   if (contact == QuadrotorDynamics::Contact::kCrash) {
     fail(fmt("crash: ground impact at %.2f m/s", impact));
   }
@@ -225,7 +248,10 @@ void Simulator::fail(const std::string& reason) {
   if (run_state_ == sim_status_t::STATE_RUNNING) {
     run_state_ = sim_status_t::STATE_FAILED;
     reason_ = reason;
-    if (mode_ == CommandMode::kFailsafe) reason_ += " (failsafe after command timeout)";
+    if (mode_ == CommandMode::kFailsafe) {
+      reason_ += failsafe_cause_ == FailsafeCause::kTimeout ? " (failsafe after command timeout)"
+                                                            : " (failsafe commanded)";
+    }
     status_pending_ = true;
   }
   if (scenario_.bounds.stop_on_failure) done_ = true;
@@ -281,7 +307,16 @@ sim_status_t Simulator::status() const {
 }
 
 node_health_t Simulator::health() const {
-  return transport::makeHealth(phys_utime_, "sim", counters_);
+  node_health_t h = transport::makeHealth(phys_utime_, "sim", counters_);
+  h.failsafe_entries = failsafe_entries_;
+  h.failsafe_exits = failsafe_exits_;
+  h.failsafe_cause = node_health_t::FAILSAFE_NONE;
+  if (failsafe_entries_ > 0) {
+    h.failsafe_cause = failsafe_cause_ == FailsafeCause::kTimeout
+                           ? std::int32_t{node_health_t::FAILSAFE_CONTROL_TIMEOUT}
+                           : std::int32_t{node_health_t::FAILSAFE_COMMANDED};
+  }
+  return h;
 }
 
 template <class Msg>

@@ -2,7 +2,9 @@
 // timeout failsafe, status).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "pcvpc/model/trajectory.hpp"
@@ -219,10 +221,127 @@ TEST(Commands, TimeoutHoversThenDescendsAndLands) {
   EXPECT_NEAR(sim.state().v_w.z(), -p.command.failsafe_descent_mps, 0.05);
   test::run(sim, 6.0, out);  // lands softly and rests
   EXPECT_TRUE(sim.state().on_ground);
+  ASSERT_TRUE(sim.lastTouchdown().has_value());
+  EXPECT_NEAR(sim.lastTouchdown()->speed_mps, p.command.failsafe_descent_mps, 0.1);
+  EXPECT_EQ(sim.failsafeCause(), Simulator::FailsafeCause::kTimeout);
   EXPECT_EQ(sim.status().state, +sim_status_t::STATE_RUNNING);
   // A valid command resumes command following.
   EXPECT_TRUE(sim.applyControl(test::command(cmd_t += 50000, 12.0, Vec3::Zero()), sim.nowUtime()));
   EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kCommand);
+}
+
+double tiltDeg(const VehicleState& s) {
+  return std::acos(std::clamp((s.q_wb * Vec3::UnitZ()).z(), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+TEST(Commands, FailsafeCommandLevelsFromABankAndLandsSoftlyIgnoringItsRates) {
+  Scenario sc = test::hoverScenario(20.0);
+  sc.initial.p_w.z() = 3.0;
+  sc.bounds.min_altitude_m = 0.0;
+  const SimParams p = test::quietParams();
+  Simulator sim(p, sc, test::kStart);
+  sim.setCameraEnabled(false);
+  RecordingPublisher out;
+  std::int64_t cmd_t = test::kStart;
+  // Bank to the right at 1 rad/s for 0.5 s, then hold the bank with the vertical thrust kept.
+  test::run(sim, 0.5, out, [&](std::int64_t now) {
+    if ((now - test::kStart) % 50000 == 0)
+      sim.applyControl(test::command(cmd_t += 50000, 10.5, Vec3(1.0, 0, 0)), now);
+  });
+  const double bank_deg = tiltDeg(sim.state());
+  const double entry_roll_rate = sim.state().omega_b.x();
+  ASSERT_GT(bank_deg, 20.0);
+  ASSERT_EQ(sim.commandMode(), Simulator::CommandMode::kCommand);
+
+  // From now on FAILSAFE at 20 Hz whose thrust and rates would roll further and climb hard: the
+  // autopilot must ignore them and fly its own law on its own (true-state) attitude.
+  const std::int64_t entry = sim.nowUtime();
+  double max_tilt = 0.0, level_after_s = -1.0, last_vz = 0.0;
+  double vz_in_hover = 0.0, vz_descending = 0.0;
+  test::run(sim, 12.0, out, [&](std::int64_t now) {
+    if ((now - test::kStart) % 50000 == 0) {
+      ASSERT_TRUE(sim.applyControl(
+          test::command(cmd_t += 50000, 16.0, Vec3(2.0, 0, 0), control_cmd_t::MODE_FAILSAFE), now));
+    }
+    const VehicleState& s = sim.state();
+    const double t = 1e-6 * static_cast<double>(now - entry);
+    const double tilt = tiltDeg(s);
+    max_tilt = std::max(max_tilt, tilt);
+    if (level_after_s < 0.0 && tilt < 2.0) level_after_s = t;
+    if (std::fabs(t - 1.5) < 1e-6) vz_in_hover = s.v_w.z();
+    if (std::fabs(t - (p.command.failsafe_hover_s + 1.5)) < 1e-6) vz_descending = s.v_w.z();
+    if (!s.on_ground) last_vz = s.v_w.z();
+  });
+  EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kFailsafe);
+  EXPECT_EQ(sim.failsafeCause(), Simulator::FailsafeCause::kCommanded);
+  EXPECT_EQ(sim.failsafeEntries(), 1);  // 240 FAILSAFE commands, one failsafe (timer kept)
+  std::printf("failsafe from a %.1f deg bank (rolling at %.2f rad/s): max tilt %.1f deg, level "
+              "(< 2 deg) after %.2f s, touchdown at %.3f m/s, tilt %.2f deg\n",
+              bank_deg, entry_roll_rate, max_tilt, level_after_s,
+              sim.lastTouchdown() ? sim.lastTouchdown()->speed_mps : -1.0,
+              sim.lastTouchdown() ? sim.lastTouchdown()->tilt_deg : -1.0);
+  // Levels within 0.6 s (the roll rate it had stops within a few degrees), holds altitude, then
+  // descends at the set speed.
+  EXPECT_LE(max_tilt, bank_deg + 3.0);
+  EXPECT_GE(level_after_s, 0.0);
+  EXPECT_LT(level_after_s, 0.6);
+  EXPECT_LT(std::fabs(vz_in_hover), 0.1);
+  EXPECT_NEAR(vz_descending, -p.command.failsafe_descent_mps, 0.05);
+  // Lands level and softly; the touchdown record agrees with the true state just before contact.
+  ASSERT_TRUE(sim.state().on_ground);
+  ASSERT_TRUE(sim.lastTouchdown().has_value());
+  const Simulator::Touchdown& td = *sim.lastTouchdown();
+  EXPECT_FALSE(td.crash);
+  EXPECT_LE(td.speed_mps, p.vehicle.max_touchdown_speed_mps);
+  EXPECT_NEAR(td.speed_mps, -last_vz, 0.02);
+  EXPECT_NEAR(td.speed_mps, p.command.failsafe_descent_mps, 0.1);
+  EXPECT_LT(td.tilt_deg, 2.0);
+  EXPECT_EQ(sim.status().state, +sim_status_t::STATE_RUNNING);
+  const auto health = test::decodeAll<node_health_t>(out, transport::kNodeHealth);
+  ASSERT_FALSE(health.empty());
+  EXPECT_EQ(health.back().failsafe_entries, 1);
+  EXPECT_EQ(health.back().failsafe_exits, 0);
+  EXPECT_EQ(health.back().failsafe_cause, +node_health_t::FAILSAFE_COMMANDED);
+
+  // A valid MPC command resumes command following; the exit is counted.
+  EXPECT_TRUE(sim.applyControl(test::command(cmd_t += 50000, 12.0, Vec3::Zero()), sim.nowUtime()));
+  EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kCommand);
+  EXPECT_EQ(sim.failsafeExits(), 1);
+  EXPECT_EQ(sim.health().failsafe_exits, 1);
+}
+
+TEST(Commands, FailsafeAndIdleContentIsAdvisoryAndIdleHoldsHover) {
+  Simulator sim(test::quietParams(), test::hoverScenario(), test::kStart);
+  sim.setCameraEnabled(false);
+  RecordingPublisher out;
+  std::int64_t t = test::kStart;
+  auto send = [&](double thrust, const Vec3& omega, std::int8_t mode) {
+    t += 1000;
+    return sim.applyControl(test::command(t, thrust, omega, mode), t);
+  };
+  // Thrust and rates out of the accepted range do not reject a FAILSAFE (or IDLE) command: only
+  // the mode is read. The same content in MODE_MPC is rejected.
+  EXPECT_FALSE(send(99.0, Vec3(0, 40.0, 0), control_cmd_t::MODE_MPC));
+  EXPECT_TRUE(send(99.0, Vec3(0, 40.0, 0), control_cmd_t::MODE_FAILSAFE));
+  EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kFailsafe);
+  EXPECT_EQ(sim.health().failsafe_cause, +node_health_t::FAILSAFE_COMMANDED);
+  EXPECT_TRUE(send(-5.0, Vec3(40.0, 0, 0), control_cmd_t::MODE_IDLE));
+  EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kHoverHold);
+  EXPECT_EQ(sim.failsafeExits(), 1);
+  // IDLE keeps the link alive and holds hover: no timeout failsafe, level, no vertical speed.
+  test::run(sim, 3.0, out, [&](std::int64_t now) {
+    if ((now - test::kStart) % 50000 == 0)
+      sim.applyControl(test::command(t += 50000, 0.0, Vec3::Zero(), control_cmd_t::MODE_IDLE), now);
+  });
+  EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kHoverHold);
+  EXPECT_EQ(sim.failsafeEntries(), 1);
+  EXPECT_LT(tiltDeg(sim.state()), 0.5);
+  EXPECT_LT(std::fabs(sim.state().v_w.z()), 0.02);
+  // A timeout failsafe is reported as such.
+  test::run(sim, 0.5, out);
+  EXPECT_EQ(sim.failsafeCause(), Simulator::FailsafeCause::kTimeout);
+  EXPECT_EQ(sim.health().failsafe_cause, +node_health_t::FAILSAFE_CONTROL_TIMEOUT);
+  EXPECT_EQ(sim.failsafeEntries(), 2);
 }
 
 TEST(Status, FinishesAfterTheDurationAndFailsBelowMinimumAltitude) {

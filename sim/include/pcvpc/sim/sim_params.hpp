@@ -99,7 +99,8 @@ struct RateControlParams {
   }
 };
 
-/// CONTROL handling and the built-in failsafe (hover, then land).
+/// CONTROL handling and the autopilot's own failsafe (level, hover, then land), run on
+/// MODE_FAILSAFE and on a command timeout.
 struct CommandParams {
   double timeout_s = 0.2;
   double thrust_min_mps2 = 0.0;
@@ -115,13 +116,14 @@ struct CommandParams {
     v.field("timeout_s", timeout_s, 0.001, 10.0,
             "no valid CONTROL for longer -> failsafe (hover, then land) [s]");
     v.field("thrust_min_mps2", thrust_min_mps2, 0.0, 100.0,
-            "commands outside [min, max] are rejected (counted) [m/s^2]");
+            "MPC/PLAN_HOLD commands outside [min, max] are rejected (counted) [m/s^2]");
     v.field("thrust_max_mps2", thrust_max_mps2, 0.0, 100.0,
             "upper limit; the mixer saturates at 4·6/1.5 = 16 [m/s^2]");
     v.check("thrust_max_mps2", thrust_max_mps2 > thrust_min_mps2, "must exceed thrust_min_mps2");
     v.field("rate_max_rad_s", rate_max_rad_s, 0.0, 100.0, "|ω_i| above this is rejected [rad/s]");
     v.field("failsafe_hover_s", failsafe_hover_s, 0.0, 3600.0,
-            "hover this long after a timeout, then descend [s]");
+            "failsafe (MODE_FAILSAFE or a timeout): hold zero vertical speed this long, then "
+            "descend [s]");
     v.field("failsafe_descent_mps", failsafe_descent_mps, 0.01, 10.0,
             "descent speed when landing [m/s]");
     v.field("attitude_gain_1_s", attitude_gain_1_s, 0.0, 100.0,
@@ -218,7 +220,9 @@ struct SimParams {
     v.section("rate_control", rate_control,
               "PX4-like body-rate PID: alpha = P e + I ∫e - D dω/dt (on the measurement); "
               "tau = J alpha + ω×Jω.");
-    v.section("command", command, "CONTROL handling and the built-in failsafe (hover, then land).");
+    v.section("command", command,
+              "CONTROL handling and the autopilot's failsafe (level, hover, then land) on "
+              "MODE_FAILSAFE and on a command timeout.");
     v.section("sensors", sensors,
               "Sensor streams; latencies delay the delivery, utime stays the measurement time.");
     v.section("camera", camera, "Camera intrinsics (DESIGN §2 default camera).");

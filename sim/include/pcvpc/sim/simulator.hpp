@@ -14,14 +14,24 @@
 ///
 /// Commands (CONTROL): the last valid command is held (zero-order hold) from the time it is
 /// received. Rejected and counted in sim_status_t.commands_rejected: undecodable, non-finite,
-/// thrust outside [thrust_min_mps2, thrust_max_mps2], |ω_i| > rate_max_rad_s, unknown mode, or a
-/// utime not after the previous command's. MODE_IDLE commands keep the link alive but set nothing:
-/// the vehicle holds hover.
-/// Before the first command arrives the vehicle HOLDS HOVER (it starts hovering: level, thrust for
-/// zero vertical speed, motors at hover thrust). After a valid command, if none arrives for more
-/// than timeout_s (0.2 s) the failsafe hovers for failsafe_hover_s, then descends at
-/// failsafe_descent_mps and lands; a valid command during the failsafe resumes command following.
-/// The hover/failsafe controller uses the true state (it stands for the autopilot's own estimator).
+/// unknown mode, a utime not after the previous command's, or — for MODE_MPC and
+/// MODE_PLAN_HOLD, the modes whose thrust and rates are followed — thrust outside
+/// [thrust_min_mps2, thrust_max_mps2] or |ω_i| > rate_max_rad_s.
+///
+/// The autopilot owns the last resort (DESIGN §10): it flies its own hover and failsafe laws on
+/// its own attitude estimate (here the true state; it stands for the flight controller's
+/// estimator), never the commanded thrust and rates of these modes:
+/// - Hover hold (kHoverHold): before the first command (the vehicle starts hovering: level,
+///   thrust for zero vertical speed, motors at hover thrust) and on MODE_IDLE: level, zero
+///   vertical speed, indefinitely.
+/// - Failsafe (kFailsafe): entered on a CONTROL with MODE_FAILSAFE (the controller has decided it
+///   cannot fly: stale estimate, solver failures, …) and when no valid command has arrived for
+///   more than timeout_s (0.2 s) after one did. Both run the same law: level, hold zero vertical
+///   speed for failsafe_hover_s, then descend at failsafe_descent_mps and land (level, at that
+///   speed). Further MODE_FAILSAFE commands keep the link alive and the running failsafe's timer.
+/// A valid MODE_MPC / MODE_PLAN_HOLD command leaves either for command following (a MODE_IDLE one
+/// for hover hold). Failsafe entries and exits and the cause of the last one (timeout or
+/// commanded) are counted in NODE_HEALTH.
 ///
 /// End of run: finished when the duration elapses; failed (reason in SIM_STATUS) on: altitude below
 /// bounds.min_altitude_m, distance to the landmark above bounds.max_distance_m, tilt above
@@ -31,6 +41,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,7 +65,19 @@ class Simulator {
   enum class CommandMode {
     kHoverHold,  ///< no command yet (or MODE_IDLE): hover in place
     kCommand,    ///< following the held CONTROL command
-    kFailsafe,   ///< command timeout: hover, then descend and land
+    kFailsafe,   ///< MODE_FAILSAFE or command timeout: level, hover, then descend and land
+  };
+  /// Why the failsafe runs.
+  enum class FailsafeCause {
+    kTimeout,    ///< no valid CONTROL for longer than command.timeout_s
+    kCommanded,  ///< a CONTROL with MODE_FAILSAFE
+  };
+  /// The last ground contact from the air (true state).
+  struct Touchdown {
+    std::int64_t utime = 0;  ///< physics time of the contact [us]
+    double speed_mps = 0.0;  ///< downward speed at contact [m/s]
+    double tilt_deg = 0.0;   ///< tilt of the thrust axis at contact [deg]
+    bool crash = false;      ///< faster or more tilted than the vehicle's touchdown limits
   };
 
   /// Builds the plant at the scenario's initial state (motors at hover thrust) at `start_utime`
@@ -89,6 +112,12 @@ class Simulator {
   // --- introspection (tests, runner) ---
   const VehicleState& state() const { return state_; }
   CommandMode commandMode() const { return mode_; }
+  /// The running (or last) failsafe's cause; meaningful once failsafeEntries() > 0.
+  FailsafeCause failsafeCause() const { return failsafe_cause_; }
+  std::int64_t failsafeEntries() const { return failsafe_entries_; }
+  std::int64_t failsafeExits() const { return failsafe_exits_; }
+  /// The last touchdown (nullopt while the vehicle has not come down from the air).
+  const std::optional<Touchdown>& lastTouchdown() const { return touchdown_; }
   const transport::InputCounters& counters() const { return counters_; }
   std::int64_t physicsUtime() const { return phys_utime_; }
   const Scenario& scenario() const { return scenario_; }
@@ -116,6 +145,7 @@ class Simulator {
   void stepPhysics();
   void setpoint(Vec3* omega_sp, double* c) const;
   void hoverSetpoint(double vz_sp, Vec3* omega_sp, double* c) const;
+  void enterFailsafe(FailsafeCause cause, std::int64_t utime);
   void checkBounds();
   void fail(const std::string& reason);
   void finish(const std::string& reason);
@@ -142,7 +172,11 @@ class Simulator {
   double cmd_thrust_ = 0.0;
   Vec3 cmd_omega_ = Vec3::Zero();
   std::int64_t last_rx_utime_ = 0;  // receive time of the last valid command
-  std::int64_t failsafe_start_ = 0;
+  std::int64_t failsafe_start_ = 0;  // when the running failsafe began [us]
+  FailsafeCause failsafe_cause_ = FailsafeCause::kTimeout;
+  std::int64_t failsafe_entries_ = 0;
+  std::int64_t failsafe_exits_ = 0;
+  std::optional<Touchdown> touchdown_;
   transport::InputCounters counters_;
   transport::MonotonicGate cmd_gate_;
 

@@ -90,7 +90,20 @@ const Plan& MpcController::solve(const SolveRequest& req) {
       x0 = predict(x0, req.u_held, 1e-6 * static_cast<double>(start_utime - req.estimate_utime));
     }
   }
-  refgen_.generate(mission_time_s, problem_.horizon(), problem_.dt(), &problem_.reference());
+  if (!refgen_.generate(mission_time_s, problem_.horizon(), problem_.dt(),
+                        &problem_.reference())) {
+    // A NaN reference would make the solver's iterate NaN, a point behind the camera a plan
+    // towards nonsense: keep the previous plan on record and let the caller stop flying it.
+    plan_.reference_valid = false;
+    plan_.fallback = true;
+    plan_.status = SolveStatus::kFailedShifted;
+    plan_.evaluations = 0;
+    plan_.message = "reference unusable (non-finite or behind the camera)";
+    plan_.solve_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start)
+            .count();
+    return plan_;
+  }
   problem_.referenceChanged();
   problem_.setInitialState(x0);
   const bool warm = has_previous_ && !always_cold_;
@@ -132,6 +145,8 @@ const Plan& MpcController::solve(const SolveRequest& req) {
   plan_.status = status;
   plan_.nlopt_code = res.nlopt_code;
   plan_.fallback = !use_iterate;
+  plan_.reference_valid = true;
+  plan_.cold_start = !warm;
   plan_.message = res.message;
   plan_.solve_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "pcvpc/model/bearing.hpp"
@@ -10,6 +11,19 @@ namespace pcvpc::controller {
 namespace {
 
 Quat levelWithYaw(double yaw) { return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())); }
+
+/// [p]_z, or NaN when p is at or behind the image plane (where [·]_z divides by ~0 or flips).
+Vec2 imageInFront(const Vec3& p_c) {
+  if (!(p_c.z() > ReferenceGenerator::kMinBearingZ * p_c.norm())) {
+    return Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+  }
+  return model::homogeneous(p_c);
+}
+
+bool finite(const HorizonReference& r, int k) {
+  return r.s_star[k].allFinite() && std::isfinite(r.d_star[k]) && r.v_star[k].allFinite() &&
+         r.q_star[k].coeffs().allFinite() && r.u_star[k].allFinite();
+}
 
 }  // namespace
 
@@ -74,27 +88,29 @@ Quat ReferenceGenerator::attitudeFromAcceleration(const Vec3& a_w, double yaw, d
   return Quat(R).normalized();
 }
 
-void ReferenceGenerator::virtualCameraFeature(const Vec3& p_w, const Vec3& landmark_p_w,
+bool ReferenceGenerator::virtualCameraFeature(const Vec3& p_w, const Vec3& landmark_p_w,
                                               const model::CameraMount& mount, Vec2* s_star,
                                               double* d_star) {
   // Identity body attitude: B = W, so p_c* = q_bc⁻¹ ⊙ (p_l − p − p_b^{cb}).
   const Vec3 p_c = mount.q_bc.normalized().conjugate() * (landmark_p_w - p_w - mount.p_cb_b);
   *d_star = p_c.norm();
-  *s_star = model::homogeneous(p_c);
+  *s_star = imageInFront(p_c);
+  return s_star->allFinite();
 }
 
 Vec2 ReferenceGenerator::virtualImageOfBearing(const Vec3& n_c, const Quat& q_wb,
                                                const model::CameraMount& mount) {
   const Quat q_bc = mount.q_bc.normalized();
   const Vec3 n_w = q_wb.normalized() * (q_bc * n_c);
-  return model::homogeneous(q_bc.conjugate() * n_w);
+  return imageInFront(q_bc.conjugate() * n_w);
 }
 
-void ReferenceGenerator::generate(double mission_time_s, int horizon, double dt_s,
+bool ReferenceGenerator::generate(double mission_time_s, int horizon, double dt_s,
                                   HorizonReference* out) const {
   const int nodes = std::clamp(horizon, 1, kMaxHorizon) + 1;
   out->num_nodes = nodes;
   const double t0 = std::max(0.0, mission_time_s);
+  bool usable = std::isfinite(t0);
   for (int k = 0; k < nodes; ++k) {
     if (type_ != 1) {
       out->s_star[k] = s_const_;
@@ -102,6 +118,7 @@ void ReferenceGenerator::generate(double mission_time_s, int horizon, double dt_
       out->v_star[k].setZero();
       out->q_star[k] = q_const_;
       out->u_star[k] << gravity_, 0.0, 0.0, 0.0;
+      usable = usable && finite(*out, k);
       continue;
     }
     const model::TrajectorySample smp = trajectory_->sample(t0 + k * dt_s);
@@ -111,7 +128,9 @@ void ReferenceGenerator::generate(double mission_time_s, int horizon, double dt_
     out->q_star[k] = q;
     const Vec3 thrust = smp.a_w + Vec3(0.0, 0.0, gravity_);
     out->u_star[k] << thrust.norm(), q.conjugate() * Vec3(0.0, 0.0, smp.yaw_rate);
+    usable = usable && finite(*out, k);
   }
+  return usable;
 }
 
 }  // namespace pcvpc::controller

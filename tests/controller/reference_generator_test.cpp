@@ -5,6 +5,7 @@
 #include <random>
 
 #include "model_loop.hpp"
+#include "pcvpc/controller/mpc_controller.hpp"
 #include "pcvpc/controller/reference_generator.hpp"
 #include "pcvpc/model/bearing.hpp"
 
@@ -131,6 +132,105 @@ TEST(ReferenceGenerator, TrajectoryReferenceUsesVelocityAccelerationAndHeading) 
   EXPECT_EQ(ref.num_nodes, 21);
   EXPECT_LT(ref.s_star[10].norm(), 1e-15);
   EXPECT_DOUBLE_EQ(ref.d_star[10], 2.0);
+}
+
+TEST(ReferenceGenerator, APointAtOrBehindTheCameraPlaneIsReportedNotDividedBy) {
+  // [·]_z divides by the optical-axis component: beside the landmark (z = 0) it would be ±inf,
+  // behind it finite but mirrored. Both are reported unusable, s* NaN, never a number.
+  const model::CameraMount mount;
+  const Vec3 landmark(6, 0, 3);
+  Vec2 s;
+  double d;
+  EXPECT_TRUE(ReferenceGenerator::virtualCameraFeature(Vec3(2, 0.5, 3), landmark, mount, &s, &d));
+  EXPECT_TRUE(s.allFinite());
+  // The camera centre level with the landmark (p_c,z = 0), and past it.
+  for (const Vec3& p : {Vec3(landmark.x() - mount.p_cb_b.x(), 3.0, 3.0), Vec3(9, 0.5, 3)}) {
+    EXPECT_FALSE(ReferenceGenerator::virtualCameraFeature(p, landmark, mount, &s, &d)) << p.x();
+    EXPECT_TRUE(s.array().isNaN().all()) << p.x();
+    EXPECT_GT(d, 0.0);
+  }
+  // A trajectory passing the landmark: the circle of radius 4 about (0, 0, 3) with the landmark
+  // at its centre is in front of the virtual camera (facing +x_W) only on the circle's −x half.
+  MissionParams m;
+  m.type = "trajectory";
+  m.trajectory = "circle_fixed_heading";
+  m.speed_mps = 2.0;
+  m.landmark_p_w = Vec3(0, 0, 3);
+  const ReferenceGenerator gen(m, mount);
+  HorizonReference ref;
+  int usable = 0, unusable = 0;
+  for (double t = 0.0; t < gen.trajectory()->duration(); t += 0.25) {
+    const bool ok = gen.generate(t, 20, 0.05, &ref);
+    bool in_front = true;
+    for (int k = 0; k <= 20; ++k) {
+      const Vec3 p = gen.trajectory()->sample(t + 0.05 * k).p_w + mount.p_cb_b;
+      in_front = in_front && p.x() < -1e-2;  // camera centre on the landmark's −x side
+      if (!ok) continue;
+      EXPECT_TRUE(ref.s_star[k].allFinite()) << t << " " << k;
+    }
+    if (in_front) {
+      EXPECT_TRUE(ok) << t;
+    }
+    ++(ok ? usable : unusable);
+  }
+  EXPECT_GT(usable, 0);
+  EXPECT_GT(unusable, 0);
+  // The reference image mission: a detection whose bearing the virtual camera sees behind it.
+  MissionParams r;
+  r.type = "reference_image";
+  r.ref_bearing_c = Vec3(0, 0, 1);                     // straight along the optical axis ...
+  r.ref_q_wb = model::fromEulerZyx(0.0, 0.0, M_PI);     // ... of a camera facing −x_W
+  EXPECT_TRUE(ReferenceGenerator(r, mount).generate(0.0, 20, 0.05, &ref) == false);
+  r.ref_q_wb = model::Quat::Identity();
+  EXPECT_TRUE(ReferenceGenerator(r, mount).generate(0.0, 20, 0.05, &ref));
+}
+
+/// Counts calls and hands over to the configured solver.
+class CountingSolver : public OcpSolver {
+ public:
+  explicit CountingSolver(std::unique_ptr<OcpSolver> inner, int* calls)
+      : inner_(std::move(inner)), calls_(calls) {}
+  std::string name() const override { return "counting"; }
+  SolveResult solve(OcpProblem& problem, Eigen::VectorXd& U, bool warm) override {
+    ++*calls_;
+    return inner_->solve(problem, U, warm);
+  }
+
+ private:
+  std::unique_ptr<OcpSolver> inner_;
+  int* calls_;
+};
+
+TEST(MpcController, DoesNotSolveAgainstAnUnusableReference) {
+  ControllerParams p;
+  p.mission.type = "trajectory";
+  p.mission.trajectory = "circle_fixed_heading";
+  p.mission.speed_mps = 2.0;
+  p.mission.landmark_p_w = Vec3(0, 0, 3);  // the circle's centre: behind the camera on its +x half
+  int calls = 0;
+  const OcpProblem dims(p.ocp, p.camera_mount);
+  MpcController mpc(p, std::make_unique<CountingSolver>(makeSolver(p.solver, dims), &calls));
+  const State x = bench::stateFromGeometry(Vec3(-4, 0, 3), Vec3::Zero(), model::Quat::Identity(),
+                                           p.mission.landmark_p_w, p.camera_mount);
+  const Plan& first = mpc.solve(x, Vec3::Zero(), 1000000, 0.0);  // at (−4, 0, 3): in front
+  EXPECT_EQ(calls, 1);
+  EXPECT_TRUE(first.reference_valid);
+  EXPECT_TRUE(first.cold_start);
+  const std::array<Input, kMaxHorizon> u_first = first.u;
+  // Half-way round the circle the reference point is behind the virtual camera.
+  const double t_half = 0.5 * mpc.referenceGenerator().trajectory()->duration();
+  const Plan& bad = mpc.solve(x, Vec3::Zero(), 2000000, t_half);
+  EXPECT_EQ(calls, 1);  // the solver was not asked
+  EXPECT_FALSE(bad.reference_valid);
+  EXPECT_TRUE(bad.fallback);
+  EXPECT_EQ(bad.status, SolveStatus::kFailedShifted);
+  EXPECT_EQ(mpc.failures(), 0);  // not the solver's failure
+  for (int k = 0; k < bad.horizon; ++k) EXPECT_EQ(bad.u[k], u_first[k]) << k;  // kept as it was
+  EXPECT_EQ(bad.start_utime, 1000000);
+  const Plan& again = mpc.solve(x, Vec3::Zero(), 3000000, 0.0);
+  EXPECT_EQ(calls, 2);
+  EXPECT_TRUE(again.reference_valid);
+  EXPECT_FALSE(again.cold_start);  // warm from the last solved plan
 }
 
 TEST(ReferenceGenerator, WaypointMissionAndBadMissionsAreRejected) {

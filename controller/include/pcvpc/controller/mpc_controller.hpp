@@ -3,7 +3,8 @@
 /// One receding-horizon step of PCVPC without any transport: reference from the mission clock,
 /// warm start by shifting the previous plan in time (hover the first time), one solve, and the
 /// fallback to the shifted previous plan when the solve fails or its iterate violates the FOV
-/// constraint (DESIGN §5).
+/// constraint (DESIGN §5). An unusable reference (ReferenceGenerator::generate) is not solved
+/// against at all: the previous plan is kept, marked reference_valid = false.
 
 #include <array>
 #include <cstdint>
@@ -33,6 +34,8 @@ struct Plan {
   SolveStatus status = SolveStatus::kOk;
   int nlopt_code = 0;
   bool fallback = false;       ///< true when u is the shifted previous plan
+  bool reference_valid = true;  ///< false: the last request's reference was unusable, not solved
+  bool cold_start = false;      ///< the solve started from hover, not the shifted previous plan
   double max_violation = 0.0;  ///< max FOV constraint value over nodes 1..N (≤ 0 feasible)
   double min_image_margin = 0.0;
   std::string message;  ///< solver message when it failed
@@ -57,7 +60,9 @@ class MpcController {
                          std::unique_ptr<OcpSolver> solver = nullptr);
 
   /// Solves the request: predicts to start_utime, references from the mission clock, warm start,
-  /// solve, fallback.
+  /// solve, fallback. With an unusable reference nothing is solved: plan() keeps the previous
+  /// plan's inputs and timing with reference_valid = false, status kFailedShifted, fallback set
+  /// (not counted in failures(), which counts the solver's).
   const Plan& solve(const SolveRequest& request);
   /// Solves from x0 = [v_w, q_wb, q_cl, d] at estimate_utime (plan starts there), mission time t
   /// [s]; omega_b (the estimated body rate) only seeds the first warm start.

@@ -13,6 +13,10 @@
 ///   ω* = q*⁻¹ ⊙ (0, 0, yaw_rate).
 /// - reference_image: s*, d* from a detection (bearing in the real camera at attitude ref_q_wb)
 ///   rotated into the virtual camera, v* = 0, q* = level with the heading of ref_q_wb.
+///
+/// [·]_z divides by the optical-axis component: a reference point at or behind the virtual
+/// camera's image plane (bearing z below kMinBearingZ) has no image coordinates. Such an s* is
+/// NaN, and generate() reports the reference unusable; the controller must not solve with it.
 
 #include <memory>
 
@@ -28,8 +32,14 @@ class ReferenceGenerator {
   ReferenceGenerator(const MissionParams& mission, const model::CameraMount& mount,
                      double gravity = model::kGravity);
 
+  /// Smallest optical-axis component of a reference bearing with image coordinates (|s*| ≤ 1000,
+  /// 0.06° in front of the image plane) [-].
+  static constexpr double kMinBearingZ = 1e-3;
+
   /// Fills nodes 0..N of `out` for the horizon starting at mission time t [s] (clamped at 0).
-  void generate(double mission_time_s, int horizon, double dt_s, HorizonReference* out) const;
+  /// Returns false when the reference is unusable: a value non-finite, or s* NaN at a node whose
+  /// reference point is at or behind the virtual camera's image plane.
+  bool generate(double mission_time_s, int horizon, double dt_s, HorizonReference* out) const;
 
   /// The trajectory of a trajectory mission (nullptr otherwise).
   const model::Trajectory* trajectory() const { return trajectory_.get(); }
@@ -38,10 +48,12 @@ class ReferenceGenerator {
   /// Attitude q_wb whose body z axis is along a_w − g_w and whose heading is `yaw` [rad].
   static Quat attitudeFromAcceleration(const Vec3& a_w, double yaw,
                                        double gravity = model::kGravity);
-  /// Virtual-camera feature (s*, d*) of a body at p_w with identity attitude.
-  static void virtualCameraFeature(const Vec3& p_w, const Vec3& landmark_p_w,
+  /// Virtual-camera feature (s*, d*) of a body at p_w with identity attitude; false (s* NaN) when
+  /// the landmark is at or behind the virtual camera's image plane.
+  static bool virtualCameraFeature(const Vec3& p_w, const Vec3& landmark_p_w,
                                    const model::CameraMount& mount, Vec2* s_star, double* d_star);
-  /// Virtual-camera image coordinates of a bearing n_c seen by the real camera at attitude q_wb.
+  /// Virtual-camera image coordinates of a bearing n_c seen by the real camera at attitude q_wb
+  /// (NaN when it points at or behind the virtual camera's image plane).
   static Vec2 virtualImageOfBearing(const Vec3& n_c, const Quat& q_wb,
                                     const model::CameraMount& mount);
 

@@ -121,6 +121,13 @@ failsafe:
   k_att_per_s: 5.0  # body rate = −k_att · attitude error [1/s]; in [0, 50]
   # beyond this age the estimate is not used at all: level hover thrust, zero rates [s]
   max_estimate_age_s: 1.0  # in [0, 60]
+  # the estimator flags velocity and heading both stale for longer than this → MODE_FAILSAFE (with
+  # one of them the estimate stays observable; without both, velocity and yaw drift on the IMU
+  # alone) [s]
+  velocity_heading_stale_s: 0.5  # in [0, 60]
+  # this many consecutive failed solves (each publishing the previous plan shifted again) →
+  # MODE_FAILSAFE [-]
+  max_solver_failures: 5  # integer in [1, 1000]
 
 # Must equal the estimator's / the vehicle's mount.
 camera_mount:

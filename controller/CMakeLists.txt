@@ -8,6 +8,7 @@ add_library(pcvpc_controller
   src/reference_generator.cpp
   src/mpc_controller.cpp
   src/failsafe.cpp
+  src/mode_manager.cpp
   src/controller_node.cpp
   src/estimate_acceptance.cpp
   src/ibvs/ibvs_law.cpp

@@ -239,12 +239,15 @@ struct MissionParams {
   }
 };
 
-/// Failsafe: level attitude, hold zero velocity (no position), a P law on the estimate.
+/// Failsafe: level attitude, hold zero velocity (no position), a P law on the estimate; and when
+/// the controller declares MODE_FAILSAFE (ModeManager, with ControllerParams::stale_timeout_s).
 struct FailsafeParams {
   double k_v_per_s = 1.0;
   double max_accel_m_s2 = 3.0;
   double k_att_per_s = 5.0;
   double max_estimate_age_s = 1.0;
+  double velocity_heading_stale_s = 0.5;
+  int max_solver_failures = 5;
 
   template <class V>
   void visit(V& v) {
@@ -253,6 +256,13 @@ struct FailsafeParams {
     v.field("k_att_per_s", k_att_per_s, 0.0, 50.0, "body rate = −k_att · attitude error [1/s]");
     v.field("max_estimate_age_s", max_estimate_age_s, 0.0, 60.0,
             "beyond this age the estimate is not used at all: level hover thrust, zero rates [s]");
+    v.field("velocity_heading_stale_s", velocity_heading_stale_s, 0.0, 60.0,
+            "the estimator flags velocity and heading both stale for longer than this → "
+            "MODE_FAILSAFE (with one of them the estimate stays observable; without both, "
+            "velocity and yaw drift on the IMU alone) [s]");
+    v.field("max_solver_failures", max_solver_failures, 1, 1000,
+            "this many consecutive failed solves (each publishing the previous plan shifted "
+            "again) → MODE_FAILSAFE [-]");
   }
 };
 

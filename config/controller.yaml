@@ -114,13 +114,9 @@ mission:
   # reference image: attitude at which it was taken
   ref_q_wb: [1.0, 0.0, 0.0, 0.0]  # [w, x, y, z], unit norm
 
-# Failsafe: level attitude, hold zero velocity (no position), a P law on the estimate.
+# When the controller declares MODE_FAILSAFE; the autopilot then levels, holds zero vertical speed
+# and lands on its own attitude estimate.
 failsafe:
-  k_v_per_s: 1.0  # desired acceleration = −k_v v_w [1/s]; in [0, 20]
-  max_accel_m_s2: 3.0  # horizontal acceleration limit [m/s²]; in [0, 20]
-  k_att_per_s: 5.0  # body rate = −k_att · attitude error [1/s]; in [0, 50]
-  # beyond this age the estimate is not used at all: level hover thrust, zero rates [s]
-  max_estimate_age_s: 1.0  # in [0, 60]
   # the estimator flags velocity and heading both stale for longer than this → MODE_FAILSAFE (with
   # one of them the estimate stays observable; without both, velocity and yaw drift on the IMU
   # alone) [s]
@@ -135,7 +131,7 @@ camera_mount:
   p_cb_b: [0.1, 0.0, 0.05]  # camera centre in B, p_b^{cb} [m]; each in [-10, 10]
 max_solve_rate_hz: 50.0  # solves at most this often (on STATE_ESTIMATE) [Hz]; in [0.1, 1000]
 playback_rate_hz: 20.0  # CONTROL playback rate [Hz]; in [1, 1000]
-# estimate older than this (judged against now) → failsafe [s]
+# estimate older than this (judged against now) → MODE_FAILSAFE [s]
 stale_timeout_s: 0.2  # in [0.001, 10]
 # start each plan at the next playback tick, propagating the estimate there with the command held
 # meanwhile (compensates estimate latency and the playback phase; without it a plan solved between

@@ -1,5 +1,6 @@
 # PCVPC controller: the OCP (single shooting, exact sensitivities), NLopt solvers, reference
-# generation, failsafe, the ControllerNode, and the IBVS baseline (ibvs/); pcvpc_controller is the
+# generation, the mode state machine (when to hand over to the autopilot's failsafe), the
+# ControllerNode, and the IBVS baseline (ibvs/); pcvpc_controller is the
 # LCM process.
 add_library(pcvpc_controller
   src/controller_params.cpp
@@ -7,7 +8,7 @@ add_library(pcvpc_controller
   src/ocp_solver.cpp
   src/reference_generator.cpp
   src/mpc_controller.cpp
-  src/failsafe.cpp
+  src/command_output.cpp
   src/mode_manager.cpp
   src/controller_node.cpp
   src/estimate_acceptance.cpp

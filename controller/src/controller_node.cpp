@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <iostream>
 
+#include "pcvpc/controller/command_output.hpp"
 #include "pcvpc/controller/estimate_acceptance.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
@@ -30,8 +33,87 @@ std::int32_t planStatusOf(SolveStatus s) {
 }  // namespace
 
 ControllerNode::ControllerNode(const ControllerParams& params, std::unique_ptr<OcpSolver> solver)
-    : params_(params), mpc_(params, std::move(solver)), failsafe_(params.failsafe, params.ocp) {
-  last_command_ = failsafe_.hover();
+    : params_(params),
+      mpc_(params, std::move(solver)),
+      modes_(params.failsafe, params.stale_timeout_s),
+      hover_(hoverInput(params.ocp)),
+      log_([](const std::string& line) { std::cerr << line + "\n" << std::flush; }) {
+  last_command_ = hover_;
+}
+
+std::int32_t ControllerNode::healthCauseOf(FailsafeCause cause) {
+  switch (cause) {
+    case FailsafeCause::kNone:
+      return node_health_t::FAILSAFE_NONE;
+    case FailsafeCause::kStaleEstimate:
+      return node_health_t::FAILSAFE_STALE_ESTIMATE;
+    case FailsafeCause::kImuStale:
+      return node_health_t::FAILSAFE_IMU_STALE;
+    case FailsafeCause::kVelocityHeadingStale:
+      return node_health_t::FAILSAFE_VELOCITY_HEADING_STALE;
+    case FailsafeCause::kFeatureLost:
+      return node_health_t::FAILSAFE_FEATURE_LOST;
+    case FailsafeCause::kInvalidReference:
+      return node_health_t::FAILSAFE_INVALID_REFERENCE;
+    case FailsafeCause::kSolverFailures:
+      return node_health_t::FAILSAFE_SOLVER_FAILURES;
+    case FailsafeCause::kPlanExhausted:
+      return node_health_t::FAILSAFE_PLAN_EXHAUSTED;
+  }
+  return node_health_t::FAILSAFE_NONE;  // unreachable: every enumerator is handled above
+}
+
+node_health_t ControllerNode::health(std::int64_t utime, std::int64_t handler_errors) const {
+  node_health_t h = transport::makeHealth(utime, name(), counters_, handler_errors);
+  h.failsafe_entries = modes_.entries();
+  h.failsafe_exits = modes_.exits();
+  h.failsafe_cause = healthCauseOf(modes_.lastCause());
+  return h;
+}
+
+long ControllerNode::planIndexAt(const Plan& plan, std::int64_t now_utime) const {
+  // A quarter tick of slack absorbs tick jitter around the interval boundaries the plan was
+  // aligned to.
+  const double dt_us = plan.dt_s * 1e6;
+  const double since = static_cast<double>(now_utime - plan.start_utime) + 0.25 * tickPeriodUs();
+  return static_cast<long>(std::floor(std::max(0.0, since) / dt_us));
+}
+
+ModeInputs ControllerNode::modeInputs(std::int64_t now_utime) const {
+  ModeInputs in;
+  in.now_utime = now_utime;
+  in.has_estimate = has_estimate_;
+  if (has_estimate_) {
+    in.estimate_age_s = 1e-6 * static_cast<double>(now_utime - last_.utime);
+    in.imu_stale = (last_.flags & state_estimate_t::FLAG_IMU_STALE) != 0;
+    in.velocity_stale = (last_.flags & state_estimate_t::FLAG_VELOCITY_STALE) != 0;
+    in.heading_stale = (last_.flags & state_estimate_t::FLAG_HEADING_STALE) != 0;
+    in.feature_valid = last_.feature_valid;
+  }
+  const Plan& plan = mpc_.plan();
+  in.plan_exhausted = !plan.valid || now_utime >= good_plan_end_utime_ ||
+                      planIndexAt(plan, now_utime) >= plan.horizon;
+  return in;
+}
+
+void ControllerNode::updateMode(std::int64_t now_utime) {
+  const std::optional<ModeTransition> t = modes_.update(modeInputs(now_utime));
+  // Failsafe entries and exits are logged; the first switch to active is visible in the streams.
+  if (!t || !log_ || t->from == ControlMode::kIdle) return;
+  char line[240];
+  if (t->to == ControlMode::kFailsafe) {
+    std::snprintf(line, sizeof(line),
+                  "controller: MODE_FAILSAFE entered at %lld us: %s (estimate age %.3f s, %d "
+                  "consecutive solver failures); the autopilot levels, holds and lands",
+                  static_cast<long long>(t->utime), toString(t->cause), t->estimate_age_s,
+                  t->consecutive_failures);
+  } else {
+    std::snprintf(line, sizeof(line),
+                  "controller: MODE_FAILSAFE left at %lld us: %s cleared, cold solve succeeded "
+                  "(estimate age %.3f s); flying plans again",
+                  static_cast<long long>(t->utime), toString(t->cause), t->estimate_age_s);
+  }
+  log_(line);
 }
 
 std::vector<std::string> ControllerNode::inputChannels() const {
@@ -70,6 +152,7 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   if (!acceptEstimate(est, has_estimate_ ? &last_ : nullptr, &counters_)) return;
   last_ = est;
   has_estimate_ = true;
+  updateMode(now_utime);
   if (!est.feature_valid) return;
   if (!mission_started_) {
     mission_started_ = true;
@@ -85,6 +168,8 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   has_solved_ = true;
   last_solve_utime_ = est.utime;
   ++solves_;
+  // After a failsafe the stale plan is no warm start: solve from hover until that succeeds.
+  if (modes_.coldStartRequired()) mpc_.reset();
   SolveRequest req;
   req.x_estimate = stateOf(est);
   req.omega_b = Eigen::Map<const Vec3>(est.omega_b);
@@ -95,57 +180,63 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
     // this solve will end — and its first input goes out as soon as it is solved.
     req.start_utime =
         std::max(now_utime, est.utime) + (params_.predict_solve_time ? predicted_solve_us_ : 0);
-    req.u_held = has_ticked_ ? last_command_ : failsafe_.hover();
+    req.u_held = has_ticked_ ? last_command_ : hover_;
   } else if (params_.compensate_playback_delay) {
     const std::int64_t next_tick = has_ticked_ ? last_tick_utime_ + tickPeriodUs() : now_utime;
     req.start_utime = std::max({next_tick, now_utime, est.utime});
-    req.u_held = has_ticked_ ? last_command_ : failsafe_.hover();
+    req.u_held = has_ticked_ ? last_command_ : hover_;
   }
   req.mission_time_s = missionTime(req.start_utime);
   const Plan& plan = mpc_.solve(req);
+  SolveReport report;
+  report.reference_valid = plan.reference_valid;
+  report.succeeded = plan.reference_valid && !plan.fallback;
+  report.cold_start = plan.cold_start;
+  modes_.reportSolve(report);
+  if (report.succeeded) {
+    good_plan_end_utime_ =
+        plan.start_utime + std::llround(1e6 * plan.dt_s * static_cast<double>(plan.horizon));
+  }
+  updateMode(now_utime);
   predicted_solve_us_ = static_cast<std::int64_t>(
       std::llround(1e3 * std::clamp(plan.solve_ms, 0.0, 1e3 * params_.max_predicted_solve_s)));
-  toPlanMessage(plan, now_utime, mpc_.failures(), &plan_msg_);
-  if (transport::allFinite(plan_msg_)) out.publish(transport::kMpcPlan, plan_msg_);
-  toReferenceMessage(mpc_.reference(), plan.start_utime, plan.dt_s, req.mission_time_s, &ref_msg_);
-  if (transport::allFinite(ref_msg_)) out.publish(transport::kReference, ref_msg_);
+  if (plan.reference_valid) {  // else nothing was solved: no plan, no reference to show
+    toPlanMessage(plan, now_utime, mpc_.failures(), &plan_msg_);
+    if (transport::allFinite(plan_msg_)) out.publish(transport::kMpcPlan, plan_msg_);
+    toReferenceMessage(mpc_.reference(), plan.start_utime, plan.dt_s, req.mission_time_s,
+                       &ref_msg_);
+    if (transport::allFinite(ref_msg_)) out.publish(transport::kReference, ref_msg_);
+  }
   if (params_.publish_on_solve) publishCommand(now_utime, out);
 }
 
 control_cmd_t ControllerNode::commandAt(std::int64_t now_utime) const {
+  ModeManager modes = modes_;  // the mode at now_utime, without changing this node
+  modes.update(modeInputs(now_utime));
   control_cmd_t cmd{};
   cmd.utime = now_utime;
-  model::Input u = failsafe_.hover();
+  cmd.estimate_utime = has_estimate_ ? last_.utime : 0;
+  model::Input u = hover_;
   std::int8_t mode = control_cmd_t::MODE_IDLE;
-  cmd.estimate_utime = 0;
-  if (has_estimate_) {
-    cmd.estimate_utime = last_.utime;
-    const double age_s = 1e-6 * static_cast<double>(now_utime - last_.utime);
-    const Plan& plan = mpc_.plan();
-    mode = control_cmd_t::MODE_FAILSAFE;
-    const Vec3 v_w = Eigen::Map<const Vec3>(last_.v_w);
-    const model::Quat q_wb = model::fromWxyz(last_.q_wb);
-    if (age_s > params_.stale_timeout_s) {
-      u = failsafe_.forAge(age_s, v_w, q_wb);
-    } else if (!last_.feature_valid || !plan.valid) {
-      u = failsafe_.command(v_w, q_wb);
-    } else {
-      // Interval of the plan at now; a quarter tick of slack absorbs tick jitter around the
-      // interval boundaries the plan was aligned to.
-      const double dt_us = plan.dt_s * 1e6;
-      const double since =
-          static_cast<double>(now_utime - plan.start_utime) + 0.25 * tickPeriodUs();
-      const auto k = static_cast<long>(std::floor(std::max(0.0, since) / dt_us));
+  switch (modes.mode()) {
+    case ControlMode::kIdle:
+      break;
+    case ControlMode::kFailsafe:
+      mode = control_cmd_t::MODE_FAILSAFE;
+      break;
+    case ControlMode::kActive: {
+      const Plan& plan = mpc_.plan();
+      const long k = planIndexAt(plan, now_utime);
+      mode = control_cmd_t::MODE_FAILSAFE;  // a plan played to its end is a failsafe cause
       if (k < plan.horizon) {
         u = plan.u[static_cast<std::size_t>(k)];
         mode = (k == 0 && !plan.fallback) ? control_cmd_t::MODE_MPC : control_cmd_t::MODE_PLAN_HOLD;
         cmd.estimate_utime = plan.estimate_utime;
-      } else {
-        u = failsafe_.command(v_w, q_wb);  // the queue ran out
       }
+      break;
     }
   }
-  failsafe_.fill(u, mode, &cmd);
+  fillCommand(u, mode, hover_, &cmd);
   return cmd;
 }
 
@@ -154,6 +245,7 @@ void ControllerNode::tick(std::int64_t now_utime, transport::Publisher& out) {
 }
 
 void ControllerNode::publishCommand(std::int64_t now_utime, transport::Publisher& out) {
+  updateMode(now_utime);
   const control_cmd_t cmd = commandAt(now_utime);
   out.publish(transport::kControl, cmd);
   last_command_ << cmd.thrust, cmd.omega_b[0], cmd.omega_b[1], cmd.omega_b[2];

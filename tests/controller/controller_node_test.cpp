@@ -6,7 +6,7 @@
 
 #include "model_loop.hpp"
 #include "pcvpc/controller/controller_node.hpp"
-#include "pcvpc/controller/failsafe.hpp"
+#include "pcvpc/controller/command_output.hpp"
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/publisher.hpp"
@@ -177,57 +177,50 @@ TEST(ControllerNode, StaleEstimateOrInvalidFeatureMeansFailsafe) {
   EXPECT_EQ(node.commandAt(kT0 + 310000).mode, int{control_cmd_t::MODE_FAILSAFE});
 }
 
-TEST(ControllerNode, FailsafeLevelsATiltedMovingVehicle) {
+TEST(ControllerNode, FailsafeContentIsAdvisoryLevelHoverNeverALawOnTheLastEstimate) {
+  // The autopilot levels and lands in MODE_FAILSAFE on its own attitude estimate; whatever the
+  // last estimate says (rolled, yawed, moving), the controller only says so: c = g, ω = 0.
   ControllerParams p;
   ControllerNode node(p);
   transport::RecordingPublisher pub;
-  state_estimate_t e = hoverEstimate(kT0, false);
-  const model::Quat q = model::fromEulerZyx(0.3, 0.0, 0.5);  // rolled right, yawed
-  model::toWxyz(q, e.q_wb);
-  e.v_w[0] = 1.0;  // moving forward in W
-  send(node, e, kT0, pub);
-  const control_cmd_t c = node.commandAt(kT0 + 10000);
-  EXPECT_EQ(c.mode, int{control_cmd_t::MODE_FAILSAFE});
-  // Roll back (negative x rate), thrust keeps the vertical component (g / cos(roll)).
-  EXPECT_LT(c.omega_b[0], -0.5);
-  EXPECT_GT(c.thrust, model::kGravity);
-  EXPECT_LE(c.thrust, p.ocp.thrust_max_m_s2);
-  // Velocity +x_W: the desired acceleration is −x_W, i.e. pitch back: body-frame rate has a
-  // component that tilts the thrust towards −x_W. Check the effect on the attitude instead of
-  // signs: one small step with the command reduces the roll and turns the thrust towards −x_W.
-  const model::PcvpcModel model(p.camera_mount);
-  const State x = bench::stateFromGeometry(Vec3(-2, 0, 3), Vec3(1, 0, 0), q, p.mission.landmark_p_w,
-                                           p.camera_mount);
-  model::Input u;
-  u << c.thrust, c.omega_b[0], c.omega_b[1], c.omega_b[2];
-  const State xn = model.step(x, u, 0.05);
-  const model::Quat qn = model::fromWxyz(Vec4(xn.segment<4>(model::kIdxQwb)));
-  EXPECT_LT(std::abs(model::eulerZyxOf(qn).x()), 0.3);
-  EXPECT_LT((qn * Vec3::UnitZ()).x(), (q * Vec3::UnitZ()).x());
+  send(node, hoverEstimate(kT0), kT0, pub);
+  ASSERT_EQ(node.commandAt(kT0 + 10000).mode, int{control_cmd_t::MODE_MPC});
+  state_estimate_t e = hoverEstimate(kT0 + 20000, false);  // the landmark lost
+  model::toWxyz(model::fromEulerZyx(0.3, 0.0, 0.5), e.q_wb);
+  e.v_w[0] = 1.0;
+  send(node, e, kT0 + 20000, pub);
+  for (const std::int64_t t : {kT0 + 30000, kT0 + 210000, kT0 + 5000000}) {  // and when stale
+    const control_cmd_t c = node.commandAt(t);
+    EXPECT_EQ(c.mode, int{control_cmd_t::MODE_FAILSAFE}) << t;
+    EXPECT_NEAR(c.thrust, model::kGravity, 1e-12) << t;
+    EXPECT_EQ(c.omega_b[0], 0.0);
+    EXPECT_EQ(c.omega_b[1], 0.0);
+    EXPECT_EQ(c.omega_b[2], 0.0);
+  }
 }
 
-TEST(FailsafeLaw, NonFiniteInputBecomesLevelHoverAndOldEstimatesGetHover) {
+TEST(CommandOutput, NonFiniteInputBecomesLevelHoverInFailsafe) {
   const ControllerParams p;
-  const FailsafeLaw law(p.failsafe, p.ocp);
+  const model::Input hover = hoverInput(p.ocp);
+  EXPECT_NEAR(hover[0], model::kGravity, 1e-12);
+  EXPECT_EQ(hover.tail<3>().norm(), 0.0);
   control_cmd_t cmd{};
   model::Input u;
   u << 12.0, 0.5, -0.25, 0.125;
-  law.fill(u, control_cmd_t::MODE_MPC, &cmd);
+  fillCommand(u, control_cmd_t::MODE_MPC, hover, &cmd);
   EXPECT_EQ(cmd.thrust, 12.0);
   EXPECT_EQ(cmd.omega_b[2], 0.125);
   EXPECT_EQ(int{cmd.mode}, int{control_cmd_t::MODE_MPC});
   u[2] = std::numeric_limits<double>::quiet_NaN();
-  law.fill(u, control_cmd_t::MODE_MPC, &cmd);
+  fillCommand(u, control_cmd_t::MODE_MPC, hover, &cmd);
   EXPECT_NEAR(cmd.thrust, model::kGravity, 1e-12);
   EXPECT_EQ(cmd.omega_b[0], 0.0);
   EXPECT_EQ(cmd.omega_b[1], 0.0);
   EXPECT_EQ(int{cmd.mode}, int{control_cmd_t::MODE_FAILSAFE});
-  // Moving and tilted: the levelling law while the estimate is young enough, hover after.
-  const Vec3 v_w(1.0, 0.0, 0.0);
-  const model::Quat q = model::fromEulerZyx(0.3, 0.0, 0.5);
-  EXPECT_EQ(law.forAge(p.failsafe.max_estimate_age_s, v_w, q), law.command(v_w, q));
-  EXPECT_EQ(law.forAge(p.failsafe.max_estimate_age_s + 1e-3, v_w, q), law.hover());
-  EXPECT_NE(law.command(v_w, q), law.hover());
+  // Hover thrust respects the OCP's bounds.
+  OcpParams high = p.ocp;
+  high.thrust_min_m_s2 = 11.0;
+  EXPECT_EQ(hoverInput(high)[0], 11.0);
 }
 
 TEST(ControllerNode, RejectsNanOutOfOrderAndGarbage) {

@@ -24,3 +24,7 @@ endforeach()
 add_test(NAME integration.live_logplayer_replay
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_replay_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(integration.live_logplayer_replay PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
+
+# Faults injected mid-flight (estimator frozen, solver failing): the autopilot's failsafe lands.
+pcvpc_add_test(NAME runner_failsafe_tests LABEL integration SOURCES failsafe_flight_test.cpp
+  LIBS pcvpc_runner TIMEOUT 300)

@@ -20,7 +20,7 @@ IbvsControllerNode::IbvsControllerNode(const IbvsParams& params,
       cp_(controller_params),
       law_(params, controller_params),
       refgen_(controller_params.mission, controller_params.camera_mount),
-      failsafe_(controller_params.failsafe, controller_params.ocp) {}
+      hover_(hoverInput(controller_params.ocp)) {}
 
 std::vector<std::string> IbvsControllerNode::inputChannels() const {
   return {transport::kStateEstimate};
@@ -47,22 +47,20 @@ void IbvsControllerNode::receive(const std::string& channel, const void* data, i
 control_cmd_t IbvsControllerNode::commandAt(std::int64_t now_utime) {
   control_cmd_t cmd{};
   cmd.utime = now_utime;
-  model::Input u = failsafe_.hover();
+  model::Input u = hover_;
   std::int8_t mode = control_cmd_t::MODE_IDLE;
-  if (has_estimate_) {
+  if (has_estimate_ && mission_started_) {
     cmd.estimate_utime = last_.utime;
     const double age_s = 1e-6 * static_cast<double>(now_utime - last_.utime);
     const Vec3 v_w = Eigen::Map<const Vec3>(last_.v_w);
     const Quat q_wb = model::fromWxyz(last_.q_wb).normalized();
+    const double t_mission =
+        std::max(0.0, 1e-6 * static_cast<double>(now_utime - mission_t0_utime_));
+    // A stale estimate, a lost feature or an unusable reference: the autopilot's failsafe flies
+    // (u stays the advisory hover).
     mode = control_cmd_t::MODE_FAILSAFE;
-    if (age_s > cp_.stale_timeout_s) {
-      u = failsafe_.forAge(age_s, v_w, q_wb);
-    } else if (!last_.feature_valid) {
-      u = failsafe_.command(v_w, q_wb);
-    } else {
-      const double t_mission =
-          std::max(0.0, 1e-6 * static_cast<double>(now_utime - mission_t0_utime_));
-      refgen_.generate(t_mission, 1, cp_.ocp.dt_s, &ref_);
+    if (age_s <= cp_.stale_timeout_s && last_.feature_valid &&
+        refgen_.generate(t_mission, 1, cp_.ocp.dt_s, &ref_)) {
       const IbvsLaw::Output o =
           law_.command(v_w, q_wb, model::fromWxyz(last_.q_cl), last_.distance, ref_, 0);
       u = o.u;
@@ -71,7 +69,7 @@ control_cmd_t IbvsControllerNode::commandAt(std::int64_t now_utime) {
       ref_pending_ = transport::allFinite(ref_msg_);
     }
   }
-  failsafe_.fill(u, mode, &cmd);
+  fillCommand(u, mode, hover_, &cmd);
   return cmd;
 }
 

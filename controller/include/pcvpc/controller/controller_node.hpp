@@ -7,20 +7,27 @@
 /// the next tick (t_start), the estimate being propagated there with the command held meanwhile.
 /// Publishes MPC_PLAN and REFERENCE after each solve.
 ///
-/// Modes (control_cmd_t): IDLE before the first usable estimate (hover thrust, zero rates);
-/// MPC for the first input of a fresh, solved plan; PLAN_HOLD for later inputs of a plan or for a
-/// fallen-back (shifted) plan; FAILSAFE when the estimate is older than stale_timeout_s at `now`,
-/// the feature is invalid, or the queue ran out (level, hold zero velocity). Never a non-finite
-/// command. The node receives no vehicle position, only the estimate.
+/// Modes (control_cmd_t), decided by a ModeManager (mode_manager.hpp) fed after every estimate,
+/// every solve and every published command: IDLE until the first successful solve; MPC for the
+/// first input of a fresh, solved plan; PLAN_HOLD for later inputs of a plan or for a fallen-back
+/// (shifted) plan; FAILSAFE on a stale estimate, the estimator's IMU-stale or velocity-and-heading-
+/// stale flags, a lost feature, an unusable reference, K consecutive solver failures or the plan
+/// played to its end. In FAILSAFE (and IDLE) the autopilot flies its own law; the command's thrust
+/// and rates are advisory level hover (c = g, ω = 0), never an attitude law on the last estimate.
+/// After a failsafe the solver is cold-started until a cold solve succeeds on a usable estimate;
+/// only then, with every cause cleared, does the node fly plans again. Every mode change is logged
+/// as one line; failsafe entries, exits and the cause are counted in NODE_HEALTH. Never a
+/// non-finite command. The node receives no vehicle position, only the estimate.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "pcvpc/control_cmd_t.hpp"
 #include "pcvpc/controller/controller_params.hpp"
-#include "pcvpc/controller/failsafe.hpp"
+#include "pcvpc/controller/mode_manager.hpp"
 #include "pcvpc/controller/mpc_controller.hpp"
 #include "pcvpc/mpc_plan_t.hpp"
 #include "pcvpc/reference_t.hpp"
@@ -41,17 +48,25 @@ class ControllerNode : public transport::Node {
   std::int64_t tickPeriodUs() const override;
   void tick(std::int64_t now_utime, transport::Publisher& out) override;
   const transport::InputCounters& counters() const override { return counters_; }
+  /// The input counters and the failsafe entries, exits and last cause.
+  node_health_t health(std::int64_t utime, std::int64_t handler_errors) const override;
   /// Real time: solve from the newest estimate only, never work through a backlog.
   std::vector<std::string> latestOnlyChannels() const override { return inputChannels(); }
 
   /// Handles an estimate that passed decoding (validates it, may solve and publish).
   void handleEstimate(const state_estimate_t& est, std::int64_t now_utime,
                       transport::Publisher& out);
-  /// Publishes commandAt(now_utime) and remembers it as the command the vehicle holds.
+  /// Updates the mode at now_utime, publishes commandAt(now_utime) and remembers it as the
+  /// command the vehicle holds.
   void publishCommand(std::int64_t now_utime, transport::Publisher& out);
-  /// The command tick() publishes at now_utime.
+  /// The command tick() would publish at now_utime (the mode evaluated at now_utime on a copy of
+  /// the state machine; nothing changes).
   control_cmd_t commandAt(std::int64_t now_utime) const;
+  /// Where mode-change lines go (one line each, no newline); default: stderr.
+  using LogSink = std::function<void(const std::string& line)>;
+  void setLog(LogSink sink) { log_ = std::move(sink); }
 
+  const ModeManager& modes() const { return modes_; }
   const MpcController& mpc() const { return mpc_; }
   MpcController& mpc() { return mpc_; }
   std::int64_t solves() const { return solves_; }
@@ -67,11 +82,22 @@ class ControllerNode : public transport::Node {
                                  double mission_time_s, reference_t* msg);
   /// x = [v_w, q_wb, q_cl, d] of an estimate (quaternions normalised).
   static State stateOf(const state_estimate_t& est);
+  /// node_health_t::FAILSAFE_* of a cause.
+  static std::int32_t healthCauseOf(FailsafeCause cause);
 
  private:
+  /// What the mode state machine is told at now_utime.
+  ModeInputs modeInputs(std::int64_t now_utime) const;
+  /// Feeds the state machine at now_utime; logs a transition.
+  void updateMode(std::int64_t now_utime);
+  /// Interval of `plan` played at now_utime (may be ≥ horizon: played to its end).
+  long planIndexAt(const Plan& plan, std::int64_t now_utime) const;
+
   ControllerParams params_;
   MpcController mpc_;
-  FailsafeLaw failsafe_;
+  ModeManager modes_;
+  model::Input hover_;  // advisory content of IDLE / FAILSAFE commands
+  LogSink log_;
   transport::InputCounters counters_;
   transport::MonotonicGate gate_;
 
@@ -87,6 +113,7 @@ class ControllerNode : public transport::Node {
   std::int64_t last_solve_utime_ = 0;
   std::int64_t predicted_solve_us_ = 0;  // the previous solve's duration, capped
   std::int64_t solves_ = 0;
+  std::int64_t good_plan_end_utime_ = 0;  // end of the last successfully solved plan
   mpc_plan_t plan_msg_;
   reference_t ref_msg_;
 };

@@ -1,7 +1,8 @@
 #pragma once
 /// @file
 /// Parameters of the PCVPC controller: the optimal control problem (paper eq. (7)–(12), DESIGN §5),
-/// the NLopt solver, the mission (reference generation), the failsafe law and the real-time loop.
+/// the NLopt solver, the mission (reference generation), the failsafe triggers and the real-time
+/// loop.
 /// Every field has an in-class default; each struct's visit() declares its YAML key (equal to the
 /// field name), range and description once. config/controller.yaml is written from it.
 
@@ -239,23 +240,15 @@ struct MissionParams {
   }
 };
 
-/// Failsafe: level attitude, hold zero velocity (no position), a P law on the estimate; and when
-/// the controller declares MODE_FAILSAFE (ModeManager, with ControllerParams::stale_timeout_s).
+/// When the controller declares MODE_FAILSAFE (ModeManager; the estimate-age trigger is
+/// ControllerParams::stale_timeout_s). The failsafe itself is the autopilot's: level, hold zero
+/// vertical speed, land (DESIGN §10).
 struct FailsafeParams {
-  double k_v_per_s = 1.0;
-  double max_accel_m_s2 = 3.0;
-  double k_att_per_s = 5.0;
-  double max_estimate_age_s = 1.0;
   double velocity_heading_stale_s = 0.5;
   int max_solver_failures = 5;
 
   template <class V>
   void visit(V& v) {
-    v.field("k_v_per_s", k_v_per_s, 0.0, 20.0, "desired acceleration = −k_v v_w [1/s]");
-    v.field("max_accel_m_s2", max_accel_m_s2, 0.0, 20.0, "horizontal acceleration limit [m/s²]");
-    v.field("k_att_per_s", k_att_per_s, 0.0, 50.0, "body rate = −k_att · attitude error [1/s]");
-    v.field("max_estimate_age_s", max_estimate_age_s, 0.0, 60.0,
-            "beyond this age the estimate is not used at all: level hover thrust, zero rates [s]");
     v.field("velocity_heading_stale_s", velocity_heading_stale_s, 0.0, 60.0,
             "the estimator flags velocity and heading both stale for longer than this → "
             "MODE_FAILSAFE (with one of them the estimate stays observable; without both, "
@@ -291,14 +284,14 @@ struct ControllerParams {
               "What the controller is asked to do; the landmark pose is part of the mission, the "
               "vehicle's position never is.");
     v.section("failsafe", failsafe,
-              "Failsafe: level attitude, hold zero velocity (no position), a P law on the "
-              "estimate.");
+              "When the controller declares MODE_FAILSAFE; the autopilot then levels, holds zero "
+              "vertical speed and lands on its own attitude estimate.");
     v.section("camera_mount", camera_mount, "Must equal the estimator's / the vehicle's mount.");
     v.field("max_solve_rate_hz", max_solve_rate_hz, 0.1, 1000.0,
             "solves at most this often (on STATE_ESTIMATE) [Hz]");
     v.field("playback_rate_hz", playback_rate_hz, 1.0, 1000.0, "CONTROL playback rate [Hz]");
     v.field("stale_timeout_s", stale_timeout_s, 0.001, 10.0,
-            "estimate older than this (judged against now) → failsafe [s]");
+            "estimate older than this (judged against now) → MODE_FAILSAFE [s]");
     v.flag("compensate_playback_delay", compensate_playback_delay,
            "start each plan at the next playback tick, propagating the estimate there with the "
            "command held meanwhile (compensates estimate latency and the playback phase; without "

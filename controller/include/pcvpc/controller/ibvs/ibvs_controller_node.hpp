@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "pcvpc/control_cmd_t.hpp"
-#include "pcvpc/controller/failsafe.hpp"
+#include "pcvpc/controller/command_output.hpp"
 #include "pcvpc/controller/ibvs/ibvs_law.hpp"
 #include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/controller/reference_generator.hpp"
@@ -21,10 +21,11 @@ namespace pcvpc::controller {
 
 /// The IBVS controller as a node named "controller" (it replaces the PCVPC controller through
 /// runner::TrialConfig::controller_factory). Inputs: STATE_ESTIMATE only. Outputs at rate_hz:
-/// CONTROL (MODE_MPC for an IBVS command — the message has no dedicated mode —, MODE_FAILSAFE for
-/// the controller's failsafe law when the estimate is stale or the feature invalid, MODE_IDLE
-/// before the first usable estimate) and, once the mission clock runs (first valid feature),
-/// REFERENCE.
+/// CONTROL (MODE_MPC for an IBVS command — the message has no dedicated mode —, MODE_FAILSAFE
+/// when the estimate is stale or the feature invalid, handing the vehicle to the autopilot's
+/// failsafe, MODE_IDLE until the mission clock runs) and, once the mission clock runs (first
+/// valid feature), REFERENCE. The thrust and rates of IDLE and FAILSAFE commands are advisory
+/// level hover (command_output.hpp).
 class IbvsControllerNode : public transport::Node {
  public:
   IbvsControllerNode(const IbvsParams& params, const ControllerParams& controller_params);
@@ -47,7 +48,7 @@ class IbvsControllerNode : public transport::Node {
   ControllerParams cp_;
   IbvsLaw law_;
   ReferenceGenerator refgen_;
-  FailsafeLaw failsafe_;
+  model::Input hover_;  // advisory content of IDLE / FAILSAFE commands
   transport::InputCounters counters_;
   bool has_estimate_ = false;
   state_estimate_t last_{};

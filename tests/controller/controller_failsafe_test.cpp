@@ -1,0 +1,217 @@
+// ControllerNode and its failsafe decisions, with a scripted solver: when it publishes
+// MODE_FAILSAFE (K failed solves, the estimator's stale flags, an unusable reference), that it
+// cold-starts the solver before flying again, and that every entry and exit is logged and
+// counted in NODE_HEALTH. The state machine's own sequences are in mode_manager_test.cpp.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "model_loop.hpp"
+#include "pcvpc/controller/controller_node.hpp"
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/publisher.hpp"
+
+namespace pcvpc::controller {
+namespace {
+
+constexpr std::int64_t kT0 = 5000000;
+
+/// What the test tells the solver and what the solver saw.
+struct Script {
+  bool fail = false;
+  std::vector<bool> warm_started;  ///< per call
+};
+
+/// Succeeds with the warm start unchanged (a hover in front of the landmark stays feasible), or
+/// fails, as scripted.
+class ScriptedSolver : public OcpSolver {
+ public:
+  explicit ScriptedSolver(std::shared_ptr<Script> s) : s_(std::move(s)) {}
+  std::string name() const override { return "scripted"; }
+  SolveResult solve(OcpProblem& /*problem*/, Eigen::VectorXd& /*U*/, bool warm) override {
+    s_->warm_started.push_back(warm);
+    SolveResult r;
+    if (s_->fail) {
+      r.status = SolveStatus::kFailedShifted;
+      r.nlopt_code = -1;
+      r.message = "scripted failure";
+    }
+    return r;
+  }
+
+ private:
+  std::shared_ptr<Script> s_;
+};
+
+/// A hovering estimate at p_w, level, in front of `landmark_p_w`.
+state_estimate_t estimateAt(std::int64_t utime, const Vec3& p_w, const Vec3& landmark_p_w,
+                            std::int32_t flags = 0) {
+  const ControllerParams p;
+  const State x = bench::stateFromGeometry(p_w, Vec3::Zero(), model::Quat::Identity(), landmark_p_w,
+                                           p.camera_mount);
+  state_estimate_t e{};
+  e.utime = utime;
+  for (int i = 0; i < 3; ++i) e.v_w[i] = x[i];
+  for (int i = 0; i < 4; ++i) e.q_wb[i] = x[3 + i];
+  for (int i = 0; i < 4; ++i) e.q_cl[i] = x[7 + i];
+  e.distance = x[11];
+  e.feature_valid = true;
+  e.image_utime = utime;
+  e.flags = flags;
+  return e;
+}
+
+/// A node with the scripted solver whose log lines are collected.
+struct Rig {
+  explicit Rig(ControllerParams p = ControllerParams())
+      : script(std::make_shared<Script>()),
+        node(p, std::make_unique<ScriptedSolver>(script)),
+        landmark(p.mission.landmark_p_w) {
+    node.setLog([this](const std::string& line) { log.push_back(line); });
+  }
+  /// An estimate taken and handled at t (it may solve and publish at once).
+  void estimate(std::int64_t t, std::int32_t flags = 0) {
+    node.handleEstimate(estimateAt(t, Vec3(-2, 0, 3), landmark, flags), t, pub);
+  }
+  int mode(std::int64_t t) const { return node.commandAt(t).mode; }
+
+  std::shared_ptr<Script> script;
+  ControllerNode node;
+  Vec3 landmark;
+  transport::RecordingPublisher pub;
+  std::vector<std::string> log;
+};
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+TEST(ControllerFailsafe, KConsecutiveSolverFailuresThenAColdSolveBeforeFlyingAgain) {
+  Rig r;
+  const int k = r.node.params().failsafe.max_solver_failures;
+  ASSERT_EQ(k, 5);
+  std::int64_t t = kT0;
+  r.estimate(t);
+  EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_MPC});
+  EXPECT_TRUE(r.log.empty());  // idle → active is not a failsafe transition
+  r.script->fail = true;
+  for (int i = 1; i < k; ++i) {
+    r.estimate(t += 40000);
+    EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_PLAN_HOLD}) << i;  // the shifted plan
+  }
+  r.estimate(t += 40000);  // the K-th
+  const control_cmd_t c = r.node.commandAt(t);
+  EXPECT_EQ(c.mode, int{control_cmd_t::MODE_FAILSAFE});
+  EXPECT_NEAR(c.thrust, model::kGravity, 1e-12);
+  EXPECT_EQ(r.node.modes().cause(), FailsafeCause::kSolverFailures);
+  ASSERT_EQ(r.log.size(), 1u);
+  EXPECT_TRUE(contains(r.log[0], "MODE_FAILSAFE entered")) << r.log[0];
+  EXPECT_TRUE(contains(r.log[0], "consecutive solver failures")) << r.log[0];
+  node_health_t h = r.node.health(t, 0);
+  EXPECT_EQ(h.node, "controller");
+  EXPECT_EQ(h.failsafe_entries, 1);
+  EXPECT_EQ(h.failsafe_exits, 0);
+  EXPECT_EQ(h.failsafe_cause, +node_health_t::FAILSAFE_SOLVER_FAILURES);
+  // Still failing: stays; the solves in failsafe are cold (from hover), not shifted again.
+  const std::size_t before = r.script->warm_started.size();
+  r.estimate(t += 40000);
+  EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_FAILSAFE});
+  r.script->fail = false;
+  r.estimate(t += 40000);
+  ASSERT_EQ(r.script->warm_started.size(), before + 2);
+  EXPECT_FALSE(r.script->warm_started[before]);
+  EXPECT_FALSE(r.script->warm_started[before + 1]);
+  EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_MPC});  // flying the cold solve's plan
+  ASSERT_EQ(r.log.size(), 2u);
+  EXPECT_TRUE(contains(r.log[1], "MODE_FAILSAFE left")) << r.log[1];
+  h = r.node.health(t, 0);
+  EXPECT_EQ(h.failsafe_entries, 1);
+  EXPECT_EQ(h.failsafe_exits, 1);
+  EXPECT_EQ(h.failsafe_cause, +node_health_t::FAILSAFE_SOLVER_FAILURES);  // the last one's
+  r.estimate(t += 40000);
+  EXPECT_TRUE(r.script->warm_started.back());  // warm again from the fresh plan
+  // The published CONTROL stream said FAILSAFE exactly while the node was in it.
+  int failsafe_published = 0;
+  for (const auto& rec : r.pub.records) {
+    if (rec.channel != transport::kControl) continue;
+    control_cmd_t m;
+    m.decode(rec.data.data(), 0, static_cast<int>(rec.data.size()));
+    failsafe_published += m.mode == control_cmd_t::MODE_FAILSAFE ? 1 : 0;
+  }
+  EXPECT_EQ(failsafe_published, 2);  // on the K-th failed solve and the next one
+}
+
+TEST(ControllerFailsafe, EstimatorStaleFlagsImuAtOnceVelocityAndHeadingOnlyTogetherAndLater) {
+  Rig r;
+  std::int64_t t = kT0;
+  r.estimate(t);
+  // Velocity alone, then heading alone, stale for a second each: the estimate stays observable.
+  for (int i = 0; i < 25; ++i) r.estimate(t += 40000, state_estimate_t::FLAG_VELOCITY_STALE);
+  for (int i = 0; i < 25; ++i) r.estimate(t += 40000, state_estimate_t::FLAG_HEADING_STALE);
+  EXPECT_NE(r.mode(t), int{control_cmd_t::MODE_FAILSAFE});
+  // Both: tolerated for velocity_heading_stale_s (0.5 s).
+  const std::int32_t both =
+      state_estimate_t::FLAG_VELOCITY_STALE | state_estimate_t::FLAG_HEADING_STALE;
+  const std::int64_t both_from = t + 40000;
+  while (t + 40000 <= both_from + 480000) r.estimate(t += 40000, both);
+  EXPECT_NE(r.mode(t), int{control_cmd_t::MODE_FAILSAFE}) << (t - both_from);
+  r.estimate(t += 40000, both);  // 0.52 s
+  EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_FAILSAFE});
+  EXPECT_EQ(r.node.modes().cause(), FailsafeCause::kVelocityHeadingStale);
+  r.estimate(t += 40000, state_estimate_t::FLAG_HEADING_STALE);  // velocity back: leaves
+  EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_MPC});
+  // The IMU stale: at once.
+  r.estimate(t += 40000, state_estimate_t::FLAG_IMU_STALE);
+  EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_FAILSAFE});
+  EXPECT_EQ(r.node.modes().cause(), FailsafeCause::kImuStale);
+  EXPECT_EQ(r.node.health(t, 0).failsafe_cause, +node_health_t::FAILSAFE_IMU_STALE);
+  EXPECT_EQ(r.node.health(t, 0).failsafe_entries, 2);
+  EXPECT_EQ(r.node.health(t, 0).failsafe_exits, 1);
+}
+
+TEST(ControllerFailsafe, AReferenceBehindTheCameraIsAFailsafeAndIsNotPublished) {
+  // The fixed-heading circle about (0, 0, 3) with the landmark at its centre: once the horizon
+  // reaches the circle's +x half, the reference point is behind the virtual camera.
+  ControllerParams p;
+  p.mission.type = "trajectory";
+  p.mission.trajectory = "circle_fixed_heading";
+  p.mission.speed_mps = 2.0;
+  p.mission.landmark_p_w = Vec3(0, 0, 3);
+  p.predict_solve_time = false;  // the plan starts at the estimate: the mission time is exact
+  Rig r(p);
+  const ReferenceGenerator& gen = r.node.mpc().referenceGenerator();
+  HorizonReference ref;
+  std::int64_t t = kT0;
+  int plans = 0, refs = 0;
+  auto published = [&](const char* channel) {
+    int n = 0;
+    for (const auto& rec : r.pub.records) n += rec.channel == channel ? 1 : 0;
+    return n;
+  };
+  double entered_at = -1.0;
+  for (int i = 0; i < 400 && entered_at < 0.0; ++i) {
+    const double mission_s = 1e-6 * static_cast<double>(t - kT0);
+    const bool usable = gen.generate(mission_s, p.ocp.horizon, p.ocp.dt_s, &ref);
+    plans = published(transport::kMpcPlan);
+    refs = published(transport::kReference);
+    r.node.handleEstimate(estimateAt(t, Vec3(-4, 0, 3), p.mission.landmark_p_w), t, r.pub);
+    if (r.mode(t) == control_cmd_t::MODE_FAILSAFE) {
+      entered_at = mission_s;
+      EXPECT_FALSE(usable) << mission_s;  // the oracle agrees: the reference is unusable
+      EXPECT_EQ(published(transport::kMpcPlan), plans);  // nothing solved, nothing shown
+      EXPECT_EQ(published(transport::kReference), refs);
+    } else {
+      EXPECT_TRUE(usable) << mission_s;
+    }
+    t += 100000;
+  }
+  ASSERT_GT(entered_at, 0.0);
+  EXPECT_EQ(r.node.modes().cause(), FailsafeCause::kInvalidReference);
+  EXPECT_EQ(r.node.health(t, 0).failsafe_cause, +node_health_t::FAILSAFE_INVALID_REFERENCE);
+  EXPECT_EQ(r.node.mpc().failures(), 0);  // not a solver failure
+}
+
+}  // namespace
+}  // namespace pcvpc::controller

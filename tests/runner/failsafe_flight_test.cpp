@@ -1,0 +1,267 @@
+// Failsafe flights of the whole stack on the lockstep runner: a fault injected in the middle of
+// the 8 m/s quarter circle (the fastest, most tilted part of the default mission) must end in a
+// level, soft landing by the autopilot, judged on the simulator's true state.
+//
+// The faults stand for what was seen in real-time flights: the estimator process stopped
+// (SIGSTOP: the controller keeps publishing at 20 Hz from its last, frozen estimate) and a solver
+// that fails on every call (the controller re-shifts its previous plan).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "pcvpc/control_cmd_t.hpp"
+#include "pcvpc/node_health_t.hpp"
+#include "pcvpc/controller/controller_node.hpp"
+#include "pcvpc/controller/ocp_solver.hpp"
+#include "pcvpc/estimator/estimator_node.hpp"
+#include "pcvpc/perception/perception_node.hpp"
+#include "pcvpc/reference_t.hpp"
+#include "pcvpc/runner/lockstep.hpp"
+#include "pcvpc/runner/trial.hpp"
+#include "pcvpc/sim/simulator.hpp"
+#include "pcvpc/sim/truth_channel.hpp"
+#include "pcvpc/sim_status_t.hpp"
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/hygiene.hpp"
+#include "pcvpc/truth_t.hpp"
+
+namespace pcvpc::runner {
+namespace {
+
+/// Set by the flight's observer when the mission clock reaches the fault time.
+using FaultSwitch = std::shared_ptr<bool>;
+
+/// A node that stops dead once the fault is on: it neither handles inputs nor ticks, so nothing
+/// it would publish reaches the bus — a process stopped with SIGSTOP, as its subscribers see it.
+class FrozenOnFault : public transport::Node {
+ public:
+  FrozenOnFault(std::unique_ptr<transport::Node> inner, FaultSwitch fault)
+      : inner_(std::move(inner)), fault_(std::move(fault)) {}
+  std::string name() const override { return inner_->name(); }
+  std::vector<std::string> inputChannels() const override { return inner_->inputChannels(); }
+  void receive(const std::string& channel, const void* data, int size, std::int64_t now_utime,
+               transport::Publisher& out) override {
+    if (!*fault_) inner_->receive(channel, data, size, now_utime, out);
+  }
+  std::int64_t tickPeriodUs() const override { return inner_->tickPeriodUs(); }
+  void tick(std::int64_t now_utime, transport::Publisher& out) override {
+    if (!*fault_) inner_->tick(now_utime, out);
+  }
+  const transport::InputCounters& counters() const override { return inner_->counters(); }
+
+ private:
+  std::unique_ptr<transport::Node> inner_;
+  FaultSwitch fault_;
+};
+
+/// The configured solver until the fault is on, then a solver that fails on every call.
+class FailingOnFault : public controller::OcpSolver {
+ public:
+  FailingOnFault(std::unique_ptr<controller::OcpSolver> inner, FaultSwitch fault)
+      : inner_(std::move(inner)), fault_(std::move(fault)) {}
+  std::string name() const override { return "failing_on_fault"; }
+  controller::SolveResult solve(controller::OcpProblem& problem, Eigen::VectorXd& U,
+                                bool warm_started) override {
+    if (!*fault_) return inner_->solve(problem, U, warm_started);
+    controller::SolveResult r;
+    r.status = controller::SolveStatus::kFailedShifted;
+    r.nlopt_code = -1;
+    r.message = "injected failure";
+    return r;
+  }
+
+ private:
+  std::unique_ptr<controller::OcpSolver> inner_;
+  FaultSwitch fault_;
+};
+
+enum class Fault { kEstimatorFrozen, kSolverFails };
+
+/// What the true state did after the fault.
+struct FaultOutcome {
+  bool fault_injected = false;
+  double speed_at_fault_mps = 0.0;
+  double tilt_at_fault_deg = 0.0;
+  double max_tilt_before_fault_deg = 0.0;  ///< what the mission itself flew [deg]
+  double max_tilt_after_fault_deg = 0.0;
+  double level_after_s = -1.0;  ///< fault → first truth sample with tilt < 5° [s]
+  bool touched_down = false;
+  double touchdown_speed_mps = 0.0;  ///< downward speed at the last sample before contact [m/s]
+  double touchdown_tilt_deg = 0.0;
+  double fault_to_touchdown_s = 0.0;
+  std::int8_t sim_state = sim_status_t::STATE_RUNNING;
+  std::string sim_reason;
+  int failsafe_commands = 0;  ///< CONTROL messages in MODE_FAILSAFE after the fault
+  double first_failsafe_after_s = -1.0;
+  // The controller's and the autopilot's own account.
+  std::int64_t controller_entries = 0, controller_exits = 0;
+  controller::FailsafeCause controller_cause = controller::FailsafeCause::kNone;
+  node_health_t sim_health;
+};
+
+double tiltDeg(const truth_t& t) {
+  const model::Quat q = model::fromWxyz(t.q_wb);
+  return std::acos(std::clamp((q * model::Vec3::UnitZ()).z(), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+/// Flies one pass of the 8 m/s quarter circle and injects `fault` when the mission clock is in
+/// the middle of the arc (peak speed); runs until shortly after touchdown.
+FaultOutcome flyWithFault(Fault fault) {
+  TrialConfig tc;
+  tc.mission = makeMission("quarter_circle", 8.0, 1);
+  sim::Scenario scenario = tc.mission.scenario;
+  scenario.seed = 1;
+  // Only what would really break the vehicle ends the run: the landing itself is the test, so no
+  // minimum altitude, and the failsafe may glide away from the landmark.
+  scenario.bounds.min_altitude_m = 0.0;
+  scenario.bounds.max_distance_m = 1000.0;
+  const double fault_mission_s = 0.5 * tc.mission.eval.trajectory->duration();
+  scenario.duration_s = fault_mission_s + 15.0;
+
+  controller::ControllerParams cp = tc.stack.controller;
+  cp.mission = tc.mission.mission;
+  cp = withModelledLatency(cp);
+  auto on = std::make_shared<bool>(false);
+
+  constexpr std::int64_t kStart = 1'000'000'000;
+  auto simulator = std::make_unique<sim::Simulator>(tc.stack.sim, scenario, kStart);
+  const double clearance = tc.stack.sim.vehicle.ground_clearance_m;
+  std::vector<std::unique_ptr<transport::Node>> nodes;
+  nodes.push_back(std::make_unique<perception::PerceptionNode>(tc.stack.perception));
+  std::unique_ptr<transport::Node> est =
+      std::make_unique<estimator::EstimatorNode>(tc.stack.estimator);
+  if (fault == Fault::kEstimatorFrozen) est = std::make_unique<FrozenOnFault>(std::move(est), on);
+  nodes.push_back(std::move(est));
+  std::unique_ptr<controller::OcpSolver> solver;
+  if (fault == Fault::kSolverFails) {
+    const controller::OcpProblem problem(cp.ocp, cp.camera_mount);
+    solver = std::make_unique<FailingOnFault>(controller::makeSolver(cp.solver, problem), on);
+  }
+  auto controller_node = std::make_unique<controller::ControllerNode>(cp, std::move(solver));
+  const controller::ControllerNode* ctrl = controller_node.get();
+  nodes.push_back(std::move(controller_node));
+  LockstepRunner runner(std::move(simulator), std::move(nodes), tc.stack.lockstep);
+
+  FaultOutcome o;
+  std::int64_t fault_utime = 0, touchdown_utime = 0;
+  truth_t prev{};
+  bool have_prev = false;
+  transport::InputCounters decoded;
+  runner.setObserver([&](const std::string& ch, std::int64_t t, const void* data, int size) {
+    if (ch == transport::kReference && !*on) {
+      const auto r = transport::decodeChecked<reference_t>(data, size, t, &decoded);
+      if (r && r->mission_time_s >= fault_mission_s) {
+        *on = true;
+        fault_utime = t;
+      }
+    } else if (ch == sim::kSimTruth) {
+      const auto m = transport::decodeChecked<truth_t>(data, size, t, &decoded);
+      if (!m) return;
+      const truth_t& tr = *m;
+      const double tilt = tiltDeg(tr);
+      if (!*on) o.max_tilt_before_fault_deg = std::max(o.max_tilt_before_fault_deg, tilt);
+      if (*on) {
+        if (!o.fault_injected) {
+          o.fault_injected = true;
+          o.speed_at_fault_mps = std::hypot(tr.v_w[0], tr.v_w[1]);
+          o.tilt_at_fault_deg = tilt;
+        }
+        o.max_tilt_after_fault_deg = std::max(o.max_tilt_after_fault_deg, tilt);
+        if (o.level_after_s < 0.0 && tilt < 5.0) o.level_after_s = 1e-6 * (t - fault_utime);
+        if (!o.touched_down && have_prev && tr.p_w[2] <= clearance + 1e-9 &&
+            prev.p_w[2] > clearance + 1e-9) {
+          o.touched_down = true;
+          o.touchdown_speed_mps = std::max(0.0, -prev.v_w[2]);
+          o.touchdown_tilt_deg = tiltDeg(prev);
+          touchdown_utime = t;
+          o.fault_to_touchdown_s = 1e-6 * (t - fault_utime);
+        }
+      }
+      prev = tr;
+      have_prev = true;
+    } else if (ch == transport::kControl && *on) {
+      const auto c = transport::decodeChecked<control_cmd_t>(data, size, t, &decoded);
+      if (c && c->mode == control_cmd_t::MODE_FAILSAFE) {
+        if (o.failsafe_commands++ == 0) o.first_failsafe_after_s = 1e-6 * (t - fault_utime);
+      }
+    } else if (ch == transport::kSimStatus) {
+      if (const auto s = transport::decodeChecked<sim_status_t>(data, size, t, &decoded)) {
+        o.sim_state = s->state;
+        o.sim_reason = s->reason;
+      }
+    }
+  });
+  while (runner.step()) {
+    if (o.touched_down && runner.nowUtime() > touchdown_utime + 500000) break;
+  }
+  EXPECT_EQ(decoded.dropped(), 0);
+  o.controller_entries = ctrl->modes().entries();
+  o.controller_exits = ctrl->modes().exits();
+  o.controller_cause = ctrl->modes().lastCause();
+  o.sim_health = runner.simulator().health();
+  if (const auto& td = runner.simulator().lastTouchdown()) {
+    // The simulator's own record of the contact (true state at the contact step).
+    EXPECT_NEAR(td->speed_mps, o.touchdown_speed_mps, 0.05);
+    EXPECT_FALSE(td->crash);
+  }
+  return o;
+}
+
+void expectSoftLevelLanding(const FaultOutcome& o) {
+  ASSERT_TRUE(o.fault_injected);
+  // The fault hits the hard part of the arc: fast and banked.
+  EXPECT_GT(o.speed_at_fault_mps, 6.0);
+  EXPECT_GT(o.tilt_at_fault_deg, 20.0);
+  EXPECT_NE(o.sim_state, +sim_status_t::STATE_FAILED) << o.sim_reason;
+  ASSERT_TRUE(o.touched_down) << "no touchdown; sim: " << o.sim_reason;
+  EXPECT_LE(o.touchdown_speed_mps, 1.0);
+  EXPECT_LT(o.touchdown_tilt_deg, 5.0);
+  // Levelled within a second of the fault and never banked further than the mission itself did.
+  EXPECT_GE(o.level_after_s, 0.0);
+  EXPECT_LT(o.level_after_s, 1.0);
+  EXPECT_LE(o.max_tilt_after_fault_deg, o.max_tilt_before_fault_deg + 3.0);
+  EXPECT_GT(o.failsafe_commands, 0);
+  // One failsafe, never left (the fault stays), executed by the autopilot on command.
+  EXPECT_EQ(o.controller_entries, 1);
+  EXPECT_EQ(o.controller_exits, 0);
+  EXPECT_EQ(o.sim_health.failsafe_entries, 1);
+  EXPECT_EQ(o.sim_health.failsafe_cause, +node_health_t::FAILSAFE_COMMANDED);
+}
+
+std::string describe(const FaultOutcome& o) {
+  char b[400];
+  std::snprintf(b, sizeof(b),
+                "at fault %.2f m/s, tilt %.1f deg (mission max %.1f); failsafe CONTROL after %.2f "
+                "s; max tilt %.1f deg, level after %.2f s; touchdown %.2f s later at %.2f m/s, "
+                "tilt %.1f deg; sim '%s'",
+                o.speed_at_fault_mps, o.tilt_at_fault_deg, o.max_tilt_before_fault_deg,
+                o.first_failsafe_after_s, o.max_tilt_after_fault_deg, o.level_after_s,
+                o.fault_to_touchdown_s, o.touchdown_speed_mps, o.touchdown_tilt_deg,
+                o.sim_reason.c_str());
+  return b;
+}
+
+TEST(FailsafeFlight, FrozenEstimatorMidArcEndsInASoftLevelLanding) {
+  const FaultOutcome o = flyWithFault(Fault::kEstimatorFrozen);
+  std::printf("estimator frozen: %s\n", describe(o).c_str());
+  expectSoftLevelLanding(o);
+  // The estimate goes stale after stale_timeout_s (0.2 s); the next 20 Hz tick says so.
+  EXPECT_LT(o.first_failsafe_after_s, 0.2 + 0.06);
+  EXPECT_EQ(o.controller_cause, controller::FailsafeCause::kStaleEstimate);
+}
+
+TEST(FailsafeFlight, SolverFailingMidArcEndsInASoftLevelLanding) {
+  const FaultOutcome o = flyWithFault(Fault::kSolverFails);
+  std::printf("solver failing: %s\n", describe(o).c_str());
+  expectSoftLevelLanding(o);
+  // K = 5 failed solves: at most 6 estimates with new images (30 Hz), about 0.2 s.
+  EXPECT_LT(o.first_failsafe_after_s, 0.25);
+  EXPECT_EQ(o.controller_cause, controller::FailsafeCause::kSolverFailures);
+}
+
+}  // namespace
+}  // namespace pcvpc::runner

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "pcvpc/params/params.hpp"
+#include "pcvpc/sim/sensors.hpp"
 
 namespace pcvpc::sim {
 
@@ -40,6 +41,15 @@ void readWindow(params::ParamReader& c, TimeWindow* w) {
 
 void Faults::load(params::ParamReader& r) {
   r.read("frame_drop_probability", frame_drop_probability, 0.0, 1.0);
+  r.sequence("frame_drops", [&](std::size_t, params::ParamReader& c) {
+    FrameDrops f;
+    readWindow(c, &f);
+    c.read("probability", f.probability, 0.0, 1.0);
+    std::int64_t seed = 1;
+    c.read("seed", seed, std::int64_t{0}, std::int64_t{1} << 62);
+    f.seed = static_cast<std::uint64_t>(seed);
+    frame_drops.push_back(f);
+  });
   r.sequence("occlusions", [&](std::size_t, params::ParamReader& c) {
     Occlusion o;
     readWindow(c, &o);
@@ -54,9 +64,22 @@ void Faults::load(params::ParamReader& r) {
   });
 }
 
+bool FrameDrops::drops(double t) const {
+  if (!contains(t)) return false;
+  // A uniform number in [0, 1) from the exposure time on the microsecond grid and the seed.
+  const auto t_us = static_cast<std::uint64_t>(std::llround(t * 1e6));
+  const double u = static_cast<double>(streamSeed(seed, t_us) >> 11) * 0x1.0p-53;
+  return u < probability;
+}
+
 bool Faults::droppedOut(const std::string& stream, double t) const {
   for (const Dropout& d : dropouts) {
     if (d.stream == stream && d.contains(t)) return true;
+  }
+  if (stream == "camera") {
+    for (const FrameDrops& f : frame_drops) {
+      if (f.drops(t)) return true;
+    }
   }
   return false;
 }

@@ -8,6 +8,7 @@
 #include "pcvpc/heading_t.hpp"
 #include "pcvpc/image_t.hpp"
 #include "pcvpc/imu_t.hpp"
+#include "pcvpc/params/params.hpp"
 #include "pcvpc/sim/sensors.hpp"
 #include "pcvpc/sim/truth_channel.hpp"
 #include "pcvpc/transport/channels.hpp"
@@ -258,6 +259,65 @@ TEST(Faults, DropsOcclusionsAndDropoutsRemoveOrBlankTheRightMessages) {
     EXPECT_FALSE(t >= 1.5 && t < 2.0) << t;
   }
   EXPECT_EQ(vel.size(), 150u - 25u);
+}
+
+/// Exposure times [s since start] of the CAMERA frames of a 3 s hover with `faults`.
+std::vector<double> frameTimes(const Faults& faults, std::int64_t scenario_seed = 1) {
+  Scenario sc = test::hoverScenario(3.0);
+  sc.seed = scenario_seed;
+  sc.faults = faults;
+  Simulator sim(test::quietParams(), sc, test::kStart);
+  RecordingPublisher out;
+  test::run(sim, 3.0, out, nullptr, 10000);
+  std::vector<double> t;
+  for (const auto& img : test::decodeAll<image_t>(out, transport::kCamera))
+    t.push_back((img.utime - test::kStart) / 1e6);
+  return t;
+}
+
+TEST(Faults, FrameDropWindowsDropAboutTheirShareOfFramesAndNoneOutside) {
+  const std::vector<double> all = frameTimes(Faults());
+  ASSERT_EQ(all.size(), 90u);
+  for (const double p : {0.0, 0.2, 0.5, 1.0}) {
+    Faults f;
+    f.frame_drops.push_back(FrameDrops{{1.0, 2.0}, p, 7});
+    const std::vector<double> kept = frameTimes(f);
+    int inside = 0;
+    for (const double t : kept) inside += (t >= 1.0 && t < 2.0) ? 1 : 0;
+    // Every frame outside the window is still there.
+    EXPECT_EQ(static_cast<int>(kept.size()) - inside, 60) << p;
+    // Inside, 30 frames kept each with 1 - p: the binomial's mean within 4 standard deviations.
+    const double mean = 30.0 * (1.0 - p), sd = std::sqrt(30.0 * p * (1.0 - p));
+    EXPECT_NEAR(inside, mean, 4.0 * sd + 1e-9) << p;
+    // The same window drops the same frames under another noise seed; another window seed not.
+    EXPECT_EQ(frameTimes(f, 99), kept) << p;
+    if (p > 0.0 && p < 1.0) {
+      Faults g = f;
+      g.frame_drops[0].seed = 8;
+      EXPECT_NE(frameTimes(g), kept) << p;
+    }
+  }
+}
+
+TEST(Faults, FrameDropWindowsLoadFromYamlAndOldFilesLoadUnchanged) {
+  const Scenario s = params::loadParamsFromString<Scenario>(
+      "faults:\n  frame_drops: [{t0_s: 2, t1_s: 4, probability: 0.25, seed: 3}]\n", "s.yaml");
+  ASSERT_EQ(s.faults.frame_drops.size(), 1u);
+  EXPECT_EQ(s.faults.frame_drops[0].t0_s, 2.0);
+  EXPECT_EQ(s.faults.frame_drops[0].t1_s, 4.0);
+  EXPECT_EQ(s.faults.frame_drops[0].probability, 0.25);
+  EXPECT_EQ(s.faults.frame_drops[0].seed, 3u);
+  EXPECT_EQ(s.faults.frame_drop_probability, 0.0);
+  const Scenario old = loadScenario("gate_reach_3_faults");
+  EXPECT_EQ(old.faults.frame_drop_probability, 0.05);
+  EXPECT_TRUE(old.faults.frame_drops.empty());
+  try {
+    params::loadParamsFromString<Scenario>(
+        "faults: {frame_drops: [{t0_s: 1, t1_s: 2, probability: 1.5}]}\n", "s.yaml");
+    ADD_FAILURE() << "probability 1.5 accepted";
+  } catch (const params::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("probability"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Truth, BearingDistanceAndInViewFollowFromTheGeometry) {

@@ -22,7 +22,8 @@
 ///     passes: 3
 ///   bounds: {min_altitude_m: 0.3, max_distance_m: 40, max_tilt_deg: 80, stop_on_failure: true}
 ///   faults:
-///     frame_drop_probability: 0.0
+///     frame_drop_probability: 0.0                        # every frame of the run
+///     frame_drops: [{t0_s: 5, t1_s: 7, probability: 0.2, seed: 1}]   # frames inside a window
 ///     occlusions: [{t0_s: 5, t1_s: 5.5, mode: tag}]      # mode: tag (landmark hidden) | blank
 ///     dropouts: [{stream: velocity, t0_s: 8, t1_s: 9}]   # imu | velocity | heading | camera
 ///
@@ -107,12 +108,27 @@ struct Dropout : TimeWindow {
   std::string stream = "camera";  ///< imu | velocity | heading | camera: no messages in the window
 };
 
-/// Loaded by hand, not by a visit list: occlusions and dropouts are sequences of windows.
+/// Random frame drops inside a window: each CAMERA frame exposed in it is dropped with
+/// `probability`. Whether a frame drops is a hash of (seed, exposure time), not a draw from the
+/// sim's camera stream: the same window drops the same frames whatever else the run does, and
+/// a window changes no other random number of the run.
+struct FrameDrops : TimeWindow {
+  double probability = 0.0;  ///< [0, 1]
+  std::uint64_t seed = 1;    ///< which frames drop
+  /// Whether the frame exposed at `t` [s since scenario start] drops.
+  bool drops(double t) const;
+};
+
+/// Loaded by hand, not by a visit list: occlusions, dropouts and frame_drops are sequences of
+/// windows.
 struct Faults {
-  double frame_drop_probability = 0.0;  ///< each CAMERA frame is dropped with this probability
+  double frame_drop_probability = 0.0;  ///< each CAMERA frame of the run drops with this probability
+  std::vector<FrameDrops> frame_drops;  ///< more drops inside windows (on top of the global ones)
   std::vector<Occlusion> occlusions;
   std::vector<Dropout> dropouts;
   void load(params::ParamReader& r);
+  /// No message of `stream` measured at `t` [s since scenario start]: inside a dropout of the
+  /// stream, or, for "camera", a frame that a frame_drops window drops.
   bool droppedOut(const std::string& stream, double t) const;
   const Occlusion* occlusionAt(double t) const;
 };

@@ -35,7 +35,16 @@ constexpr int kDigits = 6;  // significant digits of the summary's numbers
 
 }  // namespace
 
+bool EvaluationSpec::isExcused(double t_s) const {
+  return std::any_of(excused.begin(), excused.end(),
+                     [t_s](const sim::TimeWindow& w) { return w.contains(t_s); });
+}
+
 FlightEvaluator::FlightEvaluator(const EvaluationSpec& spec) : spec_(spec) {}
+
+double FlightEvaluator::sinceStart(std::int64_t utime) const {
+  return t0_ >= 0 ? 1e-6 * static_cast<double>(utime - t0_) : 0.0;
+}
 
 void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, const void* data,
                               int size) {
@@ -74,18 +83,19 @@ void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, co
       ++detections_;
       if (last_frame_utime_ >= 0 && last_detect_utime_ != last_frame_utime_) {
         // End of a lost stretch: from the first missed frame to this detection.
-        const double lost = 1e-6 * static_cast<double>(m->utime - lost_start_utime_);
-        tag_lost_total_s_ += lost;
-        tag_lost_longest_s_ = std::max(tag_lost_longest_s_, lost);
+        lost_stretches_.emplace_back(sinceStart(lost_start_utime_), sinceStart(m->utime));
       }
       last_detect_utime_ = m->utime;
       const double nz = m->bearing[2];
       if (nz > 1e-6) {
-        features_.push_back({t0_ >= 0 ? 1e-6 * static_cast<double>(m->utime - t0_) : 0.0,
-                             m->bearing[0] / nz, m->bearing[1] / nz, m->distance});
+        features_.push_back(
+            {sinceStart(m->utime), m->bearing[0] / nz, m->bearing[1] / nz, m->distance});
       }
-    } else if (last_frame_utime_ < 0 || last_detect_utime_ == last_frame_utime_) {
-      lost_start_utime_ = m->utime;  // first missed frame of a stretch
+    } else {
+      if (!spec_.isExcused(sinceStart(m->utime))) ++judged_missed_frames_;
+      if (last_frame_utime_ < 0 || last_detect_utime_ == last_frame_utime_) {
+        lost_start_utime_ = m->utime;  // first missed frame of a stretch
+      }
     }
     last_frame_utime_ = m->utime;
   } else if (channel == transport::kMpcPlan) {
@@ -103,7 +113,10 @@ void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, co
   } else if (channel == transport::kControl) {
     const auto m = transport::decodeChecked<control_cmd_t>(data, size, utime, &c);
     if (!m) return;
-    if (have_ref_ && m->mode == control_cmd_t::MODE_FAILSAFE) ++failsafe_;
+    if (have_ref_ && m->mode == control_cmd_t::MODE_FAILSAFE) {
+      ++failsafe_;
+      if (!spec_.isExcused(sinceStart(m->utime))) ++judged_failsafe_;
+    }
   } else if (channel == transport::kSimStatus) {
     const auto m = transport::decodeChecked<sim_status_t>(data, size, utime, &c);
     if (!m) return;
@@ -117,20 +130,27 @@ void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, co
 
 namespace {
 
-/// What the whole truth track says, whatever the mission.
+/// What the truth track says, whatever the mission: over the whole track (reported) and outside
+/// the excused windows (judged).
 struct TrackStats {
   double min_alt = 1e9, max_dz = 0, min_margin = 1e9, sum_s = 0, sum_e2 = 0, max_e = 0;
+  double max_tilt_deg = 0;
   int n_e = 0;  ///< samples with a tracking error (mission clock running)
   bool left_image = false;
+  double judged_min_alt = 1e9, judged_max_e = 0;
+  bool judged_left_image = false;
 };
 
-TrackStats trackStats(const std::vector<TrackPoint>& track, const ImageBounds& image) {
+TrackStats trackStats(const std::vector<TrackPoint>& track, const EvaluationSpec& spec) {
   TrackStats t;
   const double z0 = track.front().p_w.z();
   for (const auto& p : track) {
+    const bool judged = !spec.isExcused(p.t_s);
     t.min_alt = std::min(t.min_alt, p.p_w.z());
     t.max_dz = std::max(t.max_dz, std::abs(p.p_w.z() - z0));
-    const double margin = image.marginToEdge(p.s_x, p.s_y);
+    const double up_z = (p.q_wb * model::Vec3::UnitZ()).z();
+    t.max_tilt_deg = std::max(t.max_tilt_deg, std::acos(std::clamp(up_z, -1.0, 1.0)) * 180 / M_PI);
+    const double margin = spec.image.marginToEdge(p.s_x, p.s_y);
     t.min_margin = std::min(t.min_margin, p.in_view ? margin : std::min(margin, 0.0));
     if (!p.in_view) t.left_image = true;
     t.sum_s += std::hypot(p.s_x, p.s_y);
@@ -138,17 +158,38 @@ TrackStats trackStats(const std::vector<TrackPoint>& track, const ImageBounds& i
       t.sum_e2 += p.tracking_error_m * p.tracking_error_m;
       t.max_e = std::max(t.max_e, p.tracking_error_m);
       ++t.n_e;
+      if (judged) t.judged_max_e = std::max(t.judged_max_e, p.tracking_error_m);
+    }
+    if (judged) {
+      t.judged_min_alt = std::min(t.judged_min_alt, p.p_w.z());
+      if (!p.in_view) t.judged_left_image = true;
     }
   }
   return t;
 }
 
+/// The longest part of the stretch [a, b] outside every window [s].
+double longestOutside(double a, double b, std::vector<sim::TimeWindow> windows) {
+  std::sort(windows.begin(), windows.end(),
+            [](const sim::TimeWindow& x, const sim::TimeWindow& y) { return x.t0_s < y.t0_s; });
+  double longest = 0, from = a;
+  for (const sim::TimeWindow& w : windows) {
+    if (w.t1_s <= from) continue;
+    if (w.t0_s >= b) break;
+    longest = std::max(longest, std::min(w.t0_s, b) - from);
+    from = std::max(from, w.t1_s);
+  }
+  return std::max(longest, b - from);
+}
+
 /// Gate reaching: time to converge, average speed, final error; why it failed, if it did.
-void judgeGateReach(const std::vector<TrackPoint>& track, const EvaluationSpec& spec, int frames,
-                    int detections, FlightSummary* s, std::vector<std::string>* why) {
+/// Excused samples neither start nor break convergence.
+void judgeGateReach(const std::vector<TrackPoint>& track, const EvaluationSpec& spec,
+                    int judged_missed, FlightSummary* s, std::vector<std::string>* why) {
   // Converged: within the ball and slow, and staying so until the end of the run.
   int first_ok = -1;
   for (std::size_t i = 0; i < track.size(); ++i) {
+    if (spec.isExcused(track[i].t_s)) continue;
     const bool ok = (track[i].p_w - spec.goal_p_w).norm() < spec.converge_pos_m &&
                     track[i].v_w.norm() < spec.converge_vel_mps;
     if (ok && first_ok < 0) first_ok = static_cast<int>(i);
@@ -168,22 +209,23 @@ void judgeGateReach(const std::vector<TrackPoint>& track, const EvaluationSpec& 
     why->push_back("not converged within " + num(spec.converge_time_limit_s, kDigits) +
                    " s (final error " + num(s->final_position_error_m, kDigits) + " m)");
   }
-  if (spec.require_every_frame && detections < frames) {
-    why->push_back("tag missed in " + std::to_string(frames - detections) + " of " +
-                   std::to_string(frames) + " frames");
+  if (spec.require_every_frame && judged_missed > 0) {
+    why->push_back("tag missed in " + std::to_string(judged_missed) + " of " +
+                   std::to_string(s->frames) + " frames" +
+                   (spec.excused.empty() ? "" : " (outside the excused windows)"));
   }
 }
 
 /// Trajectory tracking: why it failed, if it did.
 void judgeTrajectory(const TrackStats& t, const EvaluationSpec& spec, const FlightSummary& s,
-                     int failsafe_commands, std::vector<std::string>* why) {
+                     int judged_failsafe, std::vector<std::string>* why) {
   if (t.n_e == 0) why->push_back("mission never started");
-  if (t.max_e > spec.max_tracking_error_m)
-    why->push_back("tracking error " + num(t.max_e, kDigits) + " m");
-  if (s.tag_lost_longest_s > spec.max_tag_lost_s)
-    why->push_back("tag lost " + num(s.tag_lost_longest_s, kDigits) + " s");
-  if (t.left_image) why->push_back("tag left the image");
-  if (failsafe_commands > 0) why->push_back("controller in failsafe");
+  if (t.judged_max_e > spec.max_tracking_error_m)
+    why->push_back("tracking error " + num(t.judged_max_e, kDigits) + " m");
+  if (s.judged_tag_lost_longest_s > spec.max_tag_lost_s)
+    why->push_back("tag lost " + num(s.judged_tag_lost_longest_s, kDigits) + " s");
+  if (t.judged_left_image) why->push_back("tag left the image");
+  if (judged_failsafe > 0) why->push_back("controller in failsafe");
 }
 
 }  // namespace
@@ -203,13 +245,16 @@ FlightSummary FlightEvaluator::summary() const {
   s.solver_failures = solver_failures_;
   s.failsafe_commands = failsafe_;
   s.min_plan_fov_margin = solve_ms_.empty() ? 0.0 : min_plan_margin_;
-  s.tag_lost_total_s = tag_lost_total_s_;
-  s.tag_lost_longest_s = tag_lost_longest_s_;
+  std::vector<std::pair<double, double>> lost = lost_stretches_;
   if (last_frame_utime_ >= 0 && last_detect_utime_ != last_frame_utime_) {
-    const double lost =
-        1e-6 * static_cast<double>(last_frame_utime_ - lost_start_utime_) + 1.0 / 30.0;
-    s.tag_lost_total_s += lost;
-    s.tag_lost_longest_s = std::max(s.tag_lost_longest_s, lost);
+    // Lost until the end: up to one frame period after the last missed frame.
+    lost.emplace_back(sinceStart(lost_start_utime_), sinceStart(last_frame_utime_) + 1.0 / 30.0);
+  }
+  for (const auto& [a, b] : lost) {
+    s.tag_lost_total_s += b - a;
+    s.tag_lost_longest_s = std::max(s.tag_lost_longest_s, b - a);
+    s.judged_tag_lost_longest_s =
+        std::max(s.judged_tag_lost_longest_s, longestOutside(a, b, spec_.excused));
   }
   if (track_.empty()) {
     s.reason = "no truth samples";
@@ -217,8 +262,9 @@ FlightSummary FlightEvaluator::summary() const {
   }
   s.duration_s = track_.back().t_s;
 
-  const TrackStats t = trackStats(track_, spec_.image);
+  const TrackStats t = trackStats(track_, spec_);
   s.max_altitude_change_m = t.max_dz;
+  s.max_tilt_deg = t.max_tilt_deg;
   s.min_true_fov_margin = t.min_margin;
   s.mean_abs_s = t.sum_s / static_cast<double>(track_.size());
   s.tracking_rmse_m = t.n_e > 0 ? std::sqrt(t.sum_e2 / t.n_e) : 0.0;
@@ -226,12 +272,12 @@ FlightSummary FlightEvaluator::summary() const {
 
   std::vector<std::string> why;
   if (sim_state_ == "failed") why.push_back("sim failed: " + sim_reason_);
-  if (t.min_alt < spec_.min_altitude_m)
+  if (t.judged_min_alt < spec_.min_altitude_m)
     why.push_back("altitude below " + num(spec_.min_altitude_m, kDigits) + " m");
   if (spec_.kind == EvaluationSpec::Kind::kGateReach) {
-    judgeGateReach(track_, spec_, frames_, detections_, &s, &why);
+    judgeGateReach(track_, spec_, judged_missed_frames_, &s, &why);
   } else {
-    judgeTrajectory(t, spec_, s, failsafe_, &why);
+    judgeTrajectory(t, spec_, s, judged_failsafe_, &why);
   }
   if (frames_ == 0) why.push_back("no camera frames processed");
   for (const auto& w : why) s.reason += (s.reason.empty() ? "" : "; ") + w;
@@ -254,12 +300,14 @@ std::string FlightSummary::toJson() const {
     << ", \"min_true_fov_margin\": " << num(min_true_fov_margin, kDigits)
     << ", \"tag_lost_total_s\": " << num(tag_lost_total_s, kDigits)
     << ", \"tag_lost_longest_s\": " << num(tag_lost_longest_s, kDigits)
+    << ", \"judged_tag_lost_longest_s\": " << num(judged_tag_lost_longest_s, kDigits)
     << ", \"frames\": " << frames << ", \"detections\": " << detections
     << ", \"solve_p50_ms\": " << num(solve_p50_ms, kDigits)
     << ", \"solve_p99_ms\": " << num(solve_p99_ms, kDigits)
     << ", \"solve_max_ms\": " << num(solve_max_ms, kDigits)
     << ", \"solver_failures\": " << solver_failures
     << ", \"failsafe_commands\": " << failsafe_commands
+    << ", \"max_tilt_deg\": " << num(max_tilt_deg, kDigits)
     << ", \"mean_abs_s\": " << num(mean_abs_s, kDigits)
     << ", \"sim_state\": " << jsonString(sim_state)
     << ", \"sim_reason\": " << jsonString(sim_reason) << "}";

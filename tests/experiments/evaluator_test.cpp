@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
+#include "pcvpc/control_cmd_t.hpp"
 #include "pcvpc/experiments/evaluator.hpp"
 #include "pcvpc/model/camera.hpp"
 #include "pcvpc/reference_t.hpp"
 #include "pcvpc/sim/truth_channel.hpp"
+#include "pcvpc/sim_status_t.hpp"
 #include "pcvpc/tag_detection_t.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/truth_t.hpp"
@@ -161,6 +164,122 @@ TEST(FlightEvaluator, TrajectoryFailsOnTrackingError) {
   EXPECT_FALSE(s.success);
   EXPECT_NEAR(s.tracking_max_m, 2.0, 1e-9);
   EXPECT_NE(s.reason.find("tracking error"), std::string::npos) << s.reason;
+}
+
+// --- Excused windows (fault campaigns) ----------------------------------------------------------
+
+/// A 3 s straight-line flight on the reference: frames every 30 ms, missed in [1.0, 1.5) s, the
+/// vehicle 2 m off the track and at 0.1 m altitude in [1.2, 1.4) s, failsafe commands in
+/// [1.0, 1.2) s. The tag loss runs from the first missed frame (1.02 s) to the next detection
+/// (1.5 s). Judged with `excused`.
+FlightSummary faultyFlight(const std::vector<sim::TimeWindow>& excused) {
+  EvaluationSpec spec;
+  spec.kind = EvaluationSpec::Kind::kTrajectory;
+  model::WaypointSpec w;
+  w.points_w = {model::Vec3(0, 0, 3), model::Vec3(5, 0, 3)};
+  w.v_max_mps = 2;
+  spec.trajectory = std::make_shared<model::WaypointTrajectory>(w);
+  spec.excused = excused;
+  FlightEvaluator e(spec);
+  feed(e, transport::kReference, referenceAt(1000000));
+  for (int k = 0; k <= 300; ++k) {
+    const auto t = 1000000 + 10000 * k;
+    const auto r = spec.trajectory->sample(0.01 * k);
+    const bool off = k >= 120 && k < 140;
+    const model::Vec3 p = off ? model::Vec3(r.p_w.x(), 2.0, 0.1) : r.p_w;
+    feed(e, sim::kSimTruth, truthAt(t, p, r.v_w));
+    if (k % 3 == 0) feed(e, transport::kTag, tagAt(t, !(k >= 100 && k < 150)));
+    if (k % 5 == 0) {
+      control_cmd_t c{};
+      c.utime = t;
+      c.thrust = 9.81;
+      c.mode = k >= 100 && k < 120 ? control_cmd_t::MODE_FAILSAFE : control_cmd_t::MODE_MPC;
+      feed(e, transport::kControl, c);
+    }
+  }
+  return e.summary();
+}
+
+TEST(FlightEvaluator, ExcusedWindowForgivesLossDeviationDescentAndFailsafeInsideIt) {
+  // The evaluator's clock starts at the first truth sample (t = 0 at utime 1 s).
+  const FlightSummary judged = faultyFlight({});
+  EXPECT_FALSE(judged.success);
+  for (const char* why : {"tag lost", "tracking error", "altitude below", "failsafe"})
+    EXPECT_NE(judged.reason.find(why), std::string::npos) << why << ": " << judged.reason;
+  EXPECT_NEAR(judged.judged_tag_lost_longest_s, 0.48, 1e-6);
+
+  const FlightSummary excused = faultyFlight({{0.95, 1.55}});
+  EXPECT_TRUE(excused.success) << excused.reason;
+  // What happened is still reported over the whole flight.
+  EXPECT_NEAR(excused.tag_lost_longest_s, 0.48, 1e-6);
+  EXPECT_NEAR(excused.tracking_max_m, std::hypot(2.0, 2.9), 1e-6);
+  EXPECT_EQ(excused.judged_tag_lost_longest_s, 0.0);
+  EXPECT_GT(excused.failsafe_commands, 0);
+}
+
+TEST(FlightEvaluator, ExcusedWindowJudgesWhatLiesOutsideIt) {
+  // Covers everything but the last 0.25 s of the tag loss [1.02, 1.5): 0.25 s > 0.2 s.
+  const FlightSummary tail = faultyFlight({{0.9, 1.25}});
+  EXPECT_FALSE(tail.success);
+  EXPECT_NEAR(tail.judged_tag_lost_longest_s, 0.25, 1e-6);
+  EXPECT_NE(tail.reason.find("tag lost"), std::string::npos) << tail.reason;
+  // Two windows leaving 0.15 s of the loss in between: shorter than 0.2 s, but the vehicle is off
+  // the track in the gap.
+  const FlightSummary gap = faultyFlight({{0.9, 1.2}, {1.35, 1.6}});
+  EXPECT_NEAR(gap.judged_tag_lost_longest_s, 0.15, 1e-6);
+  EXPECT_EQ(gap.reason.find("tag lost"), std::string::npos) << gap.reason;
+  EXPECT_NE(gap.reason.find("tracking error"), std::string::npos) << gap.reason;
+  EXPECT_NE(gap.reason.find("altitude below"), std::string::npos) << gap.reason;
+  EXPECT_EQ(gap.reason.find("failsafe"), std::string::npos) << gap.reason;
+}
+
+TEST(FlightEvaluator, ExcusedWindowDoesNotForgiveASimFailure) {
+  EvaluationSpec spec;
+  spec.goal_p_w = model::Vec3(0, 0, 3);
+  spec.excused = {{0.0, 100.0}};
+  FlightEvaluator e(spec);
+  for (int k = 0; k <= 100; ++k) {
+    feed(e, sim::kSimTruth, truthAt(1000000 + 10000 * k, model::Vec3(0, 0, 3), model::Vec3::Zero()));
+    if (k % 3 == 0) feed(e, transport::kTag, tagAt(1000000 + 10000 * k, true));
+  }
+  sim_status_t st{};
+  st.utime = 2000000;
+  st.state = sim_status_t::STATE_FAILED;
+  st.reason = "tilt 85 deg";
+  st.scenario = "x";
+  feed(e, transport::kSimStatus, st);
+  const auto s = e.summary();
+  EXPECT_FALSE(s.success);
+  EXPECT_NE(s.reason.find("sim failed"), std::string::npos) << s.reason;
+}
+
+TEST(FlightEvaluator, GateReachConvergenceNeitherStartsNorBreaksInsideAnExcusedWindow) {
+  // At the goal from the start, but pushed 1 m off it in [2.0, 2.5) s, frames missed there.
+  auto fly = [](const std::vector<sim::TimeWindow>& excused, double limit_s) {
+    EvaluationSpec spec;
+    spec.goal_p_w = model::Vec3(4, 0, 3);
+    spec.converge_time_limit_s = limit_s;
+    spec.excused = excused;
+    FlightEvaluator e(spec);
+    for (int k = 0; k <= 500; ++k) {
+      const bool pushed = k >= 200 && k < 250;
+      feed(e, sim::kSimTruth,
+           truthAt(1000000 + 10000 * k, model::Vec3(pushed ? 5 : 4, 0, 3), model::Vec3::Zero()));
+      if (k % 3 == 0) feed(e, transport::kTag, tagAt(1000000 + 10000 * k, !pushed));
+    }
+    return e.summary();
+  };
+  const FlightSummary plain = fly({}, 15.0);
+  EXPECT_FALSE(plain.success);
+  EXPECT_NEAR(plain.time_to_converge_s, 2.5, 1e-6);  // converged again after the push
+  EXPECT_NE(plain.reason.find("tag missed"), std::string::npos) << plain.reason;
+  const FlightSummary excused = fly({{1.9, 2.6}}, 15.0);
+  EXPECT_TRUE(excused.success) << excused.reason;
+  EXPECT_NEAR(excused.time_to_converge_s, 0.0, 1e-6);  // the push did not break convergence
+  // A window at the start: convergence counts from its end.
+  const FlightSummary late = fly({{0.0, 3.0}}, 2.9);
+  EXPECT_NEAR(late.time_to_converge_s, 3.0, 1e-6);
+  EXPECT_NE(late.reason.find("not converged"), std::string::npos) << late.reason;
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/model/camera.hpp"
 #include "pcvpc/model/trajectory.hpp"
+#include "pcvpc/sim/scenario.hpp"
 
 namespace pcvpc::experiments {
 
@@ -44,6 +45,14 @@ struct EvaluationSpec {
   double max_tag_lost_s = 0.2;                          ///< longest stretch without a detection [s]
   // Both.
   double min_altitude_m = 0.3;  ///< [m]
+  /// Windows in which the rules above do not apply, in the evaluator's time (TrackPoint::t_s:
+  /// since the first SIM_TRUTH sample). A fault campaign excuses [fault start, fault end +
+  /// recovery]: inside, the tag may be lost or leave the image, the vehicle may leave the track or
+  /// descend, the controller may be in failsafe, and a gate reach's convergence neither starts
+  /// nor breaks. A tag loss is judged by its part outside the windows. A failure the sim reports
+  /// (crash, flip, distance) counts wherever it happens.
+  std::vector<sim::TimeWindow> excused;
+  bool isExcused(double t_s) const;
   /// Image edges for the FOV margin, and the FOV constraint (plots); the default camera and OCP
   /// unless the runner sets the flown ones.
   ImageBounds image = ImageBounds::of(model::CameraIntrinsics(), controller::OcpParams());
@@ -76,10 +85,12 @@ struct FlightSummary {
   double min_plan_fov_margin = 0;  ///< min over MPC_PLAN.min_image_margin [-]
   double min_true_fov_margin = 0;  ///< min over truth of the distance of s to the image edge [-]
   double tag_lost_total_s = 0, tag_lost_longest_s = 0;
+  double judged_tag_lost_longest_s = 0;  ///< longest loss outside EvaluationSpec::excused [s]
   int frames = 0, detections = 0;
   double solve_p50_ms = 0, solve_p99_ms = 0, solve_max_ms = 0;
   int solver_failures = 0;
   int failsafe_commands = 0;
+  double max_tilt_deg = 0;  ///< largest tilt of the thrust axis over the truth track [deg]
   double mean_abs_s = 0;  ///< mean |s_c| of the true feature [-]
   std::string sim_state;  ///< last SIM_STATUS state ("finished"/"failed"/"running")
   std::string sim_reason;
@@ -112,14 +123,19 @@ class FlightEvaluator {
   bool have_ref_ = false;
   std::int64_t ref_utime_ = 0;
   double ref_mission_s_ = 0;
+  /// Seconds since the first truth sample of a message time (0 before it).
+  double sinceStart(std::int64_t utime) const;
   // Tag loss bookkeeping over TAG messages (one per frame).
   std::int64_t last_detect_utime_ = -1;
-  double tag_lost_total_s_ = 0, tag_lost_longest_s_ = 0;
+  /// Ended lost stretches: first missed frame to the next detection [s, evaluator time].
+  std::vector<std::pair<double, double>> lost_stretches_;
   std::int64_t last_frame_utime_ = -1;
   std::int64_t lost_start_utime_ = -1;
   int frames_ = 0, detections_ = 0;
+  int judged_missed_frames_ = 0;  ///< frames without a detection outside the excused windows
   double min_plan_margin_ = 1e9;
   int solver_failures_ = 0, failsafe_ = 0;
+  int judged_failsafe_ = 0;  ///< failsafe commands outside the excused windows
   std::string sim_state_ = "running", sim_reason_;
 };
 

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "pcvpc/params/params.hpp"
+#include "pcvpc/runner/fault_injection.hpp"
 #include "pcvpc/sim/simulator.hpp"
 #include "pcvpc/transport/channels.hpp"
 
@@ -89,6 +90,29 @@ void LockstepRunner::carryOut(Restart& r) {
   }
 }
 
+void LockstepRunner::scheduleFlood(std::int64_t t0_utime, std::int64_t t1_utime, double rate_hz,
+                                   std::uint64_t seed) {
+  if (!(rate_hz > 0.0)) throw std::invalid_argument("scheduleFlood: rate_hz must be positive");
+  floods_.push_back(Flood{t0_utime, t1_utime, std::max<std::int64_t>(1, std::llround(1e6 / rate_hz)),
+                          std::make_unique<MalformedMessages>(seed)});
+}
+
+LockstepRunner::Flood* LockstepRunner::nextFlood() {
+  Flood* next = nullptr;
+  for (Flood& f : floods_) {
+    if (f.next_utime >= f.end_utime) continue;
+    if (next == nullptr || f.next_utime < next->next_utime) next = &f;
+  }
+  return next;
+}
+
+void LockstepRunner::publishFlood(Flood& f) {
+  const auto [channel, bytes] = f.messages->next(f.next_utime);
+  publish(channel, f.next_utime, bytes.data(), static_cast<int>(bytes.size()));
+  ++flood_sent_;
+  f.next_utime += f.period_us;
+}
+
 LockstepRunner::~LockstepRunner() = default;
 
 std::int64_t LockstepRunner::inputLatency(int target) const {
@@ -129,9 +153,15 @@ void LockstepRunner::processEventsUpTo(std::int64_t t) {
     }
     Restart* restart = nextRestart();
     const std::int64_t t_restart = restart != nullptr ? restart->nextUtime() : INT64_MAX;
-    if (std::min({t_event, t_tick, t_restart}) > t) return;
-    if (t_restart <= std::min(t_event, t_tick)) {
+    Flood* flood = nextFlood();
+    const std::int64_t t_flood = flood != nullptr ? flood->next_utime : INT64_MAX;
+    if (std::min({t_event, t_tick, t_restart, t_flood}) > t) return;
+    if (t_restart <= std::min({t_event, t_tick, t_flood})) {
       carryOut(*restart);
+      continue;
+    }
+    if (t_flood <= std::min(t_event, t_tick)) {
+      publishFlood(*flood);
       continue;
     }
     if (t_event <= t_tick) {

@@ -10,6 +10,7 @@
 #include "pcvpc/estimator/estimator_node.hpp"
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/perception/perception_node.hpp"
+#include "pcvpc/runner/fault_injection.hpp"
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/sim/simulator.hpp"
 
@@ -61,16 +62,26 @@ TrialOutcome runTrial(const TrialConfig& config) {
   cp = withModelledLatency(cp);
 
   constexpr std::int64_t kStartUtime = 1'000'000'000;  // arbitrary, non-zero epoch of sim time
+  const auto utimeAt = [](double t_s) { return kStartUtime + std::llround(t_s * 1e6); };
   auto simulator = std::make_unique<sim::Simulator>(config.stack.sim, scenario, kStartUtime);
+  if (config.solver_failures && config.controller_factory) {
+    throw std::invalid_argument("solver_failures needs the PCVPC controller (no controller_factory)");
+  }
+  // The runner's time, for faults injected inside a node (the solver failure burst).
+  auto clock = std::make_shared<std::int64_t>(kStartUtime);
   // One factory per flight node: the initial objects and any respawned ones.
   const StackParams& stack = config.stack;
   const std::vector<std::pair<std::string, NodeFactory>> factories = {
       {"perception",
        [&stack] { return std::make_unique<perception::PerceptionNode>(stack.perception); }},
       {"estimator", [&stack] { return std::make_unique<estimator::EstimatorNode>(stack.estimator); }},
-      {"controller", [&config, cp]() -> std::unique_ptr<transport::Node> {
+      {"controller", [&config, cp, clock, utimeAt]() -> std::unique_ptr<transport::Node> {
          if (config.controller_factory) return config.controller_factory(cp);
-         return std::make_unique<controller::ControllerNode>(cp);
+         if (!config.solver_failures) return std::make_unique<controller::ControllerNode>(cp);
+         return std::make_unique<controller::ControllerNode>(
+             cp, std::make_unique<FailureBurstSolver>(cp, clock,
+                                                      utimeAt(config.solver_failures->at_s),
+                                                      config.solver_failures->count));
        }}};
   std::vector<std::unique_ptr<transport::Node>> nodes;
   for (const auto& [name, make] : factories) nodes.push_back(make());
@@ -80,8 +91,10 @@ TrialOutcome runTrial(const TrialConfig& config) {
     const auto it = std::find_if(factories.begin(), factories.end(),
                                  [&](const auto& f) { return f.first == r.node; });
     if (it == factories.end()) throw std::invalid_argument("restart of unknown node " + r.node);
-    runner.scheduleRestart(r.node, kStartUtime + std::llround(r.at_s * 1e6),
-                           std::llround(r.down_s * 1e6), it->second);
+    runner.scheduleRestart(r.node, utimeAt(r.at_s), std::llround(r.down_s * 1e6), it->second);
+  }
+  for (const MessageFlood& f : config.floods) {
+    runner.scheduleFlood(utimeAt(f.t0_s), utimeAt(f.t1_s), f.rate_hz, f.seed);
   }
   experiments::EvaluationSpec spec = config.mission.eval;
   spec.image = experiments::ImageBounds::of(config.stack.sim.camera, cp.ocp);
@@ -94,7 +107,10 @@ TrialOutcome runTrial(const TrialConfig& config) {
   });
   const auto max_utime =
       kStartUtime + static_cast<std::int64_t>(std::llround((scenario.duration_s + 1.0) * 1e6));
-  runner.run(max_utime);
+  while (runner.nowUtime() < max_utime) {
+    *clock = runner.nowUtime() + config.stack.lockstep.step_us;  // the step's end
+    if (!runner.step()) break;
+  }
 
   TrialOutcome out;
   out.summary = evaluator->summary();
@@ -107,6 +123,11 @@ TrialOutcome runTrial(const TrialConfig& config) {
     }
   }
   out.restarts = runner.restartsDone();
+  out.flood_messages = runner.floodMessagesSent();
+  if (const auto& td = runner.simulator().lastTouchdown()) {
+    out.touchdown = Touchdown{1e-6 * static_cast<double>(td->utime - kStartUtime), td->speed_mps,
+                              td->tilt_deg, td->crash};
+  }
   return out;
 }
 

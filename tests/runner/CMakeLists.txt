@@ -29,3 +29,7 @@ set_tests_properties(integration.live_logplayer_replay PROPERTIES LABELS integra
 # Faults injected mid-flight (estimator frozen, solver failing): the autopilot's failsafe lands.
 pcvpc_add_test(NAME runner_failsafe_tests LABEL integration SOURCES failsafe_flight_test.cpp
   LIBS pcvpc_runner TIMEOUT 300)
+
+# Faults the lockstep runner injects: malformed-message floods and solver failure bursts.
+pcvpc_add_test(NAME runner_fault_injection_tests LABEL integration SOURCES fault_injection_test.cpp
+  LIBS pcvpc_runner TIMEOUT 300)

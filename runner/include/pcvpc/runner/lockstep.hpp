@@ -20,6 +20,8 @@ class Simulator;
 
 namespace pcvpc::runner {
 
+class MalformedMessages;
+
 /// Compute latency of each node, modelled as a delay between a message's publication and the
 /// node handling it (a node that handles an input L later publishes its outputs L later).
 struct LatencyParams {
@@ -84,6 +86,15 @@ class LockstepRunner {
   /// Restarts carried out so far (kills, starts).
   int restartsDone() const { return restarts_done_; }
 
+  /// Floods the bus in [t0_utime, t1_utime): every 1/rate_hz one malformed message
+  /// (MalformedMessages seeded `seed`, cycling through the flight channels) is published like
+  /// any participant's, so it reaches every node subscribed to its channel (with that node's
+  /// input latency), the simulator (CONTROL) and the observer — a misbehaving process on the bus.
+  void scheduleFlood(std::int64_t t0_utime, std::int64_t t1_utime, double rate_hz,
+                     std::uint64_t seed);
+  /// Malformed messages published so far.
+  long floodMessagesSent() const { return flood_sent_; }
+
   std::int64_t nowUtime() const { return now_; }
   sim::Simulator& simulator() { return *sim_; }
   const std::vector<std::unique_ptr<transport::Node>>& nodes() const { return nodes_; }
@@ -115,6 +126,13 @@ class LockstepRunner {
   Restart* nextRestart();
   void carryOut(Restart& r);
   void attach(std::size_t i, std::int64_t utime);  // inputs, tick and latency of nodes_[i]
+  struct Flood {
+    std::int64_t next_utime, end_utime, period_us;
+    std::unique_ptr<MalformedMessages> messages;
+  };
+  // The flood with the earliest pending message, or nullptr.
+  Flood* nextFlood();
+  void publishFlood(Flood& f);
 
   std::unique_ptr<sim::Simulator> sim_;
   std::vector<std::unique_ptr<transport::Node>> nodes_;
@@ -130,6 +148,8 @@ class LockstepRunner {
   std::int64_t measured_controller_us_ = 0;
   std::vector<Restart> restarts_;
   int restarts_done_ = 0;
+  std::vector<Flood> floods_;
+  long flood_sent_ = 0;
 };
 
 }  // namespace pcvpc::runner

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "pcvpc/controller/controller_params.hpp"
@@ -73,6 +74,20 @@ struct NodeRestart {
   double down_s = 0.1;  ///< until the new process runs [s]
 };
 
+/// Malformed messages on every flight channel during a window (LockstepRunner::scheduleFlood).
+struct MessageFlood {
+  double t0_s = 0.0;       ///< start, since the scenario start [s]
+  double t1_s = 0.0;       ///< end (exclusive) [s]
+  double rate_hz = 800.0;  ///< messages per second, all channels together [1/s]
+  std::uint64_t seed = 1;  ///< how the messages are broken
+};
+
+/// Consecutive forced failures of the PCVPC controller's OCP solver (FailureBurstSolver).
+struct SolverFailureBurst {
+  double at_s = 0.0;  ///< the first solve at or after this time fails [s since scenario start]
+  int count = 10;     ///< consecutive failed solves
+};
+
 struct TrialConfig {
   StackParams stack;
   ControllerFactory controller_factory;  ///< empty: the PCVPC controller
@@ -80,6 +95,17 @@ struct TrialConfig {
   std::uint64_t seed = 1;  ///< sensor/render noise seed (scenario seed)
   std::string log_path;    ///< when set, every message is written to this LCM log
   std::vector<NodeRestart> restarts;
+  std::vector<MessageFlood> floods;
+  /// Only with the PCVPC controller (no controller_factory); applies to respawned controllers too.
+  std::optional<SolverFailureBurst> solver_failures;
+};
+
+/// The vehicle's last ground contact from the air, as the simulator measured it.
+struct Touchdown {
+  double t_s = 0.0;          ///< since the scenario start [s]
+  double speed_mps = 0.0;    ///< downward speed at contact [m/s]
+  double tilt_deg = 0.0;     ///< tilt of the thrust axis at contact [deg]
+  bool crash = false;        ///< beyond the vehicle's touchdown limits (the sim failed the run)
 };
 
 struct TrialOutcome {
@@ -89,6 +115,8 @@ struct TrialOutcome {
   double wall_time_s = 0;                                   ///< wall time of the run [s]
   std::int64_t controller_solves = 0;  ///< of the controller running at the end
   int restarts = 0;                     ///< node restarts carried out
+  long flood_messages = 0;              ///< malformed messages published
+  std::optional<Touchdown> touchdown;   ///< the last one, if the vehicle came down
 };
 
 /// Runs one trial to the end of its scenario.

@@ -150,7 +150,8 @@ constexpr std::size_t kFingerprint = 8;  // bytes of LCM's type fingerprint
 
 }  // namespace
 
-MalformedMessages::MalformedMessages(std::uint64_t seed) : channels_(flightChannels()), rng_(seed) {}
+MalformedMessages::MalformedMessages(std::uint64_t seed)
+    : channels_(flightChannels()), rng_(seed) {}
 MalformedMessages::~MalformedMessages() = default;
 MalformedMessages::MalformedMessages(MalformedMessages&&) noexcept = default;
 MalformedMessages& MalformedMessages::operator=(MalformedMessages&&) noexcept = default;

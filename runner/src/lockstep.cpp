@@ -93,7 +93,8 @@ void LockstepRunner::carryOut(Restart& r) {
 void LockstepRunner::scheduleFlood(std::int64_t t0_utime, std::int64_t t1_utime, double rate_hz,
                                    std::uint64_t seed) {
   if (!(rate_hz > 0.0)) throw std::invalid_argument("scheduleFlood: rate_hz must be positive");
-  floods_.push_back(Flood{t0_utime, t1_utime, std::max<std::int64_t>(1, std::llround(1e6 / rate_hz)),
+  floods_.push_back(Flood{t0_utime, t1_utime,
+                          std::max<std::int64_t>(1, std::llround(1e6 / rate_hz)),
                           std::make_unique<MalformedMessages>(seed)});
 }
 

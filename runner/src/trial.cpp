@@ -65,7 +65,8 @@ TrialOutcome runTrial(const TrialConfig& config) {
   const auto utimeAt = [](double t_s) { return kStartUtime + std::llround(t_s * 1e6); };
   auto simulator = std::make_unique<sim::Simulator>(config.stack.sim, scenario, kStartUtime);
   if (config.solver_failures && config.controller_factory) {
-    throw std::invalid_argument("solver_failures needs the PCVPC controller (no controller_factory)");
+    throw std::invalid_argument(
+        "solver_failures needs the PCVPC controller (no controller_factory)");
   }
   // The runner's time, for faults injected inside a node (the solver failure burst).
   auto clock = std::make_shared<std::int64_t>(kStartUtime);
@@ -74,14 +75,15 @@ TrialOutcome runTrial(const TrialConfig& config) {
   const std::vector<std::pair<std::string, NodeFactory>> factories = {
       {"perception",
        [&stack] { return std::make_unique<perception::PerceptionNode>(stack.perception); }},
-      {"estimator", [&stack] { return std::make_unique<estimator::EstimatorNode>(stack.estimator); }},
+      {"estimator",
+       [&stack] { return std::make_unique<estimator::EstimatorNode>(stack.estimator); }},
       {"controller", [&config, cp, clock, utimeAt]() -> std::unique_ptr<transport::Node> {
          if (config.controller_factory) return config.controller_factory(cp);
          if (!config.solver_failures) return std::make_unique<controller::ControllerNode>(cp);
          return std::make_unique<controller::ControllerNode>(
-             cp, std::make_unique<FailureBurstSolver>(cp, clock,
-                                                      utimeAt(config.solver_failures->at_s),
-                                                      config.solver_failures->count));
+             cp,
+             std::make_unique<FailureBurstSolver>(cp, clock, utimeAt(config.solver_failures->at_s),
+                                                  config.solver_failures->count));
        }}};
   std::vector<std::unique_ptr<transport::Node>> nodes;
   for (const auto& [name, make] : factories) nodes.push_back(make());

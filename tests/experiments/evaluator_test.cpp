@@ -239,7 +239,8 @@ TEST(FlightEvaluator, ExcusedWindowDoesNotForgiveASimFailure) {
   spec.excused = {{0.0, 100.0}};
   FlightEvaluator e(spec);
   for (int k = 0; k <= 100; ++k) {
-    feed(e, sim::kSimTruth, truthAt(1000000 + 10000 * k, model::Vec3(0, 0, 3), model::Vec3::Zero()));
+    feed(e, sim::kSimTruth,
+         truthAt(1000000 + 10000 * k, model::Vec3(0, 0, 3), model::Vec3::Zero()));
     if (k % 3 == 0) feed(e, transport::kTag, tagAt(1000000 + 10000 * k, true));
   }
   sim_status_t st{};

@@ -52,9 +52,9 @@ TEST(MalformedMessages, EveryFlightChannelGetsPayloadsNoReceiverAccepts) {
     EXPECT_GE(b.size(), 8u) << ch;  // the fingerprint is kept: the type's own decoder sees it
   }
   const std::set<std::string> expected = {
-      transport::kImu,     transport::kVelocity,      transport::kHeading, transport::kCamera,
-      transport::kTag,     transport::kStateEstimate, transport::kControl, transport::kMpcPlan,
-      transport::kReference, transport::kSimStatus,   transport::kNodeHealth};
+      transport::kImu,       transport::kVelocity,      transport::kHeading,   transport::kCamera,
+      transport::kTag,       transport::kStateEstimate, transport::kControl,   transport::kMpcPlan,
+      transport::kReference, transport::kSimStatus,     transport::kNodeHealth};
   ASSERT_EQ(per_channel.size(), expected.size());
   for (const auto& [ch, n] : per_channel) {
     EXPECT_TRUE(expected.count(ch)) << ch;

@@ -91,8 +91,8 @@ struct FlightSummary {
   int solver_failures = 0;
   int failsafe_commands = 0;
   double max_tilt_deg = 0;  ///< largest tilt of the thrust axis over the truth track [deg]
-  double mean_abs_s = 0;  ///< mean |s_c| of the true feature [-]
-  std::string sim_state;  ///< last SIM_STATUS state ("finished"/"failed"/"running")
+  double mean_abs_s = 0;    ///< mean |s_c| of the true feature [-]
+  std::string sim_state;    ///< last SIM_STATUS state ("finished"/"failed"/"running")
   std::string sim_reason;
   std::string toJson() const;
 };

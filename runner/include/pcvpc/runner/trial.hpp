@@ -33,7 +33,8 @@ struct StackParams {
   void visit(V& v) {
     v.section("sim", sim, "The simulator (config/sim.yaml).");
     v.section("perception", perception, "Tag detection and PnP (config/perception.yaml).");
-    v.section("estimator", estimator, "The velocity-attitude-feature estimator (config/estimator.yaml).");
+    v.section("estimator", estimator,
+              "The velocity-attitude-feature estimator (config/estimator.yaml).");
     v.section("controller", controller, "The PCVPC controller (config/controller.yaml).");
     v.section("lockstep", lockstep, "The lockstep runner's scheduling and modelled latencies.");
   }
@@ -102,10 +103,10 @@ struct TrialConfig {
 
 /// The vehicle's last ground contact from the air, as the simulator measured it.
 struct Touchdown {
-  double t_s = 0.0;          ///< since the scenario start [s]
-  double speed_mps = 0.0;    ///< downward speed at contact [m/s]
-  double tilt_deg = 0.0;     ///< tilt of the thrust axis at contact [deg]
-  bool crash = false;        ///< beyond the vehicle's touchdown limits (the sim failed the run)
+  double t_s = 0.0;        ///< since the scenario start [s]
+  double speed_mps = 0.0;  ///< downward speed at contact [m/s]
+  double tilt_deg = 0.0;   ///< tilt of the thrust axis at contact [deg]
+  bool crash = false;      ///< beyond the vehicle's touchdown limits (the sim failed the run)
 };
 
 struct TrialOutcome {
@@ -114,9 +115,9 @@ struct TrialOutcome {
   double sim_time_s = 0;                                    ///< simulated time [s]
   double wall_time_s = 0;                                   ///< wall time of the run [s]
   std::int64_t controller_solves = 0;  ///< of the controller running at the end
-  int restarts = 0;                     ///< node restarts carried out
-  long flood_messages = 0;              ///< malformed messages published
-  std::optional<Touchdown> touchdown;   ///< the last one, if the vehicle came down
+  int restarts = 0;                    ///< node restarts carried out
+  long flood_messages = 0;             ///< malformed messages published
+  std::optional<Touchdown> touchdown;  ///< the last one, if the vehicle came down
 };
 
 /// Runs one trial to the end of its scenario.

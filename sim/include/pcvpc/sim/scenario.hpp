@@ -122,7 +122,7 @@ struct FrameDrops : TimeWindow {
 /// Loaded by hand, not by a visit list: occlusions, dropouts and frame_drops are sequences of
 /// windows.
 struct Faults {
-  double frame_drop_probability = 0.0;  ///< each CAMERA frame of the run drops with this probability
+  double frame_drop_probability = 0.0;  ///< each CAMERA frame of the run drops with this chance
   std::vector<FrameDrops> frame_drops;  ///< more drops inside windows (on top of the global ones)
   std::vector<Occlusion> occlusions;
   std::vector<Dropout> dropouts;

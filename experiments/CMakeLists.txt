@@ -20,6 +20,7 @@ add_library(pcvpc_experiments
   src/circle_fixed_heading.cpp
   src/visual_prediction.cpp
   src/ibvs_baseline.cpp
+  src/faults.cpp
   src/latency.cpp)
 target_include_directories(pcvpc_experiments PUBLIC include)
 target_link_libraries(pcvpc_experiments PUBLIC pcvpc_evaluation pcvpc_runner pcvpc_bench_support pcvpc_sim

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "pcvpc/experiments/circle_fixed_heading.hpp"
+#include "pcvpc/experiments/faults.hpp"
 #include "pcvpc/experiments/gate_reach.hpp"
 #include "pcvpc/experiments/ibvs_baseline.hpp"
 #include "pcvpc/experiments/quarter_circle.hpp"
@@ -27,6 +28,8 @@ const std::vector<Experiment>& experiments() {
       {"visual-prediction", "bearing vs homogeneous image prediction (Fig. 7)", 1.0,
        runVisualPrediction},
       {"ibvs-baseline", "PCVPC vs a classical IBVS baseline", 15.0, runIbvsBaseline},
+      {"faults", "fault campaign: quarter circle and gate reach under injected faults", 300.0,
+       runFaults},
   };
   return kAll;
 }

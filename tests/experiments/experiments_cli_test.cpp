@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <set>
 #include <sstream>
 #include <string>
@@ -242,6 +243,42 @@ TEST(Experiments, IbvsBaselineReducedRunsAndReports) {
   EXPECT_EQ(csvLines(fs::path(r.dir) / "data" / "trials.csv"), 7);
   expectPngs(r, {"gate_paths.png", "gate_image.png", "qc_v2_paths.png", "qc_v2_image.png",
                  "qc_v2_altitude.png"});
+}
+
+TEST(Experiments, FaultsQuickIsSafeUnderEveryFaultAndSucceedsWhereItMust) {
+  // One trial per fault and scenario. Safe (no crash, no flip, no hard touchdown) is required of
+  // every fault. Success is asserted for every fault the stack must ride through except those
+  // listed here, which do not yet and are printed instead: a respawned controller starts its
+  // mission clock afresh, so the quarter circle's reference jumps back to the start of the arc.
+  const std::set<std::string> kSuccessNotYetAsserted = {"restart_controller/quarter_circle"};
+  const ExperimentRun r = runExperiment("faults", "faults", "--quick");
+  const YAML::Node rows = checkSummary(r, "faults");
+  ASSERT_EQ(rows.size(), 32u) << whatHappened(r);  // 16 faults × quarter circle, gate reach 3
+  std::set<std::string> faults, scenarios;
+  bool all_met = true;
+  for (const auto& row : rows) {
+    const std::string fault = row["fault"].as<std::string>();
+    const std::string cell = fault + "/" + row["scenario"].as<std::string>();
+    faults.insert(fault);
+    scenarios.insert(row["scenario"].as<std::string>());
+    const int trials = row["trials"].as<int>(), successes = row["successes"].as<int>();
+    EXPECT_EQ(trials, 1) << cell;
+    EXPECT_EQ(row["safe"].as<int>(), trials) << cell << ": " << row["worst"].as<std::string>();
+    const bool target = row["success_target"].as<bool>();
+    if (target && successes < trials) {
+      EXPECT_TRUE(kSuccessNotYetAsserted.count(cell))
+          << cell << " failed: " << row["worst"].as<std::string>();
+      std::cout << "not yet met: " << cell << ": " << row["worst"].as<std::string>() << "\n";
+    }
+    const bool met = row["safe"].as<int>() == trials && (!target || successes == trials);
+    EXPECT_EQ(row["meets_targets"].as<bool>(), met) << cell;
+    all_met = all_met && met;
+  }
+  EXPECT_EQ(faults.size(), 16u);
+  EXPECT_EQ(scenarios, (std::set<std::string>{"quarter_circle", "gate_reach_3"}));
+  EXPECT_EQ(r.rc, all_met ? 0 : 1) << "the exit code says whether every target holds";
+  expectPngs(
+      r, {"worst_malformed_flood_quarter_circle.png", "worst_restart_estimator_gate_reach_3.png"});
 }
 
 TEST(Experiments, AFailingFlightIsReportedAsFailed) {

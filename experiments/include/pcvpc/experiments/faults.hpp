@@ -1,0 +1,18 @@
+#pragma once
+/// @file
+/// Fault campaign: the 8 m/s quarter circle (3 passes) and gate reach 3 under each injected fault
+/// (frame drops, occlusions, a blank camera, sensor dropouts, an IMU gap, a solver failure burst,
+/// a malformed-message flood, a restart of each flight node), the fault starting at a seeded
+/// random time. One row per (fault, scenario): successes under the Table I / II rules outside the
+/// fault's window, and safety over the whole flight.
+
+#include "pcvpc/experiments/experiment.hpp"
+
+namespace pcvpc::experiments {
+
+/// Flies the trials, writes summary.json/.md and the figures of the worst trial of each row to
+/// options.out_dir and the data to options.data_dir; returns 0 when every target holds (100 %
+/// success for the faults the stack must ride through, 100 % safe for all), 1 otherwise.
+int runFaults(const ExperimentOptions& options, int jobs);
+
+}  // namespace pcvpc::experiments

@@ -133,8 +133,9 @@ struct FaultTrials {
   }
 };
 
-/// Trial k of `fault` in `sc`: the fault at a seeded random start, the evaluation excusing
-/// [start, end + kRecoveryS], a gate reach allowed 15 s + the fault's duration to converge.
+/// One trial of `fault` in `sc`, seeded `seed`: the fault at a random start, the evaluation
+/// excusing [start, end + kRecoveryS], a gate reach allowed 15 s + the fault's duration to
+/// converge.
 runner::TrialConfig faultTrial(const ExperimentOptions& opt, const Fault& fault,
                                const CampaignScenario& sc, std::uint64_t seed, double* t0) {
   runner::TrialConfig c;
@@ -160,7 +161,7 @@ FaultTrials faultTrials(const ExperimentOptions& opt) {
   FaultTrials t;
   t.faults = campaignFaults(opt.stack);
   t.scenarios = campaignScenarios(opt);
-  t.trials = opt.quick ? 1 : (opt.trials > 0 ? opt.trials : 10);
+  t.trials = opt.trials > 0 ? opt.trials : (opt.quick ? 1 : 10);
   for (std::size_t f = 0; f < t.faults.size(); ++f) {
     for (std::size_t s = 0; s < t.scenarios.size(); ++s) {
       for (int k = 0; k < t.trials; ++k) {

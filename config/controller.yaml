@@ -154,6 +154,13 @@ failsafe:
   # MODE_FAILSAFE [-]
   max_solver_failures: 5  # integer in [1, 1000]
 
+# When the mission clock starts: once the estimator has converged and the first cold solve
+# succeeded; until then MODE_IDLE (the autopilot hovers).
+arming:
+  # arm when the estimate's roll and pitch 1σ are both below this (with a valid feature, no
+  # estimator flag set, and the first cold solve succeeded) [deg]
+  max_attitude_sigma_deg: 0.35  # in [0.001, 180]
+
 # Must equal the estimator's / the vehicle's mount.
 camera_mount:
   q_bc: [0.5, -0.5, 0.5, -0.5]  # camera -> body rotation; [w, x, y, z], unit norm

@@ -168,10 +168,7 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   has_estimate_ = true;
   updateMode(now_utime);
   if (!est.feature_valid) return;
-  if (!mission_started_) {
-    mission_started_ = true;
-    mission_t0_utime_ = est.utime;
-  }
+  if (!mission_started_ && !readyToArm(est, params_.arming)) return;  // MODE_IDLE: it hovers
   const double min_period_us = 1e6 / params_.max_solve_rate_hz;
   const bool new_image = est.image_utime > last_solved_image_utime_;
   if (has_solved_ && !(params_.solve_on_new_image && new_image) &&
@@ -207,6 +204,20 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   report.succeeded = plan.reference_valid && !plan.fallback;
   report.cold_start = plan.cold_start;
   modes_.reportSolve(report);
+  if (!mission_started_ && report.succeeded) {
+    // Armed: the plan just solved starts the mission clock (it was solved at mission time 0).
+    mission_started_ = true;
+    mission_t0_utime_ = plan.start_utime;
+    if (log_) {
+      char line[200];
+      std::snprintf(line, sizeof(line),
+                    "controller: armed at %lld us: attitude 1σ %.2f° / %.2f° (roll / pitch), "
+                    "feature valid, first cold solve succeeded; mission clock started",
+                    static_cast<long long>(plan.start_utime), est.sigma_att[0] * 180.0 / M_PI,
+                    est.sigma_att[1] * 180.0 / M_PI);
+      log_(line);
+    }
+  }
   if (report.succeeded) {
     good_plan_end_utime_ =
         plan.start_utime + std::llround(1e6 * plan.dt_s * static_cast<double>(plan.horizon));

@@ -48,4 +48,10 @@ bool acceptEstimate(const state_estimate_t& est, const state_estimate_t* last,
   return false;
 }
 
+bool readyToArm(const state_estimate_t& est, const ArmingParams& arming) {
+  const double max_sigma = arming.max_attitude_sigma_deg * M_PI / 180.0;
+  return est.feature_valid && est.flags == 0 && est.sigma_att[0] <= max_sigma &&
+         est.sigma_att[1] <= max_sigma;
+}
+
 }  // namespace pcvpc::controller

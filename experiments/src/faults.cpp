@@ -21,9 +21,10 @@ constexpr double kFloodRateHz = 800.0;     // malformed messages per second, all
 constexpr double kRestartDownS = 0.1;      // kill to respawn, as procman's auto_respawn [s]
 constexpr int kSolverBurst = 10;           // consecutive forced solver failures
 constexpr double kMaxTiltDeg = 80.0;       // beyond: a flip [deg]
-// The mission clock starts at the controller's first solve, 0.095 s after the scenario start in
-// the default stack: a pass's window on the scenario clock is shifted by that much.
-constexpr double kMissionStartS = 0.1;
+// Fault windows are drawn on the mission clock, which starts when the controller arms (the
+// estimator converged, the first cold solve succeeded); each trial's arming time is taken from
+// the same flight without the fault (runner::missionStartS), flown up to kArmingWithinS.
+constexpr double kArmingWithinS = sim::Scenario::kArmingS + 1.0;
 
 /// One fault of the campaign: what it does to a trial from `t0` [s since the scenario start] on.
 struct Fault {
@@ -100,17 +101,17 @@ std::vector<Fault> campaignFaults(const runner::StackParams& stack) {
 /// A scenario of the campaign and when in it a fault starts.
 struct CampaignScenario {
   runner::Mission mission;
-  double fault_from_s, fault_to_s;  ///< the fault starts uniformly in [from, to) [s]
+  double fault_from_s, fault_to_s;  ///< the fault starts uniformly in [from, to) of mission time
 };
 
 /// The 8 m/s quarter circle, 3 passes (fault within the second pass), and gate reach 3 (fault
-/// 1.0–2.5 s after the start, before it converges).
+/// 1.0–2.5 s into the mission, before it converges).
 std::vector<CampaignScenario> campaignScenarios(const ExperimentOptions& opt) {
   const model::CameraMount& mount = opt.stack.controller.camera_mount;
   const sim::Scenario arc = sim::loadScenario("quarter_circle").atSpeed(8.0, 3);
   const double pass_s = arc.trajectory()->duration() / 3.0;
   std::vector<CampaignScenario> out = {
-      {runner::missionFor(arc, mount), kMissionStartS + pass_s, kMissionStartS + 2.0 * pass_s},
+      {runner::missionFor(arc, mount), pass_s, 2.0 * pass_s},
       {runner::loadMission("gate_reach_3", mount), 1.0, 2.5}};
   for (CampaignScenario& s : out) {
     // A failsafe landing must reach the ground to be judged (touchdown speed), not end the run at
@@ -143,7 +144,8 @@ runner::TrialConfig faultTrial(const ExperimentOptions& opt, const Fault& fault,
   c.mission = sc.mission;
   c.seed = seed;
   std::mt19937_64 rng(seed);
-  *t0 = std::uniform_real_distribution<double>(sc.fault_from_s, sc.fault_to_s)(rng);
+  const double armed_s = std::max(0.0, runner::missionStartS(c, kArmingWithinS));
+  *t0 = armed_s + std::uniform_real_distribution<double>(sc.fault_from_s, sc.fault_to_s)(rng);
   fault.inject(c, *t0, seed);
   // The evaluator's clock starts at the first truth sample, one truth period after the start.
   const double eval_offset_s = 1.0 / c.stack.sim.sensors.truth_hz;
@@ -152,7 +154,8 @@ runner::TrialConfig faultTrial(const ExperimentOptions& opt, const Fault& fault,
   if (c.mission.eval.kind == EvaluationSpec::Kind::kGateReach) {
     c.mission.eval.converge_time_limit_s += fault.duration_s;
     // Quick: long enough to converge after the latest fault and show it stays so.
-    c.mission.scenario.duration_s = opt.quick ? 10.0 : c.mission.eval.converge_time_limit_s + 3.0;
+    c.mission.scenario.duration_s =
+        armed_s + (opt.quick ? 10.0 : c.mission.eval.converge_time_limit_s + 3.0);
   }
   return c;
 }
@@ -326,7 +329,8 @@ void plotWorst(const OutputDirs& dirs, const FaultTrials& t, std::size_t f, cons
 
 std::string notes(const FaultTrials& t) {
   return "Each trial injects one fault at a seeded random time: within the second of three passes "
-         "of the 8 m/s quarter circle, 1.0–2.5 s after the start of gate reach 3. successes: the "
+         "of the 8 m/s quarter circle, 1.0–2.5 s into the mission of gate reach 3 (mission time "
+         "runs from the controller's arming). successes: the "
          "Table I / II rules (DESIGN §7) outside [fault start, fault end + " +
          num(kRecoveryS) +
          " s]; a gate reach may take 15 s + the fault's duration to converge. safe: no crash, no "

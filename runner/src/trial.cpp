@@ -11,10 +11,15 @@
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/perception/perception_node.hpp"
 #include "pcvpc/runner/fault_injection.hpp"
+#include "pcvpc/reference_t.hpp"
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/sim/simulator.hpp"
+#include "pcvpc/transport/channels.hpp"
 
 namespace pcvpc::runner {
+namespace {
+constexpr std::int64_t kStartUtime = 1'000'000'000;  // arbitrary, non-zero epoch of sim time
+}  // namespace
 
 Mission missionFor(const sim::Scenario& scenario, const model::CameraMount& mount) {
   Mission m;
@@ -61,7 +66,6 @@ TrialOutcome runTrial(const TrialConfig& config) {
   cp.mission = config.mission.mission;
   cp = withModelledLatency(cp);
 
-  constexpr std::int64_t kStartUtime = 1'000'000'000;  // arbitrary, non-zero epoch of sim time
   const auto utimeAt = [](double t_s) { return kStartUtime + std::llround(t_s * 1e6); };
   auto simulator = std::make_unique<sim::Simulator>(config.stack.sim, scenario, kStartUtime);
   if (config.solver_failures && config.controller_factory) {
@@ -106,6 +110,7 @@ TrialOutcome runTrial(const TrialConfig& config) {
   runner.setObserver([&](const std::string& ch, std::int64_t t, const void* data, int size) {
     evaluator->observe(ch, t, data, size);
     if (log) log->write(ch, t, data, size);
+    if (config.observer) config.observer(ch, t, data, size);
   });
   const auto max_utime =
       kStartUtime + static_cast<std::int64_t>(std::llround((scenario.duration_s + 1.0) * 1e6));
@@ -131,6 +136,24 @@ TrialOutcome runTrial(const TrialConfig& config) {
                               td->tilt_deg, td->crash};
   }
   return out;
+}
+
+double missionStartS(TrialConfig config, double within_s) {
+  config.restarts.clear();
+  config.floods.clear();
+  config.solver_failures.reset();
+  config.log_path.clear();
+  config.mission.scenario.duration_s = within_s;
+  double start_s = -1.0;
+  config.observer = [&](const std::string& ch, std::int64_t, const void* d, int n) {
+    if (start_s >= 0.0 || ch != transport::kReference) return;
+    reference_t r;
+    if (r.decode(d, 0, n) != n) return;
+    const double start_us = static_cast<double>(r.utime - kStartUtime) - 1e6 * r.mission_time_s;
+    start_s = 1e-6 * start_us;
+  };
+  runTrial(config);
+  return start_s;
 }
 
 }  // namespace pcvpc::runner

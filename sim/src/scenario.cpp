@@ -131,7 +131,7 @@ void Scenario::deriveFromMission() {
     initial.q_wb = Quat(Eigen::AngleAxisd(s0.yaw, Vec3::UnitZ()));
     initial.omega_b = Vec3::Zero();
   }
-  if (duration_from_mission) duration_s = traj->duration() + kSettleS;
+  if (duration_from_mission) duration_s = kArmingS + traj->duration() + kSettleS;
 }
 
 Scenario Scenario::atSpeed(double speed_mps, int passes) const {

@@ -69,7 +69,10 @@ struct Rig {
       : script(std::make_shared<Script>()),
         node(p, std::make_unique<ScriptedSolver>(script)),
         landmark(6.0, 0.0, 3.0) {  // the controller itself only sees landmark-relative geometry
-    node.setLog([this](const std::string& line) { log.push_back(line); });
+    // Failsafe lines to `log`, the one arming line to `armed`.
+    node.setLog([this](const std::string& line) {
+      (line.find("armed") != std::string::npos ? armed : log).push_back(line);
+    });
   }
   /// An estimate taken and handled at t (it may solve and publish at once).
   void estimate(std::int64_t t, std::int32_t flags = 0) {
@@ -82,6 +85,7 @@ struct Rig {
   Vec3 landmark;
   transport::RecordingPublisher pub;
   std::vector<std::string> log;
+  std::vector<std::string> armed;
 };
 
 bool contains(const std::string& s, const std::string& part) {
@@ -95,7 +99,9 @@ TEST(ControllerFailsafe, KConsecutiveSolverFailuresThenAColdSolveBeforeFlyingAga
   std::int64_t t = kT0;
   r.estimate(t);
   EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_MPC});
-  EXPECT_TRUE(r.log.empty());  // idle → active is not a failsafe transition
+  EXPECT_TRUE(r.log.empty());  // idle → active is not a failsafe transition ...
+  ASSERT_EQ(r.armed.size(), 1u);  // ... but the mission clock starting is said once
+  EXPECT_TRUE(contains(r.armed[0], "first cold solve succeeded")) << r.armed[0];
   r.script->fail = true;
   for (int i = 1; i < k; ++i) {
     r.estimate(t += 40000);

@@ -92,7 +92,9 @@ TEST(ControllerNode, SolvesOnEstimateAndPublishesPlanAndReference) {
   EXPECT_EQ(plans[0].start_utime, kT0 + 3000);
   EXPECT_EQ(refs[0].utime, kT0 + 3000);
   EXPECT_EQ(refs[0].num_nodes, 21);
-  EXPECT_NEAR(refs[0].mission_time_s, 0.003, 1e-12);  // clock started at the estimate
+  // Armed by this first successful cold solve: the mission clock starts at its plan.
+  EXPECT_EQ(refs[0].mission_time_s, 0.0);
+  EXPECT_TRUE(node.missionStarted());
   EXPECT_DOUBLE_EQ(refs[0].d_star[0], 2.0);           // gate reach default
   EXPECT_TRUE(transport::allFinite(plans[0]));
   // The command right after is the plan's first input, mode MPC.
@@ -449,12 +451,12 @@ TEST(ControllerNode, PlanStartsWhereThePreviousSolveTimeSaysThisSolveWillEnd) {
   EXPECT_EQ(plans[0].start_utime, kT0 + 1000);
   EXPECT_EQ(plans[1].start_utime, kT0 + 31000 + std::llround(1e3 * first_solve_ms));
   EXPECT_EQ(plans[1].estimate_utime, kT0 + 30000);
-  // Its reference is on the mission clock (started by the first estimate at kT0) at that start.
+  // Its reference is on the mission clock (started with the first plan, at kT0 + 1 ms).
   const auto refs = decodeAll<reference_t>(pub, transport::kReference);
   ASSERT_EQ(refs.size(), 2u);
   EXPECT_EQ(refs[1].utime, plans[1].start_utime);
-  EXPECT_NEAR(refs[1].mission_time_s, 1e-6 * static_cast<double>(plans[1].start_utime - kT0),
-              1e-12);
+  EXPECT_NEAR(refs[1].mission_time_s,
+              1e-6 * static_cast<double>(plans[1].start_utime - plans[0].start_utime), 1e-12);
 
   // The prediction is capped (here at zero), and off it is the receive time.
   for (const bool on : {true, false}) {

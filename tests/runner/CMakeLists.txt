@@ -2,6 +2,7 @@ pcvpc_add_test(NAME runner_tests LABEL integration SOURCES lockstep_test.cpp no_
   LIBS pcvpc_runner TIMEOUT 600)
 pcvpc_add_test(NAME runner_replay_tests LABEL integration SOURCES replay_test.cpp LIBS pcvpc_runner)
 pcvpc_add_test(NAME runner_mission_tests LABEL integration SOURCES mission_test.cpp LIBS pcvpc_runner)
+pcvpc_add_test(NAME runner_arming_tests LABEL integration SOURCES arming_test.cpp LIBS pcvpc_runner)
 
 add_test(NAME integration.replay_and_jar
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_and_jar_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}

@@ -68,11 +68,11 @@ TEST(MalformedMessages, EveryFlightChannelGetsPayloadsNoReceiverAccepts) {
   EXPECT_GT(t.flipped, 11 * 200 / 10);
 }
 
-/// A short gate reach (5 s), optionally with a fault.
+/// A short gate reach (5 s of mission after the arming allowance), optionally with a fault.
 TrialConfig shortGateReach() {
   TrialConfig c;
   c.mission = loadMission("gate_reach_3");
-  c.mission.scenario.duration_s = 5.0;
+  c.mission.scenario.duration_s = sim::Scenario::kArmingS + 5.0;
   c.seed = 4;
   return c;
 }

@@ -72,6 +72,8 @@ struct ShortFlight {
 ShortFlight shortGateReach(std::uint64_t seed, double seconds) {
   TrialConfig tc;
   tc.mission = loadMission("gate_reach_3");
+  // Seconds-long flights: arm at the first valid feature (arming_test waits for convergence).
+  tc.stack.controller.arming.max_attitude_sigma_deg = 180.0;
   tc.mission.scenario.duration_s = seconds;
   tc.seed = seed;
   const std::string log = ::testing::TempDir() + "det_" + std::to_string(seed) + "_" +
@@ -107,6 +109,8 @@ TEST(Lockstep, ControllerLatencyDelaysItsInputs) {
   auto first_mpc_command = [](std::int64_t controller_us, double fov_slack) {
     TrialConfig tc;
     tc.mission = loadMission("gate_reach_3");
+    // Seconds-long flights: arm at the first valid feature (arming_test waits for convergence).
+    tc.stack.controller.arming.max_attitude_sigma_deg = 180.0;
     tc.mission.scenario.duration_s = 1.0;
     tc.stack.lockstep.latency.controller_us = controller_us;
     auto sim = std::make_unique<sim::Simulator>(tc.stack.sim, tc.mission.scenario, 1'000'000);

@@ -73,6 +73,8 @@ class ReplayOfALockstepFlight : public ::testing::Test {
   static void SetUpTestSuite() {
     TrialConfig tc;
     tc.mission = loadMission("gate_reach_3");
+    // Seconds-long flights: arm at the first valid feature (arming_test waits for convergence).
+    tc.stack.controller.arming.max_attitude_sigma_deg = 180.0;
     tc.mission.scenario.duration_s = 2.0;
     tc.seed = 7;
     log_path_ = new std::string(::testing::TempDir() + "replay_test_" + std::to_string(::getpid()) +
@@ -92,10 +94,18 @@ class ReplayOfALockstepFlight : public ::testing::Test {
     delete events_;
   }
 
-  /// Replays the flight's log into a fresh `kind` node with `config` (empty: defaults).
+  /// The flight's controller params that differ from the defaults, as a YAML file.
+  static constexpr const char* kFlownController = "arming: {max_attitude_sigma_deg: 180}\n";
+
+  /// Replays the flight's log into a fresh `kind` node with `config` (empty: as flown).
   static ReplayResult replay(ReplayNode kind, const std::string& config = "",
                              std::optional<std::int64_t> input_latency_us = std::nullopt) {
-    const auto node = makeReplayNode(kind, config);
+    std::string path = config;
+    if (path.empty() && kind == ReplayNode::kController) {
+      path = ::testing::TempDir() + "replay_flown_controller.yaml";
+      std::ofstream(path) << kFlownController;
+    }
+    const auto node = makeReplayNode(kind, path);
     const NodeLog log = readNodeLog(*log_path_, *node, kind);
     return replayNode(kind, *node, log, input_latency_us);
   }
@@ -222,7 +232,7 @@ TEST_F(ReplayOfALockstepFlight, TimingFollowsTheLockstepRunner) {
 
 TEST_F(ReplayOfALockstepFlight, AChangedControllerConfigShowsInTheComparison) {
   const std::string yaml = ::testing::TempDir() + "replay_no_perception.yaml";
-  std::ofstream(yaml) << "ocp:\n  perception_objective: false\n";
+  std::ofstream(yaml) << kFlownController << "ocp:\n  perception_objective: false\n";
   const ReplayResult r = replay(ReplayNode::kController, yaml);
   std::filesystem::remove(yaml);
   EXPECT_FALSE(payloadsOn(r.outputs, transport::kControl) == recorded(transport::kControl));

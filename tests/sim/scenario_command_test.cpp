@@ -74,7 +74,7 @@ TEST(Scenario, QuarterCircleStartsAtRestAtTheArcStartFacingTheLandmark) {
     EXPECT_LT((s.initial.p_w - expect).norm(), 1e-9);
     EXPECT_NEAR(yawDeg(s.initial.q_wb), -45.0, 1e-9);  // towards (6, 0, 3)
     EXPECT_EQ(s.initial.v_w.norm(), 0.0);
-    EXPECT_NEAR(s.duration_s, 3.0 * trapezoidPassS(8.0 * M_PI / 2.0, v, 0.45) + 2.0, 1e-9);
+    EXPECT_NEAR(s.duration_s, 3.0 * trapezoidPassS(8.0 * M_PI / 2.0, v, 0.45) + Scenario::kArmingS + 2.0, 1e-9);
     EXPECT_EQ(s.mission.passes, 3);
     EXPECT_EQ(s.mission.speed_mps, v);
     ASSERT_NE(s.trajectory(), nullptr);
@@ -91,7 +91,7 @@ TEST(Scenario, QuarterCircleStartsAtRestAtTheArcStartFacingTheLandmark) {
   const Scenario c = loadScenario("circle_fixed_heading");
   EXPECT_LT((c.initial.p_w - Vec3(-4, 0, 3)).norm(), 1e-9);
   EXPECT_NEAR(yawDeg(c.initial.q_wb), 0.0, 1e-9);
-  EXPECT_NEAR(c.duration_s, trapezoidPassS(2.0 * M_PI * 4.0, 2.0, 0.15) + 2.0, 1e-9);
+  EXPECT_NEAR(c.duration_s, trapezoidPassS(2.0 * M_PI * 4.0, 2.0, 0.15) + Scenario::kArmingS + 2.0, 1e-9);
   const auto traj = c.trajectory();
   for (double t = 0.0; t < traj->duration(); t += 0.37) {
     const model::TrajectorySample smp = traj->sample(t);
@@ -116,7 +116,7 @@ TEST(Scenario, TrajectoryKeysChangeThePathWithoutCode) {
   const Vec3 to = Vec3(6, 0, 3) - start;
   EXPECT_NEAR(model::yawOf(s.initial.q_wb), std::atan2(to.y(), to.x()), 1e-9);
   const double length = 5.0 * 40.0 * M_PI / 180.0;
-  EXPECT_NEAR(s.duration_s, 2.0 * trapezoidPassS(length, 3.0, 0.45) + 2.0, 1e-9);
+  EXPECT_NEAR(s.duration_s, 2.0 * trapezoidPassS(length, 3.0, 0.45) + Scenario::kArmingS + 2.0, 1e-9);
   EXPECT_TRUE(s.duration_from_mission);
 
   // Waypoints relative to the landmark.
@@ -178,7 +178,7 @@ TEST(Scenario, CommandLineOverridesRederiveTheFlight) {
   const Scenario q = withOverrides(loadScenario("quarter_circle"), 4.0, 2, 0.0);
   EXPECT_EQ(q.mission.speed_mps, 4.0);
   EXPECT_EQ(q.mission.passes, 2);
-  EXPECT_NEAR(q.duration_s, 2.0 * trapezoidPassS(4.0 * M_PI, 4.0, 0.45) + 2.0, 1e-9);
+  EXPECT_NEAR(q.duration_s, 2.0 * trapezoidPassS(4.0 * M_PI, 4.0, 0.45) + Scenario::kArmingS + 2.0, 1e-9);
   EXPECT_EQ(withOverrides(q, 0.0, 0, 7.5).duration_s, 7.5);
   EXPECT_EQ(withOverrides(q, 0.0, 0, 0.0).duration_s, q.duration_s);
   const std::string e = configErrorOf([] { withOverrides(loadScenario("gate_reach_2"), 8.0, 0, 0); });

@@ -56,7 +56,9 @@ int main(int argc, char** argv) {
       if (!m) return;
       o << "v_w" << arr(m->v_w) << " " << rpy(m->q_wb) << " w_b" << arr(m->omega_b) << " q_cl"
         << arr(m->q_cl) << " d=" << m->distance << " valid=" << static_cast<int>(m->feature_valid)
-        << " flags=" << m->flags;
+        << " flags=" << m->flags << " sigma_att_deg(" << std::setprecision(2)
+        << m->sigma_att[0] * 180.0 / M_PI << ", " << m->sigma_att[1] * 180.0 / M_PI << ", "
+        << m->sigma_att[2] * 180.0 / M_PI << ")";
     } else if (ch == sim::kSimTruth) {
       auto m = transport::decodeChecked<truth_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;

@@ -38,7 +38,7 @@ void IbvsControllerNode::receive(const std::string& channel, const void* data, i
   if (!acceptEstimate(*est, has_estimate_ ? &last_ : nullptr, &counters_)) return;
   last_ = *est;
   has_estimate_ = true;
-  if (est->feature_valid && !mission_started_) {
+  if (!mission_started_ && readyToArm(*est, cp_.arming)) {  // as the PCVPC controller arms
     mission_started_ = true;
     mission_t0_utime_ = est->utime;
   }

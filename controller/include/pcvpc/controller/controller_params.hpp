@@ -206,12 +206,27 @@ struct FailsafeParams {
   }
 };
 
+/// When the mission clock starts: the stack must be ready, not merely running. Until then the
+/// controller sends MODE_IDLE and the autopilot holds a position-free hover (level, zero vertical
+/// speed).
+struct ArmingParams {
+  double max_attitude_sigma_deg = 0.35;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("max_attitude_sigma_deg", max_attitude_sigma_deg, 0.001, 180.0,
+            "arm when the estimate's roll and pitch 1σ are both below this (with a valid "
+            "feature, no estimator flag set, and the first cold solve succeeded) [deg]");
+  }
+};
+
 /// The controller node's parameters (config/controller.yaml).
 struct ControllerParams {
   OcpParams ocp;
   SolverParams solver;
   MissionParams mission;
   FailsafeParams failsafe;
+  ArmingParams arming;
   model::CameraMount camera_mount;
   double max_solve_rate_hz = 50.0;
   double playback_rate_hz = 20.0;
@@ -234,6 +249,9 @@ struct ControllerParams {
     v.section("failsafe", failsafe,
               "When the controller declares MODE_FAILSAFE; the autopilot then levels, holds zero "
               "vertical speed and lands on its own attitude estimate.");
+    v.section("arming", arming,
+              "When the mission clock starts: once the estimator has converged and the first "
+              "cold solve succeeded; until then MODE_IDLE (the autopilot hovers).");
     v.section("camera_mount", camera_mount, "Must equal the estimator's / the vehicle's mount.");
     v.field("max_solve_rate_hz", max_solve_rate_hz, 0.1, 1000.0,
             "solves at most this often (on STATE_ESTIMATE) [Hz]");

@@ -3,6 +3,7 @@
 /// Which STATE_ESTIMATE messages a controller acts on. Both controllers (ControllerNode and
 /// IbvsControllerNode) use this one rule, so they see the same estimates.
 
+#include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/state_estimate_t.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
@@ -29,5 +30,9 @@ EstimateVerdict judgeEstimate(const state_estimate_t& est, const state_estimate_
 /// judgeEstimate() with the rejections counted in `counters`; true when `est` is accepted.
 bool acceptEstimate(const state_estimate_t& est, const state_estimate_t* last,
                     transport::InputCounters* counters);
+
+/// Whether `est` lets a mission start (ArmingParams): roll and pitch 1σ below the bound, a valid
+/// feature and no estimator flag. The controller then still needs its first cold solve.
+bool readyToArm(const state_estimate_t& est, const ArmingParams& arming);
 
 }  // namespace pcvpc::controller

@@ -43,7 +43,7 @@ struct EstimatorParams {
   double init_sigma_roll_pitch_rad = 0.1;
   double init_sigma_yaw_rad = 0.05;
   double init_sigma_gyro_bias_rad_s = 0.01;
-  double init_sigma_accel_bias_m_s2 = 0.2;
+  double init_sigma_accel_bias_m_s2 = 0.05;
   // Gating
   double gate_chi2_velocity = 16.27;
   double gate_chi2_heading = 10.83;

@@ -99,6 +99,7 @@ struct TrialConfig {
   std::vector<MessageFlood> floods;
   /// Only with the PCVPC controller (no controller_factory); applies to respawned controllers too.
   std::optional<SolverFailureBurst> solver_failures;
+  MessageObserver observer;  ///< when set, also sees every message (after the evaluator)
 };
 
 /// The vehicle's last ground contact from the air, as the simulator measured it.
@@ -122,5 +123,11 @@ struct TrialOutcome {
 
 /// Runs one trial to the end of its scenario.
 TrialOutcome runTrial(const TrialConfig& config);
+
+/// When the mission clock of `config`'s flight starts (the controller arms once the estimator has
+/// converged) [s since the scenario start], from the same flight without its restarts, floods and
+/// solver bursts, flown up to `within_s`; -1 when it has not started by then. Lockstep flights
+/// are deterministic: the same trial with a fault after that time arms at the same time.
+double missionStartS(TrialConfig config, double within_s);
 
 }  // namespace pcvpc::runner

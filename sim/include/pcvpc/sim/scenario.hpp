@@ -8,7 +8,7 @@
 /// `circle_fixed_heading`, …); every tool that takes a scenario takes a name or a path:
 ///
 ///   name: quarter_circle                  # default: the file name without .yaml
-///   duration_s: 20                        # absent for a trajectory: its duration + 2 s
+///   duration_s: 20                        # absent for a trajectory: 2.5 s + its duration + 2 s
 ///   seed: 1
 ///   initial: {p_w: [-2, 0, 3], v_w: [0, 0, 0], yaw_deg: 0}   # or q_wb: [w, x, y, z]
 ///   # initial: {at_path_start: true}     # at rest at the trajectory start, on its heading
@@ -136,8 +136,8 @@ struct Faults {
 struct Scenario {
   std::string name = "default";
   double duration_s = 20.0;  ///< run length [s]
-  /// True when `duration_s` was not given for a trajectory mission: it is then the trajectory's
-  /// duration + kSettleS, re-derived when the mission changes.
+  /// True when `duration_s` was not given for a trajectory mission: it is then kArmingS + the
+  /// trajectory's duration + kSettleS, re-derived when the mission changes.
   bool duration_from_mission = false;
   std::int64_t seed = 1;  ///< noise seed (every sensor stream derives its own)
   InitialState initial;
@@ -149,6 +149,9 @@ struct Scenario {
 
   /// Time after a trajectory's end that a derived duration adds (the vehicle comes to rest) [s].
   static constexpr double kSettleS = 2.0;
+  /// Time before the mission that a derived duration adds: the controller arms once the
+  /// estimator has converged, 1.6–2.1 s after a start at rest (README "Reliability") [s].
+  static constexpr double kArmingS = 2.5;
 
   void load(params::ParamReader& r);
   /// The mission's reference trajectory in the world frame (landmark at landmark.p_w), or nullptr

@@ -196,10 +196,22 @@ void judgeGateReach(const std::vector<TrackPoint>& track, const EvaluationSpec& 
     if (!ok) first_ok = -1;
   }
   s->final_position_error_m = (track.back().p_w - spec.goal_p_w).norm();
+  // Timed on the mission clock: from the controller's arming (the first REFERENCE), not from the
+  // start of the run, in which the vehicle hovers until the stack is ready. A track without any
+  // REFERENCE is timed from its start.
+  const auto n = static_cast<int>(track.size());
+  int start = 0;
+  while (start < n && !std::isfinite(track[static_cast<std::size_t>(start)].mission_time_s)) ++start;
+  if (start == n) start = 0;
+  const auto missionTime = [&](int i) {
+    const TrackPoint& p = track[static_cast<std::size_t>(i)];
+    return std::isfinite(p.mission_time_s) ? p.mission_time_s : p.t_s;
+  };
+  if (first_ok >= 0 && first_ok < start) first_ok = start;  // converged before the mission began
   if (first_ok >= 0) {
-    s->time_to_converge_s = track[static_cast<std::size_t>(first_ok)].t_s;
+    s->time_to_converge_s = missionTime(first_ok);
     double len = 0;
-    for (int i = 1; i <= first_ok; ++i) {
+    for (int i = start + 1; i <= first_ok; ++i) {
       len += (track[static_cast<std::size_t>(i)].p_w - track[static_cast<std::size_t>(i - 1)].p_w)
                  .norm();
     }

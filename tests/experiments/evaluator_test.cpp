@@ -109,18 +109,21 @@ TEST(FlightEvaluator, GateReachConvergenceTimeAndAverageSpeed) {
   EvaluationSpec spec;
   spec.goal_p_w = model::Vec3(4, 0, 3);
   FlightEvaluator e(spec);
-  // 0→4 m along x at 1 m/s over 4 s, then hover at the goal for 2 s.
-  for (int k = 0; k <= 600; ++k) {
-    const double t = 0.01 * k;
-    const double x = std::min(t, 4.0);
+  // Hover at x = 0 for 1.5 s until the controller arms (first REFERENCE, mission time 0), then
+  // 0→4 m along x at 1 m/s over 4 s, then hover at the goal for 2 s. Timed on the mission clock.
+  for (int k = 0; k <= 750; ++k) {
+    const double t = 0.01 * k - 1.5;  // mission time
+    const double x = std::clamp(t, 0.0, 4.0);
+    const std::int64_t utime = 1000000 + 10000 * k;
+    if (k == 150) feed(e, transport::kReference, referenceAt(utime));
     feed(e, sim::kSimTruth,
-         truthAt(1000000 + 10000 * k, model::Vec3(x, 0, 3), model::Vec3(t < 4 ? 1.0 : 0.0, 0, 0)));
-    if (k % 3 == 0) feed(e, transport::kTag, tagAt(1000000 + 10000 * k, true));
+         truthAt(utime, model::Vec3(x, 0, 3), model::Vec3(t >= 0 && t < 4 ? 1.0 : 0.0, 0, 0)));
+    if (k % 3 == 0) feed(e, transport::kTag, tagAt(utime, true));
   }
   const auto s = e.summary();
   EXPECT_TRUE(s.success) << s.reason;
   EXPECT_NEAR(s.time_to_converge_s, 4.0, 0.02);  // |v| < 0.3 only once stopped, |p - goal| < 0.3
-  EXPECT_NEAR(s.average_speed_mps, 1.0, 0.02);
+  EXPECT_NEAR(s.average_speed_mps, 1.0, 0.02);   // over the mission, not the hover before it
   EXPECT_EQ(s.frames, s.detections);
 }
 

@@ -28,7 +28,7 @@ const std::vector<Experiment>& experiments() {
       {"visual-prediction", "bearing vs homogeneous image prediction (Fig. 7)", 1.0,
        runVisualPrediction},
       {"ibvs-baseline", "PCVPC vs a classical IBVS baseline", 15.0, runIbvsBaseline},
-      {"faults", "fault campaign: quarter circle and gate reach under injected faults", 440.0,
+      {"faults", "fault campaign: quarter circle and gate reach under injected faults", 290.0,
        runFaults},
   };
   return kAll;

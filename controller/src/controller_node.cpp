@@ -49,7 +49,8 @@ ControllerNode::ControllerNode(const ControllerParams& params, std::unique_ptr<O
       mpc_(params, std::move(solver)),
       modes_(params.failsafe, params.stale_timeout_s),
       hover_(hoverInput(params.ocp)),
-      log_([](const std::string& line) { std::cerr << line + "\n" << std::flush; }) {
+      log_([](const std::string& line) { std::cerr << line + "\n"
+                                                   << std::flush; }) {
   last_command_ = hover_;
   const std::string warning = mpc_.referenceGenerator().profileWarning();
   if (!warning.empty()) warnOnce("controller: " + warning);

@@ -90,8 +90,7 @@ const Plan& MpcController::solve(const SolveRequest& req) {
       x0 = predict(x0, req.u_held, 1e-6 * static_cast<double>(start_utime - req.estimate_utime));
     }
   }
-  if (!refgen_.generate(mission_time_s, problem_.horizon(), problem_.dt(),
-                        &problem_.reference())) {
+  if (!refgen_.generate(mission_time_s, problem_.horizon(), problem_.dt(), &problem_.reference())) {
     // A NaN reference would make the solver's iterate NaN, a point behind the camera a plan
     // towards nonsense: keep the previous plan on record and let the caller stop flying it.
     plan_.reference_valid = false;

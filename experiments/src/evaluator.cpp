@@ -201,7 +201,8 @@ void judgeGateReach(const std::vector<TrackPoint>& track, const EvaluationSpec& 
   // REFERENCE is timed from its start.
   const auto n = static_cast<int>(track.size());
   int start = 0;
-  while (start < n && !std::isfinite(track[static_cast<std::size_t>(start)].mission_time_s)) ++start;
+  while (start < n && !std::isfinite(track[static_cast<std::size_t>(start)].mission_time_s))
+    ++start;
   if (start == n) start = 0;
   const auto missionTime = [&](int i) {
     const TrackPoint& p = track[static_cast<std::size_t>(i)];

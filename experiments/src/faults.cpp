@@ -110,9 +110,8 @@ std::vector<CampaignScenario> campaignScenarios(const ExperimentOptions& opt) {
   const model::CameraMount& mount = opt.stack.controller.camera_mount;
   const sim::Scenario arc = sim::loadScenario("quarter_circle").atSpeed(8.0, 3);
   const double pass_s = arc.trajectory()->duration() / 3.0;
-  std::vector<CampaignScenario> out = {
-      {runner::missionFor(arc, mount), pass_s, 2.0 * pass_s},
-      {runner::loadMission("gate_reach_3", mount), 1.0, 2.5}};
+  std::vector<CampaignScenario> out = {{runner::missionFor(arc, mount), pass_s, 2.0 * pass_s},
+                                       {runner::loadMission("gate_reach_3", mount), 1.0, 2.5}};
   for (CampaignScenario& s : out) {
     // A failsafe landing must reach the ground to be judged (touchdown speed), not end the run at
     // the altitude bound; below 0.3 m outside the excused window still fails the evaluation.

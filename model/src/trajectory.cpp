@@ -234,7 +234,8 @@ ArcTrajectory::ArcTrajectory(const ArcSpec& spec) : spec_(spec) {
     const double phi = spec.phi_start_rad + sgn * s / spec.radius_m;
     const Vec3 er(std::cos(phi), std::sin(phi), 0.0);
     const Vec3 et = sgn * Vec3(-std::sin(phi), std::cos(phi), 0.0);
-    return std::make_pair(Vec3(spec.centre_w + spec.radius_m * er), PathPoint{et, -er / spec.radius_m, 0.0});
+    return std::make_pair(Vec3(spec.centre_w + spec.radius_m * er),
+                          PathPoint{et, -er / spec.radius_m, 0.0});
   };
   const auto path = [&](double s) {
     auto [p, pp] = point(s);

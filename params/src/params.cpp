@@ -485,8 +485,8 @@ void YamlWriter::field(const char* key, const int& v, int min, int max, const ch
   line(key, std::to_string(v), doc, "integer in " + intRange(min, max));
 }
 
-void YamlWriter::field(const char* key, const std::int64_t& v, std::int64_t min,
-                       std::int64_t max, const char* doc) {
+void YamlWriter::field(const char* key, const std::int64_t& v, std::int64_t min, std::int64_t max,
+                       const char* doc) {
   line(key, std::to_string(v), doc,
        "integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
 }

@@ -10,11 +10,12 @@
 #include "pcvpc/estimator/estimator_node.hpp"
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/perception/perception_node.hpp"
-#include "pcvpc/runner/fault_injection.hpp"
 #include "pcvpc/reference_t.hpp"
+#include "pcvpc/runner/fault_injection.hpp"
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/sim/simulator.hpp"
 #include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/hygiene.hpp"
 
 namespace pcvpc::runner {
 namespace {
@@ -147,9 +148,11 @@ double missionStartS(TrialConfig config, double within_s) {
   double start_s = -1.0;
   config.observer = [&](const std::string& ch, std::int64_t, const void* d, int n) {
     if (start_s >= 0.0 || ch != transport::kReference) return;
-    reference_t r;
-    if (r.decode(d, 0, n) != n) return;
-    const double start_us = static_cast<double>(r.utime - kStartUtime) - 1e6 * r.mission_time_s;
+    transport::InputCounters counters;
+    const auto r =
+        transport::decodeChecked<reference_t>(d, n, transport::kNoReceiverClock, &counters);
+    if (!r) return;
+    const double start_us = static_cast<double>(r->utime - kStartUtime) - 1e6 * r->mission_time_s;
     start_s = 1e-6 * start_us;
   };
   runTrial(config);

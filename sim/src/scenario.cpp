@@ -146,8 +146,7 @@ Scenario Scenario::atSpeed(double speed_mps, int passes) const {
   return s;
 }
 
-Scenario withOverrides(const Scenario& scenario, double speed_mps, int passes,
-                       double duration_s) {
+Scenario withOverrides(const Scenario& scenario, double speed_mps, int passes, double duration_s) {
   Scenario s = scenario;
   if (speed_mps > 0.0 || passes > 0) {
     if (s.mission.type != "trajectory") {

@@ -42,11 +42,11 @@ int main(int argc, char** argv) {
   app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or udpm ttl=0)");
   app.add_option("--truth-lcm-url", truth_url, "LCM URL for SIM_TRUTH (default: --lcm-url)");
   app.add_option("--config", config, "simulator params YAML (config/sim.yaml)");
-  app.add_option("--scenario", scenario_arg,
-                 "a name of config/scenarios/ (gate_reach_1..5, quarter_circle, ...) or a YAML file")
+  app.add_option(
+         "--scenario", scenario_arg,
+         "a name of config/scenarios/ (gate_reach_1..5, quarter_circle, ...) or a YAML file")
       ->capture_default_str();
-  app.add_option("--speed", speed,
-                 "peak speed of a trajectory scenario (0: the scenario's) [m/s]")
+  app.add_option("--speed", speed, "peak speed of a trajectory scenario (0: the scenario's) [m/s]")
       ->check(CLI::Range(0.0, 30.0));
   app.add_option("--passes", passes, "passes of a trajectory scenario (0: the scenario's)")
       ->check(CLI::Range(0, 1000));

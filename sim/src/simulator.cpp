@@ -210,9 +210,9 @@ void Simulator::stepPhysics() {
   phys_utime_ += dt_us_;
   if (contact == QuadrotorDynamics::Contact::kTouchdown ||
       contact == QuadrotorDynamics::Contact::kCrash) {
-    touchdown_ = Touchdown{phys_utime_, impact,
-                           std::acos(std::clamp(up_z, -1.0, 1.0)) * 180.0 / M_PI,
-                           contact == QuadrotorDynamics::Contact::kCrash};
+    touchdown_ =
+        Touchdown{phys_utime_, impact, std::acos(std::clamp(up_z, -1.0, 1.0)) * 180.0 / M_PI,
+                  contact == QuadrotorDynamics::Contact::kCrash};
   }
   if (contact == QuadrotorDynamics::Contact::kCrash) {
     fail(fmt("crash: ground impact at %.2f m/s", impact));

@@ -177,8 +177,7 @@ TEST(ClosedLoop, WarmStartNeedsFewerEvaluationsThanColdStart) {
   int n = 0;
   for (std::size_t i = 0; i < flight.samples.size(); i += 4) {
     const auto& s = flight.samples[i];
-    const State x =
-        bench::stateFromGeometry(s.p_w, s.v_w, s.q_wb, kLandmark, p.camera_mount);
+    const State x = bench::stateFromGeometry(s.p_w, s.v_w, s.q_wb, kLandmark, p.camera_mount);
     const auto utime = static_cast<std::int64_t>(1000000 + std::llround(s.t_s * 1e6));
     warm_evals += warm.solve(x, Vec3::Zero(), utime, s.t_s).evaluations;
     cold_evals += cold.solve(x, Vec3::Zero(), utime, s.t_s).evaluations;

@@ -99,7 +99,7 @@ TEST(ControllerFailsafe, KConsecutiveSolverFailuresThenAColdSolveBeforeFlyingAga
   std::int64_t t = kT0;
   r.estimate(t);
   EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_MPC});
-  EXPECT_TRUE(r.log.empty());  // idle → active is not a failsafe transition ...
+  EXPECT_TRUE(r.log.empty());     // idle → active is not a failsafe transition ...
   ASSERT_EQ(r.armed.size(), 1u);  // ... but the mission clock starting is said once
   EXPECT_TRUE(contains(r.armed[0], "first cold solve succeeded")) << r.armed[0];
   r.script->fail = true;

@@ -5,8 +5,8 @@
 #include <limits>
 
 #include "model_loop.hpp"
-#include "pcvpc/controller/controller_node.hpp"
 #include "pcvpc/controller/command_output.hpp"
+#include "pcvpc/controller/controller_node.hpp"
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/publisher.hpp"
@@ -20,9 +20,8 @@ const Vec3 kLandmark(6.0, 0.0, 3.0);
 
 state_estimate_t hoverEstimate(std::int64_t utime, bool feature_valid = true) {
   const ControllerParams p;
-  const State x =
-      bench::stateFromGeometry(Vec3(-2.0, 0.0, 3.0), Vec3::Zero(), model::Quat::Identity(),
-                               kLandmark, p.camera_mount);
+  const State x = bench::stateFromGeometry(Vec3(-2.0, 0.0, 3.0), Vec3::Zero(),
+                                           model::Quat::Identity(), kLandmark, p.camera_mount);
   state_estimate_t e{};
   e.utime = utime;
   for (int i = 0; i < 3; ++i) e.v_w[i] = x[i];
@@ -95,7 +94,7 @@ TEST(ControllerNode, SolvesOnEstimateAndPublishesPlanAndReference) {
   // Armed by this first successful cold solve: the mission clock starts at its plan.
   EXPECT_EQ(refs[0].mission_time_s, 0.0);
   EXPECT_TRUE(node.missionStarted());
-  EXPECT_DOUBLE_EQ(refs[0].d_star[0], 2.0);           // gate reach default
+  EXPECT_DOUBLE_EQ(refs[0].d_star[0], 2.0);  // gate reach default
   EXPECT_TRUE(transport::allFinite(plans[0]));
   // The command right after is the plan's first input, mode MPC.
   const control_cmd_t c = node.commandAt(kT0 + 10000);

@@ -7,8 +7,8 @@
 #include "model_loop.hpp"
 #include "pcvpc/controller/mpc_controller.hpp"
 #include "pcvpc/controller/reference_generator.hpp"
-#include "pcvpc/model/mission.hpp"
 #include "pcvpc/model/bearing.hpp"
+#include "pcvpc/model/mission.hpp"
 
 namespace pcvpc::controller {
 namespace {
@@ -216,8 +216,8 @@ TEST(ReferenceGenerator, APointAtOrBehindTheCameraPlaneIsReportedNotDividedBy) {
   // The reference image mission: a detection whose bearing the virtual camera sees behind it.
   MissionParams r;
   r.type = "reference_image";
-  r.ref_bearing_c = Vec3(0, 0, 1);                     // straight along the optical axis ...
-  r.ref_q_wb = model::fromEulerZyx(0.0, 0.0, M_PI);     // ... of a camera facing −x_W
+  r.ref_bearing_c = Vec3(0, 0, 1);                   // straight along the optical axis ...
+  r.ref_q_wb = model::fromEulerZyx(0.0, 0.0, M_PI);  // ... of a camera facing −x_W
   EXPECT_TRUE(ReferenceGenerator(r, mount).generate(0.0, 20, 0.05, &ref) == false);
   r.ref_q_wb = model::Quat::Identity();
   EXPECT_TRUE(ReferenceGenerator(r, mount).generate(0.0, 20, 0.05, &ref));

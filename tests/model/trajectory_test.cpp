@@ -196,10 +196,11 @@ TEST(ThrustLimitedProfile, ThePapersTrapezoidPassesThrustLimitNearNineMetresPerS
         std::sqrt(std::pow(v * v / (0.9 * L), 2) + std::pow(v * v / 8.0, 2) + 9.81 * 9.81);
     EXPECT_NEAR(demandOf(trap, 0.0, 9.81, 1e-4).max_thrust_m_s2, expect, 2e-3) << v;
   }
-  EXPECT_NEAR(demandOf(ArcTrajectory(quarterCircle(9.0, ProfileSpec::Kind::kTrapezoid, pointMass())),
-                       0.0, 9.81, 1e-4)
-                  .max_thrust_m_s2,
-              15.8, 0.05);
+  EXPECT_NEAR(
+      demandOf(ArcTrajectory(quarterCircle(9.0, ProfileSpec::Kind::kTrapezoid, pointMass())), 0.0,
+               9.81, 1e-4)
+          .max_thrust_m_s2,
+      15.8, 0.05);
 }
 
 TEST(ThrustLimitedProfile, CapsAtTheRequestedSpeedAndStopsAtPolylineCorners) {

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <vector>
@@ -18,6 +17,7 @@
 #include "pcvpc/sim/truth_channel.hpp"
 #include "pcvpc/state_estimate_t.hpp"
 #include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/hygiene.hpp"
 #include "pcvpc/truth_t.hpp"
 
 namespace pcvpc::runner {
@@ -44,29 +44,31 @@ AttitudeRecord fly(const std::string& scenario, double seconds) {
   // Truth on the physics grid, so that every estimate (at an IMU sample time) has its own.
   tc.stack.sim.sensors.truth_hz = static_cast<double>(tc.stack.sim.physics_hz);
   AttitudeRecord rec;
-  std::map<std::int64_t, model::Quat> truth;      // truth attitude by utime
+  std::map<std::int64_t, model::Quat> truth;  // truth attitude by utime
   std::vector<std::pair<std::int64_t, model::Quat>> estimates;
-  std::vector<std::int64_t> control_times;
-  std::vector<int> control_modes;
+  transport::InputCounters c;  // decodeChecked's counts; the flight's own are the nodes'
   tc.observer = [&](const std::string& ch, std::int64_t, const void* d, int n) {
     if (ch == sim::kSimTruth) {
-      truth_t t;
-      if (t.decode(d, 0, n) == n) truth[t.utime] = model::fromWxyz(t.q_wb);
+      if (const auto t = transport::decodeChecked<truth_t>(d, n, transport::kNoReceiverClock, &c)) {
+        truth[t->utime] = model::fromWxyz(t->q_wb);
+      }
     } else if (ch == transport::kStateEstimate) {
-      state_estimate_t e;
-      if (e.decode(d, 0, n) == n && (e.flags & state_estimate_t::FLAG_NOT_INITIALISED) == 0) {
-        estimates.emplace_back(e.utime, model::fromWxyz(e.q_wb));
+      const auto e =
+          transport::decodeChecked<state_estimate_t>(d, n, transport::kNoReceiverClock, &c);
+      if (e && (e->flags & state_estimate_t::FLAG_NOT_INITIALISED) == 0) {
+        estimates.emplace_back(e->utime, model::fromWxyz(e->q_wb));
       }
     } else if (ch == transport::kReference && rec.mission_start < 0) {
-      reference_t r;
-      if (r.decode(d, 0, n) == n) {
-        rec.mission_start = r.utime - std::llround(r.mission_time_s * 1e6);
+      if (const auto r =
+              transport::decodeChecked<reference_t>(d, n, transport::kNoReceiverClock, &c)) {
+        rec.mission_start = r->utime - std::llround(r->mission_time_s * 1e6);
       }
     } else if (ch == transport::kControl) {
-      control_cmd_t c;
-      if (c.decode(d, 0, n) == n && rec.mission_start < 0) {
+      const auto cmd =
+          transport::decodeChecked<control_cmd_t>(d, n, transport::kNoReceiverClock, &c);
+      if (cmd && rec.mission_start < 0) {
         ++rec.commands_before_start;
-        rec.idle_before_start += c.mode == control_cmd_t::MODE_IDLE;
+        rec.idle_before_start += cmd->mode == control_cmd_t::MODE_IDLE;
       }
     }
   };
@@ -83,10 +85,6 @@ AttitudeRecord fly(const std::string& scenario, double seconds) {
 TEST(Arming, TheMissionStartsWithAConvergedAttitudeAndTheAutopilotHoversUntilThen) {
   for (const char* scenario : {"gate_reach_3", "quarter_circle"}) {
     const AttitudeRecord r = fly(scenario, 8.0);
-    if (std::getenv("ARMING_TRACE")) {
-      for (std::size_t i = 0; i < r.error_deg.size(); i += 20)
-        std::cout << 1e-6 * (r.error_deg[i].first - r.error_deg.front().first) << " " << r.error_deg[i].second << "\n";
-    }
     ASSERT_GT(r.mission_start, 0) << scenario << ": the mission never started";
     ASSERT_GT(r.error_deg.size(), 100u) << scenario;
     const std::int64_t t_first = r.error_deg.front().first;

@@ -14,10 +14,10 @@
 #include <string>
 
 #include "pcvpc/control_cmd_t.hpp"
-#include "pcvpc/node_health_t.hpp"
 #include "pcvpc/controller/controller_node.hpp"
 #include "pcvpc/controller/ocp_solver.hpp"
 #include "pcvpc/estimator/estimator_node.hpp"
+#include "pcvpc/node_health_t.hpp"
 #include "pcvpc/perception/perception_node.hpp"
 #include "pcvpc/reference_t.hpp"
 #include "pcvpc/runner/lockstep.hpp"

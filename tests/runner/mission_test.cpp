@@ -43,8 +43,8 @@ TEST(Mission, GateGoalIsWhereALevelCameraOnTheReferenceHeadingSeesSStarAtDStar) 
     // Independent geometry: project the landmark into the camera of a body at the goal.
     const model::CameraMount mount;
     const model::Quat q_wb(Eigen::AngleAxisd(s.mission.gate_yaw_rad, Vec3::UnitZ()));
-    const Vec3 p_c = (q_wb * mount.q_bc).conjugate() *
-                     (s.landmark.p_w - m.eval.goal_p_w - q_wb * mount.p_cb_b);
+    const Vec3 p_c =
+        (q_wb * mount.q_bc).conjugate() * (s.landmark.p_w - m.eval.goal_p_w - q_wb * mount.p_cb_b);
     EXPECT_NEAR(p_c.norm(), 2.0, 1e-9) << yaw_deg;
     EXPECT_LT((model::homogeneous(p_c) - s.mission.s_star).norm(), 1e-9) << yaw_deg;
     EXPECT_GE(m.scenario.duration_s, m.eval.converge_time_limit_s + 3.0);
@@ -87,8 +87,7 @@ TEST(Mission, FlyToolWritesTheScenarioAsFlownAndTheControllerMissionFromIt) {
   EXPECT_EQ(flown.mission.passes, 2);
   EXPECT_EQ(flown.duration_s, expect.duration_s);
   EXPECT_EQ(flown.initial.p_w, expect.initial.p_w);
-  const auto cp =
-      params::loadParams<controller::ControllerParams>(dir + "/controller.yaml");
+  const auto cp = params::loadParams<controller::ControllerParams>(dir + "/controller.yaml");
   EXPECT_EQ(params::toYaml(cp.mission), params::toYaml(expect.mission));
   // Everything else is the base file's.
   const auto base =

@@ -28,7 +28,6 @@ std::string configErrorOf(const std::function<void()>& fn) {
   return "";
 }
 
-
 TEST(Scenario, GateReachingStartsAreThePapersTableI) {
   const double y[] = {6, 3, 0, -3, -6};
   const double yaw[] = {-30, -15, 0, 15, 30};
@@ -74,7 +73,8 @@ TEST(Scenario, QuarterCircleStartsAtRestAtTheArcStartFacingTheLandmark) {
     EXPECT_LT((s.initial.p_w - expect).norm(), 1e-9);
     EXPECT_NEAR(yawDeg(s.initial.q_wb), -45.0, 1e-9);  // towards (6, 0, 3)
     EXPECT_EQ(s.initial.v_w.norm(), 0.0);
-    EXPECT_NEAR(s.duration_s, 3.0 * trapezoidPassS(8.0 * M_PI / 2.0, v, 0.45) + Scenario::kArmingS + 2.0, 1e-9);
+    EXPECT_NEAR(s.duration_s,
+                3.0 * trapezoidPassS(8.0 * M_PI / 2.0, v, 0.45) + Scenario::kArmingS + 2.0, 1e-9);
     EXPECT_EQ(s.mission.passes, 3);
     EXPECT_EQ(s.mission.speed_mps, v);
     ASSERT_NE(s.trajectory(), nullptr);
@@ -91,7 +91,8 @@ TEST(Scenario, QuarterCircleStartsAtRestAtTheArcStartFacingTheLandmark) {
   const Scenario c = loadScenario("circle_fixed_heading");
   EXPECT_LT((c.initial.p_w - Vec3(-4, 0, 3)).norm(), 1e-9);
   EXPECT_NEAR(yawDeg(c.initial.q_wb), 0.0, 1e-9);
-  EXPECT_NEAR(c.duration_s, trapezoidPassS(2.0 * M_PI * 4.0, 2.0, 0.15) + Scenario::kArmingS + 2.0, 1e-9);
+  EXPECT_NEAR(c.duration_s, trapezoidPassS(2.0 * M_PI * 4.0, 2.0, 0.15) + Scenario::kArmingS + 2.0,
+              1e-9);
   const auto traj = c.trajectory();
   for (double t = 0.0; t < traj->duration(); t += 0.37) {
     const model::TrajectorySample smp = traj->sample(t);
@@ -110,13 +111,15 @@ TEST(Scenario, TrajectoryKeysChangeThePathWithoutCode) {
       "                phi_end_deg: 200}}\n",
       "arc.yaml");
   const Vec3 centre(5.0, 0.0, 4.5);
-  const Vec3 start = centre + 5.0 * Vec3(std::cos(160.0 * M_PI / 180), std::sin(160.0 * M_PI / 180), 0);
+  const Vec3 start =
+      centre + 5.0 * Vec3(std::cos(160.0 * M_PI / 180), std::sin(160.0 * M_PI / 180), 0);
   EXPECT_LT((s.initial.p_w - start).norm(), 1e-9);
   // Facing the landmark centre, not the arc centre.
   const Vec3 to = Vec3(6, 0, 3) - start;
   EXPECT_NEAR(model::yawOf(s.initial.q_wb), std::atan2(to.y(), to.x()), 1e-9);
   const double length = 5.0 * 40.0 * M_PI / 180.0;
-  EXPECT_NEAR(s.duration_s, 2.0 * trapezoidPassS(length, 3.0, 0.45) + Scenario::kArmingS + 2.0, 1e-9);
+  EXPECT_NEAR(s.duration_s, 2.0 * trapezoidPassS(length, 3.0, 0.45) + Scenario::kArmingS + 2.0,
+              1e-9);
   EXPECT_TRUE(s.duration_from_mission);
 
   // Waypoints relative to the landmark.
@@ -178,10 +181,12 @@ TEST(Scenario, CommandLineOverridesRederiveTheFlight) {
   const Scenario q = withOverrides(loadScenario("quarter_circle"), 4.0, 2, 0.0);
   EXPECT_EQ(q.mission.speed_mps, 4.0);
   EXPECT_EQ(q.mission.passes, 2);
-  EXPECT_NEAR(q.duration_s, 2.0 * trapezoidPassS(4.0 * M_PI, 4.0, 0.45) + Scenario::kArmingS + 2.0, 1e-9);
+  EXPECT_NEAR(q.duration_s, 2.0 * trapezoidPassS(4.0 * M_PI, 4.0, 0.45) + Scenario::kArmingS + 2.0,
+              1e-9);
   EXPECT_EQ(withOverrides(q, 0.0, 0, 7.5).duration_s, 7.5);
   EXPECT_EQ(withOverrides(q, 0.0, 0, 0.0).duration_s, q.duration_s);
-  const std::string e = configErrorOf([] { withOverrides(loadScenario("gate_reach_2"), 8.0, 0, 0); });
+  const std::string e =
+      configErrorOf([] { withOverrides(loadScenario("gate_reach_2"), 8.0, 0, 0); });
   EXPECT_NE(e.find("--speed"), std::string::npos) << e;
 }
 
@@ -368,11 +373,12 @@ TEST(Commands, FailsafeCommandLevelsFromABankAndLandsSoftlyIgnoringItsRates) {
   EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kFailsafe);
   EXPECT_EQ(sim.failsafeCause(), Simulator::FailsafeCause::kCommanded);
   EXPECT_EQ(sim.failsafeEntries(), 1);  // 240 FAILSAFE commands, one failsafe (timer kept)
-  std::printf("failsafe from a %.1f deg bank (rolling at %.2f rad/s): max tilt %.1f deg, level "
-              "(< 2 deg) after %.2f s, touchdown at %.3f m/s, tilt %.2f deg\n",
-              bank_deg, entry_roll_rate, max_tilt, level_after_s,
-              sim.lastTouchdown() ? sim.lastTouchdown()->speed_mps : -1.0,
-              sim.lastTouchdown() ? sim.lastTouchdown()->tilt_deg : -1.0);
+  std::printf(
+      "failsafe from a %.1f deg bank (rolling at %.2f rad/s): max tilt %.1f deg, level "
+      "(< 2 deg) after %.2f s, touchdown at %.3f m/s, tilt %.2f deg\n",
+      bank_deg, entry_roll_rate, max_tilt, level_after_s,
+      sim.lastTouchdown() ? sim.lastTouchdown()->speed_mps : -1.0,
+      sim.lastTouchdown() ? sim.lastTouchdown()->tilt_deg : -1.0);
   // Levels within 0.6 s (the roll rate it had stops within a few degrees), holds altitude, then
   // descends at the set speed.
   EXPECT_LE(max_tilt, bank_deg + 3.0);

@@ -76,8 +76,8 @@ int main(int argc, char** argv) {
     const auto sim_params = pcvpc::params::loadParams<pcvpc::sim::SimParams>(flown("sim.yaml"));
     const auto controller_params =
         pcvpc::params::loadParams<pcvpc::controller::ControllerParams>(flown("controller.yaml"));
-    auto mission = pcvpc::runner::missionFor(pcvpc::sim::withOverrides(
-        pcvpc::sim::loadScenario(scenario), speed, passes, 0.0));
+    auto mission = pcvpc::runner::missionFor(
+        pcvpc::sim::withOverrides(pcvpc::sim::loadScenario(scenario), speed, passes, 0.0));
     mission.eval.image =
         pcvpc::experiments::ImageBounds::of(sim_params.camera, controller_params.ocp);
     pcvpc::experiments::FlightEvaluator eval(mission.eval);

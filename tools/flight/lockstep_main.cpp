@@ -20,8 +20,9 @@ int main(int argc, char** argv) {
   int passes = 0;
   std::uint64_t seed = 1;
   bool no_perception = false, log = false;
-  app.add_option("scenario", scenario,
-                 "a name of config/scenarios/ (gate_reach_1..5, quarter_circle, ...) or a YAML file")
+  app.add_option(
+         "scenario", scenario,
+         "a name of config/scenarios/ (gate_reach_1..5, quarter_circle, ...) or a YAML file")
       ->capture_default_str();
   app.add_option("--speed", speed, "peak reference speed (default: the scenario's) [m/s]")
       ->check(CLI::Range(0.1, 30.0));
@@ -51,8 +52,8 @@ int main(int argc, char** argv) {
       const auto at = r.find('@');
       pcvpc::runner::NodeRestart nr;
       nr.node = r.substr(0, at);
-      if (at == std::string::npos || (nr.node != "perception" && nr.node != "estimator" &&
-                                      nr.node != "controller")) {
+      if (at == std::string::npos ||
+          (nr.node != "perception" && nr.node != "estimator" && nr.node != "controller")) {
         throw pcvpc::params::ConfigError("--restart: '" + r +
                                          "' is not NODE@SECONDS with NODE perception, estimator "
                                          "or controller");

@@ -33,10 +33,10 @@ struct Plan {
   int evaluations = 0;    ///< objective evaluations
   SolveStatus status = SolveStatus::kOk;
   int nlopt_code = 0;
-  bool fallback = false;       ///< true when u is the shifted previous plan
+  bool fallback = false;        ///< true when u is the shifted previous plan
   bool reference_valid = true;  ///< false: the last request's reference was unusable, not solved
   bool cold_start = false;      ///< the solve started from hover, not the shifted previous plan
-  double max_violation = 0.0;  ///< max FOV constraint value over nodes 1..N (≤ 0 feasible)
+  double max_violation = 0.0;   ///< max FOV constraint value over nodes 1..N (≤ 0 feasible)
   double min_image_margin = 0.0;
   std::string message;  ///< solver message when it failed
 };

@@ -7,7 +7,8 @@
 ///
 /// - gate_reach: s* = mission.s_star (0), d* = mission.d_star_m, v* = 0, q* = level with yaw
 ///   gate_yaw (0: facing +x_W), u* = hover.
-/// - trajectory: at node k, t_k = t_mission + k dt, the trajectory sample (p, v, a, yaw), p relative
+/// - trajectory: at node k, t_k = t_mission + k dt, the trajectory sample (p, v, a, yaw), p
+/// relative
 ///   to the landmark, gives a virtual camera at p with identity body attitude:
 ///       p_c* = q_bc⁻¹ ⊙ (p_l − p − p_b^{cb}),  s* = [p_c*]_z,  d* = |p_c*|,
 ///   v* = v, q* = attitude whose thrust axis is a − g_w with heading yaw, u* = (|a − g_w|, ω*) with

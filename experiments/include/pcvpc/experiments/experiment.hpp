@@ -31,7 +31,7 @@ struct ExperimentOptions {
   /// the gate reach's starts, or the one trajectory a trajectory experiment sweeps. Empty: the
   /// paper's.
   std::vector<std::string> scenarios;
-  bool quick = false;          ///< reduced form for tests: fewer rows, shorter flights
+  bool quick = false;  ///< reduced form for tests: fewer rows, shorter flights
 };
 
 /// The scenarios an experiment flies: options.scenarios, else `defaults`.

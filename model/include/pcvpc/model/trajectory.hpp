@@ -76,9 +76,9 @@ struct ThrustLimits {
 
 /// Geometry of a path at arc length s, in the world frame.
 struct PathPoint {
-  Vec3 tangent = Vec3::UnitX();    ///< T = dp/ds (unit) [-]
-  Vec3 curvature = Vec3::Zero();   ///< κ = d²p/ds² [1/m]
-  double heading_per_m = 0.0;      ///< dψ/ds [rad/m]
+  Vec3 tangent = Vec3::UnitX();   ///< T = dp/ds (unit) [-]
+  Vec3 curvature = Vec3::Zero();  ///< κ = d²p/ds² [1/m]
+  double heading_per_m = 0.0;     ///< dψ/ds [rad/m]
 };
 
 /// The minimum-time speed profile from rest to rest under ThrustLimits (|f| ≤ c_max − margin,

@@ -171,7 +171,7 @@ class Simulator {
   bool have_command_ = false;
   double cmd_thrust_ = 0.0;
   Vec3 cmd_omega_ = Vec3::Zero();
-  std::int64_t last_rx_utime_ = 0;  // receive time of the last valid command
+  std::int64_t last_rx_utime_ = 0;   // receive time of the last valid command
   std::int64_t failsafe_start_ = 0;  // when the running failsafe began [us]
   FailsafeCause failsafe_cause_ = FailsafeCause::kTimeout;
   std::int64_t failsafe_entries_ = 0;

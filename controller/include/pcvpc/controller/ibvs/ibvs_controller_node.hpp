@@ -10,8 +10,8 @@
 
 #include "pcvpc/control_cmd_t.hpp"
 #include "pcvpc/controller/command_output.hpp"
-#include "pcvpc/controller/ibvs/ibvs_law.hpp"
 #include "pcvpc/controller/controller_params.hpp"
+#include "pcvpc/controller/ibvs/ibvs_law.hpp"
 #include "pcvpc/controller/reference_generator.hpp"
 #include "pcvpc/reference_t.hpp"
 #include "pcvpc/state_estimate_t.hpp"

@@ -104,7 +104,9 @@ int main(int argc, char** argv) {
         << " dropped_decode=" << m->dropped_decode << " dropped_length=" << m->dropped_length
         << " dropped_size=" << m->dropped_size << " dropped_nonfinite=" << m->dropped_nonfinite
         << " dropped_clock=" << m->dropped_clock << " dropped_order=" << m->dropped_order
-        << " dropped_invalid=" << m->dropped_invalid << " handler_errors=" << m->handler_errors;
+        << " dropped_invalid=" << m->dropped_invalid << " handler_errors=" << m->handler_errors
+        << " failsafe_entries=" << m->failsafe_entries << " failsafe_exits=" << m->failsafe_exits
+        << " failsafe_cause=" << m->failsafe_cause;
     } else {
       o << n << " bytes";
     }

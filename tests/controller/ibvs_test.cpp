@@ -250,7 +250,7 @@ TEST(IbvsNode, UsesTheEstimateOnlyWithModesAndHygiene) {
   ASSERT_EQ(p.references.size(), 1u);
   EXPECT_EQ(p.references[0].utime, t0 + 20000);
   EXPECT_NEAR(p.references[0].mission_time_s, 0.01,
-              1e-9);  // mission clock from the first valid feature
+              1e-9);  // mission clock from the first ready estimate (arming)
   EXPECT_NEAR(p.references[0].d_star[0], cp.mission.d_star_m, 1e-12);
 }
 

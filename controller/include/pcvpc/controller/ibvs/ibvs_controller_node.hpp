@@ -23,8 +23,8 @@ namespace pcvpc::controller {
 /// runner::TrialConfig::controller_factory). Inputs: STATE_ESTIMATE only. Outputs at rate_hz:
 /// CONTROL (MODE_MPC for an IBVS command — the message has no dedicated mode —, MODE_FAILSAFE
 /// when the estimate is stale or the feature invalid, handing the vehicle to the autopilot's
-/// failsafe, MODE_IDLE until the mission clock runs) and, once the mission clock runs (first
-/// valid feature), REFERENCE. The thrust and rates of IDLE and FAILSAFE commands are advisory
+/// failsafe, MODE_IDLE until the mission clock runs) and, once the mission clock runs (from the
+/// first estimate that readyToArm() accepts, as the PCVPC controller arms), REFERENCE. The thrust and rates of IDLE and FAILSAFE commands are advisory
 /// level hover (command_output.hpp).
 class IbvsControllerNode : public transport::Node {
  public:

@@ -152,13 +152,13 @@ std::shared_ptr<const SpeedProfile> makeProfile(double length_m, double v_max_mp
   return std::make_shared<ThrustLimitedProfile>(length_m, path, limits);
 }
 
-// dψ/ds of a heading that faces `target` from p moving along the unit tangent T (fillYaw's rate
-// per unit speed).
-double headingPerMetre(YawMode mode, const Vec3& target, const Vec3& p, const Vec3& T) {
+// Rate of a heading that faces `target` from p moving at velocity v: d/dt atan2(dy, dx) with
+// ḋ = −v. With the unit tangent for v it is dψ/ds.
+double headingRate(YawMode mode, const Vec3& target, const Vec3& p, const Vec3& v) {
   if (mode == YawMode::kFixed) return 0.0;
   const Vec3 d = target - p;
   const double r2 = d.x() * d.x() + d.y() * d.y();
-  return r2 > 1e-12 ? (d.x() * -T.y() - d.y() * -T.x()) / r2 : 0.0;
+  return r2 > 1e-12 ? (d.x() * -v.y() - d.y() * -v.x()) / r2 : 0.0;
 }
 
 }  // namespace
@@ -168,10 +168,14 @@ TrajectoryDemand demandOf(const Trajectory& trajectory, double drag_per_s, doubl
   TrajectoryDemand d;
   const double T = trajectory.duration();
   const int n = std::max(1, static_cast<int>(std::ceil(T / dt_s)));
+  const auto thrustOf = [&](const TrajectorySample& s) {
+    return (s.a_w + Vec3(0.0, 0.0, gravity_m_s2) + drag_per_s * s.v_w).norm();
+  };
+  const auto thrust = [&](double t) { return thrustOf(trajectory.sample(t)); };
   for (int k = 0; k <= n; ++k) {
     const double t = T * k / n;
     const TrajectorySample s = trajectory.sample(t);
-    const double f = (s.a_w + Vec3(0.0, 0.0, gravity_m_s2) + drag_per_s * s.v_w).norm();
+    const double f = thrustOf(s);
     if (f > d.max_thrust_m_s2) {
       d.max_thrust_m_s2 = f;
       d.at_time_s = t;
@@ -180,10 +184,6 @@ TrajectoryDemand demandOf(const Trajectory& trajectory, double drag_per_s, doubl
   }
   // The peak often sits on a kink of the profile (the end of a ramp): refine it within the grid
   // interval on either side by a ternary search (the demand is unimodal there).
-  const auto thrust = [&](double t) {
-    const TrajectorySample s = trajectory.sample(t);
-    return (s.a_w + Vec3(0.0, 0.0, gravity_m_s2) + drag_per_s * s.v_w).norm();
-  };
   double lo = std::max(0.0, d.at_time_s - T / n), hi = std::min(T, d.at_time_s + T / n);
   for (int it = 0; it < 60; ++it) {
     const double m1 = lo + (hi - lo) / 3.0, m2 = hi - (hi - lo) / 3.0;
@@ -216,9 +216,7 @@ void fillYaw(YawMode mode, const Vec3& target, double fixed, TrajectorySample* s
   }
   const Vec3 d = target - s->p_w;
   s->yaw = std::atan2(d.y(), d.x());
-  const double r2 = d.x() * d.x() + d.y() * d.y();
-  // d/dt atan2(dy, dx) with ḋ = -v.
-  s->yaw_rate = r2 > 1e-12 ? (d.x() * -s->v_w.y() - d.y() * -s->v_w.x()) / r2 : 0.0;
+  s->yaw_rate = headingRate(mode, target, s->p_w, s->v_w);
 }
 }  // namespace
 
@@ -241,8 +239,8 @@ ArcTrajectory::ArcTrajectory(const ArcSpec& spec) : spec_(spec) {
     auto [p, pp] = point(s);
     auto [q, qq] = point(L - s);
     pp.heading_per_m =
-        std::max(std::abs(headingPerMetre(spec.yaw_mode, spec.yaw_target_w, p, pp.tangent)),
-                 std::abs(headingPerMetre(spec.yaw_mode, spec.yaw_target_w, q, qq.tangent)));
+        std::max(std::abs(headingRate(spec.yaw_mode, spec.yaw_target_w, p, pp.tangent)),
+                 std::abs(headingRate(spec.yaw_mode, spec.yaw_target_w, q, qq.tangent)));
     return pp;
   };
   profile_ = makeProfile(L, spec.v_max_mps, spec.ramp_fraction, spec.profile, path);
@@ -293,7 +291,7 @@ WaypointTrajectory::WaypointTrajectory(const WaypointSpec& spec) : spec_(spec) {
     PathPoint pp;
     pp.tangent = (p2 - p0).normalized();
     pp.curvature = (p2 - 2.0 * p1 + p0) / (h * h);
-    pp.heading_per_m = headingPerMetre(spec_.yaw_mode, spec_.yaw_target_w, p1, pp.tangent);
+    pp.heading_per_m = headingRate(spec_.yaw_mode, spec_.yaw_target_w, p1, pp.tangent);
     return pp;
   };
   profile_ = makeProfile(L, spec.v_max_mps, spec.ramp_fraction, spec.profile, path);

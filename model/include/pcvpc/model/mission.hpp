@@ -125,7 +125,7 @@ struct MissionSpec {
             "is reported infeasible [m/s²]");
     v.section("reference_limits", reference_limits,
               "The vehicle the thrust-limited profile plans for.");
-    v.check("thrust_margin_m_s2", reference_limits.thrust_max_m_s2 - thrust_margin_m_s2 > 9.81,
+    v.check("thrust_margin_m_s2", reference_limits.thrust_max_m_s2 - thrust_margin_m_s2 > kGravity,
             "reference_limits.thrust_max_m_s2 − thrust_margin_m_s2 must exceed gravity");
     v.field("ref_bearing_c", ref_bearing_c, -1.0, 1.0,
             "reference image: bearing of the tag in the real camera (loaded normalised) [-]");

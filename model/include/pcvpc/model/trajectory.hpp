@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "pcvpc/model/pcvpc_model.hpp"  // kGravity
 #include "pcvpc/model/quaternion.hpp"
 
 namespace pcvpc::model {
@@ -71,7 +72,7 @@ struct ThrustLimits {
   double drag_per_s = 0.1;          ///< k_d [1/s]
   double yaw_rate_max_rad_s = 1.5;  ///< |ψ̇| bound [rad/s]
   double v_max_mps = 8.0;           ///< requested speed: a cap [m/s]
-  double gravity_m_s2 = 9.81;
+  double gravity_m_s2 = kGravity;
 };
 
 /// Geometry of a path at arc length s, in the world frame.

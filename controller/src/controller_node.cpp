@@ -99,7 +99,9 @@ ModeInputs ControllerNode::modeInputs(std::int64_t now_utime) const {
   in.now_utime = now_utime;
   in.has_estimate = has_estimate_;
   if (has_estimate_) {
-    in.estimate_age_s = 1e-6 * static_cast<double>(now_utime - last_.utime);
+    // Measured from the estimate's arrival on this node's clock, not from its utime: the two
+    // clocks may disagree (a sender started before a wall-clock step), the arrival cannot.
+    in.estimate_age_s = 1e-6 * static_cast<double>(now_utime - last_arrival_utime_);
     in.imu_stale = (last_.flags & state_estimate_t::FLAG_IMU_STALE) != 0;
     in.velocity_stale = (last_.flags & state_estimate_t::FLAG_VELOCITY_STALE) != 0;
     in.heading_stale = (last_.flags & state_estimate_t::FLAG_HEADING_STALE) != 0;
@@ -135,6 +137,10 @@ std::vector<std::string> ControllerNode::inputChannels() const {
   return {transport::kStateEstimate};
 }
 
+std::int64_t ControllerNode::staleTimeoutUs() const {
+  return static_cast<std::int64_t>(std::llround(1e6 * params_.stale_timeout_s));
+}
+
 std::int64_t ControllerNode::tickPeriodUs() const {
   return static_cast<std::int64_t>(std::llround(1e6 / params_.playback_rate_hz));
 }
@@ -166,6 +172,7 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   // handleEstimate may be called without decodeChecked: acceptEstimate checks finiteness too.
   if (!acceptEstimate(est, has_estimate_ ? &last_ : nullptr, &counters_)) return;
   last_ = est;
+  last_arrival_utime_ = now_utime;
   has_estimate_ = true;
   updateMode(now_utime);
   if (!est.feature_valid) return;
@@ -173,33 +180,35 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   const double min_period_us = 1e6 / params_.max_solve_rate_hz;
   const bool new_image = est.image_utime > last_solved_image_utime_;
   if (has_solved_ && !(params_.solve_on_new_image && new_image) &&
-      static_cast<double>(est.utime - last_solve_utime_) < min_period_us - 500.0) {
+      static_cast<double>(now_utime - last_solve_utime_) < min_period_us - 500.0) {
     return;
   }
   last_solved_image_utime_ = est.image_utime;
   has_solved_ = true;
-  last_solve_utime_ = est.utime;
+  last_solve_utime_ = now_utime;
   ++solves_;
   // After a failsafe the stale plan is no warm start: solve from hover until that succeeds.
   if (modes_.coldStartRequired()) mpc_.reset();
   SolveRequest req;
   req.x_estimate = stateOf(est);
   req.omega_b = Eigen::Map<const Vec3>(est.omega_b);
-  req.estimate_utime = est.utime;
-  req.start_utime = est.utime;
+  // Plans live on this node's clock, where tick() plays them.
+  const std::int64_t est_utime = estimateTimeOnNodeClock(est.utime, now_utime, staleTimeoutUs());
+  req.estimate_utime = est_utime;
+  req.start_utime = est_utime;
   if (params_.publish_on_solve) {
     // The plan starts when it is published — now, or where the previous solve's duration says
     // this solve will end — and its first input goes out as soon as it is solved.
-    req.start_utime =
-        std::max(now_utime, est.utime) + (params_.predict_solve_time ? predicted_solve_us_ : 0);
+    req.start_utime = now_utime + (params_.predict_solve_time ? predicted_solve_us_ : 0);
     req.u_held = has_ticked_ ? last_command_ : hover_;
   } else if (params_.compensate_playback_delay) {
     const std::int64_t next_tick = has_ticked_ ? last_tick_utime_ + tickPeriodUs() : now_utime;
-    req.start_utime = std::max({next_tick, now_utime, est.utime});
+    req.start_utime = std::max(next_tick, now_utime);
     req.u_held = has_ticked_ ? last_command_ : hover_;
   }
   req.mission_time_s = missionTime(req.start_utime);
   const Plan& plan = mpc_.solve(req);
+  plan_estimate_utime_ = est.utime;
   SolveReport report;
   report.reference_valid = plan.reference_valid;
   report.succeeded = plan.reference_valid && !plan.fallback;
@@ -228,6 +237,7 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
       std::llround(1e3 * std::clamp(plan.solve_ms, 0.0, 1e3 * params_.max_predicted_solve_s)));
   if (plan.reference_valid) {  // else nothing was solved: no plan, no reference to show
     toPlanMessage(plan, now_utime, mpc_.failures(), &plan_msg_);
+    plan_msg_.estimate_utime = est.utime;  // pairs the plan with its STATE_ESTIMATE
     if (transport::allFinite(plan_msg_)) out.publish(transport::kMpcPlan, plan_msg_);
     toReferenceMessage(mpc_.reference(), plan.start_utime, plan.dt_s, req.mission_time_s,
                        mpc_.referenceGenerator().profileCheck(), &ref_msg_);
@@ -257,7 +267,7 @@ control_cmd_t ControllerNode::commandAt(std::int64_t now_utime) const {
       if (k < plan.horizon) {
         u = plan.u[static_cast<std::size_t>(k)];
         mode = (k == 0 && !plan.fallback) ? control_cmd_t::MODE_MPC : control_cmd_t::MODE_PLAN_HOLD;
-        cmd.estimate_utime = plan.estimate_utime;
+        cmd.estimate_utime = plan_estimate_utime_;
       }
       break;
     }

@@ -1,5 +1,7 @@
 #include "pcvpc/controller/estimate_acceptance.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace pcvpc::controller {
@@ -52,6 +54,12 @@ bool readyToArm(const state_estimate_t& est, const ArmingParams& arming) {
   const double max_sigma = arming.max_attitude_sigma_deg * M_PI / 180.0;
   return est.feature_valid && est.flags == 0 && est.sigma_att[0] <= max_sigma &&
          est.sigma_att[1] <= max_sigma;
+}
+
+std::int64_t estimateTimeOnNodeClock(std::int64_t estimate_utime, std::int64_t arrival_utime,
+                                     std::int64_t max_latency_us) {
+  return arrival_utime -
+         std::clamp(arrival_utime - estimate_utime, std::int64_t{0}, max_latency_us);
 }
 
 }  // namespace pcvpc::controller

@@ -24,7 +24,8 @@ VelocityAttitudeFeatureEstimator::VelocityAttitudeFeatureEstimator(const Estimat
 
 // --- Inputs ---------------------------------------------------------------------------------
 
-bool VelocityAttitudeFeatureEstimator::onImu(const ImuSample& m) {
+bool VelocityAttitudeFeatureEstimator::onImu(const ImuSample& m,
+                                             std::optional<std::int64_t> arrival_utime) {
   if (!m.gyro_b.allFinite() || !m.accel_b.allFinite()) {
     ++counters_.dropped_nonfinite;
     return false;
@@ -41,7 +42,7 @@ bool VelocityAttitudeFeatureEstimator::onImu(const ImuSample& m) {
     return false;
   }
   ++counters_.received;
-  last_imu_utime_ = m.utime;
+  last_imu_arrival_ = arrival_utime.value_or(m.utime);
   const ImuKnot sample{m.utime, gyro, accel, true};
 
   if (initialised() && m.utime - history_.back().state.utime > toUs(params().imu_max_gap_s)) {
@@ -68,7 +69,8 @@ bool VelocityAttitudeFeatureEstimator::onImu(const ImuSample& m) {
   return true;
 }
 
-bool VelocityAttitudeFeatureEstimator::onVelocity(const VelocityMeasurement& m) {
+bool VelocityAttitudeFeatureEstimator::onVelocity(const VelocityMeasurement& m,
+                                                  std::optional<std::int64_t> arrival_utime) {
   if (!m.v_b.allFinite() || !std::isfinite(m.sigma_m_s)) {
     ++counters_.dropped_nonfinite;
     return false;
@@ -83,7 +85,7 @@ bool VelocityAttitudeFeatureEstimator::onVelocity(const VelocityMeasurement& m) 
     return false;
   }
   ++counters_.received;
-  last_velocity_utime_ = m.utime;
+  last_velocity_arrival_ = arrival_utime.value_or(m.utime);
   if (predatesInitialisation(m.utime)) return true;
   if (!initialised()) {
     init_velocity_ = m;
@@ -103,7 +105,8 @@ bool VelocityAttitudeFeatureEstimator::onVelocity(const VelocityMeasurement& m) 
   return d != Decision::kGate;
 }
 
-bool VelocityAttitudeFeatureEstimator::onHeading(const HeadingMeasurement& m) {
+bool VelocityAttitudeFeatureEstimator::onHeading(const HeadingMeasurement& m,
+                                                 std::optional<std::int64_t> arrival_utime) {
   if (!std::isfinite(m.yaw_rad) || !std::isfinite(m.sigma_rad)) {
     ++counters_.dropped_nonfinite;
     return false;
@@ -119,7 +122,7 @@ bool VelocityAttitudeFeatureEstimator::onHeading(const HeadingMeasurement& m) {
     return false;
   }
   ++counters_.received;
-  last_heading_utime_ = m.utime;
+  last_heading_arrival_ = arrival_utime.value_or(m.utime);
   if (predatesInitialisation(m.utime)) return true;
   if (!initialised()) {
     init_heading_ = m;
@@ -135,7 +138,8 @@ bool VelocityAttitudeFeatureEstimator::onHeading(const HeadingMeasurement& m) {
   return d != Decision::kGate;
 }
 
-bool VelocityAttitudeFeatureEstimator::onTag(const TagObservation& m) {
+bool VelocityAttitudeFeatureEstimator::onTag(const TagObservation& m,
+                                             std::optional<std::int64_t> arrival_utime) {
   // A non-detection carries no feature: only a detection's fields must be set.
   if (m.detected && (!m.q_cl.coeffs().allFinite() || !std::isfinite(m.distance_m))) {
     ++counters_.dropped_nonfinite;
@@ -155,7 +159,7 @@ bool VelocityAttitudeFeatureEstimator::onTag(const TagObservation& m) {
     return false;
   }
   ++counters_.received;
-  last_tag_utime_ = m.utime;
+  last_tag_arrival_ = arrival_utime.value_or(m.utime);
   if (!m.detected) {
     ++stats_.tag_not_detected;
     return true;
@@ -447,18 +451,18 @@ void VelocityAttitudeFeatureEstimator::prune() {
 // --- Output ---------------------------------------------------------------------------------
 
 EstimateFlags VelocityAttitudeFeatureEstimator::flags(std::int64_t now_utime) const {
-  const auto stale = [now_utime](std::int64_t last, double timeout_s) {
-    return last == 0 || now_utime - last > toUs(timeout_s);
+  const auto stale = [now_utime](const std::optional<std::int64_t>& arrival, double timeout_s) {
+    return !arrival || now_utime - *arrival > toUs(timeout_s);
   };
   EstimateFlags f;
-  if (stale(last_imu_utime_, params().imu_stall_timeout_s)) f.set(EstimateFlag::kImuStale);
-  if (stale(last_velocity_utime_, params().velocity_stall_timeout_s)) {
+  if (stale(last_imu_arrival_, params().imu_stall_timeout_s)) f.set(EstimateFlag::kImuStale);
+  if (stale(last_velocity_arrival_, params().velocity_stall_timeout_s)) {
     f.set(EstimateFlag::kVelocityStale);
   }
-  if (stale(last_heading_utime_, params().heading_stall_timeout_s)) {
+  if (stale(last_heading_arrival_, params().heading_stall_timeout_s)) {
     f.set(EstimateFlag::kHeadingStale);
   }
-  if (stale(last_tag_utime_, params().tag_stall_timeout_s)) f.set(EstimateFlag::kTagStale);
+  if (stale(last_tag_arrival_, params().tag_stall_timeout_s)) f.set(EstimateFlag::kTagStale);
   if (!initialised()) f.set(EstimateFlag::kNotInitialised);
   return f;
 }

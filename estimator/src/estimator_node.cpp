@@ -18,20 +18,20 @@ void EstimatorNode::receive(const std::string& channel, const void* data, int si
                             std::int64_t now_utime, transport::Publisher& out) {
   if (channel == transport::kImu) {
     if (auto m = transport::decodeChecked<imu_t>(data, size, now_utime, &decode_counters_)) {
-      estimator_.onImu(fromMessage(*m));
+      estimator_.onImu(fromMessage(*m), now_utime);
     }
   } else if (channel == transport::kVelocity) {
     if (auto m = transport::decodeChecked<velocity_t>(data, size, now_utime, &decode_counters_)) {
-      estimator_.onVelocity(fromMessage(*m));
+      estimator_.onVelocity(fromMessage(*m), now_utime);
     }
   } else if (channel == transport::kHeading) {
     if (auto m = transport::decodeChecked<heading_t>(data, size, now_utime, &decode_counters_)) {
-      estimator_.onHeading(fromMessage(*m));
+      estimator_.onHeading(fromMessage(*m), now_utime);
     }
   } else if (channel == transport::kTag) {
     if (auto m =
             transport::decodeChecked<tag_detection_t>(data, size, now_utime, &decode_counters_)) {
-      estimator_.onTag(fromMessage(*m));
+      estimator_.onTag(fromMessage(*m), now_utime);
     }
   } else {
     ++decode_counters_.dropped_invalid;  // not one of our channels

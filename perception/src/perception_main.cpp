@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
       argc, argv, "perception",
       "pcvpc_perception: AprilTag detection and PnP on CAMERA, publishes TAG",
       [](const PerceptionParams& p) {
-        return std::make_unique<pcvpc::perception::PerceptionNode>(p, &pcvpc::transport::wallUtime);
+        return std::make_unique<pcvpc::perception::PerceptionNode>(
+            p, [] { return pcvpc::transport::processClock().now(); });
       });
 }

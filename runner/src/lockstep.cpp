@@ -8,6 +8,7 @@
 #include "pcvpc/runner/fault_injection.hpp"
 #include "pcvpc/sim/simulator.hpp"
 #include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/wire.hpp"
 
 namespace pcvpc::runner {
 
@@ -32,12 +33,21 @@ LockstepRunner::LockstepRunner(std::unique_ptr<sim::Simulator> sim,
   inputs_.resize(nodes_.size());
   next_tick_.resize(nodes_.size());
   latency_us_.resize(nodes_.size());
+  clocks_.resize(nodes_.size());
+  time_bases_.resize(nodes_.size());
+  held_.resize(nodes_.size());
   for (std::size_t i = 0; i < nodes_.size(); ++i) attach(i, now_);
   measured_controller_us_ = params_.latency.controller_us;
 }
 
 void LockstepRunner::attach(std::size_t i, std::int64_t utime) {
   const transport::Node& n = *nodes_[i];
+  // The process's NodeClock: the wall clock now, advancing with simulated time from here.
+  advanceWallClock(utime);
+  clocks_[i] = std::make_unique<transport::NodeClock>(
+      [this] { return clock_utime_ + wall_offset_us_; }, [this] { return clock_utime_; });
+  time_bases_[i] = transport::StartupTimeBase();
+  held_[i].clear();
   inputs_[i] = n.inputChannels();
   next_tick_[i] = n.tickPeriodUs() > 0 ? utime + n.tickPeriodUs() : INT64_MAX;
   const std::string name = n.name();
@@ -114,6 +124,66 @@ void LockstepRunner::publishFlood(Flood& f) {
   f.next_utime += f.period_us;
 }
 
+void LockstepRunner::scheduleWallClockStep(std::int64_t at_utime, std::int64_t step_us) {
+  wall_steps_.push_back(WallStep{at_utime, step_us});
+  std::sort(wall_steps_.begin(), wall_steps_.end(),
+            [](const WallStep& a, const WallStep& b) { return a.at_utime > b.at_utime; });
+}
+
+void LockstepRunner::advanceWallClock(std::int64_t t) {
+  while (!wall_steps_.empty() && wall_steps_.back().at_utime <= t) {
+    wall_offset_us_ += wall_steps_.back().step_us;
+    wall_steps_.pop_back();
+  }
+  clock_utime_ = t;
+}
+
+std::int64_t LockstepRunner::nodeTime(std::size_t i, std::int64_t t) {
+  advanceWallClock(t);
+  return clocks_[i]->now();
+}
+
+void LockstepRunner::deliver(const Event& e) {
+  const auto i = static_cast<std::size_t>(e.target);
+  transport::StartupTimeBase& base = time_bases_[i];
+  const std::optional<std::int64_t> utime =
+      transport::peekUtime(e.data.data(), static_cast<int>(e.data.size()));
+  if (!base.settled() && utime) {
+    const auto verdict = base.observe(*utime, nodeTime(i, e.utime));
+    if (verdict == transport::StartupTimeBase::Verdict::kHold) {
+      held_[i].push_back(e);
+      if (base.releaseOldest()) {
+        Event oldest = held_[i].front();
+        held_[i].pop_front();
+        oldest.utime = e.utime;
+        handOver(oldest);
+      }
+      return;
+    }
+    if (verdict == transport::StartupTimeBase::Verdict::kAdopted) clocks_[i]->shift(base.shiftUs());
+    std::deque<Event> held = std::move(held_[i]);
+    held_[i].clear();
+    for (Event h : held) {
+      h.utime = e.utime;  // handed over now
+      handOver(h);
+    }
+  }
+  handOver(e);
+}
+
+void LockstepRunner::handOver(const Event& e) {
+  auto& node = *nodes_[static_cast<std::size_t>(e.target)];
+  BusPublisher pub(this, e.utime);
+  const auto t0 = std::chrono::steady_clock::now();
+  node.receive(e.channel, e.data.data(), static_cast<int>(e.data.size()),
+               nodeTime(static_cast<std::size_t>(e.target), e.utime), pub);
+  if (e.target == controller_index_ && e.channel == transport::kStateEstimate) {
+    measured_controller_us_ =
+        std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0)
+            .count();
+  }
+}
+
 LockstepRunner::~LockstepRunner() = default;
 
 std::int64_t LockstepRunner::inputLatency(int target) const {
@@ -172,19 +242,11 @@ void LockstepRunner::processEventsUpTo(std::int64_t t) {
         sim_->receiveControl(e.data.data(), static_cast<int>(e.data.size()), e.utime);
         continue;
       }
-      auto& node = *nodes_[static_cast<std::size_t>(e.target)];
-      BusPublisher pub(this, e.utime);
-      const auto t0 = std::chrono::steady_clock::now();
-      node.receive(e.channel, e.data.data(), static_cast<int>(e.data.size()), e.utime, pub);
-      if (e.target == controller_index_ && e.channel == transport::kStateEstimate) {
-        measured_controller_us_ = std::chrono::duration_cast<std::chrono::microseconds>(
-                                      std::chrono::steady_clock::now() - t0)
-                                      .count();
-      }
+      deliver(e);
     } else {
       auto& node = *nodes_[tick_node];
       BusPublisher pub(this, t_tick);
-      node.tick(t_tick, pub);
+      node.tick(nodeTime(tick_node, t_tick), pub);
       next_tick_[tick_node] += node.tickPeriodUs();
     }
   }

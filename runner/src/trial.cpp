@@ -100,6 +100,9 @@ TrialOutcome runTrial(const TrialConfig& config) {
     if (it == factories.end()) throw std::invalid_argument("restart of unknown node " + r.node);
     runner.scheduleRestart(r.node, utimeAt(r.at_s), std::llround(r.down_s * 1e6), it->second);
   }
+  for (const WallClockStep& w : config.wall_clock_steps) {
+    runner.scheduleWallClockStep(utimeAt(w.at_s), std::llround(w.step_s * 1e6));
+  }
   for (const MessageFlood& f : config.floods) {
     runner.scheduleFlood(utimeAt(f.t0_s), utimeAt(f.t1_s), f.rate_hz, f.seed);
   }

@@ -4,7 +4,6 @@
 // ends: 0 finished (or stopped by SIGINT/SIGTERM), 3 failed, 2 bad config/scenario, 1 LCM error.
 #include <CLI/CLI.hpp>
 
-#include <chrono>
 #include <iostream>
 
 #include "pcvpc/params/params.hpp"
@@ -84,14 +83,10 @@ int main(int argc, char** argv) {
     }
     RoutingPublisher pub(&lcm, truth_lcm ? truth_lcm.get() : &lcm);
 
-    // Simulated time runs with the monotonic clock from the CLOCK_REALTIME origin.
-    const std::int64_t start = tr::wallUtime();
-    const auto t0 = std::chrono::steady_clock::now();
-    auto simNow = [&] {
-      return start + std::chrono::duration_cast<std::chrono::microseconds>(
-                         std::chrono::steady_clock::now() - t0)
-                         .count();
-    };
+    // Simulated time is the nodes' clock: the monotonic clock from the CLOCK_REALTIME origin.
+    const tr::NodeClock clock;
+    const std::int64_t start = clock.now();
+    auto simNow = [&] { return clock.now(); };
     sim::Simulator simulator(params, scenario, start);
     simulator.setCameraEnabled(!no_camera);
 

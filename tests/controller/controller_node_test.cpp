@@ -180,6 +180,43 @@ TEST(ControllerNode, StaleEstimateOrInvalidFeatureMeansFailsafe) {
   EXPECT_EQ(node.commandAt(kT0 + 310000).mode, int{control_cmd_t::MODE_FAILSAFE});
 }
 
+TEST(ControllerNode, EstimateAgeIsMeasuredFromItsArrivalNotFromTheSendersClock) {
+  // The estimator's clock and the controller's agree only within the receiver-clock check (1 s):
+  // an estimator started before a wall-clock step, or on another host, stamps differently.
+  ControllerParams p;
+  p.predict_solve_time = false;
+  {
+    // Sender 0.8 s ahead: compared with its utime the estimate would look fresh (age −0.8 s)
+    // until 1.0 s after it arrived. From its arrival it is stale after stale_timeout_s.
+    ControllerNode node(p);
+    transport::RecordingPublisher pub;
+    send(node, hoverEstimate(kT0 + 800000), kT0, pub);
+    EXPECT_EQ(node.commandAt(kT0 + 10000).mode, int{control_cmd_t::MODE_MPC});
+    EXPECT_NE(node.commandAt(kT0 + 190000).mode, int{control_cmd_t::MODE_FAILSAFE});
+    EXPECT_EQ(node.commandAt(kT0 + 210000).mode, int{control_cmd_t::MODE_FAILSAFE});
+    EXPECT_EQ(node.commandAt(kT0 + 700000).mode, int{control_cmd_t::MODE_FAILSAFE});
+    // The plan and the mission clock are on the controller's clock, where its ticks play them;
+    // the published plan still names the estimate it came from.
+    const auto plans = decodeAll<mpc_plan_t>(pub, transport::kMpcPlan);
+    ASSERT_EQ(plans.size(), 1u);
+    EXPECT_EQ(plans[0].start_utime, kT0);
+    EXPECT_EQ(plans[0].estimate_utime, kT0 + 800000);
+    EXPECT_EQ(node.commandAt(kT0 + 10000).estimate_utime, kT0 + 800000);
+    EXPECT_NEAR(node.missionTime(kT0 + 100000), 0.1, 1e-12);
+  }
+  {
+    // Sender 0.5 s behind: compared with its utime every estimate would be stale on arrival.
+    ControllerNode node(p);
+    transport::RecordingPublisher pub;
+    for (int i = 0; i < 5; ++i) {
+      const std::int64_t now = kT0 + i * 20000;
+      send(node, hoverEstimate(now - 500000), now, pub);
+      EXPECT_NE(node.commandAt(now + 10000).mode, int{control_cmd_t::MODE_FAILSAFE}) << i;
+    }
+    EXPECT_EQ(node.commandAt(kT0 + 80000 + 210000).mode, int{control_cmd_t::MODE_FAILSAFE});
+  }
+}
+
 TEST(ControllerNode, FailsafeContentIsAdvisoryLevelHoverNeverALawOnTheLastEstimate) {
   // The autopilot levels and lands in MODE_FAILSAFE on its own attitude estimate; whatever the
   // last estimate says (rolled, yawed, moving), the controller only says so: c = g, ω = 0.

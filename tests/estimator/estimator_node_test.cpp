@@ -103,6 +103,42 @@ TEST(EstimatorNode, PublishesFiniteEstimatesAtTheConfiguredRateMatchingTheLibrar
       << direct.counters().dropped() << " too_old " << direct.stats().too_old;
 }
 
+TEST(EstimatorNode, StreamsAreStaleByTheTimeSinceTheyArrivedNotByTheirUtime) {
+  // The sensors' clock and the estimator's agree only within the receiver-clock check (1 s). With
+  // the sensors 0.8 s ahead, ages computed from utime would be negative and no stream could go
+  // stale; 0.5 s behind, every stream would be stale while all of them flow.
+  SyntheticFlight flight(aggressiveSpec(), SensorConfig{}, 5);
+  const auto ev = flight.generate(100.0, 101.5);
+  const EstimatorParams p;
+  for (const std::int64_t sender_ahead_us : {std::int64_t{800000}, std::int64_t{-500000}}) {
+    EstimatorNode node(p);
+    transport::RecordingPublisher pub;
+    std::int64_t last_arrival = 0;
+    for (Event e : ev) {
+      e.arrival_utime -= sender_ahead_us;  // the node's clock at arrival
+      deliver(node, e, pub);
+      last_arrival = e.arrival_utime;
+    }
+    ASSERT_EQ(node.counters().dropped(), 0) << sender_ahead_us;
+    const auto flowing = node.makeEstimate(last_arrival + 1000);
+    EXPECT_FALSE(flowing.flags & state_estimate_t::FLAG_NOT_INITIALISED) << sender_ahead_us;
+    EXPECT_EQ(
+        flowing.flags & (state_estimate_t::FLAG_IMU_STALE | state_estimate_t::FLAG_VELOCITY_STALE |
+                         state_estimate_t::FLAG_HEADING_STALE),
+        0)
+        << sender_ahead_us;
+    // Every stream stops: IMU stale after imu_stall_timeout_s (0.05 s) of silence, velocity and
+    // heading after theirs (0.2 s).
+    const auto imu_gone = node.makeEstimate(
+        last_arrival + static_cast<std::int64_t>(1e6 * p.imu_stall_timeout_s) + 20000);
+    EXPECT_TRUE(imu_gone.flags & state_estimate_t::FLAG_IMU_STALE) << sender_ahead_us;
+    const auto all_gone = node.makeEstimate(
+        last_arrival + static_cast<std::int64_t>(1e6 * p.velocity_stall_timeout_s) + 20000);
+    EXPECT_TRUE(all_gone.flags & state_estimate_t::FLAG_VELOCITY_STALE) << sender_ahead_us;
+    EXPECT_TRUE(all_gone.flags & state_estimate_t::FLAG_HEADING_STALE) << sender_ahead_us;
+  }
+}
+
 TEST(EstimatorNode, PublishOnTagSendsAnEstimateRightAfterEachFusedDetection) {
   EstimatorParams p;
   p.publish_on_tag = true;

@@ -34,3 +34,7 @@ pcvpc_add_test(NAME runner_failsafe_tests LABEL integration SOURCES failsafe_fli
 # Faults the lockstep runner injects: malformed-message floods and solver failure bursts.
 pcvpc_add_test(NAME runner_fault_injection_tests LABEL integration SOURCES fault_injection_test.cpp
   LIBS pcvpc_runner TIMEOUT 300)
+
+# Wall-clock steps mid-flight, and nodes respawned after one (NodeClock, StartupTimeBase).
+pcvpc_add_test(NAME runner_clock_tests LABEL integration SOURCES clock_step_test.cpp
+  LIBS pcvpc_runner TIMEOUT 300)

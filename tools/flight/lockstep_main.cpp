@@ -1,5 +1,6 @@
 // pcvpc_lockstep SCENARIO [--speed V] [--passes N] [--seed S] [--config STACK.yaml] [--out DIR]
 //                [--no-perception-objective] [--log] [--restart NODE@T[,...]]
+//                [--wall-step T:S[,...]]
 // One flight of the whole stack on the lockstep runner (deterministic, faster than real time):
 // SCENARIO is a name of config/scenarios/ or a YAML file. Prints the summary; with --out writes
 // summary.json, plots and (with --log) flight.lcmlog.
@@ -38,6 +39,11 @@ int main(int argc, char** argv) {
   app.add_option("--restart", restarts,
                  "kill a flight node at T seconds and respawn it 0.1 s later, e.g. estimator@5")
       ->delimiter(',');
+  std::vector<std::string> wall_steps;
+  app.add_option("--wall-step", wall_steps,
+                 "step the wall clock by S seconds at T seconds, e.g. 4:-10 (the nodes' clocks "
+                 "are monotonic: a flight does not notice)")
+      ->delimiter(',');
   CLI11_PARSE(app, argc, argv);
 
   return pcvpc::params::runOrExit2([&] {
@@ -64,6 +70,19 @@ int main(int argc, char** argv) {
         throw pcvpc::params::ConfigError("--restart: '" + r + "' has no time in seconds");
       }
       tc.restarts.push_back(nr);
+    }
+    for (const std::string& w : wall_steps) {
+      const auto colon = w.find(':');
+      pcvpc::runner::WallClockStep step;
+      try {
+        if (colon == std::string::npos) throw std::invalid_argument(w);
+        step.at_s = std::stod(w.substr(0, colon));
+        step.step_s = std::stod(w.substr(colon + 1));
+      } catch (const std::exception&) {
+        throw pcvpc::params::ConfigError("--wall-step: '" + w +
+                                         "' is not T:S (time and step in seconds)");
+      }
+      tc.wall_clock_steps.push_back(step);
     }
     if (!out.empty()) {
       std::filesystem::create_directories(out);

@@ -7,11 +7,13 @@
 #include <csignal>
 #include <cstring>
 #include <ctime>
+#include <deque>
 #include <iostream>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
@@ -60,18 +62,12 @@ bool setRealtimePriority(int priority, const std::string& who) {
   return true;
 }
 
-std::int64_t wallUtime() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
-
-int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std::int64_t)>& tick,
+int spinLcm(lcm::LCM& lcm, const NodeClock& clock, std::int64_t period_us,
+            const std::function<void(std::int64_t)>& tick, const volatile bool& stop,
             const std::function<void()>& after_handle) {
-  const volatile bool& stop = installStopFlag();
-  std::int64_t next = wallUtime();
+  std::int64_t next = clock.now();
   while (!stop) {
-    const std::int64_t now = wallUtime();
+    const std::int64_t now = clock.now();
     if (now >= next) {
       tick(now);
       next += period_us;
@@ -109,8 +105,9 @@ class HandlerGuard {
  private:
   void report(const char* what, const char* msg) {
     ++errors_;
-    const std::int64_t now = wallUtime();
-    if (now - last_report_utime_ < 1000000) return;
+    const std::int64_t now = monotonicUtime();
+    if (has_reported_ && now - last_report_utime_ < 1000000) return;
+    has_reported_ = true;
     last_report_utime_ = now;
     std::cerr << who_ << ": " << what << " threw (" << msg << "); input dropped, " << errors_
               << " so far" << std::endl;
@@ -118,12 +115,12 @@ class HandlerGuard {
 
   std::string who_;
   std::int64_t errors_ = 0;
-  std::int64_t last_report_utime_ = 0;
+  bool has_reported_ = false;
+  std::int64_t last_report_utime_ = 0;  // monotonic [us]
 };
 
 /// "Now" of a node run with --clock message: the utime of the newest input the node accepted,
-/// never going backwards. Every pcvpc message starts with its int64 utime, so it is read from the
-/// payload (bytes 8..15, after the fingerprint) before the node decodes it.
+/// never going backwards, read from the payload (peekUtime) before the node decodes it.
 class MessageClock {
  public:
   /// The clock to hand to the node with this payload: the current one, or, before the first
@@ -143,27 +140,19 @@ class MessageClock {
   std::int64_t now() const { return now_; }
 
  private:
-  static std::optional<std::int64_t> peekUtime(const void* data, int size) {
-    if (data == nullptr || size < 16) return std::nullopt;
-    const auto* b = static_cast<const std::uint8_t*>(data) + 8;
-    std::uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v = (v << 8) | b[i];
-    return static_cast<std::int64_t>(v);
-  }
-
   std::int64_t now_ = 0;
   bool has_now_ = false;
 };
 
 }  // namespace
 
-NodeClock parseNodeClock(const std::string& name) {
-  if (name == "wall") return NodeClock::kWall;
-  if (name == "message") return NodeClock::kMessage;
-  throw std::invalid_argument("--clock " + name + ": allowed wall, message");
+ClockMode parseClockMode(const std::string& name) {
+  if (name == "monotonic") return ClockMode::kMonotonic;
+  if (name == "message") return ClockMode::kMessage;
+  throw std::invalid_argument("--clock " + name + ": allowed monotonic, message");
 }
 
-int runNodeOverLcm(Node& node, const std::string& lcm_url, NodeClock clock) {
+int runNodeOverLcm(Node& node, const std::string& lcm_url, const RunOptions& options) {
   lcm::LCM lcm(lcm_url);
   if (!lcm.good()) {
     std::cerr << node.name() << ": cannot open LCM at " << lcm_url << std::endl;
@@ -172,15 +161,47 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url, NodeClock clock) {
   LcmPublisher pub(&lcm);
   LcmSubscriptions subs(&lcm);
   HandlerGuard guard(node.name());
-  const bool message_clock = clock == NodeClock::kMessage;
+  NodeClock& node_clock = options.node_clock ? *options.node_clock : processClock();
+  const volatile bool& stop = options.stop ? *options.stop : installStopFlag();
+  const bool message_clock = options.clock == ClockMode::kMessage;
   MessageClock msg_clock;
   const std::int64_t tick_period = node.tickPeriodUs();
   std::int64_t next_tick = 0;
   // Hands one payload to the node at the runner's clock; with the message clock, then runs the
   // ticks that the accepted input's time has passed.
+  StartupTimeBase time_base;
+  std::deque<std::pair<std::string, std::vector<std::uint8_t>>> held;  // while time_base decides
+  auto handOver = [&](const std::string& ch, const void* data, int size) {
+    guard.run("receive", [&] { node.receive(ch, data, size, node_clock.now(), pub); });
+  };
   auto deliver = [&](const std::string& ch, const void* data, int size) {
     if (!message_clock) {
-      guard.run("receive", [&] { node.receive(ch, data, size, wallUtime(), pub); });
+      const std::optional<std::int64_t> utime = peekUtime(data, size);
+      if (!time_base.settled() && utime) {
+        const StartupTimeBase::Verdict v = time_base.observe(*utime, node_clock.now());
+        if (v == StartupTimeBase::Verdict::kHold) {
+          const auto* p = static_cast<const std::uint8_t*>(data);
+          held.emplace_back(ch, std::vector<std::uint8_t>(p, p + size));
+          if (time_base.releaseOldest()) {
+            handOver(held.front().first, held.front().second.data(),
+                     static_cast<int>(held.front().second.size()));
+            held.pop_front();
+          }
+          return;
+        }
+        if (v == StartupTimeBase::Verdict::kAdopted) {
+          node_clock.shift(time_base.shiftUs());
+          std::cerr << node.name() << ": inputs are stamped " << 1e-6 * time_base.shiftUs()
+                    << " s from this node's clock (it started after a wall-clock step); "
+                       "adopted the stack's time base"
+                    << std::endl;
+        }
+        for (const auto& h : held) {
+          handOver(h.first, h.second.data(), static_cast<int>(h.second.size()));
+        }
+        held.clear();
+      }
+      handOver(ch, data, size);
       return;
     }
     const std::int64_t received_before = node.counters().received;
@@ -221,12 +242,12 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url, NodeClock clock) {
       deliver(kv.first, kv.second.data(), static_cast<int>(kv.second.size()));
   };
   const std::int64_t period = tick_period > 0 ? tick_period : 100000;
-  std::int64_t next_health = wallUtime();
+  std::int64_t next_health = node_clock.now();
   std::cerr << node.name() << ": running on " << lcm_url
             << (message_clock ? " (message clock: now is the newest accepted input's utime)" : "")
             << std::endl;
   const int rc = spinLcm(
-      lcm, period,
+      lcm, node_clock, period,
       [&](std::int64_t now) {
         if (tick_period > 0 && !message_clock) guard.run("tick", [&] { node.tick(now, pub); });
         if (now >= next_health) {
@@ -235,7 +256,7 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url, NodeClock clock) {
           next_health = now + 1000000;
         }
       },
-      flushLatest);
+      stop, flushLatest);
   std::cerr << node.name() << ": stopped; inputs accepted " << node.counters().received
             << ", dropped " << node.counters().dropped() << std::endl;
   return rc;

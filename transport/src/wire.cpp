@@ -235,4 +235,12 @@ WireError checkWire<node_health_t>(const void* d, int n) {
   return r.finish();
 }
 
+std::optional<std::int64_t> peekUtime(const void* data, int size) {
+  if (data == nullptr || size < 16) return std::nullopt;
+  const auto* b = static_cast<const std::uint8_t*>(data) + 8;
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | b[i];  // LCM encodes big-endian
+  return static_cast<std::int64_t>(v);
+}
+
 }  // namespace pcvpc::transport

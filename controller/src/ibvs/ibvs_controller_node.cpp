@@ -37,10 +37,12 @@ void IbvsControllerNode::receive(const std::string& channel, const void* data, i
   if (!est) return;
   if (!acceptEstimate(*est, has_estimate_ ? &last_ : nullptr, &counters_)) return;
   last_ = *est;
+  last_arrival_utime_ = now_utime;
   has_estimate_ = true;
   if (!mission_started_ && readyToArm(*est, cp_.arming)) {  // as the PCVPC controller arms
     mission_started_ = true;
-    mission_t0_utime_ = est->utime;
+    mission_t0_utime_ =
+        estimateTimeOnNodeClock(est->utime, now_utime, std::llround(1e6 * cp_.stale_timeout_s));
   }
 }
 
@@ -51,7 +53,8 @@ control_cmd_t IbvsControllerNode::commandAt(std::int64_t now_utime) {
   std::int8_t mode = control_cmd_t::MODE_IDLE;
   if (has_estimate_ && mission_started_) {
     cmd.estimate_utime = last_.utime;
-    const double age_s = 1e-6 * static_cast<double>(now_utime - last_.utime);
+    // Age from the arrival on this node's clock (as the PCVPC controller measures it).
+    const double age_s = 1e-6 * static_cast<double>(now_utime - last_arrival_utime_);
     const Vec3 v_w = Eigen::Map<const Vec3>(last_.v_w);
     const Quat q_wb = model::fromWxyz(last_.q_wb).normalized();
     const double t_mission =

@@ -92,6 +92,7 @@ class ControllerNode : public transport::Node {
   ModeInputs modeInputs(std::int64_t now_utime) const;
   /// Feeds the state machine at now_utime; logs a transition.
   void updateMode(std::int64_t now_utime);
+  std::int64_t staleTimeoutUs() const;
   /// Interval of `plan` played at now_utime (may be ≥ horizon: played to its end).
   long planIndexAt(const Plan& plan, std::int64_t now_utime) const;
 
@@ -103,8 +104,9 @@ class ControllerNode : public transport::Node {
   transport::InputCounters counters_;
   transport::MonotonicGate gate_;
 
-  bool has_estimate_ = false;  // a usable (initialised) estimate was received
-  state_estimate_t last_;      // the latest usable estimate
+  bool has_estimate_ = false;            // a usable (initialised) estimate was received
+  state_estimate_t last_;                // the latest usable estimate
+  std::int64_t last_arrival_utime_ = 0;  // node clock when last_ arrived [us]
   bool mission_started_ = false;
   std::int64_t mission_t0_utime_ = 0;
   bool has_ticked_ = false;
@@ -112,9 +114,10 @@ class ControllerNode : public transport::Node {
   model::Input last_command_;  // published at the last tick, held by the vehicle since
   bool has_solved_ = false;
   std::int64_t last_solved_image_utime_ = 0;  // image of the estimate the last solve used
-  std::int64_t last_solve_utime_ = 0;
+  std::int64_t last_solve_utime_ = 0;    // node clock of the last solve's estimate arrival [us]
   std::int64_t predicted_solve_us_ = 0;  // the previous solve's duration, capped
   std::int64_t solves_ = 0;
+  std::int64_t plan_estimate_utime_ = 0;  // utime of the estimate the current plan came from
   std::int64_t good_plan_end_utime_ = 0;  // end of the last successfully solved plan
   mpc_plan_t plan_msg_;
   reference_t ref_msg_;

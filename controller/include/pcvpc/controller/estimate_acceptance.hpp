@@ -35,4 +35,12 @@ bool acceptEstimate(const state_estimate_t& est, const state_estimate_t* last,
 /// feature and no estimator flag. The controller then still needs its first cold solve.
 bool readyToArm(const state_estimate_t& est, const ArmingParams& arming);
 
+/// The time an estimate refers to, on the receiving node's clock [us]: its utime when the latency
+/// it implies (arrival − utime) is in [0, max_latency_us], else the arrival minus the nearest
+/// bound. The sender's and the receiver's clocks agree within the receiver-clock check (1 s), but
+/// not necessarily to the millisecond (a sender started before a wall-clock step); plans and the
+/// mission clock are placed on the receiver's own clock, where its ticks play them.
+std::int64_t estimateTimeOnNodeClock(std::int64_t estimate_utime, std::int64_t arrival_utime,
+                                     std::int64_t max_latency_us);
+
 }  // namespace pcvpc::controller

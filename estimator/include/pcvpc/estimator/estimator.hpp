@@ -61,16 +61,22 @@ class VelocityAttitudeFeatureEstimator {
 
   /// Each returns false when the input is rejected: hygiene (non-finite, out of order, invalid;
   /// counted in counters()) or, when it could be applied at once, the Mahalanobis gate (counted
-  /// in stats()).
-  bool onImu(const ImuSample& m);
-  bool onVelocity(const VelocityMeasurement& m);
-  bool onHeading(const HeadingMeasurement& m);
-  bool onTag(const TagObservation& m);
+  /// in stats()). `arrival_utime`: when the input reached the caller, on the caller's clock [us]
+  /// (a node passes its NodeClock); a stream is stale when nothing of it has arrived for its
+  /// stall timeout, whatever its samples' utimes say. Without it (logs, tests) an input arrives
+  /// at its own utime.
+  bool onImu(const ImuSample& m, std::optional<std::int64_t> arrival_utime = std::nullopt);
+  bool onVelocity(const VelocityMeasurement& m,
+                  std::optional<std::int64_t> arrival_utime = std::nullopt);
+  bool onHeading(const HeadingMeasurement& m,
+                 std::optional<std::int64_t> arrival_utime = std::nullopt);
+  bool onTag(const TagObservation& m, std::optional<std::int64_t> arrival_utime = std::nullopt);
 
   /// The estimate at the last IMU sample; nullopt before initialisation. Stale-stream flags and
-  /// feature_age_s are computed against now_utime [us] (the caller's clock: sim or wall time).
+  /// feature_age_s are computed against now_utime [us] (the caller's clock: sim or NodeClock).
   std::optional<Estimate> estimate(std::int64_t now_utime) const;
-  /// Stale-stream flags for now_utime (kNotInitialised before initialisation).
+  /// Stale-stream flags for now_utime: a stream is stale when its last accepted input arrived
+  /// longer ago than its stall timeout (kNotInitialised before initialisation).
   EstimateFlags flags(std::int64_t now_utime) const;
 
   /// Initialises explicitly (replay tools, tests) at `utime` [us] with velocity v_w [m/s] and
@@ -150,8 +156,9 @@ class VelocityAttitudeFeatureEstimator {
   std::int64_t init_utime_ = 0;  ///< time of the current initialisation [us]
 
   transport::MonotonicGate imu_gate_, velocity_gate_, heading_gate_, tag_gate_;
-  std::int64_t last_imu_utime_ = 0, last_velocity_utime_ = 0, last_heading_utime_ = 0,
-               last_tag_utime_ = 0;  ///< last accepted input per stream (0: none) [us]
+  /// Arrival of the last accepted input per stream [us] (nullopt: none yet).
+  std::optional<std::int64_t> last_imu_arrival_, last_velocity_arrival_, last_heading_arrival_,
+      last_tag_arrival_;
 
   transport::InputCounters counters_;
   EstimatorStats stats_;

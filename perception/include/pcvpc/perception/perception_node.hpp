@@ -18,7 +18,7 @@ namespace pcvpc::perception {
 class PerceptionNode : public transport::Node {
  public:
   /// Optional clock [us] read after processing to stamp processed_utime (the LCM runner passes
-  /// the wall clock); without it processed_utime = the now_utime handed to receive().
+  /// the process's NodeClock); without it processed_utime = the now_utime handed to receive().
   using Clock = std::function<std::int64_t()>;
 
   explicit PerceptionNode(const PerceptionParams& params, Clock processed_clock = nullptr);

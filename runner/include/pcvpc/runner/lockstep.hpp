@@ -5,6 +5,7 @@
 /// runs as fast as the CPU allows. Same configuration and seed → identical message streams.
 
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <queue>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "pcvpc/transport/node.hpp"
+#include "pcvpc/transport/node_clock.hpp"
 #include "pcvpc/transport/publisher.hpp"
 
 namespace pcvpc::sim {
@@ -95,6 +97,15 @@ class LockstepRunner {
   /// Malformed messages published so far.
   long floodMessagesSent() const { return flood_sent_; }
 
+  /// Steps the wall clock by `step_us` at `at_utime` (NTP, an operator's `date -s`). Each node
+  /// runs on a transport::NodeClock, as in a process: the wall clock is read when the node starts
+  /// and its time then advances with the simulated (monotonic) clock, so a step changes nothing
+  /// for a running node; a node started after it takes the stepped wall time as its origin and
+  /// then joins its inputs' time base (transport::StartupTimeBase), as the process runner does.
+  void scheduleWallClockStep(std::int64_t at_utime, std::int64_t step_us);
+  /// The wall clock's offset from simulated time now [us] (the sum of the steps carried out).
+  std::int64_t wallClockOffsetUs() const { return wall_offset_us_; }
+
   std::int64_t nowUtime() const { return now_; }
   sim::Simulator& simulator() { return *sim_; }
   const std::vector<std::unique_ptr<transport::Node>>& nodes() const { return nodes_; }
@@ -133,6 +144,13 @@ class LockstepRunner {
   // The flood with the earliest pending message, or nullptr.
   Flood* nextFlood();
   void publishFlood(Flood& f);
+  // Carries out the wall-clock steps due at simulated time t; the clocks then read t.
+  void advanceWallClock(std::int64_t t);
+  // Node i's time at simulated time t.
+  std::int64_t nodeTime(std::size_t i, std::int64_t t);
+  // Hands event e to its node at e.utime (through the node's StartupTimeBase).
+  void deliver(const Event& e);
+  void handOver(const Event& e);
 
   std::unique_ptr<sim::Simulator> sim_;
   std::vector<std::unique_ptr<transport::Node>> nodes_;
@@ -150,6 +168,16 @@ class LockstepRunner {
   int restarts_done_ = 0;
   std::vector<Flood> floods_;
   long flood_sent_ = 0;
+  struct WallStep {
+    std::int64_t at_utime, step_us;
+  };
+  std::vector<WallStep> wall_steps_;  // pending, earliest last
+  std::int64_t wall_offset_us_ = 0;   // wall clock − simulated time [us]
+  // The clocks' reading while a participant runs (the event's or tick's time) [us].
+  std::int64_t clock_utime_ = 0;
+  std::vector<std::unique_ptr<transport::NodeClock>> clocks_;  // one per node, from its start
+  std::vector<transport::StartupTimeBase> time_bases_;         // idem
+  std::vector<std::deque<Event>> held_;  // inputs a node's StartupTimeBase holds
 };
 
 }  // namespace pcvpc::runner

@@ -89,6 +89,12 @@ struct SolverFailureBurst {
   int count = 10;     ///< consecutive failed solves
 };
 
+/// A step of the wall clock (LockstepRunner::scheduleWallClockStep).
+struct WallClockStep {
+  double at_s = 0.0;    ///< when [s since the scenario start]
+  double step_s = 0.0;  ///< by how much (negative: backwards) [s]
+};
+
 struct TrialConfig {
   StackParams stack;
   ControllerFactory controller_factory;  ///< empty: the PCVPC controller
@@ -97,6 +103,7 @@ struct TrialConfig {
   std::string log_path;    ///< when set, every message is written to this LCM log
   std::vector<NodeRestart> restarts;
   std::vector<MessageFlood> floods;
+  std::vector<WallClockStep> wall_clock_steps;
   /// Only with the PCVPC controller (no controller_factory); applies to respawned controllers too.
   std::optional<SolverFailureBurst> solver_failures;
   MessageObserver observer;  ///< when set, also sees every message (after the evaluator)

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "pcvpc/transport/node.hpp"
+#include "pcvpc/transport/node_clock.hpp"
 #include "pcvpc/transport/publisher.hpp"
 
 namespace pcvpc::transport {
@@ -54,29 +55,41 @@ const volatile bool& installStopFlag();
 /// scheduling (returns false); a priority outside 0..99 throws std::invalid_argument.
 bool setRealtimePriority(int priority, const std::string& who);
 
-/// Wall clock in microseconds (CLOCK_REALTIME), for process runners only.
-std::int64_t wallUtime();
-
-/// Runs `lcm.handleTimeout` until stop; calls `tick(now_utime)` every `period_us` of wall time and
-/// `after_handle()` (if set) after every handleTimeout. Returns 0 on a clean stop.
-int spinLcm(lcm::LCM& lcm, std::int64_t period_us, const std::function<void(std::int64_t)>& tick,
+/// Runs `lcm.handleTimeout` until `stop`; calls `tick(clock.now())` every `period_us` of the
+/// clock (monotonic: a wall-clock step neither stops nor bursts the ticks) and `after_handle()`
+/// (if set) after every handleTimeout. Returns 0 on a clean stop, 1 on an LCM failure.
+int spinLcm(lcm::LCM& lcm, const NodeClock& clock, std::int64_t period_us,
+            const std::function<void(std::int64_t)>& tick, const volatile bool& stop,
             const std::function<void()>& after_handle = nullptr);
 
 /// Where a process runner's "now" comes from.
-enum class NodeClock {
-  kWall,     ///< the wall clock (CLOCK_REALTIME, as message timestamps): flights
-  kMessage,  ///< the newest accepted input's utime: lcm-logplayer replays into live nodes
+enum class ClockMode {
+  kMonotonic,  ///< the NodeClock (CLOCK_REALTIME at start, then CLOCK_MONOTONIC): flights
+  kMessage,    ///< the newest accepted input's utime: lcm-logplayer replays into live nodes
 };
-/// "wall" or "message"; anything else throws std::invalid_argument naming the choices.
-NodeClock parseNodeClock(const std::string& name);
+/// "monotonic" or "message"; anything else throws std::invalid_argument naming the choices.
+ClockMode parseClockMode(const std::string& name);
+
+/// How runNodeOverLcm runs a node; the defaults are a flight's.
+struct RunOptions {
+  ClockMode clock = ClockMode::kMonotonic;
+  /// The node's clock in kMonotonic mode (nullptr: processClock()); tests inject one. The runner
+  /// shifts it once if the node starts on another time base than its inputs (StartupTimeBase).
+  NodeClock* node_clock = nullptr;
+  /// Stops the runner when set (nullptr: SIGINT/SIGTERM, installStopFlag()).
+  const volatile bool* stop = nullptr;
+};
 
 /// The LCM process runner of a Node: opens `lcm_url`, subscribes the node's input channels,
 /// hands each payload over with the runner's clock as now, calls tick() at the node's period,
-/// publishes NODE_HEALTH at 1 Hz, and returns on SIGINT/SIGTERM (0) or an LCM failure (1).
-/// With NodeClock::kMessage, now is the utime of the newest input the node accepted (so a log's
+/// publishes NODE_HEALTH at 1 Hz, and returns on stop (0) or an LCM failure (1).
+/// With ClockMode::kMonotonic (flights), now is the node's NodeClock: payloads are handed over at
+/// their receive time on it, so ages, ticks and rate limits survive wall-clock steps; a node
+/// started after such a step joins its inputs' time base first (StartupTimeBase).
+/// With ClockMode::kMessage, now is the utime of the newest input the node accepted (so a log's
 /// old timestamps pass the receiver-clock check and staleness follows the log) and ticks run when
 /// that clock passes them; a node whose inputs stop then never times out, so flights do not use
 /// it.
-int runNodeOverLcm(Node& node, const std::string& lcm_url, NodeClock clock = NodeClock::kWall);
+int runNodeOverLcm(Node& node, const std::string& lcm_url, const RunOptions& options = {});
 
 }  // namespace pcvpc::transport

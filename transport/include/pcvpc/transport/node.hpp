@@ -4,9 +4,10 @@
 /// log replay): raw payloads in, encoded messages out through an injected Publisher, time from the
 /// caller. Implementations decode with decodeChecked() and count what they drop.
 ///
-/// Latency model: a node handles a message at the `now_utime` it is given. The lockstep runner
-/// models a node's compute latency by delivering its inputs later; the LCM runner passes the wall
-/// clock.
+/// Latency model: a node handles a message at the `now_utime` it is given — the message's arrival
+/// time, from which the node measures its age. The lockstep runner models a node's compute latency
+/// by delivering its inputs later; the LCM runner passes the node's NodeClock (node_clock.hpp:
+/// monotonic, so a wall-clock step changes no age, tick or rate limit).
 
 #include <cstdint>
 #include <string>

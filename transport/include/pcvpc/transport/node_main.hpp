@@ -31,12 +31,13 @@ int nodeMain(int argc, char** argv, const std::string& name, const std::string& 
   std::string lcm_url;
   std::string config;
   int rt_priority = 0;
-  std::string clock = "wall";
+  std::string clock = "monotonic";
   app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or udpm ttl=0)");
   app.add_option("--clock", clock,
-                 "wall (flights) or message: now is the newest input's utime, for "
-                 "lcm-logplayer replays into live nodes")
-      ->check(CLI::IsMember({"wall", "message"}));
+                 "monotonic (flights: CLOCK_REALTIME at start, then CLOCK_MONOTONIC) or "
+                 "message: now is the newest input's utime, for lcm-logplayer replays into live "
+                 "nodes")
+      ->check(CLI::IsMember({"monotonic", "message"}));
   app.add_option("--config", config, name + " params YAML (built-in defaults without it)");
   app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority 1..99 (0: normal scheduling)")
       ->check(CLI::Range(0, 99));
@@ -50,7 +51,9 @@ int nodeMain(int argc, char** argv, const std::string& name, const std::string& 
     const auto params = params::loadParams<Params>(config);
     const std::unique_ptr<Node> node = make_node(params);
     setRealtimePriority(rt_priority, name);
-    return runNodeOverLcm(*node, resolveLcmUrl(lcm_url), parseNodeClock(clock));
+    RunOptions options;
+    options.clock = parseClockMode(clock);
+    return runNodeOverLcm(*node, resolveLcmUrl(lcm_url), options);
   });
 }
 

@@ -15,6 +15,7 @@
 /// type without updating its layout here fails the tests.
 
 #include <cstdint>
+#include <optional>
 
 namespace pcvpc::transport {
 
@@ -37,5 +38,9 @@ struct WireLimits {
 /// pcvpc LCM type; never allocates, never reads outside [data, data + size).
 template <class Msg>
 WireError checkWire(const void* data, int size);
+
+/// The utime of a pcvpc payload without decoding it: every pcvpc message starts with its int64
+/// utime, right after the 8-byte fingerprint. nullopt when the payload is shorter than that.
+std::optional<std::int64_t> peekUtime(const void* data, int size);
 
 }  // namespace pcvpc::transport

@@ -24,8 +24,8 @@ namespace pcvpc::controller {
 /// CONTROL (MODE_MPC for an IBVS command — the message has no dedicated mode —, MODE_FAILSAFE
 /// when the estimate is stale or the feature invalid, handing the vehicle to the autopilot's
 /// failsafe, MODE_IDLE until the mission clock runs) and, once the mission clock runs (from the
-/// first estimate that readyToArm() accepts, as the PCVPC controller arms), REFERENCE. The thrust and rates of IDLE and FAILSAFE commands are advisory
-/// level hover (command_output.hpp).
+/// first estimate that readyToArm() accepts, as the PCVPC controller arms), REFERENCE. The thrust
+/// and rates of IDLE and FAILSAFE commands are advisory level hover (command_output.hpp).
 class IbvsControllerNode : public transport::Node {
  public:
   IbvsControllerNode(const IbvsParams& params, const ControllerParams& controller_params);
@@ -52,6 +52,7 @@ class IbvsControllerNode : public transport::Node {
   transport::InputCounters counters_;
   bool has_estimate_ = false;
   state_estimate_t last_{};
+  std::int64_t last_arrival_utime_ = 0;  // node clock when last_ arrived [us]
   bool mission_started_ = false;
   std::int64_t mission_t0_utime_ = 0;
   HorizonReference ref_;

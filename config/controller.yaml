@@ -167,7 +167,7 @@ camera_mount:
   p_cb_b: [0.1, 0.0, 0.05]  # camera centre in B, p_b^{cb} [m]; each in [-10, 10]
 max_solve_rate_hz: 50.0  # solves at most this often (on STATE_ESTIMATE) [Hz]; in [0.1, 1000]
 playback_rate_hz: 20.0  # CONTROL playback rate [Hz]; in [1, 1000]
-# estimate older than this (judged against now) → MODE_FAILSAFE [s]
+# no new estimate for this long since the last one arrived → MODE_FAILSAFE [s]
 stale_timeout_s: 0.2  # in [0.001, 10]
 # start each plan at the next playback tick, propagating the estimate there with the command held
 # meanwhile (compensates estimate latency and the playback phase; without it a plan solved between
@@ -186,3 +186,11 @@ solve_on_new_image: true
 # model compute time as input delay and turn it off (wall-clock dependent)
 predict_solve_time: true
 max_predicted_solve_s: 0.1  # cap on that prediction [s]; in [0, 1]
+# after a failsafe (and when resuming a mission), restart a trajectory's reference at the vehicle's
+# place on the path, as the feature and attitude estimates give it, never before the failsafe began
+# nor past the running mission clock; without it the reference runs on while the autopilot holds and
+# is metres ahead when plans resume
+resync_mission_clock: true
+# a controller that starts within this time of its predecessor's last mission checkpoint (same
+# mission) resumes that mission instead of arming afresh; 0 never resumes [s]
+resume_max_gap_s: 2.0  # in [0, 60]

@@ -12,6 +12,7 @@ add_library(pcvpc_controller
   src/mode_manager.cpp
   src/controller_node.cpp
   src/estimate_acceptance.cpp
+  src/mission_store.cpp
   src/ibvs/ibvs_law.cpp
   src/ibvs/ibvs_controller_node.cpp)
 target_include_directories(pcvpc_controller PUBLIC include)

@@ -4,12 +4,14 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <mutex>
 #include <set>
 #include <string>
 
 #include "pcvpc/controller/command_output.hpp"
 #include "pcvpc/controller/estimate_acceptance.hpp"
+#include "pcvpc/params/params.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
@@ -52,6 +54,7 @@ ControllerNode::ControllerNode(const ControllerParams& params, std::unique_ptr<O
       log_([](const std::string& line) { std::cerr << line + "\n"
                                                    << std::flush; }) {
   last_command_ = hover_;
+  mission_id_ = missionId(params::toYaml(params_.mission));
   const std::string warning = mpc_.referenceGenerator().profileWarning();
   if (!warning.empty()) warnOnce("controller: " + warning);
 }
@@ -115,6 +118,9 @@ ModeInputs ControllerNode::modeInputs(std::int64_t now_utime) const {
 
 void ControllerNode::updateMode(std::int64_t now_utime) {
   const std::optional<ModeTransition> t = modes_.update(modeInputs(now_utime));
+  if (t && t->to == ControlMode::kFailsafe && mission_started_ && !resync_floor_s_) {
+    resync_floor_s_ = missionTime(t->utime);
+  }
   // Failsafe entries and exits are logged; the first switch to active is visible in the streams.
   if (!t || !log_ || t->from == ControlMode::kIdle) return;
   char line[240];
@@ -176,6 +182,7 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   has_estimate_ = true;
   updateMode(now_utime);
   if (!est.feature_valid) return;
+  if (!resume_checked_) tryResume(now_utime);
   if (!mission_started_ && !readyToArm(est, params_.arming)) return;  // MODE_IDLE: it hovers
   const double min_period_us = 1e6 / params_.max_solve_rate_hz;
   const bool new_image = est.image_utime > last_solved_image_utime_;
@@ -187,8 +194,12 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   has_solved_ = true;
   last_solve_utime_ = now_utime;
   ++solves_;
-  // After a failsafe the stale plan is no warm start: solve from hover until that succeeds.
-  if (modes_.coldStartRequired()) mpc_.reset();
+  // After a failsafe the stale plan is no warm start: solve from hover until that succeeds, on a
+  // reference that restarts where the vehicle is.
+  if (modes_.coldStartRequired()) {
+    mpc_.reset();
+    resyncMissionClock(est, now_utime);
+  }
   SolveRequest req;
   req.x_estimate = stateOf(est);
   req.omega_b = Eigen::Map<const Vec3>(est.omega_b);
@@ -218,6 +229,7 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
     // Armed: the plan just solved starts the mission clock (it was solved at mission time 0).
     mission_started_ = true;
     mission_t0_utime_ = plan.start_utime;
+    saveCheckpoint(now_utime, true);
     if (log_) {
       char line[200];
       std::snprintf(line, sizeof(line),
@@ -229,6 +241,8 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
     }
   }
   if (report.succeeded) {
+    resync_floor_s_.reset();
+    saveCheckpoint(now_utime, false);
     good_plan_end_utime_ =
         plan.start_utime + std::llround(1e6 * plan.dt_s * static_cast<double>(plan.horizon));
   }
@@ -244,6 +258,72 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
     if (transport::allFinite(ref_msg_)) out.publish(transport::kReference, ref_msg_);
   }
   if (params_.publish_on_solve) publishCommand(now_utime, out);
+}
+
+void ControllerNode::stop() {
+  if (store_) store_->clear();
+}
+
+Vec3 ControllerNode::landmarkRelativePosition(const state_estimate_t& est,
+                                              const model::CameraMount& mount) {
+  const Quat q_wb = model::fromWxyz(est.q_wb).normalized();
+  const Vec3 n_c = model::fromWxyz(est.q_cl).normalized() * Vec3::UnitZ();
+  return -(q_wb * (est.distance * (mount.q_bc * n_c) + mount.p_cb_b));
+}
+
+void ControllerNode::tryResume(std::int64_t now_utime) {
+  resume_checked_ = true;
+  if (!store_ || mission_started_ || params_.resume_max_gap_s <= 0.0) return;
+  const std::optional<MissionCheckpoint> c = store_->load();
+  if (!c || c->mission_id != mission_id_) return;
+  const double gap_s = 1e-6 * static_cast<double>(now_utime - c->saved_utime);
+  if (gap_s < 0.0 || gap_s > params_.resume_max_gap_s) return;  // another flight's
+  mission_started_ = true;
+  mission_t0_utime_ = c->t0_utime;
+  resync_floor_s_ = c->mission_time_s;
+  if (log_) {
+    char line[200];
+    std::snprintf(line, sizeof(line),
+                  "controller: resumed the mission of the controller before it (checkpoint at "
+                  "mission time %.3f s, %.3f s old); cold start",
+                  c->mission_time_s, gap_s);
+    log_(line);
+  }
+}
+
+void ControllerNode::saveCheckpoint(std::int64_t now_utime, bool force) {
+  if (!store_ || !mission_started_) return;
+  if (!force && now_utime - last_checkpoint_utime_ < kCheckpointPeriodUs) return;
+  last_checkpoint_utime_ = now_utime;
+  store_->save(
+      MissionCheckpoint{mission_id_, mission_t0_utime_, now_utime, missionTime(now_utime)});
+}
+
+void ControllerNode::resyncMissionClock(const state_estimate_t& est, std::int64_t now_utime) {
+  const model::Trajectory* path = mpc_.referenceGenerator().trajectory();
+  if (!params_.resync_mission_clock || path == nullptr || !mission_started_ || !resync_floor_s_) {
+    return;
+  }
+  const double now_s = missionTime(now_utime);
+  const double floor_s = std::min(*resync_floor_s_, now_s);
+  const Vec3 p = landmarkRelativePosition(est, params_.camera_mount);
+  // The path's closest point to the vehicle within [floor, now], on a 10 ms grid.
+  double best_s = now_s, best_m2 = std::numeric_limits<double>::infinity();
+  for (double t = floor_s;; t = std::min(t + 0.01, now_s)) {
+    const double m2 = (path->sample(t).p_w - p).squaredNorm();
+    if (m2 < best_m2) best_m2 = m2, best_s = t;
+    if (t >= now_s) break;
+  }
+  if (now_s - best_s < 0.005) return;  // on the path where the clock says: nothing to move
+  mission_t0_utime_ += std::llround(1e6 * (now_s - best_s));
+  if (log_) {
+    char line[200];
+    std::snprintf(line, sizeof(line),
+                  "controller: mission clock re-synchronised from %.3f s to %.3f s (the vehicle "
+                  "%.2f m from the path there)",
+                  now_s, best_s, std::sqrt(best_m2));
+    log_(line);
+  }
 }
 
 control_cmd_t ControllerNode::commandAt(std::int64_t now_utime) const {

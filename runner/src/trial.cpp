@@ -75,6 +75,9 @@ TrialOutcome runTrial(const TrialConfig& config) {
   }
   // The runner's time, for faults injected inside a node (the solver failure burst).
   auto clock = std::make_shared<std::int64_t>(kStartUtime);
+  // The flight's mission checkpoint, outliving a controller killed and respawned mid-flight (in a
+  // process: a file on tmpfs).
+  auto store = std::make_shared<controller::MemoryMissionStore>();
   // One factory per flight node: the initial objects and any respawned ones.
   const StackParams& stack = config.stack;
   const std::vector<std::pair<std::string, NodeFactory>> factories = {
@@ -82,13 +85,19 @@ TrialOutcome runTrial(const TrialConfig& config) {
        [&stack] { return std::make_unique<perception::PerceptionNode>(stack.perception); }},
       {"estimator",
        [&stack] { return std::make_unique<estimator::EstimatorNode>(stack.estimator); }},
-      {"controller", [&config, cp, clock, utimeAt]() -> std::unique_ptr<transport::Node> {
+      {"controller", [&config, cp, clock, utimeAt, store]() -> std::unique_ptr<transport::Node> {
          if (config.controller_factory) return config.controller_factory(cp);
-         if (!config.solver_failures) return std::make_unique<controller::ControllerNode>(cp);
-         return std::make_unique<controller::ControllerNode>(
-             cp,
-             std::make_unique<FailureBurstSolver>(cp, clock, utimeAt(config.solver_failures->at_s),
-                                                  config.solver_failures->count));
+         std::unique_ptr<controller::ControllerNode> node;
+         if (!config.solver_failures) {
+           node = std::make_unique<controller::ControllerNode>(cp);
+         } else {
+           node = std::make_unique<controller::ControllerNode>(
+               cp, std::make_unique<FailureBurstSolver>(cp, clock,
+                                                        utimeAt(config.solver_failures->at_s),
+                                                        config.solver_failures->count));
+         }
+         node->setMissionStore(store);  // what a respawned controller resumes from
+         return node;
        }}};
   std::vector<std::unique_ptr<transport::Node>> nodes;
   for (const auto& [name, make] : factories) nodes.push_back(make());

@@ -247,10 +247,7 @@ TEST(Experiments, IbvsBaselineReducedRunsAndReports) {
 
 TEST(Experiments, FaultsQuickIsSafeUnderEveryFaultAndSucceedsWhereItMust) {
   // One trial per fault and scenario. Safe (no crash, no flip, no hard touchdown) is required of
-  // every fault. Success is asserted for every fault the stack must ride through except those
-  // listed here, which do not yet and are printed instead: a respawned controller starts its
-  // mission clock afresh, so the quarter circle's reference jumps back to the start of the arc.
-  const std::set<std::string> kSuccessNotYetAsserted = {"restart_controller/quarter_circle"};
+  // every fault, success of every fault the stack must ride through (restarts included).
   const ExperimentRun r = runExperiment("faults", "faults", "--quick");
   const YAML::Node rows = checkSummary(r, "faults");
   ASSERT_EQ(rows.size(), 32u) << whatHappened(r);  // 16 faults × quarter circle, gate reach 3
@@ -265,10 +262,8 @@ TEST(Experiments, FaultsQuickIsSafeUnderEveryFaultAndSucceedsWhereItMust) {
     EXPECT_EQ(trials, 1) << cell;
     EXPECT_EQ(row["safe"].as<int>(), trials) << cell << ": " << row["worst"].as<std::string>();
     const bool target = row["success_target"].as<bool>();
-    if (target && successes < trials) {
-      EXPECT_TRUE(kSuccessNotYetAsserted.count(cell))
-          << cell << " failed: " << row["worst"].as<std::string>();
-      std::cout << "not yet met: " << cell << ": " << row["worst"].as<std::string>() << "\n";
+    if (target) {
+      EXPECT_EQ(successes, trials) << cell << " failed: " << row["worst"].as<std::string>();
     }
     const bool met = row["safe"].as<int>() == trials && (!target || successes == trials);
     EXPECT_EQ(row["meets_targets"].as<bool>(), met) << cell;

@@ -17,7 +17,7 @@ target_link_libraries(pcvpc_bus_fuzzer PRIVATE pcvpc_transport)
 
 # Real-time multi-process flights (private network namespace; need root, as CI is). Run alone so
 # the real-time nodes get the CPU they need.
-foreach(mode flight hard_start fault malformed)
+foreach(mode flight hard_start kill_perception kill_estimator kill_controller malformed)
   add_test(NAME integration.multiprocess_${mode}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${mode})
   set_tests_properties(integration.multiprocess_${mode} PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)

@@ -8,8 +8,11 @@
 #             controller's replay of the log pairs its plans with the recorded ones.
 #   hard_start — a 10 s real-time gate reach from Table I start 1 (-2, 6, 3), heading -30 deg,
 #             succeeds.
-#   fault   — the controller is killed mid-flight: procman respawns it, the sim fails safe in
-#             between, the flight ends without a sim failure and no other node crashed.
+#   kill_perception, kill_estimator, kill_controller — during the default mission's 3-pass form
+#             (quarter circle at 8 m/s) the node is killed with SIGKILL in the second pass;
+#             procman respawns it (auto_respawn, 0.1 s back-off); no other process restarts, the
+#             sim finishes, and the flight succeeds judged as the fault campaign judges a restart
+#             (outside [kill, the respawned node's first output + 1 s], pcvpc_flight_report --kill).
 #   malformed — the bus test: during the default mission (quarter circle at 8 m/s) a publisher
 #             in the same namespace sends malformed messages (length-lying, truncated, bit-flipped
 #             after a valid fingerprint) on every flight channel at 800 messages/s; the flight
@@ -85,22 +88,32 @@ case $MODE in
     [[ $(json_bool success "$TMP/run/summary.json") == true ]] || { echo "gate reach from start 1 failed"; exit 1; }
     echo "real-time gate reach from Table I start 1 passed"
     ;;
-  fault)
-    ( sleep 5; pkill -TERM -f "$BIN/bin/pcvpc_controller" || true; sleep 0.2; pkill -KILL -f "$BIN/bin/pcvpc_controller" || true ) &
+  kill_perception|kill_estimator|kill_controller)
+    node=${MODE#kill_}
+    # The sim starts ~3 s after fly.sh, the mission ~1.7 s later, a pass takes 2.65 s: 8.5 s is in
+    # the second pass.
+    ( sleep 8.5; date +%s%6N >"$TMP/kill_utime"; pkill -KILL -f "$BIN/bin/pcvpc_$node( |$)" || true ) &
     killer=$!
-    "$ROOT/tools/fly.sh" gate_reach_3 --isolated --duration 14 --no-plots >"$TMP/fly.txt" 2>&1 || true
+    "$ROOT/tools/fly.sh" quarter_circle --speed 8 --passes 3 --isolated --no-plots >"$TMP/fly.txt" 2>&1 || true
     wait $killer || true
     tail -12 "$TMP/fly.txt"
+    test -s "$TMP/kill_utime" || { echo "the kill did not happen"; exit 1; }
     stats=$TMP/run/process_stats.json
     test -s "$stats" || { echo "no process stats"; exit 1; }
     restarts() { grep -o "{\"name\": \"$1\"[^}]*" "$stats" | grep -o '"restarts": [0-9]*' | awk '{print $2}'; }
-    [[ $(restarts controller) -ge 1 ]] || { echo "controller was not respawned"; exit 1; }
-    for n in estimator perception; do
-      [[ $(restarts $n) -eq 0 ]] || { echo "$n crashed"; exit 1; }
+    [[ $(restarts "$node") -ge 1 ]] || { echo "$node was not respawned"; exit 1; }
+    for n in sim perception estimator controller; do
+      [[ $n == "$node" ]] || [[ $(restarts $n) -eq 0 ]] || { echo "$n restarted too"; exit 1; }
     done
-    sim_state=$(grep -o '"sim_state": "[a-z]*"' "$TMP/run/summary.json" | awk -F'"' '{print $4}')
-    [[ $sim_state == finished ]] || { echo "sim ended '$sim_state': $(grep -o '"sim_reason": "[^"]*"' "$TMP/run/summary.json")"; exit 1; }
-    echo "controller kill: respawned, vehicle failed safe and recovered or landed"
+    "$BIN/bin/pcvpc_flight_report" --log "$TMP/run/flight.lcmlog" --truth-log "$TMP/run/truth.lcmlog" \
+      --scenario "$TMP/run/config/scenario.yaml" --kill "$node@$(cat "$TMP/kill_utime")" \
+      --out "$TMP/judged" --no-plots >"$TMP/judged.txt"
+    head -4 "$TMP/judged.txt"
+    grep -o '"fault_window_s": \[[^]]*\]' "$TMP/judged/summary.json"
+    sim_state=$(grep -o '"sim_state": "[a-z]*"' "$TMP/judged/summary.json" | awk -F'"' '{print $4}')
+    [[ $sim_state == finished ]] || { echo "sim ended '$sim_state'"; exit 1; }
+    [[ $(json_bool success "$TMP/judged/summary.json") == true ]] || { echo "flight with a $node restart failed"; exit 1; }
+    echo "kill -9 of $node in the second pass: respawned, flight succeeded outside the fault window"
     ;;
   malformed)
     url='udpm://239.255.76.67:7667?ttl=0&recv_buf_size=8388608'

@@ -1,17 +1,23 @@
 // pcvpc_flight_report --log FILE --scenario NAME|FILE [--speed V] [--passes N]
-//                     [--process-stats FILE] [--stalls CSV] --out DIR [--no-plots]
+//                     [--process-stats FILE] [--stalls CSV] [--kill NODE@UTIME] --out DIR
+//                     [--no-plots]
 // Evaluates a recorded flight (DESIGN §7 criteria): prints the summary, writes DIR/summary.json
 // (with a boolean `success`) and the PNG plots (path, altitude, image-space feature track).
+// With --kill, NODE was killed at UTIME (CLOCK_REALTIME [us], the log's time base) and respawned:
+// the flight is judged as the fault campaign judges a restart, outside [kill, first output of the
+// respawned node + 1 s].
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <regex>
 #include <sstream>
+#include <vector>
 
 #include "pcvpc/experiments/evaluator.hpp"
 #include "pcvpc/experiments/latency.hpp"
@@ -20,6 +26,8 @@
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/runner/trial.hpp"
+#include "pcvpc/sim/truth_channel.hpp"
+#include "pcvpc/transport/channels.hpp"
 
 namespace {
 /// One line per command of pcvpc_procman's --stats JSON: name, mean CPU, max RSS, restarts.
@@ -36,6 +44,42 @@ std::string processTable(const std::string& json) {
       << " MB  restarts " << (*it)[2].str() << "\n";
   }
   return o.str().empty() ? std::string("    (no process stats)\n") : o.str();
+}
+/// The window a restart of a node killed at a CLOCK_REALTIME time excuses: from the kill to 1 s
+/// after the respawned node's first output (on its output channel, more than 50 ms after the kill
+/// so that the dying process's last messages do not count), in seconds since the first SIM_TRUTH
+/// sample (the evaluator's time). Throws params::ConfigError for a bad NODE@UTIME or a node that
+/// never came back.
+pcvpc::sim::TimeWindow killWindow(const std::string& spec, const std::string& log,
+                                  const std::string& truth_log) {
+  const auto at = spec.find('@');
+  const std::string node = spec.substr(0, at);
+  const std::string channel = node == "perception"   ? pcvpc::transport::kTag
+                              : node == "estimator"  ? pcvpc::transport::kStateEstimate
+                              : node == "controller" ? pcvpc::transport::kControl
+                                                     : "";
+  std::int64_t kill_utime = 0;
+  try {
+    if (at == std::string::npos || channel.empty()) throw std::invalid_argument(spec);
+    kill_utime = std::stoll(spec.substr(at + 1));
+  } catch (const std::exception&) {
+    throw pcvpc::params::ConfigError("--kill: '" + spec +
+                                     "' is not NODE@UTIME with NODE perception, estimator or "
+                                     "controller and UTIME in microseconds");
+  }
+  std::int64_t start = -1, back = -1;
+  pcvpc::runner::readLog(truth_log, [&](const std::string& ch, std::int64_t t, const void*, int) {
+    if (ch == pcvpc::sim::kSimTruth && start < 0) start = t;
+  });
+  pcvpc::runner::readLog(log, [&](const std::string& ch, std::int64_t t, const void*, int) {
+    if (ch == channel && back < 0 && t > kill_utime + 50000) back = t;
+  });
+  if (start < 0 || back < 0) {
+    throw pcvpc::params::ConfigError("--kill: no SIM_TRUTH, or no " + channel +
+                                     " after the kill of " + node + " (it did not come back)");
+  }
+  return pcvpc::sim::TimeWindow{1e-6 * static_cast<double>(kill_utime - start),
+                                1e-6 * static_cast<double>(back - start) + 1.0};
 }
 }  // namespace
 
@@ -64,6 +108,11 @@ int main(int argc, char** argv) {
       "configs flown: sim.yaml (camera) and controller.yaml (FOV constraint) for the FOV "
       "margin and the image plot (default: config/ next to the log; built-in defaults "
       "where a file is missing)");
+  std::string kill;
+  app.add_option(
+      "--kill", kill,
+      "NODE@UTIME: NODE (perception, estimator, controller) was killed at UTIME "
+      "[us, CLOCK_REALTIME]; judge outside [kill, its first output after respawn + 1 s]");
   CLI11_PARSE(app, argc, argv);
 
   return pcvpc::params::runOrExit2([&] {
@@ -80,13 +129,48 @@ int main(int argc, char** argv) {
         pcvpc::sim::withOverrides(pcvpc::sim::loadScenario(scenario), speed, passes, 0.0));
     mission.eval.image =
         pcvpc::experiments::ImageBounds::of(sim_params.camera, controller_params.ocp);
+    std::string fault_json;
+    if (!kill.empty()) {
+      const auto w = killWindow(kill, log, truth_log.empty() ? log : truth_log);
+      mission.eval.excused.push_back(w);
+      fault_json = ", \"fault_window_s\": [" + pcvpc::experiments::num(w.t0_s, 6) + ", " +
+                   pcvpc::experiments::num(w.t1_s, 6) + "]";
+      std::cerr << "judged outside the fault window [" << w.t0_s << ", " << w.t1_s
+                << "] s after the start" << std::endl;
+    }
     pcvpc::experiments::FlightEvaluator eval(mission.eval);
     auto feed = [&](const std::string& ch, std::int64_t t, const void* d, int n) {
       eval.observe(ch, t, d, n);
     };
-    const auto events = pcvpc::runner::readLog(log, feed);
-    if (!truth_log.empty() && std::filesystem::exists(truth_log))
-      pcvpc::runner::readLog(truth_log, feed);
+    // The truth log (SIM_* on its own URL) is merged into the flight log in time order: the
+    // evaluator judges each message at its time since the first SIM_TRUTH sample, so a CONTROL
+    // fed before any truth would be judged at time 0 (outside every excused window).
+    struct Recorded {
+      std::string channel;
+      std::int64_t t;
+      std::vector<std::uint8_t> data;
+    };
+    std::vector<Recorded> truth;
+    if (!truth_log.empty() && std::filesystem::exists(truth_log)) {
+      pcvpc::runner::readLog(
+          truth_log, [&](const std::string& ch, std::int64_t t, const void* d, int n) {
+            const auto* p = static_cast<const std::uint8_t*>(d);
+            truth.push_back(Recorded{ch, t, std::vector<std::uint8_t>(p, p + n)});
+          });
+    }
+    std::size_t next_truth = 0;
+    auto feedTruthUpTo = [&](std::int64_t t) {
+      for (; next_truth < truth.size() && truth[next_truth].t <= t; ++next_truth) {
+        const Recorded& r = truth[next_truth];
+        feed(r.channel, r.t, r.data.data(), static_cast<int>(r.data.size()));
+      }
+    };
+    const auto events = pcvpc::runner::readLog(
+        log, [&](const std::string& ch, std::int64_t t, const void* d, int n) {
+          feedTruthUpTo(t);
+          feed(ch, t, d, n);
+        });
+    feedTruthUpTo(INT64_MAX);
     const auto s = eval.summary();
     std::string processes = "[]";
     if (!stats.empty() && std::filesystem::exists(stats)) {
@@ -117,6 +201,7 @@ int main(int argc, char** argv) {
               ", \"machine_stalls_5ms\": " + std::to_string(stall_count.count) +
               ", \"machine_stall_max_ms\": " + pcvpc::experiments::num(stall_count.worst_ms, 6);
     }
+    json += fault_json;
     json += ", \"log_events\": " + std::to_string(events) + ", \"processes\": " + processes + "}";
     std::ofstream(out + "/summary.json") << json << "\n";
     int plots = 0;

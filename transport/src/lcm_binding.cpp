@@ -257,6 +257,7 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url, const RunOptions& opt
         }
       },
       stop, flushLatest);
+  if (rc == 0) guard.run("stop", [&] { node.stop(); });
   std::cerr << node.name() << ": stopped; inputs accepted " << node.counters().received
             << ", dropped " << node.counters().dropped() << std::endl;
   return rc;

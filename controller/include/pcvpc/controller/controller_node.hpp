@@ -22,11 +22,13 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "pcvpc/control_cmd_t.hpp"
 #include "pcvpc/controller/controller_params.hpp"
+#include "pcvpc/controller/mission_store.hpp"
 #include "pcvpc/controller/mode_manager.hpp"
 #include "pcvpc/controller/mpc_controller.hpp"
 #include "pcvpc/mpc_plan_t.hpp"
@@ -62,6 +64,18 @@ class ControllerNode : public transport::Node {
   /// The command tick() would publish at now_utime (the mode evaluated at now_utime on a copy of
   /// the state machine; nothing changes).
   control_cmd_t commandAt(std::int64_t now_utime) const;
+  /// Where the mission clock is kept for a respawned controller (mission_store.hpp); none by
+  /// default. With a store, the controller saves a checkpoint when it arms and every
+  /// kCheckpointPeriodUs while the mission runs, and on its first usable estimate resumes a
+  /// recent checkpoint of the same mission instead of arming afresh.
+  void setMissionStore(std::shared_ptr<MissionStore> store) { store_ = std::move(store); }
+  static constexpr std::int64_t kCheckpointPeriodUs = 100000;
+  /// A clean stop (not a crash): removes the checkpoint, so that the next flight arms afresh.
+  void stop() override;
+  /// The vehicle's position relative to the landmark centre (world axes) that an estimate's
+  /// feature, distance and attitude give: p = −R_wb (d R_bc n_c + p_cb_b), n_c = q_cl ⊙ e_z [m].
+  static Vec3 landmarkRelativePosition(const state_estimate_t& est,
+                                       const model::CameraMount& mount);
   /// Where mode-change lines go (one line each, no newline); default: stderr.
   using LogSink = std::function<void(const std::string& line)>;
   void setLog(LogSink sink) { log_ = std::move(sink); }
@@ -93,6 +107,13 @@ class ControllerNode : public transport::Node {
   /// Feeds the state machine at now_utime; logs a transition.
   void updateMode(std::int64_t now_utime);
   std::int64_t staleTimeoutUs() const;
+  /// On the first usable estimate: resumes a recent checkpoint of this mission, if any.
+  void tryResume(std::int64_t now_utime);
+  /// Saves the mission clock (at arming and every kCheckpointPeriodUs).
+  void saveCheckpoint(std::int64_t now_utime, bool force);
+  /// resync_mission_clock: moves the mission clock so that the reference restarts where the
+  /// estimate places the vehicle on the path, searched in [resync_floor_s_, mission time now].
+  void resyncMissionClock(const state_estimate_t& est, std::int64_t now_utime);
   /// Interval of `plan` played at now_utime (may be ≥ horizon: played to its end).
   long planIndexAt(const Plan& plan, std::int64_t now_utime) const;
 
@@ -119,6 +140,13 @@ class ControllerNode : public transport::Node {
   std::int64_t solves_ = 0;
   std::int64_t plan_estimate_utime_ = 0;  // utime of the estimate the current plan came from
   std::int64_t good_plan_end_utime_ = 0;  // end of the last successfully solved plan
+  std::shared_ptr<MissionStore> store_;
+  std::uint64_t mission_id_ = 0;
+  bool resume_checked_ = false;
+  std::int64_t last_checkpoint_utime_ = 0;
+  // Mission time at which the current failsafe began (or of the checkpoint resumed): the earliest
+  // a re-synchronised reference may restart at; nullopt when no re-synchronisation is due.
+  std::optional<double> resync_floor_s_;
   mpc_plan_t plan_msg_;
   reference_t ref_msg_;
 };

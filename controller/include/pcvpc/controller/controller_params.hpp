@@ -236,6 +236,8 @@ struct ControllerParams {
   bool solve_on_new_image = true;
   bool predict_solve_time = true;
   double max_predicted_solve_s = 0.1;
+  bool resync_mission_clock = true;
+  double resume_max_gap_s = 2.0;
 
   template <class V>
   void visit(V& v) {
@@ -257,7 +259,7 @@ struct ControllerParams {
             "solves at most this often (on STATE_ESTIMATE) [Hz]");
     v.field("playback_rate_hz", playback_rate_hz, 1.0, 1000.0, "CONTROL playback rate [Hz]");
     v.field("stale_timeout_s", stale_timeout_s, 0.001, 10.0,
-            "estimate older than this (judged against now) → MODE_FAILSAFE [s]");
+            "no new estimate for this long since the last one arrived → MODE_FAILSAFE [s]");
     v.flag("compensate_playback_delay", compensate_playback_delay,
            "start each plan at the next playback tick, propagating the estimate there with the "
            "command held meanwhile (compensates estimate latency and the playback phase; without "
@@ -291,6 +293,15 @@ struct ControllerParams {
            "Real-time runs only: the lockstep runner and log replay model compute time as input "
            "delay and turn it off (wall-clock dependent)");
     v.field("max_predicted_solve_s", max_predicted_solve_s, 0.0, 1.0, "cap on that prediction [s]");
+    v.flag("resync_mission_clock", resync_mission_clock,
+           "after a failsafe (and when resuming a mission), restart a trajectory's reference at "
+           "the vehicle's place on the path, as the feature and attitude estimates give it, never "
+           "before the failsafe began nor past the running mission clock; without it the "
+           "reference runs on while the autopilot holds and is metres ahead when plans resume");
+    v.field("resume_max_gap_s", resume_max_gap_s, 0.0, 60.0,
+            "a controller that starts within this time of its predecessor's last mission "
+            "checkpoint (same mission) resumes that mission instead of arming afresh; 0 never "
+            "resumes [s]");
   }
 
   /// Loads the fields visit() declares (for containers that read their sections by hand).

@@ -46,10 +46,10 @@ const char* stateName(ProcState s);
 
 struct ManagerOptions {
   std::string log_dir = "procman_logs";  ///< created if missing
-  double respawn_initial_s = 0.5;        ///< [s] first back-off
-  double respawn_max_s = 10.0;           ///< [s] back-off cap
-  double respawn_reset_after_s = 30.0;   ///< [s] a run this long resets the back-off
-  bool become_subreaper = true;          ///< prctl(PR_SET_CHILD_SUBREAPER) on this process
+  double respawn_initial_s = 0.1;  ///< [s] first back-off: a crashed flight node is back at once
+  double respawn_max_s = 10.0;     ///< [s] back-off cap
+  double respawn_reset_after_s = 30.0;  ///< [s] a run this long resets the back-off
+  bool become_subreaper = true;         ///< prctl(PR_SET_CHILD_SUBREAPER) on this process
   /// Also reap children that belong to no managed group (strays reparented to a subreaper).
   /// Only for a process whose children are all managed here (the launcher binary).
   bool reap_any_child = false;

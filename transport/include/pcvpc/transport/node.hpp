@@ -38,6 +38,9 @@ class Node {
   virtual node_health_t health(std::int64_t utime, std::int64_t handler_errors) const {
     return makeHealth(utime, name(), counters(), handler_errors);
   }
+  /// Called by a process runner when it stops cleanly (SIGINT/SIGTERM), never after a crash or,
+  /// in the lockstep runner, a kill: the place to drop state kept for a respawn.
+  virtual void stop() {}
   /// Channels of which a real-time runner may hand over only the newest pending message (a
   /// controller that solves on each estimate must not work through a backlog of stale ones).
   virtual std::vector<std::string> latestOnlyChannels() const { return {}; }

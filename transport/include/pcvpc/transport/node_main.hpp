@@ -3,7 +3,7 @@
 /// main() of a flight-node process: flags --lcm-url, --config, --rt-priority and --clock; loads the
 /// node's params from the YAML (a bad config exits 2 naming file, key and range), builds the node,
 /// asks for SCHED_FIFO before LCM starts its receive thread, and runs the node over LCM. A bad flag
-/// also exits 2.
+/// also exits 2. `make_node` takes the params, or the params and the LCM URL.
 /// Header-only; the executable links pcvpc_params and pcvpc_transport.
 ///
 ///     int main(int argc, char** argv) {
@@ -16,6 +16,7 @@
 
 #include <memory>
 #include <string>
+#include <type_traits>
 
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/transport/channels.hpp"
@@ -49,11 +50,17 @@ int nodeMain(int argc, char** argv, const std::string& name, const std::string& 
   }
   return params::runOrExit2([&]() -> int {
     const auto params = params::loadParams<Params>(config);
-    const std::unique_ptr<Node> node = make_node(params);
+    const std::string url = resolveLcmUrl(lcm_url);
+    std::unique_ptr<Node> node;
+    if constexpr (std::is_invocable_v<MakeNode, const Params&, const std::string&>) {
+      node = make_node(params, url);  // a node that keys state kept for a respawn by its bus
+    } else {
+      node = make_node(params);
+    }
     setRealtimePriority(rt_priority, name);
     RunOptions options;
     options.clock = parseClockMode(clock);
-    return runNodeOverLcm(*node, resolveLcmUrl(lcm_url), options);
+    return runNodeOverLcm(*node, url, options);
   });
 }
 

@@ -88,6 +88,16 @@ solver:
   ccsa_dual_maxeval: 200  # integer in [1, 100000]
   # CCSAQ/MMA: inner (conservativeness) iterations per outer iteration (0 = NLopt default) [-]
   ccsa_inner_maxeval: 10  # integer in [0, 100000]
+  # when the hard-FOV solve fails or ends infeasible, solve the same problem with the FOV constraint
+  # as an exact L1 penalty (one slack per node) before falling back to the shifted previous plan
+  # (PenaltyOcpSolver). Off by default: on the paper's infeasible 9.5 and 10 m/s trapezoids its
+  # plans keep chasing a reference the thrust cannot follow where the shifted plan's failures hand
+  # over to the failsafe, and twice as many trials flip (docs/results.md)
+  penalty_fallback: false
+  # ρ of the penalty: cost per unit of the worst FOV violation at each node (bearing units); exact
+  # (the constrained optimum whenever one exists) once above the constraint's multipliers [-]
+  fov_penalty_weight: 1000.0  # in [1, 1e+08]
+  penalty_maxeval: 60  # objective evaluations of the penalty solve [-]; integer in [1, 100000]
 
 # What the controller is asked to do, as in a scenario file (whose mission section ./pcvpc fly
 # copies here); positions are relative to the landmark centre, the vehicle's position never enters.
@@ -153,6 +163,13 @@ failsafe:
   # this many consecutive failed solves (each publishing the previous plan shifted again) →
   # MODE_FAILSAFE [-]
   max_solver_failures: 5  # integer in [1, 1000]
+  # the estimate's tilt (thrust axis from vertical) above this → MODE_FAILSAFE: a plan that tilts
+  # so far chases a reference the thrust cannot follow (at c_max = 16 m/s² no tilt beyond 52°
+  # holds altitude) and flips the vehicle at 80°; the autopilot levels it; clears 10° below. 180
+  # (the default) disables it: at 70° it halves the flips on the paper's infeasible 9.5 / 10 m/s
+  # trapezoids but fails an estimator restart the vehicle rides out at 75.8° (docs/results.md)
+  # [deg]
+  max_tilt_deg: 180.0  # in [10, 180]
 
 # When the mission clock starts: once the estimator has converged and the first cold solve
 # succeeded; until then MODE_IDLE (the autopilot hovers).

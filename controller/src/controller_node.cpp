@@ -40,6 +40,8 @@ std::int32_t planStatusOf(SolveStatus s) {
       return mpc_plan_t::STATUS_FAILED_SHIFTED;
     case SolveStatus::kInfeasible:
       return mpc_plan_t::STATUS_INFEASIBLE;
+    case SolveStatus::kPenalty:
+      return mpc_plan_t::STATUS_PENALTY;
   }
   return mpc_plan_t::STATUS_FAILED_SHIFTED;  // unreachable: every enumerator is handled above
 }
@@ -77,6 +79,8 @@ std::int32_t ControllerNode::healthCauseOf(FailsafeCause cause) {
       return node_health_t::FAILSAFE_SOLVER_FAILURES;
     case FailsafeCause::kPlanExhausted:
       return node_health_t::FAILSAFE_PLAN_EXHAUSTED;
+    case FailsafeCause::kExcessiveTilt:
+      return node_health_t::FAILSAFE_EXCESSIVE_TILT;
   }
   return node_health_t::FAILSAFE_NONE;  // unreachable: every enumerator is handled above
 }
@@ -86,6 +90,8 @@ node_health_t ControllerNode::health(std::int64_t utime, std::int64_t handler_er
   h.failsafe_entries = modes_.entries();
   h.failsafe_exits = modes_.exits();
   h.failsafe_cause = healthCauseOf(modes_.lastCause());
+  h.penalty_plans = mpc_.penaltyPlans();
+  h.shifted_plans = mpc_.shiftedPlans();
   return h;
 }
 
@@ -109,6 +115,8 @@ ModeInputs ControllerNode::modeInputs(std::int64_t now_utime) const {
     in.velocity_stale = (last_.flags & state_estimate_t::FLAG_VELOCITY_STALE) != 0;
     in.heading_stale = (last_.flags & state_estimate_t::FLAG_HEADING_STALE) != 0;
     in.feature_valid = last_.feature_valid;
+    const Vec3 z_b = model::fromWxyz(last_.q_wb).normalized() * Vec3::UnitZ();
+    in.tilt_deg = std::acos(std::clamp(z_b.z(), -1.0, 1.0)) * 180.0 / M_PI;
   }
   const Plan& plan = mpc_.plan();
   in.plan_exhausted = !plan.valid || now_utime >= good_plan_end_utime_ ||

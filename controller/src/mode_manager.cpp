@@ -20,6 +20,8 @@ const char* toString(FailsafeCause cause) {
       return "consecutive solver failures";
     case FailsafeCause::kPlanExhausted:
       return "plan exhausted";
+    case FailsafeCause::kExcessiveTilt:
+      return "excessive tilt";
   }
   return "unknown";  // unreachable: every enumerator is handled above
 }
@@ -59,6 +61,11 @@ FailsafeCause ModeManager::causeAt(const ModeInputs& in) {
   if (reference_invalid_) return FailsafeCause::kInvalidReference;
   if (consecutive_failures_ >= params_.max_solver_failures) return FailsafeCause::kSolverFailures;
   if (in.plan_exhausted) return FailsafeCause::kPlanExhausted;
+  // Hysteresis: once tilted past the bound, level by 10° before flying plans again.
+  const bool tilted = mode_ == ControlMode::kFailsafe && cause_ == FailsafeCause::kExcessiveTilt
+                          ? in.tilt_deg > params_.max_tilt_deg - 10.0
+                          : in.tilt_deg > params_.max_tilt_deg;
+  if (tilted) return FailsafeCause::kExcessiveTilt;
   return FailsafeCause::kNone;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "pcvpc/controller/penalty_solver.hpp"
 #include "pcvpc/params/params.hpp"
 
 namespace pcvpc::controller {
@@ -16,6 +17,10 @@ MpcController::MpcController(const ControllerParams& params, std::unique_ptr<Ocp
       solver_(solver ? std::move(solver) : makeSolver(params.solver, problem_)) {
   u_warm_.setZero(problem_.numVariables());
   u_.setZero(problem_.numVariables());
+  if (params_.solver.penalty_fallback) {
+    penalty_solver_ = std::make_unique<PenaltyOcpSolver>(params_.solver, problem_.numVariables(),
+                                                         problem_.horizon());
+  }
 }
 
 void MpcController::shiftInputs(const Plan& previous, std::int64_t utime, Eigen::VectorXd* U) {
@@ -132,9 +137,25 @@ const Plan& MpcController::solve(const SolveRequest& req) {
       use_iterate = std::isfinite(viol) && !(viol_shifted < viol);
     }
   }
-  if (!use_iterate) u_ = u_warm_;
   if (status == SolveStatus::kFailedShifted || status == SolveStatus::kInfeasible) {
     ++failures_;
+    // The hard-FOV problem has no (found) solution from this state: solve it with the FOV
+    // constraint as an exact penalty before ever publishing the shifted previous plan, which was
+    // solved from an older state.
+    if (penalty_solver_) {
+      u_penalty_ = u_warm_;
+      const SolveResult pen = penalty_solver_->solve(problem_, u_penalty_, warm);
+      if (pen.usable() && u_penalty_.allFinite()) {
+        u_ = u_penalty_;
+        use_iterate = true;
+        status = SolveStatus::kPenalty;
+        ++penalty_plans_;
+      }
+    }
+  }
+  if (!use_iterate) {
+    u_ = u_warm_;
+    ++shifted_plans_;
   }
   fillPlan(u_);
   plan_.valid = true;

@@ -64,10 +64,17 @@ state_estimate_t estimateAt(std::int64_t utime, const Vec3& p_w, const Vec3& lan
 }
 
 /// A node with the scripted solver whose log lines are collected.
+// The scripted solver stands for every solve the controller makes: without the L1-penalty
+// fallback (solver_test.cpp), a scripted failure is a failed solve.
+ControllerParams withoutPenaltyFallback(ControllerParams p) {
+  p.solver.penalty_fallback = false;
+  return p;
+}
+
 struct Rig {
   explicit Rig(ControllerParams p = ControllerParams())
       : script(std::make_shared<Script>()),
-        node(p, std::make_unique<ScriptedSolver>(script)),
+        node(withoutPenaltyFallback(p), std::make_unique<ScriptedSolver>(script)),
         landmark(6.0, 0.0, 3.0) {  // the controller itself only sees landmark-relative geometry
     // Failsafe lines to `log`, the one arming line to `armed`.
     node.setLog([this](const std::string& line) {

@@ -23,6 +23,8 @@ enum class Ev {
   kEstimateVelStale,      ///< … with FLAG_VELOCITY_STALE
   kEstimateHeadStale,     ///< … with FLAG_HEADING_STALE
   kEstimateVelHeadStale,  ///< … with both
+  kEstimateTilted65,      ///< a fresh, usable estimate tilted 65° (below max_tilt_deg 70°)
+  kEstimateTilted75,      ///< … tilted 75° (above it)
   kSolveOk,               ///< a solve on the last estimate succeeded (cold when the manager asks)
   kSolveOkWarm,           ///< a solve succeeded but was warm-started regardless of the manager
   kSolveFail,             ///< the solver failed (the shifted plan is published)
@@ -69,7 +71,10 @@ class Sequence {
       case Ev::kEstimateVelStale:
       case Ev::kEstimateHeadStale:
       case Ev::kEstimateVelHeadStale:
+      case Ev::kEstimateTilted65:
+      case Ev::kEstimateTilted75:
         has_estimate_ = true;
+        tilt_deg_ = ev == Ev::kEstimateTilted65 ? 65.0 : ev == Ev::kEstimateTilted75 ? 75.0 : 0.0;
         estimate_utime_ = now;
         feature_valid_ = ev != Ev::kEstimateNoFeature;
         imu_stale_ = ev == Ev::kEstimateImuStale;
@@ -101,6 +106,7 @@ class Sequence {
     in.heading_stale = head_stale_;
     in.feature_valid = feature_valid_;
     in.plan_exhausted = now >= plan_end_utime_;
+    in.tilt_deg = tilt_deg_;
     m_.update(in);
   }
 
@@ -109,6 +115,7 @@ class Sequence {
   bool imu_stale_ = false, vel_stale_ = false, head_stale_ = false;
   std::int64_t estimate_utime_ = 0;
   std::int64_t plan_end_utime_ = 0;  // no plan yet
+  double tilt_deg_ = 0.0;
   int cold_solves_ = 0;
 };
 
@@ -219,6 +226,24 @@ TEST(ModeManager, FeatureLostEntersAndTheLandmarkBackWithAColdSolveLeaves) {
                              {0.51, Ev::kEstimate, Mode::kFailsafe, Cause::kFeatureLost},
                              {0.52, Ev::kSolveOk, Mode::kActive},
                          }));
+}
+
+TEST(ModeManager, TiltPastTheBoundEntersAndLevelling10DegreesBelowItLeaves) {
+  FailsafeParams p;
+  p.max_tilt_deg = 70.0;  // off by default (180)
+  Sequence s(p);
+  s.play(after(kTakeOff,
+               {
+                   {0.07, Ev::kEstimateTilted65, Mode::kActive},  // steep but below the bound
+                   {0.08, Ev::kSolveOk, Mode::kActive},
+                   {0.09, Ev::kEstimateTilted75, Mode::kFailsafe, Cause::kExcessiveTilt},
+                   {0.10, Ev::kEstimateTilted65, Mode::kFailsafe, Cause::kExcessiveTilt},  // 60°
+                   {0.11, Ev::kSolveOk, Mode::kFailsafe, Cause::kExcessiveTilt},  // still tilted
+                   {0.12, Ev::kEstimate, Mode::kActive},  // level, after a cold solve
+               }));
+  EXPECT_EQ(s.manager().entries(), 1);
+  Sequence off;  // the default never enters on tilt
+  off.play(after(kTakeOff, {{0.07, Ev::kEstimateTilted75, Mode::kActive}}));
 }
 
 TEST(ModeManager, KConsecutiveSolverFailuresEnterAndASuccessInBetweenResetsTheCount) {

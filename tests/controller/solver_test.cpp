@@ -231,6 +231,7 @@ class SwitchableSolver : public OcpSolver {
 
 TEST(MpcController, FailedSolveFallsBackToShiftedPreviousPlan) {
   ControllerParams prm;
+  prm.solver.penalty_fallback = false;  // the shifted plan: the last resort, after the penalty
   std::mt19937 rng(1);
   const State x0 = randomState(rng, Vec2(0.1, 0.0));
   const OcpProblem dims(prm.ocp, prm.camera_mount);
@@ -308,6 +309,7 @@ TEST(SolveStatus, EachOutcomeIsPublishedAsItsPlanMessageConstant) {
       {SolveStatus::kRoundoff, mpc_plan_t::STATUS_ROUNDOFF},
       {SolveStatus::kFailedShifted, mpc_plan_t::STATUS_FAILED_SHIFTED},
       {SolveStatus::kInfeasible, mpc_plan_t::STATUS_INFEASIBLE},
+      {SolveStatus::kPenalty, mpc_plan_t::STATUS_PENALTY},
   };
   for (const auto& p : pairs) {
     Plan plan;

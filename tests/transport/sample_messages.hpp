@@ -193,6 +193,8 @@ inline node_health_t sampleHealth(int s) {
   m.failsafe_entries = 2;
   m.failsafe_exits = 1;
   m.failsafe_cause = node_health_t::FAILSAFE_SOLVER_FAILURES;
+  m.penalty_plans = 12;
+  m.shifted_plans = 3;
   return m;
 }
 

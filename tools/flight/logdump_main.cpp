@@ -106,7 +106,8 @@ int main(int argc, char** argv) {
         << " dropped_clock=" << m->dropped_clock << " dropped_order=" << m->dropped_order
         << " dropped_invalid=" << m->dropped_invalid << " handler_errors=" << m->handler_errors
         << " failsafe_entries=" << m->failsafe_entries << " failsafe_exits=" << m->failsafe_exits
-        << " failsafe_cause=" << m->failsafe_cause;
+        << " failsafe_cause=" << m->failsafe_cause << " penalty_plans=" << m->penalty_plans
+        << " shifted_plans=" << m->shifted_plans;
     } else {
       o << n << " bytes";
     }

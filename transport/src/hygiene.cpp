@@ -138,6 +138,8 @@ node_health_t makeHealth(std::int64_t utime, const std::string& node, const Inpu
   h.failsafe_entries = 0;  // nodes with a failsafe fill these (Node::health)
   h.failsafe_exits = 0;
   h.failsafe_cause = node_health_t::FAILSAFE_NONE;
+  h.penalty_plans = 0;  // the controller fills these
+  h.shifted_plans = 0;
   return h;
 }
 

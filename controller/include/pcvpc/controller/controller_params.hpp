@@ -127,6 +127,9 @@ struct SolverParams {
   int inner_maxeval = 30;
   int ccsa_dual_maxeval = 200;
   int ccsa_inner_maxeval = 10;
+  bool penalty_fallback = false;
+  double fov_penalty_weight = 1000.0;
+  int penalty_maxeval = 60;
 
   template <class V>
   void visit(V& v) {
@@ -180,6 +183,19 @@ struct SolverParams {
     v.field("ccsa_inner_maxeval", ccsa_inner_maxeval, 0, 100000,
             "CCSAQ/MMA: inner (conservativeness) iterations per outer iteration (0 = NLopt "
             "default) [-]");
+    v.flag("penalty_fallback", penalty_fallback,
+           "when the hard-FOV solve fails or ends infeasible, solve the same problem with the FOV "
+           "constraint as an exact L1 penalty (one slack per node) before falling back to the "
+           "shifted previous plan (PenaltyOcpSolver). Off by default: on the paper's infeasible "
+           "9.5 and 10 m/s trapezoids its plans keep chasing a reference the thrust cannot "
+           "follow where the shifted plan's failures hand over to the failsafe, and twice as "
+           "many trials flip (docs/results.md)");
+    v.field("fov_penalty_weight", fov_penalty_weight, 1.0, 1e8,
+            "ρ of the penalty: cost per unit of the worst FOV violation at each node (bearing "
+            "units); exact (the constrained optimum whenever one exists) once above the "
+            "constraint's multipliers [-]");
+    v.field("penalty_maxeval", penalty_maxeval, 1, 100000,
+            "objective evaluations of the penalty solve [-]");
   }
 };
 
@@ -193,6 +209,7 @@ using MissionParams = model::MissionSpec;
 struct FailsafeParams {
   double velocity_heading_stale_s = 0.5;
   int max_solver_failures = 5;
+  double max_tilt_deg = 180.0;
 
   template <class V>
   void visit(V& v) {
@@ -203,6 +220,13 @@ struct FailsafeParams {
     v.field("max_solver_failures", max_solver_failures, 1, 1000,
             "this many consecutive failed solves (each publishing the previous plan shifted "
             "again) → MODE_FAILSAFE [-]");
+    v.field("max_tilt_deg", max_tilt_deg, 10.0, 180.0,
+            "the estimate's tilt (thrust axis from vertical) above this → MODE_FAILSAFE: a plan "
+            "that tilts so far chases a reference the thrust cannot follow (at c_max = 16 m/s² "
+            "no tilt beyond 52° holds altitude) and flips the vehicle at 80°; the autopilot "
+            "levels it; clears 10° below. 180 (the default) disables it: at 70° it halves the "
+            "flips on the paper's infeasible 9.5 / 10 m/s trapezoids but fails an estimator "
+            "restart the vehicle rides out at 75.8° (docs/results.md) [deg]");
   }
 };
 

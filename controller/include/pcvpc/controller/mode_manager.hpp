@@ -22,7 +22,9 @@
 ///  4. kFeatureLost: the estimator declared the landmark lost (no feature, nothing to solve);
 ///  5. kInvalidReference: the last reference was non-finite or at/behind the camera plane;
 ///  6. kSolverFailures: max_solver_failures consecutive solves fell back to the shifted plan;
-///  7. kPlanExhausted: now is past the end of the last successfully solved plan.
+///  7. kPlanExhausted: now is past the end of the last successfully solved plan;
+///  8. kExcessiveTilt: the estimate's tilt is above max_tilt_deg (a plan chasing a reference the
+///     thrust cannot follow); it clears 10° below the bound.
 /// Leaving failsafe needs every cause cleared — a fresh estimate with clear flags and a valid
 /// feature — and a successful cold solve (from hover, not shifted from the stale plan) made
 /// after the entry on such an estimate. While coldStartRequired() the caller must cold-start.
@@ -52,6 +54,7 @@ enum class FailsafeCause {
   kInvalidReference,
   kSolverFailures,
   kPlanExhausted,
+  kExcessiveTilt,
 };
 
 /// Short lower-case name ("stale estimate", ...).
@@ -67,6 +70,7 @@ struct ModeInputs {
   bool velocity_stale = false;  ///< FLAG_VELOCITY_STALE
   bool heading_stale = false;   ///< FLAG_HEADING_STALE
   bool feature_valid = false;   ///< its feature_valid
+  double tilt_deg = 0.0;        ///< its tilt: the thrust axis' angle from vertical [deg]
   bool plan_exhausted = false;  ///< now is past the end of the last successfully solved plan
 };
 

@@ -71,7 +71,11 @@ class MpcController {
 
   const Plan& plan() const { return plan_; }
   const HorizonReference& reference() const { return problem_.reference(); }
+  /// Solves whose hard-FOV run failed or ended infeasible (each then tried the penalty solve).
   std::int64_t failures() const { return failures_; }
+  /// Plans taken from the L1-penalty solve, and shifted previous plans published.
+  std::int64_t penaltyPlans() const { return penalty_plans_; }
+  std::int64_t shiftedPlans() const { return shifted_plans_; }
   OcpProblem& problem() { return problem_; }
   const ReferenceGenerator& referenceGenerator() const { return refgen_; }
   OcpSolver& solver() { return *solver_; }
@@ -94,12 +98,15 @@ class MpcController {
   OcpProblem problem_;
   ReferenceGenerator refgen_;
   std::unique_ptr<OcpSolver> solver_;
+  std::unique_ptr<OcpSolver> penalty_solver_;  // nullptr without solver.penalty_fallback
   Plan plan_;
   Plan previous_;
   bool has_previous_ = false;
   bool always_cold_ = false;
   std::int64_t failures_ = 0;
-  Eigen::VectorXd u_warm_, u_;
+  std::int64_t penalty_plans_ = 0;
+  std::int64_t shifted_plans_ = 0;
+  Eigen::VectorXd u_warm_, u_, u_penalty_;
 };
 
 }  // namespace pcvpc::controller

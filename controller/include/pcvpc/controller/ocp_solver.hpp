@@ -27,6 +27,8 @@ enum class SolveStatus {
   kRoundoff,       ///< NLopt roundoff_limited: last iterate used
   kFailedShifted,  ///< solver failed: the shifted previous plan is used
   kInfeasible,     ///< iterate violates the FOV constraint: the shifted previous plan is used
+  kPenalty,        ///< the hard-FOV solve failed or ended infeasible; the L1-penalty solve's
+                   ///< iterate is used (PenaltyOcpSolver; MpcController only)
 };
 
 /// Outcome of one solve.

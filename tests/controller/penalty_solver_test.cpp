@@ -1,0 +1,126 @@
+// PenaltyOcpSolver, the fallback when the hard-FOV NLP has no solution: exact when the hard problem
+// is feasible (oracle: the hard-constraint SLSQP solve of the same problem, and the plan rolled
+// through the model independently), and, where it is not, a plan from the current state that
+// brings the tag back instead of the shifted one (oracle: the violation of the inputs it started
+// from, judged by the same independent roll-out).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "pcvpc/controller/mpc_controller.hpp"
+#include "pcvpc/controller/ocp_solver.hpp"
+#include "pcvpc/controller/penalty_solver.hpp"
+#include "pcvpc/model/bearing.hpp"
+
+namespace pcvpc::controller {
+namespace {
+
+// Largest image-coordinate excess over the FOV bounds at nodes first..N, rolled out with
+// PcvpcModel::step (not the OCP's code).
+double imageExcess(const OcpParams& prm, const model::CameraMount& mount, const State& x0,
+                   const Eigen::VectorXd& U, int first = 1) {
+  const model::PcvpcModel model(mount);
+  State x = x0;
+  double worst = -1e9;
+  for (int k = 1; k <= prm.horizon; ++k) {
+    x = model.step(x, U.segment<kNu>(kNu * (k - 1)), prm.dt_s);
+    if (k < first) continue;
+    const Vec3 n = model::bearingOf(model::fromWxyz(Vec4(x.segment<4>(model::kIdxQcl))));
+    if (n.z() <= 0) return 1e9;
+    const Vec2 s = model::homogeneous(n);
+    worst = std::max({worst, (s - prm.s_max).maxCoeff(), (prm.s_min - s).maxCoeff()});
+  }
+  return worst;
+}
+
+Eigen::VectorXd hover(int horizon) {
+  Eigen::VectorXd U(kNu * horizon);
+  for (int k = 0; k < horizon; ++k) U.segment<kNu>(kNu * k) << model::kGravity, 0, 0, 0;
+  return U;
+}
+
+// A reference that pulls the landmark out of the image on `side` (as solver_test.cpp's feasible
+// cases): heading turned away from it, sideways velocity, no perception objective.
+void pullOut(OcpProblem& problem, double yaw0, double side) {
+  HorizonReference& ref = problem.reference();
+  for (int k = 0; k < ref.num_nodes; ++k) {
+    ref.q_star[k] = model::fromEulerZyx(0.0, 0.0, yaw0 + side * 1.2);
+    ref.v_star[k] = Vec3(0.0, -side * 3.0, 0.0);
+    ref.s_star[k] = Vec2(-side * 0.5, 0.0);
+  }
+  problem.referenceChanged();
+}
+
+ControllerParams params() {
+  ControllerParams prm;
+  prm.ocp.perception_objective = false;
+  prm.ocp.weights.q_q_per_rad2 = Vec3(2.0, 2.0, 20.0);
+  prm.solver.cold_maxeval = 400;
+  prm.solver.penalty_maxeval = 400;
+  prm.solver.ftol_rel = 1e-10;
+  return prm;
+}
+
+TEST(PenaltySolver, IsExactWhereTheHardProblemIsFeasible) {
+  const ControllerParams prm = params();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> edge(0.6, 0.85), small(-0.3, 0.3), dist(3.0, 10.0),
+      yaw(-0.5, 0.5);
+  OcpProblem problem(prm.ocp, prm.camera_mount);
+  auto hard = makeSolver(prm.solver, problem);
+  PenaltyOcpSolver penalty(prm.solver, problem.numVariables(), problem.horizon());
+  int compared = 0, active = 0;
+  for (int trial = 0; compared < 6 && trial < 50; ++trial) {
+    const double side = trial % 2 ? 1.0 : -1.0;
+    const double yaw0 = yaw(rng);
+    const State x0 = model::packState(
+        Vec3(small(rng), small(rng), small(rng)), model::fromEulerZyx(0.0, 0.0, yaw0),
+        model::bearingQuatFromImage(Vec2(side * edge(rng), 0.3 * small(rng))), dist(rng));
+    problem.setInitialState(x0);
+    if (problem.maxFovViolation(hover(problem.horizon()).data()) > 0.0) continue;
+    pullOut(problem, yaw0, side);
+    Eigen::VectorXd u_hard = hover(problem.horizon()), u_pen = hover(problem.horizon());
+    const SolveResult h = hard->solve(problem, u_hard, false);
+    if (!h.usable() || problem.maxFovViolation(u_hard.data()) > 1e-4) continue;
+    const SolveResult p = penalty.solve(problem, u_pen, false);
+    ASSERT_TRUE(p.usable()) << p.message;
+    ++compared;
+    if (problem.minImageMargin(u_hard.data()) < 0.02) ++active;
+    // The same optimum: feasible (to the slack's resolution) and the same cost.
+    EXPECT_LE(imageExcess(prm.ocp, prm.camera_mount, x0, u_pen), 2e-3) << trial;
+    EXPECT_NEAR(p.cost, h.cost, 0.02 * h.cost + 1e-6) << trial;
+  }
+  EXPECT_EQ(compared, 6);
+  EXPECT_GE(active, 3) << "the FOV constraint must be active in most cases to test exactness";
+}
+
+TEST(PenaltySolver, WhereTheHardProblemIsInfeasibleItBringsTheTagBack) {
+  // The tag already past the bound (s_y = 0.75 > 0.5) and moving further out (climbing at 3 m/s,
+  // 3 m away): no input can make
+  // node 1 feasible, so the hard NLP is infeasible; the controller used to publish the shifted
+  // plan. MpcController now returns the penalty solve's plan.
+  ControllerParams prm;
+  prm.solver.penalty_fallback = true;
+  prm.solver.penalty_maxeval = 200;
+  MpcController mpc(prm);
+  const State x0 = model::packState(Vec3(0.0, 0.0, 3.0), model::Quat::Identity(),
+                                    model::bearingQuatFromImage(Vec2(0.1, 0.75)), 3.0);
+  const Plan& plan = mpc.solve(x0, Vec3::Zero(), 1000000, 0.0);
+  ASSERT_EQ(plan.status, SolveStatus::kPenalty)
+      << plan.message << " violation " << plan.max_violation;
+  EXPECT_FALSE(plan.fallback);
+  EXPECT_EQ(mpc.failures(), 1);  // the hard solve's
+  EXPECT_EQ(mpc.penaltyPlans(), 1);
+  EXPECT_EQ(mpc.shiftedPlans(), 0);
+  Eigen::VectorXd U(kNu * plan.horizon);
+  for (int k = 0; k < plan.horizon; ++k) U.segment<kNu>(kNu * k) = plan.u[k];
+  const double start = imageExcess(prm.ocp, prm.camera_mount, x0, hover(plan.horizon));
+  const double pen_all = imageExcess(prm.ocp, prm.camera_mount, x0, U);
+  const double pen_late = imageExcess(prm.ocp, prm.camera_mount, x0, U, plan.horizon / 2);
+  EXPECT_GT(start, 0.1);  // hover lets the tag drift further out
+  EXPECT_LT(pen_all, start);
+  EXPECT_LE(pen_late, 1e-3) << "back inside the bound by the second half of the horizon";
+}
+
+}  // namespace
+}  // namespace pcvpc::controller

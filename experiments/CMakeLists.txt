@@ -21,6 +21,7 @@ add_library(pcvpc_experiments
   src/visual_prediction.cpp
   src/ibvs_baseline.cpp
   src/faults.cpp
+  src/fastest_arc.cpp
   src/latency.cpp)
 target_include_directories(pcvpc_experiments PUBLIC include)
 target_link_libraries(pcvpc_experiments PUBLIC pcvpc_evaluation pcvpc_runner pcvpc_bench_support pcvpc_sim

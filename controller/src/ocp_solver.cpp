@@ -34,6 +34,53 @@ SolveStatus statusOf(nlopt::result r) {
 
 }  // namespace
 
+MoveBlocks::MoveBlocks(const std::vector<int>& lengths, int horizon) {
+  start_.push_back(0);
+  if (lengths.empty()) {
+    for (int k = 1; k <= horizon; ++k) start_.push_back(k);
+    return;
+  }
+  for (int len : lengths) {
+    if (len < 1) throw std::invalid_argument("move_blocks: block lengths must be positive");
+    start_.push_back(start_.back() + len);
+  }
+  if (start_.back() != horizon) {
+    throw std::invalid_argument("move_blocks: block lengths sum to " +
+                                std::to_string(start_.back()) + ", the horizon is " +
+                                std::to_string(horizon));
+  }
+}
+
+void MoveBlocks::expandWith(const std::vector<int>& start, const Eigen::VectorXd& u0,
+                            const Eigen::VectorXd& delta, Eigen::VectorXd* u) {
+  for (std::size_t b = 0; b + 1 < start.size(); ++b) {
+    for (int k = start[b]; k < start[b + 1]; ++k) {
+      u->segment<kNu>(kNu * k) =
+          u0.segment<kNu>(kNu * k) + delta.segment<kNu>(kNu * static_cast<int>(b));
+    }
+  }
+}
+
+void MoveBlocks::sumWith(const std::vector<int>& start, const double* per_interval,
+                         double* per_block) {
+  for (std::size_t b = 0; b + 1 < start.size(); ++b) {
+    Eigen::Map<Eigen::Matrix<double, kNu, 1>> out(per_block + kNu * b);
+    out.setZero();
+    for (int k = start[b]; k < start[b + 1]; ++k) {
+      out += Eigen::Map<const Eigen::Matrix<double, kNu, 1>>(per_interval + kNu * k);
+    }
+  }
+}
+
+void MoveBlocks::expand(const Eigen::VectorXd& u0, const Eigen::VectorXd& delta,
+                        Eigen::VectorXd* u) const {
+  expandWith(start_, u0, delta, u);
+}
+
+void MoveBlocks::sumOverBlocks(const double* per_interval, double* per_block) const {
+  sumWith(start_, per_interval, per_block);
+}
+
 bool SolveResult::usable() const {
   return status == SolveStatus::kOk || status == SolveStatus::kMaxEval ||
          status == SolveStatus::kRoundoff;
@@ -56,20 +103,7 @@ NloptOcpSolver::NloptOcpSolver(Algorithm algorithm, const SolverParams& params, 
       nv_(num_variables),
       nfov_(num_fov_constraints) {
   const int horizon = nv_ / kNu;
-  block_start_.push_back(0);
-  if (params_.move_blocks.empty()) {
-    for (int k = 1; k <= horizon; ++k) block_start_.push_back(k);
-  } else {
-    for (int len : params_.move_blocks) {
-      if (len < 1) throw std::invalid_argument("move_blocks: block lengths must be positive");
-      block_start_.push_back(block_start_.back() + len);
-    }
-    if (block_start_.back() != horizon) {
-      throw std::invalid_argument("move_blocks: block lengths sum to " +
-                                  std::to_string(block_start_.back()) + ", the horizon is " +
-                                  std::to_string(horizon));
-    }
-  }
+  block_start_ = MoveBlocks(params_.move_blocks, horizon).starts();
   nz_ = kNu * (static_cast<int>(block_start_.size()) - 1);
   const unsigned n = static_cast<unsigned>(nz_);
   switch (algorithm_) {
@@ -152,21 +186,11 @@ void NloptOcpSolver::toInputs(const double* z) {
   const Eigen::Map<const Eigen::VectorXd> zm(z, nz_);
   delta_ = zm;
   if (precondition_) llt_.matrixU().solveInPlace(delta_);  // L⁻ᵀ z
-  for (int b = 0; b < numBlocks(); ++b) {
-    for (int k = block_start_[b]; k < block_start_[b + 1]; ++k) {
-      u_.segment<kNu>(kNu * k) = u_ws_.segment<kNu>(kNu * k) + delta_.segment<kNu>(kNu * b);
-    }
-  }
+  MoveBlocks::expandWith(block_start_, u_ws_, delta_, &u_);
 }
 
 void NloptOcpSolver::sumOverBlocks(const double* per_interval, double* per_block) const {
-  for (int b = 0; b < numBlocks(); ++b) {
-    Eigen::Map<Eigen::Matrix<double, kNu, 1>> out(per_block + kNu * b);
-    out.setZero();
-    for (int k = block_start_[b]; k < block_start_[b + 1]; ++k) {
-      out += Eigen::Map<const Eigen::Matrix<double, kNu, 1>>(per_interval + kNu * k);
-    }
-  }
+  MoveBlocks::sumWith(block_start_, per_interval, per_block);
 }
 
 double NloptOcpSolver::boundExcess(int jz, bool upper, const Eigen::VectorXd& u) const {

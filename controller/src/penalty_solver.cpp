@@ -20,13 +20,7 @@ constexpr double kMaxSlack = 100.0;
 
 PenaltyOcpSolver::PenaltyOcpSolver(const SolverParams& params, int num_variables, int horizon)
     : params_(params), nv_(num_variables), n_(horizon) {
-  block_start_.push_back(0);
-  if (params_.move_blocks.empty()) {
-    for (int k = 1; k <= n_; ++k) block_start_.push_back(k);
-  } else {
-    for (int len : params_.move_blocks) block_start_.push_back(block_start_.back() + len);
-    if (block_start_.back() != n_) throw std::invalid_argument("move_blocks must sum to N");
-  }
+  block_start_ = MoveBlocks(params_.move_blocks, n_).starts();
   nz_ = kNu * numBlocks();
   const unsigned n = static_cast<unsigned>(nz_ + n_);
   opt_ = std::make_unique<nlopt::opt>(nlopt::LD_SLSQP, n);
@@ -56,21 +50,11 @@ PenaltyOcpSolver::~PenaltyOcpSolver() = default;
 
 void PenaltyOcpSolver::toInputs(const double* x) {
   delta_.noalias() = T_ * Eigen::Map<const Eigen::VectorXd>(x, nz_);
-  for (int b = 0; b < numBlocks(); ++b) {
-    for (int k = block_start_[b]; k < block_start_[b + 1]; ++k) {
-      u_.segment<kNu>(kNu * k) = u0_.segment<kNu>(kNu * k) + delta_.segment<kNu>(kNu * b);
-    }
-  }
+  MoveBlocks::expandWith(block_start_, u0_, delta_, &u_);
 }
 
 void PenaltyOcpSolver::sumOverBlocks(const double* per_interval, double* per_block) const {
-  for (int b = 0; b < numBlocks(); ++b) {
-    Eigen::Map<Eigen::Matrix<double, kNu, 1>> out(per_block + kNu * b);
-    out.setZero();
-    for (int k = block_start_[b]; k < block_start_[b + 1]; ++k) {
-      out += Eigen::Map<const Eigen::Matrix<double, kNu, 1>>(per_interval + kNu * k);
-    }
-  }
+  MoveBlocks::sumWith(block_start_, per_interval, per_block);
 }
 
 double PenaltyOcpSolver::objectiveThunk(unsigned n, const double* x, double* grad, void* data) {

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "pcvpc/experiments/circle_fixed_heading.hpp"
+#include "pcvpc/experiments/fastest_arc.hpp"
 #include "pcvpc/experiments/faults.hpp"
 #include "pcvpc/experiments/gate_reach.hpp"
 #include "pcvpc/experiments/ibvs_baseline.hpp"
@@ -30,6 +31,9 @@ const std::vector<Experiment>& experiments() {
       {"ibvs-baseline", "PCVPC vs a classical IBVS baseline", 15.0, runIbvsBaseline},
       {"faults", "fault campaign: quarter circle and gate reach under injected faults", 290.0,
        runFaults},
+      {"fastest-arc",
+       "the fastest quarter circle: thrust-limited references vs the point-mass bound", 50.0,
+       runFastestArc},
   };
   return kAll;
 }

@@ -25,7 +25,8 @@ struct SuccessRateTrials {
   std::vector<std::string> labels;
 };
 
-/// One randomised trial of `mission` at speed v: start pose, sensor noise (seed) and latencies.
+}  // namespace
+
 runner::TrialConfig randomisedTrial(const ExperimentOptions& opt, const runner::Mission& mission,
                                     double v, bool perception, int k) {
   runner::TrialConfig c;
@@ -46,6 +47,8 @@ runner::TrialConfig randomisedTrial(const ExperimentOptions& opt, const runner::
   c.seed = seed;
   return c;
 }
+
+namespace {
 
 SuccessRateTrials successRateTrials(const ExperimentOptions& opt) {
   SuccessRateTrials t;

@@ -11,6 +11,7 @@
 #include "pcvpc/controller/ocp_solver.hpp"
 #include "pcvpc/controller/penalty_solver.hpp"
 #include "pcvpc/model/bearing.hpp"
+#include "test_problems.hpp"
 
 namespace pcvpc::controller {
 namespace {
@@ -37,18 +38,6 @@ Eigen::VectorXd hover(int horizon) {
   Eigen::VectorXd U(kNu * horizon);
   for (int k = 0; k < horizon; ++k) U.segment<kNu>(kNu * k) << model::kGravity, 0, 0, 0;
   return U;
-}
-
-// A reference that pulls the landmark out of the image on `side` (as solver_test.cpp's feasible
-// cases): heading turned away from it, sideways velocity, no perception objective.
-void pullOut(OcpProblem& problem, double yaw0, double side) {
-  HorizonReference& ref = problem.reference();
-  for (int k = 0; k < ref.num_nodes; ++k) {
-    ref.q_star[k] = model::fromEulerZyx(0.0, 0.0, yaw0 + side * 1.2);
-    ref.v_star[k] = Vec3(0.0, -side * 3.0, 0.0);
-    ref.s_star[k] = Vec2(-side * 0.5, 0.0);
-  }
-  problem.referenceChanged();
 }
 
 ControllerParams params() {
@@ -78,7 +67,7 @@ TEST(PenaltySolver, IsExactWhereTheHardProblemIsFeasible) {
         model::bearingQuatFromImage(Vec2(side * edge(rng), 0.3 * small(rng))), dist(rng));
     problem.setInitialState(x0);
     if (problem.maxFovViolation(hover(problem.horizon()).data()) > 0.0) continue;
-    pullOut(problem, yaw0, side);
+    testing::pullLandmarkOut(&problem, yaw0, side);
     Eigen::VectorXd u_hard = hover(problem.horizon()), u_pen = hover(problem.horizon());
     const SolveResult h = hard->solve(problem, u_hard, false);
     if (!h.usable() || problem.maxFovViolation(u_hard.data()) > 1e-4) continue;

@@ -70,14 +70,7 @@ TEST_P(SolverFeasibility, ReturnedPlanMeetsFovAtEveryNode) {
     for (int k = 0; k < problem.horizon(); ++k) U.segment<kNu>(kNu * k) << model::kGravity, 0, 0, 0;
     if (problem.maxFovViolation(U.data()) > 0.0) continue;  // want a feasible warm start
     ++trials;
-    HorizonReference& ref = problem.reference();
-    for (int k = 0; k < ref.num_nodes; ++k) {
-      // Landmark on the right (s_x > 0) → turn left (positive yaw) to push it further right.
-      ref.q_star[k] = model::fromEulerZyx(0.0, 0.0, yaw0 + side * 1.2);
-      ref.v_star[k] = Vec3(0.0, -side * 3.0, 0.0);
-      ref.s_star[k] = Vec2(-side * 0.5, 0.0);
-    }
-    problem.referenceChanged();
+    testing::pullLandmarkOut(&problem, yaw0, side);
     const SolveResult res = solver->solve(problem, U, false);
     if (!res.usable()) continue;
     ++solved;

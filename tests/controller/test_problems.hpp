@@ -51,4 +51,17 @@ inline void randomTrajectoryReference(std::mt19937& rng, const model::CameraMoun
   p->referenceChanged();
 }
 
+/// A reference that pulls a landmark seen on `side` (+1: s_x > 0) out of the image: heading turned
+/// 1.2 rad towards the other side (pushing it further out), sideways velocity, s* on the other
+/// side.
+inline void pullLandmarkOut(OcpProblem* p, double yaw0, double side) {
+  HorizonReference& ref = p->reference();
+  for (int k = 0; k < ref.num_nodes; ++k) {
+    ref.q_star[k] = model::fromEulerZyx(0.0, 0.0, yaw0 + side * 1.2);
+    ref.v_star[k] = Vec3(0.0, -side * 3.0, 0.0);
+    ref.s_star[k] = Vec2(-side * 0.5, 0.0);
+  }
+  p->referenceChanged();
+}
+
 }  // namespace pcvpc::controller::testing

@@ -178,6 +178,26 @@ TEST(Experiments, SuccessRateReducedRunsAndReports) {
   expectPngs(r, {"features_v8_with.png", "features_v8_without.png"});
 }
 
+TEST(Experiments, FastestArcReducedRunsAndReports) {
+  // One pass at margin 3 (quick), one trial: the thrust-limited reference is flown successfully
+  // (README: quarter_circle_thrust_limited succeeds); its pass is slower than the point-mass bound.
+  const ExperimentRun r = runExperiment("fastest-arc", "fastest_arc", "--quick --trials 1");
+  const YAML::Node rows = checkSummary(r, "fastest-arc");
+  ASSERT_EQ(rows.size(), 1u) << whatHappened(r);
+  const YAML::Node row = rows[0];
+  EXPECT_DOUBLE_EQ(row["margin_m_s2"].as<double>(), 3.0);
+  EXPECT_EQ(row["successes"].as<int>(), 1) << whatHappened(r);
+  EXPECT_NEAR(row["min_pass_time_s"].as<double>(), 2.086, 0.002);
+  EXPECT_GT(row["ratio"].as<double>(), 1.0);
+  EXPECT_NEAR(row["ratio"].as<double>(),
+              row["pass_time_s"].as<double>() / row["min_pass_time_s"].as<double>(), 1e-4);
+  EXPECT_LT(row["peak_speed_mps"].as<double>(), 10.06);  // below the bound's peak
+  // The target (ratio ≤ 1.10) is out of reach at margin 3: the exit code says so.
+  EXPECT_EQ(row["meets_target"].as<bool>(), false);
+  EXPECT_EQ(r.rc, 1);
+  expectPngs(r, {"speed_vs_arc.png"});
+}
+
 TEST(Experiments, CircleFixedHeadingReducedRunsAndReports) {
   const ExperimentRun r = runExperiment("circle-fixed-heading", "circle_fixed_heading",
                                         "--quick --trials 1 --speeds 2");

@@ -44,6 +44,30 @@ struct SolveResult {
   bool usable() const;  ///< status is kOk, kMaxEval or kRoundoff
 };
 
+/// Move blocking (SolverParams::move_blocks): block b holds one input change δ_b over the intervals
+/// [start(b), start(b + 1)), U = U_0 + B δ. Shared by the hard and the penalty solvers.
+class MoveBlocks {
+ public:
+  /// Empty `lengths`: one block per interval. Throws std::invalid_argument unless the lengths
+  /// are positive and sum to `horizon`.
+  MoveBlocks(const std::vector<int>& lengths, int horizon);
+  int count() const { return static_cast<int>(start_.size()) - 1; }
+  /// First interval of block b (b = count(): the horizon).
+  int start(int b) const { return start_[static_cast<std::size_t>(b)]; }
+  const std::vector<int>& starts() const { return start_; }
+  /// u = u0 + B δ (kNu values per interval in u0 and u, per block in delta).
+  void expand(const Eigen::VectorXd& u0, const Eigen::VectorXd& delta, Eigen::VectorXd* u) const;
+  /// Bᵀ v: per-interval values (kNu each) summed over each block.
+  void sumOverBlocks(const double* per_interval, double* per_block) const;
+  /// The same two on a list of block starts (a solver keeping only the starts).
+  static void expandWith(const std::vector<int>& start, const Eigen::VectorXd& u0,
+                         const Eigen::VectorXd& delta, Eigen::VectorXd* u);
+  static void sumWith(const std::vector<int>& start, const double* per_interval, double* per_block);
+
+ private:
+  std::vector<int> start_;
+};
+
 class OcpSolver {
  public:
   virtual ~OcpSolver() = default;

@@ -10,4 +10,11 @@ namespace pcvpc::experiments {
 /// options.data_dir; returns 0 when the experiment's check holds, 1 otherwise.
 int runSuccessRate(const ExperimentOptions& options, int jobs);
 
+/// Table II's randomisation of trial k of a row (`row_key`, e.g. the speed, enters the seed):
+/// start position (σ 0.15 m per axis, 0.1 m in z), heading (σ 3°), sensor noise seed, perception
+/// latency U(5, 15) ms, controller latency U(2, 8) ms.
+runner::TrialConfig randomisedTrial(const ExperimentOptions& options,
+                                    const runner::Mission& mission, double row_key, bool perception,
+                                    int k);
+
 }  // namespace pcvpc::experiments

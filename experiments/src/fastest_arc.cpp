@@ -1,0 +1,216 @@
+#include "pcvpc/experiments/fastest_arc.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pcvpc/controller/reference_generator.hpp"
+#include "pcvpc/experiments/outputs.hpp"
+#include "pcvpc/experiments/parallel_trials.hpp"
+#include "pcvpc/experiments/plots.hpp"
+#include "pcvpc/experiments/success_rate.hpp"
+
+namespace pcvpc::experiments {
+namespace {
+
+constexpr double kTargetRatio = 1.10;
+constexpr double kTargetSuccess = 0.95;
+
+/// What to fly: for each margin, `trials` randomised flights (Table II's randomisation).
+struct FastestArcTrials {
+  std::vector<double> margins;  ///< thrust margins [m/s²]
+  int trials = 20;
+  int passes = 3;
+  std::vector<runner::Mission> missions;  ///< one per margin
+  std::vector<runner::TrialConfig> configs;
+  std::vector<std::string> labels;
+};
+
+FastestArcTrials fastestArcTrials(const ExperimentOptions& opt) {
+  FastestArcTrials t;
+  t.margins =
+      opt.quick ? std::vector<double>{3.0} : std::vector<double>{0.5, 1.0, 1.6, 2.0, 2.5, 3.0};
+  t.trials = opt.trials > 0 ? opt.trials : 20;
+  t.passes = opt.quick ? 1 : 3;
+  const sim::Scenario arc = sweptScenario(opt, "quarter_circle_thrust_limited");
+  for (double m : t.margins) {
+    sim::Scenario s = arc;
+    s.mission.speed_profile = "thrust_limited";
+    s.mission.thrust_margin_m_s2 = m;
+    const runner::Mission mission = runner::missionFor(s.atSpeed(s.mission.speed_mps, t.passes),
+                                                       opt.stack.controller.camera_mount);
+    t.missions.push_back(mission);
+    for (int k = 0; k < t.trials; ++k) {
+      t.configs.push_back(randomisedTrial(opt, mission, 100.0 + m, true, k));
+      t.labels.push_back("margin" + num(m));
+    }
+  }
+  return t;
+}
+
+/// Speed of the reference over the arc length of its first pass: (s, |v|) samples.
+std::vector<std::vector<double>> referenceSpeed(const model::Trajectory& traj, int passes) {
+  std::vector<std::vector<double>> out;
+  const double T = traj.duration() / passes;
+  double s = 0.0;
+  model::Vec3 p_prev = traj.sample(0.0).p_w;
+  for (int i = 0; i <= 400; ++i) {
+    const model::TrajectorySample smp = traj.sample(T * i / 400.0);
+    s += (smp.p_w - p_prev).norm();
+    p_prev = smp.p_w;
+    out.push_back({s, smp.v_w.norm()});
+  }
+  return out;
+}
+
+/// The point-mass bound's speed over arc length (forward half, mirrored).
+std::vector<std::vector<double>> boundSpeed(double r, double length, double c_max, double g) {
+  std::vector<std::vector<double>> half;
+  const double a_lat_max = std::sqrt(c_max * c_max - g * g);
+  double v = 0.0, s = 0.0;
+  const double dt = 1e-4;
+  while (s < 0.5 * length) {
+    const double lat = v * v / r;
+    const double a = lat < a_lat_max ? std::sqrt(a_lat_max * a_lat_max - lat * lat) : 0.0;
+    if (a <= 0.0) break;
+    v += a * dt;
+    s += v * dt;
+    if (half.empty() || s - half.back()[0] > 0.05) half.push_back({s, v});
+  }
+  std::vector<std::vector<double>> out = half;
+  for (auto it = half.rbegin(); it != half.rend(); ++it)
+    out.push_back({length - (*it)[0], (*it)[1]});
+  return out;
+}
+
+/// The flown speed of a trial over the arc length of the reference's first pass, by projecting
+/// the truth track onto the reference path (mission time within the first pass).
+std::vector<std::vector<double>> flownSpeed(const FlightEvaluator& e, double pass_s) {
+  std::vector<std::vector<double>> out;
+  double s = 0.0;
+  bool started = false;
+  model::Vec3 p_prev = model::Vec3::Zero();
+  for (const TrackPoint& p : e.track()) {
+    if (!std::isfinite(p.mission_time_s) || p.mission_time_s > pass_s) continue;
+    if (started) s += (p.p_w - p_prev).norm();
+    started = true;
+    p_prev = p.p_w;
+    out.push_back({s, p.v_w.norm()});
+  }
+  return out;
+}
+
+}  // namespace
+
+double pointMassPassTime(double radius_m, double length_m, double c_max, double gravity) {
+  const double a_lat_max = std::sqrt(std::max(0.0, c_max * c_max - gravity * gravity));
+  double v = 0.0, s = 0.0, t = 0.0;
+  const double dt = 1e-6;
+  while (s < 0.5 * length_m) {
+    const double lat = v * v / radius_m;
+    if (lat >= a_lat_max) return HUGE_VAL;  // cannot reach the middle: no bound (never here)
+    const double a = std::sqrt(a_lat_max * a_lat_max - lat * lat);
+    // Midpoint step of dv/dt = a(v), ds/dt = v.
+    const double v_mid = v + 0.5 * a * dt;
+    const double lat_mid = v_mid * v_mid / radius_m;
+    const double a_mid = std::sqrt(std::max(0.0, a_lat_max * a_lat_max - lat_mid * lat_mid));
+    const double s_next = s + v_mid * dt;
+    if (s_next >= 0.5 * length_m) {
+      t += (0.5 * length_m - s) / v_mid;
+      break;
+    }
+    v += a_mid * dt;
+    s = s_next;
+    t += dt;
+  }
+  return 2.0 * t;  // braking is the acceleration mirrored
+}
+
+int runFastestArc(const ExperimentOptions& opt, int jobs) {
+  const OutputDirs dirs = OutputDirs::of(opt);
+  const FastestArcTrials t = fastestArcTrials(opt);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto out = runTrials(t.configs, jobs, "fastest-arc");
+  const double wall = secondsSince(t0);
+  writeTrialsCsv(dirs.datum("trials.csv"), t.labels, out);
+
+  const auto& ocp = opt.stack.controller.ocp;
+  const auto& arc = t.missions.front().scenario.mission.arc;
+  const double length = arc.radius_m * std::abs(arc.phi_end_rad - arc.phi_start_rad);
+  const double bound =
+      pointMassPassTime(arc.radius_m, length, ocp.thrust_max_m_s2, model::kGravity);
+  std::vector<Row> rows;
+  bool met = false;
+  std::string plot =
+      std::string(kGnuplotHead) + "set output '" + dirs.figure("speed_vs_arc.png") +
+      "'\nset title 'Quarter circle: speed along the arc, first pass'\n"
+      "set xlabel 'arc length [m]'\nset ylabel 'speed [m/s]'\nset key bottom center\n"
+      "plot ";
+  const std::string bound_dat = dirs.datum("bound_speed.dat");
+  writeColumns(bound_dat, "s_m v_mps",
+               boundSpeed(arc.radius_m, length, ocp.thrust_max_m_s2, model::kGravity));
+  plot += "'" + bound_dat + "' u 1:2 w l lw 3 lc rgb 'black' t 'point-mass bound (" +
+          num(bound, 4) + " s)'";
+  for (std::size_t i = 0; i < t.margins.size(); ++i) {
+    const runner::Mission& mission = t.missions[i];
+    const model::Trajectory& traj = *mission.eval.trajectory;
+    const double pass_s = traj.duration() / t.passes;
+    double peak = 0.0;
+    for (int j = 0; j <= 2000; ++j)
+      peak = std::max(peak, traj.sample(pass_s * j / 2000.0).v_w.norm());
+    int successes = 0;
+    double lost = 0.0, rmse = 0.0;
+    std::size_t first_ok = out.size();
+    for (int k = 0; k < t.trials; ++k) {
+      const std::size_t idx = i * static_cast<std::size_t>(t.trials) + static_cast<std::size_t>(k);
+      const auto& s = out[idx].summary;
+      successes += s.success;
+      lost = std::max(lost, s.tag_lost_longest_s);
+      rmse = std::max(rmse, s.tracking_rmse_m);
+      if (s.success && first_ok == out.size()) first_ok = idx;
+    }
+    const double ratio = pass_s / bound;
+    const bool row_met = ratio <= kTargetRatio && successes >= kTargetSuccess * t.trials;
+    met = met || row_met;
+    // A pass time counts only where the reference was flown successfully.
+    rows.push_back(Row()
+                       .set("margin_m_s2", t.margins[i])
+                       .set("reference_pass_time_s", pass_s)
+                       .raw("pass_time_s", successes > 0 ? num(pass_s, 6) : "null")
+                       .set("min_pass_time_s", bound)
+                       .raw("ratio", successes > 0 ? num(ratio, 6) : "null")
+                       .set("trials", t.trials)
+                       .set("successes", successes)
+                       .set("peak_speed_mps", peak)
+                       .set("tag_lost_longest_s", lost)
+                       .set("tracking_rmse_max_m", rmse)
+                       .set("meets_target", row_met));
+    const std::string ref_dat = dirs.datum("reference_speed_margin" + num(t.margins[i]) + ".dat");
+    writeColumns(ref_dat, "s_m v_mps", referenceSpeed(traj, t.passes));
+    const std::string colour = " lc " + std::to_string(i + 1);  // gnuplot's palette, not black
+    plot += ", '" + ref_dat + "' u 1:2 w l lw 2" + colour + " t 'reference, margin " +
+            num(t.margins[i]) + " (" + num(pass_s, 4) + " s)'";
+    if (first_ok < out.size()) {
+      const std::string flown_dat = dirs.datum("flown_speed_margin" + num(t.margins[i]) + ".dat");
+      writeColumns(flown_dat, "s_m v_mps", flownSpeed(*out[first_ok].evaluator, pass_s));
+      plot += ", '" + flown_dat + "' u 1:2 w l dt 2" + colour + " t 'flown, margin " +
+              num(t.margins[i]) + "'";
+    }
+  }
+  runGnuplot(dirs.datum("speed_vs_arc.gp"), plot + "\n");
+  writeSummary(dirs.out, "fastest-arc", rows, wall,
+               "Fastest quarter circle: thrust-limited reference vs the point-mass bound",
+               "Each row flies the 3-pass quarter circle (r = 8 m, 90°) with the thrust-limited "
+               "speed profile at thrust_max − margin (drag included, heading-rate bound), " +
+                   std::to_string(t.trials) +
+                   " randomised trials (Table II's randomisation and rules). pass_time_s: one pass "
+                   "of the reference flown (null when no trial of the row succeeded; "
+                   "reference_pass_time_s in any case); min_pass_time_s: a point mass from rest to "
+                   "rest with "
+                   "total specific thrust ≤ c_max and no drag (computed independently of the "
+                   "reference generator); ratio = pass / min. Target: a row with ratio ≤ 1.10 and "
+                   "≥ 95 % success. tracking_rmse_max_m: the largest trial RMSE of the row.",
+               opt, jobs);
+  return met ? 0 : 1;
+}
+
+}  // namespace pcvpc::experiments

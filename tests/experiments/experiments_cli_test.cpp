@@ -198,6 +198,18 @@ TEST(Experiments, FastestArcReducedRunsAndReports) {
   expectPngs(r, {"speed_vs_arc.png"});
 }
 
+TEST(Experiments, ThePaperConfigurationLoadsAndFliesTableII) {
+  // config/paper.yaml freezes every key the paper's rows were produced with; one 8 m/s trial with
+  // the perception objective must succeed with it, as with the defaults (the full row-for-row
+  // comparison: README, `success-rate --config config/paper.yaml`).
+  const ExperimentRun r = runExperiment(
+      "success-rate", "success_rate_paper",
+      "--quick --trials 1 --speeds 8 --config '" + std::string(PCVPC_SOURCE_DIR) + "/config/paper.yaml'");
+  EXPECT_EQ(r.rc, 0) << whatHappened(r);
+  const YAML::Node rows = checkSummary(r, "success-rate");
+  ASSERT_EQ(rows.size(), 2u);
+}
+
 TEST(Experiments, CircleFixedHeadingReducedRunsAndReports) {
   const ExperimentRun r = runExperiment("circle-fixed-heading", "circle_fixed_heading",
                                         "--quick --trials 1 --speeds 2");

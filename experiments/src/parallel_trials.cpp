@@ -46,7 +46,10 @@ std::string progressLine(const std::string& label, int done, int n, int failed, 
 runner::TrialOutcome runGuarded(const runner::TrialConfig& config) {
   runner::TrialOutcome r;
   try {
-    r = runner::runTrial(config);
+    // Hundreds of trials: the progress line, not every trial's arming and failsafe lines.
+    runner::TrialConfig quiet = config;
+    quiet.controller_log = false;
+    r = runner::runTrial(quiet);
   } catch (const std::exception& e) {
     r.summary.success = false;
     r.summary.reason = std::string("trial threw: ") + e.what();

@@ -97,6 +97,7 @@ TrialOutcome runTrial(const TrialConfig& config) {
                                                         config.solver_failures->count));
          }
          node->setMissionStore(store);  // what a respawned controller resumes from
+         if (!config.controller_log) node->setLog(nullptr);
          return node;
        }}};
   std::vector<std::unique_ptr<transport::Node>> nodes;
@@ -156,6 +157,7 @@ double missionStartS(TrialConfig config, double within_s) {
   config.floods.clear();
   config.solver_failures.reset();
   config.log_path.clear();
+  config.controller_log = false;  // a probe flight
   config.mission.scenario.duration_s = within_s;
   double start_s = -1.0;
   config.observer = [&](const std::string& ch, std::int64_t, const void* d, int n) {

@@ -107,6 +107,9 @@ struct TrialConfig {
   /// Only with the PCVPC controller (no controller_factory); applies to respawned controllers too.
   std::optional<SolverFailureBurst> solver_failures;
   MessageObserver observer;  ///< when set, also sees every message (after the evaluator)
+  /// The PCVPC controller's one-line log (arming, failsafe entries and exits, mission clock) on
+  /// stderr; campaigns of many trials turn it off (their summaries count what it says).
+  bool controller_log = true;
 };
 
 /// The vehicle's last ground contact from the air, as the simulator measured it.

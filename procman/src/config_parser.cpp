@@ -1,4 +1,5 @@
 // Recursive-descent reader for the procman config format; see config.hpp for the grammar.
+#include <algorithm>
 #include <cctype>
 #include <fstream>
 #include <functional>
@@ -506,6 +507,34 @@ std::vector<std::size_t> Config::commandsIn(TargetKind kind, const std::string& 
                        (kind == TargetKind::kCmd && commands[i].name == name) ||
                        (kind == TargetKind::kGroup && inGroup(commands[i].group, name));
     if (match) out.push_back(i);
+  }
+  return out;
+}
+
+Config Config::forHost(const std::string& host) const {
+  Config out;
+  out.file = file;
+  out.groups = groups;
+  for (const CommandSpec& c : commands) {
+    if (c.host == host) out.commands.push_back(c);
+  }
+  for (const Script& s : scripts) {
+    Script kept{s.name, {}, s.where};
+    for (const ScriptAction& a : s.actions) {
+      const bool on_cmd = a.type != ScriptAction::Type::kWaitMs &&
+                          a.type != ScriptAction::Type::kRunScript && a.target == TargetKind::kCmd;
+      if (on_cmd && out.findCommand(a.name) < 0) continue;  // another host's command
+      kept.actions.push_back(a);
+    }
+    out.scripts.push_back(std::move(kept));
+  }
+  return out;
+}
+
+std::vector<std::string> Config::hosts() const {
+  std::vector<std::string> out;
+  for (const CommandSpec& c : commands) {
+    if (std::find(out.begin(), out.end(), c.host) == out.end()) out.push_back(c.host);
   }
   return out;
 }

@@ -95,6 +95,11 @@ int main(int argc, char** argv) {
   app.add_option("--stats", stats_path,
                  "where to write the JSON summary (default <log-dir>/procman_summary.json)");
   app.add_flag("--check", check_only, "parse the config and check every exec line, then exit");
+  std::string host;
+  app.add_option("--host", host,
+                 "run only the commands whose host (or deputy) is HOST, and the scripts' actions "
+                 "on them and on groups: one launcher per machine of a flight split over hosts "
+                 "(default: every command, here)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -107,6 +112,16 @@ int main(int argc, char** argv) {
   } catch (const pm::ParseError& e) {
     std::cerr << e.withContext() << "\n";
     return 2;
+  }
+  if (!host.empty()) {
+    const std::vector<std::string> hosts = config.hosts();
+    config = config.forHost(host);
+    if (config.commands.empty()) {
+      std::cerr << config_path << ": error: no command has host \"" << host << "\"; hosts:";
+      for (const auto& h : hosts) std::cerr << " \"" << h << "\"";
+      std::cerr << "\n";
+      return 2;
+    }
   }
   if (!script.empty() && config.findScript(script) == nullptr) {
     std::cerr << config_path << ": error: no script \"" << script << "\"; scripts:";

@@ -1,9 +1,11 @@
 // build/bin/pcvpc_procman as a user runs it: exit codes, script completion, signals, orphans.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+
 #include <spawn.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
+#include <filesystem>
 
 #include <csignal>
 
@@ -107,6 +109,32 @@ TEST(ProcmanLauncher, ExitsWithZeroWhenItsScriptCompletesAndStopsWhatIsLeft) {
             std::string::npos)
       << summary;
   EXPECT_NE(l.out().find("NAME"), std::string::npos) << "no status table printed";
+}
+
+TEST(ProcmanLauncher, HostRunsOnlyThatHostsCommands) {
+  // One .pmd, one launcher per machine: with --host, a command of another host never starts and
+  // the script's actions on it are skipped.
+  TempDir d;
+  writeFile(d / "t.pmd",
+            "cmd \"here\" { exec = \"sh -c 'echo here-ran'\"; host = \"vehicle\"; }\n"
+            "cmd \"there\" { exec = \"sh -c 'echo there-ran'\"; host = \"ground\"; }\n"
+            "script \"go\" {\n"
+            "  start everything;\n"
+            "  wait cmd \"here\" status \"stopped\";\n"
+            "  wait cmd \"there\" status \"stopped\";\n"
+            "}\n");
+  const Launched l = launch(d, {d / "t.pmd", "--host", "vehicle", "--script", "go", "--log-dir",
+                                d / "logs", "--no-tty", "--status-period", "0"});
+  ASSERT_GT(l.pid, 0);
+  ASSERT_EQ(waitExit(l.pid), 0) << l.out() << l.err();
+  EXPECT_NE(readFile(d / "logs/here.log").find("here-ran"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(d / "logs/there.log"));
+  const Launched none = launch(d, {d / "t.pmd", "--host", "nowhere", "--log-dir", d / "logs2"});
+  ASSERT_GT(none.pid, 0);
+  EXPECT_EQ(waitExit(none.pid), 2);
+  EXPECT_NE(none.err().find("no command has host \"nowhere\"; hosts: \"vehicle\" \"ground\""),
+            std::string::npos)
+      << none.err();
 }
 
 TEST(ProcmanLauncher, ExitsNonZeroWhenAScriptStepFailsOrTimesOut) {

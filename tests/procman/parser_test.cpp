@@ -243,6 +243,38 @@ std::optional<std::string> flyEnv(const std::string& name) {
   return it->second;
 }
 
+TEST(ProcmanParser, ForHostKeepsThatHostsCommandsAndTheActionsOnThemAndOnGroups) {
+  const Config c = parseConfig(
+      "group \"g\" {\n"
+      "  cmd \"a\" { exec = \"sleep 1\"; host = \"vehicle\"; }\n"
+      "  cmd \"b\" { exec = \"sleep 1\"; deputy = \"ground\"; }\n"
+      "}\n"
+      "cmd \"c\" { exec = \"sleep 1\"; }\n"
+      "script \"s\" {\n"
+      "  start group \"g\" wait \"running\";\n"
+      "  start cmd \"b\";\n"
+      "  wait cmd \"b\" status \"stopped\";\n"
+      "  wait ms 10;\n"
+      "  stop cmd \"a\";\n"
+      "  stop everything;\n"
+      "}\n");
+  EXPECT_EQ(c.hosts(), (std::vector<std::string>{"vehicle", "ground", "localhost"}));
+  const Config v = c.forHost("vehicle");
+  ASSERT_EQ(v.commands.size(), 1u);
+  EXPECT_EQ(v.commands[0].name, "a");
+  EXPECT_TRUE(v.hasGroup("g"));
+  EXPECT_EQ(v.commandsIn(TargetKind::kGroup, "g"), (std::vector<std::size_t>{0}));
+  const Script* s = v.findScript("s");
+  ASSERT_NE(s, nullptr);
+  std::vector<std::string> kept;
+  for (const auto& a : s->actions) kept.push_back(a.describe());
+  // The two actions on "b" (the ground's) are gone; group, wait ms and everything stay.
+  EXPECT_EQ(kept, (std::vector<std::string>{"start group \"g\" wait \"running\"", "wait ms 10",
+                                            "stop cmd \"a\"", "stop everything"}));
+  EXPECT_TRUE(c.forHost("nowhere").commands.empty());
+  EXPECT_EQ(c.forHost("localhost").commands.size(), 1u);
+}
+
 TEST(ProcmanParser, ShippedPmdFilesParseAndDescribeTheFlightStack) {
   const std::filesystem::path dir = std::filesystem::path(PCVPC_SOURCE_DIR) / "procman";
   int files = 0;
@@ -265,6 +297,18 @@ TEST(ProcmanParser, ShippedPmdFilesParseAndDescribeTheFlightStack) {
   }
   ASSERT_NE(c.findScript("fly"), nullptr);
   ASSERT_NE(c.findScript("start_all"), nullptr);
+
+  // The split flight: the same commands as pcvpc.pmd, each on one of two hosts.
+  const Config two = loadConfig((dir / "pcvpc_two_hosts.pmd").string());
+  EXPECT_EQ(two.commands.size(), c.commands.size());
+  std::set<std::string> vehicle, ground;
+  for (const CommandSpec& cmd : two.forHost("vehicle").commands) vehicle.insert(cmd.name);
+  for (const CommandSpec& cmd : two.forHost("ground").commands) ground.insert(cmd.name);
+  EXPECT_EQ(vehicle,
+            (std::set<std::string>{"lcm-logger", "stall-probe", "estimator", "perception"}));
+  EXPECT_EQ(ground, (std::set<std::string>{"truth-logger", "controller", "sim"}));
+  ASSERT_NE(two.findScript("fly_vehicle"), nullptr);
+  ASSERT_NE(two.findScript("fly_ground"), nullptr);
 
   // Each node runs its binary from ${PCVPC_BIN} with --lcm-url and a config path only.
   const std::map<std::string, std::string> binaries = {{"sim", "/b/pcvpc_sim"},

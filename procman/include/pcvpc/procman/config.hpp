@@ -16,13 +16,13 @@
 ///              | "run_script" STRING ";"
 ///     target  := "cmd" STRING | "group" STRING | "everything"
 ///
-/// Command attributes: `exec` (string, required), `host` / `deputy` (string, recorded; this
-/// launcher runs everything locally), `auto_respawn` ("true" | "false", default false),
-/// `stop_signal` (integer 1..64, default 2 = SIGINT), `stop_time_allowed` (integer seconds >= 1,
-/// default 7). Unknown attributes, wrong value types, duplicate names, `/` in names, script
-/// references to unknown commands / groups / scripts and `run_script` cycles are errors. Nested
-/// groups are named by their path, e.g. `"drivers/cameras"`; repeating a group name at one level
-/// merges the blocks.
+/// Command attributes: `exec` (string, required), `host` / `deputy` (string; a launcher started
+/// with `--host NAME` runs only the commands of host NAME, else everything locally), `auto_respawn`
+/// ("true" | "false", default false), `stop_signal` (integer 1..64, default 2 = SIGINT),
+/// `stop_time_allowed` (integer seconds >= 1, default 7). Unknown attributes, wrong value types,
+/// duplicate names, `/` in names, script references to unknown commands / groups / scripts and
+/// `run_script` cycles are errors. Nested groups are named by their path, e.g. `"drivers/cameras"`;
+/// repeating a group name at one level merges the blocks.
 
 #include <cstdint>
 #include <stdexcept>
@@ -86,6 +86,13 @@ struct Config {
   const Script* findScript(const std::string& name) const;
   /// Indices of the commands a target covers (a group includes its subgroups), in file order.
   std::vector<std::size_t> commandsIn(TargetKind kind, const std::string& name) const;
+  /// The part of the config one host's launcher runs (`pcvpc_procman --host NAME`): the commands
+  /// whose `host` / `deputy` is `host`, every group, and the scripts without the actions on
+  /// commands of other hosts (start / stop / restart / wait on a `cmd` this launcher does not
+  /// run: it cannot see them). Group and `everything` actions then cover the local commands.
+  Config forHost(const std::string& host) const;
+  /// Every host named by a command, in file order of first appearance.
+  std::vector<std::string> hosts() const;
 };
 
 /// A syntax or consistency error; `what()` is `file:line:col: error: message`.

@@ -38,3 +38,9 @@ pcvpc_add_test(NAME runner_fault_injection_tests LABEL integration SOURCES fault
 # Wall-clock steps mid-flight, and nodes respawned after one (NodeClock, StartupTimeBase).
 pcvpc_add_test(NAME runner_clock_tests LABEL integration SOURCES clock_step_test.cpp
   LIBS pcvpc_runner TIMEOUT 300)
+
+# A real-time flight split over two network namespaces joined by a veth pair (pcvpc_procman
+# --host, procman/pcvpc_two_hosts.pmd); needs root, as CI is.
+add_test(NAME integration.two_hosts
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_hosts_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(integration.two_hosts PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE)

@@ -83,9 +83,11 @@ PCVPC_REGISTER_BENCH(
   j.add("bench", std::string("latency"));
   std::cout << "detections " << a.detections << ", never fused by the estimator "
             << a.unfused_detections << ", no fresh CONTROL before the log ends "
-            << a.unanswered_detections << " (neither timed), timed " << control.size() << "\n";
+            << a.unanswered_detections << ", before the first fresh plan (arming) "
+            << a.before_first_plan_detections << " (none timed), timed " << control.size() << "\n";
   j.add("detections", a.detections).add("unfused_detections", a.unfused_detections);
   j.add("unanswered_detections", a.unanswered_detections);
+  j.add("before_first_plan_detections", a.before_first_plan_detections);
   j.add("samples", static_cast<std::int64_t>(control.size()));
   j.add("latency_p50_ms", control.percentile(50)).add("latency_p90_ms", control.percentile(90));
   j.add("latency_p99_ms", control.percentile(99)).add("latency_max_ms", control.max());

@@ -80,12 +80,24 @@ void timeDetections(const Streams& s, const std::vector<bench::Stall>& stalls, d
   const auto& ests = s.ests;
   const auto& ctls = s.ctls;
   std::size_t ei = 0, ci = 0;
+  // The estimate the first fresh plan was solved from: before it the controller was arming.
+  std::int64_t first_plan_estimate = INT64_MAX;
+  for (const auto& c : ctls) {
+    if (c.mode == control_cmd_t::MODE_MPC) {
+      first_plan_estimate = c.estimate_utime;
+      break;
+    }
+  }
   for (const auto& tg : s.tags) {
     if (fused.count(tg.exposure) == 0) {
       ++a->unfused_detections;
       continue;
     }
     while (ei < ests.size() && (ests[ei].t < tg.t || ests[ei].image_utime < tg.exposure)) ++ei;
+    if (ei < ests.size() && ests[ei].utime < first_plan_estimate) {
+      ++a->before_first_plan_detections;
+      continue;
+    }
     while (ei < ests.size() && ci < ctls.size() &&
            (ctls[ci].t < ests[ei].t || ctls[ci].estimate_utime < ests[ei].utime ||
             ctls[ci].mode != control_cmd_t::MODE_MPC)) {

@@ -119,5 +119,40 @@ TEST(LatencyAnalysis, RecoversTheStageLatenciesWeWroteAndMarksStalledFrames) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(LatencyAnalysis, DetectionsBeforeTheFirstFreshPlanWaitedForArmingAndAreNotTimed) {
+  // The controller arms 1 s into the stream: until then its commands are MODE_IDLE. A detection
+  // fused before the first fresh plan's estimate is not an image → command latency (it would
+  // read as up to 1 s); afterwards every frame is answered 9 ms after its exposure.
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("pcvpc_latency_arm_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "flight.lcmlog").string();
+  constexpr std::int64_t kT0 = 1797000000000000, kPeriod = 33333;
+  constexpr int kFrames = 60, kArmedFrom = 30;  // frame 30 is at 1.0 s
+  {
+    LogWriter w(path);
+    for (int k = 0; k < kFrames; ++k) {
+      const std::int64_t e = kT0 + k * kPeriod;
+      tag_detection_t tag{};
+      tag.utime = e;
+      tag.processed_utime = e + 5000;
+      tag.image_seq = k;
+      tag.detected = true;
+      tag.q_cl[0] = tag.q_ct[0] = 1.0;
+      tag.distance = 5.0;
+      put(w, transport::kTag, e + 5200, tag);
+      put(w, transport::kStateEstimate, e + 6000, estimate(e + 4000, e));
+      put(w, transport::kControl, e + 9000,
+          command(e + 9000, e + 4000,
+                  k < kArmedFrom ? control_cmd_t::MODE_IDLE : control_cmd_t::MODE_MPC));
+    }
+  }
+  const LatencyAnalysis a = analyseLatency(path);
+  EXPECT_EQ(a.before_first_plan_detections, kArmedFrom);
+  ASSERT_EQ(a.frames.size(), static_cast<std::size_t>(kFrames - kArmedFrom));
+  for (const auto& f : a.frames) EXPECT_NEAR(f.control_ms, 9.0, 1e-9);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace pcvpc::experiments

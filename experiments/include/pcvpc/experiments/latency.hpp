@@ -5,7 +5,9 @@
 ///
 /// For each detection the estimator fused (some estimate carries its image; the others are only
 /// counted): the first estimate received after the detection whose image is that one or newer,
-/// then the first fresh-plan CONTROL (MODE_MPC) solved from that estimate or a later one. With
+/// then the first fresh-plan CONTROL (MODE_MPC) solved from that estimate or a later one — once
+/// the controller flies: detections fused before the estimate of the log's first fresh plan waited
+/// for arming, not for the stack, and are only counted. With
 /// machine stalls (pcvpc_stallprobe) a frame is marked when some CPU was unavailable for at least
 /// `stall_min_ms` between its exposure and that CONTROL.
 
@@ -33,6 +35,9 @@ struct LatencyAnalysis {
   std::int64_t detections = 0;             ///< TAG messages with a detection
   std::int64_t unfused_detections = 0;     ///< of those, never in an estimate (not timed)
   std::int64_t unanswered_detections = 0;  ///< fused, but the log ends before a fresh CONTROL
+  /// Fused into an estimate older than the one the first fresh plan was solved from: the
+  /// controller was not flying yet (arming waits for the estimator), so not a latency (not timed).
+  std::int64_t before_first_plan_detections = 0;
   /// One timed detection; stage times from its exposure [ms].
   struct Frame {
     std::int64_t exposure_utime = 0;

@@ -12,6 +12,31 @@
 namespace pcvpc::experiments {
 namespace {
 
+/// From rest at the start of the arc to its middle at the largest tangential acceleration the
+/// thrust leaves, sqrt(c_max² − g² − (v²/r)²) (midpoint steps of 1 µs); returns the time [s] and,
+/// when `samples` is set, appends (arc length, speed) every 5 cm. The braking half is its mirror.
+double accelerateToMiddle(double r, double length, double c_max, double g,
+                          std::vector<std::vector<double>>* samples) {
+  const double a_lat_max = std::sqrt(std::max(0.0, c_max * c_max - g * g));
+  auto accel = [&](double v) {
+    const double lat = v * v / r;
+    return std::sqrt(std::max(0.0, a_lat_max * a_lat_max - lat * lat));
+  };
+  double v = 0.0, s = 0.0, t = 0.0;
+  const double dt = 1e-6;
+  while (s < 0.5 * length) {
+    if (v * v / r >= a_lat_max) return HUGE_VAL;  // the turn alone saturates the thrust
+    const double v_mid = v + 0.5 * accel(v) * dt;
+    const double s_next = s + v_mid * dt;
+    if (s_next >= 0.5 * length) return t + (0.5 * length - s) / v_mid;
+    v += accel(v_mid) * dt;
+    s = s_next;
+    t += dt;
+    if (samples && (samples->empty() || s - samples->back()[0] > 0.05)) samples->push_back({s, v});
+  }
+  return t;
+}
+
 constexpr double kTargetRatio = 1.10;
 constexpr double kTargetSuccess = 0.95;
 
@@ -62,20 +87,10 @@ std::vector<std::vector<double>> referenceSpeed(const model::Trajectory& traj, i
   return out;
 }
 
-/// The point-mass bound's speed over arc length (forward half, mirrored).
+/// The point-mass bound's speed over arc length (the accelerating half, mirrored).
 std::vector<std::vector<double>> boundSpeed(double r, double length, double c_max, double g) {
   std::vector<std::vector<double>> half;
-  const double a_lat_max = std::sqrt(c_max * c_max - g * g);
-  double v = 0.0, s = 0.0;
-  const double dt = 1e-4;
-  while (s < 0.5 * length) {
-    const double lat = v * v / r;
-    const double a = lat < a_lat_max ? std::sqrt(a_lat_max * a_lat_max - lat * lat) : 0.0;
-    if (a <= 0.0) break;
-    v += a * dt;
-    s += v * dt;
-    if (half.empty() || s - half.back()[0] > 0.05) half.push_back({s, v});
-  }
+  accelerateToMiddle(r, length, c_max, g, &half);
   std::vector<std::vector<double>> out = half;
   for (auto it = half.rbegin(); it != half.rend(); ++it)
     out.push_back({length - (*it)[0], (*it)[1]});
@@ -102,27 +117,7 @@ std::vector<std::vector<double>> flownSpeed(const FlightEvaluator& e, double pas
 }  // namespace
 
 double pointMassPassTime(double radius_m, double length_m, double c_max, double gravity) {
-  const double a_lat_max = std::sqrt(std::max(0.0, c_max * c_max - gravity * gravity));
-  double v = 0.0, s = 0.0, t = 0.0;
-  const double dt = 1e-6;
-  while (s < 0.5 * length_m) {
-    const double lat = v * v / radius_m;
-    if (lat >= a_lat_max) return HUGE_VAL;  // cannot reach the middle: no bound (never here)
-    const double a = std::sqrt(a_lat_max * a_lat_max - lat * lat);
-    // Midpoint step of dv/dt = a(v), ds/dt = v.
-    const double v_mid = v + 0.5 * a * dt;
-    const double lat_mid = v_mid * v_mid / radius_m;
-    const double a_mid = std::sqrt(std::max(0.0, a_lat_max * a_lat_max - lat_mid * lat_mid));
-    const double s_next = s + v_mid * dt;
-    if (s_next >= 0.5 * length_m) {
-      t += (0.5 * length_m - s) / v_mid;
-      break;
-    }
-    v += a_mid * dt;
-    s = s_next;
-    t += dt;
-  }
-  return 2.0 * t;  // braking is the acceleration mirrored
+  return 2.0 * accelerateToMiddle(radius_m, length_m, c_max, gravity, nullptr);
 }
 
 int runFastestArc(const ExperimentOptions& opt, int jobs) {

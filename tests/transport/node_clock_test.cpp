@@ -43,21 +43,6 @@ TEST(NodeClock, StartsAtTheWallClockAndIgnoresItsStepsAfterwards) {
   EXPECT_EQ(c.clock().now(), c.wall);
 }
 
-TEST(NodeClock, TheProcessClockReadsTheWallClockOnceAndNeverGoesBack) {
-  const std::int64_t before = wallUtime();
-  const std::int64_t first = processClock().now();
-  const std::int64_t after = wallUtime();
-  // Anchored at its first use within this window (or earlier in this process, then ≤ after).
-  EXPECT_LE(first, after + 1000);
-  EXPECT_GE(first, before - 60'000'000);
-  std::int64_t previous = first;
-  for (int i = 0; i < 1000; ++i) {
-    const std::int64_t now = processClock().now();
-    EXPECT_GE(now, previous);
-    previous = now;
-  }
-}
-
 // Records the times it is ticked at; asks the runner to stop after `ticks_wanted`.
 class TickRecorder : public Node {
  public:

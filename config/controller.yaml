@@ -37,6 +37,12 @@ ocp:
   # rate-loop lag (t63 ≈ 58 ms in the simulator), and at 6 rad/s the plan's pitch/roll steps
   # overshoot so far that the vehicle flips (measured in the full-stack lockstep runs) [rad/s]
   omega_max_rad_s: [3.0, 3.0, 1.5]  # each in [0.1, 50]
+  # the autopilot's body-rate loop as a first-order lag per axis, ω̇ = (ω_cmd − ω)/τ: the
+  # OCP's inputs are the commanded rates, its dynamics see the lagged ones, starting from the
+  # estimated rate. Least-squares fit of the simulated autopilot's step response (PID + motor lag;
+  # tests/sim/rate_loop_identification_test.cpp): 0.052 s roll/pitch, 0.114–0.127 s yaw; 0 = the
+  # rate follows the command at once (the paper's model) [s]
+  rate_lag_s: [0.052, 0.052, 0.12]  # each in [0, 1]
   # hard FOV constraint s_min ≤ [n]_z ≤ s_max on the real camera (eq. (7)), written smoothly as
   # n_x − s_max,x n_z ≤ 0, s_min,x n_z − n_x ≤ 0 (same for y), plus n_z ≥ n_z_min;
   # normalised image coordinates (image edge: 1.19, 0.89). s_y is kept to 0.5 (DESIGN says 0.65):

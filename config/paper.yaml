@@ -253,6 +253,7 @@ controller:
     # rate-loop lag (t63 ≈ 58 ms in the simulator), and at 6 rad/s the plan's pitch/roll steps
     # overshoot so far that the vehicle flips (measured in the full-stack lockstep runs) [rad/s]
     omega_max_rad_s: [3.0, 3.0, 1.5]  # each in [0.1, 50]
+    rate_lag_s: [0.0, 0.0, 0.0]  # the paper's model: rates follow the command at once [s]
     # hard FOV constraint s_min ≤ [n]_z ≤ s_max on the real camera (eq. (7)), written smoothly as
     # n_x − s_max,x n_z ≤ 0, s_min,x n_z − n_x ≤ 0 (same for y), plus n_z ≥ n_z_min;
     # normalised image coordinates (image edge: 1.19, 0.89). s_y is kept to 0.5 (DESIGN says 0.65):

@@ -1,9 +1,11 @@
 #pragma once
 /// @file
-/// Closed-loop flight of the ControllerNode on its own prediction model (no noise, ideal feature),
-/// shared by the controller tests and `pcvpc_bench solver`. The harness — not the controller —
-/// integrates the position from the velocity and computes the true bearing and distance from
-/// geometry; the node only ever sees STATE_ESTIMATE messages and answers with CONTROL.
+/// Closed-loop flight of the ControllerNode on its own prediction model (no noise, ideal feature;
+/// the body rate follows the commanded one through the model's rate-loop lag,
+/// OcpParams::rate_lag_s), shared by the controller tests and `pcvpc_bench solver`. The harness —
+/// not the controller — integrates the position from the velocity and computes the true bearing and
+/// distance from geometry; the node only ever sees STATE_ESTIMATE messages and answers with
+/// CONTROL.
 
 #include <cmath>
 #include <cstdint>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "pcvpc/controller/controller_node.hpp"
+#include "pcvpc/controller/ocp.hpp"
 #include "pcvpc/model/bearing.hpp"
 #include "pcvpc/model/pcvpc_model.hpp"
 #include "pcvpc/transport/channels.hpp"
@@ -80,6 +83,8 @@ inline LoopResult flyOnModel(ControllerNode& node, const Vec3& p0_w, double yaw0
   State x = stateFromGeometry(p, Vec3::Zero(), q0, landmark_p_w, params.camera_mount);
   model::Input u;
   u << model::kGravity, 0, 0, 0;
+  const RateLoopLag lag(params.ocp.rate_lag_s, opt.sim_dt_s);
+  Vec3 omega = Vec3::Zero();  // the plant's body rate
   int mode = -1;
   const auto us = [](double s) { return static_cast<std::int64_t>(std::llround(s * 1e6)); };
   const std::int64_t dt_us = us(opt.sim_dt_s);
@@ -115,7 +120,7 @@ inline LoopResult flyOnModel(ControllerNode& node, const Vec3& p0_w, double yaw0
       e.utime = now;
       for (int j = 0; j < 3; ++j) e.v_w[j] = sv.v_w[j];
       model::toWxyz(sv.q_wb, e.q_wb);
-      for (int j = 0; j < 3; ++j) e.omega_b[j] = u[1 + j];
+      for (int j = 0; j < 3; ++j) e.omega_b[j] = lag.active ? omega[j] : u[1 + j];
       model::toWxyz(model::bearingQuatFromVector(p_c), e.q_cl);
       e.distance = p_c.norm();
       e.feature_valid = p_c.z() > 0.0;
@@ -135,7 +140,12 @@ inline LoopResult flyOnModel(ControllerNode& node, const Vec3& p0_w, double yaw0
       result.samples.push_back(s);
     }
     if (rel % tick_us == 0) node.tick(now, pub);
-    const State xn = model.step(x, u, opt.sim_dt_s);
+    model::Input applied = u;
+    if (lag.active) {
+      applied.segment<3>(model::kIdxOmega) = lag.mean(omega, u.segment<3>(model::kIdxOmega));
+      omega = lag.next(omega, u.segment<3>(model::kIdxOmega));
+    }
+    const State xn = model.step(x, applied, opt.sim_dt_s);
     p += 0.5 * opt.sim_dt_s * (x.segment<3>(model::kIdxV) + xn.segment<3>(model::kIdxV));
     x = xn;
   }

@@ -62,12 +62,22 @@ void MpcController::fillPlan(const Eigen::VectorXd& U) {
   plan_.min_image_margin = problem_.minImageMargin(U.data());
 }
 
-State MpcController::predict(const State& x, const Input& u, double duration_s) const {
+State MpcController::predict(const State& x, const Input& u, double duration_s,
+                             Vec3* omega_b) const {
   if (!(duration_s > 0.0)) return x;
   const int steps = static_cast<int>(std::ceil(duration_s / 0.01));
   const double h = duration_s / steps;
+  const RateLoopLag lag(params_.ocp.rate_lag_s, h);
+  const bool lagged = lag.active && omega_b->allFinite();
   State xp = x;
-  for (int i = 0; i < steps; ++i) xp = problem_.model().step(xp, u, h);
+  Input applied = u;
+  for (int i = 0; i < steps; ++i) {
+    if (lagged) {
+      applied.segment<3>(model::kIdxOmega) = lag.mean(*omega_b, u.segment<3>(model::kIdxOmega));
+      *omega_b = lag.next(*omega_b, u.segment<3>(model::kIdxOmega));
+    }
+    xp = problem_.model().step(xp, applied, h);
+  }
   return xp;
 }
 
@@ -88,11 +98,13 @@ const Plan& MpcController::solve(const SolveRequest& req) {
   const double mission_time_s = req.mission_time_s;
   const Vec3& omega_b = req.omega_b;
   State x0 = req.x_estimate;
+  Vec3 omega0 = omega_b;  // the body rate at x0, where the OCP's rate-loop lag starts
   if (x0.allFinite()) {
     x0.segment<4>(model::kIdxQwb).normalize();
     x0.segment<4>(model::kIdxQcl).normalize();
     if (req.u_held.allFinite()) {
-      x0 = predict(x0, req.u_held, 1e-6 * static_cast<double>(start_utime - req.estimate_utime));
+      x0 = predict(x0, req.u_held, 1e-6 * static_cast<double>(start_utime - req.estimate_utime),
+                   &omega0);
     }
   }
   if (!refgen_.generate(mission_time_s, problem_.horizon(), problem_.dt(), &problem_.reference())) {
@@ -110,6 +122,7 @@ const Plan& MpcController::solve(const SolveRequest& req) {
   }
   problem_.referenceChanged();
   problem_.setInitialState(x0);
+  problem_.setInitialRate(omega0);
   const bool warm = has_previous_ && !always_cold_;
   if (warm) {
     shiftInputs(previous_, start_utime, &u_warm_);

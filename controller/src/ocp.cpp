@@ -46,11 +46,21 @@ inline Vec4 wxyz(const Quat& q) { return Vec4(q.w(), q.x(), q.y(), q.z()); }
 
 }  // namespace
 
+RateLoopLag::RateLoopLag(const Vec3& tau_s, double h_s) {
+  for (int i = 0; i < 3; ++i) {
+    if (!(tau_s[i] > 0.0)) continue;
+    active = true;
+    a[i] = std::exp(-h_s / tau_s[i]);
+    beta[i] = tau_s[i] / h_s * (1.0 - a[i]);
+  }
+}
+
 OcpProblem::OcpProblem(const OcpParams& params, const model::CameraMount& mount)
     : params_(params),
       model_(mount),
       n_(std::clamp(params.horizon, 1, kMaxHorizon)),
-      dt_(params.dt_s) {
+      dt_(params.dt_s),
+      lag_(params.rate_lag_s, params.dt_s) {
   q_bc_ = model_.mount().q_bc.normalized();
   q_cb_ = q_bc_.conjugate();
   u_lo_ << params.thrust_min_m_s2, -params.omega_max_rad_s;
@@ -79,6 +89,27 @@ void OcpProblem::setInitialState(const State& x0) {
   cache_valid_ = false;
 }
 
+void OcpProblem::setInitialRate(const Vec3& omega_b) {
+  omega0_ = omega_b;
+  cache_valid_ = false;
+}
+
+void OcpProblem::lagAdjoint(double* v) const {
+  if (!lag_.active) return;
+  // ω̄_k = β ω_k + (1 − β) u_k, ω_{k+1} = a ω_k + (1 − a) u_k. With ρ_k = ∂/∂ω_k (through every
+  // later ω̄): ρ_N = 0, ρ_k = β g̃_k + a ρ_{k+1}, and ∂/∂u_k = (1 − β) g̃_k + (1 − a) ρ_{k+1}.
+  for (int i = 0; i < 3; ++i) {
+    const double a = lag_.a[i], b = lag_.beta[i];
+    double rho = 0.0;
+    for (int k = n_ - 1; k >= 0; --k) {
+      double& g = v[kNu * k + model::kIdxOmega + i];
+      const double gt = g;
+      g = (1.0 - b) * gt + (1.0 - a) * rho;
+      rho = b * gt + a * rho;
+    }
+  }
+}
+
 bool OcpProblem::cacheHit(const double* U, bool need_sens) const {
   if (!cache_valid_ || (need_sens && !cache_sens_)) return false;
   return std::memcmp(cached_u_.data(), U, sizeof(double) * numVariables()) == 0;
@@ -87,8 +118,15 @@ bool OcpProblem::cacheHit(const double* U, bool need_sens) const {
 void OcpProblem::rollout(const double* U, bool with_sensitivities) {
   if (cacheHit(U, with_sensitivities)) return;
   xs_[0] = x0_;
+  Vec3 omega = omega0_.allFinite() ? omega0_ : Vec3::Zero();
   for (int k = 0; k < n_; ++k) {
-    const Input u = Eigen::Map<const Input>(U + kNu * k);
+    Input& u = ua_[k];
+    u = Eigen::Map<const Input>(U + kNu * k);
+    if (lag_.active) {
+      const Vec3 cmd = u.segment<3>(model::kIdxOmega);
+      u.segment<3>(model::kIdxOmega) = lag_.mean(omega, cmd);
+      omega = lag_.next(omega, cmd);
+    }
     if (with_sensitivities) {
       xs_[k + 1] = model_.stepWithSensitivities(xs_[k], u, dt_, &phi_[k], &gamma_[k]);
     } else {
@@ -180,6 +218,8 @@ double OcpProblem::cost(const double* U, double* grad) {
     return J;
   }
   // Adjoint sweep: λ_N = ∇ℓ_N, λ_k = ∇ℓ_k + Φ_kᵀ λ_{k+1}; ∂J/∂u_k = ∇_u ℓ_k + Γ_kᵀ λ_{k+1}.
+  // The dynamics' part is w.r.t. the applied inputs: carried to the commands (lagAdjoint) before
+  // the regulariser's, which is on the commands, is added.
   ResidualJacobian Jr;
   State lambda = State::Zero();
   for (int k = n_; k >= 1; --k) {
@@ -188,10 +228,13 @@ double OcpProblem::cost(const double* U, double* grad) {
     State g = 2.0 * Jr.transpose() * r;
     if (k < n_) g.noalias() += phi_[k].transpose() * lambda;
     lambda = g;
+    Eigen::Map<Input>(grad + kNu * (k - 1)).noalias() = gamma_[k - 1].transpose() * lambda;
+  }
+  lagAdjoint(grad);
+  for (int k = 0; k < n_; ++k) {
     Input gu;
-    J += inputCost(k - 1, Eigen::Map<const Input>(U + kNu * (k - 1)), &gu);
-    gu.noalias() += gamma_[k - 1].transpose() * lambda;
-    Eigen::Map<Input>(grad + kNu * (k - 1)) = gu;
+    J += inputCost(k, Eigen::Map<const Input>(U + kNu * k), &gu);
+    Eigen::Map<Input>(grad + kNu * k) += gu;
   }
   return J;
 }
@@ -241,6 +284,11 @@ void OcpProblem::fovConstraints(const double* U, double* g, double* jac, int jac
           Jq * sens_[j].middleRows<4>(model::kIdxQcl);
     }
     rows.rightCols(nv - kNu * k).setZero();  // causality: u_j, j ≥ k, does not reach node k
+    if (lag_.active) {
+      for (int i = 0; i < kFovPerNode; ++i) {
+        lagAdjoint(jac + (static_cast<std::ptrdiff_t>(kFovPerNode) * (k - 1) + i) * nv);
+      }
+    }
   }
 }
 
@@ -272,9 +320,17 @@ void OcpProblem::gaussNewtonHessian(const double* U, Eigen::MatrixXd* H) {
     for (int i = 0; i <= j; ++i) {
       H->block<kNu, kNu>(kNu * j, kNu * i).noalias() = q.transpose() * sens_[i];  // H_ji = H_ijᵀ
     }
-    H->block<kNu, kNu>(kNu * j, kNu * j).diagonal() += 2.0 * sqrt_r_.cwiseAbs2();
   }
   H->triangularView<Eigen::StrictlyUpper>() = H->transpose();
+  if (lag_.active) {
+    // w.r.t. the applied inputs so far: Lᵀ H̃ L = Lᵀ (Lᵀ H̃)ᵀ, column by column (H̃ symmetric).
+    for (int c = 0; c < nv; ++c) lagAdjoint(H->col(c).data());
+    H->transposeInPlace();
+    for (int c = 0; c < nv; ++c) lagAdjoint(H->col(c).data());
+  }
+  for (int j = 0; j < n_; ++j) {
+    H->block<kNu, kNu>(kNu * j, kNu * j).diagonal() += 2.0 * sqrt_r_.cwiseAbs2();
+  }
 }
 
 CostTerms OcpProblem::costTerms(const double* U) {

@@ -29,6 +29,11 @@ double ImageBounds::marginToEdge(double s_x, double s_y) const {
   return std::min({s_x - edge_min.x(), edge_max.x() - s_x, s_y - edge_min.y(), edge_max.y() - s_y});
 }
 
+double ImageBounds::beyondFov(double s_x, double s_y) const {
+  return std::max(
+      {0.0, s_x - fov_max.x(), fov_min.x() - s_x, s_y - fov_max.y(), fov_min.y() - s_y});
+}
+
 namespace {
 
 constexpr int kDigits = 6;  // significant digits of the summary's numbers
@@ -134,6 +139,7 @@ namespace {
 /// the excused windows (judged).
 struct TrackStats {
   double min_alt = 1e9, max_dz = 0, min_margin = 1e9, sum_s = 0, sum_e2 = 0, max_e = 0;
+  double max_beyond_fov = 0;
   double max_tilt_deg = 0;
   int n_e = 0;  ///< samples with a tracking error (mission clock running)
   bool left_image = false;
@@ -153,6 +159,7 @@ TrackStats trackStats(const std::vector<TrackPoint>& track, const EvaluationSpec
     const double margin = spec.image.marginToEdge(p.s_x, p.s_y);
     t.min_margin = std::min(t.min_margin, p.in_view ? margin : std::min(margin, 0.0));
     if (!p.in_view) t.left_image = true;
+    t.max_beyond_fov = std::max(t.max_beyond_fov, spec.image.beyondFov(p.s_x, p.s_y));
     t.sum_s += std::hypot(p.s_x, p.s_y);
     if (std::isfinite(p.tracking_error_m)) {
       t.sum_e2 += p.tracking_error_m * p.tracking_error_m;
@@ -279,6 +286,7 @@ FlightSummary FlightEvaluator::summary() const {
   s.max_altitude_change_m = t.max_dz;
   s.max_tilt_deg = t.max_tilt_deg;
   s.min_true_fov_margin = t.min_margin;
+  s.max_true_fov_violation = t.max_beyond_fov;
   s.mean_abs_s = t.sum_s / static_cast<double>(track_.size());
   s.tracking_rmse_m = t.n_e > 0 ? std::sqrt(t.sum_e2 / t.n_e) : 0.0;
   s.tracking_max_m = t.max_e;
@@ -311,6 +319,7 @@ std::string FlightSummary::toJson() const {
     << ", \"max_altitude_change_m\": " << num(max_altitude_change_m, kDigits)
     << ", \"min_plan_fov_margin\": " << num(min_plan_fov_margin, kDigits)
     << ", \"min_true_fov_margin\": " << num(min_true_fov_margin, kDigits)
+    << ", \"max_true_fov_violation\": " << num(max_true_fov_violation, kDigits)
     << ", \"tag_lost_total_s\": " << num(tag_lost_total_s, kDigits)
     << ", \"tag_lost_longest_s\": " << num(tag_lost_longest_s, kDigits)
     << ", \"judged_tag_lost_longest_s\": " << num(judged_tag_lost_longest_s, kDigits)

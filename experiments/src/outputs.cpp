@@ -61,7 +61,7 @@ void writeTrialsCsv(const std::string& path, const std::vector<std::string>& lab
        "margin,"
        "tag_lost_total_s,tag_lost_longest_s,frames,detections,solve_p50_ms,solve_p99_ms,solver_"
        "failures,"
-       "mean_abs_s,sim_time_s,wall_time_s\n";
+       "mean_abs_s,max_true_fov_violation,max_tilt_deg,sim_time_s,wall_time_s\n";
   for (std::size_t i = 0; i < out.size(); ++i) {
     const auto& s = out[i].summary;
     std::string reason = s.reason;
@@ -73,7 +73,8 @@ void writeTrialsCsv(const std::string& path, const std::vector<std::string>& lab
       << s.max_altitude_change_m << "," << s.min_plan_fov_margin << "," << s.min_true_fov_margin
       << "," << s.tag_lost_total_s << "," << s.tag_lost_longest_s << "," << s.frames << ","
       << s.detections << "," << s.solve_p50_ms << "," << s.solve_p99_ms << "," << s.solver_failures
-      << "," << s.mean_abs_s << "," << out[i].sim_time_s << "," << out[i].wall_time_s << "\n";
+      << "," << s.mean_abs_s << "," << s.max_true_fov_violation << "," << s.max_tilt_deg << ","
+      << out[i].sim_time_s << "," << out[i].wall_time_s << "\n";
   }
 }
 

@@ -20,3 +20,6 @@ pcvpc_add_test(NAME controller_ibvs_test LABEL controller
   SOURCES ibvs_test.cpp
   LIBS pcvpc_controller ${VISP_LIBRARIES})
 target_include_directories(controller_ibvs_test PRIVATE ${VISP_INCLUDE_DIRS})
+pcvpc_add_test(NAME controller_rate_loop_test LABEL controller
+  SOURCES rate_loop_identification_test.cpp
+  LIBS pcvpc_controller pcvpc_sim)

@@ -146,7 +146,18 @@ TEST(ControllerNode, PlanStartsAtTheNextTickFromThePropagatedEstimate) {
   State x = ControllerNode::stateOf(e);
   model::Input u;
   u << held.thrust, held.omega_b[0], held.omega_b[1], held.omega_b[2];
-  for (int i = 0; i < 3; ++i) x = model.step(x, u, 0.01);
+  // The body rate approaches the held command through the rate-loop lag, from the estimate's:
+  // each 10 ms step holds the step's mean rate of ω̇ = (ω_cmd − ω)/τ.
+  Vec3 omega(e.omega_b[0], e.omega_b[1], e.omega_b[2]);
+  for (int i = 0; i < 3; ++i) {
+    model::Input applied = u;
+    for (int j = 0; j < 3; ++j) {
+      const double tau = p.ocp.rate_lag_s[j], h = 0.01, cmd = u[1 + j];
+      applied[1 + j] = cmd + (omega[j] - cmd) * tau / h * (1.0 - std::exp(-h / tau));
+      omega[j] = cmd + (omega[j] - cmd) * std::exp(-h / tau);
+    }
+    x = model.step(x, applied, 0.01);
+  }
   for (int i = 0; i < 12; ++i)
     EXPECT_NEAR(plans[1].x[0][static_cast<std::size_t>(i)], x[i], 1e-9) << i;
   // The tick at +50 ms plays that plan's first input.

@@ -76,7 +76,11 @@ struct Case {
   Vec2 s;  // initial real-camera image coordinates
   std::string scaling;
   bool perception;
+  Vec3 rate_lag_s;  // OcpParams::rate_lag_s; the initial rate is kInitialRate
 };
+
+// The body rate at x_0 where the rate-loop lag starts [rad/s].
+const Vec3 kInitialRate(0.4, -0.7, 0.2);
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
 class OcpDerivatives : public ::testing::TestWithParam<Case> {};
@@ -87,8 +91,10 @@ TEST_P(OcpDerivatives, CostGradientMatchesCentralDifferences) {
   OcpParams prm;
   prm.weights.q_s_scaling = c.scaling;
   prm.perception_objective = c.perception;
+  prm.rate_lag_s = c.rate_lag_s;
   const model::CameraMount mount;
   OcpProblem p(prm, mount);
+  p.setInitialRate(kInitialRate);
   for (int trial = 0; trial < 4; ++trial) {
     p.setInitialState(randomState(rng, c.s));
     randomTrajectoryReference(rng, mount, &p);
@@ -110,8 +116,10 @@ TEST_P(OcpDerivatives, FovJacobianMatchesCentralDifferences) {
   const Case c = GetParam();
   std::mt19937 rng(7);
   OcpParams prm;
+  prm.rate_lag_s = c.rate_lag_s;
   const model::CameraMount mount;
   OcpProblem p(prm, mount);
+  p.setInitialRate(kInitialRate);
   const int m = p.numFovConstraints();
   for (int trial = 0; trial < 4; ++trial) {
     p.setInitialState(randomState(rng, c.s));
@@ -148,8 +156,10 @@ TEST_P(OcpDerivatives, GaussNewtonHessianIsTwiceResidualJacobianGram) {
   OcpParams prm;
   prm.weights.q_s_scaling = c.scaling;
   prm.perception_objective = c.perception;
+  prm.rate_lag_s = c.rate_lag_s;
   const model::CameraMount mount;
   OcpProblem p(prm, mount);
+  p.setInitialRate(kInitialRate);
   p.setInitialState(randomState(rng, c.s));
   randomTrajectoryReference(rng, mount, &p);
   Eigen::VectorXd U = randomInputs(rng, p.horizon());
@@ -176,16 +186,19 @@ TEST_P(OcpDerivatives, GaussNewtonHessianIsTwiceResidualJacobianGram) {
 
 INSTANTIATE_TEST_SUITE_P(
     RandomStates, OcpDerivatives,
-    ::testing::Values(Case{"centre", Vec2(0.1, -0.05), "distance", true},
-                      Case{"off_centre", Vec2(-0.5, 0.3), "distance", true},
-                      Case{"near_right_edge", Vec2(0.89, 0.0), "distance", true},
-                      Case{"near_corner", Vec2(-0.88, 0.64), "reference_distance", true},
-                      Case{"near_bottom_edge", Vec2(0.2, 0.649), "none", false}),
+    ::testing::Values(
+        Case{"centre", Vec2(0.1, -0.05), "distance", true, Vec3::Zero()},
+        Case{"centre_rate_lag", Vec2(0.1, -0.05), "distance", true, Vec3(0.052, 0.052, 0.12)},
+        Case{"off_centre", Vec2(-0.5, 0.3), "distance", true, Vec3::Zero()},
+        Case{"near_right_edge", Vec2(0.89, 0.0), "distance", true, Vec3(0.03, 0.08, 0.0)},
+        Case{"near_corner", Vec2(-0.88, 0.64), "reference_distance", true, Vec3::Zero()},
+        Case{"near_bottom_edge", Vec2(0.2, 0.649), "none", false, Vec3(0.052, 0.052, 0.12)}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 TEST(OcpProblem, CachedRolloutEqualsFreshRollout) {
   std::mt19937 rng(11);
   OcpParams prm;
+  prm.rate_lag_s.setZero();  // the rollout is then PcvpcModel::step of the commands themselves
   const model::CameraMount mount;
   OcpProblem a(prm, mount), b(prm, mount);
   const State x0 = randomState(rng, Vec2(0.3, 0.1));
@@ -204,6 +217,56 @@ TEST(OcpProblem, CachedRolloutEqualsFreshRollout) {
   for (int k = 0; k < a.horizon(); ++k) {
     x = model.step(x, U2.segment<kNu>(kNu * k), prm.dt_s);
     EXPECT_LT((x - a.state(k + 1)).norm(), 1e-12);
+  }
+}
+
+TEST(OcpProblem, RateLagRolloutFollowsTheContinuousLag) {
+  // Oracle: the model integrated in 1 ms steps with the body rate of ω̇ = (ω_cmd − ω)/τ solved in
+  // closed form at each sub-step's midpoint. The OCP's interval-mean rate must be close to it and
+  // much closer than the commands themselves (the rollout without lag).
+  std::mt19937 rng(5);
+  OcpParams prm;
+  prm.rate_lag_s = Vec3(0.052, 0.052, 0.12);
+  const model::CameraMount mount;
+  OcpProblem lagged(prm, mount);
+  prm.rate_lag_s.setZero();
+  OcpProblem instant(prm, mount);
+  const model::PcvpcModel model(mount);
+  const Vec3 tau(0.052, 0.052, 0.12);
+  for (int trial = 0; trial < 5; ++trial) {
+    const State x0 = randomState(rng, Vec2(0.2, -0.1));
+    const Eigen::VectorXd U = randomInputs(rng, lagged.horizon());
+    const Vec3 omega0(0.8, -0.5, 0.3);
+    lagged.setInitialState(x0);
+    lagged.setInitialRate(omega0);
+    instant.setInitialState(x0);
+    lagged.rollout(U.data(), false);
+    instant.rollout(U.data(), false);
+    State x = x0;
+    Vec3 omega = omega0;
+    const int sub = 50;
+    const double h = prm.dt_s / sub;
+    double err_lag = 0, err_instant = 0;
+    for (int k = 0; k < lagged.horizon(); ++k) {
+      const Input cmd = U.segment<kNu>(kNu * k);
+      for (int i = 0; i < sub; ++i) {
+        Input u = cmd;
+        for (int a = 0; a < 3; ++a) {
+          const double e = std::exp(-0.5 * h / tau[a]);
+          u[1 + a] = cmd[1 + a] + (omega[a] - cmd[1 + a]) * e;  // rate at the sub-step midpoint
+          omega[a] = cmd[1 + a] + (omega[a] - cmd[1 + a]) * e * e;
+        }
+        x = model.step(x, u, h);
+      }
+      const auto attitudeError = [&x](const State& y) {
+        return model::unpackState(x).q_wb.angularDistance(model::unpackState(y).q_wb);
+      };
+      err_lag = std::max(err_lag, attitudeError(lagged.state(k + 1)));
+      err_instant = std::max(err_instant, attitudeError(instant.state(k + 1)));
+      EXPECT_NEAR(lagged.appliedInput(k)[0], cmd[0], 0.0);  // thrust has no lag
+    }
+    EXPECT_LT(err_lag, 1.5e-3) << "trial " << trial;  // measured 0.37–0.88 mrad
+    EXPECT_GT(err_instant, 50 * err_lag) << "trial " << trial;
   }
 }
 

@@ -16,24 +16,6 @@
 namespace pcvpc::controller {
 namespace {
 
-// Largest image-coordinate excess over the FOV bounds at nodes first..N, rolled out with
-// PcvpcModel::step (not the OCP's code).
-double imageExcess(const OcpParams& prm, const model::CameraMount& mount, const State& x0,
-                   const Eigen::VectorXd& U, int first = 1) {
-  const model::PcvpcModel model(mount);
-  State x = x0;
-  double worst = -1e9;
-  for (int k = 1; k <= prm.horizon; ++k) {
-    x = model.step(x, U.segment<kNu>(kNu * (k - 1)), prm.dt_s);
-    if (k < first) continue;
-    const Vec3 n = model::bearingOf(model::fromWxyz(Vec4(x.segment<4>(model::kIdxQcl))));
-    if (n.z() <= 0) return 1e9;
-    const Vec2 s = model::homogeneous(n);
-    worst = std::max({worst, (s - prm.s_max).maxCoeff(), (prm.s_min - s).maxCoeff()});
-  }
-  return worst;
-}
-
 Eigen::VectorXd hover(int horizon) {
   Eigen::VectorXd U(kNu * horizon);
   for (int k = 0; k < horizon; ++k) U.segment<kNu>(kNu * k) << model::kGravity, 0, 0, 0;
@@ -76,7 +58,7 @@ TEST(PenaltySolver, IsExactWhereTheHardProblemIsFeasible) {
     ++compared;
     if (problem.minImageMargin(u_hard.data()) < 0.02) ++active;
     // The same optimum: feasible (to the slack's resolution) and the same cost.
-    EXPECT_LE(imageExcess(prm.ocp, prm.camera_mount, x0, u_pen), 2e-3) << trial;
+    EXPECT_LE(testing::planImageExcess(prm.ocp, prm.camera_mount, x0, u_pen), 2e-3) << trial;
     EXPECT_NEAR(p.cost, h.cost, 0.02 * h.cost + 1e-6) << trial;
   }
   EXPECT_EQ(compared, 6);
@@ -103,9 +85,10 @@ TEST(PenaltySolver, WhereTheHardProblemIsInfeasibleItBringsTheTagBack) {
   EXPECT_EQ(mpc.shiftedPlans(), 0);
   Eigen::VectorXd U(kNu * plan.horizon);
   for (int k = 0; k < plan.horizon; ++k) U.segment<kNu>(kNu * k) = plan.u[k];
-  const double start = imageExcess(prm.ocp, prm.camera_mount, x0, hover(plan.horizon));
-  const double pen_all = imageExcess(prm.ocp, prm.camera_mount, x0, U);
-  const double pen_late = imageExcess(prm.ocp, prm.camera_mount, x0, U, plan.horizon / 2);
+  const double start = testing::planImageExcess(prm.ocp, prm.camera_mount, x0, hover(plan.horizon));
+  const double pen_all = testing::planImageExcess(prm.ocp, prm.camera_mount, x0, U);
+  const double pen_late =
+      testing::planImageExcess(prm.ocp, prm.camera_mount, x0, U, plan.horizon / 2);
   EXPECT_GT(start, 0.1);  // hover lets the tag drift further out
   EXPECT_LT(pen_all, start);
   EXPECT_LE(pen_late, 1e-3) << "back inside the bound by the second half of the horizon";

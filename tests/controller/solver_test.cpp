@@ -16,23 +16,6 @@ namespace {
 
 using testing::randomState;
 
-// Independent check of a plan: roll the inputs through PcvpcModel::step and test the image
-// coordinates of every node against the bounds (in image units, with the n_z > 0 requirement).
-double worstImageExcess(const OcpParams& prm, const model::CameraMount& mount, const State& x0,
-                        const Eigen::VectorXd& U) {
-  const model::PcvpcModel model(mount);
-  State x = x0;
-  double worst = -1e9;
-  for (int k = 0; k < prm.horizon; ++k) {
-    x = model.step(x, U.segment<kNu>(kNu * k), prm.dt_s);
-    const Vec3 n = model::bearingOf(model::fromWxyz(Vec4(x.segment<4>(model::kIdxQcl))));
-    if (n.z() <= 0) return 1e9;
-    const Vec2 s = model::homogeneous(n);
-    worst = std::max({worst, (s - prm.s_max).maxCoeff(), (prm.s_min - s).maxCoeff()});
-  }
-  return worst;
-}
-
 struct AlgoCase {
   const char* algorithm;
   const char* preconditioner;
@@ -76,7 +59,8 @@ TEST_P(SolverFeasibility, ReturnedPlanMeetsFovAtEveryNode) {
     ++solved;
     const double viol = problem.maxFovViolation(U.data());
     EXPECT_LE(viol, 1e-4) << GetParam().algorithm << " trial " << trials;
-    EXPECT_LE(worstImageExcess(prm.ocp, prm.camera_mount, x0, U), 1e-3);  // 1e-4 in n, ≈ in s
+    EXPECT_LE(testing::planImageExcess(prm.ocp, prm.camera_mount, x0, U),
+              1e-3);  // 1e-4 in n, ≈ in s
     if (problem.minImageMargin(U.data()) < 0.02) ++active;
     const Eigen::VectorXd lo = problem.inputLower().replicate(problem.horizon(), 1);
     const Eigen::VectorXd hi = problem.inputUpper().replicate(problem.horizon(), 1);

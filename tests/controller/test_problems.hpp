@@ -2,6 +2,7 @@
 // Random OCP instances for the controller tests: states in front of the landmark, bearings inside
 // (or right at the edge of) the FOV, references from the real reference generator.
 
+#include <algorithm>
 #include <random>
 
 #include "pcvpc/controller/ocp.hpp"
@@ -14,6 +15,31 @@ struct RandomProblem {
   State x0;
   Eigen::VectorXd U;
 };
+
+/// Independent check of a plan: the inputs rolled through PcvpcModel::step (the body rate through
+/// the rate-loop lag from rest, the problem's default initial rate), the worst excess of the image
+/// coordinates of nodes first..N over the bounds (image units; 1e9 behind the camera).
+inline double planImageExcess(const OcpParams& prm, const model::CameraMount& mount,
+                              const State& x0, const Eigen::VectorXd& U, int first = 1) {
+  const model::PcvpcModel model(mount);
+  const RateLoopLag lag(prm.rate_lag_s, prm.dt_s);
+  State x = x0;
+  Vec3 omega = Vec3::Zero();
+  double worst = -1e9;
+  for (int k = 1; k <= prm.horizon; ++k) {
+    Input u = U.segment<kNu>(kNu * (k - 1));
+    const Vec3 cmd = u.segment<3>(model::kIdxOmega);
+    u.segment<3>(model::kIdxOmega) = lag.mean(omega, cmd);
+    omega = lag.next(omega, cmd);
+    x = model.step(x, u, prm.dt_s);
+    if (k < first) continue;
+    const Vec3 n = model::bearingOf(model::fromWxyz(model::Vec4(x.segment<4>(model::kIdxQcl))));
+    if (n.z() <= 0) return 1e9;
+    const Vec2 s = model::homogeneous(n);
+    worst = std::max({worst, (s - prm.s_max).maxCoeff(), (prm.s_min - s).maxCoeff()});
+  }
+  return worst;
+}
 
 /// A state with bearing at image coordinates s (real camera), random velocity/attitude.
 inline State randomState(std::mt19937& rng, const Vec2& s) {

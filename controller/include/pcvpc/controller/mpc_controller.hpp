@@ -84,8 +84,10 @@ class MpcController {
   /// Cold-start every solve (tests comparing warm and cold starts).
   void setAlwaysColdStart(bool cold) { always_cold_ = cold; }
 
-  /// The estimate propagated with u over [0, duration_s] (RK4 steps of at most 10 ms).
-  State predict(const State& x, const Input& u, double duration_s) const;
+  /// The estimate propagated with u over [0, duration_s] (RK4 steps of at most 10 ms). With a
+  /// rate-loop lag (OcpParams::rate_lag_s) and a finite *omega_b, the body rate follows the
+  /// commanded one through the lag and *omega_b is advanced to the end.
+  State predict(const State& x, const Input& u, double duration_s, Vec3* omega_b) const;
   /// Inputs of `previous` re-timed to start at utime (linear interpolation of the
   /// piecewise-constant sequence, the last input repeated past the end); writes 4N values into U.
   static void shiftInputs(const Plan& previous, std::int64_t utime, Eigen::VectorXd* U);

@@ -16,6 +16,13 @@
 ///                                      n_y − s_max,y n_z ≤ 0,  s_min,y n_z − n_y ≤ 0,  n_z,min −
 ///                                      n_z ≤ 0
 ///
+/// The autopilot's body-rate loop (OcpParams::rate_lag_s): U holds the *commanded* inputs (bounds
+/// and regulariser apply to them); the RK4 step of interval k holds the *applied* input ũ_k = [c_k,
+/// ω̄_k], ω̄_k the mean over the interval of the first-order response ω̇ = (ω_cmd − ω)/τ from the
+/// rate ω_k at its start (RateLoopLag). ũ = L U + ω_0 terms is linear in U and lower triangular;
+/// the derivatives below are taken w.r.t. ũ and carried to U by the adjoint of the filter, Lᵀ
+/// (a backward first-order recursion per axis), the Gauss–Newton Hessian as Lᵀ H̃ L.
+///
 /// Derivatives are exact: the cost gradient by an adjoint (backward) sweep through the step
 /// sensitivities Φ_k = ∂x_{k+1}/∂x_k, Γ_k = ∂x_{k+1}/∂u_k (PcvpcModel::stepWithSensitivities, which
 /// includes the quaternion renormalisation); the FOV Jacobian by forward sensitivities ∂x_k/∂u_j.
@@ -25,6 +32,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 
 #include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/model/pcvpc_model.hpp"
@@ -40,6 +48,26 @@ using model::State;
 constexpr int kMaxHorizon = 40;    ///< upper bound of OcpParams::horizon
 constexpr int kFovPerNode = 5;     ///< FOV constraint rows per node
 constexpr int kNumResiduals = 11;  ///< state residual rows per node
+
+/// First-order model of the autopilot's body-rate loop, per axis ω̇ = (ω_cmd − ω)/τ, over steps of
+/// length h with ω_cmd held:
+///   ω⁺ = a ω + (1 − a) ω_cmd,   a = exp(−h/τ)
+///   ω̄  = β ω + (1 − β) ω_cmd,   β = (τ/h)(1 − a)     (the step's mean rate)
+/// τ = 0 is an axis without lag (a = β = 0).
+struct RateLoopLag {
+  RateLoopLag() = default;
+  RateLoopLag(const Vec3& tau_s, double h_s);
+  bool active = false;  ///< any τ > 0
+  Vec3 a = Vec3::Zero(), beta = Vec3::Zero();
+  /// Mean rate over the step from rate `omega` with command `cmd` [rad/s].
+  Vec3 mean(const Vec3& omega, const Vec3& cmd) const {
+    return beta.cwiseProduct(omega) + (Vec3::Ones() - beta).cwiseProduct(cmd);
+  }
+  /// Rate at the step's end [rad/s].
+  Vec3 next(const Vec3& omega, const Vec3& cmd) const {
+    return a.cwiseProduct(omega) + (Vec3::Ones() - a).cwiseProduct(cmd);
+  }
+};
 
 /// The reference over the horizon, node k at time t_0 + k dt (k = 0..N).
 struct HorizonReference {
@@ -79,6 +107,13 @@ class OcpProblem {
   /// Sets x_0 (the estimate) and invalidates the cache.
   void setInitialState(const State& x0);
   const State& initialState() const { return x0_; }
+  /// The vehicle's body rate at x_0, where the rate-loop lag starts [rad/s]; not set or non-finite:
+  /// zero (at rest). A constant of the problem: U does not change it.
+  void setInitialRate(const Vec3& omega_b);
+  const RateLoopLag& rateLag() const { return lag_; }
+  /// The input the dynamics of interval k saw in the last rollout (the command when there is no
+  /// lag).
+  const Input& appliedInput(int k) const { return ua_[k]; }
   /// Reference to fill in place (num_nodes = N + 1); call referenceChanged() afterwards.
   HorizonReference& reference() { return ref_; }
   const HorizonReference& reference() const { return ref_; }
@@ -117,6 +152,9 @@ class OcpProblem {
 
  private:
   bool cacheHit(const double* U, bool need_sens) const;
+  /// v ← Lᵀ v for a vector v over U (4N values, contiguous): the applied-input derivative of a
+  /// function carried to the commands.
+  void lagAdjoint(double* v) const;
   double inputCost(int k, const Input& u, Input* grad) const;
 
   OcpParams params_;
@@ -132,6 +170,8 @@ class OcpProblem {
   int scaling_;  // 0 distance, 1 reference distance, 2 none
 
   State x0_;
+  Vec3 omega0_ = Vec3::Zero();
+  RateLoopLag lag_;
   HorizonReference ref_;
 
   // Rollout cache.
@@ -139,6 +179,7 @@ class OcpProblem {
   bool cache_valid_ = false;
   bool cache_sens_ = false;
   std::array<State, kMaxHorizon + 1> xs_;
+  std::array<Input, kMaxHorizon> ua_;  // applied inputs
   std::array<model::StateJacobian, kMaxHorizon> phi_;
   std::array<model::InputJacobian, kMaxHorizon> gamma_;
   // Forward sensitivities ∂x_k/∂u_j (j < k), overwritten node by node.

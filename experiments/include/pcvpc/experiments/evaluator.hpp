@@ -27,6 +27,8 @@ struct ImageBounds {
   static ImageBounds of(const model::CameraIntrinsics& camera, const controller::OcpParams& ocp);
   /// Distance of s to the nearest image edge (negative outside) [-].
   double marginToEdge(double s_x, double s_y) const;
+  /// How far s lies beyond the FOV constraint [fov_min, fov_max] (0 inside) [-].
+  double beyondFov(double s_x, double s_y) const;
 };
 
 struct EvaluationSpec {
@@ -84,6 +86,9 @@ struct FlightSummary {
   double max_altitude_change_m = 0;
   double min_plan_fov_margin = 0;  ///< min over MPC_PLAN.min_image_margin [-]
   double min_true_fov_margin = 0;  ///< min over truth of the distance of s to the image edge [-]
+  /// max over truth of how far the true feature s went beyond the controller's FOV constraint
+  /// (ImageBounds::beyondFov; the plan keeps the predicted feature inside) [-]
+  double max_true_fov_violation = 0;
   double tag_lost_total_s = 0, tag_lost_longest_s = 0;
   double judged_tag_lost_longest_s = 0;  ///< longest loss outside EvaluationSpec::excused [s]
   int frames = 0, detections = 0;

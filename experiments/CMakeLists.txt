@@ -9,9 +9,12 @@ target_link_libraries(pcvpc_evaluation PUBLIC pcvpc_bench_support pcvpc_sim pcvp
   pcvpc_model)
 
 # pcvpc_experiments: one file per experiment (trials, summary, figures), the registry behind
-# pcvpc_experiment, the parallel trial pool and the latency analysis of real-time flight logs.
+# pcvpc_experiment, campaigns and their shards, the parallel trial pool and the latency analysis
+# of real-time flight logs.
 add_library(pcvpc_experiments
   src/experiment.cpp
+  src/campaign.cpp
+  src/shards.cpp
   src/parallel_trials.cpp
   src/outputs.cpp
   src/gate_reach.cpp

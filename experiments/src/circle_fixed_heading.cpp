@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
@@ -61,22 +62,30 @@ void plotFigures(const OutputDirs& dirs, const FlightEvaluator& e,
                  "' u 5:6:1 w p pt 7 ps 0.4 lc palette notitle\n");
 }
 
-}  // namespace
-
-int runCircleFixedHeading(const ExperimentOptions& opt, int jobs) {
+/// The report: trials.csv, the summary row and the figures.
+int report(const ExperimentOptions& opt, double v, const CampaignResults& r) {
   const OutputDirs dirs = OutputDirs::of(opt);
-  const double v = opt.speeds.empty() ? 2.0 : opt.speeds.front();
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto out = runTrials({circleTrial(opt, v)}, jobs, "circle-fixed-heading");
-  const double wall = secondsSince(t0);
+  const auto& out = r.outcomes;
   writeTrialsCsv(dirs.datum("trials.csv"), {"circle"}, out);
   writeSummary(
-      dirs.out, "circle-fixed-heading", {summarise(v, out[0])}, wall,
+      dirs.out, "circle-fixed-heading", {summarise(v, out[0])}, r.wall_s,
       "Circle with a fixed heading reference (Fig. 5)",
       "Reference heading 0 throughout; the controller turns towards the gate to keep it in view.",
-      opt, jobs);
+      opt, r.jobs);
   plotFigures(dirs, *out[0].evaluator, opt.stack.controller.camera_mount);
   return out[0].summary.success ? 0 : 1;
+}
+
+}  // namespace
+
+Campaign circleFixedHeadingCampaign(const ExperimentOptions& opt) {
+  const double v = opt.speeds.empty() ? 2.0 : opt.speeds.front();
+  const auto config = std::make_shared<const runner::TrialConfig>(circleTrial(opt, v));
+  Campaign c;
+  c.size = 1;
+  c.trial = [config](std::size_t) { return *config; };
+  c.report = [opt, v](const CampaignResults& r) { return report(opt, v, r); };
+  return c;
 }
 
 }  // namespace pcvpc::experiments

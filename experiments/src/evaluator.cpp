@@ -42,6 +42,15 @@ bool EvaluationSpec::isExcused(double t_s) const {
 
 FlightEvaluator::FlightEvaluator(const EvaluationSpec& spec) : spec_(spec) {}
 
+std::shared_ptr<FlightEvaluator> FlightEvaluator::restored(const EvaluationSpec& spec,
+                                                           std::vector<TrackPoint> track,
+                                                           std::vector<FeaturePoint> features) {
+  auto e = std::make_shared<FlightEvaluator>(spec);
+  e->track_ = std::move(track);
+  e->features_ = std::move(features);
+  return e;
+}
+
 double FlightEvaluator::sinceStart(std::int64_t utime) const {
   return t0_ >= 0 ? 1e-6 * static_cast<double>(utime - t0_) : 0.0;
 }

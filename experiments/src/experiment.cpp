@@ -11,6 +11,7 @@
 #include "pcvpc/experiments/gate_reach.hpp"
 #include "pcvpc/experiments/ibvs_baseline.hpp"
 #include "pcvpc/experiments/quarter_circle.hpp"
+#include "pcvpc/experiments/shards.hpp"
 #include "pcvpc/experiments/success_rate.hpp"
 #include "pcvpc/experiments/visual_prediction.hpp"
 #include "pcvpc/params/params.hpp"
@@ -20,20 +21,20 @@ namespace pcvpc::experiments {
 const std::vector<Experiment>& experiments() {
   // Wall times: the full forms on the project's 2-core machine (docs/results.md).
   static const std::vector<Experiment> kAll = {
-      {"gate-reach", "gate reaching from the five Table I starts", 6.0, runGateReach},
-      {"quarter-circle", "quarter circle at 1-10 m/s", 3.0, runQuarterCircle},
+      {"gate-reach", "gate reaching from the five Table I starts", 6.0, gateReachCampaign},
+      {"quarter-circle", "quarter circle at 1-10 m/s", 3.0, quarterCircleCampaign},
       {"success-rate", "success rate with/without the perception objective (Table II)", 110.0,
-       runSuccessRate},
+       successRateCampaign},
       {"circle-fixed-heading", "circle with a fixed heading reference (Fig. 5)", 2.0,
-       runCircleFixedHeading},
+       circleFixedHeadingCampaign},
       {"visual-prediction", "bearing vs homogeneous image prediction (Fig. 7)", 1.0,
-       runVisualPrediction},
-      {"ibvs-baseline", "PCVPC vs a classical IBVS baseline", 15.0, runIbvsBaseline},
+       visualPredictionCampaign},
+      {"ibvs-baseline", "PCVPC vs a classical IBVS baseline", 15.0, ibvsBaselineCampaign},
       {"faults", "fault campaign: quarter circle and gate reach under injected faults", 290.0,
-       runFaults},
+       faultsCampaign},
       {"fastest-arc",
        "the fastest quarter circle: thrust-limited references vs the point-mass bound", 50.0,
-       runFastestArc},
+       fastestArcCampaign},
   };
   return kAll;
 }
@@ -66,16 +67,49 @@ std::vector<std::string> experimentNames() {
   return names;
 }
 
+ShardSpec parseShard(const std::string& text) {
+  const auto bad = [&] {
+    return params::ConfigError("--shard: '" + text +
+                               "' is not I/N with integers 0 <= I < N and 1 <= N <= 100000");
+  };
+  const auto slash = text.find('/');
+  if (slash == std::string::npos) throw bad();
+  const auto integer = [&](const std::string& s) {
+    if (s.empty() || s.size() > 6 ||
+        !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      throw bad();
+    return std::stoi(s);
+  };
+  ShardSpec spec;
+  spec.index = integer(text.substr(0, slash));
+  spec.count = integer(text.substr(slash + 1));
+  if (spec.count < 1 || spec.count > 100000 || spec.index >= spec.count) throw bad();
+  return spec;
+}
+
+const Experiment* findExperiment(const std::string& name) {
+  for (const auto& e : experiments()) {
+    if (e.name == name) return &e;
+  }
+  return nullptr;
+}
+
 int runExperiment(const std::string& name, const ExperimentOptions& options) {
   const int jobs = options.jobs > 0
                        ? options.jobs
                        : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::filesystem::create_directories(options.out_dir);
-  for (const auto& e : experiments()) {
-    if (e.name == name) return e.run(options, jobs);
+  const Experiment* e = findExperiment(name);
+  if (!e) {
+    std::cerr << "unknown experiment '" << name << "'" << std::endl;
+    return 2;
   }
-  std::cerr << "unknown experiment '" << name << "'" << std::endl;
-  return 2;
+  std::filesystem::create_directories(options.out_dir);
+  const Campaign campaign = e->campaign(options);
+  if (options.shard) {
+    writeShard(*e, campaign, options, jobs);
+    return 0;
+  }
+  return campaign.report(flyTrials(campaign, allTrials(campaign), jobs, name));
 }
 
 }  // namespace pcvpc::experiments

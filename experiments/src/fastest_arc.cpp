@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "pcvpc/controller/reference_generator.hpp"
 #include "pcvpc/experiments/outputs.hpp"
@@ -120,12 +121,12 @@ double pointMassPassTime(double radius_m, double length_m, double c_max, double 
   return 2.0 * accelerateToMiddle(radius_m, length_m, c_max, gravity, nullptr);
 }
 
-int runFastestArc(const ExperimentOptions& opt, int jobs) {
+namespace {
+
+/// The report: trials.csv, one row per margin, the speed figure and the summary.
+int report(const ExperimentOptions& opt, const FastestArcTrials& t, const CampaignResults& r) {
   const OutputDirs dirs = OutputDirs::of(opt);
-  const FastestArcTrials t = fastestArcTrials(opt);
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto out = runTrials(t.configs, jobs, "fastest-arc");
-  const double wall = secondsSince(t0);
+  const auto& out = r.outcomes;
   writeTrialsCsv(dirs.datum("trials.csv"), t.labels, out);
 
   const auto& ocp = opt.stack.controller.ocp;
@@ -192,7 +193,7 @@ int runFastestArc(const ExperimentOptions& opt, int jobs) {
     }
   }
   runGnuplot(dirs.datum("speed_vs_arc.gp"), plot + "\n");
-  writeSummary(dirs.out, "fastest-arc", rows, wall,
+  writeSummary(dirs.out, "fastest-arc", rows, r.wall_s,
                "Fastest quarter circle: thrust-limited reference vs the point-mass bound",
                "Each row flies the 3-pass quarter circle (r = 8 m, 90°) with the thrust-limited "
                "speed profile at thrust_max − margin (drag included, heading-rate bound), " +
@@ -204,8 +205,19 @@ int runFastestArc(const ExperimentOptions& opt, int jobs) {
                    "total specific thrust ≤ c_max and no drag (computed independently of the "
                    "reference generator); ratio = pass / min. Target: a row with ratio ≤ 1.10 and "
                    "≥ 95 % success. tracking_rmse_max_m: the largest trial RMSE of the row.",
-               opt, jobs);
+               opt, r.jobs);
   return met ? 0 : 1;
+}
+
+}  // namespace
+
+Campaign fastestArcCampaign(const ExperimentOptions& opt) {
+  const auto t = std::make_shared<const FastestArcTrials>(fastestArcTrials(opt));
+  Campaign c;
+  c.size = t->configs.size();
+  c.trial = [t](std::size_t i) { return t->configs[i]; };
+  c.report = [t, opt](const CampaignResults& r) { return report(opt, *t, r); };
+  return c;
 }
 
 }  // namespace pcvpc::experiments

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <random>
 #include <tuple>
 
@@ -120,32 +121,55 @@ std::vector<CampaignScenario> campaignScenarios(const ExperimentOptions& opt) {
   return out;
 }
 
-/// What to fly: for each fault and scenario, `trials` flights (fault-major, then scenario).
+/// What to fly: for each fault and scenario, `trials` flights (fault-major, then scenario). A
+/// trial's fault time depends on when its flight arms (a short flight of its own), so the configs
+/// are built trial by trial: trialArmedAt() once the arming time is known.
 struct FaultTrials {
   std::vector<Fault> faults;
   std::vector<CampaignScenario> scenarios;
   int trials = 10;
-  std::vector<runner::TrialConfig> configs;
-  std::vector<double> fault_start_s;  ///< per trial [s since the scenario start]
+  std::vector<std::uint64_t> seeds;  ///< per trial
   std::vector<std::string> labels;
+  /// Per trial, once flown (the report): the config and its fault start [s since the scenario
+  /// start].
+  std::vector<runner::TrialConfig> configs;
+  std::vector<double> fault_start_s;
   std::size_t first(std::size_t fault, std::size_t scenario) const {
     return (fault * scenarios.size() + scenario) * static_cast<std::size_t>(trials);
   }
+  std::size_t faultOf(std::size_t i) const {
+    return i / (scenarios.size() * static_cast<std::size_t>(trials));
+  }
+  std::size_t scenarioOf(std::size_t i) const {
+    return i / static_cast<std::size_t>(trials) % scenarios.size();
+  }
 };
 
-/// One trial of `fault` in `sc`, seeded `seed`: the fault at a random start, the evaluation
-/// excusing [start, end + kRecoveryS], a gate reach allowed 15 s + the fault's duration to
-/// converge.
-runner::TrialConfig faultTrial(const ExperimentOptions& opt, const Fault& fault,
-                               const CampaignScenario& sc, std::uint64_t seed, double* t0) {
+/// Trial `i` before its fault: the campaign scenario with the trial's seed.
+runner::TrialConfig baseTrial(const ExperimentOptions& opt, const FaultTrials& t, std::size_t i) {
   runner::TrialConfig c;
   c.stack = opt.stack;
-  c.mission = sc.mission;
-  c.seed = seed;
-  std::mt19937_64 rng(seed);
-  const double armed_s = std::max(0.0, runner::missionStartS(c, kArmingWithinS));
+  c.mission = t.scenarios[t.scenarioOf(i)].mission;
+  c.seed = t.seeds[i];
+  return c;
+}
+
+/// When trial `i`'s flight arms [s since the scenario start], from the flight without its fault.
+double armingS(const ExperimentOptions& opt, const FaultTrials& t, std::size_t i) {
+  return std::max(0.0, runner::missionStartS(baseTrial(opt, t, i), kArmingWithinS));
+}
+
+/// Trial `i` armed at `armed_s`: its fault at a seeded random start `*t0`, the evaluation
+/// excusing [start, end + kRecoveryS], a gate reach allowed 15 s + the fault's duration to
+/// converge.
+runner::TrialConfig trialArmedAt(const ExperimentOptions& opt, const FaultTrials& t, std::size_t i,
+                                 double armed_s, double* t0) {
+  const Fault& fault = t.faults[t.faultOf(i)];
+  const CampaignScenario& sc = t.scenarios[t.scenarioOf(i)];
+  runner::TrialConfig c = baseTrial(opt, t, i);
+  std::mt19937_64 rng(c.seed);
   *t0 = armed_s + std::uniform_real_distribution<double>(sc.fault_from_s, sc.fault_to_s)(rng);
-  fault.inject(c, *t0, seed);
+  fault.inject(c, *t0, c.seed);
   // The evaluator's clock starts at the first truth sample, one truth period after the start.
   const double eval_offset_s = 1.0 / c.stack.sim.sensors.truth_hz;
   c.mission.eval.excused.push_back(
@@ -167,11 +191,7 @@ FaultTrials faultTrials(const ExperimentOptions& opt) {
   for (std::size_t f = 0; f < t.faults.size(); ++f) {
     for (std::size_t s = 0; s < t.scenarios.size(); ++s) {
       for (int k = 0; k < t.trials; ++k) {
-        const std::uint64_t seed =
-            opt.seed + 7919u * static_cast<std::uint64_t>(k) + 104729u * f + 31u * s;
-        double t0 = 0;
-        t.configs.push_back(faultTrial(opt, t.faults[f], t.scenarios[s], seed, &t0));
-        t.fault_start_s.push_back(t0);
+        t.seeds.push_back(opt.seed + 7919u * static_cast<std::uint64_t>(k) + 104729u * f + 31u * s);
         t.labels.push_back(t.faults[f].name + "/" + t.scenarios[s].mission.scenario.name);
       }
     }
@@ -347,26 +367,52 @@ std::string notes(const FaultTrials& t) {
          " trials, over the whole flight (fault included); worst: why the worst trial failed.";
 }
 
-}  // namespace
-
-int runFaults(const ExperimentOptions& opt, int jobs) {
+/// The report: every trial's config from its arming time (kept[i] = {{armed_s}}), the CSVs, the
+/// rows, the summary and the worst trial of each row.
+int report(const ExperimentOptions& opt, FaultTrials t, const CampaignResults& r) {
   const OutputDirs dirs = OutputDirs::of(opt);
-  const FaultTrials t = faultTrials(opt);
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto out = runTrials(t.configs, jobs, "faults");
-  const double wall = secondsSince(t0);
+  const auto& out = r.outcomes;
+  for (std::size_t i = 0; i < t.seeds.size(); ++i) {
+    double t0 = 0;
+    t.configs.push_back(trialArmedAt(opt, t, i, r.kept[i].at(0).at(0), &t0));
+    t.fault_start_s.push_back(t0);
+  }
   writeTrialsCsv(dirs.datum("trials.csv"), t.labels, out);
   writeFaultCsv(dirs.datum("faults.csv"), t, out, opt.stack.sim);
 
   std::vector<RowStats> stats;
   bool met = true;
   const std::vector<Row> rows = summarise(t, out, opt, &stats, &met);
-  writeSummary(dirs.out, "faults", rows, wall, "Fault campaign", notes(t), opt, jobs);
+  writeSummary(dirs.out, "faults", rows, r.wall_s, "Fault campaign", notes(t), opt, r.jobs);
   for (std::size_t f = 0, i = 0; f < t.faults.size(); ++f) {
     for (std::size_t s = 0; s < t.scenarios.size(); ++s, ++i)
       plotWorst(dirs, t, f, stats[i], out, opt.stack.controller.camera_mount);
   }
   return met ? 0 : 1;
+}
+
+}  // namespace
+
+Campaign faultsCampaign(const ExperimentOptions& opt) {
+  const auto t = std::make_shared<const FaultTrials>(faultTrials(opt));
+  // Each trial's arming time, written by the worker that flies it, read back by its keep().
+  const auto armed = std::make_shared<std::vector<double>>(t->seeds.size(), 0.0);
+  Campaign c;
+  c.size = t->seeds.size();
+  c.trial = [t, armed, opt](std::size_t i) {
+    (*armed)[i] = armingS(opt, *t, i);
+    double t0 = 0;
+    return trialArmedAt(opt, *t, i, (*armed)[i], &t0);
+  };
+  c.keep = [armed](std::size_t i, const runner::TrialConfig&, const runner::TrialOutcome&) {
+    return KeptData{{(*armed)[i]}};
+  };
+  c.evaluation = [t, opt](std::size_t i, const KeptData& kept) {
+    double t0 = 0;
+    return trialArmedAt(opt, *t, i, kept.at(0).at(0), &t0).mission.eval;
+  };
+  c.report = [t, opt](const CampaignResults& r) { return report(opt, *t, r); };
+  return c;
 }
 
 }  // namespace pcvpc::experiments

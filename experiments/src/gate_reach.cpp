@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -133,27 +134,34 @@ void writeImages(const OutputDirs& dirs, const GateReachTrials& t, const Experim
   }
 }
 
-}  // namespace
-
-int runGateReach(const ExperimentOptions& opt, int jobs) {
+/// The report: trials.csv, the summary, the paths and the rendered frames.
+int report(const ExperimentOptions& opt, const GateReachTrials& t, const CampaignResults& r) {
   const OutputDirs dirs = OutputDirs::of(opt);
-  const GateReachTrials t = gateReachTrials(opt);
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto out = runTrials(t.configs, jobs, "gate-reach");
-  const double wall = secondsSince(t0);
+  const auto& out = r.outcomes;
   writeTrialsCsv(dirs.datum("trials.csv"), t.labels, out);
 
   const GateReachSummary g = summarise(t, out);
   writeSummary(
-      dirs.out, "gate-reach", g.rows, wall, "Gate reaching from the five Table I starts",
+      dirs.out, "gate-reach", g.rows, r.wall_s, "Gate reaching from the five Table I starts",
       "Average speed over all converged flights: " + num(meanFinite(g.speeds), 3) +
           " m/s (paper: 2.4 m/s). Success: tag detected in every frame, within 0.3 m and 0.3 m/s "
           "of the goal within 15 s (DESIGN §7).",
-      opt, jobs);
+      opt, r.jobs);
 
   plotPaths(dirs, t, out, opt.stack.controller.camera_mount);
   writeImages(dirs, t, opt);
   return g.successes == t.starts * t.trials ? 0 : 1;
+}
+
+}  // namespace
+
+Campaign gateReachCampaign(const ExperimentOptions& opt) {
+  const auto t = std::make_shared<const GateReachTrials>(gateReachTrials(opt));
+  Campaign c;
+  c.size = t->configs.size();
+  c.trial = [t](std::size_t i) { return t->configs[i]; };
+  c.report = [t, opt](const CampaignResults& r) { return report(opt, *t, r); };
+  return c;
 }
 
 }  // namespace pcvpc::experiments

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "pcvpc/controller/ibvs/ibvs_controller_node.hpp"
@@ -329,28 +330,35 @@ void plotQuarterCircle(const OutputDirs& dirs, const IbvsTrials& t,
                  both("1:4"));
 }
 
-}  // namespace
-
-int runIbvsBaseline(const ExperimentOptions& opt, int jobs) {
+/// The report: trials.csv, both tables and the figures (first trial of each cell).
+int report(const ExperimentOptions& opt, const controller::IbvsParams& ibvs, const IbvsTrials& t,
+           const CampaignResults& r) {
   const OutputDirs dirs = OutputDirs::of(opt);
-  const controller::IbvsParams ibvs;
-  const IbvsTrials t = ibvsTrials(opt, ibvs);
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<runner::TrialOutcome> out = runTrials(t.configs, jobs, "ibvs-baseline");
-  const double wall = secondsSince(t0);
+  const auto& out = r.outcomes;
   writeIbvsTrialsCsv(dirs.datum("trials.csv"), t, out);
 
   const IbvsSummary s = summarise(t, out);
-  writeIbvsSummaryJson(dirs.figure("summary.json"), s, ibvs, wall, jobs, opt);
-  writeIbvsSummaryMd(dirs.figure("summary.md"), s, ibvs, wall, jobs, opt);
+  writeIbvsSummaryJson(dirs.figure("summary.json"), s, ibvs, r.wall_s, r.jobs, opt);
+  writeIbvsSummaryMd(dirs.figure("summary.md"), s, ibvs, r.wall_s, r.jobs, opt);
 
-  // Figures: paths and image tracks, first trial of each cell.
   for (const Cell& c : t.cells)
     writeComparisonTrack(dirs.datum(c.trackFile()), *out[c.first].evaluator);
   const ImageBounds image = ImageBounds::of(opt.stack.sim.camera, opt.stack.controller.ocp);
   plotGate(dirs, t, out, image);
   for (double v : t.speeds) plotQuarterCircle(dirs, t, out, image, v);
   return s.pcvpc_all_ok ? 0 : 1;
+}
+
+}  // namespace
+
+Campaign ibvsBaselineCampaign(const ExperimentOptions& opt) {
+  const controller::IbvsParams ibvs;
+  const auto t = std::make_shared<const IbvsTrials>(ibvsTrials(opt, ibvs));
+  Campaign c;
+  c.size = t->configs.size();
+  c.trial = [t](std::size_t i) { return t->configs[i]; };
+  c.report = [t, opt, ibvs](const CampaignResults& r) { return report(opt, ibvs, *t, r); };
+  return c;
 }
 
 }  // namespace pcvpc::experiments

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <iomanip>
 #include <iostream>
 #include <mutex>
@@ -62,12 +63,22 @@ runner::TrialOutcome runGuarded(const runner::TrialConfig& config) {
 
 std::vector<runner::TrialOutcome> runTrials(const std::vector<runner::TrialConfig>& configs,
                                             int jobs, const std::string& label) {
-  std::vector<runner::TrialOutcome> out(configs.size());
+  return runTrials(
+      configs.size(), [&](std::size_t k) { return configs[k]; }, nullptr, jobs, label);
+}
+
+std::vector<runner::TrialOutcome> runTrials(
+    std::size_t n_trials, const std::function<runner::TrialConfig(std::size_t k)>& config_of,
+    const std::function<void(std::size_t k, const runner::TrialConfig&,
+                             const runner::TrialOutcome&)>& after,
+    int jobs, const std::string& label) {
+  std::vector<runner::TrialOutcome> out(n_trials);
   std::atomic<std::size_t> next{0};
   int done = 0, failed = 0;  // guarded by mu
+  std::exception_ptr error;  // guarded by mu: the first exception of config_of or after
   std::mutex mu;
   const bool tty = isatty(2) != 0;
-  const int n = static_cast<int>(configs.size());
+  const int n = static_cast<int>(n_trials);
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -75,8 +86,18 @@ std::vector<runner::TrialOutcome> runTrials(const std::vector<runner::TrialConfi
   auto worker = [&] {
     while (true) {
       const std::size_t i = next.fetch_add(1);
-      if (i >= configs.size()) return;
-      runner::TrialOutcome r = runGuarded(configs[i]);
+      if (i >= n_trials) return;
+      runner::TrialOutcome r;
+      try {
+        const runner::TrialConfig config = config_of(i);
+        r = runGuarded(config);
+        if (after) after(i, config, r);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!error) error = std::current_exception();
+        next = n_trials;  // no further trials: the campaign cannot be completed
+        return;
+      }
       std::lock_guard<std::mutex> lock(mu);
       out[i] = std::move(r);
       if (!out[i].summary.success) ++failed;
@@ -88,6 +109,7 @@ std::vector<runner::TrialOutcome> runTrials(const std::vector<runner::TrialConfi
   std::vector<std::thread> pool;
   for (int t = 0; t < n_threads; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
   if (tty) std::cerr << progressLine(label, done, n, failed, elapsed(), tty, true) << std::flush;
   return out;
 }

@@ -1,5 +1,7 @@
 #include "pcvpc/experiments/quarter_circle.hpp"
 
+#include <memory>
+
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
 #include "pcvpc/experiments/plots.hpp"
@@ -110,29 +112,37 @@ void plotFigures(const OutputDirs& dirs, const QuarterCircleTrials& t,
   runGnuplot(dirs.datum("altitude.gp"), alt);
 }
 
-}  // namespace
-
-int runQuarterCircle(const ExperimentOptions& opt, int jobs) {
+/// The report: trials.csv, the summary and the figures.
+int report(const ExperimentOptions& opt, const QuarterCircleTrials& t, const CampaignResults& r) {
   const OutputDirs dirs = OutputDirs::of(opt);
-  const QuarterCircleTrials t = quarterCircleTrials(opt);
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto out = runTrials(t.configs, jobs, "quarter-circle");
-  const double wall = secondsSince(t0);
+  const auto& out = r.outcomes;
   writeTrialsCsv(dirs.datum("trials.csv"), t.labels, out);
 
   bool ok_up_to_9 = true;
   const std::vector<Row> rows = summarise(t, out, &ok_up_to_9);
   const ImageBounds image = ImageBounds::of(opt.stack.sim.camera, opt.stack.controller.ocp);
   writeSummary(
-      dirs.out, "quarter-circle", rows, wall, "Quarter circle (r = 8 m about the landmark, ±45°)",
+      dirs.out, "quarter-circle", rows, r.wall_s,
+      "Quarter circle (r = 8 m about the landmark, ±45°)",
       "Paper: succeeds up to 9 m/s; max altitude change 1.072 m at 9 m/s. min_fov_margin is the "
       "smallest distance of the true feature to the image edge in normalised coordinates (edge at "
       "|s_x| = " +
           num(image.edge_max.x(), 3) + ", |s_y| = " + num(image.edge_max.y(), 3) + ").",
-      opt, jobs);
+      opt, r.jobs);
 
   plotFigures(dirs, t, out, opt.stack.controller.camera_mount);
   return ok_up_to_9 ? 0 : 1;
+}
+
+}  // namespace
+
+Campaign quarterCircleCampaign(const ExperimentOptions& opt) {
+  const auto t = std::make_shared<const QuarterCircleTrials>(quarterCircleTrials(opt));
+  Campaign c;
+  c.size = t->configs.size();
+  c.trial = [t](std::size_t i) { return t->configs[i]; };
+  c.report = [t, opt](const CampaignResults& r) { return report(opt, *t, r); };
+  return c;
 }
 
 }  // namespace pcvpc::experiments

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <map>
+#include <memory>
 #include <random>
 
 #include "pcvpc/experiments/outputs.hpp"
@@ -144,24 +145,31 @@ std::string notes(int passes) {
          "II.";
 }
 
-}  // namespace
-
-int runSuccessRate(const ExperimentOptions& opt, int jobs) {
+/// The report: trials.csv, the rows, the feature figures and the summary.
+int report(const ExperimentOptions& opt, const SuccessRateTrials& t, const CampaignResults& r) {
   const OutputDirs dirs = OutputDirs::of(opt);
-  const SuccessRateTrials t = successRateTrials(opt);
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto out = runTrials(t.configs, jobs, "success-rate");
-  const double wall = secondsSince(t0);
+  const auto& out = r.outcomes;
   writeTrialsCsv(dirs.datum("trials.csv"), t.labels, out);
 
   std::vector<Cell> cells;
   bool beats = true;
   const std::vector<Row> rows = summarise(t, out, &cells, &beats);
   for (const Cell& c : cells) plotFeatures(dirs, t, c, out);
-  writeSummary(dirs.out, "success-rate", rows, wall,
+  writeSummary(dirs.out, "success-rate", rows, r.wall_s,
                "Success rate with and without the perception objective (Table II)", notes(t.passes),
-               opt, jobs);
+               opt, r.jobs);
   return beats ? 0 : 1;
+}
+
+}  // namespace
+
+Campaign successRateCampaign(const ExperimentOptions& opt) {
+  const auto t = std::make_shared<const SuccessRateTrials>(successRateTrials(opt));
+  Campaign c;
+  c.size = t->configs.size();
+  c.trial = [t](std::size_t i) { return t->configs[i]; };
+  c.report = [t, opt](const CampaignResults& r) { return report(opt, *t, r); };
+  return c;
 }
 
 }  // namespace pcvpc::experiments

@@ -6,8 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "pcvpc/experiments/outputs.hpp"
@@ -622,28 +624,56 @@ void plotPredictionImage(const OutputDirs& dirs, const Study& st, double speed) 
                  "unset multiplot\n");
 }
 
-}  // namespace
+/// A truth sample as one row of kept numbers (a shard stores them), and back. utime is exact as
+/// a double (flights are far shorter than 2^53 us).
+std::vector<double> truthRow(const TruthSample& s) {
+  return {static_cast<double>(s.utime),
+          s.v_w.x(),
+          s.v_w.y(),
+          s.v_w.z(),
+          s.q_wb.w(),
+          s.q_wb.x(),
+          s.q_wb.y(),
+          s.q_wb.z(),
+          s.omega_b.x(),
+          s.omega_b.y(),
+          s.omega_b.z(),
+          s.q_cl.w(),
+          s.q_cl.x(),
+          s.q_cl.y(),
+          s.q_cl.z(),
+          s.d,
+          s.thrust_m_s2,
+          s.mission_time_s};
+}
 
-int runVisualPrediction(const ExperimentOptions& opt, int jobs) {
-  const OutputDirs dirs = OutputDirs::of(opt);
-  RunInfo r;
-  r.speed = opt.speeds.empty() ? 9.0 : opt.speeds.front();
-  r.flights = opt.trials > 0 ? opt.trials : 1;
-  r.jobs = jobs;
-  r.fx = opt.stack.sim.camera.fx_px;
-  const auto t0 = std::chrono::steady_clock::now();
+TruthSample truthOfRow(const std::vector<double>& r) {
+  if (r.size() != 18) throw std::invalid_argument("visual-prediction: a kept truth row of 18");
+  TruthSample s;
+  s.utime = static_cast<std::int64_t>(r[0]);
+  s.v_w = Vec3(r[1], r[2], r[3]);
+  s.q_wb = model::Quat(r[4], r[5], r[6], r[7]);
+  s.omega_b = Vec3(r[8], r[9], r[10]);
+  s.q_cl = model::Quat(r[11], r[12], r[13], r[14]);
+  s.d = r[15];
+  s.thrust_m_s2 = r[16];
+  s.mission_time_s = r[17];
+  return s;
+}
 
-  const std::vector<runner::TrialConfig> cfgs = predictionFlights(opt, r.speed, r.flights, dirs);
-  const std::vector<runner::TrialOutcome> out = runTrials(cfgs, jobs, "visual-prediction");
+/// The report: the study over every flight's truth, its summary and figures.
+int report(const ExperimentOptions& opt, const OutputDirs& dirs, RunInfo r,
+           const CampaignResults& res) {
   std::vector<std::vector<TruthSample>> truths;
-  for (std::size_t f = 0; f < cfgs.size(); ++f)
-    truths.push_back(readTruth(cfgs[f].log_path, opt.stack.sim.vehicle.mass_kg, *out[f].evaluator));
-
+  for (const KeptData& kept : res.kept) {
+    truths.emplace_back();
+    for (const auto& row : kept) truths.back().push_back(truthOfRow(row));
+  }
   const Study st = evaluateFlights(opt, truths, dirs);
   writeErrorVsStep(dirs, st);
-  r.wall_s = secondsSince(t0);
-  r.truth_hz = cfgs.front().stack.sim.sensors.truth_hz;
-  for (const auto& o : out) {
+  r.wall_s = res.wall_s;
+  r.jobs = res.jobs;
+  for (const auto& o : res.outcomes) {
     r.flights_ok += o.summary.success ? 1 : 0;
     if (!o.summary.success) r.failures += "; failure: " + o.summary.reason;
   }
@@ -651,6 +681,32 @@ int runVisualPrediction(const ExperimentOptions& opt, int jobs) {
   plotErrorVsStep(dirs, r.speed, st.dt);
   plotPredictionImage(dirs, st, r.speed);
   return st.windows > 0 ? 0 : 1;
+}
+
+}  // namespace
+
+Campaign visualPredictionCampaign(const ExperimentOptions& opt) {
+  const OutputDirs dirs = OutputDirs::of(opt);
+  RunInfo r;
+  r.speed = opt.speeds.empty() ? 9.0 : opt.speeds.front();
+  r.flights = opt.trials > 0 ? opt.trials : 1;
+  r.fx = opt.stack.sim.camera.fx_px;
+  const auto cfgs = std::make_shared<const std::vector<runner::TrialConfig>>(
+      predictionFlights(opt, r.speed, r.flights, dirs));
+  r.truth_hz = cfgs->front().stack.sim.sensors.truth_hz;
+  const double mass_kg = opt.stack.sim.vehicle.mass_kg;
+  Campaign c;
+  c.size = cfgs->size();
+  c.trial = [cfgs](std::size_t i) { return (*cfgs)[i]; };
+  c.keep = [mass_kg](std::size_t, const runner::TrialConfig& config,
+                     const runner::TrialOutcome& outcome) {
+    KeptData rows;
+    for (const TruthSample& s : readTruth(config.log_path, mass_kg, *outcome.evaluator))
+      rows.push_back(truthRow(s));
+    return rows;
+  };
+  c.report = [opt, dirs, r](const CampaignResults& res) { return report(opt, dirs, r, res); };
+  return c;
 }
 
 }  // namespace pcvpc::experiments

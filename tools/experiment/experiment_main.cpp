@@ -1,21 +1,44 @@
 // pcvpc_experiment NAME --out DIR [--data DIR] [--trials N] [--jobs J] [--seed S] [--config FILE]
-//                  [--speeds 6,7,8] [--scenario NAME|FILE[,...]] [--quick]
+//                  [--speeds 6,7,8] [--scenario NAME|FILE[,...]] [--quick] [--shard I/N]
+// pcvpc_experiment merge SHARD_DIR... --out DIR [--data DIR]
 // pcvpc_experiment --list        one line per experiment: name, full-form wall time [s], title
 // The paper's experiments on the lockstep runner (full camera → AprilTag → estimator → NMPC loop),
 // trials in parallel. Writes DIR/summary.json (a `rows` list), DIR/summary.md and the PNG figures;
 // the data behind them (CSVs, tracks, gnuplot scripts) go to --data (default DIR/data).
+// With --shard I/N only the trials i ≡ I (mod N) fly and DIR receives them for `merge`, which
+// writes what the run without --shard would have (tools/cluster/ runs shards on a cluster).
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <iostream>
 
 #include "pcvpc/experiments/experiment.hpp"
+#include "pcvpc/experiments/shards.hpp"
 #include "pcvpc/params/params.hpp"
 
+namespace {
+
+namespace ex = pcvpc::experiments;
+
+int mergeMain(int argc, char** argv) {
+  CLI::App app{"Merge the shard directories of one campaign into its summaries and figures"};
+  std::vector<std::string> dirs;
+  std::string out, data;
+  app.add_option("shards", dirs, "shard directories (pcvpc_experiment NAME --shard I/N --out DIR)")
+      ->required();
+  app.add_option("--out", out, "directory of summary.json, summary.md and figures")->required();
+  app.add_option("--data", data, "directory of the data files (default: OUT/data)");
+  CLI11_PARSE(app, argc, argv);
+  return pcvpc::params::runOrExit2([&] { return ex::mergeShards(dirs, out, data); });
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  namespace ex = pcvpc::experiments;
-  CLI::App app{"Run one of the paper's experiments"};
-  std::string name, config;
+  if (argc > 1 && std::strcmp(argv[1], "merge") == 0) return mergeMain(argc - 1, argv + 1);
+  CLI::App app{"Run one of the paper's experiments (or: merge SHARD_DIR... --out DIR)"};
+  std::string name, shard;
   bool list = false;
   ex::ExperimentOptions opt;
   app.add_option("name", name, "experiment")->check(CLI::IsMember(ex::experimentNames()));
@@ -27,7 +50,7 @@ int main(int argc, char** argv) {
   app.add_option("--jobs", opt.jobs, "parallel trials (default: number of cores)")
       ->check(CLI::Range(1, 256));
   app.add_option("--seed", opt.seed, "base seed");
-  app.add_option("--config", config,
+  app.add_option("--config", opt.config_path,
                  "stack params YAML (sections sim, perception, estimator, controller, lockstep)");
   app.add_option("--speeds", opt.speeds, "speed list [m/s]")->delimiter(',');
   app.add_option("--scenario", opt.scenarios,
@@ -35,6 +58,9 @@ int main(int argc, char** argv) {
                  "YAML files): the gate reach's starts, or the trajectory a speed sweep flies")
       ->delimiter(',');
   app.add_flag("--quick", opt.quick, "reduced form (tests)");
+  app.add_option("--shard", shard,
+                 "I/N: fly only the trials i with i mod N = I and write them to --out for "
+                 "`pcvpc_experiment merge` (0 <= I < N)");
   CLI11_PARSE(app, argc, argv);
   if (list) {
     for (const auto& e : ex::experiments())
@@ -46,7 +72,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   return pcvpc::params::runOrExit2([&] {
-    opt.stack = pcvpc::params::loadParams<pcvpc::runner::StackParams>(config);
+    if (!shard.empty()) opt.shard = ex::parseShard(shard);
+    opt.stack = pcvpc::params::loadParams<pcvpc::runner::StackParams>(opt.config_path);
     return ex::runExperiment(name, opt);
   });
 }

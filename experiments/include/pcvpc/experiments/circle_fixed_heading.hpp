@@ -6,8 +6,8 @@
 
 namespace pcvpc::experiments {
 
-/// Flies the trials, writes summary.json/.md and the figures to options.out_dir and the data to
-/// options.data_dir; returns 0 when the experiment's check holds, 1 otherwise.
-int runCircleFixedHeading(const ExperimentOptions& options, int jobs);
+/// The trials, and a report that writes summary.json/.md and the figures to options.out_dir and the
+/// data to options.data_dir; the report returns 0 when the experiment's check holds, 1 otherwise.
+Campaign circleFixedHeadingCampaign(const ExperimentOptions& options);
 
 }  // namespace pcvpc::experiments

@@ -112,6 +112,12 @@ class FlightEvaluator {
     double t_s, s_x, s_y, d;
   };
   const std::vector<FeaturePoint>& features() const { return features_; }
+  /// A finished flight read back from a trial record (a campaign shard): the spec it was judged
+  /// by, its track and its detections. Only the track, the detections and the spec are restored;
+  /// the flight's FlightSummary is the one the record keeps, not summary() of this object.
+  static std::shared_ptr<FlightEvaluator> restored(const EvaluationSpec& spec,
+                                                   std::vector<TrackPoint> track,
+                                                   std::vector<FeaturePoint> features);
 
  private:
   EvaluationSpec spec_;

@@ -9,14 +9,30 @@
 /// `data_dir`, by default `<out_dir>/data`. `./pcvpc results` writes the first to
 /// docs/results/<experiment>/ and the second to runs/<experiment>/ (not in git).
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "pcvpc/experiments/campaign.hpp"
 #include "pcvpc/runner/trial.hpp"
 
 namespace pcvpc::experiments {
+
+/// One part of a campaign: the trials whose campaign index i has i mod count == index.
+struct ShardSpec {
+  int index = 0;  ///< I, 0 ≤ I < N
+  int count = 1;  ///< N ≥ 1
+  bool holds(std::size_t trial) const {
+    return trial % static_cast<std::size_t>(count) == static_cast<std::size_t>(index);
+  }
+};
+
+/// Parses "I/N" (0 ≤ I < N, N ≥ 1); throws params::ConfigError naming --shard and the allowed
+/// range otherwise.
+ShardSpec parseShard(const std::string& text);
 
 /// Options shared by every experiment (from the command line).
 struct ExperimentOptions {
@@ -26,12 +42,16 @@ struct ExperimentOptions {
   int jobs = 0;                ///< parallel trials; 0 = number of cores
   std::uint64_t seed = 1;      ///< base seed; trial k of a row uses seed + k
   runner::StackParams stack;   ///< from --config (defaults otherwise)
+  std::string config_path;     ///< the --config file `stack` came from; empty: the defaults
   std::vector<double> speeds;  ///< override of the speed list (trajectory experiments)
   /// Scenarios (names of config/scenarios/ or YAML files) flown in place of the experiment's own:
   /// the gate reach's starts, or the one trajectory a trajectory experiment sweeps. Empty: the
   /// paper's.
   std::vector<std::string> scenarios;
   bool quick = false;  ///< reduced form for tests: fewer rows, shorter flights
+  /// Set: fly only this shard's trials and write them for `pcvpc_experiment merge` (shards.hpp)
+  /// instead of the summary.
+  std::optional<ShardSpec> shard;
 };
 
 /// The scenarios an experiment flies: options.scenarios, else `defaults`.
@@ -46,8 +66,8 @@ struct Experiment {
   std::string name;    ///< command-line name, e.g. "gate-reach"
   std::string title;   ///< one line, for listings
   double full_wall_s;  ///< wall time of the full form on 2 cores (ETA of `./pcvpc results`) [s]
-  /// Runs the experiment with `jobs` parallel trials; 0, or 1 when a check it states failed.
-  std::function<int(const ExperimentOptions& options, int jobs)> run;
+  /// What the experiment flies and how it reports it, for these options.
+  std::function<Campaign(const ExperimentOptions& options)> campaign;
 };
 
 /// Every experiment, in the order `./pcvpc results` runs them.
@@ -56,8 +76,12 @@ const std::vector<Experiment>& experiments();
 /// Names accepted by runExperiment().
 std::vector<std::string> experimentNames();
 
+/// The experiment named `name`, or nullptr.
+const Experiment* findExperiment(const std::string& name);
+
 /// Runs a named experiment and writes its outputs; returns 0, or 1 when the experiment ran but a
-/// check it states failed to hold (e.g. a flight failed), 2 for an unknown name.
+/// check it states failed to hold (e.g. a flight failed), 2 for an unknown name. With
+/// options.shard, flies that shard's trials and writes them (writeShard) instead; returns 0.
 int runExperiment(const std::string& name, const ExperimentOptions& options);
 
 }  // namespace pcvpc::experiments

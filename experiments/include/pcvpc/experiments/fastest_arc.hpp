@@ -14,8 +14,8 @@ namespace pcvpc::experiments {
 /// time integration, independently of the reference generator's profile.
 double pointMassPassTime(double radius_m, double length_m, double c_max_m_s2, double gravity);
 
-/// Flies the trials, writes summary.json/.md and the figure; returns 0 when a row has a pass time
-/// within 1.10 of the point-mass bound with ≥ 95 % success, 1 otherwise.
-int runFastestArc(const ExperimentOptions& options, int jobs);
+/// The trials, and a report that writes summary.json/.md and the figure; the report returns 0 when
+/// a row has a pass time within 1.10 of the point-mass bound with ≥ 95 % success, 1 otherwise.
+Campaign fastestArcCampaign(const ExperimentOptions& options);
 
 }  // namespace pcvpc::experiments

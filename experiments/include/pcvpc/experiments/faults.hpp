@@ -10,9 +10,10 @@
 
 namespace pcvpc::experiments {
 
-/// Flies the trials, writes summary.json/.md and the figures of the worst trial of each row to
-/// options.out_dir and the data to options.data_dir; returns 0 when every target holds (100 %
-/// success for the faults the stack must ride through, 100 % safe for all), 1 otherwise.
-int runFaults(const ExperimentOptions& options, int jobs);
+/// The trials, and a report that writes summary.json/.md and the figures of the worst trial of each
+/// row to options.out_dir and the data to options.data_dir; the report returns 0 when every target
+/// holds (100 % success for the faults the stack must ride through, 100 % safe for all), 1
+/// otherwise.
+Campaign faultsCampaign(const ExperimentOptions& options);
 
 }  // namespace pcvpc::experiments

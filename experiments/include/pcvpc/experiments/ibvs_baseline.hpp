@@ -10,8 +10,8 @@ namespace pcvpc::experiments {
 
 /// Writes summary.json (rows with task, controller, trials, successes and start or speed_mps),
 /// summary.md and the PNG figures (paths, image tracks, altitude) to options.out_dir, trials.csv,
-/// the tracks and the gnuplot scripts to options.data_dir. Returns 0 when every PCVPC flight
-/// succeeded, 1 otherwise (IBVS failures are a result, not a failed check).
-int runIbvsBaseline(const ExperimentOptions& options, int jobs);
+/// the tracks and the gnuplot scripts to options.data_dir. The report returns 0 when every PCVPC
+/// flight succeeded, 1 otherwise (IBVS failures are a result, not a failed check).
+Campaign ibvsBaselineCampaign(const ExperimentOptions& options);
 
 }  // namespace pcvpc::experiments

@@ -86,8 +86,8 @@ bool predictWindow(const std::vector<TruthSample>& truth, std::size_t i0, int st
 /// windows with a finite prediction, twist, model, depth_noise_percent, error statistics at horizon
 /// steps), summary.md, error_vs_step.png (Fig. 7b), error_vs_step_depth_noise.png,
 /// prediction_image.png (Fig. 7a); error_vs_step.csv, windows.csv and the plot data to the data
-/// directory. Returns 0 when windows were
+/// directory. The report returns 0 when windows were
 /// evaluated, 1 when none could be.
-int runVisualPrediction(const ExperimentOptions& opt, int jobs);
+Campaign visualPredictionCampaign(const ExperimentOptions& opt);
 
 }  // namespace pcvpc::experiments

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# One shard of a campaign per Slurm array task:
+#   sbatch --array=0-$((N-1)) tools/cluster/slurm.sbatch EXPERIMENT --out DIR [--data DIR] \
+#          [pcvpc_experiment options...]
+# then, once every task has succeeded, the merge:
+#   sbatch --dependency=afterok:JOBID tools/cluster/slurm_merge.sh --out DIR [--data DIR]
+# Task I flies shard I of N into DATA/shards/shard_I (DATA: --data, default DIR/data). I is
+# SLURM_ARRAY_TASK_ID, N is SLURM_ARRAY_TASK_COUNT or --shards N (for arrays that do not start at
+# 0 or skip tasks, give both). Trials fly on the task's CPUs (--jobs default:
+# SLURM_CPUS_PER_TASK). Submit from the checkout (sbatch runs a copy of this file; the binary is
+# found through SLURM_SUBMIT_DIR) or set PCVPC_EXPERIMENT.
+#SBATCH --job-name=pcvpc-shard
+#SBATCH --cpus-per-task=2
+#SBATCH --output=slurm-%A_%a.out
+set -euo pipefail
+ROOT=${PCVPC_ROOT:-${SLURM_SUBMIT_DIR:-$(dirname "$(readlink -f "$0")")/../..}}
+HERE=$(dirname "$(readlink -f "$0")")
+[[ -f $HERE/common.sh ]] || HERE=$ROOT/tools/cluster
+source "$HERE/common.sh"
+
+(($# >= 1)) || { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+EXPERIMENT=$1
+shift
+N=${SLURM_ARRAY_TASK_COUNT:-}
+ARGS=()
+while (($#)); do
+  case $1 in
+    --shards) N=${2:?--shards needs a count}; shift 2 ;;
+    *) ARGS+=("$1"); shift ;;
+  esac
+done
+I=${SLURM_ARRAY_TASK_ID:?not an array task: submit with sbatch --array=0-(N-1) (or set SLURM_ARRAY_TASK_ID)}
+[[ -n $N ]] || { echo "no shard count: SLURM_ARRAY_TASK_COUNT is unset, give --shards N" >&2; exit 2; }
+require_count "--shards/SLURM_ARRAY_TASK_COUNT" "$N"
+split_campaign_args "${ARGS[@]}"
+JOBS=()
+if [[ -n ${SLURM_CPUS_PER_TASK:-} ]]; then
+  JOBS=(--jobs "$SLURM_CPUS_PER_TASK")
+  for a in "${EXTRA[@]}"; do [[ $a == --jobs || $a == --jobs=* ]] && JOBS=(); done
+fi
+BIN=$(pcvpc_experiment_binary)
+echo "[cluster] $EXPERIMENT: shard $I of $N into $SHARDS/shard_$I" >&2
+exec "$BIN" "$EXPERIMENT" --shard "$I/$N" --out "$SHARDS/shard_$I" "${JOBS[@]}" "${EXTRA[@]}"

@@ -15,3 +15,17 @@ pcvpc_add_test(NAME experiments_cli_tests LABEL experiments
   LIBS pcvpc_params
   TIMEOUT 300)
 add_dependencies(experiments_cli_tests pcvpc_experiment)
+
+# Campaign shards (pcvpc_experiment --shard I/N and merge, tools/cluster/parallel.sh and
+# slurm.sbatch): merged shards give the unsharded run's results byte for byte; bad shards and bad
+# --shard values are refused. `reference` runs the unsharded campaigns the others compare with.
+add_test(NAME experiments.shards_reference
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shards_test.sh reference ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(experiments.shards_reference PROPERTIES LABELS experiments TIMEOUT 300
+  FIXTURES_SETUP shards_reference)
+foreach(mode merge errors parallel slurm)
+  add_test(NAME experiments.shards_${mode}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shards_test.sh ${mode} ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(experiments.shards_${mode} PROPERTIES LABELS experiments TIMEOUT 300
+    FIXTURES_REQUIRED shards_reference)
+endforeach()

@@ -1,6 +1,7 @@
 # Experiments (label `experiments`): the visual-prediction study against point kinematics, and
 # every experiment of pcvpc_experiment in a reduced form (outputs parse; a failing flight is reported
-# as failed). The flight evaluator and the latency analysis (label `core`) on hand-made streams.
+# as failed), and campaign shards merged against the unsharded run (shards_test.sh). The flight
+# evaluator and the latency analysis (label `core`) on hand-made streams.
 pcvpc_add_test(NAME experiments_unit_tests LABEL experiments
   SOURCES visual_prediction_test.cpp
   LIBS pcvpc_experiments

@@ -74,7 +74,7 @@ case $MODE in
     shards "$d/rand" 3 "${RAND[@]}"
     shards "$d/det" 3 "${DET[@]}"
     [[ ! -e $d/det/shard_0/summary.json ]] || fail "a shard wrote a summary"
-    ls "$d/det/shard_2/trials" | grep -qx 000002.trial || fail "shard 2/3 does not hold trial 2"
+    [[ -f $d/det/shard_2/trials/000002.trial ]] || fail "shard 2/3 does not hold trial 2"
     for c in rand det; do
       "$BIN" merge "$d/$c"/shard_{0,1,2} --out "$d/$c/merged" 2>> "$d/stderr.txt" ||
         [[ $? == 1 ]] || fail "merge of $c"
@@ -122,7 +122,8 @@ case $MODE in
         bash "$SRC/tools/cluster/slurm.sbatch" "${RAND[0]}" --out "$d/out" "${RAND[@]:1}" \
         2>> "$d/tasks.err" || fail "slurm.sbatch task $i: $(tail -5 "$d/tasks.err")"
     done
-    [[ $(ls "$d/out/data/shards" | grep -c '^shard_') == 3 ]] || fail "not three shard directories"
+    n_dirs=("$d/out/data/shards"/shard_*)
+    ((${#n_dirs[@]} == 3)) || fail "not three shard directories: ${n_dirs[*]}"
     bash "$SRC/tools/cluster/slurm_merge.sh" --out "$d/out" 2> "$d/merge.err" || [[ $? == 1 ]] ||
       fail "slurm_merge.sh: $(tail -5 "$d/merge.err")"
     same_results "$W/ref_rand" "$d/out" features_v8_with.dat

@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Shared by the cluster scripts (sourced, not run): where the binary is and how the shards of one
 # campaign are laid out. A campaign's merged outputs go to OUT (summaries, figures) and DATA
 # (default OUT/data, the data files); its shards to DATA/shards/shard_<I>.
@@ -50,6 +51,8 @@ split_campaign_args() {
 
 # A positive integer, or exit 2 naming what it is.
 require_count() {
-  [[ $2 =~ ^[0-9]+$ ]] && (($2 >= 1)) ||
-    { echo "$1: '$2' is not a number of shards (an integer >= 1)" >&2; exit 2; }
+  if ! [[ $2 =~ ^[0-9]+$ ]] || (($2 < 1)); then
+    echo "$1: '$2' is not a number of shards (an integer >= 1)" >&2
+    exit 2
+  fi
 }

@@ -49,6 +49,12 @@ split_campaign_args() {
   mkdir -p "$SHARDS"
 }
 
+# The comment block at the top of script $1 (after the #! line), as usage, and exit 2.
+usage_exit() {
+  awk 'NR > 1 && /^#( |$)/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$1" >&2
+  exit 2
+}
+
 # A positive integer, or exit 2 naming what it is.
 require_count() {
   if ! [[ $2 =~ ^[0-9]+$ ]] || (($2 < 1)); then

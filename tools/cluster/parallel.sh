@@ -11,8 +11,7 @@
 set -euo pipefail
 source "$(dirname "$(readlink -f "$0")")/common.sh"
 
-usage() { sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
-(($# >= 2)) || usage
+(($# >= 2)) || usage_exit "$0"
 EXPERIMENT=$1
 N=$2
 shift 2

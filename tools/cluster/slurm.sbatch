@@ -5,9 +5,9 @@
 # then, once every task has succeeded, the merge:
 #   sbatch --dependency=afterok:JOBID tools/cluster/slurm_merge.sh --out DIR [--data DIR]
 # Task I flies shard I of N into DATA/shards/shard_I (DATA: --data, default DIR/data). I is
-# SLURM_ARRAY_TASK_ID, N is SLURM_ARRAY_TASK_COUNT or --shards N (for arrays that do not start at
-# 0 or skip tasks, give both). Trials fly on the task's CPUs (--jobs default:
-# SLURM_CPUS_PER_TASK). Submit from the checkout (sbatch runs a copy of this file; the binary is
+# SLURM_ARRAY_TASK_ID, N is SLURM_ARRAY_TASK_COUNT, or --shards N when the array is not exactly
+# 0-(N-1) (a rerun of some tasks: --array=3,7 ... --shards 10). Trials fly on the task's CPUs
+# (--jobs default: SLURM_CPUS_PER_TASK). Submit from the checkout (sbatch runs a copy of this file; the binary is
 # found through SLURM_SUBMIT_DIR) or set PCVPC_EXPERIMENT.
 #SBATCH --job-name=pcvpc-shard
 #SBATCH --cpus-per-task=2
@@ -18,7 +18,7 @@ HERE=$(dirname "$(readlink -f "$0")")
 [[ -f $HERE/common.sh ]] || HERE=$ROOT/tools/cluster
 source "$HERE/common.sh"
 
-(($# >= 1)) || { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+(($# >= 1)) || usage_exit "$0"
 EXPERIMENT=$1
 shift
 N=${SLURM_ARRAY_TASK_COUNT:-}
@@ -29,7 +29,9 @@ while (($#)); do
     *) ARGS+=("$1"); shift ;;
   esac
 done
-I=${SLURM_ARRAY_TASK_ID:?not an array task: submit with sbatch --array=0-(N-1) (or set SLURM_ARRAY_TASK_ID)}
+I=${SLURM_ARRAY_TASK_ID:-}
+[[ -n $I ]] ||
+  { echo "not an array task: submit with sbatch --array=0-(N-1) (SLURM_ARRAY_TASK_ID unset)" >&2; exit 2; }
 [[ -n $N ]] || { echo "no shard count: SLURM_ARRAY_TASK_COUNT is unset, give --shards N" >&2; exit 2; }
 require_count "--shards/SLURM_ARRAY_TASK_COUNT" "$N"
 split_campaign_args "${ARGS[@]}"

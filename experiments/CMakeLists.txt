@@ -15,6 +15,7 @@ add_library(pcvpc_experiments
   src/experiment.cpp
   src/campaign.cpp
   src/shards.cpp
+  src/trial_record.cpp
   src/parallel_trials.cpp
   src/outputs.cpp
   src/gate_reach.cpp

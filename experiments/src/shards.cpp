@@ -6,14 +6,13 @@
 #include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <sstream>
-#include <type_traits>
 
+#include "pcvpc/experiments/trial_record.hpp"
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/sim/scenario.hpp"
 
@@ -22,10 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using params::ConfigError;
-
-constexpr char kRecordMagic[] = "PCVPC-TRIAL-RECORD";
-constexpr std::uint32_t kRecordVersion = 1;
-constexpr std::uint32_t kByteOrderMark = 0x01020304u;
 
 std::string readText(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
@@ -66,241 +61,6 @@ std::string exact(double v) {
   char b[40];
   std::snprintf(b, sizeof b, "%.17g", v);
   return b;
-}
-
-// --- Trial records: every number as its bytes ---------------------------------------------------
-
-class RecordWriter {
- public:
-  template <class T>
-  void put(T v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    const auto* p = reinterpret_cast<const char*>(&v);
-    buf_.append(p, sizeof(T));
-  }
-  void str(const std::string& s) {
-    put<std::uint64_t>(s.size());
-    buf_ += s;
-  }
-  void vec(const model::Vec3& v) {
-    for (int k = 0; k < 3; ++k) put(v[k]);
-  }
-  const std::string& bytes() const { return buf_; }
-
- private:
-  std::string buf_;
-};
-
-class RecordReader {
- public:
-  RecordReader(std::string bytes, std::string path)
-      : buf_(std::move(bytes)), path_(std::move(path)) {}
-  template <class T>
-  T get() {
-    static_assert(std::is_trivially_copyable_v<T>);
-    need(sizeof(T));
-    T v;
-    std::memcpy(&v, buf_.data() + at_, sizeof(T));
-    at_ += sizeof(T);
-    return v;
-  }
-  std::string str() {
-    const std::size_t n = count(1);
-    std::string s = buf_.substr(at_, n);
-    at_ += n;
-    return s;
-  }
-  model::Vec3 vec() {
-    model::Vec3 v;
-    for (int k = 0; k < 3; ++k) v[k] = get<double>();
-    return v;
-  }
-  /// A length read from the record, checked against the bytes left (`item` bytes each).
-  std::size_t count(std::size_t item) {
-    const auto n = get<std::uint64_t>();
-    if (item > 0 && n > (buf_.size() - at_) / item) fail("length beyond the end of the file");
-    return static_cast<std::size_t>(n);
-  }
-  bool atEnd() const { return at_ == buf_.size(); }
-  [[noreturn]] void fail(const std::string& why) const {
-    throw ConfigError("merge: '" + path_ + "' is not a readable trial record: " + why);
-  }
-
- private:
-  void need(std::size_t n) const {
-    if (buf_.size() - at_ < n) fail("truncated");
-  }
-  std::string buf_, path_;
-  std::size_t at_ = 0;
-};
-
-// The FlightSummary fields, in one list for writing and reading (every field of the struct).
-template <class F>
-void summaryFields(FlightSummary& s, F&& f) {
-  f(s.scenario);
-  f(s.success);
-  f(s.reason);
-  f(s.duration_s);
-  f(s.time_to_converge_s);
-  f(s.average_speed_mps);
-  f(s.final_position_error_m);
-  f(s.tracking_rmse_m);
-  f(s.tracking_max_m);
-  f(s.max_altitude_change_m);
-  f(s.min_plan_fov_margin);
-  f(s.min_true_fov_margin);
-  f(s.tag_lost_total_s);
-  f(s.tag_lost_longest_s);
-  f(s.judged_tag_lost_longest_s);
-  f(s.frames);
-  f(s.detections);
-  f(s.solve_p50_ms);
-  f(s.solve_p99_ms);
-  f(s.solve_max_ms);
-  f(s.solver_failures);
-  f(s.failsafe_commands);
-  f(s.max_tilt_deg);
-  f(s.mean_abs_s);
-  f(s.sim_state);
-  f(s.sim_reason);
-}
-
-// The TrackPoint fields, likewise.
-template <class F>
-void trackFields(TrackPoint& p, F&& f) {
-  f(p.t_s);
-  f(p.p_w);
-  f(p.v_w);
-  f(p.q_wb);
-  f(p.yaw_rad);
-  f(p.s_x);
-  f(p.s_y);
-  f(p.d);
-  f(p.in_view);
-  f(p.has_ref);
-  f(p.p_ref_w);
-  f(p.tracking_error_m);
-  f(p.mission_time_s);
-}
-
-struct PutField {
-  RecordWriter& w;
-  void operator()(const std::string& s) const { w.str(s); }
-  void operator()(const model::Vec3& v) const { w.vec(v); }
-  void operator()(const model::Quat& q) const {
-    for (double c : {q.w(), q.x(), q.y(), q.z()}) w.put(c);
-  }
-  void operator()(bool b) const { w.put<std::uint8_t>(b ? 1 : 0); }
-  void operator()(int v) const { w.put<std::int32_t>(v); }
-  void operator()(double v) const { w.put(v); }
-};
-
-struct GetField {
-  RecordReader& r;
-  void operator()(std::string& s) const { s = r.str(); }
-  void operator()(model::Vec3& v) const { v = r.vec(); }
-  void operator()(model::Quat& q) const {
-    const double w = r.get<double>(), x = r.get<double>(), y = r.get<double>(), z = r.get<double>();
-    q = model::Quat(w, x, y, z);
-  }
-  void operator()(bool& b) const { b = r.get<std::uint8_t>() != 0; }
-  void operator()(int& v) const { v = r.get<std::int32_t>(); }
-  void operator()(double& v) const { v = r.get<double>(); }
-};
-
-std::string recordBytes(const std::string& fingerprint, std::size_t index,
-                        const runner::TrialOutcome& o, const KeptData& kept) {
-  RecordWriter w;
-  const PutField put{w};
-  w.str(kRecordMagic);
-  w.put(kRecordVersion);
-  w.put(kByteOrderMark);
-  w.str(fingerprint);
-  w.put<std::uint64_t>(index);
-  FlightSummary s = o.summary;
-  summaryFields(s, put);
-  w.put(o.sim_time_s);
-  w.put(o.wall_time_s);
-  w.put<std::int64_t>(o.controller_solves);
-  w.put<std::int32_t>(o.restarts);
-  w.put<std::int64_t>(o.flood_messages);
-  put(o.touchdown.has_value());
-  if (o.touchdown) {
-    w.put(o.touchdown->t_s);
-    w.put(o.touchdown->speed_mps);
-    w.put(o.touchdown->tilt_deg);
-    put(o.touchdown->crash);
-  }
-  const std::vector<TrackPoint> none;
-  const auto& track = o.evaluator ? o.evaluator->track() : none;
-  w.put<std::uint64_t>(track.size());
-  for (TrackPoint p : track) trackFields(p, put);
-  const std::vector<FlightEvaluator::FeaturePoint> no_features;
-  const auto& features = o.evaluator ? o.evaluator->features() : no_features;
-  w.put<std::uint64_t>(features.size());
-  for (const auto& f : features) {
-    for (double v : {f.t_s, f.s_x, f.s_y, f.d}) w.put(v);
-  }
-  w.put<std::uint64_t>(kept.size());
-  for (const auto& row : kept) {
-    w.put<std::uint64_t>(row.size());
-    for (double v : row) w.put(v);
-  }
-  return w.bytes();
-}
-
-/// A record's header: the fingerprint and the trial index.
-struct RecordHead {
-  std::string fingerprint;
-  std::size_t index = 0;
-};
-
-RecordHead readHead(RecordReader& r) {
-  if (r.str() != kRecordMagic) r.fail("no record header");
-  if (r.get<std::uint32_t>() != kRecordVersion) r.fail("another record version");
-  if (r.get<std::uint32_t>() != kByteOrderMark) r.fail("written with the other byte order");
-  RecordHead h;
-  h.fingerprint = r.str();
-  h.index = static_cast<std::size_t>(r.get<std::uint64_t>());
-  return h;
-}
-
-/// The rest of a record after its header: the outcome without its evaluator, the evaluator's
-/// track and detections, and the kept data.
-void readBody(RecordReader& r, runner::TrialOutcome* o, std::vector<TrackPoint>* track,
-              std::vector<FlightEvaluator::FeaturePoint>* features, KeptData* kept) {
-  const GetField get{r};
-  summaryFields(o->summary, get);
-  o->sim_time_s = r.get<double>();
-  o->wall_time_s = r.get<double>();
-  o->controller_solves = r.get<std::int64_t>();
-  o->restarts = r.get<std::int32_t>();
-  o->flood_messages = static_cast<long>(r.get<std::int64_t>());
-  bool touchdown = false;
-  get(touchdown);
-  if (touchdown) {
-    runner::Touchdown t;
-    t.t_s = r.get<double>();
-    t.speed_mps = r.get<double>();
-    t.tilt_deg = r.get<double>();
-    get(t.crash);
-    o->touchdown = t;
-  }
-  track->resize(r.count(sizeof(double)));
-  for (TrackPoint& p : *track) trackFields(p, get);
-  features->resize(r.count(4 * sizeof(double)));
-  for (auto& f : *features) {
-    f.t_s = r.get<double>();
-    f.s_x = r.get<double>();
-    f.s_y = r.get<double>();
-    f.d = r.get<double>();
-  }
-  kept->resize(r.count(sizeof(std::uint64_t)));
-  for (auto& row : *kept) {
-    row.resize(r.count(sizeof(double)));
-    for (double& v : row) v = r.get<double>();
-  }
-  if (!r.atEnd()) r.fail("bytes after the record");
 }
 
 std::string recordName(std::size_t index) {
@@ -438,11 +198,13 @@ std::map<std::size_t, std::vector<std::string>> findRecords(const std::vector<Ma
     }
     std::sort(files.begin(), files.end());
     for (const fs::path& f : files) {
-      RecordReader r(readPrefix(f.string(), 256), f.string());
-      const RecordHead h = readHead(r);
-      if (h.fingerprint != m.fingerprint) r.fail("from another campaign (fingerprint)");
+      const TrialRecord h = readTrialRecordHead(readPrefix(f.string(), 256), f.string());
+      const auto refuse = [&](const std::string& why) {
+        throw ConfigError("merge: '" + f.string() + "': " + why);
+      };
+      if (h.fingerprint != m.fingerprint) refuse("a trial of another campaign (fingerprint)");
       if (h.index >= m.campaign_trials || !m.shard.holds(h.index)) {
-        r.fail("trial " + std::to_string(h.index) + " does not belong to shard " +
+        refuse("trial " + std::to_string(h.index) + " does not belong to shard " +
                std::to_string(m.shard.index) + " of " + std::to_string(m.shard.count) + " of " +
                std::to_string(m.campaign_trials) + " trials");
       }
@@ -535,7 +297,7 @@ void writeShard(const Experiment& experiment, const Campaign& campaign,
   m.options = opt;
   for (std::size_t k = 0; k < mine.size(); ++k) {
     std::ofstream f(dir / "trials" / recordName(mine[k]), std::ios::binary);
-    f << recordBytes(m.fingerprint, mine[k], r.outcomes[k], r.kept[k]);
+    f << trialRecordBytes(m.fingerprint, mine[k], r.outcomes[k], r.kept[k]);
     if (!f) throw std::runtime_error("cannot write " + (dir / "trials").string());
   }
   if (!opt.config_path.empty()) fs::copy_file(opt.config_path, dir / "config.yaml");
@@ -573,16 +335,14 @@ int mergeShards(const std::vector<std::string>& shard_dirs, const std::string& o
   r.outcomes.resize(campaign.size);
   r.kept.resize(campaign.size);
   for (const auto& [i, files] : at) {
-    RecordReader rd(readText(files.front()), files.front());
-    readHead(rd);
-    std::vector<TrackPoint> track;
-    std::vector<FlightEvaluator::FeaturePoint> features;
-    readBody(rd, &r.outcomes[i], &track, &features, &r.kept[i]);
+    TrialRecord rec = readTrialRecord(readText(files.front()), files.front());
+    r.kept[i] = std::move(rec.kept);
+    r.outcomes[i] = std::move(rec.outcome);
     // The spec comes from the campaign; the record holds what the flight produced.
     const EvaluationSpec spec =
         campaign.evaluation ? campaign.evaluation(i, r.kept[i]) : campaign.trial(i).mission.eval;
     r.outcomes[i].evaluator =
-        FlightEvaluator::restored(spec, std::move(track), std::move(features));
+        FlightEvaluator::restored(spec, std::move(rec.track), std::move(rec.features));
   }
   for (const Manifest& m : ms) {
     r.wall_s += m.wall_s;

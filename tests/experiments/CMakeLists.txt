@@ -8,7 +8,7 @@ pcvpc_add_test(NAME experiments_unit_tests LABEL experiments
   TIMEOUT 120)
 
 pcvpc_add_test(NAME experiments_evaluation_tests LABEL core
-  SOURCES evaluator_test.cpp latency_test.cpp fastest_arc_test.cpp
+  SOURCES evaluator_test.cpp latency_test.cpp fastest_arc_test.cpp trial_record_test.cpp
   LIBS pcvpc_experiments)
 
 pcvpc_add_test(NAME experiments_cli_tests LABEL experiments

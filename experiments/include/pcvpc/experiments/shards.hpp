@@ -11,11 +11,10 @@
 ///   the trials written, wall time and jobs, and the options that define the trials (trials, seed,
 ///   quick, speeds, scenarios, config); written last, so a directory without it is unfinished;
 /// - `config.yaml`: a copy of the --config file, when there was one;
-/// - `trials/<index>.trial`: one binary record per trial (the FlightSummary, the counters of the
-///   outcome, the full truth track, the detections and what the experiment keeps), every number
-///   stored as its bytes so that a merge rebuilds exactly what the unsharded run would have used.
-///   Records are in the byte order of the machine that wrote them; a merge on a machine of the
-///   other byte order refuses them.
+/// - `trials/<index>.trial`: one binary record per trial (trial_record.hpp: the FlightSummary, the
+///   counters of the outcome, the full truth track, the detections and what the experiment
+///   keeps), every number stored as its bytes so that a merge rebuilds exactly what the unsharded
+///   run would have used.
 
 #include <string>
 #include <vector>

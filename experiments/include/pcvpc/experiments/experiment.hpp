@@ -2,7 +2,9 @@
 /// @file
 /// The paper's experiments (§V) on the lockstep runner, by name. Each experiment has its own file
 /// and is split the same way: the trials (what to fly), the summary (rows of summary.json and
-/// summary.md) and the figures (PNG plots, from data files).
+/// summary.md) and the figures (PNG plots, from data files). It offers them as a Campaign
+/// (campaign.hpp): the trials, and a report (summary and figures) from every trial's outcome, so
+/// that shards of the campaign can fly apart and a merge report them (shards.hpp).
 ///
 /// Where the outputs go: summary.json, summary.md and the PNG figures (what people read) go to
 /// `out_dir`; the data behind them (trials.csv, .dat tracks, gnuplot .gp scripts) go to

@@ -22,11 +22,12 @@ pcvpc_experiment_binary() {
   return 1
 }
 
-# Splits "$@" into OUT, DATA (from --out/--data, default $1 of the caller's choice) and EXTRA
-# (every other argument, passed on to pcvpc_experiment). Sets SHARDS=DATA/shards. Absolute paths:
-# the shards may run on other hosts of a shared file system.
+# Splits "${@:2}" into OUT, DATA (from --out/--data; OUT defaults to $1) and EXTRA (every other
+# argument, passed on to pcvpc_experiment). Sets SHARDS=DATA/shards. Absolute paths: the shards
+# may run on other hosts of a shared file system.
 split_campaign_args() {
-  OUT=""
+  OUT=$1
+  shift
   DATA=""
   EXTRA=()
   while (($#)); do

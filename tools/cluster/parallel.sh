@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# tools/cluster/parallel.sh EXPERIMENT N --out DIR [--data DIR] [--sshloginfile FILE]
+# tools/cluster/parallel.sh EXPERIMENT N [--out DIR] [--data DIR] [--sshloginfile FILE]
 #                           [--retries R] [--jobs-per-host J] [pcvpc_experiment options...]
 # Runs the N shards of a campaign with GNU parallel (locally, or on the hosts of an
 # --sshloginfile: one host per line, ":" is this machine; the hosts must see this checkout and
 # DIR at the same paths), each shard retried up to R times (default 2), the job log in
-# DATA/shards/joblog.txt, then merges them into DIR. J shards run at once per host (default 1: a
+# DATA/shards/joblog.txt, then merges them into DIR (default runs/EXPERIMENT). J shards run at once per host (default 1: a
 # shard flies its trials on all the host's cores, or on --jobs of them). Exit code: parallel's
 # when a shard failed for good, else the merge's (0, 1 when the experiment's check failed, 2 when
 # the shards do not make one campaign).
@@ -28,7 +28,7 @@ while (($#)); do
     *) ARGS+=("$1"); shift ;;
   esac
 done
-split_campaign_args "${ARGS[@]}"
+split_campaign_args "runs/$EXPERIMENT" "${ARGS[@]}"
 command -v parallel >/dev/null ||
   { echo "GNU parallel is not installed (Debian package parallel)" >&2; exit 2; }
 BIN=$(pcvpc_experiment_binary)

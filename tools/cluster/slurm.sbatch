@@ -4,11 +4,12 @@
 #          [pcvpc_experiment options...]
 # then, once every task has succeeded, the merge:
 #   sbatch --dependency=afterok:JOBID tools/cluster/slurm_merge.sh --out DIR [--data DIR]
-# Task I flies shard I of N into DATA/shards/shard_I (DATA: --data, default DIR/data). I is
-# SLURM_ARRAY_TASK_ID, N is SLURM_ARRAY_TASK_COUNT, or --shards N when the array is not exactly
-# 0-(N-1) (a rerun of some tasks: --array=3,7 ... --shards 10). Trials fly on the task's CPUs
-# (--jobs default: SLURM_CPUS_PER_TASK). Submit from the checkout (sbatch runs a copy of this file; the binary is
-# found through SLURM_SUBMIT_DIR) or set PCVPC_EXPERIMENT.
+# Task I flies shard I of N into DATA/shards/shard_I (DIR: --out, default runs/EXPERIMENT;
+# DATA: --data, default DIR/data). I is SLURM_ARRAY_TASK_ID, N is SLURM_ARRAY_TASK_COUNT, or
+# --shards N when the array is not exactly 0-(N-1) (a rerun of some tasks: --array=3,7 ...
+# --shards 10). Trials fly on the task's CPUs (--jobs default: SLURM_CPUS_PER_TASK). Submit from
+# the checkout (sbatch runs a copy of this file; the binary is found through SLURM_SUBMIT_DIR) or
+# set PCVPC_EXPERIMENT.
 #SBATCH --job-name=pcvpc-shard
 #SBATCH --cpus-per-task=2
 #SBATCH --output=slurm-%A_%a.out
@@ -34,7 +35,7 @@ I=${SLURM_ARRAY_TASK_ID:-}
   { echo "not an array task: submit with sbatch --array=0-(N-1) (SLURM_ARRAY_TASK_ID unset)" >&2; exit 2; }
 [[ -n $N ]] || { echo "no shard count: SLURM_ARRAY_TASK_COUNT is unset, give --shards N" >&2; exit 2; }
 require_count "--shards/SLURM_ARRAY_TASK_COUNT" "$N"
-split_campaign_args "${ARGS[@]}"
+split_campaign_args "runs/$EXPERIMENT" "${ARGS[@]}"
 JOBS=()
 if [[ -n ${SLURM_CPUS_PER_TASK:-} ]]; then
   JOBS=(--jobs "$SLURM_CPUS_PER_TASK")

@@ -12,7 +12,7 @@ HERE=$(dirname "$(readlink -f "$0")")
 [[ -f $HERE/common.sh ]] || HERE=$ROOT/tools/cluster
 source "$HERE/common.sh"
 
-split_campaign_args "$@"
+split_campaign_args "" "$@"
 ((${#EXTRA[@]} == 0)) || { echo "slurm_merge.sh takes only --out and --data (got ${EXTRA[*]})" >&2; exit 2; }
 shopt -s nullglob
 DIRS=("$SHARDS"/shard_*)

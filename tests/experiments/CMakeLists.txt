@@ -1,13 +1,14 @@
 # Experiments (label `experiments`): the visual-prediction study against point kinematics, and
 # every experiment of pcvpc_experiment in a reduced form (outputs parse; a failing flight is reported
-# as failed). The flight evaluator and the latency analysis (label `core`) on hand-made streams.
+# as failed), and campaign shards merged against the unsharded run (shards_test.sh). The flight
+# evaluator and the latency analysis (label `core`) on hand-made streams.
 pcvpc_add_test(NAME experiments_unit_tests LABEL experiments
   SOURCES visual_prediction_test.cpp
   LIBS pcvpc_experiments
   TIMEOUT 120)
 
 pcvpc_add_test(NAME experiments_evaluation_tests LABEL core
-  SOURCES evaluator_test.cpp latency_test.cpp fastest_arc_test.cpp
+  SOURCES evaluator_test.cpp latency_test.cpp fastest_arc_test.cpp trial_record_test.cpp
   LIBS pcvpc_experiments)
 
 pcvpc_add_test(NAME experiments_cli_tests LABEL experiments
@@ -15,3 +16,17 @@ pcvpc_add_test(NAME experiments_cli_tests LABEL experiments
   LIBS pcvpc_params
   TIMEOUT 300)
 add_dependencies(experiments_cli_tests pcvpc_experiment)
+
+# Campaign shards (pcvpc_experiment --shard I/N and merge, tools/cluster/parallel.sh and
+# slurm.sbatch): merged shards give the unsharded run's results byte for byte; bad shards and bad
+# --shard values are refused. `reference` runs the unsharded campaigns the others compare with.
+add_test(NAME experiments.shards_reference
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shards_test.sh reference ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(experiments.shards_reference PROPERTIES LABELS experiments TIMEOUT 300
+  FIXTURES_SETUP shards_reference)
+foreach(mode merge errors parallel slurm)
+  add_test(NAME experiments.shards_${mode}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shards_test.sh ${mode} ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(experiments.shards_${mode} PROPERTIES LABELS experiments TIMEOUT 300
+    FIXTURES_REQUIRED shards_reference)
+endforeach()

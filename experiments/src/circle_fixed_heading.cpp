@@ -32,7 +32,8 @@ Row summarise(double v, const runner::TrialOutcome& o) {
       .set("successes", s.success ? 1 : 0)
       .set("max_heading_deg", max_yaw * 180.0 / M_PI)
       .set("tracking_rmse_m", s.tracking_rmse_m)
-      .set("min_fov_margin", s.min_true_fov_margin);
+      .set("min_fov_margin", s.min_true_fov_margin)
+      .set("max_true_fov_violation", s.max_true_fov_violation);
 }
 
 /// heading.png, path.png (with camera axes) and image.png (feature track in the image).

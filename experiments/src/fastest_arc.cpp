@@ -154,7 +154,7 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
     for (int j = 0; j <= 2000; ++j)
       peak = std::max(peak, traj.sample(pass_s * j / 2000.0).v_w.norm());
     int successes = 0;
-    double lost = 0.0, rmse = 0.0;
+    double lost = 0.0, rmse = 0.0, beyond = 0.0, beyond_ok = 0.0;
     std::size_t first_ok = out.size();
     for (int k = 0; k < t.trials; ++k) {
       const std::size_t idx = i * static_cast<std::size_t>(t.trials) + static_cast<std::size_t>(k);
@@ -162,6 +162,8 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
       successes += s.success;
       lost = std::max(lost, s.tag_lost_longest_s);
       rmse = std::max(rmse, s.tracking_rmse_m);
+      beyond = std::max(beyond, s.max_true_fov_violation);
+      if (s.success) beyond_ok = std::max(beyond_ok, s.max_true_fov_violation);
       if (s.success && first_ok == out.size()) first_ok = idx;
     }
     const double ratio = pass_s / bound;
@@ -179,6 +181,8 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
                        .set("peak_speed_mps", peak)
                        .set("tag_lost_longest_s", lost)
                        .set("tracking_rmse_max_m", rmse)
+                       .set("max_true_fov_violation", beyond)
+                       .set("max_true_fov_violation_successful", beyond_ok)
                        .set("meets_target", row_met));
     const std::string ref_dat = dirs.datum("reference_speed_margin" + num(t.margins[i]) + ".dat");
     writeColumns(ref_dat, "s_m v_mps", referenceSpeed(traj, t.passes));

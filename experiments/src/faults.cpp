@@ -237,7 +237,8 @@ std::tuple<bool, bool, double, double> badness(const runner::TrialOutcome& o,
 struct RowStats {
   int successes = 0, safe = 0;
   double max_err = 0, max_loss = 0, failsafe_s = 0;
-  std::size_t worst = 0;  ///< index of the worst trial
+  double max_beyond_fov = 0;  ///< largest true-feature excess over the FOV bound [-]
+  std::size_t worst = 0;      ///< index of the worst trial
   std::string worst_reason;
   bool meets_targets = true;
 };
@@ -253,6 +254,7 @@ RowStats rowStats(const FaultTrials& t, std::size_t f, std::size_t s,
     r.safe += unsafeBecause(o, opt.stack.sim).empty();
     r.max_err = std::max(r.max_err, o.summary.tracking_max_m);
     r.max_loss = std::max(r.max_loss, altitudeLoss(*o.evaluator));
+    r.max_beyond_fov = std::max(r.max_beyond_fov, o.summary.max_true_fov_violation);
     r.failsafe_s =
         std::max(r.failsafe_s, o.summary.failsafe_commands / opt.stack.controller.playback_rate_hz);
     if (badness(o, opt.stack.sim) > badness(out[r.worst], opt.stack.sim)) r.worst = i;
@@ -285,6 +287,7 @@ std::vector<Row> summarise(const FaultTrials& t, const std::vector<runner::Trial
                          .set("max_tracking_error_m", trajectory ? r.max_err : NAN)
                          .set("max_altitude_loss_m", r.max_loss)
                          .set("failsafe_s", r.failsafe_s)
+                         .set("max_true_fov_violation", r.max_beyond_fov)
                          .set("worst", r.worst_reason.empty() ? "-" : r.worst_reason));
       stats->push_back(r);
     }

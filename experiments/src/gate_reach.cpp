@@ -64,6 +64,7 @@ GateReachSummary summarise(const GateReachTrials& t, const std::vector<runner::T
   GateReachSummary g;
   for (int start = 1; start <= t.starts; ++start) {
     int ok = 0;
+    double beyond = 0;
     std::vector<double> ttc, spd, fin;
     for (int k = 0; k < t.trials; ++k) {
       const auto& s = out[static_cast<std::size_t>((start - 1) * t.trials + k)].summary;
@@ -74,6 +75,7 @@ GateReachSummary summarise(const GateReachTrials& t, const std::vector<runner::T
         g.speeds.push_back(s.average_speed_mps);
       }
       fin.push_back(s.final_position_error_m);
+      beyond = std::max(beyond, s.max_true_fov_violation);
     }
     g.successes += ok;
     const auto& sc = t.first(start).mission.scenario;
@@ -89,7 +91,8 @@ GateReachSummary summarise(const GateReachTrials& t, const std::vector<runner::T
             .set("successes", ok)
             .set("time_to_converge_s", meanFinite(ttc))
             .set("average_speed_mps", meanFinite(spd))
-            .set("final_position_error_m", meanFinite(fin)));
+            .set("final_position_error_m", meanFinite(fin))
+            .set("max_true_fov_violation", beyond));
   }
   return g;
 }

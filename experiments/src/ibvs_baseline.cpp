@@ -121,6 +121,7 @@ Fields cellRow(const Cell& c, int trials, const std::vector<runner::TrialOutcome
   int ok = 0;
   std::string first_failure;
   std::vector<double> ttc, spd, fin, rmse, tmax, dz, margin, lost;
+  double beyond = 0;
   for (int k = 0; k < trials; ++k) {
     const auto& s = out[c.first + static_cast<std::size_t>(k)].summary;
     ok += s.success ? 1 : 0;
@@ -133,6 +134,7 @@ Fields cellRow(const Cell& c, int trials, const std::vector<runner::TrialOutcome
     dz.push_back(s.max_altitude_change_m);
     margin.push_back(s.min_true_fov_margin);
     lost.push_back(s.tag_lost_longest_s);
+    beyond = std::max(beyond, s.max_true_fov_violation);
   }
   *successes = ok;
   Fields r;
@@ -156,6 +158,7 @@ Fields cellRow(const Cell& c, int trials, const std::vector<runner::TrialOutcome
   }
   r.emplace_back("min_fov_margin", num(meanFinite(margin)));
   r.emplace_back("tag_lost_longest_s", num(meanFinite(lost)));
+  r.emplace_back("max_true_fov_violation", num(beyond));
   r.emplace_back("failure", jsonString(first_failure));
   return r;
 }

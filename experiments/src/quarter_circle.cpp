@@ -1,5 +1,6 @@
 #include "pcvpc/experiments/quarter_circle.hpp"
 
+#include <algorithm>
 #include <memory>
 
 #include "pcvpc/experiments/outputs.hpp"
@@ -50,6 +51,7 @@ std::vector<Row> summarise(const QuarterCircleTrials& t,
   *ok_up_to_9 = true;
   for (std::size_t i = 0; i < t.speeds.size(); ++i) {
     int ok = 0;
+    double beyond = 0;
     std::vector<double> rmse, dz, margin, lost;
     for (int k = 0; k < t.trials; ++k) {
       const auto& s = out[t.first(i) + static_cast<std::size_t>(k)].summary;
@@ -58,6 +60,7 @@ std::vector<Row> summarise(const QuarterCircleTrials& t,
       dz.push_back(s.max_altitude_change_m);
       margin.push_back(s.min_true_fov_margin);
       lost.push_back(s.tag_lost_longest_s);
+      beyond = std::max(beyond, s.max_true_fov_violation);
     }
     if (t.speeds[i] <= 9.0 && ok < t.trials) *ok_up_to_9 = false;
     rows.push_back(Row()
@@ -67,7 +70,8 @@ std::vector<Row> summarise(const QuarterCircleTrials& t,
                        .set("tracking_rmse_m", meanFinite(rmse))
                        .set("max_altitude_change_m", meanFinite(dz))
                        .set("min_fov_margin", meanFinite(margin))
-                       .set("tag_lost_longest_s", meanFinite(lost)));
+                       .set("tag_lost_longest_s", meanFinite(lost))
+                       .set("max_true_fov_violation", beyond));
   }
   return rows;
 }

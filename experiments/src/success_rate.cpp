@@ -1,5 +1,6 @@
 #include "pcvpc/experiments/success_rate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -90,8 +91,13 @@ std::vector<Row> summarise(const SuccessRateTrials& t, const std::vector<runner:
   for (double v : t.speeds) {
     for (int perception = 1; perception >= 0; --perception) {
       Cell c{v, perception == 1, idx, 0};
-      for (int k = 0; k < t.trials; ++k)
-        c.successes += out[idx + static_cast<std::size_t>(k)].summary.success;
+      double beyond = 0, beyond_ok = 0;  // true-feature excess over the FOV bound [-]
+      for (int k = 0; k < t.trials; ++k) {
+        const FlightSummary& s = out[idx + static_cast<std::size_t>(k)].summary;
+        c.successes += s.success;
+        beyond = std::max(beyond, s.max_true_fov_violation);
+        if (s.success) beyond_ok = std::max(beyond_ok, s.max_true_fov_violation);
+      }
       const auto it = kPaperPercent.find(v);
       const int paper_rate =
           it == kPaperPercent.end() ? -1 : (perception ? it->second.second : it->second.first);
@@ -104,7 +110,9 @@ std::vector<Row> summarise(const SuccessRateTrials& t, const std::vector<runner:
               .set("trials", t.trials)
               .set("successes", c.successes)
               .set("success_rate_percent", rate)
-              .raw("paper_percent", paper_rate >= 0 ? std::to_string(paper_rate) : "null"));
+              .raw("paper_percent", paper_rate >= 0 ? std::to_string(paper_rate) : "null")
+              .set("max_true_fov_violation", beyond)
+              .set("max_true_fov_violation_successful", beyond_ok));
       cells->push_back(c);
       idx += static_cast<std::size_t>(t.trials);
     }

@@ -11,7 +11,7 @@ namespace pcvpc::experiments {
 namespace {
 
 constexpr char kRecordMagic[] = "PCVPC-TRIAL-RECORD";
-constexpr std::uint32_t kRecordVersion = 1;
+constexpr std::uint32_t kRecordVersion = 2;
 constexpr std::uint32_t kByteOrderMark = 0x01020304u;
 
 class RecordWriter {
@@ -93,6 +93,7 @@ void summaryFields(FlightSummary& s, F&& f) {
   f(s.max_altitude_change_m);
   f(s.min_plan_fov_margin);
   f(s.min_true_fov_margin);
+  f(s.max_true_fov_violation);
   f(s.tag_lost_total_s);
   f(s.tag_lost_longest_s);
   f(s.judged_tag_lost_longest_s);

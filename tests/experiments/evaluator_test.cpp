@@ -127,6 +127,25 @@ TEST(FlightEvaluator, GateReachConvergenceTimeAndAverageSpeed) {
   EXPECT_EQ(s.frames, s.detections);
 }
 
+TEST(FlightEvaluator, TrueFovViolationIsTheLargestExcessOfTheTrueFeatureOverTheBound) {
+  // Bounds s ∈ [−0.9, 0.9] × [−0.5, 0.5] (the default OCP's); the true feature visits the inside,
+  // then 0.08 below s_min,y, then 0.03 right of s_max,x: the violation is the largest excess.
+  EvaluationSpec spec;
+  FlightEvaluator e(spec);
+  const model::Vec2 s_true[] = {{0.2, -0.1}, {0.1, -0.58}, {0.93, 0.4}, {0.0, 0.0}};
+  std::int64_t t = 1000000;
+  for (const auto& s : s_true) {
+    truth_t m = truthAt(t, model::Vec3(0, 0, 3), model::Vec3::Zero());
+    m.s_true[0] = s.x();
+    m.s_true[1] = s.y();
+    feed(e, sim::kSimTruth, m);
+    t += 10000;
+  }
+  EXPECT_NEAR(e.summary().max_true_fov_violation, 0.08, 1e-12);
+  EXPECT_NEAR(spec.image.beyondFov(0.93, 0.4), 0.03, 1e-12);
+  EXPECT_EQ(spec.image.beyondFov(0.89, -0.49), 0.0);
+}
+
 TEST(FlightEvaluator, TrajectoryFailsOnTagLossLongerThanLimit) {
   EvaluationSpec spec;
   spec.kind = EvaluationSpec::Kind::kTrajectory;

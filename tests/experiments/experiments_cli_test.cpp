@@ -173,6 +173,9 @@ TEST(Experiments, SuccessRateReducedRunsAndReports) {
       EXPECT_EQ(row["successes"].as<int>(), row["trials"].as<int>())
           << "with the perception objective";
     }
+    // The FOV bound holds for the true feature, not only for the plan (with the rate-loop lag in
+    // the model. Before it, the 3-pass 8 m/s trials passed the bound by 0.018–0.026).
+    EXPECT_LE(row["max_true_fov_violation"].as<double>(), 0.02);
   }
   EXPECT_EQ(perception.size(), 2u);
   expectPngs(r, {"features_v8_with.png", "features_v8_without.png"});
@@ -192,6 +195,7 @@ TEST(Experiments, FastestArcReducedRunsAndReports) {
   EXPECT_NEAR(row["ratio"].as<double>(),
               row["pass_time_s"].as<double>() / row["min_pass_time_s"].as<double>(), 1e-4);
   EXPECT_LT(row["peak_speed_mps"].as<double>(), 10.06);  // below the bound's peak
+  EXPECT_LE(row["max_true_fov_violation"].as<double>(), 0.02);
   // The target (ratio ≤ 1.10) is out of reach at margin 3: the exit code says so.
   EXPECT_EQ(row["meets_target"].as<bool>(), false);
   EXPECT_EQ(r.rc, 1);
@@ -202,9 +206,9 @@ TEST(Experiments, ThePaperConfigurationLoadsAndFliesTableII) {
   // config/paper.yaml freezes every key the paper's rows were produced with; one 8 m/s trial with
   // the perception objective must succeed with it, as with the defaults (the full row-for-row
   // comparison: README, `success-rate --config config/paper.yaml`).
-  const ExperimentRun r = runExperiment(
-      "success-rate", "success_rate_paper",
-      "--quick --trials 1 --speeds 8 --config '" + std::string(PCVPC_SOURCE_DIR) + "/config/paper.yaml'");
+  const ExperimentRun r = runExperiment("success-rate", "success_rate_paper",
+                                        "--quick --trials 1 --speeds 8 --config '" +
+                                            std::string(PCVPC_SOURCE_DIR) + "/config/paper.yaml'");
   EXPECT_EQ(r.rc, 0) << whatHappened(r);
   const YAML::Node rows = checkSummary(r, "success-rate");
   ASSERT_EQ(rows.size(), 2u);

@@ -33,9 +33,9 @@ runner::TrialOutcome sampleOutcome() {
   for (double* f :
        {&s.duration_s, &s.time_to_converge_s, &s.average_speed_mps, &s.final_position_error_m,
         &s.tracking_rmse_m, &s.tracking_max_m, &s.max_altitude_change_m, &s.min_plan_fov_margin,
-        &s.min_true_fov_margin, &s.tag_lost_total_s, &s.tag_lost_longest_s,
-        &s.judged_tag_lost_longest_s, &s.solve_p50_ms, &s.solve_p99_ms, &s.solve_max_ms,
-        &s.max_tilt_deg, &s.mean_abs_s}) {
+        &s.min_true_fov_margin, &s.max_true_fov_violation, &s.tag_lost_total_s,
+        &s.tag_lost_longest_s, &s.judged_tag_lost_longest_s, &s.solve_p50_ms, &s.solve_p99_ms,
+        &s.solve_max_ms, &s.max_tilt_deg, &s.mean_abs_s}) {
     *f = v;
     v = v * 1.7 + 1.0 / 3.0;
   }

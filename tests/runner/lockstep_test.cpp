@@ -29,14 +29,14 @@ using experiments::ImageBounds;
 using experiments::TrackPoint;
 
 // How far the true feature (SIM_TRUTH s_true) may pass the controller's FOV bound [-]. The plan
-// keeps the bound at its nodes, but the controller's model has no rate-loop lag, so the real pitch
-// overshoots the planned one when a gate reach starts. Measured on gate reach 3 (seeds 7, 8; 1 ms
-// controller latency): s_y −0.656 … −0.663 against the bound −0.5, i.e. 0.157–0.163 past it, so
-// 0.2 holds the stack to what it flies today; 0.1, which the fastest-arc work is to reach, does
-// not hold yet. Broken builds pass it: flying |s_y| ≤ 0.65 internally 0.235, no FOV rows 1.06.
-constexpr double kTrueFeatureSlack = 0.2;
-// With 40 ms controller latency (10× the default) the overshoot is 0.268 (s_y −0.768); flying
-// |s_y| ≤ 0.65 internally it is 0.368.
+// keeps the bound at its nodes; the real pitch still overshoots the planned one when a gate reach
+// starts, because the first-order rate-loop lag of the model (ocp.rate_lag_s) is slower than the
+// autopilot at first and faster later (its I term overshoots 3 %). Measured on gate reach 3 (seeds
+// 7, 8; 1 ms controller latency): s_y −0.547 … −0.550 against the bound −0.5, i.e. 0.047–0.050
+// past it. Without the lag model (rate_lag_s = 0) it was 0.157–0.163, which fails this bound.
+constexpr double kTrueFeatureSlack = 0.07;
+// With 40 ms controller latency (10× the default) the overshoot is 0.266 (s_y −0.766; 0.268
+// without the lag model): the latency, not the rate loop, dominates there.
 constexpr double kTrueFeatureSlackSlowController = 0.3;
 
 /// Whether the true feature of every SIM_TRUTH sample the evaluator saw lies within the flown FOV

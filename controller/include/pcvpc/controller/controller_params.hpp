@@ -93,10 +93,9 @@ struct OcpParams {
             "collective thrust upper bound c_max, eq. (12) [m/s²]");
     v.check("thrust_max_m_s2", thrust_max_m_s2 > thrust_min_m_s2, "must exceed thrust_min_m_s2");
     v.field("omega_max_rad_s", omega_max_rad_s, 0.1, 50.0,
-            "|ω_b| bounds per axis, eq. (12). Well inside what the vehicle can do: the model has "
-            "no rate-loop lag (t63 ≈ 58 ms in the simulator), and at 6 rad/s the plan's "
-            "pitch/roll steps overshoot so far that the vehicle flips (measured in the full-stack "
-            "lockstep runs) [rad/s]");
+            "|ω_b| bounds per axis on the commanded rates, eq. (12). Well inside what the vehicle "
+            "can do: tuned when the model had no rate-loop lag (at 6 rad/s the plan's pitch/roll "
+            "steps overshot so far that the vehicle flipped, full-stack lockstep runs) [rad/s]");
     v.field("rate_lag_s", rate_lag_s, 0.0, 1.0,
             "the autopilot's body-rate loop as a first-order lag per axis, ω̇ = (ω_cmd − ω)/τ: the "
             "OCP's inputs are the commanded rates, its dynamics see the lagged ones, starting from "
@@ -107,9 +106,10 @@ struct OcpParams {
             "hard FOV constraint s_min ≤ [n]_z ≤ s_max on the real camera (eq. (7)), written "
             "smoothly as n_x − s_max,x n_z ≤ 0, s_min,x n_z − n_x ≤ 0 (same for y), plus n_z ≥ "
             "n_z_min; normalised image coordinates (image edge: 1.19, 0.89). s_y is kept to 0.5 "
-            "(DESIGN says 0.65): the unmodelled rate lag makes the real pitch overshoot the plan "
-            "by 0.14–0.16 in s_y when a gate reach starts (full-stack lockstep, gate reach 3), "
-            "which at 0.65 pushed the tag's upper corners out of the image [-]");
+            "(DESIGN says 0.65): with the rate-loop lag modelled the true tag centre stays within "
+            "0.5 + 0.015 in every successful Table II trial, but within 0.65 + 0.037 at 10 m/s and "
+            "0.65 + 0.050 at 9.5 m/s without the perception objective (lockstep, 20 trials per "
+            "row) [-]");
     v.field("s_min", s_min, -5.0, 5.0, "lower FOV bound, see s_max [-]");
     v.check("s_min", (s_min.array() < s_max.array()).all(), "must be below s_max component-wise");
     v.field("n_z_min", n_z_min, 0.0, 0.99, "minimum optical-axis component of the bearing [-]");

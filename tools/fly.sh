@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # ./pcvpc fly [SCENARIO] [--speed V] [--passes N] [--duration S] [--isolated] [--lcm-url URL] [--no-plots]
+#             [--clock monotonic] (the only clock a flight runs on; --clock message is refused)
 # Real-time flight of the whole stack over LCM udpm through pcvpc_procman (procman/pcvpc.pmd,
 # script "fly"). SCENARIO is a name of config/scenarios/ (default quarter_circle: the paper's
 # quarter circle at 8 m/s) or a scenario YAML file; --speed/--passes/--duration override its own.
@@ -26,7 +27,23 @@ while (($#)); do
     --isolated) isolated=1; shift ;;
     --lcm-url) url=$2; shift 2 ;;
     --no-plots) plots+=(--no-plots); shift ;;
-    -h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --clock|--clock=*)
+      clock=${1#--clock}; clock=${clock#=}
+      if [[ $1 == --clock ]]; then
+        (($# >= 2)) || { echo "fly: --clock needs a value" >&2; exit 2; }
+        clock=$2; shift
+      fi
+      shift
+      # A flight's nodes must time out when their inputs stop; on the message clock (now = the
+      # newest input's utime) a node whose inputs stop never sees time pass, so no failsafe trips.
+      if [[ $clock != monotonic ]]; then
+        echo "fly: --clock $clock is for replaying a log into live nodes (lcm-logplayer, see README" \
+          "\"The tuning loop\"); a flight runs its nodes on the monotonic clock, where a node whose" \
+          "inputs stop times out" >&2
+        exit 2
+      fi
+      ;;
+    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "fly: unknown option $1" >&2; exit 2 ;;
     *) scenario=$1; shift ;;
   esac

@@ -2,18 +2,70 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
+#include <cstdlib>
+#include <iterator>
+#include <optional>
 #include <stdexcept>
+#include <vector>
+
+#include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/wire.hpp"
 
 namespace pcvpc::runner {
+namespace {
+
+/// The utime of a message on one of the project's flight channels (whose first field it is);
+/// nothing for other channels (LCM_SELF_TEST, NODE_HEALTH stamped 0 before a node's first input).
+std::optional<std::int64_t> flightUtime(const std::string& channel, const void* data, int size) {
+  using namespace transport;
+  static const char* const kChannels[] = {kImu,       kVelocity,      kHeading, kCamera,
+                                          kTag,       kStateEstimate, kControl, kMpcPlan,
+                                          kReference, kSimStatus};
+  const bool flight = std::any_of(std::begin(kChannels), std::end(kChannels),
+                                  [&](const char* c) { return channel == c; });
+  if (!flight) return std::nullopt;
+  const std::optional<std::int64_t> u = peekUtime(data, size);
+  if (!u || *u <= 0) return std::nullopt;
+  return u;
+}
+
+}  // namespace
+
+LogClock detectLogClock(const std::string& path) {
+  lcm::LogFile log(path, "r");
+  if (!log.good()) throw std::runtime_error("cannot open LCM log " + path);
+  std::vector<std::int64_t> offsets;
+  while (offsets.size() < 25) {
+    const lcm::LogEvent* e = log.readNextEvent();
+    if (e == nullptr) break;
+    if (const auto u = flightUtime(e->channel, e->data, e->datalen)) {
+      offsets.push_back(std::llabs(e->timestamp - *u));
+    }
+  }
+  if (offsets.empty()) return LogClock::kEvent;
+  const auto mid = offsets.begin() + static_cast<std::ptrdiff_t>(offsets.size() / 2);
+  std::nth_element(offsets.begin(), mid, offsets.end());
+  return *mid > 1000000 ? LogClock::kMessage : LogClock::kEvent;
+}
 
 std::int64_t readLog(
     const std::string& path,
     const std::function<void(const std::string&, std::int64_t, const void*, int)>& fn) {
+  const LogClock clock = detectLogClock(path);
   lcm::LogFile log(path, "r");
   if (!log.good()) throw std::runtime_error("cannot open LCM log " + path);
   std::int64_t n = 0;
+  std::optional<std::int64_t> newest;  // kMessage: the newest flight-channel utime so far
   while (const lcm::LogEvent* e = log.readNextEvent()) {
-    fn(e->channel, e->timestamp, e->data, e->datalen);
+    std::int64_t t = e->timestamp;
+    if (clock == LogClock::kMessage) {
+      const auto u = flightUtime(e->channel, e->data, e->datalen);
+      if (u && (!newest || (*u > *newest && *u - *newest <= 1000000))) newest = u;
+      if (!newest) continue;  // before the first flight message there is no time yet
+      t = *newest;
+    }
+    fn(e->channel, t, e->data, e->datalen);
     ++n;
   }
   return n;

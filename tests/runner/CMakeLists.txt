@@ -2,6 +2,9 @@ pcvpc_add_test(NAME runner_tests LABEL integration SOURCES lockstep_test.cpp no_
   LIBS pcvpc_runner TIMEOUT 600)
 pcvpc_add_test(NAME runner_replay_tests LABEL integration SOURCES replay_test.cpp LIBS pcvpc_runner)
 pcvpc_add_test(NAME runner_mission_tests LABEL integration SOURCES mission_test.cpp LIBS pcvpc_runner)
+# The CONTROL-stream comparison of the tuning loop and the clock of a log recorded during a replay.
+pcvpc_add_test(NAME runner_compare_tests LABEL integration SOURCES control_compare_test.cpp
+  LIBS pcvpc_runner)
 pcvpc_add_test(NAME runner_arming_tests LABEL integration SOURCES arming_test.cpp LIBS pcvpc_runner)
 
 add_test(NAME integration.replay_and_jar

@@ -15,3 +15,6 @@ target_link_libraries(pcvpc_mission_config PRIVATE pcvpc_runner yaml-cpp)
 
 add_executable(pcvpc_stallprobe stallprobe_main.cpp)
 target_link_libraries(pcvpc_stallprobe PRIVATE pcvpc_bench_support)
+
+add_executable(pcvpc_control_compare control_compare_main.cpp)
+target_link_libraries(pcvpc_control_compare PRIVATE pcvpc_runner)

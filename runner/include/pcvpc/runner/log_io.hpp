@@ -13,8 +13,27 @@ class LogFile;
 
 namespace pcvpc::runner {
 
-/// Calls fn(channel, timestamp_us, data, size) for every event; returns the number of events.
-/// Throws std::runtime_error when the file cannot be opened.
+/// The clock of a log's event times.
+enum class LogClock {
+  /// The logger's receive time, on the clock that stamped the messages: a log recorded next to a
+  /// flight (or written by the lockstep runner in simulated time).
+  kEvent,
+  /// The messages' own time: a log recorded while a flight's log was played into live nodes run
+  /// with --clock message holds utimes from the flight at the logger's later times. An event's
+  /// time is then the newest utime of the project's flight channels seen so far — the nodes'
+  /// message clock — advancing only to stamps within 1 s ahead (as the nodes' receiver check).
+  kMessage,
+};
+
+/// kMessage when the median of |event time − utime| over the first flight-channel messages (up to
+/// 25) exceeds 1 s, else kEvent. Throws std::runtime_error when the file cannot be opened.
+LogClock detectLogClock(const std::string& path);
+
+/// Calls fn(channel, time_us, data, size) for every event, the time on the log's clock
+/// (detectLogClock: the event time, or for a log of a replay into nodes on the message clock the
+/// messages' time; events before the first flight-channel message are then skipped); returns
+/// the number of events handed to fn. Throws std::runtime_error when the file cannot
+/// be opened.
 std::int64_t readLog(
     const std::string& path,
     const std::function<void(const std::string&, std::int64_t, const void*, int)>& fn);

@@ -272,6 +272,30 @@ void ControllerNode::stop() {
   if (store_) store_->clear();
 }
 
+void ControllerNode::useInputClock() {
+  if (!params_.predict_solve_time) return;
+  params_.predict_solve_time = false;
+  predicted_solve_us_ = 0;
+  if (log_) {
+    log_(
+        "controller: on the inputs' clock: plans start at the estimate's arrival, not where the "
+        "measured solve time says (predict_solve_time off)");
+  }
+}
+
+std::optional<std::int64_t> ControllerNode::inputReadyUtime(const std::string& channel,
+                                                            const void* data, int size) const {
+  if (channel != transport::kStateEstimate) return std::nullopt;
+  transport::InputCounters scratch;  // the real decode in receive() counts what is wrong
+  const auto m =
+      transport::decodeChecked<state_estimate_t>(data, size, transport::kNoReceiverClock, &scratch);
+  if (!m || !m->feature_valid || m->image_utime <= 0) return std::nullopt;
+  const std::int64_t published =
+      m->image_utime + static_cast<std::int64_t>(std::llround(1e6 * m->feature_age_s));
+  if (published < m->utime || published - m->utime > 1000000) return std::nullopt;
+  return published;
+}
+
 Vec3 ControllerNode::landmarkRelativePosition(const state_estimate_t& est,
                                               const model::CameraMount& mount) {
   const Quat q_wb = model::fromWxyz(est.q_wb).normalized();

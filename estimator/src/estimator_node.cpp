@@ -5,6 +5,7 @@
 
 #include "pcvpc/estimator/estimator_messages.hpp"
 #include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/hygiene.hpp"
 
 namespace pcvpc::estimator {
 
@@ -38,6 +39,18 @@ void EstimatorNode::receive(const std::string& channel, const void* data, int si
   }
   publishOnNewImage(now_utime, out);
   refreshCounters();
+}
+
+std::optional<std::int64_t> EstimatorNode::inputReadyUtime(const std::string& channel,
+                                                           const void* data, int size) const {
+  if (channel != transport::kTag) return std::nullopt;
+  transport::InputCounters scratch;  // the real decode in receive() counts what is wrong
+  const auto m =
+      transport::decodeChecked<tag_detection_t>(data, size, transport::kNoReceiverClock, &scratch);
+  if (!m || m->processed_utime < m->utime || m->processed_utime - m->utime > 1000000) {
+    return std::nullopt;
+  }
+  return m->processed_utime;
 }
 
 void EstimatorNode::publishOnNewImage(std::int64_t now_utime, transport::Publisher& out) {

@@ -22,6 +22,7 @@ void PerceptionNode::syncCounters() {
 void PerceptionNode::receive(const std::string& channel, const void* data, int size,
                              std::int64_t now_utime, transport::Publisher& out) {
   if (channel != transport::kCamera) return;
+  const std::int64_t started_utime = input_clock_ && clock_ ? clock_() : 0;
   std::optional<image_t> frame =
       transport::decodeChecked<image_t>(data, size, now_utime, &decode_counters_);
   if (!frame) {  // not a frame: counted under its reason, dropped, not answered
@@ -38,7 +39,11 @@ void PerceptionNode::receive(const std::string& channel, const void* data, int s
     det = emptyDetection(frame->utime, frame->seq, now_utime, TagRejection::kBadSize);
   } else {
     det = perception_.process(*view, now_utime);
-    if (clock_) det.processed_utime = clock_();
+    if (clock_ && input_clock_) {
+      det.processed_utime = now_utime + (clock_() - started_utime);  // this frame's compute time
+    } else if (clock_) {
+      det.processed_utime = clock_();
+    }
   }
   syncCounters();
   out.publish(transport::kTag, toMessage(det));

@@ -510,5 +510,49 @@ TEST(ControllerNode, PlanStartsWhereThePreviousSolveTimeSaysThisSolveWillEnd) {
   }
 }
 
+TEST(ControllerNode, OnTheInputsClockPlansStartAtTheArrivalWhateverTheSolveTook) {
+  // A log played into a live controller (--clock message) at speed S: a solve's wall time is S
+  // times as long on the log's clock, so the prediction must not move the plan start.
+  ControllerParams p;
+  p.publish_on_solve = true;
+  p.predict_solve_time = true;
+  ControllerNode node(p);
+  node.useInputClock();
+  EXPECT_FALSE(node.params().predict_solve_time);
+  transport::RecordingPublisher pub;
+  auto est = hoverEstimate(kT0);
+  est.image_utime = kT0 - 5000;
+  send(node, est, kT0 + 1000, pub);
+  ASSERT_GT(node.mpc().plan().solve_ms, 0.0);
+  auto next = hoverEstimate(kT0 + 30000);
+  next.image_utime = kT0 + 25000;
+  send(node, next, kT0 + 31000, pub);
+  const auto plans = decodeAll<mpc_plan_t>(pub, transport::kMpcPlan);
+  ASSERT_EQ(plans.size(), 2u);
+  EXPECT_EQ(plans[1].start_utime, kT0 + 31000);
+}
+
+TEST(ControllerNode, OnTheInputsClockAnEstimateIsReadyWhenTheEstimatorPublishedIt) {
+  // Published on a detection 4 ms after its image, propagated to the IMU sample 1 ms before that:
+  // the estimator stated its clock at publishing in the feature's age.
+  const ControllerNode node{ControllerParams()};
+  auto est = hoverEstimate(kT0 + 3000);
+  est.image_utime = kT0;
+  est.feature_age_s = 0.004;
+  const auto b = encode(est);
+  const int n = static_cast<int>(b.size());
+  EXPECT_EQ(node.inputReadyUtime(transport::kStateEstimate, b.data(), n), kT0 + 4000);
+  // Without a valid feature, or with an age that puts it before its own stamp: its utime.
+  auto lost = est;
+  lost.feature_valid = false;
+  const auto bl = encode(lost);
+  EXPECT_FALSE(node.inputReadyUtime(transport::kStateEstimate, bl.data(), n));
+  auto odd = est;
+  odd.feature_age_s = 0.001;
+  const auto bo = encode(odd);
+  EXPECT_FALSE(node.inputReadyUtime(transport::kStateEstimate, bo.data(), n));
+  EXPECT_FALSE(node.inputReadyUtime(transport::kStateEstimate, b.data(), n - 1));  // truncated
+}
+
 }  // namespace
 }  // namespace pcvpc::controller

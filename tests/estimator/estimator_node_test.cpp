@@ -219,6 +219,26 @@ TEST(EstimatorNode, UndecodableAndNonFinitePayloadsAreCountedNotFatal) {
   EXPECT_TRUE(transport::allFinite(msgs[0]));
 }
 
+TEST(EstimatorNode, OnTheInputsClockADetectionIsReadyAtItsProcessedTime) {
+  const EstimatorNode node{EstimatorParams()};
+  tag_detection_t tag{};
+  tag.utime = 1'000'000;
+  tag.processed_utime = 1'002'500;  // perception's compute time after the frame
+  tag.reason = "ok";
+  tag.q_cl[0] = 1.0;
+  tag.q_ct[0] = 1.0;
+  const auto b = encode(tag);
+  EXPECT_EQ(node.inputReadyUtime(transport::kTag, b.data(), static_cast<int>(b.size())), 1'002'500);
+  auto early = tag;  // processed before its own frame: not a time to trust
+  early.processed_utime = 999'000;
+  const auto be = encode(early);
+  EXPECT_FALSE(node.inputReadyUtime(transport::kTag, be.data(), static_cast<int>(be.size())));
+  imu_t imu{};
+  imu.utime = 1'000'000;
+  const auto bi = encode(imu);
+  EXPECT_FALSE(node.inputReadyUtime(transport::kImu, bi.data(), static_cast<int>(bi.size())));
+}
+
 TEST(EstimatorNode, NeverSubscribesToOrNamesTheGroundTruthChannel) {
   const std::string truth = std::string("SIM_") + "TRUTH";  // not spelled out in this folder either
   EstimatorNode node{EstimatorParams{}};

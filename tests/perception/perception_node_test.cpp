@@ -123,6 +123,28 @@ TEST(PerceptionNode, ProcessedTimeComesFromTheInjectedClock) {
   EXPECT_EQ(decodeTag(out.records[0]).utime, 100);
 }
 
+TEST(PerceptionNode, OnTheInputsClockProcessedTimeIsTheHandlingTimePlusTheComputeTime) {
+  // A log's frames are stamped hours before the process clock; their detections must not be,
+  // and the time the frame took here (1.5 ms on this clock) must show, at any playback speed.
+  std::int64_t process_clock = 1'000'000'000'000;
+  PerceptionNode node(PerceptionParams(), [&] {
+    process_clock += 1500;  // read before and after the frame's work
+    return process_clock;
+  });
+  node.useInputClock();
+  transport::RecordingPublisher out;
+  const auto buf = encode(frameWithTag(100, 0));
+  node.receive(transport::kCamera, buf.data(), static_cast<int>(buf.size()), 200, out);
+  ASSERT_EQ(out.records.size(), 1u);
+  EXPECT_TRUE(decodeTag(out.records[0]).detected);
+  EXPECT_EQ(decodeTag(out.records[0]).processed_utime, 200 + 1500);
+  // Without a clock: the handling time.
+  PerceptionNode bare{PerceptionParams()};
+  bare.useInputClock();
+  bare.receive(transport::kCamera, buf.data(), static_cast<int>(buf.size()), 200, out);
+  EXPECT_EQ(decodeTag(out.records[1]).processed_utime, 200);
+}
+
 int runBinary(const std::string& args) {
   const std::string cmd =
       std::string(PCVPC_BINARY_DIR) + "/bin/pcvpc_perception " + args + " >/dev/null 2>&1";

@@ -17,6 +17,8 @@
 
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/hygiene.hpp"
+#include "pcvpc/transport/input_clock.hpp"
+#include "pcvpc/transport/wire.hpp"
 
 namespace pcvpc::transport {
 namespace {
@@ -119,31 +121,6 @@ class HandlerGuard {
   std::int64_t last_report_utime_ = 0;  // monotonic [us]
 };
 
-/// "Now" of a node run with --clock message: the utime of the newest input the node accepted,
-/// never going backwards, read from the payload (peekUtime) before the node decodes it.
-class MessageClock {
- public:
-  /// The clock to hand to the node with this payload: the current one, or, before the first
-  /// accepted input, the payload's own utime (which it then trivially agrees with).
-  std::int64_t nowFor(const void* data, int size) const {
-    if (has_now_) return now_;
-    return peekUtime(data, size).value_or(0);
-  }
-  /// After the node handled the payload: advance to its utime if it was accepted and is newer.
-  void accepted(const void* data, int size) {
-    const auto u = peekUtime(data, size);
-    if (!u || (has_now_ && *u <= now_)) return;
-    now_ = *u;
-    has_now_ = true;
-  }
-  bool started() const { return has_now_; }
-  std::int64_t now() const { return now_; }
-
- private:
-  std::int64_t now_ = 0;
-  bool has_now_ = false;
-};
-
 }  // namespace
 
 ClockMode parseClockMode(const std::string& name) {
@@ -164,65 +141,62 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url, const RunOptions& opt
   NodeClock& node_clock = options.node_clock ? *options.node_clock : processClock();
   const volatile bool& stop = options.stop ? *options.stop : installStopFlag();
   const bool message_clock = options.clock == ClockMode::kMessage;
-  MessageClock msg_clock;
   const std::int64_t tick_period = node.tickPeriodUs();
-  std::int64_t next_tick = 0;
-  // Hands one payload to the node at the runner's clock; with the message clock, then runs the
-  // ticks that the accepted input's time has passed.
+  // Hands one payload to the node at the runner's clock.
   StartupTimeBase time_base;
   std::deque<std::pair<std::string, std::vector<std::uint8_t>>> held;  // while time_base decides
   auto handOver = [&](const std::string& ch, const void* data, int size) {
     guard.run("receive", [&] { node.receive(ch, data, size, node_clock.now(), pub); });
   };
-  auto deliver = [&](const std::string& ch, const void* data, int size) {
-    if (!message_clock) {
-      const std::optional<std::int64_t> utime = peekUtime(data, size);
-      if (!time_base.settled() && utime) {
-        const StartupTimeBase::Verdict v = time_base.observe(*utime, node_clock.now());
-        if (v == StartupTimeBase::Verdict::kHold) {
-          const auto* p = static_cast<const std::uint8_t*>(data);
-          held.emplace_back(ch, std::vector<std::uint8_t>(p, p + size));
-          if (time_base.releaseOldest()) {
-            handOver(held.front().first, held.front().second.data(),
-                     static_cast<int>(held.front().second.size()));
-            held.pop_front();
-          }
-          return;
+  auto deliverMonotonic = [&](const std::string& ch, const void* data, int size) {
+    const std::optional<std::int64_t> utime = peekUtime(data, size);
+    if (!time_base.settled() && utime) {
+      const StartupTimeBase::Verdict v = time_base.observe(*utime, node_clock.now());
+      if (v == StartupTimeBase::Verdict::kHold) {
+        const auto* p = static_cast<const std::uint8_t*>(data);
+        held.emplace_back(ch, std::vector<std::uint8_t>(p, p + size));
+        if (time_base.releaseOldest()) {
+          handOver(held.front().first, held.front().second.data(),
+                   static_cast<int>(held.front().second.size()));
+          held.pop_front();
         }
-        if (v == StartupTimeBase::Verdict::kAdopted) {
-          node_clock.shift(time_base.shiftUs());
-          std::cerr << node.name() << ": inputs are stamped " << 1e-6 * time_base.shiftUs()
-                    << " s from this node's clock (it started after a wall-clock step); "
-                       "adopted the stack's time base"
-                    << std::endl;
-        }
-        for (const auto& h : held) {
-          handOver(h.first, h.second.data(), static_cast<int>(h.second.size()));
-        }
-        held.clear();
+        return;
       }
-      handOver(ch, data, size);
+      if (v == StartupTimeBase::Verdict::kAdopted) {
+        node_clock.shift(time_base.shiftUs());
+        std::cerr << node.name() << ": inputs are stamped " << 1e-6 * time_base.shiftUs()
+                  << " s from this node's clock (it started after a wall-clock step); "
+                     "adopted the stack's time base"
+                  << std::endl;
+      }
+      for (const auto& h : held) {
+        handOver(h.first, h.second.data(), static_cast<int>(h.second.size()));
+      }
+      held.clear();
+    }
+    handOver(ch, data, size);
+  };
+  // On the message clock the node's time and ticks come from its inputs (InputClockRunner).
+  std::optional<InputClockRunner> input_clock;
+  if (message_clock) {
+    input_clock.emplace(node, pub, [&guard](const char* what, const std::function<void()>& f) {
+      guard.run(what, f);
+    });
+  }
+  auto deliver = [&](const std::string& ch, const void* data, int size) {
+    if (!input_clock) {
+      deliverMonotonic(ch, data, size);
       return;
     }
-    const std::int64_t received_before = node.counters().received;
-    guard.run("receive", [&] { node.receive(ch, data, size, msg_clock.nowFor(data, size), pub); });
-    if (node.counters().received == received_before) return;
-    const bool first = !msg_clock.started();
-    msg_clock.accepted(data, size);
-    if (tick_period <= 0) return;
-    if (first) next_tick = msg_clock.now() + tick_period;
-    while (next_tick <= msg_clock.now()) {
-      guard.run("tick", [&] { node.tick(next_tick, pub); });
-      next_tick += tick_period;
-    }
+    input_clock->arrive(ch, data, size);
   };
   // Latest-only channels: a payload waits in `latest` until LCM's queue is drained, so only the
-  // newest one is handled.
+  // newest one is handled. Not on the message clock: there no input is stale by its arrival.
   const auto latest_only = node.latestOnlyChannels();
   std::map<std::string, std::vector<std::uint8_t>> latest;
   for (const std::string& ch : node.inputChannels()) {
-    const bool conflate =
-        std::find(latest_only.begin(), latest_only.end(), ch) != latest_only.end();
+    const bool conflate = !message_clock && std::find(latest_only.begin(), latest_only.end(), ch) !=
+                                                latest_only.end();
     subs.subscribe(ch, [&deliver, &latest, ch, conflate](const void* data, int size, std::int64_t) {
       if (conflate) {
         const auto* p = static_cast<const std::uint8_t*>(data);
@@ -251,7 +225,7 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url, const RunOptions& opt
       [&](std::int64_t now) {
         if (tick_period > 0 && !message_clock) guard.run("tick", [&] { node.tick(now, pub); });
         if (now >= next_health) {
-          const std::int64_t stamp = message_clock ? msg_clock.now() : now;
+          const std::int64_t stamp = input_clock ? input_clock->now() : now;
           pub.publish(kNodeHealth, node.health(stamp, guard.errors()));
           next_health = now + 1000000;
         }

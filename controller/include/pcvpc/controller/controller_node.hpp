@@ -72,6 +72,14 @@ class ControllerNode : public transport::Node {
   static constexpr std::int64_t kCheckpointPeriodUs = 100000;
   /// A clean stop (not a crash): removes the checkpoint, so that the next flight arms afresh.
   void stop() override;
+  /// On the inputs' clock the measured solve time means nothing: predict_solve_time goes off.
+  void useInputClock() override;
+  /// On the inputs' clock: an estimate is ready when the estimator published it, which it states
+  /// as image_utime + feature_age_s (the age is taken on the estimator's clock at publishing);
+  /// its utime, the IMU sample it is propagated to, is earlier by the estimator's wait for the
+  /// detection. Without a valid feature, its utime.
+  std::optional<std::int64_t> inputReadyUtime(const std::string& channel, const void* data,
+                                              int size) const override;
   /// The vehicle's position relative to the landmark centre (world axes) that an estimate's
   /// feature, distance and attitude give: p = −R_wb (d R_bc n_c + p_cb_b), n_c = q_cl ⊙ e_z [m].
   static Vec3 landmarkRelativePosition(const state_estimate_t& est,

@@ -7,6 +7,7 @@
 /// Before initialisation it publishes a message with FLAG_NOT_INITIALISED set, identity
 /// quaternions and zeros elsewhere (finite, so consumers' hygiene does not drop it).
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,11 @@ class EstimatorNode : public transport::Node {
   void tick(std::int64_t now_utime, transport::Publisher& out) override;
   /// Decode failures plus the estimator's own counters (each message counted once).
   const transport::InputCounters& counters() const override { return counters_; }
+
+  /// On the inputs' clock: a TAG is ready at its processed_utime (when perception had it, up to
+  /// 1 s after the frame), every other input at its utime.
+  std::optional<std::int64_t> inputReadyUtime(const std::string& channel, const void* data,
+                                              int size) const override;
 
   /// The message tick() publishes at now_utime [us].
   state_estimate_t makeEstimate(std::int64_t now_utime) const;

@@ -37,6 +37,12 @@ class PerceptionNode : public transport::Node {
   /// Decode / non-finite / order drops of this node plus the logic's received / invalid counts.
   const transport::InputCounters& counters() const override { return counters_; }
 
+  /// On the inputs' clock (a log played into a live node) the process clock is hours from the
+  /// frames' stamps: processed_utime becomes the now_utime handed to receive() plus the time the
+  /// frame took here on the process clock (decode, detection, PnP), as in flight and whatever
+  /// the playback speed; without a clock, the now_utime.
+  void useInputClock() override { input_clock_ = true; }
+
   const TagPerception& perception() const { return perception_; }
 
  private:
@@ -44,6 +50,7 @@ class PerceptionNode : public transport::Node {
 
   TagPerception perception_;
   Clock clock_;
+  bool input_clock_ = false;                  // useInputClock(): clock_ measures compute time only
   transport::InputCounters decode_counters_;  // decodeChecked's own tallies
   transport::InputCounters counters_;         // merged view
   transport::MonotonicGate gate_;

@@ -10,6 +10,7 @@
 /// monotonic, so a wall-clock step changes no age, tick or rate limit).
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,19 @@ class Node {
   /// Channels of which a real-time runner may hand over only the newest pending message (a
   /// controller that solves on each estimate must not work through a backlog of stale ones).
   virtual std::vector<std::string> latestOnlyChannels() const { return {}; }
+  /// Called once, before the first input, by a process runner whose "now" is its inputs' time
+  /// (--clock message: a log played into live nodes at any speed). The node's own compute time is
+  /// then not on that clock — it would scale with the playback speed — so a node that plans with
+  /// it stops doing so here.
+  virtual void useInputClock() {}
+  /// On the inputs' clock: when this input was ready at its sender [us] — the message's utime
+  /// (nullopt) unless it says it was produced later, as a detection says with its
+  /// processed_utime. The runner hands the input over at this time (never before its clock), so
+  /// that the chain of live nodes is timed by each node's own compute time, as in flight.
+  virtual std::optional<std::int64_t> inputReadyUtime(const std::string& /*channel*/,
+                                                      const void* /*data*/, int /*size*/) const {
+    return std::nullopt;
+  }
 };
 
 }  // namespace pcvpc::transport

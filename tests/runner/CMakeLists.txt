@@ -30,6 +30,26 @@ add_test(NAME integration.live_logplayer_replay
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_replay_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(integration.live_logplayer_replay PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
 
+# The tuning loop's live path on one short real-time flight (recorded once, the fixture): its
+# sensor channels played at speed 1 and 2 into live nodes on the message clock, and lcm-spy's
+# receive path (the ./pcvpc spy URL) seeing every CAMERA frame of it.
+set(REPLAY_FLIGHT ${CMAKE_BINARY_DIR}/tests/replay_flight)
+add_test(NAME integration.replay_flight_fixture
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_flight_fixture.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+          ${REPLAY_FLIGHT})
+set_tests_properties(integration.replay_flight_fixture PROPERTIES LABELS integration TIMEOUT 120
+  RUN_SERIAL TRUE FIXTURES_SETUP replay_flight)
+add_test(NAME integration.live_replay_control
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_replay_control_test.sh ${PROJECT_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR} ${REPLAY_FLIGHT})
+set_tests_properties(integration.live_replay_control PROPERTIES LABELS integration TIMEOUT 180
+  RUN_SERIAL TRUE FIXTURES_REQUIRED replay_flight)
+add_test(NAME integration.spy_camera_rate
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/spy_camera_rate_test.sh ${PROJECT_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR} ${REPLAY_FLIGHT})
+set_tests_properties(integration.spy_camera_rate PROPERTIES LABELS integration TIMEOUT 120
+  RUN_SERIAL TRUE FIXTURES_REQUIRED replay_flight)
+
 # Faults injected mid-flight (estimator frozen, solver failing): the autopilot's failsafe lands.
 pcvpc_add_test(NAME runner_failsafe_tests LABEL integration SOURCES failsafe_flight_test.cpp
   LIBS pcvpc_runner TIMEOUT 300)

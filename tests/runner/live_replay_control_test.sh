@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# Integration, the tuning loop's live path: lcm-logplayer plays a recorded real-time flight's sensor
+# channels (CAMERA, IMU, VELOCITY, HEADING) at speed 1 and at speed 2 into live perception,
+# estimator and controller started with --clock message (their own processes, udpm in a private
+# network namespace), while lcm-logger records the replay.
+#   - The two replays reproduce each other: >= 95 % of the commands paired by estimate_utime have
+#     the same mode, thrust within 0.3 m/s^2 and body rates within 0.05 rad/s, and >= 70 % of the
+#     estimates pair (the playback speed does not show in the controls; an estimate published on a
+#     detection is stamped with the IMU sample before it, which at speed 2 is sometimes one later,
+#     as perception's compute takes twice as long on the log's clock).
+#   - Against the recording: no failsafe where the flight had none, and the paired commands have
+#     the flight's modes (>= 95 %); thrust and rates are printed, not asserted: the flight's
+#     commands depend on its real-time races (which estimator tick or which VELOCITY sample came
+#     first, hence the arming instant), which the sensor channels do not hold (README, "The
+#     tuning loop").
+#   - Each replay's log is read by pcvpc_replay (the controller's plans pair with the replayed
+#     ones) and by pcvpc_bench latency (log-time channel rates).
+set -euo pipefail
+ROOT=$1
+BIN=$2
+FLIGHT=$3  # the fixture's run directory (replay_flight_fixture.sh)
+TMP=$(mktemp -d)
+trap '[[ -n ${PCVPC_KEEP_TMP:-} ]] || rm -rf "$TMP"' EXIT
+test -s "$FLIGHT/flight.lcmlog" || { echo "no recorded flight in $FLIGHT"; exit 1; }
+json_num() { grep -o "\"$1\": [-0-9.e+]*" "$2" | tail -1 | awk '{print $2}'; }
+
+replay() {  # speed out_dir
+  local s=$1 out=$2
+  mkdir -p "$out"
+  cat > "$out/run.sh" <<SH
+set -e
+ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
+URL='udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304'
+for n in perception estimator controller; do
+  "$BIN/bin/pcvpc_\$n" --lcm-url "\$URL" --clock message --config "$FLIGHT/config/\$n.yaml" \
+    2>"$out/\$n.err" &
+  echo \$! >> "$out/pids"
+done
+lcm-logger --lcm-url="\$URL" -f "$out/replay.lcmlog" >/dev/null 2>&1 &
+lg=\$!
+sleep 1
+lcm-logplayer --lcm-url="\$URL" --speed=$s --regexp='^(CAMERA|IMU|VELOCITY|HEADING)\$' \
+  "$FLIGHT/flight.lcmlog" >/dev/null
+sleep 0.5  # the estimator hands over what it held for reordering after 0.2 s without input
+kill -TERM \$(cat "$out/pids"); wait \$(cat "$out/pids") || true
+kill -INT \$lg; wait \$lg || true
+SH
+  unshare -n bash "$out/run.sh"
+  test -s "$out/replay.lcmlog" || { echo "speed $s: no replay log"; exit 1; }
+  grep -q 'predict_solve_time off' "$out/controller.err" \
+    || { echo "speed $s: the controller still predicts its solve time"; exit 1; }
+}
+
+check_log_readers() {  # out_dir
+  local out=$1
+  "$BIN/bin/pcvpc_replay" --log "$out/replay.lcmlog" --node controller \
+    --config "$FLIGHT/config/controller.yaml" --out "$out/offline" >"$out/offline.txt"
+  tail -1 "$out/offline.txt"
+  local solves matched
+  solves=$(grep -o 'solves [0-9]*' "$out/offline.txt" | awk '{print $2}')
+  matched=$(grep -o 'matched to recorded [0-9]*' "$out/offline.txt" | awk '{print $4}')
+  awk -v s="$solves" -v m="$matched" 'BEGIN { exit !(s > 100 && m >= 0.9 * s) }' \
+    || { echo "pcvpc_replay matched $matched of $solves plans of the replay log"; exit 1; }
+  "$BIN/bin/pcvpc_bench" latency --log "$out/replay.lcmlog" >"$out/latency.txt"
+  tail -1 "$out/latency.txt"
+  local samples cam
+  samples=$(json_num samples "$out/latency.txt")
+  cam=$(json_num rate_hz_CAMERA "$out/latency.txt")
+  awk -v n="$samples" -v r="$cam" 'BEGIN { exit !(n > 50 && r >= 27 && r <= 33) }' \
+    || { echo "pcvpc_bench latency: $samples timed frames, CAMERA at $cam Hz of log time"; exit 1; }
+}
+
+CMP=$BIN/bin/pcvpc_control_compare
+for s in 1 2; do
+  replay "$s" "$TMP/s$s"
+  echo "== speed $s against the recorded flight"
+  "$CMP" "$FLIGHT/flight.lcmlog" "$TMP/s$s/replay.lcmlog" --list 0 --min-match 0 --min-paired 0 \
+    | tee "$TMP/s$s/vs_flight.txt"
+  paired=$(json_num paired "$TMP/s$s/vs_flight.txt")
+  modes=$(json_num mode_mismatches "$TMP/s$s/vs_flight.txt")
+  awk -v p="$paired" -v m="$modes" 'BEGIN { exit !(p >= 50 && m <= 0.05 * p) }' \
+    || { echo "speed $s: $paired commands paired with the flight, $modes in another mode"; exit 1; }
+  if ! "$BIN/bin/pcvpc_logdump" "$FLIGHT/flight.lcmlog" --channel CONTROL | grep -q 'mode=2'; then
+    if "$BIN/bin/pcvpc_logdump" "$TMP/s$s/replay.lcmlog" --channel CONTROL | grep -q 'mode=2'; then
+      echo "speed $s: the replay entered MODE_FAILSAFE, the flight did not"; exit 1
+    fi
+  fi
+  check_log_readers "$TMP/s$s"
+done
+echo "== speed 2 against speed 1"
+"$CMP" "$TMP/s1/replay.lcmlog" "$TMP/s2/replay.lcmlog" --list 5 --min-match 95 --min-paired 70 \
+  || { echo "the replays at speed 1 and 2 differ"; exit 1; }
+echo "live replay of the sensor channels passed"

@@ -55,7 +55,15 @@ ocp:
 
 # The NLopt solver (DESIGN §5: single shooting, exact gradients, one mconstraint).
 solver:
-  algorithm: slsqp  # NLopt algorithm; one of slsqp | ccsaq | mma | auglag_slsqp | auglag_lbfgs
+  # NLopt algorithm, or rti: the real-time iteration (rti_solver.hpp) — one Gauss–Newton QP per
+  # estimate in the move-blocked inputs, linearised along the shifted previous plan from the state
+  # it predicts (prepared before the estimate arrives, ControllerNode prepares right after
+  # publishing a plan), its feedback solved by a dense Goldfarb–Idnani QP with every FOV row
+  # linearised and the input bounds; its step is shortened when it raises the merit J +
+  # fov_penalty_weight × violation. Cold starts run SLSQP with cold_maxeval. The other keys apply
+  # to rti as to SLSQP where they make sense (move_blocks, levenberg, fov_tolerance, cold_maxeval,
+  # penalty_fallback)
+  algorithm: slsqp  # one of slsqp | ccsaq | mma | auglag_slsqp | auglag_lbfgs | rti
   # gauss_newton: optimise over z with U = U_warm + L⁻ᵀ z, L Lᵀ the Gauss–Newton Hessian at
   # the warm start, so the solver's initial identity Hessian is the Gauss–Newton one (input bounds
   # become linear inequality rows); none: optimise the inputs directly with box bounds
@@ -104,6 +112,11 @@ solver:
   # (the constrained optimum whenever one exists) once above the constraint's multipliers [-]
   fov_penalty_weight: 1000.0  # in [1, 1e+08]
   penalty_maxeval: 60  # objective evaluations of the penalty solve [-]; integer in [1, 100000]
+  # rti: when the feedback's plan, rolled out on the nonlinear model, violates a FOV row by more
+  # than fov_tolerance, at most this many second-order corrections: the same QP re-solved with each
+  # row's bound moved by its linearisation error (no new preparation), kept while the violation
+  # falls; a plan still over the tolerance falls back like an SLSQP solve's [-]
+  rti_max_corrections: 2  # integer in [0, 20]
 
 # What the controller is asked to do, as in a scenario file (whose mission section ./pcvpc fly
 # copies here); positions are relative to the landmark centre, the vehicle's position never enters.

@@ -6,6 +6,8 @@ add_library(pcvpc_controller
   src/controller_params.cpp
   src/ocp.cpp
   src/ocp_solver.cpp
+  src/dense_qp.cpp
+  src/rti_solver.cpp
   src/penalty_solver.cpp
   src/reference_generator.cpp
   src/mpc_controller.cpp

@@ -186,6 +186,7 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   // handleEstimate may be called without decodeChecked: acceptEstimate checks finiteness too.
   if (!acceptEstimate(est, has_estimate_ ? &last_ : nullptr, &counters_)) return;
   last_ = est;
+  if (has_estimate_) estimate_period_us_ = now_utime - last_arrival_utime_;
   last_arrival_utime_ = now_utime;
   has_estimate_ = true;
   updateMode(now_utime);
@@ -266,6 +267,29 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
     if (transport::allFinite(ref_msg_)) out.publish(transport::kReference, ref_msg_);
   }
   if (params_.publish_on_solve) publishCommand(now_utime, out);
+  if (plan.reference_valid) prepareNextSolve(now_utime, est_utime);
+}
+
+void ControllerNode::prepareNextSolve(std::int64_t now_utime, std::int64_t est_utime) {
+  if (!mpc_.solver().supportsPreparation() || estimate_period_us_ <= 0) return;
+  const std::int64_t period = std::clamp<std::int64_t>(estimate_period_us_, 100, staleTimeoutUs());
+  const double min_period_us = 1e6 / params_.max_solve_rate_hz;
+  std::int64_t next_now = now_utime + period;
+  while (static_cast<double>(next_now - now_utime) < min_period_us - 500.0) next_now += period;
+  // The plan start the next handleEstimate will request (same rules as there).
+  std::int64_t start = est_utime + (next_now - now_utime);
+  if (params_.publish_on_solve) {
+    start = next_now + (params_.predict_solve_time ? predicted_solve_us_ : 0);
+  } else if (params_.compensate_playback_delay) {
+    const std::int64_t tick = tickPeriodUs();
+    std::int64_t next_tick = next_now;
+    if (has_ticked_) {
+      const std::int64_t last = last_tick_utime_ + (next_now - last_tick_utime_) / tick * tick;
+      next_tick = last + tick;
+    }
+    start = std::max(next_tick, next_now);
+  }
+  mpc_.prepare(start, missionTime(start));
 }
 
 void ControllerNode::stop() {

@@ -81,6 +81,57 @@ State MpcController::predict(const State& x, const Input& u, double duration_s,
   return xp;
 }
 
+State MpcController::predictAlongPlan(const Plan& plan, std::int64_t utime, Vec3* omega_b) const {
+  State x = plan.x[0];
+  Vec3 omega = plan.omega0;
+  const double t = 1e-6 * static_cast<double>(utime - plan.start_utime);
+  const int n = plan.horizon;
+  for (int k = 0; k < n && t > k * plan.dt_s; ++k) {
+    const double len = std::min(plan.dt_s, t - k * plan.dt_s);
+    if (len >= plan.dt_s) {
+      // A whole interval: the plan's own node (the same RK4 step as its rollout).
+      const RateLoopLag lag(params_.ocp.rate_lag_s, plan.dt_s);
+      if (lag.active) omega = lag.next(omega, plan.u[k].segment<3>(model::kIdxOmega));
+      x = plan.x[k + 1];
+    } else {
+      x = predict(x, plan.u[k], len, &omega);
+    }
+  }
+  if (t > n * plan.dt_s) x = predict(x, plan.u[n - 1], t - n * plan.dt_s, &omega);
+  *omega_b = omega;
+  return x;
+}
+
+bool MpcController::prepare(std::int64_t start_utime, double mission_time_s) {
+  const auto t_start = std::chrono::steady_clock::now();
+  prepared_ = false;
+  if (!solver_->supportsPreparation() || !has_previous_ || always_cold_ || !previous_.valid) {
+    return false;
+  }
+  if (!refgen_.generate(mission_time_s, problem_.horizon(), problem_.dt(), &problem_.reference())) {
+    return false;
+  }
+  Vec3 omega0 = previous_.omega0;
+  const State x0 = predictAlongPlan(previous_, start_utime, &omega0);
+  if (!x0.allFinite()) return false;
+  problem_.referenceChanged();
+  problem_.setInitialState(x0);
+  problem_.setInitialRate(omega0);
+  shiftInputs(previous_, start_utime, &u_warm_);
+  for (int k = 0; k < problem_.horizon(); ++k) {
+    auto u = u_warm_.segment<kNu>(kNu * k);
+    u = u.cwiseMax(problem_.inputLower()).cwiseMin(problem_.inputUpper());
+  }
+  prepared_ = solver_->prepare(problem_, u_warm_);
+  prepared_start_utime_ = start_utime;
+  prepared_mission_time_s_ = mission_time_s;
+  prepared_generation_ = generation_;
+  last_prepare_ms_ =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+  prepared_ms_ = last_prepare_ms_;
+  return prepared_;
+}
+
 const Plan& MpcController::solve(const State& x0, const Vec3& omega_b, std::int64_t estimate_utime,
                                  double mission_time_s) {
   SolveRequest r;
@@ -107,7 +158,18 @@ const Plan& MpcController::solve(const SolveRequest& req) {
                    &omega0);
     }
   }
-  if (!refgen_.generate(mission_time_s, problem_.horizon(), problem_.dt(), &problem_.reference())) {
+  const bool warm = has_previous_ && !always_cold_;
+  // A preparation made ahead serves this request when it was made for the same previous plan,
+  // (nearly) the same plan start and the matching mission clock.
+  const bool use_prepared =
+      prepared_ && warm && solver_->prepared() && prepared_generation_ == generation_ &&
+      x0.allFinite() && std::abs(start_utime - prepared_start_utime_) <= kPreparedStartTolUs &&
+      std::abs((mission_time_s - prepared_mission_time_s_) -
+               1e-6 * static_cast<double>(start_utime - prepared_start_utime_)) <= 1e-3;
+  if (prepared_ && !use_prepared) ++discarded_preparations_;
+  prepared_ = false;
+  if (!use_prepared &&
+      !refgen_.generate(mission_time_s, problem_.horizon(), problem_.dt(), &problem_.reference())) {
     // A NaN reference would make the solver's iterate NaN, a point behind the camera a plan
     // towards nonsense: keep the previous plan on record and let the caller stop flying it.
     plan_.reference_valid = false;
@@ -120,23 +182,42 @@ const Plan& MpcController::solve(const SolveRequest& req) {
             .count();
     return plan_;
   }
-  problem_.referenceChanged();
+  if (!use_prepared) {
+    problem_.referenceChanged();
+    if (warm) {
+      shiftInputs(previous_, start_utime, &u_warm_);
+    } else {
+      hoverWarmStart(omega_b, &u_warm_);
+    }
+    // The warm start must itself respect the input bounds (it is also the fallback).
+    for (int k = 0; k < problem_.horizon(); ++k) {
+      auto u = u_warm_.segment<kNu>(kNu * k);
+      u = u.cwiseMax(problem_.inputLower()).cwiseMin(problem_.inputUpper());
+    }
+  }  // else problem_'s reference and u_warm_ are the prepared ones
   problem_.setInitialState(x0);
   problem_.setInitialRate(omega0);
-  const bool warm = has_previous_ && !always_cold_;
-  if (warm) {
-    shiftInputs(previous_, start_utime, &u_warm_);
-  } else {
-    hoverWarmStart(omega_b, &u_warm_);
-  }
-  // The warm start must itself respect the input bounds (it is also the fallback).
-  for (int k = 0; k < problem_.horizon(); ++k) {
-    auto u = u_warm_.segment<kNu>(kNu * k);
-    u = u.cwiseMax(problem_.inputLower()).cwiseMin(problem_.inputUpper());
-  }
   u_ = u_warm_;
 
-  const SolveResult res = solver_->solve(problem_, u_, warm);
+  double inline_prepare_ms = 0.0;
+  SolveResult res;
+  if (use_prepared) {
+    res = solver_->feedback(problem_, u_);
+  } else if (warm && solver_->supportsPreparation()) {
+    // No preparation ahead for this request: prepare here (timed), then the feedback.
+    const auto t_prep = std::chrono::steady_clock::now();
+    if (solver_->prepare(problem_, u_)) {
+      inline_prepare_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_prep)
+              .count();
+      res = solver_->feedback(problem_, u_);
+    } else {
+      res.status = SolveStatus::kFailedShifted;
+      res.message = "preparation failed (non-finite derivatives or Hessian)";
+    }
+  } else {
+    res = solver_->solve(problem_, u_, warm);
+  }
   SolveStatus status = res.status;
   bool use_iterate = res.usable() && u_.allFinite();
   if (!use_iterate) status = SolveStatus::kFailedShifted;
@@ -181,10 +262,15 @@ const Plan& MpcController::solve(const SolveRequest& req) {
   plan_.reference_valid = true;
   plan_.cold_start = !warm;
   plan_.message = res.message;
+  plan_.prepared_ahead = use_prepared;
+  plan_.prepare_ms = use_prepared ? prepared_ms_ : inline_prepare_ms;
+  plan_.omega0 = problem_.initialRate();
+  plan_.mission_time_s = mission_time_s;
   plan_.solve_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   previous_ = plan_;
   has_previous_ = true;
+  ++generation_;
   return plan_;
 }
 

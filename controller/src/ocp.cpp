@@ -333,6 +333,50 @@ void OcpProblem::gaussNewtonHessian(const double* U, Eigen::MatrixXd* H) {
   }
 }
 
+void OcpProblem::parameterSensitivities(const double* U, Eigen::MatrixXd* cross,
+                                        Eigen::MatrixXd* fov) {
+  rollout(U, true);
+  using RateJacobian = Eigen::Matrix<double, 3, kNumParams>;
+  using InputParamJacobian = Eigen::Matrix<double, kNu, kNumParams>;
+  cross->resize(numVariables(), kNumParams);
+  fov->resize(numFovConstraints(), kNumParams);
+  // Forward: T_0 = [I 0]; the lagged rate ω_k = a^k ω_0 + (terms in U), so the applied rate of
+  // interval k moves with ω_0 by β a^k: T_{k+1} = Φ_k T_k + Γ_k E_k, E_k = ∂ũ_k/∂p.
+  ParamSens& T = param_sens_;
+  T[0].setZero();
+  T[0].leftCols<kNx>().setIdentity();
+  RateJacobian omega = RateJacobian::Zero();
+  omega.rightCols<3>().setIdentity();
+  InputParamJacobian E = InputParamJacobian::Zero();
+  FovValues g;
+  FovJacobian Jq;
+  for (int k = 0; k < n_; ++k) {
+    T[k + 1].noalias() = phi_[k] * T[k];
+    if (lag_.active) {
+      E.bottomRows<3>() = lag_.beta.asDiagonal() * omega;
+      T[k + 1].noalias() += gamma_[k] * E;
+      omega = lag_.a.asDiagonal() * omega;
+    }
+    fovAt(xs_[k + 1], &g, &Jq);
+    fov->block<kFovPerNode, kNumParams>(kFovPerNode * k, 0).noalias() =
+        Jq * T[k + 1].middleRows<4>(model::kIdxQcl);
+  }
+  // Backward: ∂²J_GN/∂ũ_j∂p = Σ_{k>j} S_kjᵀ W_k T_k = Γ_jᵀ Y_{j+1} with Y_k = W_k T_k + Φ_kᵀ
+  // Y_{k+1} (ω_0 also moves the later applied inputs, so this is not Γ_jᵀ M_{j+1} T_{j+1}).
+  Residual r;
+  ResidualJacobian Jr;
+  Eigen::Matrix<double, kNx, kNumParams> Y, WT;
+  for (int k = n_; k >= 1; --k) {
+    stateResidual(k, xs_[k], &r, &Jr);
+    const Eigen::Matrix<double, kNumResiduals, kNumParams> JT = Jr * T[k];
+    WT.noalias() = 2.0 * Jr.transpose() * JT;
+    if (k < n_) WT.noalias() += phi_[k].transpose() * Y;
+    Y = WT;
+    cross->block<kNu, kNumParams>(kNu * (k - 1), 0).noalias() = gamma_[k - 1].transpose() * Y;
+  }
+  for (int c = 0; c < kNumParams; ++c) lagAdjoint(cross->col(c).data());
+}
+
 CostTerms OcpProblem::costTerms(const double* U) {
   rollout(U, false);
   CostTerms t;

@@ -2,6 +2,8 @@
 
 #include <nlopt.hpp>
 
+#include "pcvpc/controller/rti_solver.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -465,6 +467,10 @@ SolveResult NloptOcpSolver::solveOnce(OcpProblem& problem, Eigen::VectorXd& U, b
 }
 
 std::unique_ptr<OcpSolver> makeSolver(const SolverParams& params, const OcpProblem& problem) {
+  if (params.algorithm == "rti") {
+    return std::make_unique<RtiOcpSolver>(params, problem.numVariables(),
+                                          problem.numFovConstraints());
+  }
   return std::make_unique<NloptOcpSolver>(NloptOcpSolver::parseAlgorithm(params.algorithm), params,
                                           problem.numVariables(), problem.numFovConstraints());
 }

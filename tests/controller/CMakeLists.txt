@@ -23,3 +23,6 @@ target_include_directories(controller_ibvs_test PRIVATE ${VISP_INCLUDE_DIRS})
 pcvpc_add_test(NAME controller_rate_loop_test LABEL controller
   SOURCES rate_loop_identification_test.cpp
   LIBS pcvpc_controller pcvpc_sim)
+pcvpc_add_test(NAME controller_rti_test LABEL controller
+  SOURCES rti_solver_test.cpp
+  LIBS pcvpc_controller NLopt::nlopt)

@@ -135,6 +135,44 @@ TEST(ClosedLoop, QuarterCircleAt8mpsStaysInFovAndTracks) {
   EXPECT_LT((end.p_w - traj.sample(traj.duration()).p_w).norm(), 0.3);
 }
 
+TEST(ClosedLoop, RealTimeIterationFliesTheQuarterCircleAt8mpsInFovAndTracks) {
+  // solver.algorithm rti: one Gauss–Newton QP per estimate, prepared after the previous plan was
+  // published; the same bounds as the SLSQP flight above.
+  ControllerParams p;
+  p.solver.algorithm = "rti";
+  p.mission.type = "trajectory";
+  p.mission.trajectory = "arc";
+  p.mission.speed_mps = 8.0;
+  p.mission.passes = 1;
+  p.max_solve_rate_hz = 100.0;  // a solve per estimate, so each preparation is used
+  ControllerNode node(p);
+  const model::Trajectory& traj = *node.mpc().referenceGenerator().trajectory();
+  const auto s0 = traj.sample(0.0);
+  LoopOptions o;
+  o.duration_s = traj.duration() + 0.5;
+  long ahead = 0, plans = 0;
+  std::int64_t last = -1;
+  const LoopResult r = flyOnModel(node, s0.p_w, s0.yaw, kLandmarkAtOrigin, o, [&](double) {
+    const Plan& plan = node.mpc().plan();
+    if (plan.estimate_utime == last) return;
+    last = plan.estimate_utime;
+    ++plans;
+    ahead += plan.prepared_ahead ? 1 : 0;
+  });
+  double max_err = 0, max_speed = 0;
+  for (const auto& s : r.samples) {
+    ASSERT_TRUE(s.in_front);
+    max_err = std::max(max_err, (s.p_w - traj.sample(s.t_s).p_w).norm());
+    max_speed = std::max(max_speed, s.v_w.norm());
+  }
+  EXPECT_TRUE(staysWithinFlownFov(r, p.ocp, kFovSlackOnModel));
+  EXPECT_EQ(r.failures, 0);
+  EXPECT_LT(max_err, 0.5);
+  EXPECT_GT(max_speed, 7.5);
+  EXPECT_LT((r.samples.back().p_w - traj.sample(traj.duration()).p_w).norm(), 0.3);
+  EXPECT_GT(ahead, plans * 9 / 10) << "plans prepared ahead " << ahead << " of " << plans;
+}
+
 class AlternativeAlgorithm : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(AlternativeAlgorithm, FliesTheQuarterCircleInsideTheFov) {

@@ -61,6 +61,10 @@ class ControllerNode : public transport::Node {
   /// Updates the mode at now_utime, publishes commandAt(now_utime) and remembers it as the
   /// command the vehicle holds.
   void publishCommand(std::int64_t now_utime, transport::Publisher& out);
+  /// With a solver that prepares ahead (the real-time iteration): prepares the solve of the next
+  /// expected estimate — one estimate period on (as measured between the last two), past the
+  /// solve-rate limit — at the plan start that solve will request.
+  void prepareNextSolve(std::int64_t now_utime, std::int64_t est_utime);
   /// The command tick() would publish at now_utime (the mode evaluated at now_utime on a copy of
   /// the state machine; nothing changes).
   control_cmd_t commandAt(std::int64_t now_utime) const;
@@ -128,6 +132,7 @@ class ControllerNode : public transport::Node {
   bool has_estimate_ = false;            // a usable (initialised) estimate was received
   state_estimate_t last_;                // the latest usable estimate
   std::int64_t last_arrival_utime_ = 0;  // node clock when last_ arrived [us]
+  std::int64_t estimate_period_us_ = 0;  // between the last two accepted estimates' arrivals [us]
   bool mission_started_ = false;
   std::int64_t mission_t0_utime_ = 0;
   bool has_ticked_ = false;

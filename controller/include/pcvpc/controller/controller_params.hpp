@@ -137,11 +137,21 @@ struct SolverParams {
   bool penalty_fallback = false;
   double fov_penalty_weight = 1000.0;
   int penalty_maxeval = 60;
+  int rti_max_corrections = 2;
 
   template <class V>
   void visit(V& v) {
-    v.choice("algorithm", algorithm, {"slsqp", "ccsaq", "mma", "auglag_slsqp", "auglag_lbfgs"},
-             "NLopt algorithm");
+    v.choice("algorithm", algorithm,
+             {"slsqp", "ccsaq", "mma", "auglag_slsqp", "auglag_lbfgs", "rti"},
+             "NLopt algorithm, or rti: the real-time iteration (rti_solver.hpp) — one "
+             "Gauss–Newton QP per estimate in the move-blocked inputs, linearised along the "
+             "shifted previous plan from the state it predicts (prepared before the estimate "
+             "arrives, ControllerNode prepares right after publishing a plan), its feedback "
+             "solved by a dense Goldfarb–Idnani QP with every FOV row linearised and the input "
+             "bounds; its step is shortened when it raises the merit J + fov_penalty_weight × "
+             "violation. Cold starts run SLSQP with cold_maxeval. The other keys apply to rti "
+             "as to SLSQP where they make sense (move_blocks, levenberg, fov_tolerance, "
+             "cold_maxeval, penalty_fallback)");
     v.choice("preconditioner", preconditioner, {"gauss_newton", "none"},
              "gauss_newton: optimise over z with U = U_warm + L⁻ᵀ z, L Lᵀ the Gauss–Newton "
              "Hessian at the warm start, so the solver's initial identity Hessian is the "
@@ -203,6 +213,12 @@ struct SolverParams {
             "constraint's multipliers [-]");
     v.field("penalty_maxeval", penalty_maxeval, 1, 100000,
             "objective evaluations of the penalty solve [-]");
+    v.field("rti_max_corrections", rti_max_corrections, 0, 20,
+            "rti: when the feedback's plan, rolled out on the nonlinear model, violates a FOV row "
+            "by more than fov_tolerance, at most this many second-order corrections: the same QP "
+            "re-solved with each row's bound moved by its linearisation error (no new "
+            "preparation), kept while the violation falls; a plan still over the tolerance "
+            "falls back like an SLSQP solve's [-]");
   }
 };
 

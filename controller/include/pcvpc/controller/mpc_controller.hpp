@@ -29,8 +29,14 @@ struct Plan {
   std::array<Input, kMaxHorizon> u;      ///< inputs
   std::array<Vec2, kMaxHorizon + 1> s_pred;  ///< predicted real-camera image coordinates
   CostTerms cost;
-  double solve_ms = 0.0;  ///< wall time of the solve [ms] (measurement only)
-  int evaluations = 0;    ///< objective evaluations
+  double solve_ms = 0.0;  ///< wall time of solve() — estimate to plan [ms] (measurement only)
+  /// Wall time of the preparation this plan's solve used [ms]: done ahead by prepare() when
+  /// prepared_ahead, else inside solve() (and so part of solve_ms); 0 for solvers without one.
+  double prepare_ms = 0.0;
+  bool prepared_ahead = false;  ///< the solve was a feedback on a preparation made ahead
+  Vec3 omega0 = Vec3::Zero();   ///< body rate at x[0] where the rate-loop lag starts [rad/s]
+  double mission_time_s = 0.0;  ///< mission clock at node 0 [s]
+  int evaluations = 0;          ///< objective evaluations
   SolveStatus status = SolveStatus::kOk;
   int nlopt_code = 0;
   bool fallback = false;        ///< true when u is the shifted previous plan
@@ -69,6 +75,24 @@ class MpcController {
   const Plan& solve(const State& x0, const Vec3& omega_b, std::int64_t estimate_utime,
                     double mission_time_s);
 
+  /// Preparation ahead of the next solve (solvers with supportsPreparation(), the real-time
+  /// iteration): linearises along the current plan shifted to start_utime, from the state and
+  /// body rate that plan predicts there, against the reference at mission_time_s. A solve()
+  /// whose request starts within kPreparedStartTolUs of start_utime (warm, same previous plan,
+  /// same mission clock) then only runs the feedback; any other solve() prepares itself.
+  /// false (nothing prepared) without a previous plan, with a solver without a preparation step
+  /// or an unusable reference.
+  bool prepare(std::int64_t start_utime, double mission_time_s);
+  /// How far a request's plan start may be from the prepared one [us]: the reference and warm
+  /// start are then off by at most this, the state difference is in δx_0.
+  static constexpr std::int64_t kPreparedStartTolUs = 2000;
+  /// Wall time of the last prepare() call [ms] and preparations made ahead that no solve used.
+  double lastPrepareMs() const { return last_prepare_ms_; }
+  std::int64_t discardedPreparations() const { return discarded_preparations_; }
+  /// The previous plan's prediction of the state and body rate at utime (its inputs through the
+  /// rate-loop lag from x[0]).
+  State predictAlongPlan(const Plan& plan, std::int64_t utime, Vec3* omega_b) const;
+
   const Plan& plan() const { return plan_; }
   const HorizonReference& reference() const { return problem_.reference(); }
   /// Solves whose hard-FOV run failed or ended infeasible (each then tried the penalty solve).
@@ -80,7 +104,10 @@ class MpcController {
   const ReferenceGenerator& referenceGenerator() const { return refgen_; }
   OcpSolver& solver() { return *solver_; }
   /// Forgets the previous plan: the next solve starts from hover (cold start).
-  void reset() { has_previous_ = false; }
+  void reset() {
+    has_previous_ = false;
+    prepared_ = false;
+  }
   /// Cold-start every solve (tests comparing warm and cold starts).
   void setAlwaysColdStart(bool cold) { always_cold_ = cold; }
 
@@ -109,6 +136,15 @@ class MpcController {
   std::int64_t penalty_plans_ = 0;
   std::int64_t shifted_plans_ = 0;
   Eigen::VectorXd u_warm_, u_, u_penalty_;
+  // The preparation made ahead: for which plan start and mission time, from which previous plan.
+  bool prepared_ = false;
+  std::int64_t prepared_start_utime_ = 0;
+  double prepared_mission_time_s_ = 0.0;
+  std::int64_t prepared_generation_ = -1;
+  std::int64_t generation_ = 0;  // counts the plans stored in previous_
+  double prepared_ms_ = 0.0;
+  double last_prepare_ms_ = 0.0;
+  std::int64_t discarded_preparations_ = 0;
 };
 
 }  // namespace pcvpc::controller

@@ -48,6 +48,9 @@ using model::State;
 constexpr int kMaxHorizon = 40;    ///< upper bound of OcpParams::horizon
 constexpr int kFovPerNode = 5;     ///< FOV constraint rows per node
 constexpr int kNumResiduals = 11;  ///< state residual rows per node
+/// Parameters of the problem the solution depends on: p = [x_0 (12), ω_0 (3)], the initial state
+/// and the body rate where the rate-loop lag starts.
+constexpr int kNumParams = kNx + 3;
 
 /// First-order model of the autopilot's body-rate loop, per axis ω̇ = (ω_cmd − ω)/τ, over steps of
 /// length h with ω_cmd held:
@@ -110,6 +113,8 @@ class OcpProblem {
   /// The vehicle's body rate at x_0, where the rate-loop lag starts [rad/s]; not set or non-finite:
   /// zero (at rest). A constant of the problem: U does not change it.
   void setInitialRate(const Vec3& omega_b);
+  /// The rate the rollout starts the lag from (zero when not set or non-finite) [rad/s].
+  Vec3 initialRate() const { return omega0_.allFinite() ? omega0_ : Vec3::Zero(); }
   const RateLoopLag& rateLag() const { return lag_; }
   /// The input the dynamics of interval k saw in the last rollout (the command when there is no
   /// lag).
@@ -131,6 +136,13 @@ class OcpProblem {
   void fovConstraints(const double* U, double* g, double* jac, int jac_last_node = kMaxHorizon);
   /// Gauss–Newton Hessian 2 Σ J_rᵀ J_r of the objective at U (4N × 4N, full symmetric).
   void gaussNewtonHessian(const double* U, Eigen::MatrixXd* H);
+  /// Derivatives w.r.t. the parameters p = [x_0, ω_0] (kNumParams columns) at U, for a
+  /// parametric (real-time-iteration) QP:
+  ///   cross: the Gauss–Newton mixed second derivative ∂²J_GN/∂U∂p (4N × kNumParams), i.e. the
+  ///          first-order change of ∂J/∂U with p in the Gauss–Newton model, Σ_k S_kᵀ W_k T_k
+  ///          with S_k = ∂x_k/∂U, T_k = ∂x_k/∂p, W_k = 2 J_rᵀ J_r;
+  ///   fov:   the FOV Jacobian ∂g/∂p (5N × kNumParams, node-major as fovConstraints).
+  void parameterSensitivities(const double* U, Eigen::MatrixXd* cross, Eigen::MatrixXd* fov);
 
   /// Rolls out U (cached); states(k), k = 0..N, are valid afterwards.
   void rollout(const double* U, bool with_sensitivities);
@@ -186,6 +198,9 @@ class OcpProblem {
   std::array<model::InputJacobian, kMaxHorizon> sens_;
   // Gauss–Newton curvature of the state cost from node k on, M_k = W_k + Φ_kᵀ M_{k+1} Φ_k.
   std::array<model::StateJacobian, kMaxHorizon + 1> curv_;
+  // ∂x_k/∂p, k = 0..N (parameterSensitivities).
+  using ParamSens = std::array<Eigen::Matrix<double, kNx, kNumParams>, kMaxHorizon + 1>;
+  ParamSens param_sens_;
 };
 
 }  // namespace pcvpc::controller

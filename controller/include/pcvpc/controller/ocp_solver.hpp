@@ -76,6 +76,24 @@ class OcpSolver {
   /// U (4N values); writes the result into U. `warm_started`: U is the shifted previous solution
   /// (close to the optimum), not a cold guess. Never throws.
   virtual SolveResult solve(OcpProblem& problem, Eigen::VectorXd& U, bool warm_started) = 0;
+
+  /// Solvers that split a solve into a preparation before the estimate and a short feedback
+  /// after it (the real-time iteration, rti_solver.hpp) override these; the others do all their
+  /// work in solve().
+  virtual bool supportsPreparation() const { return false; }
+  /// Prepares for the problem as currently set (predicted x_0, ω_0 and reference) around the
+  /// warm start U_warm; false when nothing could be prepared.
+  virtual bool prepare(OcpProblem& /*problem*/, const Eigen::VectorXd& /*U_warm*/) { return false; }
+  virtual bool prepared() const { return false; }
+  virtual void invalidatePreparation() {}
+  /// The feedback for the problem's actual x_0 and ω_0 from the last preparation (same
+  /// reference); writes the plan into U. Without a preparation: kFailedShifted.
+  virtual SolveResult feedback(OcpProblem& /*problem*/, Eigen::VectorXd& /*U*/) {
+    SolveResult r;
+    r.status = SolveStatus::kFailedShifted;
+    r.message = "solver has no preparation step";
+    return r;
+  }
 };
 
 /// NLopt gradient-based algorithms on the OCP. With the Gauss–Newton preconditioner the decision

@@ -140,6 +140,10 @@ QpResult DenseQp::solve(const Eigen::VectorXd& f, const Eigen::MatrixXd& A,
   QpResult res;
   const int n = n_;
   const int m = static_cast<int>(A.rows());
+  if (slack_.size() < m) {  // grows once to the largest row count seen
+    slack_.resize(m);
+    row_scale_.resize(m);
+  }
   if (!factor_ok_ || f.size() != n || A.cols() != n || b.size() != m || !f.allFinite() ||
       !A.allFinite() || b.hasNaN() || (b.array() == -kInf).any() || !(feasibility_tol >= 0.0)) {
     return res;  // kInvalidInput
@@ -154,14 +158,20 @@ QpResult DenseQp::solve(const Eigen::VectorXd& f, const Eigen::MatrixXd& A,
   if (lambda) lambda->setZero(m);
   const int max_iter = 10 * (n + m) + 10;
   QpStatus status = QpStatus::kMaxIterations;
+  bool stop = false;  // infeasible or degenerate: leaves both loops
+  auto slack = slack_.head(m);
+  auto row_scale = row_scale_.head(m);
+  row_scale = A.rowwise().norm().cwiseMax(1.0);
   for (; res.iterations < max_iter;) {
     // Step 1: the most violated row (relative to its normal's size).
     int p = -1;
     double worst = 0.0;
+    slack = b;
+    slack.noalias() -= A * xv;
     for (int i = 0; i < m; ++i) {
-      const double s = b[i] - A.row(i).dot(xv);
+      const double s = slack[i];
       if (s < -feasibility_tol) {
-        const double scaled = s / std::max(1.0, A.row(i).norm());
+        const double scaled = s / row_scale[i];
         if (scaled < worst) {
           bool is_active = false;
           for (int a = 0; a < q; ++a) is_active = is_active || active_[a] == i;
@@ -206,7 +216,7 @@ QpResult DenseQp::solve(const Eigen::VectorXd& f, const Eigen::MatrixXd& A,
       const double t = std::min(t1, t2);
       if (!std::isfinite(t)) {
         status = QpStatus::kInfeasible;
-        res.iterations = max_iter + 1;  // leaves both loops
+        stop = true;
         break;
       }
       if (!std::isfinite(t2)) {
@@ -224,7 +234,7 @@ QpResult DenseQp::solve(const Eigen::VectorXd& f, const Eigen::MatrixXd& A,
         if (q >= n || !addConstraint(q)) {
           // Numerically dependent on the active set although z ≠ 0: treat as degenerate.
           status = QpStatus::kMaxIterations;
-          res.iterations = max_iter + 1;
+          stop = true;
           break;
         }
         active_[q] = p;
@@ -236,7 +246,7 @@ QpResult DenseQp::solve(const Eigen::VectorXd& f, const Eigen::MatrixXd& A,
         --q;
       }
     }
-    if (res.iterations > max_iter) break;
+    if (stop) break;
   }
   res.active = q;
   res.status = status;

@@ -262,7 +262,6 @@ void OcpProblem::fovConstraints(const double* U, double* g, double* jac, int jac
   rollout(U, jac != nullptr);
   FovValues gk;
   FovJacobian Jq;
-  const int nv = numVariables();
   const int last = std::min(jac_last_node, n_);
   for (int k = 1; k <= n_; ++k) {
     const bool want_jac = jac != nullptr && k <= last;
@@ -276,23 +275,29 @@ void OcpProblem::fovConstraints(const double* U, double* g, double* jac, int jac
       sens_[j] = t;
     }
     sens_[k - 1] = gamma_[k - 1];
-    using RowBlock = Eigen::Matrix<double, kFovPerNode, Eigen::Dynamic, Eigen::RowMajor>;
-    Eigen::Map<RowBlock> rows(jac + static_cast<std::ptrdiff_t>(kFovPerNode) * (k - 1) * nv,
-                              kFovPerNode, nv);
-    for (int j = 0; j < k; ++j) {
-      rows.block<kFovPerNode, kNu>(0, kNu * j).noalias() =
-          Jq * sens_[j].middleRows<4>(model::kIdxQcl);
-    }
-    rows.rightCols(nv - kNu * k).setZero();  // causality: u_j, j ≥ k, does not reach node k
-    if (lag_.active) {
-      for (int i = 0; i < kFovPerNode; ++i) {
-        lagAdjoint(jac + (static_cast<std::ptrdiff_t>(kFovPerNode) * (k - 1) + i) * nv);
-      }
+    fovJacobianRows(k, Jq, jac);
+  }
+}
+
+void OcpProblem::fovJacobianRows(int k, const FovJacobian& Jq, double* jac) {
+  const int nv = numVariables();
+  using RowBlock = Eigen::Matrix<double, kFovPerNode, Eigen::Dynamic, Eigen::RowMajor>;
+  Eigen::Map<RowBlock> rows(jac + static_cast<std::ptrdiff_t>(kFovPerNode) * (k - 1) * nv,
+                            kFovPerNode, nv);
+  for (int j = 0; j < k; ++j) {
+    rows.block<kFovPerNode, kNu>(0, kNu * j).noalias() =
+        Jq * sens_[j].middleRows<4>(model::kIdxQcl);
+  }
+  rows.rightCols(nv - kNu * k).setZero();  // causality: u_j, j ≥ k, does not reach node k
+  if (lag_.active) {
+    for (int i = 0; i < kFovPerNode; ++i) {
+      lagAdjoint(jac + (static_cast<std::ptrdiff_t>(kFovPerNode) * (k - 1) + i) * nv);
     }
   }
 }
 
-void OcpProblem::gaussNewtonHessian(const double* U, Eigen::MatrixXd* H) {
+void OcpProblem::gaussNewtonHessian(const double* U, Eigen::MatrixXd* H, double* fov_g,
+                                    double* fov_jac) {
   // H = Σ_k S_kᵀ W_k S_k + 2R with W_k = 2 J_rᵀ J_r and S_k = ∂x_k/∂U. With the backward curvature
   // M_k = W_k + Φ_kᵀ M_{k+1} Φ_k: H_ij = (∂x_{j+1}/∂u_i)ᵀ M_{j+1} Γ_j for i ≤ j.
   rollout(U, true);
@@ -316,6 +321,14 @@ void OcpProblem::gaussNewtonHessian(const double* U, Eigen::MatrixXd* H) {
       sens_[i] = t;
     }
     sens_[j] = gamma_[j];
+    if (fov_g && fov_jac) {
+      // The FOV rows of node j + 1 from the same sensitivities (fovConstraints' values and rows).
+      FovValues g;
+      FovJacobian Jq;
+      fovAt(xs_[j + 1], &g, &Jq);
+      Eigen::Map<FovValues>(fov_g + kFovPerNode * j) = g;
+      fovJacobianRows(j + 1, Jq, fov_jac);
+    }
     const model::InputJacobian q = curv_[j + 1] * gamma_[j];
     for (int i = 0; i <= j; ++i) {
       H->block<kNu, kNu>(kNu * j, kNu * i).noalias() = q.transpose() * sens_[i];  // H_ji = H_ijᵀ

@@ -74,8 +74,7 @@ bool RtiOcpSolver::prepare(OcpProblem& problem, const Eigen::VectorXd& U_warm) {
   // Gradient, Hessian, FOV rows and parameter derivatives at Ū, all from one rollout.
   const double J = problem.cost(u_bar_.data(), grad_u_.data());
   if (!std::isfinite(J) || !grad_u_.allFinite()) return false;
-  problem.gaussNewtonHessian(u_bar_.data(), &hessian_);
-  problem.fovConstraints(u_bar_.data(), g_fov_.data(), jac_u_.data());
+  problem.gaussNewtonHessian(u_bar_.data(), &hessian_, g_fov_.data(), jac_u_.data());
   problem.parameterSensitivities(u_bar_.data(), &cross_u_, &fov_p_);
 
   // Into the move-blocked correction: Bᵀ g, Bᵀ H B, Bᵀ ∂²J/∂U∂p, J_fov B.

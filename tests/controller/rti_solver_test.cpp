@@ -435,6 +435,24 @@ TEST(RtiSolver, ParameterDerivativesMatchFiniteDifferences) {
   }
 }
 
+TEST(RtiSolver, HessianSweepFovRowsEqualFovConstraints) {
+  // The preparation takes the FOV values and Jacobian from the Gauss–Newton Hessian's sweep.
+  std::mt19937 rng(21);
+  OcpCase c = makeCase(rng);
+  OcpProblem& p = *c.problem;
+  const Eigen::VectorXd U = testing::randomInputs(rng, p.horizon(), 0.5);
+  const int m = p.numFovConstraints(), nv = p.numVariables();
+  Eigen::VectorXd g1(m), g2(m);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> j1(m, nv), j2(m, nv);
+  j2.setConstant(std::nan(""));
+  Eigen::MatrixXd H;
+  p.fovConstraints(U.data(), g1.data(), j1.data());
+  p.gaussNewtonHessian(U.data(), &H, g2.data(), j2.data());
+  EXPECT_EQ(g1, g2);
+  EXPECT_EQ(j1, j2);
+  EXPECT_GT(j1.cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(RtiSolver, ControllerFeedbackOnAPreparationAndNonFiniteEstimate) {
   // MpcController: a solve after prepare() for its start runs only the feedback; a solve with a
   // non-finite estimate fails clearly (shifted plan, status set), never NaN.

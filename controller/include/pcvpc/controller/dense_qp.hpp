@@ -15,7 +15,8 @@
 ///
 /// Infeasible problems (rows that cannot all hold) are reported (QpStatus::kInfeasible), never a
 /// crash or a non-finite x; non-finite data give QpStatus::kInvalidInput and leave x unchanged.
-/// No heap allocation after construction for problems within its sizes.
+/// No heap allocation after construction for problems within its sizes (the per-row workspace
+/// grows once, to the largest row count seen).
 
 #include <Eigen/Core>
 
@@ -67,6 +68,7 @@ class DenseQp {
   Eigen::MatrixXd H_, L_, J0_;  // J0 = L⁻ᵀ
   Eigen::MatrixXd J_, R_;
   Eigen::VectorXd d_, z_, r_, u_, x_, np_;
+  Eigen::VectorXd slack_, row_scale_;  // per row: b − A x, max(1, ‖a_i‖)
   Eigen::VectorXi active_;
   double r_norm_ = 1.0;
 };

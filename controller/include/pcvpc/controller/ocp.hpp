@@ -134,8 +134,11 @@ class OcpProblem {
   /// row-major Jacobian ∂g/∂U (5N × 4N, NLopt layout jac[i * 4N + j]) for the rows of nodes
   /// 1..jac_last_node (default all; rows of later nodes are left untouched).
   void fovConstraints(const double* U, double* g, double* jac, int jac_last_node = kMaxHorizon);
-  /// Gauss–Newton Hessian 2 Σ J_rᵀ J_r of the objective at U (4N × 4N, full symmetric).
-  void gaussNewtonHessian(const double* U, Eigen::MatrixXd* H);
+  /// Gauss–Newton Hessian 2 Σ J_rᵀ J_r of the objective at U (4N × 4N, full symmetric). With
+  /// fov_g and fov_jac also what fovConstraints(U, fov_g, fov_jac) writes, from the same forward
+  /// sensitivities (one O(N²) sweep instead of two).
+  void gaussNewtonHessian(const double* U, Eigen::MatrixXd* H, double* fov_g = nullptr,
+                          double* fov_jac = nullptr);
   /// Derivatives w.r.t. the parameters p = [x_0, ω_0] (kNumParams columns) at U, for a
   /// parametric (real-time-iteration) QP:
   ///   cross: the Gauss–Newton mixed second derivative ∂²J_GN/∂U∂p (4N × kNumParams), i.e. the
@@ -167,6 +170,9 @@ class OcpProblem {
   /// v ← Lᵀ v for a vector v over U (4N values, contiguous): the applied-input derivative of a
   /// function carried to the commands.
   void lagAdjoint(double* v) const;
+  /// Rows of node k (1..N) of the FOV Jacobian (NLopt layout) from ∂g/∂q_cl and sens_[j] =
+  /// ∂x_k/∂u_j, j < k.
+  void fovJacobianRows(int k, const FovJacobian& Jq, double* jac);
   double inputCost(int k, const Input& u, Input* grad) const;
 
   OcpParams params_;

@@ -262,7 +262,6 @@ void OcpProblem::fovConstraints(const double* U, double* g, double* jac, int jac
   rollout(U, jac != nullptr);
   FovValues gk;
   FovJacobian Jq;
-  const int nv = numVariables();
   const int last = std::min(jac_last_node, n_);
   for (int k = 1; k <= n_; ++k) {
     const bool want_jac = jac != nullptr && k <= last;
@@ -276,23 +275,29 @@ void OcpProblem::fovConstraints(const double* U, double* g, double* jac, int jac
       sens_[j] = t;
     }
     sens_[k - 1] = gamma_[k - 1];
-    using RowBlock = Eigen::Matrix<double, kFovPerNode, Eigen::Dynamic, Eigen::RowMajor>;
-    Eigen::Map<RowBlock> rows(jac + static_cast<std::ptrdiff_t>(kFovPerNode) * (k - 1) * nv,
-                              kFovPerNode, nv);
-    for (int j = 0; j < k; ++j) {
-      rows.block<kFovPerNode, kNu>(0, kNu * j).noalias() =
-          Jq * sens_[j].middleRows<4>(model::kIdxQcl);
-    }
-    rows.rightCols(nv - kNu * k).setZero();  // causality: u_j, j ≥ k, does not reach node k
-    if (lag_.active) {
-      for (int i = 0; i < kFovPerNode; ++i) {
-        lagAdjoint(jac + (static_cast<std::ptrdiff_t>(kFovPerNode) * (k - 1) + i) * nv);
-      }
+    fovJacobianRows(k, Jq, jac);
+  }
+}
+
+void OcpProblem::fovJacobianRows(int k, const FovJacobian& Jq, double* jac) {
+  const int nv = numVariables();
+  using RowBlock = Eigen::Matrix<double, kFovPerNode, Eigen::Dynamic, Eigen::RowMajor>;
+  Eigen::Map<RowBlock> rows(jac + static_cast<std::ptrdiff_t>(kFovPerNode) * (k - 1) * nv,
+                            kFovPerNode, nv);
+  for (int j = 0; j < k; ++j) {
+    rows.block<kFovPerNode, kNu>(0, kNu * j).noalias() =
+        Jq * sens_[j].middleRows<4>(model::kIdxQcl);
+  }
+  rows.rightCols(nv - kNu * k).setZero();  // causality: u_j, j ≥ k, does not reach node k
+  if (lag_.active) {
+    for (int i = 0; i < kFovPerNode; ++i) {
+      lagAdjoint(jac + (static_cast<std::ptrdiff_t>(kFovPerNode) * (k - 1) + i) * nv);
     }
   }
 }
 
-void OcpProblem::gaussNewtonHessian(const double* U, Eigen::MatrixXd* H) {
+void OcpProblem::gaussNewtonHessian(const double* U, Eigen::MatrixXd* H, double* fov_g,
+                                    double* fov_jac) {
   // H = Σ_k S_kᵀ W_k S_k + 2R with W_k = 2 J_rᵀ J_r and S_k = ∂x_k/∂U. With the backward curvature
   // M_k = W_k + Φ_kᵀ M_{k+1} Φ_k: H_ij = (∂x_{j+1}/∂u_i)ᵀ M_{j+1} Γ_j for i ≤ j.
   rollout(U, true);
@@ -316,6 +321,14 @@ void OcpProblem::gaussNewtonHessian(const double* U, Eigen::MatrixXd* H) {
       sens_[i] = t;
     }
     sens_[j] = gamma_[j];
+    if (fov_g && fov_jac) {
+      // The FOV rows of node j + 1 from the same sensitivities (fovConstraints' values and rows).
+      FovValues g;
+      FovJacobian Jq;
+      fovAt(xs_[j + 1], &g, &Jq);
+      Eigen::Map<FovValues>(fov_g + kFovPerNode * j) = g;
+      fovJacobianRows(j + 1, Jq, fov_jac);
+    }
     const model::InputJacobian q = curv_[j + 1] * gamma_[j];
     for (int i = 0; i <= j; ++i) {
       H->block<kNu, kNu>(kNu * j, kNu * i).noalias() = q.transpose() * sens_[i];  // H_ji = H_ijᵀ
@@ -331,6 +344,50 @@ void OcpProblem::gaussNewtonHessian(const double* U, Eigen::MatrixXd* H) {
   for (int j = 0; j < n_; ++j) {
     H->block<kNu, kNu>(kNu * j, kNu * j).diagonal() += 2.0 * sqrt_r_.cwiseAbs2();
   }
+}
+
+void OcpProblem::parameterSensitivities(const double* U, Eigen::MatrixXd* cross,
+                                        Eigen::MatrixXd* fov) {
+  rollout(U, true);
+  using RateJacobian = Eigen::Matrix<double, 3, kNumParams>;
+  using InputParamJacobian = Eigen::Matrix<double, kNu, kNumParams>;
+  cross->resize(numVariables(), kNumParams);
+  fov->resize(numFovConstraints(), kNumParams);
+  // Forward: T_0 = [I 0]; the lagged rate ω_k = a^k ω_0 + (terms in U), so the applied rate of
+  // interval k moves with ω_0 by β a^k: T_{k+1} = Φ_k T_k + Γ_k E_k, E_k = ∂ũ_k/∂p.
+  ParamSens& T = param_sens_;
+  T[0].setZero();
+  T[0].leftCols<kNx>().setIdentity();
+  RateJacobian omega = RateJacobian::Zero();
+  omega.rightCols<3>().setIdentity();
+  InputParamJacobian E = InputParamJacobian::Zero();
+  FovValues g;
+  FovJacobian Jq;
+  for (int k = 0; k < n_; ++k) {
+    T[k + 1].noalias() = phi_[k] * T[k];
+    if (lag_.active) {
+      E.bottomRows<3>() = lag_.beta.asDiagonal() * omega;
+      T[k + 1].noalias() += gamma_[k] * E;
+      omega = lag_.a.asDiagonal() * omega;
+    }
+    fovAt(xs_[k + 1], &g, &Jq);
+    fov->block<kFovPerNode, kNumParams>(kFovPerNode * k, 0).noalias() =
+        Jq * T[k + 1].middleRows<4>(model::kIdxQcl);
+  }
+  // Backward: ∂²J_GN/∂ũ_j∂p = Σ_{k>j} S_kjᵀ W_k T_k = Γ_jᵀ Y_{j+1} with Y_k = W_k T_k + Φ_kᵀ
+  // Y_{k+1} (ω_0 also moves the later applied inputs, so this is not Γ_jᵀ M_{j+1} T_{j+1}).
+  Residual r;
+  ResidualJacobian Jr;
+  Eigen::Matrix<double, kNx, kNumParams> Y, WT;
+  for (int k = n_; k >= 1; --k) {
+    stateResidual(k, xs_[k], &r, &Jr);
+    const Eigen::Matrix<double, kNumResiduals, kNumParams> JT = Jr * T[k];
+    WT.noalias() = 2.0 * Jr.transpose() * JT;
+    if (k < n_) WT.noalias() += phi_[k].transpose() * Y;
+    Y = WT;
+    cross->block<kNu, kNumParams>(kNu * (k - 1), 0).noalias() = gamma_[k - 1].transpose() * Y;
+  }
+  for (int c = 0; c < kNumParams; ++c) lagAdjoint(cross->col(c).data());
 }
 
 CostTerms OcpProblem::costTerms(const double* U) {

@@ -48,6 +48,9 @@ using model::State;
 constexpr int kMaxHorizon = 40;    ///< upper bound of OcpParams::horizon
 constexpr int kFovPerNode = 5;     ///< FOV constraint rows per node
 constexpr int kNumResiduals = 11;  ///< state residual rows per node
+/// Parameters of the problem the solution depends on: p = [x_0 (12), ω_0 (3)], the initial state
+/// and the body rate where the rate-loop lag starts.
+constexpr int kNumParams = kNx + 3;
 
 /// First-order model of the autopilot's body-rate loop, per axis ω̇ = (ω_cmd − ω)/τ, over steps of
 /// length h with ω_cmd held:
@@ -110,6 +113,8 @@ class OcpProblem {
   /// The vehicle's body rate at x_0, where the rate-loop lag starts [rad/s]; not set or non-finite:
   /// zero (at rest). A constant of the problem: U does not change it.
   void setInitialRate(const Vec3& omega_b);
+  /// The rate the rollout starts the lag from (zero when not set or non-finite) [rad/s].
+  Vec3 initialRate() const { return omega0_.allFinite() ? omega0_ : Vec3::Zero(); }
   const RateLoopLag& rateLag() const { return lag_; }
   /// The input the dynamics of interval k saw in the last rollout (the command when there is no
   /// lag).
@@ -129,8 +134,18 @@ class OcpProblem {
   /// row-major Jacobian ∂g/∂U (5N × 4N, NLopt layout jac[i * 4N + j]) for the rows of nodes
   /// 1..jac_last_node (default all; rows of later nodes are left untouched).
   void fovConstraints(const double* U, double* g, double* jac, int jac_last_node = kMaxHorizon);
-  /// Gauss–Newton Hessian 2 Σ J_rᵀ J_r of the objective at U (4N × 4N, full symmetric).
-  void gaussNewtonHessian(const double* U, Eigen::MatrixXd* H);
+  /// Gauss–Newton Hessian 2 Σ J_rᵀ J_r of the objective at U (4N × 4N, full symmetric). With
+  /// fov_g and fov_jac also what fovConstraints(U, fov_g, fov_jac) writes, from the same forward
+  /// sensitivities (one O(N²) sweep instead of two).
+  void gaussNewtonHessian(const double* U, Eigen::MatrixXd* H, double* fov_g = nullptr,
+                          double* fov_jac = nullptr);
+  /// Derivatives w.r.t. the parameters p = [x_0, ω_0] (kNumParams columns) at U, for a
+  /// parametric (real-time-iteration) QP:
+  ///   cross: the Gauss–Newton mixed second derivative ∂²J_GN/∂U∂p (4N × kNumParams), i.e. the
+  ///          first-order change of ∂J/∂U with p in the Gauss–Newton model, Σ_k S_kᵀ W_k T_k
+  ///          with S_k = ∂x_k/∂U, T_k = ∂x_k/∂p, W_k = 2 J_rᵀ J_r;
+  ///   fov:   the FOV Jacobian ∂g/∂p (5N × kNumParams, node-major as fovConstraints).
+  void parameterSensitivities(const double* U, Eigen::MatrixXd* cross, Eigen::MatrixXd* fov);
 
   /// Rolls out U (cached); states(k), k = 0..N, are valid afterwards.
   void rollout(const double* U, bool with_sensitivities);
@@ -155,6 +170,9 @@ class OcpProblem {
   /// v ← Lᵀ v for a vector v over U (4N values, contiguous): the applied-input derivative of a
   /// function carried to the commands.
   void lagAdjoint(double* v) const;
+  /// Rows of node k (1..N) of the FOV Jacobian (NLopt layout) from ∂g/∂q_cl and sens_[j] =
+  /// ∂x_k/∂u_j, j < k.
+  void fovJacobianRows(int k, const FovJacobian& Jq, double* jac);
   double inputCost(int k, const Input& u, Input* grad) const;
 
   OcpParams params_;
@@ -186,6 +204,9 @@ class OcpProblem {
   std::array<model::InputJacobian, kMaxHorizon> sens_;
   // Gauss–Newton curvature of the state cost from node k on, M_k = W_k + Φ_kᵀ M_{k+1} Φ_k.
   std::array<model::StateJacobian, kMaxHorizon + 1> curv_;
+  // ∂x_k/∂p, k = 0..N (parameterSensitivities).
+  using ParamSens = std::array<Eigen::Matrix<double, kNx, kNumParams>, kMaxHorizon + 1>;
+  ParamSens param_sens_;
 };
 
 }  // namespace pcvpc::controller

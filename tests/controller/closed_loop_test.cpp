@@ -73,6 +73,21 @@ constexpr double kFovSlackOnModel = 0.02;
   return ::testing::AssertionFailure() << o.str();
 }
 
+/// Largest distance to the reference and speed over a trajectory flight.
+struct TrackingStats {
+  double max_err_m = 0, max_speed_mps = 0;
+  bool always_in_front = true;  ///< the landmark never behind the camera
+};
+TrackingStats trackingStats(const LoopResult& r, const model::Trajectory& traj) {
+  TrackingStats t;
+  for (const auto& s : r.samples) {
+    t.always_in_front = t.always_in_front && s.in_front;
+    t.max_err_m = std::max(t.max_err_m, (s.p_w - traj.sample(s.t_s).p_w).norm());
+    t.max_speed_mps = std::max(t.max_speed_mps, s.v_w.norm());
+  }
+  return t;
+}
+
 double meanImageNorm(const LoopResult& r) {
   double sum = 0;
   for (const auto& s : r.samples) sum += s.s_c.norm();
@@ -121,12 +136,9 @@ TEST(ClosedLoop, QuarterCircleAt8mpsStaysInFovAndTracks) {
   LoopOptions o;
   o.duration_s = traj.duration() + 0.5;
   const LoopResult r = flyOnModel(node, s0.p_w, s0.yaw, kLandmarkAtOrigin, o);
-  double max_err = 0, max_speed = 0;
-  for (const auto& s : r.samples) {
-    ASSERT_TRUE(s.in_front);
-    max_err = std::max(max_err, (s.p_w - traj.sample(s.t_s).p_w).norm());
-    max_speed = std::max(max_speed, s.v_w.norm());
-  }
+  const TrackingStats t = trackingStats(r, traj);
+  ASSERT_TRUE(t.always_in_front);
+  const double max_err = t.max_err_m, max_speed = t.max_speed_mps;
   EXPECT_TRUE(staysWithinFlownFov(r, p.ocp, kFovSlackOnModel));
   EXPECT_EQ(r.failures, 0);
   EXPECT_LT(max_err, 0.5);    // DESIGN §7 failure threshold is 1.5 m
@@ -159,12 +171,9 @@ TEST(ClosedLoop, RealTimeIterationFliesTheQuarterCircleAt8mpsInFovAndTracks) {
     ++plans;
     ahead += plan.prepared_ahead ? 1 : 0;
   });
-  double max_err = 0, max_speed = 0;
-  for (const auto& s : r.samples) {
-    ASSERT_TRUE(s.in_front);
-    max_err = std::max(max_err, (s.p_w - traj.sample(s.t_s).p_w).norm());
-    max_speed = std::max(max_speed, s.v_w.norm());
-  }
+  const TrackingStats t = trackingStats(r, traj);
+  ASSERT_TRUE(t.always_in_front);
+  const double max_err = t.max_err_m, max_speed = t.max_speed_mps;
   EXPECT_TRUE(staysWithinFlownFov(r, p.ocp, kFovSlackOnModel));
   EXPECT_EQ(r.failures, 0);
   EXPECT_LT(max_err, 0.5);

@@ -216,12 +216,9 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
 }  // namespace
 
 Campaign fastestArcCampaign(const ExperimentOptions& opt) {
-  const auto t = std::make_shared<const FastestArcTrials>(fastestArcTrials(opt));
-  Campaign c;
-  c.size = t->configs.size();
-  c.trial = [t](std::size_t i) { return t->configs[i]; };
-  c.report = [t, opt](const CampaignResults& r) { return report(opt, *t, r); };
-  return c;
+  return campaignOfConfigs(
+      fastestArcTrials(opt),
+      [opt](const FastestArcTrials& t, const CampaignResults& r) { return report(opt, t, r); });
 }
 
 }  // namespace pcvpc::experiments

@@ -159,12 +159,9 @@ int report(const ExperimentOptions& opt, const GateReachTrials& t, const Campaig
 }  // namespace
 
 Campaign gateReachCampaign(const ExperimentOptions& opt) {
-  const auto t = std::make_shared<const GateReachTrials>(gateReachTrials(opt));
-  Campaign c;
-  c.size = t->configs.size();
-  c.trial = [t](std::size_t i) { return t->configs[i]; };
-  c.report = [t, opt](const CampaignResults& r) { return report(opt, *t, r); };
-  return c;
+  return campaignOfConfigs(
+      gateReachTrials(opt),
+      [opt](const GateReachTrials& t, const CampaignResults& r) { return report(opt, t, r); });
 }
 
 }  // namespace pcvpc::experiments

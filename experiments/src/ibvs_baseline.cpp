@@ -356,12 +356,10 @@ int report(const ExperimentOptions& opt, const controller::IbvsParams& ibvs, con
 
 Campaign ibvsBaselineCampaign(const ExperimentOptions& opt) {
   const controller::IbvsParams ibvs;
-  const auto t = std::make_shared<const IbvsTrials>(ibvsTrials(opt, ibvs));
-  Campaign c;
-  c.size = t->configs.size();
-  c.trial = [t](std::size_t i) { return t->configs[i]; };
-  c.report = [t, opt, ibvs](const CampaignResults& r) { return report(opt, ibvs, *t, r); };
-  return c;
+  return campaignOfConfigs(ibvsTrials(opt, ibvs),
+                           [opt, ibvs](const IbvsTrials& t, const CampaignResults& r) {
+                             return report(opt, ibvs, t, r);
+                           });
 }
 
 }  // namespace pcvpc::experiments

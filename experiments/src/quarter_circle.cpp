@@ -141,12 +141,9 @@ int report(const ExperimentOptions& opt, const QuarterCircleTrials& t, const Cam
 }  // namespace
 
 Campaign quarterCircleCampaign(const ExperimentOptions& opt) {
-  const auto t = std::make_shared<const QuarterCircleTrials>(quarterCircleTrials(opt));
-  Campaign c;
-  c.size = t->configs.size();
-  c.trial = [t](std::size_t i) { return t->configs[i]; };
-  c.report = [t, opt](const CampaignResults& r) { return report(opt, *t, r); };
-  return c;
+  return campaignOfConfigs(
+      quarterCircleTrials(opt),
+      [opt](const QuarterCircleTrials& t, const CampaignResults& r) { return report(opt, t, r); });
 }
 
 }  // namespace pcvpc::experiments

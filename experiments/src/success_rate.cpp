@@ -172,12 +172,9 @@ int report(const ExperimentOptions& opt, const SuccessRateTrials& t, const Campa
 }  // namespace
 
 Campaign successRateCampaign(const ExperimentOptions& opt) {
-  const auto t = std::make_shared<const SuccessRateTrials>(successRateTrials(opt));
-  Campaign c;
-  c.size = t->configs.size();
-  c.trial = [t](std::size_t i) { return t->configs[i]; };
-  c.report = [t, opt](const CampaignResults& r) { return report(opt, *t, r); };
-  return c;
+  return campaignOfConfigs(
+      successRateTrials(opt),
+      [opt](const SuccessRateTrials& t, const CampaignResults& r) { return report(opt, t, r); });
 }
 
 }  // namespace pcvpc::experiments

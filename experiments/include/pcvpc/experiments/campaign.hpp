@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,19 @@ struct Campaign {
   /// experiment's check holds, 1 otherwise.
   std::function<int(const CampaignResults& results)> report;
 };
+
+/// The campaign of a list of trials that holds every trial's config (`trials.configs`) and whose
+/// report is `report(trials, results)`: the common shape of the experiments without per-trial
+/// preparation or kept data.
+template <class Trials, class Report>
+Campaign campaignOfConfigs(Trials trials, Report report) {
+  const auto t = std::make_shared<const Trials>(std::move(trials));
+  Campaign c;
+  c.size = t->configs.size();
+  c.trial = [t](std::size_t i) { return t->configs[i]; };
+  c.report = [t, report](const CampaignResults& r) { return report(*t, r); };
+  return c;
+}
 
 /// The outcomes of `indices` (campaign indices, in that order) flown on `jobs` threads with
 /// progress on stderr; `wall_s` and `jobs` of the result are this run's.

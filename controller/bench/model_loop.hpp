@@ -140,12 +140,7 @@ inline LoopResult flyOnModel(ControllerNode& node, const Vec3& p0_w, double yaw0
       result.samples.push_back(s);
     }
     if (rel % tick_us == 0) node.tick(now, pub);
-    model::Input applied = u;
-    if (lag.active) {
-      applied.segment<3>(model::kIdxOmega) = lag.mean(omega, u.segment<3>(model::kIdxOmega));
-      omega = lag.next(omega, u.segment<3>(model::kIdxOmega));
-    }
-    const State xn = model.step(x, applied, opt.sim_dt_s);
+    const State xn = model.step(x, lag.apply(u, &omega), opt.sim_dt_s);
     p += 0.5 * opt.sim_dt_s * (x.segment<3>(model::kIdxV) + xn.segment<3>(model::kIdxV));
     x = xn;
   }

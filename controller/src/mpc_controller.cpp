@@ -68,15 +68,10 @@ State MpcController::predict(const State& x, const Input& u, double duration_s,
   const int steps = static_cast<int>(std::ceil(duration_s / 0.01));
   const double h = duration_s / steps;
   const RateLoopLag lag(params_.ocp.rate_lag_s, h);
-  const bool lagged = lag.active && omega_b->allFinite();
+  const bool lagged = omega_b->allFinite();
   State xp = x;
-  Input applied = u;
   for (int i = 0; i < steps; ++i) {
-    if (lagged) {
-      applied.segment<3>(model::kIdxOmega) = lag.mean(*omega_b, u.segment<3>(model::kIdxOmega));
-      *omega_b = lag.next(*omega_b, u.segment<3>(model::kIdxOmega));
-    }
-    xp = problem_.model().step(xp, applied, h);
+    xp = problem_.model().step(xp, lagged ? lag.apply(u, omega_b) : u, h);
   }
   return xp;
 }
@@ -86,11 +81,11 @@ State MpcController::predictAlongPlan(const Plan& plan, std::int64_t utime, Vec3
   Vec3 omega = plan.omega0;
   const double t = 1e-6 * static_cast<double>(utime - plan.start_utime);
   const int n = plan.horizon;
+  const RateLoopLag& lag = problem_.rateLag();  // the plan's intervals are the problem's
   for (int k = 0; k < n && t > k * plan.dt_s; ++k) {
     const double len = std::min(plan.dt_s, t - k * plan.dt_s);
     if (len >= plan.dt_s) {
       // A whole interval: the plan's own node (the same RK4 step as its rollout).
-      const RateLoopLag lag(params_.ocp.rate_lag_s, plan.dt_s);
       if (lag.active) omega = lag.next(omega, plan.u[k].segment<3>(model::kIdxOmega));
       x = plan.x[k + 1];
     } else {

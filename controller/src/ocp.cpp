@@ -121,12 +121,7 @@ void OcpProblem::rollout(const double* U, bool with_sensitivities) {
   Vec3 omega = omega0_.allFinite() ? omega0_ : Vec3::Zero();
   for (int k = 0; k < n_; ++k) {
     Input& u = ua_[k];
-    u = Eigen::Map<const Input>(U + kNu * k);
-    if (lag_.active) {
-      const Vec3 cmd = u.segment<3>(model::kIdxOmega);
-      u.segment<3>(model::kIdxOmega) = lag_.mean(omega, cmd);
-      omega = lag_.next(omega, cmd);
-    }
+    u = lag_.apply(Eigen::Map<const Input>(U + kNu * k), &omega);
     if (with_sensitivities) {
       xs_[k + 1] = model_.stepWithSensitivities(xs_[k], u, dt_, &phi_[k], &gamma_[k]);
     } else {

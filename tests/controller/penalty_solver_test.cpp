@@ -16,12 +16,6 @@
 namespace pcvpc::controller {
 namespace {
 
-Eigen::VectorXd hover(int horizon) {
-  Eigen::VectorXd U(kNu * horizon);
-  for (int k = 0; k < horizon; ++k) U.segment<kNu>(kNu * k) << model::kGravity, 0, 0, 0;
-  return U;
-}
-
 ControllerParams params() {
   ControllerParams prm;
   prm.ocp.perception_objective = false;
@@ -35,22 +29,18 @@ ControllerParams params() {
 TEST(PenaltySolver, IsExactWhereTheHardProblemIsFeasible) {
   const ControllerParams prm = params();
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> edge(0.6, 0.85), small(-0.3, 0.3), dist(3.0, 10.0),
-      yaw(-0.5, 0.5);
   OcpProblem problem(prm.ocp, prm.camera_mount);
   auto hard = makeSolver(prm.solver, problem);
   PenaltyOcpSolver penalty(prm.solver, problem.numVariables(), problem.horizon());
   int compared = 0, active = 0;
   for (int trial = 0; compared < 6 && trial < 50; ++trial) {
     const double side = trial % 2 ? 1.0 : -1.0;
-    const double yaw0 = yaw(rng);
-    const State x0 = model::packState(
-        Vec3(small(rng), small(rng), small(rng)), model::fromEulerZyx(0.0, 0.0, yaw0),
-        model::bearingQuatFromImage(Vec2(side * edge(rng), 0.3 * small(rng))), dist(rng));
+    const auto [x0, yaw0] = testing::edgeStart(rng, side);
     problem.setInitialState(x0);
-    if (problem.maxFovViolation(hover(problem.horizon()).data()) > 0.0) continue;
+    if (problem.maxFovViolation(testing::hoverInputs(problem.horizon()).data()) > 0.0) continue;
     testing::pullLandmarkOut(&problem, yaw0, side);
-    Eigen::VectorXd u_hard = hover(problem.horizon()), u_pen = hover(problem.horizon());
+    Eigen::VectorXd u_hard = testing::hoverInputs(problem.horizon()),
+                    u_pen = testing::hoverInputs(problem.horizon());
     const SolveResult h = hard->solve(problem, u_hard, false);
     if (!h.usable() || problem.maxFovViolation(u_hard.data()) > 1e-4) continue;
     const SolveResult p = penalty.solve(problem, u_pen, false);
@@ -85,7 +75,8 @@ TEST(PenaltySolver, WhereTheHardProblemIsInfeasibleItBringsTheTagBack) {
   EXPECT_EQ(mpc.shiftedPlans(), 0);
   Eigen::VectorXd U(kNu * plan.horizon);
   for (int k = 0; k < plan.horizon; ++k) U.segment<kNu>(kNu * k) = plan.u[k];
-  const double start = testing::planImageExcess(prm.ocp, prm.camera_mount, x0, hover(plan.horizon));
+  const double start =
+      testing::planImageExcess(prm.ocp, prm.camera_mount, x0, testing::hoverInputs(plan.horizon));
   const double pen_all = testing::planImageExcess(prm.ocp, prm.camera_mount, x0, U);
   const double pen_late =
       testing::planImageExcess(prm.ocp, prm.camera_mount, x0, U, plan.horizon / 2);

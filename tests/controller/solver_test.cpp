@@ -38,19 +38,12 @@ TEST_P(SolverFeasibility, ReturnedPlanMeetsFovAtEveryNode) {
   prm.solver.ftol_rel = 1e-9;
   OcpProblem problem(prm.ocp, prm.camera_mount);
   auto solver = makeSolver(prm.solver, problem);
-  std::uniform_real_distribution<double> edge(0.6, 0.85), small(-0.3, 0.3), dist(3.0, 10.0),
-      yaw(-0.5, 0.5);
   int solved = 0, active = 0, trials = 0;
   while (trials < 6) {
     const double side = trials % 2 ? 1.0 : -1.0;
-    const Vec2 s0(side * edge(rng), 0.3 * small(rng));
-    const double yaw0 = yaw(rng);
-    const State x0 = model::packState(Vec3(small(rng), small(rng), small(rng)),
-                                      model::fromEulerZyx(0.0, 0.0, yaw0),
-                                      model::bearingQuatFromImage(s0), dist(rng));
+    const auto [x0, yaw0] = testing::edgeStart(rng, side);
     problem.setInitialState(x0);
-    Eigen::VectorXd U = Eigen::VectorXd::Zero(problem.numVariables());
-    for (int k = 0; k < problem.horizon(); ++k) U.segment<kNu>(kNu * k) << model::kGravity, 0, 0, 0;
+    Eigen::VectorXd U = testing::hoverInputs(problem.horizon());
     if (problem.maxFovViolation(U.data()) > 0.0) continue;  // want a feasible warm start
     ++trials;
     testing::pullLandmarkOut(&problem, yaw0, side);

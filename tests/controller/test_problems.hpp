@@ -27,11 +27,7 @@ inline double planImageExcess(const OcpParams& prm, const model::CameraMount& mo
   Vec3 omega = Vec3::Zero();
   double worst = -1e9;
   for (int k = 1; k <= prm.horizon; ++k) {
-    Input u = U.segment<kNu>(kNu * (k - 1));
-    const Vec3 cmd = u.segment<3>(model::kIdxOmega);
-    u.segment<3>(model::kIdxOmega) = lag.mean(omega, cmd);
-    omega = lag.next(omega, cmd);
-    x = model.step(x, u, prm.dt_s);
+    x = model.step(x, lag.apply(U.segment<kNu>(kNu * (k - 1)), &omega), prm.dt_s);
     if (k < first) continue;
     const Vec3 n = model::bearingOf(model::fromWxyz(model::Vec4(x.segment<4>(model::kIdxQcl))));
     if (n.z() <= 0) return 1e9;
@@ -39,6 +35,35 @@ inline double planImageExcess(const OcpParams& prm, const model::CameraMount& mo
     worst = std::max({worst, (s - prm.s_max).maxCoeff(), (prm.s_min - s).maxCoeff()});
   }
   return worst;
+}
+
+/// Hover inputs (c = g, ω = 0) over the horizon.
+inline Eigen::VectorXd hoverInputs(int horizon) {
+  Eigen::VectorXd U(kNu * horizon);
+  for (int k = 0; k < horizon; ++k) U.segment<kNu>(kNu * k) << model::kGravity, 0.0, 0.0, 0.0;
+  return U;
+}
+
+/// The start of the FOV-constrained solver tests: a slow, level vehicle at heading yaw0 ∈
+/// [−0.5, 0.5] rad, 3–10 m from the landmark, which it sees near the image edge on `side` (+1:
+/// s_x ∈ [0.6, 0.85]). Pair it with pullLandmarkOut(yaw0, side).
+struct EdgeStart {
+  State x0;
+  double yaw0;
+};
+inline EdgeStart edgeStart(std::mt19937& rng, double side) {
+  std::uniform_real_distribution<double> edge(0.6, 0.85), small(-0.3, 0.3), dist(3.0, 10.0),
+      yaw(-0.5, 0.5);
+  EdgeStart e;
+  e.yaw0 = yaw(rng);
+  Vec3 v;
+  for (int i = 0; i < 3; ++i) v[i] = small(rng);
+  const double s_x = side * edge(rng);
+  const double s_y = 0.3 * small(rng);
+  const double d = dist(rng);
+  e.x0 = model::packState(v, model::fromEulerZyx(0.0, 0.0, e.yaw0),
+                          model::bearingQuatFromImage(Vec2(s_x, s_y)), d);
+  return e;
 }
 
 /// A state with bearing at image coordinates s (real camera), random velocity/attitude.

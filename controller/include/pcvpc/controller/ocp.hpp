@@ -70,6 +70,15 @@ struct RateLoopLag {
   Vec3 next(const Vec3& omega, const Vec3& cmd) const {
     return a.cwiseProduct(omega) + (Vec3::Ones() - a).cwiseProduct(cmd);
   }
+  /// One step: the input the dynamics see for the commanded one (rates replaced by the step's
+  /// mean rate, thrust unchanged); advances *omega to the step's end.
+  Input apply(const Input& cmd, Vec3* omega) const {
+    if (!active) return cmd;
+    Input u = cmd;
+    u.segment<3>(model::kIdxOmega) = mean(*omega, cmd.segment<3>(model::kIdxOmega));
+    *omega = next(*omega, cmd.segment<3>(model::kIdxOmega));
+    return u;
+  }
 };
 
 /// The reference over the horizon, node k at time t_0 + k dt (k = 0..N).

@@ -3,7 +3,7 @@
 # pcvpc_evaluation: the flight evaluator (reads SIM_TRUTH: evaluation only), report helpers and
 # gnuplot plots. It depends on no runner, so the lockstep trial (runner/) and the flight tools can
 # judge flights with it.
-add_library(pcvpc_evaluation src/evaluator.cpp src/report.cpp src/plots.cpp)
+add_library(pcvpc_evaluation src/evaluator.cpp src/gate_crossing.cpp src/report.cpp src/plots.cpp)
 target_include_directories(pcvpc_evaluation PUBLIC include)
 target_link_libraries(pcvpc_evaluation PUBLIC pcvpc_bench_support pcvpc_sim pcvpc_controller pcvpc_transport
   pcvpc_model)
@@ -26,11 +26,13 @@ add_library(pcvpc_experiments
   src/ibvs_baseline.cpp
   src/faults.cpp
   src/fastest_arc.cpp
+  src/course_bound.cpp
   src/latency.cpp)
 target_include_directories(pcvpc_experiments PUBLIC include)
 target_link_libraries(pcvpc_experiments PUBLIC pcvpc_evaluation pcvpc_runner pcvpc_bench_support pcvpc_sim
   pcvpc_controller pcvpc_transport pcvpc_model pcvpc_params)
 target_include_directories(pcvpc_experiments PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(pcvpc_experiments PRIVATE NLopt::nlopt)  # the point-mass course bound
 target_link_libraries(pcvpc_experiments PRIVATE ${OpenCV_LIBS})
 
 pcvpc_add_bench_source(bench/latency_bench.cpp)

@@ -1,7 +1,8 @@
 # Experiments (label `experiments`): the visual-prediction study against point kinematics, and
 # every experiment of pcvpc_experiment in a reduced form (outputs parse; a failing flight is reported
 # as failed), and campaign shards merged against the unsharded run (shards_test.sh). The flight
-# evaluator and the latency analysis (label `core`) on hand-made streams.
+# evaluator, gate passages and the latency analysis (label `core`) on hand-made streams; the
+# point-mass bounds against closed forms.
 pcvpc_add_test(NAME experiments_unit_tests LABEL experiments
   SOURCES visual_prediction_test.cpp
   LIBS pcvpc_experiments
@@ -9,6 +10,7 @@ pcvpc_add_test(NAME experiments_unit_tests LABEL experiments
 
 pcvpc_add_test(NAME experiments_evaluation_tests LABEL core
   SOURCES evaluator_test.cpp latency_test.cpp fastest_arc_test.cpp trial_record_test.cpp
+    gate_crossing_test.cpp course_bound_test.cpp
   LIBS pcvpc_experiments)
 
 pcvpc_add_test(NAME experiments_cli_tests LABEL experiments

@@ -177,6 +177,15 @@ estimator:
   # single-landmark VIO); false: they only correct the feature (Schmidt update, the cross-covariance
   # is still kept consistent)
   tag_corrects_navigation: true
+  # angular noise of a detected tag corner per image axis (pixel noise / focal length): sets the 1σ of
+  # the PnP rotation (ErrorStateFilter::orientationNoise) [rad]
+  tag_corner_sigma_rad: 0.0005  # in [1e-07, 0.1]
+  tag_size_m: 1.0  # black-border edge of the tag, for the orientation noise [m]; in [0.001, 100]
+  # orientation process noise beyond the gyro's white noise (the gyro-bias error it is not correlated
+  # with) [rad/√s]
+  feature_orientation_rw_rad_sqrt_s: 0.01  # in [0, 1]
+  # Mahalanobis² threshold of a detection's orientation, 3 DoF (99.9 %) [-]
+  gate_chi2_tag_orientation: 16.27  # in [0.1, 1e+09]
   # IMU samples averaged for roll/pitch when starting at rest [-]
   init_accel_samples: 20  # integer in [1, 10000]
   init_rest_gyro_rad_s: 0.05  # at rest: every |gyro| of those samples below this [rad/s]; in [0, 10]
@@ -227,6 +236,9 @@ controller:
     dt_s: 0.05  # in [0.005, 0.5]
     # perception objective L_p on/off (off reproduces the paper's "without perception" rows)
     perception_objective: true
+    # the paper's world-aligned virtual camera and mission.gate_yaw_deg (the landmark-frame objective
+    # is beyond the paper)
+    landmark_orientation_objective: false
     # Stage-cost weights: every term is Σ w r².
     weights:
       # visual-servoing weight on the rotation-compensated image error s_c* − s*, eq. (8)–(9), (x,

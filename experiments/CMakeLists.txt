@@ -19,6 +19,7 @@ add_library(pcvpc_experiments
   src/parallel_trials.cpp
   src/outputs.cpp
   src/gate_reach.cpp
+  src/gate_any_pose.cpp
   src/quarter_circle.cpp
   src/success_rate.cpp
   src/circle_fixed_heading.cpp

@@ -212,6 +212,13 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   SolveRequest req;
   req.x_estimate = stateOf(est);
   req.omega_b = Eigen::Map<const Vec3>(est.omega_b);
+  if (est.orientation_valid) {
+    // The landmark frame in the estimated world frame: q̂_wl = q_wb ⊗ q_bc ⊗ q_ct. A heading error
+    // of q_wb rotates it together with the estimated world; the goal defined in it does not move.
+    req.q_wl = (model::fromWxyz(est.q_wb).normalized() * params_.camera_mount.q_bc.normalized() *
+                model::fromWxyz(est.q_ct).normalized())
+                   .normalized();
+  }
   // Plans live on this node's clock, where tick() plays them.
   const std::int64_t est_utime = estimateTimeOnNodeClock(est.utime, now_utime, staleTimeoutUs());
   req.estimate_utime = est_utime;

@@ -47,6 +47,15 @@ void MpcController::hoverWarmStart(const Vec3& omega_b, Eigen::VectorXd* U) cons
   }
 }
 
+void MpcController::updateLandmarkFrame(const Quat& q_wl) {
+  if (!params_.ocp.landmark_orientation_objective || params_.mission.type != "gate_reach") return;
+  if (!q_wl.coeffs().allFinite() || std::abs(q_wl.norm() - 1.0) > 0.1) return;  // hold the last
+  q_wl_ = q_wl.normalized();
+  has_q_wl_ = true;
+  problem_.setLandmarkFrame(q_wl_);
+  refgen_.setLandmarkFrame(q_wl_);
+}
+
 void MpcController::fillPlan(const Eigen::VectorXd& U) {
   const int n = problem_.horizon();
   plan_.horizon = n;
@@ -154,6 +163,7 @@ const Plan& MpcController::solve(const SolveRequest& req) {
     }
   }
   const bool warm = has_previous_ && !always_cold_;
+  updateLandmarkFrame(req.q_wl);
   // A preparation made ahead serves this request when it was made for the same previous plan,
   // (nearly) the same plan start and the matching mission clock.
   const bool use_prepared =

@@ -63,6 +63,7 @@ OcpProblem::OcpProblem(const OcpParams& params, const model::CameraMount& mount)
       lag_(params.rate_lag_s, params.dt_s) {
   q_bc_ = model_.mount().q_bc.normalized();
   q_cb_ = q_bc_.conjugate();
+  q_vw_ = q_cb_;
   u_lo_ << params.thrust_min_m_s2, -params.omega_max_rad_s;
   u_hi_ << params.thrust_max_m_s2, params.omega_max_rad_s;
   const CostWeights& w = params.weights;
@@ -82,6 +83,16 @@ OcpProblem::OcpProblem(const OcpParams& params, const model::CameraMount& mount)
     ref_.q_star[k].setIdentity();
     ref_.u_star[k] << model::kGravity, 0.0, 0.0, 0.0;
   }
+}
+
+void OcpProblem::setLandmarkFrame(const Quat& q_wl) {
+  q_vw_ = q_wl.normalized().conjugate();
+  cache_valid_ = false;
+}
+
+void OcpProblem::clearLandmarkFrame() {
+  q_vw_ = q_cb_;
+  cache_valid_ = false;
 }
 
 void OcpProblem::setInitialState(const State& x0) {
@@ -141,9 +152,9 @@ void OcpProblem::stateResidual(int k, const State& x, Residual* r, ResidualJacob
   const Quat Qwb(qwb[0], qwb[1], qwb[2], qwb[3]);
   const Quat Qcl(qcl[0], qcl[1], qcl[2], qcl[3]);
 
-  // Visual servoing with rotational compensation, eq. (8)–(9): q_v = q_bc⁻¹ ⊗ q_wb ⊗ q_bc ⊗ q_cl is
+  // Visual servoing with rotational compensation, eq. (8)–(9): q_v = q_vw ⊗ q_wb ⊗ q_bc ⊗ q_cl is
   // linear in q_wb (for fixed q_cl) and in q_cl (for fixed q_wb).
-  const Mat4 m_cl = model::quatLeft(q_cb_ * Qwb * q_bc_);  // ∂q_v/∂q_cl
+  const Mat4 m_cl = model::quatLeft(q_vw_ * Qwb * q_bc_);  // ∂q_v/∂q_cl
   const Vec4 qv = m_cl * qcl;
   Vec3 nv;
   Mat34 dnv;
@@ -181,7 +192,7 @@ void OcpProblem::stateResidual(int k, const State& x, Residual* r, ResidualJacob
 
   ResidualJacobian& JJ = *J;
   JJ.setZero();
-  const Mat4 m_wb = model::quatLeft(q_cb_) * model::quatRight(q_bc_ * Qcl);  // ∂q_v/∂q_wb
+  const Mat4 m_wb = model::quatLeft(q_vw_) * model::quatRight(q_bc_ * Qcl);  // ∂q_v/∂q_wb
   const Mat24 dsv_dqv = dsv * dnv;
   JJ.block<2, 4>(0, model::kIdxQwb) = ws.asDiagonal() * (sigma * dsv_dqv * m_wb);
   JJ.block<2, 4>(0, model::kIdxQcl) = ws.asDiagonal() * (sigma * dsv_dqv * m_cl);

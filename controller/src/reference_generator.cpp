@@ -62,6 +62,16 @@ ReferenceGenerator::ReferenceGenerator(const MissionParams& mission,
   }
 }
 
+double ReferenceGenerator::gateNormalYaw(const Quat& q_wl) {
+  const Vec3 z_l = q_wl.normalized() * Vec3::UnitZ();
+  return std::atan2(z_l.y(), z_l.x());
+}
+
+void ReferenceGenerator::setLandmarkFrame(const Quat& q_wl) {
+  if (type_ != 0) return;
+  q_const_ = levelWithYaw(gateNormalYaw(q_wl));
+}
+
 std::string ReferenceGenerator::profileWarning() const {
   const ProfileCheck& c = profile_check_;
   if (!c.infeasible) return "";

@@ -81,6 +81,11 @@ NominalState ErrorStateFilter::propagateNominal(const NominalState& x, const Vec
     n.q_cl = model::fromWxyz(model::Vec4(xn.segment<4>(model::kIdxQcl)));
     n.d = xn[model::kIdxD];
   }
+  if (x.has_orientation) {
+    // Ṙ_ct = −[ω_c]× R_ct (header): exact for the rate held over the step.
+    const Vec3 omega_c = model_.mount().q_bc.conjugate() * omega;
+    n.q_ct = (model::quatExp(-dt * omega_c) * x.q_ct).normalized();
+  }
   const Quat q_mid = x.q_wb * model::quatExp(0.5 * dt * omega);
   n.v_w = x.v_w + dt * (q_mid * a_b + Vec3(0.0, 0.0, -model::kGravity));
   n.q_wb = (x.q_wb * model::quatExp(dt * omega)).normalized();
@@ -175,6 +180,18 @@ void ErrorStateFilter::propagate(FilterState& s, const Vec3& gyro, const Vec3& a
   s.P += Q;
   s.P = 0.5 * (s.P + s.P.transpose()).eval();
   s.omega_b = gyro - s.x.gyro_bias;
+
+  if (s.x.has_orientation) {
+    // δφ̇ = −[ω̂_c]× δφ + R_cb n_g (+ the random walk): Φ = Exp(−ω̂_c dt), the transition of the
+    // rotation itself. ω̂ from the state before the step, as the nominal propagation used.
+    const Mat3 R_cb = model_.mount().q_bc.conjugate().toRotationMatrix();
+    const Vec3 omega_c = R_cb * (gyro - s.x.gyro_bias);
+    const Mat3 Phi_ct = model::quatExp(-dt * omega_c).toRotationMatrix();
+    const double sg = params_.gyro_noise_rad_s_sqrt_hz;
+    const double so = params_.feature_orientation_rw_rad_sqrt_s;
+    s.P_ct = Phi_ct * s.P_ct * Phi_ct.transpose() + (sg * sg + so * so) * dt * Mat3::Identity();
+    s.P_ct = 0.5 * (s.P_ct + s.P_ct.transpose()).eval();
+  }
 
   if (s.x.has_feature) {
     const Eigen::Matrix2d Pbb = s.P.block<2, 2>(kEbeta, kEbeta);
@@ -337,6 +354,58 @@ void ErrorStateFilter::initialiseFeature(FilterState& s, const Quat& q_cl_meas,
   s.P(kEbeta + 1, kEbeta + 1) = sb * sb;
   s.P(kEd, kEd) = sd * sd;
   s.tag_outlier_run = 0;
+}
+
+Mat3 ErrorStateFilter::orientationNoise(const Quat& q_ct, double distance_m) const {
+  const double d = std::max(distance_m, params_.min_distance_m);
+  const double s = params_.tag_size_m;
+  const double sa = params_.tag_corner_sigma_rad;
+  const double s_tilt = 2.0 * sa * d * d / (s * s);
+  const double s_roll = sa * d / (std::sqrt(2.0) * s);
+  const Mat3 R_ct = q_ct.normalized().toRotationMatrix();
+  const Vec3 var_t(s_tilt * s_tilt, s_tilt * s_tilt, s_roll * s_roll);
+  return R_ct * var_t.asDiagonal() * R_ct.transpose();
+}
+
+Eigen::Vector4d ErrorStateFilter::orientationRate(const Quat& q_ct, const Vec3& omega_b) const {
+  // q̇_ct = ½ (0, −ω_c) ⊗ q_ct, ω_c = R_cb ω_b.
+  const Vec3 omega_c = model_.mount().q_bc.conjugate() * omega_b;
+  const Quat w(0.0, -omega_c.x(), -omega_c.y(), -omega_c.z());
+  const Quat qd = w * q_ct;
+  return 0.5 * Eigen::Vector4d(qd.w(), qd.x(), qd.y(), qd.z());
+}
+
+UpdateResult ErrorStateFilter::updateOrientation(FilterState& s, const Quat& q_ct_meas,
+                                                 double distance_m, bool gate) const {
+  UpdateResult res;
+  if (!s.x.has_orientation) return res;
+  const Quat q_meas = q_ct_meas.normalized();
+  const Vec3 r = model::quatLog(q_meas * s.x.q_ct.conjugate());  // sign-safe (shortest rotation)
+  const Mat3 R = orientationNoise(q_meas, distance_m);
+  const Mat3 S = s.P_ct + R;
+  const Mat3 S_inv = S.inverse();
+  res.mahalanobis2 = r.dot(S_inv * r);
+  if (!std::isfinite(res.mahalanobis2)) return res;
+  if (gate && res.mahalanobis2 > params_.gate_chi2_tag_orientation) {
+    res.outcome = UpdateOutcome::kGated;
+    return res;
+  }
+  // H = I: K = P S⁻¹; Joseph form.
+  const Mat3 K = s.P_ct * S_inv;
+  const Mat3 IK = Mat3::Identity() - K;
+  s.P_ct = IK * s.P_ct * IK.transpose() + K * R * K.transpose();
+  s.P_ct = 0.5 * (s.P_ct + s.P_ct.transpose()).eval();
+  s.x.q_ct = (model::quatExp(K * r) * s.x.q_ct).normalized();
+  res.outcome = UpdateOutcome::kFused;
+  return res;
+}
+
+void ErrorStateFilter::initialiseOrientation(FilterState& s, const Quat& q_ct_meas,
+                                             double distance_m) const {
+  s.x.q_ct = q_ct_meas.normalized();
+  s.x.has_orientation = true;
+  s.P_ct = orientationNoise(s.x.q_ct, distance_m);
+  s.orientation_outlier_run = 0;
 }
 
 }  // namespace pcvpc::estimator

@@ -1,5 +1,6 @@
 #include "pcvpc/estimator/estimator.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -174,6 +175,10 @@ bool VelocityAttitudeFeatureEstimator::onTag(const TagObservation& m,
   meas.utime = m.utime;
   meas.q_cl = q.normalized();
   meas.distance = m.distance_m;
+  // The orientation is optional: a detection without a usable PnP rotation still gives the
+  // bearing and distance.
+  meas.has_q_ct = m.q_ct.coeffs().allFinite() && std::abs(m.q_ct.norm() - 1.0) <= 0.1;
+  if (meas.has_q_ct) meas.q_ct = m.q_ct.normalized();
   const Decision d = addMeasurement(meas);
   return d != Decision::kGate;
 }
@@ -284,38 +289,78 @@ void VelocityAttitudeFeatureEstimator::apply(Measurement& m, FilterState& s) {
       break;
     }
     case Kind::kTag: {
-      if (first) {
-        const double age_s = 1e-6 * static_cast<double>(m.utime - s.last_fused_image_utime);
-        if (!s.x.has_feature || age_s > params().feature_lost_age_s ||
-            s.tag_outlier_run >= params().tag_max_consecutive_outliers) {
-          m.decision = Decision::kInitFeature;
-          ++stats_.feature_initialisations;
-        } else {
-          const UpdateResult r = filter_.updateTag(s, m.q_cl, m.distance, true);
-          m.decision = r.outcome == UpdateOutcome::kFused ? Decision::kFuse : Decision::kGate;
-          ++(m.decision == Decision::kFuse ? stats_.tag_fused : stats_.tag_gated);
-          if (m.decision == Decision::kFuse) {
-            s.last_fused_image_utime = m.utime;
-            s.tag_outlier_run = 0;
-          } else {
-            ++s.tag_outlier_run;
-          }
-          break;
-        }
+      applyBearing(m, s, first);
+      if (m.has_q_ct && (m.decision == Decision::kFuse || m.decision == Decision::kInitFeature)) {
+        applyOrientation(m, s);
       }
-      if (m.decision == Decision::kInitFeature ||
-          (m.decision == Decision::kFuse && !s.x.has_feature)) {
-        filter_.initialiseFeature(s, m.q_cl, m.distance);
-        s.last_fused_image_utime = m.utime;
-      } else if (m.decision == Decision::kFuse) {
-        filter_.updateTag(s, m.q_cl, m.distance, false);
+      break;
+    }
+  }
+}
+
+void VelocityAttitudeFeatureEstimator::applyBearing(Measurement& m, FilterState& s, bool first) {
+  if (first) {
+    const double age_s = 1e-6 * static_cast<double>(m.utime - s.last_fused_image_utime);
+    if (!s.x.has_feature || age_s > params().feature_lost_age_s ||
+        s.tag_outlier_run >= params().tag_max_consecutive_outliers) {
+      m.decision = Decision::kInitFeature;
+      ++stats_.feature_initialisations;
+    } else {
+      const UpdateResult r = filter_.updateTag(s, m.q_cl, m.distance, true);
+      m.decision = r.outcome == UpdateOutcome::kFused ? Decision::kFuse : Decision::kGate;
+      ++(m.decision == Decision::kFuse ? stats_.tag_fused : stats_.tag_gated);
+      if (m.decision == Decision::kFuse) {
         s.last_fused_image_utime = m.utime;
         s.tag_outlier_run = 0;
       } else {
         ++s.tag_outlier_run;
       }
-      break;
+      return;
     }
+  }
+  if (m.decision == Decision::kInitFeature || (m.decision == Decision::kFuse && !s.x.has_feature)) {
+    filter_.initialiseFeature(s, m.q_cl, m.distance);
+    s.last_fused_image_utime = m.utime;
+  } else if (m.decision == Decision::kFuse) {
+    filter_.updateTag(s, m.q_cl, m.distance, false);
+    s.last_fused_image_utime = m.utime;
+    s.tag_outlier_run = 0;
+  } else {
+    ++s.tag_outlier_run;
+  }
+}
+
+void VelocityAttitudeFeatureEstimator::applyOrientation(Measurement& m, FilterState& s) {
+  Decision& od = m.orientation_decision;
+  if (od == Decision::kUndecided) {
+    const double age_s = 1e-6 * static_cast<double>(m.utime - s.last_orientation_image_utime);
+    if (!s.x.has_orientation || m.decision == Decision::kInitFeature ||
+        age_s > params().feature_lost_age_s ||
+        s.orientation_outlier_run >= params().tag_max_consecutive_outliers) {
+      od = Decision::kInitFeature;
+      ++stats_.orientation_initialisations;
+    } else {
+      const UpdateResult r = filter_.updateOrientation(s, m.q_ct, m.distance, true);
+      od = r.outcome == UpdateOutcome::kFused ? Decision::kFuse : Decision::kGate;
+      ++(od == Decision::kFuse ? stats_.orientation_fused : stats_.orientation_gated);
+      if (od == Decision::kFuse) {
+        s.last_orientation_image_utime = m.utime;
+        s.orientation_outlier_run = 0;
+      } else {
+        ++s.orientation_outlier_run;
+      }
+      return;
+    }
+  }
+  if (od == Decision::kInitFeature || (od == Decision::kFuse && !s.x.has_orientation)) {
+    filter_.initialiseOrientation(s, m.q_ct, m.distance);
+    s.last_orientation_image_utime = m.utime;
+  } else if (od == Decision::kFuse) {
+    filter_.updateOrientation(s, m.q_ct, m.distance, false);
+    s.last_orientation_image_utime = m.utime;
+    s.orientation_outlier_run = 0;
+  } else {
+    ++s.orientation_outlier_run;
   }
 }
 
@@ -503,6 +548,18 @@ std::optional<Estimate> VelocityAttitudeFeatureEstimator::estimate(std::int64_t 
     e.feature_valid = false;
     e.sigma_bearing_rad = M_PI;
     e.sigma_distance_m = 1e6;
+  }
+  const double orientation_age_s =
+      ref_s - 1e-6 * static_cast<double>(s.last_orientation_image_utime);
+  e.orientation_valid =
+      s.x.has_orientation && e.feature_valid && orientation_age_s <= params().feature_lost_age_s;
+  if (s.x.has_orientation) {
+    e.q_ct = s.x.q_ct;
+    const Eigen::SelfAdjointEigenSolver<Mat3> eig(s.P_ct, Eigen::EigenvaluesOnly);
+    e.sigma_q_ct_rad = std::sqrt(std::max(eig.eigenvalues().maxCoeff(), 0.0));
+  } else {
+    e.q_ct = Quat::Identity();
+    e.sigma_q_ct_rad = M_PI;
   }
   e.flags = flags(now_utime);
   return e;

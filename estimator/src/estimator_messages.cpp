@@ -73,6 +73,7 @@ TagObservation fromMessage(const tag_detection_t& m) {
   v.detected = m.detected;
   v.q_cl = model::fromWxyz(m.q_cl);
   v.distance_m = m.distance;
+  v.q_ct = model::fromWxyz(m.q_ct);
   return v;
 }
 
@@ -93,6 +94,9 @@ Estimate fromMessage(const state_estimate_t& m) {
   v.sigma_att_w = vec3Of(m.sigma_att);
   v.sigma_bearing_rad = m.sigma_bearing;
   v.sigma_distance_m = m.sigma_distance;
+  v.orientation_valid = m.orientation_valid;
+  v.q_ct = model::fromWxyz(m.q_ct);
+  v.sigma_q_ct_rad = m.sigma_q_ct;
   v.flags = fromMessageFlags(m.flags);
   return v;
 }
@@ -128,7 +132,11 @@ tag_detection_t toMessage(const TagObservation& v) {
   m.tag_id = v.detected ? 0 : -1;
   model::toWxyz(v.q_cl, m.q_cl);
   m.distance = v.distance_m;
-  m.q_ct[0] = 1.0;
+  if (v.q_ct.coeffs().allFinite()) {
+    model::toWxyz(v.q_ct, m.q_ct);
+  } else {
+    m.q_ct[0] = 1.0;  // a message carries no NaN: an unset orientation goes out as identity
+  }
   return m;
 }
 
@@ -149,6 +157,9 @@ state_estimate_t toMessage(const Estimate& v) {
   copyVec3(v.sigma_att_w, m.sigma_att);
   m.sigma_bearing = v.sigma_bearing_rad;
   m.sigma_distance = v.sigma_distance_m;
+  m.orientation_valid = v.orientation_valid;
+  model::toWxyz(v.q_ct, m.q_ct);
+  m.sigma_q_ct = v.sigma_q_ct_rad;
   m.flags = toMessageFlags(v.flags);
   return m;
 }

@@ -8,6 +8,7 @@
 #include "pcvpc/experiments/circle_fixed_heading.hpp"
 #include "pcvpc/experiments/fastest_arc.hpp"
 #include "pcvpc/experiments/faults.hpp"
+#include "pcvpc/experiments/gate_any_pose.hpp"
 #include "pcvpc/experiments/gate_reach.hpp"
 #include "pcvpc/experiments/ibvs_baseline.hpp"
 #include "pcvpc/experiments/quarter_circle.hpp"
@@ -35,6 +36,9 @@ const std::vector<Experiment>& experiments() {
       {"fastest-arc",
        "the fastest quarter circle: thrust-limited references vs the point-mass bound", 50.0,
        fastestArcCampaign},
+      {"gate-any-pose",
+       "beyond the paper: gates yawed 0/±15/±30/±45° × Table I starts, paper vs landmark frame",
+       60.0, gateAnyPoseCampaign},
   };
   return kAll;
 }

@@ -75,6 +75,7 @@ state_estimate_t sampleEstimate() {
   state_estimate_t m{};
   unitQuat(m.q_wb);
   unitQuat(m.q_cl);
+  unitQuat(m.q_ct);
   m.distance = 5.0;
   m.feature_valid = true;
   m.sigma_bearing = 0.01;

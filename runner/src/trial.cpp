@@ -22,7 +22,28 @@ namespace {
 constexpr std::int64_t kStartUtime = 1'000'000'000;  // arbitrary, non-zero epoch of sim time
 }  // namespace
 
-Mission missionFor(const sim::Scenario& scenario, const model::CameraMount& mount) {
+void gateReachGoal(const sim::Scenario& scenario, const model::CameraMount& mount,
+                   GoalFrame goal_frame, model::Vec3* goal_p_w, model::Quat* goal_q_wb) {
+  const sim::Mission& sm = scenario.mission;
+  const model::Vec3 ray_c = model::Vec3(sm.s_star.x(), sm.s_star.y(), 1.0).normalized();
+  model::Vec3 ray_w;
+  model::Quat q_wb;
+  if (goal_frame == GoalFrame::kLandmark) {
+    // s* in L (a camera facing the tag), the body level on the heading of the gate normal.
+    const model::Quat q_wl = scenario.landmark.q_wl.normalized();
+    const model::Vec3 z_l = q_wl * model::Vec3::UnitZ();
+    q_wb = model::Quat(Eigen::AngleAxisd(std::atan2(z_l.y(), z_l.x()), model::Vec3::UnitZ()));
+    ray_w = q_wl * ray_c;
+  } else {
+    q_wb = model::Quat(Eigen::AngleAxisd(sm.gate_yaw_rad, model::Vec3::UnitZ()));
+    ray_w = q_wb * (mount.q_bc * ray_c);
+  }
+  *goal_p_w = scenario.landmark.p_w - sm.d_star_m * ray_w - q_wb * mount.p_cb_b;
+  *goal_q_wb = q_wb;
+}
+
+Mission missionFor(const sim::Scenario& scenario, const model::CameraMount& mount,
+                   GoalFrame goal_frame) {
   Mission m;
   m.scenario = scenario;
   m.mission = scenario.mission;  // landmark-relative: the controller's params take it as it is
@@ -30,12 +51,10 @@ Mission missionFor(const sim::Scenario& scenario, const model::CameraMount& moun
   const sim::Mission& sm = scenario.mission;
   if (sm.type == "gate_reach") {
     m.eval.kind = experiments::EvaluationSpec::Kind::kGateReach;
-    // Body position at which a level camera on the reference heading sees the tag centre at s*,
-    // distance d*.
-    const model::Vec3 ray_c = model::Vec3(sm.s_star.x(), sm.s_star.y(), 1.0).normalized();
-    const model::Quat q_wb(Eigen::AngleAxisd(sm.gate_yaw_rad, model::Vec3::UnitZ()));
-    const model::Vec3 ray_w = q_wb * (mount.q_bc * ray_c);
-    m.eval.goal_p_w = scenario.landmark.p_w - sm.d_star_m * ray_w - q_wb * mount.p_cb_b;
+    // Body position at which a level camera on the reference heading (or facing the tag along
+    // its normal) sees the tag centre at s*, distance d*.
+    model::Quat goal_q_wb;
+    gateReachGoal(scenario, mount, goal_frame, &m.eval.goal_p_w, &goal_q_wb);
     // Run length: the convergence limit plus time to show it stays converged.
     m.scenario.duration_s = std::max(m.scenario.duration_s, m.eval.converge_time_limit_s + 3.0);
   } else if (sm.type == "trajectory") {

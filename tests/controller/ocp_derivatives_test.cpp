@@ -76,8 +76,18 @@ struct Case {
   Vec2 s;  // initial real-camera image coordinates
   std::string scaling;
   bool perception;
-  Vec3 rate_lag_s;  // OcpParams::rate_lag_s; the initial rate is kInitialRate
+  Vec3 rate_lag_s;              // OcpParams::rate_lag_s; the initial rate is kInitialRate
+  bool landmark_frame = false;  // the landmark-frame visual objective (setLandmarkFrame)
 };
+
+/// A landmark frame as an estimate would give it for the state x0: q_wl = q_wb q_bc q_ct with the
+/// tag seen nearly face-on (q_ct within ±0.35 rad of identity), so the bearing in L points ahead.
+Quat landmarkFrameNear(std::mt19937& rng, const State& x0, const model::CameraMount& mount) {
+  std::uniform_real_distribution<double> a(-0.2, 0.2);
+  const Quat q_ct = model::quatExp(Vec3(a(rng), a(rng), a(rng)));
+  const Quat q_wb = model::fromWxyz(model::Vec4(x0.segment<4>(model::kIdxQwb)));
+  return (q_wb * mount.q_bc * q_ct).normalized();
+}
 
 // The body rate at x_0 where the rate-loop lag starts [rad/s].
 const Vec3 kInitialRate(0.4, -0.7, 0.2);
@@ -97,6 +107,7 @@ TEST_P(OcpDerivatives, CostGradientMatchesCentralDifferences) {
   p.setInitialRate(kInitialRate);
   for (int trial = 0; trial < 4; ++trial) {
     p.setInitialState(randomState(rng, c.s));
+    if (c.landmark_frame) p.setLandmarkFrame(landmarkFrameNear(rng, p.initialState(), mount));
     randomTrajectoryReference(rng, mount, &p);
     const Eigen::VectorXd U = randomInputs(rng, p.horizon());
     Eigen::VectorXd g(U.size());
@@ -161,6 +172,7 @@ TEST_P(OcpDerivatives, GaussNewtonHessianIsTwiceResidualJacobianGram) {
   OcpProblem p(prm, mount);
   p.setInitialRate(kInitialRate);
   p.setInitialState(randomState(rng, c.s));
+  if (c.landmark_frame) p.setLandmarkFrame(landmarkFrameNear(rng, p.initialState(), mount));
   randomTrajectoryReference(rng, mount, &p);
   Eigen::VectorXd U = randomInputs(rng, p.horizon());
   Eigen::MatrixXd H;
@@ -192,8 +204,68 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"off_centre", Vec2(-0.5, 0.3), "distance", true, Vec3::Zero()},
         Case{"near_right_edge", Vec2(0.89, 0.0), "distance", true, Vec3(0.03, 0.08, 0.0)},
         Case{"near_corner", Vec2(-0.88, 0.64), "reference_distance", true, Vec3::Zero()},
-        Case{"near_bottom_edge", Vec2(0.2, 0.649), "none", false, Vec3(0.052, 0.052, 0.12)}),
+        Case{"near_bottom_edge", Vec2(0.2, 0.649), "none", false, Vec3(0.052, 0.052, 0.12)},
+        Case{"landmark_frame", Vec2(0.1, -0.05), "distance", true, Vec3::Zero(), true},
+        Case{"landmark_frame_rate_lag", Vec2(-0.5, 0.3), "distance", true, Vec3(0.052, 0.052, 0.12),
+             true}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
+
+TEST(OcpProblem, LandmarkFrameImageIsTheBearingInTheTagFrame) {
+  // Independent oracle: rotation matrices. At node k the bearing in L is
+  // n_L = R_lw R_wb R_bc n_c (L static in W), and the image residual is σ √Q_s ([n_L]_z − s*).
+  std::mt19937 rng(5);
+  OcpParams prm;
+  const model::CameraMount mount;
+  OcpProblem p(prm, mount);
+  for (int trial = 0; trial < 5; ++trial) {
+    p.setInitialState(randomState(rng, Vec2(0.2, -0.1)));
+    const Quat q_wl = landmarkFrameNear(rng, p.initialState(), mount);
+    p.setLandmarkFrame(q_wl);
+    p.reference().s_star[p.horizon()] = Vec2(0.05, -0.02);
+    p.referenceChanged();
+    const Eigen::VectorXd U = testing::randomInputs(rng, p.horizon(), 0.5);
+    p.rollout(U.data(), false);
+    int checked = 0;
+    for (int k = 1; k <= p.horizon(); ++k) {
+      const State& x = p.state(k);
+      const model::Mat3 R_wb =
+          model::fromWxyz(model::Vec4(x.segment<4>(model::kIdxQwb))).toRotationMatrix();
+      const Vec3 n_c = model::bearingOf(model::fromWxyz(model::Vec4(x.segment<4>(model::kIdxQcl))));
+      const Vec3 n_l =
+          q_wl.toRotationMatrix().transpose() * R_wb * mount.q_bc.toRotationMatrix() * n_c;
+      if (n_l.z() < 0.1) continue;  // random inputs may turn it away; [·]_z is then floored
+      ++checked;
+      const double sigma = x[model::kIdxD];  // q_s_scaling: distance
+      const double wk = k == p.horizon() ? std::sqrt(prm.weights.terminal_scale) : 1.0;
+      OcpProblem::Residual r;
+      p.stateResidual(k, x, &r, nullptr);
+      for (int i = 0; i < 2; ++i) {
+        const double expected = wk * std::sqrt(prm.weights.q_s[i]) * sigma *
+                                (n_l[i] / n_l.z() - p.reference().s_star[k][i]);
+        EXPECT_NEAR(r[i], expected, 1e-12 * (1.0 + std::abs(expected))) << "node " << k;
+      }
+    }
+    EXPECT_GE(checked, 5);
+  }
+}
+
+TEST(OcpProblem, LandmarkFrameOfAGateFacingTheReferenceHeadingIsThePapersVirtualCamera) {
+  // The paper's landmark faces −x_W with q_wl = q_bc: its frame is the world-aligned virtual
+  // camera, so both objectives are the same function of U.
+  std::mt19937 rng(9);
+  OcpParams prm;
+  const model::CameraMount mount;
+  OcpProblem paper(prm, mount), landmark(prm, mount);
+  const State x0 = randomState(rng, Vec2(-0.3, 0.2));
+  paper.setInitialState(x0);
+  landmark.setInitialState(x0);
+  landmark.setLandmarkFrame(mount.q_bc);
+  const Eigen::VectorXd U = testing::randomInputs(rng, paper.horizon());
+  const double j = paper.cost(U.data(), nullptr);
+  EXPECT_NEAR(landmark.cost(U.data(), nullptr), j, 1e-12 * j);
+  landmark.clearLandmarkFrame();
+  EXPECT_EQ(landmark.cost(U.data(), nullptr), j);
+}
 
 TEST(OcpProblem, CachedRolloutEqualsFreshRollout) {
   std::mt19937 rng(11);

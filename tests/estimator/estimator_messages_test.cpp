@@ -122,7 +122,13 @@ TEST(EstimatorMessages, EstimateRoundTripsFieldByField) {
   m.sigma_bearing = 0.003;
   m.sigma_distance = 0.07;
   m.flags = state_estimate_t::FLAG_VELOCITY_STALE | state_estimate_t::FLAG_TAG_STALE;
+  const double q_ct[4] = {0.6, 0.0, 0.8, 0.0};
+  std::memcpy(m.q_ct, q_ct, sizeof(q_ct));
+  m.orientation_valid = true;
+  m.sigma_q_ct = 0.012;
   const Estimate v = fromMessage(m);
+  EXPECT_EQ(v.q_ct.w(), 0.6);
+  EXPECT_EQ(v.q_ct.y(), 0.8);
   EXPECT_EQ(v.q_wb.w(), 0.5);
   EXPECT_EQ(v.q_wb.y(), -0.5);
   EXPECT_EQ(v.flags, EstimateFlag::kVelocityStale | EstimateFlag::kTagStale);
@@ -140,7 +146,10 @@ TEST(EstimatorMessages, EstimateRoundTripsFieldByField) {
   for (int i = 0; i < 4; ++i) {
     EXPECT_EQ(back.q_wb[i], m.q_wb[i]);
     EXPECT_EQ(back.q_cl[i], m.q_cl[i]);
+    EXPECT_EQ(back.q_ct[i], m.q_ct[i]);
   }
+  EXPECT_EQ(back.orientation_valid, m.orientation_valid);
+  EXPECT_EQ(back.sigma_q_ct, m.sigma_q_ct);
   EXPECT_EQ(back.distance, m.distance);
   EXPECT_EQ(back.feature_valid, m.feature_valid);
   EXPECT_EQ(back.feature_age_s, m.feature_age_s);

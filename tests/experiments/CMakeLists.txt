@@ -11,6 +11,12 @@ pcvpc_add_test(NAME experiments_evaluation_tests LABEL core
   SOURCES evaluator_test.cpp latency_test.cpp fastest_arc_test.cpp trial_record_test.cpp
   LIBS pcvpc_experiments)
 
+# Gates at any pose (lockstep flights): the landmark-frame objective against the paper's.
+pcvpc_add_test(NAME experiments_gate_any_pose_tests LABEL experiments
+  SOURCES gate_any_pose_test.cpp
+  LIBS pcvpc_experiments
+  TIMEOUT 600)
+
 pcvpc_add_test(NAME experiments_cli_tests LABEL experiments
   SOURCES experiments_cli_test.cpp
   LIBS pcvpc_params

@@ -103,6 +103,9 @@ inline state_estimate_t sampleEstimate(int s) {
   m.sigma_bearing = 0.001;
   m.sigma_distance = 0.02;
   m.flags = state_estimate_t::FLAG_TAG_STALE;
+  m.orientation_valid = true;
+  fill(m.q_ct, s, 26);
+  m.sigma_q_ct = 0.003;
   return m;
 }
 inline control_cmd_t sampleControl(int s) {

@@ -76,6 +76,10 @@ TEST(Wire, BooleansMustBeZeroOrOne) {
   expectBooleanAt(
       test::sampleEstimate(1), 8 + 8 + 15 * 8,
       [](state_estimate_t* m, bool v) { m->feature_valid = v; }, "feature_valid");
+  // After feature_valid: feature_age_s, image_utime, 14 doubles of biases and sigmas, flags.
+  expectBooleanAt(
+      test::sampleEstimate(1), 8 + 8 + 15 * 8 + 1 + 8 + 8 + 14 * 8 + 4,
+      [](state_estimate_t* m, bool v) { m->orientation_valid = v; }, "orientation_valid");
   expectBooleanAt(
       test::sampleTruth(1), 8 + 8 + 27 * 8, [](truth_t* m, bool v) { m->tag_in_view = v; },
       "tag_in_view");

@@ -72,7 +72,8 @@ bool allFinite(const tag_detection_t& m) {
 bool allFinite(const state_estimate_t& m) {
   return fin(m.v_w) && fin(m.q_wb) && fin(m.omega_b) && fin(m.q_cl) && fin(m.distance) &&
          fin(m.feature_age_s) && fin(m.gyro_bias) && fin(m.accel_bias) && fin(m.sigma_v_w) &&
-         fin(m.sigma_att) && fin(m.sigma_bearing) && fin(m.sigma_distance);
+         fin(m.sigma_att) && fin(m.sigma_bearing) && fin(m.sigma_distance) && fin(m.q_ct) &&
+         fin(m.sigma_q_ct);
 }
 bool allFinite(const control_cmd_t& m) { return fin(m.thrust) && fin(m.omega_b); }
 bool allFinite(const mpc_plan_t& m) {

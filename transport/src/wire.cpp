@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <initializer_list>
 
 #include "pcvpc/control_cmd_t.hpp"
 #include "pcvpc/heading_t.hpp"
@@ -98,17 +99,19 @@ class WireReader {
 /// Types without strings or variable arrays: the fingerprint and the exact encoded size, with a
 /// boolean field (0 or 1) at `bool_at` bytes after the fingerprint when bool_at >= 0.
 template <class Msg>
-WireError checkFixed(const void* data, int size, std::int64_t bool_at = -1) {
+WireError checkFixed(const void* data, int size,
+                     std::initializer_list<std::int64_t> bools_at = {}) {
+  // bools_at: byte offsets of the boolean fields after the fingerprint, ascending.
   WireReader r(data, size);
   r.fingerprint(Msg::getHash());
   const std::int64_t body = Msg().getEncodedSize() - kI64;
-  if (bool_at >= 0) {
-    r.fixed(bool_at);
+  std::int64_t pos = 0;
+  for (const std::int64_t at : bools_at) {
+    r.fixed(at - pos);
     r.boolean();
-    r.fixed(body - bool_at - kI8);
-  } else {
-    r.fixed(body);
+    pos = at + kI8;
   }
+  r.fixed(body - pos);
   return r.finish();
 }
 
@@ -128,8 +131,13 @@ WireError checkWire<heading_t>(const void* d, int n) {
 }
 template <>
 WireError checkWire<state_estimate_t>(const void* d, int n) {
-  // feature_valid after utime, v_w[3], q_wb[4], omega_b[3], q_cl[4], distance
-  return checkFixed<state_estimate_t>(d, n, kI64 + (3 + 4 + 3 + 4 + 1) * kF64);
+  // feature_valid after utime, v_w[3], q_wb[4], omega_b[3], q_cl[4], distance; orientation_valid
+  // after it, feature_age_s, image_utime, gyro_bias[3], accel_bias[3], sigma_v_w[3], sigma_att[3],
+  // sigma_bearing, sigma_distance, flags.
+  const std::int64_t feature_valid_at = kI64 + (3 + 4 + 3 + 4 + 1) * kF64;
+  const std::int64_t orientation_valid_at =
+      feature_valid_at + kI8 + kF64 + kI64 + (3 + 3 + 3 + 3 + 1 + 1) * kF64 + kI32;
+  return checkFixed<state_estimate_t>(d, n, {feature_valid_at, orientation_valid_at});
 }
 template <>
 WireError checkWire<control_cmd_t>(const void* d, int n) {
@@ -139,7 +147,7 @@ template <>
 WireError checkWire<truth_t>(const void* d, int n) {
   // tag_in_view after utime, p_w[3], v_w[3], q_wb[4], omega_b[3], landmark_p_w[3],
   // landmark_q_wl[4], q_cl[4], s_true[2], d_true
-  return checkFixed<truth_t>(d, n, kI64 + (3 + 3 + 4 + 3 + 3 + 4 + 4 + 2 + 1) * kF64);
+  return checkFixed<truth_t>(d, n, {kI64 + (3 + 3 + 4 + 3 + 3 + 4 + 4 + 2 + 1) * kF64});
 }
 
 template <>

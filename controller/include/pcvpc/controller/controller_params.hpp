@@ -69,6 +69,7 @@ struct OcpParams {
   int horizon = 20;
   double dt_s = 0.05;
   bool perception_objective = true;
+  bool landmark_orientation_objective = false;
   CostWeights weights;
   double thrust_min_m_s2 = 2.0;
   double thrust_max_m_s2 = 16.0;
@@ -86,6 +87,13 @@ struct OcpParams {
     v.flag("perception_objective", perception_objective,
            "perception objective L_p on/off (off reproduces the paper's \"without perception\" "
            "rows)");
+    v.flag("landmark_orientation_objective", landmark_orientation_objective,
+           "gate reach in the landmark frame: the visual-servoing image error is taken in a "
+           "virtual camera aligned with the landmark frame L as the estimate's tag orientation "
+           "q_ct gives it (q̂_wl = q_wb q_bc q_ct), and the heading reference is the gate normal "
+           "in that estimated frame, so the goal on the circle around the landmark is fixed by "
+           "the image, not by the world heading; false: the paper's world-aligned virtual camera "
+           "and mission.gate_yaw_deg");
     v.section("weights", weights, "Stage-cost weights: every term is Σ w r².");
     v.field("thrust_min_m_s2", thrust_min_m_s2, 0.0, 50.0,
             "collective thrust lower bound c_min, eq. (12) [m/s²]");

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -57,6 +58,10 @@ struct SolveRequest {
   std::int64_t start_utime = 0;      ///< node 0 of the plan, ≥ estimate_utime [us]
   Input u_held = Input(model::kGravity, 0.0, 0.0, 0.0);  ///< command held until start_utime
   double mission_time_s = 0.0;                           ///< mission clock at start_utime [s]
+  /// The landmark frame L → W as the estimate gives it, q_wb ⊗ q_bc ⊗ q_ct (NaN: the estimate
+  /// has no valid orientation). Used with ocp.landmark_orientation_objective: the last valid one
+  /// is held (the landmark is static in W).
+  Quat q_wl = Quat(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0, 0.0);
 };
 
 class MpcController {
@@ -103,6 +108,11 @@ class MpcController {
   OcpProblem& problem() { return problem_; }
   const ReferenceGenerator& referenceGenerator() const { return refgen_; }
   OcpSolver& solver() { return *solver_; }
+  /// The landmark frame the visual objective uses (ocp.landmark_orientation_objective, gate reach,
+  /// once an estimate carried one); false while it uses the paper's world-aligned camera.
+  bool usesLandmarkFrame() const { return has_q_wl_; }
+  const Quat& landmarkFrame() const { return q_wl_; }
+
   /// Forgets the previous plan: the next solve starts from hover (cold start).
   void reset() {
     has_previous_ = false;
@@ -121,6 +131,9 @@ class MpcController {
 
  private:
   void hoverWarmStart(const Vec3& omega_b, Eigen::VectorXd* U) const;
+  /// Takes the request's landmark frame (when the objective is on and it is valid) into the
+  /// problem and the reference generator.
+  void updateLandmarkFrame(const Quat& q_wl);
   void fillPlan(const Eigen::VectorXd& U);
 
   ControllerParams params_;
@@ -128,6 +141,8 @@ class MpcController {
   ReferenceGenerator refgen_;
   std::unique_ptr<OcpSolver> solver_;
   std::unique_ptr<OcpSolver> penalty_solver_;  // nullptr without solver.penalty_fallback
+  bool has_q_wl_ = false;
+  Quat q_wl_ = Quat::Identity();
   Plan plan_;
   Plan previous_;
   bool has_previous_ = false;

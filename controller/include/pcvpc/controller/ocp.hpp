@@ -8,7 +8,12 @@
 ///   J(U) = Σ_{k=1..N} w_k ‖r_x(x_k)‖² + Σ_{k=0..N-1} ‖r_u(u_k)‖²,   w_N = terminal_scale
 ///   r_x = [ σ √Q_s (s_c* − s*),  √Q_d (d − d*),  √Q_p s_c,  √Q_v (v_w − v*),  √Q_q e_q ]
 ///   r_u = [ √R_c (c − c*),  √R_ω (ω_b − ω*) ]
-///   s_c* = [n(q_bc⁻¹ ⊗ q_wb ⊗ q_bc ⊗ q_cl)]_z   rotation-compensated image, eq. (9)
+///   s_c* = [n(q_vw ⊗ q_wb ⊗ q_bc ⊗ q_cl)]_z     rotation-compensated image, eq. (9): q_vw = q_bc⁻¹
+///          (the paper's virtual camera, on a body with identity attitude) or, with the landmark
+///          frame set (setLandmarkFrame), q_vw = q̂_wl⁻¹: n_v = R_lw R_wb R_bc n = the bearing in
+///          the landmark frame L, whose axes are those of a camera facing the tag (z_L into the
+///          tag, x_L right, y_L down), so s* = 0 lies on the tag's normal. q_vw is a constant of
+///          the problem: the residual stays linear in q_wb and in q_cl.
 ///   s_c  = [n(q_cl)]_z                            real image, eq. (10)
 ///   e_q  = quatErrorVector(q_wb, q*)              sign-safe attitude error, eq. (11)
 ///   σ    = d (q_s_scaling: distance), d* (reference_distance) or 1 (none)
@@ -116,6 +121,14 @@ class OcpProblem {
   const OcpParams& params() const { return params_; }
   const model::PcvpcModel& model() const { return model_; }
 
+  /// The landmark-frame visual objective: q_vw = q_wl⁻¹ for the estimated landmark frame q_wl
+  /// (L → W, constant over the horizon: the landmark is static in W). Invalidates the cache.
+  void setLandmarkFrame(const Quat& q_wl);
+  /// Back to the paper's world-aligned virtual camera, q_vw = q_bc⁻¹.
+  void clearLandmarkFrame();
+  /// The rotation W → virtual camera of the visual objective.
+  const Quat& virtualCameraRotation() const { return q_vw_; }
+
   /// Sets x_0 (the estimate) and invalidates the cache.
   void setInitialState(const State& x0);
   const State& initialState() const { return x0_; }
@@ -189,6 +202,7 @@ class OcpProblem {
   int n_;
   double dt_;
   Quat q_bc_, q_cb_;
+  Quat q_vw_;  // W → virtual camera of the visual objective: q_cb_ (paper) or q_wl⁻¹
   Input u_lo_, u_hi_;
   Input sqrt_r_;  // √R per input
   // √weights of the state residual rows, without the terminal factor.

@@ -6,7 +6,10 @@
 /// neither the landmark's nor the vehicle's position in the world.
 ///
 /// - gate_reach: s* = mission.s_star (0), d* = mission.d_star_m, v* = 0, q* = level with yaw
-///   gate_yaw (0: facing +x_W), u* = hover.
+///   gate_yaw (0: facing +x_W), u* = hover. In the landmark frame (setLandmarkFrame, with
+///   ocp.landmark_orientation_objective): s* = mission.s_star in the landmark's virtual camera
+///   (OcpProblem::setLandmarkFrame), q* = level, facing the tag along its normal in the estimated
+///   world frame (gateNormalYaw): a biased heading rotates that frame and the goal with it.
 /// - trajectory: at node k, t_k = t_mission + k dt, the trajectory sample (p, v, a, yaw), p
 /// relative
 ///   to the landmark, gives a virtual camera at p with identity body attitude:
@@ -54,6 +57,13 @@ class ReferenceGenerator {
   /// Smallest optical-axis component of a reference bearing with image coordinates (|s*| ≤ 1000,
   /// 0.06° in front of the image plane) [-].
   static constexpr double kMinBearingZ = 1e-3;
+
+  /// Gate reach in the landmark frame: the heading reference becomes gateNormalYaw(q_wl) for the
+  /// estimated landmark frame q_wl (L → W). A no-op for the other missions.
+  void setLandmarkFrame(const Quat& q_wl);
+  /// Heading of a vehicle facing the tag along its normal: the yaw of z_L = q_wl ⊙ e_z (into the
+  /// tag) projected on the horizontal plane [rad].
+  static double gateNormalYaw(const Quat& q_wl);
 
   /// Fills nodes 0..N of `out` for the horizon starting at mission time t [s] (clamped at 0).
   /// Returns false when the reference is unusable: a value non-finite, or s* NaN at a node whose

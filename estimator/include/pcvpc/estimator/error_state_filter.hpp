@@ -23,7 +23,23 @@
 ///   v̇_w = R_wb â + g_w,  q̇_wb = ½ q_wb ⊗ (0, ω̂)  (DESIGN §4, correction (a)),
 ///   q_cl, d with model::PcvpcModel::step (RK4 of the image dynamics, correction (b)).
 /// Error dynamics (continuous, F = ∂δẋ/∂δx) are analytic; Φ = I + F dt + ½ (F dt)².
-
+///
+/// The landmark's orientation q_ct (tag frame L → camera C, the PnP rotation) is the third part
+/// of the feature. Image dynamics: the landmark is static in W, so with R_ct = R_cb R_bw R_wt and
+/// Ṙ_bw = d/dt (R_wbᵀ) = −[ω]× R_bw (ω the body rate in B, Ṙ_wb = R_wb [ω]×):
+///   Ṙ_ct = R_cb (−[ω]× R_bw) R_wt = −[R_cb ω]× R_cb R_bw R_wt = −[ω_c]× R_ct,  ω_c = R_cb ω,
+/// a pure rotation by the camera's angular velocity, independent of the translation (the camera
+/// offset p_cb_b only moves the origin). In quaternions q̇_ct = ½ (0, −ω_c) ⊗ q_ct (ω_c in C:
+/// multiplied on the LEFT), integrated exactly over a step with the rate held: q_ct ← Exp(−ω_c dt)
+/// ⊗ q_ct. Error δφ (camera-frame small angle), q_ct = Exp(δφ) ⊗ q̂_ct, with ω = ω_m − b̂_g − δb_g
+/// − n_g: from (I + [δφ]×) R̂ and [a]×[b]× − [b]×[a]× = [a × b]×,
+///   δφ̇ = −[ω̂_c]× δφ + R_cb (δb_g + n_g).
+/// The orientation is kept in its own 3×3 covariance P_ct, not in the joint one: it corrects
+/// nothing else (the bearing/distance/navigation filter is unchanged by it) and its coupling to
+/// the gyro-bias error is approximated by process noise (gyro white noise plus the random walk
+/// feature_orientation_rw_rad_sqrt_s, which covers a bias error of ≲ 2e-3 rad/s over the 33 ms
+/// between detections many times over). A detection's PnP rotation updates it with the
+/// corner-noise covariance of orientationNoise().
 #include <Eigen/Core>
 #include <cstdint>
 
@@ -59,6 +75,8 @@ struct NominalState {
   Quat q_cl = Quat::Identity();    ///< bearing quaternion; meaningful only when has_feature
   double d = 1.0;                  ///< distance camera -> landmark [m]; only when has_feature
   bool has_feature = false;        ///< a feature has been initialised and not dropped
+  Quat q_ct = Quat::Identity();    ///< landmark orientation L -> C; only when has_orientation
+  bool has_orientation = false;    ///< q_ct initialised from a detection and not dropped
 };
 
 /// Full filter state at one instant (the unit that is snapshotted for delayed updates).
@@ -71,6 +89,10 @@ struct FilterState {
   int tag_outlier_run = 0;                  ///< consecutive gated detections
   int velocity_reject_run = 0;              ///< consecutive gated VELOCITY
   int heading_reject_run = 0;               ///< consecutive gated HEADING
+  /// Covariance of δφ, q_ct = Exp(δφ) ⊗ q̂_ct (camera-frame small angle) [rad²].
+  Mat3 P_ct = Mat3::Identity();
+  std::int64_t last_orientation_image_utime = 0;  ///< image time of the last fused q_ct [us]
+  int orientation_outlier_run = 0;                ///< consecutive gated orientations
 };
 
 /// What a measurement update did.
@@ -117,6 +139,26 @@ class ErrorStateFilter {
   /// (Re-)initialises the feature from a detection: nominal set, feature block reset to the
   /// detection's noise, cross-covariance zero.
   void initialiseFeature(FilterState& s, const Quat& q_cl_meas, double distance_m) const;
+
+  /// Orientation update from a detection's PnP rotation q_ct (tag L → camera C) at distance_m:
+  /// residual r = Log(q_meas ⊗ q̂_ct⁻¹) (camera frame), H = I, R = orientationNoise().
+  UpdateResult updateOrientation(FilterState& s, const Quat& q_ct_meas, double distance_m,
+                                 bool gate) const;
+  /// (Re-)initialises the orientation from a detection with the measurement's covariance.
+  void initialiseOrientation(FilterState& s, const Quat& q_ct_meas, double distance_m) const;
+  /// Covariance of the PnP rotation from the corner noise (camera-frame small angle) [rad²].
+  /// First order, for a square tag of edge s (tag_size_m) at distance d seen face-on, corners with
+  /// angular noise σ_a (tag_corner_sigma_rad) per image axis, least squares over the 4 corners:
+  ///  - a tilt α about an in-plane tag axis moves the corners' depths by ±(s/2) α and their image
+  ///    coordinates across that axis by ±s² α / (4 d²) in a keystone pattern (orthogonal to
+  ///    translation, scale and in-plane rotation): σ_tilt = σ_a / (2 · s²/(4 d²)) = 2 σ_a d²/s²;
+  ///  - an in-plane rotation γ moves each corner tangentially by (s/√2)/d · γ:
+  ///    σ_γ = σ_a / (2 · s/(√2 d)) = σ_a d / (√2 s);
+  /// diag(σ_tilt², σ_tilt², σ_γ²) in the tag frame, rotated into C: R_ct Σ_t R_ctᵀ. Face-on is the
+  /// worst case for the tilt (an oblique view determines it to first order).
+  Mat3 orientationNoise(const Quat& q_ct, double distance_m) const;
+  /// q̇_ct of the image dynamics for the bias-corrected body rate omega_b [rad/s] (w, x, y, z).
+  Eigen::Vector4d orientationRate(const Quat& q_ct, const Vec3& omega_b) const;
 
   /// Measurement Jacobians at the nominal state (tests compare them to finite differences).
   Eigen::Matrix<double, 3, kNe> velocityJacobian(const NominalState& x) const;

@@ -44,11 +44,14 @@ struct EstimatorStats {
   std::int64_t velocity_fused = 0;
   std::int64_t velocity_gated = 0;  ///< VELOCITY rejected by the Mahalanobis gate
   std::int64_t heading_fused = 0;
-  std::int64_t heading_gated = 0;            ///< HEADING rejected by the Mahalanobis gate
-  std::int64_t tag_fused = 0;                ///< detections fused as updates
-  std::int64_t tag_gated = 0;                ///< detections rejected as outliers
-  std::int64_t tag_not_detected = 0;         ///< observations with detected == false
-  std::int64_t feature_initialisations = 0;  ///< feature (re-)initialised from a detection
+  std::int64_t heading_gated = 0;                ///< HEADING rejected by the Mahalanobis gate
+  std::int64_t tag_fused = 0;                    ///< detections fused as updates
+  std::int64_t tag_gated = 0;                    ///< detections rejected as outliers
+  std::int64_t tag_not_detected = 0;             ///< observations with detected == false
+  std::int64_t feature_initialisations = 0;      ///< feature (re-)initialised from a detection
+  std::int64_t orientation_fused = 0;            ///< detections whose q_ct was fused
+  std::int64_t orientation_gated = 0;            ///< q_ct rejected by its gate (bearing fused)
+  std::int64_t orientation_initialisations = 0;  ///< q_ct (re-)initialised from a detection
   std::int64_t too_old = 0;             ///< older than the history (also counted dropped_invalid)
   std::int64_t rollbacks = 0;           ///< delayed measurements applied by roll-back and replay
   std::int64_t resets = 0;              ///< filter reset after an IMU gap > imu_max_gap_s
@@ -114,7 +117,10 @@ class VelocityAttitudeFeatureEstimator {
     double sigma = 0.0;            ///< VELOCITY / HEADING noise [m/s] / [rad]
     Quat q_cl = Quat::Identity();  ///< TAG
     double distance = 0.0;         ///< TAG [m]
+    bool has_q_ct = false;         ///< TAG: the detection carries a usable orientation
+    Quat q_ct = Quat::Identity();  ///< TAG: PnP rotation L -> C
     Decision decision = Decision::kUndecided;
+    Decision orientation_decision = Decision::kUndecided;  ///< TAG: for q_ct
   };
 
   /// Inserts a measurement in time order and applies it (now, by roll-back, or when the next IMU
@@ -126,6 +132,10 @@ class VelocityAttitudeFeatureEstimator {
   void propagateTo(FilterState& s, std::int64_t t_target, const ImuKnot& a, const ImuKnot& b) const;
   /// Applies one measurement to s, deciding (and recording) fuse / gate / init the first time.
   void apply(Measurement& m, FilterState& s);
+  /// The bearing/distance part of a TAG measurement (decides m.decision the first time).
+  void applyBearing(Measurement& m, FilterState& s, bool first);
+  /// The orientation part of a TAG measurement whose bearing was fused or initialised.
+  void applyOrientation(Measurement& m, FilterState& s);
   /// True (when initialised) if utime is older than the history or implausibly far ahead.
   bool outsideWindow(std::int64_t utime);
   /// True (and counted in stats) when initialised after utime: accepted but not usable.

@@ -48,6 +48,9 @@ struct TagObservation {
   /// (the estimator checks |q| and normalises). Unset (NaN) is allowed only when !detected.
   model::Quat q_cl = io_detail::nanQuat();
   double distance_m = io_detail::kNaN;  ///< camera centre to landmark centre [m]
+  /// Landmark (tag) orientation L → C from the PnP rotation. Unset (NaN) or far from unit norm:
+  /// the detection's bearing and distance are still fused, its orientation is not.
+  model::Quat q_ct = io_detail::nanQuat();
 };
 
 /// Conditions of an estimate; a set of these is EstimateFlags.
@@ -106,6 +109,11 @@ struct Estimate {
   model::Vec3 sigma_att_w = io_detail::nanVec3();
   double sigma_bearing_rad = io_detail::kNaN;  ///< 1-sigma bearing (largest axis) [rad]
   double sigma_distance_m = io_detail::kNaN;   ///< 1-sigma distance [m]
+  /// A detection's orientation was fused within feature_lost_age_s and the feature is valid.
+  bool orientation_valid = false;
+  /// Landmark (tag) orientation L → C (identity when not valid).
+  model::Quat q_ct = io_detail::nanQuat();
+  double sigma_q_ct_rad = io_detail::kNaN;  ///< 1-sigma orientation (largest axis) [rad]
   EstimateFlags flags;
 };
 

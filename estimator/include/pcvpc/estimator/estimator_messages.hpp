@@ -18,8 +18,8 @@ namespace pcvpc::estimator {
 ImuSample fromMessage(const imu_t& m);
 VelocityMeasurement fromMessage(const velocity_t& m);
 HeadingMeasurement fromMessage(const heading_t& m);
-/// Takes utime, detected, q_cl and distance; the detector's diagnostics (corners, PnP pose, id,
-/// margins) are not the estimator's inputs and stay in the message.
+/// Takes utime, detected, q_cl, distance and the PnP rotation q_ct; the detector's diagnostics
+/// (corners, PnP translation, id, margins) are not the estimator's inputs and stay in the message.
 TagObservation fromMessage(const tag_detection_t& m);
 Estimate fromMessage(const state_estimate_t& m);
 
@@ -27,7 +27,7 @@ imu_t toMessage(const ImuSample& v);
 velocity_t toMessage(const VelocityMeasurement& v);
 heading_t toMessage(const HeadingMeasurement& v);
 /// The TAG fields the observation carries; every other field is zero (tag_id = -1 when not
-/// detected, q_ct identity), as a detector's message would have them.
+/// detected, q_ct identity when the observation has none), as a detector's message would have them.
 tag_detection_t toMessage(const TagObservation& v);
 state_estimate_t toMessage(const Estimate& v);
 

@@ -34,6 +34,10 @@ struct EstimatorParams {
   double feature_bearing_rw_rad_sqrt_s = 0.002;
   double feature_distance_rw_rel_sqrt_s = 0.005;
   bool tag_corrects_navigation = true;
+  double tag_corner_sigma_rad = 5e-4;
+  double tag_size_m = 1.0;
+  double feature_orientation_rw_rad_sqrt_s = 0.01;
+  double gate_chi2_tag_orientation = 16.27;
   // Initialisation
   int init_accel_samples = 20;
   double init_rest_gyro_rad_s = 0.05;
@@ -106,6 +110,17 @@ struct EstimatorParams {
            "true: TAG detections correct the navigation states through the joint covariance "
            "(robocentric single-landmark VIO); false: they only correct the feature (Schmidt "
            "update, the cross-covariance is still kept consistent)");
+
+    v.field("tag_corner_sigma_rad", tag_corner_sigma_rad, 1e-7, 0.1,
+            "angular noise of a detected tag corner per image axis (pixel noise / focal length): "
+            "sets the 1σ of the PnP rotation (ErrorStateFilter::orientationNoise) [rad]");
+    v.field("tag_size_m", tag_size_m, 1e-3, 100.0,
+            "black-border edge of the tag, for the orientation noise [m]");
+    v.field("feature_orientation_rw_rad_sqrt_s", feature_orientation_rw_rad_sqrt_s, 0.0, 1.0,
+            "orientation process noise beyond the gyro's white noise (the gyro-bias error it is "
+            "not correlated with) [rad/√s]");
+    v.field("gate_chi2_tag_orientation", gate_chi2_tag_orientation, 0.1, 1e9,
+            "Mahalanobis² threshold of a detection's orientation, 3 DoF (99.9 %) [-]");
 
     v.field("init_accel_samples", init_accel_samples, 1, 10000,
             "IMU samples averaged for roll/pitch when starting at rest [-]");

@@ -48,10 +48,24 @@ struct Mission {
   controller::MissionParams mission;
   experiments::EvaluationSpec eval;
 };
+/// Where a gate reach's goal point lies (the body position the evaluator judges convergence to).
+enum class GoalFrame {
+  /// The paper's: a level camera on the reference heading mission.gate_yaw_deg sees the tag
+  /// centre at s*, distance d*.
+  kReferenceHeading,
+  /// The landmark's: d* along the gate normal, s* in the landmark's virtual camera (its frame L:
+  /// z_L into the tag), the body level and facing the tag (ocp.landmark_orientation_objective).
+  kLandmark,
+};
+
 /// The flight of `scenario` (gate_reach or trajectory missions; a gate reach runs at least its
 /// convergence limit + 3 s). Throws std::invalid_argument for a mission the runners cannot judge.
 Mission missionFor(const sim::Scenario& scenario,
-                   const model::CameraMount& mount = model::CameraMount());
+                   const model::CameraMount& mount = model::CameraMount(),
+                   GoalFrame goal_frame = GoalFrame::kReferenceHeading);
+/// The goal body position of a gate reach and the body attitude there (level, facing the tag).
+void gateReachGoal(const sim::Scenario& scenario, const model::CameraMount& mount,
+                   GoalFrame goal_frame, model::Vec3* goal_p_w, model::Quat* goal_q_wb);
 /// missionFor(sim::loadScenario(name_or_file)): a name of config/scenarios/ or a YAML path.
 Mission loadMission(const std::string& name_or_file,
                     const model::CameraMount& mount = model::CameraMount());

@@ -11,6 +11,12 @@ ocp:
   dt_s: 0.05  # in [0.005, 0.5]
   # perception objective L_p on/off (off reproduces the paper's "without perception" rows)
   perception_objective: true
+  # gate reach in the landmark frame: the visual-servoing image error is taken in a virtual camera
+  # aligned with the landmark frame L as the estimate's tag orientation q_ct gives it (q̂_wl = q_wb
+  # q_bc q_ct), and the heading reference is the gate normal in that estimated frame, so the goal on
+  # the circle around the landmark is fixed by the image, not by the world heading; false: the
+  # paper's world-aligned virtual camera and mission.gate_yaw_deg
+  landmark_orientation_objective: false
   # Stage-cost weights: every term is Σ w r².
   weights:
     # visual-servoing weight on the rotation-compensated image error s_c* − s*, eq. (8)–(9), (x,

@@ -27,6 +27,15 @@ feature_distance_rw_rel_sqrt_s: 0.005  # in [0, 1]
 # single-landmark VIO); false: they only correct the feature (Schmidt update, the cross-covariance
 # is still kept consistent)
 tag_corrects_navigation: true
+# angular noise of a detected tag corner per image axis (pixel noise / focal length): sets the 1σ
+# of the PnP rotation (ErrorStateFilter::orientationNoise) [rad]
+tag_corner_sigma_rad: 0.0002  # in [1e-07, 0.1]
+tag_size_m: 1.0  # black-border edge of the tag, for the orientation noise [m]; in [0.001, 100]
+# orientation process noise beyond the gyro's white noise (the gyro-bias error it is not correlated
+# with) [rad/√s]
+feature_orientation_rw_rad_sqrt_s: 0.005  # in [0, 1]
+# Mahalanobis² threshold of a detection's orientation, 3 DoF (99.9 %) [-]
+gate_chi2_tag_orientation: 16.27  # in [0.1, 1e+09]
 # IMU samples averaged for roll/pitch when starting at rest [-]
 init_accel_samples: 20  # integer in [1, 10000]
 init_rest_gyro_rad_s: 0.05  # at rest: every |gyro| of those samples below this [rad/s]; in [0, 10]

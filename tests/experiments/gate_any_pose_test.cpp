@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -49,11 +50,17 @@ TEST(GateAnyPose, YawedGateGeometryIsTheTableIStartRotatedAboutTheGate) {
 }
 
 TEST(GateAnyPose, LandmarkFrameHoldsTheGoalOnTheNormalForEveryGateYawAndStart) {
+  // Stricter than the criterion's 15 s, to keep the test short: converged within 8 s (arming,
+  // 1.6–2.1 s after the start, included) and held over the last 3 s of an 11 s flight
+  // (pcvpc_experiment gate-any-pose flies the full 18 s).
   std::vector<runner::TrialConfig> configs;
   for (const double yaw : gateYawsDeg()) {
     for (int start = 1; start <= 5; ++start) {
-      configs.push_back(
-          gatePoseTrial(runner::StackParams(), yawedGate(tableI(start), yaw * kDeg), true, 1));
+      runner::TrialConfig c =
+          gatePoseTrial(runner::StackParams(), yawedGate(tableI(start), yaw * kDeg), true, 1);
+      c.mission.eval.converge_time_limit_s = 8.0;
+      c.mission.scenario.duration_s = 11.0;
+      configs.push_back(c);
     }
   }
   ASSERT_EQ(configs.size(), 35u);
@@ -130,15 +137,20 @@ TEST(GateAnyPose, FusedTagOrientationFollowsTheTruthInFlight) {
   };
   const runner::TrialOutcome out = runner::runTrial(c);
   ASSERT_TRUE(judgeGateHold(c, out).success);
-  int compared = 0, within_3_sigma = 0;
+  int compared = 0, within_3_sigma = 0, within_1_sigma = 0;
   double worst_end_deg = 0.0, worst_deg = 0.0;
   const std::int64_t t_end = est.back().utime;
   for (const Sample& s : est) {
-    const auto it = truth_q_ct.find(s.utime);
-    if (!s.valid || it == truth_q_ct.end()) continue;
-    const double err = s.q_ct.angularDistance(it->second);
+    // The truth at the estimate's instant: slerp between the 100 Hz samples around it.
+    const auto hi = truth_q_ct.lower_bound(s.utime);
+    if (!s.valid || hi == truth_q_ct.end() || hi == truth_q_ct.begin()) continue;
+    const auto lo = std::prev(hi);
+    const double w = static_cast<double>(s.utime - lo->first) /
+                     static_cast<double>(std::max<std::int64_t>(1, hi->first - lo->first));
+    const double err = s.q_ct.angularDistance(lo->second.slerp(w, hi->second));
     ++compared;
     within_3_sigma += err <= 3.0 * s.sigma;
+    within_1_sigma += err <= s.sigma;
     worst_deg = std::max(worst_deg, err / kDeg);
     if (s.utime > t_end - 3000000) worst_end_deg = std::max(worst_end_deg, err / kDeg);
   }
@@ -146,7 +158,7 @@ TEST(GateAnyPose, FusedTagOrientationFollowsTheTruthInFlight) {
   EXPECT_GT(within_3_sigma, 0.95 * compared) << within_3_sigma << " of " << compared;
   EXPECT_LT(worst_end_deg, 1.0);  // near the goal (2 m), the tag's orientation to < 1°
   std::cout << "q_ct vs truth: " << compared << " estimates, " << within_3_sigma
-            << " within 3σ, worst " << worst_deg << "°, worst over the last 3 s " << worst_end_deg
+            << " within 3σ, " << within_1_sigma << " within 1σ, worst " << worst_deg << "°, worst over the last 3 s " << worst_end_deg
             << "°\n";
 }
 

@@ -34,9 +34,9 @@ struct EstimatorParams {
   double feature_bearing_rw_rad_sqrt_s = 0.002;
   double feature_distance_rw_rel_sqrt_s = 0.005;
   bool tag_corrects_navigation = true;
-  double tag_corner_sigma_rad = 5e-4;
+  double tag_corner_sigma_rad = 2e-4;
   double tag_size_m = 1.0;
-  double feature_orientation_rw_rad_sqrt_s = 0.01;
+  double feature_orientation_rw_rad_sqrt_s = 0.005;
   double gate_chi2_tag_orientation = 16.27;
   // Initialisation
   int init_accel_samples = 20;

@@ -38,7 +38,7 @@ const std::vector<Experiment>& experiments() {
        fastestArcCampaign},
       {"gate-any-pose",
        "beyond the paper: gates yawed 0/±15/±30/±45° × Table I starts, paper vs landmark frame",
-       60.0, gateAnyPoseCampaign},
+       180.0, gateAnyPoseCampaign},
   };
   return kAll;
 }

@@ -143,10 +143,12 @@ void plotPaths(const OutputDirs& dirs, const GateAnyPoseTrials& t,
   // The gate as a segment through its centre along x_L (horizontal, in its plane).
   const model::Vec3 x_l = q_wl * model::Vec3::UnitX();
   const model::Vec3 a = p_l - x_l, b = p_l + x_l;
-  plot += "set arrow from " + std::to_string(a.x()) + "," + std::to_string(a.y()) + " to " +
-          std::to_string(b.x()) + "," + std::to_string(b.y()) + " nohead lw 4 lc rgb 'black'\n";
-  plot += "plot " + curves + ", '-' u 1:2 w p pt 7 ps 2 lc rgb 'red' t 'goal on the normal'\n" +
-          std::to_string(goal.x()) + " " + std::to_string(goal.y()) + "\ne\n";
+  plot += "set key outside right\nplot " + curves +
+          ", '-' u 1:2 w l lw 4 lc rgb 'black' t 'gate', '-' u 1:2 w p pt 7 ps 2 lc rgb 'red' t "
+          "'goal on the normal'\n" +
+          std::to_string(a.x()) + " " + std::to_string(a.y()) + "\n" + std::to_string(b.x()) + " " +
+          std::to_string(b.y()) + "\ne\n" + std::to_string(goal.x()) + " " +
+          std::to_string(goal.y()) + "\ne\n";
   runGnuplot(dirs.datum("paths_gate30.gp"), plot);
 }
 

@@ -10,6 +10,7 @@
 #include "pcvpc/estimator/error_state_filter.hpp"
 #include "pcvpc/model/camera.hpp"
 #include "pcvpc/perception/tag_pose.hpp"
+#include "scenario.hpp"
 #include "synthetic_flight.hpp"
 
 namespace pcvpc::estimator {
@@ -157,6 +158,62 @@ TEST(OrientationFeature, PnpNoiseMatchesMonteCarloOfThePerceptionPnp) {
     EXPECT_LT(ratio, 1.3) << "axis " << i << ": Monte Carlo σ " << std::sqrt(C(i, i))
                           << " vs first order " << std::sqrt(model_t(i, i));
   }
+}
+
+/// Orientation error statistics of the estimator over a synthetic flight against the geometry.
+struct OrientationScore {
+  int n = 0, within_3_sigma = 0;
+  double sum_sq = 0.0, worst = 0.0;
+  double rmsDeg() const { return std::sqrt(sum_sq / std::max(n, 1)) * 180.0 / M_PI; }
+};
+
+OrientationScore flyOrientation(bool tags_stamped_at_arrival) {
+  // The estimator's accuracy flight (hover, ramp, 8 s aggressive), detections 30–60 ms late.
+  constexpr double kT0 = 100.0, kFrom = kT0 + 3.0, kTo = kFrom + 8.0;
+  testing::TrajectorySpec spec = testing::aggressiveSpec();
+  spec.ramp_start_s = kT0 + 1.0;
+  spec.ramp_duration_s = 2.0;
+  testing::SensorConfig cfg;
+  cfg.tag_latency_min_s = 0.03;
+  cfg.tag_latency_max_s = 0.06;
+  testing::SyntheticFlight flight(spec, cfg, 5);
+  std::vector<testing::Event> ev = flight.generate(kT0, kTo);
+  if (tags_stamped_at_arrival) {
+    // Negative control: a detection treated as if its image were taken when it arrived.
+    for (testing::Event& e : ev) {
+      if (e.kind == testing::Event::Kind::kTag) e.tag.utime = e.tag.processed_utime;
+    }
+  }
+  VelocityAttitudeFeatureEstimator est{EstimatorParams{}};
+  OrientationScore sc;
+  testing::run(est, ev, kFrom, kTo, [&](const testing::Event& e) {
+    const std::optional<Estimate> x = est.estimate(e.imu.utime);
+    if (!x || !x->orientation_valid) return;
+    const Truth t = flight.trajectory().at(testing::toSeconds(e.imu.utime));
+    const Quat truth = cfg.mount.q_bc.conjugate() * t.q_wb.conjugate() * cfg.landmark_q_wl;
+    const double err = x->q_ct.angularDistance(truth);
+    ++sc.n;
+    sc.sum_sq += err * err;
+    sc.worst = std::max(sc.worst, err);
+    sc.within_3_sigma += err <= 3.0 * x->sigma_q_ct_rad;
+  });
+  return sc;
+}
+
+TEST(OrientationFeature, DelayedDetectionsAreFusedAtTheirImageTime) {
+  // The TAG arrives 30–60 ms after its image; the estimator rolls back, fuses q_ct at the image
+  // time and replays the IMU, as for the bearing. The fused orientation then follows the geometry
+  // during aggressive rotation; stamping the detections at their arrival instead (the rotation
+  // over the latency left out) is far worse.
+  const OrientationScore ok = flyOrientation(false);
+  const OrientationScore late = flyOrientation(true);
+  std::cout << "q_ct over 8 s of aggressive flight: RMS " << ok.rmsDeg() << "°, worst "
+            << ok.worst * 180.0 / M_PI << "°, " << ok.within_3_sigma << "/" << ok.n
+            << " within 3σ; stamped at arrival: RMS " << late.rmsDeg() << "°\n";
+  ASSERT_GT(ok.n, 1500);  // 200 Hz, valid throughout
+  EXPECT_LT(ok.rmsDeg(), 0.25);
+  EXPECT_GT(ok.within_3_sigma, 0.95 * ok.n);
+  EXPECT_GT(late.rmsDeg(), 3.0 * ok.rmsDeg());
 }
 
 }  // namespace

@@ -98,7 +98,7 @@ void landmarkInCamera(const Truth& x, const SensorConfig& cfg, Vec3* n_c, double
 
 SyntheticFlight::SyntheticFlight(const TrajectorySpec& spec, const SensorConfig& cfg,
                                  std::uint64_t seed)
-    : traj_(spec), cfg_(cfg), rng_(seed) {}
+    : traj_(spec), cfg_(cfg), rng_(seed), orientation_rng_(seed ^ 0x5bd1e995u) {}
 
 Vec3 SyntheticFlight::gyroBiasAt(std::int64_t utime) const {
   auto it = std::upper_bound(
@@ -204,6 +204,10 @@ std::vector<Event> SyntheticFlight::generate(double t0, double t1) {
         m.p_c[i] = d_meas * n_meas[i];
       }
       m.distance = d_meas;
+      // The tag's orientation in C: R_cb R_bw R_wl, times a small random rotation.
+      const Quat q_ct = cfg_.mount.q_bc.conjugate() * x.q_wb.conjugate() * cfg_.landmark_q_wl;
+      const Vec3 e(N(orientation_rng_), N(orientation_rng_), N(orientation_rng_));
+      model::toWxyz((model::quatExp(cfg_.orientation_sigma * e) * q_ct).normalized(), m.q_ct);
     }
     e.arrival_utime = m.processed_utime;
     ev.push_back(e);

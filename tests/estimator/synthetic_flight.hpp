@@ -82,6 +82,9 @@ struct SensorConfig {
   std::vector<std::pair<double, double>> tag_dropouts;
   double image_half_tan_x = 1.19, image_half_tan_y = 0.89;  ///< default camera's image edges [-]
   Vec3 landmark_p_w{6.0, 0.0, 3.0};
+  /// Landmark (tag) frame L → W: upright, facing the start area (the simulator's default).
+  Quat landmark_q_wl{0.5, -0.5, 0.5, -0.5};
+  double orientation_sigma = 0.2 * M_PI / 180.0;  ///< PnP rotation noise per axis [rad]
   model::CameraMount mount;
 };
 
@@ -114,6 +117,8 @@ class SyntheticFlight {
   FlatTrajectory traj_;
   SensorConfig cfg_;
   std::mt19937_64 rng_;
+  /// The orientation noise's own stream: the other streams' noise is what it was without it.
+  std::mt19937_64 orientation_rng_;
   std::vector<std::pair<std::int64_t, Vec3>> gyro_bias_log_;
 };
 

@@ -131,7 +131,9 @@ mission:
   # reference_image: s*, d* from a detection, as in IBVS
   type: gate_reach  # one of gate_reach | trajectory | reference_image
   d_star_m: 2.0  # gate reach: reference distance [m]; in [0.1, 1000]
-  s_star: [0.0, 0.0]  # gate reach: reference virtual-camera image coordinates [-]; each in [-5, 5]
+  # gate reach: reference virtual-camera image coordinates (in the landmark frame's virtual camera
+  # with ocp.landmark_orientation_objective) [-]
+  s_star: [0.0, 0.0]  # each in [-5, 5]
   # gate reach: reference heading, 0 faces +x_W (stored in radians as gate_yaw_rad) [deg]
   gate_yaw_deg: 0.0  # in [-180, 180] deg
   # arc: the `arc` section (circles too); waypoints: polyline through waypoints_l, heading towards

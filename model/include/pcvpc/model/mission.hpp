@@ -95,7 +95,8 @@ struct MissionSpec {
              "reference_image: s*, d* from a detection, as in IBVS");
     v.field("d_star_m", d_star_m, 0.1, 1000.0, "gate reach: reference distance [m]");
     v.field("s_star", s_star, -5.0, 5.0,
-            "gate reach: reference virtual-camera image coordinates [-]");
+            "gate reach: reference virtual-camera image coordinates (in the landmark frame's "
+            "virtual camera with ocp.landmark_orientation_objective) [-]");
     v.degrees(
         "gate_yaw_deg", gate_yaw_rad, -180.0, 180.0,
         "gate reach: reference heading, 0 faces +x_W (stored in radians as gate_yaw_rad) [deg]");

@@ -76,6 +76,9 @@ sensors:
   heading_hz: 50.0  # HEADING rate [Hz]; in [1, 1000]
   heading_latency_s: 0.0  # HEADING delivery delay [s]; in [0, 1]
   heading_sigma_deg: 1.0  # white noise [deg]; in [0, 180]
+  # constant offset of every HEADING from the true yaw, unknown to the estimator (a miscalibrated
+  # compass; kept with noise_enabled false) [deg]
+  heading_bias_deg: 0.0  # in [-180, 180]
   camera_hz: 30.0  # CAMERA frame rate [Hz]; in [1, 500]
   camera_latency_s: 0.0  # delivery delay after the exposure time [s]; in [0, 1]
   truth_hz: 100.0  # SIM_TRUTH rate [Hz]; in [100, 2000]

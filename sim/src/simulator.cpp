@@ -367,8 +367,8 @@ void Simulator::sample(std::int64_t t) {
   if (head_s_.due(t)) {
     head_s_.advance(start_utime_);
     const double sigma = sp.heading_sigma_deg * M_PI / 180.0;
-    const double yaw =
-        wrapPi(model::yawOf(state_.q_wb) + (sp.noise_enabled ? sigma : 0.0) * head_rng_.normal());
+    const double yaw = wrapPi(model::yawOf(state_.q_wb) + sp.heading_bias_deg * M_PI / 180.0 +
+                              (sp.noise_enabled ? sigma : 0.0) * head_rng_.normal());
     if (!faults.droppedOut("heading", elapsed)) {
       heading_t m;
       m.utime = t;

@@ -17,6 +17,12 @@ pcvpc_add_test(NAME experiments_gate_any_pose_tests LABEL experiments
   LIBS pcvpc_experiments
   TIMEOUT 600)
 
+# Gate reach under heading error (bias, dropout; lockstep flights): landmark frame vs paper.
+pcvpc_add_test(NAME experiments_heading_error_tests LABEL experiments
+  SOURCES heading_error_test.cpp
+  LIBS pcvpc_experiments
+  TIMEOUT 300)
+
 pcvpc_add_test(NAME experiments_cli_tests LABEL experiments
   SOURCES experiments_cli_test.cpp
   LIBS pcvpc_params

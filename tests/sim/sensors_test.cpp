@@ -104,6 +104,46 @@ TEST(Sensors, VelocityAndHeadingSigmaMatchTheConfiguration) {
   EXPECT_NEAR(head[0].sigma, sh, 1e-15);
 }
 
+TEST(Sensors, HeadingBiasOffsetsEveryHeadingFromTheTrueYawAndWrapsAtPi) {
+  // A vehicle at yaw 170° with a 15° compass bias: HEADING reads 185° wrapped to −175°; the
+  // offset's mean is the bias and the spread about it the white noise, the declared sigma
+  // unchanged.
+  SimParams p;
+  p.sensors.heading_bias_deg = 15.0;
+  Scenario sc = test::hoverScenario(10.0);
+  const double yaw_true = 170.0 * M_PI / 180.0;
+  sc.initial.q_wb = Quat(Eigen::AngleAxisd(yaw_true, Vec3::UnitZ()));
+  Simulator sim(p, sc, test::kStart);
+  sim.setCameraEnabled(false);
+  RecordingPublisher out;
+  test::run(sim, 10.0, out, nullptr, 10000);
+  const auto head = test::decodeAll<heading_t>(out, transport::kHeading);
+  ASSERT_EQ(head.size(), 500u);
+  const double sh = p.sensors.heading_sigma_deg * M_PI / 180.0;
+  double sum = 0, sum2 = 0;
+  for (const auto& m : head) {
+    EXPECT_LE(std::abs(m.yaw), M_PI);
+    EXPECT_LT(m.yaw, 0.0);  // past +π, wrapped
+    const double off = std::remainder(m.yaw - yaw_true, 2.0 * M_PI);
+    sum += off;
+    sum2 += off * off;
+    EXPECT_NEAR(m.sigma, sh, 1e-15);
+  }
+  const double mean = sum / head.size();
+  EXPECT_NEAR(mean, 15.0 * M_PI / 180.0, 4.0 * sh / std::sqrt(head.size()));
+  EXPECT_NEAR(std::sqrt(sum2 / head.size() - mean * mean), sh, 0.1 * sh);
+  // Without noise the offset is the bias exactly.
+  p.sensors.noise_enabled = false;
+  Simulator quiet(p, sc, test::kStart);
+  quiet.setCameraEnabled(false);
+  RecordingPublisher out2;
+  quiet.advanceTo(test::kStart + 20000, out2);
+  const auto h2 = test::decodeAll<heading_t>(out2, transport::kHeading);
+  ASSERT_EQ(h2.size(), 1u);
+  EXPECT_NEAR(std::remainder(h2[0].yaw - model::yawOf(quiet.state().q_wb), 2.0 * M_PI),
+              15.0 * M_PI / 180.0, 1e-12);
+}
+
 TEST(Sensors, BodyVelocityIsTheWorldVelocityRotatedIntoTheBody) {
   Scenario sc = test::hoverScenario(2.0);
   sc.initial.v_w = Vec3(1.0, 2.0, 0.0);

@@ -154,6 +154,7 @@ struct SensorParams {
   double heading_hz = 50.0;
   double heading_latency_s = 0.0;
   double heading_sigma_deg = 1.0;
+  double heading_bias_deg = 0.0;
 
   double camera_hz = 30.0;
   double camera_latency_s = 0.0;
@@ -185,6 +186,9 @@ struct SensorParams {
     v.field("heading_hz", heading_hz, 1.0, 1000.0, "HEADING rate [Hz]");
     v.field("heading_latency_s", heading_latency_s, 0.0, 1.0, "HEADING delivery delay [s]");
     v.field("heading_sigma_deg", heading_sigma_deg, 0.0, 180.0, "white noise [deg]");
+    v.field("heading_bias_deg", heading_bias_deg, -180.0, 180.0,
+            "constant offset of every HEADING from the true yaw, unknown to the estimator (a "
+            "miscalibrated compass; kept with noise_enabled false) [deg]");
     v.field("camera_hz", camera_hz, 1.0, 500.0, "CAMERA frame rate [Hz]");
     v.field("camera_latency_s", camera_latency_s, 0.0, 1.0,
             "delivery delay after the exposure time [s]");

@@ -1,12 +1,14 @@
-// Gate reach under heading error, flown on the lockstep runner (deterministic), to a gate yawed
-// 30° from straight ahead of it (Table I start 3 rotated with the gate). With a constant
+// Gate reach under heading error, flown on the lockstep runner (deterministic), from Table I
+// start 3 to the gate unyawed and yawed 30° (the start rotated with the gate). With a constant
 // heading-sensor bias the estimated world is rotated by the bias: the paper's world-aligned
-// virtual camera and reference heading then put the goal at the wrong place on the circle, while
-// the landmark-frame objective defines it by the image (q_ct) and reaches the gate normal. With the
-// heading stream dropped for the rest of the flight after arming, the estimator keeps publishing
-// (FLAG_HEADING_STALE), the controller keeps flying (heading alone stale is no failsafe), and the
-// landmark-frame objective converges. Judged from SIM_TRUTH: 0.10 m of d* along the gate normal
-// and the true yaw within 2° of it over the last 3 s.
+// virtual camera and reference heading then put the goal at the wrong place on the circle (even
+// for the unyawed gate, which it reaches without the bias), while the landmark-frame objective
+// defines it by the image (q_ct) and reaches the gate normal. With the heading stream dropped for
+// the rest of the flight after arming, the estimator keeps publishing (FLAG_HEADING_STALE), no
+// flight fails safe (heading alone stale keeps attitude and velocity observable), the
+// landmark-frame objective converges, and the paper's formulation does as it does without the
+// dropout (the world yaw barely drifts). Judged from SIM_TRUTH: 0.10 m of d* along the gate
+// normal and the true yaw within 2° of it over the last 3 s.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -11,6 +11,12 @@ ocp:
   dt_s: 0.05  # in [0.005, 0.5]
   # perception objective L_p on/off (off reproduces the paper's "without perception" rows)
   perception_objective: true
+  # gate reach in the landmark frame: the visual-servoing image error is taken in a virtual camera
+  # aligned with the landmark frame L as the estimate's tag orientation q_ct gives it (q̂_wl = q_wb
+  # q_bc q_ct), and the heading reference is the gate normal in that estimated frame, so the goal on
+  # the circle around the landmark is fixed by the image, not by the world heading; false: the
+  # paper's world-aligned virtual camera and mission.gate_yaw_deg
+  landmark_orientation_objective: false
   # Stage-cost weights: every term is Σ w r².
   weights:
     # visual-servoing weight on the rotation-compensated image error s_c* − s*, eq. (8)–(9), (x,
@@ -125,7 +131,9 @@ mission:
   # reference_image: s*, d* from a detection, as in IBVS
   type: gate_reach  # one of gate_reach | trajectory | reference_image
   d_star_m: 2.0  # gate reach: reference distance [m]; in [0.1, 1000]
-  s_star: [0.0, 0.0]  # gate reach: reference virtual-camera image coordinates [-]; each in [-5, 5]
+  # gate reach: reference virtual-camera image coordinates (in the landmark frame's virtual camera
+  # with ocp.landmark_orientation_objective) [-]
+  s_star: [0.0, 0.0]  # each in [-5, 5]
   # gate reach: reference heading, 0 faces +x_W (stored in radians as gate_yaw_rad) [deg]
   gate_yaw_deg: 0.0  # in [-180, 180] deg
   # arc: the `arc` section (circles too); waypoints: polyline through waypoints_l, heading towards

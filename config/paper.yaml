@@ -78,6 +78,7 @@ sim:
     heading_hz: 50.0  # HEADING rate [Hz]; in [1, 1000]
     heading_latency_s: 0.0  # HEADING delivery delay [s]; in [0, 1]
     heading_sigma_deg: 1.0  # white noise [deg]; in [0, 180]
+    heading_bias_deg: 0.0  # constant offset of every HEADING from the true yaw [deg]; in [-180, 180]
     camera_hz: 30.0  # CAMERA frame rate [Hz]; in [1, 500]
     camera_latency_s: 0.0  # delivery delay after the exposure time [s]; in [0, 1]
     truth_hz: 100.0  # SIM_TRUTH rate [Hz]; in [100, 2000]
@@ -177,6 +178,15 @@ estimator:
   # single-landmark VIO); false: they only correct the feature (Schmidt update, the cross-covariance
   # is still kept consistent)
   tag_corrects_navigation: true
+  # angular noise of a detected tag corner per image axis (pixel noise / focal length): sets the 1σ of
+  # the PnP rotation (ErrorStateFilter::orientationNoise) [rad]
+  tag_corner_sigma_rad: 0.0002  # in [1e-07, 0.1]
+  tag_size_m: 1.0  # black-border edge of the tag, for the orientation noise [m]; in [0.001, 100]
+  # orientation process noise beyond the gyro's white noise (the gyro-bias error it is not correlated
+  # with) [rad/√s]
+  feature_orientation_rw_rad_sqrt_s: 0.005  # in [0, 1]
+  # Mahalanobis² threshold of a detection's orientation, 3 DoF (99.9 %) [-]
+  gate_chi2_tag_orientation: 16.27  # in [0.1, 1e+09]
   # IMU samples averaged for roll/pitch when starting at rest [-]
   init_accel_samples: 20  # integer in [1, 10000]
   init_rest_gyro_rad_s: 0.05  # at rest: every |gyro| of those samples below this [rad/s]; in [0, 10]
@@ -227,6 +237,9 @@ controller:
     dt_s: 0.05  # in [0.005, 0.5]
     # perception objective L_p on/off (off reproduces the paper's "without perception" rows)
     perception_objective: true
+    # the paper's world-aligned virtual camera and mission.gate_yaw_deg (the landmark-frame objective
+    # is beyond the paper)
+    landmark_orientation_objective: false
     # Stage-cost weights: every term is Σ w r².
     weights:
       # visual-servoing weight on the rotation-compensated image error s_c* − s*, eq. (8)–(9), (x,
@@ -323,7 +336,9 @@ controller:
     # reference_image: s*, d* from a detection, as in IBVS
     type: gate_reach  # one of gate_reach | trajectory | reference_image
     d_star_m: 2.0  # gate reach: reference distance [m]; in [0.1, 1000]
-    s_star: [0.0, 0.0]  # gate reach: reference virtual-camera image coordinates [-]; each in [-5, 5]
+    # gate reach: reference virtual-camera image coordinates (in the landmark frame's virtual camera
+    # with ocp.landmark_orientation_objective) [-]
+    s_star: [0.0, 0.0]  # each in [-5, 5]
     # gate reach: reference heading, 0 faces +x_W (stored in radians as gate_yaw_rad) [deg]
     gate_yaw_deg: 0.0  # in [-180, 180] deg
     # arc: the `arc` section (circles too); waypoints: polyline through waypoints_l, heading towards

@@ -13,6 +13,18 @@ pcvpc_add_test(NAME experiments_evaluation_tests LABEL core
     gate_crossing_test.cpp course_bound_test.cpp
   LIBS pcvpc_experiments)
 
+# Gates at any pose (lockstep flights): the landmark-frame objective against the paper's.
+pcvpc_add_test(NAME experiments_gate_any_pose_tests LABEL experiments
+  SOURCES gate_any_pose_test.cpp
+  LIBS pcvpc_experiments
+  TIMEOUT 600)
+
+# Gate reach under heading error (bias, dropout; lockstep flights): landmark frame vs paper.
+pcvpc_add_test(NAME experiments_heading_error_tests LABEL experiments
+  SOURCES heading_error_test.cpp
+  LIBS pcvpc_experiments
+  TIMEOUT 300)
+
 pcvpc_add_test(NAME experiments_cli_tests LABEL experiments
   SOURCES experiments_cli_test.cpp
   LIBS pcvpc_params

@@ -113,9 +113,11 @@ solver:
   fov_penalty_weight: 1000.0  # in [1, 1e+08]
   penalty_maxeval: 60  # objective evaluations of the penalty solve [-]; integer in [1, 100000]
   # rti: when the feedback's plan, rolled out on the nonlinear model, violates a FOV row by more
-  # than fov_tolerance, at most this many second-order corrections: the same QP re-solved with each
-  # row's bound moved by its linearisation error (no new preparation), kept while the violation
-  # falls; a plan still over the tolerance falls back like an SLSQP solve's [-]
+  # than fov_tolerance, at most this many feasibility projections: the smallest change of the plan
+  # (in units of each input's range) that meets the FOV rows re-linearised at the plan, one more
+  # small QP each (no new preparation), kept while the violation falls; the remaining violation is
+  # second order in the one before (1e-4 → 1e-8). A plan still over the tolerance falls back like
+  # an SLSQP solve's [-]
   rti_max_corrections: 2  # integer in [0, 20]
 
 # What the controller is asked to do, as in a scenario file (whose mission section ./pcvpc fly

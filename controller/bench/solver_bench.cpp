@@ -17,6 +17,7 @@
 #include "model_loop.hpp"
 #include "pcvpc/bench/bench.hpp"
 #include "pcvpc/controller/ocp_solver.hpp"
+#include "pcvpc/controller/rti_solver.hpp"
 
 namespace {
 
@@ -38,6 +39,7 @@ struct FlightStats {
   double max_err_m = 0, rms_err_m = 0, max_abs_sx = 0, max_abs_sy = 0, dz_max_m = 0;
   long fov_exits = 0, failures = 0, failsafe_ticks = 0, fallbacks = 0, infeasible_plans = 0;
   long prepared_ahead = 0, discarded = 0, gap_steps = 0;
+  long projected = 0;  // rti: steps with a feasibility projection after the QP
 };
 
 ControllerParams benchParams(const std::string& algorithm, double speed, int passes) {
@@ -113,6 +115,9 @@ FlightStats fly(const std::string& algorithm, double speed, int passes, int gap_
     st.prepared_ahead += plan.prepared_ahead ? 1 : 0;
     st.fallbacks += plan.fallback ? 1 : 0;
     st.infeasible_plans += plan.max_violation > p.solver.fov_tolerance ? 1 : 0;
+    if (const auto* rti =
+            dynamic_cast<const pcvpc::controller::RtiOcpSolver*>(&node.mpc().solver()))
+      st.projected += rti->lastStats().corrections > 0 ? 1 : 0;
     StepRecord r;
     r.x0 = plan.x[0];
     r.omega0 = plan.omega0;
@@ -169,7 +174,8 @@ PCVPC_REGISTER_BENCH(solver, "PCVPC solve time, closed-loop quarter circle at 8 
     std::printf(
         "%-13s steps %zu  prep ms p50 %.3f p99 %.3f | feedback ms p50 %.3f p90 %.3f p99 %.3f | "
         "total ms p50 %.3f p90 %.3f p99 %.3f max %.3f  evals p50 %.0f p99 %.0f\n"
-        "%-13s prepared ahead %ld, discarded %ld, fallbacks %ld, plans over fov_tolerance %ld | "
+        "%-13s prepared ahead %ld, discarded %ld, fallbacks %ld, plans over fov_tolerance %ld, "
+        "feasibility projections %ld | "
         "gap (%ld steps) median %.3f%% p99 %.3f%% max %.3f%% | track max %.2f m rms %.2f m, "
         "|s| max (%.2f, %.2f), dz max %.2f m, fov exits %ld, failures %ld, failsafe %ld\n",
         algorithms[a].c_str(), st.total_ms.size(), st.prep_ms.percentile(50),
@@ -177,7 +183,7 @@ PCVPC_REGISTER_BENCH(solver, "PCVPC solve time, closed-loop quarter circle at 8 
         st.feedback_ms.percentile(99), st.total_ms.percentile(50), st.total_ms.percentile(90),
         st.total_ms.percentile(99), st.total_ms.max(), st.evals.percentile(50),
         st.evals.percentile(99), "", st.prepared_ahead, st.discarded, st.fallbacks,
-        st.infeasible_plans, st.gap_steps, 100.0 * st.gap.percentile(50),
+        st.infeasible_plans, st.projected, st.gap_steps, 100.0 * st.gap.percentile(50),
         100.0 * st.gap.percentile(99), 100.0 * st.gap.max(), st.max_err_m, st.rms_err_m,
         st.max_abs_sx, st.max_abs_sy, st.dz_max_m, st.fov_exits, st.failures, st.failsafe_ticks);
     const std::string pre = a == 0 ? "" : algorithms[a] + "_";
@@ -194,6 +200,7 @@ PCVPC_REGISTER_BENCH(solver, "PCVPC solve time, closed-loop quarter circle at 8 
         .add(pre + "gap_p99", st.gap.percentile(99))
         .add(pre + "infeasible_plans", static_cast<std::int64_t>(st.infeasible_plans))
         .add(pre + "fallbacks", static_cast<std::int64_t>(st.fallbacks))
+        .add(pre + "projected_steps", static_cast<std::int64_t>(st.projected))
         .add(pre + "iterations_p50", st.evals.percentile(50))
         .add(pre + "track_max_m", st.max_err_m)
         .add(pre + "track_rms_m", st.rms_err_m)

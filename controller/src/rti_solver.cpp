@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 namespace pcvpc::controller {
 namespace {
@@ -25,7 +27,8 @@ RtiOcpSolver::RtiOcpSolver(const SolverParams& params, int num_variables, int nu
       nv_(num_variables),
       nfov_(num_fov_constraints),
       block_start_(MoveBlocks(params.move_blocks, num_variables / kNu).starts()),
-      qp_(kNu * (static_cast<int>(block_start_.size()) - 1)) {
+      qp_(kNu * (static_cast<int>(block_start_.size()) - 1)),
+      proj_qp_(kNu * (static_cast<int>(block_start_.size()) - 1)) {
   nz_ = kNu * (static_cast<int>(block_start_.size()) - 1);
   cold_ = std::make_unique<NloptOcpSolver>(NloptOcpSolver::Algorithm::kSlsqp, coldParams(params),
                                            nv_, nfov_);
@@ -39,6 +42,9 @@ RtiOcpSolver::RtiOcpSolver(const SolverParams& params, int num_variables, int nu
   g_trial_.setZero(nfov_);
   u_trial_.setZero(nv_);
   delta_soc_.setZero(nz_);
+  row_z_.setZero(nz_);
+  delta_c_.setZero(nz_);
+  proj_f_.setZero(nz_);
   g_z_.setZero(nz_);
   hessian_.setZero(nv_, nv_);
   hessian_z_.setZero(nz_, nz_);
@@ -98,9 +104,8 @@ bool RtiOcpSolver::prepare(OcpProblem& problem, const Eigen::VectorXd& U_warm) {
   if (!hessian_z_.allFinite() || !qp_.setHessian(hessian_z_)) return false;
 
   for (int i = 0; i < nfov_; ++i) {
-    Eigen::Matrix<double, Eigen::Dynamic, 1> row(nz_);
-    MoveBlocks::sumWith(block_start_, jac_u_.row(i).data(), row.data());
-    a_.row(i) = row.transpose();
+    MoveBlocks::sumWith(block_start_, jac_u_.row(i).data(), row_z_.data());
+    a_.row(i) = row_z_.transpose();
   }
   if (!a_.topRows(nfov_).allFinite() || !fov_p_.allFinite() || !cross_z_.allFinite() ||
       !g_fov_.allFinite()) {
@@ -182,6 +187,7 @@ SolveResult RtiOcpSolver::feedbackOnce(OcpProblem& problem, Eigen::VectorXd& U) 
     stats_.step = 0.0;
     U = u_bar_;
   }
+  delta_c_ = stats_.step * delta_;  // U = Ū + B δ_c (within the bounds: no clamping happened)
   res.cost = problem.cost(U.data(), nullptr);
   if (!U.allFinite() || !std::isfinite(res.cost)) {
     res.message = "non-finite solution";
@@ -202,6 +208,55 @@ bool RtiOcpSolver::secondOrderCorrection(OcpProblem& problem, const Eigen::Vecto
   ++stats_.qps;
   if (qr.status != QpStatus::kOptimal) return false;
   stats_.active_rows = qr.active;
+  MoveBlocks::expandWith(block_start_, u_bar_, delta_soc_, &u_trial_);
+  u_trial_ = u_trial_.cwiseMax(lo_).cwiseMin(hi_);
+  return u_trial_.allFinite();
+}
+
+bool RtiOcpSolver::feasibilityProjection(OcpProblem& problem, const Eigen::VectorXd& U,
+                                         const Eigen::VectorXd& delta_c) {
+  // The smallest change of the plan U = Ū + B δ_c, in units of each input's range, that meets the
+  // FOV rows linearised at U itself:
+  //   min_δ ½ Σ_j n_j ((δ_j − δ_c,j) / r_j)²   s.t.  g(U) + A_U (δ − δ_c) ≤ 0,  input bounds,
+  // n_j the intervals of block j, r_j its input's range (so the sum is over every interval of
+  // the plan). A_U is the FOV Jacobian at U for the nodes up to the last one over
+  // fov_tolerance (one forward-sensitivity sweep), the prepared A for the later nodes. The step
+  // is of the order of the violation, so the linearisation error after it is second order in
+  // the violation. (The objective's QP with re-linearised rows is not: the prepared Gauss–Newton
+  // Hessian is nearly flat along the active rows, and rotated row normals move its minimiser
+  // far along them.)
+  problem.fovConstraints(U.data(), g_trial_.data(), nullptr);
+  int last = 0;
+  for (int k = 0; k < nfov_ / kFovPerNode; ++k) {
+    if (g_trial_.segment<kFovPerNode>(kFovPerNode * k).maxCoeff() > params_.fov_tolerance) {
+      last = k + 1;
+    }
+  }
+  if (last == 0) return false;  // nothing to correct
+  problem.fovConstraints(U.data(), g_trial_.data(), jac_u_.data(), last);
+  for (int i = 0; i < kFovPerNode * last; ++i) {
+    MoveBlocks::sumWith(block_start_, jac_u_.row(i).data(), row_z_.data());
+    a_.row(i) = row_z_.transpose();
+  }
+  if (!a_.topRows(kFovPerNode * last).allFinite() || !g_trial_.allFinite()) return false;
+  if (!proj_ready_) {
+    proj_metric_.setZero(nz_);
+    for (int j = 0; j < nz_; ++j) {
+      const int b = j / kNu;
+      const int i = j % kNu;
+      const double range = problem.inputUpper()[i] - problem.inputLower()[i];
+      proj_metric_[j] = (block_start_[b + 1] - block_start_[b]) / std::max(range * range, 1e-12);
+    }
+    proj_ready_ = proj_qp_.setHessian(proj_metric_.asDiagonal().toDenseMatrix());
+    if (!proj_ready_) return false;
+  }
+  b_.head(nfov_).noalias() = a_.topRows(nfov_) * delta_c - g_trial_;
+  proj_f_ = -proj_metric_.cwiseProduct(delta_c);
+  delta_soc_ = delta_c;
+  const QpResult qr = proj_qp_.solve(proj_f_, a_, b_, &delta_soc_, nullptr, kQpFeasibilityTol);
+  stats_.qp_iterations += qr.iterations;
+  ++stats_.qps;
+  if (qr.status != QpStatus::kOptimal) return false;
   MoveBlocks::expandWith(block_start_, u_bar_, delta_soc_, &u_trial_);
   u_trial_ = u_trial_.cwiseMax(lo_).cwiseMin(hi_);
   return u_trial_.allFinite();
@@ -228,16 +283,17 @@ SolveResult RtiOcpSolver::feedback(OcpProblem& problem, Eigen::VectorXd& U) {
   }
   SolveResult res = feedbackOnce(problem, U);
   // The linearised FOV rows hold; the nonlinear rollout may miss them by the linearisation
-  // error e = g(Ū + B δ) − (g + A δ). Second-order corrections: the same QP with each row's
-  // bound moved by its error, b ← b − e, re-solved (no new preparation), kept while the
-  // violation falls. Only after a full step: a shortened one is not where e was measured.
-  for (int c = 0; c < params_.rti_max_corrections && res.usable() && stats_.step == 1.0; ++c) {
+  // error. Corrections (feasibilityProjection): the smallest change of the plan that meets the
+  // rows re-linearised at the plan, kept while the violation falls. From any step length: the
+  // change is of the order of the violation.
+  for (int c = 0; c < params_.rti_max_corrections && res.usable(); ++c) {
     const double viol = problem.maxFovViolation(U.data());
     if (viol <= params_.fov_tolerance) break;
-    if (!secondOrderCorrection(problem, U)) break;
+    if (!feasibilityProjection(problem, U, delta_c_)) break;
     ++res.evaluations;
+    ++stats_.corrections;
     if (!(problem.maxFovViolation(u_trial_.data()) < viol)) break;
-    delta_ = delta_soc_;
+    delta_c_ = delta_soc_;
     U = u_trial_;
     res.cost = problem.cost(U.data(), nullptr);
   }

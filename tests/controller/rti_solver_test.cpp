@@ -286,7 +286,7 @@ TEST(RtiSolver, PlanMeetsTheFovRowsOrFails) {
   RtiOcpSolver rti(prm.solver, problem.numVariables(), problem.numFovConstraints());
   std::normal_distribution<double> noise(0.0, 1.0);
   int usable = 0, binding = 0, tried = 0, short_of_feasible = 0;
-  for (int trial = 0; trial < 10; ++trial) {
+  for (int trial = 0; trial < 16; ++trial) {
     const double side = trial % 2 ? 1.0 : -1.0;
     const auto [x0, yaw0] = testing::edgeStart(rng, side);
     problem.setInitialState(x0);
@@ -309,24 +309,21 @@ TEST(RtiSolver, PlanMeetsTheFovRowsOrFails) {
         EXPECT_LE(testing::planImageExcess(prm.ocp, prm.camera_mount, x, U), 0.01);
         continue;
       }
-      // Over the tolerance: MpcController falls back (penalty solve, shifted plan). Where no
-      // plan from this state meets the rows either (the noise put node 1 out of reach) that is
-      // all there is; where the converged SLSQP solve from here does meet them, the single
-      // iteration and its second-order corrections fell short. Measured on these states (the
-      // hardest kind: landmark at the edge, reference pulling it out, noise on the state): 3 of
-      // 18 usable steps, 1.1e-4 … 3.9e-4 over the rows (2 corrections; 6 leave one). Bounded
-      // here: at most a quarter of the steps, and close to the rows.
+      // Over the tolerance: MpcController falls back (penalty solve, shifted plan). That is
+      // right only where no plan from this state meets the rows (the noise put node 1 out of
+      // reach); where the converged SLSQP solve from here does meet them, the step must too.
       Eigen::VectorXd Uo = U;
       converge(c, &Uo);
       if (problem.maxFovViolation(Uo.data()) <= prm.solver.fov_tolerance) {
         ++short_of_feasible;
-        EXPECT_LT(viol, 5e-3) << "trial " << trial;
+        ADD_FAILURE() << "trial " << trial << " step " << it << ": " << viol
+                      << " over the FOV rows where the converged solve meets them";
       }
       U = Uo;
     }
   }
-  EXPECT_LE(short_of_feasible, usable / 4) << short_of_feasible << " of " << usable;
-  EXPECT_GT(tried, 12);
+  EXPECT_EQ(short_of_feasible, 0) << short_of_feasible << " of " << usable;
+  EXPECT_GT(tried, 20);
   EXPECT_GT(usable, tried * 3 / 4);
   EXPECT_GT(binding, usable / 2);  // the rows did constrain the steps
 }

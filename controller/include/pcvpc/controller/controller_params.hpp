@@ -215,10 +215,11 @@ struct SolverParams {
             "objective evaluations of the penalty solve [-]");
     v.field("rti_max_corrections", rti_max_corrections, 0, 20,
             "rti: when the feedback's plan, rolled out on the nonlinear model, violates a FOV row "
-            "by more than fov_tolerance, at most this many second-order corrections: the same QP "
-            "re-solved with each row's bound moved by its linearisation error (no new "
-            "preparation), kept while the violation falls; a plan still over the tolerance "
-            "falls back like an SLSQP solve's [-]");
+            "by more than fov_tolerance, at most this many feasibility projections: the smallest "
+            "change of the plan (in units of each input's range) that meets the FOV rows "
+            "re-linearised at the plan, one more small QP each (no new preparation), kept while "
+            "the violation falls; the remaining violation is second order in the one before "
+            "(1e-4 → 1e-8). A plan still over the tolerance falls back like an SLSQP solve's [-]");
   }
 };
 

@@ -20,8 +20,10 @@
 /// parametric Gauss–Newton QP as in ACADO's feedback step; the dependence on δp is the
 /// Gauss–Newton one (first order in δp for the constraints, the Gauss–Newton cross term for the
 /// gradient). Its plan is rolled out on the nonlinear model; when that violates a FOV row by more
-/// than fov_tolerance, up to rti_max_corrections second-order corrections follow: the same QP with
-/// each FOV row's bound moved by its linearisation error at the step (no new preparation). A QP
+/// than fov_tolerance, up to rti_max_corrections feasibility projections follow: the smallest
+/// change of the plan, in units of each input's range, that meets the FOV rows re-linearised at
+/// the plan (one forward-sensitivity sweep and a QP with a diagonal Hessian each, no new
+/// preparation); the violation left is second order in the one before. A QP
 /// without solution (infeasible, iteration cap, non-finite data) is a failed solve: the caller
 /// falls back as for SLSQP. The step is taken in full unless it raises the exact-penalty merit J +
 /// ρ Σ_k max(0, max_i g_k,i) (ρ = fov_penalty_weight) above the warm start's; then it is halved (at
@@ -46,6 +48,7 @@ struct RtiStats {
   int qp_iterations = 0;  ///< Goldfarb–Idnani iterations, summed over the QPs of the solve
   int active_rows = 0;    ///< active rows of the last QP
   int qps = 0;            ///< QPs solved (1 + second-order corrections)
+  int corrections = 0;    ///< feasibility projections after the step
   double step = 1.0;      ///< step length of the last QP's step (0: the warm start kept)
 };
 
@@ -75,6 +78,11 @@ class RtiOcpSolver : public OcpSolver {
   // The QP re-solved with the FOV rows' linearisation error at U = Ū + B δ_ moved into their
   // bounds; the result in delta_soc_ and u_trial_. false when that QP has no solution.
   bool secondOrderCorrection(OcpProblem& problem, const Eigen::VectorXd& U);
+  // The smallest change (input-range metric) of U = Ū + B δ_c that meets the FOV rows
+  // re-linearised at U; the result in delta_soc_ and u_trial_. false when nothing is over
+  // fov_tolerance or that QP has no solution.
+  bool feasibilityProjection(OcpProblem& problem, const Eigen::VectorXd& U,
+                             const Eigen::VectorXd& delta_c);
   // J + ρ θ, θ = Σ_k max(0, max_i g_k,i) (written to *violation).
   double merit(OcpProblem& problem, const Eigen::VectorXd& U, double* violation);
 
@@ -83,6 +91,9 @@ class RtiOcpSolver : public OcpSolver {
   std::vector<int> block_start_;
   std::unique_ptr<NloptOcpSolver> cold_;  // SLSQP for cold starts
   DenseQp qp_;
+  DenseQp proj_qp_;  // the projection's QP: its diagonal metric, factorised once
+  bool proj_ready_ = false;
+  Eigen::VectorXd proj_metric_, proj_f_;
   bool prepared_ = false;
   RtiStats stats_;
   // Preparation (sized at construction).
@@ -92,7 +103,8 @@ class RtiOcpSolver : public OcpSolver {
   Eigen::MatrixXd hessian_, hessian_z_, cross_u_, cross_z_, fov_p_, jac_fov_;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> jac_u_;
   Eigen::MatrixXd a_;  // QP rows: FOV (5N), then upper bounds, then lower bounds (nz each)
-  Eigen::VectorXd b_, f_, delta_, dp_, b_static_, u_trial_, delta_soc_;
+  Eigen::VectorXd b_, f_, delta_, dp_, b_static_, u_trial_, delta_soc_, row_z_;
+  Eigen::VectorXd delta_c_;  // the feedback's plan U = Ū + B δ_c
 };
 
 }  // namespace pcvpc::controller

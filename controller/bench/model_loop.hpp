@@ -60,6 +60,9 @@ struct SolveSample {
   int evaluations = 0;
   int status = 0;
   double min_image_margin = 0;
+  double prepare_ms = 0;
+  bool prepared_ahead = false;
+  std::int64_t penalty_plans = 0, shifted_plans = 0;
 };
 
 struct LoopResult {
@@ -103,7 +106,8 @@ inline LoopResult flyOnModel(ControllerNode& node, const Vec3& p0_w, double yaw0
     } else if (ch == transport::kMpcPlan) {
       if (const auto m = transport::decodeChecked<mpc_plan_t>(data, size, now, &counters)) {
         result.solves.push_back({1e-6 * static_cast<double>(now - opt.start_utime), m->solve_ms,
-                                 m->iterations, m->status, m->min_image_margin});
+                                 m->iterations, m->status, m->min_image_margin, m->prepare_ms,
+                                 m->prepared_ahead, m->penalty_plans, m->shifted_plans});
         result.failures = m->failures;
       }
     }

@@ -92,6 +92,10 @@ node_health_t ControllerNode::health(std::int64_t utime, std::int64_t handler_er
   h.failsafe_cause = healthCauseOf(modes_.lastCause());
   h.penalty_plans = mpc_.penaltyPlans();
   h.shifted_plans = mpc_.shiftedPlans();
+  h.preparations = mpc_.preparations();
+  h.discarded_preparations = mpc_.discardedPreparations();
+  h.prepare_ms_last = mpc_.lastPrepareMs();
+  h.prepare_ms_max = mpc_.maxPrepareMs();
   return h;
 }
 
@@ -259,7 +263,8 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   predicted_solve_us_ = static_cast<std::int64_t>(
       std::llround(1e3 * std::clamp(plan.solve_ms, 0.0, 1e3 * params_.max_predicted_solve_s)));
   if (plan.reference_valid) {  // else nothing was solved: no plan, no reference to show
-    toPlanMessage(plan, now_utime, mpc_.failures(), &plan_msg_);
+    toPlanMessage(plan, now_utime, {mpc_.failures(), mpc_.penaltyPlans(), mpc_.shiftedPlans()},
+                  &plan_msg_);
     plan_msg_.estimate_utime = est.utime;  // pairs the plan with its STATE_ESTIMATE
     if (transport::allFinite(plan_msg_)) out.publish(transport::kMpcPlan, plan_msg_);
     toReferenceMessage(mpc_.reference(), plan.start_utime, plan.dt_s, req.mission_time_s,
@@ -425,8 +430,8 @@ void ControllerNode::publishCommand(std::int64_t now_utime, transport::Publisher
   has_ticked_ = true;
 }
 
-void ControllerNode::toPlanMessage(const Plan& plan, std::int64_t now_utime, std::int64_t failures,
-                                   mpc_plan_t* msg) {
+void ControllerNode::toPlanMessage(const Plan& plan, std::int64_t now_utime,
+                                   const PlanCounts& counts, mpc_plan_t* msg) {
   const int n = plan.horizon;
   msg->utime = now_utime;
   msg->estimate_utime = plan.estimate_utime;
@@ -451,8 +456,12 @@ void ControllerNode::toPlanMessage(const Plan& plan, std::int64_t now_utime, std
   msg->solve_ms = plan.solve_ms;
   msg->iterations = plan.evaluations;
   msg->status = planStatusOf(plan.status);
-  msg->failures = static_cast<std::int32_t>(failures);
+  msg->failures = static_cast<std::int32_t>(counts.failures);
   msg->min_image_margin = plan.min_image_margin;
+  msg->prepare_ms = plan.prepare_ms;
+  msg->prepared_ahead = plan.prepared_ahead;
+  msg->penalty_plans = static_cast<std::int32_t>(counts.penalty_plans);
+  msg->shifted_plans = static_cast<std::int32_t>(counts.shifted_plans);
 }
 
 void ControllerNode::toReferenceMessage(const HorizonReference& ref, std::int64_t utime,

@@ -124,6 +124,10 @@ bool MpcController::prepare(std::int64_t start_utime, double mission_time_s) {
   last_prepare_ms_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   prepared_ms_ = last_prepare_ms_;
+  if (prepared_) {
+    ++preparations_;
+    max_prepare_ms_ = std::max(max_prepare_ms_, last_prepare_ms_);
+  }
   return prepared_;
 }
 

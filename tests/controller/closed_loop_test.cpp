@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "model_loop.hpp"
+#include "pcvpc/transport/hygiene.hpp"
 
 namespace pcvpc::controller {
 namespace {
@@ -20,6 +21,7 @@ using bench::flyOnModel;
 using bench::LoopOptions;
 using bench::LoopResult;
 using bench::LoopSample;
+using bench::SolveSample;
 
 struct TableIStart {
   double y_m;
@@ -180,6 +182,25 @@ TEST(ClosedLoop, RealTimeIterationFliesTheQuarterCircleAt8mpsInFovAndTracks) {
   EXPECT_GT(max_speed, 7.5);
   EXPECT_LT((r.samples.back().p_w - traj.sample(traj.duration()).p_w).norm(), 0.3);
   EXPECT_GT(ahead, plans * 9 / 10) << "plans prepared ahead " << ahead << " of " << plans;
+  // MPC_PLAN carries each solve's preparation, NODE_HEALTH their count and the longest one.
+  long published_ahead = 0;
+  double longest = 0.0;
+  for (const SolveSample& s : r.solves) {
+    if (!s.prepared_ahead) continue;
+    ++published_ahead;
+    EXPECT_GT(s.prepare_ms, 0.0);
+    EXPECT_LT(s.prepare_ms, 1e3);
+    longest = std::max(longest, s.prepare_ms);
+    EXPECT_EQ(s.penalty_plans, 0);
+    EXPECT_EQ(s.shifted_plans, 0);
+  }
+  EXPECT_GE(published_ahead, ahead - 1);  // the last plan may not be published yet
+  const node_health_t h = node.health(1, 0);
+  EXPECT_GE(h.preparations, published_ahead);
+  EXPECT_LE(h.preparations - h.discarded_preparations, plans);
+  EXPECT_GE(h.prepare_ms_max, longest);
+  EXPECT_GT(h.prepare_ms_last, 0.0);
+  EXPECT_TRUE(transport::allFinite(h));
 }
 
 class AlternativeAlgorithm : public ::testing::TestWithParam<const char*> {};

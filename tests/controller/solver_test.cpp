@@ -286,7 +286,7 @@ TEST(SolveStatus, EachOutcomeIsPublishedAsItsPlanMessageConstant) {
     plan.horizon = 2;
     plan.status = p.first;
     mpc_plan_t msg;
-    ControllerNode::toPlanMessage(plan, 1000, 0, &msg);
+    ControllerNode::toPlanMessage(plan, 1000, {}, &msg);
     EXPECT_EQ(msg.status, p.second);
   }
 }

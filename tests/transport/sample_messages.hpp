@@ -135,6 +135,10 @@ inline mpc_plan_t samplePlan(int s) {
   m.status = mpc_plan_t::STATUS_OK;
   m.failures = 0;
   m.min_image_margin = 0.2;
+  m.prepare_ms = 0.25;
+  m.prepared_ahead = true;
+  m.penalty_plans = 2;
+  m.shifted_plans = 1;
   return m;
 }
 inline reference_t sampleReference(int s) {
@@ -195,6 +199,10 @@ inline node_health_t sampleHealth(int s) {
   m.failsafe_cause = node_health_t::FAILSAFE_SOLVER_FAILURES;
   m.penalty_plans = 12;
   m.shifted_plans = 3;
+  m.preparations = 40;
+  m.discarded_preparations = 2;
+  m.prepare_ms_last = 0.18;
+  m.prepare_ms_max = 0.5;
   return m;
 }
 

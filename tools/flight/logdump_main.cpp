@@ -78,6 +78,8 @@ int main(int argc, char** argv) {
       auto m = transport::decodeChecked<mpc_plan_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;
       o << "status=" << m->status << " it=" << m->iterations << " solve_ms=" << m->solve_ms
+        << " prepare_ms=" << m->prepare_ms << (m->prepared_ahead ? " (ahead)" : "")
+        << " penalty_plans=" << m->penalty_plans << " shifted_plans=" << m->shifted_plans
         << " J=" << m->cost_total << " margin=" << m->min_image_margin << " u0=(" << m->u[0][0]
         << ", " << m->u[0][1] << ", " << m->u[0][2] << ", " << m->u[0][3] << ")";
     } else if (ch == transport::kSimStatus) {
@@ -107,7 +109,9 @@ int main(int argc, char** argv) {
         << " dropped_invalid=" << m->dropped_invalid << " handler_errors=" << m->handler_errors
         << " failsafe_entries=" << m->failsafe_entries << " failsafe_exits=" << m->failsafe_exits
         << " failsafe_cause=" << m->failsafe_cause << " penalty_plans=" << m->penalty_plans
-        << " shifted_plans=" << m->shifted_plans;
+        << " shifted_plans=" << m->shifted_plans << " preparations=" << m->preparations
+        << " discarded_preparations=" << m->discarded_preparations
+        << " prepare_ms_last=" << m->prepare_ms_last << " prepare_ms_max=" << m->prepare_ms_max;
     } else {
       o << n << " bytes";
     }

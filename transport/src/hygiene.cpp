@@ -78,7 +78,7 @@ bool allFinite(const control_cmd_t& m) { return fin(m.thrust) && fin(m.omega_b);
 bool allFinite(const mpc_plan_t& m) {
   return fin(m.dt) && finRows<12>(m.x) && finRows<4>(m.u) && finRows<2>(m.s_pred) &&
          fin(m.cost_total) && fin(m.cost_visual) && fin(m.cost_perception) && fin(m.cost_action) &&
-         fin(m.cost_input) && fin(m.solve_ms) && fin(m.min_image_margin);
+         fin(m.cost_input) && fin(m.solve_ms) && fin(m.min_image_margin) && fin(m.prepare_ms);
 }
 bool allFinite(const reference_t& m) {
   return fin(m.dt) && fin(m.mission_time_s) && finRows<2>(m.s_star) && finVec(m.d_star) &&
@@ -90,7 +90,7 @@ bool allFinite(const truth_t& m) {
          fin(m.motor_thrust_n);
 }
 bool allFinite(const sim_status_t& m) { return fin(m.progress); }
-bool allFinite(const node_health_t&) { return true; }
+bool allFinite(const node_health_t& m) { return fin(m.prepare_ms_last) && fin(m.prepare_ms_max); }
 
 InputCounters& InputCounters::operator+=(const InputCounters& o) {
   received += o.received;
@@ -140,6 +140,10 @@ node_health_t makeHealth(std::int64_t utime, const std::string& node, const Inpu
   h.failsafe_cause = node_health_t::FAILSAFE_NONE;
   h.penalty_plans = 0;  // the controller fills these
   h.shifted_plans = 0;
+  h.preparations = 0;
+  h.discarded_preparations = 0;
+  h.prepare_ms_last = 0.0;
+  h.prepare_ms_max = 0.0;
   return h;
 }
 

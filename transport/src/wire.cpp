@@ -189,8 +189,10 @@ WireError checkWire<mpc_plan_t>(const void* d, int n) {
   r.array(static_cast<std::int64_t>(horizon) * 4, kF64);     // u[horizon][4]
   r.array(static_cast<std::int64_t>(num_nodes) * 2, kF64);   // s_pred[num_nodes][2]
   // cost_total, cost_visual, cost_perception, cost_action, cost_input, solve_ms; iterations,
-  // status, failures; min_image_margin
-  r.fixed(6 * kF64 + 3 * kI32 + kF64);
+  // status, failures; min_image_margin, prepare_ms; prepared_ahead; penalty_plans, shifted_plans
+  r.fixed(6 * kF64 + 3 * kI32 + 2 * kF64);
+  r.boolean();
+  r.fixed(2 * kI32);
   r.require(horizon >= 1 && horizon <= WireLimits::kMaxHorizon && num_nodes == horizon + 1);
   return r.finish();
 }
@@ -228,7 +230,8 @@ WireError checkWire<node_health_t>(const void* d, int n) {
   r.fingerprint(node_health_t::getHash());
   r.fixed(kI64);  // utime
   r.string();     // node
-  // Every remaining field has a fixed size (int64 counters, the int32 failsafe cause): the default
+  // Every remaining field has a fixed size (int64 counters, the int32 failsafe cause, the
+  // controller's preparation times): the default
   // message's size without its fixed prefix (fingerprint, utime) and its empty string (length +
   // NUL).
   r.fixed(node_health_t().getEncodedSize() - 2 * kI64 - (kI32 + 1));

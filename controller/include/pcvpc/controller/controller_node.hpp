@@ -102,7 +102,13 @@ class ControllerNode : public transport::Node {
   const ControllerParams& params() const { return params_; }
 
   /// Message conversions (one place, round-trip tested).
-  static void toPlanMessage(const Plan& plan, std::int64_t now_utime, std::int64_t failures,
+  /// Counters since start that MPC_PLAN carries next to the plan's own status.
+  struct PlanCounts {
+    std::int64_t failures = 0;       ///< failed or infeasible hard-FOV solves
+    std::int64_t penalty_plans = 0;  ///< plans from the penalty solve
+    std::int64_t shifted_plans = 0;  ///< shifted previous plans published
+  };
+  static void toPlanMessage(const Plan& plan, std::int64_t now_utime, const PlanCounts& counts,
                             mpc_plan_t* msg);
   /// `check` fills the profile flag and the thrust excess.
   static void toReferenceMessage(const HorizonReference& ref, std::int64_t utime, double dt_s,

@@ -89,6 +89,9 @@ class MpcController {
   /// Wall time of the last prepare() call [ms] and preparations made ahead that no solve used.
   double lastPrepareMs() const { return last_prepare_ms_; }
   std::int64_t discardedPreparations() const { return discarded_preparations_; }
+  /// Successful prepare() calls, and the longest of them [ms], since construction.
+  std::int64_t preparations() const { return preparations_; }
+  double maxPrepareMs() const { return max_prepare_ms_; }
   /// The previous plan's prediction of the state and body rate at utime (its inputs through the
   /// rate-loop lag from x[0]).
   State predictAlongPlan(const Plan& plan, std::int64_t utime, Vec3* omega_b) const;
@@ -145,6 +148,8 @@ class MpcController {
   double prepared_ms_ = 0.0;
   double last_prepare_ms_ = 0.0;
   std::int64_t discarded_preparations_ = 0;
+  std::int64_t preparations_ = 0;
+  double max_prepare_ms_ = 0.0;
 };
 
 }  // namespace pcvpc::controller

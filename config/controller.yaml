@@ -55,15 +55,16 @@ ocp:
 
 # The NLopt solver (DESIGN §5: single shooting, exact gradients, one mconstraint).
 solver:
-  # NLopt algorithm, or rti: the real-time iteration (rti_solver.hpp) — one Gauss–Newton QP per
+  # rti (the default): the real-time iteration (rti_solver.hpp) — one Gauss–Newton QP per
   # estimate in the move-blocked inputs, linearised along the shifted previous plan from the state
   # it predicts (prepared before the estimate arrives, ControllerNode prepares right after
   # publishing a plan), its feedback solved by a dense Goldfarb–Idnani QP with every FOV row
   # linearised and the input bounds; its step is shortened when it raises the merit J +
-  # fov_penalty_weight × violation. Cold starts run SLSQP with cold_maxeval. The other keys apply
-  # to rti as to SLSQP where they make sense (move_blocks, levenberg, fov_tolerance, cold_maxeval,
-  # penalty_fallback)
-  algorithm: slsqp  # one of slsqp | ccsaq | mma | auglag_slsqp | auglag_lbfgs | rti
+  # fov_penalty_weight × violation. Cold starts run SLSQP with cold_maxeval. Or an NLopt algorithm
+  # run to maxeval per solve (slsqp: the paper's configuration, config/paper.yaml). The other keys
+  # apply to rti as to SLSQP where they make sense (move_blocks, levenberg, fov_tolerance,
+  # cold_maxeval, penalty_fallback)
+  algorithm: rti  # one of slsqp | ccsaq | mma | auglag_slsqp | auglag_lbfgs | rti
   # gauss_newton: optimise over z with U = U_warm + L⁻ᵀ z, L Lᵀ the Gauss–Newton Hessian at
   # the warm start, so the solver's initial identity Hessian is the Gauss–Newton one (input bounds
   # become linear inequality rows); none: optimise the inputs directly with box bounds

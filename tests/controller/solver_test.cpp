@@ -123,6 +123,7 @@ TEST_P(BlockedSolve, ChangesTheWarmStartBlockwiseAndIsStationaryAlongEachBlock) 
   // over each block.
   std::mt19937 rng(77);
   ControllerParams prm;
+  prm.solver.algorithm = "slsqp";  // the NLopt solve, run to convergence
   prm.solver.preconditioner = GetParam();
   prm.solver.move_blocks = {1, 2, 3, 4, 10};
   prm.solver.maxeval = 500;

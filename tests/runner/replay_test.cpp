@@ -172,11 +172,12 @@ TEST_F(ReplayOfALockstepFlight, ControllerReplayReproducesTheRecordedCommandsAnd
                                      recorded(transport::kControl), 1));
   EXPECT_TRUE(startsWithTheRecording(payloadsOn(r.outputs, transport::kReference),
                                      recorded(transport::kReference), 1));
-  // Plans carry the measured solve time; everything else must match.
+  // Plans carry the measured solve and preparation times; everything else must match.
   const auto withoutSolveTime = [](std::vector<Payload> plans) {
     for (auto& p : plans) {
       auto m = decode<mpc_plan_t>(p);
       m.solve_ms = 0;
+      m.prepare_ms = 0;
       p = encode(m);
     }
     return plans;

@@ -39,5 +39,6 @@ add_custom_target(pcvpc_lcmtypes_gen ALL DEPENDS ${HPP_FILES} ${JAR})
 
 add_library(pcvpc_lcmtypes INTERFACE)
 add_dependencies(pcvpc_lcmtypes pcvpc_lcmtypes_gen)
-target_include_directories(pcvpc_lcmtypes INTERFACE ${CPP_OUT})
+# SYSTEM: lcm-gen's hash code for nested types compares a function pointer with void* (-Wpedantic).
+target_include_directories(pcvpc_lcmtypes SYSTEM INTERFACE ${CPP_OUT})
 target_link_libraries(pcvpc_lcmtypes INTERFACE PkgConfig::LCM)

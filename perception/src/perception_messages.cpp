@@ -15,6 +15,7 @@ constexpr ReasonName kReasonNames[] = {
     {TagRejection::kNone, ""},
     {TagRejection::kNoTag, reason::kNoTag},
     {TagRejection::kWrongId, reason::kWrongId},
+    {TagRejection::kOtherTag, reason::kOtherTag},
     {TagRejection::kHamming, reason::kHamming},
     {TagRejection::kLowMargin, reason::kLowMargin},
     {TagRejection::kPnpFailed, reason::kPnpFailed},
@@ -80,6 +81,49 @@ image_t toMessage(const ImageFrame& f) {
   return m;
 }
 
+namespace {
+
+TagMeasurement measurementOf(const detected_tag_t& m) {
+  TagMeasurement t;
+  t.tag_id = m.tag_id;
+  for (std::size_t j = 0; j < 4; ++j)
+    t.corners_px[j] = model::Vec2(m.corners_px[j][0], m.corners_px[j][1]);
+  t.center_px = model::Vec2(m.center_px[0], m.center_px[1]);
+  t.q_cl = model::fromWxyz(m.q_cl);
+  t.bearing_c = model::Vec3(m.bearing[0], m.bearing[1], m.bearing[2]);
+  t.distance_m = m.distance;
+  t.p_lc_c = model::Vec3(m.p_c[0], m.p_c[1], m.p_c[2]);
+  t.q_ct = model::fromWxyz(m.q_ct);
+  t.reprojection_error_px = m.reprojection_error_px;
+  t.decision_margin = m.decision_margin;
+  t.hamming = m.hamming;
+  return t;
+}
+
+detected_tag_t messageOf(const TagMeasurement& t) {
+  detected_tag_t m{};
+  m.tag_id = t.tag_id;
+  for (std::size_t j = 0; j < 4; ++j) {
+    m.corners_px[j][0] = t.corners_px[j].x();
+    m.corners_px[j][1] = t.corners_px[j].y();
+  }
+  m.center_px[0] = t.center_px.x();
+  m.center_px[1] = t.center_px.y();
+  model::toWxyz(t.q_cl, m.q_cl);
+  for (int i = 0; i < 3; ++i) {
+    m.bearing[i] = t.bearing_c[i];
+    m.p_c[i] = t.p_lc_c[i];
+  }
+  m.distance = t.distance_m;
+  model::toWxyz(t.q_ct, m.q_ct);
+  m.reprojection_error_px = t.reprojection_error_px;
+  m.decision_margin = t.decision_margin;
+  m.hamming = t.hamming;
+  return m;
+}
+
+}  // namespace
+
 TagDetection fromMessage(const tag_detection_t& m) {
   TagDetection d;
   d.utime = m.utime;
@@ -99,6 +143,8 @@ TagDetection fromMessage(const tag_detection_t& m) {
   d.reprojection_error_px = m.reprojection_error_px;
   d.decision_margin = m.decision_margin;
   d.hamming = m.hamming;
+  d.tags.reserve(m.tags.size());
+  for (const detected_tag_t& t : m.tags) d.tags.push_back(measurementOf(t));
   return d;
 }
 
@@ -126,6 +172,9 @@ tag_detection_t toMessage(const TagDetection& d) {
   m.reprojection_error_px = d.reprojection_error_px;
   m.decision_margin = d.decision_margin;
   m.hamming = d.hamming;
+  m.tags.reserve(d.tags.size());
+  for (const TagMeasurement& t : d.tags) m.tags.push_back(messageOf(t));
+  m.num_tags = static_cast<std::int32_t>(m.tags.size());
   return m;
 }
 

@@ -99,7 +99,36 @@ TEST(PerceptionMessages, DetectionRoundTripsFieldByField) {
   m.reprojection_error_px = 0.07;
   m.decision_margin = 143.5;
   m.hamming = 1;
+  for (int k = 0; k < 2; ++k) {  // tags[]: two entries, every field distinct
+    detected_tag_t t{};
+    t.tag_id = 3 + 4 * k;
+    for (int j = 0; j < 4; ++j) {
+      t.corners_px[j][0] = 10.5 * (j + 1) + k;
+      t.corners_px[j][1] = 20.25 * (j + 1) - k;
+      t.q_cl[j] = q_cl[(j + k) % 4];
+      t.q_ct[j] = q_ct[(j + 2 * k) % 4];
+    }
+    t.center_px[0] = 33.5 + k;
+    t.center_px[1] = 44.75 - k;
+    for (int i = 0; i < 3; ++i) {
+      t.bearing[i] = 0.125 * (i + 1) + k;
+      t.p_c[i] = -1.5 * (i + 1) + k;
+    }
+    t.distance = 7.5 + k;
+    t.reprojection_error_px = 0.0625 * (k + 1);
+    t.decision_margin = 90.0 + k;
+    t.hamming = k;
+    m.tags.push_back(t);
+  }
+  m.num_tags = 2;
   const TagDetection d = fromMessage(m);
+  ASSERT_EQ(d.tags.size(), 2u);
+  EXPECT_EQ(d.tags[1].tag_id, 7);
+  EXPECT_EQ(d.tags[1].corners_px[3],
+            model::Vec2(m.tags[1].corners_px[3][0], m.tags[1].corners_px[3][1]));
+  EXPECT_EQ(d.tags[1].q_ct.w(), m.tags[1].q_ct[0]);
+  EXPECT_EQ(d.tags[0].p_lc_c, model::Vec3(m.tags[0].p_c[0], m.tags[0].p_c[1], m.tags[0].p_c[2]));
+  EXPECT_EQ(d.tags[1].hamming, 1);
   EXPECT_EQ(d.reason, TagRejection::kNone);
   EXPECT_EQ(d.corners_px[2], model::Vec2(m.corners_px[2][0], m.corners_px[2][1]));
   EXPECT_EQ(d.q_ct.w(), m.q_ct[0]);  // (w, x, y, z) in the message
@@ -127,7 +156,8 @@ TEST(PerceptionMessages, DetectionRoundTripsFieldByField) {
   EXPECT_EQ(back.reprojection_error_px, m.reprojection_error_px);
   EXPECT_EQ(back.decision_margin, m.decision_margin);
   EXPECT_EQ(back.hamming, m.hamming);
-  EXPECT_EQ(encoded(back), encoded(m));
+  EXPECT_EQ(back.num_tags, 2);
+  EXPECT_EQ(encoded(back), encoded(m));  // every byte, tags[] included
 }
 
 TEST(PerceptionMessages, EveryRejectionHasItsContractString) {
@@ -135,6 +165,7 @@ TEST(PerceptionMessages, EveryRejectionHasItsContractString) {
       {TagRejection::kNone, ""},
       {TagRejection::kNoTag, "no_tag"},
       {TagRejection::kWrongId, "wrong_id"},
+      {TagRejection::kOtherTag, "other_tag"},
       {TagRejection::kHamming, "hamming"},
       {TagRejection::kLowMargin, "low_margin"},
       {TagRejection::kPnpFailed, "pnp_failed"},

@@ -75,12 +75,28 @@ TEST(Hygiene, NonFiniteFieldsAreCountedSeparately) {
   cmd.thrust = std::nan("");
   auto b4 = test::encode(cmd);
   EXPECT_FALSE(decodeChecked<control_cmd_t>(b4.data(), static_cast<int>(b4.size()), kNoClock, &c));
-  EXPECT_EQ(c.dropped_nonfinite, 4);
+  // A non-finite number in any entry of TAG's tags[] (here the second tag's q_ct).
+  auto tag = test::sampleTag(1);
+  tag.tags.at(1).q_ct[2] = std::nan("");
+  auto b5 = test::encode(tag);
+  EXPECT_FALSE(
+      decodeChecked<tag_detection_t>(b5.data(), static_cast<int>(b5.size()), kNoClock, &c));
+  EXPECT_EQ(c.dropped_nonfinite, 5);
   EXPECT_EQ(c.dropped_decode, 0);
   // A clean message still passes afterwards.
   auto ok = test::encode(test::sampleControl(2));
   EXPECT_TRUE(decodeChecked<control_cmd_t>(ok.data(), static_cast<int>(ok.size()), kNoClock, &c));
   EXPECT_EQ(c.received, 1);
+}
+
+TEST(Hygiene, TagCountThatContradictsTheEntriesIsNotFinite) {
+  // A message built in code whose num_tags disagrees with tags[] (lcm-gen would encode a lie).
+  tag_detection_t m = test::sampleTag(1);
+  EXPECT_TRUE(transport::allFinite(m));
+  m.num_tags = 1;
+  EXPECT_FALSE(transport::allFinite(m));
+  m.num_tags = -1;
+  EXPECT_FALSE(transport::allFinite(m));
 }
 
 TEST(Hygiene, MonotonicGateRejectsRepeatsAndReordering) {

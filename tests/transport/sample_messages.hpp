@@ -66,6 +66,23 @@ inline image_t sampleImage(int s) {
     m.data[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>((i * 7 + s) & 0xff);
   return m;
 }
+/// One entry of TAG's tags[] (id `id`).
+inline detected_tag_t sampleDetectedTag(int s, int id) {
+  detected_tag_t t;
+  t.tag_id = id;
+  fill(t.corners_px, s + id, 0);
+  fill(t.center_px, s + id, 8);
+  fill(t.q_cl, s + id, 10);
+  fill(t.bearing, s + id, 14);
+  t.distance = 5.0 + id;
+  fill(t.p_c, s + id, 17);
+  fill(t.q_ct, s + id, 20);
+  t.reprojection_error_px = 0.2;
+  t.decision_margin = 70.0;
+  t.hamming = 0;
+  return t;
+}
+/// A TAG message whose target (id 0) and a second tag (id 3) are both in tags[].
 inline tag_detection_t sampleTag(int s) {
   tag_detection_t m;
   m.utime = 5000 + s;
@@ -84,6 +101,8 @@ inline tag_detection_t sampleTag(int s) {
   m.reprojection_error_px = 0.3;
   m.decision_margin = 80.0;
   m.hamming = 1;
+  m.tags = {sampleDetectedTag(s, 0), sampleDetectedTag(s, 3)};
+  m.num_tags = static_cast<std::int32_t>(m.tags.size());
   return m;
 }
 inline state_estimate_t sampleEstimate(int s) {

@@ -22,7 +22,11 @@ using transport::decodeChecked;
 using transport::InputCounters;
 using transport::WireError;
 
-constexpr std::int64_t kNow = 5000;  // receiver clock for the samples (utime 1000 … 12000)
+constexpr std::int64_t kNow = 5000;
+// Encoded size of one detected_tag_t inside TAG's tags[] (no fingerprint when nested) [bytes].
+const std::size_t kDetectedTagBytes =
+    static_cast<std::size_t>(test::sampleDetectedTag(1, 0).getEncodedSize() -
+                             8);  // receiver clock for the samples (utime 1000 … 12000)
 
 /// A valid encoding passes; every prefix and the encoding plus one byte fail. Since checkWire
 /// walks the fields itself, this is what ties its layout of Msg to lcm-gen's.
@@ -107,6 +111,13 @@ TEST(Wire, VariableSizesAndStringsOfEveryLengthPass) {
     r.q_star = test::rows(h + 1, 4, 1);
     expectExactLayout(r, "reference");
   }
+  for (int n : {0, 1, 2, 64}) {  // tags[]: none, one, the sample's two, the most allowed
+    tag_detection_t t = test::sampleTag(1);
+    t.tags.clear();
+    for (int i = 0; i < n; ++i) t.tags.push_back(test::sampleDetectedTag(1, i));
+    t.num_tags = n;
+    expectExactLayout(t, "tag with tags[]");
+  }
   for (const char* s : {"", "x", "reprojection", "decode"}) {
     tag_detection_t t = test::sampleTag(1);
     t.reason = s;
@@ -149,6 +160,14 @@ TEST(Wire, LyingLengthsThatMakeLcmGenThrowAreRejected) {
     Bytes tag = test::encode(test::sampleTag(1));
     putI32(&tag, kReasonAt, len);
     expectDangerousAndRejected<tag_detection_t>(tag, WireError::kLength, "tag reason length");
+  }
+  // TAG whose num_tags is negative (vector::resize of tags[]); it is the int32 before the
+  // entries at the end of the message.
+  for (std::int32_t n : {-1, -1000}) {
+    Bytes tag = test::encode(test::sampleTag(1));
+    const std::size_t num_tags_at = tag.size() - 2 * kDetectedTagBytes - 4;
+    putI32(&tag, num_tags_at, n);
+    expectDangerousAndRejected<tag_detection_t>(tag, WireError::kLength, "tag num_tags < 0");
   }
   // MPC_PLAN with a negative node count.
   Bytes plan = test::encode(test::samplePlan(1));
@@ -218,6 +237,13 @@ TEST(Wire, SizesOutsideTheTypesMaximaAreSizeErrors) {
   p.s_pred = test::rows(1, 2, 1);
   b = test::encode(p);
   EXPECT_EQ(checkWire<mpc_plan_t>(b.data(), static_cast<int>(b.size())), WireError::kSize);
+
+  // TAG with more tags[] entries than a frame may carry (consistent with its own length).
+  tag_detection_t many = test::sampleTag(1);
+  many.tags.assign(transport::WireLimits::kMaxTagsPerFrame + 1, test::sampleDetectedTag(1, 0));
+  many.num_tags = static_cast<std::int32_t>(many.tags.size());
+  b = test::encode(many);
+  EXPECT_EQ(checkWire<tag_detection_t>(b.data(), static_cast<int>(b.size())), WireError::kSize);
 
   sim_status_t st = test::sampleStatus(1);
   st.reason = std::string(transport::WireLimits::kMaxStringBytes, 'x');

@@ -73,7 +73,9 @@ int main(int argc, char** argv) {
       auto m = transport::decodeChecked<tag_detection_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;
       o << "detected=" << static_cast<int>(m->detected) << " " << m->reason << " bearing"
-        << arr(m->bearing) << " d=" << m->distance << " reproj=" << m->reprojection_error_px;
+        << arr(m->bearing) << " d=" << m->distance << " reproj=" << m->reprojection_error_px
+        << " tags=" << m->num_tags;
+      for (const detected_tag_t& t : m->tags) o << " " << t.tag_id << "@" << t.distance;
     } else if (ch == transport::kMpcPlan) {
       auto m = transport::decodeChecked<mpc_plan_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;

@@ -63,11 +63,22 @@ bool allFinite(const image_t& m) {
   return fin(m.fx) && fin(m.fy) && fin(m.cx) && fin(m.cy) && fin(m.distortion) &&
          static_cast<std::size_t>(m.size) == m.data.size();
 }
-bool allFinite(const tag_detection_t& m) {
-  // Geometry fields of a non-detection are don't-care but must still be numbers.
+bool allFinite(const detected_tag_t& m) {
   return fin(m.corners_px) && fin(m.center_px) && fin(m.q_cl) && fin(m.bearing) &&
          fin(m.distance) && fin(m.p_c) && fin(m.q_ct) && fin(m.reprojection_error_px) &&
          fin(m.decision_margin);
+}
+bool allFinite(const tag_detection_t& m) {
+  // Geometry fields of a non-detection are don't-care but must still be numbers.
+  if (!(fin(m.corners_px) && fin(m.center_px) && fin(m.q_cl) && fin(m.bearing) && fin(m.distance) &&
+        fin(m.p_c) && fin(m.q_ct) && fin(m.reprojection_error_px) && fin(m.decision_margin)))
+    return false;
+  // A message built in code (not decoded) can disagree with its own count.
+  if (m.num_tags < 0 || static_cast<std::size_t>(m.num_tags) != m.tags.size()) return false;
+  for (const detected_tag_t& t : m.tags) {
+    if (!allFinite(t)) return false;
+  }
+  return true;
 }
 bool allFinite(const state_estimate_t& m) {
   return fin(m.v_w) && fin(m.q_wb) && fin(m.omega_b) && fin(m.q_cl) && fin(m.distance) &&

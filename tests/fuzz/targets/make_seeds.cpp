@@ -60,14 +60,22 @@ int main(int argc, char** argv) {
   big.height = 48;
   big.size = 64 * 48;
   big.data.assign(static_cast<std::size_t>(big.size), 128);
+  // The target lost while another tag is in view, and a frame with no tag at all.
   tag_detection_t lost = test::sampleTag(2);
   lost.detected = false;
-  lost.reason = "no_tag";
+  lost.reason = "other_tag";
+  lost.tags.erase(lost.tags.begin());
+  lost.num_tags = 1;
+  tag_detection_t none = test::sampleTag(3);
+  none.detected = false;
+  none.reason = "no_tag";
+  none.tags.clear();
+  none.num_tags = 0;
   writeType(out, "imu_t", {encode(test::sampleImu(1)), encode(test::sampleImu(2))});
   writeType(out, "velocity_t", {encode(test::sampleVelocity(1))});
   writeType(out, "heading_t", {encode(test::sampleHeading(1))});
   writeType(out, "image_t", {encode(test::sampleImage(1)), encode(big)});
-  writeType(out, "tag_detection_t", {encode(test::sampleTag(1)), encode(lost)});
+  writeType(out, "tag_detection_t", {encode(test::sampleTag(1)), encode(lost), encode(none)});
   writeType(out, "state_estimate_t", {encode(test::sampleEstimate(1))});
   writeType(out, "control_cmd_t", {encode(test::sampleControl(1))});
   writeType(out, "mpc_plan_t", {encode(test::samplePlan(1))});

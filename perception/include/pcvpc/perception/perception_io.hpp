@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "pcvpc/model/pcvpc_model.hpp"
 
@@ -47,6 +48,7 @@ enum class TagRejection {
   kNone,           ///< an accepted tag was found and its pose passed the checks
   kNoTag,          ///< no tag of the family in the frame
   kWrongId,        ///< only tags with ids not accepted
+  kOtherTag,       ///< accepted tags in view, but not the target (PerceptionParams::target_id)
   kHamming,        ///< too many corrected bits
   kLowMargin,      ///< decision margin below the limit
   kPnpFailed,      ///< PnP failed / tag behind the camera / non-finite result
@@ -59,7 +61,27 @@ enum class TagRejection {
   kUnknown,        ///< a reason this library does not know (only from foreign messages)
 };
 
-/// One frame's result. Every numeric field is finite, also when not detected: the pose fields are
+/// One accepted tag of a frame: an id of PerceptionParams::accepted_ids whose decode and PnP pose
+/// passed every check. Every numeric field is finite.
+struct TagMeasurement {
+  int tag_id = -1;  ///< AprilTag id
+  /// Corners in the distorted image [px], AprilTag order.
+  std::array<model::Vec2, 4> corners_px{model::Vec2::Zero(), model::Vec2::Zero(),
+                                        model::Vec2::Zero(), model::Vec2::Zero()};
+  model::Vec2 center_px = model::Vec2::Zero();   ///< image of the tag centre [px]
+  model::Quat q_cl = model::Quat::Identity();    ///< bearing quaternion, q_cl ⊙ e_z = bearing_c
+  model::Vec3 bearing_c = model::Vec3::UnitZ();  ///< unit vector camera → tag centre, in C [-]
+  double distance_m = 0.0;                       ///< camera centre to tag centre [m]
+  model::Vec3 p_lc_c = model::Vec3::Zero();      ///< tag centre in C from PnP [m]
+  model::Quat q_ct = model::Quat::Identity();    ///< tag orientation in C from PnP
+  double reprojection_error_px = 0.0;            ///< RMS over the four corners [px]
+  double decision_margin = 0.0;                  ///< AprilTag decision margin [-]
+  int hamming = 0;                               ///< corrected bits [-]
+};
+
+/// One frame's result. The top-level fields are the current target tag
+/// (PerceptionParams::target_id), the one the estimator fuses; `tags` lists every accepted tag of
+/// the frame. Every numeric field is finite, also when not detected: the pose fields are
 /// then zero / identity and the corners, centre, margin, hamming and reprojection error are those
 /// of the best rejected candidate (zero when there was none) — diagnostics, not a measurement.
 struct TagDetection {
@@ -81,6 +103,11 @@ struct TagDetection {
   double reprojection_error_px = 0.0;            ///< RMS over the four corners [px]
   double decision_margin = 0.0;                  ///< AprilTag decision margin [-]
   int hamming = 0;                               ///< corrected bits [-]
+  /// Every accepted tag of the frame, the target included when detected, ascending tag_id (ids
+  /// unique, at most kMaxTagsPerFrame).
+  std::vector<TagMeasurement> tags;
+
+  static constexpr std::size_t kMaxTagsPerFrame = 64;  ///< = transport::WireLimits
 };
 
 }  // namespace pcvpc::perception

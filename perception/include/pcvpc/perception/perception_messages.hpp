@@ -19,6 +19,7 @@ namespace pcvpc::perception {
 namespace reason {
 inline constexpr const char* kNoTag = "no_tag";
 inline constexpr const char* kWrongId = "wrong_id";
+inline constexpr const char* kOtherTag = "other_tag";
 inline constexpr const char* kHamming = "hamming";
 inline constexpr const char* kLowMargin = "low_margin";
 inline constexpr const char* kPnpFailed = "pnp_failed";

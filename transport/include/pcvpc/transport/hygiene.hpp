@@ -39,7 +39,8 @@ bool allFinite(const imu_t& m);
 bool allFinite(const velocity_t& m);
 bool allFinite(const heading_t& m);
 bool allFinite(const image_t& m);
-bool allFinite(const tag_detection_t& m);
+bool allFinite(const tag_detection_t& m);  ///< also num_tags == tags.size(), every tag finite
+bool allFinite(const detected_tag_t& m);
 bool allFinite(const state_estimate_t& m);
 bool allFinite(const control_cmd_t& m);
 bool allFinite(const mpc_plan_t& m);

@@ -32,10 +32,12 @@ struct WireLimits {
   static constexpr std::int32_t kMaxImageSidePx = 4096;  ///< width and height [px]
   static constexpr std::int32_t kMaxHorizon = 1000;      ///< MPC_PLAN horizon, REFERENCE nodes - 1
   static constexpr std::int32_t kMaxStringBytes = 1024;  ///< any string, NUL included [bytes]
+  static constexpr std::int32_t kMaxTagsPerFrame = 64;   ///< TAG tags[] entries
 };
 
 /// Checks `size` bytes at `data` as an encoded Msg (fingerprint included). Defined for every
-/// pcvpc LCM type; never allocates, never reads outside [data, data + size).
+/// pcvpc LCM type sent on a channel (detected_tag_t only travels inside tag_detection_t, whose
+/// check walks it); never allocates, never reads outside [data, data + size).
 template <class Msg>
 WireError checkWire(const void* data, int size);
 

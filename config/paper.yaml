@@ -120,9 +120,15 @@ sim:
 
 perception:
   family: tag36h11  # AprilTag family; one of tag36h11 | tag36h10 | tag25h9 | tag16h5
-  # tag ids that count as the landmark [-]
+  # tag ids perception measures (TAG tags[]); others are rejected as wrong_id [-]
   accepted_ids: [0]  # integers in [0, 1000000], 1..1000 elements
   tag_size_m: 1.0  # black-border edge length of the tag (AprilTag "tagsize") [m]; in [0.001, 100]
+  # black-border edge of each accepted id, in the order of accepted_ids; empty: tag_size_m for every
+  # id [m]
+  tag_sizes_m: []  # each in [0.001, 100], 0..1000 elements
+  # the tag whose bearing, distance and pose fill TAG's top-level fields (the estimator's feature);
+  # every other accepted tag is listed in TAG's tags[] only; -1: the first of accepted_ids [-]
+  target_id: -1  # integer in [-1, 1000000]
   # quad detection on an image decimated by this factor; 2: 100 % detection down to 24 px tags at ~1
   # ms, 3 loses small tags [-]
   quad_decimate: 2.0  # in [1, 8]

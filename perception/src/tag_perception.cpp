@@ -76,7 +76,7 @@ TagDetection emptyDetection(std::int64_t utime, std::int64_t image_seq,
 namespace {
 
 /// True when every floating-point field is finite (a detection is never published with NaN/Inf).
-bool allFinite(const TagDetection& d) {
+bool allFinite(const TagMeasurement& d) {
   for (const Vec2& c : d.corners_px) {
     if (!c.allFinite()) return false;
   }
@@ -156,15 +156,17 @@ TagDetection TagPerception::finish(TagDetection det, TagRejection why) {
   return det;
 }
 
-int TagPerception::detect(const image_u8_t& im, std::vector<Candidate>* accepted) {
+int TagPerception::detect(const image_u8_t& im, std::vector<Candidate>* accepted, int* foreign) {
   zarray_t* dets = apriltag_detector_detect(detector_, const_cast<image_u8_t*>(&im));
   const int n = dets != nullptr ? zarray_size(dets) : 0;
   for (int i = 0; i < n; ++i) {
     apriltag_detection_t* d = nullptr;
     zarray_get(dets, i, &d);
     if (std::find(params_.accepted_ids.begin(), params_.accepted_ids.end(), d->id) ==
-        params_.accepted_ids.end())
+        params_.accepted_ids.end()) {
+      ++*foreign;
       continue;
+    }
     Candidate c;
     c.id = d->id;
     c.hamming = d->hamming;
@@ -234,24 +236,40 @@ TagDetection TagPerception::process(const ImageFrame& frame, std::int64_t proces
   for (int i = 0; i < 5; ++i) k.distortion[i] = frame.distortion[i];
   const model::PinholeCamera camera(k);
   const bool distorted = camera.hasDistortion();
+  const int target = params_.targetId();
+  const auto hasTarget = [target](const std::vector<Candidate>& cs) {
+    return std::any_of(cs.begin(), cs.end(),
+                       [target](const Candidate& c) { return c.id == target; });
+  };
 
   // Detect on the frame itself (the detector only reads the buffer it wraps).
   const image_u8_t im{frame.width_px, frame.height_px, frame.stride_bytes,
                       const_cast<std::uint8_t*>(frame.data)};
   std::vector<Candidate> accepted;
-  int n = detect(im, &accepted);
-  if (accepted.empty() && distorted && params_.rectify_fallback) {
+  int foreign = 0;
+  int n = detect(im, &accepted, &foreign);
+  if (!hasTarget(accepted) && distorted && params_.rectify_fallback) {
     // Strong distortion bends the border so much that AprilTag's straight-line quads (and the bit
     // sampling through them) fail: try once more on the undistorted image and map the corners
     // back into the frame, where they are refined like any other.
-    const int n2 = detect(*rectified(frame, camera), &accepted);
+    std::vector<Candidate> again;
+    int foreign2 = 0;
+    const int n2 = detect(*rectified(frame, camera), &again, &foreign2);
     n = std::max(n, n2);
+    foreign = std::max(foreign, foreign2);
     const std::array<double, 4>& kr = rectify_->k_rect;
-    for (Candidate& c : accepted) {
+    for (Candidate& c : again) {
       for (Vec2& p : c.corners)
         p = camera.normalisedToPixel(Vec2((p.x() - kr[2]) / kr[0], (p.y() - kr[3]) / kr[1]));
     }
+    // Tags the frame itself yielded keep their corners from it.
+    for (const Candidate& c : again) {
+      if (std::none_of(accepted.begin(), accepted.end(),
+                       [&c](const Candidate& a) { return a.id == c.id; }))
+        accepted.push_back(c);
+    }
   }
+  wrong_id_tags_ += foreign;
   if (n == 0) return finish(msg, TagRejection::kNoTag);
   if (accepted.empty()) return finish(msg, TagRejection::kWrongId);
   // Best first: fewest corrected bits, then highest decision margin.
@@ -263,10 +281,15 @@ TagDetection TagPerception::process(const ImageFrame& frame, std::int64_t proces
       params_.refine_corners == "always" || (params_.refine_corners == "distorted" && distorted);
   const GrayView view{frame.data, frame.width_px, frame.height_px, frame.stride_bytes};
 
-  // The first candidate decides the reason; later ones only get a chance if it fails.
-  TagRejection why = TagRejection::kNoTag;
-  for (std::size_t ci = 0; ci < accepted.size(); ++ci) {
-    Candidate& c = accepted[ci];
+  // Every candidate is checked; per id, the best one that passes is measured. For the target, the
+  // first (best) candidate decides the reason and the diagnostics, later ones only replace them
+  // when they pass.
+  TagRejection why = TagRejection::kOtherTag;  // until a candidate with the target's id is seen
+  bool target_seen = false;
+  for (Candidate& c : accepted) {
+    const bool measured = std::any_of(msg.tags.begin(), msg.tags.end(),
+                                      [&c](const TagMeasurement& t) { return t.tag_id == c.id; });
+    if (measured || msg.tags.size() >= TagDetection::kMaxTagsPerFrame) continue;
     TagRejection cand_why = TagRejection::kNone;
     TagPose pose;
     c.center = projectiveCentrePx(c.corners, camera);
@@ -283,41 +306,58 @@ TagDetection TagPerception::process(const ImageFrame& frame, std::int64_t proces
           c.center = projectiveCentrePx(c.corners, camera);
         }
       }
-      pose =
-          solveTagPose(c.corners, camera, params_.tag_size_m, pose_method_, params_.pose_refine_lm);
+      pose = solveTagPose(c.corners, camera, params_.tagSizeOf(c.id), pose_method_,
+                          params_.pose_refine_lm);
       if (!pose.ok)
         cand_why = TagRejection::kPnpFailed;
       else if (pose.reprojection_error_px > params_.max_reprojection_error_px)
         cand_why = TagRejection::kReprojection;
     }
-    if (ci == 0 || cand_why == TagRejection::kNone) {
+    TagMeasurement m;
+    if (cand_why == TagRejection::kNone) {
+      // The feature (paper §II-B): bearing and distance of the tag centre from the PnP
+      // translation.
+      const Vec3& t = pose.p_c;
+      m.tag_id = c.id;
+      m.corners_px = c.corners;
+      m.center_px = c.center;
+      m.distance_m = t.norm();
+      m.p_lc_c = t;
+      m.bearing_c = t / m.distance_m;
+      m.q_cl = model::bearingQuatFromVector(t);  // θ(t/|t|, e_z) as a rotation
+      m.q_ct = pose.q_ct;
+      m.reprojection_error_px = pose.reprojection_error_px;
+      m.decision_margin = c.margin;
+      m.hamming = c.hamming;
+      // Never publish NaN/Inf (a consumer's decodeChecked would drop the whole message).
+      if (!allFinite(m)) cand_why = TagRejection::kPnpFailed;
+    }
+    if (c.id == target && (!target_seen || cand_why == TagRejection::kNone)) {
       why = cand_why;
       msg.corners_px = c.corners;
       msg.center_px = c.center;
       msg.decision_margin = c.margin;
       msg.hamming = c.hamming;
       msg.reprojection_error_px = pose.ok ? pose.reprojection_error_px : 0.0;
+      if (!std::isfinite(msg.reprojection_error_px)) msg.reprojection_error_px = 0.0;
+      if (!msg.center_px.allFinite()) msg.center_px = Vec2::Zero();
+      for (Vec2& p : msg.corners_px) {
+        if (!p.allFinite()) p = Vec2::Zero();
+      }
+      if (cand_why == TagRejection::kNone) {
+        msg.tag_id = m.tag_id;
+        msg.distance_m = m.distance_m;
+        msg.p_lc_c = m.p_lc_c;
+        msg.bearing_c = m.bearing_c;
+        msg.q_cl = m.q_cl;
+        msg.q_ct = m.q_ct;
+      }
+      target_seen = true;
     }
-    if (cand_why != TagRejection::kNone) continue;
-
-    // The feature (paper §II-B): bearing and distance of the tag centre from the PnP translation.
-    const Vec3& t = pose.p_c;
-    const double d = t.norm();
-    const Vec3 n_c = t / d;
-    const Quat q_cl = model::bearingQuatFromVector(t);  // θ(t/|t|, e_z) as a rotation
-    msg.tag_id = c.id;
-    msg.distance_m = d;
-    msg.p_lc_c = t;
-    msg.bearing_c = n_c;
-    msg.q_cl = q_cl;
-    msg.q_ct = pose.q_ct;
-    break;
+    if (cand_why == TagRejection::kNone) msg.tags.push_back(m);
   }
-  if (!allFinite(msg)) {
-    // Never publish NaN/Inf (a consumer's decodeChecked would drop the message).
-    return finish(emptyDetection(frame.utime, frame.seq, processed_utime, TagRejection::kNone),
-                  TagRejection::kPnpFailed);
-  }
+  std::sort(msg.tags.begin(), msg.tags.end(),
+            [](const TagMeasurement& a, const TagMeasurement& b) { return a.tag_id < b.tag_id; });
   return finish(msg, why);
 }
 

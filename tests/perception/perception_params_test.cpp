@@ -28,6 +28,8 @@ TEST(PerceptionParams, ShippedConfigEqualsTheBuiltInDefaults) {
   EXPECT_EQ(p.family, d.family);
   EXPECT_EQ(p.accepted_ids, d.accepted_ids);
   EXPECT_EQ(p.tag_size_m, d.tag_size_m);
+  EXPECT_EQ(p.tag_sizes_m, d.tag_sizes_m);
+  EXPECT_EQ(p.target_id, d.target_id);
   EXPECT_EQ(p.quad_decimate, d.quad_decimate);
   EXPECT_EQ(p.quad_sigma, d.quad_sigma);
   EXPECT_EQ(p.nthreads, d.nthreads);
@@ -98,6 +100,35 @@ TEST(PerceptionParams, BadValuesNameTheFileAndKey) {
   EXPECT_NE(errorOf("refine_corners: sometimes").find("refine_corners"), std::string::npos);
   EXPECT_NE(errorOf("quad_decimat: 2").find("quad_decimat"), std::string::npos);  // unknown key
   EXPECT_EQ(errorOf("quad_decimate: 3"), "");
+}
+
+TEST(PerceptionParams, PerTagSizesAndTheTargetMustMatchTheAcceptedIds) {
+  const auto p = loadParamsFromString<PerceptionParams>(
+      "accepted_ids: [4, 2, 9]\ntag_sizes_m: [0.8, 0.5, 1.2]\ntarget_id: 9\n");
+  EXPECT_EQ(p.targetId(), 9);
+  EXPECT_EQ(p.tagSizeOf(4), 0.8);
+  EXPECT_EQ(p.tagSizeOf(2), 0.5);
+  EXPECT_EQ(p.tagSizeOf(9), 1.2);
+  const auto q = loadParamsFromString<PerceptionParams>("accepted_ids: [4, 2]\ntag_size_m: 0.6\n");
+  EXPECT_EQ(q.targetId(), 4);  // target_id -1: the first accepted id
+  EXPECT_EQ(q.tagSizeOf(2), 0.6);
+  const auto expectError = [](const std::string& yaml, const std::string& key,
+                              const std::string& why) {
+    const std::string e = errorOf(yaml);
+    EXPECT_NE(e.find("test.yaml"), std::string::npos) << e;
+    EXPECT_NE(e.find(key), std::string::npos) << e;
+    EXPECT_NE(e.find(why), std::string::npos) << e;
+  };
+  expectError("accepted_ids: [4, 2]\ntag_sizes_m: [0.8]", "tag_sizes_m", "one entry per");
+  expectError("accepted_ids: [4, 2]\ntag_sizes_m: [0.8, 0]", "tag_sizes_m", "[0.001, 100]");
+  expectError("accepted_ids: [4, 2]\ntarget_id: 3", "target_id", "one of accepted_ids");
+  expectError("target_id: -2", "target_id", "[-1, 1000000]");
+  expectError("accepted_ids: [4, 2, 4]", "accepted_ids", "distinct");
+  // Built in code: the same checks.
+  PerceptionParams c;
+  c.accepted_ids = {1, 2};
+  c.target_id = 5;
+  EXPECT_THROW(c.validate(), ConfigError);
 }
 
 }  // namespace

@@ -136,7 +136,7 @@ TEST(TagPerception, FrameWithoutATagIsAnsweredNoTag) {
   EXPECT_TRUE(allFinite(m));
 }
 
-TEST(TagPerception, OnlyAcceptedIdsAreTheLandmark) {
+TEST(TagPerception, OnlyAcceptedIdsAreMeasuredAndOnlyTheTargetIsTheFeature) {
   testing::SyntheticTagScene s = sceneAt(Vec3(0.2, 0.1, 3.0), 0.1, 0.1);
   s.tag_id = 5;
   const image_t f = testing::renderSyntheticTag(s);
@@ -145,12 +145,29 @@ TEST(TagPerception, OnlyAcceptedIdsAreTheLandmark) {
   EXPECT_FALSE(a.detected);
   EXPECT_EQ(a.reason, TagRejection::kWrongId);
   EXPECT_EQ(a.tag_id, -1);
+  EXPECT_TRUE(a.tags.empty());
+  EXPECT_EQ(only0.wrongIdTags(), 1);
+  // Accepted but not the target (the first accepted id): measured, listed, not the feature.
   PerceptionParams p;
   p.accepted_ids = {0, 5};
   TagPerception both(p);
   const TagDetection b = process(both, f, 0);
-  ASSERT_TRUE(b.detected) << reasonString(b.reason);
-  EXPECT_EQ(b.tag_id, 5);
+  EXPECT_FALSE(b.detected);
+  EXPECT_EQ(b.reason, TagRejection::kOtherTag);
+  EXPECT_EQ(b.tag_id, -1);
+  ASSERT_EQ(b.tags.size(), 1u);
+  EXPECT_EQ(b.tags[0].tag_id, 5);
+  EXPECT_NEAR(b.tags[0].distance_m, s.p_c.norm(), 0.005 * s.p_c.norm());
+  // The target: the feature, and the same measurement in tags[].
+  p.target_id = 5;
+  TagPerception target5(p);
+  const TagDetection c = process(target5, f, 0);
+  ASSERT_TRUE(c.detected) << reasonString(c.reason);
+  EXPECT_EQ(c.tag_id, 5);
+  ASSERT_EQ(c.tags.size(), 1u);
+  EXPECT_EQ(c.tags[0].p_lc_c, c.p_lc_c);
+  EXPECT_EQ(c.tags[0].distance_m, b.tags[0].distance_m);
+  EXPECT_EQ(both.wrongIdTags(), 0);
 }
 
 TEST(TagPerception, HalfVisibleTagIsNotDetected) {

@@ -3,6 +3,7 @@
 /// Parameters of the tag perception (AprilTag 3 detector, tag selection, pose checks).
 /// YAML keys equal field names; visit() declares each once with its range (config/perception.yaml).
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,8 @@ struct PerceptionParams {
   std::string family = "tag36h11";
   std::vector<int> accepted_ids{0};
   double tag_size_m = 1.0;
+  std::vector<double> tag_sizes_m;  ///< empty: tag_size_m for every id; else one per accepted id
+  int target_id = -1;               ///< the tag whose feature is published; -1: accepted_ids[0]
   // AprilTag 3 detector (apriltag_detector_t fields of the same name)
   double quad_decimate = 2.0;
   double quad_sigma = 0.0;
@@ -42,10 +45,26 @@ struct PerceptionParams {
   template <class V>
   void visit(V& v) {
     v.choice("family", family, {"tag36h11", "tag36h10", "tag25h9", "tag16h5"}, "AprilTag family");
-    v.field("accepted_ids", accepted_ids, 0, 1000000, "tag ids that count as the landmark [-]", 1,
+    v.field("accepted_ids", accepted_ids, 0, 1000000,
+            "tag ids perception measures (TAG tags[]); others are rejected as wrong_id [-]", 1,
             1000);
+    v.check("accepted_ids", distinct(accepted_ids), "ids must be distinct");
     v.field("tag_size_m", tag_size_m, 1e-3, 100.0,
             "black-border edge length of the tag (AprilTag \"tagsize\") [m]");
+    v.field("tag_sizes_m", tag_sizes_m, 1e-3, 100.0,
+            "black-border edge of each accepted id, in the order of accepted_ids; empty: "
+            "tag_size_m for every id [m]",
+            0, 1000);
+    v.check("tag_sizes_m", tag_sizes_m.empty() || tag_sizes_m.size() == accepted_ids.size(),
+            "must be empty or have one entry per accepted_ids entry");
+    v.field("target_id", target_id, -1, 1000000,
+            "the tag whose bearing, distance and pose fill TAG's top-level fields (the estimator's "
+            "feature); every other accepted tag is listed in TAG's tags[] only; -1: the first of "
+            "accepted_ids [-]");
+    v.check("target_id",
+            target_id == -1 || std::find(accepted_ids.begin(), accepted_ids.end(), target_id) !=
+                                   accepted_ids.end(),
+            "must be -1 or one of accepted_ids");
     v.field("quad_decimate", quad_decimate, 1.0, 8.0,
             "quad detection on an image decimated by this factor; 2: 100 % detection down to "
             "24 px tags at ~1 ms, 3 loses small tags [-]");
@@ -87,6 +106,15 @@ struct PerceptionParams {
     v.flag("pose_refine_lm", pose_refine_lm,
            "ippe only: refine the IPPE pose by Levenberg–Marquardt on the reprojection error");
   }
+
+  static bool distinct(std::vector<int> ids) {
+    std::sort(ids.begin(), ids.end());
+    return std::adjacent_find(ids.begin(), ids.end()) == ids.end();
+  }
+  /// The target tag's id: target_id, or accepted_ids[0] when target_id is -1.
+  int targetId() const { return target_id >= 0 ? target_id : accepted_ids.front(); }
+  /// The black-border edge of accepted id `id` [m] (tag_size_m when tag_sizes_m is empty).
+  double tagSizeOf(int id) const;
 
   /// Loads the fields visit() declares (for containers that read their sections by hand).
   void load(params::ParamReader& r);

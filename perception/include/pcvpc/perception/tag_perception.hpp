@@ -40,6 +40,12 @@ class TagPerception {
   /// there was none). Invalid frames (format, size, truncation, intrinsics) are counted in
   /// counters().dropped_invalid and never touch the detector.
   ///
+  /// The top-level fields are the target tag (params.targetId()); `tags` holds every accepted
+  /// tag that passed the checks (the target included), ascending id, one per id (the best
+  /// candidate that passes). Each tag's PnP uses its own size (params.tagSizeOf). A frame with
+  /// accepted tags but no candidate of the target's id ends with kOtherTag; detector candidates
+  /// whose id is not accepted are ignored and counted in wrongIdTags().
+  ///
   /// When detected: p_c = PnP translation t [m]; distance = |t| [m]; bearing = t / |t|;
   /// q_cl = the minimal rotation taking e_z onto the bearing, built from θ(t/|t|, e_z) (paper
   /// §II-B, so that q_cl ⊙ e_z = bearing); q_ct = PnP rotation (tag frame, see tag_pose.hpp);
@@ -49,6 +55,8 @@ class TagPerception {
 
   /// received = valid frames processed; dropped_invalid = frames rejected by validation.
   const transport::InputCounters& counters() const { return counters_; }
+  /// Detector candidates with an id not in accepted_ids, over all frames [-].
+  std::int64_t wrongIdTags() const { return wrong_id_tags_; }
   /// How many frames ended with each reason (kNone = detected).
   const std::map<TagRejection, std::int64_t>& reasonCounts() const { return reason_counts_; }
   const PerceptionParams& params() const { return params_; }
@@ -67,8 +75,9 @@ class TagPerception {
   };
   struct RectifyCache;
 
-  /// Runs the detector on `im`; appends candidates with accepted ids; returns all detections.
-  int detect(const image_u8& im, std::vector<Candidate>* accepted);
+  /// Runs the detector on `im`; appends candidates with accepted ids, adds the others to
+  /// `foreign`; returns all detections.
+  int detect(const image_u8& im, std::vector<Candidate>* accepted, int* foreign);
   /// The frame undistorted to a pinhole camera with the same K (maps cached per intrinsics).
   const image_u8* rectified(const ImageFrame& frame, const model::PinholeCamera& camera);
   TagDetection finish(TagDetection det, TagRejection why);
@@ -81,6 +90,7 @@ class TagPerception {
   std::unique_ptr<RectifyCache> rectify_;
   transport::InputCounters counters_;
   std::map<TagRejection, std::int64_t> reason_counts_;
+  std::int64_t wrong_id_tags_ = 0;
 };
 
 /// A detection with detected = false, every numeric field finite (zeros, identity quaternions)

@@ -212,6 +212,27 @@ void ParamReader::read(const std::string& key, std::string& value,
   value = s;
 }
 
+void ParamReader::read(const std::string& key, std::vector<std::string>& value,
+                       const std::vector<std::string>& allowed, std::size_t min_len,
+                       std::size_t max_len) {
+  std::string options;
+  for (const auto& a : allowed) options += (options.empty() ? "" : ", ") + a;
+  const YAML::Node n =
+      list(key, allowed.empty() ? "strings" : "strings of {" + options + "}", min_len, max_len);
+  if (!n.IsDefined()) return;
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string elem = key + "[" + std::to_string(i) + "]";
+    if (!n[i].IsScalar())
+      fail(elem, allowed.empty() ? "expected a string" : "expected one of {" + options + "}");
+    const std::string& s = n[i].Scalar();
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), s) == allowed.end())
+      fail(elem, "value '" + s + "' not one of {" + options + "}");
+    out.push_back(s);
+  }
+  value = out;
+}
+
 void ParamReader::read(const std::string& key, std::vector<double>& value, double min, double max,
                        std::size_t min_len, std::size_t max_len) {
   const YAML::Node n = list(key, "numbers in " + rangeText(min, max), min_len, max_len);

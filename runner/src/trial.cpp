@@ -52,6 +52,20 @@ Mission loadMission(const std::string& name_or_file, const model::CameraMount& m
   return missionFor(sim::loadScenario(name_or_file), mount);
 }
 
+perception::PerceptionParams perceptionFor(const sim::Scenario& scenario,
+                                           perception::PerceptionParams base) {
+  const auto tags = scenario.tagList();
+  if (tags.empty()) return base;
+  base.accepted_ids.clear();
+  base.tag_sizes_m.clear();
+  for (const auto& [id, size_m] : tags) {
+    base.accepted_ids.push_back(id);
+    base.tag_sizes_m.push_back(size_m);
+  }
+  base.target_id = -1;  // tagList() puts the target first
+  return base;
+}
+
 controller::ControllerParams withModelledLatency(controller::ControllerParams params) {
   params.predict_solve_time = false;
   return params;
@@ -80,9 +94,9 @@ TrialOutcome runTrial(const TrialConfig& config) {
   auto store = std::make_shared<controller::MemoryMissionStore>();
   // One factory per flight node: the initial objects and any respawned ones.
   const StackParams& stack = config.stack;
+  const perception::PerceptionParams pp = perceptionFor(scenario, stack.perception);
   const std::vector<std::pair<std::string, NodeFactory>> factories = {
-      {"perception",
-       [&stack] { return std::make_unique<perception::PerceptionNode>(stack.perception); }},
+      {"perception", [pp] { return std::make_unique<perception::PerceptionNode>(pp); }},
       {"estimator",
        [&stack] { return std::make_unique<estimator::EstimatorNode>(stack.estimator); }},
       {"controller", [&config, cp, clock, utimeAt, store]() -> std::unique_ptr<transport::Node> {

@@ -49,10 +49,12 @@ struct SamplePattern {
 };
 const SamplePattern kPattern;
 
-struct FamilyHandle {
+}  // namespace
+
+struct SceneRenderer::Family {
   apriltag_family_t* tf = nullptr;
   void (*destroy)(apriltag_family_t*) = nullptr;
-  explicit FamilyHandle(const std::string& name) {
+  explicit Family(const std::string& name) {
     if (name == "tag36h11") {
       tf = tag36h11_create();
       destroy = tag36h11_destroy;
@@ -69,10 +71,14 @@ struct FamilyHandle {
       throw std::invalid_argument("SceneRenderer: unknown tag family '" + name + "'");
     }
   }
-  ~FamilyHandle() {
+  ~Family() {
     if (tf) destroy(tf);
   }
+  Family(const Family&) = delete;
+  Family& operator=(const Family&) = delete;
 };
+
+namespace {
 
 /// The landmark plane's regions. Every region returned by classify() is convex (in plane
 /// coordinates), so a pixel whose four footprint corners share an id lies wholly in it.
@@ -151,23 +157,9 @@ SceneRenderer::SceneRenderer(const model::CameraIntrinsics& intrinsics, const Re
   }
 
   // Tag bitmap from the AprilTag library (0 = black, 255 = white), rows along +y_L.
-  FamilyHandle fam(p_.tag_family);
-  if (p_.tag_id < 0 || static_cast<std::uint32_t>(p_.tag_id) >= fam.tf->ncodes) {
-    throw std::invalid_argument("SceneRenderer: tag_id " + std::to_string(p_.tag_id) +
-                                " outside family " + p_.tag_family + " (" +
-                                std::to_string(fam.tf->ncodes) + " codes)");
-  }
-  image_u8_t* im = apriltag_to_image(fam.tf, p_.tag_id);
-  cells_ = im->width;
-  border_cells_ = fam.tf->width_at_border;
-  bitmap_.resize(static_cast<std::size_t>(cells_) * cells_);
-  for (int r = 0; r < cells_; ++r) {
-    for (int c = 0; c < cells_; ++c) {
-      bitmap_[r * cells_ + c] = static_cast<float>(
-          im->buf[r * im->stride + c] > 127 ? p_.tag_white_level_dn : p_.tag_black_level_dn);
-    }
-  }
-  image_u8_destroy(im);
+  family_ = std::make_unique<Family>(p_.tag_family);
+  cells_ = 0;
+  bitmap(p_.tag_id);  // throws for an id outside the family; sets cells_ and border_cells_
 
   // Pixel-corner grid through the undistortion of the camera model.
   const int gw = width_ + 1, gh = height_ + 1;
@@ -239,6 +231,43 @@ SceneRenderer::SceneRenderer(const model::CameraIntrinsics& intrinsics, const Re
 
 SceneRenderer::~SceneRenderer() = default;
 
+const std::vector<float>& SceneRenderer::bitmap(int tag_id) {
+  const auto it = bitmaps_.find(tag_id);
+  if (it != bitmaps_.end()) return it->second;
+  apriltag_family_t* tf = family_->tf;
+  if (tag_id < 0 || static_cast<std::uint32_t>(tag_id) >= tf->ncodes) {
+    throw std::invalid_argument("SceneRenderer: tag_id " + std::to_string(tag_id) +
+                                " outside family " + p_.tag_family + " (" +
+                                std::to_string(tf->ncodes) + " codes)");
+  }
+  image_u8_t* im = apriltag_to_image(tf, static_cast<std::uint32_t>(tag_id));
+  cells_ = im->width;
+  border_cells_ = tf->width_at_border;
+  std::vector<float>& b = bitmaps_[tag_id];
+  b.resize(static_cast<std::size_t>(cells_) * cells_);
+  for (int r = 0; r < cells_; ++r) {
+    for (int c = 0; c < cells_; ++c) {
+      b[r * cells_ + c] = static_cast<float>(
+          im->buf[r * im->stride + c] > 127 ? p_.tag_white_level_dn : p_.tag_black_level_dn);
+    }
+  }
+  image_u8_destroy(im);
+  return b;
+}
+
+SceneObject SceneRenderer::landmarkObject(const Vec3& p_wl, const Quat& q_wl) const {
+  SceneObject o;
+  o.p_w = p_wl;
+  o.q_w = q_wl;
+  o.tag_id = p_.tag_id;
+  o.tag_size_m = p_.tag_size_m;
+  if (p_.gate_outer_m > 0.0) {
+    o.gate_outer_m = p_.gate_outer_m;
+    o.gate_inner_m = 2.0 * (0.5 * p_.gate_outer_m - p_.gate_bar_m);  // exact: half of it is used
+  }
+  return o;
+}
+
 image_t SceneRenderer::render(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl,
                               const Quat& q_wl, const RenderOptions& options) {
   image_t img;
@@ -248,10 +277,24 @@ image_t SceneRenderer::render(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_
   return img;
 }
 
-void SceneRenderer::render(const Vec3& p_wc, const Quat& q_wc_in, const Vec3& p_wl,
-                           const Quat& q_wl_in, image_t* img, const RenderOptions& options) {
+image_t SceneRenderer::render(const Vec3& p_wc, const Quat& q_wc,
+                              const std::vector<SceneObject>& scene, const RenderOptions& options) {
+  image_t img;
+  img.utime = 0;
+  img.seq = 0;
+  render(p_wc, q_wc, scene, &img, options);
+  return img;
+}
+
+void SceneRenderer::render(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl, const Quat& q_wl,
+                           image_t* img, const RenderOptions& options) {
+  render(p_wc, q_wc, std::vector<SceneObject>{landmarkObject(p_wl, q_wl)}, img, options);
+}
+
+void SceneRenderer::render(const Vec3& p_wc, const Quat& q_wc_in,
+                           const std::vector<SceneObject>& scene, image_t* img,
+                           const RenderOptions& options) {
   const Quat q_wc = q_wc_in.normalized();
-  const Quat q_wl = q_wl_in.normalized();
   const int W = width_, H = height_, gw = width_ + 1;
   img->width = W;
   img->height = H;
@@ -318,22 +361,72 @@ void SceneRenderer::render(const Vec3& p_wc, const Quat& q_wc_in, const Vec3& p_
     }
   }
 
-  // ---- Landmark plane z_L = 0: camera centre o in L, ray d = R_lc (x, y, 1); the plane point is
-  // o + t d with t = -o_z / d_z (t is also the camera depth z_C because the ray has z_C = 1).
-  const Vec3 o = q_wl.conjugate() * (p_wc - p_wl);
+  // ---- Scene objects, farthest first (painter's order: a nearer object covers a farther one,
+  // and its anti-aliased edges blend over what is already drawn).
+  if (options.draw_landmark) {
+    std::vector<std::pair<double, const SceneObject*>> order;
+    for (const SceneObject& obj : scene) order.emplace_back((obj.p_w - p_wc).norm(), &obj);
+    std::stable_sort(order.begin(), order.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (const auto& entry : order) drawObject(*entry.second, p_wc, q_wc);
+  }
+
+  for (int i : dead_pixels_) frame[i] = 0.0f;  // outside the lens's image circle
+
+  // ---- Optics and sensor: blur, exposure, noise, quantisation.
+  if (p_.blur_sigma_px > 0.0) {
+    cv::Mat m(H, W, CV_32F, frame);
+    cv::GaussianBlur(m, m, cv::Size(0, 0), p_.blur_sigma_px, p_.blur_sigma_px,
+                     cv::BORDER_REPLICATE);
+  }
+  const float gain = static_cast<float>(p_.exposure_gain);
+  const float offset = static_cast<float>(p_.exposure_offset_dn) + 0.5f;  // + 0.5: round
+  const float sigma = static_cast<float>(p_.noise_sigma_dn);
+  std::uint8_t* out = img->data.data();
+  std::mt19937_64 rng(options.noise_seed);
+  for (int v = 0; v < H; ++v) {
+    const float* row = frame + v * W;
+    std::uint8_t* orow = out + v * W;
+    if (sigma > 0.0f) {
+      const float* nz = noise_.data() + rng() % static_cast<std::uint64_t>(kNoiseTable - W);
+      for (int u = 0; u < W; ++u) {
+        const float val = gain * row[u] + offset + sigma * nz[u];
+        orow[u] = static_cast<std::uint8_t>(std::min(255.0f, std::max(0.0f, val)));
+      }
+    } else {
+      for (int u = 0; u < W; ++u) {
+        const float val = gain * row[u] + offset;
+        orow[u] = static_cast<std::uint8_t>(std::min(255.0f, std::max(0.0f, val)));
+      }
+    }
+  }
+}
+
+void SceneRenderer::drawObject(const SceneObject& obj, const Vec3& p_wc, const Quat& q_wc) {
+  const int W = width_, gw = width_ + 1;
+  const float* gx = grid_x_.data();
+  const float* gy = grid_y_.data();
+  float* frame = frame_.data();
+  const SamplePattern& sp = kPattern;
+  // The object's plane z_L = 0 (L: the object's frame): camera centre o in L, ray d = R_lc (x, y,
+  // 1); the plane point is o + t d with t = -o_z / d_z (t is also the camera depth z_C because the
+  // ray has z_C = 1).
+  const Quat q_wl = obj.q_w.normalized();
+  const Vec3 o = q_wl.conjugate() * (p_wc - obj.p_w);
   const Eigen::Matrix3d R_lc = (q_wl.conjugate() * q_wc).toRotationMatrix();
-  if (options.draw_landmark && std::fabs(o.z()) > 1e-9) {
+  const bool has_tag = obj.tag_id >= 0 && obj.tag_size_m > 0.0;
+  const bool has_gate = obj.gate_outer_m > 0.0;
+  if ((has_tag || has_gate) && std::fabs(o.z()) > 1e-9) {
     const bool front = o.z() < 0.0;  // the printed side faces -z_L
-    const double ht = 0.5 * p_.tag_size_m * cells_ / border_cells_;
-    const bool has_gate = p_.gate_outer_m > 0.0;
-    const double go = has_gate ? std::max(0.5 * p_.gate_outer_m, ht) : ht;
-    const double gi = has_gate ? std::max(0.5 * p_.gate_outer_m - p_.gate_bar_m, ht) : ht;
+    const double ht = has_tag ? 0.5 * obj.tag_size_m * cells_ / border_cells_ : 0.0;
+    const double go = has_gate ? std::max(0.5 * obj.gate_outer_m, ht) : ht;
+    const double gi = has_gate ? std::max(0.5 * obj.gate_inner_m, ht) : ht;
     LandmarkShape shape{static_cast<float>(ht),
-                        static_cast<float>(cells_ / (2.0 * ht)),
+                        has_tag ? static_cast<float>(cells_ / (2.0 * ht)) : 0.0f,
                         cells_,
                         static_cast<float>(gi),
                         static_cast<float>(go),
-                        bitmap_.data(),
+                        has_tag ? bitmap(obj.tag_id).data() : nullptr,
                         static_cast<float>(p_.gate_level_dn),
                         static_cast<float>(p_.tag_back_level_dn)};
 
@@ -431,36 +524,6 @@ void SceneRenderer::render(const Vec3& p_wc, const Quat& q_wc_in, const Vec3& p_
       }
     }
   }
-
-  for (int i : dead_pixels_) frame[i] = 0.0f;  // outside the lens's image circle
-
-  // ---- Optics and sensor: blur, exposure, noise, quantisation.
-  if (p_.blur_sigma_px > 0.0) {
-    cv::Mat m(H, W, CV_32F, frame);
-    cv::GaussianBlur(m, m, cv::Size(0, 0), p_.blur_sigma_px, p_.blur_sigma_px,
-                     cv::BORDER_REPLICATE);
-  }
-  const float gain = static_cast<float>(p_.exposure_gain);
-  const float offset = static_cast<float>(p_.exposure_offset_dn) + 0.5f;  // + 0.5: round
-  const float sigma = static_cast<float>(p_.noise_sigma_dn);
-  std::uint8_t* out = img->data.data();
-  std::mt19937_64 rng(options.noise_seed);
-  for (int v = 0; v < H; ++v) {
-    const float* row = frame + v * W;
-    std::uint8_t* orow = out + v * W;
-    if (sigma > 0.0f) {
-      const float* nz = noise_.data() + rng() % static_cast<std::uint64_t>(kNoiseTable - W);
-      for (int u = 0; u < W; ++u) {
-        const float val = gain * row[u] + offset + sigma * nz[u];
-        orow[u] = static_cast<std::uint8_t>(std::min(255.0f, std::max(0.0f, val)));
-      }
-    } else {
-      for (int u = 0; u < W; ++u) {
-        const float val = gain * row[u] + offset;
-        orow[u] = static_cast<std::uint8_t>(std::min(255.0f, std::max(0.0f, val)));
-      }
-    }
-  }
 }
 
 bool SceneRenderer::projectL(const Vec3& p_L, const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl,
@@ -496,6 +559,26 @@ bool SceneRenderer::gateCornersPx(const Vec3& p_wc, const Quat& q_wc, const Vec3
     ok = projectL(inner[i], p_wc, q_wc, p_wl, q_wl, &(*inner_px)[i]) && ok;
   }
   return ok;
+}
+
+bool SceneRenderer::tagCornersPx(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wt,
+                                 const Quat& q_wt, double tag_size_m,
+                                 std::array<Vec2, 4>* corners_px) const {
+  const auto corners = tagCornersInL(tag_size_m);
+  bool ok = true;
+  for (int i = 0; i < 4; ++i)
+    ok = projectL(corners[i], p_wc, q_wc, p_wt, q_wt, &(*corners_px)[i]) && ok;
+  return ok;
+}
+
+bool SceneRenderer::tagInView(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wt,
+                              const Quat& q_wt, double tag_size_m) const {
+  std::array<Vec2, 4> c;
+  if (!tagCornersPx(p_wc, q_wc, p_wt, q_wt, tag_size_m, &c)) return false;
+  for (const Vec2& px : c) {
+    if (!camera_.inImage(px)) return false;
+  }
+  return true;
 }
 
 bool SceneRenderer::tagInView(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl,

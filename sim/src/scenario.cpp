@@ -31,7 +31,74 @@ void InitialState::load(params::ParamReader& r) {
   r.read("omega_b", omega_b, -50.0, 50.0);
 }
 
+void Landmark::load(params::ParamReader& r) {
+  if (!r.has("name")) r.fail("name", "required: a name for landmark_order");
+  r.read("name", name);
+  if (name.empty()) r.fail("name", "must not be empty");
+  r.read("p_w", p_w, -1e4, 1e4);
+  r.readQuaternion("q_wl", q_wl);
+  has_gate = r.has("gate");
+  r.section("gate", [&](params::ParamReader& g) {
+    for (const char* key : {"inner_m", "outer_m"}) {
+      if (!g.has(key)) g.fail(key, "required (edges of the opening and of the frame)");
+    }
+    g.read("inner_m", gate.inner_m, 0.01, 100.0);
+    g.read("outer_m", gate.outer_m, 0.01, 100.0);
+    if (!(gate.outer_m > gate.inner_m)) g.fail("outer_m", "must be larger than inner_m");
+  });
+  if (!r.has("tags")) r.fail("tags", "required: 1..64 tags [{id, size_m, p_l, q_lt}]");
+  r.sequence("tags", [&](std::size_t, params::ParamReader& t) {
+    TagSpec tag;
+    for (const char* key : {"id", "size_m"}) {
+      if (!t.has(key)) t.fail(key, "required");
+    }
+    t.read("id", tag.id, 0, 1000000);
+    t.read("size_m", tag.size_m, 0.01, 100.0);
+    t.read("p_l", tag.p_l, -100.0, 100.0);
+    t.readQuaternion("q_lt", tag.q_lt);
+    tags.push_back(tag);
+  });
+  if (tags.empty() || tags.size() > 64) r.fail("tags", "expected 1..64 tags");
+}
+
+LandmarkPose Landmark::tagPose(std::size_t i) const {
+  const TagSpec& t = tags.at(i);
+  LandmarkPose pose;
+  pose.p_w = p_w + q_wl * t.p_l;
+  pose.q_wl = (q_wl * t.q_lt).normalized();
+  return pose;
+}
+
 namespace {
+/// The `landmarks:` list (names and tag ids unique) and its default order.
+void readLandmarks(params::ParamReader& r, std::vector<Landmark>* out,
+                   std::vector<std::string>* order) {
+  std::vector<Landmark>& landmarks = *out;
+  if (!r.has("landmarks")) return;
+  r.sequence("landmarks", [&](std::size_t, params::ParamReader& c) {
+    Landmark l;
+    l.load(c);
+    for (const Landmark& other : landmarks) {
+      if (other.name == l.name) c.fail("name", "'" + l.name + "' names two landmarks");
+    }
+    for (std::size_t k = 0; k < l.tags.size(); ++k) {
+      const int id = l.tags[k].id;
+      bool twice = false;
+      for (std::size_t j = 0; j < k; ++j) twice = twice || l.tags[j].id == id;
+      for (const Landmark& other : landmarks) {
+        for (const TagSpec& t : other.tags) twice = twice || t.id == id;
+      }
+      if (twice) {
+        c.fail("tags[" + std::to_string(k) + "].id",
+               "tag id " + std::to_string(id) + " used twice (ids are unique in a scenario)");
+      }
+    }
+    landmarks.push_back(l);
+  });
+  if (landmarks.empty() || landmarks.size() > 64) r.fail("landmarks", "expected 1..64 landmarks");
+  for (const Landmark& l : landmarks) order->push_back(l.name);  // default order
+}
+
 void readWindow(params::ParamReader& c, TimeWindow* w) {
   c.read("t0_s", w->t0_s, 0.0, 1e6);
   c.read("t1_s", w->t1_s, 0.0, 1e6);
@@ -97,9 +164,26 @@ void Scenario::load(params::ParamReader& r) {
   r.read("duration_s", duration_s, 0.01, 1e5);
   r.read("seed", seed, 0, std::int64_t{1} << 62);
   r.section("initial", [&](params::ParamReader& c) { initial.load(c); });
+  if (r.has("landmark") && r.has("landmarks")) {
+    r.fail("landmarks", "give either landmark (one tag) or landmarks (a list), not both");
+  }
   r.section("landmark", [&](params::ParamReader& c) { params::readFields(c, landmark); });
+  readLandmarks(r, &landmarks, &landmark_order);
   r.read("wind_w", wind_w, -50.0, 50.0);
-  r.section("mission", [&](params::ParamReader& c) { params::readFields(c, mission); });
+  r.section("mission", [&](params::ParamReader& c) {
+    if (landmarks.empty()) {
+      if (c.has("landmark_order")) c.fail("landmark_order", "needs a landmarks: list");
+    } else {
+      std::vector<std::string> names;
+      for (const Landmark& l : landmarks) names.push_back(l.name);
+      c.read("landmark_order", landmark_order, names, 1, 1000);
+    }
+    params::readFields(c, mission);
+  });
+  if (!landmarks.empty()) {
+    const Landmark* target = findLandmark(landmark_order.front());
+    landmark = target->tagPose(0);
+  }
   r.section("bounds", [&](params::ParamReader& c) { params::readFields(c, bounds); });
   r.section("faults", [&](params::ParamReader& c) { faults.load(c); });
   if (initial.at_path_start && mission.type != "trajectory") {
@@ -110,6 +194,26 @@ void Scenario::load(params::ParamReader& r) {
   } catch (const std::invalid_argument& e) {
     r.fail("mission", e.what());
   }
+}
+
+const Landmark* Scenario::findLandmark(const std::string& landmark_name) const {
+  for (const Landmark& l : landmarks) {
+    if (l.name == landmark_name) return &l;
+  }
+  return nullptr;
+}
+
+std::vector<std::pair<int, double>> Scenario::tagList() const {
+  std::vector<std::pair<int, double>> out;
+  if (landmarks.empty()) return out;
+  const TagSpec& target = findLandmark(landmark_order.front())->tags.front();
+  out.emplace_back(target.id, target.size_m);
+  for (const Landmark& l : landmarks) {
+    for (const TagSpec& t : l.tags) {
+      if (t.id != target.id) out.emplace_back(t.id, t.size_m);
+    }
+  }
+  return out;
 }
 
 std::unique_ptr<model::Trajectory> Scenario::trajectory() const {

@@ -5,6 +5,8 @@
 #include <CLI/CLI.hpp>
 
 #include <iostream>
+#include <memory>
+#include <stdexcept>
 
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/sim/simulator.hpp"
@@ -87,7 +89,14 @@ int main(int argc, char** argv) {
     const tr::NodeClock clock;
     const std::int64_t start = clock.now();
     auto simNow = [&] { return clock.now(); };
-    sim::Simulator simulator(params, scenario, start);
+    // A tag id outside the rendered family is a bad scenario: exit 2 like any config error.
+    std::unique_ptr<sim::Simulator> sim_ptr;
+    try {
+      sim_ptr = std::make_unique<sim::Simulator>(params, scenario, start);
+    } catch (const std::invalid_argument& e) {
+      throw pcvpc::params::ConfigError(sim::scenarioPath(scenario_arg) + ": " + e.what());
+    }
+    sim::Simulator& simulator = *sim_ptr;
     simulator.setCameraEnabled(!no_camera);
 
     tr::LcmSubscriptions subs(&lcm);

@@ -54,6 +54,34 @@ void Simulator::Schedule::advance(std::int64_t start) {
   next = start + std::llround(static_cast<double>(k) * 1e6 / rate_hz);
 }
 
+std::vector<SceneObject> sceneObjects(const Scenario& scenario, SceneRenderer& renderer) {
+  if (scenario.landmarks.empty()) {
+    return {renderer.landmarkObject(scenario.landmark.p_w, scenario.landmark.q_wl)};
+  }
+  std::vector<SceneObject> scene;
+  for (const Landmark& l : scenario.landmarks) {
+    if (l.has_gate) {
+      SceneObject gate;
+      gate.p_w = l.p_w;
+      gate.q_w = l.q_wl;
+      gate.gate_inner_m = l.gate.inner_m;
+      gate.gate_outer_m = l.gate.outer_m;
+      scene.push_back(gate);
+    }
+    for (std::size_t i = 0; i < l.tags.size(); ++i) {
+      const LandmarkPose pose = l.tagPose(i);
+      SceneObject tag;
+      tag.p_w = pose.p_w;
+      tag.q_w = pose.q_wl;
+      tag.tag_id = l.tags[i].id;
+      tag.tag_size_m = l.tags[i].size_m;
+      renderer.loadTag(tag.tag_id);  // an id outside the family fails here, not mid-flight
+      scene.push_back(tag);
+    }
+  }
+  return scene;
+}
+
 Simulator::Simulator(const SimParams& params, const Scenario& scenario, std::int64_t start_utime)
     : params_(pcvpc::params::validated(params)),  // experiments build SimParams in code
       scenario_(scenario),
@@ -74,6 +102,9 @@ Simulator::Simulator(const SimParams& params, const Scenario& scenario, std::int
   if (params_.physics_hz <= 0 || 1000000 % params_.physics_hz != 0) {
     throw std::invalid_argument("Simulator: 1e6 / physics_hz must be an integer");
   }
+  scene_ = sceneObjects(scenario_, *renderer_);
+  target_tag_size_m_ =
+      scenario_.landmarks.empty() ? params_.render.tag_size_m : scenario_.tagList().front().second;
   state_.p_w = scenario_.initial.p_w;
   state_.v_w = scenario_.initial.v_w;
   state_.q_wb = scenario_.initial.q_wb.normalized();
@@ -290,7 +321,8 @@ truth_t Simulator::truth() const {
   m.s_true[0] = std::clamp(p_c.x() / z, -1e6, 1e6);
   m.s_true[1] = std::clamp(p_c.y() / z, -1e6, 1e6);
   m.d_true = p_c.norm();
-  m.tag_in_view = renderer_->tagInView(p_wc, q_wc, scenario_.landmark.p_w, scenario_.landmark.q_wl);
+  m.tag_in_view = renderer_->tagInView(p_wc, q_wc, scenario_.landmark.p_w, scenario_.landmark.q_wl,
+                                       target_tag_size_m_);
   for (int i = 0; i < 4; ++i) m.motor_thrust_n[i] = s.thrust_n[i];
   return m;
 }
@@ -395,7 +427,7 @@ void Simulator::sample(std::int64_t t) {
       image_t img;
       img.utime = t;
       img.seq = seq;
-      renderer_->render(p_wc, q_wc, scenario_.landmark.p_w, scenario_.landmark.q_wl, &img, o);
+      renderer_->render(p_wc, q_wc, scene_, &img, o);
       enqueue(transport::kCamera, img, t, sp.camera_latency_s);
     }
   }

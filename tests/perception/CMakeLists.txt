@@ -9,6 +9,6 @@ target_include_directories(perception_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS
 add_dependencies(perception_tests pcvpc_perception_main)
 
 pcvpc_add_test(NAME perception_accuracy_tests LABEL perception
-  SOURCES perception_accuracy_test.cpp
+  SOURCES perception_accuracy_test.cpp multi_tag_test.cpp
   LIBS pcvpc_perception pcvpc_perception_synth pcvpc_sim
   TIMEOUT 300)

@@ -1,11 +1,15 @@
 // Rendering geometry against independent oracles: the AprilTag detector (corners), OpenCV's
 // projectPoints / undistortion, polygon areas and edge positions computed from the pinhole model.
 #include <apriltag/apriltag.h>
+#include <apriltag/apriltag_pose.h>
 #include <apriltag/common/zarray.h>
 #include <apriltag/tag36h11.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <functional>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -407,6 +411,244 @@ TEST(Renderer, ImageFieldsCarryTheIntrinsics) {
   EXPECT_EQ(static_cast<int>(img.data.size()), img.size);
 }
 
+// ------------------------------------------------------------------ several tags and gates
+
+/// L -> W of an upright landmark yawed by `yaw_deg` about z_W from the default (facing -x_W).
+Quat uprightYawed(double yaw_deg) {
+  return (Quat(Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Vec3::UnitZ())) * kQwl).normalized();
+}
+
+SceneObject tagObject(int id, double size_m, const Vec3& p_w, const Quat& q_w) {
+  SceneObject o;
+  o.p_w = p_w;
+  o.q_w = q_w;
+  o.tag_id = id;
+  o.tag_size_m = size_m;
+  return o;
+}
+
+SceneObject gateObject(const Vec3& p_w, const Quat& q_w, double inner_m, double outer_m) {
+  SceneObject o;
+  o.p_w = p_w;
+  o.q_w = q_w;
+  o.gate_inner_m = inner_m;
+  o.gate_outer_m = outer_m;
+  return o;
+}
+
+/// A level camera at (-2, 0, 3.5) looking along +x_W (the default mount on a level body).
+void forwardCamera(Vec3* p_wc, Quat* q_wc) {
+  cameraPoseFromBody(Vec3(-2.1, 0.0, 3.45), Quat::Identity(), model::CameraMount(), p_wc, q_wc);
+}
+
+struct PosedDetection {
+  int id;
+  std::array<Vec2, 4> p;  // OpenCV pixel convention
+  Vec3 t_apriltag;        // AprilTag's estimate_tag_pose translation, tag in C [m]
+  Eigen::Matrix3d R_apriltag;
+};
+
+/// Detects tag36h11 (decimation 1) and runs AprilTag's own pose estimate for tags of edge
+/// `size_of(id)` with the pinhole intrinsics `k` (its pixel centres are at +0.5).
+std::vector<PosedDetection> detectWithPose(const image_t& img, const model::CameraIntrinsics& k,
+                                           const std::function<double(int)>& size_of) {
+  apriltag_family_t* tf = tag36h11_create();
+  apriltag_detector_t* td = apriltag_detector_create();
+  apriltag_detector_add_family(td, tf);
+  td->quad_decimate = 1.0f;
+  td->nthreads = 1;
+  image_u8_t im{img.width, img.height, img.stride, const_cast<std::uint8_t*>(img.data.data())};
+  zarray_t* dets = apriltag_detector_detect(td, &im);
+  std::vector<PosedDetection> out;
+  for (int i = 0; i < zarray_size(dets); ++i) {
+    apriltag_detection_t* det;
+    zarray_get(dets, i, &det);
+    PosedDetection d;
+    d.id = det->id;
+    for (int c = 0; c < 4; ++c) d.p[c] = Vec2(det->p[c][0] - 0.5, det->p[c][1] - 0.5);
+    apriltag_detection_info_t info{det,     size_of(det->id), k.fx_px,
+                                   k.fy_px, k.cx_px + 0.5,    k.cy_px + 0.5};
+    apriltag_pose_t pose{nullptr, nullptr};
+    estimate_tag_pose(&info, &pose);
+    for (int r = 0; r < 3; ++r) {
+      d.t_apriltag[r] = MATD_EL(pose.t, r, 0);
+      for (int c = 0; c < 3; ++c) d.R_apriltag(r, c) = MATD_EL(pose.R, r, c);
+    }
+    std::free(
+        pose.R);  // matd_destroy is not exported by Debian's libapriltag; a matd is one malloc
+    std::free(pose.t);
+    out.push_back(d);
+  }
+  apriltag_detections_destroy(dets);
+  apriltag_detector_destroy(td);
+  tag36h11_destroy(tf);
+  return out;
+}
+
+/// OpenCV's square-tag PnP (IPPE) on corners in AprilTag order (distortion-free camera).
+void solvePnpCv(const std::array<Vec2, 4>& px, double size_m, const model::CameraIntrinsics& k,
+                Vec3* t, Eigen::Matrix3d* R) {
+  std::vector<cv::Point3d> obj;
+  for (const Vec3& c : tagCornersInL(size_m)) obj.emplace_back(c.x(), c.y(), c.z());
+  std::vector<cv::Point2d> img;
+  for (const Vec2& p : px) img.emplace_back(p.x(), p.y());
+  cv::Mat rvec, tvec, Rm;
+  ASSERT_TRUE(cv::solvePnP(obj, img, cameraMatrix(k), cv::Mat(), rvec, tvec, false,
+                           cv::SOLVEPNP_IPPE_SQUARE));
+  cv::Rodrigues(rvec, Rm);
+  for (int r = 0; r < 3; ++r) {
+    (*t)[r] = tvec.at<double>(r);
+    for (int c = 0; c < 3; ++c) (*R)(r, c) = Rm.at<double>(r, c);
+  }
+}
+
+double angleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a.transpose() * b).angle() * 180.0 / M_PI;
+}
+
+TEST(Renderer, EveryTagOfASceneIsDetectedWithItsIdAtItsTruePose) {
+  model::CameraIntrinsics k;
+  SceneRenderer r(k);
+  // Four tags of different ids, sizes, distances (5-10 m) and yaws, two of them on panels above
+  // gates, each at least 30 px wide (smaller tags leave their out-of-plane angle ill-conditioned:
+  // at 26 px, 0.2 px of corner error already moves it by several degrees).
+  const std::vector<SceneObject> tags = {
+      tagObject(1, 0.8, Vec3(4.5, 1.6, 4.2), uprightYawed(20.0)),
+      tagObject(2, 0.8, Vec3(5.0, -2.0, 3.0), uprightYawed(-30.0)),
+      tagObject(3, 0.5, Vec3(3.0, 0.0, 2.5), uprightYawed(10.0)),
+      tagObject(4, 1.2, Vec3(7.5, -0.3, 4.8), uprightYawed(25.0)),
+  };
+  std::vector<SceneObject> scene = tags;
+  scene.push_back(gateObject(Vec3(4.5, 1.6, 2.65), uprightYawed(20.0), 1.5, 1.9));
+  scene.push_back(gateObject(Vec3(5.0, -2.0, 1.45), uprightYawed(-30.0), 1.5, 1.9));
+  Vec3 p_wc;
+  Quat q_wc;
+  forwardCamera(&p_wc, &q_wc);
+  const image_t img = r.render(p_wc, q_wc, scene);
+  const auto sizeOf = [&](int id) {
+    for (const SceneObject& t : tags) {
+      if (t.tag_id == id) return t.tag_size_m;
+    }
+    return 1.0;
+  };
+  const auto dets = detectWithPose(img, k, sizeOf);
+  ASSERT_EQ(dets.size(), tags.size());
+  for (const SceneObject& tag : tags) {
+    const auto it = std::find_if(dets.begin(), dets.end(),
+                                 [&](const PosedDetection& d) { return d.id == tag.tag_id; });
+    ASSERT_NE(it, dets.end()) << "tag " << tag.tag_id;
+    ASSERT_TRUE(r.tagInView(p_wc, q_wc, tag.p_w, tag.q_w, tag.tag_size_m));
+    std::array<Vec2, 4> truth;
+    ASSERT_TRUE(r.tagCornersPx(p_wc, q_wc, tag.p_w, tag.q_w, tag.tag_size_m, &truth));
+    EXPECT_LT(cornerRms(it->p, truth), 0.5) << "tag " << tag.tag_id;
+    // The true pose of the tag in C, against both PnP solutions of the detected corners.
+    const Vec3 t_true = q_wc.conjugate() * (tag.p_w - p_wc);
+    const Eigen::Matrix3d R_true = (q_wc.conjugate() * tag.q_w).toRotationMatrix();
+    Vec3 t_cv;
+    Eigen::Matrix3d R_cv;
+    solvePnpCv(it->p, tag.tag_size_m, k, &t_cv, &R_cv);
+    const double d = t_true.norm();
+    EXPECT_LT((t_cv - t_true).norm(), 0.02 * d) << "tag " << tag.tag_id << " at " << d << " m";
+    EXPECT_LT(angleDeg(R_cv, R_true), 5.0) << "tag " << tag.tag_id;
+    EXPECT_LT((it->t_apriltag - t_true).norm(), 0.02 * d) << "tag " << tag.tag_id;
+    EXPECT_LT(angleDeg(it->R_apriltag, R_true), 5.0) << "tag " << tag.tag_id;
+    std::printf(
+        "tag %d at %.2f m: corner RMS %.3f px, OpenCV |dt| %.4f m %.2f deg, AprilTag "
+        "|dt| %.4f m %.2f deg\n",
+        tag.tag_id, d, cornerRms(it->p, truth), (t_cv - t_true).norm(), angleDeg(R_cv, R_true),
+        (it->t_apriltag - t_true).norm(), angleDeg(it->R_apriltag, R_true));
+  }
+}
+
+TEST(Renderer, NearerObjectsCoverFartherOnesWhateverTheListOrder) {
+  model::CameraIntrinsics k;
+  SceneRenderer r(k);
+  Vec3 p_wc;
+  Quat q_wc;
+  forwardCamera(&p_wc, &q_wc);
+  // A near tag (4 m) that hides the left half of a far one (9 m) in the image.
+  const SceneObject near_tag = tagObject(5, 0.8, Vec3(2.0, 0.5, 3.45), uprightYawed(0.0));
+  const SceneObject far_tag = tagObject(6, 1.2, Vec3(7.0, 0.0, 3.45), uprightYawed(15.0));
+  const image_t both = r.render(p_wc, q_wc, std::vector<SceneObject>{near_tag, far_tag});
+  const image_t swapped = r.render(p_wc, q_wc, std::vector<SceneObject>{far_tag, near_tag});
+  EXPECT_EQ(both.data, swapped.data);  // painter's order by depth, not by list position
+  const image_t near_only = r.render(p_wc, q_wc, std::vector<SceneObject>{near_tag});
+  const image_t far_only = r.render(p_wc, q_wc, std::vector<SceneObject>{far_tag});
+  ASSERT_NE(near_only.data, both.data);  // the far tag shows beside the near one
+
+  // The near tag's board (white border included), projected: pixels well inside it are those of
+  // the near tag alone; pixels well outside it are those of the far tag alone.
+  std::array<Vec2, 4> board;
+  ASSERT_TRUE(r.tagCornersPx(p_wc, q_wc, near_tag.p_w, near_tag.q_w, 1.25 * 0.8, &board));
+  // Orientation of the corner order: flip the sign test when the quad is clockwise.
+  const double area = (board[1] - board[0]).x() * (board[2] - board[0]).y() -
+                      (board[1] - board[0]).y() * (board[2] - board[0]).x();
+  const double sgn = area > 0 ? 1.0 : -1.0;
+  const auto insideSigned = [&](const Vec2& p, double margin) {
+    for (int i = 0; i < 4; ++i) {
+      const Vec2 a = board[i], b = board[(i + 1) % 4];
+      const Vec2 e = (b - a).normalized();
+      const double cross = sgn * (e.x() * (p.y() - a.y()) - e.y() * (p.x() - a.x()));
+      if (cross < margin) return false;
+    }
+    return true;
+  };
+  int covered = 0, overlap = 0, beside = 0;
+  for (int v = 0; v < both.height; ++v) {
+    for (int u = 0; u < both.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * both.width + u;
+      const Vec2 p(u, v);
+      if (insideSigned(p, 1.5)) {
+        EXPECT_EQ(both.data[i], near_only.data[i]) << u << "," << v;
+        ++covered;
+        overlap += far_only.data[i] != near_only.data[i] ? 1 : 0;
+      } else if (!insideSigned(p, -1.5)) {
+        EXPECT_EQ(both.data[i], far_only.data[i]) << u << "," << v;
+        beside += far_only.data[i] != near_only.data[i] ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(covered, 1000);
+  EXPECT_GT(overlap, 500);  // the far tag really lies behind the near one there
+  EXPECT_GT(beside, 500);   // and shows beside it
+  // The near tag is found at its true corners; the half-hidden far one is not decoded.
+  const auto dets = detect(both.data, both.width, both.height);
+  ASSERT_EQ(dets.size(), 1u);
+  EXPECT_EQ(dets[0].id, 5);
+  std::array<Vec2, 4> truth;
+  ASSERT_TRUE(r.tagCornersPx(p_wc, q_wc, near_tag.p_w, near_tag.q_w, 0.8, &truth));
+  EXPECT_LT(cornerRms(dets[0].p, truth), 0.5);
+}
+
+TEST(Renderer, GateFrameBarsLieBetweenInnerAndOuterEdges) {
+  // A gate without a tag, seen head-on: along the image row through its centre, pixels between
+  // the projected outer and inner edges are bars (gate level), inside the opening the sky shows.
+  model::CameraIntrinsics k;
+  RenderParams rp;
+  SceneRenderer r(k, rp);
+  Vec3 p_wc;
+  Quat q_wc;
+  forwardCamera(&p_wc, &q_wc);
+  // Its centre 0.3 m above the camera: the row through it is sky outside the bars.
+  const SceneObject gate = gateObject(Vec3(4.0, 0.0, p_wc.z() + 0.3), kQwl, 1.5, 1.9);
+  const image_t img = r.render(p_wc, q_wc, std::vector<SceneObject>{gate});
+  const Vec3 c = q_wc.conjugate() * (gate.p_w - p_wc);
+  const double v = k.cy_px + k.fy_px * c.y() / c.z();
+  const double u0 = k.cx_px + k.fx_px * c.x() / c.z();
+  const double px_per_m = k.fx_px / c.z();
+  const int row = static_cast<int>(std::lround(v));
+  const auto at = [&](double u) {
+    return img
+        .data[static_cast<std::size_t>(row) * img.width + static_cast<std::size_t>(std::lround(u))];
+  };
+  const double bar_mid = 0.5 * (0.75 + 0.95) * px_per_m;
+  EXPECT_NEAR(at(u0 - bar_mid), rp.gate_level_dn, 1.0);
+  EXPECT_NEAR(at(u0 + bar_mid), rp.gate_level_dn, 1.0);
+  EXPECT_NEAR(at(u0), rp.sky_level_dn, 1.0);  // the row is just above the horizon: sky
+  EXPECT_NEAR(at(u0 - 0.6 * px_per_m), rp.sky_level_dn, 1.0);
+  EXPECT_NEAR(at(u0 + 1.1 * px_per_m), rp.sky_level_dn, 1.0);
+}
+
 TEST(Renderer, InvalidParamsAreRejectedWithTheKey) {
   EXPECT_THROW(params::loadParamsFromString<RenderParams>("gate_bar_m: 1.5\n"),
                params::ConfigError);
@@ -415,6 +657,9 @@ TEST(Renderer, InvalidParamsAreRejectedWithTheKey) {
   RenderParams p;
   p.tag_id = 100000;
   EXPECT_THROW(SceneRenderer(model::CameraIntrinsics(), p), std::invalid_argument);
+  SceneRenderer ok;
+  EXPECT_THROW(ok.loadTag(587), std::invalid_argument);  // tag36h11 has ids 0..586
+  EXPECT_NO_THROW(ok.loadTag(586));
   try {
     params::loadParamsFromString<RenderParams>("noise_sigma_dn: -1\n", "render.yaml");
     FAIL();

@@ -177,6 +177,141 @@ TEST(Scenario, EveryShippedFileLoads) {
   EXPECT_EQ(f.faults.occlusions[1].mode, "blank");
 }
 
+TEST(Scenario, EveryShippedFileBuildsASimulatorThatRendersItsScene) {
+  // What pcvpc_sim does with a scenario: build the simulator (its scene, every tag id checked
+  // against the family) and render a frame with the tag perception targets projected in front.
+  for (const std::string& name : scenarioNames()) {
+    const Scenario s = loadScenario(name);
+    Simulator sim(test::quietParams(), s, test::kStart);
+    const std::size_t objects = s.landmarks.empty() ? 1u : [&] {
+      std::size_t n = 0;
+      for (const Landmark& l : s.landmarks) n += (l.has_gate ? 1u : 0u) + l.tags.size();
+      return n;
+    }();
+    EXPECT_EQ(sim.scene().size(), objects) << name;
+    Vec3 p_wc;
+    Quat q_wc;
+    cameraPoseFromBody(s.initial.p_w, s.initial.q_wb, SimParams().camera_mount, &p_wc, &q_wc);
+    const image_t img = sim.renderer().render(p_wc, q_wc, sim.scene());
+    EXPECT_EQ(img.size, 640 * 480) << name;
+  }
+}
+
+TEST(Scenario, LandmarkListPlacesEachTagInTheWorldAndTargetsTheFirstInOrder) {
+  const Scenario s = loadScenario("slalom_3_gates");
+  ASSERT_EQ(s.landmarks.size(), 3u);
+  EXPECT_EQ(s.landmark_order, (std::vector<std::string>{"gate_1", "gate_2", "gate_3"}));
+  for (const Landmark& l : s.landmarks) {
+    ASSERT_TRUE(l.has_gate);
+    EXPECT_EQ(l.gate.inner_m, 1.5);
+    EXPECT_EQ(l.gate.outer_m, 1.9);
+    ASSERT_EQ(l.tags.size(), 1u);
+    EXPECT_EQ(l.tags[0].size_m, 0.8);
+    // An upright gate: y_L = -z_W, so the tag 1.55 m "above" (-y_L) is 1.55 m higher in W, and
+    // the gate normal z_L is horizontal, yawed ±30° from +x_W.
+    const LandmarkPose tag = l.tagPose(0);
+    EXPECT_LT((tag.p_w - (l.p_w + Vec3(0, 0, 1.55))).norm(), 1e-5) << l.name;
+    const Vec3 z_l = l.q_wl * Vec3::UnitZ();
+    EXPECT_NEAR(z_l.z(), 0.0, 1e-5);
+    EXPECT_NEAR(std::abs(std::atan2(z_l.y(), z_l.x())) * 180.0 / M_PI, 30.0, 1e-3) << l.name;
+  }
+  EXPECT_NEAR(s.landmarks[1].p_w.z() - s.landmarks[0].p_w.z(), 1.0, 1e-12);
+  EXPECT_NEAR((s.landmarks[1].p_w - s.landmarks[0].p_w).norm(), 8.0, 0.5);
+  // The landmark flown to is the first tag of the first landmark in order; perception's tag list
+  // puts it first.
+  EXPECT_LT((s.landmark.p_w - s.landmarks[0].tagPose(0).p_w).norm(), 1e-12);
+  const auto tags = s.tagList();
+  ASSERT_EQ(tags.size(), 3u);
+  EXPECT_EQ(tags[0], std::make_pair(1, 0.8));
+  EXPECT_EQ(tags[2].first, 3);
+
+  // A single-landmark file has no list.
+  const Scenario single = loadScenario("gate_reach_1");
+  EXPECT_TRUE(single.landmarks.empty());
+  EXPECT_TRUE(single.landmark_order.empty());
+  EXPECT_TRUE(single.tagList().empty());
+}
+
+TEST(Scenario, LandmarkOrderChoosesTheTarget) {
+  const std::string yaml =
+      "landmarks:\n"
+      "  - {name: a, p_w: [6, 0, 3], tags: [{id: 4, size_m: 0.5}]}\n"
+      "  - name: b\n"
+      "    p_w: [10, 2, 3]\n"
+      "    q_wl: [0.5, -0.5, 0.5, -0.5]\n"
+      "    tags: [{id: 7, size_m: 0.8, p_l: [0.5, -1, 0]}, {id: 9, size_m: 0.3}]\n"
+      "mission: {landmark_order: [b, a, b], type: gate_reach}\n";
+  const Scenario s = params::loadParamsFromString<Scenario>(yaml, "s.yaml");
+  EXPECT_EQ(s.landmark_order, (std::vector<std::string>{"b", "a", "b"}));
+  EXPECT_FALSE(s.landmarks[0].has_gate);
+  // Tag 7 of b: p_l = (0.5, -1, 0) in L = (0, -0.5, +1) in W for the upright landmark.
+  EXPECT_LT((s.landmark.p_w - Vec3(10.0, 1.5, 4.0)).norm(), 1e-12);
+  const auto tags = s.tagList();
+  ASSERT_EQ(tags.size(), 3u);
+  EXPECT_EQ(tags[0].first, 7);
+  EXPECT_EQ(tags[1].first, 4);
+  EXPECT_EQ(tags[2].first, 9);
+}
+
+TEST(Scenario, InvalidLandmarkListsNameTheKeyAndTheRange) {
+  const auto error = [](const std::string& y) {
+    return configErrorOf([y] { params::loadParamsFromString<Scenario>(y, "s.yaml"); });
+  };
+  const std::string tag = "tags: [{id: 1, size_m: 0.8}]";
+  const auto expectError = [&](const std::string& yaml, const std::vector<std::string>& parts) {
+    const std::string e = error(yaml);
+    EXPECT_NE(e.find("s.yaml"), std::string::npos) << yaml << " -> " << e;
+    for (const std::string& part : parts)
+      EXPECT_NE(e.find(part), std::string::npos) << yaml << " -> " << e << " (want " << part << ")";
+  };
+  expectError("landmark: {p_w: [6, 0, 3]}\nlandmarks: [{name: a, " + tag + "}]\n",
+              {"landmarks", "not both"});
+  expectError("landmarks: [{" + tag + "}]\n", {"landmarks[0].name", "required"});
+  expectError("landmarks: [{name: '', " + tag + "}]\n", {"landmarks[0].name"});
+  expectError("landmarks: [{name: a}]\n", {"landmarks[0].tags", "required"});
+  expectError("landmarks: [{name: a, tags: []}]\n", {"landmarks[0].tags", "1..64"});
+  expectError("landmarks: [{name: a, tags: [{size_m: 0.8}]}]\n",
+              {"landmarks[0].tags[0].id", "required"});
+  expectError("landmarks: [{name: a, tags: [{id: 1}]}]\n",
+              {"landmarks[0].tags[0].size_m", "required"});
+  expectError("landmarks: [{name: a, tags: [{id: -2, size_m: 0.8}]}]\n",
+              {"landmarks[0].tags[0].id", "[0, 1000000]"});
+  expectError("landmarks: [{name: a, tags: [{id: 1, size_m: 0}]}]\n",
+              {"landmarks[0].tags[0].size_m", "[0.01, 100]"});
+  expectError("landmarks: [{name: a, tags: [{id: 1, size_m: 0.8, p_l: [0, 200, 0]}]}]\n",
+              {"landmarks[0].tags[0].p_l", "[-100, 100]"});
+  expectError("landmarks: [{name: a, tags: [{id: 1, size_m: 0.8, q_lt: [1, 1, 0, 0]}]}]\n",
+              {"landmarks[0].tags[0].q_lt", "unit norm"});
+  expectError("landmarks: [{name: a, tags: [{id: 1, size_m: 0.8, colour: red}]}]\n",
+              {"landmarks[0].tags[0].colour"});
+  expectError("landmarks: [{name: a, p_w: [6, 0, .nan], " + tag + "}]\n",
+              {"landmarks[0].p_w", "not finite"});
+  expectError("landmarks: [{name: a, gate: {inner_m: 2, outer_m: 1.5}, " + tag + "}]\n",
+              {"landmarks[0].gate.outer_m", "larger than inner_m"});
+  expectError("landmarks: [{name: a, gate: {outer_m: 1.5}, " + tag + "}]\n",
+              {"landmarks[0].gate.inner_m", "required"});
+  expectError("landmarks: [{name: a, gate: {inner_m: 0.001, outer_m: 1.5}, " + tag + "}]\n",
+              {"landmarks[0].gate.inner_m", "[0.01, 100]"});
+  expectError("landmarks: [{name: a, " + tag + "}, {name: a, tags: [{id: 2, size_m: 1}]}]\n",
+              {"landmarks[1].name", "two landmarks"});
+  expectError("landmarks: [{name: a, " + tag + "}, {name: b, " + tag + "}]\n",
+              {"landmarks[1].tags[0].id", "used twice"});
+  expectError("landmarks: [{name: a, tags: [{id: 3, size_m: 1}, {id: 3, size_m: 1}]}]\n",
+              {"landmarks[0].tags[1].id", "used twice"});
+  expectError("landmarks: [{name: a, " + tag + "}]\nmission: {landmark_order: [a, c]}\n",
+              {"mission.landmark_order[1]", "'c' not one of {a}"});
+  expectError("landmarks: [{name: a, " + tag + "}]\nmission: {landmark_order: []}\n",
+              {"mission.landmark_order", "1..1000"});
+  expectError("mission: {landmark_order: [a]}\n", {"mission.landmark_order", "landmarks"});
+}
+
+TEST(Scenario, TagIdsOutsideTheRenderedFamilyFailWhenTheSimulatorIsBuilt) {
+  // tag36h11 has 587 codes: the scenario's range allows any id, the sim's family decides.
+  const Scenario s = params::loadParamsFromString<Scenario>(
+      "landmarks: [{name: a, tags: [{id: 600, size_m: 0.8}]}]\n", "s.yaml");
+  EXPECT_THROW(Simulator(test::quietParams(), s, test::kStart), std::invalid_argument);
+}
+
 TEST(Scenario, CommandLineOverridesRederiveTheFlight) {
   const Scenario q = withOverrides(loadScenario("quarter_circle"), 4.0, 2, 0.0);
   EXPECT_EQ(q.mission.speed_mps, 4.0);

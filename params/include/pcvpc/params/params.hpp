@@ -82,6 +82,11 @@ class ParamReader {
   void read(const std::string& key, Eigen::Vector2d& value, double min, double max);
   void read(const std::string& key, Eigen::Vector3d& value, double min, double max);
   void read(const std::string& key, Eigen::Vector4d& value, double min, double max);
+  /// List of strings with length range; when `allowed` is non-empty every element must be one
+  /// of them.
+  void read(const std::string& key, std::vector<std::string>& value,
+            const std::vector<std::string>& allowed, std::size_t min_len = 0,
+            std::size_t max_len = 1u << 20);
   /// Variable-length numeric list, with element range and length range.
   void read(const std::string& key, std::vector<double>& value, double min, double max,
             std::size_t min_len = 0, std::size_t max_len = 1u << 20);

@@ -56,6 +56,12 @@ Mission missionFor(const sim::Scenario& scenario,
 Mission loadMission(const std::string& name_or_file,
                     const model::CameraMount& mount = model::CameraMount());
 
+/// The perception params for a flight of `scenario`: `base` unchanged for the single `landmark:`
+/// form; for a `landmarks:` list, accepted_ids and tag_sizes_m become the scenario's tags
+/// (Scenario::tagList, the target first) and target_id -1 (that first id).
+perception::PerceptionParams perceptionFor(const sim::Scenario& scenario,
+                                           perception::PerceptionParams base);
+
 /// The controller params for a runner that models compute time as input delay (the lockstep
 /// runner, log replay): the node then already solves at the time its output appears, so the
 /// real-time solve-time prediction is turned off (it would count the solve twice, and reading the

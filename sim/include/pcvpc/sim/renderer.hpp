@@ -1,8 +1,8 @@
 #pragma once
 /// @file
 /// Camera image renderer of the simulator (DESIGN §6): ground/sky split at the horizon, the square
-/// gate frame and the AprilTag at the landmark, seen through the camera model (pinhole +
-/// plumb-bob).
+/// gate frame and the AprilTag at the landmark — or any number of gates and tags (SceneObject) —
+/// seen through the camera model (pinhole + plumb-bob).
 ///
 /// **Landmark frame L** (DESIGN §2 only fixes "origin at the tag centre"; defined here, used by the
 /// whole stack):
@@ -41,6 +41,8 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -106,9 +108,24 @@ struct RenderParams {
   }
 };
 
+/// A planar object of the scene in its own frame L (the plane z_L = 0, axes as above): an
+/// optional tag centred on L's origin (its board, the bitmap with its white border, 1.25 ·
+/// tag_size_m for tag36h11) and an optional square gate frame centred on the same origin, bars
+/// between the opening (edge gate_inner_m) and the outer edge (gate_outer_m). The single-landmark
+/// scene is one object with both (SceneRenderer::landmarkObject); a gate with its tag on a panel
+/// above the bar is two objects.
+struct SceneObject {
+  Vec3 p_w = Vec3::Zero();      ///< L's origin in W [m]
+  Quat q_w = Quat::Identity();  ///< L -> W
+  int tag_id = -1;              ///< -1: no tag
+  double tag_size_m = 0.0;      ///< black-border edge [m]
+  double gate_inner_m = 0.0;    ///< opening edge [m]
+  double gate_outer_m = 0.0;    ///< outer edge; 0: no gate [m]
+};
+
 /// Per-frame switches (fault injection).
 struct RenderOptions {
-  bool draw_landmark = true;     ///< false: gate and tag not drawn (occlusion)
+  bool draw_landmark = true;     ///< false: no scene object drawn (occlusion)
   bool blank = false;            ///< true: the whole frame is black (lens covered / camera fault)
   std::uint64_t noise_seed = 0;  ///< seed of this frame's pixel noise (deterministic)
 };
@@ -144,6 +161,22 @@ class SceneRenderer {
   /// Convenience overload returning a new message (utime = seq = 0).
   image_t render(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl, const Quat& q_wl,
                  const RenderOptions& options = RenderOptions());
+  /// Renders the objects of `scene` (any number of tags and gates) in painter's order: sorted by
+  /// the distance of their origins from the camera, the farthest first, so that where objects
+  /// overlap in the image the nearer one covers the farther. Throws std::invalid_argument for a
+  /// tag id outside the family. The landmark overloads render {landmarkObject(p_wl, q_wl)}.
+  void render(const Vec3& p_wc, const Quat& q_wc, const std::vector<SceneObject>& scene,
+              image_t* img, const RenderOptions& options = RenderOptions());
+  image_t render(const Vec3& p_wc, const Quat& q_wc, const std::vector<SceneObject>& scene,
+                 const RenderOptions& options = RenderOptions());
+
+  /// Builds the bitmap of tag `tag_id` now; throws std::invalid_argument for an id outside the
+  /// family (render() would throw on the first frame otherwise).
+  void loadTag(int tag_id) { bitmap(tag_id); }
+
+  /// The single landmark of the params (DESIGN §6): tag render.tag_id of render.tag_size_m at L's
+  /// origin inside the gate of gate_outer_m with bars gate_bar_m, L at (p_wl, q_wl).
+  SceneObject landmarkObject(const Vec3& p_wl, const Quat& q_wl) const;
 
   /// True projected tag corners (distorted pixels, AprilTag order). Returns false when a corner is
   /// not in front of the camera (z_C <= near_plane_m); corners outside the image are still given.
@@ -158,6 +191,13 @@ class SceneRenderer {
                      std::array<Vec2, 4>* outer_px, std::array<Vec2, 4>* inner_px) const;
   /// True when all four tag corners are in front of the camera and inside the image.
   bool tagInView(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl, const Quat& q_wl) const;
+  /// The same for a tag of edge `tag_size_m` [m] with frame (p_wt, q_wt) [m, T -> W].
+  bool tagInView(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wt, const Quat& q_wt,
+                 double tag_size_m) const;
+  /// True projected corners of a tag of edge `tag_size_m` with frame (p_wt, q_wt); as
+  /// tagCornersPx above.
+  bool tagCornersPx(const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wt, const Quat& q_wt,
+                    double tag_size_m, std::array<Vec2, 4>* corners_px) const;
 
   /// Number of tag bitmap cells per side (10 for tag36h11) and of black-border cells (8).
   int bitmapCells() const { return cells_; }
@@ -166,13 +206,21 @@ class SceneRenderer {
  private:
   bool projectL(const Vec3& p_L, const Vec3& p_wc, const Quat& q_wc, const Vec3& p_wl,
                 const Quat& q_wl, Vec2* px) const;
+  /// Draws one object over frame_ (blending its anti-aliased edges over what is there).
+  void drawObject(const SceneObject& obj, const Vec3& p_wc, const Quat& q_wc);
+  /// The radiance bitmap of `tag_id` (cells_ × cells_, row-major, row = +y_L), built on first
+  /// use; throws std::invalid_argument for an id outside the family.
+  const std::vector<float>& bitmap(int tag_id);
+
+  struct Family;
 
   model::CameraIntrinsics k_;
   model::PinholeCamera camera_;
   RenderParams p_;
   int width_ = 0, height_ = 0;
   int cells_ = 0, border_cells_ = 0;
-  std::vector<float> bitmap_;  // cells_ × cells_ radiance, row-major (row = +y_L)
+  std::unique_ptr<Family> family_;
+  std::map<int, std::vector<float>> bitmaps_;  // by tag id
 
   // Undistorted normalised coordinates of the pixel-corner grid (W+1)×(H+1), corner (i, j) at
   // pixel coordinates (i - 0.5, j - 0.5).

@@ -13,8 +13,17 @@
 ///   initial: {p_w: [-2, 0, 3], v_w: [0, 0, 0], yaw_deg: 0}   # or q_wb: [w, x, y, z]
 ///   # initial: {at_path_start: true}     # at rest at the trajectory start, on its heading
 ///   landmark: {p_w: [6, 0, 3], q_wl: [0.5, -0.5, 0.5, -0.5]}
+///   # or several landmarks (not with `landmark:`), each a frame L with an optional gate and its
+///   # tags, see struct Landmark:
+///   # landmarks:
+///   #   - name: gate_a
+///   #     p_w: [6, 0, 3]                 # L origin: the centre of the gate opening, in W [m]
+///   #     q_wl: [0.5, -0.5, 0.5, -0.5]   # L -> W, as for `landmark:`
+///   #     gate: {inner_m: 1.5, outer_m: 1.9}
+///   #     tags: [{id: 1, size_m: 0.8, p_l: [0, -1.55, 0], q_lt: [1, 0, 0, 0]}]
 ///   wind_w: [0, 0, 0]
 ///   mission:                              # model/mission.hpp, relative to the landmark
+///     # landmark_order: [gate_a, gate_b]  # with `landmarks:` only; default: the list's order
 ///     type: trajectory                    # gate_reach | trajectory | reference_image
 ///     trajectory: arc                     # arc | waypoints (waypoints_l)
 ///     arc: {centre_l: [0, 0], height_m: 0, radius_m: 8, phi_start_deg: 135, phi_end_deg: 225}
@@ -32,6 +41,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pcvpc/model/mission.hpp"
@@ -70,6 +80,39 @@ struct LandmarkPose {
     v.field("p_w", p_w, -1e4, 1e4, "tag centre in W [m]");
     v.quaternion("q_wl", q_wl, "L -> W; default: upright, facing -x_W (renderer.hpp)");
   }
+};
+
+/// A square gate frame in the plane z_L = 0 of its landmark, centred on L's origin: four bars
+/// between the opening (edge inner_m) and the outer edge (outer_m).
+struct GateSpec {
+  double inner_m = 0.0;  ///< edge of the square opening [m]
+  double outer_m = 0.0;  ///< outer edge of the frame [m]
+};
+
+/// A tag of a landmark. T is the tag frame (origin at the tag centre, axes as L's in
+/// renderer.hpp: x right and y down on the printed side, z into the tag).
+struct TagSpec {
+  int id = -1;                   ///< tag id in the family of render.tag_family [-]
+  double size_m = 0.0;           ///< black-border edge (AprilTag's tagsize) [m]
+  Vec3 p_l = Vec3::Zero();       ///< tag centre in L [m]
+  Quat q_lt = Quat::Identity();  ///< T -> L; identity: in L's plane, facing -z_L like the gate
+};
+
+/// One landmark of a scenario's `landmarks:` list. Loaded by hand: `tags` is a sequence.
+///   name  (required, unique), p_w [m] (L's origin in W, ±1e4), q_wl (L -> W, default upright
+///   facing -x_W), gate {inner_m, outer_m} (optional; 0.01 ≤ inner_m < outer_m ≤ 100),
+///   tags (1..64 entries, each {id (required, 0..1e6, unique in the scenario), size_m (required,
+///   0.01..100), p_l (±100 m, default 0), q_lt (default identity)}).
+struct Landmark {
+  std::string name;
+  Vec3 p_w{6.0, 0.0, 3.0};  ///< L's origin in W (the centre of a gate's opening) [m]
+  Quat q_wl{0.5, -0.5, 0.5, -0.5};
+  bool has_gate = false;
+  GateSpec gate;
+  std::vector<TagSpec> tags;
+  void load(params::ParamReader& r);
+  /// The pose of tags[i] in W: (p_w + q_wl p_l, q_wl ⊗ q_lt).
+  LandmarkPose tagPose(std::size_t i) const;
 };
 
 /// What the controller is asked to do (the runners configure the controller from it; the sim
@@ -141,7 +184,18 @@ struct Scenario {
   bool duration_from_mission = false;
   std::int64_t seed = 1;  ///< noise seed (every sensor stream derives its own)
   InitialState initial;
+  /// The landmark the stack is flown towards, its origin at the target tag's centre: the
+  /// `landmark:` section, or, with a `landmarks:` list, the pose in W of the first tag of the
+  /// first landmark of `landmark_order` (the tag perception targets). Trajectories, the truth's
+  /// bearing and distance and the evaluation refer to it.
   LandmarkPose landmark;
+  /// Several landmarks (the `landmarks:` section); empty for the single `landmark:` form, whose
+  /// one tag (render.tag_id, render.tag_size_m) sits at L's origin inside the gate of
+  /// render.gate_outer_m / gate_bar_m.
+  std::vector<Landmark> landmarks;
+  /// Names of `landmarks` in the order the mission visits them (`mission.landmark_order`;
+  /// default: the list's order; a name may repeat). Empty for the single form.
+  std::vector<std::string> landmark_order;
   Vec3 wind_w = Vec3::Zero();  ///< constant wind [m/s] (drag acts on the air-relative velocity)
   Mission mission;
   FailureBounds bounds;
@@ -154,6 +208,11 @@ struct Scenario {
   static constexpr double kArmingS = 2.5;
 
   void load(params::ParamReader& r);
+  /// The landmark named `name`, nullptr when there is none.
+  const Landmark* findLandmark(const std::string& name) const;
+  /// Ids and sizes [m] of every tag of `landmarks`, the target tag first (empty for the single
+  /// form: perception then uses its own accepted_ids and tag_size_m).
+  std::vector<std::pair<int, double>> tagList() const;
   /// The mission's reference trajectory in the world frame (landmark at landmark.p_w), or nullptr
   /// when the mission is not a trajectory.
   std::unique_ptr<model::Trajectory> trajectory() const;

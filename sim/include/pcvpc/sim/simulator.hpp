@@ -59,6 +59,12 @@
 
 namespace pcvpc::sim {
 
+/// The scene of a scenario: the single landmark's object (renderer.landmarkObject at
+/// scenario.landmark), or, for a `landmarks:` list, per landmark its gate (when it has one) and
+/// one object per tag at its pose in W. Throws std::invalid_argument for a tag id outside the
+/// renderer's family.
+std::vector<SceneObject> sceneObjects(const Scenario& scenario, SceneRenderer& renderer);
+
 class Simulator {
  public:
   /// Which source drives the rate-loop setpoint.
@@ -124,6 +130,8 @@ class Simulator {
   const SimParams& params() const { return params_; }
   const QuadrotorDynamics& dynamics() const { return dyn_; }
   SceneRenderer& renderer() { return *renderer_; }
+  /// What the camera renders: sceneObjects(scenario(), renderer()).
+  const std::vector<SceneObject>& scene() const { return scene_; }
   /// Seconds since the scenario start of the physics state.
   double elapsedS() const { return static_cast<double>(phys_utime_ - start_utime_) / 1e6; }
 
@@ -160,6 +168,8 @@ class Simulator {
   QuadrotorDynamics dyn_;
   RateController rate_;
   std::unique_ptr<SceneRenderer> renderer_;
+  std::vector<SceneObject> scene_;
+  double target_tag_size_m_ = 0.0;  // edge of the tag at scenario_.landmark [m]
   VehicleState state_;
   Vec4 motor_cmd_ = Vec4::Zero();
 

@@ -180,10 +180,6 @@ void Scenario::load(params::ParamReader& r) {
     }
     params::readFields(c, mission);
   });
-  if (!landmarks.empty()) {
-    const Landmark* target = findLandmark(landmark_order.front());
-    landmark = target->tagPose(0);
-  }
   r.section("bounds", [&](params::ParamReader& c) { params::readFields(c, bounds); });
   r.section("faults", [&](params::ParamReader& c) { faults.load(c); });
   if (initial.at_path_start && mission.type != "trajectory") {
@@ -206,7 +202,9 @@ const Landmark* Scenario::findLandmark(const std::string& landmark_name) const {
 std::vector<std::pair<int, double>> Scenario::tagList() const {
   std::vector<std::pair<int, double>> out;
   if (landmarks.empty()) return out;
-  const TagSpec& target = findLandmark(landmark_order.front())->tags.front();
+  const Landmark* first = landmark_order.empty() ? nullptr : findLandmark(landmark_order.front());
+  if (first == nullptr) throw std::invalid_argument("landmark_order does not name a landmark");
+  const TagSpec& target = first->tags.front();
   out.emplace_back(target.id, target.size_m);
   for (const Landmark& l : landmarks) {
     for (const TagSpec& t : l.tags) {
@@ -221,6 +219,12 @@ std::unique_ptr<model::Trajectory> Scenario::trajectory() const {
 }
 
 void Scenario::deriveFromMission() {
+  if (!landmarks.empty()) {
+    const Landmark* target =
+        landmark_order.empty() ? nullptr : findLandmark(landmark_order.front());
+    if (target == nullptr) throw std::invalid_argument("landmark_order does not name a landmark");
+    landmark = target->tagPose(0);
+  }
   const auto traj = trajectory();  // throws std::invalid_argument for an unusable path
   if (traj == nullptr) {
     if (initial.at_path_start) {

@@ -34,6 +34,27 @@ TEST(Mission, TheControllersMissionIsTheScenariosAndHoldsNoWorldPosition) {
   EXPECT_EQ(m.eval.scenario, "quarter_circle");
 }
 
+TEST(Mission, PerceptionIsGivenTheScenariosTagsWithTheTargetFirst) {
+  perception::PerceptionParams base;
+  base.quad_decimate = 3.0;  // untouched
+  const perception::PerceptionParams p = perceptionFor(sim::loadScenario("slalom_3_gates"), base);
+  EXPECT_EQ(p.accepted_ids, (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(p.tag_sizes_m, (std::vector<double>{0.8, 0.8, 0.8}));
+  EXPECT_EQ(p.targetId(), 1);
+  EXPECT_EQ(p.quad_decimate, 3.0);
+  EXPECT_NO_THROW(p.validate());
+  // Another order makes another landmark's first tag the target.
+  sim::Scenario s = sim::loadScenario("slalom_3_gates");
+  s.landmark_order = {"gate_3", "gate_1"};
+  s.deriveFromMission();
+  EXPECT_EQ(perceptionFor(s, base).targetId(), 3);
+  EXPECT_LT((s.landmark.p_w - s.landmarks[2].tagPose(0).p_w).norm(), 1e-12);
+  // The single landmark: form leaves perception's own ids and size.
+  const perception::PerceptionParams single =
+      perceptionFor(sim::loadScenario("gate_reach_1"), base);
+  EXPECT_EQ(params::toYaml(single), params::toYaml(base));
+}
+
 TEST(Mission, GateGoalIsWhereALevelCameraOnTheReferenceHeadingSeesSStarAtDStar) {
   for (double yaw_deg : {0.0, 20.0, -35.0}) {
     sim::Scenario s = sim::loadScenario("gate_reach_3");

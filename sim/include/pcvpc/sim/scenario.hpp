@@ -211,13 +211,16 @@ struct Scenario {
   /// The landmark named `name`, nullptr when there is none.
   const Landmark* findLandmark(const std::string& name) const;
   /// Ids and sizes [m] of every tag of `landmarks`, the target tag first (empty for the single
-  /// form: perception then uses its own accepted_ids and tag_size_m).
+  /// form: perception then uses its own accepted_ids and tag_size_m). Throws
+  /// std::invalid_argument when landmark_order does not start with a landmark's name.
   std::vector<std::pair<int, double>> tagList() const;
   /// The mission's reference trajectory in the world frame (landmark at landmark.p_w), or nullptr
   /// when the mission is not a trajectory.
   std::unique_ptr<model::Trajectory> trajectory() const;
-  /// Recomputes what follows from the mission: the start (initial.at_path_start) and the run
-  /// length (duration_from_mission). Loading calls it; call it after changing the mission.
+  /// Recomputes what follows from the mission: the target landmark (`landmark`, with a
+  /// `landmarks:` list), the start (initial.at_path_start) and the run length
+  /// (duration_from_mission). Loading calls it; call it after changing the mission or
+  /// landmark_order.
   void deriveFromMission();
   /// This scenario with the trajectory flown at peak speed `speed_mps` and `passes` passes (the
   /// experiments' speed sweeps), start and duration re-derived. Throws std::invalid_argument for

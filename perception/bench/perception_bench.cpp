@@ -272,3 +272,123 @@ PCVPC_REGISTER_BENCH(perception,
   j.print();
   return 0;
 }
+
+namespace {
+
+/// Four gates side by side 8 m ahead, each with a 0.8 m tag (ids 1..4) on a panel 1.55 m above
+/// its opening's centre, yawed alternately ±20°; `n` of them (from the left).
+std::vector<pcvpc::sim::SceneObject> gateRow(int n) {
+  std::vector<pcvpc::sim::SceneObject> scene;
+  for (int i = 0; i < n; ++i) {
+    const double yaw = (i % 2 == 0 ? 20.0 : -20.0) * M_PI / 180.0;
+    const Quat q_wl = (Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())) * kLandmarkQ).normalized();
+    const Vec3 centre(8.0, 3.0 - 2.0 * i, 2.6);
+    pcvpc::sim::SceneObject gate;
+    gate.p_w = centre;
+    gate.q_w = q_wl;
+    gate.gate_inner_m = 1.5;
+    gate.gate_outer_m = 1.9;
+    scene.push_back(gate);
+    pcvpc::sim::SceneObject tag;
+    tag.p_w = centre + Vec3(0.0, 0.0, 1.55);
+    tag.q_w = q_wl;
+    tag.tag_id = i + 1;
+    tag.tag_size_m = 0.8;
+    scene.push_back(tag);
+  }
+  return scene;
+}
+
+}  // namespace
+
+PCVPC_REGISTER_BENCH(perception_tags,
+                     "AprilTag detection + PnP of 1..4 tags in one 640x480 frame (p50_ms, p99_ms "
+                     "per tag count)") {
+  int views = 40;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--views" && i + 1 < argc) {
+      views = std::max(1, std::atoi(argv[++i]));
+    } else {
+      std::fprintf(stderr, "usage: pcvpc_bench perception_tags [--views N]\n");
+      return 2;
+    }
+  }
+  const bool pinned = pcvpc::bench::pinToOneCore();
+  pcvpc::sim::SceneRenderer renderer;
+  perception::PerceptionParams p;
+  p.nthreads = 1;
+  p.accepted_ids = {1, 2, 3, 4};
+  p.tag_sizes_m = {0.8, 0.8, 0.8, 0.8};
+  // Camera poses 6.5–10 m from the row, looking at its middle: every tag of the four-gate row in
+  // the image with edges of at least 24 px (views that are not are skipped).
+  std::vector<std::pair<Vec3, Quat>> poses;
+  std::uint32_t state = 12345;
+  const auto uni = [&state] {  // deterministic LCG in [-1, 1)
+    state = state * 1664525u + 1013904223u;
+    return static_cast<double>(state >> 8) / (1u << 23) - 1.0;
+  };
+  const std::vector<pcvpc::sim::SceneObject> row4 = gateRow(4);
+  while (static_cast<int>(poses.size()) < views) {
+    const Vec3 p_wb(0.5 + 1.5 * uni(), 0.8 * uni(), 3.4 + 0.5 * uni());
+    const Quat q_wb(Eigen::AngleAxisd(0.12 * uni(), Vec3::UnitZ()) *
+                    Eigen::AngleAxisd(-0.05 + 0.08 * uni(), Vec3::UnitY()) *
+                    Eigen::AngleAxisd(0.15 * uni(), Vec3::UnitX()));
+    Vec3 p_wc;
+    Quat q_wc;
+    pcvpc::sim::cameraPoseFromBody(p_wb, q_wb, pcvpc::model::CameraMount(), &p_wc, &q_wc);
+    bool all = true;
+    for (const auto& o : row4) {
+      if (o.tag_id < 0) continue;
+      std::array<Vec2, 4> c;
+      all = all && renderer.tagInView(p_wc, q_wc, o.p_w, o.q_w, o.tag_size_m) &&
+            renderer.tagCornersPx(p_wc, q_wc, o.p_w, o.q_w, o.tag_size_m, &c) &&
+            perception::testing::minEdgePx(c) >= 24.0;
+    }
+    if (all) poses.emplace_back(p_wc, q_wc);
+  }
+  std::printf(
+      "perception_tags: 640x480, %d views per tag count, 0.8 m tags at 6.5-10 m, one "
+      "core%s\n",
+      views, pinned ? " (pinned)" : " (not pinned)");
+  pcvpc::bench::JsonLine j;
+  j.add("bench", std::string("perception_tags")).add("views", views);
+  perception::TagPerception tp(p);
+  pcvpc::image_t image;
+  for (int pass = 0; pass < 2; ++pass) {  // pass 0 warms up
+    for (int n = 1; n <= 4; ++n) {
+      const auto scene = gateRow(n);
+      pcvpc::bench::Samples ms, cpu_ms;
+      int complete = 0, frames = 0;
+      for (int rep = 0; rep < 3; ++rep) {
+        for (const auto& [p_wc, q_wc] : poses) {
+          renderer.render(p_wc, q_wc, scene, &image);
+          const perception::ImageFrame view = *perception::frameOf(image);
+          const double cpu0 = threadCpuMs();
+          pcvpc::bench::Stopwatch sw;
+          const perception::TagDetection m = tp.process(view, 0);
+          ms.add(sw.elapsedMs());
+          cpu_ms.add(threadCpuMs() - cpu0);
+          ++frames;
+          complete += static_cast<int>(m.tags.size()) == n && m.detected ? 1 : 0;
+        }
+      }
+      if (pass == 0) continue;
+      std::printf(
+          "  %d tag%s in view: %4d frames, all found in %5.1f %%  p50 %.3f ms  p99 %.3f ms"
+          "  max %.3f ms; thread CPU p50 %.3f ms  p99 %.3f ms\n",
+          n, n > 1 ? "s" : " ", frames, 100.0 * complete / frames, ms.percentile(50),
+          ms.percentile(99), ms.max(), cpu_ms.percentile(50), cpu_ms.percentile(99));
+      const std::string k = "tags" + std::to_string(n) + "_";
+      j.add(k + "found_pct", 100.0 * complete / frames)
+          .add(k + "p50_ms", ms.percentile(50))
+          .add(k + "p99_ms", ms.percentile(99))
+          .add(k + "cpu_p99_ms", cpu_ms.percentile(99));
+    }
+  }
+  j.add("target_p50_ms", 2.0)
+      .add("pinned_one_core", pinned)
+      .add("rss_mb", pcvpc::bench::peakRssMb());
+  j.print();
+  return 0;
+}

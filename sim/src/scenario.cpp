@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <sstream>
 #include <stdexcept>
 
 #include "pcvpc/params/params.hpp"
@@ -44,7 +45,11 @@ void Landmark::load(params::ParamReader& r) {
     }
     g.read("inner_m", gate.inner_m, 0.01, 100.0);
     g.read("outer_m", gate.outer_m, 0.01, 100.0);
-    if (!(gate.outer_m > gate.inner_m)) g.fail("outer_m", "must be larger than inner_m");
+    if (!(gate.outer_m > gate.inner_m)) {
+      std::ostringstream os;
+      os << "value " << gate.outer_m << " must be larger than inner_m (" << gate.inner_m << ")";
+      g.fail("outer_m", os.str());
+    }
   });
   if (!r.has("tags")) r.fail("tags", "required: 1..64 tags [{id, size_m, p_l, q_lt}]");
   r.sequence("tags", [&](std::size_t, params::ParamReader& t) {

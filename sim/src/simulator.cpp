@@ -59,7 +59,8 @@ std::vector<SceneObject> sceneObjects(const Scenario& scenario, SceneRenderer& r
     return {renderer.landmarkObject(scenario.landmark.p_w, scenario.landmark.q_wl)};
   }
   std::vector<SceneObject> scene;
-  for (const Landmark& l : scenario.landmarks) {
+  for (std::size_t li = 0; li < scenario.landmarks.size(); ++li) {
+    const Landmark& l = scenario.landmarks[li];
     if (l.has_gate) {
       SceneObject gate;
       gate.p_w = l.p_w;
@@ -75,7 +76,12 @@ std::vector<SceneObject> sceneObjects(const Scenario& scenario, SceneRenderer& r
       tag.q_w = pose.q_wl;
       tag.tag_id = l.tags[i].id;
       tag.tag_size_m = l.tags[i].size_m;
-      renderer.loadTag(tag.tag_id);  // an id outside the family fails here, not mid-flight
+      try {
+        renderer.loadTag(tag.tag_id);  // an id outside the family fails here, not mid-flight
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument("key 'landmarks[" + std::to_string(li) + "].tags[" +
+                                    std::to_string(i) + "].id': " + e.what());
+      }
       scene.push_back(tag);
     }
   }

@@ -4,7 +4,7 @@
 # Real-time flight of the whole stack over LCM udpm through pcvpc_procman (procman/pcvpc.pmd,
 # script "fly"). SCENARIO is a name of config/scenarios/ (default quarter_circle: the paper's
 # quarter circle at 8 m/s) or a scenario YAML file; --speed/--passes/--duration override its own.
-# The scenario as flown and the controller params derived from it go to runs/<timestamp>/config/. Every flight channel is recorded by lcm-logger to runs/<timestamp>/flight.lcmlog;
+# The scenario as flown and the controller and perception params derived from it go to runs/<timestamp>/config/. Every flight channel is recorded by lcm-logger to runs/<timestamp>/flight.lcmlog;
 # SIM_TRUTH goes on a separate LCM URL that only the truth logger hears (truth.lcmlog), so no
 # flight node could read it. At the scenario's end: summary.json and PNG plots next to the logs.
 set -euo pipefail
@@ -72,10 +72,12 @@ fi
 
 run_dir=${PCVPC_RUN_DIR:-$ROOT/runs/$(date +%Y%m%d-%H%M%S)}
 mkdir -p "$run_dir/logs" "$run_dir/config"
-cp "$ROOT"/config/{sim,perception,estimator}.yaml "$run_dir/config/"
+cp "$ROOT"/config/{sim,estimator}.yaml "$run_dir/config/"
 "$BIN/pcvpc_mission_config" --scenario "$scenario" --speed "$speed" --passes "$passes" \
   --duration "$duration" --base "$ROOT/config/controller.yaml" \
-  --out "$run_dir/config/controller.yaml" --scenario-out "$run_dir/config/scenario.yaml" >/dev/null
+  --out "$run_dir/config/controller.yaml" --scenario-out "$run_dir/config/scenario.yaml" \
+  --perception-base "$ROOT/config/perception.yaml" \
+  --perception-out "$run_dir/config/perception.yaml" >/dev/null
 flown=$run_dir/config/scenario.yaml
 echo "[fly] scenario $scenario (as flown: $flown); LCM $url (truth on $truth_url); run dir $run_dir"
 

@@ -115,6 +115,23 @@ TEST(Mission, FlyToolWritesTheScenarioAsFlownAndTheControllerMissionFromIt) {
       params::loadParams<controller::ControllerParams>(PCVPC_SOURCE_DIR "/config/controller.yaml");
   EXPECT_EQ(params::toYaml(cp.ocp), params::toYaml(base.ocp));
 
+  // The perception params of a flight: the base file's, with a landmark list's tags.
+  for (const char* name : {"slalom_3_gates", "gate_reach_1"}) {
+    const std::string pcmd =
+        std::string(PCVPC_BINARY_DIR) + "/bin/pcvpc_mission_config --scenario " + name +
+        " --perception-base " PCVPC_SOURCE_DIR "/config/perception.yaml --perception-out " + dir +
+        "/perception.yaml --out " + dir + "/c.yaml > /dev/null";
+    ASSERT_EQ(std::system(pcmd.c_str()), 0) << pcmd;
+    const auto written = params::loadParams<perception::PerceptionParams>(dir + "/perception.yaml");
+    const auto pbase = params::loadParams<perception::PerceptionParams>(PCVPC_SOURCE_DIR
+                                                                        "/config/perception.yaml");
+    EXPECT_EQ(params::toYaml(written),
+              params::toYaml(perceptionFor(sim::loadScenario(name), pbase)))
+        << name;
+  }
+  EXPECT_EQ(params::loadParams<perception::PerceptionParams>(dir + "/perception.yaml").accepted_ids,
+            std::vector<int>{0});  // gate_reach_1: the single form keeps the config's id
+
   // A speed for a gate reach, or an unknown scenario, is a config error: exit 2.
   const std::string bad = std::string(PCVPC_BINARY_DIR) +
                           "/bin/pcvpc_mission_config --scenario gate_reach_1 --speed 5 --out " +

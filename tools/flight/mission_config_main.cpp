@@ -1,11 +1,13 @@
 // pcvpc_mission_config --scenario NAME|FILE [--speed V] [--passes N] [--duration S]
 //                      [--base CONTROLLER.yaml] --out CONTROLLER.yaml [--scenario-out FILE]
+//                      [--perception-base PERCEPTION.yaml --perception-out FILE]
 // Writes the configs of one flight from its scenario, the single description of a flight:
 // the controller params (the base controller YAML with its `mission:` section replaced by the
 // scenario's, which holds only landmark-relative quantities and the reference heading) and, with
 // --scenario-out, the scenario as flown (the command-line overrides applied), which the sim and
-// the flight report then read. Used by ./pcvpc fly so that the run directory holds the exact
-// configs flown.
+// the flight report then read; with --perception-out, the perception params (the base file with,
+// for a scenario with a `landmarks:` list, its tags: runner::perceptionFor). Used by ./pcvpc fly so
+// that the run directory holds the exact configs flown.
 #include <yaml-cpp/yaml.h>
 #include <CLI/CLI.hpp>
 
@@ -15,6 +17,8 @@
 
 #include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/params/params.hpp"
+#include "pcvpc/perception/perception_params.hpp"
+#include "pcvpc/runner/trial.hpp"
 #include "pcvpc/sim/scenario.hpp"
 
 namespace {
@@ -30,7 +34,7 @@ void writeYaml(const std::string& path, const std::string& header, const YAML::N
 
 int main(int argc, char** argv) {
   CLI::App app{"Write the controller params (and the scenario) of a flight"};
-  std::string scenario = "quarter_circle", base, out, scenario_out;
+  std::string scenario = "quarter_circle", base, out, scenario_out, perception_base, perception_out;
   double speed = 0.0, duration = 0.0;
   int passes = 0;
   app.add_option("--scenario", scenario, "a name of config/scenarios/ or a YAML file")
@@ -44,6 +48,9 @@ int main(int argc, char** argv) {
   app.add_option("--base", base, "base controller YAML");
   app.add_option("--out", out, "controller YAML to write")->required();
   app.add_option("--scenario-out", scenario_out, "scenario YAML to write (as flown)");
+  app.add_option("--perception-base", perception_base, "base perception YAML");
+  app.add_option("--perception-out", perception_out,
+                 "perception YAML to write (the scenario's tags, for a landmarks: list)");
   CLI11_PARSE(app, argc, argv);
   namespace params = pcvpc::params;
   namespace sim = pcvpc::sim;
@@ -72,6 +79,25 @@ int main(int argc, char** argv) {
         throw params::ConfigError(scenario_out + ": written scenario does not load back the same");
       }
       std::cout << scenario_out << "\n";
+    }
+    if (!perception_out.empty()) {
+      namespace perception = pcvpc::perception;
+      const auto pbase = params::loadParams<perception::PerceptionParams>(perception_base);
+      const perception::PerceptionParams flown_p = pcvpc::runner::perceptionFor(flown, pbase);
+      YAML::Node p = perception_base.empty() ? YAML::Node(YAML::NodeType::Map)
+                                             : YAML::LoadFile(perception_base);
+      if (p.IsNull()) p = YAML::Node(YAML::NodeType::Map);
+      if (!flown.landmarks.empty()) {
+        p["accepted_ids"] = flown_p.accepted_ids;
+        p["tag_sizes_m"] = flown_p.tag_sizes_m;
+        p["target_id"] = flown_p.target_id;
+      }
+      writeYaml(perception_out, header, p);
+      const auto check = params::loadParams<perception::PerceptionParams>(perception_out);
+      if (params::toYaml(check) != params::toYaml(flown_p)) {
+        throw params::ConfigError(perception_out + ": written perception params do not load back");
+      }
+      std::cout << perception_out << "\n";
     }
     std::cout << out << std::endl;
     return 0;

@@ -4,8 +4,8 @@
 # the 0.8 m tag (1.0 m board) sits on a panel centred 0.6 m above the top bar, in the gate plane
 # (y_L points down, so "above" is -y_L: 1.9 / 2 + 0.6 = 1.55 m). A 0.8 m tag gives ≥ 24 px
 # (quad_decimate 2 detects it) up to 8.9 m with the default camera (f = 268.5 px).
-# The mission flies to the first gate's tag (gate reach, d* = 2 m, on the gate's normal); the
-# sequence mission through every opening comes with the gate-sequence work.
+# The mission is a gate reach of the first gate's tag (d* = 2 m, on its normal);
+# mission.landmark_order is the order in which the gates are visited.
 name: slalom_3_gates
 duration_s: 20.0
 seed: 1

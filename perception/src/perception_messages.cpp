@@ -83,43 +83,43 @@ image_t toMessage(const ImageFrame& f) {
 
 namespace {
 
-TagMeasurement measurementOf(const detected_tag_t& m) {
-  TagMeasurement t;
-  t.tag_id = m.tag_id;
+// A tag's measurement fields have the same names in the target's top level (TagDetection,
+// tag_detection_t) and in each listed tag (TagMeasurement, detected_tag_t): one copy each way.
+template <class Msg, class Meas>
+void readMeasurement(const Msg& m, Meas* t) {
+  t->tag_id = m.tag_id;
   for (std::size_t j = 0; j < 4; ++j)
-    t.corners_px[j] = model::Vec2(m.corners_px[j][0], m.corners_px[j][1]);
-  t.center_px = model::Vec2(m.center_px[0], m.center_px[1]);
-  t.q_cl = model::fromWxyz(m.q_cl);
-  t.bearing_c = model::Vec3(m.bearing[0], m.bearing[1], m.bearing[2]);
-  t.distance_m = m.distance;
-  t.p_lc_c = model::Vec3(m.p_c[0], m.p_c[1], m.p_c[2]);
-  t.q_ct = model::fromWxyz(m.q_ct);
-  t.reprojection_error_px = m.reprojection_error_px;
-  t.decision_margin = m.decision_margin;
-  t.hamming = m.hamming;
-  return t;
+    t->corners_px[j] = model::Vec2(m.corners_px[j][0], m.corners_px[j][1]);
+  t->center_px = model::Vec2(m.center_px[0], m.center_px[1]);
+  t->q_cl = model::fromWxyz(m.q_cl);
+  t->bearing_c = model::Vec3(m.bearing[0], m.bearing[1], m.bearing[2]);
+  t->distance_m = m.distance;
+  t->p_lc_c = model::Vec3(m.p_c[0], m.p_c[1], m.p_c[2]);
+  t->q_ct = model::fromWxyz(m.q_ct);
+  t->reprojection_error_px = m.reprojection_error_px;
+  t->decision_margin = m.decision_margin;
+  t->hamming = m.hamming;
 }
 
-detected_tag_t messageOf(const TagMeasurement& t) {
-  detected_tag_t m{};
-  m.tag_id = t.tag_id;
+template <class Meas, class Msg>
+void writeMeasurement(const Meas& t, Msg* m) {
+  m->tag_id = t.tag_id;
   for (std::size_t j = 0; j < 4; ++j) {
-    m.corners_px[j][0] = t.corners_px[j].x();
-    m.corners_px[j][1] = t.corners_px[j].y();
+    m->corners_px[j][0] = t.corners_px[j].x();
+    m->corners_px[j][1] = t.corners_px[j].y();
   }
-  m.center_px[0] = t.center_px.x();
-  m.center_px[1] = t.center_px.y();
-  model::toWxyz(t.q_cl, m.q_cl);
+  m->center_px[0] = t.center_px.x();
+  m->center_px[1] = t.center_px.y();
+  model::toWxyz(t.q_cl, m->q_cl);
   for (int i = 0; i < 3; ++i) {
-    m.bearing[i] = t.bearing_c[i];
-    m.p_c[i] = t.p_lc_c[i];
+    m->bearing[i] = t.bearing_c[i];
+    m->p_c[i] = t.p_lc_c[i];
   }
-  m.distance = t.distance_m;
-  model::toWxyz(t.q_ct, m.q_ct);
-  m.reprojection_error_px = t.reprojection_error_px;
-  m.decision_margin = t.decision_margin;
-  m.hamming = t.hamming;
-  return m;
+  m->distance = t.distance_m;
+  model::toWxyz(t.q_ct, m->q_ct);
+  m->reprojection_error_px = t.reprojection_error_px;
+  m->decision_margin = t.decision_margin;
+  m->hamming = t.hamming;
 }
 
 }  // namespace
@@ -131,20 +131,9 @@ TagDetection fromMessage(const tag_detection_t& m) {
   d.image_seq = m.image_seq;
   d.detected = m.detected;
   d.reason = rejectionOf(m.reason);
-  d.tag_id = m.tag_id;
-  for (std::size_t j = 0; j < 4; ++j)
-    d.corners_px[j] = model::Vec2(m.corners_px[j][0], m.corners_px[j][1]);
-  d.center_px = model::Vec2(m.center_px[0], m.center_px[1]);
-  d.q_cl = model::fromWxyz(m.q_cl);
-  d.bearing_c = model::Vec3(m.bearing[0], m.bearing[1], m.bearing[2]);
-  d.distance_m = m.distance;
-  d.p_lc_c = model::Vec3(m.p_c[0], m.p_c[1], m.p_c[2]);
-  d.q_ct = model::fromWxyz(m.q_ct);
-  d.reprojection_error_px = m.reprojection_error_px;
-  d.decision_margin = m.decision_margin;
-  d.hamming = m.hamming;
+  readMeasurement(m, &d);
   d.tags.reserve(m.tags.size());
-  for (const detected_tag_t& t : m.tags) d.tags.push_back(measurementOf(t));
+  for (const detected_tag_t& t : m.tags) readMeasurement(t, &d.tags.emplace_back());
   return d;
 }
 
@@ -155,25 +144,9 @@ tag_detection_t toMessage(const TagDetection& d) {
   m.image_seq = d.image_seq;
   m.detected = d.detected;
   m.reason = reasonString(d.reason);
-  m.tag_id = d.tag_id;
-  for (std::size_t j = 0; j < 4; ++j) {
-    m.corners_px[j][0] = d.corners_px[j].x();
-    m.corners_px[j][1] = d.corners_px[j].y();
-  }
-  m.center_px[0] = d.center_px.x();
-  m.center_px[1] = d.center_px.y();
-  model::toWxyz(d.q_cl, m.q_cl);
-  for (int i = 0; i < 3; ++i) {
-    m.bearing[i] = d.bearing_c[i];
-    m.p_c[i] = d.p_lc_c[i];
-  }
-  m.distance = d.distance_m;
-  model::toWxyz(d.q_ct, m.q_ct);
-  m.reprojection_error_px = d.reprojection_error_px;
-  m.decision_margin = d.decision_margin;
-  m.hamming = d.hamming;
+  writeMeasurement(d, &m);
   m.tags.reserve(d.tags.size());
-  for (const TagMeasurement& t : d.tags) m.tags.push_back(messageOf(t));
+  for (const TagMeasurement& t : d.tags) writeMeasurement(t, &m.tags.emplace_back());
   m.num_tags = static_cast<std::int32_t>(m.tags.size());
   return m;
 }

@@ -84,25 +84,13 @@ struct TagMeasurement {
 /// the frame. Every numeric field is finite, also when not detected: the pose fields are
 /// then zero / identity and the corners, centre, margin, hamming and reprojection error are those
 /// of the best rejected candidate (zero when there was none) — diagnostics, not a measurement.
-struct TagDetection {
+/// The measurement fields it inherits are the target's (tag_id −1 when not detected).
+struct TagDetection : TagMeasurement {
   std::int64_t utime = 0;            ///< = the frame's utime [us]
   std::int64_t processed_utime = 0;  ///< when the result was ready [us]
   std::int64_t image_seq = 0;        ///< the frame's seq [-]
   bool detected = false;             ///< ⇔ reason == kNone once the frame is processed
   TagRejection reason = TagRejection::kNone;
-  int tag_id = -1;  ///< AprilTag id, -1 when not detected
-  /// Corners in the distorted image [px], AprilTag order.
-  std::array<model::Vec2, 4> corners_px{model::Vec2::Zero(), model::Vec2::Zero(),
-                                        model::Vec2::Zero(), model::Vec2::Zero()};
-  model::Vec2 center_px = model::Vec2::Zero();   ///< image of the tag centre [px]
-  model::Quat q_cl = model::Quat::Identity();    ///< bearing quaternion, q_cl ⊙ e_z = bearing_c
-  model::Vec3 bearing_c = model::Vec3::UnitZ();  ///< unit vector camera → tag centre, in C [-]
-  double distance_m = 0.0;                       ///< camera centre to tag centre [m]
-  model::Vec3 p_lc_c = model::Vec3::Zero();      ///< tag centre in C from PnP [m]
-  model::Quat q_ct = model::Quat::Identity();    ///< tag orientation in C from PnP
-  double reprojection_error_px = 0.0;            ///< RMS over the four corners [px]
-  double decision_margin = 0.0;                  ///< AprilTag decision margin [-]
-  int hamming = 0;                               ///< corrected bits [-]
   /// Every accepted tag of the frame, the target included when detected, ascending tag_id (ids
   /// unique, at most kMaxTagsPerFrame).
   std::vector<TagMeasurement> tags;

@@ -72,12 +72,14 @@ fi
 
 run_dir=${PCVPC_RUN_DIR:-$ROOT/runs/$(date +%Y%m%d-%H%M%S)}
 mkdir -p "$run_dir/logs" "$run_dir/config"
-cp "$ROOT"/config/{sim,estimator}.yaml "$run_dir/config/"
+cp "$ROOT"/config/sim.yaml "$run_dir/config/"
 "$BIN/pcvpc_mission_config" --scenario "$scenario" --speed "$speed" --passes "$passes" \
   --duration "$duration" --base "$ROOT/config/controller.yaml" \
   --out "$run_dir/config/controller.yaml" --scenario-out "$run_dir/config/scenario.yaml" \
   --perception-base "$ROOT/config/perception.yaml" \
-  --perception-out "$run_dir/config/perception.yaml" >/dev/null
+  --perception-out "$run_dir/config/perception.yaml" \
+  --estimator-base "$ROOT/config/estimator.yaml" \
+  --estimator-out "$run_dir/config/estimator.yaml" >/dev/null
 flown=$run_dir/config/scenario.yaml
 echo "[fly] scenario $scenario (as flown: $flown); LCM $url (truth on $truth_url); run dir $run_dir"
 

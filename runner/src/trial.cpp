@@ -85,6 +85,13 @@ perception::PerceptionParams perceptionFor(const sim::Scenario& scenario,
   return base;
 }
 
+estimator::EstimatorParams estimatorFor(const sim::Scenario& scenario,
+                                        estimator::EstimatorParams base) {
+  const auto tags = scenario.tagList();
+  if (!tags.empty()) base.tag_size_m = tags.front().second;  // tagList() puts the target first
+  return base;
+}
+
 controller::ControllerParams withModelledLatency(controller::ControllerParams params) {
   params.predict_solve_time = false;
   return params;
@@ -114,10 +121,10 @@ TrialOutcome runTrial(const TrialConfig& config) {
   // One factory per flight node: the initial objects and any respawned ones.
   const StackParams& stack = config.stack;
   const perception::PerceptionParams pp = perceptionFor(scenario, stack.perception);
+  const estimator::EstimatorParams ep = estimatorFor(scenario, stack.estimator);
   const std::vector<std::pair<std::string, NodeFactory>> factories = {
       {"perception", [pp] { return std::make_unique<perception::PerceptionNode>(pp); }},
-      {"estimator",
-       [&stack] { return std::make_unique<estimator::EstimatorNode>(stack.estimator); }},
+      {"estimator", [ep] { return std::make_unique<estimator::EstimatorNode>(ep); }},
       {"controller", [&config, cp, clock, utimeAt, store]() -> std::unique_ptr<transport::Node> {
          if (config.controller_factory) return config.controller_factory(cp);
          std::unique_ptr<controller::ControllerNode> node;

@@ -55,6 +55,19 @@ TEST(Mission, PerceptionIsGivenTheScenariosTagsWithTheTargetFirst) {
   EXPECT_EQ(params::toYaml(single), params::toYaml(base));
 }
 
+TEST(Mission, EstimatorIsGivenTheTargetTagsSize) {
+  // The PnP rotation's noise scales with (d / s)²: the estimator must use the edge of the tag it
+  // fuses, the course's 0.8 m tags, not its 1.0 m default.
+  estimator::EstimatorParams base;
+  base.tag_corner_sigma_rad = 3e-4;  // untouched
+  const estimator::EstimatorParams e = estimatorFor(sim::loadScenario("slalom_3_gates"), base);
+  EXPECT_EQ(e.tag_size_m, 0.8);
+  EXPECT_EQ(e.tag_corner_sigma_rad, 3e-4);
+  // The single landmark: form leaves the estimator's own size.
+  EXPECT_EQ(params::toYaml(estimatorFor(sim::loadScenario("gate_reach_1"), base)),
+            params::toYaml(base));
+}
+
 TEST(Mission, GateGoalIsWhereALevelCameraOnTheReferenceHeadingSeesSStarAtDStar) {
   for (double yaw_deg : {0.0, 20.0, -35.0}) {
     sim::Scenario s = sim::loadScenario("gate_reach_3");
@@ -131,6 +144,19 @@ TEST(Mission, FlyToolWritesTheScenarioAsFlownAndTheControllerMissionFromIt) {
   }
   EXPECT_EQ(params::loadParams<perception::PerceptionParams>(dir + "/perception.yaml").accepted_ids,
             std::vector<int>{0});  // gate_reach_1: the single form keeps the config's id
+
+  // The estimator params of a flight: the base file's, with the target tag's size for a list.
+  for (const auto& [name, size_m] : std::vector<std::pair<std::string, double>>{
+           {"slalom_3_gates", 0.8}, {"gate_reach_1", 1.0}}) {
+    const std::string ecmd =
+        std::string(PCVPC_BINARY_DIR) + "/bin/pcvpc_mission_config --scenario " + name +
+        " --estimator-base " PCVPC_SOURCE_DIR "/config/estimator.yaml --estimator-out " + dir +
+        "/estimator.yaml --out " + dir + "/c.yaml > /dev/null";
+    ASSERT_EQ(std::system(ecmd.c_str()), 0) << ecmd;
+    EXPECT_EQ(params::loadParams<estimator::EstimatorParams>(dir + "/estimator.yaml").tag_size_m,
+              size_m)
+        << name;
+  }
 
   // A speed for a gate reach, or an unknown scenario, is a config error: exit 2.
   const std::string bad = std::string(PCVPC_BINARY_DIR) +

@@ -16,6 +16,7 @@
 #include <iostream>
 
 #include "pcvpc/controller/controller_params.hpp"
+#include "pcvpc/estimator/estimator_params.hpp"
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/perception/perception_params.hpp"
 #include "pcvpc/runner/trial.hpp"
@@ -34,7 +35,8 @@ void writeYaml(const std::string& path, const std::string& header, const YAML::N
 
 int main(int argc, char** argv) {
   CLI::App app{"Write the controller params (and the scenario) of a flight"};
-  std::string scenario = "quarter_circle", base, out, scenario_out, perception_base, perception_out;
+  std::string scenario = "quarter_circle", base, out, scenario_out, perception_base, perception_out,
+              estimator_base, estimator_out;
   double speed = 0.0, duration = 0.0;
   int passes = 0;
   app.add_option("--scenario", scenario, "a name of config/scenarios/ or a YAML file")
@@ -51,6 +53,9 @@ int main(int argc, char** argv) {
   app.add_option("--perception-base", perception_base, "base perception YAML");
   app.add_option("--perception-out", perception_out,
                  "perception YAML to write (the scenario's tags, for a landmarks: list)");
+  app.add_option("--estimator-base", estimator_base, "base estimator YAML");
+  app.add_option("--estimator-out", estimator_out,
+                 "estimator YAML to write (the target tag's size, for a landmarks: list)");
   CLI11_PARSE(app, argc, argv);
   namespace params = pcvpc::params;
   namespace sim = pcvpc::sim;
@@ -98,6 +103,21 @@ int main(int argc, char** argv) {
         throw params::ConfigError(perception_out + ": written perception params do not load back");
       }
       std::cout << perception_out << "\n";
+    }
+    if (!estimator_out.empty()) {
+      namespace estimator = pcvpc::estimator;
+      const auto ebase = params::loadParams<estimator::EstimatorParams>(estimator_base);
+      const estimator::EstimatorParams flown_e = pcvpc::runner::estimatorFor(flown, ebase);
+      YAML::Node e =
+          estimator_base.empty() ? YAML::Node(YAML::NodeType::Map) : YAML::LoadFile(estimator_base);
+      if (e.IsNull()) e = YAML::Node(YAML::NodeType::Map);
+      if (!flown.landmarks.empty()) e["tag_size_m"] = flown_e.tag_size_m;
+      writeYaml(estimator_out, header, e);
+      const auto check = params::loadParams<estimator::EstimatorParams>(estimator_out);
+      if (params::toYaml(check) != params::toYaml(flown_e)) {
+        throw params::ConfigError(estimator_out + ": written estimator params do not load back");
+      }
+      std::cout << estimator_out << "\n";
     }
     std::cout << out << std::endl;
     return 0;

@@ -76,6 +76,12 @@ Mission loadMission(const std::string& name_or_file,
 perception::PerceptionParams perceptionFor(const sim::Scenario& scenario,
                                            perception::PerceptionParams base);
 
+/// The estimator params for a flight of `scenario`: `base` unchanged for the single `landmark:`
+/// form; for a `landmarks:` list, tag_size_m becomes the target tag's size, the edge the PnP
+/// rotation's noise (ErrorStateFilter::orientationNoise) scales with, as perception measures it.
+estimator::EstimatorParams estimatorFor(const sim::Scenario& scenario,
+                                        estimator::EstimatorParams base);
+
 /// The controller params for a runner that models compute time as input delay (the lockstep
 /// runner, log replay): the node then already solves at the time its output appears, so the
 /// real-time solve-time prediction is turned off (it would count the solve twice, and reading the

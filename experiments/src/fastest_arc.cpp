@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "pcvpc/controller/reference_generator.hpp"
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
 #include "pcvpc/experiments/plots.hpp"
 #include "pcvpc/experiments/success_rate.hpp"
+#include "pcvpc/model/camera.hpp"
 
 namespace pcvpc::experiments {
 namespace {
@@ -41,33 +44,40 @@ double accelerateToMiddle(double r, double length, double c_max, double g,
 constexpr double kTargetRatio = 1.10;
 constexpr double kTargetSuccess = 0.95;
 
-/// What to fly: for each margin, `trials` randomised flights (Table II's randomisation).
+/// What to fly: for each camera uptilt and each margin, `trials` randomised flights (Table II's
+/// randomisation; the same draws for every uptilt, so rows of one margin pair up).
 struct FastestArcTrials {
-  std::vector<double> margins;  ///< thrust margins [m/s²]
+  std::vector<double> uptilts_deg;  ///< camera uptilts [deg]
+  std::vector<double> margins;      ///< thrust margins [m/s²]
   int trials = 20;
   int passes = 3;
-  std::vector<runner::Mission> missions;  ///< one per margin
+  std::vector<runner::Mission> missions;  ///< one per row: uptilt-major, then margin
   std::vector<runner::TrialConfig> configs;
   std::vector<std::string> labels;
+  std::size_t rows() const { return uptilts_deg.size() * margins.size(); }
+  double uptiltOfRow(std::size_t row) const { return uptilts_deg[row / margins.size()]; }
+  double marginOfRow(std::size_t row) const { return margins[row % margins.size()]; }
 };
+
+std::string rowLabel(double uptilt_deg, double margin) {
+  return "uptilt" + num(uptilt_deg) + "_margin" + num(margin);
+}
 
 FastestArcTrials fastestArcTrials(const ExperimentOptions& opt) {
   FastestArcTrials t;
+  t.uptilts_deg = opt.quick ? std::vector<double>{0.0} : fastestArcUptiltsDeg();
   t.margins =
       opt.quick ? std::vector<double>{3.0} : std::vector<double>{0.5, 1.0, 1.6, 2.0, 2.5, 3.0};
   t.trials = opt.trials > 0 ? opt.trials : 20;
   t.passes = opt.quick ? 1 : 3;
-  const sim::Scenario arc = sweptScenario(opt, "quarter_circle_thrust_limited");
-  for (double m : t.margins) {
-    sim::Scenario s = arc;
-    s.mission.speed_profile = "thrust_limited";
-    s.mission.thrust_margin_m_s2 = m;
-    const runner::Mission mission = runner::missionFor(s.atSpeed(s.mission.speed_mps, t.passes),
-                                                       opt.stack.controller.camera_mount);
-    t.missions.push_back(mission);
-    for (int k = 0; k < t.trials; ++k) {
-      t.configs.push_back(randomisedTrial(opt, mission, 100.0 + m, true, k));
-      t.labels.push_back("margin" + num(m));
+  for (double uptilt : t.uptilts_deg) {
+    for (double m : t.margins) {
+      FastestArcRow row = fastestArcRow(opt, uptilt, m, t.passes, t.trials);
+      t.missions.push_back(row.mission);
+      for (runner::TrialConfig& c : row.trials) {
+        t.configs.push_back(std::move(c));
+        t.labels.push_back(rowLabel(uptilt, m));
+      }
     }
   }
   return t;
@@ -121,6 +131,38 @@ double pointMassPassTime(double radius_m, double length_m, double c_max, double 
   return 2.0 * accelerateToMiddle(radius_m, length_m, c_max, gravity, nullptr);
 }
 
+double fovLimitedCruiseSpeed(double radius_m, double s_min_y, double uptilt_rad, double gravity) {
+  const double pitch = uptilt_rad - std::atan(s_min_y);  // largest pitch towards the landmark
+  if (pitch <= 0.0) return 0.0;
+  if (pitch >= 0.5 * M_PI) return HUGE_VAL;
+  return std::sqrt(radius_m * gravity * std::tan(pitch));
+}
+
+std::vector<double> fastestArcUptiltsDeg() { return {0.0, 20.0}; }
+
+runner::StackParams withCameraUptilt(runner::StackParams stack, double uptilt_deg) {
+  const double a = uptilt_deg * M_PI / 180.0;
+  stack.sim.camera_mount = model::tiltedUp(stack.sim.camera_mount, a);
+  stack.estimator.camera_mount = model::tiltedUp(stack.estimator.camera_mount, a);
+  stack.controller.camera_mount = model::tiltedUp(stack.controller.camera_mount, a);
+  return stack;
+}
+
+FastestArcRow fastestArcRow(const ExperimentOptions& opt, double uptilt_deg, double margin,
+                            int passes, int trials) {
+  ExperimentOptions vehicle = opt;
+  vehicle.stack = withCameraUptilt(opt.stack, uptilt_deg);
+  sim::Scenario s = sweptScenario(opt, "quarter_circle_thrust_limited");
+  s.mission.speed_profile = "thrust_limited";
+  s.mission.thrust_margin_m_s2 = margin;
+  FastestArcRow row;
+  row.mission = runner::missionFor(s.atSpeed(s.mission.speed_mps, passes),
+                                   vehicle.stack.controller.camera_mount);
+  for (int k = 0; k < trials; ++k)
+    row.trials.push_back(randomisedTrial(vehicle, row.mission, 100.0 + margin, true, k));
+  return row;
+}
+
 namespace {
 
 /// The report: trials.csv, one row per margin, the speed figure and the summary.
@@ -134,19 +176,25 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
   const double length = arc.radius_m * std::abs(arc.phi_end_rad - arc.phi_start_rad);
   const double bound =
       pointMassPassTime(arc.radius_m, length, ocp.thrust_max_m_s2, model::kGravity);
-  std::vector<Row> rows;
-  bool met = false;
-  std::string plot =
-      std::string(kGnuplotHead) + "set output '" + dirs.figure("speed_vs_arc.png") +
-      "'\nset title 'Quarter circle: speed along the arc, first pass'\n"
-      "set xlabel 'arc length [m]'\nset ylabel 'speed [m/s]'\nset key bottom center\n"
-      "plot ";
   const std::string bound_dat = dirs.datum("bound_speed.dat");
   writeColumns(bound_dat, "s_m v_mps",
                boundSpeed(arc.radius_m, length, ocp.thrust_max_m_s2, model::kGravity));
-  plot += "'" + bound_dat + "' u 1:2 w l lw 3 lc rgb 'black' t 'point-mass bound (" +
-          num(bound, 4) + " s)'";
-  for (std::size_t i = 0; i < t.margins.size(); ++i) {
+  std::vector<Row> rows;
+  bool met = false;
+  std::string plot, figure;  // one figure per uptilt: the bound, each margin's reference, flights
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    const double uptilt = t.uptiltOfRow(i), margin = t.marginOfRow(i);
+    const std::string row = rowLabel(uptilt, margin);
+    if (i % t.margins.size() == 0) {
+      figure = uptilt == 0.0 ? "speed_vs_arc" : "speed_vs_arc_uptilt" + num(uptilt);
+      plot = std::string(kGnuplotHead) + "set output '" + dirs.figure(figure + ".png") +
+             "'\nset title 'Quarter circle: speed along the arc, first pass, camera tilted up " +
+             num(uptilt) +
+             "°'\nset xlabel 'arc length [m]'\nset ylabel 'speed [m/s]'\nset key bottom "
+             "center\nplot '" +
+             bound_dat + "' u 1:2 w l lw 3 lc rgb 'black' t 'point-mass bound (" + num(bound, 4) +
+             " s)'";
+    }
     const runner::Mission& mission = t.missions[i];
     const model::Trajectory& traj = *mission.eval.trajectory;
     const double pass_s = traj.duration() / t.passes;
@@ -169,9 +217,12 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
     const double ratio = pass_s / bound;
     const bool row_met = ratio <= kTargetRatio && successes >= kTargetSuccess * t.trials;
     met = met || row_met;
+    const double v_fov =
+        fovLimitedCruiseSpeed(arc.radius_m, ocp.s_min.y(), uptilt * M_PI / 180.0, model::kGravity);
     // A pass time counts only where the reference was flown successfully.
     rows.push_back(Row()
-                       .set("margin_m_s2", t.margins[i])
+                       .set("camera_uptilt_deg", uptilt)
+                       .set("margin_m_s2", margin)
                        .set("reference_pass_time_s", pass_s)
                        .raw("pass_time_s", successes > 0 ? num(pass_s, 6) : "null")
                        .set("min_pass_time_s", bound)
@@ -179,28 +230,31 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
                        .set("trials", t.trials)
                        .set("successes", successes)
                        .set("peak_speed_mps", peak)
+                       .set("v_fov_cruise_mps", v_fov)
                        .set("tag_lost_longest_s", lost)
                        .set("tracking_rmse_max_m", rmse)
                        .set("max_true_fov_violation", beyond)
                        .set("max_true_fov_violation_successful", beyond_ok)
                        .set("meets_target", row_met));
-    const std::string ref_dat = dirs.datum("reference_speed_margin" + num(t.margins[i]) + ".dat");
-    writeColumns(ref_dat, "s_m v_mps", referenceSpeed(traj, t.passes));
-    const std::string colour = " lc " + std::to_string(i + 1);  // gnuplot's palette, not black
-    plot += ", '" + ref_dat + "' u 1:2 w l lw 2" + colour + " t 'reference, margin " +
-            num(t.margins[i]) + " (" + num(pass_s, 4) + " s)'";
+    const std::string ref_dat = dirs.datum("reference_speed_margin" + num(margin) + ".dat");
+    if (i < t.margins.size()) writeColumns(ref_dat, "s_m v_mps", referenceSpeed(traj, t.passes));
+    const std::string colour = " lc " + std::to_string(i % t.margins.size() + 1);  // not black
+    plot += ", '" + ref_dat + "' u 1:2 w l lw 2" + colour + " t 'reference, margin " + num(margin) +
+            " (" + num(pass_s, 4) + " s)'";
     if (first_ok < out.size()) {
-      const std::string flown_dat = dirs.datum("flown_speed_margin" + num(t.margins[i]) + ".dat");
+      const std::string flown_dat = dirs.datum("flown_speed_" + row + ".dat");
       writeColumns(flown_dat, "s_m v_mps", flownSpeed(*out[first_ok].evaluator, pass_s));
-      plot += ", '" + flown_dat + "' u 1:2 w l dt 2" + colour + " t 'flown, margin " +
-              num(t.margins[i]) + "'";
+      plot += ", '" + flown_dat + "' u 1:2 w l dt 2" + colour + " t 'flown, margin " + num(margin) +
+              "'";
     }
+    if (i % t.margins.size() + 1 == t.margins.size())
+      runGnuplot(dirs.datum(figure + ".gp"), plot + "\n");
   }
-  runGnuplot(dirs.datum("speed_vs_arc.gp"), plot + "\n");
   writeSummary(dirs.out, "fastest-arc", rows, r.wall_s,
                "Fastest quarter circle: thrust-limited reference vs the point-mass bound",
                "Each row flies the 3-pass quarter circle (r = 8 m, 90°) with the thrust-limited "
-               "speed profile at thrust_max − margin (drag included, heading-rate bound), " +
+               "speed profile at thrust_max − margin (drag included, heading-rate bound), with the "
+               "camera as configured (camera_uptilt_deg 0) or tilted up (the same trials), " +
                    std::to_string(t.trials) +
                    " randomised trials (Table II's randomisation and rules). pass_time_s: one pass "
                    "of the reference flown (null when no trial of the row succeeded; "
@@ -208,7 +262,11 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
                    "rest with "
                    "total specific thrust ≤ c_max and no drag (computed independently of the "
                    "reference generator); ratio = pass / min. Target: a row with ratio ≤ 1.10 and "
-                   "≥ 95 % success. tracking_rmse_max_m: the largest trial RMSE of the row.",
+                   "≥ 95 % success. tracking_rmse_max_m: the largest trial RMSE of the row. "
+                   "v_fov_cruise_mps: the speed at which the turn's pitch towards the landmark, "
+                   "atan(v²/(r g)), brings it to the FOV bound s_min,y (fovLimitedCruiseSpeed); "
+                   "a faster reference turns from accelerating to braking with the landmark past "
+                   "the bound.",
                opt, r.jobs);
   return met ? 0 : 1;
 }

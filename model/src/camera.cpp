@@ -99,4 +99,10 @@ bool PinholeCamera::inImage(const Vec2& px, double border_px) const {
          px.y() >= -0.5 + border_px && px.y() <= k_.height_px - 0.5 - border_px;
 }
 
+CameraMount tiltedUp(const CameraMount& mount, double uptilt_rad) {
+  CameraMount out = mount;
+  out.q_bc = (Quat(Eigen::AngleAxisd(-uptilt_rad, Vec3::UnitY())) * mount.q_bc).normalized();
+  return out;
+}
+
 }  // namespace pcvpc::model

@@ -19,6 +19,12 @@ pcvpc_add_test(NAME experiments_gate_any_pose_tests LABEL experiments
   LIBS pcvpc_experiments
   TIMEOUT 600)
 
+# The fastest quarter circle's headline row (lockstep flights, tilted camera).
+pcvpc_add_test(NAME experiments_fastest_arc_tests LABEL experiments
+  SOURCES fastest_arc_flight_test.cpp
+  LIBS pcvpc_experiments
+  TIMEOUT 600)
+
 # Gate reach under heading error (bias, dropout; lockstep flights): landmark frame vs paper.
 pcvpc_add_test(NAME experiments_heading_error_tests LABEL experiments
   SOURCES heading_error_test.cpp

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -189,6 +190,8 @@ TEST(Experiments, FastestArcReducedRunsAndReports) {
   ASSERT_EQ(rows.size(), 1u) << whatHappened(r);
   const YAML::Node row = rows[0];
   EXPECT_DOUBLE_EQ(row["margin_m_s2"].as<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(row["camera_uptilt_deg"].as<double>(), 0.0);  // the vehicle as configured
+  EXPECT_NEAR(row["v_fov_cruise_mps"].as<double>(), std::sqrt(8.0 * 9.81 * 0.5), 1e-3);
   EXPECT_EQ(row["successes"].as<int>(), 1) << whatHappened(r);
   EXPECT_NEAR(row["min_pass_time_s"].as<double>(), 2.086, 0.002);
   EXPECT_GT(row["ratio"].as<double>(), 1.0);

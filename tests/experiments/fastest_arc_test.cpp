@@ -5,7 +5,10 @@
 
 #include <cmath>
 
+#include "pcvpc/controller/reference_generator.hpp"
 #include "pcvpc/experiments/fastest_arc.hpp"
+#include "pcvpc/model/camera.hpp"
+#include "pcvpc/params/params.hpp"
 
 namespace pcvpc::experiments {
 namespace {
@@ -24,6 +27,47 @@ TEST(PointMassPassTime, QuarterCircleOfEightMetres) {
   // turn's speed limit v_max = sqrt(r sqrt(c² − g²)) (a pass from rest never averages v_max).
   EXPECT_GT(T, pointMassPassTime(1e9, L, c, g));
   EXPECT_GT(T, L / std::sqrt(r * std::sqrt(c * c - g * g)));
+}
+
+/// s_y of a landmark at the origin seen from (−r, 0, 0) while turning about it at speed v (the
+/// attitude the centripetal acceleration needs, facing the landmark), camera tilted up by a.
+double landmarkSyInTurn(double r, double v, double a, double g) {
+  model::CameraMount mount;
+  mount.p_cb_b.setZero();
+  mount = model::tiltedUp(mount, a);
+  const model::Vec3 p_w(-r, 0.0, 0.0);
+  const model::Quat q_wb = controller::ReferenceGenerator::attitudeFromAcceleration(
+      model::Vec3(v * v / r, 0.0, 0.0), 0.0, g);
+  const model::Vec3 p_c = (q_wb * mount.q_bc).conjugate() * (model::Vec3::Zero() - p_w);
+  EXPECT_GT(p_c.z(), 0.0);
+  return p_c.y() / p_c.z();
+}
+
+TEST(FovLimitedCruiseSpeed, PutsTheLandmarkOnTheBoundOfTheImage) {
+  const double g = 9.81, r = 8.0, s_min_y = -0.5;
+  // Level camera: the body may pitch atan(0.5) towards the landmark, v² = r g / 2.
+  EXPECT_NEAR(fovLimitedCruiseSpeed(r, s_min_y, 0.0, g), std::sqrt(r * g * 0.5), 1e-12);
+  for (const double deg : {0.0, 10.0, 20.0, 25.0}) {
+    const double a = deg * M_PI / 180.0;
+    const double v = fovLimitedCruiseSpeed(r, s_min_y, a, g);
+    EXPECT_NEAR(landmarkSyInTurn(r, v, a, g), s_min_y, 1e-9) << deg << "°";
+    EXPECT_GT(landmarkSyInTurn(r, 0.95 * v, a, g), s_min_y) << deg << "°";
+    EXPECT_LT(landmarkSyInTurn(r, 1.05 * v, a, g), s_min_y) << deg << "°";
+  }
+  // Tilted up by more than the bound's angle, the landmark is out of view even at rest.
+  EXPECT_EQ(fovLimitedCruiseSpeed(r, s_min_y, -0.5, g), 0.0);
+}
+
+
+TEST(CameraUptiltConfig, IsTheDefaultMountTiltedUpByTwentyDegreesInEveryComponent) {
+  const auto stack =
+      params::loadParams<runner::StackParams>(PCVPC_SOURCE_DIR "/config/camera_uptilt_20.yaml");
+  const runner::StackParams expected = withCameraUptilt(runner::StackParams(), 20.0);
+  for (const model::CameraMount* m : {&stack.sim.camera_mount, &stack.estimator.camera_mount,
+                                      &stack.controller.camera_mount}) {
+    EXPECT_LT(m->q_bc.angularDistance(expected.sim.camera_mount.q_bc), 1e-5);
+    EXPECT_EQ(m->p_cb_b, model::CameraMount().p_cb_b);
+  }
 }
 
 }  // namespace

@@ -191,5 +191,24 @@ TEST(CameraMount, DefaultMountLooksForwardWithImageAxesRightAndDown) {
   EXPECT_LT((q_bc * Vec3::UnitY() + Vec3::UnitZ()).norm(), 1e-15);  // image down = -up
 }
 
+TEST(CameraMount, TiltedUpTurnsTheOpticalAxisUpAndKeepsTheImageRowsLevel) {
+  const double a = 20.0 * M_PI / 180.0;
+  const CameraMount m = tiltedUp(CameraMount(), a);
+  // Optical axis forward and up by a, image x still to the body's right, image y still in the
+  // body's x-z plane (level rows).
+  EXPECT_NEAR((m.q_bc * Vec3::UnitZ() - Vec3(std::cos(a), 0.0, std::sin(a))).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((m.q_bc * Vec3::UnitX() - Vec3(0.0, -1.0, 0.0)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(m.p_cb_b, CameraMount().p_cb_b);
+  // A far point straight ahead at the camera's height, body level: below the image centre at
+  // s_y = tan(a); the body pitched forward by a brings it to the centre.
+  const Vec3 ahead(1e6, 0.0, 0.0);
+  const Vec3 p_c = m.q_bc.conjugate() * (ahead - m.p_cb_b);
+  EXPECT_NEAR(p_c.y() / p_c.z(), std::tan(a), 1e-6);
+  EXPECT_NEAR(p_c.x() / p_c.z(), 0.0, 1e-9);
+  const Quat pitched(Eigen::AngleAxisd(a, Vec3::UnitY()));  // nose down: +y_b rotation
+  const Vec3 q_c = (pitched * m.q_bc).conjugate() * ahead;
+  EXPECT_NEAR(q_c.y() / q_c.z(), 0.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace pcvpc::model

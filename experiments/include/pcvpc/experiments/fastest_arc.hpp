@@ -1,7 +1,10 @@
 #pragma once
 /// @file
 /// The fastest quarter circle: the thrust-limited reference flown at a range of thrust margins,
-/// each against the point-mass minimum time of the arc (beyond the paper, DESIGN §10).
+/// each against the point-mass minimum time of the arc (beyond the paper, DESIGN §10), by the
+/// vehicle as configured and by the same vehicle with its camera tilted up.
+
+#include <vector>
 
 #include "pcvpc/experiments/experiment.hpp"
 
@@ -13,6 +16,35 @@ namespace pcvpc::experiments {
 /// accelerates at that limit to the middle and brakes symmetrically. Computed here by explicit
 /// time integration, independently of the reference generator's profile.
 double pointMassPassTime(double radius_m, double length_m, double c_max_m_s2, double gravity);
+
+/// Largest constant speed [m/s] on a horizontal circle of `radius_m` around a landmark at the
+/// vehicle's height, facing it, at which the landmark stays at or below the FOV bound s_min_y
+/// (< 0: above the image centre) of a camera tilted up by `uptilt_rad`. The centripetal
+/// acceleration v²/r points at the landmark, so the body pitches towards it by θ = atan(v²/(r g))
+/// and the landmark appears at s_y = tan(uptilt − θ); s_y ≥ s_min_y gives
+///     v_fov = sqrt(r g tan(uptilt − atan(s_min_y))).
+/// The drag's tangential thrust (k_d v ≈ 0.9 m/s² ≪ g) is neglected. A pass from rest needs no
+/// cruise, but its thrust turns from accelerating to braking through this attitude, so a
+/// reference faster than v_fov at the turn-over asks for a feature the FOV bound forbids.
+double fovLimitedCruiseSpeed(double radius_m, double s_min_y, double uptilt_rad, double gravity);
+
+/// The camera uptilts the experiment flies: the vehicle as configured and tilted up by 20°.
+std::vector<double> fastestArcUptiltsDeg();
+
+/// `stack` with every component's camera mount (the vehicle's, the estimator's, the controller's
+/// model) tilted up by `uptilt_deg` (model::tiltedUp).
+runner::StackParams withCameraUptilt(runner::StackParams stack, double uptilt_deg);
+
+/// One row of the experiment: the quarter circle (the scenario `quarter_circle_thrust_limited`
+/// or --scenario) with `passes` passes of the thrust-limited profile at `margin`, flown by the
+/// vehicle with its camera tilted up by `uptilt_deg`; `trials` randomised flights (Table II's
+/// randomisation, seeded by margin and trial index, the same for every uptilt).
+struct FastestArcRow {
+  runner::Mission mission;
+  std::vector<runner::TrialConfig> trials;
+};
+FastestArcRow fastestArcRow(const ExperimentOptions& options, double uptilt_deg, double margin,
+                            int passes, int trials);
 
 /// The trials, and a report that writes summary.json/.md and the figure; the report returns 0 when
 /// a row has a pass time within 1.10 of the point-mass bound with ≥ 95 % success, 1 otherwise.

@@ -46,6 +46,12 @@ struct CameraMount {
   }
 };
 
+/// `mount` with its optical axis turned up by `uptilt_rad` about the body's y axis (the camera
+/// centre stays): q_bc' = R_y(−uptilt) ⊗ q_bc. A forward camera tilted up, as on racing quadrotors,
+/// sees a landmark ahead at the vehicle's height at s_y = tan(uptilt) when level, so the body can
+/// pitch towards it by atan(s_y bound) + uptilt before it leaves the top of a |s_y| bound.
+CameraMount tiltedUp(const CameraMount& mount, double uptilt_rad);
+
 class PinholeCamera {
  public:
   explicit PinholeCamera(const CameraIntrinsics& k = CameraIntrinsics());

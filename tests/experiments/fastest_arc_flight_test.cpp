@@ -1,0 +1,45 @@
+// The fastest quarter circle's headline, flown on the lockstep runner (deterministic): with the
+// camera tilted up by 20°, the thrust-limited reference at a margin of 1.6 m/s², whose pass is
+// within 1.10 of the point-mass minimum time, succeeds in ≥ 95 % of the experiment's 20
+// randomised trials under Table II's rules; the true feature stays within 0.02 of the FOV bound
+// in every successful trial.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include "pcvpc/experiments/fastest_arc.hpp"
+#include "pcvpc/experiments/parallel_trials.hpp"
+
+namespace pcvpc::experiments {
+namespace {
+
+TEST(FastestArc, TiltedCameraFliesWithinTenPercentOfThePointMassBound) {
+  ExperimentOptions opt;
+  const FastestArcRow row = fastestArcRow(opt, 20.0, 1.6, 3, 20);
+  const auto& arc = row.mission.scenario.mission.arc;
+  const double length = arc.radius_m * std::abs(arc.phi_end_rad - arc.phi_start_rad);
+  const double bound =
+      pointMassPassTime(arc.radius_m, length, opt.stack.controller.ocp.thrust_max_m_s2, 9.81);
+  const double pass = row.mission.eval.trajectory->duration() / 3.0;
+  EXPECT_LE(pass / bound, 1.10);
+
+  const int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const std::vector<runner::TrialOutcome> out = runTrials(row.trials, jobs, "fastest-arc");
+  int successes = 0;
+  double beyond_ok = 0.0;
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const auto& s = out[k].summary;
+    successes += s.success;
+    if (s.success) beyond_ok = std::max(beyond_ok, s.max_true_fov_violation);
+    if (!s.success) std::cout << "trial " << k << ": " << s.reason << "\n";
+  }
+  std::cout << "pass " << pass << " s, bound " << bound << " s, ratio " << pass / bound << "; "
+            << successes << "/20 successes; true feature past the bound " << beyond_ok << "\n";
+  EXPECT_GE(successes, 19);
+  EXPECT_LE(beyond_ok, 0.02);
+}
+
+}  // namespace
+}  // namespace pcvpc::experiments

@@ -177,6 +177,10 @@ mission:
     drag_per_s: 0.1  # in [0, 10]
     # heading rate bound of the profile; at most ocp.omega_max_rad_s z [rad/s]
     yaw_rate_max_rad_s: 1.5  # in [0.01, 20]
+    # largest elevation of the landmark above the body's x-y plane the profile may ask for, facing
+    # it (at a_t = 0 and where accelerating towards it): the camera's uptilt + atan(-ocp.s_min y),
+    # less a margin, keeps it inside the top FOV bound; 90: none [deg]
+    landmark_elevation_max_deg: 90.0  # in [0, 90] deg
   # reference image: bearing of the tag in the real camera (loaded normalised) [-]
   ref_bearing_c: [0.0, 0.0, 1.0]  # each in [-1, 1]
   ref_distance_m: 2.0  # reference image: distance at the reference image [m]; in [0.1, 1000]

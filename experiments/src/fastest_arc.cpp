@@ -44,39 +44,41 @@ double accelerateToMiddle(double r, double length, double c_max, double g,
 constexpr double kTargetRatio = 1.10;
 constexpr double kTargetSuccess = 0.95;
 
-/// What to fly: for each camera uptilt and each margin, `trials` randomised flights (Table II's
-/// randomisation; the same draws for every uptilt, so rows of one margin pair up).
+/// What to fly: for each variant and each margin, `trials` randomised flights (Table II's
+/// randomisation; the same draws for every variant, so rows of one margin pair up).
 struct FastestArcTrials {
-  std::vector<double> uptilts_deg;  ///< camera uptilts [deg]
-  std::vector<double> margins;      ///< thrust margins [m/s²]
+  std::vector<FastestArcVariant> variants;
+  std::vector<double> margins;  ///< thrust margins [m/s²]
   int trials = 20;
   int passes = 3;
-  std::vector<runner::Mission> missions;  ///< one per row: uptilt-major, then margin
+  std::vector<runner::Mission> missions;  ///< one per row: variant-major, then margin
   std::vector<runner::TrialConfig> configs;
   std::vector<std::string> labels;
-  std::size_t rows() const { return uptilts_deg.size() * margins.size(); }
-  double uptiltOfRow(std::size_t row) const { return uptilts_deg[row / margins.size()]; }
+  std::size_t rows() const { return variants.size() * margins.size(); }
+  const FastestArcVariant& variantOfRow(std::size_t row) const {
+    return variants[row / margins.size()];
+  }
   double marginOfRow(std::size_t row) const { return margins[row % margins.size()]; }
 };
 
-std::string rowLabel(double uptilt_deg, double margin) {
-  return "uptilt" + num(uptilt_deg) + "_margin" + num(margin);
+std::string variantLabel(const FastestArcVariant& v) {
+  return "uptilt" + num(v.uptilt_deg) + (v.fov_limited_reference ? "_fov_limited" : "");
 }
 
 FastestArcTrials fastestArcTrials(const ExperimentOptions& opt) {
   FastestArcTrials t;
-  t.uptilts_deg = opt.quick ? std::vector<double>{0.0} : fastestArcUptiltsDeg();
+  t.variants = opt.quick ? std::vector<FastestArcVariant>{{}} : fastestArcVariants();
   t.margins =
       opt.quick ? std::vector<double>{3.0} : std::vector<double>{0.5, 1.0, 1.6, 2.0, 2.5, 3.0};
   t.trials = opt.trials > 0 ? opt.trials : 20;
   t.passes = opt.quick ? 1 : 3;
-  for (double uptilt : t.uptilts_deg) {
+  for (const FastestArcVariant& variant : t.variants) {
     for (double m : t.margins) {
-      FastestArcRow row = fastestArcRow(opt, uptilt, m, t.passes, t.trials);
+      FastestArcRow row = fastestArcRow(opt, variant, m, t.passes, t.trials);
       t.missions.push_back(row.mission);
       for (runner::TrialConfig& c : row.trials) {
         t.configs.push_back(std::move(c));
-        t.labels.push_back(rowLabel(uptilt, m));
+        t.labels.push_back(variantLabel(variant) + "_margin" + num(m));
       }
     }
   }
@@ -138,7 +140,9 @@ double fovLimitedCruiseSpeed(double radius_m, double s_min_y, double uptilt_rad,
   return std::sqrt(radius_m * gravity * std::tan(pitch));
 }
 
-std::vector<double> fastestArcUptiltsDeg() { return {0.0, 20.0}; }
+std::vector<FastestArcVariant> fastestArcVariants() {
+  return {{0.0, false}, {20.0, false}, {0.0, true}};
+}
 
 runner::StackParams withCameraUptilt(runner::StackParams stack, double uptilt_deg) {
   const double a = uptilt_deg * M_PI / 180.0;
@@ -148,13 +152,17 @@ runner::StackParams withCameraUptilt(runner::StackParams stack, double uptilt_de
   return stack;
 }
 
-FastestArcRow fastestArcRow(const ExperimentOptions& opt, double uptilt_deg, double margin,
-                            int passes, int trials) {
+FastestArcRow fastestArcRow(const ExperimentOptions& opt, const FastestArcVariant& variant,
+                            double margin, int passes, int trials) {
   ExperimentOptions vehicle = opt;
-  vehicle.stack = withCameraUptilt(opt.stack, uptilt_deg);
+  vehicle.stack = withCameraUptilt(opt.stack, variant.uptilt_deg);
   sim::Scenario s = sweptScenario(opt, "quarter_circle_thrust_limited");
   s.mission.speed_profile = "thrust_limited";
   s.mission.thrust_margin_m_s2 = margin;
+  if (variant.fov_limited_reference) {
+    s.mission.reference_limits.landmark_elevation_max_rad =
+        variant.uptilt_deg * M_PI / 180.0 - std::atan(opt.stack.controller.ocp.s_min.y());
+  }
   FastestArcRow row;
   row.mission = runner::missionFor(s.atSpeed(s.mission.speed_mps, passes),
                                    vehicle.stack.controller.camera_mount);
@@ -181,16 +189,19 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
                boundSpeed(arc.radius_m, length, ocp.thrust_max_m_s2, model::kGravity));
   std::vector<Row> rows;
   bool met = false;
-  std::string plot, figure;  // one figure per uptilt: the bound, each margin's reference, flights
+  std::string plot, figure;  // one figure per variant: the bound, each margin's reference, flights
   for (std::size_t i = 0; i < t.rows(); ++i) {
-    const double uptilt = t.uptiltOfRow(i), margin = t.marginOfRow(i);
-    const std::string row = rowLabel(uptilt, margin);
+    const FastestArcVariant& variant = t.variantOfRow(i);
+    const double uptilt = variant.uptilt_deg, margin = t.marginOfRow(i);
+    const std::string row = variantLabel(variant) + "_margin" + num(margin);
+    const std::string ref_dat = dirs.datum("reference_speed_" + row + ".dat");
     if (i % t.margins.size() == 0) {
-      figure = uptilt == 0.0 ? "speed_vs_arc" : "speed_vs_arc_uptilt" + num(uptilt);
+      figure = i == 0 ? "speed_vs_arc" : "speed_vs_arc_" + variantLabel(variant);
       plot = std::string(kGnuplotHead) + "set output '" + dirs.figure(figure + ".png") +
              "'\nset title 'Quarter circle: speed along the arc, first pass, camera tilted up " +
-             num(uptilt) +
-             "°'\nset xlabel 'arc length [m]'\nset ylabel 'speed [m/s]'\nset key bottom "
+             num(uptilt) + "°" +
+             (variant.fov_limited_reference ? ", reference within the FOV bound" : "") +
+             "'\nset xlabel 'arc length [m]'\nset ylabel 'speed [m/s]'\nset key bottom "
              "center\nplot '" +
              bound_dat + "' u 1:2 w l lw 3 lc rgb 'black' t 'point-mass bound (" + num(bound, 4) +
              " s)'";
@@ -219,9 +230,12 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
     met = met || row_met;
     const double v_fov =
         fovLimitedCruiseSpeed(arc.radius_m, ocp.s_min.y(), uptilt * M_PI / 180.0, model::kGravity);
+    const double elevation_max =
+        mission.scenario.mission.reference_limits.landmark_elevation_max_rad * 180.0 / M_PI;
     // A pass time counts only where the reference was flown successfully.
     rows.push_back(Row()
                        .set("camera_uptilt_deg", uptilt)
+                       .set("landmark_elevation_max_deg", elevation_max)
                        .set("margin_m_s2", margin)
                        .set("reference_pass_time_s", pass_s)
                        .raw("pass_time_s", successes > 0 ? num(pass_s, 6) : "null")
@@ -236,8 +250,7 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
                        .set("max_true_fov_violation", beyond)
                        .set("max_true_fov_violation_successful", beyond_ok)
                        .set("meets_target", row_met));
-    const std::string ref_dat = dirs.datum("reference_speed_margin" + num(margin) + ".dat");
-    if (i < t.margins.size()) writeColumns(ref_dat, "s_m v_mps", referenceSpeed(traj, t.passes));
+    writeColumns(ref_dat, "s_m v_mps", referenceSpeed(traj, t.passes));
     const std::string colour = " lc " + std::to_string(i % t.margins.size() + 1);  // not black
     plot += ", '" + ref_dat + "' u 1:2 w l lw 2" + colour + " t 'reference, margin " + num(margin) +
             " (" + num(pass_s, 4) + " s)'";
@@ -254,7 +267,9 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
                "Fastest quarter circle: thrust-limited reference vs the point-mass bound",
                "Each row flies the 3-pass quarter circle (r = 8 m, 90°) with the thrust-limited "
                "speed profile at thrust_max − margin (drag included, heading-rate bound), with the "
-               "camera as configured (camera_uptilt_deg 0) or tilted up (the same trials), " +
+               "camera as configured (camera_uptilt_deg 0) or tilted up, and the reference "
+               "without or with the landmark-elevation bound of the camera's FOV "
+               "(landmark_elevation_max_deg; 90: none); the same trials in each, " +
                    std::to_string(t.trials) +
                    " randomised trials (Table II's randomisation and rules). pass_time_s: one pass "
                    "of the reference flown (null when no trial of the row succeeded; "

@@ -45,8 +45,18 @@ Vec3 thrustWithoutTangential(const PathPoint& pp, double v, const ThrustLimits& 
   return v * v * pp.curvature + Vec3(0.0, 0.0, l.gravity_m_s2) + l.drag_per_s * v * pp.tangent;
 }
 
+// Whether the landmark (if the path gives one) lies within the elevation bound of a body whose
+// thrust axis is along f: d·f ≤ sin(elevation_max) |f|.
+bool landmarkInView(const PathPoint& pp, const Vec3& f, const ThrustLimits& l) {
+  if (l.landmark_elevation_max_rad >= 0.5 * M_PI || pp.to_landmark.isZero()) return true;
+  return pp.to_landmark.dot(f) <= std::sin(l.landmark_elevation_max_rad) * f.norm();
+}
+
 // The feasible tangential accelerations at speed v: |a_t T + b| ≤ c is a_t² + 2 a_t T·b + |b|² − c²
-// ≤ 0. False when none is (the speed itself is infeasible there).
+// ≤ 0, then the landmark's elevation bound, which a_t = 0 meets below the speed limit: each end
+// of the thrust interval that breaks it is moved towards 0 by bisection (the elevation is
+// monotonic in a_t on each side of 0 for the paths flown here). False when no a_t is feasible
+// (the speed itself is infeasible there).
 bool tangentialRange(const PathPoint& pp, double v, const ThrustLimits& l, double* a_min,
                      double* a_max) {
   const Vec3 b = thrustWithoutTangential(pp, v, l);
@@ -56,17 +66,33 @@ bool tangentialRange(const PathPoint& pp, double v, const ThrustLimits& l, doubl
   if (disc < 0.0) return false;
   *a_min = -tb - std::sqrt(disc);
   *a_max = -tb + std::sqrt(disc);
+  const auto in_view = [&](double a) { return landmarkInView(pp, a * pp.tangent + b, l); };
+  const double a0 = std::clamp(0.0, *a_min, *a_max);
+  if (!in_view(a0)) return false;
+  for (double* end : {a_min, a_max}) {
+    if (in_view(*end)) continue;
+    double ok = a0, bad = *end;
+    for (int it = 0; it < 40; ++it) {
+      const double mid = 0.5 * (ok + bad);
+      (in_view(mid) ? ok : bad) = mid;
+    }
+    *end = ok;
+  }
   return true;
 }
 
-// The largest speed, at a_t = 0, that keeps thrust and heading rate within the limits at `pp`.
+// The largest speed, at a_t = 0, that keeps thrust, heading rate and the landmark's elevation
+// within the limits at `pp` (at rest the landmark must be in view: the caller's bound).
 double speedLimit(const PathPoint& pp, const ThrustLimits& l) {
   double hi = l.v_max_mps;
   if (std::abs(pp.heading_per_m) > 1e-12) {
     hi = std::min(hi, l.yaw_rate_max_rad_s / std::abs(pp.heading_per_m));
   }
   const double c = l.thrust_max_m_s2 - l.margin_m_s2;
-  const auto feasible = [&](double v) { return thrustWithoutTangential(pp, v, l).norm() <= c; };
+  const auto feasible = [&](double v) {
+    const Vec3 f = thrustWithoutTangential(pp, v, l);
+    return f.norm() <= c && landmarkInView(pp, f, l);
+  };
   if (feasible(hi)) return hi;
   double lo = 0.0;  // feasible: c > g is checked by the caller
   for (int it = 0; it < 60; ++it) {
@@ -150,6 +176,12 @@ std::shared_ptr<const SpeedProfile> makeProfile(double length_m, double v_max_mp
   ThrustLimits limits = spec.limits;
   limits.v_max_mps = v_max_mps;
   return std::make_shared<ThrustLimitedProfile>(length_m, path, limits);
+}
+
+// Unit direction from p to the landmark at `target` (zero when p is on it).
+Vec3 landmarkDirection(const Vec3& target, const Vec3& p) {
+  const Vec3 d = target - p;
+  return d.norm() > 1e-9 ? Vec3(d.normalized()) : Vec3(Vec3::Zero());
 }
 
 // Rate of a heading that faces `target` from p moving at velocity v: d/dt atan2(dy, dx) with
@@ -241,6 +273,12 @@ ArcTrajectory::ArcTrajectory(const ArcSpec& spec) : spec_(spec) {
     pp.heading_per_m =
         std::max(std::abs(headingRate(spec.yaw_mode, spec.yaw_target_w, p, pp.tangent)),
                  std::abs(headingRate(spec.yaw_mode, spec.yaw_target_w, q, qq.tangent)));
+    if (spec.yaw_mode == YawMode::kTowardsPoint) {
+      // The landmark as faced on the first pass. On an arc centred on the landmark the return
+      // passes are its mirror image (the same d·κ and d_z at the same distance); on another arc
+      // the elevation bound holds for the first pass only.
+      pp.to_landmark = landmarkDirection(spec.yaw_target_w, p);
+    }
     return pp;
   };
   profile_ = makeProfile(L, spec.v_max_mps, spec.ramp_fraction, spec.profile, path);
@@ -292,6 +330,9 @@ WaypointTrajectory::WaypointTrajectory(const WaypointSpec& spec) : spec_(spec) {
     pp.tangent = (p2 - p0).normalized();
     pp.curvature = (p2 - 2.0 * p1 + p0) / (h * h);
     pp.heading_per_m = headingRate(spec_.yaw_mode, spec_.yaw_target_w, p1, pp.tangent);
+    if (spec_.yaw_mode == YawMode::kTowardsPoint) {
+      pp.to_landmark = landmarkDirection(spec_.yaw_target_w, p1);
+    }
     return pp;
   };
   profile_ = makeProfile(L, spec.v_max_mps, spec.ramp_fraction, spec.profile, path);

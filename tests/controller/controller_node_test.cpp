@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <limits>
+#include <sstream>
+#include <string>
 
 #include "model_loop.hpp"
 #include "pcvpc/controller/command_output.hpp"
@@ -391,6 +393,21 @@ TEST(ControllerNode, ReferenceFlagsATrapezoidThatNeedsMoreThrustThanTheVehicleHa
                    "mission: {type: trajectory, speed_profile: thrust_limited,\n"
                    "          reference_limits: {thrust_max_m_s2: 20}}\n"),
                params::ConfigError);
+  // Nor for a landmark above the top FOV bound: atan(0.5) = 26.57° with the level camera,
+  // 20° more with the camera tilted up 20° (model::tiltedUp).
+  const std::string fov_limited =
+      "mission: {type: trajectory, speed_profile: thrust_limited,\n"
+      "          reference_limits: {landmark_elevation_max_deg: 40}}\n";
+  EXPECT_THROW(params::loadParamsFromString<ControllerParams>(fov_limited), params::ConfigError);
+  EXPECT_NO_THROW(params::loadParamsFromString<ControllerParams>(
+      "mission: {type: trajectory, speed_profile: thrust_limited,\n"
+      "          reference_limits: {landmark_elevation_max_deg: 26.5}}\n"));
+  const model::Quat up = model::tiltedUp(model::CameraMount(), 20.0 * M_PI / 180.0).q_bc;
+  std::ostringstream tilted;
+  tilted.precision(17);
+  tilted << fov_limited << "camera_mount: {q_bc: [" << up.w() << ", " << up.x() << ", " << up.y()
+         << ", " << up.z() << "]}\n";
+  EXPECT_NO_THROW(params::loadParamsFromString<ControllerParams>(tilted.str()));
 }
 
 TEST(ControllerParams, LoadsConfigFileAndRejectsBadValues) {

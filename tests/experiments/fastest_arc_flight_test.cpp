@@ -17,7 +17,7 @@ namespace {
 
 TEST(FastestArc, TiltedCameraFliesWithinTenPercentOfThePointMassBound) {
   ExperimentOptions opt;
-  const FastestArcRow row = fastestArcRow(opt, 20.0, 1.6, 3, 20);
+  const FastestArcRow row = fastestArcRow(opt, FastestArcVariant{20.0, false}, 1.6, 3, 20);
   const auto& arc = row.mission.scenario.mission.arc;
   const double length = arc.radius_m * std::abs(arc.phi_end_rad - arc.phi_start_rad);
   const double bound =

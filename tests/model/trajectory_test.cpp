@@ -162,6 +162,76 @@ TEST(ThrustLimitedProfile, QuarterCircleMeetsThePointMassBound) {
   EXPECT_NEAR(v, 0.0, 1e-9);
 }
 
+/// Largest elevation asin(d·f/|f|) of the landmark at `landmark` above the body plane of a
+/// vehicle following `traj` (thrust axis f = a + g e_z + k_d v), sampled every 1 ms.
+double maxLandmarkElevation(const Trajectory& traj, const Vec3& landmark, double drag) {
+  double worst = -M_PI;
+  for (double t = 0.0; t <= traj.duration(); t += 1e-3) {
+    const TrajectorySample s = traj.sample(t);
+    const Vec3 f = s.a_w + Vec3(0.0, 0.0, 9.81) + drag * s.v_w;
+    worst = std::max(worst, std::asin((landmark - s.p_w).normalized().dot(f.normalized())));
+  }
+  return worst;
+}
+
+TEST(ThrustLimitedProfile, LandmarkElevationBoundCapsTheTurnAtTheFovSpeed) {
+  // A level camera facing the landmark with the FOV bound s_min,y = −0.5 keeps it in view up to
+  // an elevation of atan(0.5) above the body plane. On the quarter circle around it (at its
+  // height) the turn pitches the body towards it by atan(v²/(r g)) at a_t = 0, so the profile
+  // cruises at v² = r g tan(atan 0.5) (drag tilts the thrust sideways: |f| grows by the drag,
+  // v_fov by < 0.3 %). Sampled from the trajectory, the elevation never passes the bound.
+  ThrustLimits l;  // 16 m/s², margin 1, drag 0.1/s, heading rate 1.5 rad/s
+  l.landmark_elevation_max_rad = std::atan(0.5);
+  const ArcSpec spec = quarterCircle(30.0, ProfileSpec::Kind::kThrustLimited, l);
+  const ArcTrajectory arc(spec);
+  const auto& profile = dynamic_cast<const ThrustLimitedProfile&>(arc.profile());
+  EXPECT_NEAR(profile.peakSpeed(), std::sqrt(8.0 * 9.81 * 0.5), 0.02);
+  EXPECT_LE(maxLandmarkElevation(arc, spec.yaw_target_w, l.drag_per_s), std::atan(0.5) + 1e-3);
+  EXPECT_GT(maxLandmarkElevation(arc, spec.yaw_target_w, l.drag_per_s), std::atan(0.5) - 1e-3);
+  // Without the bound the same limits peak at 9.5 m/s with the landmark 37° above the body.
+  ThrustLimits free = l;
+  free.landmark_elevation_max_rad = M_PI / 2.0;
+  const ArcTrajectory fast(quarterCircle(30.0, ProfileSpec::Kind::kThrustLimited, free));
+  EXPECT_GT(maxLandmarkElevation(fast, spec.yaw_target_w, l.drag_per_s), std::atan(0.5) + 0.1);
+  EXPECT_LT(fast.passDuration(), arc.passDuration());
+  // The bound does not change the thrust limit: it is still met.
+  EXPECT_LE(demandOf(arc, l.drag_per_s, 9.81, 1e-3).max_thrust_m_s2, 15.0 + 0.02);
+  // 1.5 m above the landmark the landmark sits atan(1.5 / 8) below the horizon: more room.
+  ArcSpec above = spec;
+  above.centre_w.z() += 1.5;
+  const ArcTrajectory high(above);
+  EXPECT_GT(dynamic_cast<const ThrustLimitedProfile&>(high.profile()).peakSpeed(),
+            profile.peakSpeed() + 0.5);
+  EXPECT_LE(maxLandmarkElevation(high, spec.yaw_target_w, l.drag_per_s), std::atan(0.5) + 1e-3);
+}
+
+TEST(ThrustLimitedProfile, LandmarkElevationBoundLimitsAccelerationTowardsIt) {
+  // Straight at the landmark: accelerating towards it pitches the body towards it by
+  // atan(a_t / g), so a_t ≤ g tan(bound) (drag aside) while the thrust alone allows 11.3 m/s².
+  ThrustLimits l;
+  l.drag_per_s = 0.0;
+  l.margin_m_s2 = 0.0;
+  l.v_max_mps = 30.0;
+  l.landmark_elevation_max_rad = std::atan(0.5);
+  WaypointSpec spec;
+  spec.points_w = {Vec3(-10.0, 0.0, 3.0), Vec3(-2.0, 0.0, 3.0)};
+  spec.v_max_mps = 30.0;
+  spec.profile.kind = ProfileSpec::Kind::kThrustLimited;
+  spec.profile.limits = l;
+  spec.yaw_target_w = Vec3(0.0, 0.0, 3.0);
+  const WaypointTrajectory traj(spec);
+  EXPECT_LE(maxLandmarkElevation(traj, spec.yaw_target_w, 0.0), std::atan(0.5) + 1e-3);
+  double a_max = 0.0;
+  for (double t = 0.0; t <= traj.duration(); t += 1e-3)
+    a_max = std::max(a_max, traj.sample(t).a_w.x());
+  EXPECT_NEAR(a_max, 9.81 * 0.5, 0.01);
+  // Braking (pitching away from it) is not bounded: the thrust limit is, at sqrt(c² − g²).
+  double a_min = 0.0;
+  for (double t = 0.0; t <= traj.duration(); t += 1e-3)
+    a_min = std::min(a_min, traj.sample(t).a_w.x());
+  EXPECT_NEAR(a_min, -std::sqrt(16.0 * 16.0 - 9.81 * 9.81), 0.01);
+}
+
 TEST(ThrustLimitedProfile, NoFeasibleTrapezoidIsFaster) {
   // Every trapezoid (peak speed, ramp fraction on a grid) that keeps |f + drag| within the limits
   // takes at least as long as the thrust-limited profile under the same limits.

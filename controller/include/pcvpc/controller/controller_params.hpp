@@ -6,6 +6,7 @@
 /// Every field has an in-class default; each struct's visit() declares its YAML key (equal to the
 /// field name), range and description once. config/controller.yaml is written from it.
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -341,6 +342,17 @@ struct ControllerParams {
     v.check("mission.reference_limits.yaw_rate_max_rad_s",
             !plans || mission.reference_limits.yaw_rate_max_rad_s <= ocp.omega_max_rad_s.z(),
             "the thrust-limited profile may not plan for a faster turn than ocp.omega_max_rad_s z");
+    // Elevation of the optical axis above the body's x–y plane (the camera's uptilt), plus the
+    // top FOV bound's angle: the highest a landmark ahead may sit above the body and stay in view.
+    const double in_view_rad =
+        std::asin(std::clamp((camera_mount.q_bc * Vec3::UnitZ()).z(), -1.0, 1.0)) -
+        std::atan(ocp.s_min.y());
+    v.check("mission.reference_limits.landmark_elevation_max_deg",
+            !plans || mission.reference_limits.landmark_elevation_max_rad >= 0.5 * M_PI - 1e-12 ||
+                mission.reference_limits.landmark_elevation_max_rad <= in_view_rad + 1e-6,
+            "must be 90 (none) or at most the camera's uptilt + atan(-ocp.s_min y) = " +
+                std::to_string(in_view_rad * 180.0 / M_PI) +
+                " deg: the profile may not plan for a landmark above the top FOV bound");
     v.flag("predict_solve_time", predict_solve_time,
            "with publish_on_solve: start the plan where the solve will end, not where it begins "
            "— the estimate is propagated (command held) over the previous solve's measured "

@@ -28,23 +28,31 @@ double pointMassPassTime(double radius_m, double length_m, double c_max_m_s2, do
 /// reference faster than v_fov at the turn-over asks for a feature the FOV bound forbids.
 double fovLimitedCruiseSpeed(double radius_m, double s_min_y, double uptilt_rad, double gravity);
 
-/// The camera uptilts the experiment flies: the vehicle as configured and tilted up by 20°.
-std::vector<double> fastestArcUptiltsDeg();
+/// A vehicle and reference of the experiment: the camera tilted up by `uptilt_deg`, and the
+/// thrust-limited profile with or without the landmark-elevation bound of that camera's FOV
+/// (mission.reference_limits.landmark_elevation_max_deg = uptilt + atan(−s_min,y)).
+struct FastestArcVariant {
+  double uptilt_deg = 0.0;
+  bool fov_limited_reference = false;
+};
+/// The variants the experiment flies: the vehicle as configured; its camera tilted up by 20°;
+/// the vehicle as configured with the FOV-limited reference.
+std::vector<FastestArcVariant> fastestArcVariants();
 
 /// `stack` with every component's camera mount (the vehicle's, the estimator's, the controller's
 /// model) tilted up by `uptilt_deg` (model::tiltedUp).
 runner::StackParams withCameraUptilt(runner::StackParams stack, double uptilt_deg);
 
 /// One row of the experiment: the quarter circle (the scenario `quarter_circle_thrust_limited`
-/// or --scenario) with `passes` passes of the thrust-limited profile at `margin`, flown by the
-/// vehicle with its camera tilted up by `uptilt_deg`; `trials` randomised flights (Table II's
-/// randomisation, seeded by margin and trial index, the same for every uptilt).
+/// or --scenario) with `passes` passes of the thrust-limited profile at `margin`, flown by
+/// `variant`; `trials` randomised flights (Table II's randomisation, seeded by margin and trial
+/// index, the same for every variant).
 struct FastestArcRow {
   runner::Mission mission;
   std::vector<runner::TrialConfig> trials;
 };
-FastestArcRow fastestArcRow(const ExperimentOptions& options, double uptilt_deg, double margin,
-                            int passes, int trials);
+FastestArcRow fastestArcRow(const ExperimentOptions& options, const FastestArcVariant& variant,
+                            double margin, int passes, int trials);
 
 /// The trials, and a report that writes summary.json/.md and the figure; the report returns 0 when
 /// a row has a pass time within 1.10 of the point-mass bound with ≥ 95 % success, 1 otherwise.

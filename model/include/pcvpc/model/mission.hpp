@@ -52,6 +52,7 @@ struct ReferenceLimits {
   double thrust_max_m_s2 = 16.0;
   double drag_per_s = 0.1;
   double yaw_rate_max_rad_s = 1.5;
+  double landmark_elevation_max_rad = M_PI / 2.0;
 
   template <class V>
   void visit(V& v) {
@@ -62,6 +63,11 @@ struct ReferenceLimits {
             "/ 1.5 kg) [1/s]");
     v.field("yaw_rate_max_rad_s", yaw_rate_max_rad_s, 0.01, 20.0,
             "heading rate bound of the profile; at most ocp.omega_max_rad_s z [rad/s]");
+    v.degrees("landmark_elevation_max_deg", landmark_elevation_max_rad, 0.0, 90.0,
+              "largest elevation of the landmark above the body's x-y plane the profile may ask "
+              "for, facing it (at a_t = 0 and where accelerating towards it): the camera's uptilt "
+              "+ atan(-ocp.s_min y), less a margin, keeps it inside the top FOV bound; 90: none "
+              "[deg]");
   }
 };
 

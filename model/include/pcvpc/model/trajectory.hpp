@@ -65,7 +65,10 @@ class TrapezoidalProfile : public SpeedProfile {
 /// What a thrust-limited profile may ask of the vehicle. The specific thrust a point mass needs
 /// to follow the path at speed v with tangential acceleration a_t is
 ///     f = a_t T + v² κ + g e_z + k_d v T      (T tangent, κ = dT/ds, k_d linear drag / mass),
-/// and its heading turns at ψ̇ = v dψ/ds.
+/// and its heading turns at ψ̇ = v dψ/ds. The body's thrust axis is f / |f|; a landmark in the
+/// unit direction d (PathPoint::to_landmark) then lies at the elevation asin(d·f / |f|) above the
+/// body's x–y plane, which a camera facing the landmark sees at s_y = tan(uptilt − elevation):
+/// an elevation bound is the FOV bound s_min,y of the top of the image.
 struct ThrustLimits {
   double thrust_max_m_s2 = 16.0;    ///< c_max of the vehicle [m/s²]
   double margin_m_s2 = 1.0;         ///< |f| ≤ c_max − margin [m/s²]
@@ -73,21 +76,29 @@ struct ThrustLimits {
   double yaw_rate_max_rad_s = 1.5;  ///< |ψ̇| bound [rad/s]
   double v_max_mps = 8.0;           ///< requested speed: a cap [m/s]
   double gravity_m_s2 = kGravity;
+  /// Largest elevation of the landmark above the body's x–y plane, asin(d·f/|f|) ≤ this, where
+  /// the path gives a landmark direction; π/2: no bound [rad].
+  double landmark_elevation_max_rad = M_PI / 2.0;
 };
 
 /// Geometry of a path at arc length s, in the world frame.
 struct PathPoint {
-  Vec3 tangent = Vec3::UnitX();   ///< T = dp/ds (unit) [-]
-  Vec3 curvature = Vec3::Zero();  ///< κ = d²p/ds² [1/m]
-  double heading_per_m = 0.0;     ///< dψ/ds [rad/m]
+  Vec3 tangent = Vec3::UnitX();     ///< T = dp/ds (unit) [-]
+  Vec3 curvature = Vec3::Zero();    ///< κ = d²p/ds² [1/m]
+  double heading_per_m = 0.0;       ///< dψ/ds [rad/m]
+  Vec3 to_landmark = Vec3::Zero();  ///< unit direction to the landmark faced; 0: none [-]
 };
 
 /// The minimum-time speed profile from rest to rest under ThrustLimits (|f| ≤ c_max − margin,
-/// |ψ̇| ≤ ψ̇_max, v ≤ v_max): on a grid of arc length, the speed limit of each point (a_t = 0)
-/// bounds a forward pass with the largest feasible a_t and a backward pass with the largest
-/// feasible deceleration; the profile is their minimum, with constant acceleration between grid
-/// points (the classical time-optimal path-parametrisation result for a point mass with a convex
-/// acceleration set: the minimum of the two passes is the fastest feasible profile).
+/// |ψ̇| ≤ ψ̇_max, v ≤ v_max, the landmark's elevation bound): on a grid of arc length, the speed
+/// limit of each point (a_t = 0) bounds a forward pass with the largest feasible a_t and a backward
+/// pass with the largest feasible deceleration; the profile is their minimum, with constant
+/// acceleration between grid points (the classical time-optimal path-parametrisation result for a
+/// point mass with a convex acceleration set: the minimum of the two passes is the fastest feasible
+/// profile). The elevation bound holds at a_t = 0 in each point's speed limit: a profile's thrust
+/// turns from accelerating to braking through a_t = 0, so every profile faster than that limit
+/// passes an attitude with the landmark beyond the bound. Where the tangent points towards the
+/// landmark it also bounds a_t (accelerating towards the landmark pitches the body towards it).
 class ThrustLimitedProfile : public SpeedProfile {
  public:
   /// Throws std::invalid_argument when the limits leave no feasible speed (c_max − margin ≤ g).

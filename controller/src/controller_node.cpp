@@ -244,8 +244,10 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   report.reference_valid = plan.reference_valid;
   report.succeeded = plan.reference_valid && !plan.fallback;
   report.cold_start = plan.cold_start;
+  report.meets_fov =
+      plan.status != SolveStatus::kInfeasible && plan.status != SolveStatus::kPenalty;
   modes_.reportSolve(report);
-  if (!mission_started_ && report.succeeded) {
+  if (!mission_started_ && report.succeeded && report.meets_fov) {
     // Armed: the plan just solved starts the mission clock (it was solved at mission time 0).
     mission_started_ = true;
     mission_t0_utime_ = plan.start_utime;

@@ -114,8 +114,9 @@ void ModeManager::reportSolve(const SolveReport& report) {
   }
   consecutive_failures_ = 0;
   // Only a cold solve on an estimate that is itself usable ends the need for one: a plan solved
-  // from a stale estimate, or shifted from the plan flown before the failsafe, is not fresh.
-  if (report.cold_start && estimate_usable_) need_cold_solve_ = false;
+  // from a stale estimate, or shifted from the plan flown before the failsafe, is not fresh; a
+  // plan over the FOV constraint chases a tag that is leaving the image.
+  if (report.cold_start && estimate_usable_ && report.meets_fov) need_cold_solve_ = false;
 }
 
 }  // namespace pcvpc::controller

@@ -27,9 +27,11 @@ enum class Ev {
   kEstimateTilted75,      ///< … tilted 75° (above it)
   kSolveOk,               ///< a solve on the last estimate succeeded (cold when the manager asks)
   kSolveOkWarm,           ///< a solve succeeded but was warm-started regardless of the manager
-  kSolveFail,             ///< the solver failed (the shifted plan is published)
-  kSolveBadReference,     ///< the reference was unusable: nothing solved
-  kTick,                  ///< a CONTROL tick with no news
+  kSolveOkOffFov,         ///< the iterate is flown, but it breaks the FOV constraint (cold when
+                   ///< asked): STATUS_INFEASIBLE with a worse shifted plan, or a penalty plan
+  kSolveFail,          ///< the solver failed (the shifted plan is published)
+  kSolveBadReference,  ///< the reference was unusable: nothing solved
+  kTick,               ///< a CONTROL tick with no news
 };
 
 struct Step {
@@ -83,11 +85,13 @@ class Sequence {
         break;
       case Ev::kSolveOk:
       case Ev::kSolveOkWarm:
+      case Ev::kSolveOkOffFov:
       case Ev::kSolveFail:
       case Ev::kSolveBadReference: {
         SolveReport r;
         r.reference_valid = ev != Ev::kSolveBadReference;
-        r.succeeded = ev == Ev::kSolveOk || ev == Ev::kSolveOkWarm;
+        r.succeeded = ev == Ev::kSolveOk || ev == Ev::kSolveOkWarm || ev == Ev::kSolveOkOffFov;
+        r.meets_fov = ev != Ev::kSolveOkOffFov;
         r.cold_start = ev != Ev::kSolveOkWarm && m_.coldStartRequired();
         cold_solves_ += r.cold_start ? 1 : 0;
         m_.reportSolve(r);
@@ -276,6 +280,31 @@ TEST(ModeManager, KConsecutiveSolverFailuresEnterAndASuccessInBetweenResetsTheCo
   s.play(steps);
   EXPECT_EQ(s.manager().entries(), 1);
   EXPECT_EQ(s.manager().consecutiveFailures(), 0);
+}
+
+TEST(ModeManager, AColdPlanThatBreaksTheFovConstraintDoesNotEndTheFailsafe) {
+  // After five failed solves the failsafe levels the vehicle. A cold plan that is flown although
+  // it breaks the FOV constraint (the hover warm start breaks it more) must not hand the vehicle
+  // back: such plans command the rate bounds towards a tag that is leaving the image, and
+  // alternating them with the failsafe flipped a 10 m/s trapezoid trial.
+  Sequence s;
+  std::vector<Step> steps = kTakeOff;
+  double t = 0.1;
+  for (int i = 1; i <= 5; ++i) {
+    steps.push_back({t, Ev::kEstimate, Mode::kActive});
+    steps.push_back({t + 0.01, Ev::kSolveFail, i == 5 ? Mode::kFailsafe : Mode::kActive,
+                     i == 5 ? Cause::kSolverFailures : Cause::kNone});
+    t += 0.02;
+  }
+  steps.push_back({t, Ev::kEstimate, Mode::kFailsafe, Cause::kSolverFailures});
+  steps.push_back({t + 0.01, Ev::kSolveOkOffFov, Mode::kFailsafe, Cause::kSolverFailures});
+  steps.push_back({t + 0.02, Ev::kEstimate, Mode::kFailsafe, Cause::kSolverFailures});
+  steps.push_back({t + 0.03, Ev::kSolveOkOffFov, Mode::kFailsafe, Cause::kSolverFailures});
+  steps.push_back({t + 0.04, Ev::kEstimate, Mode::kFailsafe, Cause::kSolverFailures});
+  steps.push_back({t + 0.05, Ev::kSolveOk, Mode::kActive});  // cold, within the FOV bounds
+  s.play(steps);
+  EXPECT_EQ(s.manager().entries(), 1);
+  EXPECT_EQ(s.manager().exits(), 1);
 }
 
 TEST(ModeManager, AnUnusableReferenceEntersAtOnceAndLeavesWithAColdSolveOnAUsableOne) {

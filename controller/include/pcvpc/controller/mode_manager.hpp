@@ -79,6 +79,9 @@ struct SolveReport {
   bool reference_valid = true;  ///< the reference was finite and in front of the camera
   bool succeeded = false;       ///< the solver's iterate was used (not the shifted fallback)
   bool cold_start = false;      ///< started from hover, not from the shifted previous plan
+  /// The plan meets the hard FOV constraint (not an iterate published over it, nor a penalty
+  /// plan): only such a cold plan ends a failsafe or the wait before the first plan.
+  bool meets_fov = true;
 };
 
 /// A change of mode, for the caller's log line and counters.

@@ -140,8 +140,9 @@ mission:
   # gate reach: reference heading, 0 faces +x_W (stored in radians as gate_yaw_rad) [deg]
   gate_yaw_deg: 0.0  # in [-180, 180] deg
   # arc: the `arc` section (circles too); waypoints: polyline through waypoints_l, heading towards
-  # the landmark
-  trajectory: arc  # one of arc | waypoints
+  # the landmark; gates: through each gate of the course map (course_*) along its normal, the
+  # reference expressed relative to the current target tag (gate_course.hpp)
+  trajectory: arc  # one of arc | waypoints | gates
   # Trajectory arc, relative to the landmark; the default is the paper's quarter circle (DESIGN
   # §7).
   arc:
@@ -177,6 +178,26 @@ mission:
     drag_per_s: 0.1  # in [0, 10]
     # heading rate bound of the profile; at most ocp.omega_max_rad_s z [rad/s]
     yaw_rate_max_rad_s: 1.5  # in [0.01, 20]
+  # gates: path start relative to the first target tag, world axes (a scenario derives it from
+  # initial.p_w) [m]
+  course_start_l: [0.0, 0.0, 0.0]  # each in [-10000, 10000]
+  # gates: per gate in the order of passage, the opening centre relative to the first target tag
+  # (world axes) and the gate frame q_wl (w, x, y, z; z_L the direction of passage), flat, 7 values
+  # per gate (a scenario derives it from landmarks and landmark_order) [m, -]
+  course_gates_l: []  # each in [-10000, 10000]
+  # gates: per gate, its tag's centre relative to the first target tag (world axes) and the tag
+  # frame q_wt (w, x, y, z), flat, 7 values per gate [m, -]
+  course_tags_l: []  # each in [-10000, 10000]
+  # gates: the tag id of each gate, in the order of passage [-]
+  course_tag_ids: []  # integers in [0, 1048576]
+  # gates: straight run past the last gate, where the reference stops [m]
+  gate_exit_m: 4.0  # in [0.1, 100]
+  # gates: the reference heading is the path tangent this far ahead [m]
+  heading_lookahead_m: 2.0  # in [0, 50]
+  # gates: at nodes where the reference's own camera sees the current target tag outside the FOV
+  # bounds shrunk by this margin, that node's FOV constraint and image terms are released (the
+  # planned blind passage through a gate) [-]
+  fov_release_margin: 0.1  # in [0, 1]
   # reference image: bearing of the tag in the real camera (loaded normalised) [-]
   ref_bearing_c: [0.0, 0.0, 1.0]  # each in [-1, 1]
   ref_distance_m: 2.0  # reference image: distance at the reference image [m]; in [0.1, 1000]

@@ -59,6 +59,13 @@ gate_max_consecutive_rejections: 10  # integer in [1, 1000000]
 tag_max_consecutive_outliers: 5  # integer in [1, 1000000]
 # feature declared lost this long after the last fused image [s]
 feature_lost_age_s: 1.0  # in [0.01, 100]
+# tag ids the feature follows in order (a gate sequence; the runners derive it from the scenario's
+# landmark_order); empty: the perception's target (TAG's top-level fields), the paper's single
+# landmark [-]
+target_sequence: []  # integers in [0, 1048576]
+# target_sequence: the feature hands over to the next id on a frame that detects it and not the
+# current one, once the current feature's distance is below this [m]
+handover_distance_m: 4.0  # in [0.1, 1000]
 # feature dropped when its bearing 1σ exceeds this [rad]
 feature_max_sigma_rad: 0.5  # in [0.001, 3.2]
 min_distance_m: 0.1  # feature dropped when the distance falls below this [m]; in [0.001, 100]

@@ -3,10 +3,11 @@
 # 3.5 m alternating, each with its own tag36h11 id. As in slalom_3_gates, L of each landmark is
 # the centre of its gate opening (z_L = the gate normal, pointing away from the approach side) and
 # the 0.8 m tag sits on a panel centred 0.6 m above the top bar (p_l = -1.55 m along y_L).
-# The mission is a gate reach of the first gate's tag (d* = 2 m, on its normal);
-# mission.landmark_order is the order in which the gates are visited (one lap).
+# The mission is the gate sequence (trajectory: gates): one lap through the openings along their
+# normals in landmark_order, thrust-limited speed profile capped at speed_mps; the course map
+# (course_*) is derived from `landmarks`. Fly it with the landmark-frame objective
+# (config/landmark_frame.yaml).
 name: loop_4_gates
-duration_s: 20.0
 seed: 1
 initial:
   p_w: [-2.0, 0.0, 3.0]
@@ -39,10 +40,12 @@ landmarks:
       - {id: 14, size_m: 0.8, p_l: [0.0, -1.55, 0.0], q_lt: [1.0, 0.0, 0.0, 0.0]}
 mission:
   landmark_order: [gate_1, gate_2, gate_3, gate_4]
-  type: gate_reach
-  d_star_m: 2.0
-  s_star: [0.0, 0.0]
-  gate_yaw_deg: 0.0                  # reference heading: along gate_1's normal
+  type: trajectory
+  trajectory: gates
+  speed_profile: thrust_limited
+  speed_mps: 4.0
+  thrust_margin_m_s2: 5.0            # the profile plans for |f| ≤ c_max − 5 m/s²
+  fov_release_margin: 0.25
 bounds:
   min_altitude_m: 0.3
   max_distance_m: 40.0

@@ -223,6 +223,8 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
                 model::fromWxyz(est.q_ct).normalized())
                    .normalized();
   }
+  // A gate sequence's reference is expressed relative to the tag the feature is.
+  req.target_index = mpc_.referenceGenerator().courseIndexOfTag(est.target_id);
   // Plans live on this node's clock, where tick() plays them.
   const std::int64_t est_utime = estimateTimeOnNodeClock(est.utime, now_utime, staleTimeoutUs());
   req.estimate_utime = est_utime;
@@ -374,7 +376,9 @@ void ControllerNode::resyncMissionClock(const state_estimate_t& est, std::int64_
   }
   const double now_s = missionTime(now_utime);
   const double floor_s = std::min(*resync_floor_s_, now_s);
-  const Vec3 p = landmarkRelativePosition(est, params_.camera_mount);
+  // Relative to the current target tag; the path is relative to the first (gate sequence).
+  const Vec3 p = landmarkRelativePosition(est, params_.camera_mount) +
+                 mpc_.referenceGenerator().targetOffset();
   // The path's closest point to the vehicle within [floor, now], on a 10 ms grid.
   double best_s = now_s, best_m2 = std::numeric_limits<double>::infinity();
   for (double t = floor_s;; t = std::min(t + 0.01, now_s)) {

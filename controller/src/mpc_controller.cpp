@@ -15,6 +15,7 @@ MpcController::MpcController(const ControllerParams& params, std::unique_ptr<Ocp
       problem_(params.ocp, params.camera_mount),
       refgen_(params.mission, params.camera_mount),
       solver_(solver ? std::move(solver) : makeSolver(params.solver, problem_)) {
+  refgen_.setFieldOfView(params_.ocp.s_min, params_.ocp.s_max, params_.ocp.n_z_min);
   u_warm_.setZero(problem_.numVariables());
   u_.setZero(problem_.numVariables());
   if (params_.solver.penalty_fallback) {
@@ -48,7 +49,10 @@ void MpcController::hoverWarmStart(const Vec3& omega_b, Eigen::VectorXd* U) cons
 }
 
 void MpcController::updateLandmarkFrame(const Quat& q_wl) {
-  if (!params_.ocp.landmark_orientation_objective || params_.mission.type != "gate_reach") return;
+  if (!params_.ocp.landmark_orientation_objective ||
+      (params_.mission.type != "gate_reach" && !refgen_.isGateSequence())) {
+    return;
+  }
   if (!q_wl.coeffs().allFinite() || std::abs(q_wl.norm() - 1.0) > 0.1) return;  // hold the last
   q_wl_ = q_wl.normalized();
   has_q_wl_ = true;
@@ -167,6 +171,16 @@ const Plan& MpcController::solve(const SolveRequest& req) {
     }
   }
   const bool warm = has_previous_ && !always_cold_;
+  if (refgen_.isGateSequence() && req.target_index >= 0 && req.target_index != refgen_.target()) {
+    // Handover: the feature is now the next gate's tag; the reference is re-expressed relative
+    // to it and the landmark frame of the previous tag is forgotten. A preparation made ahead
+    // was for the previous tag.
+    refgen_.setTarget(req.target_index);
+    problem_.clearLandmarkFrame();
+    has_q_wl_ = false;
+    if (prepared_) ++discarded_preparations_;
+    prepared_ = false;
+  }
   updateLandmarkFrame(req.q_wl);
   // A preparation made ahead serves this request when it was made for the same previous plan,
   // (nearly) the same plan start and the matching mission clock.

@@ -154,27 +154,34 @@ void OcpProblem::stateResidual(int k, const State& x, Residual* r, ResidualJacob
 
   // Visual servoing with rotational compensation, eq. (8)–(9): q_v = q_vw ⊗ q_wb ⊗ q_bc ⊗ q_cl is
   // linear in q_wb (for fixed q_cl) and in q_cl (for fixed q_wb).
+  // A blind node (planned passage with the tag out of view) has no image terms: the bearing may
+  // be at or behind the image plane there, where [·]_z is singular.
+  const bool blind = ref_.blind[k];
   const Mat4 m_cl = model::quatLeft(q_vw_ * Qwb * q_bc_);  // ∂q_v/∂q_cl
   const Vec4 qv = m_cl * qcl;
-  Vec3 nv;
-  Mat34 dnv;
-  bearingWithJacobian(qv, &nv, J ? &dnv : nullptr);
-  Vec2 sv;
-  Mat23 dsv;
-  imageWithJacobian(nv, &sv, J ? &dsv : nullptr);
-  const Vec2 es = sv - ref_.s_star[k];
+  Vec3 nv = Vec3::UnitZ();
+  Mat34 dnv = Mat34::Zero();
+  Vec2 sv = Vec2::Zero();
+  Mat23 dsv = Mat23::Zero();
+  if (!blind) {
+    bearingWithJacobian(qv, &nv, J ? &dnv : nullptr);
+    imageWithJacobian(nv, &sv, J ? &dsv : nullptr);
+  }
+  const Vec2 es = blind ? Vec2::Zero() : Vec2(sv - ref_.s_star[k]);
   double sigma = 1.0;
   if (scaling_ == 0) sigma = d;
   if (scaling_ == 1) sigma = ref_.d_star[k];
   const Vec2 ws = wk * sqrt_w_.head<2>();
 
   // Perception, eq. (10).
-  Vec3 n;
-  Mat34 dn;
-  bearingWithJacobian(qcl, &n, J ? &dn : nullptr);
-  Vec2 s;
-  Mat23 ds;
-  imageWithJacobian(n, &s, J ? &ds : nullptr);
+  Vec3 n = Vec3::UnitZ();
+  Mat34 dn = Mat34::Zero();
+  Vec2 s = Vec2::Zero();
+  Mat23 ds = Mat23::Zero();
+  if (!blind) {
+    bearingWithJacobian(qcl, &n, J ? &dn : nullptr);
+    imageWithJacobian(n, &s, J ? &ds : nullptr);
+  }
 
   // Attitude error, eq. (11): e = q*⁻¹ ⊗ q_wb is linear in q_wb.
   const Mat4 m_att = model::quatLeft(ref_.q_star[k].conjugate());
@@ -264,6 +271,15 @@ void OcpProblem::fovAt(const State& x, FovValues* g, FovJacobian* J) const {
   }
 }
 
+void OcpProblem::fovAtNode(int k, const State& x, FovValues* g, FovJacobian* J) const {
+  if (ref_.blind[static_cast<std::size_t>(k)]) {
+    g->setConstant(-1.0);
+    if (J) J->setZero();
+    return;
+  }
+  fovAt(x, g, J);
+}
+
 void OcpProblem::fovConstraints(const double* U, double* g, double* jac, int jac_last_node) {
   rollout(U, jac != nullptr);
   FovValues gk;
@@ -271,7 +287,7 @@ void OcpProblem::fovConstraints(const double* U, double* g, double* jac, int jac
   const int last = std::min(jac_last_node, n_);
   for (int k = 1; k <= n_; ++k) {
     const bool want_jac = jac != nullptr && k <= last;
-    fovAt(xs_[k], &gk, want_jac ? &Jq : nullptr);
+    fovAtNode(k, xs_[k], &gk, want_jac ? &Jq : nullptr);
     Eigen::Map<FovValues>(g + kFovPerNode * (k - 1)) = gk;
     if (!want_jac) continue;
     // Forward sensitivities: ∂x_k/∂u_j = Φ_{k-1} ∂x_{k-1}/∂u_j (j < k-1), ∂x_k/∂u_{k-1} = Γ_{k-1}.
@@ -331,7 +347,7 @@ void OcpProblem::gaussNewtonHessian(const double* U, Eigen::MatrixXd* H, double*
       // The FOV rows of node j + 1 from the same sensitivities (fovConstraints' values and rows).
       FovValues g;
       FovJacobian Jq;
-      fovAt(xs_[j + 1], &g, &Jq);
+      fovAtNode(j + 1, xs_[j + 1], &g, &Jq);
       Eigen::Map<FovValues>(fov_g + kFovPerNode * j) = g;
       fovJacobianRows(j + 1, Jq, fov_jac);
     }
@@ -376,7 +392,7 @@ void OcpProblem::parameterSensitivities(const double* U, Eigen::MatrixXd* cross,
       T[k + 1].noalias() += gamma_[k] * E;
       omega = lag_.a.asDiagonal() * omega;
     }
-    fovAt(xs_[k + 1], &g, &Jq);
+    fovAtNode(k + 1, xs_[k + 1], &g, &Jq);
     fov->block<kFovPerNode, kNumParams>(kFovPerNode * k, 0).noalias() =
         Jq * T[k + 1].middleRows<4>(model::kIdxQcl);
   }
@@ -416,7 +432,7 @@ double OcpProblem::maxFovViolation(const double* U) {
   double worst = -std::numeric_limits<double>::infinity();
   FovValues g;
   for (int k = 1; k <= n_; ++k) {
-    fovAt(xs_[k], &g, nullptr);
+    fovAtNode(k, xs_[k], &g, nullptr);
     worst = std::max(worst, g.maxCoeff());
   }
   return worst;
@@ -432,6 +448,7 @@ double OcpProblem::minImageMargin(const double* U) {
   rollout(U, false);
   double margin = std::numeric_limits<double>::infinity();
   for (int k = 1; k <= n_; ++k) {
+    if (ref_.blind[static_cast<std::size_t>(k)]) continue;  // released: no margin to keep
     Vec3 n;
     bearingWithJacobian(xs_[k].segment<4>(model::kIdxQcl), &n, nullptr);
     if (!(n.z() > 0.0)) return -1.0;

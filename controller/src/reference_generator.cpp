@@ -42,6 +42,7 @@ ReferenceGenerator::ReferenceGenerator(const MissionParams& mission,
     type_ = 1;
     // The path relative to the landmark: the controller's origin is the landmark centre.
     trajectory_ = model::makeTrajectory(mission, Vec3::Zero());
+    course_ = model::courseGates(mission);
     const auto& lim = mission.reference_limits;
     const model::TrajectoryDemand d = model::demandOf(*trajectory_, lim.drag_per_s, gravity_, 1e-3);
     ProfileCheck& c = profile_check_;
@@ -67,7 +68,38 @@ double ReferenceGenerator::gateNormalYaw(const Quat& q_wl) {
   return std::atan2(z_l.y(), z_l.x());
 }
 
+void ReferenceGenerator::setFieldOfView(const Vec2& s_min, const Vec2& s_max, double n_z_min) {
+  fov_s_min_ = s_min;
+  fov_s_max_ = s_max;
+  fov_n_z_min_ = n_z_min;
+}
+
+void ReferenceGenerator::setTarget(int index) {
+  if (index < 0 || index >= static_cast<int>(course_.size()) || index == target_) return;
+  target_ = index;
+  has_frame_ = false;
+  yaw_correction_ = 0.0;
+}
+
+int ReferenceGenerator::courseIndexOfTag(int tag_id) const {
+  for (std::size_t i = 0; i < course_.size(); ++i) {
+    if (course_[i].tag_id == tag_id) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+Vec3 ReferenceGenerator::targetOffset() const {
+  return course_.empty() ? Vec3::Zero() : course_[static_cast<std::size_t>(target_)].tag_p_l;
+}
+
 void ReferenceGenerator::setLandmarkFrame(const Quat& q_wl) {
+  if (!course_.empty()) {
+    const double d =
+        gateNormalYaw(q_wl) - gateNormalYaw(course_[static_cast<std::size_t>(target_)].q_wt);
+    yaw_correction_ = std::atan2(std::sin(d), std::cos(d));
+    has_frame_ = true;
+    return;
+  }
   if (type_ != 0) return;
   q_const_ = levelWithYaw(gateNormalYaw(q_wl));
 }
@@ -121,6 +153,42 @@ Vec2 ReferenceGenerator::virtualImageOfBearing(const Vec3& n_c, const Quat& q_wb
   return imageInFront(q_bc.conjugate() * n_w);
 }
 
+bool ReferenceGenerator::gateNode(const model::TrajectorySample& smp, int k,
+                                  HorizonReference* out) const {
+  const model::CourseGate& tag = course_[static_cast<std::size_t>(target_)];
+  // The camera of the reference pose (map frame) and its line of sight to the target tag.
+  const Quat q_map = attitudeFromAcceleration(smp.a_w, smp.yaw, gravity_);
+  const Vec3 b = tag.tag_p_l - (smp.p_w + q_map * mount_.p_cb_b);
+  out->d_star[k] = b.norm();
+  if (has_frame_) {
+    out->s_star[k] = imageInFront(tag.q_wt.conjugate() * b);
+  } else {
+    virtualCameraFeature(smp.p_w, tag.tag_p_l, mount_, &out->s_star[k], &out->d_star[k]);
+  }
+  // Blind where the reference's own camera has the tag outside the shrunk FOV.
+  const Vec3 n_c = (mount_.q_bc.conjugate() * (q_map.conjugate() * b)).normalized();
+  const double m = mission_.fov_release_margin;
+  bool visible = n_c.z() > fov_n_z_min_ + m;
+  if (visible) {
+    const Vec2 sc(n_c.x() / n_c.z(), n_c.y() / n_c.z());
+    visible = (sc.array() <= fov_s_max_.array() - m).all() &&
+              (sc.array() >= fov_s_min_.array() + m).all();
+  }
+  visible = visible && out->s_star[k].allFinite();
+  out->blind[k] = !visible;
+  if (!visible) out->s_star[k].setZero();
+  // World quantities in the estimated world of the tag's frame (δψ = 0 without it).
+  const Eigen::AngleAxisd turn(yaw_correction_, Vec3::UnitZ());
+  const Vec3 a_w = turn * smp.a_w;
+  const double yaw = smp.yaw + yaw_correction_;
+  out->v_star[k] = turn * smp.v_w;
+  const Quat q = attitudeFromAcceleration(a_w, yaw, gravity_);
+  out->q_star[k] = q;
+  const Vec3 thrust = a_w + Vec3(0.0, 0.0, gravity_);
+  out->u_star[k] << thrust.norm(), q.conjugate() * Vec3(0.0, 0.0, smp.yaw_rate);
+  return finite(*out, k);
+}
+
 bool ReferenceGenerator::generate(double mission_time_s, int horizon, double dt_s,
                                   HorizonReference* out) const {
   const int nodes = std::clamp(horizon, 1, kMaxHorizon) + 1;
@@ -128,6 +196,11 @@ bool ReferenceGenerator::generate(double mission_time_s, int horizon, double dt_
   const double t0 = std::max(0.0, mission_time_s);
   bool usable = std::isfinite(t0);
   for (int k = 0; k < nodes; ++k) {
+    out->blind[k] = false;
+    if (!course_.empty()) {
+      usable = gateNode(trajectory_->sample(t0 + k * dt_s), k, out) && usable;
+      continue;
+    }
     if (type_ != 1) {
       out->s_star[k] = s_const_;
       out->d_star[k] = d_const_;

@@ -139,8 +139,45 @@ bool VelocityAttitudeFeatureEstimator::onHeading(const HeadingMeasurement& m,
   return d != Decision::kGate;
 }
 
-bool VelocityAttitudeFeatureEstimator::onTag(const TagObservation& m,
+TagObservation VelocityAttitudeFeatureEstimator::selectTarget(const TagObservation& m,
+                                                              int* index) const {
+  const std::vector<int>& seq = params().target_sequence;
+  *index = 0;
+  if (seq.empty()) return m;
+  const auto find = [&m](int id) -> const TagObservation::Fix* {
+    for (const TagObservation::Fix& f : m.tags) {
+      if (f.tag_id == id) return &f;
+    }
+    return nullptr;
+  };
+  const int current = std::clamp(target_index_, 0, static_cast<int>(seq.size()) - 1);
+  *index = current;
+  const TagObservation::Fix* chosen = find(seq[static_cast<std::size_t>(current)]);
+  if (chosen == nullptr && current + 1 < static_cast<int>(seq.size())) {
+    const TagObservation::Fix* next = find(seq[static_cast<std::size_t>(current + 1)]);
+    const FilterState* s = state();
+    const bool near = s != nullptr && s->x.has_feature && s->target == current &&
+                      s->x.d <= params().handover_distance_m;
+    if (next != nullptr && near) {
+      chosen = next;
+      *index = current + 1;
+    }
+  }
+  TagObservation out;
+  out.utime = m.utime;
+  out.detected = chosen != nullptr;
+  if (chosen != nullptr) {
+    out.q_cl = chosen->q_cl;
+    out.distance_m = chosen->distance_m;
+    out.q_ct = chosen->q_ct;
+  }
+  return out;
+}
+
+bool VelocityAttitudeFeatureEstimator::onTag(const TagObservation& observed,
                                              std::optional<std::int64_t> arrival_utime) {
+  int target = 0;
+  const TagObservation m = selectTarget(observed, &target);
   // A non-detection carries no feature: only a detection's fields must be set.
   if (m.detected && (!m.q_cl.coeffs().allFinite() || !std::isfinite(m.distance_m))) {
     ++counters_.dropped_nonfinite;
@@ -161,6 +198,10 @@ bool VelocityAttitudeFeatureEstimator::onTag(const TagObservation& m,
   }
   ++counters_.received;
   last_tag_arrival_ = arrival_utime.value_or(m.utime);
+  if (target != target_index_) {
+    target_index_ = target;
+    ++stats_.handovers;
+  }
   if (!m.detected) {
     ++stats_.tag_not_detected;
     return true;
@@ -175,6 +216,7 @@ bool VelocityAttitudeFeatureEstimator::onTag(const TagObservation& m,
   meas.utime = m.utime;
   meas.q_cl = q.normalized();
   meas.distance = m.distance_m;
+  meas.target = target;
   // The orientation is optional: a detection without a usable PnP rotation still gives the
   // bearing and distance.
   meas.has_q_ct = m.q_ct.coeffs().allFinite() && std::abs(m.q_ct.norm() - 1.0) <= 0.1;
@@ -301,7 +343,8 @@ void VelocityAttitudeFeatureEstimator::apply(Measurement& m, FilterState& s) {
 void VelocityAttitudeFeatureEstimator::applyBearing(Measurement& m, FilterState& s, bool first) {
   if (first) {
     const double age_s = 1e-6 * static_cast<double>(m.utime - s.last_fused_image_utime);
-    if (!s.x.has_feature || age_s > params().feature_lost_age_s ||
+    // A detection of another tag of the sequence (a handover) starts the feature afresh.
+    if (!s.x.has_feature || m.target != s.target || age_s > params().feature_lost_age_s ||
         s.tag_outlier_run >= params().tag_max_consecutive_outliers) {
       m.decision = Decision::kInitFeature;
       ++stats_.feature_initialisations;
@@ -318,8 +361,10 @@ void VelocityAttitudeFeatureEstimator::applyBearing(Measurement& m, FilterState&
       return;
     }
   }
-  if (m.decision == Decision::kInitFeature || (m.decision == Decision::kFuse && !s.x.has_feature)) {
+  if (m.decision == Decision::kInitFeature ||
+      (m.decision == Decision::kFuse && (!s.x.has_feature || m.target != s.target))) {
     filter_.initialiseFeature(s, m.q_cl, m.distance);
+    s.target = m.target;
     s.last_fused_image_utime = m.utime;
   } else if (m.decision == Decision::kFuse) {
     filter_.updateTag(s, m.q_cl, m.distance, false);
@@ -560,6 +605,11 @@ std::optional<Estimate> VelocityAttitudeFeatureEstimator::estimate(std::int64_t 
   } else {
     e.q_ct = Quat::Identity();
     e.sigma_q_ct_rad = M_PI;
+  }
+  const std::vector<int>& seq = params().target_sequence;
+  if (!seq.empty()) {
+    e.target_id =
+        seq[static_cast<std::size_t>(std::clamp(s.target, 0, static_cast<int>(seq.size()) - 1))];
   }
   e.flags = flags(now_utime);
   return e;

@@ -74,6 +74,14 @@ TagObservation fromMessage(const tag_detection_t& m) {
   v.q_cl = model::fromWxyz(m.q_cl);
   v.distance_m = m.distance;
   v.q_ct = model::fromWxyz(m.q_ct);
+  for (const detected_tag_t& t : m.tags) {
+    TagObservation::Fix f;
+    f.tag_id = t.tag_id;
+    f.q_cl = model::fromWxyz(t.q_cl);
+    f.distance_m = t.distance;
+    f.q_ct = model::fromWxyz(t.q_ct);
+    v.tags.push_back(f);
+  }
   return v;
 }
 
@@ -97,6 +105,7 @@ Estimate fromMessage(const state_estimate_t& m) {
   v.orientation_valid = m.orientation_valid;
   v.q_ct = model::fromWxyz(m.q_ct);
   v.sigma_q_ct_rad = m.sigma_q_ct;
+  v.target_id = m.target_id;
   v.flags = fromMessageFlags(m.flags);
   return v;
 }
@@ -137,6 +146,19 @@ tag_detection_t toMessage(const TagObservation& v) {
   } else {
     m.q_ct[0] = 1.0;  // a message carries no NaN: an unset orientation goes out as identity
   }
+  for (const TagObservation::Fix& f : v.tags) {
+    detected_tag_t t{};
+    t.tag_id = f.tag_id;
+    model::toWxyz(f.q_cl, t.q_cl);
+    t.distance = f.distance_m;
+    if (f.q_ct.coeffs().allFinite()) {
+      model::toWxyz(f.q_ct, t.q_ct);
+    } else {
+      t.q_ct[0] = 1.0;
+    }
+    m.tags.push_back(t);
+  }
+  m.num_tags = static_cast<std::int32_t>(m.tags.size());
   return m;
 }
 
@@ -160,6 +182,7 @@ state_estimate_t toMessage(const Estimate& v) {
   m.orientation_valid = v.orientation_valid;
   model::toWxyz(v.q_ct, m.q_ct);
   m.sigma_q_ct = v.sigma_q_ct_rad;
+  m.target_id = v.target_id;
   m.flags = toMessageFlags(v.flags);
   return m;
 }

@@ -10,6 +10,7 @@
 #include "pcvpc/experiments/faults.hpp"
 #include "pcvpc/experiments/gate_any_pose.hpp"
 #include "pcvpc/experiments/gate_reach.hpp"
+#include "pcvpc/experiments/gate_sequence.hpp"
 #include "pcvpc/experiments/ibvs_baseline.hpp"
 #include "pcvpc/experiments/quarter_circle.hpp"
 #include "pcvpc/experiments/shards.hpp"
@@ -39,6 +40,9 @@ const std::vector<Experiment>& experiments() {
       {"gate-any-pose",
        "beyond the paper: gates yawed 0/±15/±30/±45° × Table I starts, paper vs landmark frame",
        180.0, gateAnyPoseCampaign},
+      {"gate-sequence",
+       "beyond the paper: gate sequences (slalom, loop) through each opening, randomised starts",
+       60.0, gateSequenceCampaign},
   };
   return kAll;
 }

@@ -1,5 +1,9 @@
 #include "pcvpc/model/mission.hpp"
 
+#include <stdexcept>
+
+#include "pcvpc/model/gate_course.hpp"
+
 namespace pcvpc::model {
 
 ProfileSpec profileSpec(const MissionSpec& mission) {
@@ -31,8 +35,45 @@ ArcSpec arcSpec(const MissionSpec& mission, const Vec3& landmark_p_w) {
   return s;
 }
 
+std::vector<CourseGate> courseGates(const MissionSpec& mission) {
+  std::vector<CourseGate> out;
+  if (mission.type != "trajectory" || mission.trajectory != "gates") return out;
+  const auto& g = mission.course_gates_l;
+  const auto& t = mission.course_tags_l;
+  const std::size_t n = mission.course_tag_ids.size();
+  if (g.size() != 7 * n || t.size() != 7 * n) {
+    throw std::invalid_argument("course_gates_l, course_tags_l and course_tag_ids disagree");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    CourseGate c;
+    c.p_l = Vec3(g[7 * i], g[7 * i + 1], g[7 * i + 2]);
+    c.q_wl = Quat(g[7 * i + 3], g[7 * i + 4], g[7 * i + 5], g[7 * i + 6]).normalized();
+    c.tag_id = mission.course_tag_ids[i];
+    c.tag_p_l = Vec3(t[7 * i], t[7 * i + 1], t[7 * i + 2]);
+    c.q_wt = Quat(t[7 * i + 3], t[7 * i + 4], t[7 * i + 5], t[7 * i + 6]).normalized();
+    out.push_back(c);
+  }
+  return out;
+}
+
 std::unique_ptr<Trajectory> makeTrajectory(const MissionSpec& mission, const Vec3& landmark_p_w) {
   if (mission.type != "trajectory") return nullptr;
+  if (mission.trajectory == "gates") {
+    const std::vector<CourseGate> gates = courseGates(mission);
+    if (gates.empty()) throw std::invalid_argument("trajectory: gates needs a course (no gates)");
+    GateCourseSpec spec;
+    spec.start_w = landmark_p_w + mission.course_start_l;
+    for (const CourseGate& c : gates) {
+      spec.gate_centres_w.push_back(landmark_p_w + c.p_l);
+      spec.gate_normals_w.push_back(c.q_wl * Vec3::UnitZ());
+    }
+    spec.exit_m = mission.gate_exit_m;
+    spec.heading_lookahead_m = mission.heading_lookahead_m;
+    spec.v_max_mps = mission.speed_mps;
+    spec.ramp_fraction = mission.ramp_fraction;
+    spec.profile = profileSpec(mission);
+    return std::make_unique<GateCourseTrajectory>(spec);
+  }
   if (mission.trajectory == "arc") {
     return std::make_unique<ArcTrajectory>(arcSpec(mission, landmark_p_w));
   }

@@ -89,6 +89,10 @@ estimator::EstimatorParams estimatorFor(const sim::Scenario& scenario,
                                         estimator::EstimatorParams base) {
   const auto tags = scenario.tagList();
   if (!tags.empty()) base.tag_size_m = tags.front().second;  // tagList() puts the target first
+  // A gate sequence: the feature follows the gates' tags in the order of passage.
+  if (scenario.mission.type == "trajectory" && scenario.mission.trajectory == "gates") {
+    base.target_sequence = scenario.mission.course_tag_ids;
+  }
   return base;
 }
 

@@ -230,6 +230,7 @@ void Scenario::deriveFromMission() {
     if (target == nullptr) throw std::invalid_argument("landmark_order does not name a landmark");
     landmark = target->tagPose(0);
   }
+  if (mission.type == "trajectory" && mission.trajectory == "gates") deriveCourse();
   const auto traj = trajectory();  // throws std::invalid_argument for an unusable path
   if (traj == nullptr) {
     if (initial.at_path_start) {
@@ -245,6 +246,40 @@ void Scenario::deriveFromMission() {
     initial.omega_b = Vec3::Zero();
   }
   if (duration_from_mission) duration_s = kArmingS + traj->duration() + kSettleS;
+}
+
+void Scenario::deriveCourse() {
+  if (landmarks.empty()) {
+    if (model::courseGates(mission).empty()) {
+      throw std::invalid_argument("trajectory: gates needs a `landmarks:` list with gates");
+    }
+    return;  // a course given in the mission itself
+  }
+  if (initial.at_path_start) {
+    throw std::invalid_argument("trajectory: gates starts at initial.p_w (no at_path_start)");
+  }
+  mission.course_start_l = initial.p_w - landmark.p_w;
+  mission.course_gates_l.clear();
+  mission.course_tags_l.clear();
+  mission.course_tag_ids.clear();
+  for (const std::string& name : landmark_order) {
+    const Landmark* l = findLandmark(name);
+    if (l == nullptr || !l->has_gate || l->tags.empty()) {
+      throw std::invalid_argument("trajectory: gates: landmark '" + name +
+                                  "' of landmark_order has no gate or no tag");
+    }
+    const LandmarkPose tag = l->tagPose(0);
+    const Vec3 gp = l->p_w - landmark.p_w;
+    const Vec3 tp = tag.p_w - landmark.p_w;
+    const Quat ql = l->q_wl.normalized(), qt = tag.q_wl.normalized();
+    for (double v : {gp.x(), gp.y(), gp.z(), ql.w(), ql.x(), ql.y(), ql.z()}) {
+      mission.course_gates_l.push_back(v);
+    }
+    for (double v : {tp.x(), tp.y(), tp.z(), qt.w(), qt.x(), qt.y(), qt.z()}) {
+      mission.course_tags_l.push_back(v);
+    }
+    mission.course_tag_ids.push_back(l->tags.front().id);
+  }
 }
 
 Scenario Scenario::atSpeed(double speed_mps, int passes) const {

@@ -112,6 +112,7 @@ int main(int argc, char** argv) {
           estimator_base.empty() ? YAML::Node(YAML::NodeType::Map) : YAML::LoadFile(estimator_base);
       if (e.IsNull()) e = YAML::Node(YAML::NodeType::Map);
       if (!flown.landmarks.empty()) e["tag_size_m"] = flown_e.tag_size_m;
+      if (!flown_e.target_sequence.empty()) e["target_sequence"] = flown_e.target_sequence;
       writeYaml(estimator_out, header, e);
       const auto check = params::loadParams<estimator::EstimatorParams>(estimator_out);
       if (params::toYaml(check) != params::toYaml(flown_e)) {

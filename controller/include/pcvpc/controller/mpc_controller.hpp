@@ -62,6 +62,9 @@ struct SolveRequest {
   /// has no valid orientation). Used with ocp.landmark_orientation_objective: the last valid one
   /// is held (the landmark is static in W).
   Quat q_wl = Quat(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0, 0.0);
+  /// Gate sequence: index in the course of the tag the estimate's feature is (−1: keep the
+  /// current one). A change is a handover (ReferenceGenerator::setTarget).
+  int target_index = -1;
 };
 
 class MpcController {

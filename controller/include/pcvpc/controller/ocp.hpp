@@ -17,6 +17,7 @@
 ///   s_c  = [n(q_cl)]_z                            real image, eq. (10)
 ///   e_q  = quatErrorVector(q_wb, q*)              sign-safe attitude error, eq. (11)
 ///   σ    = d (q_s_scaling: distance), d* (reference_distance) or 1 (none)
+///   Blind nodes (HorizonReference::blind, a gate's planned passage): no image residuals, no FOV.
 ///   FOV at k = 1..N (n = n(q_cl_k)):  n_x − s_max,x n_z ≤ 0,  s_min,x n_z − n_x ≤ 0,
 ///                                      n_y − s_max,y n_z ≤ 0,  s_min,y n_z − n_y ≤ 0,  n_z,min −
 ///                                      n_z ≤ 0
@@ -94,6 +95,11 @@ struct HorizonReference {
   std::array<Vec3, kMaxHorizon + 1> v_star;    ///< velocity reference in W [m/s]
   std::array<Quat, kMaxHorizon + 1> q_star;    ///< attitude reference q_wb*
   std::array<Input, kMaxHorizon + 1> u_star;   ///< input reference [c* m/s², ω* rad/s]
+  /// Node k of a planned blind passage (a gate sequence: the reference itself has the target tag
+  /// outside the FOV there): its image residuals (visual s_c* − s*, perception s_c) are off and
+  /// its FOV rows are released (g = −1, zero Jacobian); distance, velocity and attitude still
+  /// count. False everywhere for every other mission.
+  std::array<bool, kMaxHorizon + 1> blind{};
 };
 
 /// Cost split into the paper's terms.
@@ -196,6 +202,8 @@ class OcpProblem {
   /// ∂x_k/∂u_j, j < k.
   void fovJacobianRows(int k, const FovJacobian& Jq, double* jac);
   double inputCost(int k, const Input& u, Input* grad) const;
+  /// fovAt for node k, released (g = −1, J = 0) at a blind node of the reference.
+  void fovAtNode(int k, const State& x, FovValues* g, FovJacobian* J) const;
 
   OcpParams params_;
   model::PcvpcModel model_;

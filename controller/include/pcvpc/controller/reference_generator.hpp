@@ -16,6 +16,20 @@
 ///       p_c* = q_bc⁻¹ ⊙ (p_l − p − p_b^{cb}),  s* = [p_c*]_z,  d* = |p_c*|,
 ///   v* = v, q* = attitude whose thrust axis is a − g_w with heading yaw, u* = (|a − g_w|, ω*) with
 ///   ω* = q*⁻¹ ⊙ (0, 0, yaw_rate).
+/// - trajectory: gates (a gate sequence, model/gate_course.hpp): the same trajectory samples, on a
+///   path through the course map relative to the first target tag, expressed relative to the
+///   CURRENT target tag j (setTarget: the tag the estimate's feature is, state_estimate_t
+///   target_id) at t_j: with the reference attitude R* = attitudeFromAcceleration(a, yaw) and the
+///   camera at p_cam = p + R* p_b^{cb},
+///       b = t_j − p_cam,   d* = |b|,   s* = [R_wt_j⁻¹ b]_z (landmark frame) or the virtual camera
+///       feature of p − t_j (the paper's world-aligned camera).
+///   In the landmark frame (ocp.landmark_orientation_objective) the world quantities v*, a* and
+///   the heading are turned by δψ = yaw(q̂_wl) − yaw(q_wt_j), the heading of the estimated tag
+///   frame minus the map's: a world heading error rotates the reference with the estimate's world,
+///   so the path stays where the tag says it is. A node whose reference camera R_cb R*⁻¹ b sees
+///   the tag outside the OCP's FOV bounds shrunk by mission.fov_release_margin is blind
+///   (HorizonReference::blind): the passage under a gate's tag, flown on the model-predicted
+///   feature, with the FOV constraint released there (it would make the passage infeasible).
 /// - reference_image: s*, d* from a detection (bearing in the real camera at attitude ref_q_wb)
 ///   rotated into the virtual camera, v* = 0, q* = level with the heading of ref_q_wb.
 ///
@@ -28,6 +42,7 @@
 
 #include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/controller/ocp.hpp"
+#include "pcvpc/model/mission.hpp"
 #include "pcvpc/model/trajectory.hpp"
 
 namespace pcvpc::controller {
@@ -65,6 +80,21 @@ class ReferenceGenerator {
   /// tag) projected on the horizontal plane [rad].
   static double gateNormalYaw(const Quat& q_wl);
 
+  /// Gate sequence: the OCP's FOV bounds, for the blind nodes (defaults: ocp defaults).
+  void setFieldOfView(const Vec2& s_min, const Vec2& s_max, double n_z_min);
+  /// Gate sequence: the index in the course of the tag the feature is (out of range: ignored).
+  /// Forgets the landmark frame (it belonged to the previous tag).
+  void setTarget(int index);
+  int target() const { return target_; }
+  /// Index in the course of tag `tag_id`, −1 when the mission is not a gate sequence or the id is
+  /// not on it.
+  int courseIndexOfTag(int tag_id) const;
+  bool isGateSequence() const { return !course_.empty(); }
+  const std::vector<model::CourseGate>& course() const { return course_; }
+  /// Centre of the current target tag relative to the first one (world axes; zero but for a gate
+  /// sequence) [m]: the trajectory's positions minus it are relative to the current target.
+  Vec3 targetOffset() const;
+
   /// Fills nodes 0..N of `out` for the horizon starting at mission time t [s] (clamped at 0).
   /// Returns false when the reference is unusable: a value non-finite, or s* NaN at a node whose
   /// reference point is at or behind the virtual camera's image plane.
@@ -96,6 +126,15 @@ class ReferenceGenerator {
   std::unique_ptr<model::Trajectory> trajectory_;
   int type_;  // 0 gate reach, 1 trajectory, 2 reference image
   ProfileCheck profile_check_;
+  // Gate sequence.
+  std::vector<model::CourseGate> course_;
+  int target_ = 0;
+  bool has_frame_ = false;     // a landmark frame was set for the current target
+  double yaw_correction_ = 0;  // δψ [rad]
+  Vec2 fov_s_min_{-0.9, -0.5}, fov_s_max_{0.9, 0.5};
+  double fov_n_z_min_ = 0.1;
+  /// Node k of a gate sequence's reference from trajectory sample smp.
+  bool gateNode(const model::TrajectorySample& smp, int k, HorizonReference* out) const;
   // Constant reference (gate reach, reference image).
   Vec2 s_const_;
   double d_const_;

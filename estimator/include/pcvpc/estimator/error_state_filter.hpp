@@ -93,6 +93,8 @@ struct FilterState {
   Mat3 P_ct = Mat3::Identity();
   std::int64_t last_orientation_image_utime = 0;  ///< image time of the last fused q_ct [us]
   int orientation_outlier_run = 0;                ///< consecutive gated orientations
+  /// Index in EstimatorParams::target_sequence of the tag the feature is (0 without a sequence).
+  int target = 0;
 };
 
 /// What a measurement update did.

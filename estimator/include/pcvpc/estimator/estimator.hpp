@@ -56,6 +56,7 @@ struct EstimatorStats {
   std::int64_t rollbacks = 0;           ///< delayed measurements applied by roll-back and replay
   std::int64_t resets = 0;              ///< filter reset after an IMU gap > imu_max_gap_s
   std::int64_t unused_before_init = 0;  ///< aiding measurements from before initialisation
+  std::int64_t handovers = 0;           ///< target_sequence: feature handed to the next tag
 };
 
 class VelocityAttitudeFeatureEstimator {
@@ -119,6 +120,7 @@ class VelocityAttitudeFeatureEstimator {
     double distance = 0.0;         ///< TAG [m]
     bool has_q_ct = false;         ///< TAG: the detection carries a usable orientation
     Quat q_ct = Quat::Identity();  ///< TAG: PnP rotation L -> C
+    int target = 0;                ///< TAG: index in target_sequence of the tag it is
     Decision decision = Decision::kUndecided;
     Decision orientation_decision = Decision::kUndecided;  ///< TAG: for q_ct
   };
@@ -138,6 +140,11 @@ class VelocityAttitudeFeatureEstimator {
   void applyOrientation(Measurement& m, FilterState& s);
   /// True (when initialised) if utime is older than the history or implausibly far ahead.
   bool outsideWindow(std::int64_t utime);
+  /// target_sequence: the observation of the tag the feature follows in this frame, and that
+  /// tag's index (the current target, or the next one on a handover: a frame that detects the
+  /// next tag and not the current one while the current feature is nearer than
+  /// handover_distance_m). Without a sequence: m itself, index 0.
+  TagObservation selectTarget(const TagObservation& m, int* index) const;
   /// True (and counted in stats) when initialised after utime: accepted but not usable.
   bool predatesInitialisation(std::int64_t utime);
   void tryInitialise();
@@ -172,6 +179,7 @@ class VelocityAttitudeFeatureEstimator {
 
   transport::InputCounters counters_;
   EstimatorStats stats_;
+  int target_index_ = 0;  ///< target_sequence: the current target of the newest TAG
 };
 
 }  // namespace pcvpc::estimator

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "pcvpc/model/pcvpc_model.hpp"
 
@@ -51,6 +52,15 @@ struct TagObservation {
   /// Landmark (tag) orientation L → C from the PnP rotation. Unset (NaN) or far from unit norm:
   /// the detection's bearing and distance are still fused, its orientation is not.
   model::Quat q_ct = io_detail::nanQuat();
+  /// One accepted tag of the frame (TAG's tags[]): what a target sequence chooses from.
+  struct Fix {
+    int tag_id = -1;
+    model::Quat q_cl = io_detail::nanQuat();
+    double distance_m = io_detail::kNaN;
+    model::Quat q_ct = io_detail::nanQuat();
+  };
+  /// Every accepted tag of the frame (the top-level fields above are the perception's target).
+  std::vector<Fix> tags;
 };
 
 /// Conditions of an estimate; a set of these is EstimateFlags.
@@ -114,6 +124,8 @@ struct Estimate {
   /// Landmark (tag) orientation L → C (identity when not valid).
   model::Quat q_ct = io_detail::nanQuat();
   double sigma_q_ct_rad = io_detail::kNaN;  ///< 1-sigma orientation (largest axis) [rad]
+  /// The tag the feature is: the current id of target_sequence, −1 without a sequence.
+  int target_id = -1;
   EstimateFlags flags;
 };
 

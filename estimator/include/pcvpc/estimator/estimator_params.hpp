@@ -5,6 +5,7 @@
 /// Defaults match the simulator's ADIS16448-like IMU and sensor noise of DESIGN §6.
 
 #include <cstdint>
+#include <vector>
 
 #include "pcvpc/model/camera.hpp"
 
@@ -57,6 +58,9 @@ struct EstimatorParams {
   // Feature bookkeeping
   double feature_lost_age_s = 1.0;
   double feature_max_sigma_rad = 0.5;
+  // Gate sequences
+  std::vector<int> target_sequence;
+  double handover_distance_m = 4.0;
   double min_distance_m = 0.1;
   // Timing
   double imu_stall_timeout_s = 0.05;
@@ -154,6 +158,13 @@ struct EstimatorParams {
 
     v.field("feature_lost_age_s", feature_lost_age_s, 0.01, 100.0,
             "feature declared lost this long after the last fused image [s]");
+    v.field("target_sequence", target_sequence, 0, 1 << 20,
+            "tag ids the feature follows in order (a gate sequence; the runners derive it from the "
+            "scenario's landmark_order); empty: the perception's target (TAG's top-level fields), "
+            "the paper's single landmark [-]");
+    v.field("handover_distance_m", handover_distance_m, 0.1, 1000.0,
+            "target_sequence: the feature hands over to the next id on a frame that detects it and "
+            "not the current one, once the current feature's distance is below this [m]");
     v.field("feature_max_sigma_rad", feature_max_sigma_rad, 1e-3, 3.2,
             "feature dropped when its bearing 1σ exceeds this [rad]");
     v.field("min_distance_m", min_distance_m, 1e-3, 100.0,

@@ -83,6 +83,14 @@ struct MissionSpec {
   std::string speed_profile = "trapezoid";
   double thrust_margin_m_s2 = 1.0;
   ReferenceLimits reference_limits;
+  // trajectory: gates (a gate sequence; the course map, relative to the first target tag)
+  Vec3 course_start_l = Vec3::Zero();
+  std::vector<double> course_gates_l;
+  std::vector<double> course_tags_l;
+  std::vector<int> course_tag_ids;
+  double gate_exit_m = 4.0;
+  double heading_lookahead_m = 2.0;
+  double fov_release_margin = 0.1;
   // reference_image
   Vec3 ref_bearing_c{0.0, 0.0, 1.0};
   double ref_distance_m = 2.0;
@@ -100,9 +108,11 @@ struct MissionSpec {
     v.degrees(
         "gate_yaw_deg", gate_yaw_rad, -180.0, 180.0,
         "gate reach: reference heading, 0 faces +x_W (stored in radians as gate_yaw_rad) [deg]");
-    v.choice("trajectory", trajectory, {"arc", "waypoints"},
+    v.choice("trajectory", trajectory, {"arc", "waypoints", "gates"},
              "arc: the `arc` section (circles too); waypoints: polyline through waypoints_l, "
-             "heading towards the landmark");
+             "heading towards the landmark; gates: through each gate of the course map "
+             "(course_*) along its normal, the reference expressed relative to the current target "
+             "tag (gate_course.hpp)");
     v.section("arc", arc,
               "Trajectory arc, relative to the landmark; the default is the paper's quarter "
               "circle (DESIGN §7).");
@@ -128,6 +138,36 @@ struct MissionSpec {
               "The vehicle the thrust-limited profile plans for.");
     v.check("thrust_margin_m_s2", reference_limits.thrust_max_m_s2 - thrust_margin_m_s2 > kGravity,
             "reference_limits.thrust_max_m_s2 − thrust_margin_m_s2 must exceed gravity");
+    // A gate sequence is a trajectory mission: a reference over time with the thrust-limited
+    // profile, its feasibility check, the clock re-synchronisation and the trajectory evaluation
+    // all apply unchanged; what is new is the path (through the gates) and that each node's
+    // reference is expressed relative to the tag the estimate currently tracks.
+    v.field("course_start_l", course_start_l, -1e4, 1e4,
+            "gates: path start relative to the first target tag, world axes (a scenario derives "
+            "it from initial.p_w) [m]");
+    v.field("course_gates_l", course_gates_l, -1e4, 1e4,
+            "gates: per gate in the order of passage, the opening centre relative to the first "
+            "target tag (world axes) and the gate frame q_wl (w, x, y, z; z_L the direction of "
+            "passage), flat, 7 values per gate (a scenario derives it from landmarks and "
+            "landmark_order) [m, -]");
+    v.check("course_gates_l", course_gates_l.size() % 7 == 0, "length must be a multiple of 7");
+    v.field("course_tags_l", course_tags_l, -1e4, 1e4,
+            "gates: per gate, its tag's centre relative to the first target tag (world axes) and "
+            "the tag frame q_wt (w, x, y, z), flat, 7 values per gate [m, -]");
+    v.check("course_tags_l", course_tags_l.size() == course_gates_l.size(),
+            "must have as many entries as course_gates_l");
+    v.field("course_tag_ids", course_tag_ids, 0, 1 << 20,
+            "gates: the tag id of each gate, in the order of passage [-]");
+    v.check("course_tag_ids", 7 * course_tag_ids.size() == course_gates_l.size(),
+            "must have one id per gate of course_gates_l");
+    v.field("gate_exit_m", gate_exit_m, 0.1, 100.0,
+            "gates: straight run past the last gate, where the reference stops [m]");
+    v.field("heading_lookahead_m", heading_lookahead_m, 0.0, 50.0,
+            "gates: the reference heading is the path tangent this far ahead [m]");
+    v.field("fov_release_margin", fov_release_margin, 0.0, 1.0,
+            "gates: at nodes where the reference's own camera sees the current target tag outside "
+            "the FOV bounds shrunk by this margin, that node's FOV constraint and image terms are "
+            "released (the planned blind passage through a gate) [-]");
     v.field("ref_bearing_c", ref_bearing_c, -1.0, 1.0,
             "reference image: bearing of the tag in the real camera (loaded normalised) [-]");
     v.check("ref_bearing_c", ref_bearing_c.norm() >= 1e-6 && ref_bearing_c.z() > 0.0,
@@ -138,6 +178,17 @@ struct MissionSpec {
     v.quaternion("ref_q_wb", ref_q_wb, "reference image: attitude at which it was taken");
   }
 };
+
+/// One gate of a `trajectory: gates` mission, relative to the first target tag (world axes).
+struct CourseGate {
+  Vec3 p_l = Vec3::Zero();       ///< opening centre [m]
+  Quat q_wl = Quat::Identity();  ///< gate frame L → W (z_L: the direction of passage)
+  int tag_id = -1;               ///< the gate's tag [-]
+  Vec3 tag_p_l = Vec3::Zero();   ///< tag centre [m]
+  Quat q_wt = Quat::Identity();  ///< tag frame T → W
+};
+/// The course map of a `trajectory: gates` mission (empty for other missions).
+std::vector<CourseGate> courseGates(const MissionSpec& mission);
 
 /// The speed profile `mission` asks for.
 ProfileSpec profileSpec(const MissionSpec& mission);

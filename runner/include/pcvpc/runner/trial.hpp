@@ -78,7 +78,8 @@ perception::PerceptionParams perceptionFor(const sim::Scenario& scenario,
 
 /// The estimator params for a flight of `scenario`: `base` unchanged for the single `landmark:`
 /// form; for a `landmarks:` list, tag_size_m becomes the target tag's size, the edge the PnP
-/// rotation's noise (ErrorStateFilter::orientationNoise) scales with, as perception measures it.
+/// rotation's noise (ErrorStateFilter::orientationNoise) scales with, as perception measures it;
+/// for a gate sequence (trajectory: gates) target_sequence becomes the course's tag ids in order.
 estimator::EstimatorParams estimatorFor(const sim::Scenario& scenario,
                                         estimator::EstimatorParams base);
 

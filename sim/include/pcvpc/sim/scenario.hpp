@@ -222,6 +222,9 @@ struct Scenario {
   /// (duration_from_mission). Loading calls it; call it after changing the mission or
   /// landmark_order.
   void deriveFromMission();
+  /// trajectory: gates: the mission's course map (course_*) from `landmarks` in landmark_order,
+  /// relative to the target tag, and its start from initial.p_w.
+  void deriveCourse();
   /// This scenario with the trajectory flown at peak speed `speed_mps` and `passes` passes (the
   /// experiments' speed sweeps), start and duration re-derived. Throws std::invalid_argument for
   /// a mission that is not a trajectory or values outside the mission's ranges.

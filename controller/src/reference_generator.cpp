@@ -165,7 +165,7 @@ bool ReferenceGenerator::gateNode(const model::TrajectorySample& smp, int k,
   } else {
     virtualCameraFeature(smp.p_w, tag.tag_p_l, mount_, &out->s_star[k], &out->d_star[k]);
   }
-  // Blind where the reference's own camera has the tag outside the shrunk FOV.
+  // Blind where the reference's own camera has the tag outside the shrunk FOV in a passage.
   const Vec3 n_c = (mount_.q_bc.conjugate() * (q_map.conjugate() * b)).normalized();
   const double m = mission_.fov_release_margin;
   bool visible = n_c.z() > fov_n_z_min_ + m;
@@ -175,6 +175,10 @@ bool ReferenceGenerator::gateNode(const model::TrajectorySample& smp, int k,
               (sc.array() >= fov_s_min_.array() + m).all();
   }
   visible = visible && out->s_star[k].allFinite();
+  // Only a gate's passage is flown blind: near the tag, or past the gate's plane.
+  const bool passage = b.norm() < mission_.blind_distance_m ||
+                       (smp.p_w - tag.p_l).dot(tag.q_wl * Vec3::UnitZ()) >= 0.0;
+  if (!visible && !passage) visible = out->s_star[k].allFinite();
   out->blind[k] = !visible;
   if (!visible) out->s_star[k].setZero();
   // World quantities in the estimated world of the tag's frame (δψ = 0 without it).

@@ -27,7 +27,8 @@
 ///   the heading are turned by δψ = yaw(q̂_wl) − yaw(q_wt_j), the heading of the estimated tag
 ///   frame minus the map's: a world heading error rotates the reference with the estimate's world,
 ///   so the path stays where the tag says it is. A node whose reference camera R_cb R*⁻¹ b sees
-///   the tag outside the OCP's FOV bounds shrunk by mission.fov_release_margin is blind
+///   the tag outside the OCP's FOV bounds shrunk by mission.fov_release_margin, in a gate's
+///   passage (nearer than mission.blind_distance_m to the tag, or past the gate's plane), is blind
 ///   (HorizonReference::blind): the passage under a gate's tag, flown on the model-predicted
 ///   feature, with the FOV constraint released there (it would make the passage infeasible).
 /// - reference_image: s*, d* from a detection (bearing in the real camera at attitude ref_q_wb)

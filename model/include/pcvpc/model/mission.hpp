@@ -91,6 +91,7 @@ struct MissionSpec {
   double gate_exit_m = 4.0;
   double heading_lookahead_m = 2.0;
   double fov_release_margin = 0.1;
+  double blind_distance_m = 4.0;
   // reference_image
   Vec3 ref_bearing_c{0.0, 0.0, 1.0};
   double ref_distance_m = 2.0;
@@ -168,6 +169,10 @@ struct MissionSpec {
             "gates: at nodes where the reference's own camera sees the current target tag outside "
             "the FOV bounds shrunk by this margin, that node's FOV constraint and image terms are "
             "released (the planned blind passage through a gate) [-]");
+    v.field("blind_distance_m", blind_distance_m, 0.0, 100.0,
+            "gates: a node is released only in a gate's passage: its reference nearer than this "
+            "to the target tag, or past the target gate's plane (elsewhere, e.g. a hard "
+            "acceleration at the start, the FOV constraint holds) [m]");
     v.field("ref_bearing_c", ref_bearing_c, -1.0, 1.0,
             "reference image: bearing of the tag in the real camera (loaded normalised) [-]");
     v.check("ref_bearing_c", ref_bearing_c.norm() >= 1e-6 && ref_bearing_c.z() > 0.0,

@@ -116,10 +116,19 @@ SequenceJudgement judgeSequence(const sim::Scenario& scenario, const std::vector
   return j;
 }
 
-namespace {
+sim::Scenario courseFlight(const sim::Scenario& scenario) {
+  const auto traj = scenario.trajectory();
+  const auto* course = dynamic_cast<const model::GateCourseTrajectory*>(traj.get());
+  if (course == nullptr) {
+    throw params::ConfigError("gate-sequence: scenario '" + scenario.name +
+                              "' is not a gate sequence (mission trajectory: gates)");
+  }
+  sim::Scenario s = scenario;
+  s.duration_s = sim::Scenario::kArmingS + course->gateTime(course->numGates() - 1) + kAfterCourseS;
+  return s;
+}
 
-/// Flight time after the reference passes the last gate [s].
-constexpr double kAfterCourseS = 2.0;
+namespace {
 
 struct GateSequenceTrials {
   std::vector<runner::TrialConfig> configs;
@@ -134,16 +143,7 @@ GateSequenceTrials gateSequenceTrials(const ExperimentOptions& opt) {
   t.courses = experimentScenarios(opt, gateSequenceCourses());
   t.trials = opt.trials > 0 ? opt.trials : (opt.quick ? 1 : 20);
   for (std::size_t c = 0; c < t.courses.size(); ++c) {
-    // The flight ends kAfterCourseS after the reference's last gate: past it no tag lies ahead
-    // (the last target falls behind and the controller's failsafe follows), nothing is judged.
-    const auto traj = t.courses[c].trajectory();
-    const auto* course = dynamic_cast<const model::GateCourseTrajectory*>(traj.get());
-    if (course == nullptr) {
-      throw params::ConfigError("gate-sequence: scenario '" + t.courses[c].name +
-                                "' is not a gate sequence (mission trajectory: gates)");
-    }
-    t.courses[c].duration_s =
-        sim::Scenario::kArmingS + course->gateTime(course->numGates() - 1) + kAfterCourseS;
+    t.courses[c] = courseFlight(t.courses[c]);
     ExperimentOptions o = opt;
     o.stack.controller.ocp.landmark_orientation_objective = true;  // beyond the paper
     const runner::Mission mission =

@@ -8,6 +8,7 @@
 #include "pcvpc/controller/mpc_controller.hpp"
 #include "pcvpc/controller/reference_generator.hpp"
 #include "pcvpc/model/bearing.hpp"
+#include "pcvpc/model/gate_course.hpp"
 #include "pcvpc/model/mission.hpp"
 
 namespace pcvpc::controller {
@@ -289,6 +290,80 @@ TEST(ReferenceGenerator, WaypointMissionAndBadMissionsAreRejected) {
   EXPECT_LT((ref.s_star[0] - s).norm(), 1e-12);
   m.waypoints_l = {-6, 0, 0};
   EXPECT_THROW(ReferenceGenerator(m, model::CameraMount()), std::invalid_argument);
+}
+
+/// Two upright gates facing +x_W (z_L = +x_W), 8 m apart, each tag 1.55 m above its opening;
+/// the first tag is the origin; start 7 m before gate 1 at its height.
+MissionParams twoGateCourse() {
+  MissionParams m;
+  m.type = "trajectory";
+  m.trajectory = "gates";
+  m.speed_profile = "thrust_limited";
+  m.speed_mps = 4.0;
+  m.thrust_margin_m_s2 = 5.0;
+  const double q[4] = {0.5, -0.5, 0.5, -0.5};
+  m.course_start_l = Vec3(-7.0, 0.0, -1.55);
+  m.course_gates_l = {0.0, 0.0, -1.55, q[0], q[1], q[2], q[3],
+                      8.0, 0.0, -0.55, q[0], q[1], q[2], q[3]};
+  m.course_tags_l = {0.0, 0.0, 0.0, q[0], q[1], q[2], q[3], 8.0, 0.0, 1.0, q[0], q[1], q[2], q[3]};
+  m.course_tag_ids = {4, 5};
+  return m;
+}
+
+TEST(ReferenceGenerator, GateSequenceIsExpressedRelativeToTheCurrentTargetTag) {
+  const model::CameraMount mount;
+  const MissionParams mission = twoGateCourse();
+  ReferenceGenerator gen(mission, mount);
+  ASSERT_TRUE(gen.isGateSequence());
+  EXPECT_EQ(gen.courseIndexOfTag(5), 1);
+  EXPECT_EQ(gen.courseIndexOfTag(0), -1);
+  const auto* course = dynamic_cast<const model::GateCourseTrajectory*>(gen.trajectory());
+  ASSERT_NE(course, nullptr);
+  const std::vector<model::CourseGate> gates = model::courseGates(mission);
+  // The reference passes each opening's centre along its normal.
+  for (std::size_t i = 0; i < gates.size(); ++i) {
+    const model::TrajectorySample s = course->sample(course->gateTime(i));
+    EXPECT_LT((s.p_w - gates[i].p_l).norm(), 1e-3) << i;
+    EXPECT_GT(s.v_w.normalized().dot(gates[i].q_wl * Vec3::UnitZ()), 0.9999) << i;
+  }
+  const auto expectFeature = [&](double t, int target, const HorizonReference& r) {
+    // Oracle: the line of sight from the reference camera to the target tag, in the tag frame
+    // (landmark frame set) at node 0.
+    const model::TrajectorySample s = course->sample(t);
+    const model::Quat q = ReferenceGenerator::attitudeFromAcceleration(s.a_w, s.yaw);
+    const Vec3 b = gates[target].tag_p_l - (s.p_w + q * mount.p_cb_b);
+    const Vec3 b_t = gates[target].q_wt.conjugate() * b;
+    EXPECT_NEAR(r.d_star[0], b.norm(), 1e-9);
+    EXPECT_LT((r.s_star[0] - Vec2(b_t.x() / b_t.z(), b_t.y() / b_t.z())).norm(), 1e-9);
+  };
+  HorizonReference r;
+  gen.setLandmarkFrame(gates[0].q_wt);  // the estimate's frame = the map's: no heading turn
+  ASSERT_TRUE(gen.generate(0.0, 20, 0.05, &r));
+  expectFeature(0.0, 0, r);
+  EXPECT_FALSE(r.blind[0]);  // 7 m away, tag in view
+  // Under the first tag (its gate's crossing) the reference has it out of view: blind.
+  const double t1 = course->gateTime(0);
+  ASSERT_TRUE(gen.generate(t1, 20, 0.05, &r));
+  EXPECT_TRUE(r.blind[0]);
+  // Handover: relative to the second tag, 8 m ahead and in view.
+  gen.setTarget(1);
+  EXPECT_EQ(gen.target(), 1);
+  EXPECT_LT((gen.targetOffset() - gates[1].tag_p_l).norm(), 1e-12);
+  gen.setLandmarkFrame(gates[1].q_wt);
+  ASSERT_TRUE(gen.generate(t1, 20, 0.05, &r));
+  EXPECT_FALSE(r.blind[0]);
+  expectFeature(t1, 1, r);
+  // A heading error of the estimated tag frame turns the world quantities with it.
+  const HorizonReference straight = r;
+  const double err = 10.0 * M_PI / 180.0;
+  gen.setLandmarkFrame(model::Quat(Eigen::AngleAxisd(err, Vec3::UnitZ())) * gates[1].q_wt);
+  ASSERT_TRUE(gen.generate(t1, 20, 0.05, &r));
+  for (int k = 0; k <= 20; k += 5) {
+    EXPECT_LT((r.v_star[k] - Eigen::AngleAxisd(err, Vec3::UnitZ()) * straight.v_star[k]).norm(),
+              1e-9);
+    EXPECT_NEAR(model::yawOf(r.q_star[k]) - model::yawOf(straight.q_star[k]), err, 1e-9);
+    EXPECT_LT((r.s_star[k] - straight.s_star[k]).norm(), 1e-12);  // the image goal stays
+  }
 }
 
 }  // namespace

@@ -44,3 +44,10 @@ foreach(mode merge errors parallel slurm)
   set_tests_properties(experiments.shards_${mode} PROPERTIES LABELS experiments TIMEOUT 300
     FIXTURES_REQUIRED shards_reference)
 endforeach()
+
+# Gate sequences (lockstep flights): slalom and loop through every opening, judged from truth,
+# against the same course without the feature's handover.
+pcvpc_add_test(NAME experiments_gate_sequence_tests LABEL experiments
+  SOURCES gate_sequence_test.cpp
+  LIBS pcvpc_experiments
+  TIMEOUT 300)

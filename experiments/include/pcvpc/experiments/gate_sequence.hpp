@@ -26,6 +26,14 @@ namespace pcvpc::experiments {
 /// Longest the current target may be out of view (the bounded passage through a gate) [s].
 constexpr double kMaxBlindS = 1.0;
 
+/// Flight time after the reference passes the last gate [s].
+constexpr double kAfterCourseS = 2.0;
+
+/// `scenario` (a gate sequence) flown until kAfterCourseS after its reference's last gate (past
+/// it no tag lies ahead: the last target falls behind and the controller's failsafe follows;
+/// nothing is judged). Throws params::ConfigError for a mission that is not a gate sequence.
+sim::Scenario courseFlight(const sim::Scenario& scenario);
+
 /// The courses of the experiment.
 const std::vector<std::string>& gateSequenceCourses();
 

@@ -70,6 +70,11 @@ int main(int argc, char** argv) {
     YAML::Node root = base.empty() ? YAML::Node(YAML::NodeType::Map) : YAML::LoadFile(base);
     if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
     root["mission"] = YAML::Load(params::toYaml(flown.mission));
+    // A gate sequence is flown relative to each gate's tag in its own frame: the landmark-frame
+    // objective (the base file lists the paper's default, false; the paper's missions keep it).
+    if (flown.mission.type == "trajectory" && flown.mission.trajectory == "gates") {
+      root["ocp"]["landmark_orientation_objective"] = true;
+    }
     writeYaml(out, header, root);
     params::loadParams<pcvpc::controller::ControllerParams>(out);  // the result loads
 

@@ -19,7 +19,9 @@
 #include <sstream>
 #include <vector>
 
+#include "pcvpc/estimator/estimator_params.hpp"
 #include "pcvpc/experiments/evaluator.hpp"
+#include "pcvpc/experiments/gate_sequence.hpp"
 #include "pcvpc/experiments/latency.hpp"
 #include "pcvpc/experiments/plots.hpp"
 #include "pcvpc/experiments/report.hpp"
@@ -202,6 +204,22 @@ int main(int argc, char** argv) {
               ", \"machine_stall_max_ms\": " + pcvpc::experiments::num(stall_count.worst_ms, 6);
     }
     json += fault_json;
+    // A gate sequence is judged by its gates (truth), not by tracking one landmark.
+    const bool gates =
+        mission.mission.type == "trajectory" && mission.mission.trajectory == "gates";
+    pcvpc::experiments::SequenceJudgement seq;
+    if (gates) {
+      seq = pcvpc::experiments::judgeSequence(
+          mission.scenario, eval.track(), controller_params.camera_mount, mission.eval.image,
+          s.sim_state == "failed",
+          pcvpc::params::loadParams<pcvpc::estimator::EstimatorParams>(flown("estimator.yaml"))
+              .handover_distance_m);
+      json += ", \"gate_sequence\": {\"success\": " + std::string(seq.success ? "true" : "false") +
+              ", \"gates_inside\": " + std::to_string(seq.gates_inside) +
+              ", \"gates\": " + std::to_string(seq.crossings.size()) +
+              ", \"course_time_s\": " + pcvpc::experiments::num(seq.course_time_s, 6) +
+              ", \"blind_s_max\": " + pcvpc::experiments::num(seq.blind_s_max, 6) + "}";
+    }
     json += ", \"log_events\": " + std::to_string(events) + ", \"processes\": " + processes + "}";
     std::ofstream(out + "/summary.json") << json << "\n";
     int plots = 0;
@@ -231,9 +249,17 @@ int main(int argc, char** argv) {
                 << lat.stallFrames() << " frames overlapped one; p99 of the others "
                 << latency_clear.percentile(99) << " ms\n";
     }
+    if (gates) {
+      std::cout << "  gate sequence: " << (seq.success ? "SUCCESS" : "FAILED") << ", "
+                << seq.gates_inside << " gates crossed inside their opening in order (margins";
+      for (const auto& c : seq.crossings) std::cout << " " << c.margin_m;
+      std::cout << " m), course time " << seq.course_time_s << " s, current tag out of view at "
+                << "most " << seq.blind_s_max << " s" << (seq.crashed ? ", crashed" : "")
+                << " (the tracking judgement above is of the first tag only)\n";
+    }
     std::cout << "  per-process CPU (pcvpc_procman):\n"
               << processTable(processes) << "  wrote " << out << "/summary.json and " << plots
               << " plots\n";
-    return s.success ? 0 : 3;
+    return (gates ? seq.success : s.success) ? 0 : 3;
   });
 }

@@ -218,23 +218,25 @@ void plotCourse(const OutputDirs& dirs, const GateSequenceTrials& t, int c,
                                   " u 1:2 w l lw 4 lc rgb 'black' t 'gate openings', '" + gates +
                                   "' index " + std::to_string(n_gates) +
                                   " u 1:2 w p pt 7 ps 1.5 lc rgb 'red' t 'tags'";
-  runGnuplot(dirs.datum(name + "_top.gp"),
-             std::string(kGnuplotHead) + "set output '" + dirs.figure(name + "_top.png") +
-                 "'\nset title '" + name +
-                 ": flown paths (top view), point-mass bound dashed'\nset xlabel 'x_W [m]'\n"
-                 "set ylabel 'y_W [m]'\nset size ratio -1\nplot " +
-                 top + ", '" + pm + "' u 1:2 w l dt 2 lw 2 lc rgb 'gray40' t 'point-mass bound', " +
-                 gate_curves + "\n");
+  runGnuplot(
+      dirs.datum(name + "_top.gp"),
+      std::string(kGnuplotHead) + "set output '" + dirs.figure(name + "_top.png") +
+          "'\nset title '" + name +
+          ": flown paths (top view), point-mass bound dashed' noenhanced\nset xlabel 'x_W [m]'\n"
+          "set ylabel 'y_W [m]'\nset size ratio -1\nplot " +
+          top + ", '" + pm + "' u 1:2 w l dt 2 lw 2 lc rgb 'gray40' t 'point-mass bound', " +
+          gate_curves + "\n");
   const std::string gates3 = "'" + gates + "' index 0:" + std::to_string(n_gates - 1) +
                              " u 1:2:3 w l lw 4 lc rgb 'black' t 'gate openings', '" + gates +
                              "' index " + std::to_string(n_gates) +
                              " u 1:2:3 w p pt 7 ps 1.5 lc rgb 'red' t 'tags'";
-  runGnuplot(dirs.datum(name + "_3d.gp"),
-             std::string(kGnuplotHead) + "set output '" + dirs.figure(name + "_3d.png") +
-                 "'\nset title '" + name +
-                 ": flown paths through the gates (3-D)'\nset xlabel 'x_W [m]'\nset ylabel "
-                 "'y_W [m]'\nset zlabel 'z_W [m]'\nset view 60, 30\nset view equal xyz\nsplot " +
-                 three_d + ", " + gates3 + "\n");
+  runGnuplot(
+      dirs.datum(name + "_3d.gp"),
+      std::string(kGnuplotHead) + "set output '" + dirs.figure(name + "_3d.png") +
+          "'\nset title '" + name +
+          ": flown paths through the gates (3-D)' noenhanced\nset xlabel 'x_W [m]'\nset ylabel "
+          "'y_W [m]'\nset zlabel 'z_W [m]'\nset view 60, 30\nset view equal xyz\nsplot " +
+          three_d + ", " + gates3 + "\n");
 }
 
 int report(const ExperimentOptions& opt, const GateSequenceTrials& t, const CampaignResults& r) {
@@ -304,9 +306,14 @@ int report(const ExperimentOptions& opt, const GateSequenceTrials& t, const Camp
       "target tag never out of the true view longer than " +
       num(kMaxBlindS, 2) +
       " s. course_time_s: mission start to the last gate's crossing, mean over the successes. "
-      "min_fov_margin / max_true_fov_violation: the current target while in view (the FOV "
-      "constraint is released over the planned blind passage, so the tag leaves the FOV bounds "
-      "before the image).";
+      "min_fov_margin / max_true_fov_violation: the true image of the current target tag on the "
+      "approaches (tag farther than the handover distance, " +
+      num(opt.stack.estimator.handover_distance_m, 3) +
+      " m): distance to the image edge and excess over the FOV constraint (the worst over all "
+      "trials); nearer, in a gate's passage, the constraint is released where the reference "
+      "itself loses the tag, and the tag leaves the image by design. The trials' progress line "
+      "counts the flight evaluator's trajectory judgement, of the first tag only: it fails "
+      "every course by design.";
   writeSummary(dirs.out, "gate-sequence", rows, r.wall_s,
                "Gate sequences: slalom and loop, randomised starts", notes, opt, r.jobs);
   return all_ok ? 0 : 1;

@@ -45,7 +45,7 @@ mission:
   speed_profile: thrust_limited
   speed_mps: 4.0
   thrust_margin_m_s2: 5.0            # the profile plans for |f| ≤ c_max − 5 m/s²
-  fov_release_margin: 0.25
+  fov_release_margin: 0.25           # the passage is released where the reference's tag is 0.25 inside the FOV bound
 bounds:
   min_altitude_m: 0.3
   max_distance_m: 40.0

@@ -198,6 +198,10 @@ mission:
   # bounds shrunk by this margin, that node's FOV constraint and image terms are released (the
   # planned blind passage through a gate) [-]
   fov_release_margin: 0.1  # in [0, 1]
+  # gates: a node is released only in a gate's passage: its reference nearer than this to the target
+  # tag, or past the target gate's plane (elsewhere, e.g. a hard acceleration at the start, the FOV
+  # constraint holds) [m]
+  blind_distance_m: 4.0  # in [0, 100]
   # reference image: bearing of the tag in the real camera (loaded normalised) [-]
   ref_bearing_c: [0.0, 0.0, 1.0]  # each in [-1, 1]
   ref_distance_m: 2.0  # reference image: distance at the reference image [m]; in [0.1, 1000]

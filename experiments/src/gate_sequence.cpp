@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include "pcvpc/experiments/course_bound.hpp"
@@ -130,30 +131,65 @@ sim::Scenario courseFlight(const sim::Scenario& scenario) {
 
 namespace {
 
+/// The second vehicle of each course: camera tilted up, faster reference.
+constexpr double kFastUptiltDeg = 20.0;
+constexpr double kFastSpeedMps = 10.0;
+constexpr double kFastMarginMps2 = 4.0;
+
 struct GateSequenceTrials {
   std::vector<runner::TrialConfig> configs;
   std::vector<std::string> labels;
-  std::vector<int> course;  // index into courses
-  std::vector<sim::Scenario> courses;
+  std::vector<int> course;             // index into courses
+  std::vector<sim::Scenario> courses;  // each course once per vehicle
+  std::vector<double> uptilt_deg;      // per entry of courses
   int trials = 20;
 };
 
+/// The camera tilted up by `deg` about the body's y axis (as model::tiltedUp).
+model::CameraMount uptilted(model::CameraMount mount, double deg) {
+  mount.q_bc =
+      (model::Quat(Eigen::AngleAxisd(-deg * M_PI / 180.0, model::Vec3::UnitY())) * mount.q_bc)
+          .normalized();
+  return mount;
+}
+
 GateSequenceTrials gateSequenceTrials(const ExperimentOptions& opt) {
   GateSequenceTrials t;
-  t.courses = experimentScenarios(opt, gateSequenceCourses());
   t.trials = opt.trials > 0 ? opt.trials : (opt.quick ? 1 : 20);
+  for (const sim::Scenario& scenario : experimentScenarios(opt, gateSequenceCourses())) {
+    // The scenario's own vehicle and mission; and the vehicle with its camera tilted up, which
+    // keeps the tag above the opening in view while it pitches into a hard acceleration, at
+    // kFastSpeedMps and kFastMarginMps2.
+    t.courses.push_back(courseFlight(scenario));
+    t.uptilt_deg.push_back(0.0);
+    if (!opt.quick) {
+      sim::Scenario fast = scenario;
+      fast.mission.speed_mps = kFastSpeedMps;
+      fast.mission.thrust_margin_m_s2 = kFastMarginMps2;
+      fast.deriveFromMission();
+      t.courses.push_back(courseFlight(fast));
+      t.uptilt_deg.push_back(kFastUptiltDeg);
+    }
+  }
   for (std::size_t c = 0; c < t.courses.size(); ++c) {
-    t.courses[c] = courseFlight(t.courses[c]);
     ExperimentOptions o = opt;
     o.stack.controller.ocp.landmark_orientation_objective = true;  // beyond the paper
+    if (t.uptilt_deg[c] != 0.0) {
+      const model::CameraMount m = uptilted(o.stack.sim.camera_mount, t.uptilt_deg[c]);
+      o.stack.sim.camera_mount = m;
+      o.stack.estimator.camera_mount = m;
+      o.stack.controller.camera_mount = m;
+    }
     const runner::Mission mission =
         runner::missionFor(t.courses[c], o.stack.controller.camera_mount);
+    const std::string name = t.courses[c].name + (t.uptilt_deg[c] != 0.0 ? "_uptilt" : "");
     for (int k = 0; k < t.trials; ++k) {
-      runner::TrialConfig cfg =
-          randomisedTrial(o, mission, 100.0 + static_cast<double>(c), true, k);
+      // The same draws for both vehicles of a course.
+      runner::TrialConfig cfg = randomisedTrial(
+          o, mission, 100.0 + static_cast<double>(c / (opt.quick ? 1 : 2)), true, k);
       cfg.controller_log = false;
       t.configs.push_back(cfg);
-      t.labels.push_back(t.courses[c].name + "_" + std::to_string(k));
+      t.labels.push_back(name + "_" + std::to_string(k));
       t.course.push_back(static_cast<int>(c));
     }
   }
@@ -190,7 +226,8 @@ void writeCourse(const std::string& path, const CourseWorld& c) {
 void plotCourse(const OutputDirs& dirs, const GateSequenceTrials& t, int c,
                 const std::vector<runner::TrialOutcome>& out, const model::CameraMount& mount,
                 const CourseBound& bound) {
-  const std::string name = t.courses[static_cast<std::size_t>(c)].name;
+  const std::string name = t.courses[static_cast<std::size_t>(c)].name +
+                           (t.uptilt_deg[static_cast<std::size_t>(c)] != 0.0 ? "_uptilt" : "");
   const CourseWorld course = courseWorld(t.courses[static_cast<std::size_t>(c)]);
   const std::string gates = dirs.datum(name + "_gates.dat");
   writeCourse(gates, course);
@@ -242,7 +279,6 @@ void plotCourse(const OutputDirs& dirs, const GateSequenceTrials& t, int c,
 int report(const ExperimentOptions& opt, const GateSequenceTrials& t, const CampaignResults& r) {
   const OutputDirs dirs = OutputDirs::of(opt);
   writeTrialsCsv(dirs.datum("trials.csv"), t.labels, r.outcomes);
-  const model::CameraMount& mount = opt.stack.controller.camera_mount;
   const ImageBounds image = ImageBounds::of(opt.stack.sim.camera, opt.stack.controller.ocp);
   std::vector<Row> rows;
   std::string notes;
@@ -250,6 +286,7 @@ int report(const ExperimentOptions& opt, const GateSequenceTrials& t, const Camp
   std::ofstream per_trial(dirs.datum("sequence.csv"));
   per_trial << "label,success,crashed,gates_inside,crossings,course_time_s,blind_s_max,"
                "min_fov_margin,max_true_fov_violation,crossing_margins_m,reason\n";
+  std::map<std::string, CourseBound> bounds;
   for (std::size_t c = 0; c < t.courses.size(); ++c) {
     const sim::Scenario& s = t.courses[c];
     const CourseWorld course = courseWorld(s);
@@ -257,7 +294,12 @@ int report(const ExperimentOptions& opt, const GateSequenceTrials& t, const Camp
     for (const GateGeometry& g : course.gates) centres.push_back(g.p_w);
     CourseBoundOptions bo;
     bo.c_max_m_s2 = s.mission.reference_limits.thrust_max_m_s2;
-    const CourseBound bound = pointMassCourseTime(s.initial.p_w, centres, bo);
+    // One bound per course: both vehicles fly the same gates from the same start.
+    const std::string key = s.name + "@" + num(bo.c_max_m_s2, 6);
+    if (bounds.count(key) == 0) bounds[key] = pointMassCourseTime(s.initial.p_w, centres, bo);
+    const CourseBound& bound = bounds[key];
+    const std::string vehicle =
+        t.uptilt_deg[c] != 0.0 ? "camera up " + num(t.uptilt_deg[c], 3) + "°" : "level camera";
     int trials = 0, ok = 0;
     double time_sum = 0, time_max = 0, min_margin = 1e9, blind_max = 0, fov_viol = 0;
     std::vector<double> times;
@@ -265,8 +307,9 @@ int report(const ExperimentOptions& opt, const GateSequenceTrials& t, const Camp
       if (t.course[i] != static_cast<int>(c) || !r.outcomes[i].evaluator) continue;
       ++trials;
       const SequenceJudgement jd =
-          judgeSequence(t.configs[i].mission.scenario, r.outcomes[i].evaluator->track(), mount,
-                        image, crashedOf(r.outcomes[i]), opt.stack.estimator.handover_distance_m);
+          judgeSequence(t.configs[i].mission.scenario, r.outcomes[i].evaluator->track(),
+                        t.configs[i].stack.sim.camera_mount, image, crashedOf(r.outcomes[i]),
+                        opt.stack.estimator.handover_distance_m);
       per_trial << t.labels[i] << "," << jd.success << "," << jd.crashed << "," << jd.gates_inside
                 << "," << jd.crossings.size() << "," << jd.course_time_s << "," << jd.blind_s_max
                 << "," << jd.min_fov_margin << "," << jd.max_true_fov_violation << ",";
@@ -285,6 +328,9 @@ int report(const ExperimentOptions& opt, const GateSequenceTrials& t, const Camp
     const double mean_time = ok > 0 ? time_sum / ok : -1.0;
     rows.push_back(Row()
                        .set("course", s.name)
+                       .set("vehicle", vehicle)
+                       .set("speed_cap_mps", s.mission.speed_mps)
+                       .set("thrust_margin_m_s2", s.mission.thrust_margin_m_s2)
                        .set("trials", trials)
                        .set("successes", ok)
                        .set("course_time_s", mean_time)
@@ -294,12 +340,14 @@ int report(const ExperimentOptions& opt, const GateSequenceTrials& t, const Camp
                        .set("min_fov_margin", min_margin)
                        .set("blind_s_max", blind_max)
                        .set("max_true_fov_violation", fov_viol));
-    notes += s.name + ": " + std::to_string(ok) + "/" + std::to_string(trials) +
+    notes += s.name + " (" + vehicle + ", " + num(s.mission.speed_mps, 3) +
+             " m/s cap): " + std::to_string(ok) + "/" + std::to_string(trials) +
              " courses flown; mean course time " + num(mean_time, 3) +
              " s against the point-mass bound " + num(bound.time_s, 3) + " s (" +
              std::to_string(static_cast<int>(bound.dt_s.size())) + " intervals, ‖a − g‖ ≤ " +
              num(bo.c_max_m_s2, 3) + " m/s² from rest through the gate centres). ";
-    plotCourse(dirs, t, static_cast<int>(c), r.outcomes, mount, bound);
+    plotCourse(dirs, t, static_cast<int>(c), r.outcomes,
+               uptilted(opt.stack.sim.camera_mount, t.uptilt_deg[c]), bound);
   }
   notes +=
       "Success: every gate crossed inside its opening in order (truth), no crash, the current "

@@ -1,8 +1,9 @@
 // Gate sequences flown on the lockstep runner (deterministic), judged from the truth: the slalom
 // and the loop are flown through every opening in order, with the current target tag out of view
-// for at most the bounded passage (1.0 s); without the handover (the estimator never hands over:
-// handover distance 0.1 m) the slalom is not flown — the feature of the first tag is lost behind
-// it and the controller falls back to its failsafe.
+// for at most the bounded passage (1.0 s); with the camera tilted up 20° the slalom is flown at a
+// 10 m/s cap, over a second faster than the level camera's 4 m/s; without the handover (the
+// estimator never hands over: handover distance 0.1 m) the slalom is not flown — the feature of the
+// first tag is lost behind it and the controller falls back to its failsafe.
 #include <gtest/gtest.h>
 
 #include "pcvpc/experiments/gate_sequence.hpp"
@@ -50,6 +51,30 @@ TEST(GateSequence, CoursesAreFlownThroughEveryOpeningInOrderWithABoundedBlindPas
     ASSERT_NE(course, nullptr);
     EXPECT_NEAR(j.course_time_s, course->gateTime(n - 1), 0.3) << name;
   }
+}
+
+TEST(GateSequence, WithTheCameraTiltedUpTheSlalomIsFlownFaster) {
+  // The camera tilted up 20° keeps the first tag in view through the start's acceleration: the
+  // 10 m/s cap (thrust margin 4 m/s²) is flown, faster than the level camera's 4 m/s course.
+  runner::StackParams stack;
+  stack.sim.camera_mount.q_bc =
+      (model::Quat(Eigen::AngleAxisd(-20.0 * M_PI / 180.0, model::Vec3::UnitY())) *
+       stack.sim.camera_mount.q_bc)
+          .normalized();
+  stack.estimator.camera_mount = stack.sim.camera_mount;
+  stack.controller.camera_mount = stack.sim.camera_mount;
+  sim::Scenario s = sim::loadScenario("slalom_3_gates");
+  s.mission.speed_mps = 10.0;
+  s.mission.thrust_margin_m_s2 = 4.0;
+  s.deriveFromMission();
+  runner::TrialConfig c = courseTrial("slalom_3_gates", stack);
+  c.mission = runner::missionFor(courseFlight(s), stack.controller.camera_mount);
+  const SequenceJudgement j = fly(c);
+  EXPECT_TRUE(j.success);
+  EXPECT_EQ(j.gates_inside, 3);
+  EXPECT_LE(j.blind_s_max, kMaxBlindS);
+  const SequenceJudgement level = fly(courseTrial("slalom_3_gates", runner::StackParams()));
+  EXPECT_LT(j.course_time_s, level.course_time_s - 1.0);
 }
 
 TEST(GateSequence, WithoutTheHandoverTheSlalomIsNotFlown) {

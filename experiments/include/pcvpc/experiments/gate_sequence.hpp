@@ -11,6 +11,10 @@
 ///     the handover distance; "in view" = the true image of the tag centre inside the image edges.
 ///     A blind stretch runs from tag j leaving the view to the moment it (or, on a handover,
 ///     tag j + 1) is in view again; after the last gate nothing is judged.
+/// Each course is flown by two vehicles on the same draws: the scenario's (level camera, its own
+/// mission: 4 m/s cap) and one with its camera tilted up 20° (as model::tiltedUp) at a 10 m/s cap,
+/// thrust margin 4 m/s², which keeps the tag above the opening in view while it pitches into the
+/// start's acceleration (the quick form flies the first only).
 /// Beside each course: the point-mass bound through the gate centres (course_bound.hpp).
 
 #include <string>

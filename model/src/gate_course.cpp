@@ -74,7 +74,7 @@ GateCourseTrajectory::GateCourseTrajectory(const GateCourseSpec& spec) : spec_(s
       PathPoint pp;
       Vec3 p;
       geometryAt(s, &p, &pp.tangent, &pp.curvature);
-      const double h = 0.05;
+      const double h = 1e-3;  // dψ/ds is discontinuous where the look-ahead point crosses a knot
       pp.heading_per_m = wrapPi(headingAt(s + h) - headingAt(s - h)) / (2.0 * h);
       return pp;
     };
@@ -147,7 +147,7 @@ TrajectorySample GateCourseTrajectory::sample(double t) const {
   out.v_w = v * T;
   out.a_w = a * T + v * v * k;
   out.yaw = headingAt(s);
-  const double h = 0.05;
+  const double h = 1e-3;  // dψ/ds is discontinuous where the look-ahead point crosses a knot
   out.yaw_rate = v * wrapPi(headingAt(s + h) - headingAt(s - h)) / (2.0 * h);
   return out;
 }

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "pcvpc/model/gate_course.hpp"
 #include "pcvpc/model/mission.hpp"
 #include "pcvpc/model/trajectory.hpp"
 
@@ -231,6 +232,57 @@ TEST(ThrustLimitedProfile, CapsAtTheRequestedSpeedAndStopsAtPolylineCorners) {
 }
 
 }  // namespace thrust_limited
+
+TEST(GateCourse, PassesEachGateAlongItsNormalWithinTheThrustLimitsFromRestToRest) {
+  // Two gates 8 m apart, yawed +30° and −30°, 1 m apart in height.
+  GateCourseSpec spec;
+  spec.start_w = Vec3(-7.0, -3.5, 3.0);
+  spec.gate_centres_w = {Vec3(6.0, 0.0, 2.5), Vec3(14.0, 0.0, 3.5)};
+  const double a = 30.0 * M_PI / 180.0;
+  spec.gate_normals_w = {Vec3(std::cos(a), std::sin(a), 0.0), Vec3(std::cos(a), -std::sin(a), 0.0)};
+  spec.v_max_mps = 6.0;
+  spec.profile.kind = ProfileSpec::Kind::kThrustLimited;
+  spec.profile.limits.margin_m_s2 = 4.0;
+  const GateCourseTrajectory course(spec);
+  // From rest at the start to rest past the last gate.
+  EXPECT_LT((course.sample(0.0).p_w - spec.start_w).norm(), 1e-9);
+  EXPECT_LT(course.sample(0.0).v_w.norm(), 1e-9);
+  const TrajectorySample end = course.sample(course.duration());
+  EXPECT_LT((end.p_w - (spec.gate_centres_w[1] + spec.exit_m * spec.gate_normals_w[1])).norm(),
+            1e-6);
+  EXPECT_LT(end.v_w.norm(), 1e-6);
+  // Through each opening's centre, along its normal, in order.
+  double t_prev = 0.0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const double t = course.gateTime(i);
+    EXPECT_GT(t, t_prev);
+    t_prev = t;
+    const TrajectorySample s = course.sample(t);
+    EXPECT_LT((s.p_w - spec.gate_centres_w[i]).norm(), 1e-3) << i;
+    EXPECT_GT(s.v_w.normalized().dot(spec.gate_normals_w[i]), 1.0 - 1e-6) << i;
+    EXPECT_GT(s.v_w.norm(), 1.0) << i;  // flown through, not stopped at
+  }
+  // Velocity, acceleration and heading rate are the derivatives of position, velocity and heading
+  // (finite differences; samples straddling a step of the profile's piecewise-constant
+  // tangential acceleration skipped).
+  const double h = 1e-4;
+  int checked = 0;
+  for (int i = 1; i < 500; ++i) {
+    const double t = course.duration() * i / 500.0;
+    const TrajectorySample c = course.sample(t), p = course.sample(t + h), m = course.sample(t - h);
+    if ((p.a_w - m.a_w).norm() > 0.05) continue;
+    ++checked;
+    EXPECT_LT(((p.p_w - m.p_w) / (2 * h) - c.v_w).norm(), 2e-3) << t;
+    EXPECT_LT(((p.v_w - m.v_w) / (2 * h) - c.a_w).norm(), 2e-2) << t;
+    EXPECT_NEAR(wrapPi(p.yaw - m.yaw) / (2 * h), c.yaw_rate, 2e-2) << t;
+  }
+  EXPECT_GT(checked, 300);
+  // What it asks of the vehicle stays within c_max − margin and the heading-rate bound.
+  const TrajectoryDemand d = demandOf(course, spec.profile.limits.drag_per_s, kGravity, 1e-3);
+  EXPECT_LE(d.max_thrust_m_s2,
+            spec.profile.limits.thrust_max_m_s2 - spec.profile.limits.margin_m_s2 + 0.05);
+  EXPECT_LE(d.max_yaw_rate_rad_s, spec.profile.limits.yaw_rate_max_rad_s + 0.05);
+}
 
 }  // namespace
 }  // namespace pcvpc::model

@@ -302,7 +302,6 @@ int report(const ExperimentOptions& opt, const GateSequenceTrials& t, const Camp
         t.uptilt_deg[c] != 0.0 ? "camera up " + num(t.uptilt_deg[c], 3) + "°" : "level camera";
     int trials = 0, ok = 0;
     double time_sum = 0, time_max = 0, min_margin = 1e9, blind_max = 0, fov_viol = 0;
-    std::vector<double> times;
     for (std::size_t i = 0; i < t.configs.size(); ++i) {
       if (t.course[i] != static_cast<int>(c) || !r.outcomes[i].evaluator) continue;
       ++trials;

@@ -43,3 +43,18 @@ rectify_fallback: true
 pose_method: ippe  # one of ippe | apriltag
 # ippe only: refine the IPPE pose by Levenberg–Marquardt on the reprojection error
 pose_refine_lm: true
+# tags that form one landmark L (each one of accepted_ids, the target among them): TAG's top level
+# becomes L's pose from one PnP over the corners of every detected bundle tag; empty: off, the top
+# level is the target tag [-]
+bundle_ids: []  # integers in [0, 1000000], 0..64 elements
+# pose of each bundle tag in L, 7 numbers per entry of bundle_ids in its order: centre p_l (x, y, z)
+# [m], then q_lt (w, x, y, z) T -> L, unit norm [-]
+bundle_poses_l: []  # each in [-100, 100], 0..448 elements
+# weight of a bundle tag's corners in the joint PnP, from its mean border edge L [px] and its
+# viewing angle θ (normal vs line of sight, from its own PnP): edge_cos4 = L cos⁴θ (measured
+# corner error ~ 1/cos²θ, and variance ~ 1/L for line fits over L px), edge_length = L, uniform =
+# 1
+bundle_weighting: edge_cos4  # one of edge_cos4 | edge_length | uniform
+# bundle tags seen at a larger viewing angle θ are left out of the joint PnP while one within it is
+# measured (measured corner error at 60-70°: 7× that below 30°); 90: never [deg]
+bundle_max_obliquity_deg: 60.0  # in [0, 90]

@@ -2,6 +2,7 @@
 add_library(pcvpc_perception
   src/perception_params.cpp
   src/tag_pose.cpp
+  src/bundle_pose.cpp
   src/corner_refinement.cpp
   src/tag_perception.cpp
   src/perception_messages.cpp
@@ -28,5 +29,6 @@ target_link_libraries(pcvpc_perception_synth
 # `pcvpc_bench perception`: detection + PnP on frames rendered by the simulator.
 if(TARGET pcvpc_sim)
   pcvpc_add_bench_source(bench/perception_bench.cpp)
+  pcvpc_add_bench_source(bench/bundle_bench.cpp)
   pcvpc_add_bench_libs(pcvpc_perception pcvpc_perception_synth pcvpc_sim)
 endif()

@@ -132,8 +132,13 @@ TagDetection fromMessage(const tag_detection_t& m) {
   d.detected = m.detected;
   d.reason = rejectionOf(m.reason);
   readMeasurement(m, &d);
+  d.landmark_tags = m.landmark_tags;
   d.tags.reserve(m.tags.size());
-  for (const detected_tag_t& t : m.tags) readMeasurement(t, &d.tags.emplace_back());
+  for (const detected_tag_t& t : m.tags) {
+    TagMeasurement& v = d.tags.emplace_back();
+    readMeasurement(t, &v);
+    v.in_landmark = t.in_landmark;
+  }
   return d;
 }
 
@@ -145,8 +150,13 @@ tag_detection_t toMessage(const TagDetection& d) {
   m.detected = d.detected;
   m.reason = reasonString(d.reason);
   writeMeasurement(d, &m);
+  m.landmark_tags = d.landmark_tags;
   m.tags.reserve(d.tags.size());
-  for (const TagMeasurement& t : d.tags) writeMeasurement(t, &m.tags.emplace_back());
+  for (const TagMeasurement& t : d.tags) {
+    detected_tag_t& w = m.tags.emplace_back();
+    writeMeasurement(t, &w);
+    w.in_landmark = t.in_landmark;
+  }
   m.num_tags = static_cast<std::int32_t>(m.tags.size());
   return m;
 }

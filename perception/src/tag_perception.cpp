@@ -13,9 +13,11 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <string>
 
 #include "pcvpc/model/bearing.hpp"
 #include "pcvpc/params/params.hpp"
+#include "pcvpc/perception/bundle_pose.hpp"
 #include "pcvpc/perception/corner_refinement.hpp"
 
 namespace pcvpc::perception {
@@ -83,6 +85,21 @@ bool allFinite(const TagMeasurement& d) {
   return d.center_px.allFinite() && d.q_cl.coeffs().allFinite() && d.bearing_c.allFinite() &&
          std::isfinite(d.distance_m) && d.p_lc_c.allFinite() && d.q_ct.coeffs().allFinite() &&
          std::isfinite(d.reprojection_error_px) && std::isfinite(d.decision_margin);
+}
+
+/// cos θ of a measured tag, θ the angle between its normal and the line of sight (from its own
+/// PnP: z_T in C against the direction to its centre).
+double viewCosine(const TagMeasurement& t) {
+  return std::abs((t.q_ct * Vec3::UnitZ()).dot(t.bearing_c));
+}
+
+/// The weight of a measured tag's corners in the joint PnP (PerceptionParams::bundle_weighting).
+double bundleWeight(const std::string& weighting, const TagMeasurement& t) {
+  if (weighting == "uniform") return 1.0;
+  const double edge = edgeLengthWeight(t.corners_px);
+  if (weighting == "edge_length") return edge;
+  const double c2 = viewCosine(t) * viewCosine(t);
+  return edge * c2 * c2;  // edge_cos4
 }
 
 }  // namespace
@@ -237,9 +254,15 @@ TagDetection TagPerception::process(const ImageFrame& frame, std::int64_t proces
   const model::PinholeCamera camera(k);
   const bool distorted = camera.hasDistortion();
   const int target = params_.targetId();
-  const auto hasTarget = [target](const std::vector<Candidate>& cs) {
+  // The ids whose measurement is the frame's feature: the target, or every tag of the bundle.
+  const auto isFeature = [this, target](int id) {
+    if (!params_.bundleOn()) return id == target;
+    return std::find(params_.bundle_ids.begin(), params_.bundle_ids.end(), id) !=
+           params_.bundle_ids.end();
+  };
+  const auto hasTarget = [&isFeature](const std::vector<Candidate>& cs) {
     return std::any_of(cs.begin(), cs.end(),
-                       [target](const Candidate& c) { return c.id == target; });
+                       [&isFeature](const Candidate& c) { return isFeature(c.id); });
   };
 
   // Detect on the frame itself (the detector only reads the buffer it wraps).
@@ -281,9 +304,9 @@ TagDetection TagPerception::process(const ImageFrame& frame, std::int64_t proces
       params_.refine_corners == "always" || (params_.refine_corners == "distorted" && distorted);
   const GrayView view{frame.data, frame.width_px, frame.height_px, frame.stride_bytes};
 
-  // Every candidate is checked; per id, the best one that passes is measured. For the target, the
-  // first (best) candidate decides the reason and the diagnostics, later ones only replace them
-  // when they pass.
+  // Every candidate is checked; per id, the best one that passes is measured. For the target (with
+  // a bundle: any bundle tag), the first (best) candidate decides the reason and the diagnostics,
+  // later ones only replace them when they pass.
   TagRejection why = TagRejection::kOtherTag;  // until a candidate with the target's id is seen
   bool target_seen = false;
   for (Candidate& c : accepted) {
@@ -332,7 +355,7 @@ TagDetection TagPerception::process(const ImageFrame& frame, std::int64_t proces
       // Never publish NaN/Inf (a consumer's decodeChecked would drop the whole message).
       if (!allFinite(m)) cand_why = TagRejection::kPnpFailed;
     }
-    if (c.id == target && (!target_seen || cand_why == TagRejection::kNone)) {
+    if (isFeature(c.id) && (!target_seen || cand_why == TagRejection::kNone)) {
       why = cand_why;
       msg.corners_px = c.corners;
       msg.center_px = c.center;
@@ -358,7 +381,89 @@ TagDetection TagPerception::process(const ImageFrame& frame, std::int64_t proces
   }
   std::sort(msg.tags.begin(), msg.tags.end(),
             [](const TagMeasurement& a, const TagMeasurement& b) { return a.tag_id < b.tag_id; });
+  if (params_.bundleOn() && why == TagRejection::kNone) why = measureLandmark(camera, &msg);
   return finish(msg, why);
+}
+
+TagRejection TagPerception::measureLandmark(const model::PinholeCamera& camera,
+                                            TagDetection* msg) const {
+  // Every measured bundle tag, with its own PnP as a starting point for the joint one.
+  std::vector<BundleObservation> obs;
+  std::vector<std::size_t> index;  // obs[k] is msg->tags[index[k]]
+  for (const BundleTag& b : params_.bundleTags()) {
+    for (std::size_t i = 0; i < msg->tags.size(); ++i) {
+      const TagMeasurement& t = msg->tags[i];
+      if (t.tag_id != b.id) continue;
+      BundleObservation o;
+      o.tag = b;
+      o.corners_px = t.corners_px;
+      o.weight = bundleWeight(params_.bundle_weighting, t);
+      o.p_c = t.p_lc_c;
+      o.q_ct = t.q_ct;
+      if (!(o.weight > 0.0)) o.weight = 1.0;  // a degenerate quad never passes the PnP anyway
+      obs.push_back(o);
+      index.push_back(i);
+    }
+  }
+  if (obs.empty()) return TagRejection::kPnpFailed;
+  // Tags seen more obliquely than the limit have corners several times worse (perception README,
+  // `pcvpc_bench bundle_pnp`): left out while a tag within the limit is measured.
+  const double cos_limit = std::cos(params_.bundle_max_obliquity_deg * M_PI / 180.0);
+  const auto oblique = [&](std::size_t k) {
+    return viewCosine(msg->tags[index[k]]) < cos_limit - 1e-12;
+  };
+  std::size_t within = 0;
+  for (std::size_t k = 0; k < obs.size(); ++k) within += oblique(k) ? 0 : 1;
+  if (within > 0 && within < obs.size()) {
+    for (std::size_t k = obs.size(); k-- > 0;) {
+      if (!oblique(k)) continue;
+      obs.erase(obs.begin() + static_cast<std::ptrdiff_t>(k));
+      index.erase(index.begin() + static_cast<std::ptrdiff_t>(k));
+    }
+  }
+  // A tag that the joint pose does not explain (each passed its own checks, so it is a wrong
+  // pose in L or a misdetection) is left out and the rest solved again.
+  BundlePose pose = solveBundlePose(obs, camera);
+  while (pose.ok && obs.size() > 1) {
+    const auto worst = std::max_element(pose.tag_errors_px.begin(), pose.tag_errors_px.end());
+    if (!(*worst > params_.max_reprojection_error_px)) break;
+    const auto k = static_cast<std::size_t>(worst - pose.tag_errors_px.begin());
+    obs.erase(obs.begin() + static_cast<std::ptrdiff_t>(k));
+    index.erase(index.begin() + static_cast<std::ptrdiff_t>(k));
+    pose = solveBundlePose(obs, camera);
+  }
+  if (!pose.ok) return TagRejection::kPnpFailed;
+  if (pose.reprojection_error_px > params_.max_reprojection_error_px)
+    return TagRejection::kReprojection;
+  // The top level: the landmark's feature (paper §II-B) at L's origin, and L's orientation.
+  std::size_t heaviest = 0;
+  int hamming = 0;
+  for (std::size_t k = 0; k < obs.size(); ++k) {
+    if (obs[k].weight > obs[heaviest].weight) heaviest = k;
+    hamming = std::max(hamming, msg->tags[index[k]].hamming);
+    msg->tags[index[k]].in_landmark = true;
+  }
+  const TagMeasurement& h = msg->tags[index[heaviest]];
+  TagMeasurement m;
+  m.tag_id = params_.targetId();
+  m.corners_px = h.corners_px;
+  Vec2 centre = Vec2::Zero();
+  m.center_px = camera.project(pose.p_c, &centre) ? centre : Vec2::Zero();
+  m.distance_m = pose.p_c.norm();
+  m.p_lc_c = pose.p_c;
+  m.bearing_c = pose.p_c / m.distance_m;
+  m.q_cl = model::bearingQuatFromVector(pose.p_c);
+  m.q_ct = pose.q_cl;
+  m.reprojection_error_px = pose.reprojection_error_px;
+  m.decision_margin = h.decision_margin;
+  m.hamming = hamming;
+  if (!allFinite(m)) {
+    for (TagMeasurement& t : msg->tags) t.in_landmark = false;
+    return TagRejection::kPnpFailed;
+  }
+  static_cast<TagMeasurement&>(*msg) = m;
+  msg->landmark_tags = static_cast<int>(obs.size());
+  return TagRejection::kNone;
 }
 
 }  // namespace pcvpc::perception

@@ -228,7 +228,12 @@ void Scenario::deriveFromMission() {
     const Landmark* target =
         landmark_order.empty() ? nullptr : findLandmark(landmark_order.front());
     if (target == nullptr) throw std::invalid_argument("landmark_order does not name a landmark");
-    landmark = target->tagPose(0);
+    if (target->isBundle()) {
+      landmark.p_w = target->p_w;
+      landmark.q_wl = target->q_wl;
+    } else {
+      landmark = target->tagPose(0);
+    }
   }
   const auto traj = trajectory();  // throws std::invalid_argument for an unusable path
   if (traj == nullptr) {

@@ -3,12 +3,13 @@
 pcvpc_add_test(NAME perception_tests LABEL perception
   SOURCES perception_params_test.cpp tag_pose_test.cpp corner_refinement_test.cpp
           tag_perception_test.cpp perception_node_test.cpp perception_messages_test.cpp
+          bundle_pose_test.cpp
   LIBS pcvpc_perception pcvpc_perception_synth apriltag::apriltag ${OpenCV_LIBS}
   TIMEOUT 120)
 target_include_directories(perception_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(perception_tests pcvpc_perception_main)
 
 pcvpc_add_test(NAME perception_accuracy_tests LABEL perception
-  SOURCES perception_accuracy_test.cpp multi_tag_test.cpp
+  SOURCES perception_accuracy_test.cpp multi_tag_test.cpp bundle_accuracy_test.cpp
   LIBS pcvpc_perception pcvpc_perception_synth pcvpc_sim
   TIMEOUT 300)

@@ -131,5 +131,40 @@ TEST(PerceptionParams, PerTagSizesAndTheTargetMustMatchTheAcceptedIds) {
   EXPECT_THROW(c.validate(), ConfigError);
 }
 
+TEST(PerceptionParams, TheBundleListsAcceptedIdsWithTheTargetAndAUnitPoseEach) {
+  const auto p = loadParamsFromString<PerceptionParams>(
+      "accepted_ids: [20, 21, 5]\ntag_sizes_m: [1.0, 0.5, 0.8]\nbundle_ids: [21, 20]\n"
+      "bundle_poses_l: [1, 0, 0, 0, 1, 0, 0,   0, 0, -0.5, 1, 0, 0, 0]\n");
+  EXPECT_TRUE(p.bundleOn());
+  const std::vector<BundleTag> b = p.bundleTags();
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_EQ(b[0].id, 21);
+  EXPECT_EQ(b[0].size_m, 0.5);
+  EXPECT_EQ(b[0].p_l, model::Vec3(1, 0, 0));
+  EXPECT_EQ(b[1].id, 20);
+  EXPECT_EQ(b[1].size_m, 1.0);
+  EXPECT_EQ(b[1].p_l, model::Vec3(0, 0, -0.5));
+  EXPECT_FALSE(PerceptionParams().bundleOn());  // off by default: the paper's single tag
+  const auto expectError = [](const std::string& yaml, const std::string& key,
+                              const std::string& why) {
+    const std::string e = errorOf(yaml);
+    EXPECT_NE(e.find(key), std::string::npos) << e;
+    EXPECT_NE(e.find(why), std::string::npos) << e;
+  };
+  const std::string ids = "accepted_ids: [20, 21]\n";
+  expectError(ids + "bundle_ids: [21, 22]\nbundle_poses_l: [0,0,0,1,0,0,0, 0,0,0,1,0,0,0]",
+              "bundle_ids", "one of accepted_ids");
+  expectError(ids + "bundle_ids: [21]\nbundle_poses_l: [0,0,0,1,0,0,0]", "bundle_ids",
+              "contain the target");
+  expectError(ids + "bundle_ids: [20, 20]\nbundle_poses_l: [0,0,0,1,0,0,0, 0,0,0,1,0,0,0]",
+              "bundle_ids", "distinct");
+  expectError(ids + "bundle_ids: [20]\nbundle_poses_l: [0,0,0,1,0,0]", "bundle_poses_l",
+              "7 numbers");
+  expectError(ids + "bundle_ids: [20]\nbundle_poses_l: [0,0,0,1,0,0.1,0]", "bundle_poses_l",
+              "unit norm");
+  expectError(ids + "bundle_max_obliquity_deg: 95", "bundle_max_obliquity_deg", "[0, 90]");
+  expectError(ids + "bundle_weighting: area", "bundle_weighting", "edge_cos4");
+}
+
 }  // namespace
 }  // namespace pcvpc::perception

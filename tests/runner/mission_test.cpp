@@ -55,6 +55,28 @@ TEST(Mission, PerceptionIsGivenTheScenariosTagsWithTheTargetFirst) {
   EXPECT_EQ(params::toYaml(single), params::toYaml(base));
 }
 
+TEST(Mission, ALandmarkOfSeveralTagsBecomesPerceptionsBundleAndTheMissionsCentre) {
+  const sim::Scenario s = sim::loadScenario("orbit_post");
+  const perception::PerceptionParams p = perceptionFor(s, perception::PerceptionParams());
+  EXPECT_EQ(p.accepted_ids, (std::vector<int>{20, 21, 22, 23}));
+  EXPECT_EQ(p.bundle_ids, (std::vector<int>{20, 21, 22, 23}));
+  EXPECT_NO_THROW(p.validate());
+  const std::vector<perception::BundleTag> b = p.bundleTags();
+  ASSERT_EQ(b.size(), 4u);
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    // Each tag's pose in W through the bundle equals the scenario's (Landmark::tagPose).
+    const sim::LandmarkPose w = s.landmarks[0].tagPose(i);
+    EXPECT_LT((s.landmarks[0].p_w + s.landmarks[0].q_wl * b[i].p_l - w.p_w).norm(), 1e-12);
+    EXPECT_LT((s.landmarks[0].q_wl * b[i].q_lt).angularDistance(w.q_wl), 1e-6);
+    EXPECT_EQ(b[i].size_m, 1.0);
+  }
+  // The feature is the post's centre: the mission and the truth refer to L, not to a face.
+  EXPECT_LT((s.landmark.p_w - s.landmarks[0].p_w).norm(), 1e-12);
+  // A landmark list of single tags keeps the bundle off (each tag is its own landmark).
+  EXPECT_FALSE(perceptionFor(sim::loadScenario("slalom_3_gates"), perception::PerceptionParams())
+                   .bundleOn());
+}
+
 TEST(Mission, EstimatorIsGivenTheTargetTagsSize) {
   // The PnP rotation's noise scales with (d / s)²: the estimator must use the edge of the tag it
   // fuses, the course's 0.8 m tags, not its 1.0 m default.

@@ -80,6 +80,7 @@ inline detected_tag_t sampleDetectedTag(int s, int id) {
   t.reprojection_error_px = 0.2;
   t.decision_margin = 70.0;
   t.hamming = 0;
+  t.in_landmark = id == 0;
   return t;
 }
 /// A TAG message whose target (id 0) and a second tag (id 3) are both in tags[].
@@ -101,6 +102,7 @@ inline tag_detection_t sampleTag(int s) {
   m.reprojection_error_px = 0.3;
   m.decision_margin = 80.0;
   m.hamming = 1;
+  m.landmark_tags = 1;
   m.tags = {sampleDetectedTag(s, 0), sampleDetectedTag(s, 3)};
   m.num_tags = static_cast<std::int32_t>(m.tags.size());
   return m;

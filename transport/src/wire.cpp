@@ -182,11 +182,13 @@ WireError checkWire<tag_detection_t>(const void* d, int n) {
   // tag_id; corners_px[4][2], center_px[2], q_cl[4], bearing[3], distance, p_c[3], q_ct[4],
   // reprojection_error_px, decision_margin; hamming
   r.fixed(kI32 + (8 + 2 + 4 + 3 + 1 + 3 + 4 + 1 + 1) * kF64 + kI32);
+  r.fixed(kI32);  // landmark_tags
   std::int32_t num_tags = 0;
   r.i32(&num_tags);
   // tags[num_tags]: detected_tag_t encoded without its fingerprint (LCM nests types that way),
-  // the same fields as the top level from tag_id to hamming.
-  constexpr std::int64_t kDetectedTag = kI32 + (8 + 2 + 4 + 3 + 1 + 3 + 4 + 1 + 1) * kF64 + kI32;
+  // the same fields as the top level from tag_id to hamming, then in_landmark (boolean: 1 byte).
+  constexpr std::int64_t kDetectedTag =
+      kI32 + (8 + 2 + 4 + 3 + 1 + 3 + 4 + 1 + 1) * kF64 + kI32 + 1;
   r.array(num_tags, kDetectedTag);
   r.require(num_tags <= WireLimits::kMaxTagsPerFrame);
   return r.finish();

@@ -77,6 +77,7 @@ struct TagMeasurement {
   double reprojection_error_px = 0.0;            ///< RMS over the four corners [px]
   double decision_margin = 0.0;                  ///< AprilTag decision margin [-]
   int hamming = 0;                               ///< corrected bits [-]
+  bool in_landmark = false;  ///< in `tags`: its corners are in the bundle's joint PnP (top level)
 };
 
 /// One frame's result. The top-level fields are the current target tag
@@ -91,6 +92,11 @@ struct TagDetection : TagMeasurement {
   std::int64_t image_seq = 0;        ///< the frame's seq [-]
   bool detected = false;             ///< ⇔ reason == kNone once the frame is processed
   TagRejection reason = TagRejection::kNone;
+  /// Landmark bundle (PerceptionParams::bundle_ids): how many tags the joint PnP of the top level
+  /// used (they have in_landmark set in `tags`); 0 when the bundle is off or not detected. Then
+  /// the inherited measurement fields are the landmark L (tag_detection_t.lcm): tag_id = the
+  /// target's id, p_lc_c / bearing_c / distance_m / q_cl = L's origin, q_ct = L -> C.
+  int landmark_tags = 0;
   /// Every accepted tag of the frame, the target included when detected, ascending tag_id (ids
   /// unique, at most kMaxTagsPerFrame).
   std::vector<TagMeasurement> tags;

@@ -4,14 +4,27 @@
 /// YAML keys equal field names; visit() declares each once with its range (config/perception.yaml).
 
 #include <algorithm>
+#include <cmath>
+#include <cstddef>
 #include <string>
 #include <vector>
+
+#include "pcvpc/model/quaternion.hpp"
 
 namespace pcvpc::params {
 class ParamReader;
 }
 
 namespace pcvpc::perception {
+
+/// One tag of a landmark bundle: its id, black-border edge and pose in the landmark frame L
+/// (T -> L; T's axes as in tag_pose.hpp).
+struct BundleTag {
+  int id = -1;
+  double size_m = 0.0;                         ///< [m]
+  model::Vec3 p_l = model::Vec3::Zero();       ///< tag centre in L [m]
+  model::Quat q_lt = model::Quat::Identity();  ///< T -> L
+};
 
 /// Tag detection and PnP settings. Defaults were chosen by measurement (see README / bench).
 struct PerceptionParams {
@@ -40,6 +53,11 @@ struct PerceptionParams {
   // Pose
   std::string pose_method = "ippe";
   bool pose_refine_lm = true;
+  // Landmark bundle (bundle_pose.hpp); empty bundle_ids: off, the target tag is the feature
+  std::vector<int> bundle_ids;
+  std::vector<double> bundle_poses_l;  ///< 7 per bundle id: p_l x, y, z [m], q_lt w, x, y, z
+  std::string bundle_weighting = "edge_cos4";
+  double bundle_max_obliquity_deg = 60.0;
 
   /// Declares every field once (key, range, description): params::loadParams, validate, toYaml.
   template <class V>
@@ -105,14 +123,64 @@ struct PerceptionParams {
              "same");
     v.flag("pose_refine_lm", pose_refine_lm,
            "ippe only: refine the IPPE pose by Levenberg–Marquardt on the reprojection error");
+    v.field("bundle_ids", bundle_ids, 0, 1000000,
+            "tags that form one landmark L (each one of accepted_ids, the target among them): "
+            "TAG's top level becomes L's pose from one PnP over the corners of every detected "
+            "bundle tag; empty: off, the top level is the target tag [-]",
+            0, 64);
+    v.check("bundle_ids", distinct(bundle_ids), "ids must be distinct");
+    v.check("bundle_ids", allAccepted(bundle_ids, accepted_ids),
+            "each must be one of accepted_ids");
+    v.check("bundle_ids",
+            bundle_ids.empty() ||
+                std::find(bundle_ids.begin(), bundle_ids.end(), targetIdOr(-1)) != bundle_ids.end(),
+            "must contain the target (target_id, or the first of accepted_ids)");
+    v.field("bundle_poses_l", bundle_poses_l, -100.0, 100.0,
+            "pose of each bundle tag in L, 7 numbers per entry of bundle_ids in its order: "
+            "centre p_l (x, y, z) [m], then q_lt (w, x, y, z) T -> L, unit norm [-]",
+            0, 7 * 64);
+    v.check("bundle_poses_l", bundle_poses_l.size() == 7 * bundle_ids.size(),
+            "must have 7 numbers (p_l, q_lt) per entry of bundle_ids");
+    v.check("bundle_poses_l", unitQuaternions(bundle_poses_l),
+            "each q_lt (numbers 4..7 of an entry) must have unit norm (within 1e-6)");
+    v.choice("bundle_weighting", bundle_weighting, {"edge_cos4", "edge_length", "uniform"},
+             "weight of a bundle tag's corners in the joint PnP, from its mean border edge L [px] "
+             "and its viewing angle θ (normal vs line of sight, from its own PnP): edge_cos4 = "
+             "L cos⁴θ (measured corner error ~ 1/cos²θ, and variance ~ 1/L for line fits over L "
+             "px), edge_length = L, uniform = 1");
+    v.field("bundle_max_obliquity_deg", bundle_max_obliquity_deg, 0.0, 90.0,
+            "bundle tags seen at a larger viewing angle θ are left out of the joint PnP while "
+            "one within it is measured (measured corner error at 60-70°: 7× that below 30°); "
+            "90: never [deg]");
   }
 
   static bool distinct(std::vector<int> ids) {
     std::sort(ids.begin(), ids.end());
     return std::adjacent_find(ids.begin(), ids.end()) == ids.end();
   }
+  static bool allAccepted(const std::vector<int>& ids, const std::vector<int>& accepted) {
+    return std::all_of(ids.begin(), ids.end(), [&accepted](int id) {
+      return std::find(accepted.begin(), accepted.end(), id) != accepted.end();
+    });
+  }
+  static bool unitQuaternions(const std::vector<double>& poses) {
+    for (std::size_t i = 0; i + 7 <= poses.size(); i += 7) {
+      const double n2 = poses[i + 3] * poses[i + 3] + poses[i + 4] * poses[i + 4] +
+                        poses[i + 5] * poses[i + 5] + poses[i + 6] * poses[i + 6];
+      if (!(std::abs(std::sqrt(n2) - 1.0) <= 1e-6)) return false;
+    }
+    return true;
+  }
   /// The target tag's id: target_id, or accepted_ids[0] when target_id is -1.
   int targetId() const { return target_id >= 0 ? target_id : accepted_ids.front(); }
+  /// targetId(), or `none` when accepted_ids is empty (visit() checks before the ranges hold).
+  int targetIdOr(int none) const {
+    return target_id >= 0 ? target_id : (accepted_ids.empty() ? none : accepted_ids.front());
+  }
+  /// True when bundle_ids is not empty: TAG's top level is the landmark L of the bundle.
+  bool bundleOn() const { return !bundle_ids.empty(); }
+  /// The bundle's tags (ids, sizes from tagSizeOf, poses from bundle_poses_l), in bundle_ids order.
+  std::vector<BundleTag> bundleTags() const;
   /// The black-border edge of accepted id `id` [m] (tag_size_m when tag_sizes_m is empty).
   double tagSizeOf(int id) const;
 

@@ -51,6 +51,12 @@ class TagPerception {
   /// §II-B, so that q_cl ⊙ e_z = bearing); q_ct = PnP rotation (tag frame, see tag_pose.hpp);
   /// corners_px and center_px in the distorted image, OpenCV pixel convention (AprilTag's
   /// +0.5 px offset removed).
+  ///
+  /// With a bundle (params.bundle_ids), any bundle tag plays the target's part in the reasons, and
+  /// the top level is the landmark L from solveBundlePose over every measured bundle tag (weights
+  /// by params.bundle_weighting); a tag whose corners the joint pose leaves more than
+  /// max_reprojection_error_px off is dropped and the rest solved again. landmark_tags counts the
+  /// tags used, flagged in_landmark in `tags`.
   TagDetection process(const ImageFrame& frame, std::int64_t processed_utime);
 
   /// received = valid frames processed; dropped_invalid = frames rejected by validation.
@@ -81,6 +87,9 @@ class TagPerception {
   /// The frame undistorted to a pinhole camera with the same K (maps cached per intrinsics).
   const image_u8* rectified(const ImageFrame& frame, const model::PinholeCamera& camera);
   TagDetection finish(TagDetection det, TagRejection why);
+  /// Bundle on: the joint PnP of the measured bundle tags in msg->tags into msg's top level,
+  /// landmark_tags and the tags' in_landmark; kNone, or why the landmark is not measured.
+  TagRejection measureLandmark(const model::PinholeCamera& camera, TagDetection* msg) const;
 
   PerceptionParams params_;
   PoseMethod pose_method_;

@@ -113,6 +113,8 @@ struct Landmark {
   void load(params::ParamReader& r);
   /// The pose of tags[i] in W: (p_w + q_wl p_l, q_wl ⊗ q_lt).
   LandmarkPose tagPose(std::size_t i) const;
+  /// True for a landmark of several tags: perception measures it as one bundle (its frame L).
+  bool isBundle() const { return tags.size() > 1; }
 };
 
 /// What the controller is asked to do (the runners configure the controller from it; the sim
@@ -186,8 +188,10 @@ struct Scenario {
   InitialState initial;
   /// The landmark the stack is flown towards, its origin at the target tag's centre: the
   /// `landmark:` section, or, with a `landmarks:` list, the pose in W of the first tag of the
-  /// first landmark of `landmark_order` (the tag perception targets). Trajectories, the truth's
-  /// bearing and distance and the evaluation refer to it.
+  /// first landmark of `landmark_order` (the tag perception targets) — or, when that landmark
+  /// has several tags (a bundle that perception measures as one, runner::perceptionFor), its own
+  /// frame L (p_w, q_wl). Trajectories, the truth's bearing and distance and the evaluation refer
+  /// to it.
   LandmarkPose landmark;
   /// Several landmarks (the `landmarks:` section); empty for the single `landmark:` form, whose
   /// one tag (render.tag_id, render.tag_size_m) sits at L's origin inside the gate of

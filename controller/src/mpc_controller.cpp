@@ -17,6 +17,7 @@ MpcController::MpcController(const ControllerParams& params, std::unique_ptr<Ocp
       solver_(solver ? std::move(solver) : makeSolver(params.solver, problem_)) {
   u_warm_.setZero(problem_.numVariables());
   u_.setZero(problem_.numVariables());
+  refgen_.setHeadingVirtualCamera(params_.ocp.heading_virtual_camera);
   if (params_.solver.penalty_fallback) {
     penalty_solver_ = std::make_unique<PenaltyOcpSolver>(params_.solver, problem_.numVariables(),
                                                          problem_.horizon());
@@ -54,6 +55,11 @@ void MpcController::updateLandmarkFrame(const Quat& q_wl) {
   has_q_wl_ = true;
   problem_.setLandmarkFrame(q_wl_);
   refgen_.setLandmarkFrame(q_wl_);
+}
+
+void MpcController::useHeadingCamera(double mission_time_s) {
+  if (!refgen_.headingVirtualCamera()) return;
+  problem_.setLandmarkFrame(refgen_.virtualCameraFrame(mission_time_s));
 }
 
 void MpcController::fillPlan(const Eigen::VectorXd& U) {
@@ -112,6 +118,7 @@ bool MpcController::prepare(std::int64_t start_utime, double mission_time_s) {
   if (!solver_->supportsPreparation() || !has_previous_ || always_cold_ || !previous_.valid) {
     return false;
   }
+  useHeadingCamera(mission_time_s);
   if (!refgen_.generate(mission_time_s, problem_.horizon(), problem_.dt(), &problem_.reference())) {
     return false;
   }
@@ -177,6 +184,7 @@ const Plan& MpcController::solve(const SolveRequest& req) {
                1e-6 * static_cast<double>(start_utime - prepared_start_utime_)) <= 1e-3;
   if (prepared_ && !use_prepared) ++discarded_preparations_;
   prepared_ = false;
+  if (!use_prepared) useHeadingCamera(mission_time_s);
   if (!use_prepared &&
       !refgen_.generate(mission_time_s, problem_.horizon(), problem_.dt(), &problem_.reference())) {
     // A NaN reference would make the solver's iterate NaN, a point behind the camera a plan

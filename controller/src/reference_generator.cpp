@@ -121,12 +121,23 @@ Vec2 ReferenceGenerator::virtualImageOfBearing(const Vec3& n_c, const Quat& q_wb
   return imageInFront(q_bc.conjugate() * n_w);
 }
 
+Quat ReferenceGenerator::virtualCameraFrame(double mission_time_s) const {
+  const Quat q_bc = mount_.q_bc.normalized();
+  if (!heading_virtual_camera_) return q_bc;
+  const double t0 = std::max(0.0, mission_time_s);
+  if (!std::isfinite(t0)) return q_bc;
+  return (levelWithYaw(trajectory_->sample(t0).yaw) * q_bc).normalized();
+}
+
 bool ReferenceGenerator::generate(double mission_time_s, int horizon, double dt_s,
                                   HorizonReference* out) const {
   const int nodes = std::clamp(horizon, 1, kMaxHorizon) + 1;
   out->num_nodes = nodes;
   const double t0 = std::max(0.0, mission_time_s);
   bool usable = std::isfinite(t0);
+  // The heading camera: a body level with the horizon's first reference heading.
+  const Quat q_wv = virtualCameraFrame(mission_time_s);
+  const Quat q_wh = (q_wv * mount_.q_bc.normalized().conjugate()).normalized();
   for (int k = 0; k < nodes; ++k) {
     if (type_ != 1) {
       out->s_star[k] = s_const_;
@@ -138,7 +149,13 @@ bool ReferenceGenerator::generate(double mission_time_s, int horizon, double dt_
       continue;
     }
     const model::TrajectorySample smp = trajectory_->sample(t0 + k * dt_s);
-    virtualCameraFeature(smp.p_w, Vec3::Zero(), mount_, &out->s_star[k], &out->d_star[k]);
+    if (heading_virtual_camera_) {
+      const Vec3 p_v = q_wv.conjugate() * (-smp.p_w - q_wh * mount_.p_cb_b);
+      out->d_star[k] = p_v.norm();
+      out->s_star[k] = imageInFront(p_v);
+    } else {
+      virtualCameraFeature(smp.p_w, Vec3::Zero(), mount_, &out->s_star[k], &out->d_star[k]);
+    }
     out->v_star[k] = smp.v_w;
     const Quat q = attitudeFromAcceleration(smp.a_w, smp.yaw, gravity_);
     out->q_star[k] = q;

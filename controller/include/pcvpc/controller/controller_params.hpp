@@ -70,6 +70,7 @@ struct OcpParams {
   double dt_s = 0.05;
   bool perception_objective = true;
   bool landmark_orientation_objective = false;
+  bool heading_virtual_camera = false;
   CostWeights weights;
   double thrust_min_m_s2 = 2.0;
   double thrust_max_m_s2 = 16.0;
@@ -94,6 +95,12 @@ struct OcpParams {
            "in that estimated frame, so the goal on the circle around the landmark is fixed by "
            "the image, not by the world heading; false: the paper's world-aligned virtual camera "
            "and mission.gate_yaw_deg");
+    v.flag("heading_virtual_camera", heading_virtual_camera,
+           "trajectory missions: the visual-servoing image error is taken in a virtual camera "
+           "level with the reference heading at the start of each horizon (the estimate's "
+           "heading frame), not world-aligned, so that it stays defined when the path goes round "
+           "the landmark (an orbit facing its centre); false: the paper's world-aligned camera, "
+           "whose [·]_z blows up 90° from +x_W");
     v.section("weights", weights, "Stage-cost weights: every term is Σ w r².");
     v.field("thrust_min_m_s2", thrust_min_m_s2, 0.0, 50.0,
             "collective thrust lower bound c_min, eq. (12) [m/s²]");

@@ -137,6 +137,9 @@ class MpcController {
   /// Takes the request's landmark frame (when the objective is on and it is valid) into the
   /// problem and the reference generator.
   void updateLandmarkFrame(const Quat& q_wl);
+  /// ocp.heading_virtual_camera: the OCP's virtual camera for the horizon starting at mission
+  /// time t, the one the reference generator's s* is in (ReferenceGenerator::virtualCameraFrame).
+  void useHeadingCamera(double mission_time_s);
   void fillPlan(const Eigen::VectorXd& U);
 
   ControllerParams params_;

@@ -65,6 +65,15 @@ class ReferenceGenerator {
   /// tag) projected on the horizontal plane [rad].
   static double gateNormalYaw(const Quat& q_wl);
 
+  /// Trajectory missions (ocp.heading_virtual_camera): the virtual camera of s* is level with the
+  /// reference heading at the start of each horizon instead of world-aligned, so that s* stays
+  /// defined all around the landmark (an orbit facing its centre); off: the paper's camera.
+  void setHeadingVirtualCamera(bool on) { heading_virtual_camera_ = on && type_ == 1; }
+  bool headingVirtualCamera() const { return heading_virtual_camera_; }
+  /// The virtual camera → W rotation of the horizon starting at mission time t [s]:
+  /// yaw(ψ*(t)) ⊗ q_bc with the heading camera, q_bc (identity body attitude) otherwise.
+  Quat virtualCameraFrame(double mission_time_s) const;
+
   /// Fills nodes 0..N of `out` for the horizon starting at mission time t [s] (clamped at 0).
   /// Returns false when the reference is unusable: a value non-finite, or s* NaN at a node whose
   /// reference point is at or behind the virtual camera's image plane.
@@ -100,6 +109,7 @@ class ReferenceGenerator {
   Vec2 s_const_;
   double d_const_;
   Quat q_const_;
+  bool heading_virtual_camera_ = false;
 };
 
 }  // namespace pcvpc::controller

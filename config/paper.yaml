@@ -159,6 +159,9 @@ perception:
   pose_method: ippe  # one of ippe | apriltag
   # ippe only: refine the IPPE pose by Levenberg–Marquardt on the reprojection error
   pose_refine_lm: true
+  # the paper's single tag: no landmark bundle
+  bundle_ids: []
+  bundle_poses_l: []
 
 estimator:
   publish_rate_hz: 100.0  # STATE_ESTIMATE rate of the node [Hz]; in [1, 1000]
@@ -246,6 +249,9 @@ controller:
     # the paper's world-aligned virtual camera and mission.gate_yaw_deg (the landmark-frame objective
     # is beyond the paper)
     landmark_orientation_objective: false
+    # the paper's world-aligned virtual camera for trajectories too (the heading camera is beyond
+    # the paper)
+    heading_virtual_camera: false
     # Stage-cost weights: every term is Σ w r².
     weights:
       # visual-servoing weight on the rotation-compensated image error s_c* − s*, eq. (8)–(9), (x,

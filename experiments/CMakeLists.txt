@@ -27,6 +27,7 @@ add_library(pcvpc_experiments
   src/ibvs_baseline.cpp
   src/faults.cpp
   src/fastest_arc.cpp
+  src/orbit.cpp
   src/course_bound.cpp
   src/latency.cpp)
 target_include_directories(pcvpc_experiments PUBLIC include)

@@ -100,6 +100,13 @@ void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, co
         lost_stretches_.emplace_back(sinceStart(lost_start_utime_), sinceStart(m->utime));
       }
       last_detect_utime_ = m->utime;
+      TagUsePoint use;
+      use.t_s = sinceStart(m->utime);
+      use.landmark_tags = m->landmark_tags;
+      for (const detected_tag_t& t : m->tags) {
+        if (t.in_landmark) use.mask |= std::uint64_t{1} << (static_cast<unsigned>(t.tag_id) % 64u);
+      }
+      tag_use_.push_back(use);
       const double nz = m->bearing[2];
       if (nz > 1e-6) {
         features_.push_back(

@@ -11,6 +11,7 @@
 #include "pcvpc/experiments/gate_any_pose.hpp"
 #include "pcvpc/experiments/gate_reach.hpp"
 #include "pcvpc/experiments/ibvs_baseline.hpp"
+#include "pcvpc/experiments/orbit.hpp"
 #include "pcvpc/experiments/quarter_circle.hpp"
 #include "pcvpc/experiments/shards.hpp"
 #include "pcvpc/experiments/success_rate.hpp"
@@ -39,6 +40,10 @@ const std::vector<Experiment>& experiments() {
       {"gate-any-pose",
        "beyond the paper: gates yawed 0/±15/±30/±45° × Table I starts, paper vs landmark frame",
        180.0, gateAnyPoseCampaign},
+      {"orbit",
+       "beyond the paper: full circles around a tag bundle at r = 4, 6, 8 m on a speed grid, and "
+       "the single-tag landmark",
+       600.0, orbitCampaign},
   };
   return kAll;
 }

@@ -171,6 +171,54 @@ model::ArcPath landmarkCentredCircle() {
   return a;
 }
 
+TEST(ReferenceGenerator, TheHeadingCameraSeesTheLandmarkAllRoundAnOrbitAsALevelBodyWould) {
+  // A full circle facing the landmark centre, 1.5 m above it. The paper's world-aligned camera
+  // has no image on the far half; the heading camera's s* at node k is what the real camera of a
+  // level body at the node's position with the horizon's first reference heading sees.
+  MissionParams m;
+  m.type = "trajectory";
+  m.arc.height_m = 1.5;
+  m.arc.radius_m = 6.0;
+  m.arc.phi_start_rad = M_PI;
+  m.arc.phi_end_rad = -M_PI;
+  m.arc.heading = "landmark";
+  m.speed_mps = 6.0;
+  const model::CameraMount mount;
+  ReferenceGenerator paper(m, mount), heading(m, mount);
+  heading.setHeadingVirtualCamera(true);
+  EXPECT_TRUE(heading.headingVirtualCamera());
+  EXPECT_FALSE(paper.headingVirtualCamera());
+  EXPECT_LT(paper.virtualCameraFrame(3.0).angularDistance(mount.q_bc), 1e-12);
+  const model::PcvpcModel model(mount);
+  const double T = heading.trajectory()->duration();
+  int paper_unusable = 0;
+  HorizonReference ref;
+  for (double t = 0.0; t < T; t += T / 50.0) {
+    paper_unusable += paper.generate(t, 20, 0.05, &ref) ? 0 : 1;
+    ASSERT_TRUE(heading.generate(t, 20, 0.05, &ref)) << t;
+    const double yaw0 = heading.trajectory()->sample(t).yaw;
+    const model::Quat q_level(Eigen::AngleAxisd(yaw0, Vec3::UnitZ()));
+    EXPECT_LT(heading.virtualCameraFrame(t).angularDistance(q_level * mount.q_bc), 1e-12);
+    for (int k = 0; k <= 20; ++k) {
+      const Vec3 p = heading.trajectory()->sample(t + 0.05 * k).p_w;
+      const State st = bench::stateFromGeometry(p, Vec3::Zero(), q_level, Vec3::Zero(), mount);
+      const model::StateView v = model::unpackState(st);
+      const Vec3 n = v.q_cl * Vec3::UnitZ();
+      EXPECT_LT((ref.s_star[k] - n.head<2>() / n.z()).norm(), 1e-9) << t << " " << k;
+      EXPECT_NEAR(ref.d_star[k], v.d, 1e-9);
+    }
+    // A level body facing the landmark at node 0 sees it straight ahead, below the centre.
+    EXPECT_NEAR(ref.s_star[0].x(), 0.0, 1e-6);
+    EXPECT_GT(ref.s_star[0].y(), 0.0);
+  }
+  EXPECT_GT(paper_unusable, 10);  // the far half of the circle
+  // Gate reach has no trajectory heading: the flag is ignored.
+  MissionParams g;
+  ReferenceGenerator gate(g, mount);
+  gate.setHeadingVirtualCamera(true);
+  EXPECT_FALSE(gate.headingVirtualCamera());
+}
+
 TEST(ReferenceGenerator, APointAtOrBehindTheCameraPlaneIsReportedNotDividedBy) {
   // [·]_z divides by the optical-axis component: beside the landmark (z = 0) it would be ±inf,
   // behind it finite but mirrored. Both are reported unusable, s* NaN, never a number.

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -200,6 +201,31 @@ TEST(Experiments, FastestArcReducedRunsAndReports) {
   EXPECT_EQ(row["meets_target"].as<bool>(), false);
   EXPECT_EQ(r.rc, 1);
   expectPngs(r, {"speed_vs_arc.png"});
+}
+
+TEST(Experiments, OrbitReducedRunsAndReports) {
+  // One full circle at r = 6 m, 6 m/s (quick), one trial each: around the post measured as a tag
+  // bundle it succeeds (the target row: exit code 0); with the post's front tag as a single-tag
+  // landmark the landmark is lost once the vehicle is round the side.
+  const ExperimentRun r = runExperiment("orbit", "orbit", "--quick --trials 1");
+  EXPECT_EQ(r.rc, 0) << whatHappened(r);
+  const YAML::Node rows = checkSummary(r, "orbit");
+  ASSERT_EQ(rows.size(), 2u) << whatHappened(r);
+  const YAML::Node bundle = rows[0], single = rows[1];
+  EXPECT_EQ(bundle["landmark"].as<std::string>(), "bundle");
+  EXPECT_EQ(single["landmark"].as<std::string>(), "single_tag");
+  EXPECT_EQ(bundle["successes"].as<int>(), 1) << whatHappened(r);
+  EXPECT_EQ(single["successes"].as<int>(), 0) << whatHappened(r);
+  EXPECT_LE(bundle["landmark_lost_longest_s"].as<double>(), 0.2);
+  EXPECT_GT(single["landmark_lost_longest_s"].as<double>(), 1.0);
+  EXPECT_GE(bundle["tags_used_mean"].as<double>(), 1.0);  // every detection has one face at least
+  // The two bounds from their formulas: c_max = 16 m/s², 1.5 m above, |s_min,y| = 0.5.
+  const double g = 9.81;
+  EXPECT_NEAR(bundle["v_thrust_mps"].as<double>(), std::sqrt(6.0 * std::sqrt(256.0 - g * g)),
+              1e-3);
+  EXPECT_NEAR(bundle["v_fov_mps"].as<double>(),
+              std::sqrt(6.0 * g * std::tan(std::atan(0.5) + std::atan(1.5 / 6.0))), 1e-3);
+  expectPngs(r, {"orbit_top.png", "orbit_tags.png"});
 }
 
 TEST(Experiments, ThePaperConfigurationLoadsAndFliesTableII) {

@@ -117,6 +117,15 @@ class FlightEvaluator {
     double t_s, s_x, s_y, d;
   };
   const std::vector<FeaturePoint>& features() const { return features_; }
+  /// Per detected TAG frame: the tags of a landmark bundle in its joint PnP (tag_detection_t
+  /// landmark_tags, 0 for a single-tag landmark) and which (bit tag_id mod 64 of the entries of
+  /// tags[] flagged in_landmark). Not kept in trial records.
+  struct TagUsePoint {
+    double t_s = 0.0;
+    int landmark_tags = 0;
+    std::uint64_t mask = 0;
+  };
+  const std::vector<TagUsePoint>& tagUse() const { return tag_use_; }
   /// A finished flight read back from a trial record (a campaign shard): the spec it was judged
   /// by, its track and its detections. Only the track, the detections and the spec are restored;
   /// the flight's FlightSummary is the one the record keeps, not summary() of this object.
@@ -128,6 +137,7 @@ class FlightEvaluator {
   EvaluationSpec spec_;
   std::vector<TrackPoint> track_;
   std::vector<FeaturePoint> features_;
+  std::vector<TagUsePoint> tag_use_;
   std::vector<double> solve_ms_;
   std::int64_t t0_ = -1;
   // Mission clock, from REFERENCE.

@@ -1,0 +1,287 @@
+#include "pcvpc/experiments/orbit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "pcvpc/experiments/outputs.hpp"
+#include "pcvpc/experiments/parallel_trials.hpp"
+#include "pcvpc/experiments/plots.hpp"
+#include "pcvpc/experiments/success_rate.hpp"
+
+namespace pcvpc::experiments {
+
+double orbitThrustSpeed(double r, double c_max, double g) {
+  return std::sqrt(r * std::sqrt(std::max(0.0, c_max * c_max - g * g)));
+}
+
+double orbitFovSpeed(double r, double dh, double s_bound, double g) {
+  const double pitch = std::atan(s_bound) + std::atan(dh / r);
+  return pitch < 0.5 * M_PI ? std::sqrt(r * g * std::tan(pitch)) : HUGE_VAL;
+}
+
+namespace {
+
+constexpr double kTargetRadiusM = 6.0;
+constexpr double kTargetSpeedMps = 6.0;
+constexpr double kTopSpeedSuccess = 0.95;
+
+/// One row: a landmark (bundle or single tag), radius and speed, `trials` randomised flights.
+struct OrbitRow {
+  bool bundle = true;
+  double radius_m = 0.0;
+  double height_m = 0.0;
+  double speed_mps = 0.0;
+  runner::Mission mission;
+};
+
+struct OrbitTrials {
+  std::vector<OrbitRow> rows;
+  int trials = 20;
+  std::vector<runner::TrialConfig> configs;
+  std::vector<std::string> labels;
+};
+
+/// The post as a single-tag landmark: its front tag (the first) is the landmark, the other faces
+/// another landmark of the scene (still rendered), so perception measures the front tag alone and
+/// the orbit is flown about its centre.
+sim::Scenario singleTagPost(sim::Scenario s) {
+  sim::Landmark front = s.landmarks.front();
+  sim::Landmark rest = front;
+  front.name = "post_front";
+  front.tags.resize(1);
+  rest.name = "post_other_faces";
+  rest.tags.erase(rest.tags.begin());
+  s.landmarks = {front, rest};
+  s.landmark_order = {"post_front"};
+  s.deriveFromMission();
+  return s;
+}
+
+OrbitTrials orbitTrials(const ExperimentOptions& opt) {
+  OrbitTrials t;
+  t.trials = opt.trials > 0 ? opt.trials : 20;
+  const sim::Scenario post = sweptScenario(opt, "orbit_post");
+  const double c_max = opt.stack.controller.ocp.thrust_max_m_s2;
+  const double s_bound = std::abs(opt.stack.controller.ocp.s_min.y());
+  const double h = post.mission.arc.height_m;
+  const std::vector<double> radii =
+      opt.quick ? std::vector<double>{kTargetRadiusM} : std::vector<double>{4.0, 6.0, 8.0};
+  const auto add = [&](bool bundle, double r, double v) {
+    sim::Scenario s = bundle ? post : singleTagPost(post);
+    s.mission.arc.radius_m = r;
+    OrbitRow row;
+    row.bundle = bundle;
+    row.radius_m = r;
+    row.height_m = h;
+    row.speed_mps = v;
+    row.mission = runner::missionFor(s.atSpeed(v, 1), opt.stack.controller.camera_mount);
+    const double key = (bundle ? 0.0 : 5000.0) + 100.0 * r + v;
+    for (int k = 0; k < t.trials; ++k) {
+      runner::TrialConfig c = randomisedTrial(opt, row.mission, key, true, k);
+      c.stack.controller.ocp.heading_virtual_camera = true;
+      t.configs.push_back(c);
+      t.labels.push_back(std::string(bundle ? "bundle" : "single") + "_r" + num(r) + "_v" + num(v));
+    }
+    t.rows.push_back(std::move(row));
+  };
+  for (const double r : radii) {
+    std::vector<double> speeds = opt.speeds;
+    if (speeds.empty() && opt.quick) speeds = {kTargetSpeedMps};
+    if (speeds.empty()) {
+      // 0.5 m/s steps from 4 m/s to 1 m/s beyond the smaller bound.
+      const double bound = std::min(orbitThrustSpeed(r, c_max, model::kGravity),
+                                    orbitFovSpeed(r, h, s_bound, model::kGravity));
+      for (double v = 4.0; v <= bound + 1.0 + 1e-9; v += 0.5) speeds.push_back(v);
+    }
+    for (const double v : speeds) add(true, r, v);
+  }
+  add(false, kTargetRadiusM, kTargetSpeedMps);
+  return t;
+}
+
+/// Kept per trial: one row per detected frame, (t [s], x_w, y_w [m] of the vehicle then,
+/// azimuth about the landmark [deg], landmark_tags, in_landmark mask).
+KeptData keepTagUse(const runner::TrialConfig& config, const runner::TrialOutcome& outcome) {
+  KeptData out;
+  if (!outcome.evaluator) return out;
+  const auto& track = outcome.evaluator->track();
+  if (track.empty()) return out;
+  const model::Vec3 c = config.mission.scenario.landmark.p_w;
+  std::size_t j = 0;
+  for (const auto& u : outcome.evaluator->tagUse()) {
+    while (j + 1 < track.size() && track[j + 1].t_s <= u.t_s) ++j;
+    const model::Vec3& p = track[j].p_w;
+    const double phi = std::atan2(p.y() - c.y(), p.x() - c.x()) * 180.0 / M_PI;
+    out.push_back({u.t_s, p.x(), p.y(), phi, static_cast<double>(u.landmark_tags),
+                   static_cast<double>(u.mask)});
+  }
+  return out;
+}
+
+/// The post's faces seen from above (tag board edges, W) for the top view.
+std::vector<std::vector<double>> faceSegments(const sim::Scenario& s) {
+  std::vector<std::vector<double>> out;
+  for (const sim::Landmark& l : s.landmarks) {
+    for (std::size_t i = 0; i < l.tags.size(); ++i) {
+      const sim::LandmarkPose p = l.tagPose(i);
+      const model::Vec3 half = p.q_wl * model::Vec3(0.625 * l.tags[i].size_m, 0.0, 0.0);
+      const model::Vec3 a = p.p_w - half, b = p.p_w + half;
+      out.push_back({a.x(), a.y(), static_cast<double>(l.tags[i].id)});
+      out.push_back({b.x(), b.y(), static_cast<double>(l.tags[i].id)});
+      out.push_back({NAN, NAN, 0.0});
+    }
+  }
+  return out;
+}
+
+void writeFigures(const OutputDirs& dirs, const OrbitTrials& t, const CampaignResults& r,
+                  std::size_t bundle_row, std::size_t single_row) {
+  std::string top = std::string(kGnuplotHead) + "set output '" + dirs.figure("orbit_top.png") +
+                    "'\nset title 'Orbit r = 6 m, 6 m/s: vehicle at each detected frame, "
+                    "coloured by the faces in the joint PnP'\n"
+                    "set xlabel 'x_W [m]'\nset ylabel 'y_W [m]'\nset size ratio -1\n"
+                    "set key outside\nplot ";
+  std::string use = std::string(kGnuplotHead) + "set output '" + dirs.figure("orbit_tags.png") +
+                    "'\nset title 'Tags in the landmark estimate along the orbit (r = 6 m, 6 "
+                    "m/s)'\nset xlabel 'azimuth of the vehicle about the post [deg]'\n"
+                    "set ylabel 'tag id'\nset yrange [19.5:23.5]\nset key outside\nplot ";
+  bool first = true;
+  for (const auto& [row, name] :
+       {std::pair{bundle_row, "bundle"}, std::pair{single_row, "single"}}) {
+    if (row >= t.rows.size()) continue;
+    const std::size_t i0 = row * static_cast<std::size_t>(t.trials);
+    const KeptData& k = r.kept[i0];
+    std::vector<std::vector<double>> ids, use_rows;
+    for (const auto& e : k) {
+      const auto mask = static_cast<std::uint64_t>(e[5]);
+      // Colour: which of the post's four faces (ids 20..23) were used, as a 4-bit code 1..15.
+      double combo = 0.0;
+      for (int id = 0; id < 64; ++id) {
+        if (!(mask & (std::uint64_t{1} << id))) continue;
+        ids.push_back({e[3], static_cast<double>(id)});
+        combo += std::ldexp(1.0, id % 4);
+      }
+      std::vector<double> u = e;
+      u.push_back(combo);
+      use_rows.push_back(u);
+    }
+    const std::string f_use = dirs.datum(std::string("tag_use_") + name + ".dat");
+    writeColumns(f_use, "t_s x_m y_m azimuth_deg landmark_tags mask faces_code", use_rows);
+    const std::string f_ids = dirs.datum(std::string("tag_ids_") + name + ".dat");
+    writeColumns(f_ids, "azimuth_deg tag_id", ids);
+    top += std::string(first ? "" : ", ") + "'" + f_use +
+           (std::string(name) == "bundle"
+                ? "' u 2:3:7 w p pt 7 ps 0.5 lc variable t 'bundle (trial 0, colour: faces used)'"
+                : "' u 2:3 w p pt 7 ps 0.5 lc rgb 'grey60' t 'single tag (trial 0)'");
+    if (std::string(name) == "bundle") {
+      use += "'" + f_ids + "' u 1:2 w p pt 7 ps 0.4 t 'bundle: tags in the joint PnP'";
+    }
+    first = false;
+  }
+  const std::string f_faces = dirs.datum("post_faces.dat");
+  writeColumns(f_faces, "x_m y_m tag_id", faceSegments(t.rows.front().mission.scenario));
+  top += ", '" + f_faces + "' u 1:2 w l lw 4 lc rgb 'black' t 'tag faces'";
+  runGnuplot(dirs.datum("orbit_top.gp"), top + "\n");
+  runGnuplot(dirs.datum("orbit_tags.gp"), use + "\n");
+}
+
+int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignResults& r) {
+  const OutputDirs dirs = OutputDirs::of(opt);
+  writeTrialsCsv(dirs.datum("trials.csv"), t.labels, r.outcomes);
+  const double c_max = opt.stack.controller.ocp.thrust_max_m_s2;
+  const double s_bound = std::abs(opt.stack.controller.ocp.s_min.y());
+  std::vector<Row> rows;
+  bool met = false;
+  std::size_t bundle_row = t.rows.size(), single_row = t.rows.size();
+  std::map<double, double> top_speed;  // radius -> fastest bundle row with ≥ 95 % success
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    int successes = 0;
+    for (int k = 0; k < t.trials; ++k)
+      successes += r.outcomes[i * static_cast<std::size_t>(t.trials) + k].summary.success;
+    if (t.rows[i].bundle && successes >= kTopSpeedSuccess * t.trials)
+      top_speed[t.rows[i].radius_m] = std::max(top_speed[t.rows[i].radius_m], t.rows[i].speed_mps);
+  }
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    const OrbitRow& row = t.rows[i];
+    int successes = 0;
+    double lost = 0.0, rmse = 0.0;
+    double tags = 0.0;
+    int frames = 0;
+    for (int k = 0; k < t.trials; ++k) {
+      const std::size_t idx = i * static_cast<std::size_t>(t.trials) + static_cast<std::size_t>(k);
+      const auto& s = r.outcomes[idx].summary;
+      successes += s.success;
+      lost = std::max(lost, s.tag_lost_longest_s);
+      rmse += s.tracking_rmse_m / t.trials;
+      for (const auto& e : r.kept[idx]) {
+        tags += e[4];
+        ++frames;
+      }
+    }
+    const double v_thrust = orbitThrustSpeed(row.radius_m, c_max, model::kGravity);
+    const double v_fov = orbitFovSpeed(row.radius_m, row.height_m, s_bound, model::kGravity);
+    const bool target = row.radius_m == kTargetRadiusM && row.speed_mps == kTargetSpeedMps;
+    if (target && row.bundle) {
+      bundle_row = i;
+      met = successes == t.trials;
+    }
+    if (target && !row.bundle) single_row = i;
+    rows.push_back(Row()
+                       .set("landmark", std::string(row.bundle ? "bundle" : "single_tag"))
+                       .set("radius_m", row.radius_m)
+                       .set("height_m", row.height_m)
+                       .set("speed_mps", row.speed_mps)
+                       .set("trials", t.trials)
+                       .set("successes", successes)
+                       .set("landmark_lost_longest_s", lost)
+                       .set("tracking_rmse_m", rmse)
+                       .set("tags_used_mean", frames > 0 ? tags / frames : 0.0)
+                       .set("v_thrust_mps", v_thrust)
+                       .set("v_fov_mps", v_fov)
+                       .raw("top_speed_95_mps", row.bundle && top_speed.count(row.radius_m) > 0
+                                                    ? num(top_speed[row.radius_m])
+                                                    : "null")
+                       .raw("top_speed_over_bound",
+                            row.bundle && top_speed.count(row.radius_m) > 0
+                                ? num(top_speed[row.radius_m] / std::min(v_thrust, v_fov))
+                                : "null"));
+  }
+  writeFigures(dirs, t, r, bundle_row, single_row);
+  writeSummary(
+      dirs.out, "orbit", rows, r.wall_s,
+      "Orbit: full circles around a tag bundle (a square post with a tag per face)",
+      "Each row flies one full circle of radius_m around the post of orbit_post.yaml, "
+      "height_m above its centre, facing the centre, thrust-limited speed profile capped "
+      "at speed_mps, the heading virtual camera (ocp.heading_virtual_camera), " +
+          std::to_string(t.trials) +
+          " randomised trials (Table II's randomisation and rules; the landmark lost "
+          "≤ 0.2 s). landmark bundle: perception measures the post's centre from every "
+          "face in view (tags_used_mean: tags in the joint PnP per detected frame); "
+          "single_tag: the post's front tag alone is the landmark. landmark_lost_longest_s "
+          "and tracking_rmse_m: the largest / the mean over the row's trials. v_thrust_mps "
+          "= sqrt(r sqrt(c_max² − g²)); v_fov_mps: the turn's pitch atan(v²/(r g)) uses up "
+          "the vertical FOV bound atan(|s_min,y|) plus the depression atan(Δh/r). "
+          "top_speed_95_mps: the fastest bundle row of the radius with ≥ 95 % success (null: "
+          "none); top_speed_over_bound: that over min(v_thrust_mps, v_fov_mps). Target: 20/20 at r "
+          "= 6 m, 6 m/s.",
+      opt, r.jobs);
+  return met ? 0 : 1;
+}
+
+}  // namespace
+
+Campaign orbitCampaign(const ExperimentOptions& opt) {
+  const auto t = std::make_shared<const OrbitTrials>(orbitTrials(opt));
+  Campaign c;
+  c.size = t->configs.size();
+  c.trial = [t](std::size_t i) { return t->configs[i]; };
+  c.keep = [](std::size_t, const runner::TrialConfig& config, const runner::TrialOutcome& outcome) {
+    return keepTagUse(config, outcome);
+  };
+  c.report = [t, opt](const CampaignResults& r) { return report(opt, *t, r); };
+  return c;
+}
+
+}  // namespace pcvpc::experiments

@@ -7,7 +7,7 @@
 #   id 21: p_l (-0.625, 0, 0), faces -x_L (+y_W)
 #   id 22: p_l (0, 0, 0.625),  faces +z_L (+x_W)
 #   id 23: p_l (0.625, 0, 0),  faces +x_L (-y_W)
-# Perception measures the post as one landmark (runner::perceptionFor: the bundle of its tags),
+# `bundle: true`: perception measures the post as one landmark (runner::perceptionFor),
 # so the feature is the centre of the post from whichever faces are in view.
 # The mission: one full circle of r = 6 m, 1.5 m above the post's centre, facing the centre, with
 # the thrust-limited speed profile capped at 6 m/s.
@@ -19,6 +19,7 @@ landmarks:
   - name: post
     p_w: [6.0, 0.0, 3.0]
     q_wl: [0.5, -0.5, 0.5, -0.5]
+    bundle: true                   # one landmark measured from every face in view
     tags:
       - {id: 20, size_m: 1.0, p_l: [0.0, 0.0, -0.625], q_lt: [1.0, 0.0, 0.0, 0.0]}
       - {id: 21, size_m: 1.0, p_l: [-0.625, 0.0, 0.0], q_lt: [0.707107, 0.0, 0.707107, 0.0]}

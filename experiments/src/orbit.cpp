@@ -32,7 +32,9 @@ struct OrbitRow {
   bool bundle = true;
   double radius_m = 0.0;
   double height_m = 0.0;
-  double speed_mps = 0.0;
+  double speed_mps = 0.0;       ///< the profile's cap
+  double peak_speed_mps = 0.0;  ///< the reference's fastest point (thrust and heading-rate limited)
+  double v_yaw_mps = 0.0;  ///< r · the profile's heading-rate bound: facing the centre needs v / r
   runner::Mission mission;
 };
 
@@ -51,7 +53,9 @@ sim::Scenario singleTagPost(sim::Scenario s) {
   sim::Landmark rest = front;
   front.name = "post_front";
   front.tags.resize(1);
+  front.bundle = false;
   rest.name = "post_other_faces";
+  rest.bundle = false;
   rest.tags.erase(rest.tags.begin());
   s.landmarks = {front, rest};
   s.landmark_order = {"post_front"};
@@ -63,11 +67,10 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
   OrbitTrials t;
   t.trials = opt.trials > 0 ? opt.trials : 20;
   const sim::Scenario post = sweptScenario(opt, "orbit_post");
-  const double c_max = opt.stack.controller.ocp.thrust_max_m_s2;
-  const double s_bound = std::abs(opt.stack.controller.ocp.s_min.y());
   const double h = post.mission.arc.height_m;
   const std::vector<double> radii =
       opt.quick ? std::vector<double>{kTargetRadiusM} : std::vector<double>{4.0, 6.0, 8.0};
+  // Adds the row; returns its reference's peak speed.
   const auto add = [&](bool bundle, double r, double v) {
     sim::Scenario s = bundle ? post : singleTagPost(post);
     s.mission.arc.radius_m = r;
@@ -77,6 +80,12 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
     row.height_m = h;
     row.speed_mps = v;
     row.mission = runner::missionFor(s.atSpeed(v, 1), opt.stack.controller.camera_mount);
+    const model::Trajectory& traj = *row.mission.eval.trajectory;
+    for (int j = 0; j <= 2000; ++j) {
+      row.peak_speed_mps =
+          std::max(row.peak_speed_mps, traj.sample(traj.duration() * j / 2000.0).v_w.norm());
+    }
+    row.v_yaw_mps = r * s.mission.reference_limits.yaw_rate_max_rad_s;
     const double key = (bundle ? 0.0 : 5000.0) + 100.0 * r + v;
     for (int k = 0; k < t.trials; ++k) {
       runner::TrialConfig c = randomisedTrial(opt, row.mission, key, true, k);
@@ -85,17 +94,24 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
       t.labels.push_back(std::string(bundle ? "bundle" : "single") + "_r" + num(r) + "_v" + num(v));
     }
     t.rows.push_back(std::move(row));
+    return t.rows.back().peak_speed_mps;
   };
   for (const double r : radii) {
     std::vector<double> speeds = opt.speeds;
     if (speeds.empty() && opt.quick) speeds = {kTargetSpeedMps};
-    if (speeds.empty()) {
-      // 0.5 m/s steps from 4 m/s to 1 m/s beyond the smaller bound.
-      const double bound = std::min(orbitThrustSpeed(r, c_max, model::kGravity),
-                                    orbitFovSpeed(r, h, s_bound, model::kGravity));
-      for (double v = 4.0; v <= bound + 1.0 + 1e-9; v += 0.5) speeds.push_back(v);
+    if (!speeds.empty()) {
+      for (const double v : speeds) add(true, r, v);
+      continue;
     }
-    for (const double v : speeds) add(true, r, v);
+    // 0.5 m/s steps from 4 m/s up to where the thrust-limited profile (thrust and heading rate
+    // within the scenario's limits and margin) caps the reference: a higher cap flies the same
+    // reference again, so the first capped row ends the grid.
+    double peak = 0.0;
+    for (double v = 4.0; v <= 30.0; v += 0.5) {
+      const double p = add(true, r, v);
+      if (p < v - 1e-3 || p <= peak + 1e-3) break;
+      peak = p;
+    }
   }
   add(false, kTargetRadiusM, kTargetSpeedMps);
   return t;
@@ -201,7 +217,8 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
     for (int k = 0; k < t.trials; ++k)
       successes += r.outcomes[i * static_cast<std::size_t>(t.trials) + k].summary.success;
     if (t.rows[i].bundle && successes >= kTopSpeedSuccess * t.trials)
-      top_speed[t.rows[i].radius_m] = std::max(top_speed[t.rows[i].radius_m], t.rows[i].speed_mps);
+      top_speed[t.rows[i].radius_m] =
+          std::max(top_speed[t.rows[i].radius_m], t.rows[i].peak_speed_mps);
   }
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
     const OrbitRow& row = t.rows[i];
@@ -233,6 +250,7 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
                        .set("radius_m", row.radius_m)
                        .set("height_m", row.height_m)
                        .set("speed_mps", row.speed_mps)
+                       .set("peak_speed_mps", row.peak_speed_mps)
                        .set("trials", t.trials)
                        .set("successes", successes)
                        .set("landmark_lost_longest_s", lost)
@@ -240,6 +258,7 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
                        .set("tags_used_mean", frames > 0 ? tags / frames : 0.0)
                        .set("v_thrust_mps", v_thrust)
                        .set("v_fov_mps", v_fov)
+                       .set("v_yaw_mps", row.v_yaw_mps)
                        .raw("top_speed_95_mps", row.bundle && top_speed.count(row.radius_m) > 0
                                                     ? num(top_speed[row.radius_m])
                                                     : "null")
@@ -252,9 +271,12 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
   writeSummary(
       dirs.out, "orbit", rows, r.wall_s,
       "Orbit: full circles around a tag bundle (a square post with a tag per face)",
+      "The speed grid of a radius ends at the first cap the profile does not reach (its "
+      "thrust margin, 3 m/s² in orbit_post.yaml, and heading-rate bound cap the reference). "
       "Each row flies one full circle of radius_m around the post of orbit_post.yaml, "
       "height_m above its centre, facing the centre, thrust-limited speed profile capped "
-      "at speed_mps, the heading virtual camera (ocp.heading_virtual_camera), " +
+      "at speed_mps (peak_speed_mps: the reference's fastest point), the heading virtual camera "
+      "(ocp.heading_virtual_camera), " +
           std::to_string(t.trials) +
           " randomised trials (Table II's randomisation and rules; the landmark lost "
           "≤ 0.2 s). landmark bundle: perception measures the post's centre from every "
@@ -263,8 +285,10 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
           "and tracking_rmse_m: the largest / the mean over the row's trials. v_thrust_mps "
           "= sqrt(r sqrt(c_max² − g²)); v_fov_mps: the turn's pitch atan(v²/(r g)) uses up "
           "the vertical FOV bound atan(|s_min,y|) plus the depression atan(Δh/r). "
-          "top_speed_95_mps: the fastest bundle row of the radius with ≥ 95 % success (null: "
-          "none); top_speed_over_bound: that over min(v_thrust_mps, v_fov_mps). Target: 20/20 at r "
+          "v_yaw_mps = r ω_z,max (the profile's heading-rate bound: facing the centre turns at "
+          "v / r). top_speed_95_mps: the highest peak_speed_mps of a bundle row of the radius "
+          "with ≥ 95 % success (null: none); top_speed_over_bound: that over min(v_thrust_mps, "
+          "v_fov_mps). Target: 20/20 at r "
           "= 6 m, 6 m/s.",
       opt, r.jobs);
   return met ? 0 : 1;

@@ -64,6 +64,8 @@ void Landmark::load(params::ParamReader& r) {
     tags.push_back(tag);
   });
   if (tags.empty() || tags.size() > 64) r.fail("tags", "expected 1..64 tags");
+  r.read("bundle", bundle);
+  if (bundle && tags.size() < 2) r.fail("bundle", "a bundle needs at least 2 tags");
 }
 
 LandmarkPose Landmark::tagPose(std::size_t i) const {

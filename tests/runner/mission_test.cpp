@@ -72,9 +72,15 @@ TEST(Mission, ALandmarkOfSeveralTagsBecomesPerceptionsBundleAndTheMissionsCentre
   }
   // The feature is the post's centre: the mission and the truth refer to L, not to a face.
   EXPECT_LT((s.landmark.p_w - s.landmarks[0].p_w).norm(), 1e-12);
-  // A landmark list of single tags keeps the bundle off (each tag is its own landmark).
+  // A landmark list of single tags keeps the bundle off (each tag is its own landmark), and so
+  // does the same post without `bundle: true`: its first tag is the target.
   EXPECT_FALSE(perceptionFor(sim::loadScenario("slalom_3_gates"), perception::PerceptionParams())
                    .bundleOn());
+  sim::Scenario plain = s;
+  plain.landmarks[0].bundle = false;
+  plain.deriveFromMission();
+  EXPECT_FALSE(perceptionFor(plain, perception::PerceptionParams()).bundleOn());
+  EXPECT_LT((plain.landmark.p_w - s.landmarks[0].tagPose(0).p_w).norm(), 1e-12);
 }
 
 TEST(Mission, EstimatorIsGivenTheTargetTagsSize) {

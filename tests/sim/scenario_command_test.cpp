@@ -251,6 +251,17 @@ TEST(Scenario, LandmarkOrderChoosesTheTarget) {
   EXPECT_EQ(tags[0].first, 7);
   EXPECT_EQ(tags[1].first, 4);
   EXPECT_EQ(tags[2].first, 9);
+  // The same landmark b as a bundle: the landmark flown to is b's frame L, not its first tag.
+  const Scenario bundle = params::loadParamsFromString<Scenario>(
+      yaml.substr(0, yaml.find("mission:")) + "    bundle: true\n" +
+          yaml.substr(yaml.find("mission:")),
+      "s.yaml");
+  EXPECT_TRUE(bundle.landmarks[1].isBundle());
+  EXPECT_LT((bundle.landmark.p_w - Vec3(10.0, 2.0, 3.0)).norm(), 1e-12);
+  const std::string one_tag =
+      "landmarks:\n  - {name: a, p_w: [6, 0, 3], bundle: true, tags: [{id: 4, size_m: 0.5}]}\n"
+      "mission: {type: gate_reach}\n";
+  EXPECT_THROW(params::loadParamsFromString<Scenario>(one_tag, "s.yaml"), params::ConfigError);
 }
 
 TEST(Scenario, InvalidLandmarkListsNameTheKeyAndTheRange) {

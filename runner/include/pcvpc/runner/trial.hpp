@@ -73,7 +73,7 @@ Mission loadMission(const std::string& name_or_file,
 /// The perception params for a flight of `scenario`: `base` unchanged for the single `landmark:`
 /// form; for a `landmarks:` list, accepted_ids and tag_sizes_m become the scenario's tags
 /// (Scenario::tagList, the target first) and target_id -1 (that first id); when the target's
-/// landmark has several tags, they become the bundle (bundle_ids, bundle_poses_l: TAG's top level
+/// landmark is a bundle (`bundle: true`), its tags become perception's bundle (bundle_ids, bundle_poses_l: TAG's top level
 /// is that landmark's frame L), otherwise the bundle is off.
 perception::PerceptionParams perceptionFor(const sim::Scenario& scenario,
                                            perception::PerceptionParams base);

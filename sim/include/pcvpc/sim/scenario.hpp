@@ -102,7 +102,9 @@ struct TagSpec {
 ///   name  (required, unique), p_w [m] (L's origin in W, ±1e4), q_wl (L -> W, default upright
 ///   facing -x_W), gate {inner_m, outer_m} (optional; 0.01 ≤ inner_m < outer_m ≤ 100),
 ///   tags (1..64 entries, each {id (required, 0..1e6, unique in the scenario), size_m (required,
-///   0.01..100), p_l (±100 m, default 0), q_lt (default identity)}).
+///   0.01..100), p_l (±100 m, default 0), q_lt (default identity)}),
+///   bundle (default false; true needs ≥ 2 tags): perception measures the landmark as one from all
+///   its tags (a tag bundle) and the landmark flown to is L itself, not its first tag.
 struct Landmark {
   std::string name;
   Vec3 p_w{6.0, 0.0, 3.0};  ///< L's origin in W (the centre of a gate's opening) [m]
@@ -110,11 +112,12 @@ struct Landmark {
   bool has_gate = false;
   GateSpec gate;
   std::vector<TagSpec> tags;
+  bool bundle = false;
   void load(params::ParamReader& r);
   /// The pose of tags[i] in W: (p_w + q_wl p_l, q_wl ⊗ q_lt).
   LandmarkPose tagPose(std::size_t i) const;
-  /// True for a landmark of several tags: perception measures it as one bundle (its frame L).
-  bool isBundle() const { return tags.size() > 1; }
+  /// True for a landmark perception measures as one bundle of its tags (its frame L).
+  bool isBundle() const { return bundle && tags.size() > 1; }
 };
 
 /// What the controller is asked to do (the runners configure the controller from it; the sim
@@ -189,7 +192,7 @@ struct Scenario {
   /// The landmark the stack is flown towards, its origin at the target tag's centre: the
   /// `landmark:` section, or, with a `landmarks:` list, the pose in W of the first tag of the
   /// first landmark of `landmark_order` (the tag perception targets) — or, when that landmark
-  /// has several tags (a bundle that perception measures as one, runner::perceptionFor), its own
+  /// is a bundle (`bundle: true`, measured as one by perception, runner::perceptionFor), its own
   /// frame L (p_w, q_wl). Trajectories, the truth's bearing and distance and the evaluation refer
   /// to it.
   LandmarkPose landmark;

@@ -155,8 +155,8 @@ std::vector<std::vector<double>> faceSegments(const sim::Scenario& s) {
 void writeFigures(const OutputDirs& dirs, const OrbitTrials& t, const CampaignResults& r,
                   std::size_t bundle_row, std::size_t single_row) {
   std::string top = std::string(kGnuplotHead) + "set output '" + dirs.figure("orbit_top.png") +
-                    "'\nset title 'Orbit r = 6 m, 6 m/s: vehicle at each detected frame, "
-                    "coloured by the faces in the joint PnP'\n"
+                    "'\nset title 'Orbit r = 6 m, 6 m/s: the vehicle at each detection, "
+                    "colour: faces used'\n"
                     "set xlabel 'x_W [m]'\nset ylabel 'y_W [m]'\nset size ratio -1\n"
                     "set key outside\nplot ";
   std::string use = std::string(kGnuplotHead) + "set output '" + dirs.figure("orbit_tags.png") +

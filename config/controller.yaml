@@ -17,6 +17,11 @@ ocp:
   # the circle around the landmark is fixed by the image, not by the world heading; false: the
   # paper's world-aligned virtual camera and mission.gate_yaw_deg
   landmark_orientation_objective: false
+  # trajectory missions: the visual-servoing image error is taken in a virtual camera level with the
+  # reference heading at the start of each horizon (the estimate's heading frame), not
+  # world-aligned, so that it stays defined when the path goes round the landmark (an orbit facing
+  # its centre); false: the paper's world-aligned camera, whose [·]_z blows up 90° from +x_W
+  heading_virtual_camera: false
   # Stage-cost weights: every term is Σ w r².
   weights:
     # visual-servoing weight on the rotation-compensated image error s_c* − s*, eq. (8)–(9), (x,

@@ -381,7 +381,18 @@ TagDetection TagPerception::process(const ImageFrame& frame, std::int64_t proces
   }
   std::sort(msg.tags.begin(), msg.tags.end(),
             [](const TagMeasurement& a, const TagMeasurement& b) { return a.tag_id < b.tag_id; });
-  if (params_.bundleOn() && why == TagRejection::kNone) why = measureLandmark(camera, &msg);
+  if (params_.bundleOn() && why == TagRejection::kNone) {
+    why = measureLandmark(camera, &msg);
+    if (why != TagRejection::kNone) {
+      // Not detected: no pose at the top level (a bundle tag's own may have been copied there).
+      const TagMeasurement none;
+      msg.distance_m = none.distance_m;
+      msg.p_lc_c = none.p_lc_c;
+      msg.bearing_c = none.bearing_c;
+      msg.q_cl = none.q_cl;
+      msg.q_ct = none.q_ct;
+    }
+  }
   return finish(msg, why);
 }
 

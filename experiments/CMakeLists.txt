@@ -28,6 +28,7 @@ add_library(pcvpc_experiments
   src/faults.cpp
   src/fastest_arc.cpp
   src/gate_sequence.cpp
+  src/orbit.cpp
   src/course_bound.cpp
   src/latency.cpp)
 target_include_directories(pcvpc_experiments PUBLIC include)

@@ -12,6 +12,7 @@
 #include "pcvpc/experiments/gate_reach.hpp"
 #include "pcvpc/experiments/gate_sequence.hpp"
 #include "pcvpc/experiments/ibvs_baseline.hpp"
+#include "pcvpc/experiments/orbit.hpp"
 #include "pcvpc/experiments/quarter_circle.hpp"
 #include "pcvpc/experiments/shards.hpp"
 #include "pcvpc/experiments/success_rate.hpp"
@@ -43,6 +44,10 @@ const std::vector<Experiment>& experiments() {
       {"gate-sequence",
        "beyond the paper: gate sequences (slalom, loop) through each opening, randomised starts",
        60.0, gateSequenceCampaign},
+      {"orbit",
+       "beyond the paper: full circles around a tag bundle at r = 4, 6, 8 m on a speed grid, and "
+       "the single-tag landmark",
+       470.0, orbitCampaign},
   };
   return kAll;
 }

@@ -64,6 +64,8 @@ void Landmark::load(params::ParamReader& r) {
     tags.push_back(tag);
   });
   if (tags.empty() || tags.size() > 64) r.fail("tags", "expected 1..64 tags");
+  r.read("bundle", bundle);
+  if (bundle && tags.size() < 2) r.fail("bundle", "a bundle needs at least 2 tags");
 }
 
 LandmarkPose Landmark::tagPose(std::size_t i) const {
@@ -228,7 +230,12 @@ void Scenario::deriveFromMission() {
     const Landmark* target =
         landmark_order.empty() ? nullptr : findLandmark(landmark_order.front());
     if (target == nullptr) throw std::invalid_argument("landmark_order does not name a landmark");
-    landmark = target->tagPose(0);
+    if (target->isBundle()) {
+      landmark.p_w = target->p_w;
+      landmark.q_wl = target->q_wl;
+    } else {
+      landmark = target->tagPose(0);
+    }
   }
   if (mission.type == "trajectory" && mission.trajectory == "gates") deriveCourse();
   const auto traj = trajectory();  // throws std::invalid_argument for an unusable path

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "pcvpc/experiments/course_bound.hpp"
+#include "pcvpc/experiments/fastest_arc.hpp"
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
 #include "pcvpc/experiments/plots.hpp"
@@ -145,14 +146,6 @@ struct GateSequenceTrials {
   int trials = 20;
 };
 
-/// The camera tilted up by `deg` about the body's y axis (as model::tiltedUp).
-model::CameraMount uptilted(model::CameraMount mount, double deg) {
-  mount.q_bc =
-      (model::Quat(Eigen::AngleAxisd(-deg * M_PI / 180.0, model::Vec3::UnitY())) * mount.q_bc)
-          .normalized();
-  return mount;
-}
-
 GateSequenceTrials gateSequenceTrials(const ExperimentOptions& opt) {
   GateSequenceTrials t;
   t.trials = opt.trials > 0 ? opt.trials : (opt.quick ? 1 : 20);
@@ -174,12 +167,7 @@ GateSequenceTrials gateSequenceTrials(const ExperimentOptions& opt) {
   for (std::size_t c = 0; c < t.courses.size(); ++c) {
     ExperimentOptions o = opt;
     o.stack.controller.ocp.landmark_orientation_objective = true;  // beyond the paper
-    if (t.uptilt_deg[c] != 0.0) {
-      const model::CameraMount m = uptilted(o.stack.sim.camera_mount, t.uptilt_deg[c]);
-      o.stack.sim.camera_mount = m;
-      o.stack.estimator.camera_mount = m;
-      o.stack.controller.camera_mount = m;
-    }
+    if (t.uptilt_deg[c] != 0.0) o.stack = withCameraUptilt(o.stack, t.uptilt_deg[c]);
     const runner::Mission mission =
         runner::missionFor(t.courses[c], o.stack.controller.camera_mount);
     const std::string name = t.courses[c].name + (t.uptilt_deg[c] != 0.0 ? "_uptilt" : "");
@@ -346,7 +334,7 @@ int report(const ExperimentOptions& opt, const GateSequenceTrials& t, const Camp
              std::to_string(static_cast<int>(bound.dt_s.size())) + " intervals, ‖a − g‖ ≤ " +
              num(bo.c_max_m_s2, 3) + " m/s² from rest through the gate centres). ";
     plotCourse(dirs, t, static_cast<int>(c), r.outcomes,
-               uptilted(opt.stack.sim.camera_mount, t.uptilt_deg[c]), bound);
+               model::tiltedUp(opt.stack.sim.camera_mount, t.uptilt_deg[c] * M_PI / 180.0), bound);
   }
   notes +=
       "Success: every gate crossed inside its opening in order (truth), no crash, the current "

@@ -6,6 +6,7 @@
 // first tag is lost behind it and the controller falls back to its failsafe.
 #include <gtest/gtest.h>
 
+#include "pcvpc/experiments/fastest_arc.hpp"
 #include "pcvpc/experiments/gate_sequence.hpp"
 #include "pcvpc/model/gate_course.hpp"
 
@@ -56,13 +57,7 @@ TEST(GateSequence, CoursesAreFlownThroughEveryOpeningInOrderWithABoundedBlindPas
 TEST(GateSequence, WithTheCameraTiltedUpTheSlalomIsFlownFaster) {
   // The camera tilted up 20° keeps the first tag in view through the start's acceleration: the
   // 10 m/s cap (thrust margin 4 m/s²) is flown, faster than the level camera's 4 m/s course.
-  runner::StackParams stack;
-  stack.sim.camera_mount.q_bc =
-      (model::Quat(Eigen::AngleAxisd(-20.0 * M_PI / 180.0, model::Vec3::UnitY())) *
-       stack.sim.camera_mount.q_bc)
-          .normalized();
-  stack.estimator.camera_mount = stack.sim.camera_mount;
-  stack.controller.camera_mount = stack.sim.camera_mount;
+  const runner::StackParams stack = withCameraUptilt(runner::StackParams(), 20.0);
   sim::Scenario s = sim::loadScenario("slalom_3_gates");
   s.mission.speed_mps = 10.0;
   s.mission.thrust_margin_m_s2 = 4.0;

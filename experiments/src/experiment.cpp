@@ -36,8 +36,9 @@ const std::vector<Experiment>& experiments() {
       {"faults", "fault campaign: quarter circle and gate reach under injected faults", 290.0,
        faultsCampaign},
       {"fastest-arc",
-       "the fastest quarter circle: thrust-limited references vs the point-mass bound", 50.0,
-       fastestArcCampaign},
+       "the fastest quarter circle: thrust-limited references vs the point-mass bound, level and "
+       "tilted-up camera",
+       150.0, fastestArcCampaign},
       {"gate-any-pose",
        "beyond the paper: gates yawed 0/±15/±30/±45° × Table I starts, paper vs landmark frame",
        180.0, gateAnyPoseCampaign},

@@ -39,11 +39,10 @@ perception::PerceptionParams bundleParams(const sim::Landmark& l, bool bundle) {
   for (const sim::TagSpec& t : l.tags) {
     p.accepted_ids.push_back(t.id);
     p.tag_sizes_m.push_back(t.size_m);
-    if (!bundle) continue;
-    p.bundle_ids.push_back(t.id);
-    const Quat q = t.q_lt.normalized();
-    p.bundle_poses_l.insert(p.bundle_poses_l.end(),
-                            {t.p_l.x(), t.p_l.y(), t.p_l.z(), q.w(), q.x(), q.y(), q.z()});
+  }
+  if (bundle) {
+    p.bundle_ids = l.tagIds();
+    p.bundle_poses_l = l.tagPosesL();
   }
   return p;
 }

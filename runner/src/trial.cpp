@@ -86,12 +86,8 @@ perception::PerceptionParams perceptionFor(const sim::Scenario& scenario,
   base.bundle_poses_l.clear();
   const sim::Landmark* first = scenario.findLandmark(scenario.landmark_order.front());
   if (first != nullptr && first->isBundle()) {
-    for (const sim::TagSpec& t : first->tags) {
-      base.bundle_ids.push_back(t.id);
-      const model::Quat q = t.q_lt.normalized();
-      base.bundle_poses_l.insert(base.bundle_poses_l.end(),
-                                 {t.p_l.x(), t.p_l.y(), t.p_l.z(), q.w(), q.x(), q.y(), q.z()});
-    }
+    base.bundle_ids = first->tagIds();
+    base.bundle_poses_l = first->tagPosesL();
   }
   return base;
 }

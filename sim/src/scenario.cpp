@@ -76,6 +76,21 @@ LandmarkPose Landmark::tagPose(std::size_t i) const {
   return pose;
 }
 
+std::vector<int> Landmark::tagIds() const {
+  std::vector<int> ids;
+  for (const TagSpec& t : tags) ids.push_back(t.id);
+  return ids;
+}
+
+std::vector<double> Landmark::tagPosesL() const {
+  std::vector<double> poses;
+  for (const TagSpec& t : tags) {
+    const Quat q = t.q_lt.normalized();
+    poses.insert(poses.end(), {t.p_l.x(), t.p_l.y(), t.p_l.z(), q.w(), q.x(), q.y(), q.z()});
+  }
+  return poses;
+}
+
 namespace {
 /// The `landmarks:` list (names and tag ids unique) and its default order.
 void readLandmarks(params::ParamReader& r, std::vector<Landmark>* out,

@@ -38,11 +38,9 @@ PerceptionParams bundleParams(const sim::Landmark& l) {
   for (const sim::TagSpec& t : l.tags) {
     p.accepted_ids.push_back(t.id);
     p.tag_sizes_m.push_back(t.size_m);
-    p.bundle_ids.push_back(t.id);
-    const Quat q = t.q_lt.normalized();
-    p.bundle_poses_l.insert(p.bundle_poses_l.end(),
-                            {t.p_l.x(), t.p_l.y(), t.p_l.z(), q.w(), q.x(), q.y(), q.z()});
   }
+  p.bundle_ids = l.tagIds();
+  p.bundle_poses_l = l.tagPosesL();
   return p;
 }
 

@@ -118,6 +118,10 @@ struct Landmark {
   LandmarkPose tagPose(std::size_t i) const;
   /// True for a landmark perception measures as one bundle of its tags (its frame L).
   bool isBundle() const { return bundle && tags.size() > 1; }
+  /// The tags' ids, and their poses in L flat as p_l (x, y, z) then q_lt (w, x, y, z, unit) per
+  /// tag: perception's bundle_ids and bundle_poses_l.
+  std::vector<int> tagIds() const;
+  std::vector<double> tagPosesL() const;
 };
 
 /// What the controller is asked to do (the runners configure the controller from it; the sim

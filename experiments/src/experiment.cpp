@@ -37,8 +37,8 @@ const std::vector<Experiment>& experiments() {
        faultsCampaign},
       {"fastest-arc",
        "the fastest quarter circle: thrust-limited references vs the point-mass bound, level and "
-       "tilted-up camera",
-       150.0, fastestArcCampaign},
+       "tilted-up camera, with and without the reference's tilt-rate bound",
+       200.0, fastestArcCampaign},
       {"gate-any-pose",
        "beyond the paper: gates yawed 0/±15/±30/±45° × Table I starts, paper vs landmark frame",
        180.0, gateAnyPoseCampaign},

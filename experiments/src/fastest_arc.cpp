@@ -62,7 +62,8 @@ struct FastestArcTrials {
 };
 
 std::string variantLabel(const FastestArcVariant& v) {
-  return "uptilt" + num(v.uptilt_deg) + (v.fov_limited_reference ? "_fov_limited" : "");
+  return "uptilt" + num(v.uptilt_deg) + (v.fov_limited_reference ? "_fov_limited" : "") +
+         (v.tilt_rate_max_rad_s > 0.0 ? "_tilt" + num(v.tilt_rate_max_rad_s) : "");
 }
 
 FastestArcTrials fastestArcTrials(const ExperimentOptions& opt) {
@@ -141,7 +142,7 @@ double fovLimitedCruiseSpeed(double radius_m, double s_min_y, double uptilt_rad,
 }
 
 std::vector<FastestArcVariant> fastestArcVariants() {
-  return {{0.0, false}, {20.0, false}, {0.0, true}};
+  return {{0.0, false, 0.0}, {20.0, false, 0.0}, {0.0, true, 0.0}, {20.0, false, 3.0}};
 }
 
 runner::StackParams withCameraUptilt(runner::StackParams stack, double uptilt_deg) {
@@ -163,6 +164,7 @@ FastestArcRow fastestArcRow(const ExperimentOptions& opt, const FastestArcVarian
     s.mission.reference_limits.landmark_elevation_max_rad =
         variant.uptilt_deg * M_PI / 180.0 - std::atan(opt.stack.controller.ocp.s_min.y());
   }
+  s.mission.reference_limits.tilt_rate_max_rad_s = variant.tilt_rate_max_rad_s;
   FastestArcRow row;
   row.mission = runner::missionFor(s.atSpeed(s.mission.speed_mps, passes),
                                    vehicle.stack.controller.camera_mount);
@@ -201,6 +203,9 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
              "'\nset title 'Quarter circle: speed along the arc, first pass, camera tilted up " +
              num(uptilt) + "°" +
              (variant.fov_limited_reference ? ", reference within the FOV bound" : "") +
+             (variant.tilt_rate_max_rad_s > 0.0
+                  ? ", reference tilt rate ≤ " + num(variant.tilt_rate_max_rad_s) + " rad/s"
+                  : "") +
              "'\nset xlabel 'arc length [m]'\nset ylabel 'speed [m/s]'\nset key bottom "
              "center\nplot '" +
              bound_dat + "' u 1:2 w l lw 3 lc rgb 'black' t 'point-mass bound (" + num(bound, 4) +
@@ -236,6 +241,7 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
     rows.push_back(Row()
                        .set("camera_uptilt_deg", uptilt)
                        .set("landmark_elevation_max_deg", elevation_max)
+                       .set("tilt_rate_max_rad_s", variant.tilt_rate_max_rad_s)
                        .set("margin_m_s2", margin)
                        .set("reference_pass_time_s", pass_s)
                        .raw("pass_time_s", successes > 0 ? num(pass_s, 6) : "null")
@@ -269,7 +275,8 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
                "speed profile at thrust_max − margin (drag included, heading-rate bound), with the "
                "camera as configured (camera_uptilt_deg 0) or tilted up, and the reference "
                "without or with the landmark-elevation bound of the camera's FOV "
-               "(landmark_elevation_max_deg; 90: none); the same trials in each, " +
+               "(landmark_elevation_max_deg; 90: none) and of the roll-pitch rate "
+               "(tilt_rate_max_rad_s; 0: none); the same trials in each, " +
                    std::to_string(t.trials) +
                    " randomised trials (Table II's randomisation and rules). pass_time_s: one pass "
                    "of the reference flown (null when no trial of the row succeeded; "

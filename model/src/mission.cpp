@@ -15,6 +15,7 @@ ProfileSpec profileSpec(const MissionSpec& mission) {
   p.limits.drag_per_s = mission.reference_limits.drag_per_s;
   p.limits.yaw_rate_max_rad_s = mission.reference_limits.yaw_rate_max_rad_s;
   p.limits.landmark_elevation_max_rad = mission.reference_limits.landmark_elevation_max_rad;
+  p.limits.tilt_rate_max_rad_s = mission.reference_limits.tilt_rate_max_rad_s;
   p.limits.v_max_mps = mission.speed_mps;
   return p;
 }

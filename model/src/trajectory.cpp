@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace pcvpc::model {
 
@@ -102,26 +104,12 @@ double speedLimit(const PathPoint& pp, const ThrustLimits& l) {
   return lo;
 }
 
-}  // namespace
-
-ThrustLimitedProfile::ThrustLimitedProfile(double length_m,
-                                           const std::function<PathPoint(double s)>& path,
-                                           const ThrustLimits& limits, int segments) {
-  if (!(length_m > 0.0) || segments < 2 || !(limits.v_max_mps > 0.0)) {
-    throw std::invalid_argument("ThrustLimitedProfile: need length > 0, v_max > 0, segments >= 2");
-  }
-  if (!(limits.thrust_max_m_s2 - limits.margin_m_s2 > limits.gravity_m_s2)) {
-    throw std::invalid_argument(
-        "ThrustLimitedProfile: c_max − margin must exceed gravity (nothing else can be flown)");
-  }
-  const auto n = static_cast<std::size_t>(segments);
-  const double ds = length_m / segments;
-  std::vector<PathPoint> pts(n + 1);
+// The minimum-time profile on the grid s_i = i ds through `pts`: speeds v and times t.
+void minimumTimeOnGrid(const std::vector<PathPoint>& pts, double ds, const ThrustLimits& limits,
+                       std::vector<double>* v_out, std::vector<double>* t_out) {
+  const std::size_t n = pts.size() - 1;
   std::vector<double> vlim(n + 1);
-  s_.resize(n + 1);
   for (std::size_t i = 0; i <= n; ++i) {
-    s_[i] = ds * static_cast<double>(i);
-    pts[i] = path(s_[i]);
     // A floor keeps the time integral finite at corners (unbounded curvature: a near stop).
     vlim[i] = std::max(speedLimit(pts[i], limits), 1e-3);
   }
@@ -140,30 +128,237 @@ ThrustLimitedProfile::ThrustLimitedProfile(double length_m,
     }
     return std::sqrt(std::max(0.0, v * v + 2.0 * std::max(a, 0.0) * ds));
   };
-  v_.assign(n + 1, 0.0);
-  for (std::size_t i = 0; i < n; ++i) v_[i + 1] = std::min(vlim[i + 1], step_speed(i, v_[i], true));
+  std::vector<double>& v = *v_out;
+  v.assign(n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i) v[i + 1] = std::min(vlim[i + 1], step_speed(i, v[i], true));
   // Backward pass: the largest feasible deceleration (drag helps).
-  for (std::size_t i = n; i > 0; --i) {
-    v_[i - 1] = std::min(v_[i - 1], step_speed(i, v_[i], false));
+  for (std::size_t i = n; i > 0; --i) v[i - 1] = std::min(v[i - 1], step_speed(i, v[i], false));
+  std::vector<double>& t = *t_out;
+  t.assign(n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i) t[i + 1] = t[i] + 2.0 * ds / (v[i] + v[i + 1]);
+}
+
+// s, v and a at time t of a profile with constant acceleration between grid points (clamped).
+void gridAt(const std::vector<double>& s_grid, const std::vector<double>& v_grid,
+            const std::vector<double>& t_grid, double t, double* s, double* v, double* a) {
+  t = std::clamp(t, 0.0, t_grid.back());
+  auto it = std::upper_bound(t_grid.begin(), t_grid.end(), t);
+  std::size_t i = it == t_grid.begin() ? 0 : static_cast<std::size_t>(it - t_grid.begin()) - 1;
+  if (i + 1 >= t_grid.size()) i = t_grid.size() - 2;
+  const double ds = s_grid[i + 1] - s_grid[i];
+  const double acc = (v_grid[i + 1] * v_grid[i + 1] - v_grid[i] * v_grid[i]) / (2.0 * ds);
+  const double tau = t - t_grid[i];
+  *v = std::max(0.0, v_grid[i] + acc * tau);
+  *s = std::min(s_grid[i] + v_grid[i] * tau + 0.5 * acc * tau * tau, s_grid.back());
+  *a = t >= t_grid.back() ? 0.0 : acc;
+}
+
+// Specific thrust of the profile sample (s, v, a) on `path`.
+Vec3 thrustOnPath(const PathPoint& pp, double v, double a, const ThrustLimits& l) {
+  return a * pp.tangent + thrustWithoutTangential(pp, v, l);
+}
+
+// The minimum-time grid profile averaged over a window of w seconds, sampled every dt from rest
+// to rest (see ThrustLimitedProfile): the window means of s*, v* and their derivatives, exact for
+// the grid profile's piecewise-constant acceleration (S* = ∫ s* dt is a cubic per grid step).
+void windowAverage(const std::vector<double>& s_grid, const std::vector<double>& v_grid,
+                   const std::vector<double>& t_grid, double w, double dt, std::vector<double>* s,
+                   std::vector<double>* v, std::vector<double>* a) {
+  const std::size_t n = s_grid.size() - 1;
+  const double T = t_grid.back(), L = s_grid.back();
+  std::vector<double> S(n + 1, 0.0);  // ∫_0^{t_i} s* dt
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = t_grid[i + 1] - t_grid[i];
+    const double acc = (v_grid[i + 1] - v_grid[i]) / h;
+    S[i + 1] = S[i] + s_grid[i] * h + 0.5 * v_grid[i] * h * h + acc * h * h * h / 6.0;
   }
-  t_.assign(n + 1, 0.0);
-  for (std::size_t i = 0; i < n; ++i) t_[i + 1] = t_[i] + 2.0 * ds / (v_[i] + v_[i + 1]);
+  const auto state = [&](double t, double* s_t, double* v_t, double* S_t) {
+    if (t <= 0.0) {
+      *s_t = *v_t = *S_t = 0.0;
+      return;
+    }
+    if (t >= T) {
+      *s_t = L;
+      *v_t = 0.0;
+      *S_t = S[n] + L * (t - T);
+      return;
+    }
+    double acc = 0.0;
+    gridAt(s_grid, v_grid, t_grid, t, s_t, v_t, &acc);
+    auto it = std::upper_bound(t_grid.begin(), t_grid.end(), t);
+    const std::size_t i = static_cast<std::size_t>(it - t_grid.begin()) - 1;
+    const double tau = t - t_grid[i];
+    *S_t = S[i] + s_grid[i] * tau + 0.5 * v_grid[i] * tau * tau + acc * tau * tau * tau / 6.0;
+  };
+  const auto k_end = static_cast<std::size_t>(std::ceil((T + w) / dt));
+  s->assign(k_end + 1, 0.0);
+  v->assign(k_end + 1, 0.0);
+  a->assign(k_end + 1, 0.0);
+  for (std::size_t k = 0; k <= k_end; ++k) {
+    const double t = dt * static_cast<double>(k);
+    double s1, v1, S1, s0, v0, S0;
+    state(t, &s1, &v1, &S1);
+    state(t - w, &s0, &v0, &S0);
+    (*s)[k] = std::clamp((S1 - S0) / w, 0.0, L);
+    (*v)[k] = std::max(0.0, (s1 - s0) / w);
+    (*a)[k] = (v1 - v0) / w;
+  }
+}
+
+// How far a sampled profile (every dt) is from the limits: the largest tilt rate of f / |f|
+// between samples, with f from the velocity vectors' central differences (so that a kink of the
+// path, where the tangent turns at once, shows as the instant tilt it is), and whether thrust,
+// heading rate and the landmark's elevation hold at every sample (to a relative 1e-3: the
+// minimum-time grid profile's own interpolation error).
+struct SampledDemand {
+  double tilt_rate = 0.0;
+  double tilt_rate_at_s = 0.0;
+  bool within_other_limits = true;
+};
+SampledDemand sampledDemand(const std::vector<double>& s, const std::vector<double>& v,
+                            const std::vector<double>& a, double dt,
+                            const std::function<PathPoint(double)>& path, const ThrustLimits& l) {
+  SampledDemand d;
+  const double c = (l.thrust_max_m_s2 - l.margin_m_s2) * (1.0 + 1e-3);
+  ThrustLimits loose = l;
+  loose.landmark_elevation_max_rad = std::min(0.5 * M_PI, l.landmark_elevation_max_rad + 1e-3);
+  std::vector<PathPoint> pp(s.size());
+  for (std::size_t k = 0; k < s.size(); ++k) pp[k] = path(s[k]);
+  const auto velocity = [&](std::size_t k) -> Vec3 { return v[k] * pp[k].tangent; };
+  Vec3 z_prev = Vec3::UnitZ();
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const Vec3 f = thrustOnPath(pp[k], v[k], a[k], l);
+    if (f.norm() > c ||
+        v[k] * std::abs(pp[k].heading_per_m) > l.yaw_rate_max_rad_s * (1.0 + 1e-3) ||
+        !landmarkInView(pp[k], f, loose)) {
+      d.within_other_limits = false;
+    }
+    if (k == 0 || k + 1 == s.size()) continue;
+    const Vec3 f_fd = (velocity(k + 1) - velocity(k - 1)) / (2.0 * dt) +
+                      Vec3(0.0, 0.0, l.gravity_m_s2) + l.drag_per_s * velocity(k);
+    const Vec3 z = f_fd.normalized();
+    if (k > 1) {
+      const double rate = std::atan2(z_prev.cross(z).norm(), z_prev.dot(z)) / dt;
+      if (rate > d.tilt_rate) {
+        d.tilt_rate = rate;
+        d.tilt_rate_at_s = s[k];
+      }
+    }
+    z_prev = z;
+  }
+  return d;
+}
+
+}  // namespace
+
+ThrustLimitedProfile::ThrustLimitedProfile(double length_m,
+                                           const std::function<PathPoint(double s)>& path,
+                                           const ThrustLimits& limits, int segments) {
+  if (!(length_m > 0.0) || segments < 2 || !(limits.v_max_mps > 0.0)) {
+    throw std::invalid_argument("ThrustLimitedProfile: need length > 0, v_max > 0, segments >= 2");
+  }
+  if (!(limits.thrust_max_m_s2 - limits.margin_m_s2 > limits.gravity_m_s2)) {
+    throw std::invalid_argument(
+        "ThrustLimitedProfile: c_max − margin must exceed gravity (nothing else can be flown)");
+  }
+  if (!(limits.tilt_rate_max_rad_s >= 0.0)) {
+    throw std::invalid_argument("ThrustLimitedProfile: tilt_rate_max_rad_s must be >= 0");
+  }
+  const auto n = static_cast<std::size_t>(segments);
+  const double ds = length_m / segments;
+  std::vector<PathPoint> pts(n + 1);
+  s_.resize(n + 1);
+  for (std::size_t i = 0; i <= n; ++i) {
+    s_[i] = ds * static_cast<double>(i);
+    pts[i] = path(s_[i]);
+  }
+  minimumTimeOnGrid(pts, ds, limits, &v_, &t_);
+  const double omega = limits.tilt_rate_max_rad_s;
+  if (omega == 0.0) return;
+
+  // The first window spreads the largest step of a* over the tilt ω allows at the smallest |f|.
+  double a_lo = 0.0, a_hi = 0.0, f_min = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double acc = (v_[i + 1] * v_[i + 1] - v_[i] * v_[i]) / (2.0 * ds);
+    a_lo = std::min(a_lo, acc);
+    a_hi = std::max(a_hi, acc);
+    f_min = std::min(f_min, thrustOnPath(pts[i], v_[i], acc, limits).norm());
+  }
+  double w = std::max(10.0 * kAveragedStep, (a_hi - a_lo) / (omega * f_min));
+  ThrustLimits tight = limits;
+  SampledDemand d;
+  const auto meets = [&](double window) {
+    windowAverage(s_, v_, t_, window, kAveragedStep, &avg_s_, &avg_v_, &avg_a_);
+    d = sampledDemand(avg_s_, avg_v_, avg_a_, kAveragedStep, path, limits);
+    return d.tilt_rate <= omega * (1.0 + 1e-3) && d.within_other_limits;
+  };
+  constexpr int kIterations = 60, kTightenings = 10;
+  int tightenings = 0;
+  for (int it = 0; it < kIterations; ++it) {
+    if (meets(w)) {
+      // The first window that meets the bound spreads the largest step over the smallest |f|;
+      // the smallest that does (bisection) is the fastest averaged profile.
+      double lo = 0.0;
+      for (int b = 0; b < 12; ++b) {
+        const double mid = 0.5 * (lo + w);
+        (meets(mid) ? w : lo) = mid;
+      }
+      meets(w);
+      window_s_ = w;
+      return;
+    }
+    // A wider window lowers the tilt rate of a*'s steps (∝ 1/W); what it leaves comes from the
+    // path and the speed, which tightening lowers.
+    const bool tilt_ok = d.tilt_rate <= omega * (1.0 + 1e-3);
+    if (!tilt_ok) w *= std::min(2.0, d.tilt_rate / omega) * 1.01;
+    if (w > t_.back()) break;  // a window longer than the profile: not its steps, the path
+    if (!d.within_other_limits || (!tilt_ok && it >= kIterations / 2)) {
+      // A few tightenings absorb what averaging adds near the thrust bound; more mean the path
+      // itself asks for the tilt.
+      if (++tightenings > kTightenings) break;
+      tight.margin_m_s2 += 0.02 * (tight.thrust_max_m_s2 - tight.margin_m_s2 - tight.gravity_m_s2);
+      tight.yaw_rate_max_rad_s *= 0.98;
+      tight.v_max_mps *= 0.98;
+      if (tight.landmark_elevation_max_rad < 0.5 * M_PI) tight.landmark_elevation_max_rad *= 0.98;
+      minimumTimeOnGrid(pts, ds, tight, &v_, &t_);
+    }
+  }
+  avg_s_.clear();
+  avg_v_.clear();
+  avg_a_.clear();
+  throw std::invalid_argument(
+      "ThrustLimitedProfile: no averaging window meets the tilt-rate bound of " +
+      std::to_string(omega) + " rad/s (the profile still asks for " + std::to_string(d.tilt_rate) +
+      " rad/s at s = " + std::to_string(d.tilt_rate_at_s) +
+      " m): the path's curvature must be continuous");
+}
+
+double ThrustLimitedProfile::duration() const {
+  return avg_s_.empty() ? t_.back() : kAveragedStep * static_cast<double>(avg_s_.size() - 1);
 }
 
 void ThrustLimitedProfile::at(double t, double* s, double* v, double* a) const {
-  t = std::clamp(t, 0.0, t_.back());
-  auto it = std::upper_bound(t_.begin(), t_.end(), t);
-  std::size_t i = it == t_.begin() ? 0 : static_cast<std::size_t>(it - t_.begin()) - 1;
-  if (i + 1 >= t_.size()) i = t_.size() - 2;
-  const double ds = s_[i + 1] - s_[i];
-  const double acc = (v_[i + 1] * v_[i + 1] - v_[i] * v_[i]) / (2.0 * ds);
-  const double tau = t - t_[i];
-  *v = std::max(0.0, v_[i] + acc * tau);
-  *s = std::min(s_[i] + v_[i] * tau + 0.5 * acc * tau * tau, s_.back());
-  *a = t >= t_.back() ? 0.0 : acc;
+  if (avg_s_.empty()) {
+    gridAt(s_, v_, t_, t, s, v, a);
+    return;
+  }
+  // Linear acceleration between samples, its integrals from the sample before t.
+  const double dt = kAveragedStep;
+  t = std::clamp(t, 0.0, duration());
+  const auto k = std::min(static_cast<std::size_t>(t / dt), avg_s_.size() - 2);
+  const double tau = t - dt * static_cast<double>(k);
+  const double jerk = (avg_a_[k + 1] - avg_a_[k]) / dt;
+  *a = avg_a_[k] + jerk * tau;
+  *v = std::max(0.0, avg_v_[k] + avg_a_[k] * tau + 0.5 * jerk * tau * tau);
+  *s = std::min(
+      avg_s_[k] + avg_v_[k] * tau + 0.5 * avg_a_[k] * tau * tau + jerk * tau * tau * tau / 6.0,
+      s_.back());
 }
 
-double ThrustLimitedProfile::peakSpeed() const { return *std::max_element(v_.begin(), v_.end()); }
+double ThrustLimitedProfile::peakSpeed() const {
+  const std::vector<double>& v = avg_v_.empty() ? v_ : avg_v_;
+  return *std::max_element(v.begin(), v.end());
+}
 
 namespace {
 
@@ -320,6 +515,19 @@ WaypointTrajectory::WaypointTrajectory(const WaypointSpec& spec) : spec_(spec) {
     cumulative_.push_back(cumulative_.back() + (spec_.points_w[i] - spec_.points_w[i - 1]).norm());
   }
   const double L = cumulative_.back();
+  if (spec.profile.kind == ProfileSpec::Kind::kThrustLimited &&
+      spec.profile.limits.tilt_rate_max_rad_s > 0.0) {
+    for (std::size_t i = 1; i + 1 < spec_.points_w.size(); ++i) {
+      const Vec3 in = spec_.points_w[i] - spec_.points_w[i - 1];
+      const Vec3 out = spec_.points_w[i + 1] - spec_.points_w[i];
+      if (in.cross(out).norm() > 1e-9 * in.norm() * out.norm()) {
+        throw std::invalid_argument(
+            "WaypointTrajectory: a tilt-rate bound needs a path with continuous curvature; the "
+            "corner at waypoint " +
+            std::to_string(i) + " turns the thrust axis at once");
+      }
+    }
+  }
   // Geometry by central differences of the polyline (a corner shows as a curvature of order
   // angle / h: the profile all but stops there).
   const double h = std::max(1e-6, 1e-4 * L);

@@ -408,6 +408,20 @@ TEST(ControllerNode, ReferenceFlagsATrapezoidThatNeedsMoreThrustThanTheVehicleHa
   tilted << fov_limited << "camera_mount: {q_bc: [" << up.w() << ", " << up.x() << ", " << up.y()
          << ", " << up.z() << "]}\n";
   EXPECT_NO_THROW(params::loadParamsFromString<ControllerParams>(tilted.str()));
+  // Nor for a faster tilt than the OCP's roll and pitch rate bounds (3 rad/s), nor for one on a
+  // path whose curvature steps (a polyline corner: an instant tilt).
+  const auto tilt = [](const std::string& rate, const std::string& trajectory) {
+    return "mission: {type: trajectory, speed_profile: thrust_limited, trajectory: " + trajectory +
+           ",\n          waypoints_l: [0, 0, 0, 5, 0, 0, 5, 5, 0],\n"
+           "          reference_limits: {tilt_rate_max_rad_s: " +
+           rate + "}}\n";
+  };
+  EXPECT_NO_THROW(params::loadParamsFromString<ControllerParams>(tilt("3", "arc")));
+  EXPECT_THROW(params::loadParamsFromString<ControllerParams>(tilt("3.5", "arc")),
+               params::ConfigError);
+  EXPECT_THROW(params::loadParamsFromString<ControllerParams>(tilt("3", "waypoints")),
+               params::ConfigError);
+  EXPECT_NO_THROW(params::loadParamsFromString<ControllerParams>(tilt("0", "waypoints")));
 }
 
 TEST(ControllerParams, LoadsConfigFileAndRejectsBadValues) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "pcvpc/model/gate_course.hpp"
 #include "pcvpc/model/mission.hpp"
@@ -299,6 +300,93 @@ TEST(ThrustLimitedProfile, CapsAtTheRequestedSpeedAndStopsAtPolylineCorners) {
   weak.thrust_max_m_s2 = 10.5;  // c_max − margin below g
   EXPECT_THROW(ArcTrajectory(quarterCircle(8.0, ProfileSpec::Kind::kThrustLimited, weak)),
                std::invalid_argument);
+}
+
+/// Largest tilt rate of the thrust axis of a vehicle that flies `traj`'s positions, from the
+/// positions alone (sampled every h: v and a by central differences, f = a + g e_z + k_d v), and
+/// the largest |f| on the way.
+struct FlownDemand {
+  double tilt_rate = 0.0;
+  double thrust = 0.0;
+};
+FlownDemand flownDemand(const Trajectory& traj, double drag, double h = 1e-3) {
+  FlownDemand d;
+  Vec3 z_prev = Vec3::UnitZ();
+  for (double t = 0.0; t <= traj.duration(); t += h) {
+    const Vec3 p0 = traj.sample(t - h).p_w, p1 = traj.sample(t).p_w, p2 = traj.sample(t + h).p_w;
+    const Vec3 v = (p2 - p0) / (2.0 * h), a = (p2 - 2.0 * p1 + p0) / (h * h);
+    const Vec3 f = a + Vec3(0.0, 0.0, 9.81) + drag * v;
+    const Vec3 z = f.normalized();
+    if (t > 0.0) d.tilt_rate = std::max(d.tilt_rate, std::acos(std::min(1.0, z.dot(z_prev))) / h);
+    d.thrust = std::max(d.thrust, f.norm());
+    z_prev = z;
+  }
+  return d;
+}
+
+TEST(ThrustLimitedProfile, TiltRateBoundHoldsForTheFlownPositions) {
+  // The fastest-arc experiment's reference (3 passes, margin 1.6 m/s², drag, heading-rate bound)
+  // with the roll–pitch rate the OCP allows, 3 rad/s. Judged from the positions alone.
+  ThrustLimits l;
+  l.margin_m_s2 = 1.6;
+  l.tilt_rate_max_rad_s = 3.0;
+  ArcSpec spec = quarterCircle(30.0, ProfileSpec::Kind::kThrustLimited, l);
+  spec.passes = 3;
+  const ArcTrajectory bounded(spec);
+  const FlownDemand d = flownDemand(bounded, l.drag_per_s);
+  EXPECT_LE(d.tilt_rate, 3.0 * 1.01);
+  EXPECT_GT(d.tilt_rate, 3.0 * 0.9);  // and it uses the bound
+  EXPECT_LE(d.thrust, 16.0 - 1.6 + 0.02);
+  // Without the bound the same profile steps its acceleration: an instant tilt.
+  spec.profile.limits.tilt_rate_max_rad_s = 0.0;
+  const ArcTrajectory unbounded(spec);
+  EXPECT_GT(flownDemand(unbounded, l.drag_per_s).tilt_rate, 30.0);
+  // It covers the arc from rest to rest with a continuous acceleration, no faster than the
+  // minimum-time profile without the bound and at most one averaging window slower than it.
+  const auto& p = dynamic_cast<const ThrustLimitedProfile&>(bounded.profile());
+  double s, v, a;
+  p.at(0.0, &s, &v, &a);
+  EXPECT_EQ(v, 0.0);
+  EXPECT_NEAR(a, 0.0, 1e-9);
+  p.at(p.duration(), &s, &v, &a);
+  EXPECT_NEAR(s, 8.0 * M_PI / 2.0, 1e-6);
+  EXPECT_NEAR(v, 0.0, 1e-6);
+  EXPECT_NEAR(a, 0.0, 1e-6);
+  double a_prev = 0.0, jump = 0.0;
+  for (double t = 0.0; t <= p.duration(); t += 1e-4) {
+    p.at(t, &s, &v, &a);
+    jump = std::max(jump, std::abs(a - a_prev));
+    a_prev = a;
+  }
+  EXPECT_LT(jump, 0.01);  // m/s² per 0.1 ms: no step
+  EXPECT_GT(bounded.passDuration(), unbounded.passDuration());
+  EXPECT_LE(bounded.passDuration(), unbounded.passDuration() + p.averagingWindow() + 1e-3);
+  std::cout << "tilt-rate bounded pass " << bounded.passDuration() << " s (window "
+            << p.averagingWindow() << " s), thrust only " << unbounded.passDuration() << " s\n";
+}
+
+TEST(ThrustLimitedProfile, TiltRateBoundRefusesAPolylineCorner) {
+  // A corner turns the thrust axis at once whatever the speed profile: no window meets a bound.
+  WaypointSpec w;
+  w.points_w = {Vec3(0, 0, 3), Vec3(10, 0, 3), Vec3(10, 10, 3)};
+  w.v_max_mps = 8.0;
+  w.profile.kind = ProfileSpec::Kind::kThrustLimited;
+  w.profile.limits.tilt_rate_max_rad_s = 3.0;
+  w.yaw_mode = YawMode::kFixed;
+  EXPECT_THROW(WaypointTrajectory{w}, std::invalid_argument);
+  w.points_w.pop_back();  // a straight line is fine
+  const WaypointTrajectory line(w);
+  EXPECT_LE(flownDemand(line, w.profile.limits.drag_per_s).tilt_rate, 3.0 * 1.01);
+  // The gate course's C¹ Hermite path steps its curvature at each knot: an instant tilt at speed
+  // that only a near stop would avoid.
+  GateCourseSpec g;
+  g.start_w = Vec3(-7.0, -3.5, 3.0);
+  g.gate_centres_w = {Vec3(6.0, 0.0, 2.5), Vec3(14.0, 0.0, 3.5)};
+  g.gate_normals_w = {Vec3(0.866, 0.5, 0.0), Vec3(0.866, -0.5, 0.0)};
+  g.v_max_mps = 6.0;
+  g.profile.kind = ProfileSpec::Kind::kThrustLimited;
+  g.profile.limits.tilt_rate_max_rad_s = 3.0;
+  EXPECT_THROW(GateCourseTrajectory{g}, std::invalid_argument);
 }
 
 }  // namespace thrust_limited

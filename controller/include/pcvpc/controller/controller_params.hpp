@@ -349,6 +349,11 @@ struct ControllerParams {
     v.check("mission.reference_limits.yaw_rate_max_rad_s",
             !plans || mission.reference_limits.yaw_rate_max_rad_s <= ocp.omega_max_rad_s.z(),
             "the thrust-limited profile may not plan for a faster turn than ocp.omega_max_rad_s z");
+    v.check("mission.reference_limits.tilt_rate_max_rad_s",
+            !plans || mission.reference_limits.tilt_rate_max_rad_s <=
+                          std::min(ocp.omega_max_rad_s.x(), ocp.omega_max_rad_s.y()),
+            "the thrust-limited profile may not plan for a faster tilt than ocp.omega_max_rad_s "
+            "x, y");
     // Elevation of the optical axis above the body's x–y plane (the camera's uptilt), plus the
     // top FOV bound's angle: the highest a landmark ahead may sit above the body and stay in view.
     const double in_view_rad =

@@ -31,12 +31,16 @@ double fovLimitedCruiseSpeed(double radius_m, double s_min_y, double uptilt_rad,
 /// A vehicle and reference of the experiment: the camera tilted up by `uptilt_deg`, and the
 /// thrust-limited profile with or without the landmark-elevation bound of that camera's FOV
 /// (mission.reference_limits.landmark_elevation_max_deg = uptilt + atan(−s_min,y)).
+/// `tilt_rate_max_rad_s` > 0: the reference's roll–pitch rate bounded too
+/// (mission.reference_limits.tilt_rate_max_rad_s).
 struct FastestArcVariant {
   double uptilt_deg = 0.0;
   bool fov_limited_reference = false;
+  double tilt_rate_max_rad_s = 0.0;
 };
 /// The variants the experiment flies: the vehicle as configured; its camera tilted up by 20°;
-/// the vehicle as configured with the FOV-limited reference.
+/// the vehicle as configured with the FOV-limited reference; the camera tilted up by 20° with the
+/// reference's tilt rate within the OCP's roll and pitch rate bound.
 std::vector<FastestArcVariant> fastestArcVariants();
 
 /// `stack` with every component's camera mount (the vehicle's, the estimator's, the controller's

@@ -53,6 +53,7 @@ struct ReferenceLimits {
   double drag_per_s = 0.1;
   double yaw_rate_max_rad_s = 1.5;
   double landmark_elevation_max_rad = M_PI / 2.0;
+  double tilt_rate_max_rad_s = 0.0;
 
   template <class V>
   void visit(V& v) {
@@ -68,6 +69,11 @@ struct ReferenceLimits {
               "for, facing it (at a_t = 0 and where accelerating towards it): the camera's uptilt "
               "+ atan(-ocp.s_min y), less a margin, keeps it inside the top FOV bound; 90: none "
               "[deg]");
+    v.field("tilt_rate_max_rad_s", tilt_rate_max_rad_s, 0.0, 50.0,
+            "roll-pitch rate the profile may ask for, |d(f/|f|)/dt|: the minimum-time profile "
+            "averaged in time until its steps of tangential acceleration tilt no faster (a path "
+            "with continuous curvature only: arc, circle); at most the smaller of "
+            "ocp.omega_max_rad_s x, y; 0: none [rad/s]");
   }
 };
 
@@ -145,6 +151,12 @@ struct MissionSpec {
               "The vehicle the thrust-limited profile plans for.");
     v.check("thrust_margin_m_s2", reference_limits.thrust_max_m_s2 - thrust_margin_m_s2 > kGravity,
             "reference_limits.thrust_max_m_s2 − thrust_margin_m_s2 must exceed gravity");
+    // A curvature step (a polyline corner, a knot of the gate course's C¹ Hermite path) tilts
+    // the thrust axis at once at any speed above zero.
+    v.check("reference_limits.tilt_rate_max_rad_s",
+            reference_limits.tilt_rate_max_rad_s == 0.0 || trajectory == "arc",
+            "a tilt-rate bound needs a path with continuous curvature: trajectory arc (circles "
+            "too), or 0 (none)");
     // A gate sequence is a trajectory mission: a reference over time with the thrust-limited
     // profile, its feasibility check, the clock re-synchronisation and the trajectory evaluation
     // all apply unchanged; what is new is the path (through the gates) and that each node's

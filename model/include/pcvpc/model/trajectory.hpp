@@ -79,6 +79,9 @@ struct ThrustLimits {
   /// Largest elevation of the landmark above the body's x–y plane, asin(d·f/|f|) ≤ this, where
   /// the path gives a landmark direction; π/2: no bound [rad].
   double landmark_elevation_max_rad = M_PI / 2.0;
+  /// Tilt rate of the thrust axis, |d(f/|f|)/dt| ≤ this: the roll–pitch body rate the profile
+  /// asks for (its norm bounds each of |ω_x|, |ω_y|); 0: none [rad/s].
+  double tilt_rate_max_rad_s = 0.0;
 };
 
 /// Geometry of a path at arc length s, in the world frame.
@@ -99,17 +102,39 @@ struct PathPoint {
 /// turns from accelerating to braking through a_t = 0, so every profile faster than that limit
 /// passes an attitude with the landmark beyond the bound. Where the tangent points towards the
 /// landmark it also bounds a_t (accelerating towards the landmark pitches the body towards it).
+///
+/// With a tilt-rate bound ω (ThrustLimits::tilt_rate_max_rad_s > 0) that profile's steps of a_t
+/// (at rest, at the turn from accelerating to braking) would ask for an instant tilt. It is then
+/// averaged over a window of W seconds in time,
+///     v̄(t) = (s*(t) − s*(t − W)) / W,   ā(t) = (v*(t) − v*(t − W)) / W,
+/// s̄ the window mean of s*: rest to rest, continuous acceleration, jerk ≤ (max a* − min a*) / W,
+/// duration T* + W. W starts at (max a* − min a*) / (ω min |f*|), a step's tilt spread over W, and
+/// grows until the averaged profile's sampled tilt rate is within ω; where averaging breaks a
+/// thrust, heading-rate or elevation bound, the limits of the minimum-time profile are tightened
+/// and it is averaged again. The averaged profile is feasible as sampled (every 1 ms) and at most
+/// W slower than the minimum-time profile without the tilt bound, itself a lower bound of the
+/// optimum with it. The path's curvature must be continuous (an arc, a circle): a curvature step
+/// at speed is an instant tilt no speed profile avoids, and the constructor then throws.
 class ThrustLimitedProfile : public SpeedProfile {
  public:
-  /// Throws std::invalid_argument when the limits leave no feasible speed (c_max − margin ≤ g).
+  /// Throws std::invalid_argument when the limits leave no feasible speed (c_max − margin ≤ g), or
+  /// no averaging window meets the tilt-rate bound.
   ThrustLimitedProfile(double length_m, const std::function<PathPoint(double s)>& path,
                        const ThrustLimits& limits, int segments = 4000);
-  double duration() const override { return t_.back(); }
+  double duration() const override;
   void at(double t, double* s, double* v, double* a) const override;
   double peakSpeed() const;
+  /// The averaging window W of a tilt-rate bounded profile; 0 without the bound [s].
+  double averagingWindow() const { return window_s_; }
+
+  /// Sampling step of a tilt-rate bounded profile (and of its feasibility check) [s].
+  static constexpr double kAveragedStep = 1e-3;
 
  private:
-  std::vector<double> s_, v_, t_;
+  std::vector<double> s_, v_, t_;  // minimum-time profile on the arc-length grid
+  // Tilt-rate bounded: s, v, a every kAveragedStep from t = 0 (empty without the bound).
+  std::vector<double> avg_s_, avg_v_, avg_a_;
+  double window_s_ = 0.0;
 };
 
 /// Which speed profile a trajectory uses.

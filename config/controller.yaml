@@ -250,7 +250,11 @@ arming:
 camera_mount:
   q_bc: [0.5, -0.5, 0.5, -0.5]  # camera -> body rotation; [w, x, y, z], unit norm
   p_cb_b: [0.1, 0.0, 0.05]  # camera centre in B, p_b^{cb} [m]; each in [-10, 10]
-max_solve_rate_hz: 50.0  # solves at most this often (on STATE_ESTIMATE) [Hz]; in [0.1, 1000]
+# solves at most this often (on STATE_ESTIMATE) [Hz]. 100: every estimate of the estimator's 100 Hz
+# stream (a real-time iteration costs ~0.2 ms); each plan is flown open loop until the next, and at
+# 50 Hz the true feature drifted up to 0.02 past the FOV bound it was planned on (a level camera at
+# the turn of the fastest arc, the heading rate at its bound), at 100 Hz 0.008
+max_solve_rate_hz: 100.0  # in [0.1, 1000]
 playback_rate_hz: 20.0  # CONTROL playback rate [Hz]; in [1, 1000]
 # no new estimate for this long since the last one arrived → MODE_FAILSAFE [s]
 stale_timeout_s: 0.2  # in [0.001, 10]

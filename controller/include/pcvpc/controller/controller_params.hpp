@@ -293,7 +293,7 @@ struct ControllerParams {
   FailsafeParams failsafe;
   ArmingParams arming;
   model::CameraMount camera_mount;
-  double max_solve_rate_hz = 50.0;
+  double max_solve_rate_hz = 100.0;
   double playback_rate_hz = 20.0;
   double stale_timeout_s = 0.2;
   bool compensate_playback_delay = true;
@@ -321,7 +321,11 @@ struct ControllerParams {
               "cold solve succeeded; until then MODE_IDLE (the autopilot hovers).");
     v.section("camera_mount", camera_mount, "Must equal the estimator's / the vehicle's mount.");
     v.field("max_solve_rate_hz", max_solve_rate_hz, 0.1, 1000.0,
-            "solves at most this often (on STATE_ESTIMATE) [Hz]");
+            "solves at most this often (on STATE_ESTIMATE) [Hz]. 100: every estimate of the "
+            "estimator's 100 Hz stream (a real-time iteration costs ~0.2 ms); each plan is flown "
+            "open loop until the next, and at 50 Hz the true feature drifted up to 0.02 past the "
+            "FOV bound it was planned on (a level camera at the turn of the fastest arc, the "
+            "heading rate at its bound), at 100 Hz 0.008");
     v.field("playback_rate_hz", playback_rate_hz, 1.0, 1000.0, "CONTROL playback rate [Hz]");
     v.field("stale_timeout_s", stale_timeout_s, 0.001, 10.0,
             "no new estimate for this long since the last one arrived → MODE_FAILSAFE [s]");

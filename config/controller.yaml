@@ -144,10 +144,11 @@ mission:
   s_star: [0.0, 0.0]  # each in [-5, 5]
   # gate reach: reference heading, 0 faces +x_W (stored in radians as gate_yaw_rad) [deg]
   gate_yaw_deg: 0.0  # in [-180, 180] deg
-  # arc: the `arc` section (circles too); waypoints: polyline through waypoints_l, heading towards
-  # the landmark; gates: through each gate of the course map (course_*) along its normal, the
-  # reference expressed relative to the current target tag (gate_course.hpp)
-  trajectory: arc  # one of arc | waypoints | gates
+  # arc: the `arc` section (circles too); orbit: orbit_turns full circles about the landmark centre
+  # (orbit_*), facing it; waypoints: polyline through waypoints_l, heading towards the landmark;
+  # gates: through each gate of the course map (course_*) along its normal, the reference expressed
+  # relative to the current target tag (gate_course.hpp)
+  trajectory: arc  # one of arc | orbit | waypoints | gates
   # Trajectory arc, relative to the landmark; the default is the paper's quarter circle (DESIGN
   # §7).
   arc:
@@ -162,6 +163,15 @@ mission:
     # landmark: face the landmark centre; fixed: keep heading_deg
     heading: landmark  # one of landmark | fixed
     heading_deg: 0.0  # reference heading for heading: fixed, 0 faces +x_W [deg]; in [-360, 360] deg
+  orbit_radius_m: 6.0  # orbit: horizontal distance from the landmark centre [m]; in [0.1, 1000]
+  # orbit: altitude above the landmark centre; the landmark then lies atan(h / r) below the horizon,
+  # which the forward pitch of the turn, atan(v² / (r g)), tilts the camera towards [m]
+  orbit_height_m: 1.5  # in [-1000, 1000]
+  orbit_turns: 1  # orbit: full circles per pass [-]; integer in [1, 100]
+  # orbit: azimuth of the start about the landmark centre, from +x_W towards +y_W [deg]
+  orbit_start_deg: 180.0  # in [-360, 360] deg
+  # orbit: direction of travel seen from above (z_W up)
+  orbit_direction: clockwise  # one of clockwise | anticlockwise
   # waypoints relative to the landmark centre, world axes, flat x0, y0, z0, x1, ... [m]
   waypoints_l: []  # each in [-10000, 10000]
   speed_mps: 8.0  # trajectory: peak reference speed [m/s]; in [0.01, 30]

@@ -9,8 +9,8 @@
 #   id 23: p_l (0.625, 0, 0),  faces +x_L (-y_W)
 # `bundle: true`: perception measures the post as one landmark (runner::perceptionFor),
 # so the feature is the centre of the post from whichever faces are in view.
-# The mission: one full circle of r = 6 m, 1.5 m above the post's centre, facing the centre, with
-# the thrust-limited speed profile capped at 6 m/s.
+# The mission: one full circle (trajectory: orbit) of r = 6 m, 1.5 m above the post's centre,
+# facing the centre, with the thrust-limited speed profile capped at 6 m/s.
 name: orbit_post
 seed: 1
 initial:
@@ -27,8 +27,12 @@ landmarks:
       - {id: 23, size_m: 1.0, p_l: [0.625, 0.0, 0.0], q_lt: [0.707107, 0.0, -0.707107, 0.0]}
 mission:
   type: trajectory
-  trajectory: arc
-  arc: {centre_l: [0.0, 0.0], height_m: 1.5, radius_m: 6.0, phi_start_deg: 180.0, phi_end_deg: -180.0}
+  trajectory: orbit
+  orbit_radius_m: 6.0
+  orbit_height_m: 1.5              # above the post's centre
+  orbit_turns: 1
+  orbit_start_deg: 180.0           # on the -x_W side, in front of tag 20
+  orbit_direction: clockwise
   speed_mps: 6.0
   passes: 1
   speed_profile: thrust_limited

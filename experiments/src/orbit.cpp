@@ -9,6 +9,7 @@
 #include "pcvpc/experiments/parallel_trials.hpp"
 #include "pcvpc/experiments/plots.hpp"
 #include "pcvpc/experiments/success_rate.hpp"
+#include "pcvpc/params/params.hpp"
 
 namespace pcvpc::experiments {
 
@@ -35,6 +36,7 @@ struct OrbitRow {
   double speed_mps = 0.0;       ///< the profile's cap
   double peak_speed_mps = 0.0;  ///< the reference's fastest point (thrust and heading-rate limited)
   double v_yaw_mps = 0.0;  ///< r · the profile's heading-rate bound: facing the centre needs v / r
+  double thrust_margin_m_s2 = 0.0;  ///< the profile's thrust margin (mission.thrust_margin_m_s2)
   runner::Mission mission;
 };
 
@@ -44,6 +46,12 @@ struct OrbitTrials {
   std::vector<runner::TrialConfig> configs;
   std::vector<std::string> labels;
 };
+
+/// The specific thrust a point mass needs to fly a horizontal circle of radius r at constant
+/// speed v with linear drag k_d: |v²/r e_r + k_d v e_t + g e_z| [m/s²].
+double circleThrust(double r, double v, double drag_per_s, double g) {
+  return std::sqrt(std::pow(v * v / r, 2) + std::pow(drag_per_s * v, 2) + g * g);
+}
 
 /// The post as a single-tag landmark: its front tag (the first) is the landmark, the other faces
 /// another landmark of the scene (still rendered), so perception measures the front tag alone and
@@ -67,18 +75,26 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
   OrbitTrials t;
   t.trials = opt.trials > 0 ? opt.trials : 20;
   const sim::Scenario post = sweptScenario(opt, "orbit_post");
-  const double h = post.mission.arc.height_m;
+  if (post.mission.trajectory != "orbit") {
+    throw params::ConfigError("--scenario: '" + post.name +
+                              "' is not an orbit (mission.trajectory: orbit)");
+  }
+  const double h = post.mission.orbit_height_m;
+  const model::ReferenceLimits& lim = post.mission.reference_limits;
+  const double margin0 = post.mission.thrust_margin_m_s2;
   const std::vector<double> radii =
       opt.quick ? std::vector<double>{kTargetRadiusM} : std::vector<double>{4.0, 6.0, 8.0};
-  // Adds the row; returns its reference's peak speed.
-  const auto add = [&](bool bundle, double r, double v) {
+  // Adds the row with the profile's thrust margin `margin`; returns its reference's peak speed.
+  const auto add = [&](bool bundle, double r, double v, double margin) {
     sim::Scenario s = bundle ? post : singleTagPost(post);
-    s.mission.arc.radius_m = r;
+    s.mission.orbit_radius_m = r;
+    s.mission.thrust_margin_m_s2 = margin;
     OrbitRow row;
     row.bundle = bundle;
     row.radius_m = r;
     row.height_m = h;
     row.speed_mps = v;
+    row.thrust_margin_m_s2 = margin;
     row.mission = runner::missionFor(s.atSpeed(v, 1), opt.stack.controller.camera_mount);
     const model::Trajectory& traj = *row.mission.eval.trajectory;
     for (int j = 0; j <= 2000; ++j) {
@@ -86,34 +102,50 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
           std::max(row.peak_speed_mps, traj.sample(traj.duration() * j / 2000.0).v_w.norm());
     }
     row.v_yaw_mps = r * s.mission.reference_limits.yaw_rate_max_rad_s;
-    const double key = (bundle ? 0.0 : 5000.0) + 100.0 * r + v;
+    // Rows with the scenario's margin keep their seeds whatever the grid's extension adds.
+    const double key = (bundle ? 0.0 : 5000.0) + 100.0 * r + v + (margin < margin0 ? 50.0 : 0.0);
     for (int k = 0; k < t.trials; ++k) {
       runner::TrialConfig c = randomisedTrial(opt, row.mission, key, true, k);
       c.stack.controller.ocp.heading_virtual_camera = true;
       t.configs.push_back(c);
-      t.labels.push_back(std::string(bundle ? "bundle" : "single") + "_r" + num(r) + "_v" + num(v));
+      t.labels.push_back(std::string(bundle ? "bundle" : "single") + "_r" + num(r) + "_v" + num(v) +
+                         (margin < margin0 ? "_margin" + num(margin) : std::string()));
     }
     t.rows.push_back(std::move(row));
     return t.rows.back().peak_speed_mps;
+  };
+  // The thrust margin a row at speed v flies with: the scenario's, or, where the circle needs more
+  // than c_max − that margin at v, just what it leaves (the profile then cruises at v on the thrust
+  // the circle needs, nothing to spare); 0 when even c_max does not reach v.
+  const auto marginFor = [&](double r, double v) {
+    const double spare = lim.thrust_max_m_s2 - circleThrust(r, v, lim.drag_per_s, model::kGravity);
+    return std::clamp(spare, 0.0, margin0);
   };
   for (const double r : radii) {
     std::vector<double> speeds = opt.speeds;
     if (speeds.empty() && opt.quick) speeds = {kTargetSpeedMps};
     if (!speeds.empty()) {
-      for (const double v : speeds) add(true, r, v);
+      for (const double v : speeds) add(true, r, v, marginFor(r, v));
       continue;
     }
-    // 0.5 m/s steps from 4 m/s up to where the thrust-limited profile (thrust and heading rate
-    // within the scenario's limits and margin) caps the reference: a higher cap flies the same
-    // reference again, so the first capped row ends the grid.
-    double peak = 0.0;
+    // 0.5 m/s steps from 4 m/s. Up to the speed where the scenario's thrust margin caps the
+    // profile on the circle, rows fly that margin; the first speed beyond is flown capped (the
+    // scenario's own limit) and, like every faster one, with the margin lowered to what the row's
+    // speed leaves; the grid ends where the thrust c_max itself or the heading-rate bound
+    // (v ≤ r ψ̇_max: facing the centre turns at v / r) caps the reference.
+    bool capped = false;
     for (double v = 4.0; v <= 30.0; v += 0.5) {
-      const double p = add(true, r, v);
-      if (p < v - 1e-3 || p <= peak + 1e-3) break;
-      peak = p;
+      const double need = circleThrust(r, v, lim.drag_per_s, model::kGravity);
+      if (need >= lim.thrust_max_m_s2 || v > r * lim.yaw_rate_max_rad_s + 1e-9) break;
+      const double margin = marginFor(r, v);
+      if (margin < margin0 && !capped) {
+        add(true, r, v, margin0);
+        capped = true;
+      }
+      add(true, r, v, margin);
     }
   }
-  add(false, kTargetRadiusM, kTargetSpeedMps);
+  add(false, kTargetRadiusM, kTargetSpeedMps, margin0);
   return t;
 }
 
@@ -211,15 +243,26 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
   std::vector<Row> rows;
   bool met = false;
   std::size_t bundle_row = t.rows.size(), single_row = t.rows.size();
-  std::map<double, double> top_speed;  // radius -> fastest bundle row with ≥ 95 % success
+  // radius -> fastest bundle row with ≥ 95 % success: of every row, of the scenario's margin's
+  std::map<double, double> top_speed, top_speed_margin0;
+  const double margin0 =
+      t.rows.back().thrust_margin_m_s2;  // the single-tag row flies the scenario's
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
     int successes = 0;
     for (int k = 0; k < t.trials; ++k)
       successes += r.outcomes[i * static_cast<std::size_t>(t.trials) + k].summary.success;
-    if (t.rows[i].bundle && successes >= kTopSpeedSuccess * t.trials)
-      top_speed[t.rows[i].radius_m] =
-          std::max(top_speed[t.rows[i].radius_m], t.rows[i].peak_speed_mps);
+    const OrbitRow& row = t.rows[i];
+    if (!row.bundle || successes < kTopSpeedSuccess * t.trials) continue;
+    top_speed[row.radius_m] = std::max(top_speed[row.radius_m], row.peak_speed_mps);
+    if (row.thrust_margin_m_s2 == margin0) {
+      top_speed_margin0[row.radius_m] =
+          std::max(top_speed_margin0[row.radius_m], row.peak_speed_mps);
+    }
   }
+  const auto topOf = [](const std::map<double, double>& m, const OrbitRow& row, double scale) {
+    return row.bundle && m.count(row.radius_m) > 0 ? num(m.at(row.radius_m) / scale)
+                                                   : std::string("null");
+  };
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
     const OrbitRow& row = t.rows[i];
     int successes = 0;
@@ -245,41 +288,43 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
       met = successes == t.trials;
     }
     if (target && !row.bundle) single_row = i;
-    rows.push_back(Row()
-                       .set("landmark", std::string(row.bundle ? "bundle" : "single_tag"))
-                       .set("radius_m", row.radius_m)
-                       .set("height_m", row.height_m)
-                       .set("speed_mps", row.speed_mps)
-                       .set("peak_speed_mps", row.peak_speed_mps)
-                       .set("trials", t.trials)
-                       .set("successes", successes)
-                       .set("landmark_lost_longest_s", lost)
-                       .set("tracking_rmse_m", rmse)
-                       .set("tags_used_mean", frames > 0 ? tags / frames : 0.0)
-                       .set("v_thrust_mps", v_thrust)
-                       .set("v_fov_mps", v_fov)
-                       .set("v_yaw_mps", row.v_yaw_mps)
-                       .raw("top_speed_95_mps", row.bundle && top_speed.count(row.radius_m) > 0
-                                                    ? num(top_speed[row.radius_m])
-                                                    : "null")
-                       .raw("top_speed_over_bound",
-                            row.bundle && top_speed.count(row.radius_m) > 0
-                                ? num(top_speed[row.radius_m] / std::min(v_thrust, v_fov))
-                                : "null"));
+    rows.push_back(
+        Row()
+            .set("landmark", std::string(row.bundle ? "bundle" : "single_tag"))
+            .set("radius_m", row.radius_m)
+            .set("height_m", row.height_m)
+            .set("speed_mps", row.speed_mps)
+            .set("thrust_margin_m_s2", row.thrust_margin_m_s2)
+            .set("peak_speed_mps", row.peak_speed_mps)
+            .set("trials", t.trials)
+            .set("successes", successes)
+            .set("landmark_lost_longest_s", lost)
+            .set("tracking_rmse_m", rmse)
+            .set("tags_used_mean", frames > 0 ? tags / frames : 0.0)
+            .set("v_thrust_mps", v_thrust)
+            .set("v_fov_mps", v_fov)
+            .set("v_yaw_mps", row.v_yaw_mps)
+            .raw("top_speed_95_mps", topOf(top_speed, row, 1.0))
+            .raw("top_speed_over_bound", topOf(top_speed, row, std::min(v_thrust, v_fov)))
+            .raw("top_speed_95_own_margin_mps", topOf(top_speed_margin0, row, 1.0)));
   }
   writeFigures(dirs, t, r, bundle_row, single_row);
   writeSummary(
       dirs.out, "orbit", rows, r.wall_s,
       "Orbit: full circles around a tag bundle (a square post with a tag per face)",
-      "The speed grid of a radius ends at the first cap the profile does not reach (its "
-      "thrust margin, 3 m/s² in orbit_post.yaml, and heading-rate bound cap the reference). "
-      "Each row flies one full circle of radius_m around the post of orbit_post.yaml, "
-      "height_m above its centre, facing the centre, thrust-limited speed profile capped "
-      "at speed_mps (peak_speed_mps: the reference's fastest point), the heading virtual camera "
+      "Each row flies one full circle (mission.trajectory: orbit) of radius_m around the post "
+      "of orbit_post.yaml, height_m above its centre, facing the centre, thrust-limited speed "
+      "profile capped at speed_mps with the thrust margin thrust_margin_m_s2 (peak_speed_mps: "
+      "the reference's fastest point), the heading virtual camera "
       "(ocp.heading_virtual_camera), " +
           std::to_string(t.trials) +
           " randomised trials (Table II's randomisation and rules; the landmark lost "
-          "≤ 0.2 s). landmark bundle: perception measures the post's centre from every "
+          "≤ 0.2 s). The speed grid of a radius goes in 0.5 m/s steps from 4 m/s; rows fly the "
+          "scenario's thrust margin up to the first speed whose circle needs more than c_max − "
+          "that margin (flown capped by it), and from that speed on the margin is lowered to "
+          "what the row's speed leaves, c_max − |v²/r e_r + k_d v e_t + g e_z|; the grid ends "
+          "where c_max itself or the heading-rate bound (v > r ω_z,max) caps the reference. "
+          "landmark bundle: perception measures the post's centre from every "
           "face in view (tags_used_mean: tags in the joint PnP per detected frame); "
           "single_tag: the post's front tag alone is the landmark. landmark_lost_longest_s "
           "and tracking_rmse_m: the largest / the mean over the row's trials. v_thrust_mps "
@@ -288,8 +333,8 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
           "v_yaw_mps = r ω_z,max (the profile's heading-rate bound: facing the centre turns at "
           "v / r). top_speed_95_mps: the highest peak_speed_mps of a bundle row of the radius "
           "with ≥ 95 % success (null: none); top_speed_over_bound: that over min(v_thrust_mps, "
-          "v_fov_mps). Target: 20/20 at r "
-          "= 6 m, 6 m/s.",
+          "v_fov_mps); top_speed_95_own_margin_mps: the same over the rows with the scenario's "
+          "thrust margin. Target: 20/20 at r = 6 m, 6 m/s.",
       opt, r.jobs);
   return met ? 0 : 1;
 }

@@ -19,8 +19,20 @@ ProfileSpec profileSpec(const MissionSpec& mission) {
   return p;
 }
 
+ArcPath orbitArc(const MissionSpec& mission) {
+  ArcPath a;
+  a.centre_l = Vec2::Zero();
+  a.height_m = mission.orbit_height_m;
+  a.radius_m = mission.orbit_radius_m;
+  a.phi_start_rad = mission.orbit_start_rad;
+  const double sweep = 2.0 * M_PI * mission.orbit_turns;
+  a.phi_end_rad = a.phi_start_rad + (mission.orbit_direction == "clockwise" ? -sweep : sweep);
+  a.heading = "landmark";
+  return a;
+}
+
 ArcSpec arcSpec(const MissionSpec& mission, const Vec3& landmark_p_w) {
-  const ArcPath& a = mission.arc;
+  const ArcPath a = mission.trajectory == "orbit" ? orbitArc(mission) : mission.arc;
   ArcSpec s;
   s.centre_w = landmark_p_w + Vec3(a.centre_l.x(), a.centre_l.y(), a.height_m);
   s.radius_m = a.radius_m;
@@ -75,7 +87,7 @@ std::unique_ptr<Trajectory> makeTrajectory(const MissionSpec& mission, const Vec
     spec.profile = profileSpec(mission);
     return std::make_unique<GateCourseTrajectory>(spec);
   }
-  if (mission.trajectory == "arc") {
+  if (mission.trajectory == "arc" || mission.trajectory == "orbit") {
     return std::make_unique<ArcTrajectory>(arcSpec(mission, landmark_p_w));
   }
   WaypointSpec spec;

@@ -103,6 +103,96 @@ TEST(Trajectory, FixedHeadingCircleIsOneFullTurnAtFixedYaw) {
   EXPECT_EQ(circle.sample(1.0).yaw_rate, 0.0);
 }
 
+/// Checks an orbit's reference against the circle's closed forms, sampled every 1 ms: at
+/// every sample the vehicle is `r` from the landmark centre horizontally and `h` above it, its
+/// velocity is the circle's tangent (horizontal, ⊥ to the radius, turning in `direction_sign`:
+/// +1 anticlockwise seen from above), its heading is the direction to the landmark centre and
+/// the heading rate the azimuth rate v / r of facing a centre; it starts and ends at rest at the
+/// start azimuth, having swept `turns` · 360° of azimuth and a path length of 2π r · turns.
+void expectOrbitGeometry(const Trajectory& orbit, const Vec3& landmark, double r, double h,
+                         double start_rad, int turns, double direction_sign, double max_thrust,
+                         double drag_per_s) {
+  const Vec3 start = landmark + Vec3(r * std::cos(start_rad), r * std::sin(start_rad), h);
+  const TrajectorySample s0 = orbit.sample(0.0), s1 = orbit.sample(orbit.duration());
+  EXPECT_LT((s0.p_w - start).norm(), 1e-9);
+  EXPECT_LT((s1.p_w - start).norm(), 1e-6);
+  EXPECT_LT(s0.v_w.norm(), 1e-9);
+  EXPECT_LT(s1.v_w.norm(), 1e-6);
+  const double dt = 1e-3;
+  const int n = static_cast<int>(std::ceil(orbit.duration() / dt));
+  double swept = 0.0, length = 0.0, peak_thrust = 0.0;
+  TrajectorySample prev = s0;
+  for (int k = 0; k <= n; ++k) {
+    const TrajectorySample s = orbit.sample(std::min(k * dt, orbit.duration()));
+    const Vec3 rel = s.p_w - landmark;
+    const Vec2 radial(rel.x(), rel.y());
+    ASSERT_NEAR(radial.norm(), r, 1e-9) << "t=" << k * dt;
+    ASSERT_NEAR(rel.z(), h, 1e-12);
+    // Heading: the unit vector (cos ψ, sin ψ) is −radial / r (towards the centre, not away).
+    EXPECT_NEAR(std::cos(s.yaw), -radial.x() / r, 1e-9);
+    EXPECT_NEAR(std::sin(s.yaw), -radial.y() / r, 1e-9);
+    // Velocity: horizontal, along the tangent, in the direction of travel.
+    const double speed = s.v_w.norm();
+    EXPECT_NEAR(s.v_w.z(), 0.0, 1e-12);
+    EXPECT_NEAR(radial.dot(s.v_w.head<2>()), 0.0, 1e-9 * (1.0 + speed));
+    const double l_z = radial.x() * s.v_w.y() - radial.y() * s.v_w.x();  // = ±r |v|
+    EXPECT_NEAR(l_z, direction_sign * r * speed, 1e-9 * (1.0 + speed));
+    EXPECT_NEAR(s.yaw_rate, direction_sign * speed / r, 1e-9);
+    peak_thrust =
+        std::max(peak_thrust, (s.a_w + Vec3(0.0, 0.0, kGravity) + drag_per_s * s.v_w).norm());
+    if (k > 0) {
+      const Vec3 p0 = prev.p_w - landmark;
+      swept += wrapPi(std::atan2(rel.y(), rel.x()) - std::atan2(p0.y(), p0.x()));
+      length += (s.p_w - prev.p_w).norm();
+    }
+    prev = s;
+  }
+  EXPECT_NEAR(swept, direction_sign * 2.0 * M_PI * turns, 1e-6);
+  EXPECT_NEAR(length, 2.0 * M_PI * r * turns, 1e-6 * r * turns);
+  // The thrust-limited profile: the specific thrust a point mass needs stays within the bound
+  // (a few ‰ for the constant acceleration of each profile step).
+  EXPECT_LE(peak_thrust, max_thrust * 1.005);
+  EXPECT_GT(peak_thrust, 0.9 * max_thrust);  // and the profile uses it (not a crawl)
+}
+
+TEST(Trajectory, OrbitCirclesTheLandmarkCentreFacingItAndClosesAfterItsTurns) {
+  const Vec3 landmark(6.0, -2.0, 3.0);
+  MissionSpec m;
+  m.type = "trajectory";
+  m.trajectory = "orbit";
+  m.speed_mps = 20.0;  // a cap above what the thrust allows on the circle
+  m.speed_profile = "thrust_limited";
+  m.thrust_margin_m_s2 = 3.0;
+  m.reference_limits.yaw_rate_max_rad_s = 3.0;
+  // The defaults: one clockwise turn from the −x_W side, 1.5 m above the centre.
+  EXPECT_EQ(m.orbit_turns, 1);
+  EXPECT_EQ(m.orbit_height_m, 1.5);
+  m.orbit_radius_m = 5.0;
+  auto orbit = makeTrajectory(m, landmark);
+  ASSERT_NE(orbit, nullptr);
+  expectOrbitGeometry(*orbit, landmark, 5.0, 1.5, M_PI, 1, -1.0, 13.0, 0.1);
+  // On the circle the thrust bound sets the cruise speed: |v²/r e_r + g e_z + k_d v e_t| = c
+  // (a_t = 0): (v²/r)² + (k_d v)² = c² − g², solved for v² by the quadratic formula.
+  const double c2g2 = 13.0 * 13.0 - kGravity * kGravity, kd = 0.1, r = 5.0;
+  const double w = 0.5 * r * r * (-kd * kd + std::sqrt(kd * kd * kd * kd + 4.0 * c2g2 / (r * r)));
+  double cruise = 0.0;
+  for (int k = 0; k <= 1000; ++k) {
+    cruise = std::max(cruise, orbit->sample(orbit->duration() * k / 1000.0).v_w.norm());
+  }
+  EXPECT_NEAR(cruise, std::sqrt(w), 0.01 * std::sqrt(w));
+  // Three anticlockwise turns from 30°, 2 m below the centre, slow enough to cruise at the cap.
+  m.orbit_turns = 3;
+  m.orbit_height_m = -2.0;
+  m.orbit_radius_m = 8.0;
+  m.orbit_start_rad = M_PI / 6.0;
+  m.orbit_direction = "anticlockwise";
+  m.speed_mps = 4.0;
+  orbit = makeTrajectory(m, landmark);
+  ASSERT_NE(orbit, nullptr);
+  expectOrbitGeometry(*orbit, landmark, 8.0, -2.0, M_PI / 6.0, 3, 1.0, 13.0, 0.1);
+  EXPECT_NEAR(orbit->sample(0.5 * orbit->duration()).v_w.norm(), 4.0, 1e-9);
+}
+
 TEST(Trajectory, WaypointsAreVisitedInOrderWithConsistentDerivatives) {
   WaypointSpec spec;
   spec.points_w = {Vec3(0, 0, 2), Vec3(3, 0, 2), Vec3(3, 4, 3)};

@@ -149,6 +149,26 @@ TEST(Scenario, TrajectoryKeysChangeThePathWithoutCode) {
                   "mission: {type: trajectory, arc: {radius_m: 0}}\n", "g.yaml");
             }).find("mission.arc.radius_m"),
             std::string::npos);
+
+  // An orbit starts orbit_radius_m from the landmark at orbit_start_deg, orbit_height_m above
+  // it, facing it; bad orbit keys name the key.
+  const Scenario o = params::loadParamsFromString<Scenario>(
+      "landmark: {p_w: [1, 2, 3]}\n"
+      "initial: {at_path_start: true}\n"
+      "mission: {type: trajectory, trajectory: orbit, orbit_radius_m: 4, orbit_start_deg: 90}\n",
+      "orbit.yaml");
+  EXPECT_LT((o.initial.p_w - Vec3(1, 6, 4.5)).norm(), 1e-12);
+  EXPECT_NEAR(yawDeg(o.initial.q_wb), -90.0, 1e-9);
+  for (const std::string bad : {"orbit_turns: 0", "orbit_radius_m: 0", "orbit_height_m: .nan",
+                                "orbit_direction: sideways"}) {
+    const std::string key = "mission." + bad.substr(0, bad.find(':'));
+    EXPECT_NE(configErrorOf([&] {
+                params::loadParamsFromString<Scenario>(
+                    "mission: {type: trajectory, trajectory: orbit, " + bad + "}\n", "g.yaml");
+              }).find(key),
+              std::string::npos)
+        << bad;
+  }
 }
 
 TEST(Scenario, EveryShippedFileLoads) {

@@ -82,6 +82,12 @@ struct MissionSpec {
   // trajectory
   std::string trajectory = "arc";
   ArcPath arc;
+  // trajectory: orbit (full circles about the landmark centre, facing it)
+  double orbit_radius_m = 6.0;
+  double orbit_height_m = 1.5;
+  int orbit_turns = 1;
+  double orbit_start_rad = M_PI;
+  std::string orbit_direction = "clockwise";
   std::vector<double> waypoints_l;
   double speed_mps = 8.0;
   int passes = 1;
@@ -115,14 +121,30 @@ struct MissionSpec {
     v.degrees(
         "gate_yaw_deg", gate_yaw_rad, -180.0, 180.0,
         "gate reach: reference heading, 0 faces +x_W (stored in radians as gate_yaw_rad) [deg]");
-    v.choice("trajectory", trajectory, {"arc", "waypoints", "gates"},
-             "arc: the `arc` section (circles too); waypoints: polyline through waypoints_l, "
+    v.choice("trajectory", trajectory, {"arc", "orbit", "waypoints", "gates"},
+             "arc: the `arc` section (circles too); orbit: orbit_turns full circles about the "
+             "landmark centre (orbit_*), facing it; waypoints: polyline through waypoints_l, "
              "heading towards the landmark; gates: through each gate of the course map "
              "(course_*) along its normal, the reference expressed relative to the current target "
              "tag (gate_course.hpp)");
     v.section("arc", arc,
               "Trajectory arc, relative to the landmark; the default is the paper's quarter "
               "circle (DESIGN §7).");
+    // An orbit is a horizontal circle centred above the landmark centre, flown turn after turn in
+    // one direction with one speed profile from rest to rest (passes > 1 fly it back the other
+    // way, as an arc's passes do), the reference heading facing the landmark centre.
+    v.field("orbit_radius_m", orbit_radius_m, 0.1, 1e3,
+            "orbit: horizontal distance from the landmark centre [m]");
+    v.field("orbit_height_m", orbit_height_m, -1e3, 1e3,
+            "orbit: altitude above the landmark centre; the landmark then lies atan(h / r) below "
+            "the horizon, which the forward pitch of the turn, atan(v² / (r g)), tilts the camera "
+            "towards [m]");
+    v.field("orbit_turns", orbit_turns, 1, 100, "orbit: full circles per pass [-]");
+    v.degrees("orbit_start_deg", orbit_start_rad, -360.0, 360.0,
+              "orbit: azimuth of the start about the landmark centre, from +x_W towards +y_W "
+              "[deg]");
+    v.choice("orbit_direction", orbit_direction, {"clockwise", "anticlockwise"},
+             "orbit: direction of travel seen from above (z_W up)");
     v.field("waypoints_l", waypoints_l, -1e4, 1e4,
             "waypoints relative to the landmark centre, world axes, flat x0, y0, z0, x1, ... [m]");
     v.check("waypoints_l", waypoints_l.size() % 3 == 0, "length must be a multiple of 3 (x, y, z)");
@@ -204,7 +226,13 @@ std::vector<CourseGate> courseGates(const MissionSpec& mission);
 /// The speed profile `mission` asks for.
 ProfileSpec profileSpec(const MissionSpec& mission);
 
-/// The arc of `mission` with the landmark centre at `landmark_p_w` (world frame).
+/// The circle arc a `trajectory: orbit` mission flies, as an `arc` section: centred on the
+/// landmark, orbit_height_m above it, from orbit_start_deg through orbit_turns · 360° in
+/// orbit_direction, facing the landmark centre.
+ArcPath orbitArc(const MissionSpec& mission);
+
+/// The arc of `mission` (its `arc` section, or orbitArc for an orbit) with the landmark centre at
+/// `landmark_p_w` (world frame).
 ArcSpec arcSpec(const MissionSpec& mission, const Vec3& landmark_p_w);
 
 /// The reference trajectory of a `trajectory` mission with the landmark centre at `landmark_p_w`:

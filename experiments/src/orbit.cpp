@@ -27,6 +27,10 @@ namespace {
 constexpr double kTargetRadiusM = 6.0;
 constexpr double kTargetSpeedMps = 6.0;
 constexpr double kTopSpeedSuccess = 0.95;
+// The r = 4 m rows flown again with the controller's heading-rate bound doubled: at that radius
+// facing the centre turns at v / r, 92 % of the 1.5 rad/s bound at 5.5 m/s.
+constexpr double kHeadingRadiusM = 4.0;
+constexpr double kHeadingOmegaZ = 3.0;
 
 /// One row: a landmark (bundle or single tag), radius and speed, `trials` randomised flights.
 struct OrbitRow {
@@ -37,6 +41,7 @@ struct OrbitRow {
   double peak_speed_mps = 0.0;  ///< the reference's fastest point (thrust and heading-rate limited)
   double v_yaw_mps = 0.0;  ///< r · the profile's heading-rate bound: facing the centre needs v / r
   double thrust_margin_m_s2 = 0.0;  ///< the profile's thrust margin (mission.thrust_margin_m_s2)
+  double omega_z_max_rad_s = 0.0;   ///< the controller's body-rate bound z (ocp.omega_max_rad_s)
   runner::Mission mission;
 };
 
@@ -84,8 +89,10 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
   const double margin0 = post.mission.thrust_margin_m_s2;
   const std::vector<double> radii =
       opt.quick ? std::vector<double>{kTargetRadiusM} : std::vector<double>{4.0, 6.0, 8.0};
-  // Adds the row with the profile's thrust margin `margin`; returns its reference's peak speed.
-  const auto add = [&](bool bundle, double r, double v, double margin) {
+  const double omega_z0 = opt.stack.controller.ocp.omega_max_rad_s.z();
+  // Adds the row with the profile's thrust margin `margin` and the controller's body-rate bound z
+  // `omega_z`; returns its reference's peak speed.
+  const auto add = [&](bool bundle, double r, double v, double margin, double omega_z) {
     sim::Scenario s = bundle ? post : singleTagPost(post);
     s.mission.orbit_radius_m = r;
     s.mission.thrust_margin_m_s2 = margin;
@@ -95,6 +102,7 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
     row.height_m = h;
     row.speed_mps = v;
     row.thrust_margin_m_s2 = margin;
+    row.omega_z_max_rad_s = omega_z;
     row.mission = runner::missionFor(s.atSpeed(v, 1), opt.stack.controller.camera_mount);
     const model::Trajectory& traj = *row.mission.eval.trajectory;
     for (int j = 0; j <= 2000; ++j) {
@@ -103,13 +111,16 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
     }
     row.v_yaw_mps = r * s.mission.reference_limits.yaw_rate_max_rad_s;
     // Rows with the scenario's margin keep their seeds whatever the grid's extension adds.
-    const double key = (bundle ? 0.0 : 5000.0) + 100.0 * r + v + (margin < margin0 ? 50.0 : 0.0);
+    const double key = (bundle ? 0.0 : 5000.0) + 100.0 * r + v + (margin < margin0 ? 50.0 : 0.0) +
+                       (omega_z != omega_z0 ? 25.0 : 0.0);
     for (int k = 0; k < t.trials; ++k) {
       runner::TrialConfig c = randomisedTrial(opt, row.mission, key, true, k);
       c.stack.controller.ocp.heading_virtual_camera = true;
+      c.stack.controller.ocp.omega_max_rad_s.z() = omega_z;
       t.configs.push_back(c);
       t.labels.push_back(std::string(bundle ? "bundle" : "single") + "_r" + num(r) + "_v" + num(v) +
-                         (margin < margin0 ? "_margin" + num(margin) : std::string()));
+                         (margin < margin0 ? "_margin" + num(margin) : std::string()) +
+                         (omega_z != omega_z0 ? "_wz" + num(omega_z) : std::string()));
     }
     t.rows.push_back(std::move(row));
     return t.rows.back().peak_speed_mps;
@@ -125,7 +136,7 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
     std::vector<double> speeds = opt.speeds;
     if (speeds.empty() && opt.quick) speeds = {kTargetSpeedMps};
     if (!speeds.empty()) {
-      for (const double v : speeds) add(true, r, v, marginFor(r, v));
+      for (const double v : speeds) add(true, r, v, marginFor(r, v), omega_z0);
       continue;
     }
     // 0.5 m/s steps from 4 m/s. Up to the speed where the scenario's thrust margin caps the
@@ -139,13 +150,18 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
       if (need >= lim.thrust_max_m_s2 || v > r * lim.yaw_rate_max_rad_s + 1e-9) break;
       const double margin = marginFor(r, v);
       if (margin < margin0 && !capped) {
-        add(true, r, v, margin0);
+        add(true, r, v, margin0, omega_z0);
         capped = true;
       }
-      add(true, r, v, margin);
+      add(true, r, v, margin, omega_z0);
     }
   }
-  add(false, kTargetRadiusM, kTargetSpeedMps, margin0);
+  if (!opt.quick && opt.speeds.empty() && kHeadingOmegaZ > omega_z0) {
+    for (const double v : {5.0, 5.5, 6.0}) {
+      add(true, kHeadingRadiusM, v, marginFor(kHeadingRadiusM, v), kHeadingOmegaZ);
+    }
+  }
+  add(false, kTargetRadiusM, kTargetSpeedMps, margin0, omega_z0);
   return t;
 }
 
@@ -243,8 +259,9 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
   std::vector<Row> rows;
   bool met = false;
   std::size_t bundle_row = t.rows.size(), single_row = t.rows.size();
-  // radius -> fastest bundle row with ≥ 95 % success: of every row, of the scenario's margin's
-  std::map<double, double> top_speed, top_speed_margin0;
+  // (radius, ω_z,max) -> fastest bundle row with ≥ 95 % success: of every row, of the rows with
+  // the scenario's margin
+  std::map<std::pair<double, double>, double> top_speed, top_speed_margin0;
   const double margin0 =
       t.rows.back().thrust_margin_m_s2;  // the single-tag row flies the scenario's
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
@@ -253,15 +270,16 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
       successes += r.outcomes[i * static_cast<std::size_t>(t.trials) + k].summary.success;
     const OrbitRow& row = t.rows[i];
     if (!row.bundle || successes < kTopSpeedSuccess * t.trials) continue;
-    top_speed[row.radius_m] = std::max(top_speed[row.radius_m], row.peak_speed_mps);
+    const std::pair<double, double> group{row.radius_m, row.omega_z_max_rad_s};
+    top_speed[group] = std::max(top_speed[group], row.peak_speed_mps);
     if (row.thrust_margin_m_s2 == margin0) {
-      top_speed_margin0[row.radius_m] =
-          std::max(top_speed_margin0[row.radius_m], row.peak_speed_mps);
+      top_speed_margin0[group] = std::max(top_speed_margin0[group], row.peak_speed_mps);
     }
   }
-  const auto topOf = [](const std::map<double, double>& m, const OrbitRow& row, double scale) {
-    return row.bundle && m.count(row.radius_m) > 0 ? num(m.at(row.radius_m) / scale)
-                                                   : std::string("null");
+  const auto topOf = [](const std::map<std::pair<double, double>, double>& m, const OrbitRow& row,
+                        double scale) {
+    const std::pair<double, double> group{row.radius_m, row.omega_z_max_rad_s};
+    return row.bundle && m.count(group) > 0 ? num(m.at(group) / scale) : std::string("null");
   };
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
     const OrbitRow& row = t.rows[i];
@@ -282,7 +300,8 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
     }
     const double v_thrust = orbitThrustSpeed(row.radius_m, c_max, model::kGravity);
     const double v_fov = orbitFovSpeed(row.radius_m, row.height_m, s_bound, model::kGravity);
-    const bool target = row.radius_m == kTargetRadiusM && row.speed_mps == kTargetSpeedMps;
+    const bool target = row.radius_m == kTargetRadiusM && row.speed_mps == kTargetSpeedMps &&
+                        row.omega_z_max_rad_s == t.rows.back().omega_z_max_rad_s;
     if (target && row.bundle) {
       bundle_row = i;
       met = successes == t.trials;
@@ -304,6 +323,7 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
             .set("v_thrust_mps", v_thrust)
             .set("v_fov_mps", v_fov)
             .set("v_yaw_mps", row.v_yaw_mps)
+            .set("omega_z_max_rad_s", row.omega_z_max_rad_s)
             .raw("top_speed_95_mps", topOf(top_speed, row, 1.0))
             .raw("top_speed_over_bound", topOf(top_speed, row, std::min(v_thrust, v_fov)))
             .raw("top_speed_95_own_margin_mps", topOf(top_speed_margin0, row, 1.0)));
@@ -331,10 +351,13 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
           "= sqrt(r sqrt(c_max² − g²)); v_fov_mps: the turn's pitch atan(v²/(r g)) uses up "
           "the vertical FOV bound atan(|s_min,y|) plus the depression atan(Δh/r). "
           "v_yaw_mps = r ω_z,max (the profile's heading-rate bound: facing the centre turns at "
-          "v / r). top_speed_95_mps: the highest peak_speed_mps of a bundle row of the radius "
-          "with ≥ 95 % success (null: none); top_speed_over_bound: that over min(v_thrust_mps, "
-          "v_fov_mps); top_speed_95_own_margin_mps: the same over the rows with the scenario's "
-          "thrust margin. Target: 20/20 at r = 6 m, 6 m/s.",
+          "v / r). omega_z_max_rad_s: the controller's body-rate bound z (ocp.omega_max_rad_s; "
+          "the rows at r = 4 m with 3 rad/s fly the same references with the controller's "
+          "heading-rate bound doubled). top_speed_95_mps: the highest peak_speed_mps of a bundle "
+          "row of the radius and omega_z_max_rad_s with ≥ 95 % success (null: none); "
+          "top_speed_over_bound: that over min(v_thrust_mps, v_fov_mps); "
+          "top_speed_95_own_margin_mps: the same over the rows with the scenario's thrust "
+          "margin. Target: 20/20 at r = 6 m, 6 m/s.",
       opt, r.jobs);
   return met ? 0 : 1;
 }

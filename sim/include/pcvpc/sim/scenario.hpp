@@ -25,8 +25,10 @@
 ///   mission:                              # model/mission.hpp, relative to the landmark
 ///     # landmark_order: [gate_a, gate_b]  # with `landmarks:` only; default: the list's order
 ///     type: trajectory                    # gate_reach | trajectory | reference_image
-///     trajectory: arc                     # arc | waypoints (waypoints_l)
+///     trajectory: arc                     # arc | orbit (orbit_*) | waypoints (waypoints_l) | gates
 ///     arc: {centre_l: [0, 0], height_m: 0, radius_m: 8, phi_start_deg: 135, phi_end_deg: 225}
+///     # orbit: orbit_radius_m: 6, orbit_height_m: 1.5, orbit_turns: 1, orbit_start_deg: 180,
+///     #        orbit_direction: clockwise   (full circles about the landmark centre, facing it)
 ///     speed_mps: 8
 ///     passes: 3
 ///   bounds: {min_altitude_m: 0.3, max_distance_m: 40, max_tilt_deg: 80, stop_on_failure: true}

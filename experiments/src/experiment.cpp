@@ -48,7 +48,7 @@ const std::vector<Experiment>& experiments() {
       {"orbit",
        "beyond the paper: full circles around a tag bundle at r = 4, 6, 8 m on a speed grid, and "
        "the single-tag landmark",
-       470.0, orbitCampaign},
+       1188.0, orbitCampaign},
   };
   return kAll;
 }

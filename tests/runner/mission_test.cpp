@@ -156,8 +156,9 @@ TEST(Mission, FlyToolWritesTheScenarioAsFlownAndTheControllerMissionFromIt) {
       params::loadParams<controller::ControllerParams>(PCVPC_SOURCE_DIR "/config/controller.yaml");
   EXPECT_EQ(params::toYaml(cp.ocp), params::toYaml(base.ocp));
 
-  // The perception params of a flight: the base file's, with a landmark list's tags.
-  for (const char* name : {"slalom_3_gates", "gate_reach_1"}) {
+  // The perception params of a flight: the base file's, with a landmark list's tags (and a
+  // bundle's tag poses in L for a landmark measured as one: the orbit's post).
+  for (const char* name : {"slalom_3_gates", "orbit_post", "gate_reach_1"}) {
     const std::string pcmd =
         std::string(PCVPC_BINARY_DIR) + "/bin/pcvpc_mission_config --scenario " + name +
         " --perception-base " PCVPC_SOURCE_DIR "/config/perception.yaml --perception-out " + dir +

@@ -101,6 +101,9 @@ int main(int argc, char** argv) {
         p["accepted_ids"] = flown_p.accepted_ids;
         p["tag_sizes_m"] = flown_p.tag_sizes_m;
         p["target_id"] = flown_p.target_id;
+        // A landmark measured as one from all its tags: their ids and poses in L.
+        p["bundle_ids"] = flown_p.bundle_ids;
+        p["bundle_poses_l"] = flown_p.bundle_poses_l;
       }
       writeYaml(perception_out, header, p);
       const auto check = params::loadParams<perception::PerceptionParams>(perception_out);

@@ -155,6 +155,18 @@ TEST(Mission, FlyToolWritesTheScenarioAsFlownAndTheControllerMissionFromIt) {
   const auto base =
       params::loadParams<controller::ControllerParams>(PCVPC_SOURCE_DIR "/config/controller.yaml");
   EXPECT_EQ(params::toYaml(cp.ocp), params::toYaml(base.ocp));
+  // An orbit goes all round the landmark: it is flown with the heading virtual camera (the
+  // world-aligned one is undefined 90° from the landmark's normal), as pcvpc_experiment orbit.
+  const std::string ocmd =
+      std::string(PCVPC_BINARY_DIR) +
+      "/bin/pcvpc_mission_config --scenario orbit_post --base " PCVPC_SOURCE_DIR
+      "/config/controller.yaml --out " +
+      dir + "/orbit_controller.yaml > /dev/null";
+  ASSERT_EQ(std::system(ocmd.c_str()), 0) << ocmd;
+  const auto op = params::loadParams<controller::ControllerParams>(dir + "/orbit_controller.yaml");
+  EXPECT_TRUE(op.ocp.heading_virtual_camera);
+  EXPECT_FALSE(base.ocp.heading_virtual_camera);
+  EXPECT_EQ(op.mission.trajectory, "orbit");
 
   // The perception params of a flight: the base file's, with a landmark list's tags (and a
   // bundle's tag poses in L for a landmark measured as one: the orbit's post).

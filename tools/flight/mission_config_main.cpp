@@ -75,6 +75,11 @@ int main(int argc, char** argv) {
     if (flown.mission.type == "trajectory" && flown.mission.trajectory == "gates") {
       root["ocp"]["landmark_orientation_objective"] = true;
     }
+    // An orbit goes all round the landmark, where the world-aligned virtual camera's [·]_z is
+    // undefined 90° from the landmark's normal: the camera level with the reference heading.
+    if (flown.mission.type == "trajectory" && flown.mission.trajectory == "orbit") {
+      root["ocp"]["heading_virtual_camera"] = true;
+    }
     writeYaml(out, header, root);
     params::loadParams<pcvpc::controller::ControllerParams>(out);  // the result loads
 

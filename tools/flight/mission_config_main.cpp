@@ -75,6 +75,11 @@ int main(int argc, char** argv) {
     if (flown.mission.type == "trajectory" && flown.mission.trajectory == "gates") {
       root["ocp"]["landmark_orientation_objective"] = true;
     }
+    // An orbit goes all round the landmark, where the world-aligned virtual camera's [·]_z is
+    // undefined 90° from the landmark's normal: the camera level with the reference heading.
+    if (flown.mission.type == "trajectory" && flown.mission.trajectory == "orbit") {
+      root["ocp"]["heading_virtual_camera"] = true;
+    }
     writeYaml(out, header, root);
     params::loadParams<pcvpc::controller::ControllerParams>(out);  // the result loads
 
@@ -101,6 +106,9 @@ int main(int argc, char** argv) {
         p["accepted_ids"] = flown_p.accepted_ids;
         p["tag_sizes_m"] = flown_p.tag_sizes_m;
         p["target_id"] = flown_p.target_id;
+        // A landmark measured as one from all its tags: their ids and poses in L.
+        p["bundle_ids"] = flown_p.bundle_ids;
+        p["bundle_poses_l"] = flown_p.bundle_poses_l;
       }
       writeYaml(perception_out, header, p);
       const auto check = params::loadParams<perception::PerceptionParams>(perception_out);

@@ -267,6 +267,16 @@ solve_on_new_image: true
 # model compute time as input delay and turn it off (wall-clock dependent)
 predict_solve_time: true
 max_predicted_solve_s: 0.1  # cap on that prediction [s]; in [0, 1]
+# time plans and solves by the estimates' stamps, not their arrival: each plan starts
+# stamp_plan_delay_s after its estimate's utime (instead of the arrival, the next tick or the
+# predicted solve end), the estimate propagated there with the input the previous plan gives at that
+# utime (instead of the last published command), and the solve-rate limit and the next solve's
+# preparation count estimate stamps. With the estimator's stamp_schedule a real-time flight and a
+# replay of its sensor channels then solve the same problems
+stamp_schedule: false
+# stamp_schedule: plan start after the estimate's utime, the typical estimate → command time of a
+# flight (IMU sample to estimator, solve: p50 about 1 ms) [s]
+stamp_plan_delay_s: 0.001  # in [0, 0.05]
 # after a failsafe (and when resuming a mission), restart a trajectory's reference at the vehicle's
 # place on the path, as the feature and attitude estimates give it, never before the failsafe began
 # nor past the running mission clock; without it the reference runs on while the autopilot holds and

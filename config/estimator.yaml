@@ -7,6 +7,21 @@
 publish_rate_hz: 100.0  # STATE_ESTIMATE rate of the node [Hz]; in [1, 1000]
 # also publish an estimate right after each fused TAG detection (event-driven, low latency)
 publish_on_tag: true
+# fuse each measurement and publish each estimate at points the inputs' stamps define, not their
+# arrival: a measurement of time t enters the filter (at t, by roll-back) on the first IMU sample
+# stamped at or after t + its fusion delay, and estimates go out on the IMU samples that cross the
+# publish_rate_hz grid of stamps and on those that fuse a detection; a real-time flight and a replay
+# of its sensor channels then compute the same estimates (false: each input is used when it arrives,
+# estimates at the node's ticks)
+stamp_schedule: false
+# stamp_schedule: a detection enters the filter on the first IMU sample stamped at or after its
+# image time + this, held back until then; must exceed image → TAG at the estimator (p99 about 3
+# ms in flight, twice that in a replay at speed 2), a later one is fused on arrival and counted [s]
+tag_fusion_delay_s: 0.012  # in [0, 0.4]
+# stamp_schedule: VELOCITY and HEADING enter on the first IMU sample stamped at or after their time
+# + this; above 0 that is the IMU sample after the one of the same stamp, whichever of the two
+# arrived first [s]
+aiding_fusion_delay_s: 0.001  # in [0, 0.1]
 # gyro white noise (ADIS16448-like, DESIGN §6) [rad/s/√Hz]
 gyro_noise_rad_s_sqrt_hz: 0.000339  # in [1e-07, 1]
 gyro_bias_rw_rad_s2_sqrt_hz: 3.9e-05  # gyro bias random walk [rad/s²/√Hz]; in [0, 1]

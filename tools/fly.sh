@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # ./pcvpc fly [SCENARIO] [--speed V] [--passes N] [--duration S] [--isolated] [--lcm-url URL] [--no-plots]
 #             [--clock monotonic] (the only clock a flight runs on; --clock message is refused)
+#             [--schedule stamp|arrival] (stamp, default: estimates and plans timed by the inputs'
+#             stamps, so a replay of the flight's sensor channels computes its commands; arrival:
+#             by their arrival, the lockstep experiments' rules)
 # Real-time flight of the whole stack over LCM udpm through pcvpc_procman (procman/pcvpc.pmd,
 # script "fly"). SCENARIO is a name of config/scenarios/ (default quarter_circle: the paper's
 # quarter circle at 8 m/s) or a scenario YAML file; --speed/--passes/--duration override its own.
@@ -19,6 +22,7 @@ duration=0
 isolated=0
 url=""
 plots=()
+schedule=stamp
 while (($#)); do
   case $1 in
     --speed) speed=$2; shift 2 ;;
@@ -27,6 +31,10 @@ while (($#)); do
     --isolated) isolated=1; shift ;;
     --lcm-url) url=$2; shift 2 ;;
     --no-plots) plots+=(--no-plots); shift ;;
+    --schedule)
+      [[ ${2:-} == stamp || ${2:-} == arrival ]] \
+        || { echo "fly: --schedule takes stamp or arrival" >&2; exit 2; }
+      schedule=$2; shift 2 ;;
     --clock|--clock=*)
       clock=${1#--clock}; clock=${clock#=}
       if [[ $1 == --clock ]]; then
@@ -43,7 +51,7 @@ while (($#)); do
         exit 2
       fi
       ;;
-    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "fly: unknown option $1" >&2; exit 2 ;;
     *) scenario=$1; shift ;;
   esac
@@ -56,7 +64,7 @@ if ((isolated)) && [[ -z ${PCVPC_IN_NETNS:-} ]]; then
   # Private network namespace: loopback only, multicast routed to lo. Nothing can leave it.
   exec unshare -n env PCVPC_IN_NETNS=1 bash -c \
     'ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo && exec "$0" "$@"' \
-    "$0" "$scenario" --speed "$speed" --passes "$passes" --duration "$duration" --lcm-url "$url" "${plots[@]}"
+    "$0" "$scenario" --speed "$speed" --passes "$passes" --duration "$duration" --lcm-url "$url" --schedule "$schedule" "${plots[@]}"
 fi
 
 if ! "$BIN/pcvpc_lcm_selftest" --lcm-url "$url" >/dev/null 2>&1; then
@@ -74,7 +82,7 @@ run_dir=${PCVPC_RUN_DIR:-$ROOT/runs/$(date +%Y%m%d-%H%M%S)}
 mkdir -p "$run_dir/logs" "$run_dir/config"
 cp "$ROOT"/config/sim.yaml "$run_dir/config/"
 "$BIN/pcvpc_mission_config" --scenario "$scenario" --speed "$speed" --passes "$passes" \
-  --duration "$duration" --base "$ROOT/config/controller.yaml" \
+  --duration "$duration" --schedule "$schedule" --base "$ROOT/config/controller.yaml" \
   --out "$run_dir/config/controller.yaml" --scenario-out "$run_dir/config/scenario.yaml" \
   --perception-base "$ROOT/config/perception.yaml" \
   --perception-out "$run_dir/config/perception.yaml" \

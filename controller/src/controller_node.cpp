@@ -189,8 +189,12 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
                                     transport::Publisher& out) {
   // handleEstimate may be called without decodeChecked: acceptEstimate checks finiteness too.
   if (!acceptEstimate(est, has_estimate_ ? &last_ : nullptr, &counters_)) return;
+  // stamp_schedule: the period between the estimates' stamps, not their arrivals.
+  if (has_estimate_) {
+    estimate_period_us_ =
+        params_.stamp_schedule ? est.utime - last_.utime : now_utime - last_arrival_utime_;
+  }
   last_ = est;
-  if (has_estimate_) estimate_period_us_ = now_utime - last_arrival_utime_;
   last_arrival_utime_ = now_utime;
   has_estimate_ = true;
   updateMode(now_utime);
@@ -199,13 +203,16 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   if (!mission_started_ && !readyToArm(est, params_.arming)) return;  // MODE_IDLE: it hovers
   const double min_period_us = 1e6 / params_.max_solve_rate_hz;
   const bool new_image = est.image_utime > last_solved_image_utime_;
+  // stamp_schedule: the rate limit counts estimate stamps, so which estimates are solved does
+  // not depend on when they arrived.
+  const std::int64_t solve_clock = params_.stamp_schedule ? est.utime : now_utime;
   if (has_solved_ && !(params_.solve_on_new_image && new_image) &&
-      static_cast<double>(now_utime - last_solve_utime_) < min_period_us - 500.0) {
+      static_cast<double>(solve_clock - last_solve_utime_) < min_period_us - 500.0) {
     return;
   }
   last_solved_image_utime_ = est.image_utime;
   has_solved_ = true;
-  last_solve_utime_ = now_utime;
+  last_solve_utime_ = solve_clock;
   ++solves_;
   // After a failsafe the stale plan is no warm start: solve from hover until that succeeds, on a
   // reference that restarts where the vehicle is.
@@ -229,7 +236,14 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   const std::int64_t est_utime = estimateTimeOnNodeClock(est.utime, now_utime, staleTimeoutUs());
   req.estimate_utime = est_utime;
   req.start_utime = est_utime;
-  if (params_.publish_on_solve) {
+  if (params_.stamp_schedule) {
+    // A fixed estimate → plan delay and the input the previous plan gives at the estimate's
+    // time: what was solved then depends on stamps only. In flight the estimate's arrival plus
+    // the solve, which the other rules below propagate over, varies by the load of the machine
+    // (and is not in a log of the sensor channels).
+    req.start_utime = est_utime + stampPlanDelayUs();
+    req.u_held = plannedInputAt(est_utime);
+  } else if (params_.publish_on_solve) {
     // The plan starts when it is published — now, or where the previous solve's duration says
     // this solve will end — and its first input goes out as soon as it is solved.
     req.start_utime = now_utime + (params_.predict_solve_time ? predicted_solve_us_ : 0);
@@ -294,7 +308,9 @@ void ControllerNode::prepareNextSolve(std::int64_t now_utime, std::int64_t est_u
   while (static_cast<double>(next_now - now_utime) < min_period_us - 500.0) next_now += period;
   // The plan start the next handleEstimate will request (same rules as there).
   std::int64_t start = est_utime + (next_now - now_utime);
-  if (params_.publish_on_solve) {
+  if (params_.stamp_schedule) {
+    start = est_utime + (next_now - now_utime) + stampPlanDelayUs();  // periods of stamps here
+  } else if (params_.publish_on_solve) {
     start = next_now + (params_.predict_solve_time ? predicted_solve_us_ : 0);
   } else if (params_.compensate_playback_delay) {
     const std::int64_t tick = tickPeriodUs();
@@ -306,6 +322,21 @@ void ControllerNode::prepareNextSolve(std::int64_t now_utime, std::int64_t est_u
     start = std::max(next_tick, next_now);
   }
   mpc_.prepare(start, missionTime(start));
+}
+
+std::int64_t ControllerNode::stampPlanDelayUs() const {
+  return static_cast<std::int64_t>(std::llround(1e6 * params_.stamp_plan_delay_s));
+}
+
+model::Input ControllerNode::plannedInputAt(std::int64_t utime) const {
+  // What the vehicle was told to fly at `utime`: the current plan's input then while plans are
+  // flown, else the advisory hover of IDLE and FAILSAFE commands.
+  const Plan& plan = mpc_.plan();
+  if (!has_solved_ || !plan.valid || modes_.mode() != ControlMode::kActive) return hover_;
+  const long k = static_cast<long>(
+      std::floor(std::max(0.0, static_cast<double>(utime - plan.start_utime)) / (plan.dt_s * 1e6)));
+  if (k >= plan.horizon) return hover_;  // played to its end: a failsafe
+  return plan.u[static_cast<std::size_t>(k)];
 }
 
 void ControllerNode::stop() {

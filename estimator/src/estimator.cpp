@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <vector>
 
 #include "pcvpc/model/bearing.hpp"
@@ -44,6 +45,7 @@ bool VelocityAttitudeFeatureEstimator::onImu(const ImuSample& m,
   }
   ++counters_.received;
   last_imu_arrival_ = arrival_utime.value_or(m.utime);
+  last_imu_utime_ = m.utime;
   const ImuKnot sample{m.utime, gyro, accel, true};
 
   if (initialised() && m.utime - history_.back().state.utime > toUs(params().imu_max_gap_s)) {
@@ -58,6 +60,7 @@ bool VelocityAttitudeFeatureEstimator::onImu(const ImuSample& m,
       init_imu_.pop_front();
     }
     tryInitialise();
+    releaseHeld(m.utime);
     return true;
   }
   Snapshot next;
@@ -66,8 +69,40 @@ bool VelocityAttitudeFeatureEstimator::onImu(const ImuSample& m,
   processInterval(history_.back().imu, sample, next.state);
   history_.push_back(next);
   ++stats_.imu_samples;
+  releaseHeld(m.utime);
   prune();
   return true;
+}
+
+bool VelocityAttitudeFeatureEstimator::holdBack(Pending p) {
+  if (p.entry_utime <= last_imu_utime_) {
+    ++stats_.late_fusions;  // its entry sample is propagated already: used now, on arrival
+    return false;
+  }
+  const auto key = [](const Pending& e) { return std::tie(e.entry_utime, e.utime, e.stream); };
+  const auto pos =
+      std::upper_bound(pending_.begin(), pending_.end(), p,
+                       [&key](const Pending& a, const Pending& b) { return key(a) < key(b); });
+  pending_.insert(pos, std::move(p));
+  return true;
+}
+
+void VelocityAttitudeFeatureEstimator::releaseHeld(std::int64_t imu_utime) {
+  while (!pending_.empty() && pending_.front().entry_utime <= imu_utime) {
+    const Pending p = std::move(pending_.front());
+    pending_.pop_front();
+    switch (p.stream) {
+      case 0:
+        useVelocity(p.velocity);
+        break;
+      case 1:
+        useHeading(p.heading);
+        break;
+      default:
+        useTag(p.tag);
+        break;
+    }
+  }
 }
 
 bool VelocityAttitudeFeatureEstimator::onVelocity(const VelocityMeasurement& m,
@@ -87,6 +122,18 @@ bool VelocityAttitudeFeatureEstimator::onVelocity(const VelocityMeasurement& m,
   }
   ++counters_.received;
   last_velocity_arrival_ = arrival_utime.value_or(m.utime);
+  if (params().stamp_schedule) {
+    Pending p;
+    p.entry_utime = m.utime + toUs(params().aiding_fusion_delay_s);
+    p.utime = m.utime;
+    p.stream = 0;
+    p.velocity = m;
+    if (holdBack(p)) return true;
+  }
+  return useVelocity(m);
+}
+
+bool VelocityAttitudeFeatureEstimator::useVelocity(const VelocityMeasurement& m) {
   if (predatesInitialisation(m.utime)) return true;
   if (!initialised()) {
     init_velocity_ = m;
@@ -124,6 +171,18 @@ bool VelocityAttitudeFeatureEstimator::onHeading(const HeadingMeasurement& m,
   }
   ++counters_.received;
   last_heading_arrival_ = arrival_utime.value_or(m.utime);
+  if (params().stamp_schedule) {
+    Pending p;
+    p.entry_utime = m.utime + toUs(params().aiding_fusion_delay_s);
+    p.utime = m.utime;
+    p.stream = 1;
+    p.heading = m;
+    if (holdBack(p)) return true;
+  }
+  return useHeading(m);
+}
+
+bool VelocityAttitudeFeatureEstimator::useHeading(const HeadingMeasurement& m) {
   if (predatesInitialisation(m.utime)) return true;
   if (!initialised()) {
     init_heading_ = m;
@@ -206,11 +265,6 @@ bool VelocityAttitudeFeatureEstimator::onTag(const TagObservation& observed,
     ++stats_.tag_not_detected;
     return true;
   }
-  if (!initialised()) {
-    ++stats_.unused_before_init;
-    return true;
-  }
-  if (predatesInitialisation(m.utime)) return true;
   Measurement meas;
   meas.kind = Kind::kTag;
   meas.utime = m.utime;
@@ -221,6 +275,25 @@ bool VelocityAttitudeFeatureEstimator::onTag(const TagObservation& observed,
   // bearing and distance.
   meas.has_q_ct = m.q_ct.coeffs().allFinite() && std::abs(m.q_ct.norm() - 1.0) <= 0.1;
   if (meas.has_q_ct) meas.q_ct = m.q_ct.normalized();
+  if (params().stamp_schedule) {
+    // The target was chosen above, on arrival (a gate sequence's handover reads the feature's
+    // distance then); only the fusion waits.
+    Pending p;
+    p.entry_utime = m.utime + toUs(params().tag_fusion_delay_s);
+    p.utime = m.utime;
+    p.stream = 2;
+    p.tag = meas;
+    if (holdBack(p)) return true;
+  }
+  return useTag(meas);
+}
+
+bool VelocityAttitudeFeatureEstimator::useTag(const Measurement& meas) {
+  if (!initialised()) {
+    ++stats_.unused_before_init;
+    return true;
+  }
+  if (predatesInitialisation(meas.utime)) return true;
   const Decision d = addMeasurement(meas);
   return d != Decision::kGate;
 }
@@ -525,6 +598,7 @@ void VelocityAttitudeFeatureEstimator::initialise(std::int64_t utime, const Vec3
 void VelocityAttitudeFeatureEstimator::resetFilter() {
   history_.clear();
   meas_.clear();
+  pending_.clear();  // from before the gap (or an explicit initialise): not to be fused after it
   init_imu_.clear();
   init_velocity_.reset();
   init_velocities_.clear();

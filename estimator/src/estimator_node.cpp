@@ -19,7 +19,8 @@ void EstimatorNode::receive(const std::string& channel, const void* data, int si
                             std::int64_t now_utime, transport::Publisher& out) {
   if (channel == transport::kImu) {
     if (auto m = transport::decodeChecked<imu_t>(data, size, now_utime, &decode_counters_)) {
-      estimator_.onImu(fromMessage(*m), now_utime);
+      const bool accepted = estimator_.onImu(fromMessage(*m), now_utime);
+      if (accepted && estimator_.params().stamp_schedule) publishOnStampGrid(now_utime, out);
     }
   } else if (channel == transport::kVelocity) {
     if (auto m = transport::decodeChecked<velocity_t>(data, size, now_utime, &decode_counters_)) {
@@ -65,6 +66,24 @@ void EstimatorNode::publishOnNewImage(std::int64_t now_utime, transport::Publish
   published_image_utime_ = e->image_utime;
 }
 
+void EstimatorNode::publishOnStampGrid(std::int64_t now_utime, transport::Publisher& out) {
+  // stamp_schedule: the estimate of every IMU sample that enters a new publish_rate_hz interval
+  // of stamps (floor(utime / period) grew), and of every sample on which a held-back detection
+  // was fused; one message when both. Which samples those are depends only on their stamps.
+  const FilterState* s = estimator_.state();
+  if (s == nullptr) return;
+  const std::int64_t interval = s->utime / tickPeriodUs();
+  const bool on_grid = interval > published_interval_;
+  const bool new_image =
+      estimator_.params().publish_on_tag && s->last_fused_image_utime > published_image_utime_;
+  if (!on_grid && !new_image) return;
+  const auto e = estimator_.estimate(now_utime);
+  if (!e || (!on_grid && !e->feature_valid)) return;
+  out.publish(transport::kStateEstimate, toMessage(*e));
+  published_interval_ = std::max(published_interval_, interval);
+  if (e->feature_valid) published_image_utime_ = std::max(published_image_utime_, e->image_utime);
+}
+
 void EstimatorNode::refreshCounters() {
   // What the decoder dropped, plus the filter's own tallies (it counts what it accepts).
   transport::InputCounters c = decode_counters_;
@@ -96,6 +115,13 @@ state_estimate_t EstimatorNode::makeEstimate(std::int64_t now_utime) const {
 }
 
 void EstimatorNode::tick(std::int64_t now_utime, transport::Publisher& out) {
+  // stamp_schedule: estimates go out on IMU samples (publishOnStampGrid); the tick speaks only
+  // when those cannot: before initialisation and while the IMU is stale (the controller must
+  // learn it, whatever else stopped).
+  if (estimator_.params().stamp_schedule && estimator_.initialised() &&
+      !estimator_.flags(now_utime).has(EstimateFlag::kImuStale)) {
+    return;
+  }
   const state_estimate_t e = makeEstimate(now_utime);
   out.publish(transport::kStateEstimate, e);
   if (e.feature_valid) published_image_utime_ = std::max(published_image_utime_, e.image_utime);

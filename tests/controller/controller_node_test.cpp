@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
+#include <random>
 #include <sstream>
 #include <string>
 
@@ -536,6 +538,85 @@ TEST(ControllerNode, PlanStartsWhereThePreviousSolveTimeSaysThisSolveWillEnd) {
     ASSERT_EQ(plans.size(), 2u);
     EXPECT_EQ(plans[1].start_utime, kT0 + 31000) << (on ? "capped at 0" : "off");
   }
+}
+
+// A flight and a replay of its sensor channels hand the controller the same estimates at other
+// times: 0.3 ms after their stamps in one, 0.3–6 ms (drawn) in the other, the 20 Hz playback at
+// another phase. With stamp_schedule each estimate's first command (the one its solve published)
+// is the same in both; arrival-timed plans differ.
+std::map<std::int64_t, control_cmd_t> firstCommands(const ControllerParams& p, std::uint64_t seed,
+                                                    std::int64_t max_delay_us,
+                                                    std::int64_t tick_phase_us,
+                                                    std::vector<mpc_plan_t>* plans) {
+  ControllerNode node(p);
+  transport::RecordingPublisher pub;
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<std::int64_t> delay(300, max_delay_us);
+  std::int64_t next_tick = kT0 + tick_phase_us;
+  for (int k = 0; k < 100; ++k) {
+    // 100 Hz of IMU stamps, and every 33 ms one on which a detection entered (5 ms after one).
+    auto est = hoverEstimate(kT0 + 10000 * k);
+    est.v_w[0] = 0.01 * k;  // the plans differ from one estimate to the next
+    est.image_utime = kT0 - 20000 + 33000 * ((10000 * k + 20000) / 33000);
+    std::vector<state_estimate_t> batch{est};
+    if (k % 3 == 1) {
+      auto fresh = hoverEstimate(est.utime + 5000);
+      fresh.v_w[0] = est.v_w[0];
+      fresh.image_utime = est.image_utime + 3000;
+      batch.push_back(fresh);
+    }
+    for (const auto& e : batch) {
+      const std::int64_t arrival = e.utime + delay(rng);
+      while (next_tick <= arrival) {
+        node.tick(next_tick, pub);
+        next_tick += node.tickPeriodUs();
+      }
+      send(node, e, arrival, pub);
+    }
+  }
+  std::map<std::int64_t, control_cmd_t> first;
+  for (const auto& c : decodeAll<control_cmd_t>(pub, transport::kControl)) {
+    if (c.estimate_utime != 0) first.emplace(c.estimate_utime, c);
+  }
+  if (plans != nullptr) *plans = decodeAll<mpc_plan_t>(pub, transport::kMpcPlan);
+  return first;
+}
+
+TEST(ControllerNode, StampScheduleSolvesTheSameProblemsWhateverTheArrivalTimes) {
+  ControllerParams p;
+  p.stamp_schedule = true;
+  std::vector<mpc_plan_t> plans_a, plans_b;
+  const auto a = firstCommands(p, 1, 300, 0, &plans_a);
+  const auto b = firstCommands(p, 2, 6000, 27000, &plans_b);
+  ASSERT_GT(plans_a.size(), 60u);  // 50 Hz of stamps and every estimate with a new image
+  ASSERT_EQ(plans_a.size(), plans_b.size());
+  for (std::size_t i = 0; i < plans_a.size(); ++i) {
+    EXPECT_EQ(plans_a[i].estimate_utime, plans_b[i].estimate_utime);
+    // The plan starts stamp_plan_delay_s (1 ms) after its estimate, however late it arrived.
+    EXPECT_EQ(plans_a[i].start_utime, plans_a[i].estimate_utime + 1000);
+    EXPECT_EQ(plans_b[i].start_utime, plans_a[i].start_utime);
+  }
+  ASSERT_EQ(a.size(), b.size());
+  std::size_t same = 0;
+  for (const auto& [utime, ca] : a) {
+    const auto it = b.find(utime);
+    ASSERT_NE(it, b.end()) << utime;
+    const control_cmd_t& cb = it->second;
+    bool eq = ca.mode == cb.mode && ca.thrust == cb.thrust;
+    for (int i = 0; i < 3; ++i) eq = eq && ca.omega_b[i] == cb.omega_b[i];
+    same += eq ? 1 : 0;
+  }
+  EXPECT_EQ(same, a.size());
+  // Arrival-timed (the default), the same estimates give other plans.
+  const ControllerParams arrival;
+  std::vector<mpc_plan_t> arrival_a, arrival_b;
+  firstCommands(arrival, 1, 300, 0, &arrival_a);
+  firstCommands(arrival, 2, 6000, 27000, &arrival_b);
+  std::size_t same_start = 0;
+  for (std::size_t i = 0; i < std::min(arrival_a.size(), arrival_b.size()); ++i) {
+    same_start += arrival_a[i].start_utime == arrival_b[i].start_utime ? 1 : 0;
+  }
+  EXPECT_LT(same_start, arrival_a.size() / 2);
 }
 
 TEST(ControllerNode, OnTheInputsClockPlansStartAtTheArrivalWhateverTheSolveTook) {

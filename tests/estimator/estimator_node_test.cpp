@@ -239,6 +239,131 @@ TEST(EstimatorNode, OnTheInputsClockADetectionIsReadyAtItsProcessedTime) {
   EXPECT_FALSE(node.inputReadyUtime(transport::kImu, bi.data(), static_cast<int>(bi.size())));
 }
 
+// Two arrivals of the same stamped inputs, as a real-time flight and a replay of its sensor
+// channels see them: the detections 1–8 ms after their images (perception's compute, drawn
+// independently), and at every stamp shared by the IMU and VELOCITY / HEADING, IMU first in one
+// and last in the other (which the simulator's publisher sent first). The estimator node's ticks
+// run at another phase in each.
+std::vector<Event> retimed(std::vector<Event> ev, std::uint64_t seed, bool aiding_after_imu) {
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<std::int64_t> tag_latency(1000, 8000);
+  for (Event& e : ev) {
+    switch (e.kind) {
+      case Event::Kind::kImu:
+        e.arrival_utime = e.imu.utime + 100;
+        break;
+      case Event::Kind::kVelocity:
+        e.arrival_utime = e.velocity.utime + (aiding_after_imu ? 150 : 50);
+        break;
+      case Event::Kind::kHeading:
+        e.arrival_utime = e.heading.utime + (aiding_after_imu ? 160 : 60);
+        break;
+      case Event::Kind::kTag:
+        e.arrival_utime = e.tag.utime + tag_latency(rng);
+        e.tag.processed_utime = e.arrival_utime;
+        break;
+    }
+  }
+  std::stable_sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) {
+    return a.arrival_utime < b.arrival_utime;
+  });
+  return ev;
+}
+
+std::vector<state_estimate_t> runNode(const EstimatorParams& p, const std::vector<Event>& ev,
+                                      std::int64_t tick_phase_us, EstimatorStats* stats) {
+  EstimatorNode node(p);
+  transport::RecordingPublisher pub;
+  std::int64_t next_tick = ev.front().arrival_utime + tick_phase_us;
+  for (const Event& e : ev) {
+    while (next_tick <= e.arrival_utime) {
+      node.tick(next_tick, pub);
+      next_tick += node.tickPeriodUs();
+    }
+    deliver(node, e, pub);
+  }
+  if (stats != nullptr) *stats = node.estimator().stats();
+  std::vector<state_estimate_t> out;
+  for (const state_estimate_t& m : decodeEstimates(pub)) {
+    if (!(m.flags & state_estimate_t::FLAG_NOT_INITIALISED)) out.push_back(m);
+  }
+  return out;
+}
+
+/// Same content: what the controller computes from (not feature_age_s and the stale flags, which
+/// are taken on the node's clock at publishing).
+bool sameEstimate(const state_estimate_t& a, const state_estimate_t& b) {
+  bool same = a.utime == b.utime && a.image_utime == b.image_utime &&
+              a.feature_valid == b.feature_valid && a.distance == b.distance &&
+              a.orientation_valid == b.orientation_valid;
+  for (int i = 0; i < 3; ++i) {
+    same = same && a.v_w[i] == b.v_w[i] && a.omega_b[i] == b.omega_b[i] &&
+           a.sigma_att[i] == b.sigma_att[i] && a.sigma_v_w[i] == b.sigma_v_w[i];
+  }
+  for (int i = 0; i < 4; ++i) {
+    same = same && a.q_wb[i] == b.q_wb[i] && a.q_cl[i] == b.q_cl[i] && a.q_ct[i] == b.q_ct[i];
+  }
+  return same;
+}
+
+TEST(EstimatorNode, StampScheduleGivesTheSameEstimatesWhateverTheArrivalTimes) {
+  SyntheticFlight flight(aggressiveSpec(), SensorConfig{}, 11);
+  const auto base = flight.generate(100.0, 103.0);
+  const auto a = retimed(base, 1, false);
+  const auto b = retimed(base, 2, true);
+  EstimatorParams p;
+  p.stamp_schedule = true;  // tag_fusion_delay_s 12 ms > the 8 ms latest detection
+  EstimatorStats stats_a, stats_b;
+  const auto ea = runNode(p, a, 3000, &stats_a);
+  const auto eb = runNode(p, b, 7700, &stats_b);
+  EXPECT_EQ(stats_a.late_fusions, 0);
+  EXPECT_EQ(stats_b.late_fusions, 0);
+  EXPECT_GT(stats_a.tag_fused, 60);  // 3 s of 30 Hz detections, a few used to initialise
+  ASSERT_GT(ea.size(), 250u);        // 100 Hz of stamps plus one per detection, after the alignment
+  ASSERT_EQ(ea.size(), eb.size());
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < ea.size(); ++i) same += sameEstimate(ea[i], eb[i]) ? 1 : 0;
+  EXPECT_EQ(same, ea.size());
+  // The schedule itself: one estimate per 10 ms interval of IMU stamps (200 Hz: every other
+  // sample) besides those on which a detection entered, and a detection of image time t is in
+  // no estimate stamped before t + 12 ms and in the first at or after it.
+  std::size_t with_new_image = 0;
+  std::int64_t newest_image = 0;
+  for (std::size_t i = 0; i < ea.size(); ++i) {
+    const state_estimate_t& e = ea[i];
+    if (i > 0) EXPECT_GT(e.utime, ea[i - 1].utime);
+    EXPECT_LE(e.image_utime + 12000, e.utime);
+    if (e.image_utime > newest_image) {
+      ++with_new_image;
+      if (newest_image > 0) EXPECT_LT(e.utime - e.image_utime, 12000 + 5000) << e.utime;
+      newest_image = e.image_utime;
+    }
+  }
+  EXPECT_GT(with_new_image, 60u);
+  // Without it the same two arrivals give other estimates: the test can tell.
+  const auto fa = runNode(EstimatorParams{}, a, 3000, nullptr);
+  const auto fb = runNode(EstimatorParams{}, b, 7700, nullptr);
+  std::size_t same_arrival = 0;
+  for (std::size_t i = 0; i < std::min(fa.size(), fb.size()); ++i) {
+    same_arrival += sameEstimate(fa[i], fb[i]) ? 1 : 0;
+  }
+  EXPECT_LT(same_arrival, fa.size() / 2);
+}
+
+TEST(EstimatorNode, StampScheduleFusesALateDetectionOnArrivalAndCountsIt) {
+  SyntheticFlight flight(aggressiveSpec(), SensorConfig{}, 12);
+  auto ev = retimed(flight.generate(100.0, 101.5), 3, false);
+  EstimatorParams p;
+  p.stamp_schedule = true;
+  p.tag_fusion_delay_s = 0.004;  // shorter than most of the 1–8 ms detections
+  EstimatorStats stats;
+  const auto e = runNode(p, ev, 0, &stats);
+  EXPECT_GT(stats.late_fusions, 3);  // about a quarter of the 1–8 ms detections
+  EXPECT_GT(stats.tag_fused, 20);    // still fused, on arrival
+  ASSERT_FALSE(e.empty());
+  EXPECT_TRUE(e.back().feature_valid);
+}
+
 TEST(EstimatorNode, NeverSubscribesToOrNamesTheGroundTruthChannel) {
   const std::string truth = std::string("SIM_") + "TRUTH";  // not spelled out in this folder either
   EstimatorNode node{EstimatorParams{}};

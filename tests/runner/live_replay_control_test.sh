@@ -8,11 +8,12 @@
 #     estimates pair (the playback speed does not show in the controls; an estimate published on a
 #     detection is stamped with the IMU sample before it, which at speed 2 is sometimes one later,
 #     as perception's compute takes twice as long on the log's clock).
-#   - Against the recording: no failsafe where the flight had none, and the paired commands have
-#     the flight's modes (>= 95 %); thrust and rates are printed, not asserted: the flight's
-#     commands depend on its real-time races (which estimator tick or which VELOCITY sample came
-#     first, hence the arming instant), which the sensor channels do not hold (README, "The
-#     tuning loop").
+#   - Against the recording (flown with ./pcvpc fly's stamp schedule: estimates and plans timed
+#     by the inputs' stamps, README "The tuning loop"): no failsafe where the flight had none,
+#     >= 95 % of the commands paired by estimate_utime match (same mode, thrust within 0.3 m/s^2,
+#     body rates within 0.05 rad/s), and >= 95 % of the flight's MPC commands (one per solve)
+#     pair. The flight's IDLE commands before arming come from the 20 Hz playback tick, which
+#     carries the newest estimate at the tick's phase; they are not asked to pair.
 #   - Each replay's log is read by pcvpc_replay (the controller's plans pair with the replayed
 #     ones) and by pcvpc_bench latency (log-time channel rates).
 set -euo pipefail
@@ -71,15 +72,21 @@ check_log_readers() {  # out_dir
 }
 
 CMP=$BIN/bin/pcvpc_control_compare
+grep -q '^stamp_schedule: true' "$FLIGHT/config/estimator.yaml" \
+  && grep -q '^stamp_schedule: true' "$FLIGHT/config/controller.yaml" \
+  || { echo "the recorded flight was not flown on the stamp schedule"; exit 1; }
+# The flight's own commands by mode: one MPC command per solve.
+flight_mpc=$("$CMP" "$FLIGHT/flight.lcmlog" "$FLIGHT/flight.lcmlog" --list 0 --min-paired 0 \
+  | grep -o 'by mode: .*' | grep -o 'MPC [0-9]*' | awk '{print $2}')
 for s in 1 2; do
   replay "$s" "$TMP/s$s"
   echo "== speed $s against the recorded flight"
-  "$CMP" "$FLIGHT/flight.lcmlog" "$TMP/s$s/replay.lcmlog" --list 0 --min-match 0 --min-paired 0 \
-    | tee "$TMP/s$s/vs_flight.txt"
-  paired=$(json_num paired "$TMP/s$s/vs_flight.txt")
-  modes=$(json_num mode_mismatches "$TMP/s$s/vs_flight.txt")
-  awk -v p="$paired" -v m="$modes" 'BEGIN { exit !(p >= 50 && m <= 0.05 * p) }' \
-    || { echo "speed $s: $paired commands paired with the flight, $modes in another mode"; exit 1; }
+  "$CMP" "$FLIGHT/flight.lcmlog" "$TMP/s$s/replay.lcmlog" --list 5 --min-match 95 --min-paired 0 \
+    | tee "$TMP/s$s/vs_flight.txt" \
+    || { echo "speed $s: the replay does not reproduce the flight's commands"; exit 1; }
+  paired_mpc=$(grep -o 'by mode: .*' "$TMP/s$s/vs_flight.txt" | grep -o 'MPC [0-9]*' | awk '{print $2}')
+  awk -v p="${paired_mpc:-0}" -v f="$flight_mpc" 'BEGIN { exit !(f >= 100 && p >= 0.95 * f) }' \
+    || { echo "speed $s: ${paired_mpc:-0} of the flight's $flight_mpc MPC commands paired"; exit 1; }
   if ! "$BIN/bin/pcvpc_logdump" "$FLIGHT/flight.lcmlog" --channel CONTROL | grep -q 'mode=2'; then
     if "$BIN/bin/pcvpc_logdump" "$TMP/s$s/replay.lcmlog" --channel CONTROL | grep -q 'mode=2'; then
       echo "speed $s: the replay entered MODE_FAILSAFE, the flight did not"; exit 1

@@ -7,7 +7,9 @@
 // --scenario-out, the scenario as flown (the command-line overrides applied), which the sim and
 // the flight report then read; with --perception-out, the perception params (the base file with,
 // for a scenario with a `landmarks:` list, its tags: runner::perceptionFor). Used by ./pcvpc fly so
-// that the run directory holds the exact configs flown.
+// that the run directory holds the exact configs flown. --schedule stamp sets stamp_schedule in
+// the controller and estimator params written (a real-time flight whose replay of its sensor
+// channels computes the same estimates and commands); arrival (default) leaves the base files'.
 #include <yaml-cpp/yaml.h>
 #include <CLI/CLI.hpp>
 
@@ -56,7 +58,14 @@ int main(int argc, char** argv) {
   app.add_option("--estimator-base", estimator_base, "base estimator YAML");
   app.add_option("--estimator-out", estimator_out,
                  "estimator YAML to write (the target tag's size, for a landmarks: list)");
+  std::string schedule = "arrival";
+  app.add_option("--schedule", schedule,
+                 "stamp: stamp_schedule on in the controller and estimator params written; "
+                 "arrival: as in the base files")
+      ->check(CLI::IsMember({"arrival", "stamp"}))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  const bool stamp = schedule == "stamp";
   namespace params = pcvpc::params;
   namespace sim = pcvpc::sim;
   return params::runOrExit2([&] {
@@ -75,6 +84,7 @@ int main(int argc, char** argv) {
     if (flown.mission.type == "trajectory" && flown.mission.trajectory == "gates") {
       root["ocp"]["landmark_orientation_objective"] = true;
     }
+    if (stamp) root["stamp_schedule"] = true;
     writeYaml(out, header, root);
     params::loadParams<pcvpc::controller::ControllerParams>(out);  // the result loads
 
@@ -118,9 +128,12 @@ int main(int argc, char** argv) {
       if (e.IsNull()) e = YAML::Node(YAML::NodeType::Map);
       if (!flown.landmarks.empty()) e["tag_size_m"] = flown_e.tag_size_m;
       if (!flown_e.target_sequence.empty()) e["target_sequence"] = flown_e.target_sequence;
+      if (stamp) e["stamp_schedule"] = true;
       writeYaml(estimator_out, header, e);
       const auto check = params::loadParams<estimator::EstimatorParams>(estimator_out);
-      if (params::toYaml(check) != params::toYaml(flown_e)) {
+      estimator::EstimatorParams expected = flown_e;
+      expected.stamp_schedule = flown_e.stamp_schedule || stamp;
+      if (params::toYaml(check) != params::toYaml(expected)) {
         throw params::ConfigError(estimator_out + ": written estimator params do not load back");
       }
       std::cout << estimator_out << "\n";

@@ -5,7 +5,9 @@
 /// 20 Hz tick() publishes CONTROL with u[k], k = floor((now − t_start) / dt), so a late solve
 /// never leaves the vehicle without a command. With compensate_playback_delay the plan starts at
 /// the next tick (t_start), the estimate being propagated there with the command held meanwhile.
-/// Publishes MPC_PLAN and REFERENCE after each solve.
+/// Publishes MPC_PLAN and REFERENCE after each solve. With stamp_schedule the plan's start, the
+/// input held until it, the solve-rate limit and the next solve's preparation follow the
+/// estimates' stamps instead of their arrival (ControllerParams::stamp_schedule).
 ///
 /// Modes (control_cmd_t), decided by a ModeManager (mode_manager.hpp) fed after every estimate,
 /// every solve and every published command: IDLE until the first successful solve; MPC for the
@@ -134,6 +136,10 @@ class ControllerNode : public transport::Node {
   void resyncMissionClock(const state_estimate_t& est, std::int64_t now_utime);
   /// Interval of `plan` played at now_utime (may be ≥ horizon: played to its end).
   long planIndexAt(const Plan& plan, std::int64_t now_utime) const;
+  /// stamp_schedule: stamp_plan_delay_s [us].
+  std::int64_t stampPlanDelayUs() const;
+  /// stamp_schedule: the input the current plan gives at utime (hover when no plan is flown).
+  model::Input plannedInputAt(std::int64_t utime) const;
 
   ControllerParams params_;
   MpcController mpc_;
@@ -154,7 +160,7 @@ class ControllerNode : public transport::Node {
   model::Input last_command_;  // published at the last tick, held by the vehicle since
   bool has_solved_ = false;
   std::int64_t last_solved_image_utime_ = 0;  // image of the estimate the last solve used
-  std::int64_t last_solve_utime_ = 0;    // node clock of the last solve's estimate arrival [us]
+  std::int64_t last_solve_utime_ = 0;  // last solve: estimate arrival (stamp_schedule: utime) [us]
   std::int64_t predicted_solve_us_ = 0;  // the previous solve's duration, capped
   std::int64_t solves_ = 0;
   std::int64_t plan_estimate_utime_ = 0;  // utime of the estimate the current plan came from

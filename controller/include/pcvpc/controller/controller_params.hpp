@@ -301,6 +301,8 @@ struct ControllerParams {
   bool solve_on_new_image = true;
   bool predict_solve_time = true;
   double max_predicted_solve_s = 0.1;
+  bool stamp_schedule = false;
+  double stamp_plan_delay_s = 0.001;
   bool resync_mission_clock = true;
   double resume_max_gap_s = 2.0;
 
@@ -369,6 +371,17 @@ struct ControllerParams {
            "Real-time runs only: the lockstep runner and log replay model compute time as input "
            "delay and turn it off (wall-clock dependent)");
     v.field("max_predicted_solve_s", max_predicted_solve_s, 0.0, 1.0, "cap on that prediction [s]");
+    v.flag("stamp_schedule", stamp_schedule,
+           "time plans and solves by the estimates' stamps, not their arrival: each plan starts "
+           "stamp_plan_delay_s after its estimate's utime (instead of the arrival, the next tick "
+           "or the predicted solve end), the estimate propagated there with the input the "
+           "previous plan gives at that utime (instead of the last published command), and the "
+           "solve-rate limit and the next solve's preparation count estimate stamps. With the "
+           "estimator's stamp_schedule a real-time flight and a replay of its sensor channels "
+           "then solve the same problems");
+    v.field("stamp_plan_delay_s", stamp_plan_delay_s, 0.0, 0.05,
+            "stamp_schedule: plan start after the estimate's utime, the typical estimate → "
+            "command time of a flight (IMU sample to estimator, solve: p50 about 1 ms) [s]");
     v.flag("resync_mission_clock", resync_mission_clock,
            "after a failsafe (and when resuming a mission), restart a trajectory's reference at "
            "the vehicle's place on the path, as the feature and attitude estimates give it, never "

@@ -22,6 +22,16 @@
 ///   to the snapshot just before its time, is applied there, and the buffered IMU samples and
 ///   measurements after it are replayed. Replays reuse the gating decision taken the first time a
 ///   measurement was applied, so counts and results do not depend on arrival order.
+/// - Stamp schedule (EstimatorParams::stamp_schedule): what the state at an IMU sample holds then
+///   does not depend on arrival times either. A measurement of time t is held back and enters the
+///   filter (at t, by the same roll-back) when the first IMU sample stamped ≥ t + its fusion
+///   delay has been propagated — a detection t + tag_fusion_delay_s, VELOCITY and HEADING
+///   t + aiding_fusion_delay_s — in the order (entry sample, t, stream); the initialisation too
+///   sees its measurements only then. Without it, a detection that arrived 2 ms or 6 ms after its
+///   image is in the estimate of an IMU sample 4 ms after the image or not, and a VELOCITY sample
+///   is in the estimate of the IMU sample of its own stamp or not, by which of the two the
+///   simulator's publisher sent first. One that arrives after its entry sample (longer than its
+///   delay late) is used at once and counted in stats().late_fusions.
 /// - Feature bookkeeping: valid while a detection was fused within `feature_lost_age_s`; a
 ///   detection after that (or after `tag_max_consecutive_outliers` gated ones) re-initialises it.
 /// - Stale streams are reported in the estimate's flags (EstimateFlag), never
@@ -57,6 +67,9 @@ struct EstimatorStats {
   std::int64_t resets = 0;              ///< filter reset after an IMU gap > imu_max_gap_s
   std::int64_t unused_before_init = 0;  ///< aiding measurements from before initialisation
   std::int64_t handovers = 0;           ///< target_sequence: feature handed to the next tag
+  /// stamp_schedule: measurements that arrived after the IMU sample they were due to enter on
+  /// (used on arrival instead: such an estimate depends on arrival time).
+  std::int64_t late_fusions = 0;
 };
 
 class VelocityAttitudeFeatureEstimator {
@@ -87,6 +100,10 @@ class VelocityAttitudeFeatureEstimator {
   /// attitude q_wb; covariance from the params' init sigmas, zero biases, no feature.
   void initialise(std::int64_t utime, const Vec3& v_w, const Quat& q_wb);
   bool initialised() const { return !history_.empty(); }
+  /// Stamp of the newest accepted IMU sample [us] (0 before the first).
+  std::int64_t lastImuUtime() const { return last_imu_utime_; }
+  /// Measurements held back for their entry IMU sample (stamp_schedule).
+  std::size_t heldBack() const { return pending_.size(); }
   /// The current filter state (nullptr before initialisation).
   const FilterState* state() const { return history_.empty() ? nullptr : &history_.back().state; }
 
@@ -125,6 +142,24 @@ class VelocityAttitudeFeatureEstimator {
     Decision orientation_decision = Decision::kUndecided;  ///< TAG: for q_ct
   };
 
+  /// stamp_schedule: a measurement accepted at arrival, waiting for its entry IMU sample.
+  struct Pending {
+    std::int64_t entry_utime = 0;  ///< enters on the first IMU sample stamped ≥ this [us]
+    std::int64_t utime = 0;
+    int stream = 0;  ///< tie order: VELOCITY, HEADING, TAG
+    VelocityMeasurement velocity;
+    HeadingMeasurement heading;
+    Measurement tag;
+  };
+  /// What follows input hygiene: initialisation buffers or the filter (now, or by roll-back).
+  bool useVelocity(const VelocityMeasurement& m);
+  bool useHeading(const HeadingMeasurement& m);
+  bool useTag(const Measurement& m);
+  /// stamp_schedule: holds p back until its entry sample, or false when that sample was already
+  /// propagated (the caller uses it at once: late).
+  bool holdBack(Pending p);
+  /// stamp_schedule: uses the held-back measurements whose entry sample is `imu_utime`.
+  void releaseHeld(std::int64_t imu_utime);
   /// Inserts a measurement in time order and applies it (now, by roll-back, or when the next IMU
   /// sample arrives). Returns the decision if it was applied at once.
   Decision addMeasurement(const Measurement& m);
@@ -166,6 +201,8 @@ class VelocityAttitudeFeatureEstimator {
 
   std::deque<Snapshot> history_;  ///< oldest first; back() is the current state
   std::deque<Measurement> meas_;  ///< sorted by utime; (history_.front().utime, ∞)
+  std::deque<Pending> pending_;   ///< stamp_schedule: sorted by (entry_utime, utime, stream)
+  std::int64_t last_imu_utime_ = 0;
   std::deque<ImuKnot> init_imu_;  ///< IMU samples before initialisation
   std::optional<VelocityMeasurement> init_velocity_;
   std::deque<VelocityMeasurement> init_velocities_;  ///< within the alignment window

@@ -3,7 +3,9 @@
 /// EstimatorNode: the estimator behind the uniform transport::Node face (LCM process runner,
 /// lockstep runner, log replay). Subscribes IMU, VELOCITY, HEADING and TAG, decodes with
 /// transport::decodeChecked, converts to the estimator's values (estimator_messages.hpp) and
-/// publishes STATE_ESTIMATE from tick() at publish_rate_hz.
+/// publishes STATE_ESTIMATE from tick() at publish_rate_hz — or, with stamp_schedule, on the IMU
+/// samples whose stamps cross the publish_rate_hz grid and on those that fuse a detection (the
+/// tick then publishes only before initialisation and while the IMU is stale).
 /// Before initialisation it publishes a message with FLAG_NOT_INITIALISED set, identity
 /// quaternions and zeros elsewhere (finite, so consumers' hygiene does not drop it).
 
@@ -47,9 +49,11 @@ class EstimatorNode : public transport::Node {
   void refreshCounters();
 
   void publishOnNewImage(std::int64_t now_utime, transport::Publisher& out);
+  void publishOnStampGrid(std::int64_t now_utime, transport::Publisher& out);
 
   VelocityAttitudeFeatureEstimator estimator_;
   std::int64_t published_image_utime_ = 0;  ///< newest fused image already in a published estimate
+  std::int64_t published_interval_ = -1;    ///< stamp_schedule: newest grid interval published
   transport::InputCounters decode_counters_;  ///< decodeChecked() drops (and its own received)
   transport::InputCounters counters_;         ///< merged view
 };

@@ -4,10 +4,8 @@
 # estimator and controller started with --clock message (their own processes, udpm in a private
 # network namespace), while lcm-logger records the replay.
 #   - The two replays reproduce each other: >= 95 % of the commands paired by estimate_utime have
-#     the same mode, thrust within 0.3 m/s^2 and body rates within 0.05 rad/s, and >= 70 % of the
-#     estimates pair (the playback speed does not show in the controls; an estimate published on a
-#     detection is stamped with the IMU sample before it, which at speed 2 is sometimes one later,
-#     as perception's compute takes twice as long on the log's clock).
+#     the same mode, thrust within 0.3 m/s^2 and body rates within 0.05 rad/s, and >= 90 % of the
+#     estimates pair (the playback speed does not show in the controls; measured 98-100 %).
 #   - Against the recording (flown with ./pcvpc fly's stamp schedule: estimates and plans timed
 #     by the inputs' stamps, README "The tuning loop"): no failsafe where the flight had none,
 #     >= 95 % of the commands paired by estimate_utime match (same mode, thrust within 0.3 m/s^2,
@@ -42,7 +40,7 @@ lg=\$!
 sleep 1
 lcm-logplayer --lcm-url="\$URL" --speed=$s --regexp='^(CAMERA|IMU|VELOCITY|HEADING)\$' \
   "$FLIGHT/flight.lcmlog" >/dev/null
-sleep 0.5  # the estimator hands over what it held for reordering after 0.2 s without input
+sleep 0.5  # the nodes' last outputs reach the logger
 kill -TERM \$(cat "$out/pids"); wait \$(cat "$out/pids") || true
 kill -INT \$lg; wait \$lg || true
 SH
@@ -95,6 +93,6 @@ for s in 1 2; do
   check_log_readers "$TMP/s$s"
 done
 echo "== speed 2 against speed 1"
-"$CMP" "$TMP/s1/replay.lcmlog" "$TMP/s2/replay.lcmlog" --list 5 --min-match 95 --min-paired 70 \
+"$CMP" "$TMP/s1/replay.lcmlog" "$TMP/s2/replay.lcmlog" --list 5 --min-match 95 --min-paired 90 \
   || { echo "the replays at speed 1 and 2 differ"; exit 1; }
 echo "live replay of the sensor channels passed"

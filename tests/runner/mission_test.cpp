@@ -186,6 +186,34 @@ TEST(Mission, FlyToolWritesTheScenarioAsFlownAndTheControllerMissionFromIt) {
         << name;
   }
 
+  // --schedule stamp (./pcvpc fly's) turns stamp_schedule on in both files and nothing else;
+  // without it (arrival) the base files' value, off, stays.
+  for (const std::string schedule : {"stamp", "arrival"}) {
+    const std::string scmd =
+        std::string(PCVPC_BINARY_DIR) +
+        "/bin/pcvpc_mission_config --scenario quarter_circle --schedule " + schedule +
+        " --base " PCVPC_SOURCE_DIR "/config/controller.yaml --out " + dir +
+        "/sc.yaml --estimator-base " PCVPC_SOURCE_DIR "/config/estimator.yaml --estimator-out " +
+        dir + "/se.yaml > /dev/null";
+    ASSERT_EQ(std::system(scmd.c_str()), 0) << scmd;
+    auto c = params::loadParams<controller::ControllerParams>(dir + "/sc.yaml");
+    auto e = params::loadParams<estimator::EstimatorParams>(dir + "/se.yaml");
+    EXPECT_EQ(c.stamp_schedule, schedule == "stamp");
+    EXPECT_EQ(e.stamp_schedule, schedule == "stamp");
+    EXPECT_FALSE(base.stamp_schedule);  // the lockstep experiments' rules stay the default
+    c.stamp_schedule = base.stamp_schedule;
+    c.mission = base.mission;
+    EXPECT_EQ(params::toYaml(c), params::toYaml(base));
+    e.stamp_schedule = false;
+    EXPECT_EQ(params::toYaml(e), params::toYaml(params::loadParams<estimator::EstimatorParams>(
+                                     PCVPC_SOURCE_DIR "/config/estimator.yaml")));
+  }
+  const std::string bad_schedule = std::string(PCVPC_BINARY_DIR) +
+                                   "/bin/pcvpc_mission_config --scenario quarter_circle "
+                                   "--schedule sometimes --out " +
+                                   dir + "/x.yaml 2> /dev/null";
+  EXPECT_EQ(WEXITSTATUS(std::system(bad_schedule.c_str())), 2);
+
   // A speed for a gate reach, or an unknown scenario, is a config error: exit 2.
   const std::string bad = std::string(PCVPC_BINARY_DIR) +
                           "/bin/pcvpc_mission_config --scenario gate_reach_1 --speed 5 --out " +

@@ -64,7 +64,12 @@ int main(int argc, char** argv) {
                  "arrival: as in the base files")
       ->check(CLI::IsMember({"arrival", "stamp"}))
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints help or the error
+    return code == 0 ? 0 : 2;      // a bad flag is a bad config: exit 2
+  }
   const bool stamp = schedule == "stamp";
   namespace params = pcvpc::params;
   namespace sim = pcvpc::sim;

@@ -31,7 +31,14 @@
 ///   image is in the estimate of an IMU sample 4 ms after the image or not, and a VELOCITY sample
 ///   is in the estimate of the IMU sample of its own stamp or not, by which of the two the
 ///   simulator's publisher sent first. One that arrives after its entry sample (longer than its
-///   delay late) is used at once and counted in stats().late_fusions.
+///   delay late) is used at once and counted in stats().late_fusions. Measured on the default
+///   mission flown real time and its sensor channels replayed into live nodes: on arrival timing
+///   (and the node's wall-clock tick) 72 % of the flight's estimate stamps did not occur in the
+///   replay and 15 % of the others held another detection; on this schedule every estimate of
+///   the flight was in the replay with the same content, at speeds 1 and 2. Holding a
+///   measurement back until a stamp-defined sample, rather than stamping each estimate later,
+///   keeps the estimates current: only a detection waits (tag_fusion_delay_s, 12 ms against a
+///   measured image → TAG p99 of 9–11 ms in flight), VELOCITY and HEADING one IMU sample.
 /// - Feature bookkeeping: valid while a detection was fused within `feature_lost_age_s`; a
 ///   detection after that (or after `tag_max_consecutive_outliers` gated ones) re-initialises it.
 /// - Stale streams are reported in the estimate's flags (EstimateFlag), never

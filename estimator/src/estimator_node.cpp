@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 
 #include "pcvpc/estimator/estimator_messages.hpp"
 #include "pcvpc/transport/channels.hpp"
@@ -82,6 +83,15 @@ void EstimatorNode::publishOnStampGrid(std::int64_t now_utime, transport::Publis
   out.publish(transport::kStateEstimate, toMessage(*e));
   published_interval_ = std::max(published_interval_, interval);
   if (e->feature_valid) published_image_utime_ = std::max(published_image_utime_, e->image_utime);
+}
+
+void EstimatorNode::stop() {
+  if (!estimator_.params().stamp_schedule) return;
+  const EstimatorStats& st = estimator_.stats();
+  std::cerr << "estimator: stamp schedule: " << st.late_fusions
+            << " measurements arrived after their entry IMU sample (fused on arrival), "
+            << st.tag_fused + st.tag_gated + st.feature_initialisations << " detections used"
+            << std::endl;
 }
 
 void EstimatorNode::refreshCounters() {

@@ -39,6 +39,10 @@ class EstimatorNode : public transport::Node {
   std::optional<std::int64_t> inputReadyUtime(const std::string& channel, const void* data,
                                               int size) const override;
 
+  /// A clean stop: with stamp_schedule, says on stderr how many measurements arrived after the
+  /// IMU sample they were due to enter on (fused on arrival; EstimatorStats::late_fusions).
+  void stop() override;
+
   /// The message tick() publishes at now_utime [us].
   state_estimate_t makeEstimate(std::int64_t now_utime) const;
 

@@ -198,9 +198,20 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   last_arrival_utime_ = now_utime;
   has_estimate_ = true;
   updateMode(now_utime);
-  if (!est.feature_valid) return;
+  // stamp_schedule: before arming every estimate is answered by its IDLE command, as each solved
+  // one is by its first input, so that the commands pair with the estimates one to one (the
+  // 20 Hz tick's IDLE commands carry whichever estimate was newest at the tick's phase, which a
+  // replay does not share: 13-16 % of a flight's estimates were unpaired that way).
+  const bool answer_idle = params_.stamp_schedule && !mission_started_;
+  if (!est.feature_valid) {
+    if (answer_idle) publishCommand(now_utime, out);
+    return;
+  }
   if (!resume_checked_) tryResume(now_utime);
-  if (!mission_started_ && !readyToArm(est, params_.arming)) return;  // MODE_IDLE: it hovers
+  if (!mission_started_ && !readyToArm(est, params_.arming)) {  // MODE_IDLE: it hovers
+    if (answer_idle) publishCommand(now_utime, out);
+    return;
+  }
   const double min_period_us = 1e6 / params_.max_solve_rate_hz;
   const bool new_image = est.image_utime > last_solved_image_utime_;
   // stamp_schedule: the rate limit counts estimate stamps, so which estimates are solved does

@@ -557,11 +557,15 @@ std::map<std::int64_t, control_cmd_t> firstCommands(const ControllerParams& p, s
     // 100 Hz of IMU stamps, and every 33 ms one on which a detection entered (5 ms after one).
     auto est = hoverEstimate(kT0 + 10000 * k);
     est.v_w[0] = 0.01 * k;  // the plans differ from one estimate to the next
+    // The first 20 (200 ms) with the attitude not converged: not armed, MODE_IDLE.
+    if (k < 20) est.sigma_att[0] = est.sigma_att[1] = 0.01;
     est.image_utime = kT0 - 20000 + 33000 * ((10000 * k + 20000) / 33000);
     std::vector<state_estimate_t> batch{est};
     if (k % 3 == 1) {
       auto fresh = hoverEstimate(est.utime + 5000);
       fresh.v_w[0] = est.v_w[0];
+      fresh.sigma_att[0] = est.sigma_att[0];
+      fresh.sigma_att[1] = est.sigma_att[1];
       fresh.image_utime = est.image_utime + 3000;
       batch.push_back(fresh);
     }
@@ -588,7 +592,7 @@ TEST(ControllerNode, StampScheduleSolvesTheSameProblemsWhateverTheArrivalTimes) 
   std::vector<mpc_plan_t> plans_a, plans_b;
   const auto a = firstCommands(p, 1, 300, 0, &plans_a);
   const auto b = firstCommands(p, 2, 6000, 27000, &plans_b);
-  ASSERT_GT(plans_a.size(), 60u);  // 50 Hz of stamps and every estimate with a new image
+  ASSERT_GT(plans_a.size(), 50u);  // 50 Hz of stamps and every estimate with a new image, armed
   ASSERT_EQ(plans_a.size(), plans_b.size());
   for (std::size_t i = 0; i < plans_a.size(); ++i) {
     EXPECT_EQ(plans_a[i].estimate_utime, plans_b[i].estimate_utime);
@@ -597,6 +601,11 @@ TEST(ControllerNode, StampScheduleSolvesTheSameProblemsWhateverTheArrivalTimes) 
     EXPECT_EQ(plans_b[i].start_utime, plans_a[i].start_utime);
   }
   ASSERT_EQ(a.size(), b.size());
+  // One command per estimate before arming (its IDLE command) and per solve after: every
+  // estimate up to the arming one pairs.
+  std::size_t idle = 0;
+  for (const auto& [utime, c] : a) idle += c.mode == control_cmd_t::MODE_IDLE ? 1 : 0;
+  EXPECT_EQ(idle, 20u + 7u);  // the 20 grid estimates and the 7 on detections among them
   std::size_t same = 0;
   for (const auto& [utime, ca] : a) {
     const auto it = b.find(utime);

@@ -9,12 +9,11 @@
 #   - Against the recording (flown with ./pcvpc fly's stamp schedule: estimates and plans timed
 #     by the inputs' stamps, README "The tuning loop"): no failsafe where the flight had none,
 #     >= 95 % of the commands paired by estimate_utime match (same mode, thrust within 0.3 m/s^2,
-#     body rates within 0.05 rad/s), and >= 85 % of the flight's MPC commands (one per solve)
-#     pair (measured 100 % at speed 1, 96-100 % at speed 2, where perception's compute counts
-#     twice on the log's clock and a few detections reach the estimator after their 12 ms fusion
-#     delay: fused on arrival, their estimates carry other stamps; the estimator prints how many).
-#     The flight's IDLE commands before arming come from the 20 Hz playback tick, which carries
-#     the newest estimate at the tick's phase; they are not asked to pair.
+#     body rates within 0.05 rad/s), >= 90 % of the flight's estimates pair and so do >= 100 MPC
+#     commands, not only the IDLE hover before arming (measured: 100 % at speed 1, 98-100 % at
+#     speed 2, where perception's compute counts twice on the log's clock and a few detections
+#     reach the estimator after their 12 ms fusion delay: fused on arrival, their estimates carry
+#     other stamps; the estimator prints how many).
 #   - Each replay's log is read by pcvpc_replay (the controller's plans pair with the replayed
 #     ones) and by pcvpc_bench latency (log-time channel rates).
 set -euo pipefail
@@ -77,18 +76,15 @@ CMP=$BIN/bin/pcvpc_control_compare
 grep -q '^stamp_schedule: true' "$FLIGHT/config/estimator.yaml" \
   && grep -q '^stamp_schedule: true' "$FLIGHT/config/controller.yaml" \
   || { echo "the recorded flight was not flown on the stamp schedule"; exit 1; }
-# The flight's own commands by mode: one MPC command per solve.
-flight_mpc=$("$CMP" "$FLIGHT/flight.lcmlog" "$FLIGHT/flight.lcmlog" --list 0 --min-paired 0 \
-  | grep -o 'by mode: .*' | grep -o 'MPC [0-9]*' | awk '{print $2}')
 for s in 1 2; do
   replay "$s" "$TMP/s$s"
   echo "== speed $s against the recorded flight"
-  "$CMP" "$FLIGHT/flight.lcmlog" "$TMP/s$s/replay.lcmlog" --list 5 --min-match 95 --min-paired 0 \
+  "$CMP" "$FLIGHT/flight.lcmlog" "$TMP/s$s/replay.lcmlog" --list 5 --min-match 95 --min-paired 90 \
     | tee "$TMP/s$s/vs_flight.txt" \
     || { echo "speed $s: the replay does not reproduce the flight's commands"; exit 1; }
   paired_mpc=$(grep -o 'by mode: .*' "$TMP/s$s/vs_flight.txt" | grep -o 'MPC [0-9]*' | awk '{print $2}')
-  awk -v p="${paired_mpc:-0}" -v f="$flight_mpc" 'BEGIN { exit !(f >= 100 && p >= 0.85 * f) }' \
-    || { echo "speed $s: ${paired_mpc:-0} of the flight's $flight_mpc MPC commands paired"; exit 1; }
+  awk -v p="${paired_mpc:-0}" 'BEGIN { exit !(p >= 100) }' \
+    || { echo "speed $s: only ${paired_mpc:-0} MPC commands paired with the flight"; exit 1; }
   if ! "$BIN/bin/pcvpc_logdump" "$FLIGHT/flight.lcmlog" --channel CONTROL | grep -q 'mode=2'; then
     if "$BIN/bin/pcvpc_logdump" "$TMP/s$s/replay.lcmlog" --channel CONTROL | grep -q 'mode=2'; then
       echo "speed $s: the replay entered MODE_FAILSAFE, the flight did not"; exit 1

@@ -53,7 +53,9 @@ case $MODE in
     check CAMERA 27 33
     check TAG 27 33
     check STATE_ESTIMATE 90 140
-    check CONTROL 18 80
+    # CONTROL: the 20 Hz playback, each solve's first input (at most 50 Hz plus new images) and,
+    # on the stamp schedule, before arming an IDLE command per estimate (100 Hz).
+    check CONTROL 18 125
     check MPC_PLAN 10 80
     check SIM_STATUS 8 12
     if "$BIN/bin/pcvpc_logdump" "$TMP/run/flight.lcmlog" --channel SIM_TRUTH --max 1 | grep -q SIM_TRUTH; then

@@ -271,8 +271,9 @@ max_predicted_solve_s: 0.1  # cap on that prediction [s]; in [0, 1]
 # stamp_plan_delay_s after its estimate's utime (instead of the arrival, the next tick or the
 # predicted solve end), the estimate propagated there with the input the previous plan gives at that
 # utime (instead of the last published command), and the solve-rate limit and the next solve's
-# preparation count estimate stamps. With the estimator's stamp_schedule a real-time flight and a
-# replay of its sensor channels then solve the same problems
+# preparation count estimate stamps; before arming each estimate is answered by its IDLE command.
+# With the estimator's stamp_schedule a real-time flight and a replay of its sensor channels then
+# solve the same problems and publish the same commands
 stamp_schedule: false
 # stamp_schedule: plan start after the estimate's utime, the typical estimate → command time of a
 # flight (IMU sample to estimator, solve: p50 about 1 ms) [s]

@@ -4,15 +4,16 @@
 # estimator and controller started with --clock message (their own processes, udpm in a private
 # network namespace), while lcm-logger records the replay.
 #   - The two replays reproduce each other: >= 95 % of the commands paired by estimate_utime have
-#     the same mode, thrust within 0.3 m/s^2 and body rates within 0.05 rad/s, and >= 70 % of the
-#     estimates pair (the playback speed does not show in the controls; an estimate published on a
-#     detection is stamped with the IMU sample before it, which at speed 2 is sometimes one later,
-#     as perception's compute takes twice as long on the log's clock).
-#   - Against the recording: no failsafe where the flight had none, and the paired commands have
-#     the flight's modes (>= 95 %); thrust and rates are printed, not asserted: the flight's
-#     commands depend on its real-time races (which estimator tick or which VELOCITY sample came
-#     first, hence the arming instant), which the sensor channels do not hold (README, "The
-#     tuning loop").
+#     the same mode, thrust within 0.3 m/s^2 and body rates within 0.05 rad/s, and >= 90 % of the
+#     estimates pair (the playback speed does not show in the controls; measured 98-100 %).
+#   - Against the recording (flown with ./pcvpc fly's stamp schedule: estimates and plans timed
+#     by the inputs' stamps, README "The tuning loop"): no failsafe where the flight had none,
+#     >= 95 % of the commands paired by estimate_utime match (same mode, thrust within 0.3 m/s^2,
+#     body rates within 0.05 rad/s), >= 90 % of the flight's estimates pair and so do >= 100 MPC
+#     commands, not only the IDLE hover before arming (measured: 100 % at speed 1, 98-100 % at
+#     speed 2, where perception's compute counts twice on the log's clock and a few detections
+#     reach the estimator after their 12 ms fusion delay: fused on arrival, their estimates carry
+#     other stamps; the estimator prints how many).
 #   - Each replay's log is read by pcvpc_replay (the controller's plans pair with the replayed
 #     ones) and by pcvpc_bench latency (log-time channel rates).
 set -euo pipefail
@@ -41,12 +42,13 @@ lg=\$!
 sleep 1
 lcm-logplayer --lcm-url="\$URL" --speed=$s --regexp='^(CAMERA|IMU|VELOCITY|HEADING)\$' \
   "$FLIGHT/flight.lcmlog" >/dev/null
-sleep 0.5  # the estimator hands over what it held for reordering after 0.2 s without input
+sleep 0.5  # the nodes' last outputs reach the logger
 kill -TERM \$(cat "$out/pids"); wait \$(cat "$out/pids") || true
 kill -INT \$lg; wait \$lg || true
 SH
   unshare -n bash "$out/run.sh"
   test -s "$out/replay.lcmlog" || { echo "speed $s: no replay log"; exit 1; }
+  grep -h 'stamp schedule' "$out/estimator.err" || true
   grep -q 'predict_solve_time off' "$out/controller.err" \
     || { echo "speed $s: the controller still predicts its solve time"; exit 1; }
 }
@@ -71,15 +73,18 @@ check_log_readers() {  # out_dir
 }
 
 CMP=$BIN/bin/pcvpc_control_compare
+grep -q '^stamp_schedule: true' "$FLIGHT/config/estimator.yaml" \
+  && grep -q '^stamp_schedule: true' "$FLIGHT/config/controller.yaml" \
+  || { echo "the recorded flight was not flown on the stamp schedule"; exit 1; }
 for s in 1 2; do
   replay "$s" "$TMP/s$s"
   echo "== speed $s against the recorded flight"
-  "$CMP" "$FLIGHT/flight.lcmlog" "$TMP/s$s/replay.lcmlog" --list 0 --min-match 0 --min-paired 0 \
-    | tee "$TMP/s$s/vs_flight.txt"
-  paired=$(json_num paired "$TMP/s$s/vs_flight.txt")
-  modes=$(json_num mode_mismatches "$TMP/s$s/vs_flight.txt")
-  awk -v p="$paired" -v m="$modes" 'BEGIN { exit !(p >= 50 && m <= 0.05 * p) }' \
-    || { echo "speed $s: $paired commands paired with the flight, $modes in another mode"; exit 1; }
+  "$CMP" "$FLIGHT/flight.lcmlog" "$TMP/s$s/replay.lcmlog" --list 5 --min-match 95 --min-paired 90 \
+    | tee "$TMP/s$s/vs_flight.txt" \
+    || { echo "speed $s: the replay does not reproduce the flight's commands"; exit 1; }
+  paired_mpc=$(grep -o 'by mode: .*' "$TMP/s$s/vs_flight.txt" | grep -o 'MPC [0-9]*' | awk '{print $2}')
+  awk -v p="${paired_mpc:-0}" 'BEGIN { exit !(p >= 100) }' \
+    || { echo "speed $s: only ${paired_mpc:-0} MPC commands paired with the flight"; exit 1; }
   if ! "$BIN/bin/pcvpc_logdump" "$FLIGHT/flight.lcmlog" --channel CONTROL | grep -q 'mode=2'; then
     if "$BIN/bin/pcvpc_logdump" "$TMP/s$s/replay.lcmlog" --channel CONTROL | grep -q 'mode=2'; then
       echo "speed $s: the replay entered MODE_FAILSAFE, the flight did not"; exit 1
@@ -88,6 +93,6 @@ for s in 1 2; do
   check_log_readers "$TMP/s$s"
 done
 echo "== speed 2 against speed 1"
-"$CMP" "$TMP/s1/replay.lcmlog" "$TMP/s2/replay.lcmlog" --list 5 --min-match 95 --min-paired 70 \
+"$CMP" "$TMP/s1/replay.lcmlog" "$TMP/s2/replay.lcmlog" --list 5 --min-match 95 --min-paired 90 \
   || { echo "the replays at speed 1 and 2 differ"; exit 1; }
 echo "live replay of the sensor channels passed"

@@ -199,7 +199,8 @@ mission:
     landmark_elevation_max_deg: 90.0  # in [0, 90] deg
     # roll-pitch rate the profile may ask for, |d(f/|f|)/dt|: the minimum-time profile averaged in
     # time until its steps of tangential acceleration tilt no faster (a path with continuous
-    # curvature only: arc, circle); at most the smaller of ocp.omega_max_rad_s x, y; 0: none [rad/s]
+    # curvature only: arc, circle, orbit); at most the smaller of ocp.omega_max_rad_s x, y; 0: none
+    # [rad/s]
     tilt_rate_max_rad_s: 0.0  # in [0, 50]
   # gates: path start relative to the first target tag, world axes (a scenario derives it from
   # initial.p_w) [m]

@@ -53,10 +53,11 @@ case $MODE in
     check CAMERA 27 33
     check TAG 27 33
     check STATE_ESTIMATE 90 140
-    # CONTROL: the 20 Hz playback, each solve's first input (at most 50 Hz plus new images) and,
-    # on the stamp schedule, before arming an IDLE command per estimate (100 Hz).
-    check CONTROL 18 125
-    check MPC_PLAN 10 80
+    # MPC_PLAN: a solve per estimate (max_solve_rate_hz 100: the 100 Hz stream, plus the
+    # estimates published on a fused detection). CONTROL: the 20 Hz playback, each solve's first
+    # input and, on the stamp schedule, before arming an IDLE command per estimate.
+    check CONTROL 18 160
+    check MPC_PLAN 10 140
     check SIM_STATUS 8 12
     if "$BIN/bin/pcvpc_logdump" "$TMP/run/flight.lcmlog" --channel SIM_TRUTH --max 1 | grep -q SIM_TRUTH; then
       echo "SIM_TRUTH reached the flight bus"; exit 1

@@ -18,10 +18,11 @@
 /// - Time alignment: the filter state lives at IMU sample times. Between two samples the IMU is
 ///   linearly interpolated and each propagation sub-step uses its mid-point value. Every
 ///   measurement is applied at its own utime: a measurement newer than the last IMU sample waits
-///   for the next one; an older one (a TAG arrives 30–60 ms after its image) rolls the filter back
-///   to the snapshot just before its time, is applied there, and the buffered IMU samples and
-///   measurements after it are replayed. Replays reuse the gating decision taken the first time a
-///   measurement was applied, so counts and results do not depend on arrival order.
+///   for the next one; an older one (a TAG arrives after its image: p50 4 ms in real-time
+///   flights, 5–15 ms in the lockstep trials' randomised perception latency) rolls the filter
+///   back to the snapshot just before its time, is applied there, and the buffered IMU samples
+///   and measurements after it are replayed. Replays reuse the gating decision taken the first time
+///   a measurement was applied, so counts and results do not depend on arrival order.
 /// - Stamp schedule (EstimatorParams::stamp_schedule): what the state at an IMU sample holds then
 ///   does not depend on arrival times either. A measurement of time t is held back and enters the
 ///   filter (at t, by the same roll-back) when the first IMU sample stamped ≥ t + its fusion

@@ -74,12 +74,18 @@ bool VelocityAttitudeFeatureEstimator::onImu(const ImuSample& m,
   return true;
 }
 
-bool VelocityAttitudeFeatureEstimator::holdBack(Pending p) {
+bool VelocityAttitudeFeatureEstimator::holdBack(std::int64_t utime, double delay_s, Held m) {
+  Pending p;
+  p.entry_utime = utime + toUs(delay_s);
+  p.utime = utime;
+  p.m = std::move(m);
   if (p.entry_utime <= last_imu_utime_) {
     ++stats_.late_fusions;  // its entry sample is propagated already: used now, on arrival
     return false;
   }
-  const auto key = [](const Pending& e) { return std::tie(e.entry_utime, e.utime, e.stream); };
+  const auto key = [](const Pending& e) {
+    return std::make_tuple(e.entry_utime, e.utime, e.m.index());
+  };
   const auto pos =
       std::upper_bound(pending_.begin(), pending_.end(), p,
                        [&key](const Pending& a, const Pending& b) { return key(a) < key(b); });
@@ -91,16 +97,12 @@ void VelocityAttitudeFeatureEstimator::releaseHeld(std::int64_t imu_utime) {
   while (!pending_.empty() && pending_.front().entry_utime <= imu_utime) {
     const Pending p = std::move(pending_.front());
     pending_.pop_front();
-    switch (p.stream) {
-      case 0:
-        useVelocity(p.velocity);
-        break;
-      case 1:
-        useHeading(p.heading);
-        break;
-      default:
-        useTag(p.tag);
-        break;
+    if (const auto* v = std::get_if<VelocityMeasurement>(&p.m)) {
+      useVelocity(*v);
+    } else if (const auto* h = std::get_if<HeadingMeasurement>(&p.m)) {
+      useHeading(*h);
+    } else {
+      useTag(std::get<Measurement>(p.m));
     }
   }
 }
@@ -122,14 +124,7 @@ bool VelocityAttitudeFeatureEstimator::onVelocity(const VelocityMeasurement& m,
   }
   ++counters_.received;
   last_velocity_arrival_ = arrival_utime.value_or(m.utime);
-  if (params().stamp_schedule) {
-    Pending p;
-    p.entry_utime = m.utime + toUs(params().aiding_fusion_delay_s);
-    p.utime = m.utime;
-    p.stream = 0;
-    p.velocity = m;
-    if (holdBack(p)) return true;
-  }
+  if (params().stamp_schedule && holdBack(m.utime, params().aiding_fusion_delay_s, m)) return true;
   return useVelocity(m);
 }
 
@@ -171,14 +166,7 @@ bool VelocityAttitudeFeatureEstimator::onHeading(const HeadingMeasurement& m,
   }
   ++counters_.received;
   last_heading_arrival_ = arrival_utime.value_or(m.utime);
-  if (params().stamp_schedule) {
-    Pending p;
-    p.entry_utime = m.utime + toUs(params().aiding_fusion_delay_s);
-    p.utime = m.utime;
-    p.stream = 1;
-    p.heading = m;
-    if (holdBack(p)) return true;
-  }
+  if (params().stamp_schedule && holdBack(m.utime, params().aiding_fusion_delay_s, m)) return true;
   return useHeading(m);
 }
 
@@ -275,16 +263,9 @@ bool VelocityAttitudeFeatureEstimator::onTag(const TagObservation& observed,
   // bearing and distance.
   meas.has_q_ct = m.q_ct.coeffs().allFinite() && std::abs(m.q_ct.norm() - 1.0) <= 0.1;
   if (meas.has_q_ct) meas.q_ct = m.q_ct.normalized();
-  if (params().stamp_schedule) {
-    // The target was chosen above, on arrival (a gate sequence's handover reads the feature's
-    // distance then); only the fusion waits.
-    Pending p;
-    p.entry_utime = m.utime + toUs(params().tag_fusion_delay_s);
-    p.utime = m.utime;
-    p.stream = 2;
-    p.tag = meas;
-    if (holdBack(p)) return true;
-  }
+  // The target was chosen above, on arrival (a gate sequence's handover reads the feature's
+  // distance then); only the fusion waits.
+  if (params().stamp_schedule && holdBack(m.utime, params().tag_fusion_delay_s, meas)) return true;
   return useTag(meas);
 }
 

@@ -48,6 +48,7 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
+#include <variant>
 
 #include "pcvpc/estimator/error_state_filter.hpp"
 #include "pcvpc/estimator/estimator_io.hpp"
@@ -150,22 +151,21 @@ class VelocityAttitudeFeatureEstimator {
     Decision orientation_decision = Decision::kUndecided;  ///< TAG: for q_ct
   };
 
-  /// stamp_schedule: a measurement accepted at arrival, waiting for its entry IMU sample.
+  /// stamp_schedule: a measurement accepted at arrival, waiting for its entry IMU sample. The
+  /// payload's index is the tie order of equal stamps: VELOCITY, HEADING, TAG.
+  using Held = std::variant<VelocityMeasurement, HeadingMeasurement, Measurement>;
   struct Pending {
     std::int64_t entry_utime = 0;  ///< enters on the first IMU sample stamped ≥ this [us]
     std::int64_t utime = 0;
-    int stream = 0;  ///< tie order: VELOCITY, HEADING, TAG
-    VelocityMeasurement velocity;
-    HeadingMeasurement heading;
-    Measurement tag;
+    Held m;
   };
   /// What follows input hygiene: initialisation buffers or the filter (now, or by roll-back).
   bool useVelocity(const VelocityMeasurement& m);
   bool useHeading(const HeadingMeasurement& m);
   bool useTag(const Measurement& m);
-  /// stamp_schedule: holds p back until its entry sample, or false when that sample was already
-  /// propagated (the caller uses it at once: late).
-  bool holdBack(Pending p);
+  /// stamp_schedule: holds m (stamped utime) back until the first IMU sample stamped ≥ utime +
+  /// delay_s; false when that sample was already propagated (the caller uses it at once: late).
+  bool holdBack(std::int64_t utime, double delay_s, Held m);
   /// stamp_schedule: uses the held-back measurements whose entry sample is `imu_utime`.
   void releaseHeld(std::int64_t imu_utime);
   /// Inserts a measurement in time order and applies it (now, by roll-back, or when the next IMU
@@ -209,7 +209,7 @@ class VelocityAttitudeFeatureEstimator {
 
   std::deque<Snapshot> history_;  ///< oldest first; back() is the current state
   std::deque<Measurement> meas_;  ///< sorted by utime; (history_.front().utime, ∞)
-  std::deque<Pending> pending_;   ///< stamp_schedule: sorted by (entry_utime, utime, stream)
+  std::deque<Pending> pending_;   ///< stamp_schedule: sorted by (entry_utime, utime, payload index)
   std::int64_t last_imu_utime_ = 0;
   std::deque<ImuKnot> init_imu_;  ///< IMU samples before initialisation
   std::optional<VelocityMeasurement> init_velocity_;

@@ -183,11 +183,12 @@ void windowAverage(const std::vector<double>& s_grid, const std::vector<double>&
       *S_t = S[n] + L * (t - T);
       return;
     }
-    double acc = 0.0;
-    gridAt(s_grid, v_grid, t_grid, t, s_t, v_t, &acc);
-    auto it = std::upper_bound(t_grid.begin(), t_grid.end(), t);
-    const std::size_t i = static_cast<std::size_t>(it - t_grid.begin()) - 1;
+    const auto it = std::upper_bound(t_grid.begin(), t_grid.end(), t);
+    const std::size_t i = static_cast<std::size_t>(it - t_grid.begin()) - 1;  // 0 < t < T
+    const double acc = (v_grid[i + 1] - v_grid[i]) / (t_grid[i + 1] - t_grid[i]);
     const double tau = t - t_grid[i];
+    *v_t = v_grid[i] + acc * tau;
+    *s_t = s_grid[i] + v_grid[i] * tau + 0.5 * acc * tau * tau;
     *S_t = S[i] + s_grid[i] * tau + 0.5 * v_grid[i] * tau * tau + acc * tau * tau * tau / 6.0;
   };
   const auto k_end = static_cast<std::size_t>(std::ceil((T + w) / dt));

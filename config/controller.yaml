@@ -44,6 +44,15 @@ ocp:
     terminal_scale: 5.0  # factor on all state weights at the last node N [-]; in [0, 10000]
   thrust_min_m_s2: 2.0  # collective thrust lower bound c_min, eq. (12) [m/s²]; in [0, 50]
   thrust_max_m_s2: 16.0  # collective thrust upper bound c_max, eq. (12) [m/s²]; in [1, 100]
+  # collective thrust held back below c_max: the controller commands c ≤ c_max − reserve
+  # (collectiveMax()). At c = c_max every rotor is at its limit, and the autopilot's mixer
+  # (roll/pitch torque first, then collective, then yaw) lowers the collective to make room for
+  # roll/pitch torque and has no yaw torque left, so the vehicle neither gets the thrust nor turns
+  # the heading the plan assumes. A reserve r leaves a yaw torque of k_m m r (0.072 N m at 0.8 m/s²
+  # with the simulated vehicle). Table II at 10 m/s (lockstep, 20 trials): 0.8 m/s² gives 95 %
+  # success and the true feature within 0.01 of the FOV bound, 0 gives 65 % and 0.034; 0 = the
+  # paper's model [m/s²]
+  thrust_reserve_m_s2: 0.8  # in [0, 50]
   # |ω_b| bounds per axis on the commanded rates, eq. (12). Well inside what the vehicle can do:
   # tuned when the model had no rate-loop lag (at 6 rad/s the plan's pitch/roll steps overshot so
   # far that the vehicle flipped, full-stack lockstep runs) [rad/s]

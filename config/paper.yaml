@@ -274,6 +274,8 @@ controller:
       terminal_scale: 5.0  # factor on all state weights at the last node N [-]; in [0, 10000]
     thrust_min_m_s2: 2.0  # collective thrust lower bound c_min, eq. (12) [m/s²]; in [0, 50]
     thrust_max_m_s2: 16.0  # collective thrust upper bound c_max, eq. (12) [m/s²]; in [1, 100]
+    # collective thrust held back below c_max (0: the paper commands up to c_max) [m/s²]
+    thrust_reserve_m_s2: 0.0  # in [0, 50]
     # |ω_b| bounds per axis, eq. (12). Well inside what the vehicle can do: the model has no
     # rate-loop lag (t63 ≈ 58 ms in the simulator), and at 6 rad/s the plan's pitch/roll steps
     # overshoot so far that the vehicle flips (measured in the full-stack lockstep runs) [rad/s]

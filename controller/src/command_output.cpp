@@ -6,7 +6,7 @@ namespace pcvpc::controller {
 
 model::Input hoverInput(const OcpParams& bounds, double gravity) {
   model::Input u;
-  u << std::clamp(gravity, bounds.thrust_min_m_s2, bounds.thrust_max_m_s2), 0.0, 0.0, 0.0;
+  u << std::clamp(gravity, bounds.thrust_min_m_s2, bounds.collectiveMax()), 0.0, 0.0, 0.0;
   return u;
 }
 

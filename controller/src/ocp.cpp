@@ -65,7 +65,7 @@ OcpProblem::OcpProblem(const OcpParams& params, const model::CameraMount& mount)
   q_cb_ = q_bc_.conjugate();
   q_vw_ = q_cb_;
   u_lo_ << params.thrust_min_m_s2, -params.omega_max_rad_s;
-  u_hi_ << params.thrust_max_m_s2, params.omega_max_rad_s;
+  u_hi_ << params.collectiveMax(), params.omega_max_rad_s;
   const CostWeights& w = params.weights;
   sqrt_r_ << std::sqrt(w.r_thrust_s4_per_m2), w.r_omega_s2_per_rad2.cwiseSqrt();
   const Vec2 qp = params.perception_objective ? Vec2(w.q_p.cwiseSqrt()) : Vec2::Zero();

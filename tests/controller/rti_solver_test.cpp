@@ -286,7 +286,7 @@ TEST(RtiSolver, PlanMeetsTheFovRowsOrFails) {
   RtiOcpSolver rti(prm.solver, problem.numVariables(), problem.numFovConstraints());
   std::normal_distribution<double> noise(0.0, 1.0);
   int usable = 0, binding = 0, tried = 0, short_of_feasible = 0;
-  for (int trial = 0; trial < 16; ++trial) {
+  for (int trial = 0; trial < 48; ++trial) {
     const double side = trial % 2 ? 1.0 : -1.0;
     const auto [x0, yaw0] = testing::edgeStart(rng, side);
     problem.setInitialState(x0);
@@ -324,6 +324,7 @@ TEST(RtiSolver, PlanMeetsTheFovRowsOrFails) {
   }
   EXPECT_EQ(short_of_feasible, 0) << short_of_feasible << " of " << usable;
   EXPECT_GT(tried, 20);
+  std::cout << tried << " steps tried, " << usable << " usable, " << binding << " binding\n";
   EXPECT_GT(usable, tried * 3 / 4);
   EXPECT_GT(binding, usable / 2);  // the rows did constrain the steps
 }

@@ -25,6 +25,12 @@ pcvpc_add_test(NAME experiments_fastest_arc_tests LABEL experiments
   LIBS pcvpc_experiments
   TIMEOUT 600)
 
+# Table II's 10 m/s row with the perception objective (lockstep flights).
+pcvpc_add_test(NAME experiments_success_rate_tests LABEL experiments
+  SOURCES success_rate_flight_test.cpp
+  LIBS pcvpc_experiments
+  TIMEOUT 600)
+
 # Gate reach under heading error (bias, dropout; lockstep flights): landmark frame vs paper.
 pcvpc_add_test(NAME experiments_heading_error_tests LABEL experiments
   SOURCES heading_error_test.cpp

@@ -191,6 +191,31 @@ TEST(Mixer, SaturationKeepsAttitudeAuthorityBeforeThrust) {
   EXPECT_TRUE((u.array() >= -1e-12).all() && (u.array() <= 6.0 + 1e-12).all());
 }
 
+// Why the controller holds collective thrust back (ocp.thrust_reserve_m_s2): at c_max every rotor
+// is at its limit and no yaw torque is left; at c_max − r the rotor pairs can split the deficit
+// m r, so the yaw torque k_m m r is delivered with the collective kept.
+TEST(Mixer, YawAuthorityAtTheThrustLimitIsTheReserveHeldBack) {
+  const VehicleParams vp;
+  const MotorParams mp;  // [0, 6] N per rotor: c_max = 4 · 6 / 1.5 = 16 m/s²
+  const Mixer mix(vp, mp);
+  const double c_max = 4.0 * mp.max_thrust_n / vp.mass_kg;
+  const Vec3 yaw(0.0, 0.0, 1.0);  // more than any collective near c_max leaves room for
+  bool sat = false;
+
+  Vec4 w = wrenchFromGeometry(mix.mix(vp.mass_kg * c_max, yaw, &sat), vp.arm_length_m,
+                              mp.torque_coeff_m);
+  EXPECT_TRUE(sat);
+  EXPECT_NEAR(w[0], vp.mass_kg * c_max, 1e-9);
+  EXPECT_NEAR(w[3], 0.0, 1e-9);
+
+  const double reserve = 0.8;  // the controller's default [m/s²]
+  w = wrenchFromGeometry(mix.mix(vp.mass_kg * (c_max - reserve), yaw, &sat), vp.arm_length_m,
+                         mp.torque_coeff_m);
+  EXPECT_TRUE(sat);
+  EXPECT_NEAR(w[0], vp.mass_kg * (c_max - reserve), 1e-9);
+  EXPECT_NEAR(w[3], mp.torque_coeff_m * vp.mass_kg * reserve, 1e-9);  // 0.072 N m
+}
+
 /// Linear model of one roll axis (the oracle): α = P e + I ∫e − D ḟ (ḟ: low-passed ω̇), torque
 /// command J α; half the rotors respond with τ_up and half with τ_down, so the delivered torque is
 /// the mean of two first-order lags. Integrated with small explicit Euler steps.

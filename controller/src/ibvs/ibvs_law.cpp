@@ -85,7 +85,7 @@ IbvsLaw::Output IbvsLaw::command(const Vec3& v_w, const Quat& q_wb_in, const Qua
   const Vec3 f_w = o.a_cmd_w - g_w;
   const Vec3 z_b = q_wb * Vec3::UnitZ();
   const auto& b = cp_.ocp;
-  const double c = std::clamp(f_w.dot(z_b), b.thrust_min_m_s2, b.thrust_max_m_s2);
+  const double c = std::clamp(f_w.dot(z_b), b.thrust_min_m_s2, b.collectiveMax());
   const Vec3 e = model::quatErrorVector(q_des, q_wb);  // body → desired, in B (small angles)
   Vec3 omega(params_.k_att_per_s * e.x(), params_.k_att_per_s * e.y(), params_.k_yaw_per_s * e.z());
   omega += q_wb.conjugate() * Vec3(0.0, 0.0, yaw_rate_ff);

@@ -75,11 +75,15 @@ struct OcpParams {
   CostWeights weights;
   double thrust_min_m_s2 = 2.0;
   double thrust_max_m_s2 = 16.0;
+  double thrust_reserve_m_s2 = 0.8;
   Vec3 omega_max_rad_s{3.0, 3.0, 1.5};
   Vec3 rate_lag_s{0.052, 0.052, 0.12};
   Vec2 s_max{0.9, 0.5};
   Vec2 s_min{-0.9, -0.5};
   double n_z_min = 0.1;
+
+  /// The collective thrust the controller commands at most: c_max less the reserve [m/s²].
+  double collectiveMax() const { return thrust_max_m_s2 - thrust_reserve_m_s2; }
 
   template <class V>
   void visit(V& v) {
@@ -108,6 +112,17 @@ struct OcpParams {
     v.field("thrust_max_m_s2", thrust_max_m_s2, 1.0, 100.0,
             "collective thrust upper bound c_max, eq. (12) [m/s²]");
     v.check("thrust_max_m_s2", thrust_max_m_s2 > thrust_min_m_s2, "must exceed thrust_min_m_s2");
+    v.field("thrust_reserve_m_s2", thrust_reserve_m_s2, 0.0, 50.0,
+            "collective thrust held back below c_max: the controller commands c ≤ c_max − reserve "
+            "(collectiveMax()). At c = c_max every rotor is at its limit, and the autopilot's "
+            "mixer (roll/pitch torque first, then collective, then yaw) lowers the collective to "
+            "make room for roll/pitch torque and has no yaw torque left, so the vehicle neither "
+            "gets the thrust nor turns the heading the plan assumes. A reserve r leaves a yaw "
+            "torque of k_m m r (0.072 N m at 0.8 m/s² with the simulated vehicle). Table II at "
+            "10 m/s (lockstep, 20 trials): 0.8 m/s² gives 95 % success and the true feature within "
+            "0.01 of the FOV bound, 0 gives 65 % and 0.034; 0 = the paper's model [m/s²]");
+    v.check("thrust_reserve_m_s2", thrust_max_m_s2 - thrust_reserve_m_s2 > thrust_min_m_s2,
+            "thrust_max_m_s2 − thrust_reserve_m_s2 must exceed thrust_min_m_s2");
     v.field("omega_max_rad_s", omega_max_rad_s, 0.1, 50.0,
             "|ω_b| bounds per axis on the commanded rates, eq. (12). Well inside what the vehicle "
             "can do: tuned when the model had no rate-loop lag (at 6 rad/s the plan's pitch/roll "

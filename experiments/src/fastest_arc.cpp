@@ -70,7 +70,7 @@ FastestArcTrials fastestArcTrials(const ExperimentOptions& opt) {
   FastestArcTrials t;
   t.variants = opt.quick ? std::vector<FastestArcVariant>{{}} : fastestArcVariants();
   t.margins =
-      opt.quick ? std::vector<double>{3.0} : std::vector<double>{0.5, 1.0, 1.6, 2.0, 2.5, 3.0};
+      opt.quick ? std::vector<double>{3.0} : std::vector<double>{0.5, 0.8, 1.2, 1.6, 2.0, 3.0};
   t.trials = opt.trials > 0 ? opt.trials : 20;
   t.passes = opt.quick ? 1 : 3;
   for (const FastestArcVariant& variant : t.variants) {
@@ -159,6 +159,9 @@ FastestArcRow fastestArcRow(const ExperimentOptions& opt, const FastestArcVarian
   vehicle.stack = withCameraUptilt(opt.stack, variant.uptilt_deg);
   sim::Scenario s = sweptScenario(opt, "quarter_circle_thrust_limited");
   s.mission.speed_profile = "thrust_limited";
+  // The margin is the tracking headroom under the collective the controller commands (c_max less
+  // the reserve it holds back for the mixer); the point-mass bound keeps the vehicle's c_max.
+  s.mission.reference_limits.thrust_max_m_s2 = opt.stack.controller.ocp.collectiveMax();
   s.mission.thrust_margin_m_s2 = margin;
   if (variant.fov_limited_reference) {
     s.mission.reference_limits.landmark_elevation_max_rad =
@@ -272,7 +275,9 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
   writeSummary(dirs.out, "fastest-arc", rows, r.wall_s,
                "Fastest quarter circle: thrust-limited reference vs the point-mass bound",
                "Each row flies the 3-pass quarter circle (r = 8 m, 90°) with the thrust-limited "
-               "speed profile at thrust_max − margin (drag included, heading-rate bound), with the "
+               "speed profile at c_cmd − margin, c_cmd the collective the controller commands "
+               "(ocp.thrust_max_m_s2 − ocp.thrust_reserve_m_s2; drag included, heading-rate "
+               "bound), with the "
                "camera as configured (camera_uptilt_deg 0) or tilted up, and the reference "
                "without or with the landmark-elevation bound of the camera's FOV "
                "(landmark_elevation_max_deg; 90: none) and of the roll-pitch rate "

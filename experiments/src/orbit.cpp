@@ -79,11 +79,14 @@ sim::Scenario singleTagPost(sim::Scenario s) {
 OrbitTrials orbitTrials(const ExperimentOptions& opt) {
   OrbitTrials t;
   t.trials = opt.trials > 0 ? opt.trials : 20;
-  const sim::Scenario post = sweptScenario(opt, "orbit_post");
+  sim::Scenario post = sweptScenario(opt, "orbit_post");
   if (post.mission.trajectory != "orbit") {
     throw params::ConfigError("--scenario: '" + post.name +
                               "' is not an orbit (mission.trajectory: orbit)");
   }
+  // Margins are taken under the collective the controller commands (c_max less its reserve).
+  double& planned_c_max = post.mission.reference_limits.thrust_max_m_s2;
+  planned_c_max = std::min(planned_c_max, opt.stack.controller.ocp.collectiveMax());
   const double h = post.mission.orbit_height_m;
   const model::ReferenceLimits& lim = post.mission.reference_limits;
   const double margin0 = post.mission.thrust_margin_m_s2;
@@ -142,8 +145,8 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
     // 0.5 m/s steps from 4 m/s. Up to the speed where the scenario's thrust margin caps the
     // profile on the circle, rows fly that margin; the first speed beyond is flown capped (the
     // scenario's own limit) and, like every faster one, with the margin lowered to what the row's
-    // speed leaves; the grid ends where the thrust c_max itself or the heading-rate bound
-    // (v ≤ r ψ̇_max: facing the centre turns at v / r) caps the reference.
+    // speed leaves; the grid ends where the collective the controller commands or the
+    // heading-rate bound (v ≤ r ψ̇_max: facing the centre turns at v / r) caps the reference.
     bool capped = false;
     for (double v = 4.0; v <= 30.0; v += 0.5) {
       const double need = circleThrust(r, v, lim.drag_per_s, model::kGravity);

@@ -395,6 +395,13 @@ TEST(ControllerNode, ReferenceFlagsATrapezoidThatNeedsMoreThrustThanTheVehicleHa
                    "mission: {type: trajectory, speed_profile: thrust_limited,\n"
                    "          reference_limits: {thrust_max_m_s2: 20}}\n"),
                params::ConfigError);
+  // Nor for more collective than the controller commands, c_max − the reserve it holds back:
+  // 16 − 0.5 = 15.5 > 16 − 0.8 by default, allowed with no reserve.
+  const std::string above_reserve =
+      "mission: {type: trajectory, speed_profile: thrust_limited, thrust_margin_m_s2: 0.5}\n";
+  EXPECT_THROW(params::loadParamsFromString<ControllerParams>(above_reserve), params::ConfigError);
+  EXPECT_NO_THROW(params::loadParamsFromString<ControllerParams>(
+      above_reserve + "ocp: {thrust_reserve_m_s2: 0}\n"));
   // Nor for a landmark above the top FOV bound: atan(0.5) = 26.57° with the level camera,
   // 20° more with the camera tilted up 20° (model::tiltedUp).
   const std::string fov_limited =

@@ -1,5 +1,6 @@
 // The fastest quarter circle's headline, flown on the lockstep runner (deterministic): with the
-// camera tilted up by 20°, the thrust-limited reference at a margin of 1.6 m/s², whose pass is
+// camera tilted up by 20°, the thrust-limited reference 0.8 m/s² under the collective the
+// controller commands (c_max = 16 m/s² less its 0.8 m/s² reserve), whose pass is
 // within 1.10 of the point-mass minimum time, succeeds in ≥ 95 % of the experiment's 20
 // randomised trials under Table II's rules; the true feature stays within 0.02 of the FOV bound
 // in every successful trial.
@@ -17,7 +18,7 @@ namespace {
 
 TEST(FastestArc, TiltedCameraFliesWithinTenPercentOfThePointMassBound) {
   ExperimentOptions opt;
-  const FastestArcRow row = fastestArcRow(opt, FastestArcVariant{20.0, false}, 1.6, 3, 20);
+  const FastestArcRow row = fastestArcRow(opt, FastestArcVariant{20.0, false}, 0.8, 3, 20);
   const auto& arc = row.mission.scenario.mission.arc;
   const double length = arc.radius_m * std::abs(arc.phi_end_rad - arc.phi_start_rad);
   const double bound =

@@ -137,10 +137,10 @@ struct OcpParams {
             "hard FOV constraint s_min ≤ [n]_z ≤ s_max on the real camera (eq. (7)), written "
             "smoothly as n_x − s_max,x n_z ≤ 0, s_min,x n_z − n_x ≤ 0 (same for y), plus n_z ≥ "
             "n_z_min; normalised image coordinates (image edge: 1.19, 0.89). s_y is kept to 0.5 "
-            "(DESIGN says 0.65): with the rate-loop lag modelled the true tag centre stays within "
-            "0.5 + 0.015 in every successful Table II trial, but within 0.65 + 0.037 at 10 m/s and "
-            "0.65 + 0.050 at 9.5 m/s without the perception objective (lockstep, 20 trials per "
-            "row) [-]");
+            "(DESIGN says 0.65): the true tag centre stays within 0.5 + 0.0093 in every "
+            "successful Table II trial, but at 0.65 it passes the bound by 0.049 in a successful "
+            "9.5 m/s trial without the perception objective and by 0.045 in a successful "
+            "fastest-arc trial (camera up 20°, margin 1 m/s²; lockstep, 20 trials per row) [-]");
     v.field("s_min", s_min, -5.0, 5.0, "lower FOV bound, see s_max [-]");
     v.check("s_min", (s_min.array() < s_max.array()).all(), "must be below s_max component-wise");
     v.field("n_z_min", n_z_min, 0.0, 0.99, "minimum optical-axis component of the bearing [-]");
@@ -367,6 +367,12 @@ struct ControllerParams {
     v.check("mission.reference_limits.thrust_max_m_s2",
             !plans || mission.reference_limits.thrust_max_m_s2 <= ocp.thrust_max_m_s2,
             "the thrust-limited profile may not plan for more thrust than ocp.thrust_max_m_s2");
+    v.check("mission.thrust_margin_m_s2",
+            !plans || mission.reference_limits.thrust_max_m_s2 - mission.thrust_margin_m_s2 <=
+                          ocp.collectiveMax() + 1e-9,
+            "the thrust-limited profile may not plan for more collective than the controller "
+            "commands: reference_limits.thrust_max_m_s2 − thrust_margin_m_s2 ≤ "
+            "ocp.thrust_max_m_s2 − ocp.thrust_reserve_m_s2");
     v.check("mission.reference_limits.yaw_rate_max_rad_s",
             !plans || mission.reference_limits.yaw_rate_max_rad_s <= ocp.omega_max_rad_s.z(),
             "the thrust-limited profile may not plan for a faster turn than ocp.omega_max_rad_s z");

@@ -415,8 +415,9 @@ FlownDemand flownDemand(const Trajectory& traj, double drag, double h = 1e-3) {
 }
 
 TEST(ThrustLimitedProfile, TiltRateBoundHoldsForTheFlownPositions) {
-  // The fastest-arc experiment's reference (3 passes, margin 1.6 m/s², drag, heading-rate bound)
-  // with the roll–pitch rate the OCP allows, 3 rad/s. Judged from the positions alone.
+  // The fastest-arc experiment's headline reference (3 passes, |f| ≤ 16 − 1.6 = 14.4 m/s², 0.8
+  // under the collective the controller commands; drag, heading-rate bound) with the roll–pitch
+  // rate the OCP allows, 3 rad/s. Judged from the positions alone.
   ThrustLimits l;
   l.margin_m_s2 = 1.6;
   l.tilt_rate_max_rad_s = 3.0;

@@ -220,19 +220,18 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
     double peak = 0.0;
     for (int j = 0; j <= 2000; ++j)
       peak = std::max(peak, traj.sample(pass_s * j / 2000.0).v_w.norm());
-    int successes = 0;
-    double lost = 0.0, rmse = 0.0, beyond = 0.0, beyond_ok = 0.0;
+    RowTally tally;
+    double lost = 0.0, rmse = 0.0;
     std::size_t first_ok = out.size();
     for (int k = 0; k < t.trials; ++k) {
       const std::size_t idx = i * static_cast<std::size_t>(t.trials) + static_cast<std::size_t>(k);
       const auto& s = out[idx].summary;
-      successes += s.success;
+      tally.add(s);
       lost = std::max(lost, s.tag_lost_longest_s);
       rmse = std::max(rmse, s.tracking_rmse_m);
-      beyond = std::max(beyond, s.max_true_fov_violation);
-      if (s.success) beyond_ok = std::max(beyond_ok, s.max_true_fov_violation);
       if (s.success && first_ok == out.size()) first_ok = idx;
     }
+    const int successes = tally.successes;
     const double ratio = pass_s / bound;
     const bool row_met = ratio <= kTargetRatio && successes >= kTargetSuccess * t.trials;
     met = met || row_met;
@@ -256,8 +255,9 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
                        .set("v_fov_cruise_mps", v_fov)
                        .set("tag_lost_longest_s", lost)
                        .set("tracking_rmse_max_m", rmse)
-                       .set("max_true_fov_violation", beyond)
-                       .set("max_true_fov_violation_successful", beyond_ok)
+                       .set("max_true_fov_violation", tally.max_true_fov_violation)
+                       .set("max_true_fov_violation_successful",
+                            tally.max_true_fov_violation_successful)
                        .set("meets_target", row_met));
     writeColumns(ref_dat, "s_m v_mps", referenceSpeed(traj, t.passes));
     const std::string colour = " lc " + std::to_string(i % t.margins.size() + 1);  // not black

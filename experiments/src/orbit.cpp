@@ -85,8 +85,8 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
                               "' is not an orbit (mission.trajectory: orbit)");
   }
   // Margins are taken under the collective the controller commands (c_max less its reserve).
-  double& planned_c_max = post.mission.reference_limits.thrust_max_m_s2;
-  planned_c_max = std::min(planned_c_max, opt.stack.controller.ocp.collectiveMax());
+  post.mission.reference_limits.thrust_max_m_s2 = std::min(
+      post.mission.reference_limits.thrust_max_m_s2, opt.stack.controller.ocp.collectiveMax());
   const double h = post.mission.orbit_height_m;
   const model::ReferenceLimits& lim = post.mission.reference_limits;
   const double margin0 = post.mission.thrust_margin_m_s2;

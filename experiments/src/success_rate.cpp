@@ -91,13 +91,11 @@ std::vector<Row> summarise(const SuccessRateTrials& t, const std::vector<runner:
   for (double v : t.speeds) {
     for (int perception = 1; perception >= 0; --perception) {
       Cell c{v, perception == 1, idx, 0};
-      double beyond = 0, beyond_ok = 0;  // true-feature excess over the FOV bound [-]
+      RowTally tally;
       for (int k = 0; k < t.trials; ++k) {
-        const FlightSummary& s = out[idx + static_cast<std::size_t>(k)].summary;
-        c.successes += s.success;
-        beyond = std::max(beyond, s.max_true_fov_violation);
-        if (s.success) beyond_ok = std::max(beyond_ok, s.max_true_fov_violation);
+        tally.add(out[idx + static_cast<std::size_t>(k)].summary);
       }
+      c.successes = tally.successes;
       const auto it = kPaperPercent.find(v);
       const int paper_rate =
           it == kPaperPercent.end() ? -1 : (perception ? it->second.second : it->second.first);
@@ -111,8 +109,8 @@ std::vector<Row> summarise(const SuccessRateTrials& t, const std::vector<runner:
               .set("successes", c.successes)
               .set("success_rate_percent", rate)
               .raw("paper_percent", paper_rate >= 0 ? std::to_string(paper_rate) : "null")
-              .set("max_true_fov_violation", beyond)
-              .set("max_true_fov_violation_successful", beyond_ok));
+              .set("max_true_fov_violation", tally.max_true_fov_violation)
+              .set("max_true_fov_violation_successful", tally.max_true_fov_violation_successful));
       cells->push_back(c);
       idx += static_cast<std::size_t>(t.trials);
     }

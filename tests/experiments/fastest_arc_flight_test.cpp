@@ -28,18 +28,16 @@ TEST(FastestArc, TiltedCameraFliesWithinTenPercentOfThePointMassBound) {
 
   const int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const std::vector<runner::TrialOutcome> out = runTrials(row.trials, jobs, "fastest-arc");
-  int successes = 0;
-  double beyond_ok = 0.0;
+  RowTally row_tally;
   for (std::size_t k = 0; k < out.size(); ++k) {
-    const auto& s = out[k].summary;
-    successes += s.success;
-    if (s.success) beyond_ok = std::max(beyond_ok, s.max_true_fov_violation);
-    if (!s.success) std::cout << "trial " << k << ": " << s.reason << "\n";
+    row_tally.add(out[k].summary);
+    if (!out[k].summary.success) std::cout << "trial " << k << ": " << out[k].summary.reason << "\n";
   }
   std::cout << "pass " << pass << " s, bound " << bound << " s, ratio " << pass / bound << "; "
-            << successes << "/20 successes; true feature past the bound " << beyond_ok << "\n";
-  EXPECT_GE(successes, 19);
-  EXPECT_LE(beyond_ok, 0.02);
+            << row_tally.successes << "/20 successes; true feature past the bound "
+            << row_tally.max_true_fov_violation_successful << "\n";
+  EXPECT_GE(row_tally.successes, 19);
+  EXPECT_LE(row_tally.max_true_fov_violation_successful, 0.02);
 }
 
 }  // namespace

@@ -26,19 +26,17 @@ TEST(SuccessRate, TenMetresPerSecondWithThePerceptionObjectiveKeepsTheTrueFeatur
 
   const int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const std::vector<runner::TrialOutcome> out = runTrials(trials, jobs, "success-rate");
-  int successes = 0;
-  double beyond_ok = 0.0;
+  RowTally row_tally;
   for (std::size_t k = 0; k < out.size(); ++k) {
     const auto& s = out[k].summary;
-    successes += s.success;
-    if (s.success) beyond_ok = std::max(beyond_ok, s.max_true_fov_violation);
+    row_tally.add(s);
     std::cout << "trial " << k << ": " << (s.success ? "success" : s.reason)
               << ", true feature past the bound " << s.max_true_fov_violation << "\n";
   }
-  std::cout << successes << "/" << kTrials << " successes; true feature past the bound "
-            << beyond_ok << " (successful trials)\n";
-  EXPECT_GE(successes, 19);
-  EXPECT_LE(beyond_ok, 0.02);
+  std::cout << row_tally.successes << "/" << kTrials << " successes; true feature past the bound "
+            << row_tally.max_true_fov_violation_successful << " (successful trials)\n";
+  EXPECT_GE(row_tally.successes, 19);
+  EXPECT_LE(row_tally.max_true_fov_violation_successful, 0.02);
 }
 
 }  // namespace

@@ -199,7 +199,7 @@ TEST(Mixer, YawAuthorityAtTheThrustLimitIsTheReserveHeldBack) {
   const MotorParams mp;  // [0, 6] N per rotor: c_max = 4 · 6 / 1.5 = 16 m/s²
   const Mixer mix(vp, mp);
   const double c_max = 4.0 * mp.max_thrust_n / vp.mass_kg;
-  const Vec3 yaw(0.0, 0.0, 1.0);  // more than any collective near c_max leaves room for
+  const Vec3 yaw(0.0, 0.0, 1.0);  // more yaw torque than a collective near c_max leaves room for
   bool sat = false;
 
   Vec4 w = wrenchFromGeometry(mix.mix(vp.mass_kg * c_max, yaw, &sat), vp.arm_length_m,

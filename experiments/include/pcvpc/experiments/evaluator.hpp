@@ -4,6 +4,7 @@
 /// lockstep runner (fed live) and by `./pcvpc fly` (fed from the flight log afterwards). It reads
 /// SIM_TRUTH: evaluation is allowed to, the flight nodes are not.
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -100,6 +101,23 @@ struct FlightSummary {
   std::string sim_state;    ///< last SIM_STATUS state ("finished"/"failed"/"running")
   std::string sim_reason;
   std::string toJson() const;
+};
+
+/// A row of trials tallied: its successes and the true feature's largest excess over the FOV bound
+/// (FlightSummary::max_true_fov_violation), over all trials and over the successful ones.
+struct RowTally {
+  int successes = 0;
+  double max_true_fov_violation = 0;
+  double max_true_fov_violation_successful = 0;
+
+  void add(const FlightSummary& s) {
+    successes += s.success;
+    max_true_fov_violation = std::max(max_true_fov_violation, s.max_true_fov_violation);
+    if (s.success) {
+      max_true_fov_violation_successful =
+          std::max(max_true_fov_violation_successful, s.max_true_fov_violation);
+    }
+  }
 };
 
 class FlightEvaluator {

@@ -66,10 +66,10 @@ ocp:
   # hard FOV constraint s_min ≤ [n]_z ≤ s_max on the real camera (eq. (7)), written smoothly as
   # n_x − s_max,x n_z ≤ 0, s_min,x n_z − n_x ≤ 0 (same for y), plus n_z ≥ n_z_min;
   # normalised image coordinates (image edge: 1.19, 0.89). s_y is kept to 0.5 (DESIGN says 0.65):
-  # the true tag centre stays within 0.5 + 0.0093 in every successful Table II trial, but at 0.65 it
-  # passes the bound by 0.049 in a successful 9.5 m/s trial without the perception objective and by
-  # 0.045 in a successful fastest-arc trial (camera up 20°, margin 1 m/s²; lockstep, 20 trials per
-  # row) [-]
+  # the true tag centre stays within 0.5 + 0.0093 in every successful Table II trial. At 0.65 it
+  # stays within 0.65 + 0.014 in Table II's and 0.65 + 0.011 in the fastest arc's successful trials,
+  # but passes the bound by 0.049 in a successful 9.5 m/s trial without the perception objective
+  # (lockstep, 20 trials per row) [-]
   s_max: [0.9, 0.5]  # each in [-5, 5]
   s_min: [-0.9, -0.5]  # lower FOV bound, see s_max [-]; each in [-5, 5]
   n_z_min: 0.1  # minimum optical-axis component of the bearing [-]; in [0, 0.99]

@@ -65,13 +65,13 @@ ocp:
   rate_lag_s: [0.052, 0.052, 0.12]  # each in [0, 1]
   # hard FOV constraint s_min ≤ [n]_z ≤ s_max on the real camera (eq. (7)), written smoothly as
   # n_x − s_max,x n_z ≤ 0, s_min,x n_z − n_x ≤ 0 (same for y), plus n_z ≥ n_z_min;
-  # normalised image coordinates (image edge: 1.19, 0.89). s_y is kept to 0.5 (DESIGN says 0.65):
-  # the true tag centre stays within 0.5 + 0.0093 in every successful Table II trial. At 0.65 it
-  # stays within 0.65 + 0.014 in Table II's and 0.65 + 0.011 in the fastest arc's successful trials,
-  # but passes the bound by 0.049 in a successful 9.5 m/s trial without the perception objective
-  # (lockstep, 20 trials per row) [-]
-  s_max: [0.9, 0.5]  # each in [-5, 5]
-  s_min: [-0.9, -0.5]  # lower FOV bound, see s_max [-]; each in [-5, 5]
+  # normalised image coordinates (image edge: 1.19, 0.89). DESIGN's ±0.65 in y: with the rate-loop
+  # lag and the thrust reserve modelled the true tag centre stays within 0.65 + 0.014 in every
+  # successful Table II trial and 0.65 + 0.011 in the fastest arc's (a successful 9.5 m/s trial
+  # without the perception objective passes it by 0.049; lockstep, 20 trials per row).
+  # config/paper.yaml keeps 0.5 [-]
+  s_max: [0.9, 0.65]  # each in [-5, 5]
+  s_min: [-0.9, -0.65]  # lower FOV bound, see s_max [-]; each in [-5, 5]
   n_z_min: 0.1  # minimum optical-axis component of the bearing [-]; in [0, 0.99]
 
 # The NLopt solver (DESIGN §5: single shooting, exact gradients, one mconstraint).

@@ -128,11 +128,11 @@ TEST(FlightEvaluator, GateReachConvergenceTimeAndAverageSpeed) {
 }
 
 TEST(FlightEvaluator, TrueFovViolationIsTheLargestExcessOfTheTrueFeatureOverTheBound) {
-  // Bounds s ∈ [−0.9, 0.9] × [−0.5, 0.5] (the default OCP's); the true feature visits the inside,
-  // then 0.08 below s_min,y, then 0.03 right of s_max,x: the violation is the largest excess.
+  // Bounds s ∈ [−0.9, 0.9] × [−0.65, 0.65] (the default OCP's); the true feature visits the
+  // inside, then 0.08 below s_min,y, then 0.03 right of s_max,x: the violation is the largest excess.
   EvaluationSpec spec;
   FlightEvaluator e(spec);
-  const model::Vec2 s_true[] = {{0.2, -0.1}, {0.1, -0.58}, {0.93, 0.4}, {0.0, 0.0}};
+  const model::Vec2 s_true[] = {{0.2, -0.1}, {0.1, -0.73}, {0.93, 0.4}, {0.0, 0.0}};
   std::int64_t t = 1000000;
   for (const auto& s : s_true) {
     truth_t m = truthAt(t, model::Vec3(0, 0, 3), model::Vec3::Zero());

@@ -191,7 +191,8 @@ TEST(Experiments, FastestArcReducedRunsAndReports) {
   const YAML::Node row = rows[0];
   EXPECT_DOUBLE_EQ(row["margin_m_s2"].as<double>(), 3.0);
   EXPECT_DOUBLE_EQ(row["camera_uptilt_deg"].as<double>(), 0.0);  // the vehicle as configured
-  EXPECT_NEAR(row["v_fov_cruise_mps"].as<double>(), std::sqrt(8.0 * 9.81 * 0.5), 1e-3);
+  // The default top FOV bound s_min,y = −0.65: the level camera's pitch limit is atan(0.65).
+  EXPECT_NEAR(row["v_fov_cruise_mps"].as<double>(), std::sqrt(8.0 * 9.81 * 0.65), 1e-3);
   EXPECT_EQ(row["successes"].as<int>(), 1) << whatHappened(r);
   EXPECT_NEAR(row["min_pass_time_s"].as<double>(), 2.086, 0.002);
   EXPECT_GT(row["ratio"].as<double>(), 1.0);
@@ -221,12 +222,12 @@ TEST(Experiments, OrbitReducedRunsAndReports) {
   EXPECT_LE(bundle["landmark_lost_longest_s"].as<double>(), 0.2);
   EXPECT_GT(single["landmark_lost_longest_s"].as<double>(), 1.0);
   EXPECT_GE(bundle["tags_used_mean"].as<double>(), 1.0);  // every detection has one face at least
-  // The two bounds from their formulas: c_max = 16 m/s², 1.5 m above, |s_min,y| = 0.5.
+  // The two bounds from their formulas: c_max = 16 m/s², 1.5 m above, |s_min,y| = 0.65.
   const double g = 9.81;
   EXPECT_NEAR(bundle["v_thrust_mps"].as<double>(), std::sqrt(6.0 * std::sqrt(256.0 - g * g)),
               1e-3);
   EXPECT_NEAR(bundle["v_fov_mps"].as<double>(),
-              std::sqrt(6.0 * g * std::tan(std::atan(0.5) + std::atan(1.5 / 6.0))), 1e-3);
+              std::sqrt(6.0 * g * std::tan(std::atan(0.65) + std::atan(1.5 / 6.0))), 1e-3);
   expectPngs(r, {"orbit_top.png", "orbit_tags.png"});
 }
 

@@ -161,7 +161,8 @@ FastestArcRow fastestArcRow(const ExperimentOptions& opt, const FastestArcVarian
   s.mission.speed_profile = "thrust_limited";
   // The margin is the tracking headroom under the collective the controller commands (c_max less
   // the reserve it holds back for the mixer); the point-mass bound keeps the vehicle's c_max.
-  s.mission.reference_limits.thrust_max_m_s2 = opt.stack.controller.ocp.collectiveMax();
+  s.mission.reference_limits.thrust_max_m_s2 = std::min(
+      s.mission.reference_limits.thrust_max_m_s2, opt.stack.controller.ocp.collectiveMax());
   s.mission.thrust_margin_m_s2 = margin;
   if (variant.fov_limited_reference) {
     s.mission.reference_limits.landmark_elevation_max_rad =

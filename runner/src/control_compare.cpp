@@ -74,8 +74,9 @@ ControlComparison compareControls(const std::vector<control_cmd_t>& a,
 std::vector<control_cmd_t> readControls(const std::string& log_path, std::int64_t* undecodable) {
   std::vector<control_cmd_t> out;
   transport::InputCounters c;
+  const std::int64_t flight = logFlightId(log_path);  // the log's flight only
   readLog(log_path, [&](const std::string& ch, std::int64_t, const void* d, int n) {
-    if (ch != transport::kControl) return;
+    if (ch != transport::kControl || !ofFlight(d, n, flight)) return;
     // Any time stamp: a log recorded from a replay holds old utimes at new event times.
     if (auto m = transport::decodeChecked<control_cmd_t>(d, n, transport::kNoReceiverClock, &c)) {
       out.push_back(*m);

@@ -14,7 +14,7 @@ using Bytes = std::vector<std::uint8_t>;
 /// accepts a payload at the receiver clock `now`.
 struct MalformedMessages::Channel {
   std::string name;
-  std::function<Bytes(std::int64_t utime)> valid;
+  std::function<Bytes(std::int64_t utime, std::int64_t flight_id)> valid;
   std::function<bool(const Bytes&, std::int64_t now)> accepted;
 };
 
@@ -30,9 +30,10 @@ Bytes encode(const Msg& m) {
 template <class Msg>
 MalformedMessages::Channel channel(const std::string& name, Msg sample) {
   return {name,
-          [sample](std::int64_t utime) {
+          [sample](std::int64_t utime, std::int64_t flight_id) {
             Msg m = sample;
             m.utime = utime;
+            m.flight_id = flight_id;
             return encode(m);
           },
           [](const Bytes& b, std::int64_t now) {
@@ -151,8 +152,8 @@ constexpr std::size_t kFingerprint = 8;  // bytes of LCM's type fingerprint
 
 }  // namespace
 
-MalformedMessages::MalformedMessages(std::uint64_t seed)
-    : channels_(flightChannels()), rng_(seed) {}
+MalformedMessages::MalformedMessages(std::uint64_t seed, std::int64_t flight_id)
+    : channels_(flightChannels()), rng_(seed), flight_id_(flight_id) {}
 MalformedMessages::~MalformedMessages() = default;
 MalformedMessages::MalformedMessages(MalformedMessages&&) noexcept = default;
 MalformedMessages& MalformedMessages::operator=(MalformedMessages&&) noexcept = default;
@@ -179,7 +180,7 @@ Bytes MalformedMessages::make(const std::string& name, std::int64_t utime) {
   }
   if (ch == nullptr) throw std::invalid_argument("MalformedMessages: no flight channel " + name);
   for (int attempt = 0; attempt < 8; ++attempt) {
-    Bytes b = ch->valid(utime);
+    Bytes b = ch->valid(utime, flight_id_);
     long* kind = nullptr;
     const unsigned way = static_cast<unsigned>(rng_() % 3);
     if (way == 0) {
@@ -213,9 +214,16 @@ Bytes MalformedMessages::make(const std::string& name, std::int64_t utime) {
     }
   }
   ++tally_.cut_to_fingerprint;
-  Bytes b = ch->valid(utime);
+  Bytes b = ch->valid(utime, flight_id_);
   b.resize(kFingerprint);
   return b;
+}
+
+Bytes MalformedMessages::wellFormed(const std::string& name, std::int64_t utime) const {
+  for (const Channel& c : channels_) {
+    if (c.name == name) return c.valid(utime, flight_id_);
+  }
+  throw std::invalid_argument("MalformedMessages: no flight channel " + name);
 }
 
 FailureBurstSolver::FailureBurstSolver(const controller::ControllerParams& params,

@@ -8,6 +8,7 @@
 #include "pcvpc/runner/fault_injection.hpp"
 #include "pcvpc/sim/simulator.hpp"
 #include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/hygiene.hpp"
 #include "pcvpc/transport/wire.hpp"
 
 namespace pcvpc::runner {
@@ -27,15 +28,17 @@ class LockstepRunner::BusPublisher : public transport::Publisher {
 
 LockstepRunner::LockstepRunner(std::unique_ptr<sim::Simulator> sim,
                                std::vector<std::unique_ptr<transport::Node>> nodes,
-                               const LockstepParams& params)
-    : sim_(std::move(sim)), nodes_(std::move(nodes)), params_(params) {
+                               const LockstepParams& params, transport::FlightId flight_id)
+    : sim_(std::move(sim)), nodes_(std::move(nodes)), params_(params), flight_id_(flight_id) {
+  if (flight_id_ == transport::kNoFlight) {
+    throw std::invalid_argument("LockstepRunner: the flight id must be non-zero");
+  }
   now_ = sim_->nowUtime();
   inputs_.resize(nodes_.size());
   next_tick_.resize(nodes_.size());
   latency_us_.resize(nodes_.size());
   clocks_.resize(nodes_.size());
   time_bases_.resize(nodes_.size());
-  held_.resize(nodes_.size());
   for (std::size_t i = 0; i < nodes_.size(); ++i) attach(i, now_);
   measured_controller_us_ = params_.latency.controller_us;
 }
@@ -47,7 +50,6 @@ void LockstepRunner::attach(std::size_t i, std::int64_t utime) {
   clocks_[i] = std::make_unique<transport::NodeClock>(
       [this] { return clock_utime_ + wall_offset_us_; }, [this] { return clock_utime_; });
   time_bases_[i] = transport::StartupTimeBase();
-  held_[i].clear();
   inputs_[i] = n.inputChannels();
   next_tick_[i] = n.tickPeriodUs() > 0 ? utime + n.tickPeriodUs() : INT64_MAX;
   const std::string name = n.name();
@@ -101,11 +103,11 @@ void LockstepRunner::carryOut(Restart& r) {
 }
 
 void LockstepRunner::scheduleFlood(std::int64_t t0_utime, std::int64_t t1_utime, double rate_hz,
-                                   std::uint64_t seed) {
+                                   std::uint64_t seed, bool bad_stamps) {
   if (!(rate_hz > 0.0)) throw std::invalid_argument("scheduleFlood: rate_hz must be positive");
   floods_.push_back(Flood{t0_utime, t1_utime,
                           std::max<std::int64_t>(1, std::llround(1e6 / rate_hz)),
-                          std::make_unique<MalformedMessages>(seed)});
+                          std::make_unique<MalformedMessages>(seed, flight_id_), bad_stamps});
 }
 
 LockstepRunner::Flood* LockstepRunner::nextFlood() {
@@ -118,8 +120,19 @@ LockstepRunner::Flood* LockstepRunner::nextFlood() {
 }
 
 void LockstepRunner::publishFlood(Flood& f) {
-  const auto [channel, bytes] = f.messages->next(f.next_utime);
-  publish(channel, f.next_utime, bytes.data(), static_cast<int>(bytes.size()));
+  // Published as they are: the malformed ones carry the flight id already, broken or not.
+  if (f.bad_stamps) {
+    static constexpr std::int64_t kStamps[] = {0, 1, -1, INT64_MAX};
+    const auto& channels = MalformedMessages::channels();
+    const std::string& channel = channels[f.sent % channels.size()];
+    const std::int64_t stamp = kStamps[(f.sent / channels.size()) % 4];
+    const auto bytes = f.messages->wellFormed(channel, stamp);
+    publish(channel, f.next_utime, bytes.data(), static_cast<int>(bytes.size()), false);
+  } else {
+    const auto [channel, bytes] = f.messages->next(f.next_utime);
+    publish(channel, f.next_utime, bytes.data(), static_cast<int>(bytes.size()), false);
+  }
+  ++f.sent;
   ++flood_sent_;
   f.next_utime += f.period_us;
 }
@@ -143,29 +156,30 @@ std::int64_t LockstepRunner::nodeTime(std::size_t i, std::int64_t t) {
   return clocks_[i]->now();
 }
 
+bool LockstepRunner::ofThisFlight(const std::vector<std::uint8_t>& data, int target) {
+  const std::optional<transport::FlightId> id =
+      transport::peekFlightId(data.data(), static_cast<int>(data.size()));
+  if (!id || *id == flight_id_) return true;  // too short to say: the receiver's decode drops it
+  if (target < 0) {
+    sim_->countForeign();
+  } else {
+    nodes_[static_cast<std::size_t>(target)]->countForeign();
+  }
+  return false;
+}
+
 void LockstepRunner::deliver(const Event& e) {
   const auto i = static_cast<std::size_t>(e.target);
+  if (!ofThisFlight(e.data, e.target)) return;
   transport::StartupTimeBase& base = time_bases_[i];
-  const std::optional<std::int64_t> utime =
-      transport::peekUtime(e.data.data(), static_cast<int>(e.data.size()));
-  if (!base.settled() && utime) {
-    const auto verdict = base.observe(*utime, nodeTime(i, e.utime));
-    if (verdict == transport::StartupTimeBase::Verdict::kHold) {
-      held_[i].push_back(e);
-      if (base.releaseOldest()) {
-        Event oldest = held_[i].front();
-        held_[i].pop_front();
-        oldest.utime = e.utime;
-        handOver(oldest);
+  if (!base.settled()) {
+    const int n = static_cast<int>(e.data.size());
+    if (const auto stamp = transport::checkedStamp(e.channel, e.data.data(), n)) {
+      if (base.observe(stamp->utime, nodeTime(i, e.utime)) ==
+          transport::StartupTimeBase::Verdict::kAdopted) {
+        clocks_[i]->shift(base.shiftUs());  // ticks run on simulated time: nothing to re-base
       }
-      return;
-    }
-    if (verdict == transport::StartupTimeBase::Verdict::kAdopted) clocks_[i]->shift(base.shiftUs());
-    std::deque<Event> held = std::move(held_[i]);
-    held_[i].clear();
-    for (Event h : held) {
-      h.utime = e.utime;  // handed over now
-      handOver(h);
+      if (base.withholds(stamp->utime, nodeTime(i, e.utime))) return;
     }
   }
   handOver(e);
@@ -195,10 +209,30 @@ std::int64_t LockstepRunner::inputLatency(int target) const {
 }
 
 void LockstepRunner::publish(const std::string& channel, std::int64_t utime, const void* data,
-                             int size) {
-  if (observer_) observer_(channel, utime, data, size);
+                             int size, bool stamp) {
   const auto* p = static_cast<const std::uint8_t*>(data);
-  if (channel == transport::kControl) {
+  std::vector<std::uint8_t> bytes(p, p + size);
+  if (stamp) transport::stampFlightId(bytes.data(), size, flight_id_);
+  if (observer_) observer_(channel, utime, bytes.data(), size);
+  p = bytes.data();
+  // The sim's autopilot takes CONTROL and, for its braking failsafe, STATE_ESTIMATE.
+  if (channel == transport::kControl || channel == transport::kStateEstimate) {
+    queue_.push(Event{utime, seq_++, -1, channel, std::vector<std::uint8_t>(p, p + size)});
+  }
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const auto& in = inputs_[i];
+    if (std::find(in.begin(), in.end(), channel) == in.end()) continue;
+    const int target = static_cast<int>(i);
+    queue_.push(Event{utime + inputLatency(target), seq_++, target, channel,
+                      std::vector<std::uint8_t>(p, p + size)});
+  }
+}
+
+void LockstepRunner::injectFromBus(const std::string& channel, std::int64_t utime,
+                                   const void* data, int size) {
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  // The sim's autopilot takes CONTROL and, for its braking failsafe, STATE_ESTIMATE.
+  if (channel == transport::kControl || channel == transport::kStateEstimate) {
     queue_.push(Event{utime, seq_++, -1, channel, std::vector<std::uint8_t>(p, p + size)});
   }
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
@@ -239,7 +273,13 @@ void LockstepRunner::processEventsUpTo(std::int64_t t) {
       Event e = queue_.top();
       queue_.pop();
       if (e.target < 0) {
-        sim_->receiveControl(e.data.data(), static_cast<int>(e.data.size()), e.utime);
+        if (ofThisFlight(e.data, -1)) {
+          if (e.channel == transport::kControl) {
+            sim_->receiveControl(e.data.data(), static_cast<int>(e.data.size()), e.utime);
+          } else {
+            sim_->receiveEstimate(e.data.data(), static_cast<int>(e.data.size()), e.utime);
+          }
+        }
         continue;
       }
       deliver(e);

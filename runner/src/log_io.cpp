@@ -5,11 +5,14 @@
 #include <algorithm>
 #include <cstdlib>
 #include <iterator>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <vector>
 
 #include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/flight.hpp"
+#include "pcvpc/transport/hygiene.hpp"
 #include "pcvpc/transport/wire.hpp"
 
 namespace pcvpc::runner {
@@ -85,6 +88,23 @@ void LogWriter::write(const std::string& channel, std::int64_t utime, const void
   e.datalen = size;
   e.data = const_cast<void*>(data);
   log_->writeEvent(&e);
+}
+
+std::int64_t logFlightId(const std::string& path) {
+  std::map<std::int64_t, std::int64_t> votes;
+  readLog(path, [&](const std::string& ch, std::int64_t, const void* d, int n) {
+    if (const auto st = transport::checkedStamp(ch, d, n)) ++votes[st->flight_id];
+  });
+  std::int64_t id = 0, best = 0;
+  for (const auto& [v, n] : votes) {
+    if (n > best) id = v, best = n;
+  }
+  return id;
+}
+
+bool ofFlight(const void* data, int size, std::int64_t flight_id) {
+  const auto id = transport::peekFlightId(data, size);
+  return !id || *id == flight_id;
 }
 
 }  // namespace pcvpc::runner

@@ -17,6 +17,7 @@
 #include "pcvpc/experiments/report.hpp"
 #include "pcvpc/runner/trial.hpp"
 #include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/flight.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
 namespace pcvpc::runner {
@@ -306,13 +307,14 @@ ReplayComparison comparePerception(const std::vector<LoggedMessage>& outputs, co
 /// Hands every input to `node` at its log time plus the input latency, after the ticks due by then;
 /// returns what the node published, stamped with the time of the call that published it.
 std::vector<LoggedMessage> feed(transport::Node& node, const std::vector<LoggedMessage>& inputs,
-                                const ReplayTiming& timing) {
+                                const ReplayTiming& timing, std::int64_t flight_id) {
   std::vector<LoggedMessage> outputs;
   std::int64_t now = 0;
-  transport::CallbackPublisher pub([&](const std::string& ch, const void* d, int n) {
+  transport::CallbackPublisher record([&](const std::string& ch, const void* d, int n) {
     const auto* p = static_cast<const std::uint8_t*>(d);
     outputs.push_back({ch, now, std::vector<std::uint8_t>(p, p + n)});
   });
+  transport::FlightStampingPublisher pub(record, flight_id);  // as the flight's runner stamps
   std::int64_t next_tick = timing.period_us > 0 ? timing.first_tick_utime : INT64_MAX;
   for (const auto& e : inputs) {
     const std::int64_t t = e.t + timing.input_latency_us;
@@ -394,6 +396,29 @@ NodeLog readNodeLog(const std::string& path, const transport::Node& node, Replay
   });
   if (log.inputs.empty())
     throw std::runtime_error("no " + replayNodeName(kind) + " inputs in " + path);
+  // The log's flight: the id most of the checked inputs carry (0 for a log of one unstamped run).
+  std::map<std::int64_t, std::int64_t> votes;
+  for (const auto& e : log.inputs) {
+    if (const auto st = transport::checkedStamp(e.channel, e.data.data(),
+                                                static_cast<int>(e.data.size()))) {
+      ++votes[st->flight_id];
+    }
+  }
+  std::int64_t best = 0;
+  for (const auto& [id, n] : votes) {
+    if (n > best) log.flight_id = id, best = n;
+  }
+  const auto foreign = [&](const LoggedMessage& m) {
+    const auto id = transport::peekFlightId(m.data.data(), static_cast<int>(m.data.size()));
+    const bool f = id && *id != log.flight_id;
+    log.foreign_messages += f ? 1 : 0;
+    return f;
+  };
+  log.inputs.erase(std::remove_if(log.inputs.begin(), log.inputs.end(), foreign),
+                   log.inputs.end());
+  for (auto& [ch, msgs] : log.recorded) {
+    msgs.erase(std::remove_if(msgs.begin(), msgs.end(), foreign), msgs.end());
+  }
   return log;
 }
 
@@ -442,7 +467,7 @@ ReplayResult replayNode(ReplayNode kind, transport::Node& node, const NodeLog& l
   ReplayResult r;
   r.timing = replayTiming(kind, node, log, input_latency_us);
   const auto wall0 = std::chrono::steady_clock::now();
-  r.outputs = feed(node, log.inputs, r.timing);
+  r.outputs = feed(node, log.inputs, r.timing, log.flight_id);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   r.comparison = compareWithRecording(kind, r.outputs, log, r.timing.input_latency_us);
   return r;

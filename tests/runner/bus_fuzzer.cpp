@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/flight.hpp"
 #include "pcvpc/transport/lcm_binding.hpp"
 #include "sample_messages.hpp"
 #include "wire_mutants.hpp"
@@ -37,6 +38,10 @@ using test::Bytes;
 
 /// One flight channel: a fresh valid encoding stamped `utime`, and whether decodeChecked of the
 /// channel's type accepts a payload (at the receiver clock `now`).
+/// The flight the messages claim to belong to (--flight-id, else $PCVPC_FLIGHT_ID): a process of
+/// the flight misbehaving, whose messages the nodes must judge rather than drop as foreign.
+std::int64_t g_flight_id = 0;
+
 struct Channel {
   std::string name;
   std::function<Bytes(std::int64_t utime)> valid;
@@ -51,6 +56,7 @@ Channel channel(const std::string& name, Msg sample) {
   c.valid = [sample](std::int64_t utime) {
     Msg m = sample;
     m.utime = utime;
+    m.flight_id = g_flight_id;
     return test::encode(m);
   };
   c.accepted = [](const Bytes& b, std::int64_t now) {
@@ -100,7 +106,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 100000.0));
   app.add_option("--duration", duration_s, "seconds")->check(CLI::Range(0.1, 3600.0));
   app.add_option("--seed", seed);
+  std::int64_t flight_id = 0;
+  app.add_option("--flight-id", flight_id, "the flight id the messages carry ($PCVPC_FLIGHT_ID)");
   CLI11_PARSE(app, argc, argv);
+  g_flight_id = transport::resolveFlightId(flight_id);
 
   lcm::LCM lcm(url);
   if (!lcm.good()) {
@@ -156,6 +165,7 @@ int main(int argc, char** argv) {
       case 1:
         if (ch.name == transport::kCamera) {
           full.utime = now;
+          full.flight_id = g_flight_id;
           b = test::encode(full);
         }
         b.resize(8 + rng() % (b.size() - 8));

@@ -2,7 +2,9 @@
 // for bit (every node's time comes from its monotonic NodeClock). Oracle for a node respawned
 // after a step: the flight succeeds and the respawned node works on the stack's time base, as a
 // respawn without a step does; without StartupTimeBase it refuses every input (receiver-clock
-// check) and the mission is lost.
+// check) and the mission is lost. The time base is voted by the node's checked inputs: a
+// respawned node drops its inputs on the wrong base for the half second the vote takes, and no
+// badly stamped message can move it.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -73,38 +75,72 @@ TEST(WallClockStep, ANodeRespawnedAfterAStepJoinsTheStacksTimeBase) {
   }
 }
 
-TEST(StartupTimeBase, ConfirmsAnAgreeingClockAndAdoptsAConsistentlyOffsetOne) {
+TEST(StartupTimeBase, AdoptsOnlyAnOffsetThatStreamsConsistentlyForHalfASecond) {
   using V = transport::StartupTimeBase::Verdict;
-  constexpr std::int64_t kNow = 1'000'000'000;
-  {
-    transport::StartupTimeBase b;
-    EXPECT_EQ(b.observe(kNow - 30000, kNow), V::kDeliver);  // 30 ms of latency: agrees
-    EXPECT_TRUE(b.settled());
-    EXPECT_EQ(b.observe(kNow + 50'000'000, kNow), V::kDeliver);  // settled: never moves again
-    EXPECT_EQ(b.shiftUs(), 0);
-  }
-  {
-    // The node's clock 10 s ahead of its inputs (latencies 2..9 ms), one corrupted stamp.
-    transport::StartupTimeBase b;
-    const std::int64_t off = -10'000'000;
-    EXPECT_EQ(b.observe(kNow + off - 5000, kNow), V::kHold);
-    EXPECT_EQ(b.observe(kNow + 1000 + off - 9000, kNow + 1000), V::kHold);
-    EXPECT_EQ(b.observe(kNow + 123'456'789, kNow + 2000), V::kHold);  // a bit flip
-    EXPECT_EQ(b.observe(kNow + 3000 + off - 2000, kNow + 3000), V::kHold);
-    EXPECT_EQ(b.observe(kNow + 4000 + off - 4000, kNow + 4000), V::kAdopted);
-    EXPECT_EQ(b.shiftUs(), off - 2000);  // the freshest agreeing input: the least latency
-    EXPECT_TRUE(b.settled());
-  }
-  {
-    // Stamps that agree on nothing never move the clock; the window releases the oldest.
-    transport::StartupTimeBase b;
-    int released = 0;
-    for (int i = 0; i < 20; ++i) {
-      EXPECT_EQ(b.observe(kNow + (i + 1) * 3'000'000 * (i % 2 ? 1 : -1), kNow), V::kHold);
-      released += b.releaseOldest() ? 1 : 0;
+  using B = transport::StartupTimeBase;
+  constexpr std::int64_t kNow = 1'000'000'000'000;
+  for (const std::int64_t off : {std::int64_t{0}, std::int64_t{-10'000'000},
+                                 std::int64_t{10'000'000}, std::int64_t{-900'000'000'000}}) {
+    // Inputs at 100 Hz with 2..9 ms of latency and a corrupted stamp among them: undecided until
+    // ten agree over 0.5 s, then confirmed (no offset) or adopted (the least latency).
+    B b;
+    std::int64_t now = kNow;
+    V v = V::kUndecided;
+    int n = 0;
+    for (; n < 200 && v == V::kUndecided; ++n, now += 10000) {
+      const std::int64_t stamp = n == 3 ? now + 123'456'789 : now + off - 2000 - 1000 * (n % 8);
+      v = b.observe(stamp, now);
+      if (now - kNow < B::kSpanUs) {
+        EXPECT_EQ(v, V::kUndecided) << off << " at " << n;
+      }
     }
-    EXPECT_EQ(released, 20 - transport::StartupTimeBase::kInputs);
-    EXPECT_FALSE(b.settled());
+    EXPECT_EQ(v, off == 0 ? V::kConfirmed : V::kAdopted) << off;
+    EXPECT_EQ(b.shiftUs(), off == 0 ? 0 : off - 2000) << off;
+    EXPECT_EQ(n, 51) << off;  // the first input past 0.5 s decides
+    EXPECT_EQ(b.observe(now + 50'000'000, now), v);  // settled: never moves again
+  }
+}
+
+TEST(StartupTimeBase, StampsOfZeroOneMinusOneOrMaxNeverWin) {
+  using V = transport::StartupTimeBase::Verdict;
+  constexpr std::int64_t kNow = 1'700'000'000'000'000;
+  transport::StartupTimeBase b;
+  std::int64_t now = kNow;
+  // 10 s of a sender stuck at each of these stamps, interleaved at 400 Hz.
+  for (int i = 0; i < 4000; ++i, now += 2500) {
+    const std::int64_t stamps[] = {0, 1, -1, INT64_MAX};
+    EXPECT_EQ(b.observe(stamps[i % 4], now), V::kUndecided) << i;
+  }
+  // A handful of consistent but stale stamps (an old log's) does not win either.
+  for (int i = 0; i < 9; ++i, now += 100000) {
+    EXPECT_EQ(b.observe(now - 3'600'000'000, now), V::kUndecided);
+  }
+  EXPECT_FALSE(b.settled());
+  // The stack's own inputs then settle it where it is.
+  V v = V::kUndecided;
+  for (int i = 0; i < 100 && v == V::kUndecided; ++i, now += 10000) v = b.observe(now - 3000, now);
+  EXPECT_EQ(v, V::kConfirmed);
+  EXPECT_EQ(b.shiftUs(), 0);
+}
+
+TEST(StartupTimeBase, ANodeRespawnedIntoBadlyStampedMessagesKeepsItsClockAndFlies) {
+  // The respawned node hears, before and among its first valid inputs, well-formed messages
+  // stamped 0, 1 us, -1 and INT64_MAX on every channel (20 kHz for 0.2 s). Its clock must stay
+  // on the stack's base: the flight succeeds.
+  for (const char* node : {"perception", "estimator", "controller"}) {
+    TrialConfig c = gateReach(8.0);
+    c.restarts = {NodeRestart{node, 7.0, 0.1}};
+    MessageFlood f;
+    f.t0_s = 7.09;
+    f.t1_s = 7.3;
+    f.rate_hz = 20000.0;
+    f.bad_stamps = true;
+    c.floods = {f};
+    const Recorded r = fly(c);
+    EXPECT_EQ(r.outcome.restarts, 1) << node;
+    EXPECT_GT(r.outcome.flood_messages, 4000) << node;
+    EXPECT_TRUE(r.outcome.summary.success) << node << ": " << r.outcome.summary.reason;
+    EXPECT_EQ(r.outcome.summary.sim_state, "finished") << node;
   }
 }
 

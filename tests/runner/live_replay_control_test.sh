@@ -25,6 +25,10 @@ trap '[[ -n ${PCVPC_KEEP_TMP:-} ]] || rm -rf "$TMP"' EXIT
 test -s "$FLIGHT/flight.lcmlog" || { echo "no recorded flight in $FLIGHT"; exit 1; }
 json_num() { grep -o "\"$1\": [-0-9.e+]*" "$2" | tail -1 | awk '{print $2}'; }
 
+# The nodes join the recorded flight: its id, from the run directory (flight.json).
+flight_id=$(json_num flight_id "$FLIGHT/flight.json")
+[[ -n $flight_id ]] || { echo "no flight id in $FLIGHT/flight.json"; exit 1; }
+
 replay() {  # speed out_dir
   local s=$1 out=$2
   mkdir -p "$out"
@@ -33,7 +37,8 @@ set -e
 ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
 URL='udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304'
 for n in perception estimator controller; do
-  "$BIN/bin/pcvpc_\$n" --lcm-url "\$URL" --clock message --config "$FLIGHT/config/\$n.yaml" \
+  "$BIN/bin/pcvpc_\$n" --lcm-url "\$URL" --clock message --flight-id $flight_id \
+    --config "$FLIGHT/config/\$n.yaml" \
     2>"$out/\$n.err" &
   echo \$! >> "$out/pids"
 done

@@ -123,6 +123,8 @@ case $MODE in
     cat > "$TMP/bus.sh" <<SH
 set -e
 ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
+# The fuzzer is a misbehaving process of this flight: its messages carry the flight's id.
+export PCVPC_FLIGHT_ID=7700123
 # From the nodes' start (the sim starts 2.5 s later) until the flight has ended.
 ( sleep 0.6; exec "$BIN/tests/pcvpc_bus_fuzzer" --lcm-url '$url' --rate 800 --duration 120 >"$TMP/bus.txt" ) &
 fuzzer=\$!

@@ -4,7 +4,7 @@ target_link_libraries(lcm_peer PRIVATE pcvpc_transport)
 
 pcvpc_add_test(NAME transport_tests LABEL core
   SOURCES roundtrip_test.cpp hygiene_test.cpp wire_test.cpp jar_test.cpp realtime_test.cpp
-          node_clock_test.cpp input_clock_test.cpp
+          node_clock_test.cpp input_clock_test.cpp flight_test.cpp
   LIBS pcvpc_transport)
 pcvpc_add_test(NAME transport_udpm_tests LABEL core SOURCES udpm_test.cpp LIBS pcvpc_transport)
 add_dependencies(transport_udpm_tests lcm_peer)

@@ -8,6 +8,9 @@
 
 namespace pcvpc::test {
 
+/// The flight the samples belong to: bytes that differ from each other and from utime's.
+inline constexpr std::int64_t kSampleFlightId = 0x0123456789ABCDE0;
+
 inline double val(int seed, int i) { return 0.001 * seed + 0.5 * i - 3.25; }
 
 template <std::size_t N>
@@ -30,6 +33,7 @@ inline std::vector<std::vector<double>> rows(int n, int m, int seed) {
 inline imu_t sampleImu(int s) {
   imu_t m;
   m.utime = 1000 + s;
+  m.flight_id = kSampleFlightId + s;
   fill(m.gyro, s, 1);
   fill(m.accel, s, 4);
   return m;
@@ -37,6 +41,7 @@ inline imu_t sampleImu(int s) {
 inline velocity_t sampleVelocity(int s) {
   velocity_t m;
   m.utime = 2000 + s;
+  m.flight_id = kSampleFlightId + s;
   fill(m.v_body, s, 2);
   m.sigma = 0.05;
   return m;
@@ -44,6 +49,7 @@ inline velocity_t sampleVelocity(int s) {
 inline heading_t sampleHeading(int s) {
   heading_t m;
   m.utime = 3000 + s;
+  m.flight_id = kSampleFlightId + s;
   m.yaw = val(s, 7);
   m.sigma = 0.017;
   return m;
@@ -51,6 +57,7 @@ inline heading_t sampleHeading(int s) {
 inline image_t sampleImage(int s) {
   image_t m;
   m.utime = 4000 + s;
+  m.flight_id = kSampleFlightId + s;
   m.seq = s;
   m.width = 16;
   m.height = 8;
@@ -87,6 +94,7 @@ inline detected_tag_t sampleDetectedTag(int s, int id) {
 inline tag_detection_t sampleTag(int s) {
   tag_detection_t m;
   m.utime = 5000 + s;
+  m.flight_id = kSampleFlightId + s;
   m.processed_utime = 5100 + s;
   m.image_seq = s;
   m.detected = true;
@@ -110,6 +118,7 @@ inline tag_detection_t sampleTag(int s) {
 inline state_estimate_t sampleEstimate(int s) {
   state_estimate_t m;
   m.utime = 6000 + s;
+  m.flight_id = kSampleFlightId + s;
   fill(m.v_w, s, 0);
   fill(m.q_wb, s, 3);
   fill(m.omega_b, s, 7);
@@ -132,6 +141,7 @@ inline state_estimate_t sampleEstimate(int s) {
 inline control_cmd_t sampleControl(int s) {
   control_cmd_t m;
   m.utime = 7000 + s;
+  m.flight_id = kSampleFlightId + s;
   m.estimate_utime = 6990 + s;
   m.thrust = 9.81;
   fill(m.omega_b, s, 1);
@@ -141,6 +151,7 @@ inline control_cmd_t sampleControl(int s) {
 inline mpc_plan_t samplePlan(int s) {
   mpc_plan_t m;
   m.utime = 8000 + s;
+  m.flight_id = kSampleFlightId + s;
   m.estimate_utime = 7990 + s;
   m.start_utime = 7995 + s;
   m.horizon = 20;
@@ -168,6 +179,7 @@ inline mpc_plan_t samplePlan(int s) {
 inline reference_t sampleReference(int s) {
   reference_t m;
   m.utime = 9000 + s;
+  m.flight_id = kSampleFlightId + s;
   m.num_nodes = 21;
   m.dt = 0.05;
   m.mission_time_s = 1.25;
@@ -182,6 +194,7 @@ inline reference_t sampleReference(int s) {
 inline truth_t sampleTruth(int s) {
   truth_t m;
   m.utime = 10000 + s;
+  m.flight_id = kSampleFlightId + s;
   fill(m.p_w, s, 0);
   fill(m.v_w, s, 3);
   fill(m.q_wb, s, 6);
@@ -193,11 +206,17 @@ inline truth_t sampleTruth(int s) {
   m.d_true = 8.0;
   m.tag_in_view = true;
   fill(m.motor_thrust_n, s, 26);
+  m.autopilot_mode = truth_t::AUTOPILOT_COMMAND;
+  m.autopilot_failsafe_entries = 1;
+  m.autopilot_failsafe_cause = 2;
+  m.autopilot_failsafe_law = 3;
+  m.autopilot_descending = true;
   return m;
 }
 inline sim_status_t sampleStatus(int s) {
   sim_status_t m;
   m.utime = 11000 + s;
+  m.flight_id = kSampleFlightId + s;
   m.scenario = "quarter_circle";
   m.state = sim_status_t::STATE_RUNNING;
   m.reason = "";
@@ -208,6 +227,7 @@ inline sim_status_t sampleStatus(int s) {
 inline node_health_t sampleHealth(int s) {
   node_health_t m;
   m.utime = 12000 + s;
+  m.flight_id = kSampleFlightId + s;
   m.node = "estimator";
   m.received = 10;
   m.dropped_decode = 1;
@@ -217,6 +237,7 @@ inline node_health_t sampleHealth(int s) {
   m.dropped_length = 5;
   m.dropped_size = 6;
   m.dropped_clock = 7;
+  m.dropped_foreign = 8;
   m.handler_errors = 0;
   m.failsafe_entries = 2;
   m.failsafe_exits = 1;

@@ -75,18 +75,22 @@ void expectBooleanAt(Msg m, std::size_t offset, Set set, const char* what) {
 
 TEST(Wire, BooleansMustBeZeroOrOne) {
   expectBooleanAt(
-      test::sampleTag(1), 8 + 3 * 8, [](tag_detection_t* m, bool v) { m->detected = v; },
+      test::sampleTag(1), 8 + 4 * 8, [](tag_detection_t* m, bool v) { m->detected = v; },
       "tag detected");
   expectBooleanAt(
-      test::sampleEstimate(1), 8 + 8 + 15 * 8,
+      test::sampleEstimate(1), 8 + 2 * 8 + 15 * 8,
       [](state_estimate_t* m, bool v) { m->feature_valid = v; }, "feature_valid");
   // After feature_valid: feature_age_s, image_utime, 14 doubles of biases and sigmas, flags.
   expectBooleanAt(
-      test::sampleEstimate(1), 8 + 8 + 15 * 8 + 1 + 8 + 8 + 14 * 8 + 4,
+      test::sampleEstimate(1), 8 + 2 * 8 + 15 * 8 + 1 + 8 + 8 + 14 * 8 + 4,
       [](state_estimate_t* m, bool v) { m->orientation_valid = v; }, "orientation_valid");
   expectBooleanAt(
-      test::sampleTruth(1), 8 + 8 + 27 * 8, [](truth_t* m, bool v) { m->tag_in_view = v; },
+      test::sampleTruth(1), 8 + 2 * 8 + 27 * 8, [](truth_t* m, bool v) { m->tag_in_view = v; },
       "tag_in_view");
+  // After tag_in_view: motor_thrust_n[4], autopilot_mode, _failsafe_entries, _cause, _law.
+  expectBooleanAt(
+      test::sampleTruth(1), 8 + 2 * 8 + 27 * 8 + 1 + 4 * 8 + 1 + 8 + 1 + 4,
+      [](truth_t* m, bool v) { m->autopilot_descending = v; }, "autopilot_descending");
 }
 
 TEST(Wire, VariableSizesAndStringsOfEveryLengthPass) {
@@ -159,7 +163,7 @@ TEST(Wire, LyingLengthsThatMakeLcmGenThrowAreRejected) {
   expectDangerousAndRejected<image_t>(cam, WireError::kLength, "image size -2e9");
   // TAG whose `reason` length is 0 or -1 (basic_string::_M_replace). The string length follows
   // the fingerprint, utime, processed_utime, image_seq and detected.
-  constexpr std::size_t kReasonAt = 8 + 3 * 8 + 1;
+  constexpr std::size_t kReasonAt = 8 + 4 * 8 + 1;  // after the four int64s and detected
   for (std::int32_t len : {0, -1, -100}) {
     Bytes tag = test::encode(test::sampleTag(1));
     putI32(&tag, kReasonAt, len);
@@ -175,7 +179,7 @@ TEST(Wire, LyingLengthsThatMakeLcmGenThrowAreRejected) {
   }
   // MPC_PLAN with a negative node count.
   Bytes plan = test::encode(test::samplePlan(1));
-  constexpr std::size_t kNumNodesAt = 8 + 3 * 8 + 4 + 8;
+  constexpr std::size_t kNumNodesAt = 8 + 4 * 8 + 4 + 8;  // after 4 int64s, horizon, dt
   putI32(&plan, kNumNodesAt, -3);
   expectDangerousAndRejected<mpc_plan_t>(plan, WireError::kLength, "plan num_nodes -3");
 }
@@ -188,7 +192,7 @@ TEST(Wire, LengthsPastTheEndAndMissingTerminatorsAreLengthErrors) {
     putI32(&b, size_at, v);
     EXPECT_EQ(checkWire<image_t>(b.data(), static_cast<int>(b.size())), WireError::kLength) << v;
   }
-  constexpr std::size_t kReasonAt = 8 + 3 * 8 + 1;
+  constexpr std::size_t kReasonAt = 8 + 4 * 8 + 1;  // after the four int64s and detected
   tag_detection_t t = test::sampleTag(1);
   t.reason = "abc";
   Bytes tag = test::encode(t);

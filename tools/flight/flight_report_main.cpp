@@ -141,7 +141,10 @@ int main(int argc, char** argv) {
                 << "] s after the start" << std::endl;
     }
     pcvpc::experiments::FlightEvaluator eval(mission.eval);
+    // The log's flight only: a log recorded on a bus shared with another stack holds both.
+    const std::int64_t flight = pcvpc::runner::logFlightId(log);
     auto feed = [&](const std::string& ch, std::int64_t t, const void* d, int n) {
+      if (!pcvpc::runner::ofFlight(d, n, flight)) return;
       eval.observe(ch, t, d, n);
     };
     // The truth log (SIM_* on its own URL) is merged into the flight log in time order: the

@@ -68,7 +68,8 @@ int main(int argc, char** argv) {
     } else if (ch == transport::kControl) {
       auto m = transport::decodeChecked<control_cmd_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;
-      o << "c=" << m->thrust << " w_b" << arr(m->omega_b) << " mode=" << static_cast<int>(m->mode);
+      o << "c=" << m->thrust << " w_b" << arr(m->omega_b) << " mode=" << static_cast<int>(m->mode)
+        << " phase=" << static_cast<int>(m->failsafe_phase);
     } else if (ch == transport::kTag) {
       auto m = transport::decodeChecked<tag_detection_t>(d, n, transport::kNoReceiverClock, &c);
       if (!m) return;
@@ -113,7 +114,9 @@ int main(int argc, char** argv) {
         << " failsafe_cause=" << m->failsafe_cause << " penalty_plans=" << m->penalty_plans
         << " shifted_plans=" << m->shifted_plans << " preparations=" << m->preparations
         << " discarded_preparations=" << m->discarded_preparations
-        << " prepare_ms_last=" << m->prepare_ms_last << " prepare_ms_max=" << m->prepare_ms_max;
+        << " prepare_ms_last=" << m->prepare_ms_last << " prepare_ms_max=" << m->prepare_ms_max
+        << " dropped_foreign=" << m->dropped_foreign << " failsafe_law=" << m->failsafe_law
+        << " flight_id=" << m->flight_id;
     } else {
       o << n << " bytes";
     }

@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/node_clock.hpp"
 
 namespace pcvpc::transport {
 namespace {
@@ -113,8 +114,39 @@ InputCounters& InputCounters::operator+=(const InputCounters& o) {
   dropped_length += o.dropped_length;
   dropped_size += o.dropped_size;
   dropped_clock += o.dropped_clock;
+  dropped_foreign += o.dropped_foreign;
   decoder_threw += o.decoder_threw;
   return *this;
+}
+
+bool outsideSkew(std::int64_t utime, std::int64_t now_utime) {
+  const std::int64_t d = subSaturating(utime, now_utime);
+  return d > kMaxClockSkewUs || d < -kMaxClockSkewUs;
+}
+
+namespace {
+template <class Msg>
+std::optional<MessageStamp> stampOf(const void* data, int size) {
+  InputCounters scratch;
+  const std::optional<Msg> m = decodeChecked<Msg>(data, size, kNoReceiverClock, &scratch);
+  if (!m) return std::nullopt;
+  return MessageStamp{m->utime, m->flight_id};
+}
+}  // namespace
+
+std::optional<MessageStamp> checkedStamp(const std::string& channel, const void* data, int size) {
+  if (channel == kImu) return stampOf<imu_t>(data, size);
+  if (channel == kVelocity) return stampOf<velocity_t>(data, size);
+  if (channel == kHeading) return stampOf<heading_t>(data, size);
+  if (channel == kCamera) return stampOf<image_t>(data, size);
+  if (channel == kTag) return stampOf<tag_detection_t>(data, size);
+  if (channel == kStateEstimate) return stampOf<state_estimate_t>(data, size);
+  if (channel == kControl) return stampOf<control_cmd_t>(data, size);
+  if (channel == kMpcPlan) return stampOf<mpc_plan_t>(data, size);
+  if (channel == kReference) return stampOf<reference_t>(data, size);
+  if (channel == kSimStatus) return stampOf<sim_status_t>(data, size);
+  if (channel == kNodeHealth) return stampOf<node_health_t>(data, size);
+  return std::nullopt;
 }
 
 void countWireError(WireError e, InputCounters* counters) {
@@ -135,7 +167,7 @@ void countWireError(WireError e, InputCounters* counters) {
 
 node_health_t makeHealth(std::int64_t utime, const std::string& node, const InputCounters& c,
                          std::int64_t handler_errors) {
-  node_health_t h;
+  node_health_t h{};  // every field this does not set is zero
   h.utime = utime;
   h.node = node;
   h.received = c.received;
@@ -146,6 +178,7 @@ node_health_t makeHealth(std::int64_t utime, const std::string& node, const Inpu
   h.dropped_length = c.dropped_length;
   h.dropped_size = c.dropped_size;
   h.dropped_clock = c.dropped_clock;
+  h.dropped_foreign = c.dropped_foreign;
   h.handler_errors = handler_errors + c.decoder_threw;
   h.failsafe_entries = 0;  // nodes with a failsafe fill these (Node::health)
   h.failsafe_exits = 0;

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "pcvpc/transport/hygiene.hpp"
+#include "pcvpc/transport/node_clock.hpp"
 #include "pcvpc/transport/wire.hpp"
 
 namespace pcvpc::transport {
@@ -27,11 +28,13 @@ void InputClockRunner::arrive(const std::string& channel, const void* data, int 
   run("receive", [&] { ready = node_.inputReadyUtime(channel, data, size); });
   if (!ready) ready = peekUtime(data, size);
   if (!started_) {
-    handOver(channel, data, size, ready.value_or(0));
+    // No clock runs at or before 0 or after 2100: such a stamp never starts this one.
+    if (ready && *ready > 0 && *ready <= StartupTimeBase::kMaxUtime) {
+      handOver(channel, data, size, *ready);
+    }
     return;
   }
-  const bool plausible =
-      ready && *ready <= now_ + kMaxClockSkewUs && *ready >= now_ - kMaxClockSkewUs;
+  const bool plausible = ready && !outsideSkew(*ready, now_);
   // Not a time this clock can take: the node judges the payload at the clock's time (drops it).
   handOver(channel, data, size, plausible ? std::max(now_, *ready) : now_);
 }
@@ -43,7 +46,7 @@ void InputClockRunner::handOver(const std::string& channel, const void* data, in
     while (next_tick_ <= at) {
       const std::int64_t t = next_tick_;
       run("tick", [&] { node_.tick(t, out_); });
-      next_tick_ += tick_period_us_;
+      next_tick_ = addSaturating(next_tick_, tick_period_us_);
     }
   }
   const std::int64_t received_before = node_.counters().received;
@@ -52,7 +55,7 @@ void InputClockRunner::handOver(const std::string& channel, const void* data, in
   if (!started_) {
     started_ = true;
     now_ = at;
-    next_tick_ = at + tick_period_us_;
+    next_tick_ = addSaturating(at, tick_period_us_);
     return;
   }
   now_ = std::max(now_, at);

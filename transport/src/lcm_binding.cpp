@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/flight.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 #include "pcvpc/transport/input_clock.hpp"
 #include "pcvpc/transport/wire.hpp"
@@ -67,16 +68,26 @@ bool setRealtimePriority(int priority, const std::string& who) {
 int spinLcm(lcm::LCM& lcm, const NodeClock& clock, std::int64_t period_us,
             const std::function<void(std::int64_t)>& tick, const volatile bool& stop,
             const std::function<void()>& after_handle) {
+  period_us = std::max<std::int64_t>(1, period_us);
   std::int64_t next = clock.now();
+  std::int64_t shifted = clock.shiftedUs();
   while (!stop) {
     const std::int64_t now = clock.now();
+    // A shift of the clock moves the timer with it: the next tick stays a period after the last.
+    if (clock.shiftedUs() != shifted) {
+      next = addSaturating(next, subSaturating(clock.shiftedUs(), shifted));
+      shifted = clock.shiftedUs();
+    }
     if (now >= next) {
       tick(now);
-      next += period_us;
-      if (next < now) next = now + period_us;  // fell behind: skip, do not burst
+      next = addSaturating(next, period_us);
+      if (next <= now) next = addSaturating(now, period_us);  // fell behind: skip, do not burst
       continue;
     }
-    const int wait_ms = static_cast<int>((next - now + 999) / 1000);
+    // Never wait longer than a period, whatever the arithmetic above saturated to.
+    if (subSaturating(next, now) > period_us) next = addSaturating(now, period_us);
+    const std::int64_t wait_us = subSaturating(next, now);  // in (0, period_us]
+    const int wait_ms = static_cast<int>(std::min<std::int64_t>((wait_us + 999) / 1000, 1000));
     // A signal interrupts select() and handleTimeout returns -1: that is a stop, not a failure.
     if (lcm.handleTimeout(wait_ms) < 0) return stop ? 0 : 1;
     if (after_handle) after_handle();
@@ -135,46 +146,53 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url, const RunOptions& opt
     std::cerr << node.name() << ": cannot open LCM at " << lcm_url << std::endl;
     return 1;
   }
-  LcmPublisher pub(&lcm);
+  LcmPublisher lcm_pub(&lcm);
+  FlightGate gate(options.flight_id);
+  // Everything the node (and this runner) publishes carries the flight id (kNoFlight until the
+  // gate joins one).
+  FlightStampingPublisher pub(lcm_pub, gate.id());
   LcmSubscriptions subs(&lcm);
   HandlerGuard guard(node.name());
   NodeClock& node_clock = options.node_clock ? *options.node_clock : processClock();
   const volatile bool& stop = options.stop ? *options.stop : installStopFlag();
   const bool message_clock = options.clock == ClockMode::kMessage;
   const std::int64_t tick_period = node.tickPeriodUs();
-  // Hands one payload to the node at the runner's clock.
   StartupTimeBase time_base;
-  std::deque<std::pair<std::string, std::vector<std::uint8_t>>> held;  // while time_base decides
-  auto handOver = [&](const std::string& ch, const void* data, int size) {
-    guard.run("receive", [&] { node.receive(ch, data, size, node_clock.now(), pub); });
-  };
-  auto deliverMonotonic = [&](const std::string& ch, const void* data, int size) {
-    const std::optional<std::int64_t> utime = peekUtime(data, size);
-    if (!time_base.settled() && utime) {
-      const StartupTimeBase::Verdict v = time_base.observe(*utime, node_clock.now());
-      if (v == StartupTimeBase::Verdict::kHold) {
-        const auto* p = static_cast<const std::uint8_t*>(data);
-        held.emplace_back(ch, std::vector<std::uint8_t>(p, p + size));
-        if (time_base.releaseOldest()) {
-          handOver(held.front().first, held.front().second.data(),
-                   static_cast<int>(held.front().second.size()));
-          held.pop_front();
-        }
-        return;
-      }
-      if (v == StartupTimeBase::Verdict::kAdopted) {
+  // Decides whether a payload reaches the node: of its flight (FlightGate), and on the monotonic
+  // clock it votes on the node's time base (StartupTimeBase) until that is settled.
+  auto admit = [&](const std::string& ch, const void* data, int size) -> bool {
+    std::optional<MessageStamp> stamp;
+    const bool time_vote = !message_clock && !time_base.settled();
+    if (!gate.joined() || time_vote) stamp = checkedStamp(ch, data, size);
+    // On the message clock the node's time is its inputs': the votes span their own stamps.
+    const std::int64_t now = message_clock ? (stamp ? stamp->utime : 0) : node_clock.now();
+    const FlightGate::Verdict v = gate.admit(
+        data, size, stamp ? std::optional<FlightId>(stamp->flight_id) : std::nullopt, now);
+    if (v == FlightGate::Verdict::kForeign) {
+      node.countForeign();
+      return false;
+    }
+    if (v == FlightGate::Verdict::kUnjoined) return false;
+    if (gate.justJoined()) {
+      pub.setFlightId(gate.id());
+      std::cerr << node.name() << ": joined flight " << gate.id() << " (the id its inputs carry)"
+                << std::endl;
+    }
+    if (time_vote && stamp) {
+      if (time_base.observe(stamp->utime, node_clock.now()) ==
+          StartupTimeBase::Verdict::kAdopted) {
         node_clock.shift(time_base.shiftUs());
         std::cerr << node.name() << ": inputs are stamped " << 1e-6 * time_base.shiftUs()
                   << " s from this node's clock (it started after a wall-clock step); "
                      "adopted the stack's time base"
                   << std::endl;
       }
-      for (const auto& h : held) {
-        handOver(h.first, h.second.data(), static_cast<int>(h.second.size()));
-      }
-      held.clear();
+      if (time_base.withholds(stamp->utime, node_clock.now())) return false;
     }
-    handOver(ch, data, size);
+    return true;
+  };
+  auto handOver = [&](const std::string& ch, const void* data, int size) {
+    guard.run("receive", [&] { node.receive(ch, data, size, node_clock.now(), pub); });
   };
   // On the message clock the node's time and ticks come from its inputs (InputClockRunner).
   std::optional<InputClockRunner> input_clock;
@@ -185,19 +203,22 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url, const RunOptions& opt
   }
   auto deliver = [&](const std::string& ch, const void* data, int size) {
     if (!input_clock) {
-      deliverMonotonic(ch, data, size);
+      handOver(ch, data, size);
       return;
     }
     input_clock->arrive(ch, data, size);
   };
   // Latest-only channels: a payload waits in `latest` until LCM's queue is drained, so only the
   // newest one is handled. Not on the message clock: there no input is stale by its arrival.
+  // Another flight's payloads are dropped before: they never displace this flight's.
   const auto latest_only = node.latestOnlyChannels();
   std::map<std::string, std::vector<std::uint8_t>> latest;
   for (const std::string& ch : node.inputChannels()) {
     const bool conflate = !message_clock && std::find(latest_only.begin(), latest_only.end(), ch) !=
                                                 latest_only.end();
-    subs.subscribe(ch, [&deliver, &latest, ch, conflate](const void* data, int size, std::int64_t) {
+    subs.subscribe(ch, [&admit, &deliver, &latest, ch, conflate](const void* data, int size,
+                                                                  std::int64_t) {
+      if (!admit(ch, data, size)) return;
       if (conflate) {
         const auto* p = static_cast<const std::uint8_t*>(data);
         latest[ch].assign(p, p + size);
@@ -217,23 +238,26 @@ int runNodeOverLcm(Node& node, const std::string& lcm_url, const RunOptions& opt
   };
   const std::int64_t period = tick_period > 0 ? tick_period : 100000;
   std::int64_t next_health = node_clock.now();
-  std::cerr << node.name() << ": running on " << lcm_url
+  std::cerr << node.name() << ": running on " << lcm_url << ", flight "
+            << (gate.joined() ? std::to_string(gate.id()) : std::string("not configured (joins its inputs')"))
             << (message_clock ? " (message clock: now is the newest accepted input's utime)" : "")
             << std::endl;
   const int rc = spinLcm(
       lcm, node_clock, period,
       [&](std::int64_t now) {
         if (tick_period > 0 && !message_clock) guard.run("tick", [&] { node.tick(now, pub); });
-        if (now >= next_health) {
+        // Re-based like the tick timer when the clock is shifted back.
+        if (now >= next_health || subSaturating(next_health, now) > 1000000) {
           const std::int64_t stamp = input_clock ? input_clock->now() : now;
           pub.publish(kNodeHealth, node.health(stamp, guard.errors()));
-          next_health = now + 1000000;
+          next_health = addSaturating(now, 1000000);
         }
       },
       stop, flushLatest);
   if (rc == 0) guard.run("stop", [&] { node.stop(); });
   std::cerr << node.name() << ": stopped; inputs accepted " << node.counters().received
-            << ", dropped " << node.counters().dropped() << std::endl;
+            << ", dropped " << node.counters().dropped() << ", another flight's "
+            << node.droppedForeign() << std::endl;
   return rc;
 }
 

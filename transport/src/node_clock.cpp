@@ -1,5 +1,7 @@
 #include "pcvpc/transport/node_clock.hpp"
 
+#include "pcvpc/transport/hygiene.hpp"
+
 #include <algorithm>
 #include <cstdlib>
 #include <ctime>
@@ -21,46 +23,59 @@ std::int64_t monotonicUtime() { return readClock(CLOCK_MONOTONIC); }
 NodeClock::NodeClock(Source wall, Source monotonic)
     : monotonic_(std::move(monotonic)), origin_utime_(wall()), origin_mono_(monotonic_()) {}
 
-std::int64_t NodeClock::now() const { return origin_utime_ + (monotonic_() - origin_mono_); }
+std::int64_t NodeClock::now() const {
+  return addSaturating(origin_utime_, subSaturating(monotonic_(), origin_mono_));
+}
 
 NodeClock& processClock() {
   static NodeClock clock;
   return clock;
 }
 
-StartupTimeBase::Verdict StartupTimeBase::observe(std::int64_t utime, std::int64_t now_utime) {
-  if (settled_) return Verdict::kDeliver;
-  const std::int64_t offset = utime - now_utime;
-  if (std::abs(offset) <= kAgreeUs) {
-    settled_ = true;
-    return Verdict::kDeliver;
-  }
-  offsets_.push_back(offset);
-  if (static_cast<int>(offsets_.size()) > kInputs) {
-    offsets_.erase(offsets_.begin());
-    release_oldest_ = true;
-  }
-  if (static_cast<int>(offsets_.size()) < kInputs) return Verdict::kHold;
-  std::vector<std::int64_t> sorted = offsets_;
-  std::nth_element(sorted.begin(), sorted.begin() + kInputs / 2, sorted.end());
-  const std::int64_t median = sorted[kInputs / 2];
-  int agreeing = 0;
-  std::int64_t freshest = std::numeric_limits<std::int64_t>::min();
-  for (const std::int64_t o : offsets_) {
-    if (std::abs(o - median) > kAgreeUs) continue;
-    ++agreeing;
-    freshest = std::max(freshest, o);
-  }
-  if (agreeing < kInputs - 1) return Verdict::kHold;
-  settled_ = true;
-  shift_us_ = freshest;
-  return Verdict::kAdopted;
+void NodeClock::shift(std::int64_t us) {
+  origin_utime_ = addSaturating(origin_utime_, us);
+  shifted_us_ = addSaturating(shifted_us_, us);
 }
 
-bool StartupTimeBase::releaseOldest() {
-  const bool r = release_oldest_;
-  release_oldest_ = false;
-  return r;
+bool StartupTimeBase::withholds(std::int64_t utime, std::int64_t now_utime) const {
+  if (settled()) return false;
+  const std::int64_t d = subSaturating(utime, now_utime);
+  return (d > kAgreeUs && d <= kMaxClockSkewUs) || (d < -kAgreeUs && d >= -kMaxClockSkewUs);
+}
+
+StartupTimeBase::Verdict StartupTimeBase::observe(std::int64_t utime, std::int64_t now_utime) {
+  if (settled()) return verdict_;
+  if (utime <= 0 || utime > kMaxUtime) return Verdict::kUndecided;
+  const std::int64_t offset = subSaturating(utime, now_utime);
+  // Forget what is out of the window (the node's clock only moves forward until settled).
+  const auto stale = std::find_if(votes_.begin(), votes_.end(), [&](const Vote& v) {
+    return subSaturating(now_utime, v.now) <= kWindowUs;
+  });
+  votes_.erase(votes_.begin(), stale);
+  if (votes_.size() >= kMaxVotes) votes_.erase(votes_.begin());
+  votes_.push_back(Vote{offset, now_utime});
+  int agreeing = 0;
+  std::int64_t first_now = now_utime;
+  std::int64_t freshest = offset;
+  for (const Vote& v : votes_) {
+    const std::int64_t d = subSaturating(v.offset, offset);
+    if (d > kAgreeUs || d < -kAgreeUs) continue;
+    ++agreeing;
+    first_now = std::min(first_now, v.now);
+    freshest = std::max(freshest, v.offset);
+  }
+  if (agreeing < kVotes || subSaturating(now_utime, first_now) < kSpanUs) {
+    return Verdict::kUndecided;
+  }
+  votes_.clear();
+  votes_.shrink_to_fit();
+  if (freshest <= kAgreeUs && freshest >= -kAgreeUs) {
+    verdict_ = Verdict::kConfirmed;
+  } else {
+    verdict_ = Verdict::kAdopted;
+    shift_us_ = freshest;
+  }
+  return verdict_;
 }
 
 }  // namespace pcvpc::transport

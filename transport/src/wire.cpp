@@ -132,10 +132,10 @@ WireError checkWire<heading_t>(const void* d, int n) {
 }
 template <>
 WireError checkWire<state_estimate_t>(const void* d, int n) {
-  // feature_valid after utime, v_w[3], q_wb[4], omega_b[3], q_cl[4], distance; orientation_valid
+  // feature_valid after utime, flight_id, v_w[3], q_wb[4], omega_b[3], q_cl[4], distance; orientation_valid
   // after it, feature_age_s, image_utime, gyro_bias[3], accel_bias[3], sigma_v_w[3], sigma_att[3],
   // sigma_bearing, sigma_distance, flags.
-  const std::int64_t feature_valid_at = kI64 + (3 + 4 + 3 + 4 + 1) * kF64;
+  const std::int64_t feature_valid_at = 2 * kI64 + (3 + 4 + 3 + 4 + 1) * kF64;
   const std::int64_t orientation_valid_at =
       feature_valid_at + kI8 + kF64 + kI64 + (3 + 3 + 3 + 3 + 1 + 1) * kF64 + kI32;
   return checkFixed<state_estimate_t>(d, n, {feature_valid_at, orientation_valid_at});
@@ -146,9 +146,12 @@ WireError checkWire<control_cmd_t>(const void* d, int n) {
 }
 template <>
 WireError checkWire<truth_t>(const void* d, int n) {
-  // tag_in_view after utime, p_w[3], v_w[3], q_wb[4], omega_b[3], landmark_p_w[3],
-  // landmark_q_wl[4], q_cl[4], s_true[2], d_true
-  return checkFixed<truth_t>(d, n, {kI64 + (3 + 3 + 4 + 3 + 3 + 4 + 4 + 2 + 1) * kF64});
+  // tag_in_view after utime, flight_id, p_w[3], v_w[3], q_wb[4], omega_b[3], landmark_p_w[3],
+  // landmark_q_wl[4], q_cl[4], s_true[2], d_true; autopilot_descending after tag_in_view,
+  // motor_thrust_n[4], autopilot_mode, autopilot_failsafe_entries, _cause, _law.
+  const std::int64_t tag_in_view_at = 2 * kI64 + (3 + 3 + 4 + 3 + 3 + 4 + 4 + 2 + 1) * kF64;
+  const std::int64_t descending_at = tag_in_view_at + kI8 + 4 * kF64 + kI8 + kI64 + kI8 + kI32;
+  return checkFixed<truth_t>(d, n, {tag_in_view_at, descending_at});
 }
 
 template <>
@@ -156,7 +159,7 @@ WireError checkWire<image_t>(const void* d, int n) {
   WireReader r(d, n);
   std::int32_t width = 0, height = 0, stride = 0, size = 0;
   r.fingerprint(image_t::getHash());
-  r.fixed(kI64 + kI64);  // utime, seq
+  r.fixed(3 * kI64);  // utime, flight_id, seq
   r.i32(&width);
   r.i32(&height);
   r.i32(&stride);
@@ -176,7 +179,7 @@ template <>
 WireError checkWire<tag_detection_t>(const void* d, int n) {
   WireReader r(d, n);
   r.fingerprint(tag_detection_t::getHash());
-  r.fixed(3 * kI64);  // utime, processed_utime, image_seq
+  r.fixed(4 * kI64);  // utime, flight_id, processed_utime, image_seq
   r.boolean();        // detected
   r.string();         // reason
   // tag_id; corners_px[4][2], center_px[2], q_cl[4], bearing[3], distance, p_c[3], q_ct[4],
@@ -199,7 +202,7 @@ WireError checkWire<mpc_plan_t>(const void* d, int n) {
   WireReader r(d, n);
   std::int32_t horizon = 0, num_nodes = 0;
   r.fingerprint(mpc_plan_t::getHash());
-  r.fixed(3 * kI64);  // utime, estimate_utime, start_utime
+  r.fixed(4 * kI64);  // utime, flight_id, estimate_utime, start_utime
   r.i32(&horizon);
   r.fixed(kF64);  // dt
   r.i32(&num_nodes);
@@ -220,7 +223,7 @@ WireError checkWire<reference_t>(const void* d, int n) {
   WireReader r(d, n);
   std::int32_t num_nodes = 0;
   r.fingerprint(reference_t::getHash());
-  r.fixed(kI64);  // utime
+  r.fixed(2 * kI64);  // utime, flight_id
   r.i32(&num_nodes);
   r.fixed(2 * kF64);  // dt, mission_time_s
   // s_star[n][2], d_star[n], v_star[n][3], q_star[n][4]
@@ -234,7 +237,7 @@ template <>
 WireError checkWire<sim_status_t>(const void* d, int n) {
   WireReader r(d, n);
   r.fingerprint(sim_status_t::getHash());
-  r.fixed(kI64);         // utime
+  r.fixed(2 * kI64);     // utime, flight_id
   r.string();            // scenario
   r.fixed(kI8);          // state
   r.string();            // reason
@@ -246,13 +249,13 @@ template <>
 WireError checkWire<node_health_t>(const void* d, int n) {
   WireReader r(d, n);
   r.fingerprint(node_health_t::getHash());
-  r.fixed(kI64);  // utime
-  r.string();     // node
+  r.fixed(2 * kI64);  // utime, flight_id
+  r.string();         // node
   // Every remaining field has a fixed size (int64 counters, the int32 failsafe cause, the
   // controller's preparation times): the default
-  // message's size without its fixed prefix (fingerprint, utime) and its empty string (length +
-  // NUL).
-  r.fixed(node_health_t().getEncodedSize() - 2 * kI64 - (kI32 + 1));
+  // message's size without its fixed prefix (fingerprint, utime, flight_id) and its empty string
+  // (length + NUL).
+  r.fixed(node_health_t().getEncodedSize() - 3 * kI64 - (kI32 + 1));
   return r.finish();
 }
 

@@ -27,10 +27,12 @@ namespace pcvpc::runner {
 ///  - bit-flipped: 1–8 random bits after the fingerprint flipped.
 /// A mutant that transport::decodeChecked() still accepts is a plausible forgery, which input
 /// validation cannot and does not claim to stop: it is broken again (after a few tries, cut to
-/// the fingerprint). So every payload is one a correct receiver drops. At most 2 kB each.
+/// the fingerprint). So every payload is one a correct receiver drops. At most 2 kB each. The
+/// valid encodings carry `flight_id` (a misbehaving process of the flight itself; a mutant that
+/// changes only the id is one the runners drop as another flight's).
 class MalformedMessages {
  public:
-  explicit MalformedMessages(std::uint64_t seed);
+  explicit MalformedMessages(std::uint64_t seed, std::int64_t flight_id = 0);
   ~MalformedMessages();
   MalformedMessages(MalformedMessages&&) noexcept;
   MalformedMessages& operator=(MalformedMessages&&) noexcept;
@@ -42,6 +44,9 @@ class MalformedMessages {
   std::pair<std::string, std::vector<std::uint8_t>> next(std::int64_t utime);
   /// A malformed payload for `channel` (one of channels()) stamped `utime` [us].
   std::vector<std::uint8_t> make(const std::string& channel, std::int64_t utime);
+  /// The valid, plausible encoding for `channel` that make() starts from, stamped `utime` [us]
+  /// (any value: badly stamped but well-formed messages).
+  std::vector<std::uint8_t> wellFormed(const std::string& channel, std::int64_t utime) const;
 
   /// How the payloads made so far were broken.
   struct Tally {
@@ -57,6 +62,7 @@ class MalformedMessages {
   std::mt19937_64 rng_;
   std::size_t next_ = 0;
   Tally tally_;
+  std::int64_t flight_id_;
 };
 
 /// An OCP solver that fails `count` consecutive solves from the first solve at or after

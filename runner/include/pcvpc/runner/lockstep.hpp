@@ -3,6 +3,12 @@
 /// Lockstep runner: hosts the simulator and the node objects in one process, advances simulated
 /// time deterministically, models each node's compute latency by delivering its inputs late, and
 /// runs as fast as the CPU allows. Same configuration and seed → identical message streams.
+///
+/// One flight per bus, as the process runner keeps it (transport/flight.hpp): the runner's stack
+/// is one flight; everything its participants publish is stamped with the flight id, and every
+/// message of another flight that reaches the bus (injectFromBus: a second stack on the same
+/// URL) is dropped before any participant sees it and counted (Node::countForeign,
+/// sim::Simulator::countForeign: NODE_HEALTH dropped_foreign).
 
 #include <cstdint>
 #include <deque>
@@ -12,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "pcvpc/transport/flight.hpp"
 #include "pcvpc/transport/node.hpp"
 #include "pcvpc/transport/node_clock.hpp"
 #include "pcvpc/transport/publisher.hpp"
@@ -68,8 +75,10 @@ using MessageObserver =
 
 class LockstepRunner {
  public:
+  /// `flight_id`: the stack's flight (non-zero; throws std::invalid_argument for 0).
   LockstepRunner(std::unique_ptr<sim::Simulator> sim,
-                 std::vector<std::unique_ptr<transport::Node>> nodes, const LockstepParams& params);
+                 std::vector<std::unique_ptr<transport::Node>> nodes, const LockstepParams& params,
+                 transport::FlightId flight_id = 1);
   ~LockstepRunner();
 
   void setObserver(MessageObserver observer) { observer_ = std::move(observer); }
@@ -92,16 +101,27 @@ class LockstepRunner {
   /// (MalformedMessages seeded `seed`, cycling through the flight channels) is published like
   /// any participant's, so it reaches every node subscribed to its channel (with that node's
   /// input latency), the simulator (CONTROL) and the observer — a misbehaving process on the bus.
+  /// The messages carry this flight's id. With `bad_stamps`, the messages are well formed instead
+  /// (they pass the checked decode) but stamped 0, 1 µs, −1 or INT64_MAX in turn: what must never
+  /// move a node's clock (transport::StartupTimeBase) or make it stop.
   void scheduleFlood(std::int64_t t0_utime, std::int64_t t1_utime, double rate_hz,
-                     std::uint64_t seed);
+                     std::uint64_t seed, bool bad_stamps = false);
   /// Malformed messages published so far.
   long floodMessagesSent() const { return flood_sent_; }
+
+  /// A message that reached the bus from outside the stack (another stack's process on the same
+  /// URL), published at `utime` as it is (not stamped, not shown to the observer): it reaches
+  /// every participant subscribed to `channel`, whose runner drops it unless it carries this
+  /// flight's id.
+  void injectFromBus(const std::string& channel, std::int64_t utime, const void* data, int size);
+  transport::FlightId flightId() const { return flight_id_; }
 
   /// Steps the wall clock by `step_us` at `at_utime` (NTP, an operator's `date -s`). Each node
   /// runs on a transport::NodeClock, as in a process: the wall clock is read when the node starts
   /// and its time then advances with the simulated (monotonic) clock, so a step changes nothing
   /// for a running node; a node started after it takes the stepped wall time as its origin and
-  /// then joins its inputs' time base (transport::StartupTimeBase), as the process runner does.
+  /// then joins its inputs' time base (transport::StartupTimeBase's vote), as the process runner
+  /// does.
   void scheduleWallClockStep(std::int64_t at_utime, std::int64_t step_us);
   /// The wall clock's offset from simulated time now [us] (the sum of the steps carried out).
   std::int64_t wallClockOffsetUs() const { return wall_offset_us_; }
@@ -123,7 +143,11 @@ class LockstepRunner {
   };
   class BusPublisher;
 
-  void publish(const std::string& channel, std::int64_t utime, const void* data, int size);
+  // Enqueues a message for its subscribers; `stamp`: a participant's (carries the flight id).
+  void publish(const std::string& channel, std::int64_t utime, const void* data, int size,
+               bool stamp = true);
+  // Whether a message may reach a participant (its flight), counting it for `target` if not.
+  bool ofThisFlight(const std::vector<std::uint8_t>& data, int target);
   std::int64_t inputLatency(int target) const;
   void processEventsUpTo(std::int64_t t);
   struct Restart {
@@ -140,6 +164,8 @@ class LockstepRunner {
   struct Flood {
     std::int64_t next_utime, end_utime, period_us;
     std::unique_ptr<MalformedMessages> messages;
+    bool bad_stamps = false;
+    std::size_t sent = 0;
   };
   // The flood with the earliest pending message, or nullptr.
   Flood* nextFlood();
@@ -148,7 +174,7 @@ class LockstepRunner {
   void advanceWallClock(std::int64_t t);
   // Node i's time at simulated time t.
   std::int64_t nodeTime(std::size_t i, std::int64_t t);
-  // Hands event e to its node at e.utime (through the node's StartupTimeBase).
+  // Hands event e to its node at e.utime (after its flight check and the node's StartupTimeBase).
   void deliver(const Event& e);
   void handOver(const Event& e);
 
@@ -159,6 +185,7 @@ class LockstepRunner {
   std::vector<std::int64_t> latency_us_;  // modelled input latency of each node [us]
   int controller_index_ = -1;             // the node named "controller", -1 if none
   LockstepParams params_;
+  transport::FlightId flight_id_;
   MessageObserver observer_;
   std::priority_queue<Event, std::vector<Event>, std::greater<Event>> queue_;
   std::uint64_t seq_ = 0;
@@ -177,7 +204,6 @@ class LockstepRunner {
   std::int64_t clock_utime_ = 0;
   std::vector<std::unique_ptr<transport::NodeClock>> clocks_;  // one per node, from its start
   std::vector<transport::StartupTimeBase> time_bases_;         // idem
-  std::vector<std::deque<Event>> held_;  // inputs a node's StartupTimeBase holds
 };
 
 }  // namespace pcvpc::runner

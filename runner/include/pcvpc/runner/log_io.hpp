@@ -38,6 +38,13 @@ std::int64_t readLog(
     const std::string& path,
     const std::function<void(const std::string&, std::int64_t, const void*, int)>& fn);
 
+/// The flight a log records (transport/flight.hpp): the flight_id most of its messages that pass
+/// the checked decode carry; 0 when none does. A log recorded on a bus shared with another
+/// flight holds both; the log tools keep this one's messages (ofFlight).
+std::int64_t logFlightId(const std::string& path);
+/// True when the payload belongs to `flight_id` (or is too short to carry an id).
+bool ofFlight(const void* data, int size, std::int64_t flight_id);
+
 class LogWriter {
  public:
   explicit LogWriter(const std::string& path);  ///< throws std::runtime_error on failure

@@ -39,10 +39,14 @@ struct LoggedMessage {
 
 /// What a replay needs from a flight log: the node's inputs in file order and its recorded
 /// outputs by channel (the reference the replay is compared with).
+/// A log recorded on a bus that also carried another flight holds both: the replay adopts the
+/// log's flight (the id most of the node's checked inputs carry) and keeps only its messages.
 struct NodeLog {
   std::string path;
   std::vector<LoggedMessage> inputs;
   std::map<std::string, std::vector<LoggedMessage>> recorded;
+  std::int64_t flight_id = 0;        ///< the flight replayed; the replay stamps its outputs with it
+  std::int64_t foreign_messages = 0;  ///< inputs and outputs of other flights, left out
 };
 
 /// The channels the node publishes and the replay compares: MPC_PLAN, CONTROL, REFERENCE for the

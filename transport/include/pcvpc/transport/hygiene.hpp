@@ -49,6 +49,9 @@ bool allFinite(const truth_t& m);
 bool allFinite(const sim_status_t& m);
 bool allFinite(const node_health_t& m);
 
+/// True when utime is more than kMaxClockSkewUs from now_utime (saturating: any stamp is safe).
+bool outsideSkew(std::int64_t utime, std::int64_t now_utime);
+
 /// Counts a checkWire() verdict other than kNone under its reason.
 void countWireError(WireError e, InputCounters* counters);
 
@@ -79,14 +82,24 @@ std::optional<Msg> decodeChecked(const void* data, int size, ReceiverClock now_u
     ++counters->dropped_nonfinite;
     return std::nullopt;
   }
-  if (now_utime &&
-      (m->utime > *now_utime + kMaxClockSkewUs || m->utime < *now_utime - kMaxClockSkewUs)) {
+  if (now_utime && outsideSkew(m->utime, *now_utime)) {
     ++counters->dropped_clock;
     return std::nullopt;
   }
   ++counters->received;
   return m;
 }
+
+/// The first two fields of a message.
+struct MessageStamp {
+  std::int64_t utime;      ///< [us]
+  std::int64_t flight_id;  ///< flight.hpp
+};
+/// utime and flight_id of a payload on a channel of channels.hpp when it passes decodeChecked
+/// (wire check, decode, finite; no receiver clock) as that channel's type; nullopt otherwise and
+/// for other channels. What the runners' votes (StartupTimeBase, FlightGate) count: only inputs a
+/// node could accept.
+std::optional<MessageStamp> checkedStamp(const std::string& channel, const void* data, int size);
 
 /// Fills a NODE_HEALTH message from counters.
 /// `handler_errors`: exceptions a process runner caught around the node's handlers; the

@@ -9,7 +9,9 @@
 /// estimate's publishing time) — as a node in flight handles an input after its stamp, never
 /// before; and never before the clock. The node's ticks that an input's time passes run before
 /// it. A payload whose time is more than the receiver check's 1 s from the clock is handed over at
-/// the clock's time, for the node to judge (and drop); what the node drops moves no clock.
+/// the clock's time, for the node to judge (and drop); what the node drops moves no clock. Before
+/// the clock starts, an input stamped at or before 0 or after 2100 (StartupTimeBase::kMaxUtime) is
+/// not handed over: no such stamp starts the clock. Time arithmetic saturates.
 /// Nothing here reads a clock: tests drive it directly.
 
 #include <cstdint>

@@ -8,7 +8,6 @@
 
 namespace pcvpc::transport {
 
-/// Counters of one node's inputs.
 /// Counters of one node's inputs; each dropped message is counted under exactly one reason.
 struct InputCounters {
   std::int64_t received = 0;           ///< accepted
@@ -19,6 +18,7 @@ struct InputCounters {
   std::int64_t dropped_length = 0;     ///< a length field lies (WireError::kLength)
   std::int64_t dropped_size = 0;       ///< sizes outside the type's maxima (WireError::kSize)
   std::int64_t dropped_clock = 0;      ///< utime more than kMaxClockSkewUs from the receiver
+  std::int64_t dropped_foreign = 0;    ///< another flight's (flight.hpp: FlightGate)
   /// Not a reason of its own: of the dropped_decode, those where lcm-gen's decoder threw after
   /// checkWire() had passed the payload — a gap in checkWire (0 unless a bug; the fuzz targets
   /// abort on it, NODE_HEALTH reports it in handler_errors).
@@ -26,7 +26,7 @@ struct InputCounters {
 
   std::int64_t dropped() const {
     return dropped_decode + dropped_nonfinite + dropped_order + dropped_invalid + dropped_length +
-           dropped_size + dropped_clock;
+           dropped_size + dropped_clock + dropped_foreign;
   }
   /// Adds another set of counters (a node that merges its decoder's and its logic's tallies).
   InputCounters& operator+=(const InputCounters& o);

@@ -57,7 +57,9 @@ bool setRealtimePriority(int priority, const std::string& who);
 
 /// Runs `lcm.handleTimeout` until `stop`; calls `tick(clock.now())` every `period_us` of the
 /// clock (monotonic: a wall-clock step neither stops nor bursts the ticks) and `after_handle()`
-/// (if set) after every handleTimeout. Returns 0 on a clean stop, 1 on an LCM failure.
+/// (if set) after every handleTimeout. A shift of the clock (NodeClock::shift) of any size
+/// re-bases the timer: back, the next tick comes a period later; forward, at once, without a
+/// burst. Time arithmetic saturates. Returns 0 on a clean stop, 1 on an LCM failure.
 int spinLcm(lcm::LCM& lcm, const NodeClock& clock, std::int64_t period_us,
             const std::function<void(std::int64_t)>& tick, const volatile bool& stop,
             const std::function<void()>& after_handle = nullptr);
@@ -78,14 +80,20 @@ struct RunOptions {
   NodeClock* node_clock = nullptr;
   /// Stops the runner when set (nullptr: SIGINT/SIGTERM, installStopFlag()).
   const volatile bool* stop = nullptr;
+  /// The node's flight (flight.hpp): its inputs of other flights are dropped and counted
+  /// (Node::countForeign), its outputs stamped with it. kNoFlight: the node joins the flight of
+  /// its inputs (FlightGate's vote) and receives nothing until then.
+  std::int64_t flight_id = 0;
 };
 
 /// The LCM process runner of a Node: opens `lcm_url`, subscribes the node's input channels,
-/// hands each payload over with the runner's clock as now, calls tick() at the node's period,
+/// drops every payload of another flight (RunOptions::flight_id, FlightGate), hands each other
+/// payload over with the runner's clock as now, calls tick() at the node's period,
 /// publishes NODE_HEALTH at 1 Hz, and returns on stop (0) or an LCM failure (1).
 /// With ClockMode::kMonotonic (flights), now is the node's NodeClock: payloads are handed over at
 /// their receive time on it, so ages, ticks and rate limits survive wall-clock steps; a node
-/// started after such a step joins its inputs' time base first (StartupTimeBase).
+/// started after such a step joins its inputs' time base (StartupTimeBase's vote) and re-bases
+/// its timers; no sequence of inputs makes it exit or stop ticking.
 /// With ClockMode::kMessage, now is the utime of the newest input the node accepted (so a log's
 /// old timestamps pass the receiver-clock check and staleness follows the log) and ticks run when
 /// that clock passes them; a node whose inputs stop then never times out, so flights do not use

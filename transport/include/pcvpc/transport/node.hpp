@@ -36,9 +36,16 @@ class Node {
   virtual const InputCounters& counters() const = 0;
   /// NODE_HEALTH at utime: the input counters (makeHealth) and, for nodes with a failsafe, its
   /// entries, exits and cause. `handler_errors`: exceptions the process runner caught.
+  /// Every implementation reports droppedForeign() in dropped_foreign.
   virtual node_health_t health(std::int64_t utime, std::int64_t handler_errors) const {
-    return makeHealth(utime, name(), counters(), handler_errors);
+    node_health_t h = makeHealth(utime, name(), counters(), handler_errors);
+    h.dropped_foreign += droppedForeign();
+    return h;
   }
+  /// Counts an input its runner dropped before handing it over: another flight's (flight.hpp).
+  /// The runners count here, since the node never sees such an input.
+  void countForeign() { ++dropped_foreign_; }
+  std::int64_t droppedForeign() const { return dropped_foreign_; }
   /// Called by a process runner when it stops cleanly (SIGINT/SIGTERM), never after a crash or,
   /// in the lockstep runner, a kill: the place to drop state kept for a respawn.
   virtual void stop() {}
@@ -58,6 +65,9 @@ class Node {
                                                       const void* /*data*/, int /*size*/) const {
     return std::nullopt;
   }
+
+ private:
+  std::int64_t dropped_foreign_ = 0;
 };
 
 }  // namespace pcvpc::transport

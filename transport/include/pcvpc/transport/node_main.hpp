@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// main() of a flight-node process: flags --lcm-url, --config, --rt-priority and --clock; loads the
+/// main() of a flight-node process: flags --lcm-url, --config, --rt-priority, --clock and
+/// --flight-id (else $PCVPC_FLIGHT_ID; neither: the node joins its inputs' flight); loads the
 /// node's params from the YAML (a bad config exits 2 naming file, key and range), builds the node,
 /// asks for SCHED_FIFO before LCM starts its receive thread, and runs the node over LCM. A bad flag
 /// also exits 2. `make_node` takes the params, or the params and the LCM URL.
@@ -20,6 +21,7 @@
 
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/flight.hpp"
 #include "pcvpc/transport/lcm_binding.hpp"
 #include "pcvpc/transport/node.hpp"
 
@@ -40,6 +42,10 @@ int nodeMain(int argc, char** argv, const std::string& name, const std::string& 
                  "nodes")
       ->check(CLI::IsMember({"monotonic", "message"}));
   app.add_option("--config", config, name + " params YAML (built-in defaults without it)");
+  std::int64_t flight_id = 0;
+  app.add_option("--flight-id", flight_id,
+                 "the flight this node belongs to: inputs of other flights are dropped (default "
+                 "$PCVPC_FLIGHT_ID; 0 or unset: join the flight of its inputs)");
   app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority 1..99 (0: normal scheduling)")
       ->check(CLI::Range(0, 99));
   try {
@@ -51,15 +57,21 @@ int nodeMain(int argc, char** argv, const std::string& name, const std::string& 
   return params::runOrExit2([&]() -> int {
     const auto params = params::loadParams<Params>(config);
     const std::string url = resolveLcmUrl(lcm_url);
+    RunOptions options;
+    options.clock = parseClockMode(clock);
+    try {
+      options.flight_id = resolveFlightId(flight_id);
+    } catch (const std::invalid_argument& e) {
+      throw params::ConfigError(e.what());
+    }
     std::unique_ptr<Node> node;
-    if constexpr (std::is_invocable_v<MakeNode, const Params&, const std::string&>) {
-      node = make_node(params, url);  // a node that keys state kept for a respawn by its bus
+    if constexpr (std::is_invocable_v<MakeNode, const Params&, const std::string&, FlightId>) {
+      // A node that keys state kept for a respawn by its bus and its flight.
+      node = make_node(params, url, options.flight_id);
     } else {
       node = make_node(params);
     }
     setRealtimePriority(rt_priority, name);
-    RunOptions options;
-    options.clock = parseClockMode(clock);
     return runNodeOverLcm(*node, url, options);
   });
 }

@@ -242,23 +242,58 @@ mission:
   # reference image: attitude at which it was taken
   ref_q_wb: [1.0, 0.0, 0.0, 0.0]  # [w, x, y, z], unit norm
 
-# When the controller declares MODE_FAILSAFE; the autopilot then levels, holds zero vertical speed
-# and lands on its own attitude estimate.
+# When the controller declares a failsafe and how it flies it: with a fresh estimate its velocity
+# hold (MODE_VELOCITY_HOLD: brake, hover, descend, land), with the estimate itself failed
+# MODE_FAILSAFE (the autopilot's last resort).
 failsafe:
   # the estimator flags velocity and heading both stale for longer than this → MODE_FAILSAFE (with
   # one of them the estimate stays observable; without both, velocity and yaw drift on the IMU
   # alone) [s]
   velocity_heading_stale_s: 0.5  # in [0, 60]
   # this many consecutive failed solves (each publishing the previous plan shifted again) →
-  # MODE_FAILSAFE [-]
+  # failsafe (the velocity hold) [-]
   max_solver_failures: 5  # integer in [1, 1000]
-  # the estimate's tilt (thrust axis from vertical) above this → MODE_FAILSAFE: a plan that tilts
-  # so far chases a reference the thrust cannot follow (at c_max = 16 m/s² no tilt beyond 52°
-  # holds altitude) and flips the vehicle at 80°; the autopilot levels it; clears 10° below. 180
-  # (the default) disables it: at 70° it halves the flips on the paper's infeasible 9.5 / 10 m/s
-  # trapezoids but fails an estimator restart the vehicle rides out at 75.8° (docs/results.md)
-  # [deg]
+  # the estimate's tilt (thrust axis from vertical) above this → failsafe (the velocity hold): a
+  # plan that tilts so far chases a reference the thrust cannot follow (at c_max = 16 m/s² no tilt
+  # beyond 52° holds altitude) and flips the vehicle at 80°; clears 10° below. 180 (the default)
+  # disables it: at 70° it halves the flips on the paper's infeasible 9.5 / 10 m/s trapezoids but
+  # fails an estimator restart the vehicle rides out at 75.8° (docs/results.md) [deg]
   max_tilt_deg: 180.0  # in [10, 180]
+  # velocity hold: the horizontal deceleration the brake commands at most, |a_h| =
+  # min(velocity_gain_1_s |v_h|, this). The tilt bound and the thrust bound come first: the
+  # deceleration flown is min(this, g tan(brake_max_tilt_deg), √(c_max'² − g²)), c_max' =
+  # ocp.thrust_max_m_s2 − ocp.thrust_reserve_m_s2 (4.5 of 6.9 and 11.6 with the defaults). From v
+  # it stops within v²/(2 a) + a/(2 k²) plus the time to tilt back: 8 m/s → 7.1 + 0.6 + ≈1 m
+  # at 4.5 m/s²; keep it ≥ 3 (8 m/s within 10.7 m) [m/s²]
+  brake_decel_m_s2: 4.5  # in [0.5, 20]
+  # velocity hold: the commanded thrust axis stays within this angle of vertical; the horizontal
+  # part of the thrust is shortened first, so the vertical part (altitude) is kept [deg]
+  brake_max_tilt_deg: 35.0  # in [5, 70]
+  # velocity hold: horizontal velocity gain k, a_h = −k v_h before the deceleration bound; well
+  # below the attitude loop's bandwidth [1/s]
+  velocity_gain_1_s: 2.0  # in [0.1, 20]
+  # velocity hold: vertical speed gain k_z, a_z = k_z (v_z* − v_z), v_z* = 0 while braking and
+  # hovering, −descent_mps while descending (the sim autopilot's gain) [1/s]
+  vertical_speed_gain_1_s: 3.0  # in [0.1, 20]
+  # velocity hold: body rates ω = K · 2 vec(q_wb⁻¹ ⊗ q_d) per body axis (x, y, z) from the
+  # attitude error to the desired thrust axis with the heading held, clamped to ocp.omega_max_rad_s
+  # [1/s]
+  attitude_gain_1_s: [6.0, 6.0, 3.0]  # each in [0.1, 50]
+  # velocity hold: braking ends (hover begins) once the horizontal speed is below this, or, against
+  # a steady disturbance, v₀/a + 5/k after the entry at v₀ [m/s]
+  stop_speed_mps: 0.2  # in [0.01, 2]
+  # velocity hold: hover at zero velocity this long after braking before the descent (the sim
+  # autopilot's command.failsafe_hover_s); until the descent begins the mission resumes when every
+  # cause clears and a cold solve succeeds [s]
+  hover_s: 2.0  # in [0, 60]
+  # velocity hold: descent speed to the ground, above 0 (the touchdown detector needs a descent to
+  # miss); once the descent has begun the vehicle lands, the mission no longer resumes [m/s]
+  descent_mps: 0.5  # in [0, 0.5]
+  # velocity hold: touchdown is declared (rotors idle, PHASE_LANDED) when the estimate's vertical
+  # speed stays above −0.3 descent_mps for this long while the descent is commanded, counted once
+  # the descent has lasted the vertical loop's settling time 3 / vertical_speed_gain_1_s (in the air
+  # it is ≈ −descent_mps by then; on the ground 0) [s]
+  landed_time_s: 0.5  # in [0.05, 10]
 
 # When the mission clock starts: once the estimator has converged and the first cold solve
 # succeeded; until then MODE_IDLE (the autopilot hovers).
@@ -277,7 +312,8 @@ camera_mount:
 # the turn of the fastest arc, the heading rate at its bound), at 100 Hz 0.008
 max_solve_rate_hz: 100.0  # in [0.1, 1000]
 playback_rate_hz: 20.0  # CONTROL playback rate [Hz]; in [1, 1000]
-# no new estimate for this long since the last one arrived → MODE_FAILSAFE [s]
+# no new estimate for this long since the last one arrived → MODE_FAILSAFE (the autopilot's last
+# resort) [s]
 stale_timeout_s: 0.2  # in [0.001, 10]
 # start each plan at the next playback tick, propagating the estimate there with the command held
 # meanwhile (compensates estimate latency and the playback phase; without it a plan solved between
@@ -309,7 +345,7 @@ stamp_schedule: false
 stamp_plan_delay_s: 0.001  # in [0, 0.05]
 # after a failsafe (and when resuming a mission), restart a trajectory's reference at the vehicle's
 # place on the path, as the feature and attitude estimates give it, never before the failsafe began
-# nor past the running mission clock; without it the reference runs on while the autopilot holds and
+# nor past the running mission clock; without it the reference runs on while the failsafe holds and
 # is metres ahead when plans resume
 resync_mission_clock: true
 # a controller that starts within this time of its predecessor's last mission checkpoint (same

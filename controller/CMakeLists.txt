@@ -1,7 +1,7 @@
 # PCVPC controller: the OCP (single shooting, exact sensitivities), NLopt solvers, reference
-# generation, the mode state machine (when to hand over to the autopilot's failsafe), the
-# ControllerNode, and the IBVS baseline (ibvs/); pcvpc_controller is the
-# LCM process.
+# generation, the mode state machine (when a failsafe begins and who flies it), the velocity
+# hold (the controller's failsafe law), the ControllerNode, and the IBVS baseline (ibvs/);
+# pcvpc_controller is the LCM process.
 add_library(pcvpc_controller
   src/controller_params.cpp
   src/ocp.cpp
@@ -13,6 +13,7 @@ add_library(pcvpc_controller
   src/mpc_controller.cpp
   src/command_output.cpp
   src/mode_manager.cpp
+  src/velocity_hold.cpp
   src/controller_node.cpp
   src/estimate_acceptance.cpp
   src/mission_store.cpp

@@ -107,7 +107,7 @@ inline LoopResult flyOnModel(ControllerNode& node, const Vec3& p0_w, double yaw0
       if (const auto m = transport::decodeChecked<mpc_plan_t>(data, size, now, &counters)) {
         result.solves.push_back({1e-6 * static_cast<double>(now - opt.start_utime), m->solve_ms,
                                  m->iterations, m->status, m->min_image_margin, m->prepare_ms,
-                                 m->prepared_ahead, m->penalty_plans, m->shifted_plans});
+                                 m->prepared_ahead != 0, m->penalty_plans, m->shifted_plans});
         result.failures = m->failures;
       }
     }

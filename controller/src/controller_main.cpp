@@ -1,5 +1,6 @@
 // pcvpc_controller: the PCVPC optimiser as an LCM process (subscribes STATE_ESTIMATE, publishes
 // CONTROL at each solve and at 20 Hz, MPC_PLAN, REFERENCE and NODE_HEALTH).
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -11,11 +12,11 @@ int main(int argc, char** argv) {
   return pcvpc::transport::nodeMain<ControllerParams>(
       argc, argv, "controller",
       "PCVPC controller: perception-constrained visual predictive control",
-      [](const ControllerParams& p, const std::string& lcm_url) {
+      [](const ControllerParams& p, const std::string& lcm_url, std::int64_t flight_id) {
         auto node = std::make_unique<pcvpc::controller::ControllerNode>(p);
-        // A controller respawned mid-flight resumes the mission from this checkpoint.
+        // A controller respawned mid-flight resumes its flight's mission from this checkpoint.
         node->setMissionStore(std::make_shared<pcvpc::controller::FileMissionStore>(
-            pcvpc::controller::FileMissionStore::defaultPath(lcm_url)));
+            pcvpc::controller::FileMissionStore::defaultPath(lcm_url, flight_id)));
         return node;
       });
 }

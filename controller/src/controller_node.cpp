@@ -53,6 +53,7 @@ ControllerNode::ControllerNode(const ControllerParams& params, std::unique_ptr<O
       mpc_(params, std::move(solver)),
       modes_(params.failsafe, params.stale_timeout_s),
       hover_(hoverInput(params.ocp)),
+      hold_(params.failsafe, params.ocp),
       log_([](const std::string& line) { std::cerr << line + "\n"
                                                    << std::flush; }) {
   last_command_ = hover_;
@@ -87,9 +88,11 @@ std::int32_t ControllerNode::healthCauseOf(FailsafeCause cause) {
 
 node_health_t ControllerNode::health(std::int64_t utime, std::int64_t handler_errors) const {
   node_health_t h = transport::makeHealth(utime, name(), counters_, handler_errors);
+  h.dropped_foreign += droppedForeign();  // counted by the runner (transport::Node)
   h.failsafe_entries = modes_.entries();
   h.failsafe_exits = modes_.exits();
   h.failsafe_cause = healthCauseOf(modes_.lastCause());
+  h.failsafe_law = failsafe_law_;
   h.penalty_plans = mpc_.penaltyPlans();
   h.shifted_plans = mpc_.shiftedPlans();
   h.preparations = mpc_.preparations();
@@ -125,29 +128,97 @@ ModeInputs ControllerNode::modeInputs(std::int64_t now_utime) const {
   const Plan& plan = mpc_.plan();
   in.plan_exhausted = !plan.valid || now_utime >= good_plan_end_utime_ ||
                       planIndexAt(plan, now_utime) >= plan.horizon;
+  in.landing = hold_.landingCommitted();
   return in;
 }
 
 void ControllerNode::updateMode(std::int64_t now_utime) {
+  const FailsafeLaw law_before = modes_.law();
   const std::optional<ModeTransition> t = modes_.update(modeInputs(now_utime));
   if (t && t->to == ControlMode::kFailsafe && mission_started_ && !resync_floor_s_) {
     resync_floor_s_ = missionTime(t->utime);
   }
+  const FailsafeLaw law = modes_.law();
+  // The hold starts braking when it first flies this failsafe (at the entry, or when the
+  // estimate is usable again after the autopilot flew it) and keeps its phase while the
+  // autopilot flies; it is released when the mission resumes.
+  if (law == FailsafeLaw::kVelocityHold && !hold_.engaged()) {
+    hold_.engage(now_utime, velocityOf(last_), attitudeOf(last_));
+  }
+  if (modes_.mode() != ControlMode::kFailsafe && hold_.engaged()) hold_.disengage();
+  if (law != FailsafeLaw::kNone) {
+    failsafe_law_ = law == FailsafeLaw::kVelocityHold
+                        ? std::int32_t{node_health_t::LAW_CONTROLLER_VELOCITY_HOLD}
+                        : std::int32_t{node_health_t::LAW_NONE};
+  }
+  logModeChange(t, law_before, now_utime);
+}
+
+void ControllerNode::logModeChange(const std::optional<ModeTransition>& t, FailsafeLaw law_before,
+                                   std::int64_t now_utime) {
+  const FailsafeLaw law = modes_.law();
   // Failsafe entries and exits are logged; the first switch to active is visible in the streams.
-  if (!t || !log_ || t->from == ControlMode::kIdle) return;
-  char line[240];
-  if (t->to == ControlMode::kFailsafe) {
+  if (!log_ || (t && t->from == ControlMode::kIdle)) return;
+  char line[320];
+  if (t && t->to == ControlMode::kFailsafe) {
+    char flown[200];
+    if (law == FailsafeLaw::kVelocityHold) {
+      std::snprintf(flown, sizeof(flown),
+                    "MODE_VELOCITY_HOLD: velocity hold: braking from %.1f m/s (at most %.1f "
+                    "m/s²), then hover %.1f s, descend at %.2f m/s and land",
+                    hold_.entrySpeed(), hold_.brakeDecel(), params_.failsafe.hover_s,
+                    params_.failsafe.descent_mps);
+    } else {
+      std::snprintf(flown, sizeof(flown),
+                    "MODE_FAILSAFE: no usable estimate to fly on, the autopilot's last resort "
+                    "flies");
+    }
     std::snprintf(line, sizeof(line),
-                  "controller: MODE_FAILSAFE entered at %lld us: %s (estimate age %.3f s, %d "
-                  "consecutive solver failures); the autopilot levels, holds and lands",
+                  "controller: failsafe entered at %lld us: %s (estimate age %.3f s, %d "
+                  "consecutive solver failures); %s",
                   static_cast<long long>(t->utime), toString(t->cause), t->estimate_age_s,
-                  t->consecutive_failures);
-  } else {
+                  t->consecutive_failures, flown);
+  } else if (t) {
     std::snprintf(line, sizeof(line),
-                  "controller: MODE_FAILSAFE left at %lld us: %s cleared, cold solve succeeded "
+                  "controller: failsafe left at %lld us: %s cleared, cold solve succeeded "
                   "(estimate age %.3f s); flying plans again",
                   static_cast<long long>(t->utime), toString(t->cause), t->estimate_age_s);
+  } else if (law != law_before && law_before != FailsafeLaw::kNone) {
+    if (law == FailsafeLaw::kAutopilot) {
+      std::snprintf(line, sizeof(line),
+                    "controller: failsafe at %lld us: %s: MODE_FAILSAFE, the autopilot's last "
+                    "resort flies (the velocity hold waits in phase %s)",
+                    static_cast<long long>(now_utime),
+                    isEstimateCause(modes_.holdingCause()) ? toString(modes_.holdingCause())
+                                                           : "velocity stale",
+                    toString(hold_.phase()));
+    } else {
+      std::snprintf(line, sizeof(line),
+                    "controller: failsafe at %lld us: the estimate is usable again: "
+                    "MODE_VELOCITY_HOLD, the velocity hold flies (phase %s)",
+                    static_cast<long long>(now_utime), toString(hold_.phase()));
+    }
+  } else {
+    return;
   }
+  log_(line);
+}
+
+void ControllerNode::updateVelocityHold(std::int64_t now_utime) {
+  if (modes_.law() != FailsafeLaw::kVelocityHold) return;
+  const HoldPhase before = hold_.phase();
+  const Vec3 v_w = velocityOf(last_);
+  hold_.update(now_utime, v_w, attitudeOf(last_));
+  if (hold_.phase() == before || !log_) return;
+  const char* what = "";
+  if (hold_.phase() == HoldPhase::kDescend) what = "; the mission no longer resumes";
+  if (hold_.phase() == HoldPhase::kLanded) what = "; touchdown seen, rotors idle";
+  char line[240];
+  std::snprintf(line, sizeof(line),
+                "controller: velocity hold at %lld us: %s → %s (horizontal %.2f m/s, vertical "
+                "%.2f m/s)%s",
+                static_cast<long long>(now_utime), toString(before), toString(hold_.phase()),
+                v_w.head<2>().norm(), v_w.z(), what);
   log_(line);
 }
 
@@ -166,6 +237,14 @@ std::int64_t ControllerNode::tickPeriodUs() const {
 double ControllerNode::missionTime(std::int64_t utime) const {
   if (!mission_started_) return 0.0;
   return std::max(0.0, 1e-6 * static_cast<double>(utime - mission_t0_utime_));
+}
+
+Vec3 ControllerNode::velocityOf(const state_estimate_t& est) {
+  return Eigen::Map<const Vec3>(est.v_w);
+}
+
+model::Quat ControllerNode::attitudeOf(const state_estimate_t& est) {
+  return model::fromWxyz(est.q_wb).normalized();
 }
 
 State ControllerNode::stateOf(const state_estimate_t& est) {
@@ -198,6 +277,19 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
   last_arrival_utime_ = now_utime;
   has_estimate_ = true;
   updateMode(now_utime);
+  updateVelocityHold(now_utime);
+  const std::int64_t published = commands_published_;
+  solveOn(est, now_utime, out);
+  // The velocity hold's command goes out with each estimate it was computed on, as a solved
+  // plan's first input does.
+  if (params_.publish_on_solve && modes_.law() == FailsafeLaw::kVelocityHold &&
+      commands_published_ == published) {
+    publishCommand(now_utime, out);
+  }
+}
+
+void ControllerNode::solveOn(const state_estimate_t& est, std::int64_t now_utime,
+                             transport::Publisher& out) {
   // stamp_schedule: before arming every estimate is answered by its IDLE command, as each solved
   // one is by its first input, so that the commands pair with the estimates one to one (the
   // 20 Hz tick's IDLE commands carry whichever estimate was newest at the tick's phase, which a
@@ -212,6 +304,8 @@ void ControllerNode::handleEstimate(const state_estimate_t& est, std::int64_t no
     if (answer_idle) publishCommand(now_utime, out);
     return;
   }
+  // Once the velocity hold descends the vehicle lands: no plan can be flown again.
+  if (hold_.landingCommitted()) return;
   const double min_period_us = 1e6 / params_.max_solve_rate_hz;
   const bool new_image = est.image_utime > last_solved_image_utime_;
   // stamp_schedule: the rate limit counts estimate stamps, so which estimates are solved does
@@ -343,7 +437,9 @@ std::int64_t ControllerNode::stampPlanDelayUs() const {
 
 model::Input ControllerNode::plannedInputAt(std::int64_t utime) const {
   // What the vehicle was told to fly at `utime`: the current plan's input then while plans are
-  // flown, else the advisory hover of IDLE and FAILSAFE commands.
+  // flown, the velocity hold's command while it flies, else the advisory hover of IDLE and
+  // FAILSAFE commands.
+  if (modes_.law() == FailsafeLaw::kVelocityHold) return hold_.command();
   const Plan& plan = mpc_.plan();
   if (!has_solved_ || !plan.valid || modes_.mode() != ControlMode::kActive) return hover_;
   const long k = static_cast<long>(
@@ -452,11 +548,21 @@ control_cmd_t ControllerNode::commandAt(std::int64_t now_utime) const {
   cmd.estimate_utime = has_estimate_ ? last_.utime : 0;
   model::Input u = hover_;
   std::int8_t mode = control_cmd_t::MODE_IDLE;
+  std::int8_t phase = control_cmd_t::PHASE_NONE;
   switch (modes.mode()) {
     case ControlMode::kIdle:
       break;
     case ControlMode::kFailsafe:
       mode = control_cmd_t::MODE_FAILSAFE;
+      if (modes.law() == FailsafeLaw::kVelocityHold) {
+        // The hold's command on the latest estimate (engaged here when the failsafe begins at
+        // now_utime, before the node's own update).
+        VelocityHold hold = hold_;
+        if (!hold.engaged()) hold.engage(now_utime, velocityOf(last_), attitudeOf(last_));
+        u = hold.command();
+        mode = control_cmd_t::MODE_VELOCITY_HOLD;
+        phase = static_cast<std::int8_t>(hold.phase());
+      }
       break;
     case ControlMode::kActive: {
       const Plan& plan = mpc_.plan();
@@ -470,7 +576,7 @@ control_cmd_t ControllerNode::commandAt(std::int64_t now_utime) const {
       break;
     }
   }
-  fillCommand(u, mode, hover_, &cmd);
+  fillCommand(u, mode, hover_, &cmd, phase);
   return cmd;
 }
 
@@ -482,6 +588,7 @@ void ControllerNode::publishCommand(std::int64_t now_utime, transport::Publisher
   updateMode(now_utime);
   const control_cmd_t cmd = commandAt(now_utime);
   out.publish(transport::kControl, cmd);
+  ++commands_published_;
   last_command_ << cmd.thrust, cmd.omega_b[0], cmd.omega_b[1], cmd.omega_b[2];
   last_tick_utime_ = now_utime;
   has_ticked_ = true;

@@ -55,12 +55,13 @@ void FileMissionStore::save(const MissionCheckpoint& c) {
 
 void FileMissionStore::clear() { std::remove(path_.c_str()); }
 
-std::string FileMissionStore::defaultPath(const std::string& lcm_url) {
+std::string FileMissionStore::defaultPath(const std::string& lcm_url, std::int64_t flight_id) {
   struct stat st {};
   const unsigned long long netns =
       stat("/proc/self/ns/net", &st) == 0 ? static_cast<unsigned long long>(st.st_ino) : 0ULL;
   std::ostringstream name;
   name << "/dev/shm/pcvpc-mission-" << netns << '-' << std::hex << fnv1a(lcm_url);
+  if (flight_id != 0) name << '-' << std::dec << flight_id;
   return name.str();
 }
 

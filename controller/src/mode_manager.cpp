@@ -38,6 +38,23 @@ const char* toString(ControlMode mode) {
   return "unknown";  // unreachable
 }
 
+const char* toString(FailsafeLaw law) {
+  switch (law) {
+    case FailsafeLaw::kNone:
+      return "none";
+    case FailsafeLaw::kVelocityHold:
+      return "velocity hold";
+    case FailsafeLaw::kAutopilot:
+      return "autopilot";
+  }
+  return "unknown";  // unreachable
+}
+
+bool isEstimateCause(FailsafeCause cause) {
+  return cause == FailsafeCause::kStaleEstimate || cause == FailsafeCause::kImuStale ||
+         cause == FailsafeCause::kVelocityHeadingStale;
+}
+
 ModeManager::ModeManager(const FailsafeParams& params, double stale_timeout_s)
     : params_(params), stale_timeout_s_(stale_timeout_s) {}
 
@@ -48,9 +65,11 @@ FailsafeCause ModeManager::causeAt(const ModeInputs& in) {
     vel_heading_stale_since_.reset();  // a fresh estimate says at least one of them is back
   }
   estimate_usable_ = false;
+  velocity_usable_ = false;
   if (!in.has_estimate) return FailsafeCause::kStaleEstimate;
   if (!(in.estimate_age_s <= stale_timeout_s_)) return FailsafeCause::kStaleEstimate;
   if (in.imu_stale) return FailsafeCause::kImuStale;
+  velocity_usable_ = !in.velocity_stale;
   if (vel_heading_stale_since_ &&
       1e-6 * static_cast<double>(in.now_utime - *vel_heading_stale_since_) >
           params_.velocity_heading_stale_s) {
@@ -87,7 +106,7 @@ std::optional<ModeTransition> ModeManager::update(const ModeInputs& in) {
       }
       break;
     case ControlMode::kFailsafe:
-      if (holding_ == FailsafeCause::kNone && !need_cold_solve_) {
+      if (holding_ == FailsafeCause::kNone && !need_cold_solve_ && !in.landing) {
         mode_ = ControlMode::kActive;
         ++exits_;
       }

@@ -134,7 +134,9 @@ void FlightEvaluator::observe(const std::string& channel, std::int64_t utime, co
   } else if (channel == transport::kControl) {
     const auto m = transport::decodeChecked<control_cmd_t>(data, size, utime, &c);
     if (!m) return;
-    if (have_ref_ && m->mode == control_cmd_t::MODE_FAILSAFE) {
+    // Either failsafe law: the autopilot's (MODE_FAILSAFE) or the controller's velocity hold.
+    if (have_ref_ && (m->mode == control_cmd_t::MODE_FAILSAFE ||
+                      m->mode == control_cmd_t::MODE_VELOCITY_HOLD)) {
       ++failsafe_;
       if (!spec_.isExcused(sinceStart(m->utime))) ++judged_failsafe_;
     }
@@ -350,6 +352,16 @@ std::string FlightSummary::toJson() const {
     << ", \"sim_state\": " << jsonString(sim_state)
     << ", \"sim_reason\": " << jsonString(sim_reason) << "}";
   return o.str();
+}
+
+double maxTiltFromDeg(const FlightEvaluator& e, double from_s) {
+  double max_deg = 0.0;
+  for (const TrackPoint& p : e.track()) {
+    if (p.t_s < from_s) continue;
+    const double up_z = (p.q_wb * model::Vec3::UnitZ()).z();
+    max_deg = std::max(max_deg, std::acos(std::clamp(up_z, -1.0, 1.0)) * 180.0 / M_PI);
+  }
+  return max_deg;
 }
 
 }  // namespace pcvpc::experiments

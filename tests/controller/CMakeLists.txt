@@ -26,3 +26,10 @@ pcvpc_add_test(NAME controller_rate_loop_test LABEL controller
 pcvpc_add_test(NAME controller_rti_test LABEL controller
   SOURCES rti_solver_test.cpp
   LIBS pcvpc_controller NLopt::nlopt)
+# The controller's failsafe law, alone and flown on the simulator's plant.
+pcvpc_add_test(NAME controller_velocity_hold_test LABEL controller
+  SOURCES velocity_hold_test.cpp
+  LIBS pcvpc_controller)
+pcvpc_add_test(NAME controller_velocity_hold_flight_test LABEL controller
+  SOURCES velocity_hold_flight_test.cpp
+  LIBS pcvpc_controller pcvpc_controller_model_loop pcvpc_sim)

@@ -115,6 +115,7 @@ TEST_P(GateReaching, ConvergesFromTableIStartAndPerceptionKeepsTagCloserToCentre
     for (const auto& s : r->samples) {
       ASSERT_TRUE(s.in_front);
       ASSERT_NE(s.mode, int{control_cmd_t::MODE_FAILSAFE}) << "t " << s.t_s;
+      ASSERT_NE(s.mode, int{control_cmd_t::MODE_VELOCITY_HOLD}) << "t " << s.t_s;
     }
     EXPECT_TRUE(staysWithinFlownFov(*r, p->ocp, kFovSlackOnModel))
         << (p->ocp.perception_objective ? "with" : "without") << " perception objective";

@@ -1,7 +1,10 @@
-// ControllerNode and its failsafe decisions, with a scripted solver: when it publishes
-// MODE_FAILSAFE (K failed solves, the estimator's stale flags, an unusable reference), that it
-// cold-starts the solver before flying again, and that every entry and exit is logged and
-// counted in NODE_HEALTH. The state machine's own sequences are in mode_manager_test.cpp.
+// ControllerNode and its failsafe decisions, with a scripted solver: when it declares a failsafe
+// (K failed solves, the estimator's stale flags, an unusable reference, the feature lost), who
+// flies it (its velocity hold, MODE_VELOCITY_HOLD, on a fresh estimate; the autopilot,
+// MODE_FAILSAFE, when the estimate itself failed), that it cold-starts the solver before flying
+// again — but never once the velocity hold descends —, and that every entry and exit is logged and
+// counted in NODE_HEALTH. The state machine's own sequences are in mode_manager_test.cpp, the
+// law's in velocity_hold_test.cpp.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -82,8 +85,18 @@ struct Rig {
     });
   }
   /// An estimate taken and handled at t (it may solve and publish at once).
-  void estimate(std::int64_t t, std::int32_t flags = 0) {
-    node.handleEstimate(estimateAt(t, Vec3(-2, 0, 3), landmark, flags), t, pub);
+  void estimate(std::int64_t t, std::int32_t flags = 0, bool feature_valid = true) {
+    state_estimate_t e = estimateAt(t, Vec3(-2, 0, 3), landmark, flags);
+    e.feature_valid = feature_valid;
+    node.handleEstimate(e, t, pub);
+  }
+  /// Lines that speak of a failsafe entry, exit or law (not the velocity hold's phases).
+  std::vector<std::string> failsafeLines() const {
+    std::vector<std::string> out;
+    for (const auto& l : log) {
+      if (l.find("failsafe") != std::string::npos) out.push_back(l);
+    }
+    return out;
   }
   int mode(std::int64_t t) const { return node.commandAt(t).mode; }
 
@@ -115,45 +128,56 @@ TEST(ControllerFailsafe, KConsecutiveSolverFailuresThenAColdSolveBeforeFlyingAga
     EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_PLAN_HOLD}) << i;  // the shifted plan
   }
   r.estimate(t += 40000);  // the K-th
+  // The estimate is fresh: the controller flies the failsafe (at rest, level hover thrust).
   const control_cmd_t c = r.node.commandAt(t);
-  EXPECT_EQ(c.mode, int{control_cmd_t::MODE_FAILSAFE});
-  EXPECT_NEAR(c.thrust, model::kGravity, 1e-12);
+  EXPECT_EQ(c.mode, int{control_cmd_t::MODE_VELOCITY_HOLD});
+  EXPECT_NEAR(c.thrust, model::kGravity, 1e-9);
   EXPECT_EQ(r.node.modes().cause(), FailsafeCause::kSolverFailures);
-  ASSERT_EQ(r.log.size(), 1u);
-  EXPECT_TRUE(contains(r.log[0], "MODE_FAILSAFE entered")) << r.log[0];
-  EXPECT_TRUE(contains(r.log[0], "consecutive solver failures")) << r.log[0];
+  EXPECT_EQ(r.node.modes().law(), FailsafeLaw::kVelocityHold);
+  ASSERT_EQ(r.failsafeLines().size(), 1u);
+  const std::string entry = r.failsafeLines()[0];
+  EXPECT_TRUE(contains(entry, "failsafe entered")) << entry;
+  EXPECT_TRUE(contains(entry, "consecutive solver failures")) << entry;
+  EXPECT_TRUE(contains(entry, "velocity hold: braking from 0.0 m/s")) << entry;
+  EXPECT_FALSE(contains(entry, "autopilot")) << entry;
   node_health_t h = r.node.health(t, 0);
   EXPECT_EQ(h.node, "controller");
   EXPECT_EQ(h.failsafe_entries, 1);
   EXPECT_EQ(h.failsafe_exits, 0);
   EXPECT_EQ(h.failsafe_cause, +node_health_t::FAILSAFE_SOLVER_FAILURES);
+  EXPECT_EQ(h.failsafe_law, +node_health_t::LAW_CONTROLLER_VELOCITY_HOLD);
   // Still failing: stays; the solves in failsafe are cold (from hover), not shifted again.
   const std::size_t before = r.script->warm_started.size();
   r.estimate(t += 40000);
-  EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_FAILSAFE});
+  EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_VELOCITY_HOLD});
   r.script->fail = false;
   r.estimate(t += 40000);
   ASSERT_EQ(r.script->warm_started.size(), before + 2);
   EXPECT_FALSE(r.script->warm_started[before]);
   EXPECT_FALSE(r.script->warm_started[before + 1]);
   EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_MPC});  // flying the cold solve's plan
-  ASSERT_EQ(r.log.size(), 2u);
-  EXPECT_TRUE(contains(r.log[1], "MODE_FAILSAFE left")) << r.log[1];
+  EXPECT_FALSE(r.node.velocityHold().engaged());
+  ASSERT_EQ(r.failsafeLines().size(), 2u);
+  EXPECT_TRUE(contains(r.failsafeLines()[1], "failsafe left")) << r.failsafeLines()[1];
   h = r.node.health(t, 0);
   EXPECT_EQ(h.failsafe_entries, 1);
   EXPECT_EQ(h.failsafe_exits, 1);
   EXPECT_EQ(h.failsafe_cause, +node_health_t::FAILSAFE_SOLVER_FAILURES);  // the last one's
   r.estimate(t += 40000);
   EXPECT_TRUE(r.script->warm_started.back());  // warm again from the fresh plan
-  // The published CONTROL stream said FAILSAFE exactly while the node was in it.
-  int failsafe_published = 0;
+  // The published CONTROL stream said VELOCITY_HOLD exactly while the node was in it, with its
+  // phase, and PHASE_NONE otherwise.
+  int hold_published = 0;
   for (const auto& rec : r.pub.records) {
     if (rec.channel != transport::kControl) continue;
     control_cmd_t m;
     m.decode(rec.data.data(), 0, static_cast<int>(rec.data.size()));
-    failsafe_published += m.mode == control_cmd_t::MODE_FAILSAFE ? 1 : 0;
+    EXPECT_NE(m.mode, int{control_cmd_t::MODE_FAILSAFE});
+    hold_published += m.mode == control_cmd_t::MODE_VELOCITY_HOLD ? 1 : 0;
+    EXPECT_EQ(m.failsafe_phase != control_cmd_t::PHASE_NONE,
+              m.mode == control_cmd_t::MODE_VELOCITY_HOLD);
   }
-  EXPECT_EQ(failsafe_published, 2);  // on the K-th failed solve and the next one
+  EXPECT_EQ(hold_published, 2);  // on the K-th failed solve and the next one
 }
 
 TEST(ControllerFailsafe, EstimatorStaleFlagsImuAtOnceVelocityAndHeadingOnlyTogetherAndLater) {
@@ -214,7 +238,7 @@ TEST(ControllerFailsafe, AReferenceBehindTheCameraIsAFailsafeAndIsNotPublished) 
     plans = published(transport::kMpcPlan);
     refs = published(transport::kReference);
     r.node.handleEstimate(estimateAt(t, Vec3(-4, 0, 3), landmark), t, r.pub);
-    if (r.mode(t) == control_cmd_t::MODE_FAILSAFE) {
+    if (r.mode(t) == control_cmd_t::MODE_VELOCITY_HOLD) {  // a fresh estimate: flown here
       entered_at = mission_s;
       EXPECT_FALSE(usable) << mission_s;  // the oracle agrees: the reference is unusable
       EXPECT_EQ(published(transport::kMpcPlan), plans);  // nothing solved, nothing shown
@@ -228,6 +252,104 @@ TEST(ControllerFailsafe, AReferenceBehindTheCameraIsAFailsafeAndIsNotPublished) 
   EXPECT_EQ(r.node.modes().cause(), FailsafeCause::kInvalidReference);
   EXPECT_EQ(r.node.health(t, 0).failsafe_cause, +node_health_t::FAILSAFE_INVALID_REFERENCE);
   EXPECT_EQ(r.node.mpc().failures(), 0);  // not a solver failure
+}
+
+TEST(ControllerFailsafe, AFeatureLostIsFlownByTheVelocityHoldAndTheMissionResumesBeforeTheDescent) {
+  Rig r;
+  std::int64_t t = kT0;
+  r.estimate(t);
+  ASSERT_EQ(r.mode(t), int{control_cmd_t::MODE_MPC});
+  const std::int64_t solves = r.node.solves();
+  // 1 s without the feature (less than hover_s after the stop): hovering, nothing solved.
+  for (int i = 0; i < 25; ++i) {
+    r.estimate(t += 40000, 0, false);
+    ASSERT_EQ(r.mode(t), int{control_cmd_t::MODE_VELOCITY_HOLD}) << i;
+  }
+  EXPECT_EQ(r.node.solves(), solves);
+  EXPECT_EQ(r.node.commandAt(t).failsafe_phase, int{control_cmd_t::PHASE_HOVER});
+  EXPECT_EQ(r.node.modes().cause(), FailsafeCause::kFeatureLost);
+  // The feature back: a cold solve resumes the mission.
+  r.estimate(t += 40000);
+  EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_MPC});
+  EXPECT_FALSE(r.script->warm_started.back());
+  EXPECT_EQ(r.node.health(t, 0).failsafe_exits, 1);
+  EXPECT_FALSE(r.node.velocityHold().engaged());
+}
+
+TEST(ControllerFailsafe, OnceTheVelocityHoldDescendsTheVehicleLandsAndTheMissionDoesNotResume) {
+  Rig r;
+  const FailsafeParams& fp = r.node.params().failsafe;
+  std::int64_t t = kT0;
+  r.estimate(t);
+  ASSERT_EQ(r.mode(t), int{control_cmd_t::MODE_MPC});
+  const std::int64_t lost_at = t + 40000;
+  while (t < lost_at + std::llround((fp.hover_s + 0.2) * 1e6)) r.estimate(t += 40000, 0, false);
+  ASSERT_EQ(r.node.commandAt(t).failsafe_phase, int{control_cmd_t::PHASE_DESCEND});
+  bool said = false;
+  for (const auto& l : r.log) said |= contains(l, "the mission no longer resumes");
+  EXPECT_TRUE(said);
+  // The feature back: its cause clears, but the vehicle lands; nothing is solved any more (so no
+  // fresh plan either: the plan-exhausted cause is what holds).
+  const std::int64_t solves = r.node.solves();
+  for (int i = 0; i < 10; ++i) {
+    r.estimate(t += 40000);
+    ASSERT_EQ(r.mode(t), int{control_cmd_t::MODE_VELOCITY_HOLD}) << i;
+  }
+  EXPECT_EQ(r.node.modes().holdingCause(), FailsafeCause::kPlanExhausted);
+  EXPECT_EQ(r.node.solves(), solves);
+  EXPECT_EQ(r.node.health(t, 0).failsafe_exits, 0);
+  // The estimates say the vehicle does not move down although descent is commanded (it sits on
+  // the ground): landed, rotors idle.
+  for (int i = 0; i < 50 && r.node.commandAt(t).failsafe_phase != control_cmd_t::PHASE_LANDED;
+       ++i) {
+    r.estimate(t += 40000);
+  }
+  const control_cmd_t landed = r.node.commandAt(t);
+  EXPECT_EQ(landed.failsafe_phase, int{control_cmd_t::PHASE_LANDED});
+  EXPECT_EQ(landed.thrust, r.node.params().ocp.thrust_min_m_s2);
+  EXPECT_EQ(landed.omega_b[0], 0.0);
+  EXPECT_EQ(landed.omega_b[1], 0.0);
+  EXPECT_EQ(landed.omega_b[2], 0.0);
+  // Landed no earlier than the descent's settling time 3 / k_z + landed_time_s after it began.
+  const double descend_s =
+      1e-6 * static_cast<double>(r.node.velocityHold().phaseStartUtime() - lost_at);
+  EXPECT_GT(descend_s, fp.hover_s + 3.0 / fp.vertical_speed_gain_1_s + fp.landed_time_s - 0.05);
+}
+
+TEST(ControllerFailsafe, TheEstimateFailingDuringTheVelocityHoldHandsItToTheAutopilotAndBack) {
+  Rig r;
+  std::int64_t t = kT0;
+  r.estimate(t);
+  for (int i = 0; i < 5; ++i) r.estimate(t += 40000, 0, false);
+  ASSERT_EQ(r.mode(t), int{control_cmd_t::MODE_VELOCITY_HOLD});
+  ASSERT_EQ(r.node.commandAt(t).failsafe_phase, int{control_cmd_t::PHASE_HOVER});
+  const std::int64_t hover_from = r.node.velocityHold().phaseStartUtime();
+  // The IMU stale: the estimate itself failed, the autopilot's last resort.
+  r.estimate(t += 40000, state_estimate_t::FLAG_IMU_STALE, false);
+  EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_FAILSAFE});
+  EXPECT_EQ(r.node.commandAt(t).failsafe_phase, int{control_cmd_t::PHASE_NONE});
+  EXPECT_EQ(r.node.modes().law(), FailsafeLaw::kAutopilot);
+  EXPECT_EQ(r.node.health(t, 0).failsafe_law, +node_health_t::LAW_NONE);
+  EXPECT_TRUE(contains(r.log.back(), "the autopilot's last resort flies")) << r.log.back();
+  // The velocity alone stale: the hold has nothing to brake on either.
+  r.estimate(t += 40000, state_estimate_t::FLAG_VELOCITY_STALE, false);
+  EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_FAILSAFE});
+  // Fresh again (feature still lost): the velocity hold flies on, its phase kept.
+  r.estimate(t += 40000, 0, false);
+  EXPECT_EQ(r.mode(t), int{control_cmd_t::MODE_VELOCITY_HOLD});
+  EXPECT_EQ(r.node.commandAt(t).failsafe_phase, int{control_cmd_t::PHASE_HOVER});
+  EXPECT_EQ(r.node.velocityHold().phaseStartUtime(), hover_from);
+  EXPECT_EQ(r.node.health(t, 0).failsafe_law, +node_health_t::LAW_CONTROLLER_VELOCITY_HOLD);
+  EXPECT_EQ(r.node.health(t, 0).failsafe_entries, 1);  // one failsafe, two laws
+  // A stale estimate entered directly: MODE_FAILSAFE, and the entry line says who flies it.
+  Rig s;
+  s.estimate(kT0);
+  EXPECT_EQ(s.mode(kT0 + 250000), int{control_cmd_t::MODE_FAILSAFE});
+  s.node.publishCommand(kT0 + 250000, s.pub);
+  ASSERT_EQ(s.failsafeLines().size(), 1u);
+  EXPECT_TRUE(contains(s.failsafeLines()[0], "stale estimate")) << s.failsafeLines()[0];
+  EXPECT_TRUE(contains(s.failsafeLines()[0], "the autopilot's last resort flies"))
+      << s.failsafeLines()[0];
 }
 
 }  // namespace

@@ -171,15 +171,17 @@ TEST(ControllerNode, PlanStartsAtTheNextTickFromThePropagatedEstimate) {
   EXPECT_DOUBLE_EQ(node.commandAt(kT0 + 100000).thrust, plans[1].u[1][0]);
 }
 
-TEST(ControllerNode, StaleEstimateOrInvalidFeatureMeansFailsafe) {
+TEST(ControllerNode, StaleEstimateMeansFailsafeAnInvalidFeatureOnAFreshOneTheVelocityHold) {
   ControllerParams p;
   ControllerNode node(p);
   transport::RecordingPublisher pub;
   send(node, hoverEstimate(kT0), kT0, pub);
-  // Judged against now: 0.19 s old is fine, 0.21 s old is stale.
+  // Judged against now: 0.19 s old is fine, 0.21 s old is stale: the autopilot's last resort.
   EXPECT_NE(node.commandAt(kT0 + 190000).mode, int{control_cmd_t::MODE_FAILSAFE});
+  EXPECT_NE(node.commandAt(kT0 + 190000).mode, int{control_cmd_t::MODE_VELOCITY_HOLD});
   const control_cmd_t stale = node.commandAt(kT0 + 210000);
   EXPECT_EQ(stale.mode, int{control_cmd_t::MODE_FAILSAFE});
+  EXPECT_EQ(stale.failsafe_phase, int{control_cmd_t::PHASE_NONE});
   // Hovering level at rest: the failsafe is level hover.
   EXPECT_NEAR(stale.thrust, model::kGravity, 1e-9);
   EXPECT_NEAR(std::abs(stale.omega_b[0]) + std::abs(stale.omega_b[1]), 0.0, 1e-9);
@@ -188,11 +190,19 @@ TEST(ControllerNode, StaleEstimateOrInvalidFeatureMeansFailsafe) {
   EXPECT_EQ(dead.mode, int{control_cmd_t::MODE_FAILSAFE});
   EXPECT_NEAR(dead.thrust, model::kGravity, 1e-12);
 
-  // A fresh estimate with the feature lost: failsafe, no solve.
+  // A fresh estimate with the feature lost: the controller flies the failsafe itself, no solve.
+  // At rest it has nothing to brake: hover at zero velocity.
   const std::int64_t solves = node.solves();
   send(node, hoverEstimate(kT0 + 300000, false), kT0 + 300000, pub);
   EXPECT_EQ(node.solves(), solves);
-  EXPECT_EQ(node.commandAt(kT0 + 310000).mode, int{control_cmd_t::MODE_FAILSAFE});
+  const control_cmd_t hold = node.commandAt(kT0 + 310000);
+  EXPECT_EQ(hold.mode, int{control_cmd_t::MODE_VELOCITY_HOLD});
+  EXPECT_EQ(hold.failsafe_phase, int{control_cmd_t::PHASE_HOVER});
+  EXPECT_NEAR(hold.thrust, model::kGravity, 1e-9);
+  EXPECT_EQ(node.health(kT0 + 310000, 0).failsafe_law,
+            +node_health_t::LAW_CONTROLLER_VELOCITY_HOLD);
+  // The estimate stale again: back to the autopilot.
+  EXPECT_EQ(node.commandAt(kT0 + 510001).mode, int{control_cmd_t::MODE_FAILSAFE});
 }
 
 TEST(ControllerNode, EstimateAgeIsMeasuredFromItsArrivalNotFromTheSendersClock) {
@@ -232,9 +242,11 @@ TEST(ControllerNode, EstimateAgeIsMeasuredFromItsArrivalNotFromTheSendersClock) 
   }
 }
 
-TEST(ControllerNode, FailsafeContentIsAdvisoryLevelHoverNeverALawOnTheLastEstimate) {
-  // The autopilot levels and lands in MODE_FAILSAFE on its own attitude estimate; whatever the
-  // last estimate says (rolled, yawed, moving), the controller only says so: c = g, ω = 0.
+TEST(ControllerNode, FailsafeContentIsAdvisoryLevelHoverNeverALawOnAStaleEstimate) {
+  // With the estimate fresh the velocity hold flies on it (rolled, yawed, moving: it brakes, levels
+  // against the roll and holds the heading). Once the estimate is stale the autopilot flies
+  // MODE_FAILSAFE on its own estimate; whatever the last estimate said, the controller only says
+  // so: c = g, ω = 0.
   ControllerParams p;
   ControllerNode node(p);
   transport::RecordingPublisher pub;
@@ -244,9 +256,20 @@ TEST(ControllerNode, FailsafeContentIsAdvisoryLevelHoverNeverALawOnTheLastEstima
   model::toWxyz(model::fromEulerZyx(0.3, 0.0, 0.5), e.q_wb);
   e.v_w[0] = 1.0;
   send(node, e, kT0 + 20000, pub);
-  for (const std::int64_t t : {kT0 + 30000, kT0 + 210000, kT0 + 5000000}) {  // and when stale
+  const control_cmd_t hold = node.commandAt(kT0 + 30000);
+  EXPECT_EQ(hold.mode, int{control_cmd_t::MODE_VELOCITY_HOLD});
+  EXPECT_EQ(hold.failsafe_phase, int{control_cmd_t::PHASE_BRAKE});
+  EXPECT_LT(hold.omega_b[0], 0.0);  // rolls back from +0.3 rad
+  EXPECT_NEAR(node.velocityHold().heldYaw(), 0.5, 1e-9);
+  // And the command went out with the estimate (publish_on_solve), not only at the next tick.
+  const auto sent = decodeAll<control_cmd_t>(pub, transport::kControl);
+  ASSERT_FALSE(sent.empty());
+  EXPECT_EQ(sent.back().utime, kT0 + 20000);
+  EXPECT_EQ(sent.back().mode, int{control_cmd_t::MODE_VELOCITY_HOLD});
+  for (const std::int64_t t : {kT0 + 220001, kT0 + 5000000}) {  // stale
     const control_cmd_t c = node.commandAt(t);
     EXPECT_EQ(c.mode, int{control_cmd_t::MODE_FAILSAFE}) << t;
+    EXPECT_EQ(c.failsafe_phase, int{control_cmd_t::PHASE_NONE}) << t;
     EXPECT_NEAR(c.thrust, model::kGravity, 1e-12) << t;
     EXPECT_EQ(c.omega_b[0], 0.0);
     EXPECT_EQ(c.omega_b[1], 0.0);

@@ -193,9 +193,11 @@ TEST(MissionRecovery, FileStoreRoundTripsReplacesAndIgnoresGarbage) {
   EXPECT_FALSE(store.load().has_value());
   store.clear();
   EXPECT_FALSE(std::filesystem::exists(dir + "/checkpoint"));
-  // Paths are per network namespace and bus.
+  // Paths are per network namespace, bus and flight: two flights sharing a bus never share one.
   EXPECT_NE(FileMissionStore::defaultPath("udpm://239.255.76.67:7667?ttl=0"),
             FileMissionStore::defaultPath("udpm://239.255.76.67:7668?ttl=0"));
+  EXPECT_NE(FileMissionStore::defaultPath("udpm://239.255.76.67:7667?ttl=0", 11),
+            FileMissionStore::defaultPath("udpm://239.255.76.67:7667?ttl=0", 12));
   EXPECT_EQ(FileMissionStore::defaultPath("memq://").rfind("/dev/shm/pcvpc-mission-", 0), 0u);
   std::filesystem::remove_all(dir);
 }

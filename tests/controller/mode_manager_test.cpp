@@ -392,5 +392,92 @@ TEST(ModeManager, ReportsTransitionsWithTheirCause) {
   EXPECT_TRUE(m.coldStartRequired());
 }
 
+/// A ModeManager flying plans at kT0 (first cold solve succeeded on a usable estimate).
+ModeManager activeManager(ModeInputs* in) {
+  ModeManager m(FailsafeParams(), 0.2);
+  in->now_utime = kT0;
+  in->has_estimate = true;
+  in->feature_valid = true;
+  m.update(*in);
+  m.reportSolve({true, true, true});
+  m.update(*in);
+  return m;
+}
+
+TEST(ModeManager, TheVelocityHoldFliesWhileTheEstimateIsFreshTheAutopilotWhenItFailed) {
+  ModeInputs in;
+  ModeManager m = activeManager(&in);
+  ASSERT_EQ(m.mode(), Mode::kActive);
+  EXPECT_EQ(m.law(), FailsafeLaw::kNone);
+  const auto at = [&](double t_s) { in.now_utime = kT0 + std::llround(t_s * 1e6); };
+  // Causes 4–8 on a fresh estimate: the controller flies it.
+  at(0.01);
+  in.feature_valid = false;
+  m.update(in);
+  EXPECT_EQ(m.cause(), Cause::kFeatureLost);
+  EXPECT_EQ(m.law(), FailsafeLaw::kVelocityHold);
+  // The estimate failing within the failsafe: the autopilot; recovering: the hold again.
+  at(0.02);
+  in.imu_stale = true;
+  m.update(in);
+  EXPECT_EQ(m.law(), FailsafeLaw::kAutopilot);
+  EXPECT_EQ(m.holdingCause(), Cause::kImuStale);
+  in.imu_stale = false;
+  in.velocity_stale = true;  // velocity alone stale: no cause, but nothing to brake on
+  m.update(in);
+  EXPECT_EQ(m.law(), FailsafeLaw::kAutopilot);
+  EXPECT_EQ(m.holdingCause(), Cause::kFeatureLost);
+  in.velocity_stale = false;
+  m.update(in);
+  EXPECT_EQ(m.law(), FailsafeLaw::kVelocityHold);
+  in.estimate_age_s = 0.21;
+  m.update(in);
+  EXPECT_EQ(m.law(), FailsafeLaw::kAutopilot);
+  EXPECT_EQ(m.entries(), 1);
+  // Entered on the estimate itself: the autopilot from the start.
+  ModeInputs in2;
+  ModeManager m2 = activeManager(&in2);
+  in2.now_utime += 10000;
+  in2.imu_stale = true;
+  m2.update(in2);
+  EXPECT_EQ(m2.cause(), Cause::kImuStale);
+  EXPECT_EQ(m2.law(), FailsafeLaw::kAutopilot);
+  for (const Cause c : {Cause::kStaleEstimate, Cause::kImuStale, Cause::kVelocityHeadingStale}) {
+    EXPECT_TRUE(isEstimateCause(c)) << toString(c);
+  }
+  for (const Cause c : {Cause::kFeatureLost, Cause::kInvalidReference, Cause::kSolverFailures,
+                        Cause::kPlanExhausted, Cause::kExcessiveTilt}) {
+    EXPECT_FALSE(isEstimateCause(c)) << toString(c);
+  }
+}
+
+TEST(ModeManager, AFailsafeEndsBeforeTheDescentButNotOnceTheVehicleLands) {
+  for (const bool landing : {false, true}) {
+    ModeInputs in;
+    ModeManager m = activeManager(&in);
+    in.now_utime += 10000;
+    in.feature_valid = false;
+    m.update(in);
+    ASSERT_EQ(m.mode(), Mode::kFailsafe);
+    in.landing = landing;  // the velocity hold's descent has (not) begun
+    in.now_utime += 10000;
+    in.feature_valid = true;
+    m.update(in);
+    m.reportSolve({true, true, true});  // cold, on a usable estimate
+    const auto t = m.update(in);
+    EXPECT_EQ(m.holdingCause(), Cause::kNone);
+    if (landing) {
+      EXPECT_FALSE(t.has_value());
+      EXPECT_EQ(m.mode(), Mode::kFailsafe);
+      EXPECT_EQ(m.exits(), 0);
+      EXPECT_EQ(m.law(), FailsafeLaw::kVelocityHold);
+    } else {
+      ASSERT_TRUE(t.has_value());
+      EXPECT_EQ(m.mode(), Mode::kActive);
+      EXPECT_EQ(m.exits(), 1);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pcvpc::controller

@@ -194,7 +194,8 @@ TEST(FlightEvaluator, TrajectoryFailsOnTrackingError) {
 /// vehicle 2 m off the track and at 0.1 m altitude in [1.2, 1.4) s, failsafe commands in
 /// [1.0, 1.2) s. The tag loss runs from the first missed frame (1.02 s) to the next detection
 /// (1.5 s). Judged with `excused`.
-FlightSummary faultyFlight(const std::vector<sim::TimeWindow>& excused) {
+FlightSummary faultyFlight(const std::vector<sim::TimeWindow>& excused,
+                           std::int8_t failsafe_mode = control_cmd_t::MODE_FAILSAFE) {
   EvaluationSpec spec;
   spec.kind = EvaluationSpec::Kind::kTrajectory;
   model::WaypointSpec w;
@@ -215,7 +216,7 @@ FlightSummary faultyFlight(const std::vector<sim::TimeWindow>& excused) {
       control_cmd_t c{};
       c.utime = t;
       c.thrust = 9.81;
-      c.mode = k >= 100 && k < 120 ? control_cmd_t::MODE_FAILSAFE : control_cmd_t::MODE_MPC;
+      c.mode = k >= 100 && k < 120 ? failsafe_mode : control_cmd_t::MODE_MPC;
       feed(e, transport::kControl, c);
     }
   }
@@ -237,6 +238,15 @@ TEST(FlightEvaluator, ExcusedWindowForgivesLossDeviationDescentAndFailsafeInside
   EXPECT_NEAR(excused.tracking_max_m, std::hypot(2.0, 2.9), 1e-6);
   EXPECT_EQ(excused.judged_tag_lost_longest_s, 0.0);
   EXPECT_GT(excused.failsafe_commands, 0);
+}
+
+TEST(FlightEvaluator, TheControllersVelocityHoldIsAFailsafeToo) {
+  // The stop the controller flies on its own estimate is no more a mission than the autopilot's.
+  const FlightSummary judged = faultyFlight({}, control_cmd_t::MODE_VELOCITY_HOLD);
+  EXPECT_NE(judged.reason.find("failsafe"), std::string::npos) << judged.reason;
+  EXPECT_EQ(judged.failsafe_commands, 4);  // k = 100, 105, 110, 115
+  const FlightSummary excused = faultyFlight({{0.95, 1.55}}, control_cmd_t::MODE_VELOCITY_HOLD);
+  EXPECT_EQ(excused.reason.find("failsafe"), std::string::npos) << excused.reason;
 }
 
 TEST(FlightEvaluator, ExcusedWindowJudgesWhatLiesOutsideIt) {

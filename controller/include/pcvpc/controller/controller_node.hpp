@@ -12,14 +12,20 @@
 /// Modes (control_cmd_t), decided by a ModeManager (mode_manager.hpp) fed after every estimate,
 /// every solve and every published command: IDLE until the first successful solve; MPC for the
 /// first input of a fresh, solved plan; PLAN_HOLD for later inputs of a plan or for a fallen-back
-/// (shifted) plan; FAILSAFE on a stale estimate, the estimator's IMU-stale or velocity-and-heading-
-/// stale flags, a lost feature, an unusable reference, K consecutive solver failures or the plan
-/// played to its end. In FAILSAFE (and IDLE) the autopilot flies its own law; the command's thrust
-/// and rates are advisory level hover (c = g, ω = 0), never an attitude law on the last estimate.
-/// After a failsafe the solver is cold-started until a cold solve succeeds on a usable estimate;
-/// only then, with every cause cleared, does the node fly plans again. Every mode change is logged
-/// as one line; failsafe entries, exits and the cause are counted in NODE_HEALTH. Never a
-/// non-finite command. The node receives no vehicle position, only the estimate.
+/// (shifted) plan; a failsafe on a stale estimate, the estimator's IMU-stale or velocity-and-
+/// heading-stale flags, a lost feature, an unusable reference, K consecutive solver failures, the
+/// plan played to its end or excessive tilt. While the estimate's attitude and velocity are fresh
+/// the node flies the failsafe itself: MODE_VELOCITY_HOLD from a VelocityHold
+/// (velocity_hold.hpp) updated on every accepted estimate and published with it (publish_on_solve)
+/// and at every tick — brake, hover, descend, land, the phase in failsafe_phase. With the estimate
+/// itself failed it sends MODE_FAILSAFE (and in IDLE MODE_IDLE): the autopilot flies its own
+/// law, the command's thrust and rates are advisory level hover (c = g, ω = 0), never an attitude
+/// law on the last estimate. After a failsafe the solver is cold-started until a cold solve
+/// succeeds on a usable estimate; only then, with every cause cleared and before the velocity
+/// hold's descent, does the node fly plans again (once descending it lands and solves no more).
+/// Every mode, law and phase change is logged as one line; failsafe entries, exits, the cause and
+/// the law are counted in NODE_HEALTH. Never a non-finite command. The node receives no vehicle
+/// position, only the estimate.
 
 #include <cstdint>
 #include <functional>
@@ -33,6 +39,7 @@
 #include "pcvpc/controller/mission_store.hpp"
 #include "pcvpc/controller/mode_manager.hpp"
 #include "pcvpc/controller/mpc_controller.hpp"
+#include "pcvpc/controller/velocity_hold.hpp"
 #include "pcvpc/mpc_plan_t.hpp"
 #include "pcvpc/reference_t.hpp"
 #include "pcvpc/state_estimate_t.hpp"
@@ -95,6 +102,8 @@ class ControllerNode : public transport::Node {
   void setLog(LogSink sink) { log_ = std::move(sink); }
 
   const ModeManager& modes() const { return modes_; }
+  /// The controller's failsafe law (engaged while it flies, or flew, the current failsafe).
+  const VelocityHold& velocityHold() const { return hold_; }
   const MpcController& mpc() const { return mpc_; }
   MpcController& mpc() { return mpc_; }
   std::int64_t solves() const { return solves_; }
@@ -120,12 +129,24 @@ class ControllerNode : public transport::Node {
   static State stateOf(const state_estimate_t& est);
   /// node_health_t::FAILSAFE_* of a cause.
   static std::int32_t healthCauseOf(FailsafeCause cause);
+  /// The vehicle's velocity [m/s] and attitude in an estimate.
+  static Vec3 velocityOf(const state_estimate_t& est);
+  static model::Quat attitudeOf(const state_estimate_t& est);
 
  private:
   /// What the mode state machine is told at now_utime.
   ModeInputs modeInputs(std::int64_t now_utime) const;
-  /// Feeds the state machine at now_utime; logs a transition.
+  /// Feeds the state machine at now_utime; engages or releases the velocity hold; logs a
+  /// transition or a change of the law flying the failsafe.
   void updateMode(std::int64_t now_utime);
+  /// Logs a failsafe entry or exit, or a change of the law within one.
+  void logModeChange(const std::optional<ModeTransition>& t, FailsafeLaw law_before,
+                     std::int64_t now_utime);
+  /// The velocity hold on the latest estimate at now_utime; logs a phase change.
+  void updateVelocityHold(std::int64_t now_utime);
+  /// The part of handleEstimate after the mode update: arming, the solve-rate limit, the solve,
+  /// its messages (and with publish_on_solve its command).
+  void solveOn(const state_estimate_t& est, std::int64_t now_utime, transport::Publisher& out);
   std::int64_t staleTimeoutUs() const;
   /// On the first usable estimate: resumes a recent checkpoint of this mission, if any.
   void tryResume(std::int64_t now_utime);
@@ -145,6 +166,7 @@ class ControllerNode : public transport::Node {
   MpcController mpc_;
   ModeManager modes_;
   model::Input hover_;  // advisory content of IDLE / FAILSAFE commands
+  VelocityHold hold_;   // the controller's failsafe law
   LogSink log_;
   transport::InputCounters counters_;
   transport::MonotonicGate gate_;
@@ -158,6 +180,8 @@ class ControllerNode : public transport::Node {
   bool has_ticked_ = false;
   std::int64_t last_tick_utime_ = 0;
   model::Input last_command_;  // published at the last tick, held by the vehicle since
+  std::int64_t commands_published_ = 0;
+  std::int32_t failsafe_law_ = node_health_t::LAW_NONE;  // of the current, else the last failsafe
   bool has_solved_ = false;
   std::int64_t last_solved_image_utime_ = 0;  // image of the estimate the last solve used
   std::int64_t last_solve_utime_ = 0;  // last solve: estimate arrival (stamp_schedule: utime) [us]
@@ -172,8 +196,8 @@ class ControllerNode : public transport::Node {
   // Mission time at which the current failsafe began (or of the checkpoint resumed): the earliest
   // a re-synchronised reference may restart at; nullopt when no re-synchronisation is due.
   std::optional<double> resync_floor_s_;
-  mpc_plan_t plan_msg_;
-  reference_t ref_msg_;
+  mpc_plan_t plan_msg_{};  // value-initialised: fields the node does not set (flight_id) are 0
+  reference_t ref_msg_{};
 };
 
 }  // namespace pcvpc::controller

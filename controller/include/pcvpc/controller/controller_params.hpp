@@ -259,13 +259,26 @@ struct SolverParams {
 /// position relative to the landmark centre.
 using MissionParams = model::MissionSpec;
 
-/// When the controller declares MODE_FAILSAFE (ModeManager; the estimate-age trigger is
-/// ControllerParams::stale_timeout_s). The failsafe itself is the autopilot's: level, hold zero
-/// vertical speed, land (DESIGN §10).
+/// When the controller declares a failsafe (ModeManager; the estimate-age trigger is
+/// ControllerParams::stale_timeout_s) and how the controller flies it (DESIGN §11 "Braking before
+/// levelling"). While the estimate's attitude and velocity are fresh, every other cause is flown
+/// by the controller's velocity hold (velocity_hold.hpp, MODE_VELOCITY_HOLD): brake the horizontal
+/// velocity to zero, hold altitude by vertical velocity, hover hover_s, descend at descent_mps,
+/// land. With the estimate itself failed the controller sends MODE_FAILSAFE: the autopilot's last
+/// resort flies.
 struct FailsafeParams {
   double velocity_heading_stale_s = 0.5;
   int max_solver_failures = 5;
   double max_tilt_deg = 180.0;
+  double brake_decel_m_s2 = 4.5;
+  double brake_max_tilt_deg = 35.0;
+  double velocity_gain_1_s = 2.0;
+  double vertical_speed_gain_1_s = 3.0;
+  Vec3 attitude_gain_1_s{6.0, 6.0, 3.0};
+  double stop_speed_mps = 0.2;
+  double hover_s = 2.0;
+  double descent_mps = 0.5;
+  double landed_time_s = 0.5;
 
   template <class V>
   void visit(V& v) {
@@ -275,14 +288,53 @@ struct FailsafeParams {
             "velocity and yaw drift on the IMU alone) [s]");
     v.field("max_solver_failures", max_solver_failures, 1, 1000,
             "this many consecutive failed solves (each publishing the previous plan shifted "
-            "again) → MODE_FAILSAFE [-]");
+            "again) → failsafe (the velocity hold) [-]");
     v.field("max_tilt_deg", max_tilt_deg, 10.0, 180.0,
-            "the estimate's tilt (thrust axis from vertical) above this → MODE_FAILSAFE: a plan "
-            "that tilts so far chases a reference the thrust cannot follow (at c_max = 16 m/s² "
-            "no tilt beyond 52° holds altitude) and flips the vehicle at 80°; the autopilot "
-            "levels it; clears 10° below. 180 (the default) disables it: at 70° it halves the "
-            "flips on the paper's infeasible 9.5 / 10 m/s trapezoids but fails an estimator "
-            "restart the vehicle rides out at 75.8° (docs/results.md) [deg]");
+            "the estimate's tilt (thrust axis from vertical) above this → failsafe (the velocity "
+            "hold): a plan that tilts so far chases a reference the thrust cannot follow (at "
+            "c_max = 16 m/s² no tilt beyond 52° holds altitude) and flips the vehicle at 80°; "
+            "clears 10° below. 180 (the default) disables it: at 70° it halves the flips on the "
+            "paper's infeasible 9.5 / 10 m/s trapezoids but fails an estimator restart the "
+            "vehicle rides out at 75.8° (docs/results.md) [deg]");
+    v.field("brake_decel_m_s2", brake_decel_m_s2, 0.5, 20.0,
+            "velocity hold: the horizontal deceleration the brake commands at most, |a_h| = "
+            "min(velocity_gain_1_s |v_h|, this). The tilt bound and the thrust bound come first: "
+            "the deceleration flown is min(this, g tan(brake_max_tilt_deg), √(c_max'² − g²)), "
+            "c_max' = ocp.thrust_max_m_s2 − ocp.thrust_reserve_m_s2 (4.5 of 6.9 and 11.6 with "
+            "the defaults). From v it stops within v²/(2 a) + a/(2 k²) plus the time to tilt back: "
+            "8 m/s → 7.1 + 0.6 + ≈1 m at 4.5 m/s²; keep it ≥ 3 (8 m/s within 10.7 m) [m/s²]");
+    v.field("brake_max_tilt_deg", brake_max_tilt_deg, 5.0, 70.0,
+            "velocity hold: the commanded thrust axis stays within this angle of vertical; the "
+            "horizontal part of the thrust is shortened first, so the vertical part (altitude) is "
+            "kept [deg]");
+    v.field("velocity_gain_1_s", velocity_gain_1_s, 0.1, 20.0,
+            "velocity hold: horizontal velocity gain k, a_h = −k v_h before the deceleration "
+            "bound; well below the attitude loop's bandwidth [1/s]");
+    v.field("vertical_speed_gain_1_s", vertical_speed_gain_1_s, 0.1, 20.0,
+            "velocity hold: vertical speed gain k_z, a_z = k_z (v_z* − v_z), v_z* = 0 while "
+            "braking and hovering, −descent_mps while descending (the sim autopilot's gain) [1/s]");
+    v.field("attitude_gain_1_s", attitude_gain_1_s, 0.1, 50.0,
+            "velocity hold: body rates ω = K · 2 vec(q_wb⁻¹ ⊗ q_d) per body axis (x, y, z) from "
+            "the attitude error to the desired thrust axis with the heading held, clamped to "
+            "ocp.omega_max_rad_s [1/s]");
+    v.field("stop_speed_mps", stop_speed_mps, 0.01, 2.0,
+            "velocity hold: braking ends (hover begins) once the horizontal speed is below this, "
+            "or, against a steady disturbance, v₀/a + 5/k after the entry at v₀ [m/s]");
+    v.field("hover_s", hover_s, 0.0, 60.0,
+            "velocity hold: hover at zero velocity this long after braking before the descent "
+            "(the sim autopilot's command.failsafe_hover_s); until the descent begins the "
+            "mission resumes when every cause clears and a cold solve succeeds [s]");
+    v.field("descent_mps", descent_mps, 0.0, 0.5,
+            "velocity hold: descent speed to the ground, above 0 (the touchdown detector needs "
+            "a descent to miss); once the descent has begun the vehicle lands, the mission no "
+            "longer resumes [m/s]");
+    v.check("descent_mps", descent_mps > 0.0, "must be above 0 (range (0, 0.5])");
+    v.field("landed_time_s", landed_time_s, 0.05, 10.0,
+            "velocity hold: touchdown is declared (rotors idle, PHASE_LANDED) when the "
+            "estimate's vertical speed stays above −0.3 descent_mps for this long while the "
+            "descent is commanded, counted once the descent has lasted the vertical loop's "
+            "settling time 3 / vertical_speed_gain_1_s (in the air it is ≈ −descent_mps by then; "
+            "on the ground 0) [s]");
   }
 };
 
@@ -331,8 +383,9 @@ struct ControllerParams {
               "./pcvpc fly copies here); positions are relative to the landmark centre, the "
               "vehicle's position never enters.");
     v.section("failsafe", failsafe,
-              "When the controller declares MODE_FAILSAFE; the autopilot then levels, holds zero "
-              "vertical speed and lands on its own attitude estimate.");
+              "When the controller declares a failsafe and how it flies it: with a fresh "
+              "estimate its velocity hold (MODE_VELOCITY_HOLD: brake, hover, descend, land), with "
+              "the estimate itself failed MODE_FAILSAFE (the autopilot's last resort).");
     v.section("arming", arming,
               "When the mission clock starts: once the estimator has converged and the first "
               "cold solve succeeded; until then MODE_IDLE (the autopilot hovers).");
@@ -345,7 +398,8 @@ struct ControllerParams {
             "heading rate at its bound), at 100 Hz 0.008");
     v.field("playback_rate_hz", playback_rate_hz, 1.0, 1000.0, "CONTROL playback rate [Hz]");
     v.field("stale_timeout_s", stale_timeout_s, 0.001, 10.0,
-            "no new estimate for this long since the last one arrived → MODE_FAILSAFE [s]");
+            "no new estimate for this long since the last one arrived → MODE_FAILSAFE (the "
+            "autopilot's last resort) [s]");
     v.flag("compensate_playback_delay", compensate_playback_delay,
            "start each plan at the next playback tick, propagating the estimate there with the "
            "command held meanwhile (compensates estimate latency and the playback phase; without "
@@ -417,7 +471,7 @@ struct ControllerParams {
            "after a failsafe (and when resuming a mission), restart a trajectory's reference at "
            "the vehicle's place on the path, as the feature and attitude estimates give it, never "
            "before the failsafe began nor past the running mission clock; without it the "
-           "reference runs on while the autopilot holds and is metres ahead when plans resume");
+           "reference runs on while the failsafe holds and is metres ahead when plans resume");
     v.field("resume_max_gap_s", resume_max_gap_s, 0.0, 60.0,
             "a controller that starts within this time of its predecessor's last mission "
             "checkpoint (same mission) resumes that mission instead of arming afresh; 0 never "

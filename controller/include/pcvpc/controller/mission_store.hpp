@@ -54,10 +54,11 @@ class FileMissionStore : public MissionStore {
   void clear() override;
   const std::string& path() const { return path_; }
 
-  /// The default path of the flight on `lcm_url`: /dev/shm (tmpfs), named after the network
-  /// namespace and the URL, so flights in separate namespaces or on separate buses never share
-  /// one.
-  static std::string defaultPath(const std::string& lcm_url);
+  /// The default path of the flight `flight_id` on `lcm_url`: /dev/shm (tmpfs), named after the
+  /// network namespace, the URL and the flight, so flights in separate namespaces, on separate
+  /// buses or sharing one bus never share one (flight_id 0: an unconfigured node, keyed by the
+  /// bus alone).
+  static std::string defaultPath(const std::string& lcm_url, std::int64_t flight_id = 0);
 
  private:
   std::string path_;

@@ -1,9 +1,11 @@
 #pragma once
 /// @file
-/// When the controller flies its plan and when it hands the vehicle to the autopilot's failsafe
-/// (DESIGN §10 "Who owns the last resort"): the autopilot levels, holds zero vertical speed and
-/// lands on its own attitude estimate; this state machine only decides *when*, and says so with
-/// MODE_FAILSAFE. It never flies anything itself.
+/// When the controller flies its plan, when it declares a failsafe, and who flies the failsafe
+/// (DESIGN §11 "Braking before levelling": the last resort is layered by what is still alive).
+/// While the estimate's attitude and velocity are fresh, the controller flies it itself with its
+/// velocity hold (velocity_hold.hpp; MODE_VELOCITY_HOLD: brake, hover, descend, land); when the
+/// estimate itself has failed it says MODE_FAILSAFE and the autopilot's last resort flies. This
+/// state machine decides *when* and *whose*; the law is elsewhere.
 ///
 /// Plain inputs, injected time: every call carries `now` and the quantities measured against it
 /// (the estimate's age), no clock is read here, so the same sequence of calls always gives the
@@ -12,7 +14,8 @@
 ///   kIdle ──first successful solve, no cause──▶ kActive ──any cause──▶ kFailsafe
 ///                                                  ▲                      │
 ///                                                  └──causes cleared and a successful
-///                                                     cold solve after the entry
+///                                                     cold solve after the entry, and the
+///                                                     velocity hold's descent not begun
 ///
 /// Causes, checked in this order (the first that holds is the one reported):
 ///  1. kStaleEstimate: the newest accepted estimate is older than stale_timeout_s at now;
@@ -25,9 +28,15 @@
 ///  7. kPlanExhausted: now is past the end of the last successfully solved plan;
 ///  8. kExcessiveTilt: the estimate's tilt is above max_tilt_deg (a plan chasing a reference the
 ///     thrust cannot follow); it clears 10° below the bound.
+/// Who flies a failsafe (law()), at every update: the velocity hold while the estimate is fresh
+/// (age ≤ stale_timeout_s), its IMU not stale and its velocity not flagged stale — so for causes
+/// 4–8 —, else the autopilot (MODE_FAILSAFE; always for causes 1–3). The law may change within a
+/// failsafe as the estimate fails and recovers.
 /// Leaving failsafe needs every cause cleared — a fresh estimate with clear flags and a valid
-/// feature — and a successful cold solve (from hover, not shifted from the stale plan) made
-/// after the entry on such an estimate. While coldStartRequired() the caller must cold-start.
+/// feature —, a successful cold solve (from hover, not shifted from the stale plan) made after
+/// the entry on such an estimate, and the velocity hold not yet descending (ModeInputs::landing:
+/// once the descent has begun the vehicle lands). While coldStartRequired() the caller must
+/// cold-start.
 ///
 /// Before the first successful solve the controller is kIdle (MODE_IDLE: the autopilot holds
 /// hover); kIdle never enters failsafe — there is no plan yet to stop flying.
@@ -42,7 +51,14 @@ namespace pcvpc::controller {
 enum class ControlMode {
   kIdle,      ///< no plan flown yet: MODE_IDLE
   kActive,    ///< flying the plan: MODE_MPC / MODE_PLAN_HOLD
-  kFailsafe,  ///< MODE_FAILSAFE: the autopilot levels, holds vertical speed, lands
+  kFailsafe,  ///< a failsafe: flown as law() says
+};
+
+/// Who flies the failsafe.
+enum class FailsafeLaw {
+  kNone,          ///< no failsafe
+  kVelocityHold,  ///< the controller, MODE_VELOCITY_HOLD on its fresh estimate
+  kAutopilot,     ///< MODE_FAILSAFE: the estimate itself failed, the autopilot's last resort
 };
 
 enum class FailsafeCause {
@@ -60,6 +76,9 @@ enum class FailsafeCause {
 /// Short lower-case name ("stale estimate", ...).
 const char* toString(FailsafeCause cause);
 const char* toString(ControlMode mode);
+const char* toString(FailsafeLaw law);
+/// The estimate itself failed (causes 1–3): no controller law can fly on it.
+bool isEstimateCause(FailsafeCause cause);
 
 /// What the controller knows at now_utime.
 struct ModeInputs {
@@ -72,6 +91,7 @@ struct ModeInputs {
   bool feature_valid = false;   ///< its feature_valid
   double tilt_deg = 0.0;        ///< its tilt: the thrust axis' angle from vertical [deg]
   bool plan_exhausted = false;  ///< now is past the end of the last successfully solved plan
+  bool landing = false;  ///< the velocity hold's descent has begun: the failsafe no longer ends
 };
 
 /// One solve's outcome, as the caller saw it.
@@ -113,6 +133,11 @@ class ModeManager {
   FailsafeCause lastCause() const { return cause_; }
   /// The cause that holds now (after the last update), whatever the mode.
   FailsafeCause holdingCause() const { return holding_; }
+  /// Who flies the failsafe at the last update (kNone outside failsafe).
+  FailsafeLaw law() const {
+    if (mode_ != ControlMode::kFailsafe) return FailsafeLaw::kNone;
+    return velocity_usable_ ? FailsafeLaw::kVelocityHold : FailsafeLaw::kAutopilot;
+  }
   /// The next solve must start from hover (before the first success and in failsafe until a cold
   /// solve succeeded).
   bool coldStartRequired() const { return need_cold_solve_; }
@@ -129,6 +154,7 @@ class ModeManager {
   FailsafeCause cause_ = FailsafeCause::kNone;
   FailsafeCause holding_ = FailsafeCause::kNone;
   bool estimate_usable_ = false;  // the last update's estimate: fresh, flags clear, feature valid
+  bool velocity_usable_ = false;  // ... fresh, IMU and velocity not stale: the velocity hold flies
   bool need_cold_solve_ = true;
   bool reference_invalid_ = false;
   int consecutive_failures_ = 0;

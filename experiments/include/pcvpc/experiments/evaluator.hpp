@@ -95,7 +95,7 @@ struct FlightSummary {
   int frames = 0, detections = 0;
   double solve_p50_ms = 0, solve_p99_ms = 0, solve_max_ms = 0;
   int solver_failures = 0;
-  int failsafe_commands = 0;
+  int failsafe_commands = 0;  ///< CONTROL in MODE_FAILSAFE or MODE_VELOCITY_HOLD after arming
   double max_tilt_deg = 0;  ///< largest tilt of the thrust axis over the truth track [deg]
   double mean_abs_s = 0;    ///< mean |s_c| of the true feature [-]
   std::string sim_state;    ///< last SIM_STATUS state ("finished"/"failed"/"running")
@@ -119,6 +119,11 @@ struct RowTally {
     }
   }
 };
+
+class FlightEvaluator;
+/// The largest true tilt (thrust axis from vertical) over the track points at or after `from_s`
+/// (the track's time, since the first truth sample) [deg]; 0 when there are none.
+double maxTiltFromDeg(const FlightEvaluator& e, double from_s);
 
 class FlightEvaluator {
  public:

@@ -42,20 +42,59 @@ rate_control:
   i_limit_rad_s2: [20.0, 20.0, 10.0]  # anti-windup clamp of the I term [rad/s^2]; each in [0, 1000]
   gyroscopic_feedforward: true  # add ω × J ω to the torque
 
-# CONTROL handling and the autopilot's failsafe (level, hover, then land) on MODE_FAILSAFE and on a
-# command timeout.
+# CONTROL handling and the autopilot's failsafe (brake, else level; hover, then land) on
+# MODE_FAILSAFE and on a command timeout.
 command:
   timeout_s: 0.2  # no valid CONTROL for longer -> failsafe (hover, then land) [s]; in [0.001, 10]
   # MPC/PLAN_HOLD commands outside [min, max] are rejected (counted) [m/s^2]
   thrust_min_mps2: 0.0  # in [0, 100]
   thrust_max_mps2: 30.0  # upper limit; the mixer saturates at 4·6/1.5 = 16 [m/s^2]; in [0, 100]
   rate_max_rad_s: 15.0  # |ω_i| above this is rejected [rad/s]; in [0, 100]
-  # failsafe (MODE_FAILSAFE or a timeout): hold zero vertical speed this long, then descend [s]
+  # failsafe (MODE_FAILSAFE or a timeout): after braking, hold zero velocity this long, then descend
+  # [s]
   failsafe_hover_s: 2.0  # in [0, 3600]
   failsafe_descent_mps: 0.5  # descent speed when landing [m/s]; in [0.01, 10]
   attitude_gain_1_s: 6.0  # failsafe/hover levelling: ω_sp = k · attitude error [1/s]; in [0, 100]
   # failsafe/hover: c = (g + k (v_z* − v_z)) / cos(tilt) [1/s]
   vertical_speed_gain_1_s: 3.0  # in [0, 100]
+
+# The autopilot's own estimate (Mahony attitude filter, barometer + accelerometer vertical filter)
+# and the velocity sources its failsafe brakes on.
+autopilot:
+  # Mahony filter: proportional gain on the accelerometer's tilt error [1/s]
+  attitude_kp_1_s: 0.5  # in [0, 100]
+  # Mahony filter: integral gain, the gyro-bias estimate [1/s^2]
+  attitude_ki_1_s2: 0.05  # in [0, 100]
+  # accelerometer weight 1 - |‖f‖ - g| / gate (0 in manoeuvres: gyro only) [m/s^2]
+  attitude_accel_gate_mps2: 0.5  # in [0.01, 100]
+  baro_hz: 50.0  # barometer rate [Hz]; in [1, 1000]
+  # barometer white noise, 1-sigma (0 with noise_enabled false) [m]
+  baro_noise_sigma_m: 0.1  # in [0, 10]
+  # barometer bias random walk (0 with noise_enabled false) [m/√s]
+  baro_bias_random_walk_m_sqrt_s: 0.01  # in [0, 10]
+  baro_lag_s: 0.03  # barometer first-order lag time constant [s]; in [0, 1]
+  # baro + accelerometer filter: triple pole at -ω; baro below ω, accelerometer above [rad/s]
+  vertical_filter_bandwidth_rad_s: 1.0  # in [0.01, 100]
+  # STATE_ESTIMATE older than this (or flagged IMU/velocity stale) is not braked on [s]
+  estimate_max_age_s: 0.2  # in [0, 10]
+  # the body-velocity sensor (VELOCITY) also reports to the autopilot, as an optical-flow sensor
+  # does on PX4: a failsafe without a fresh estimate brakes on it
+  velocity_sensor_to_autopilot: true
+  # a velocity-sensor sample older than this is not braked on [s]
+  velocity_sensor_max_age_s: 0.1  # in [0, 10]
+  # first-order low-pass of the velocity braked on (sensor white noise) [s]
+  velocity_filter_s: 0.05  # in [0, 1]
+  # failsafe braking: largest horizontal deceleration commanded [m/s^2]
+  brake_decel_mps2: 5.0  # in [0.5, 15]
+  # failsafe braking: a_sp = -k v_h, limited to brake_decel_mps2 [1/s]
+  brake_velocity_gain_1_s: 2.0  # in [0.01, 20]
+  # braking ends (the hover timer starts) below this horizontal speed [m/s]
+  brake_stop_speed_mps: 0.3  # in [0.01, 5]
+  brake_max_tilt_deg: 35.0  # failsafe braking: tilt limit of the thrust axis [deg]; in [1, 80]
+  # descending: a vertical speed estimate above -this for land_detect_s = landed [m/s]
+  land_detect_speed_mps: 0.2  # in [0.01, 5]
+  # descending: time the descent must have stopped before the rotors go to idle [s]
+  land_detect_s: 0.5  # in [0.01, 10]
 
 # Sensor streams; latencies delay the delivery, utime stays the measurement time.
 sensors:

@@ -56,7 +56,7 @@ PCVPC_REGISTER_BENCH(sim, "simulator physics + sensors without rendering (realti
         Eigen::AngleAxisd(pcvpc::model::yawOf(st.q_wb), Eigen::Vector3d::UnitZ()));
     const Eigen::Vector3d e = 3.0 * pcvpc::model::quatErrorVector(level, st.q_wb);
     const double tilt_cos = std::max(0.5, (st.q_wb * Eigen::Vector3d::UnitZ()).z());
-    pcvpc::control_cmd_t c;
+    pcvpc::control_cmd_t c{};
     c.utime = cmd_utime += 50000;
     c.estimate_utime = c.utime;
     c.thrust = (9.81 + 2.0 * (3.0 - st.p_w.z()) - 2.0 * st.v_w.z()) / tilt_cos;

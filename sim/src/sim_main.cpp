@@ -1,6 +1,6 @@
 // pcvpc_sim: the simulator in real time over LCM. Publishes IMU, VELOCITY, HEADING, CAMERA,
 // SIM_STATUS, NODE_HEALTH (and SIM_TRUTH, optionally on its own LCM URL) at wall-clock pace with
-// utime = CLOCK_REALTIME at start + simulated time; subscribes CONTROL. Exits when the scenario
+// utime = CLOCK_REALTIME at start + simulated time; subscribes CONTROL and STATE_ESTIMATE. Exits when the scenario
 // ends: 0 finished (or stopped by SIGINT/SIGTERM), 3 failed, 2 bad config/scenario, 1 LCM error.
 #include <CLI/CLI.hpp>
 
@@ -12,6 +12,7 @@
 #include "pcvpc/sim/simulator.hpp"
 #include "pcvpc/sim/truth_channel.hpp"
 #include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/flight.hpp"
 #include "pcvpc/transport/lcm_binding.hpp"
 
 namespace {
@@ -55,6 +56,10 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "run length (0: the scenario's) [s]")
       ->check(CLI::Range(0.0, 3600.0));
   app.add_flag("--no-camera", no_camera, "do not render CAMERA frames");
+  std::int64_t flight_id = 0;
+  app.add_option("--flight-id", flight_id,
+                 "this flight's id, stamped on every message; CONTROL of other flights is dropped "
+                 "(default $PCVPC_FLIGHT_ID; 0 or unset: a random id, printed)");
   int rt_priority = 0;
   app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority 1..99 (0: normal scheduling)")
       ->check(CLI::Range(0, 99));
@@ -83,7 +88,18 @@ int main(int argc, char** argv) {
         return 1;
       }
     }
-    RoutingPublisher pub(&lcm, truth_lcm ? truth_lcm.get() : &lcm);
+    RoutingPublisher routing(&lcm, truth_lcm ? truth_lcm.get() : &lcm);
+    // The autopilot side announces the flight: without a configured id it draws one.
+    tr::FlightId flight = tr::kNoFlight;
+    try {
+      flight = tr::resolveFlightId(flight_id);
+    } catch (const std::invalid_argument& e) {
+      throw pcvpc::params::ConfigError(e.what());
+    }
+    if (flight == tr::kNoFlight) flight = tr::randomFlightId();
+    std::cout << "sim: flight id " << flight << std::endl;
+    tr::FlightStampingPublisher pub(routing, flight);
+    tr::FlightGate gate(flight);
 
     // Simulated time is the nodes' clock: the monotonic clock from the CLOCK_REALTIME origin.
     const tr::NodeClock clock;
@@ -101,11 +117,23 @@ int main(int argc, char** argv) {
 
     tr::LcmSubscriptions subs(&lcm);
     subs.subscribe(tr::kControl, [&](const void* data, int size, std::int64_t) {
+      if (gate.admit(data, size, std::nullopt, simNow()) == tr::FlightGate::Verdict::kForeign) {
+        simulator.countForeign();  // another flight's command: never flown
+        return;
+      }
       simulator.receiveControl(data, size, simNow());
+    });
+    // The estimator's velocity for the autopilot's braking failsafe (PX4's external vision).
+    subs.subscribe(tr::kStateEstimate, [&](const void* data, int size, std::int64_t) {
+      if (gate.admit(data, size, std::nullopt, simNow()) == tr::FlightGate::Verdict::kForeign) {
+        simulator.countForeign();
+        return;
+      }
+      simulator.receiveEstimate(data, size, simNow());
     });
     const volatile bool& stop = tr::installStopFlag();
     std::cerr << "sim: scenario '" << scenario.name << "' (" << scenario.duration_s << " s, seed "
-              << scenario.seed << ") on " << url << std::endl;
+              << scenario.seed << ") on " << url << ", flight " << flight << std::endl;
     while (!stop && !simulator.done()) {
       if (lcm.handleTimeout(1) < 0 && !stop) {
         std::cerr << "sim: LCM failure" << std::endl;

@@ -41,6 +41,27 @@ ImuErrorModel::Params imuParams(const SensorParams& s) {
   return p;
 }
 
+AttitudeFilter::Params attitudeParams(const SimParams& p) {
+  AttitudeFilter::Params a;
+  a.kp_1_s = p.autopilot.attitude_kp_1_s;
+  a.ki_1_s2 = p.autopilot.attitude_ki_1_s2;
+  a.accel_gate_mps2 = p.autopilot.attitude_accel_gate_mps2;
+  a.gravity_mps2 = p.vehicle.gravity_mps2;
+  return a;
+}
+
+Barometer::Params baroParams(const SimParams& p) {
+  Barometer::Params b;
+  const double on = p.sensors.noise_enabled ? 1.0 : 0.0;
+  b.rate_hz = p.autopilot.baro_hz;
+  b.noise_sigma_m = on * p.autopilot.baro_noise_sigma_m;
+  b.bias_random_walk_m_sqrt_s = on * p.autopilot.baro_bias_random_walk_m_sqrt_s;
+  b.lag_s = p.autopilot.baro_lag_s;
+  return b;
+}
+
+std::int64_t usOf(double s) { return std::llround(s * 1e6); }
+
 }  // namespace
 
 void Simulator::Schedule::init(std::int64_t start, double rate) {
@@ -120,6 +141,14 @@ Simulator::Simulator(const SimParams& params, const Scenario& scenario, std::int
   state_.thrust_n = Vec4::Constant(hover);
   motor_cmd_ = state_.thrust_n;
   if (state_.p_w.z() <= params_.vehicle.ground_clearance_m) dyn_.applyGroundContact(&state_);
+  // The board's filters start converged on the initial state (aligned before the scenario
+  // starts); from here on they see only the board's IMU and barometer.
+  att_ = AttitudeFilter(attitudeParams(params_), state_.q_wb);
+  baro_ = Barometer(baroParams(params_),
+                    streamSeed(static_cast<std::uint64_t>(scenario.seed), kStreamBaro),
+                    state_.p_w.z());
+  vert_ = VerticalFilter(params_.autopilot.vertical_filter_bandwidth_rad_s, state_.p_w.z(),
+                         state_.v_w.z());
 
   const SensorParams& s = params_.sensors;
   imu_s_.init(start_utime_, s.imu_hz);
@@ -129,6 +158,7 @@ Simulator::Simulator(const SimParams& params, const Scenario& scenario, std::int
   truth_s_.init(start_utime_, s.truth_hz);
   status_s_.init(start_utime_, s.status_hz);
   health_s_.init(start_utime_, 1.0);
+  baro_s_.init(start_utime_, params_.autopilot.baro_hz);
 }
 
 Simulator::~Simulator() = default;
@@ -153,13 +183,23 @@ bool Simulator::applyControl(const control_cmd_t& cmd, std::int64_t now_utime) {
     return false;
   }
   const CommandParams& p = params_.command;
-  const bool mode_ok = cmd.mode >= control_cmd_t::MODE_MPC && cmd.mode <= control_cmd_t::MODE_IDLE;
+  const bool mode_ok =
+      cmd.mode >= control_cmd_t::MODE_MPC && cmd.mode <= control_cmd_t::MODE_VELOCITY_HOLD;
+  const bool phase_ok = cmd.failsafe_phase >= control_cmd_t::PHASE_NONE &&
+                        cmd.failsafe_phase <= control_cmd_t::PHASE_LANDED;
   // IDLE and FAILSAFE commands only name a mode: their thrust and rates are advisory, ignored.
-  const bool follows =
-      cmd.mode == control_cmd_t::MODE_MPC || cmd.mode == control_cmd_t::MODE_PLAN_HOLD;
-  bool ok = mode_ok;
+  const bool follows = cmd.mode == control_cmd_t::MODE_MPC ||
+                       cmd.mode == control_cmd_t::MODE_PLAN_HOLD ||
+                       cmd.mode == control_cmd_t::MODE_VELOCITY_HOLD;
+  // A landed vehicle's controller commands the rotors to idle: any thrust down to zero is
+  // followed then (the mixer clamps it at the rotors' minimum), so thrust_min_mps2 never keeps
+  // the rotors spinning on the ground.
+  const bool landed = cmd.mode == control_cmd_t::MODE_VELOCITY_HOLD &&
+                      cmd.failsafe_phase == control_cmd_t::PHASE_LANDED;
+  bool ok = mode_ok && phase_ok;
   if (follows) {
-    ok = ok && cmd.thrust >= p.thrust_min_mps2 && cmd.thrust <= p.thrust_max_mps2;
+    const double thrust_min = landed ? 0.0 : p.thrust_min_mps2;
+    ok = ok && cmd.thrust >= thrust_min && cmd.thrust <= p.thrust_max_mps2;
     for (int i = 0; i < 3; ++i) ok = ok && std::fabs(cmd.omega_b[i]) <= p.rate_max_rad_s;
   }
   if (!ok) {
@@ -186,6 +226,50 @@ bool Simulator::applyControl(const control_cmd_t& cmd, std::int64_t now_utime) {
     cmd_omega_ = Vec3(cmd.omega_b[0], cmd.omega_b[1], cmd.omega_b[2]);
     mode_ = CommandMode::kCommand;
   }
+  // The controller's velocity hold has begun its landing descent: reaching the ground is the
+  // intent from here on, not a failure of the flight.
+  if (cmd.mode == control_cmd_t::MODE_VELOCITY_HOLD &&
+      cmd.failsafe_phase >= control_cmd_t::PHASE_DESCEND) {
+    landing_ = true;
+  }
+  return true;
+}
+
+bool Simulator::receiveEstimate(const void* data, int size, std::int64_t now_utime) {
+  transport::InputCounters decoded;  // its `received` is applyEstimate's to count
+  const auto m = transport::decodeChecked<state_estimate_t>(data, size, now_utime, &decoded);
+  if (!m) {
+    estimate_counters_ += decoded;
+    return false;
+  }
+  return applyEstimate(*m, now_utime);
+}
+
+bool Simulator::applyEstimate(const state_estimate_t& est, std::int64_t /*now_utime*/) {
+  if (!transport::allFinite(est)) {
+    ++estimate_counters_.dropped_nonfinite;
+    return false;
+  }
+  const Quat q_wb = model::fromWxyz(est.q_wb);
+  if (std::fabs(q_wb.norm() - 1.0) > 1e-3) {
+    ++estimate_counters_.dropped_invalid;
+    return false;
+  }
+  if (!estimate_gate_.accept(est.utime)) {
+    ++estimate_counters_.dropped_order;
+    return false;
+  }
+  ++estimate_counters_.received;
+  // A velocity the estimator itself does not trust is no velocity to brake on.
+  constexpr std::int32_t kUnusable = state_estimate_t::FLAG_IMU_STALE |
+                                     state_estimate_t::FLAG_VELOCITY_STALE |
+                                     state_estimate_t::FLAG_NOT_INITIALISED;
+  if ((est.flags & kUnusable) != 0) {
+    est_utime_ = 0;
+    return true;
+  }
+  est_utime_ = est.utime;
+  est_v_b_ = q_wb.normalized().conjugate() * Vec3(est.v_w[0], est.v_w[1], est.v_w[2]);
   return true;
 }
 
@@ -194,18 +278,93 @@ void Simulator::enterFailsafe(FailsafeCause cause, std::int64_t utime) {
   mode_ = CommandMode::kFailsafe;
   failsafe_cause_ = cause;
   failsafe_start_ = utime;
+  failsafe_entry_p_w_ = state_.p_w;
+  failsafe_entry_v_w_ = state_.v_w;
+  failsafe_phase_ = FailsafePhase::kBrake;
+  phase_start_ = utime;
+  descent_stopped_ = -1;
   ++failsafe_entries_;
+  updateVelocitySource();
+  updateFailsafe();
 }
 
-void Simulator::hoverSetpoint(double vz_sp, Vec3* omega_sp, double* c) const {
-  const Quat& q = state_.q_wb;
-  const Quat q_level(Eigen::AngleAxisd(model::yawOf(q), Vec3::UnitZ()));
-  // Rotation from the body to the level attitude, in B.
-  *omega_sp = params_.command.attitude_gain_1_s * model::quatErrorVector(q_level, q);
+void Simulator::updateVelocitySource() {
+  const AutopilotParams& ap = params_.autopilot;
+  const bool estimate_fresh =
+      est_utime_ != 0 && phys_utime_ - est_utime_ <= usOf(ap.estimate_max_age_s);
+  const bool sensor_fresh = ap.velocity_sensor_to_autopilot && vel_utime_ != 0 &&
+                            phys_utime_ - vel_utime_ <= usOf(ap.velocity_sensor_max_age_s);
+  const FailsafeLaw law = estimate_fresh ? FailsafeLaw::kBrakeEstimate
+                          : sensor_fresh ? FailsafeLaw::kBrakeVelocitySensor
+                                         : FailsafeLaw::kLevel;
+  if (law == FailsafeLaw::kLevel) {
+    source_v_h_.setZero();
+  } else {
+    // Body-frame velocity into the autopilot's frame with its own attitude now.
+    const Vec3 v = att_.attitude() * (estimate_fresh ? est_v_b_ : vel_v_b_);
+    const Vec3 v_h(v.x(), v.y(), 0.0);
+    // First-order low-pass against the sensors' white noise (a fresh source starts unfiltered).
+    const double k = std::min(1.0, dt_s_ / std::max(dt_s_, ap.velocity_filter_s));
+    source_v_h_ = source_law_ == FailsafeLaw::kLevel ? v_h : source_v_h_ + k * (v_h - source_v_h_);
+  }
+  source_law_ = law;
+}
+
+void Simulator::updateFailsafe() {
+  const AutopilotParams& ap = params_.autopilot;
+  failsafe_law_ = source_law_;
+  failsafe_v_h_ = source_v_h_;
+  auto enter = [this](FailsafePhase ph) {
+    failsafe_phase_ = ph;
+    phase_start_ = phys_utime_;
+    descent_stopped_ = -1;
+  };
+  const double in_phase_s = 1e-6 * static_cast<double>(phys_utime_ - phase_start_);
+  switch (failsafe_phase_) {
+    case FailsafePhase::kBrake:
+      if (failsafe_law_ == FailsafeLaw::kLevel || failsafe_v_h_.norm() < ap.brake_stop_speed_mps) {
+        enter(FailsafePhase::kHover);
+      }
+      break;
+    case FailsafePhase::kHover:
+      if (in_phase_s >= params_.command.failsafe_hover_s) enter(FailsafePhase::kDescend);
+      break;
+    case FailsafePhase::kDescend:
+      // Landed: commanded down, the vertical-speed estimate has stopped (PX4's land detector).
+      if (vert_.verticalSpeed() > -ap.land_detect_speed_mps) {
+        if (descent_stopped_ < 0) descent_stopped_ = phys_utime_;
+        if (phys_utime_ - descent_stopped_ >= usOf(ap.land_detect_s)) {
+          enter(FailsafePhase::kLanded);
+        }
+      } else {
+        descent_stopped_ = -1;
+      }
+      break;
+    case FailsafePhase::kLanded:
+      break;
+  }
+}
+
+void Simulator::attitudeSetpoint(const Vec3& a_h, double vz_sp, Vec3* omega_sp, double* c) const {
+  const Quat& q = att_.attitude();
   const double g = params_.vehicle.gravity_mps2;
+  // Thrust vector per unit mass in the autopilot's (yaw-level) world frame.
+  Vec3 t(a_h.x(), a_h.y(),
+         g + params_.command.vertical_speed_gain_1_s * (vz_sp - vert_.verticalSpeed()));
+  t.z() = std::max(t.z(), 0.1 * g);
+  const double t_h_max = t.z() * std::tan(params_.autopilot.brake_max_tilt_deg * M_PI / 180.0);
+  const double t_h = std::hypot(t.x(), t.y());
+  if (t_h > t_h_max) {
+    t.x() *= t_h_max / t_h;
+    t.y() *= t_h_max / t_h;
+  }
+  // Desired attitude: thrust axis along t, the autopilot's own yaw kept.
+  const Quat q_tilt = Quat::FromTwoVectors(Vec3::UnitZ(), t.normalized());
+  const Quat q_sp = q_tilt * Quat(Eigen::AngleAxisd(model::yawOf(q), Vec3::UnitZ()));
+  // Rotation from the body to the desired attitude, in B.
+  *omega_sp = params_.command.attitude_gain_1_s * model::quatErrorVector(q_sp, q);
   const double cos_tilt = std::max(0.3, (q * Vec3::UnitZ()).z());
-  const double a = g + params_.command.vertical_speed_gain_1_s * (vz_sp - state_.v_w.z());
-  *c = std::clamp(a / cos_tilt, 0.0, 2.0 * g);
+  *c = std::clamp(t.z() / cos_tilt, 0.0, 2.0 * g);
 }
 
 void Simulator::setpoint(Vec3* omega_sp, double* c) const {
@@ -214,14 +373,29 @@ void Simulator::setpoint(Vec3* omega_sp, double* c) const {
       *omega_sp = cmd_omega_;
       *c = cmd_thrust_;
       return;
-    case CommandMode::kHoverHold:
-      hoverSetpoint(0.0, omega_sp, c);
+    case CommandMode::kHoverHold: {
+      // Zero velocity on the freshest source (PX4's hold on flow or vision), else level: an
+      // accelerometer-levelled hover cannot sense a constant velocity and would keep it.
+      Vec3 a_h = -params_.autopilot.brake_velocity_gain_1_s * source_v_h_;
+      const double a = a_h.norm();
+      if (a > params_.autopilot.brake_decel_mps2) a_h *= params_.autopilot.brake_decel_mps2 / a;
+      attitudeSetpoint(a_h, 0.0, omega_sp, c);
       return;
+    }
     case CommandMode::kFailsafe: {
-      const double t = static_cast<double>(phys_utime_ - failsafe_start_) / 1e6;
-      const double vz =
-          t < params_.command.failsafe_hover_s ? 0.0 : -params_.command.failsafe_descent_mps;
-      hoverSetpoint(vz, omega_sp, c);
+      if (failsafe_phase_ == FailsafePhase::kLanded) {  // rotors to idle
+        omega_sp->setZero();
+        *c = 0.0;
+        return;
+      }
+      // a_h = -k v_h, at most brake_decel_mps2 (zero when levelling: v_h is zero then).
+      Vec3 a_h = -params_.autopilot.brake_velocity_gain_1_s * failsafe_v_h_;
+      const double a = a_h.norm();
+      if (a > params_.autopilot.brake_decel_mps2) a_h *= params_.autopilot.brake_decel_mps2 / a;
+      const double vz = failsafe_phase_ == FailsafePhase::kDescend
+                            ? -params_.command.failsafe_descent_mps
+                            : 0.0;
+      attitudeSetpoint(a_h, vz, omega_sp, c);
       return;
     }
   }
@@ -234,6 +408,8 @@ void Simulator::stepPhysics() {
       phys_utime_ - last_rx_utime_ > std::llround(params_.command.timeout_s * 1e6)) {
     enterFailsafe(FailsafeCause::kTimeout, phys_utime_);
   }
+  updateVelocitySource();
+  if (mode_ == CommandMode::kFailsafe) updateFailsafe();
   Vec3 omega_sp;
   double c;
   setpoint(&omega_sp, &c);
@@ -242,14 +418,34 @@ void Simulator::stepPhysics() {
   motor_cmd_ = dyn_.mixer().mix(params_.vehicle.mass_kg * c, torque);
   dyn_.step(&state_, motor_cmd_, dt_s_, scenario_.wind_w);
   double impact = 0.0;
-  const double up_z = (state_.q_wb * Vec3::UnitZ()).z();  // before contact levels the body
+  // The state before contact levels the body and zeroes its velocity.
+  const double up_z = (state_.q_wb * Vec3::UnitZ()).z();
+  const Vec3 p_before = state_.p_w, v_before = state_.v_w;
   const auto contact = dyn_.applyGroundContact(&state_, &impact);
   phys_utime_ += dt_us_;
-  if (contact == QuadrotorDynamics::Contact::kTouchdown ||
-      contact == QuadrotorDynamics::Contact::kCrash) {
-    touchdown_ =
-        Touchdown{phys_utime_, impact, std::acos(std::clamp(up_z, -1.0, 1.0)) * 180.0 / M_PI,
-                  contact == QuadrotorDynamics::Contact::kCrash};
+  baro_.propagate(state_.p_w.z(), dt_s_);
+  if (contact == QuadrotorDynamics::Contact::kAirborne) {
+    airborne_peak_m_ = std::max(airborne_peak_m_, state_.p_w.z());
+  }
+  // A contact from the air: not the millimetre hops of rotors settling on the ground, which
+  // would overwrite the landing's record.
+  const bool from_air = airborne_peak_m_ > params_.vehicle.ground_clearance_m + 0.02 ||
+                        impact > 0.05 || contact == QuadrotorDynamics::Contact::kCrash;
+  if (contact != QuadrotorDynamics::Contact::kAirborne) airborne_peak_m_ = state_.p_w.z();
+  if ((contact == QuadrotorDynamics::Contact::kTouchdown ||
+       contact == QuadrotorDynamics::Contact::kCrash) &&
+      from_air) {
+    Touchdown td;
+    td.utime = phys_utime_;
+    td.speed_mps = impact;
+    td.tilt_deg = std::acos(std::clamp(up_z, -1.0, 1.0)) * 180.0 / M_PI;
+    td.crash = contact == QuadrotorDynamics::Contact::kCrash;
+    td.horizontal_speed_mps = std::hypot(v_before.x(), v_before.y());
+    td.p_w = p_before;
+    touchdown_ = td;
+    // The impact is a specific force the board's accelerometer feels (the rigid contact model
+    // has no force of its own): it reaches the autopilot's filters with the next IMU sample.
+    contact_dv_w_ += state_.v_w - v_before;
   }
   if (contact == QuadrotorDynamics::Contact::kCrash) {
     fail(fmt("crash: ground impact at %.2f m/s", impact));
@@ -267,7 +463,12 @@ void Simulator::checkBounds() {
     return;
   }
   const FailureBounds& b = scenario_.bounds;
-  if (b.min_altitude_m > 0.0 && s.p_w.z() < b.min_altitude_m) {
+  // The autopilot's own landing descent counts as landing too.
+  if (mode_ == CommandMode::kFailsafe &&
+      (failsafe_phase_ == FailsafePhase::kDescend || failsafe_phase_ == FailsafePhase::kLanded)) {
+    landing_ = true;
+  }
+  if (b.min_altitude_m > 0.0 && !landing_ && s.p_w.z() < b.min_altitude_m) {
     fail(fmt("altitude %.3f m below min_altitude_m %.3f", s.p_w.z(), b.min_altitude_m));
   }
   const double dist = (s.p_w - scenario_.landmark.p_w).norm();
@@ -330,6 +531,17 @@ truth_t Simulator::truth() const {
   m.tag_in_view = renderer_->tagInView(p_wc, q_wc, scenario_.landmark.p_w, scenario_.landmark.q_wl,
                                        target_tag_size_m_);
   for (int i = 0; i < 4; ++i) m.motor_thrust_n[i] = s.thrust_n[i];
+  // The autopilot's own state, for evaluation (runner::StopMonitor judges stops from it).
+  m.autopilot_mode = mode_ == CommandMode::kHoverHold ? truth_t::AUTOPILOT_HOVER_HOLD
+                     : mode_ == CommandMode::kCommand ? truth_t::AUTOPILOT_COMMAND
+                                                      : truth_t::AUTOPILOT_FAILSAFE;
+  m.autopilot_failsafe_entries = failsafe_entries_;
+  m.autopilot_failsafe_cause =
+      failsafe_entries_ == 0 ? 0 : (failsafe_cause_ == FailsafeCause::kTimeout ? 1 : 2);
+  m.autopilot_failsafe_law = health().failsafe_law;
+  m.autopilot_descending = mode_ == CommandMode::kFailsafe &&
+                           (failsafe_phase_ == FailsafePhase::kDescend ||
+                            failsafe_phase_ == FailsafePhase::kLanded);
   return m;
 }
 
@@ -345,7 +557,9 @@ sim_status_t Simulator::status() const {
 }
 
 node_health_t Simulator::health() const {
-  node_health_t h = transport::makeHealth(phys_utime_, "sim", counters_);
+  transport::InputCounters all = counters_;
+  all += estimate_counters_;
+  node_health_t h = transport::makeHealth(phys_utime_, "sim", all);
   h.failsafe_entries = failsafe_entries_;
   h.failsafe_exits = failsafe_exits_;
   h.failsafe_cause = node_health_t::FAILSAFE_NONE;
@@ -353,6 +567,20 @@ node_health_t Simulator::health() const {
     h.failsafe_cause = failsafe_cause_ == FailsafeCause::kTimeout
                            ? std::int32_t{node_health_t::FAILSAFE_CONTROL_TIMEOUT}
                            : std::int32_t{node_health_t::FAILSAFE_COMMANDED};
+  }
+  h.failsafe_law = node_health_t::LAW_NONE;
+  if (failsafe_entries_ > 0) {
+    switch (failsafe_law_) {
+      case FailsafeLaw::kBrakeEstimate:
+        h.failsafe_law = node_health_t::LAW_BRAKE_ESTIMATE;
+        break;
+      case FailsafeLaw::kBrakeVelocitySensor:
+        h.failsafe_law = node_health_t::LAW_BRAKE_VELOCITY_SENSOR;
+        break;
+      case FailsafeLaw::kLevel:
+        h.failsafe_law = node_health_t::LAW_LEVEL;
+        break;
+    }
   }
   return h;
 }
@@ -380,6 +608,7 @@ void Simulator::sample(std::int64_t t) {
     const Vec3 a_w = dyn_.acceleration(state_, motor_cmd_, scenario_.wind_w);
     Vec3 accel = R_bw * (a_w + Vec3(0.0, 0.0, params_.vehicle.gravity_mps2));
     imu_err_.apply(&gyro, &accel);  // biases evolve during dropouts too
+    updateAutopilotEstimate(gyro, accel);  // the board's own IMU works through dropouts
     if (!faults.droppedOut("imu", elapsed)) {
       imu_t m;
       m.utime = t;
@@ -395,6 +624,8 @@ void Simulator::sample(std::int64_t t) {
     const double sigma = sp.noise_enabled ? sp.velocity_sigma_mps : 0.0;
     const Vec3 v_b = R_bw * state_.v_w + sigma * vel_rng_.normal3();
     if (!faults.droppedOut("velocity", elapsed)) {
+      vel_utime_ = t;  // the sensor reports to the autopilot too (used when enabled)
+      vel_v_b_ = v_b;
       velocity_t m;
       m.utime = t;
       for (int i = 0; i < 3; ++i) m.v_body[i] = v_b[i];
@@ -437,6 +668,10 @@ void Simulator::sample(std::int64_t t) {
       enqueue(transport::kCamera, img, t, sp.camera_latency_s);
     }
   }
+  if (baro_s_.due(t)) {
+    baro_s_.advance(start_utime_);
+    vert_.correct(baro_.sample(), 1.0 / params_.autopilot.baro_hz);
+  }
   if (truth_s_.due(t)) {
     truth_s_.advance(start_utime_);
     enqueue(kSimTruth, truth(), t, 0.0);
@@ -450,6 +685,15 @@ void Simulator::sample(std::int64_t t) {
     health_s_.advance(start_utime_);
     enqueue(transport::kNodeHealth, health(), t, 0.0);
   }
+}
+
+void Simulator::updateAutopilotEstimate(const Vec3& gyro_b, const Vec3& accel_b) {
+  const double dt = 1.0 / params_.sensors.imu_hz;
+  const Vec3 f_b =
+      accel_b + att_.attitude().conjugate() * (contact_dv_w_ / dt);  // impact over the period
+  contact_dv_w_.setZero();
+  att_.update(gyro_b, f_b, dt);
+  vert_.predict((att_.attitude() * f_b).z() - params_.vehicle.gravity_mps2, dt);
 }
 
 void Simulator::deliverUpTo(std::int64_t t, transport::Publisher& out) {

@@ -3,5 +3,5 @@
 pcvpc_add_test(NAME sim_renderer_tests LABEL sim SOURCES renderer_test.cpp
   LIBS pcvpc_sim pcvpc_params apriltag::apriltag ${OpenCV_LIBS} TIMEOUT 120)
 pcvpc_add_test(NAME sim_tests LABEL sim
-  SOURCES dynamics_test.cpp sensors_test.cpp scenario_command_test.cpp
+  SOURCES dynamics_test.cpp sensors_test.cpp scenario_command_test.cpp autopilot_test.cpp
   LIBS pcvpc_sim pcvpc_params TIMEOUT 120)

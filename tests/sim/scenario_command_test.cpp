@@ -460,11 +460,12 @@ TEST(Commands, BadCommandsAreRejectedCountedAndTheLastValidOneKept) {
   EXPECT_EQ(h[0].dropped_invalid, 4);
 }
 
-TEST(Commands, TimeoutHoversThenDescendsAndLands) {
+TEST(Commands, TimeoutWithoutVelocityLevelsHoversThenDescendsAndLands) {
   Scenario sc = test::hoverScenario(12.0);
   sc.initial.p_w.z() = 2.0;
   sc.bounds.min_altitude_m = 0.0;
-  const SimParams p = test::quietParams();
+  SimParams p = test::quietParams();
+  p.autopilot.velocity_sensor_to_autopilot = false;  // no velocity source: the level law
   Simulator sim(p, sc, test::kStart);
   sim.setCameraEnabled(false);
   RecordingPublisher out;
@@ -488,6 +489,8 @@ TEST(Commands, TimeoutHoversThenDescendsAndLands) {
   ASSERT_TRUE(sim.lastTouchdown().has_value());
   EXPECT_NEAR(sim.lastTouchdown()->speed_mps, p.command.failsafe_descent_mps, 0.1);
   EXPECT_EQ(sim.failsafeCause(), Simulator::FailsafeCause::kTimeout);
+  EXPECT_EQ(sim.failsafeLaw(), Simulator::FailsafeLaw::kLevel);
+  EXPECT_EQ(sim.health().failsafe_law, +node_health_t::LAW_LEVEL);
   EXPECT_EQ(sim.status().state, +sim_status_t::STATE_RUNNING);
   // A valid command resumes command following.
   EXPECT_TRUE(sim.applyControl(test::command(cmd_t += 50000, 12.0, Vec3::Zero()), sim.nowUtime()));
@@ -502,7 +505,8 @@ TEST(Commands, FailsafeCommandLevelsFromABankAndLandsSoftlyIgnoringItsRates) {
   Scenario sc = test::hoverScenario(20.0);
   sc.initial.p_w.z() = 3.0;
   sc.bounds.min_altitude_m = 0.0;
-  const SimParams p = test::quietParams();
+  SimParams p = test::quietParams();
+  p.autopilot.velocity_sensor_to_autopilot = false;  // no velocity source: the level law
   Simulator sim(p, sc, test::kStart);
   sim.setCameraEnabled(false);
   RecordingPublisher out;
@@ -518,7 +522,7 @@ TEST(Commands, FailsafeCommandLevelsFromABankAndLandsSoftlyIgnoringItsRates) {
   ASSERT_EQ(sim.commandMode(), Simulator::CommandMode::kCommand);
 
   // From now on FAILSAFE at 20 Hz whose thrust and rates would roll further and climb hard: the
-  // autopilot must ignore them and fly its own law on its own (true-state) attitude.
+  // autopilot must ignore them and fly its own law on its own attitude estimate.
   const std::int64_t entry = sim.nowUtime();
   double max_tilt = 0.0, level_after_s = -1.0, last_vz = 0.0;
   double vz_in_hover = 0.0, vz_descending = 0.0;
@@ -609,6 +613,53 @@ TEST(Commands, FailsafeAndIdleContentIsAdvisoryAndIdleHoldsHover) {
   EXPECT_EQ(sim.failsafeEntries(), 2);
 }
 
+TEST(Commands, VelocityHoldThrustAndRatesAreFollowedWithTheMpcRangeChecks) {
+  const SimParams p = test::quietParams();
+  Simulator sim(p, test::hoverScenario(), test::kStart);
+  sim.setCameraEnabled(false);
+  RecordingPublisher out;
+  std::int64_t t = test::kStart;
+  auto hold = [&](double thrust, const Vec3& omega, std::int8_t phase) {
+    t += 1000;
+    return sim.applyControl(
+        test::command(t, thrust, omega, control_cmd_t::MODE_VELOCITY_HOLD, phase), t);
+  };
+  // The controller's braking failsafe is followed like MODE_MPC, with the same range checks.
+  EXPECT_FALSE(hold(99.0, Vec3::Zero(), control_cmd_t::PHASE_BRAKE));
+  EXPECT_FALSE(hold(9.81, Vec3(0, 40.0, 0), control_cmd_t::PHASE_BRAKE));
+  EXPECT_FALSE(hold(9.81, Vec3::Zero(), 5));  // no such phase
+  EXPECT_EQ(sim.counters().dropped_invalid, 3);
+  ASSERT_TRUE(hold(9.81, Vec3(0.4, 0, 0), control_cmd_t::PHASE_BRAKE));
+  EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kCommand);
+  EXPECT_EQ(sim.failsafeEntries(), 0);  // the controller flies it: no autopilot failsafe
+  sim.advanceTo(t + 150000, out);
+  EXPECT_NEAR(sim.state().omega_b.x(), 0.4, 0.03);  // the commanded roll rate is flown
+}
+
+TEST(Commands, VelocityHoldLandedFollowsThrustDownToIdleBelowThrustMin) {
+  SimParams p = test::quietParams();
+  p.command.thrust_min_mps2 = 2.0;
+  Scenario sc = test::hoverScenario(10.0);
+  sc.initial.p_w.z() = p.vehicle.ground_clearance_m;  // resting on the ground
+  sc.bounds.min_altitude_m = 0.0;
+  Simulator sim(p, sc, test::kStart);
+  sim.setCameraEnabled(false);
+  RecordingPublisher out;
+  std::int64_t t = test::kStart;
+  auto send = [&](double thrust, std::int8_t mode, std::int8_t phase) {
+    t += 1000;
+    return sim.applyControl(test::command(t, thrust, Vec3::Zero(), mode, phase), t);
+  };
+  // Below thrust_min_mps2 only a landed VELOCITY_HOLD is followed: the rotors go to idle.
+  EXPECT_FALSE(send(0.0, control_cmd_t::MODE_MPC, control_cmd_t::PHASE_NONE));
+  EXPECT_FALSE(send(0.0, control_cmd_t::MODE_VELOCITY_HOLD, control_cmd_t::PHASE_DESCEND));
+  ASSERT_TRUE(send(0.0, control_cmd_t::MODE_VELOCITY_HOLD, control_cmd_t::PHASE_LANDED));
+  test::run(sim, 0.15, out);  // ~6 spin-down time constants
+  EXPECT_FALSE(sim.done());
+  EXPECT_TRUE(sim.state().on_ground);
+  for (int i = 0; i < 4; ++i) EXPECT_LT(sim.state().thrust_n[i], 0.05 * p.motors.max_thrust_n);
+}
+
 TEST(Status, FinishesAfterTheDurationAndFailsBelowMinimumAltitude) {
   {
     Simulator sim(test::quietParams(), test::hoverScenario(2.0), test::kStart);
@@ -647,6 +698,45 @@ TEST(Status, FinishesAfterTheDurationAndFailsBelowMinimumAltitude) {
     const auto all = test::decodeAll<sim_status_t>(out, transport::kSimStatus);
     EXPECT_EQ(all.back().state, +sim_status_t::STATE_FAILED);
   }
+}
+
+TEST(Status, AFailsafeLandingDescentIsNotAnAltitudeFailure) {
+  // The same 0.5 m/s sink from 1 m through min_altitude_m 0.3 m: a failure when the mission flies
+  // it, the intent once a failsafe's landing descent has begun (the controller's velocity hold in
+  // PHASE_DESCEND, or the autopilot's own descent after a CONTROL timeout).
+  const auto fly = [](std::int8_t mode, std::int8_t phase, bool stop_commanding) {
+    Scenario sc = test::hoverScenario(12.0);
+    sc.initial.p_w.z() = 1.0;
+    SimParams p = test::quietParams();
+    p.command.failsafe_hover_s = 0.0;
+    Simulator sim(p, sc, test::kStart);
+    sim.setCameraEnabled(false);
+    RecordingPublisher out;
+    std::int64_t cmd_t = test::kStart;
+    test::run(sim, 8.0, out, [&](std::int64_t now) {
+      if (stop_commanding && now - test::kStart > 200000) return;
+      if ((now - test::kStart) % 50000 == 0) {
+        // Mass-normalised thrust for a slow sink: 0.2 m/s² under g.
+        sim.applyControl(test::command(cmd_t += 50000, 9.6, Vec3::Zero(), mode, phase), now);
+      }
+    });
+    return std::make_pair(sim.status(), sim.lastTouchdown());
+  };
+  const auto [mpc, mpc_td] =
+      fly(control_cmd_t::MODE_MPC, control_cmd_t::PHASE_NONE, /*stop_commanding=*/false);
+  EXPECT_EQ(mpc.state, +sim_status_t::STATE_FAILED);
+  EXPECT_NE(mpc.reason.find("min_altitude_m"), std::string::npos) << mpc.reason;
+
+  const auto [hold, hold_td] = fly(control_cmd_t::MODE_VELOCITY_HOLD,
+                                   control_cmd_t::PHASE_DESCEND, /*stop_commanding=*/false);
+  EXPECT_NE(hold.state, +sim_status_t::STATE_FAILED) << hold.reason;
+  EXPECT_TRUE(hold_td.has_value());
+
+  const auto [timeout, timeout_td] =
+      fly(control_cmd_t::MODE_MPC, control_cmd_t::PHASE_NONE, /*stop_commanding=*/true);
+  EXPECT_NE(timeout.state, +sim_status_t::STATE_FAILED) << timeout.reason;
+  ASSERT_TRUE(timeout_td.has_value());
+  EXPECT_LE(timeout_td->speed_mps, 0.8);
 }
 
 }  // namespace

@@ -91,12 +91,23 @@ TEST(Sensors, VelocityAndHeadingSigmaMatchTheConfiguration) {
   const auto head = test::decodeAll<heading_t>(out, transport::kHeading);
   ASSERT_EQ(vel.size(), 1000u);
   ASSERT_EQ(head.size(), 1000u);
+  // The hover holds on the autopilot's own estimate: compare with the truth of the same instant.
+  std::map<std::int64_t, truth_t> truth;
+  for (const auto& m : test::decodeAll<truth_t>(out, kSimTruth)) truth[m.utime] = m;
   double s2 = 0, h2 = 0;
   for (const auto& m : vel) {
-    for (int i = 0; i < 3; ++i) s2 += m.v_body[i] * m.v_body[i];  // true velocity is zero
+    ASSERT_EQ(truth.count(m.utime), 1u);
+    const truth_t& tr = truth.at(m.utime);
+    const Vec3 v_b = model::fromWxyz(tr.q_wb).conjugate() * Vec3(tr.v_w[0], tr.v_w[1], tr.v_w[2]);
+    for (int i = 0; i < 3; ++i) s2 += (m.v_body[i] - v_b[i]) * (m.v_body[i] - v_b[i]);
     EXPECT_EQ(m.sigma, p.sensors.velocity_sigma_mps);
   }
-  for (const auto& m : head) h2 += m.yaw * m.yaw;  // true yaw is zero
+  for (const auto& m : head) {
+    ASSERT_EQ(truth.count(m.utime), 1u);
+    const double e = std::remainder(m.yaw - model::yawOf(model::fromWxyz(truth.at(m.utime).q_wb)),
+                                    2.0 * M_PI);
+    h2 += e * e;
+  }
   EXPECT_NEAR(std::sqrt(s2 / (3.0 * vel.size())), p.sensors.velocity_sigma_mps,
               0.1 * p.sensors.velocity_sigma_mps);
   const double sh = p.sensors.heading_sigma_deg * M_PI / 180.0;

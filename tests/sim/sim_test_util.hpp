@@ -26,13 +26,16 @@ inline Scenario hoverScenario(double duration_s = 30.0) {
 }
 
 inline control_cmd_t command(std::int64_t utime, double thrust, const Vec3& omega,
-                             std::int8_t mode = control_cmd_t::MODE_MPC) {
-  control_cmd_t c;
+                             std::int8_t mode = control_cmd_t::MODE_MPC,
+                             std::int8_t phase = control_cmd_t::PHASE_NONE) {
+  control_cmd_t c{};
   c.utime = utime;
+  c.flight_id = 0;
   c.estimate_utime = utime;
   c.thrust = thrust;
   for (int i = 0; i < 3; ++i) c.omega_b[i] = omega[i];
   c.mode = mode;
+  c.failsafe_phase = phase;
   return c;
 }
 

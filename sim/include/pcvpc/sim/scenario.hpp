@@ -139,7 +139,7 @@ struct FailureBounds {
   template <class V>
   void visit(V& v) {
     v.field("min_altitude_m", min_altitude_m, 0.0, 1000.0,
-            "fail below this altitude; 0 disables [m]");
+            "fail below this altitude, except in a failsafe's landing descent; 0 disables [m]");
     v.field("max_distance_m", max_distance_m, 0.1, 1e5,
             "fail farther than this from the landmark [m]");
     v.field("max_tilt_deg", max_tilt_deg, 1.0, 180.0, "fail when the thrust axis tilts more [deg]");

@@ -25,6 +25,7 @@ enum StreamId : std::uint64_t {
   kStreamVelocity = 2,
   kStreamHeading = 3,
   kStreamCamera = 4,
+  kStreamBaro = 5,
 };
 
 /// Unit normal and uniform samples from a seeded mt19937_64.

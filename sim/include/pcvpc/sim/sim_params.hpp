@@ -4,7 +4,8 @@
 /// YAML keys equal to the field names. Each struct's visit() declares every field once with its
 /// range and description; config/sim.yaml is written from it (pcvpc_params_yaml):
 ///
-///   physics_hz, vehicle, motors, rate_control, command, sensors, camera, camera_mount, render
+///   physics_hz, vehicle, motors, rate_control, command, autopilot, sensors, camera, camera_mount,
+///   render
 
 #include "pcvpc/model/camera.hpp"
 #include "pcvpc/model/quaternion.hpp"
@@ -99,8 +100,8 @@ struct RateControlParams {
   }
 };
 
-/// CONTROL handling and the autopilot's own failsafe (level, hover, then land), run on
-/// MODE_FAILSAFE and on a command timeout.
+/// CONTROL handling and the autopilot's own failsafe (brake on the freshest velocity, else level;
+/// hover, then land), run on MODE_FAILSAFE and on a command timeout.
 struct CommandParams {
   double timeout_s = 0.2;
   double thrust_min_mps2 = 0.0;
@@ -122,14 +123,82 @@ struct CommandParams {
     v.check("thrust_max_mps2", thrust_max_mps2 > thrust_min_mps2, "must exceed thrust_min_mps2");
     v.field("rate_max_rad_s", rate_max_rad_s, 0.0, 100.0, "|ω_i| above this is rejected [rad/s]");
     v.field("failsafe_hover_s", failsafe_hover_s, 0.0, 3600.0,
-            "failsafe (MODE_FAILSAFE or a timeout): hold zero vertical speed this long, then "
-            "descend [s]");
+            "failsafe (MODE_FAILSAFE or a timeout): after braking, hold zero velocity this long, "
+            "then descend [s]");
     v.field("failsafe_descent_mps", failsafe_descent_mps, 0.01, 10.0,
             "descent speed when landing [m/s]");
     v.field("attitude_gain_1_s", attitude_gain_1_s, 0.0, 100.0,
             "failsafe/hover levelling: ω_sp = k · attitude error [1/s]");
     v.field("vertical_speed_gain_1_s", vertical_speed_gain_1_s, 0.0, 100.0,
             "failsafe/hover: c = (g + k (v_z* − v_z)) / cos(tilt) [1/s]");
+  }
+};
+
+/// The autopilot's own estimate and its braking last resort (DESIGN §11, docs/sim_autopilot.md):
+/// a Mahony attitude filter on the board's IMU, a barometer fused with the accelerometer for the
+/// vertical speed, and the velocity sources a failsafe brakes on (STATE_ESTIMATE, else the body
+/// velocity sensor, else none: level).
+struct AutopilotParams {
+  double attitude_kp_1_s = 0.5;
+  double attitude_ki_1_s2 = 0.05;
+  double attitude_accel_gate_mps2 = 0.5;
+
+  double baro_hz = 50.0;
+  double baro_noise_sigma_m = 0.1;
+  double baro_bias_random_walk_m_sqrt_s = 0.01;
+  double baro_lag_s = 0.03;
+  double vertical_filter_bandwidth_rad_s = 1.0;
+
+  double estimate_max_age_s = 0.2;
+  bool velocity_sensor_to_autopilot = true;
+  double velocity_sensor_max_age_s = 0.1;
+  double velocity_filter_s = 0.05;
+  double brake_decel_mps2 = 5.0;
+  double brake_velocity_gain_1_s = 2.0;
+  double brake_stop_speed_mps = 0.3;
+  double brake_max_tilt_deg = 35.0;
+  double land_detect_speed_mps = 0.2;
+  double land_detect_s = 0.5;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("attitude_kp_1_s", attitude_kp_1_s, 0.0, 100.0,
+            "Mahony filter: proportional gain on the accelerometer's tilt error [1/s]");
+    v.field("attitude_ki_1_s2", attitude_ki_1_s2, 0.0, 100.0,
+            "Mahony filter: integral gain, the gyro-bias estimate [1/s^2]");
+    v.field("attitude_accel_gate_mps2", attitude_accel_gate_mps2, 0.01, 100.0,
+            "accelerometer weight 1 - |‖f‖ - g| / gate (0 in manoeuvres: gyro only) [m/s^2]");
+    v.field("baro_hz", baro_hz, 1.0, 1000.0, "barometer rate [Hz]");
+    v.field("baro_noise_sigma_m", baro_noise_sigma_m, 0.0, 10.0,
+            "barometer white noise, 1-sigma (0 with noise_enabled false) [m]");
+    v.field("baro_bias_random_walk_m_sqrt_s", baro_bias_random_walk_m_sqrt_s, 0.0, 10.0,
+            "barometer bias random walk (0 with noise_enabled false) [m/√s]");
+    v.field("baro_lag_s", baro_lag_s, 0.0, 1.0,
+            "barometer first-order lag time constant [s]");
+    v.field("vertical_filter_bandwidth_rad_s", vertical_filter_bandwidth_rad_s, 0.01, 100.0,
+            "baro + accelerometer filter: triple pole at -ω; baro below ω, accelerometer above "
+            "[rad/s]");
+    v.field("estimate_max_age_s", estimate_max_age_s, 0.0, 10.0,
+            "STATE_ESTIMATE older than this (or flagged IMU/velocity stale) is not braked on [s]");
+    v.flag("velocity_sensor_to_autopilot", velocity_sensor_to_autopilot,
+           "the body-velocity sensor (VELOCITY) also reports to the autopilot, as an optical-flow "
+           "sensor does on PX4: a failsafe without a fresh estimate brakes on it");
+    v.field("velocity_sensor_max_age_s", velocity_sensor_max_age_s, 0.0, 10.0,
+            "a velocity-sensor sample older than this is not braked on [s]");
+    v.field("velocity_filter_s", velocity_filter_s, 0.0, 1.0,
+            "first-order low-pass of the velocity braked on (sensor white noise) [s]");
+    v.field("brake_decel_mps2", brake_decel_mps2, 0.5, 15.0,
+            "failsafe braking: largest horizontal deceleration commanded [m/s^2]");
+    v.field("brake_velocity_gain_1_s", brake_velocity_gain_1_s, 0.01, 20.0,
+            "failsafe braking: a_sp = -k v_h, limited to brake_decel_mps2 [1/s]");
+    v.field("brake_stop_speed_mps", brake_stop_speed_mps, 0.01, 5.0,
+            "braking ends (the hover timer starts) below this horizontal speed [m/s]");
+    v.field("brake_max_tilt_deg", brake_max_tilt_deg, 1.0, 80.0,
+            "failsafe braking: tilt limit of the thrust axis [deg]");
+    v.field("land_detect_speed_mps", land_detect_speed_mps, 0.01, 5.0,
+            "descending: a vertical speed estimate above -this for land_detect_s = landed [m/s]");
+    v.field("land_detect_s", land_detect_s, 0.01, 10.0,
+            "descending: time the descent must have stopped before the rotors go to idle [s]");
   }
 };
 
@@ -204,6 +273,7 @@ struct SimParams {
   MotorParams motors;
   RateControlParams rate_control;
   CommandParams command;
+  AutopilotParams autopilot;
   SensorParams sensors;
   model::CameraIntrinsics camera;
   model::CameraMount camera_mount;
@@ -225,8 +295,11 @@ struct SimParams {
               "PX4-like body-rate PID: alpha = P e + I ∫e - D dω/dt (on the measurement); "
               "tau = J alpha + ω×Jω.");
     v.section("command", command,
-              "CONTROL handling and the autopilot's failsafe (level, hover, then land) on "
-              "MODE_FAILSAFE and on a command timeout.");
+              "CONTROL handling and the autopilot's failsafe (brake, else level; hover, then land) "
+              "on MODE_FAILSAFE and on a command timeout.");
+    v.section("autopilot", autopilot,
+              "The autopilot's own estimate (Mahony attitude filter, barometer + accelerometer "
+              "vertical filter) and the velocity sources its failsafe brakes on.");
     v.section("sensors", sensors,
               "Sensor streams; latencies delay the delivery, utime stays the measurement time.");
     v.section("camera", camera, "Camera intrinsics (DESIGN §2 default camera).");

@@ -1,15 +1,24 @@
 #!/usr/bin/env bash
 # ./pcvpc fly [SCENARIO] [--speed V] [--passes N] [--duration S] [--isolated] [--lcm-url URL] [--no-plots]
 #             [--clock monotonic] (the only clock a flight runs on; --clock message is refused)
+#             [--sim-config FILE] (the simulator's params instead of config/sim.yaml)
 #             [--schedule stamp|arrival] (stamp, default: estimates and plans timed by the inputs'
 #             stamps, so a replay of the flight's sensor channels computes its commands; arrival:
 #             by their arrival, the lockstep experiments' rules)
 # Real-time flight of the whole stack over LCM udpm through pcvpc_procman (procman/pcvpc.pmd,
 # script "fly"). SCENARIO is a name of config/scenarios/ (default quarter_circle: the paper's
 # quarter circle at 8 m/s) or a scenario YAML file; --speed/--passes/--duration override its own.
-# The scenario as flown and the controller and perception params derived from it go to runs/<timestamp>/config/. Every flight channel is recorded by lcm-logger to runs/<timestamp>/flight.lcmlog;
-# SIM_TRUTH goes on a separate LCM URL that only the truth logger hears (truth.lcmlog), so no
-# flight node could read it. At the scenario's end: summary.json and PNG plots next to the logs.
+# One flight per bus (DESIGN §11): the flight gets an LCM URL of its own, a UDP port no socket on
+# this host holds (TTL 0), printed with the matching ./pcvpc spy command; --lcm-url URL or
+# $LCM_DEFAULT_URL forces one (a udpm URL must keep TTL 0). Every process of the flight gets a
+# non-zero 63-bit flight id in $PCVPC_FLIGHT_ID (random unless the caller exports one); nodes stamp
+# it and drop other flights'.
+# Run directory: runs/<timestamp>-<pid>-<random>/ (under $PCVPC_RUNS_DIR when set; $PCVPC_RUN_DIR
+# names it outright), with flight.json (flight id, URLs, scenario), config/ (the scenario as flown
+# and the params derived from it), flight.lcmlog (every flight channel, lcm-logger), truth.lcmlog
+# (SIM_TRUTH on a URL of its own that only the truth logger hears, so no flight node could read
+# it), and at the scenario's end summary.json and PNG plots. On a forced URL shared with another
+# flight, flight.lcmlog keeps this flight's messages only; bus.lcmlog holds all it heard.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$(readlink -f "$0")")/.." && pwd)
 BUILD=${PCVPC_BUILD_DIR:-$ROOT/build}
@@ -23,6 +32,7 @@ isolated=0
 url=""
 plots=()
 schedule=stamp
+sim_config=$ROOT/config/sim.yaml
 while (($#)); do
   case $1 in
     --speed) speed=$2; shift 2 ;;
@@ -30,7 +40,11 @@ while (($#)); do
     --duration) duration=$2; shift 2 ;;
     --isolated) isolated=1; shift ;;
     --lcm-url) url=$2; shift 2 ;;
+    --lcm-url=*) url=${1#*=}; shift ;;
     --no-plots) plots+=(--no-plots); shift ;;
+    --sim-config)
+      [[ -r ${2:-} ]] || { echo "fly: --sim-config: cannot read '${2:-}'" >&2; exit 2; }
+      sim_config=$(readlink -f "$2"); shift 2 ;;
     --schedule)
       [[ ${2:-} == stamp || ${2:-} == arrival ]] \
         || { echo "fly: --schedule takes stamp or arrival" >&2; exit 2; }
@@ -51,21 +65,79 @@ while (($#)); do
         exit 2
       fi
       ;;
-    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "fly: unknown option $1" >&2; exit 2 ;;
     *) scenario=$1; shift ;;
   esac
 done
-# TTL 0: nothing leaves the host. CAMERA frames are 300 kB: give receivers a large UDP buffer.
-url=${url:-${LCM_DEFAULT_URL:-udpm://239.255.76.67:7667?ttl=0&recv_buf_size=8388608}}
-truth_url=${TRUTH_LCM_URL:-udpm://239.255.76.68:7668?ttl=0}
+# A URL given by --lcm-url or $LCM_DEFAULT_URL is the caller's; otherwise the flight picks its own
+# (below, inside the network namespace it flies in).
+url=${url:-${LCM_DEFAULT_URL:-}}
 
 if ((isolated)) && [[ -z ${PCVPC_IN_NETNS:-} ]]; then
   # Private network namespace: loopback only, multicast routed to lo. Nothing can leave it.
+  forced=()
+  [[ -z $url ]] || forced=(--lcm-url "$url")
   exec unshare -n env PCVPC_IN_NETNS=1 bash -c \
     'ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo && exec "$0" "$@"' \
-    "$0" "$scenario" --speed "$speed" --passes "$passes" --duration "$duration" --lcm-url "$url" --schedule "$schedule" "${plots[@]}"
+    "$0" "$scenario" --speed "$speed" --passes "$passes" --duration "$duration" "${forced[@]}" \
+    --schedule "$schedule" --sim-config "$sim_config" "${plots[@]}"
 fi
+
+# N distinct UDP ports that no socket of this network namespace holds: a probe socket binds each
+# without SO_REUSEADDR, which fails while any LCM socket (they all set it) listens there. Ports
+# are drawn at random below the kernel's ephemeral range, so two flights starting together pick
+# the same one with a chance of about 1 in 20000, and a running flight's port is never picked.
+# (A multicast group of its own would not separate flights: Linux delivers every group joined on
+# the host to each socket bound to the port, IP_MULTICAST_ALL.)
+free_udp_ports() {
+  perl -MSocket -e '
+    my ($n) = @ARGV;
+    my $lo = 32768;
+    if (open(my $f, "<", "/proc/sys/net/ipv4/ip_local_port_range")) { ($lo) = split " ", <$f>; }
+    $lo = 20001 if $lo <= 20000;
+    my (%seen, @ports);
+    for (my $try = 0; @ports < $n && $try < 2000; ++$try) {
+      my $p = 10000 + int(rand($lo - 10000));
+      next if $seen{$p}++ || $p == 7667 || $p == 7668;   # the LCM defaults other tools use
+      socket(my $s, PF_INET, SOCK_DGRAM, 0) or die "socket: $!\n";
+      push @ports, $p if bind($s, pack_sockaddr_in($p, INADDR_ANY));
+      close($s);
+    }
+    @ports == $n or die "no free UDP port found\n";
+    print "@ports\n";' "$1"
+}
+
+# A udpm URL keeps its traffic on this host: ttl=0 added where it names none, any other TTL refused
+# (a flight across machines runs procman/pcvpc_two_hosts.pmd on each).
+host_only_url() {
+  local u=$1
+  [[ $u == udpm://* ]] || { printf '%s\n' "$u"; return 0; }
+  if [[ $u =~ [?\&]ttl=([0-9]+) ]]; then
+    ((BASH_REMATCH[1] == 0)) || {
+      echo "fly: $u has ttl=${BASH_REMATCH[1]}: a flight keeps its LCM traffic on this host (ttl=0)" >&2
+      return 2
+    }
+  elif [[ $u == *\?* ]]; then
+    u+="&ttl=0"
+  else
+    u+="?ttl=0"
+  fi
+  printf '%s\n' "$u"
+}
+
+read -r flight_port truth_port < <(free_udp_ports 2)
+[[ -n ${truth_port:-} ]] || { echo "fly: no free UDP port for the flight's LCM URLs" >&2; exit 1; }
+if [[ -n $url ]]; then
+  url_source="forced"
+  url=$(host_only_url "$url") || exit 2
+else
+  url_source="own"
+  # TTL 0: nothing leaves the host. CAMERA frames are 300 kB: give receivers a large UDP buffer.
+  url="udpm://239.255.76.67:$flight_port?ttl=0&recv_buf_size=8388608"
+fi
+# SIM_TRUTH goes on a URL of its own even when the flight URL is forced: a truth log holds one sim.
+truth_url=$(host_only_url "${TRUTH_LCM_URL:-udpm://239.255.76.68:$truth_port?ttl=0}") || exit 2
 
 if ! "$BIN/pcvpc_lcm_selftest" --lcm-url "$url" >/dev/null 2>&1; then
   cat >&2 <<MSG
@@ -78,9 +150,29 @@ MSG
   exit 1
 fi
 
-run_dir=${PCVPC_RUN_DIR:-$ROOT/runs/$(date +%Y%m%d-%H%M%S)}
+# The flight id: the caller's $PCVPC_FLIGHT_ID when it exports one (a flight split over two
+# launchers, a test's publisher joining the flight), else random, non-zero, 63 bits (an int64_t
+# field that is never negative).
+flight_id=${PCVPC_FLIGHT_ID:-0}
+[[ $flight_id =~ ^[0-9]+$ ]] && ((flight_id > 0)) 2>/dev/null || flight_id=0
+while ((flight_id == 0)); do
+  flight_id=$(($(od -An -N8 -td8 /dev/urandom) & 0x7fffffffffffffff))
+done
+
+# Never another flight's directory, even when two start in the same second: mktemp -d creates it
+# atomically under a name no other run holds.
+if [[ -n ${PCVPC_RUN_DIR:-} ]]; then
+  run_dir=$PCVPC_RUN_DIR
+  mkdir -p "$run_dir"
+else
+  runs=${PCVPC_RUNS_DIR:-$ROOT/runs}
+  mkdir -p "$runs"
+  run_dir=$(mktemp -d "$runs/$(date +%Y%m%d-%H%M%S)-$$-XXXX")
+  chmod 755 "$run_dir"
+fi
+run_dir=$(cd "$run_dir" && pwd)
 mkdir -p "$run_dir/logs" "$run_dir/config"
-cp "$ROOT"/config/sim.yaml "$run_dir/config/"
+cp "$sim_config" "$run_dir/config/sim.yaml"
 "$BIN/pcvpc_mission_config" --scenario "$scenario" --speed "$speed" --passes "$passes" \
   --duration "$duration" --schedule "$schedule" --base "$ROOT/config/controller.yaml" \
   --out "$run_dir/config/controller.yaml" --scenario-out "$run_dir/config/scenario.yaml" \
@@ -89,14 +181,35 @@ cp "$ROOT"/config/sim.yaml "$run_dir/config/"
   --estimator-base "$ROOT/config/estimator.yaml" \
   --estimator-out "$run_dir/config/estimator.yaml" >/dev/null
 flown=$run_dir/config/scenario.yaml
-echo "[fly] scenario $scenario (as flown: $flown); LCM $url (truth on $truth_url); run dir $run_dir"
+json_str() { local v=${1//\\/\\\\}; printf '"%s"' "${v//\"/\\\"}"; }
+cat >"$run_dir/flight.json" <<JSON
+{"flight_id": $flight_id, "lcm_url": $(json_str "$url"), "lcm_url_source": "$url_source", "truth_lcm_url": $(json_str "$truth_url"), "scenario": $(json_str "$scenario"), "scenario_flown": $(json_str "$flown"), "isolated": $([[ -n ${PCVPC_IN_NETNS:-} ]] && echo true || echo false), "pid": $$, "start_utime": $(date +%s%6N)}
+JSON
 
+echo "[fly] flight $flight_id: scenario $scenario (as flown: $flown); run dir $run_dir"
+echo "[fly] LCM $url ($url_source; truth on $truth_url)"
+spy=(./pcvpc spy --lcm-url "'$url'")
+[[ $ROOT == "$PWD" ]] || spy[0]=$ROOT/pcvpc
+if [[ -n ${PCVPC_IN_NETNS:-} ]]; then
+  echo "[fly] watch (the bus is in this flight's network namespace): nsenter --net=/proc/$$/ns/net ${spy[*]}"
+else
+  echo "[fly] watch: ${spy[*]}"
+fi
+
+# Every process of the flight inherits the id and the URL (a respawned node too, and any tool
+# that falls back to $LCM_DEFAULT_URL).
+export PCVPC_FLIGHT_ID=$flight_id LCM_DEFAULT_URL=$url
 export PCVPC_BIN=$BIN PCVPC_CONFIG=$run_dir/config PCVPC_RUN_DIR=$run_dir LCM_URL=$url TRUTH_LCM_URL=$truth_url
 export SCENARIO=$flown SPEED=0 PASSES=0 DURATION=0   # the file already holds the overrides
 rc=0
 "$BIN/pcvpc_procman" "$ROOT/procman/pcvpc.pmd" --script fly --log-dir "$run_dir/logs" \
   --stats "$run_dir/process_stats.json" || rc=$?
 ((rc == 0)) || echo "[fly] pcvpc_procman exited with $rc (see $run_dir/logs)" >&2
+
+# A forced URL may have carried another flight: judge this flight on its own messages.
+if [[ $url_source == forced && -s $run_dir/flight.lcmlog ]]; then
+  perl "$ROOT/tools/own_flight_log.pl" "$flight_id" "$run_dir/flight.lcmlog" "$run_dir/bus.lcmlog"
+fi
 
 "$BIN/pcvpc_flight_report" --log "$run_dir/flight.lcmlog" --truth-log "$run_dir/truth.lcmlog" \
   --scenario "$flown" --process-stats "$run_dir/process_stats.json" \

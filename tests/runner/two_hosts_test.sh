@@ -39,6 +39,8 @@ cp "$ROOT"/config/{sim,perception,estimator}.yaml "$run/config/"
   --scenario-out "$run/config/scenario.yaml" >/dev/null
 export PCVPC_BIN=$BIN/bin PCVPC_CONFIG=$run/config PCVPC_RUN_DIR=$run LCM_URL=$url \
   TRUTH_LCM_URL=$truth_url SCENARIO=$run/config/scenario.yaml SPEED=0 PASSES=0 DURATION=0
+# One flight over both launchers: the same flight id on both sides of the link.
+export PCVPC_FLIGHT_ID=$(($(od -An -N8 -td8 /dev/urandom) & 0x7fffffffffffffff | 1))
 pmd=$ROOT/procman/pcvpc_two_hosts.pmd
 ip netns exec "$V" "$BIN/bin/pcvpc_procman" "$pmd" --host vehicle --script fly_vehicle \
   --on-script-complete observe --log-dir "$run/logs_vehicle" --no-tty --status-period 0 \

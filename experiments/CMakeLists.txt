@@ -26,6 +26,7 @@ add_library(pcvpc_experiments
   src/visual_prediction.cpp
   src/ibvs_baseline.cpp
   src/faults.cpp
+  src/fastest_points.cpp
   src/fastest_arc.cpp
   src/gate_sequence.cpp
   src/orbit.cpp

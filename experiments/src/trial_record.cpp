@@ -11,7 +11,7 @@ namespace pcvpc::experiments {
 namespace {
 
 constexpr char kRecordMagic[] = "PCVPC-TRIAL-RECORD";
-constexpr std::uint32_t kRecordVersion = 2;
+constexpr std::uint32_t kRecordVersion = 3;
 constexpr std::uint32_t kByteOrderMark = 0x01020304u;
 
 class RecordWriter {
@@ -155,6 +155,28 @@ struct GetField {
 
 }  // namespace
 
+/// A stop's fields in record order (runner::StopRecord).
+template <class S, class F>
+void stopFields(S& st, const F& f) {
+  f(st.entry_s);
+  f(st.entry_by);
+  f(st.entry_p_w);
+  f(st.entry_speed_mps);
+  f(st.touched_down);
+  f(st.touchdown_s);
+  f(st.touchdown_p_w);
+  f(st.touchdown_horizontal_mps);
+  f(st.touchdown_vertical_mps);
+  f(st.touchdown_tilt_deg);
+  f(st.drift_m);
+  f(st.max_tilt_after_entry_deg);
+  f(st.landing_phase_s);
+  f(st.min_altitude_before_landing_m);
+  f(st.descent_announced);
+  f(st.resumed);
+  f(st.resume_s);
+}
+
 std::string trialRecordBytes(const std::string& fingerprint, std::size_t index,
                              const runner::TrialOutcome& o, const KeptData& kept) {
   RecordWriter w;
@@ -178,6 +200,10 @@ std::string trialRecordBytes(const std::string& fingerprint, std::size_t index,
     w.put(o.touchdown->tilt_deg);
     put(o.touchdown->crash);
   }
+  w.put<std::uint64_t>(o.stops.size());
+  for (const runner::StopRecord& st : o.stops) stopFields(st, put);
+  put(o.lateness_s.has_value());
+  if (o.lateness_s) w.put(*o.lateness_s);
   const std::vector<TrackPoint> none;
   const auto& track = o.evaluator ? o.evaluator->track() : none;
   w.put<std::uint64_t>(track.size());
@@ -231,6 +257,11 @@ void readBody(RecordReader& r, TrialRecord* out) {
     get(t.crash);
     o->touchdown = t;
   }
+  o->stops.resize(r.count(sizeof(double)));
+  for (runner::StopRecord& st : o->stops) stopFields(st, get);
+  bool lateness = false;
+  get(lateness);
+  if (lateness) o->lateness_s = r.get<double>();
   track->resize(r.count(sizeof(double)));
   for (TrackPoint& p : *track) trackFields(p, get);
   features->resize(r.count(4 * sizeof(double)));

@@ -15,6 +15,7 @@
 #include "pcvpc/runner/log_io.hpp"
 #include "pcvpc/sim/simulator.hpp"
 #include "pcvpc/transport/channels.hpp"
+#include "pcvpc/transport/flight.hpp"
 #include "pcvpc/transport/hygiene.hpp"
 
 namespace pcvpc::runner {
@@ -154,26 +155,34 @@ TrialOutcome runTrial(const TrialConfig& config) {
   std::vector<std::unique_ptr<transport::Node>> nodes;
   for (const auto& [name, make] : factories) nodes.push_back(make());
 
-  LockstepRunner runner(std::move(simulator), std::move(nodes), config.stack.lockstep);
+  const transport::FlightId flight_id =
+      config.flight_id != 0 ? config.flight_id : transport::flightIdFromSeed(config.seed);
+  LockstepRunner runner(std::move(simulator), std::move(nodes), config.stack.lockstep, flight_id);
   for (const NodeRestart& r : config.restarts) {
     const auto it = std::find_if(factories.begin(), factories.end(),
                                  [&](const auto& f) { return f.first == r.node; });
     if (it == factories.end()) throw std::invalid_argument("restart of unknown node " + r.node);
-    runner.scheduleRestart(r.node, utimeAt(r.at_s), std::llround(r.down_s * 1e6), it->second);
+    // Frozen for good: a respawn far past any flight's end.
+    constexpr std::int64_t kNeverUs = std::int64_t{1} << 50;
+    const std::int64_t down_us =
+        std::isfinite(r.down_s) ? std::llround(r.down_s * 1e6) : kNeverUs;
+    runner.scheduleRestart(r.node, utimeAt(r.at_s), down_us, it->second);
   }
   for (const WallClockStep& w : config.wall_clock_steps) {
     runner.scheduleWallClockStep(utimeAt(w.at_s), std::llround(w.step_s * 1e6));
   }
   for (const MessageFlood& f : config.floods) {
-    runner.scheduleFlood(utimeAt(f.t0_s), utimeAt(f.t1_s), f.rate_hz, f.seed);
+    runner.scheduleFlood(utimeAt(f.t0_s), utimeAt(f.t1_s), f.rate_hz, f.seed, f.bad_stamps);
   }
   experiments::EvaluationSpec spec = config.mission.eval;
   spec.image = experiments::ImageBounds::of(config.stack.sim.camera, cp.ocp);
   auto evaluator = std::make_shared<experiments::FlightEvaluator>(spec);
   std::unique_ptr<LogWriter> log;
   if (!config.log_path.empty()) log = std::make_unique<LogWriter>(config.log_path);
+  StopMonitor stop(kStartUtime, config.stack.sim.vehicle.ground_clearance_m);
   runner.setObserver([&](const std::string& ch, std::int64_t t, const void* data, int size) {
     evaluator->observe(ch, t, data, size);
+    stop.observe(ch, t, data, size);
     if (log) log->write(ch, t, data, size);
     if (config.observer) config.observer(ch, t, data, size);
   });
@@ -182,6 +191,7 @@ TrialOutcome runTrial(const TrialConfig& config) {
   while (runner.nowUtime() < max_utime) {
     *clock = runner.nowUtime() + config.stack.lockstep.step_us;  // the step's end
     if (!runner.step()) break;
+    if (config.after_step) config.after_step(runner);
   }
 
   TrialOutcome out;
@@ -196,10 +206,17 @@ TrialOutcome runTrial(const TrialConfig& config) {
   }
   out.restarts = runner.restartsDone();
   out.flood_messages = runner.floodMessagesSent();
+  out.flight_id = runner.flightId();
+  out.dropped_foreign["sim"] = runner.simulator().counters().dropped_foreign;
+  for (const auto& n : runner.nodes()) {
+    if (n != nullptr) out.dropped_foreign[n->name()] = n->droppedForeign();
+  }
   if (const auto& td = runner.simulator().lastTouchdown()) {
     out.touchdown = Touchdown{1e-6 * static_cast<double>(td->utime - kStartUtime), td->speed_mps,
                               td->tilt_deg, td->crash};
   }
+  out.stops = stop.stops();
+  out.lateness_s = stop.lateness_s();
   return out;
 }
 

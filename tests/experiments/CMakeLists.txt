@@ -25,6 +25,13 @@ pcvpc_add_test(NAME experiments_fastest_arc_tests LABEL experiments
   LIBS pcvpc_experiments
   TIMEOUT 600)
 
+# The landmark hidden for good at the fastest point of every mission type (lockstep flights): the
+# controller's velocity hold stops the vehicle within the braking bound and lands it.
+pcvpc_add_test(NAME experiments_stop_tests LABEL experiments
+  SOURCES stop_anywhere_test.cpp
+  LIBS pcvpc_experiments
+  TIMEOUT 600)
+
 # Table II's 10 m/s row with the perception objective (lockstep flights).
 pcvpc_add_test(NAME experiments_success_rate_tests LABEL experiments
   SOURCES success_rate_flight_test.cpp

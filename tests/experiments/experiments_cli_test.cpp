@@ -311,11 +311,14 @@ TEST(Experiments, IbvsBaselineReducedRunsAndReports) {
 }
 
 TEST(Experiments, FaultsQuickIsSafeUnderEveryFaultAndSucceedsWhereItMust) {
-  // One trial per fault and scenario. Safe (no crash, no flip, no hard touchdown) is required of
-  // every fault, success of every fault the stack must ride through (restarts included).
+  // One trial per fault and scenario, two per failsafe row. Safe (no sim failure, tilt < 60°, a
+  // touchdown at ≤ 0.3 m/s horizontal and ≤ 0.8 m/s vertical, no altitude below 0.3 m before the
+  // landing, a stop's drift within its braking bound) is required of every fault, success of
+  // every fault the stack must ride through (restarts included).
   const ExperimentRun r = runExperiment("faults", "faults", "--quick");
   const YAML::Node rows = checkSummary(r, "faults");
-  ASSERT_EQ(rows.size(), 32u) << whatHappened(r);  // 16 faults × quarter circle, gate reach 3
+  // 16 faults × (quarter circle, gate reach 3) + 2 failsafe faults × 5 mission types.
+  ASSERT_EQ(rows.size(), 42u) << whatHappened(r);
   std::set<std::string> faults, scenarios;
   bool all_met = true;
   for (const auto& row : rows) {
@@ -324,7 +327,15 @@ TEST(Experiments, FaultsQuickIsSafeUnderEveryFaultAndSucceedsWhereItMust) {
     faults.insert(fault);
     scenarios.insert(row["scenario"].as<std::string>());
     const int trials = row["trials"].as<int>(), successes = row["successes"].as<int>();
-    EXPECT_EQ(trials, 1) << cell;
+    const bool stop_row = fault == "feature_lost_for_good" || fault == "controller_frozen";
+    EXPECT_EQ(trials, stop_row ? 2 : 1) << cell;
+    if (stop_row) {
+      // Every trial of a failsafe row stops: within the braking bound, softly.
+      EXPECT_EQ(row["stops"].as<int>(), trials) << cell;
+      EXPECT_LE(row["max_drift_over_bound"].as<double>(), 1.0) << cell;
+      EXPECT_LE(row["max_touchdown_horizontal_mps"].as<double>(), 0.3) << cell;
+      EXPECT_LE(row["max_touchdown_vertical_mps"].as<double>(), 0.8) << cell;
+    }
     EXPECT_EQ(row["safe"].as<int>(), trials) << cell << ": " << row["worst"].as<std::string>();
     const bool target = row["success_target"].as<bool>();
     if (target) {
@@ -334,8 +345,10 @@ TEST(Experiments, FaultsQuickIsSafeUnderEveryFaultAndSucceedsWhereItMust) {
     EXPECT_EQ(row["meets_targets"].as<bool>(), met) << cell;
     all_met = all_met && met;
   }
-  EXPECT_EQ(faults.size(), 16u);
-  EXPECT_EQ(scenarios, (std::set<std::string>{"quarter_circle", "gate_reach_3"}));
+  EXPECT_EQ(faults.size(), 18u);
+  EXPECT_EQ(scenarios, (std::set<std::string>{"quarter_circle", "gate_reach_3",
+                                              "quarter_circle_8mps", "fastest_arc",
+                                              "orbit_post_6mps", "slalom_uptilt_10mps"}));
   EXPECT_EQ(r.rc, all_met ? 0 : 1) << "the exit code says whether every target holds";
   expectPngs(
       r, {"worst_malformed_flood_quarter_circle.png", "worst_restart_estimator_gate_reach_3.png"});

@@ -26,6 +26,14 @@ foreach(mode flight hard_start kill_perception kill_estimator kill_controller ma
   set_tests_properties(integration.multiprocess_${mode} PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
 endforeach()
 
+# A flight node frozen with SIGSTOP mid-arc (real time, private network namespace): the vehicle
+# stops within the braking bound on the velocity source left, or levels and lands without one.
+foreach(mode controller estimator estimator_no_velocity_sensor)
+  add_test(NAME integration.freeze_${mode}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/freeze_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${mode})
+  set_tests_properties(integration.freeze_${mode} PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
+endforeach()
+
 add_test(NAME integration.live_logplayer_replay
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_replay_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(integration.live_logplayer_replay PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
@@ -50,7 +58,7 @@ add_test(NAME integration.spy_camera_rate
 set_tests_properties(integration.spy_camera_rate PROPERTIES LABELS integration TIMEOUT 120
   RUN_SERIAL TRUE FIXTURES_REQUIRED replay_flight)
 
-# Faults injected mid-flight (estimator frozen, solver failing): the autopilot's failsafe lands.
+# Faults injected mid-flight (estimator frozen, solver failing): a stop within the braking bound.
 pcvpc_add_test(NAME runner_failsafe_tests LABEL integration SOURCES failsafe_flight_test.cpp
   LIBS pcvpc_runner TIMEOUT 300)
 
@@ -67,3 +75,18 @@ pcvpc_add_test(NAME runner_clock_tests LABEL integration SOURCES clock_step_test
 add_test(NAME integration.two_hosts
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_hosts_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(integration.two_hosts PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE)
+
+# Two real-time flights on one host started 1.5 s apart (DESIGN §11, one flight per bus): on
+# URLs of their own, and forced onto one URL, where each node drops the other flight's messages.
+# Needs root (private network namespace), as CI is.
+foreach(mode own_buses shared_bus)
+  add_test(NAME integration.two_flights_${mode}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_flights_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${mode})
+  set_tests_properties(integration.two_flights_${mode} PROPERTIES LABELS integration TIMEOUT 240
+    RUN_SERIAL TRUE)
+endforeach()
+
+# One flight per bus (two stacks on one bus) and clocks no input can hijack (each node under
+# the LCM process runner fed badly stamped messages first).
+pcvpc_add_test(NAME runner_flight_bus_tests LABEL integration SOURCES flight_bus_test.cpp
+  LIBS pcvpc_runner TIMEOUT 300)

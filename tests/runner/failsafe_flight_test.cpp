@@ -1,10 +1,13 @@
 // Failsafe flights of the whole stack on the lockstep runner: a fault injected in the middle of
 // the 8 m/s quarter circle (the fastest, most tilted part of the default mission) must end in a
-// level, soft landing by the autopilot, judged on the simulator's true state.
+// stop within the braking bound and a soft, level landing, judged on the simulator's true state
+// (DESIGN §11: braking before levelling).
 //
 // The faults stand for what was seen in real-time flights: the estimator process stopped
-// (SIGSTOP: the controller keeps publishing at 20 Hz from its last, frozen estimate) and a solver
-// that fails on every call (the controller re-shifts its previous plan).
+// (SIGSTOP: the controller keeps publishing at 20 Hz from its last, frozen estimate, says
+// MODE_FAILSAFE, and the autopilot brakes on its own velocity sensor) and a solver that fails on
+// every call (the controller re-shifts its previous plan, then flies its velocity hold on its
+// fresh estimate).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,6 +24,7 @@
 #include "pcvpc/perception/perception_node.hpp"
 #include "pcvpc/reference_t.hpp"
 #include "pcvpc/runner/lockstep.hpp"
+#include "pcvpc/runner/stop_monitor.hpp"
 #include "pcvpc/runner/trial.hpp"
 #include "pcvpc/sim/simulator.hpp"
 #include "pcvpc/sim/truth_channel.hpp"
@@ -93,9 +97,12 @@ struct FaultOutcome {
   double touchdown_speed_mps = 0.0;  ///< downward speed at the last sample before contact [m/s]
   double touchdown_tilt_deg = 0.0;
   double fault_to_touchdown_s = 0.0;
+  double touchdown_horizontal_mps = 0.0;  ///< at the last sample before contact [m/s]
   std::int8_t sim_state = sim_status_t::STATE_RUNNING;
   std::string sim_reason;
+  std::vector<StopRecord> stops;  ///< runner::StopMonitor's account of the same flight
   int failsafe_commands = 0;  ///< CONTROL messages in MODE_FAILSAFE after the fault
+  int velocity_hold_commands = 0;  ///< CONTROL messages in MODE_VELOCITY_HOLD after the fault
   double first_failsafe_after_s = -1.0;
   // The controller's and the autopilot's own account.
   std::int64_t controller_entries = 0, controller_exits = 0;
@@ -116,7 +123,8 @@ FaultOutcome flyWithFault(Fault fault) {
   sim::Scenario scenario = tc.mission.scenario;
   scenario.seed = 1;
   // Only what would really break the vehicle ends the run: the landing itself is the test, so no
-  // minimum altitude, and the failsafe may glide away from the landmark.
+  // minimum altitude, and the drift is judged against the braking bound, not cut short by the
+  // distance bound.
   scenario.bounds.min_altitude_m = 0.0;
   scenario.bounds.max_distance_m = 1000.0;
   const double fault_mission_s = 0.5 * tc.mission.eval.trajectory->duration();
@@ -151,7 +159,9 @@ FaultOutcome flyWithFault(Fault fault) {
   truth_t prev{};
   bool have_prev = false;
   transport::InputCounters decoded;
+  StopMonitor stop_monitor(kStart, clearance);
   runner.setObserver([&](const std::string& ch, std::int64_t t, const void* data, int size) {
+    stop_monitor.observe(ch, t, data, size);
     if (ch == transport::kReference && !*on) {
       const auto r = transport::decodeChecked<reference_t>(data, size, t, &decoded);
       if (r && r->mission_time_s >= fault_mission_s) {
@@ -176,6 +186,7 @@ FaultOutcome flyWithFault(Fault fault) {
             prev.p_w[2] > clearance + 1e-9) {
           o.touched_down = true;
           o.touchdown_speed_mps = std::max(0.0, -prev.v_w[2]);
+          o.touchdown_horizontal_mps = std::hypot(prev.v_w[0], prev.v_w[1]);
           o.touchdown_tilt_deg = tiltDeg(prev);
           touchdown_utime = t;
           o.fault_to_touchdown_s = 1e-6 * (t - fault_utime);
@@ -185,9 +196,13 @@ FaultOutcome flyWithFault(Fault fault) {
       have_prev = true;
     } else if (ch == transport::kControl && *on) {
       const auto c = transport::decodeChecked<control_cmd_t>(data, size, t, &decoded);
-      if (c && c->mode == control_cmd_t::MODE_FAILSAFE) {
-        if (o.failsafe_commands++ == 0) o.first_failsafe_after_s = 1e-6 * (t - fault_utime);
+      const bool failsafe = c && (c->mode == control_cmd_t::MODE_FAILSAFE ||
+                                  c->mode == control_cmd_t::MODE_VELOCITY_HOLD);
+      if (failsafe && o.failsafe_commands + o.velocity_hold_commands == 0) {
+        o.first_failsafe_after_s = 1e-6 * (t - fault_utime);
       }
+      if (c && c->mode == control_cmd_t::MODE_FAILSAFE) ++o.failsafe_commands;
+      if (c && c->mode == control_cmd_t::MODE_VELOCITY_HOLD) ++o.velocity_hold_commands;
     } else if (ch == transport::kSimStatus) {
       if (const auto s = transport::decodeChecked<sim_status_t>(data, size, t, &decoded)) {
         o.sim_state = s->state;
@@ -203,64 +218,91 @@ FaultOutcome flyWithFault(Fault fault) {
   o.controller_exits = ctrl->modes().exits();
   o.controller_cause = ctrl->modes().lastCause();
   o.sim_health = runner.simulator().health();
+  o.stops = stop_monitor.stops();
   if (const auto& td = runner.simulator().lastTouchdown()) {
     // The simulator's own record of the contact (true state at the contact step).
     EXPECT_NEAR(td->speed_mps, o.touchdown_speed_mps, 0.05);
+    EXPECT_NEAR(td->horizontal_speed_mps, o.touchdown_horizontal_mps, 0.05);
     EXPECT_FALSE(td->crash);
   }
   return o;
 }
 
-void expectSoftLevelLanding(const FaultOutcome& o) {
+/// The stop DESIGN §11 asks of every failsafe with a velocity source: within the braking bound
+/// from the true state at entry, a touchdown at ≤ 0.3 m/s horizontal, ≤ 0.8 m/s vertical and
+/// level, the tilt below 60°, and never lower than 0.3 m before the landing descent.
+void expectStopWithinTheBrakingBound(const FaultOutcome& o) {
   ASSERT_TRUE(o.fault_injected);
   // The fault hits the hard part of the arc: fast and banked.
   EXPECT_GT(o.speed_at_fault_mps, 6.0);
   EXPECT_GT(o.tilt_at_fault_deg, 20.0);
   EXPECT_NE(o.sim_state, +sim_status_t::STATE_FAILED) << o.sim_reason;
   ASSERT_TRUE(o.touched_down) << "no touchdown; sim: " << o.sim_reason;
-  EXPECT_LE(o.touchdown_speed_mps, 1.0);
+  EXPECT_LE(o.touchdown_speed_mps, 0.8);
+  EXPECT_LE(o.touchdown_horizontal_mps, 0.3);
   EXPECT_LT(o.touchdown_tilt_deg, 5.0);
-  // Levelled within a second of the fault and never banked further than the mission itself did.
+  EXPECT_LT(o.max_tilt_after_fault_deg, 60.0);
+  // Levelled once stopped, within the braking time of the fault's speed at 3 m/s² and a second.
   EXPECT_GE(o.level_after_s, 0.0);
-  EXPECT_LT(o.level_after_s, 1.0);
-  EXPECT_LE(o.max_tilt_after_fault_deg, o.max_tilt_before_fault_deg + 3.0);
-  EXPECT_GT(o.failsafe_commands, 0);
-  // One failsafe, never left (the fault stays), executed by the autopilot on command.
+  EXPECT_LT(o.level_after_s, o.speed_at_fault_mps / 3.0 + 1.0);
+  // One stop, never resumed (the fault stays), that ends the flight on the ground.
+  ASSERT_EQ(o.stops.size(), 1u);
+  const StopRecord& st = o.stops.front();
+  EXPECT_FALSE(st.resumed);
+  EXPECT_TRUE(st.touched_down);
+  EXPECT_LE(st.drift_m, st.brakingBoundM())
+      << "from " << st.entry_speed_mps << " m/s at entry (" << st.entry_by << ")";
+  EXPECT_GE(st.min_altitude_before_landing_m, 0.3);
+  EXPECT_NEAR(st.touchdown_horizontal_mps, o.touchdown_horizontal_mps, 1e-9);
+  // One failsafe, never left.
   EXPECT_EQ(o.controller_entries, 1);
   EXPECT_EQ(o.controller_exits, 0);
-  EXPECT_EQ(o.sim_health.failsafe_entries, 1);
-  EXPECT_EQ(o.sim_health.failsafe_cause, +node_health_t::FAILSAFE_COMMANDED);
 }
 
 std::string describe(const FaultOutcome& o) {
   char b[400];
   std::snprintf(b, sizeof(b),
                 "at fault %.2f m/s, tilt %.1f deg (mission max %.1f); failsafe CONTROL after %.2f "
-                "s; max tilt %.1f deg, level after %.2f s; touchdown %.2f s later at %.2f m/s, "
-                "tilt %.1f deg; sim '%s'",
+                "s; max tilt %.1f deg, level after %.2f s; drift %.2f m (bound %.2f m); touchdown "
+                "%.2f s later at %.2f m/s down, %.2f m/s horizontal, tilt %.1f deg; sim '%s'",
                 o.speed_at_fault_mps, o.tilt_at_fault_deg, o.max_tilt_before_fault_deg,
                 o.first_failsafe_after_s, o.max_tilt_after_fault_deg, o.level_after_s,
-                o.fault_to_touchdown_s, o.touchdown_speed_mps, o.touchdown_tilt_deg,
+                o.stops.empty() ? NAN : o.stops.front().drift_m,
+                o.stops.empty() ? NAN : o.stops.front().brakingBoundM(), o.fault_to_touchdown_s,
+                o.touchdown_speed_mps, o.touchdown_horizontal_mps, o.touchdown_tilt_deg,
                 o.sim_reason.c_str());
   return b;
 }
 
-TEST(FailsafeFlight, FrozenEstimatorMidArcEndsInASoftLevelLanding) {
+TEST(FailsafeFlight, FrozenEstimatorMidArcStopsOnTheAutopilotsVelocitySensor) {
   const FaultOutcome o = flyWithFault(Fault::kEstimatorFrozen);
   std::printf("estimator frozen: %s\n", describe(o).c_str());
-  expectSoftLevelLanding(o);
-  // The estimate goes stale after stale_timeout_s (0.2 s); the next 20 Hz tick says so.
+  expectStopWithinTheBrakingBound(o);
+  // The estimate goes stale after stale_timeout_s (0.2 s); the next 20 Hz tick says so, and the
+  // estimate itself being the cause, it hands the vehicle to the autopilot.
   EXPECT_LT(o.first_failsafe_after_s, 0.2 + 0.06);
   EXPECT_EQ(o.controller_cause, controller::FailsafeCause::kStaleEstimate);
+  EXPECT_GT(o.failsafe_commands, 0);
+  EXPECT_EQ(o.velocity_hold_commands, 0);
+  EXPECT_EQ(o.stops.front().entry_by, "controller failsafe");
+  // The autopilot brakes on what it still has: its own velocity sensor (the estimate is frozen).
+  EXPECT_EQ(o.sim_health.failsafe_entries, 1);
+  EXPECT_EQ(o.sim_health.failsafe_cause, +node_health_t::FAILSAFE_COMMANDED);
+  EXPECT_EQ(o.sim_health.failsafe_law, +node_health_t::LAW_BRAKE_VELOCITY_SENSOR);
 }
 
-TEST(FailsafeFlight, SolverFailingMidArcEndsInASoftLevelLanding) {
+TEST(FailsafeFlight, SolverFailingMidArcStopsOnTheControllersVelocityHold) {
   const FaultOutcome o = flyWithFault(Fault::kSolverFails);
   std::printf("solver failing: %s\n", describe(o).c_str());
-  expectSoftLevelLanding(o);
+  expectStopWithinTheBrakingBound(o);
   // K = 5 failed solves: at most 6 estimates with new images (30 Hz), about 0.2 s.
   EXPECT_LT(o.first_failsafe_after_s, 0.25);
   EXPECT_EQ(o.controller_cause, controller::FailsafeCause::kSolverFailures);
+  // The estimate is fresh: the controller flies the stop itself, the autopilot only follows.
+  EXPECT_GT(o.velocity_hold_commands, 0);
+  EXPECT_EQ(o.failsafe_commands, 0);
+  EXPECT_EQ(o.stops.front().entry_by, "velocity hold");
+  EXPECT_EQ(o.sim_health.failsafe_entries, 0);
 }
 
 }  // namespace

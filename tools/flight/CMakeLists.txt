@@ -18,3 +18,6 @@ target_link_libraries(pcvpc_stallprobe PRIVATE pcvpc_bench_support)
 
 add_executable(pcvpc_control_compare control_compare_main.cpp)
 target_link_libraries(pcvpc_control_compare PRIVATE pcvpc_runner)
+
+add_executable(pcvpc_stop_report stop_report_main.cpp)
+target_link_libraries(pcvpc_stop_report PRIVATE pcvpc_runner)

@@ -5,6 +5,7 @@
 /// threads (every object is per trial; nothing is shared).
 
 #include <cstdint>
+#include <map>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -15,6 +16,7 @@
 #include "pcvpc/experiments/evaluator.hpp"
 #include "pcvpc/perception/perception_params.hpp"
 #include "pcvpc/runner/lockstep.hpp"
+#include "pcvpc/runner/stop_monitor.hpp"
 #include "pcvpc/sim/scenario.hpp"
 #include "pcvpc/sim/sim_params.hpp"
 
@@ -97,11 +99,12 @@ using ControllerFactory =
     std::function<std::unique_ptr<transport::Node>(const controller::ControllerParams&)>;
 
 /// A flight node killed mid-flight and respawned (a fresh object with empty state), as procman's
-/// auto_respawn does after a crash.
+/// auto_respawn does after a crash. down_s = infinity: never respawned — a process frozen with
+/// SIGSTOP, which publishes nothing and which procman, seeing it alive, never restarts.
 struct NodeRestart {
   std::string node;     ///< "perception" | "estimator" | "controller"
   double at_s = 0.0;    ///< kill time since the scenario start [s]
-  double down_s = 0.1;  ///< until the new process runs [s]
+  double down_s = 0.1;  ///< until the new process runs [s]; infinity: frozen for good
 };
 
 /// Malformed messages on every flight channel during a window (LockstepRunner::scheduleFlood).
@@ -110,6 +113,8 @@ struct MessageFlood {
   double t1_s = 0.0;       ///< end (exclusive) [s]
   double rate_hz = 800.0;  ///< messages per second, all channels together [1/s]
   std::uint64_t seed = 1;  ///< how the messages are broken
+  /// Well-formed messages stamped 0, 1 µs, −1 and INT64_MAX instead of malformed ones.
+  bool bad_stamps = false;
 };
 
 /// Consecutive forced failures of the PCVPC controller's OCP solver (FailureBurstSolver).
@@ -139,6 +144,12 @@ struct TrialConfig {
   /// The PCVPC controller's one-line log (arming, failsafe entries and exits, mission clock) on
   /// stderr; campaigns of many trials turn it off (their summaries count what it says).
   bool controller_log = true;
+  /// The stack's flight id (transport/flight.hpp); 0: derived from the seed
+  /// (transport::flightIdFromSeed), so trials with different seeds are different flights.
+  std::int64_t flight_id = 0;
+  /// When set, called after every scheduler step with the runner (a test that joins two trials'
+  /// buses: LockstepRunner::injectFromBus).
+  std::function<void(LockstepRunner&)> after_step;
 };
 
 /// The vehicle's last ground contact from the air, as the simulator measured it.
@@ -157,7 +168,21 @@ struct TrialOutcome {
   std::int64_t controller_solves = 0;  ///< of the controller running at the end
   int restarts = 0;                    ///< node restarts carried out
   long flood_messages = 0;             ///< malformed messages published
+  std::int64_t flight_id = 0;          ///< the stack's flight id
+  /// Messages of another flight dropped, by the participant that would have received them
+  /// ("sim", "perception", ...; the nodes running at the end).
+  std::map<std::string, std::int64_t> dropped_foreign;
   std::optional<Touchdown> touchdown;  ///< the last one, if the vehicle came down
+  /// Every failsafe after arming, from its entry to the touchdown or the mission's resumption,
+  /// on the true state (StopMonitor); the last one is the flight's end when it landed.
+  std::vector<StopRecord> stops;
+  /// The stop that ended the flight (landed, or still in progress at the end): the last of
+  /// `stops` unless the mission resumed from it; nullptr otherwise.
+  const StopRecord* finalStop() const {
+    return stops.empty() || stops.back().resumed ? nullptr : &stops.back();
+  }
+  /// Elapsed time since arming less the mission clock at the end [s] (StopMonitor::lateness_s).
+  std::optional<double> lateness_s;
 };
 
 /// Runs one trial to the end of its scenario.

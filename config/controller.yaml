@@ -15,13 +15,16 @@ ocp:
   # aligned with the landmark frame L as the estimate's tag orientation q_ct gives it (q̂_wl = q_wb
   # q_bc q_ct), and the heading reference is the gate normal in that estimated frame, so the goal on
   # the circle around the landmark is fixed by the image, not by the world heading; false: the
-  # paper's world-aligned virtual camera and mission.gate_yaw_deg
-  landmark_orientation_objective: false
+  # paper's world-aligned virtual camera and mission.gate_yaw_deg (config/paper.yaml)
+  # landmark_orientation_objective: unset, the mission's choice (controller::bestFormulation): true
+  # for a gate reach and a gate sequence, false otherwise (true | false sets it)
   # trajectory missions: the visual-servoing image error is taken in a virtual camera level with the
   # reference heading at the start of each horizon (the estimate's heading frame), not
   # world-aligned, so that it stays defined when the path goes round the landmark (an orbit facing
   # its centre); false: the paper's world-aligned camera, whose [·]_z blows up 90° from +x_W
-  heading_virtual_camera: false
+  # (config/paper.yaml)
+  # heading_virtual_camera: unset, the mission's choice (controller::bestFormulation): true for an
+  # orbit, false otherwise (true | false sets it)
   # Stage-cost weights: every term is Σ w r².
   weights:
     # visual-servoing weight on the rotation-compensated image error s_c* − s*, eq. (8)–(9), (x,

@@ -1,8 +1,9 @@
 # The paper's configuration as this stack flies Table I, the quarter circle and Table II
 # (docs/results/): every key of the four components frozen at the values those rows were
 # produced with, so that the paper's experiments stay reproducible when the defaults in config/
-# move on (FOV bounds, rate-loop model, fallbacks). The paper's experiments fly the trapezoid
-# speed profile of their scenario files (config/scenarios/quarter_circle.yaml).
+# move on (FOV bounds, rate-loop model, fallbacks, the formulation each mission chooses). The
+# paper's experiments fly the trapezoid speed profile of their scenario files
+# (config/scenarios/quarter_circle.yaml).
 #   build/bin/pcvpc_experiment success-rate --config config/paper.yaml --out DIR
 # reproduces docs/results/success-rate/summary.json row for row.
 
@@ -246,11 +247,12 @@ controller:
     dt_s: 0.05  # in [0.005, 0.5]
     # perception objective L_p on/off (off reproduces the paper's "without perception" rows)
     perception_objective: true
-    # the paper's world-aligned virtual camera and mission.gate_yaw_deg (the landmark-frame objective
-    # is beyond the paper)
+    # the paper's world-aligned virtual camera and mission.gate_yaw_deg for every mission (the
+    # landmark-frame objective is beyond the paper). Set here: left unset, the mission chooses
+    # (controller::bestFormulation), and a gate reach would fly the landmark frame
     landmark_orientation_objective: false
     # the paper's world-aligned virtual camera for trajectories too (the heading camera is beyond
-    # the paper)
+    # the paper; left unset, an orbit would fly it)
     heading_virtual_camera: false
     # Stage-cost weights: every term is Σ w r².
     weights:

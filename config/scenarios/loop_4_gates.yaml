@@ -5,8 +5,8 @@
 # the 0.8 m tag sits on a panel centred 0.6 m above the top bar (p_l = -1.55 m along y_L).
 # The mission is the gate sequence (trajectory: gates): one lap through the openings along their
 # normals in landmark_order, thrust-limited speed profile capped at speed_mps; the course map
-# (course_*) is derived from `landmarks`. Fly it with the landmark-frame objective
-# (config/landmark_frame.yaml).
+# (course_*) is derived from `landmarks`. Flown with the landmark-frame objective, a gate
+# sequence's formulation (controller::bestFormulation).
 name: loop_4_gates
 seed: 1
 initial:

@@ -8,7 +8,8 @@
 # normal, facing it.
 # The mission is the gate sequence (trajectory: gates): through each opening along its normal in
 # landmark_order, thrust-limited speed profile capped at speed_mps; the course map (course_*) is
-# derived from `landmarks`. Fly it with the landmark-frame objective (config/landmark_frame.yaml).
+# derived from `landmarks`. Flown with the landmark-frame objective, a gate sequence's formulation
+# (controller::bestFormulation).
 name: slalom_3_gates
 seed: 1
 initial:

@@ -49,8 +49,8 @@ std::int32_t planStatusOf(SolveStatus s) {
 }  // namespace
 
 ControllerNode::ControllerNode(const ControllerParams& params, std::unique_ptr<OcpSolver> solver)
-    : params_(params),
-      mpc_(params, std::move(solver)),
+    : params_(withMissionFormulation(params)),  // the formulation flown, as MpcController's
+      mpc_(params_, std::move(solver)),
       modes_(params.failsafe, params.stale_timeout_s),
       hover_(hoverInput(params.ocp)),
       hold_(params.failsafe, params.ocp),

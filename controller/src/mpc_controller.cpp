@@ -11,10 +11,11 @@
 namespace pcvpc::controller {
 
 MpcController::MpcController(const ControllerParams& params, std::unique_ptr<OcpSolver> solver)
-    : params_(pcvpc::params::validated(params)),  // experiments build params in code
-      problem_(params.ocp, params.camera_mount),
-      refgen_(params.mission, params.camera_mount),
-      solver_(solver ? std::move(solver) : makeSolver(params.solver, problem_)) {
+    // Experiments build params in code; switches of the formulation left unset are the mission's.
+    : params_(pcvpc::params::validated(withMissionFormulation(params))),
+      problem_(params_.ocp, params_.camera_mount),
+      refgen_(params_.mission, params_.camera_mount),
+      solver_(solver ? std::move(solver) : makeSolver(params_.solver, problem_)) {
   refgen_.setFieldOfView(params_.ocp.s_min, params_.ocp.s_max, params_.ocp.n_z_min);
   u_warm_.setZero(problem_.numVariables());
   u_.setZero(problem_.numVariables());

@@ -103,8 +103,8 @@ std::vector<FastestPointCase> fastestPointCases(const ExperimentOptions& opt, in
         post.mission.reference_limits.thrust_max_m_s2, opt.stack.controller.ocp.collectiveMax());
     post.mission.orbit_radius_m = kOrbitRadiusM;
     const runner::Mission m = runner::missionFor(post.atSpeed(kOrbitSpeedMps, 1), mount);
-    runner::TrialConfig c = randomisedTrial(opt, m, 100.0 * kOrbitRadiusM + kOrbitSpeedMps, true, k);
-    c.stack.controller.ocp.heading_virtual_camera = true;
+    runner::TrialConfig c =
+        randomisedTrial(opt, m, 100.0 * kOrbitRadiusM + kOrbitSpeedMps, true, k);
     out.push_back(trajectoryCase("orbit_post_6mps", std::move(c), 1, after_fault_s));
   }
   {  // The slalom with the camera tilted up, at that vehicle's 10 m/s cap.
@@ -113,7 +113,6 @@ std::vector<FastestPointCase> fastestPointCases(const ExperimentOptions& opt, in
     s.mission.thrust_margin_m_s2 = kCourseMarginM_s2;
     s.deriveFromMission();
     ExperimentOptions o = opt;
-    o.stack.controller.ocp.landmark_orientation_objective = true;
     o.stack = withCameraUptilt(o.stack, kCourseUptiltDeg);
     const runner::Mission m = runner::missionFor(courseFlight(s), o.stack.controller.camera_mount);
     out.push_back(trajectoryCase("slalom_uptilt_10mps", randomisedTrial(o, m, 101.0, true, k), 1,

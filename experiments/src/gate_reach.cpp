@@ -38,8 +38,8 @@ GateReachTrials gateReachTrials(const ExperimentOptions& opt) {
   t.starts = static_cast<int>(starts.size());
   for (std::size_t i = 0; i < starts.size(); ++i) {
     const int start = static_cast<int>(i) + 1;
-    const runner::Mission mission =
-        runner::missionFor(starts[i], opt.stack.controller.camera_mount);
+    // Judged in the goal frame of the formulation flown (the same point for the paper's gate).
+    const runner::Mission mission = runner::missionFor(starts[i], opt.stack.controller);
     for (int k = 0; k < t.trials; ++k) {
       runner::TrialConfig c;
       c.stack = opt.stack;

@@ -165,8 +165,8 @@ GateSequenceTrials gateSequenceTrials(const ExperimentOptions& opt) {
     }
   }
   for (std::size_t c = 0; c < t.courses.size(); ++c) {
+    // The landmark-frame objective: a gate sequence's formulation (controller::bestFormulation).
     ExperimentOptions o = opt;
-    o.stack.controller.ocp.landmark_orientation_objective = true;  // beyond the paper
     if (t.uptilt_deg[c] != 0.0) o.stack = withCameraUptilt(o.stack, t.uptilt_deg[c]);
     const runner::Mission mission =
         runner::missionFor(t.courses[c], o.stack.controller.camera_mount);

@@ -117,8 +117,8 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
     const double key = (bundle ? 0.0 : 5000.0) + 100.0 * r + v + (margin < margin0 ? 50.0 : 0.0) +
                        (omega_z != omega_z0 ? 25.0 : 0.0);
     for (int k = 0; k < t.trials; ++k) {
+      // The heading virtual camera: the orbit's formulation (controller::bestFormulation).
       runner::TrialConfig c = randomisedTrial(opt, row.mission, key, true, k);
-      c.stack.controller.ocp.heading_virtual_camera = true;
       c.stack.controller.ocp.omega_max_rad_s.z() = omega_z;
       t.configs.push_back(c);
       t.labels.push_back(std::string(bundle ? "bundle" : "single") + "_r" + num(r) + "_v" + num(v) +

@@ -288,6 +288,8 @@ void ParamReader::readQuaternion(const std::string& key, Eigen::Quaterniond& val
 
 void ParamReader::readDegrees(const std::string& key, double& value_rad, double min_deg,
                               double max_deg) {
+  // An absent key keeps the value as it is: through degrees and back it could move by an ulp.
+  if (!has(key)) return;
   double deg = value_rad * 180.0 / M_PI;
   read(key, deg, min_deg, max_deg);
   value_rad = deg * M_PI / 180.0;
@@ -448,6 +450,33 @@ std::string exact(double v) {
   return out;
 }
 
+// The shortest decimal text of an angle in degrees that ParamReader::readDegrees reads back to
+// exactly `rad`. Degrees to radians rounds twice (× π, / 180), so the text of rad · 180 / π, which
+// reads back to its own degrees, can miss `rad` by an ulp (150° does: the start of an orbit written
+// out then starts elsewhere in the last bits). An angle read from degrees has an exact preimage,
+// the degrees it was read from; the doubles nearest rad · 180 / π are searched for it, the shortest
+// text first. An angle computed in radians may have none: then the nearest degrees.
+std::string degreesText(double rad) {
+  const auto toRad = [](double deg) { return deg * M_PI / 180.0; };
+  const double deg = rad * 180.0 / M_PI;
+  if (!std::isfinite(deg)) return exact(deg);
+  std::vector<double> candidates{deg};
+  double up = deg, down = deg;
+  for (int i = 0; i < 8; ++i) {
+    up = std::nextafter(up, HUGE_VAL);
+    down = std::nextafter(down, -HUGE_VAL);
+    candidates.push_back(up);
+    candidates.push_back(down);
+  }
+  std::string best;
+  for (const double d : candidates) {
+    if (toRad(d) != rad) continue;
+    const std::string text = exact(d);
+    if (best.empty() || text.size() < best.size()) best = text;
+  }
+  return best.empty() ? exact(deg) : best;
+}
+
 std::string join(const std::vector<std::string>& items, const std::string& sep) {
   std::string out;
   for (const auto& i : items) out += (out.empty() ? "" : sep) + i;
@@ -532,6 +561,18 @@ void YamlWriter::flag(const char* key, const bool& v, const char* doc) {
   line(key, v ? "true" : "false", doc, "");
 }
 
+void YamlWriter::flag(const char* key, const DerivedFlag& v, const char* doc,
+                      const char* unset_doc) {
+  if (v.isSet()) {
+    flag(key, static_cast<bool>(v), doc);
+    return;
+  }
+  const std::string lead(static_cast<std::size_t>(indent_), ' ');
+  text_ += commentBlock(lead, doc);
+  text_ +=
+      commentBlock(lead, std::string(key) + ": unset, " + unset_doc + " (true | false sets it)");
+}
+
 void YamlWriter::choice(const char* key, const std::string& v,
                         const std::vector<std::string>& allowed, const char* doc) {
   line(key, v, doc, allowed.empty() ? "" : "one of " + join(allowed, " | "));
@@ -544,7 +585,7 @@ void YamlWriter::quaternion(const char* key, const Eigen::Quaterniond& q, const 
 
 void YamlWriter::degrees(const char* key, const double& rad, double min_deg, double max_deg,
                          const char* doc) {
-  line(key, exact(rad * 180.0 / M_PI), doc, "in " + rangeText(min_deg, max_deg) + " deg");
+  line(key, degreesText(rad), doc, "in " + rangeText(min_deg, max_deg) + " deg");
 }
 
 void YamlWriter::sectionText(const char* key, const char* doc, const std::string& body) {

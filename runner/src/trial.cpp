@@ -68,6 +68,19 @@ Mission missionFor(const sim::Scenario& scenario, const model::CameraMount& moun
   return m;
 }
 
+GoalFrame goalFrameFor(const controller::ControllerParams& controller,
+                       const sim::Scenario& scenario) {
+  controller::ControllerParams flown = controller;
+  flown.mission = scenario.mission;
+  return controller::withMissionFormulation(flown).ocp.landmark_orientation_objective
+             ? GoalFrame::kLandmark
+             : GoalFrame::kReferenceHeading;
+}
+
+Mission missionFor(const sim::Scenario& scenario, const controller::ControllerParams& controller) {
+  return missionFor(scenario, controller.camera_mount, goalFrameFor(controller, scenario));
+}
+
 Mission loadMission(const std::string& name_or_file, const model::CameraMount& mount) {
   return missionFor(sim::loadScenario(name_or_file), mount);
 }
@@ -117,7 +130,7 @@ TrialOutcome runTrial(const TrialConfig& config) {
   scenario.seed = static_cast<std::int64_t>(config.seed);
   controller::ControllerParams cp = config.stack.controller;
   cp.mission = config.mission.mission;
-  cp = withModelledLatency(cp);
+  cp = withModelledLatency(controller::withMissionFormulation(cp));
 
   const auto utimeAt = [](double t_s) { return kStartUtime + std::llround(t_s * 1e6); };
   auto simulator = std::make_unique<sim::Simulator>(config.stack.sim, scenario, kStartUtime);

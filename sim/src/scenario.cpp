@@ -1,5 +1,7 @@
 #include "pcvpc/sim/scenario.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -332,6 +334,48 @@ Scenario withOverrides(const Scenario& scenario, double speed_mps, int passes, d
     s.duration_from_mission = false;
   }
   return s;
+}
+
+std::string flownScenarioYaml(const std::string& source_path, const Scenario& flown,
+                              double duration_s, const std::string& header,
+                              const std::string& written_name) {
+  YAML::Node s;
+  try {
+    s = YAML::LoadFile(source_path);
+  } catch (const YAML::Exception& e) {
+    throw params::ConfigError(source_path + ": " + e.what());
+  }
+  s["name"] = flown.name;
+  s["mission"] = YAML::Load(params::toYaml(flown.mission));
+  if (duration_s > 0.0) s["duration_s"] = duration_s;
+  const std::string text = header + YAML::Dump(s) + "\n";
+
+  // The file must be the flight: every quantity the sim and the evaluation take from it, bit for
+  // bit (a start an ulp away is another flight, and its replay differs).
+  Scenario back;
+  {
+    params::ParamReader r = params::ParamReader::fromString(text, written_name);
+    back.load(r);
+    r.finish();
+  }
+  const auto same_q = [](const Quat& a, const Quat& b) { return a.coeffs() == b.coeffs(); };
+  const std::pair<const char*, bool> same[] = {
+      {"name", back.name == flown.name},
+      {"duration_s", back.duration_s == flown.duration_s},
+      {"seed", back.seed == flown.seed},
+      {"initial.p_w", back.initial.p_w == flown.initial.p_w},
+      {"initial.v_w", back.initial.v_w == flown.initial.v_w},
+      {"initial.q_wb", same_q(back.initial.q_wb, flown.initial.q_wb)},
+      {"landmark.p_w", back.landmark.p_w == flown.landmark.p_w},
+      {"landmark.q_wl", same_q(back.landmark.q_wl, flown.landmark.q_wl)},
+      {"mission", params::toYaml(back.mission) == params::toYaml(flown.mission)}};
+  for (const auto& [what, ok] : same) {
+    if (!ok) {
+      throw params::ConfigError(written_name + ": written scenario does not load back the same (" +
+                                what + ")");
+    }
+  }
+  return text;
 }
 
 std::string scenarioDirectory() {

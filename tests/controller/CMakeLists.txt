@@ -7,7 +7,7 @@ pcvpc_add_test(NAME controller_solver_test LABEL controller
 pcvpc_add_test(NAME controller_node_test LABEL controller
   SOURCES controller_node_test.cpp reference_generator_test.cpp estimate_acceptance_test.cpp
           mode_manager_test.cpp controller_failsafe_test.cpp mission_recovery_test.cpp
-          penalty_solver_test.cpp
+          penalty_solver_test.cpp formulation_test.cpp
   LIBS pcvpc_controller pcvpc_controller_model_loop pcvpc_params)
 pcvpc_add_test(NAME controller_closed_loop_test LABEL controller
   SOURCES closed_loop_test.cpp

@@ -5,8 +5,9 @@
 // with exit code 1.
 // Where the full experiment claims success (README results table, the experiments' exit codes in
 // experiments/src/*.cpp), the reduced form must succeed too: all five
-// Table I gate reaches, the quarter circle and the with-perception success-rate row at 8 m/s,
-// the fixed-heading circle, and every PCVPC row of the IBVS baseline; exit code 0.
+// Table I gate reaches (with the defaults and with config/paper.yaml), the quarter circle and the
+// with-perception success-rate row at 8 m/s (with the defaults and with config/paper.yaml), the
+// fixed-heading circle, and every PCVPC row of the IBVS baseline; exit code 0.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
@@ -241,6 +242,22 @@ TEST(Experiments, ThePaperConfigurationLoadsAndFliesTableII) {
   EXPECT_EQ(r.rc, 0) << whatHappened(r);
   const YAML::Node rows = checkSummary(r, "success-rate");
   ASSERT_EQ(rows.size(), 2u);
+}
+
+TEST(Experiments, ThePaperConfigurationFliesTableI) {
+  // Table I's claim, every start converges, with the paper's formulation (config/paper.yaml sets
+  // the world-aligned virtual camera; the defaults let a gate reach fly the landmark frame, which
+  // GateReachReducedRunsAndReports flies).
+  const ExperimentRun r = runExperiment(
+      "gate-reach", "gate_reach_paper",
+      "--quick --trials 1 --config '" + std::string(PCVPC_SOURCE_DIR) + "/config/paper.yaml'");
+  EXPECT_EQ(r.rc, 0) << whatHappened(r);
+  const YAML::Node rows = checkSummary(r, "gate-reach");
+  ASSERT_EQ(rows.size(), 5u);
+  for (const auto& row : rows) {
+    EXPECT_EQ(row["successes"].as<int>(), row["trials"].as<int>())
+        << "start " << row["start"].as<int>() << " failed";
+  }
 }
 
 TEST(Experiments, CircleFixedHeadingReducedRunsAndReports) {

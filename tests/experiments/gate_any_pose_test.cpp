@@ -132,7 +132,7 @@ TEST(GateAnyPose, FusedTagOrientationFollowsTheTruthInFlight) {
           data, size, transport::kNoReceiverClock, &counters);
       if (!e) return;
       std::lock_guard<std::mutex> lock(mu);
-      est.push_back({e->utime, model::fromWxyz(e->q_ct), e->sigma_q_ct, e->orientation_valid});
+      est.push_back({e->utime, model::fromWxyz(e->q_ct), e->sigma_q_ct, e->orientation_valid != 0});
     }
   };
   const runner::TrialOutcome out = runner::runTrial(c);

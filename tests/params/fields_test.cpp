@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <iomanip>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -138,6 +140,91 @@ TEST(ParamsFields, WrittenYamlLoadsBackToTheSameStruct) {
             std::string::npos)
       << text;
   EXPECT_NE(text.find("mode: b  # mode; one of a | b\n"), std::string::npos) << text;
+}
+
+// A switch a rule chooses unless a file or the code sets it (DerivedFlag): the rule here is "on
+// when mode is b", as the controller's mission chooses its formulation.
+struct Chosen {
+  std::string mode = "a";
+  pcvpc::params::DerivedFlag fancy;
+  template <class V>
+  void visit(V& v) {
+    v.flag("fancy", fancy, "a fancy switch", "on when mode is b");
+    v.choice("mode", mode, {"a", "b"}, "mode");
+    v.derive(fancy, mode == "b");
+  }
+};
+
+TEST(ParamsFields, ADerivedFlagIsTheRulesUnlessAFileOrTheCodeSetsIt) {
+  using pcvpc::params::loadParamsFromString;
+  using pcvpc::params::toYaml;
+  // Unset: the rule's value once loaded, whatever else the file holds.
+  EXPECT_FALSE(loadParamsFromString<Chosen>("mode: a\n").fancy);
+  EXPECT_TRUE(loadParamsFromString<Chosen>("mode: b\n").fancy);
+  EXPECT_FALSE(loadParamsFromString<Chosen>("mode: b\n").fancy.isSet());
+  // A file's key wins over the rule, both ways.
+  const Chosen off = loadParamsFromString<Chosen>("mode: b\nfancy: false\n");
+  EXPECT_FALSE(off.fancy);
+  EXPECT_TRUE(off.fancy.isSet());
+  EXPECT_TRUE(loadParamsFromString<Chosen>("mode: a\nfancy: true\n").fancy);
+  // Code wins over the rule: derive() leaves a set switch.
+  Chosen c;
+  c.fancy = false;
+  c.fancy.derive(true);
+  EXPECT_FALSE(c.fancy);
+  Chosen d;
+  d.fancy.derive(true);
+  EXPECT_TRUE(d.fancy);
+  EXPECT_FALSE(d.fancy.isSet());
+  // Written out, an unset switch is a comment without a value, so that a dump of the defaults
+  // loaded again (with another mode) leaves the choice to the rule; a set one is a flag line.
+  const std::string unset = toYaml(Chosen());
+  EXPECT_NE(unset.find("# fancy: unset, on when mode is b (true | false sets it)\n"),
+            std::string::npos)
+      << unset;
+  EXPECT_EQ(unset.find("\nfancy:"), std::string::npos) << unset;
+  std::string unset_b = unset;
+  unset_b.replace(unset_b.find("mode: a"), 7, "mode: b");
+  EXPECT_TRUE(loadParamsFromString<Chosen>(unset_b).fancy);
+  EXPECT_EQ(toYaml(loadParamsFromString<Chosen>(unset)), unset);
+  const std::string set = toYaml(off);
+  EXPECT_NE(set.find("fancy: false  # a fancy switch\n"), std::string::npos) << set;
+  const Chosen back = loadParamsFromString<Chosen>(set);
+  EXPECT_FALSE(back.fancy);
+  EXPECT_TRUE(back.fancy.isSet());
+  // A bad value names the key.
+  EXPECT_THROW(loadParamsFromString<Chosen>("fancy: maybe\n"), ConfigError);
+}
+
+// An angle is written in degrees; it must read back to the very radians it was loaded as (else a
+// written orbit starts an ulp elsewhere and is another flight). Decimal degrees as people write
+// them, random over the range, each loaded, written and loaded again.
+TEST(ParamsFields, AnglesWrittenInDegreesLoadBackToTheSameRadians) {
+  std::mt19937_64 rng(20261225);
+  std::uniform_int_distribution<int> whole(-179, 179), digits(0, 4), frac(0, 9999);
+  int cases = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const int d = digits(rng);
+    std::ostringstream text;
+    text << whole(rng);
+    const int scale[] = {1, 10, 100, 1000, 10000};
+    if (d > 0) text << "." << std::setw(d) << std::setfill('0') << frac(rng) % scale[d];
+    const std::string yaml = "yaw_deg: " + text.str() + "\n";
+    const Probe loaded = pcvpc::params::loadParamsFromString<Probe>(yaml, "angle.yaml");
+    const Probe back =
+        pcvpc::params::loadParamsFromString<Probe>(pcvpc::params::toYaml(loaded), "written.yaml");
+    ASSERT_EQ(back.yaw_rad, loaded.yaw_rad) << text.str();
+    ++cases;
+  }
+  // Angles people write that miss by an ulp through rad · 180 / π, and the ends of the range.
+  for (const char* deg : {"150", "-150", "30", "110", "179.9", "-180", "180", "0.1", "45"}) {
+    const Probe loaded =
+        pcvpc::params::loadParamsFromString<Probe>(std::string("yaw_deg: ") + deg + "\n");
+    const std::string written = pcvpc::params::toYaml(loaded);
+    EXPECT_EQ(pcvpc::params::loadParamsFromString<Probe>(written).yaw_rad, loaded.yaw_rad) << deg;
+    EXPECT_NE(written.find(std::string("yaw_deg: ") + deg), std::string::npos) << written;
+  }
+  EXPECT_EQ(cases, 4000);
 }
 
 std::string fileText(const std::string& path) {

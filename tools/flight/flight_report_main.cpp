@@ -127,8 +127,10 @@ int main(int argc, char** argv) {
     const auto sim_params = pcvpc::params::loadParams<pcvpc::sim::SimParams>(flown("sim.yaml"));
     const auto controller_params =
         pcvpc::params::loadParams<pcvpc::controller::ControllerParams>(flown("controller.yaml"));
+    // A gate reach is judged in the goal frame of the formulation flown (runner::goalFrameFor).
     auto mission = pcvpc::runner::missionFor(
-        pcvpc::sim::withOverrides(pcvpc::sim::loadScenario(scenario), speed, passes, 0.0));
+        pcvpc::sim::withOverrides(pcvpc::sim::loadScenario(scenario), speed, passes, 0.0),
+        controller_params);
     mission.eval.image =
         pcvpc::experiments::ImageBounds::of(sim_params.camera, controller_params.ocp);
     std::string fault_json;

@@ -3,14 +3,21 @@
 //                [--wall-step T:S[,...]]
 // One flight of the whole stack on the lockstep runner (deterministic, faster than real time):
 // SCENARIO is a name of config/scenarios/ or a YAML file. Prints the summary; with --out writes
-// summary.json, plots and (with --log) flight.lcmlog.
+// summary.json, plots and (with --log) flight.lcmlog. The controller flies the formulation its
+// mission chooses (controller::bestFormulation) where --config sets no switch of it, and a gate
+// reach is judged in the goal frame of the formulation flown (runner::goalFrameFor), a gate
+// sequence by its gates (experiments::judgeSequence; summary.json's `gate_sequence`). Exit code 0:
+// success, 3: the flight failed.
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <string>
 
+#include "pcvpc/experiments/gate_sequence.hpp"
 #include "pcvpc/experiments/plots.hpp"
+#include "pcvpc/experiments/report.hpp"
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/runner/trial.hpp"
 
@@ -52,7 +59,18 @@ int main(int argc, char** argv) {
     if (no_perception) tc.stack.controller.ocp.perception_objective = false;
     tc.mission = pcvpc::runner::missionFor(
         pcvpc::sim::withOverrides(pcvpc::sim::loadScenario(scenario), speed, passes, 0.0),
-        tc.stack.controller.camera_mount);
+        tc.stack.controller);
+    {
+      pcvpc::controller::ControllerParams flown = tc.stack.controller;
+      flown.mission = tc.mission.mission;
+      const pcvpc::controller::OcpParams ocp = pcvpc::controller::withMissionFormulation(flown).ocp;
+      const auto said = [](const pcvpc::params::DerivedFlag& f) {
+        return std::string(f ? "true" : "false") + (f.isSet() ? " (--config)" : " (the mission's)");
+      };
+      std::cerr << "formulation: landmark_orientation_objective "
+                << said(ocp.landmark_orientation_objective) << ", heading_virtual_camera "
+                << said(ocp.heading_virtual_camera) << std::endl;
+    }
     tc.seed = seed;
     for (const std::string& r : restarts) {
       const auto at = r.find('@');
@@ -89,14 +107,33 @@ int main(int argc, char** argv) {
       if (log) tc.log_path = out + "/flight.lcmlog";
     }
     const auto r = pcvpc::runner::runTrial(tc);
-    std::cout << r.summary.toJson() << std::endl;
+    // A gate sequence is judged by its gates (truth), as pcvpc_flight_report judges ./pcvpc fly:
+    // each opening crossed in order, the current tag out of view only in a bounded passage.
+    const bool gates =
+        tc.mission.mission.type == "trajectory" && tc.mission.mission.trajectory == "gates";
+    std::string json = r.summary.toJson();
+    bool success = r.summary.success;
+    if (gates) {
+      const pcvpc::experiments::SequenceJudgement seq = pcvpc::experiments::judgeSequence(
+          tc.mission.scenario, r.evaluator->track(), tc.stack.controller.camera_mount,
+          pcvpc::experiments::ImageBounds::of(tc.stack.sim.camera, tc.stack.controller.ocp),
+          r.summary.sim_state == "failed", tc.stack.estimator.handover_distance_m);
+      json.pop_back();  // '}'
+      json += ", \"gate_sequence\": {\"success\": " + std::string(seq.success ? "true" : "false") +
+              ", \"gates_inside\": " + std::to_string(seq.gates_inside) +
+              ", \"gates\": " + std::to_string(seq.crossings.size()) +
+              ", \"course_time_s\": " + pcvpc::experiments::num(seq.course_time_s, 6) +
+              ", \"blind_s_max\": " + pcvpc::experiments::num(seq.blind_s_max, 6) + "}}";
+      success = seq.success;
+    }
+    std::cout << json << std::endl;
     std::cerr << "simulated " << r.sim_time_s << " s in " << r.wall_time_s << " s wall ("
               << r.sim_time_s / r.wall_time_s << "x real time), " << r.controller_solves
               << " solves" << std::endl;
     if (!out.empty()) {
-      std::ofstream(out + "/summary.json") << r.summary.toJson() << "\n";
+      std::ofstream(out + "/summary.json") << json << "\n";
       pcvpc::experiments::writeFlightPlots(out, *r.evaluator, tc.mission.scenario.landmark.p_w);
     }
-    return r.summary.success ? 0 : 3;
+    return success ? 0 : 3;
   });
 }

@@ -10,6 +10,9 @@
 // that the run directory holds the exact configs flown. --schedule stamp sets stamp_schedule in
 // the controller and estimator params written (a real-time flight whose replay of its sensor
 // channels computes the same estimates and commands); arrival (default) leaves the base files'.
+// The formulation (ocp.landmark_orientation_objective, ocp.heading_virtual_camera) is the base
+// file's where it sets a switch, else the mission's choice (controller::bestFormulation), which
+// the controller derives from the `mission:` section written here; the header says which.
 #include <yaml-cpp/yaml.h>
 #include <CLI/CLI.hpp>
 
@@ -84,30 +87,30 @@ int main(int argc, char** argv) {
     YAML::Node root = base.empty() ? YAML::Node(YAML::NodeType::Map) : YAML::LoadFile(base);
     if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
     root["mission"] = YAML::Load(params::toYaml(flown.mission));
-    // A gate sequence is flown relative to each gate's tag in its own frame: the landmark-frame
-    // objective (the base file lists the paper's default, false; the paper's missions keep it).
-    if (flown.mission.type == "trajectory" && flown.mission.trajectory == "gates") {
-      root["ocp"]["landmark_orientation_objective"] = true;
-    }
-    // An orbit goes all round the landmark, where the world-aligned virtual camera's [·]_z is
-    // undefined 90° from the landmark's normal: the camera level with the reference heading.
-    if (flown.mission.type == "trajectory" && flown.mission.trajectory == "orbit") {
-      root["ocp"]["heading_virtual_camera"] = true;
-    }
     if (stamp) root["stamp_schedule"] = true;
-    writeYaml(out, header, root);
+    // Which formulation the controller will fly, and who chose it (the result loads).
+    pcvpc::controller::ControllerParams written =
+        params::loadParamsFromString<pcvpc::controller::ControllerParams>(YAML::Dump(root), out);
+    const auto said = [](const char* key, const params::DerivedFlag& f) {
+      return std::string(key) + " " + (f ? "true" : "false") +
+             (f.isSet() ? " (the base file's)" : " (the mission's)");
+    };
+    written = pcvpc::controller::withMissionFormulation(written);
+    writeYaml(
+        out,
+        header + "# Formulation: " +
+            said("ocp.landmark_orientation_objective", written.ocp.landmark_orientation_objective) +
+            ", " + said("ocp.heading_virtual_camera", written.ocp.heading_virtual_camera) + ".\n",
+        root);
     params::loadParams<pcvpc::controller::ControllerParams>(out);  // the result loads
 
     if (!scenario_out.empty()) {
-      YAML::Node s = YAML::LoadFile(source);
-      s["name"] = flown.name;
-      s["mission"] = YAML::Load(params::toYaml(flown.mission));
-      if (duration > 0.0) s["duration_s"] = duration;
-      writeYaml(scenario_out, header, s);
-      const sim::Scenario check = sim::loadScenario(scenario_out);  // the result loads, the same
-      if (check.duration_s != flown.duration_s || check.initial.p_w != flown.initial.p_w) {
-        throw params::ConfigError(scenario_out + ": written scenario does not load back the same");
-      }
+      // Throws unless the file loads back to the flight, bit for bit.
+      const std::string text =
+          sim::flownScenarioYaml(source, flown, duration, header, scenario_out);
+      const auto dir = std::filesystem::path(scenario_out).parent_path();
+      if (!dir.empty()) std::filesystem::create_directories(dir);
+      std::ofstream(scenario_out) << text;
       std::cout << scenario_out << "\n";
     }
     if (!perception_out.empty()) {

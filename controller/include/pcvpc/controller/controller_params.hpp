@@ -13,10 +13,7 @@
 #include "pcvpc/model/camera.hpp"
 #include "pcvpc/model/mission.hpp"
 #include "pcvpc/model/quaternion.hpp"
-
-namespace pcvpc::params {
-class ParamReader;
-}
+#include "pcvpc/params/params.hpp"
 
 namespace pcvpc::controller {
 
@@ -70,8 +67,10 @@ struct OcpParams {
   int horizon = 20;
   double dt_s = 0.05;
   bool perception_objective = true;
-  bool landmark_orientation_objective = false;
-  bool heading_virtual_camera = false;
+  /// The formulation: unless a file or the code sets them, the mission chooses both
+  /// (bestFormulation; ControllerParams::visit on loading, withMissionFormulation in code).
+  params::DerivedFlag landmark_orientation_objective;
+  params::DerivedFlag heading_virtual_camera;
   CostWeights weights;
   double thrust_min_m_s2 = 2.0;
   double thrust_max_m_s2 = 16.0;
@@ -99,13 +98,17 @@ struct OcpParams {
            "q_ct gives it (q̂_wl = q_wb q_bc q_ct), and the heading reference is the gate normal "
            "in that estimated frame, so the goal on the circle around the landmark is fixed by "
            "the image, not by the world heading; false: the paper's world-aligned virtual camera "
-           "and mission.gate_yaw_deg");
+           "and mission.gate_yaw_deg (config/paper.yaml)",
+           "the mission's choice (controller::bestFormulation): true for a gate reach and a gate "
+           "sequence, false otherwise");
     v.flag("heading_virtual_camera", heading_virtual_camera,
            "trajectory missions: the visual-servoing image error is taken in a virtual camera "
            "level with the reference heading at the start of each horizon (the estimate's "
            "heading frame), not world-aligned, so that it stays defined when the path goes round "
            "the landmark (an orbit facing its centre); false: the paper's world-aligned camera, "
-           "whose [·]_z blows up 90° from +x_W");
+           "whose [·]_z blows up 90° from +x_W (config/paper.yaml)",
+           "the mission's choice (controller::bestFormulation): true for an orbit, false "
+           "otherwise");
     v.section("weights", weights, "Stage-cost weights: every term is Σ w r².");
     v.field("thrust_min_m_s2", thrust_min_m_s2, 0.0, 50.0,
             "collective thrust lower bound c_min, eq. (12) [m/s²]");
@@ -258,6 +261,33 @@ struct SolverParams {
 /// The mission (model/mission.hpp): the same section as a scenario file's `mission:`, every
 /// position relative to the landmark centre.
 using MissionParams = model::MissionSpec;
+
+/// The switches of the OCP's formulation beyond the paper (OcpParams).
+struct Formulation {
+  bool landmark_orientation_objective = false;
+  bool heading_virtual_camera = false;
+};
+
+/// The formulation the project's results show best for `mission` (docs/results.md), which the
+/// controller flies unless a file or the code sets a switch:
+/// - gate reach: the landmark-frame objective. The goal is d* along the gate normal wherever the
+///   gate faces, where the paper's world-aligned camera stops 2 d* sin(ψ/2) off it for a gate
+///   yawed by ψ (0.92 m at 30°, "Gates at any pose") and a heading bias turns its goal about the
+///   tag ("Heading error"); for the paper's gate the two objectives are the same function.
+/// - gate sequence (trajectory: gates): the landmark-frame objective, the reference being
+///   expressed relative to each gate's tag ("Gate sequences").
+/// - orbit: the heading virtual camera; the world-aligned camera's [·]_z is undefined 90° from
+///   the landmark's normal, and an orbit flown with it leaves ("Orbit").
+/// - every other trajectory (the paper's arcs, the fastest arc, waypoints): the paper's
+///   world-aligned camera, with which those results were measured.
+inline Formulation bestFormulation(const MissionParams& mission) {
+  Formulation f;
+  const bool trajectory = mission.type == "trajectory";
+  f.landmark_orientation_objective =
+      mission.type == "gate_reach" || (trajectory && mission.trajectory == "gates");
+  f.heading_virtual_camera = trajectory && mission.trajectory == "orbit";
+  return f;
+}
 
 /// When the controller declares a failsafe (ModeManager; the estimate-age trigger is
 /// ControllerParams::stale_timeout_s) and how the controller flies it (DESIGN §11 "Braking before
@@ -476,6 +506,10 @@ struct ControllerParams {
             "a controller that starts within this time of its predecessor's last mission "
             "checkpoint (same mission) resumes that mission instead of arming afresh; 0 never "
             "resumes [s]");
+    // Loaded, the formulation switches the file leaves unset are the mission's choice.
+    const Formulation best = bestFormulation(mission);
+    v.derive(ocp.landmark_orientation_objective, best.landmark_orientation_objective);
+    v.derive(ocp.heading_virtual_camera, best.heading_virtual_camera);
   }
 
   /// Loads the fields visit() declares (for containers that read their sections by hand).
@@ -483,5 +517,11 @@ struct ControllerParams {
   /// Throws params::ConfigError naming the key and range of a field outside visit()'s ranges.
   void validate() const;
 };
+
+/// `params` with each formulation switch that no file or code set taken from its mission
+/// (bestFormulation); set switches are kept. Precedence: built-in default < the mission's choice
+/// < a file's key < code (a command-line flag). MpcController flies its params through it, so
+/// every runner and tool flies the same formulation for the same mission.
+ControllerParams withMissionFormulation(ControllerParams params);
 
 }  // namespace pcvpc::controller

@@ -20,9 +20,10 @@
 /// From that one list come loading (`loadParams`, through FieldReader and ParamReader),
 /// `validate()` of a struct built in code (FieldValidator) and the documented default YAML of
 /// config/ (`defaultYaml`, through YamlWriter). A visitor offers `field` (numbers, fixed vectors,
-/// numeric lists), `flag`, `choice`, `quaternion`, `degrees`, `section` (a nested params struct),
-/// `check` (a cross-field condition, evaluated where it stands in the list) and `normalise`
-/// (stores a loaded direction as a unit vector).
+/// numeric lists), `flag` (a bool, or a DerivedFlag), `choice`, `quaternion`, `degrees`, `section`
+/// (a nested params struct), `check` (a cross-field condition, evaluated where it stands in the
+/// list), `normalise` (stores a loaded direction as a unit vector) and `derive` (a DerivedFlag the
+/// file left unset takes its rule's value once loaded).
 ///
 /// Unknown keys, wrong types, out-of-range or non-finite values throw `ConfigError`, whose message
 /// is one line naming the file, the dotted key and the allowed range. Binaries catch it with
@@ -51,6 +52,34 @@ namespace pcvpc::params {
 class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// A switch that a rule of its component chooses unless a file or the code sets it (the
+/// controller's formulation, chosen by its mission: controller::bestFormulation). Precedence:
+/// built-in default < the rule < a file that holds the key < code that assigns it. Reads as a
+/// bool; assigning a bool sets it. Loading sets it only where the file holds its key, and an
+/// unset switch is written (toYaml, config/*.yaml) as a comment line without a value, so that a
+/// dump of the defaults, loaded again, still leaves the choice to the rule.
+class DerivedFlag {
+ public:
+  DerivedFlag() = default;
+  DerivedFlag& operator=(bool value) {
+    value_ = value;
+    set_ = true;
+    return *this;
+  }
+  /// The switch's value: the setting, else the rule's last derive(), else false.
+  operator bool() const { return value_; }  // implicit: it stands where a bool stood
+  /// Whether a file or the code chose the value (then derive() leaves it).
+  bool isSet() const { return set_; }
+  /// The rule's value, taken unless the switch is set.
+  void derive(bool rule) {
+    if (!set_) value_ = rule;
+  }
+
+ private:
+  bool value_ = false;
+  bool set_ = false;
 };
 
 /// Reads one YAML mapping, tracking which keys were consumed so that `finish()` can reject the
@@ -161,6 +190,15 @@ class FieldReader {
     r_.read(key, v, min, max, min_len, max_len);
   }
   void flag(const char* key, bool& v, const char*) { r_.read(key, v); }
+  /// Sets `v` only when the file holds `key`.
+  void flag(const char* key, DerivedFlag& v, const char*, const char*) {
+    if (!r_.has(key)) return;
+    bool value = v;
+    r_.read(key, value);
+    v = value;
+  }
+  /// A switch the file left unset takes its rule's value (a loaded struct reads as it is used).
+  void derive(DerivedFlag& v, bool rule) { v.derive(rule); }
   void choice(const char* key, std::string& v, const std::vector<std::string>& allowed,
               const char*) {
     r_.read(key, v, allowed);
@@ -219,6 +257,8 @@ class FieldValidator {
   void field(const char* key, const std::vector<int>& v, int min, int max, const char*,
              std::size_t min_len = 0, std::size_t max_len = FieldReader::kMaxListLength);
   void flag(const char*, const bool&, const char*) {}
+  void flag(const char*, const DerivedFlag&, const char*, const char*) {}
+  void derive(const DerivedFlag&, bool) {}
   void choice(const char* key, const std::string& v, const std::vector<std::string>& allowed,
               const char*);
   void quaternion(const char* key, const Eigen::Quaterniond& q, const char*);
@@ -273,6 +313,10 @@ class YamlWriter {
   void field(const char* key, const std::vector<int>& v, int min, int max, const char* doc,
              std::size_t min_len = 0, std::size_t max_len = FieldReader::kMaxListLength);
   void flag(const char* key, const bool& v, const char* doc);
+  /// A set switch as a flag; an unset one as comment lines: `doc`, then the key with `unset_doc`
+  /// (what chooses it) and no value.
+  void flag(const char* key, const DerivedFlag& v, const char* doc, const char* unset_doc);
+  void derive(const DerivedFlag&, bool) {}
   void choice(const char* key, const std::string& v, const std::vector<std::string>& allowed,
               const char* doc);
   void quaternion(const char* key, const Eigen::Quaterniond& q, const char* doc);

@@ -65,6 +65,15 @@ enum class GoalFrame {
 Mission missionFor(const sim::Scenario& scenario,
                    const model::CameraMount& mount = model::CameraMount(),
                    GoalFrame goal_frame = GoalFrame::kReferenceHeading);
+/// The goal frame of the formulation `controller` flies `scenario`'s mission with (its switches
+/// left unset are the mission's choice, controller::withMissionFormulation): kLandmark with the
+/// landmark-frame objective, else the paper's kReferenceHeading.
+GoalFrame goalFrameFor(const controller::ControllerParams& controller,
+                       const sim::Scenario& scenario);
+/// The flight of `scenario` as `controller` flies it: its camera mount, and a gate reach judged
+/// in the goal frame of its formulation (goalFrameFor). What pcvpc_lockstep, pcvpc_flight_report
+/// and the gate-reach experiment judge.
+Mission missionFor(const sim::Scenario& scenario, const controller::ControllerParams& controller);
 /// The goal body position of a gate reach and the body attitude there (level, facing the tag).
 void gateReachGoal(const sim::Scenario& scenario, const model::CameraMount& mount,
                    GoalFrame goal_frame, model::Vec3* goal_p_w, model::Quat* goal_q_wb);

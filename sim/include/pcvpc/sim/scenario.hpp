@@ -249,6 +249,16 @@ struct Scenario {
 /// params::ConfigError naming --speed / --passes for a mission that is not a trajectory.
 Scenario withOverrides(const Scenario& scenario, double speed_mps, int passes, double duration_s);
 
+/// The text of the scenario file of a flight as flown: the scenario file `source_path` with its
+/// name and `mission:` section replaced by `flown`'s (the command line's overrides applied) and,
+/// when duration_s > 0, that run length; `header` (comment lines) first. What pcvpc_mission_config
+/// --scenario-out writes for the sim and the flight report. Throws params::ConfigError naming
+/// `written_name` when the text does not load back to `flown` (name, duration, seed, initial
+/// state, landmark, mission).
+std::string flownScenarioYaml(const std::string& source_path, const Scenario& flown,
+                              double duration_s, const std::string& header,
+                              const std::string& written_name);
+
 /// The directory of the named scenarios: $PCVPC_SCENARIO_DIR, else the source tree's
 /// config/scenarios.
 std::string scenarioDirectory();

@@ -1,0 +1,10 @@
+# The flight tools as a user runs them (label integration): pcvpc_lockstep flies every named
+# scenario, a yawed gate and a fresh orbit with the built-in defaults (the formulation each
+# mission chooses, no --config), and pcvpc_mission_config (./pcvpc fly's) leaves the formulation
+# to the mission and writes scenarios that load back as written. PCVPC_TOOLS_BIN_DIR runs the same
+# specifications against another build's tools.
+pcvpc_add_test(NAME tools_flight_tests LABEL integration
+  SOURCES default_formulation_test.cpp
+  LIBS pcvpc_runner
+  TIMEOUT 600)
+add_dependencies(tools_flight_tests pcvpc_lockstep pcvpc_mission_config)

@@ -91,6 +91,12 @@ autopilot:
   # braking ends (the hover timer starts) below this horizontal speed [m/s]
   brake_stop_speed_mps: 0.3  # in [0.01, 5]
   brake_max_tilt_deg: 35.0  # failsafe braking: tilt limit of the thrust axis [deg]; in [1, 80]
+  # zero-velocity holds (pre-arm hover, a failsafe's hover and descent): a_sp also gets -k_i ∫v_h
+  # dt, so that a tilt bias of the attitude estimate (a 1° error is 0.17 m/s² of thrust sideways)
+  # leaves no steady velocity (PX4's MPC_XY_VEL_I_ACC); 0 disables [1/s^2]
+  hold_velocity_integral_1_s2: 1.0  # in [0, 20]
+  # the integral term's largest acceleration (anti-windup) [m/s^2]
+  hold_integral_max_mps2: 1.0  # in [0, 10]
   # descending: a vertical speed estimate above -this for land_detect_s = landed [m/s]
   land_detect_speed_mps: 0.2  # in [0.01, 5]
   # descending: time the descent must have stopped before the rotors go to idle [s]

@@ -14,6 +14,7 @@ namespace pcvpc::runner {
 namespace {
 constexpr double kNotSinkingMps = -0.1;  // v_z at or above: not descending [m/s]
 constexpr std::int8_t kCauseTimeout = 1;  // truth_t autopilot_failsafe_cause: CONTROL timeout
+constexpr double kGroundBandM = 0.01;     // on the ground within this of the resting height [m]
 }  // namespace
 
 StopMonitor::StopMonitor(std::int64_t start_utime, double ground_z_m)
@@ -82,7 +83,9 @@ void StopMonitor::observe(const std::string& channel, std::int64_t utime, const 
   s.tilt_deg = std::acos(std::clamp((q * model::Vec3::UnitZ()).z(), -1.0, 1.0)) * 180.0 / M_PI;
 
   // On the ground (contact zeroes the velocity) nothing counts towards the flight before landing.
-  const bool on_ground = s.p_w.z() <= ground_z_m_ + 1e-9;
+  // Within kGroundBandM of the ground height: a vehicle resting on its legs settles a little above
+  // it, and a sample a millimetre up would otherwise read as a flight with zero speed.
+  const bool on_ground = s.p_w.z() <= ground_z_m_ + kGroundBandM;
   const bool landed = rec_ && rec_->touched_down;
   if (armed_s_ && !landed && !on_ground) {
     min_z_since_arming_ = std::min(min_z_since_arming_, s.p_w.z());
@@ -105,7 +108,7 @@ void StopMonitor::observe(const std::string& channel, std::int64_t utime, const 
   if (rec_ && !rec_->touched_down && !rec_->resumed) {
     rec_->max_tilt_after_entry_deg = std::max(rec_->max_tilt_after_entry_deg, s.tilt_deg);
     const Sample& before = prev_ ? *prev_ : s;
-    if (on_ground && before.p_w.z() > ground_z_m_ + 1e-9) {
+    if (on_ground && before.p_w.z() > ground_z_m_ + kGroundBandM) {
       rec_->touched_down = true;
       rec_->touchdown_s = t_s;
       rec_->touchdown_p_w = before.p_w;

@@ -310,6 +310,23 @@ void Simulator::updateVelocitySource() {
   source_law_ = law;
 }
 
+void Simulator::updateHoldIntegral() {
+  // Integrated only while a zero-velocity hold runs on a velocity source: not while braking (its
+  // displacement is what the hold must not give back) nor while levelling.
+  const AutopilotParams& ap = params_.autopilot;
+  const bool holding =
+      mode_ == CommandMode::kHoverHold ||
+      (mode_ == CommandMode::kFailsafe &&
+       (failsafe_phase_ == FailsafePhase::kHover || failsafe_phase_ == FailsafePhase::kDescend));
+  if (!holding || source_law_ == FailsafeLaw::kLevel || ap.hold_velocity_integral_1_s2 <= 0.0) {
+    hold_int_.setZero();
+    return;
+  }
+  hold_int_ += dt_s_ * source_v_h_;
+  const double max_int = ap.hold_integral_max_mps2 / ap.hold_velocity_integral_1_s2;
+  if (hold_int_.norm() > max_int) hold_int_ *= max_int / hold_int_.norm();
+}
+
 void Simulator::updateFailsafe() {
   const AutopilotParams& ap = params_.autopilot;
   failsafe_law_ = source_law_;
@@ -376,7 +393,8 @@ void Simulator::setpoint(Vec3* omega_sp, double* c) const {
     case CommandMode::kHoverHold: {
       // Zero velocity on the freshest source (PX4's hold on flow or vision), else level: an
       // accelerometer-levelled hover cannot sense a constant velocity and would keep it.
-      Vec3 a_h = -params_.autopilot.brake_velocity_gain_1_s * source_v_h_;
+      Vec3 a_h = -params_.autopilot.brake_velocity_gain_1_s * source_v_h_ -
+                 params_.autopilot.hold_velocity_integral_1_s2 * hold_int_;
       const double a = a_h.norm();
       if (a > params_.autopilot.brake_decel_mps2) a_h *= params_.autopilot.brake_decel_mps2 / a;
       attitudeSetpoint(a_h, 0.0, omega_sp, c);
@@ -389,7 +407,8 @@ void Simulator::setpoint(Vec3* omega_sp, double* c) const {
         return;
       }
       // a_h = -k v_h, at most brake_decel_mps2 (zero when levelling: v_h is zero then).
-      Vec3 a_h = -params_.autopilot.brake_velocity_gain_1_s * failsafe_v_h_;
+      Vec3 a_h = -params_.autopilot.brake_velocity_gain_1_s * failsafe_v_h_ -
+                 params_.autopilot.hold_velocity_integral_1_s2 * hold_int_;
       const double a = a_h.norm();
       if (a > params_.autopilot.brake_decel_mps2) a_h *= params_.autopilot.brake_decel_mps2 / a;
       const double vz = failsafe_phase_ == FailsafePhase::kDescend
@@ -410,6 +429,7 @@ void Simulator::stepPhysics() {
   }
   updateVelocitySource();
   if (mode_ == CommandMode::kFailsafe) updateFailsafe();
+  updateHoldIntegral();
   Vec3 omega_sp;
   double c;
   setpoint(&omega_sp, &c);

@@ -253,7 +253,8 @@ void expectStopWithinTheBrakingBound(const FaultOutcome& o) {
   EXPECT_LE(st.drift_m, st.brakingBoundM())
       << "from " << st.entry_speed_mps << " m/s at entry (" << st.entry_by << ")";
   EXPECT_GE(st.min_altitude_before_landing_m, 0.3);
-  EXPECT_NEAR(st.touchdown_horizontal_mps, o.touchdown_horizontal_mps, 1e-9);
+  // The same truth stream, sampled at the contact within the monitor's ground band.
+  EXPECT_NEAR(st.touchdown_horizontal_mps, o.touchdown_horizontal_mps, 0.05);
   // One failsafe, never left.
   EXPECT_EQ(o.controller_entries, 1);
   EXPECT_EQ(o.controller_exits, 0);

@@ -86,4 +86,8 @@ case $MODE in
     echo "no velocity source: levelled and landed $(num drift_m) m from the entry" \
       "($(num entry_speed_mps) m/s there), touchdown $(num touchdown_horizontal_mps) m/s horizontal" ;;
 esac
-echo "$node stopped (SIGSTOP) in the second pass: the vehicle stopped and landed"
+if [[ $MODE == estimator_no_velocity_sensor ]]; then
+  echo "$node stopped (SIGSTOP) in the second pass, no velocity sensor: the vehicle levelled and landed"
+else
+  echo "$node stopped (SIGSTOP) in the second pass: the vehicle stopped within the braking bound and landed"
+fi

@@ -274,6 +274,23 @@ TEST(AutopilotFailsafe, TimeoutBrakesOnAFreshEstimateThenLands) {
   expectStoppedAndLanded(r);
 }
 
+TEST(AutopilotFailsafe, ASlowStopHoldsItsPlaceThroughTheHoverAndTheDescent) {
+  // From 0.7 m/s the braking bound is 1.08 m, and the ~8 s of hover and descent that follow are
+  // where a proportional-only velocity hold creeps: a tilt error e of the board's own attitude
+  // estimate (its accelerometer's turn-on bias) pushes g·tan(e) sideways, which such a hold
+  // answers with a steady velocity error g·tan(e)/k. The integral term removes it.
+  SimParams p;
+  const BrakeRun with = flyFailsafe(p, /*commanded=*/false, 1e9, /*speed=*/0.7);
+  SimParams p_only = p;
+  p_only.autopilot.hold_velocity_integral_1_s2 = 0.0;
+  const BrakeRun without = flyFailsafe(p_only, /*commanded=*/false, 1e9, /*speed=*/0.7);
+  ASSERT_TRUE(with.td.has_value());
+  ASSERT_TRUE(without.td.has_value());
+  EXPECT_LE(with.distance, with.entry_speed * with.entry_speed / (2.0 * 3.0) + 1.0);
+  EXPECT_LT(with.distance, without.distance);
+  EXPECT_LE(with.td->horizontal_speed_mps, 0.3);
+}
+
 TEST(AutopilotFailsafe, CommandedFailsafeBrakesOnTheVelocitySensorAlone) {
   SimParams p;  // velocity_sensor_to_autopilot on by default
   const BrakeRun r = flyFailsafe(p, /*commanded=*/true, /*estimate_until_s=*/-1.0);

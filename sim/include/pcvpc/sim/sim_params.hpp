@@ -157,6 +157,8 @@ struct AutopilotParams {
   double brake_velocity_gain_1_s = 2.0;
   double brake_stop_speed_mps = 0.3;
   double brake_max_tilt_deg = 35.0;
+  double hold_velocity_integral_1_s2 = 1.0;
+  double hold_integral_max_mps2 = 1.0;
   double land_detect_speed_mps = 0.2;
   double land_detect_s = 0.5;
 
@@ -195,6 +197,13 @@ struct AutopilotParams {
             "braking ends (the hover timer starts) below this horizontal speed [m/s]");
     v.field("brake_max_tilt_deg", brake_max_tilt_deg, 1.0, 80.0,
             "failsafe braking: tilt limit of the thrust axis [deg]");
+    v.field("hold_velocity_integral_1_s2", hold_velocity_integral_1_s2, 0.0, 20.0,
+            "zero-velocity holds (pre-arm hover, a failsafe's hover and descent): a_sp also gets "
+            "-k_i ∫v_h dt, so that a tilt bias of the attitude estimate (a 1° error is 0.17 m/s² "
+            "of thrust sideways) leaves no steady velocity (PX4's MPC_XY_VEL_I_ACC); 0 disables "
+            "[1/s^2]");
+    v.field("hold_integral_max_mps2", hold_integral_max_mps2, 0.0, 10.0,
+            "the integral term's largest acceleration (anti-windup) [m/s^2]");
     v.field("land_detect_speed_mps", land_detect_speed_mps, 0.01, 5.0,
             "descending: a vertical speed estimate above -this for land_detect_s = landed [m/s]");
     v.field("land_detect_s", land_detect_s, 0.01, 10.0,

@@ -203,6 +203,7 @@ class Simulator {
   };
 
   void stepPhysics();
+  void updateHoldIntegral();
   void setpoint(Vec3* omega_sp, double* c) const;
   /// Thrust-vector law on the autopilot's estimate: horizontal acceleration a_h [m/s^2] (world
   /// axes of the autopilot's frame) and vertical speed vz_sp [m/s] -> body rates and thrust.
@@ -256,6 +257,7 @@ class Simulator {
   Vec3 source_v_h_ = Vec3::Zero();       // its horizontal velocity, autopilot frame [m/s]
   std::optional<Touchdown> touchdown_;
   bool landing_ = false;  // a failsafe's landing descent has begun: the altitude bound is off
+  Vec3 hold_int_ = Vec3::Zero();  // ∫v_h dt of the running zero-velocity hold [m]
   double airborne_peak_m_ = 0.0;        // highest altitude since the last ground contact [m]
   transport::InputCounters counters_;   // CONTROL
   transport::MonotonicGate cmd_gate_;

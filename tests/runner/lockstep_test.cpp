@@ -28,16 +28,17 @@ using experiments::FlightEvaluator;
 using experiments::ImageBounds;
 using experiments::TrackPoint;
 
-// How far the true feature (SIM_TRUTH s_true) may pass the controller's FOV bound [-]. The plan
-// keeps the bound at its nodes; the real pitch still overshoots the planned one when a gate reach
-// starts, because the first-order rate-loop lag of the model (ocp.rate_lag_s) is slower than the
-// autopilot at first and faster later (its I term overshoots 3 %). Measured on gate reach 3 (seeds
-// 7, 8; 1 ms controller latency): s_y −0.547 … −0.550 against the bound −0.5, i.e. 0.047–0.050
-// past it. Without the lag model (rate_lag_s = 0) it was 0.157–0.163, which fails this bound.
-constexpr double kTrueFeatureSlack = 0.07;
-// With 40 ms controller latency (10× the default) the overshoot is 0.266 (s_y −0.766; 0.268
-// without the lag model): the latency, not the rate loop, dominates there.
-constexpr double kTrueFeatureSlackSlowController = 0.3;
+// How far the true feature (SIM_TRUTH s_true) may pass the controller's FOV bound [-], measured
+// with the bound flown (|s_y| ≤ 0.65). The plan keeps the bound at its nodes; the real pitch still
+// overshoots the planned one when a gate reach starts, because the first-order rate-loop lag of
+// the model (ocp.rate_lag_s) is slower than the autopilot at first and faster later. Measured on
+// gate reach 3 (seeds 7, 8; 1 ms controller latency): 0.019–0.029 past the bound.
+constexpr double kTrueFeatureSlack = 0.04;
+// With 40 ms controller latency (10× the default) the overshoot is 0.218 (s_y −0.868): the
+// latency, not the rate loop, dominates there. The slack stays inside the image, whose edge is
+// 0.242 past the bound (cy / fy = 239.5 / 268.5 = 0.892), so the check can fail while the tag is
+// still in view.
+constexpr double kTrueFeatureSlackSlowController = 0.23;
 
 /// Whether the true feature of every SIM_TRUTH sample the evaluator saw lies within the flown FOV
 /// bound (the evaluator's ImageBounds fov_min/fov_max: the OCP's s_min/s_max) widened by `slack`;

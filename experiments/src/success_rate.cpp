@@ -82,7 +82,8 @@ struct Cell {
   std::string tag() const { return "v" + num(speed) + (perception ? "_with" : "_without"); }
 };
 
-/// One row per cell; `beats` is the check (with the objective, at least the paper's rate).
+/// One row per cell; `beats` is the check: every row, with and without the objective, at least
+/// the paper's rate.
 std::vector<Row> summarise(const SuccessRateTrials& t, const std::vector<runner::TrialOutcome>& out,
                            std::vector<Cell>* cells, bool* beats) {
   std::vector<Row> rows;
@@ -100,7 +101,7 @@ std::vector<Row> summarise(const SuccessRateTrials& t, const std::vector<runner:
       const int paper_rate =
           it == kPaperPercent.end() ? -1 : (perception ? it->second.second : it->second.first);
       const double rate = 100.0 * c.successes / t.trials;
-      if (perception && paper_rate >= 0 && rate < paper_rate) *beats = false;
+      if (paper_rate >= 0 && rate < paper_rate) *beats = false;
       rows.push_back(
           Row()
               .set("speed_mps", v)

@@ -159,9 +159,9 @@ TEST(Experiments, QuarterCircleReducedRunsAndReports) {
 }
 
 TEST(Experiments, SuccessRateReducedRunsAndReports) {
-  // 8 m/s, one pass (quick): Table II gives 100 % with the perception objective (80 % without,
-  // not asserted). successRate() exits 0 only if every with-perception row reaches the paper's
-  // rate, so with one trial its exit code is the with-perception row's success.
+  // 8 m/s, one pass (quick): Table II gives 100 % with the perception objective and 80 % without.
+  // The experiment exits 0 only if every row, with and without, reaches the paper's rate, so with
+  // one trial its exit code is both rows' success.
   const ExperimentRun r =
       runExperiment("success-rate", "success_rate", "--quick --trials 1 --speeds 8");
   EXPECT_EQ(r.rc, 0) << whatHappened(r);
@@ -242,6 +242,10 @@ TEST(Experiments, ThePaperConfigurationLoadsAndFliesTableII) {
   EXPECT_EQ(r.rc, 0) << whatHappened(r);
   const YAML::Node rows = checkSummary(r, "success-rate");
   ASSERT_EQ(rows.size(), 2u);
+  for (const auto& row : rows) {  // the paper's 100 % with and 80 % without: one trial each
+    EXPECT_EQ(row["successes"].as<int>(), row["trials"].as<int>())
+        << (row["perception"].as<bool>() ? "with" : "without") << " the perception objective";
+  }
 }
 
 TEST(Experiments, ThePaperConfigurationFliesTableI) {

@@ -7,7 +7,7 @@
 #     the same mode, thrust within 0.3 m/s^2 and body rates within 0.05 rad/s, and >= 90 % of the
 #     estimates pair (the playback speed does not show in the controls; measured 98-100 %).
 #   - Against the recording (flown with ./pcvpc fly's stamp schedule: estimates and plans timed
-#     by the inputs' stamps, README "The tuning loop"): no failsafe where the flight had none,
+#     by the inputs' stamps, docs/tuning.md): no failsafe where the flight had none,
 #     >= 95 % of the commands paired by estimate_utime match (same mode, thrust within 0.3 m/s^2,
 #     body rates within 0.05 rad/s), >= 90 % of the flight's estimates pair and so do >= 100 MPC
 #     commands, not only the IDLE hover before arming (measured: 100 % at speed 1, 98-100 % at

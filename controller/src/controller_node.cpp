@@ -18,6 +18,12 @@
 namespace pcvpc::controller {
 namespace {
 
+// A resumed reference is re-timed only where the path moves (near a turnaround or the end its
+// speed is no measure of the vehicle's progress) [m/s], and its catch-up rate is sized by the
+// path's peak speed this far ahead [s].
+constexpr double kResumeMinPathSpeedMps = 0.5;
+constexpr double kResumePeakLookaheadS = 3.0;
+
 // Prints `line` to stderr the first time this process sees it (experiments build many
 // controllers for the same mission; one line says it).
 void warnOnce(const std::string& line) {
@@ -236,7 +242,7 @@ std::int64_t ControllerNode::tickPeriodUs() const {
 
 double ControllerNode::missionTime(std::int64_t utime) const {
   if (!mission_started_) return 0.0;
-  return std::max(0.0, 1e-6 * static_cast<double>(utime - mission_t0_utime_));
+  return clock_.at(utime);
 }
 
 Vec3 ControllerNode::velocityOf(const state_estimate_t& est) {
@@ -361,6 +367,11 @@ void ControllerNode::solveOn(const state_estimate_t& est, std::int64_t now_utime
     req.u_held = has_ticked_ ? last_command_ : hover_;
   }
   req.mission_time_s = missionTime(req.start_utime);
+  if (mission_started_) {
+    const model::TimeScale scale = clock_.scaleFrom(req.start_utime);
+    req.mission_rate = scale.rate0;
+    req.mission_rate_dot = scale.rate_dot;
+  }
   const Plan& plan = mpc_.solve(req);
   plan_estimate_utime_ = est.utime;
   SolveReport report;
@@ -373,7 +384,7 @@ void ControllerNode::solveOn(const state_estimate_t& est, std::int64_t now_utime
   if (!mission_started_ && report.succeeded && report.meets_fov) {
     // Armed: the plan just solved starts the mission clock (it was solved at mission time 0).
     mission_started_ = true;
-    mission_t0_utime_ = plan.start_utime;
+    clock_.start(plan.start_utime);
     saveCheckpoint(now_utime, true);
     if (log_) {
       char line[200];
@@ -428,7 +439,7 @@ void ControllerNode::prepareNextSolve(std::int64_t now_utime, std::int64_t est_u
     }
     start = std::max(next_tick, next_now);
   }
-  mpc_.prepare(start, missionTime(start));
+  mpc_.prepare(start, mission_started_ ? clock_.scaleFrom(start) : model::TimeScale{});
 }
 
 std::int64_t ControllerNode::stampPlanDelayUs() const {
@@ -491,7 +502,7 @@ void ControllerNode::tryResume(std::int64_t now_utime) {
   const double gap_s = 1e-6 * static_cast<double>(now_utime - c->saved_utime);
   if (gap_s < 0.0 || gap_s > params_.resume_max_gap_s) return;  // another flight's
   mission_started_ = true;
-  mission_t0_utime_ = c->t0_utime;
+  clock_.start(c->t0_utime);
   resync_floor_s_ = c->mission_time_s;
   if (log_) {
     char line[200];
@@ -508,7 +519,7 @@ void ControllerNode::saveCheckpoint(std::int64_t now_utime, bool force) {
   if (!force && now_utime - last_checkpoint_utime_ < kCheckpointPeriodUs) return;
   last_checkpoint_utime_ = now_utime;
   store_->save(
-      MissionCheckpoint{mission_id_, mission_t0_utime_, now_utime, missionTime(now_utime)});
+      MissionCheckpoint{mission_id_, clock_.t0Utime(), now_utime, missionTime(now_utime)});
 }
 
 void ControllerNode::resyncMissionClock(const state_estimate_t& est, std::int64_t now_utime) {
@@ -528,14 +539,34 @@ void ControllerNode::resyncMissionClock(const state_estimate_t& est, std::int64_
     if (m2 < best_m2) best_m2 = m2, best_s = t;
     if (t >= now_s) break;
   }
-  if (now_s - best_s < 0.005) return;  // on the path where the clock says: nothing to move
-  mission_t0_utime_ += std::llround(1e6 * (now_s - best_s));
+  // The rate at which the reference restarts: the vehicle's speed along the path there, as a
+  // fraction of the schedule's; the ramp back to 1 asks at most a_catch beyond the path's own
+  // acceleration, |p'(s)| s̈ ≤ a_catch over the path's speeds ahead.
+  double rate0 = 1.0, rate_dot = 0.0;
+  const Vec3 v_ref = path->sample(best_s).v_w;
+  if (params_.resume_catch_up_accel_mps2 > 0.0 && v_ref.norm() > kResumeMinPathSpeedMps) {
+    const Vec3 v = velocityOf(est);
+    rate0 = std::clamp(v.dot(v_ref) / v_ref.squaredNorm(), 0.0, 1.0);
+    double v_peak = v_ref.norm();
+    for (double t = best_s; t <= std::min(best_s + kResumePeakLookaheadS, path->duration());
+         t += 0.05) {
+      v_peak = std::max(v_peak, path->sample(t).v_w.norm());
+    }
+    rate_dot = params_.resume_catch_up_accel_mps2 / v_peak;
+  }
+  if (now_s - best_s < 0.005 && rate0 > 0.99) return;  // on the path and on schedule
+  clock_.retime(now_utime, best_s, rate0, rate_dot);
   if (log_) {
-    char line[200];
-    std::snprintf(line, sizeof(line),
-                  "controller: mission clock re-synchronised from %.3f s to %.3f s (the vehicle "
-                  "%.2f m from the path there)",
-                  now_s, best_s, std::sqrt(best_m2));
+    char line[240];
+    int n = std::snprintf(line, sizeof(line),
+                          "controller: mission clock re-synchronised from %.3f s to %.3f s (the "
+                          "vehicle %.2f m from the path there)",
+                          now_s, best_s, std::sqrt(best_m2));
+    if (rate0 < 1.0 && n > 0 && n < static_cast<int>(sizeof(line))) {
+      std::snprintf(line + n, sizeof(line) - static_cast<std::size_t>(n),
+                    ", at %.2f of the schedule's speed, back to it in %.2f s", rate0,
+                    (1.0 - rate0) / rate_dot);
+    }
     log_(line);
   }
 }

@@ -117,14 +117,15 @@ State MpcController::predictAlongPlan(const Plan& plan, std::int64_t utime, Vec3
   return x;
 }
 
-bool MpcController::prepare(std::int64_t start_utime, double mission_time_s) {
+bool MpcController::prepare(std::int64_t start_utime, const model::TimeScale& mission_clock) {
+  const double mission_time_s = mission_clock.s0;
   const auto t_start = std::chrono::steady_clock::now();
   prepared_ = false;
   if (!solver_->supportsPreparation() || !has_previous_ || always_cold_ || !previous_.valid) {
     return false;
   }
   useHeadingCamera(mission_time_s);
-  if (!refgen_.generate(mission_time_s, problem_.horizon(), problem_.dt(), &problem_.reference())) {
+  if (!refgen_.generate(mission_clock, problem_.horizon(), problem_.dt(), &problem_.reference())) {
     return false;
   }
   Vec3 omega0 = previous_.omega0;
@@ -141,6 +142,7 @@ bool MpcController::prepare(std::int64_t start_utime, double mission_time_s) {
   prepared_ = solver_->prepare(problem_, u_warm_);
   prepared_start_utime_ = start_utime;
   prepared_mission_time_s_ = mission_time_s;
+  prepared_mission_rate_ = mission_clock.rate0;
   prepared_generation_ = generation_;
   last_prepare_ms_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
@@ -167,6 +169,7 @@ const Plan& MpcController::solve(const SolveRequest& req) {
   const auto t_start = std::chrono::steady_clock::now();
   const std::int64_t start_utime = std::max(req.start_utime, req.estimate_utime);
   const double mission_time_s = req.mission_time_s;
+  const model::TimeScale mission_clock{mission_time_s, req.mission_rate, req.mission_rate_dot};
   const Vec3& omega_b = req.omega_b;
   State x0 = req.x_estimate;
   Vec3 omega0 = omega_b;  // the body rate at x0, where the OCP's rate-loop lag starts
@@ -195,13 +198,15 @@ const Plan& MpcController::solve(const SolveRequest& req) {
   const bool use_prepared =
       prepared_ && warm && solver_->prepared() && prepared_generation_ == generation_ &&
       x0.allFinite() && std::abs(start_utime - prepared_start_utime_) <= kPreparedStartTolUs &&
+      std::abs(req.mission_rate - prepared_mission_rate_) <= 1e-3 &&
       std::abs((mission_time_s - prepared_mission_time_s_) -
-               1e-6 * static_cast<double>(start_utime - prepared_start_utime_)) <= 1e-3;
+               prepared_mission_rate_ * 1e-6 *
+                   static_cast<double>(start_utime - prepared_start_utime_)) <= 1e-3;
   if (prepared_ && !use_prepared) ++discarded_preparations_;
   prepared_ = false;
   if (!use_prepared) useHeadingCamera(mission_time_s);
   if (!use_prepared &&
-      !refgen_.generate(mission_time_s, problem_.horizon(), problem_.dt(), &problem_.reference())) {
+      !refgen_.generate(mission_clock, problem_.horizon(), problem_.dt(), &problem_.reference())) {
     // A NaN reference would make the solver's iterate NaN, a point behind the camera a plan
     // towards nonsense: keep the previous plan on record and let the caller stop flying it.
     plan_.reference_valid = false;

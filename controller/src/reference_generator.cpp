@@ -201,19 +201,22 @@ Quat ReferenceGenerator::virtualCameraFrame(double mission_time_s) const {
   return (levelWithYaw(trajectory_->sample(t0).yaw) * q_bc).normalized();
 }
 
-bool ReferenceGenerator::generate(double mission_time_s, int horizon, double dt_s,
+bool ReferenceGenerator::generate(const model::TimeScale& mission_clock, int horizon, double dt_s,
                                   HorizonReference* out) const {
   const int nodes = std::clamp(horizon, 1, kMaxHorizon) + 1;
   out->num_nodes = nodes;
-  const double t0 = std::max(0.0, mission_time_s);
-  bool usable = std::isfinite(t0);
+  const double mission_time_s = mission_clock.s0;
+  model::TimeScale clock = mission_clock;
+  clock.s0 = std::max(0.0, mission_time_s);
+  bool usable = std::isfinite(clock.s0) && std::isfinite(clock.rate0) &&
+                std::isfinite(clock.rate_dot);
   // The heading camera: a body level with the horizon's first reference heading.
   const Quat q_wv = virtualCameraFrame(mission_time_s);
   const Quat q_wh = (q_wv * mount_.q_bc.normalized().conjugate()).normalized();
   for (int k = 0; k < nodes; ++k) {
     out->blind[k] = false;
     if (!course_.empty()) {
-      usable = gateNode(trajectory_->sample(t0 + k * dt_s), k, out) && usable;
+      usable = gateNode(model::sampleScaled(*trajectory_, clock, k * dt_s), k, out) && usable;
       continue;
     }
     if (type_ != 1) {
@@ -225,7 +228,7 @@ bool ReferenceGenerator::generate(double mission_time_s, int horizon, double dt_
       usable = usable && finite(*out, k);
       continue;
     }
-    const model::TrajectorySample smp = trajectory_->sample(t0 + k * dt_s);
+    const model::TrajectorySample smp = model::sampleScaled(*trajectory_, clock, k * dt_s);
     if (heading_virtual_camera_) {
       const Vec3 p_v = q_wv.conjugate() * (-smp.p_w - q_wh * mount_.p_cb_b);
       out->d_star[k] = p_v.norm();

@@ -573,4 +573,46 @@ TrajectorySample WaypointTrajectory::sample(double t) const {
   return out;
 }
 
+double TimeScale::rampEnd() const {
+  if (rate0 >= 1.0) return 0.0;
+  if (rate_dot <= 0.0) return std::numeric_limits<double>::infinity();
+  return (1.0 - rate0) / rate_dot;
+}
+
+double TimeScale::pathTime(double tau) const {
+  if (rate0 >= 1.0) return s0 + tau;
+  if (tau <= 0.0) return s0 + rate0 * tau;
+  const double t1 = rampEnd();
+  if (tau <= t1) return s0 + rate0 * tau + 0.5 * rate_dot * tau * tau;
+  // The ramp's end, then rate 1.
+  return s0 + rate0 * t1 + 0.5 * rate_dot * t1 * t1 + (tau - t1);
+}
+
+double TimeScale::rate(double tau) const {
+  if (rate0 >= 1.0) return 1.0;
+  if (tau <= 0.0) return rate0;
+  return tau < rampEnd() ? rate0 + rate_dot * tau : 1.0;
+}
+
+double TimeScale::rateDot(double tau) const {
+  return tau >= 0.0 && tau < rampEnd() ? rate_dot : 0.0;
+}
+
+TimeScale TimeScale::from(double tau) const {
+  const double r = rate(tau);
+  return {pathTime(tau), r, r < 1.0 ? rate_dot : 0.0};
+}
+
+TrajectorySample sampleScaled(const Trajectory& trajectory, const TimeScale& scale, double tau) {
+  if (scale.identity()) return trajectory.sample(scale.s0 + tau);
+  const double s = scale.pathTime(tau);
+  const double r = scale.rate(tau);
+  const double r_dot = scale.rateDot(tau);
+  TrajectorySample out = trajectory.sample(s);
+  out.a_w = out.a_w * (r * r) + out.v_w * r_dot;
+  out.v_w *= r;
+  out.yaw_rate *= r;
+  return out;
+}
+
 }  // namespace pcvpc::model

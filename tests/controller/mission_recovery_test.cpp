@@ -124,6 +124,65 @@ TEST(MissionRecovery, TheResyncNeverGoesBeforeTheFailsafeNorPastTheClock) {
   EXPECT_NEAR(lastReferenceTime(pub), 1.05, 1e-9);  // not before the failsafe began
 }
 
+Vec3 firstReferenceVelocity(const transport::RecordingPublisher& pub) {
+  Vec3 v = Vec3::Constant(std::nan(""));
+  for (const auto& r : pub.records) {
+    if (r.channel != transport::kReference) continue;
+    transport::InputCounters c;
+    const auto m = transport::decodeChecked<reference_t>(
+        r.data.data(), static_cast<int>(r.data.size()), transport::kNoReceiverClock, &c);
+    if (m) v = Eigen::Map<const Vec3>(m->v_star[0].data());
+  }
+  return v;
+}
+
+// The autopilot braked the vehicle to half the path's speed while the estimate was gone. The
+// resumed reference starts at that speed along the path (oracle: the path's own velocity there,
+// halved), and its clock rises back to rate 1 at the catch-up acceleration: afterwards it runs
+// at rate 1, later than the schedule by (1 − ṡ₀)² v_peak / (2 a_catch). With the catch-up off it
+// resumes at the path's full speed, a velocity error of the whole deficit.
+TEST(MissionRecovery, AResumedReferenceStartsAtTheVehiclesSpeedAlongThePath) {
+  for (const double a_catch : {2.0, 0.0}) {
+    ControllerParams p = arcParams();
+    p.resume_catch_up_accel_mps2 = a_catch;
+    ControllerNode node(p);
+    node.setLog(nullptr);
+    transport::RecordingPublisher pub;
+    std::int64_t now = kT0;
+    for (; now <= kT0 + 800000; now += 20000)
+      send(node, onPath(node, now, 1e-6 * (now - kT0)), now, pub);
+    node.publishCommand(kT0 + 1'050'000, pub);
+    ASSERT_EQ(node.modes().mode(), ControlMode::kFailsafe);
+    now = kT0 + 1'500'000;
+    const model::Trajectory& path = *node.mpc().referenceGenerator().trajectory();
+    state_estimate_t e = onPath(node, now, 1.2);
+    const Vec3 v_path = path.sample(1.2).v_w;
+    ASSERT_GT(v_path.norm(), 1.0);
+    for (int i = 0; i < 3; ++i) e.v_w[i] = 0.5 * v_path[i];
+    pub.records.clear();
+    send(node, e, now, pub);
+    EXPECT_NEAR(node.missionTime(now), 1.2, 0.011);
+    const Vec3 v_star = firstReferenceVelocity(pub);
+    if (a_catch == 0.0) {
+      EXPECT_LT((v_star - v_path).norm(), 0.05 * v_path.norm());
+      continue;
+    }
+    EXPECT_LT((v_star - 0.5 * v_path).norm(), 0.05 * v_path.norm());
+    // The ramp: ṡ̈ = a_catch / v_peak (v_peak: the path's peak speed in the next 3 s).
+    double v_peak = 0.0;
+    for (double t = 1.2; t <= std::min(4.2, path.duration()); t += 0.05)
+      v_peak = std::max(v_peak, path.sample(t).v_w.norm());
+    const double rate_dot = a_catch / v_peak, ramp_s = 0.5 / rate_dot;
+    const auto us = [](double s) { return static_cast<std::int64_t>(std::llround(1e6 * s)); };
+    EXPECT_NEAR(node.missionTime(now + us(0.2)), 1.2 + 0.5 * 0.2 + 0.5 * rate_dot * 0.04, 0.011);
+    const double late_s = 0.5 * 0.5 * 0.5 / rate_dot;  // (1 − ṡ₀)² / (2 s̈)
+    for (const double after : {0.1, 1.0}) {
+      const double t = ramp_s + after;  // seconds since the resume
+      EXPECT_NEAR(node.missionTime(now + us(t)), 1.2 + t - late_s, 0.011) << after;
+    }
+  }
+}
+
 TEST(MissionRecovery, ARespawnedControllerResumesItsPredecessorsMission) {
   const ControllerParams p = arcParams();
   auto store = std::make_shared<MemoryMissionStore>();

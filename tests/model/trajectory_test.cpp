@@ -194,6 +194,45 @@ TEST(Trajectory, OrbitCirclesTheLandmarkCentreFacingItAndClosesAfterItsTurns) {
   EXPECT_NEAR(orbit->sample(0.5 * orbit->duration()).v_w.norm(), 4.0, 1e-9);
 }
 
+// A scaled clock is checked against central differences of the scaled samples themselves
+// (velocity = d/dτ position, acceleration = d/dτ velocity, heading rate = d/dτ heading), across
+// the ramp and past its end, where it must be the trajectory on a shifted rate-1 clock.
+TEST(Trajectory, ScaledClockSamplesAreTheChainRuleOfTheTrajectory) {
+  ArcSpec spec;
+  spec.v_max_mps = 8.0;
+  spec.passes = 3;
+  const ArcTrajectory arc(spec);
+  const TimeScale scale{3.75, 0.6, 0.25};  // ṡ from 0.6 to 1 in 1.6 s
+  ASSERT_NEAR(scale.rampEnd(), 1.6, 1e-12);
+  const double h = 1e-5;
+  for (double tau = -0.2; tau < 3.0; tau += 0.037) {
+    const TrajectorySample s = sampleScaled(arc, scale, tau);
+    const TrajectorySample a = sampleScaled(arc, scale, tau - h);
+    const TrajectorySample b = sampleScaled(arc, scale, tau + h);
+    EXPECT_LT(((b.p_w - a.p_w) / (2 * h) - s.v_w).norm(), 1e-5) << tau;
+    EXPECT_LT(((b.v_w - a.v_w) / (2 * h) - s.a_w).norm(), 2e-4) << tau;
+    EXPECT_NEAR((b.yaw - a.yaw) / (2 * h), s.yaw_rate, 1e-5) << tau;
+    EXPECT_NEAR((scale.pathTime(tau + h) - scale.pathTime(tau - h)) / (2 * h), scale.rate(tau),
+                1e-6)
+        << tau;
+  }
+  // At τ = 0 the speed is the fraction rate0 of the schedule's; after the ramp the schedule's,
+  // on the clock shifted by what the ramp gave up: (1 − ṡ₀)² / (2 s̈) = 0.32 s.
+  EXPECT_NEAR(sampleScaled(arc, scale, 0.0).v_w.norm(), 0.6 * arc.sample(3.75).v_w.norm(), 1e-9);
+  for (const double tau : {1.6, 2.0, 4.0}) {
+    const double s = 3.75 + tau - 0.32;
+    EXPECT_NEAR(scale.pathTime(tau), s, 1e-9) << tau;
+    EXPECT_LT((sampleScaled(arc, scale, tau).v_w - arc.sample(s).v_w).norm(), 1e-9) << tau;
+  }
+  // Seen from a later τ, the same clock.
+  const TimeScale later = scale.from(0.7);
+  for (const double tau : {0.0, 0.5, 1.5})
+    EXPECT_NEAR(later.pathTime(tau), scale.pathTime(0.7 + tau), 1e-12) << tau;
+  // Rate 1 is the trajectory itself.
+  EXPECT_LT((sampleScaled(arc, TimeScale{2.0, 1.0, 0.0}, 0.5).a_w - arc.sample(2.5).a_w).norm(),
+            1e-12);
+}
+
 TEST(Trajectory, WaypointsAreVisitedInOrderWithConsistentDerivatives) {
   WaypointSpec spec;
   spec.points_w = {Vec3(0, 0, 2), Vec3(3, 0, 2), Vec3(3, 4, 3)};

@@ -308,3 +308,46 @@ TEST(FailsafeFlight, SolverFailingMidArcStopsOnTheControllersVelocityHold) {
 
 }  // namespace
 }  // namespace pcvpc::runner
+
+namespace pcvpc::runner {
+namespace {
+
+// An estimator respawned as the quarter circle's second pass starts (3 passes at 8 m/s): the
+// controller hands the vehicle to the autopilot while the new estimator aligns in flight
+// (≈ 0.4 s), the autopilot brakes, and the mission resumes with the vehicle at about 60 % of its
+// schedule's speed. Resumed at the schedule's speed, the cold solve met the velocity deficit with
+// saturated rates, rolled the vehicle past 55° and lost the tag (5 consecutive solver failures
+// followed, then a stop: resume_catch_up_accel_mps2 = 0 fails this test). The faults campaign's
+// row restart_estimator flies this at random times; this is its worst case measured.
+TEST(FailsafeFlight, AnEstimatorRespawnedAtThePassStartResumesWithTheTagInView) {
+  for (const double a_catch : {2.0, 0.0}) {
+    TrialConfig c;
+    c.mission = missionFor(sim::loadScenario("quarter_circle").atSpeed(8.0, 3));
+    c.mission.scenario.bounds.min_altitude_m = 0.0;
+    c.stack.controller.resume_catch_up_accel_mps2 = a_catch;
+    const double t0 = 5.0656;
+    c.restarts = {NodeRestart{"estimator", t0, 0.1}};
+    // As the campaign excuses it: the restart and 1 s of recovery.
+    c.mission.eval.excused.push_back({t0, t0 + 1.1});
+    const TrialOutcome o = runTrial(c);
+    ASSERT_EQ(o.restarts, 1);
+    if (a_catch == 0.0) {  // the old resume, for the record: it must still show the failure
+      EXPECT_FALSE(o.summary.success && o.summary.max_true_fov_violation == 0.0)
+          << "the failure this test guards against no longer shows without the catch-up";
+      continue;
+    }
+    EXPECT_TRUE(o.summary.success) << o.summary.reason;
+    EXPECT_EQ(o.summary.max_true_fov_violation, 0.0);
+    EXPECT_LT(o.summary.max_tilt_deg, 55.0);
+    ASSERT_EQ(o.stops.size(), 1u);
+    EXPECT_TRUE(o.stops.front().resumed);
+    ASSERT_TRUE(o.lateness_s.has_value());
+    EXPECT_GT(*o.lateness_s, 0.0);  // what the ramp gives up, reported
+    std::printf("estimator respawned at %.4f s: tracking max %.3f m, tilt max %.1f deg, "
+                "lateness %.3f s\n",
+                t0, o.summary.tracking_max_m, o.summary.max_tilt_deg, *o.lateness_s);
+  }
+}
+
+}  // namespace
+}  // namespace pcvpc::runner

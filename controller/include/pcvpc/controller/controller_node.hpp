@@ -36,6 +36,7 @@
 
 #include "pcvpc/control_cmd_t.hpp"
 #include "pcvpc/controller/controller_params.hpp"
+#include "pcvpc/controller/mission_clock.hpp"
 #include "pcvpc/controller/mission_store.hpp"
 #include "pcvpc/controller/mode_manager.hpp"
 #include "pcvpc/controller/mpc_controller.hpp"
@@ -153,7 +154,8 @@ class ControllerNode : public transport::Node {
   /// Saves the mission clock (at arming and every kCheckpointPeriodUs).
   void saveCheckpoint(std::int64_t now_utime, bool force);
   /// resync_mission_clock: moves the mission clock so that the reference restarts where the
-  /// estimate places the vehicle on the path, searched in [resync_floor_s_, mission time now].
+  /// estimate places the vehicle on the path, searched in [resync_floor_s_, mission time now],
+  /// at the vehicle's speed along it (MissionClock::retime, resume_catch_up_accel_mps2).
   void resyncMissionClock(const state_estimate_t& est, std::int64_t now_utime);
   /// Interval of `plan` played at now_utime (may be ≥ horizon: played to its end).
   long planIndexAt(const Plan& plan, std::int64_t now_utime) const;
@@ -176,7 +178,7 @@ class ControllerNode : public transport::Node {
   std::int64_t last_arrival_utime_ = 0;  // node clock when last_ arrived [us]
   std::int64_t estimate_period_us_ = 0;  // between the last two accepted estimates' arrivals [us]
   bool mission_started_ = false;
-  std::int64_t mission_t0_utime_ = 0;
+  MissionClock clock_;  // path time of the reference, once the mission started
   bool has_ticked_ = false;
   std::int64_t last_tick_utime_ = 0;
   model::Input last_command_;  // published at the last tick, held by the vehicle since

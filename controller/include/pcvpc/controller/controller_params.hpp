@@ -401,6 +401,7 @@ struct ControllerParams {
   bool stamp_schedule = false;
   double stamp_plan_delay_s = 0.001;
   bool resync_mission_clock = true;
+  double resume_catch_up_accel_mps2 = 2.0;
   double resume_max_gap_s = 2.0;
 
   template <class V>
@@ -502,6 +503,11 @@ struct ControllerParams {
            "the vehicle's place on the path, as the feature and attitude estimates give it, never "
            "before the failsafe began nor past the running mission clock; without it the "
            "reference runs on while the failsafe holds and is metres ahead when plans resume");
+    v.field("resume_catch_up_accel_mps2", resume_catch_up_accel_mps2, 0.0, 20.0,
+            "resync_mission_clock: a resumed trajectory's reference starts at the vehicle's speed "
+            "along the path and returns to its schedule's speed asking at most this much "
+            "tangential acceleration beyond the path's own (MissionClock); 0 resumes at the "
+            "schedule's speed, a velocity error the cold solve meets with saturated rates [m/s²]");
     v.field("resume_max_gap_s", resume_max_gap_s, 0.0, 60.0,
             "a controller that starts within this time of its predecessor's last mission "
             "checkpoint (same mission) resumes that mission instead of arming afresh; 0 never "

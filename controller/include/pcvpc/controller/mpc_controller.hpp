@@ -58,6 +58,10 @@ struct SolveRequest {
   std::int64_t start_utime = 0;      ///< node 0 of the plan, ≥ estimate_utime [us]
   Input u_held = Input(model::kGravity, 0.0, 0.0, 0.0);  ///< command held until start_utime
   double mission_time_s = 0.0;                           ///< mission clock at start_utime [s]
+  /// The mission clock's rate ṡ at start_utime and its derivative s̈ [1/s]: 1 and 0 on schedule,
+  /// below 1 while a resumed mission catches up with it (model::TimeScale, MissionClock).
+  double mission_rate = 1.0;
+  double mission_rate_dot = 0.0;
   /// The landmark frame L → W as the estimate gives it, q_wb ⊗ q_bc ⊗ q_ct (NaN: the estimate
   /// has no valid orientation). Used with ocp.landmark_orientation_objective: the last valid one
   /// is held (the landmark is static in W).
@@ -90,7 +94,10 @@ class MpcController {
   /// same mission clock) then only runs the feedback; any other solve() prepares itself.
   /// false (nothing prepared) without a previous plan, with a solver without a preparation step
   /// or an unusable reference.
-  bool prepare(std::int64_t start_utime, double mission_time_s);
+  bool prepare(std::int64_t start_utime, double mission_time_s) {
+    return prepare(start_utime, model::TimeScale{mission_time_s, 1.0, 0.0});
+  }
+  bool prepare(std::int64_t start_utime, const model::TimeScale& mission_clock);
   /// How far a request's plan start may be from the prepared one [us]: the reference and warm
   /// start are then off by at most this, the state difference is in δx_0.
   static constexpr std::int64_t kPreparedStartTolUs = 2000;
@@ -164,6 +171,7 @@ class MpcController {
   bool prepared_ = false;
   std::int64_t prepared_start_utime_ = 0;
   double prepared_mission_time_s_ = 0.0;
+  double prepared_mission_rate_ = 1.0;
   std::int64_t prepared_generation_ = -1;
   std::int64_t generation_ = 0;  // counts the plans stored in previous_
   double prepared_ms_ = 0.0;

@@ -108,7 +108,13 @@ class ReferenceGenerator {
   /// Fills nodes 0..N of `out` for the horizon starting at mission time t [s] (clamped at 0).
   /// Returns false when the reference is unusable: a value non-finite, or s* NaN at a node whose
   /// reference point is at or behind the virtual camera's image plane.
-  bool generate(double mission_time_s, int horizon, double dt_s, HorizonReference* out) const;
+  bool generate(double mission_time_s, int horizon, double dt_s, HorizonReference* out) const {
+    return generate(model::TimeScale{mission_time_s, 1.0, 0.0}, horizon, dt_s, out);
+  }
+  /// The same on a scaled mission clock: node k samples the path at mission_clock.pathTime(k dt),
+  /// its velocity, acceleration and heading rate scaled by the chain rule (model::sampleScaled).
+  bool generate(const model::TimeScale& mission_clock, int horizon, double dt_s,
+                HorizonReference* out) const;
 
   /// The trajectory of a trajectory mission, relative to the landmark centre (nullptr otherwise).
   const model::Trajectory* trajectory() const { return trajectory_.get(); }

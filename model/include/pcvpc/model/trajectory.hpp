@@ -214,4 +214,28 @@ TrajectoryDemand demandOf(const Trajectory& trajectory, double drag_per_s, doubl
 /// Heading that faces `target` from `p` (horizontal), [rad].
 double yawTowards(const Vec3& p_w, const Vec3& target_w);
 
+/// A trajectory flown on a scaled clock: path time s(τ) over the flown time τ [s], with rate
+///     ṡ(τ) = min(1, rate0 + rate_dot τ)   for τ ≥ 0,   ṡ = rate0 before,
+/// so a reference can start at a fraction of its schedule's speed and rise back to it at a
+/// bounded acceleration (a resumed mission). Sampled by the chain rule on the trajectory's own
+/// derivatives p'(s) = v(s), p''(s) = a(s):
+///     v = p'(s) ṡ,   a = p''(s) ṡ² + p'(s) s̈,   ψ̇ = ψ'(s) ṡ.
+struct TimeScale {
+  double s0 = 0.0;        ///< path time at τ = 0 [s]
+  double rate0 = 1.0;     ///< ṡ at τ = 0, in [0, 1]
+  double rate_dot = 0.0;  ///< s̈ while ṡ < 1 [1/s]; 0 keeps ṡ = rate0
+
+  /// τ at which ṡ reaches 1 (0 when it starts there; +inf when it never does) [s].
+  double rampEnd() const;
+  double pathTime(double tau) const;  ///< s(τ) [s]
+  double rate(double tau) const;      ///< ṡ(τ)
+  double rateDot(double tau) const;   ///< s̈(τ) [1/s]
+  /// The same clock seen from τ = tau: a scale whose τ = 0 is this one's `tau`.
+  TimeScale from(double tau) const;
+  bool identity() const { return rate0 >= 1.0; }
+};
+
+/// The trajectory sampled at flown time τ on `scale`.
+TrajectorySample sampleScaled(const Trajectory& trajectory, const TimeScale& scale, double tau);
+
 }  // namespace pcvpc::model

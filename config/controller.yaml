@@ -351,6 +351,11 @@ stamp_plan_delay_s: 0.001  # in [0, 0.05]
 # nor past the running mission clock; without it the reference runs on while the failsafe holds and
 # is metres ahead when plans resume
 resync_mission_clock: true
+# resync_mission_clock: a resumed trajectory's reference starts at the vehicle's speed along the
+# path and returns to its schedule's speed asking at most this much tangential acceleration beyond
+# the path's own (MissionClock); 0 resumes at the schedule's speed, a velocity error the cold solve
+# meets with saturated rates [m/s²]
+resume_catch_up_accel_mps2: 2.0  # in [0, 20]
 # a controller that starts within this time of its predecessor's last mission checkpoint (same
 # mission) resumes that mission instead of arming afresh; 0 never resumes [s]
 resume_max_gap_s: 2.0  # in [0, 60]

@@ -128,8 +128,7 @@ ModeInputs ControllerNode::modeInputs(std::int64_t now_utime) const {
     in.velocity_stale = (last_.flags & state_estimate_t::FLAG_VELOCITY_STALE) != 0;
     in.heading_stale = (last_.flags & state_estimate_t::FLAG_HEADING_STALE) != 0;
     in.feature_valid = last_.feature_valid;
-    const Vec3 z_b = model::fromWxyz(last_.q_wb).normalized() * Vec3::UnitZ();
-    in.tilt_deg = std::acos(std::clamp(z_b.z(), -1.0, 1.0)) * 180.0 / M_PI;
+    in.tilt_deg = model::tiltDeg(model::fromWxyz(last_.q_wb));
   }
   const Plan& plan = mpc_.plan();
   in.plan_exhausted = !plan.valid || now_utime >= good_plan_end_utime_ ||

@@ -73,6 +73,11 @@ double yawOf(const Quat& q) {
                     1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
 }
 
+double tiltDeg(const Quat& q_wb) {
+  const double z = (q_wb.normalized() * Vec3::UnitZ()).z();
+  return std::acos(std::clamp(z, -1.0, 1.0)) * 180.0 / M_PI;
+}
+
 Vec3 eulerZyxOf(const Quat& q) {
   const double roll = std::atan2(2.0 * (q.w() * q.x() + q.y() * q.z()),
                                  1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y()));

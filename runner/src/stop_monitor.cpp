@@ -80,7 +80,7 @@ void StopMonitor::observe(const std::string& channel, std::int64_t utime, const 
   s.p_w = model::Vec3(m->p_w[0], m->p_w[1], m->p_w[2]);
   s.v_w = model::Vec3(m->v_w[0], m->v_w[1], m->v_w[2]);
   const model::Quat q = model::fromWxyz(m->q_wb);
-  s.tilt_deg = std::acos(std::clamp((q * model::Vec3::UnitZ()).z(), -1.0, 1.0)) * 180.0 / M_PI;
+  s.tilt_deg = model::tiltDeg(q);
 
   // On the ground (contact zeroes the velocity) nothing counts towards the flight before landing.
   // Within kGroundBandM of the ground height: a vehicle resting on its legs settles a little above

@@ -176,8 +176,7 @@ QuadrotorDynamics::Contact QuadrotorDynamics::applyGroundContact(VehicleState* s
   Contact result = Contact::kResting;
   if (!s->on_ground) {
     const double down = std::max(0.0, -s->v_w.z());
-    const double tilt_deg =
-        std::acos(std::clamp((s->q_wb * Vec3::UnitZ()).z(), -1.0, 1.0)) * 180.0 / M_PI;
+    const double tilt_deg = model::tiltDeg(s->q_wb);
     if (impact_speed) *impact_speed = down;
     result = (down > vp_.max_touchdown_speed_mps || tilt_deg > vp_.max_touchdown_tilt_deg)
                  ? Contact::kCrash

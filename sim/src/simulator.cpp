@@ -439,7 +439,7 @@ void Simulator::stepPhysics() {
   dyn_.step(&state_, motor_cmd_, dt_s_, scenario_.wind_w);
   double impact = 0.0;
   // The state before contact levels the body and zeroes its velocity.
-  const double up_z = (state_.q_wb * Vec3::UnitZ()).z();
+  const double tilt_before_deg = model::tiltDeg(state_.q_wb);
   const Vec3 p_before = state_.p_w, v_before = state_.v_w;
   const auto contact = dyn_.applyGroundContact(&state_, &impact);
   phys_utime_ += dt_us_;
@@ -458,7 +458,7 @@ void Simulator::stepPhysics() {
     Touchdown td;
     td.utime = phys_utime_;
     td.speed_mps = impact;
-    td.tilt_deg = std::acos(std::clamp(up_z, -1.0, 1.0)) * 180.0 / M_PI;
+    td.tilt_deg = tilt_before_deg;
     td.crash = contact == QuadrotorDynamics::Contact::kCrash;
     td.horizontal_speed_mps = std::hypot(v_before.x(), v_before.y());
     td.p_w = p_before;
@@ -495,8 +495,7 @@ void Simulator::checkBounds() {
   if (dist > b.max_distance_m) {
     fail(fmt("distance to landmark %.2f m above max_distance_m %.2f", dist, b.max_distance_m));
   }
-  const double tilt_deg =
-      std::acos(std::clamp((s.q_wb * Vec3::UnitZ()).z(), -1.0, 1.0)) * 180.0 / M_PI;
+  const double tilt_deg = model::tiltDeg(s.q_wb);
   if (tilt_deg > b.max_tilt_deg) {
     fail(fmt("tilt %.1f deg above max_tilt_deg %.1f", tilt_deg, b.max_tilt_deg));
   }

@@ -97,9 +97,7 @@ FlightResult flyFeatureLoss(double speed_mps, double fault_s, double duration_s)
     v_before = s.v_w;
     if (r.entered) {
       r.max_distance_m = std::max(r.max_distance_m, (s.p_w - r.entry_p_w).head<2>().norm());
-      r.max_tilt_deg =
-          std::max(r.max_tilt_deg,
-                   std::acos(std::clamp((s.q_wb * Vec3::UnitZ()).z(), -1.0, 1.0)) * 180.0 / M_PI);
+      r.max_tilt_deg = std::max(r.max_tilt_deg, model::tiltDeg(s.q_wb));
       if (!node.velocityHold().landingCommitted()) {
         r.min_altitude_before_descent_m = std::min(r.min_altitude_before_descent_m, s.p_w.z());
       }

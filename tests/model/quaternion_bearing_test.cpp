@@ -32,6 +32,23 @@ TEST(Quaternion, WxyzStorageRoundTripsAndIsNotEigenCoeffOrder) {
   EXPECT_EQ(fromWxyz(raw).coeffs(), q.coeffs());
 }
 
+// Tilt against the construction: a rotation by θ about any horizontal axis, then any heading,
+// tilts the thrust axis by θ; heading alone tilts nothing; scale does not matter.
+TEST(Quaternion, TiltIsTheAngleAboutAHorizontalAxisWhateverTheHeading) {
+  for (const double theta_deg : {0.0, 12.5, 45.0, 90.0, 135.0, 180.0}) {
+    for (const double axis_deg : {0.0, 30.0, 200.0}) {
+      for (const double yaw_deg : {-170.0, 0.0, 65.0}) {
+        const double a = axis_deg * M_PI / 180.0;
+        const Quat q = Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Vec3::UnitZ()) *
+                       Eigen::AngleAxisd(theta_deg * M_PI / 180.0,
+                                         Vec3(std::cos(a), std::sin(a), 0.0));
+        EXPECT_NEAR(tiltDeg(q), theta_deg, 1e-6) << theta_deg << " " << axis_deg << " " << yaw_deg;
+        EXPECT_NEAR(tiltDeg(Quat(2.0 * q.coeffs())), theta_deg, 1e-6);
+      }
+    }
+  }
+}
+
 TEST(Quaternion, LeftAndRightMatricesReproduceEigenHamiltonProducts) {
   std::mt19937 rng(10);
   for (int i = 0; i < 100; ++i) {

@@ -111,8 +111,7 @@ struct FaultOutcome {
 };
 
 double tiltDeg(const truth_t& t) {
-  const model::Quat q = model::fromWxyz(t.q_wb);
-  return std::acos(std::clamp((q * model::Vec3::UnitZ()).z(), -1.0, 1.0)) * 180.0 / M_PI;
+  return model::tiltDeg(model::fromWxyz(t.q_wb));
 }
 
 /// Flies one pass of the 8 m/s quarter circle and injects `fault` when the mission clock is in

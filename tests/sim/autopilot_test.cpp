@@ -17,9 +17,7 @@ namespace {
 
 using transport::RecordingPublisher;
 
-double tiltDeg(const Quat& q) {
-  return std::acos(std::clamp((q * Vec3::UnitZ()).z(), -1.0, 1.0)) * 180.0 / M_PI;
-}
+using model::tiltDeg;
 
 /// Angle between the true and the estimated thrust axis (the tilt error; yaw is not compared:
 /// the board has no yaw reference) [deg].

@@ -497,9 +497,7 @@ TEST(Commands, TimeoutWithoutVelocityLevelsHoversThenDescendsAndLands) {
   EXPECT_EQ(sim.commandMode(), Simulator::CommandMode::kCommand);
 }
 
-double tiltDeg(const VehicleState& s) {
-  return std::acos(std::clamp((s.q_wb * Vec3::UnitZ()).z(), -1.0, 1.0)) * 180.0 / M_PI;
-}
+double tiltDeg(const VehicleState& s) { return model::tiltDeg(s.q_wb); }
 
 TEST(Commands, FailsafeCommandLevelsFromABankAndLandsSoftlyIgnoringItsRates) {
   Scenario sc = test::hoverScenario(20.0);

@@ -57,6 +57,9 @@ Vec3 quatErrorVector(const Quat& q, const Quat& q_ref);
 
 /// Yaw (rotation about +z_W, ZYX Euler) of q_wb [rad], in (-pi, pi].
 double yawOf(const Quat& q_wb);
+/// Tilt of the body's thrust axis z_B from the world's vertical, acos(z_W · (q_wb z_B)) [deg], in
+/// [0, 180]; q_wb need not be normalised.
+double tiltDeg(const Quat& q_wb);
 /// Roll, pitch, yaw (ZYX Euler) of q_wb [rad].
 Vec3 eulerZyxOf(const Quat& q_wb);
 /// q_wb from ZYX Euler angles roll, pitch, yaw [rad].

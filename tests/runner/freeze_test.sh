@@ -51,9 +51,9 @@ tail -6 "$TMP/fly.txt"
 test -s "$TMP/stop_utime" || { echo "the SIGSTOP did not happen"; exit 1; }
 stats=$TMP/run/process_stats.json
 test -s "$stats" || { echo "no process stats"; exit 1; }
-restarts() { grep -o "{\"name\": \"$1\"[^}]*" "$stats" | grep -o '"restarts": [0-9]*' | awk '{print $2}'; }
+source "$ROOT/tests/runner/flight_checks.sh"
 for n in sim perception estimator controller; do
-  [[ $(restarts $n) -eq 0 ]] || { echo "$n restarted (a stopped process is alive)"; exit 1; }
+  [[ $(restarts "$stats" $n) -eq 0 ]] || { echo "$n restarted (a stopped process is alive)"; exit 1; }
 done
 
 report=$("$BIN/bin/pcvpc_stop_report" --log "$TMP/run/flight.lcmlog" --truth-log "$TMP/run/truth.lcmlog") \

@@ -25,7 +25,7 @@ TMP=$(mktemp -d)
 trap '[[ -n ${PCVPC_KEEP_TMP:-} ]] || rm -rf "$TMP"' EXIT
 export PCVPC_BUILD_DIR=$BIN PCVPC_RUN_DIR=$TMP/run
 
-json_bool() { grep -o "\"$1\": [a-z]*" "$2" | head -1 | awk '{print $2}'; }
+source "$ROOT/tests/runner/flight_checks.sh"
 json_num() { grep -o "\"$1\": [-0-9.e+]*" "$2" | head -1 | awk '{print $2}'; }
 
 case $MODE in
@@ -103,10 +103,9 @@ case $MODE in
     test -s "$TMP/kill_utime" || { echo "the kill did not happen"; exit 1; }
     stats=$TMP/run/process_stats.json
     test -s "$stats" || { echo "no process stats"; exit 1; }
-    restarts() { grep -o "{\"name\": \"$1\"[^}]*" "$stats" | grep -o '"restarts": [0-9]*' | awk '{print $2}'; }
-    [[ $(restarts "$node") -ge 1 ]] || { echo "$node was not respawned"; exit 1; }
+    [[ $(restarts "$stats" "$node") -ge 1 ]] || { echo "$node was not respawned"; exit 1; }
     for n in sim perception estimator controller; do
-      [[ $n == "$node" ]] || [[ $(restarts $n) -eq 0 ]] || { echo "$n restarted too"; exit 1; }
+      [[ $n == "$node" ]] || [[ $(restarts "$stats" $n) -eq 0 ]] || { echo "$n restarted too"; exit 1; }
     done
     "$BIN/bin/pcvpc_flight_report" --log "$TMP/run/flight.lcmlog" --truth-log "$TMP/run/truth.lcmlog" \
       --scenario "$TMP/run/config/scenario.yaml" --kill "$node@$(cat "$TMP/kill_utime")" \
@@ -139,9 +138,8 @@ SH
     rate=$(grep -o 'messages in [0-9.]* s ([0-9.]*' "$TMP/bus.txt" | awk -F'(' '{print $2}')
     awk -v r="$rate" 'BEGIN { exit !(r >= 500) }' || { echo "malformed traffic only $rate /s"; exit 1; }
     stats=$TMP/run/process_stats.json
-    restarts() { grep -o "{\"name\": \"$1\"[^}]*" "$stats" | grep -o '"restarts": [0-9]*' | awk '{print $2}'; }
     for n in perception estimator controller; do
-      [[ $(restarts $n) -eq 0 ]] || { echo "$n restarted under malformed traffic"; exit 1; }
+      [[ $(restarts "$stats" $n) -eq 0 ]] || { echo "$n restarted under malformed traffic"; exit 1; }
     done
     # Each node's last NODE_HEALTH: the malformed messages counted under a wire or plausibility
     # reason, no handler exception. (The fuzzer's own NODE_HEALTH mutants carry the node name

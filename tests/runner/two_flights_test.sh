@@ -19,7 +19,7 @@ MODE=$3
 TMP=$(mktemp -d)
 trap '[[ -n ${PCVPC_KEEP_TMP:-} ]] || rm -rf "$TMP"' EXIT
 
-json_bool() { grep -o "\"$1\": [a-z]*" "$2" | head -1 | awk '{print $2}'; }
+source "$ROOT/tests/runner/flight_checks.sh"
 json_num() { grep -o "\"$1\": [-0-9.e+]*" "$2" | head -1 | awk '{print $2}'; }
 json_str() { grep -o "\"$1\": \"[^\"]*\"" "$2" | head -1 | cut -d'"' -f4; }
 

@@ -4,3 +4,5 @@ add_library(pcvpc_transport src/hygiene.cpp src/wire.cpp src/lcm_binding.cpp src
   src/input_clock.cpp)
 target_include_directories(pcvpc_transport PUBLIC include)
 target_link_libraries(pcvpc_transport PUBLIC pcvpc_lcmtypes PkgConfig::LCM)
+pcvpc_add_bench_source(bench/flight_bench.cpp)
+pcvpc_add_bench_libs(pcvpc_transport)

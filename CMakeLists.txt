@@ -37,8 +37,8 @@ add_subdirectory(lcmtypes)
 # Libraries and nodes, in dependency order. A module folder joins the build once it has a
 # CMakeLists.txt. bench/ comes last: its pcvpc_bench binary links the benchmarks every module
 # registered with pcvpc_add_bench_source().
-foreach(module params transport model sim perception estimator controller runner experiments procman
-    tools bench)
+foreach(module params transport model camera sim perception estimator controller evaluation runner
+    experiments procman mavlink tools bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

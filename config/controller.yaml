@@ -309,6 +309,22 @@ arming:
 camera_mount:
   q_bc: [0.5, -0.5, 0.5, -0.5]  # camera -> body rotation; [w, x, y, z], unit norm
   p_cb_b: [0.1, 0.0, 0.05]  # camera centre in B, p_b^{cb} [m]; each in [-10, 10]
+
+# The vehicle's camera and lens (must equal the sim's / the vehicle's camera): ocp.s_min/s_max is
+# clamped to the largest rectangle, centred as it is, inside the undistorted image, with a warning
+# line when it reaches outside.
+camera:
+  width_px: 640  # image width [px]; integer in [1, 100000]
+  height_px: 480  # image height [px]; integer in [1, 100000]
+  fx_px: 268.5  # focal length x [px]; in [0.001, 1e+06]
+  fy_px: 268.5  # focal length y [px]; in [0.001, 1e+06]
+  cx_px: 319.5  # principal point x [px]; in [-1e+06, 1e+06]
+  cy_px: 239.5  # principal point y [px]; in [-1e+06, 1e+06]
+  distortion: [0.0, 0.0, 0.0, 0.0, 0.0]  # plumb-bob k1, k2, p1, p2, k3 [-]; each in [-100, 100]
+  # lens model (plumb_bob reads distortion, the others distortion_ext)
+  distortion_model: plumb_bob  # one of plumb_bob | rational_polynomial | equidistant
+  # rational_polynomial k1 k2 p1 p2 k3 k4 k5 k6, or equidistant k1 k2 k3 k4 0 0 0 0 [-]
+  distortion_ext: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # each in [-100, 100]
 # solves at most this often (on STATE_ESTIMATE) [Hz]. 100: every estimate of the estimator's 100 Hz
 # stream (a real-time iteration costs ~0.2 ms); each plan is flown open loop until the next, and at
 # 50 Hz the true feature drifted up to 0.02 past the FOV bound it was planned on (a level camera at

@@ -138,6 +138,10 @@ camera:
   cx_px: 319.5  # principal point x [px]; in [-1e+06, 1e+06]
   cy_px: 239.5  # principal point y [px]; in [-1e+06, 1e+06]
   distortion: [0.0, 0.0, 0.0, 0.0, 0.0]  # plumb-bob k1, k2, p1, p2, k3 [-]; each in [-100, 100]
+  # lens model (plumb_bob reads distortion, the others distortion_ext)
+  distortion_model: plumb_bob  # one of plumb_bob | rational_polynomial | equidistant
+  # rational_polynomial k1 k2 p1 p2 k3 k4 k5 k6, or equidistant k1 k2 k3 k4 0 0 0 0 [-]
+  distortion_ext: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # each in [-100, 100]
 
 # Camera pose on the body.
 camera_mount:

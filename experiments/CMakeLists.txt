@@ -1,13 +1,6 @@
-# The paper's experiments and what judges and shows a flight.
+# The paper's experiments: what to fly for a result and how to show it. Flights are judged by
+# pcvpc_evaluation (evaluation/).
 #
-# pcvpc_evaluation: the flight evaluator (reads SIM_TRUTH: evaluation only), report helpers and
-# gnuplot plots. It depends on no runner, so the lockstep trial (runner/) and the flight tools can
-# judge flights with it.
-add_library(pcvpc_evaluation src/evaluator.cpp src/gate_crossing.cpp src/report.cpp src/plots.cpp)
-target_include_directories(pcvpc_evaluation PUBLIC include)
-target_link_libraries(pcvpc_evaluation PUBLIC pcvpc_bench_support pcvpc_sim pcvpc_controller pcvpc_transport
-  pcvpc_model)
-
 # pcvpc_experiments: one file per experiment (trials, summary, figures), the registry behind
 # pcvpc_experiment, campaigns and their shards, the parallel trial pool and the latency analysis
 # of real-time flight logs.

@@ -12,7 +12,9 @@ target_include_directories(pcvpc_sim PRIVATE ${OpenCV_INCLUDE_DIRS})
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim_main.cpp)
   add_executable(pcvpc_sim_node src/sim_main.cpp)
   set_target_properties(pcvpc_sim_node PROPERTIES OUTPUT_NAME pcvpc_sim)
-  target_link_libraries(pcvpc_sim_node PRIVATE pcvpc_sim pcvpc_transport)
+  # The node's params are composed from the scenario as every tool composes a flight's
+  # (runner::stackFor: defaults < the scenario's vehicle: and sim: section < --config).
+  target_link_libraries(pcvpc_sim_node PRIVATE pcvpc_sim pcvpc_runner pcvpc_transport)
 endif()
 
 file(GLOB SIM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)

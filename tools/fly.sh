@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # ./pcvpc fly [SCENARIO] [--speed V] [--passes N] [--duration S] [--isolated] [--lcm-url URL] [--no-plots]
 #             [--clock monotonic] (the only clock a flight runs on; --clock message is refused)
+#             [--config FILE] (stack params, sections sim/perception/estimator/controller: its keys
+#             override the scenario's vehicle: and node sections, which override config/*.yaml)
 #             [--sim-config FILE] (the simulator's params instead of config/sim.yaml)
 #             [--schedule stamp|arrival] (stamp, default: estimates and plans timed by the inputs'
 #             stamps, so a replay of the flight's sensor channels computes its commands; arrival:
@@ -33,6 +35,7 @@ url=""
 plots=()
 schedule=stamp
 sim_config=$ROOT/config/sim.yaml
+config=""
 while (($#)); do
   case $1 in
     --speed) speed=$2; shift 2 ;;
@@ -42,6 +45,9 @@ while (($#)); do
     --lcm-url) url=$2; shift 2 ;;
     --lcm-url=*) url=${1#*=}; shift ;;
     --no-plots) plots+=(--no-plots); shift ;;
+    --config)
+      [[ -r ${2:-} ]] || { echo "fly: --config: cannot read '${2:-}'" >&2; exit 2; }
+      config=$(readlink -f "$2"); shift 2 ;;
     --sim-config)
       [[ -r ${2:-} ]] || { echo "fly: --sim-config: cannot read '${2:-}'" >&2; exit 2; }
       sim_config=$(readlink -f "$2"); shift 2 ;;
@@ -65,7 +71,7 @@ while (($#)); do
         exit 2
       fi
       ;;
-    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "fly: unknown option $1" >&2; exit 2 ;;
     *) scenario=$1; shift ;;
   esac
@@ -78,6 +84,7 @@ if ((isolated)) && [[ -z ${PCVPC_IN_NETNS:-} ]]; then
   # Private network namespace: loopback only, multicast routed to lo. Nothing can leave it.
   forced=()
   [[ -z $url ]] || forced=(--lcm-url "$url")
+  [[ -z $config ]] || forced+=(--config "$config")
   exec unshare -n env PCVPC_IN_NETNS=1 bash -c \
     'ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo && exec "$0" "$@"' \
     "$0" "$scenario" --speed "$speed" --passes "$passes" --duration "$duration" "${forced[@]}" \
@@ -172,9 +179,14 @@ else
 fi
 run_dir=$(cd "$run_dir" && pwd)
 mkdir -p "$run_dir/logs" "$run_dir/config"
-cp "$sim_config" "$run_dir/config/sim.yaml"
+# Every node's params as flown (runner::stackFor): config/*.yaml < the scenario's vehicle: and node
+# sections < --config < --schedule.
+config_args=()
+[[ -z $config ]] || config_args=(--config "$config")
 "$BIN/pcvpc_mission_config" --scenario "$scenario" --speed "$speed" --passes "$passes" \
-  --duration "$duration" --schedule "$schedule" --base "$ROOT/config/controller.yaml" \
+  --duration "$duration" --schedule "$schedule" "${config_args[@]}" \
+  --sim-base "$sim_config" --sim-out "$run_dir/config/sim.yaml" \
+  --base "$ROOT/config/controller.yaml" \
   --out "$run_dir/config/controller.yaml" --scenario-out "$run_dir/config/scenario.yaml" \
   --perception-base "$ROOT/config/perception.yaml" \
   --perception-out "$run_dir/config/perception.yaml" \

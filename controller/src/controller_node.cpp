@@ -66,6 +66,7 @@ ControllerNode::ControllerNode(const ControllerParams& params, std::unique_ptr<O
   mission_id_ = missionId(params::toYaml(params_.mission));
   const std::string warning = mpc_.referenceGenerator().profileWarning();
   if (!warning.empty()) warnOnce("controller: " + warning);
+  if (!mpc_.fovWarning().empty()) warnOnce("controller: " + mpc_.fovWarning());
 }
 
 std::int32_t ControllerNode::healthCauseOf(FailsafeCause cause) {

@@ -12,7 +12,8 @@ namespace pcvpc::controller {
 
 MpcController::MpcController(const ControllerParams& params, std::unique_ptr<OcpSolver> solver)
     // Experiments build params in code; switches of the formulation left unset are the mission's.
-    : params_(pcvpc::params::validated(withMissionFormulation(params))),
+    : params_(pcvpc::params::validated(
+          withLensFovBound(withMissionFormulation(params), &fov_warning_))),
       problem_(params_.ocp, params_.camera_mount),
       refgen_(params_.mission, params_.camera_mount),
       solver_(solver ? std::move(solver) : makeSolver(params_.solver, problem_)) {

@@ -4,19 +4,25 @@
 #include <cmath>
 #include <memory>
 
+#include "pcvpc/evaluation/plots.hpp"
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
-#include "pcvpc/experiments/plots.hpp"
 
 namespace pcvpc::experiments {
+
+using evaluation::FlightEvaluator;
+using evaluation::imageFrameGnuplot;
+using evaluation::Row;
+using evaluation::runGnuplot;
+
 namespace {
 
 /// What to fly: one circle at --speeds[0] (default 2 m/s) with heading reference 0.
 runner::TrialConfig circleTrial(const ExperimentOptions& opt, double v) {
   runner::TrialConfig c;
-  c.stack = opt.stack;
-  c.mission = runner::missionFor(sweptScenario(opt, "circle_fixed_heading").atSpeed(v, 1),
-                                 c.stack.controller.camera_mount);
+  const sim::Scenario circle = sweptScenario(opt, "circle_fixed_heading");
+  c.stack = opt.stackFor(circle);
+  c.mission = runner::missionFor(circle.atSpeed(v, 1), c.stack.controller.camera_mount);
   c.seed = opt.seed;
   return c;
 }

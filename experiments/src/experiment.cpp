@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <thread>
 
@@ -51,6 +52,19 @@ const std::vector<Experiment>& experiments() {
        1188.0, orbitCampaign},
   };
   return kAll;
+}
+
+runner::StackParams ExperimentOptions::stackFor(const sim::Scenario& scenario) const {
+  if (scenario.vehicle.empty() && scenario.node_params.empty()) return stack;
+  return runner::stackFor(scenario, stack, config_layers);
+}
+
+void ExperimentOptions::loadConfig(const std::string& path) {
+  config_path = path;
+  config_layers.clear();
+  if (!path.empty()) config_layers.push_back(runner::ParamsLayer::file("--config", path));
+  stack = params::loadParams<runner::StackParams>(path);
+  if (scenarios.size() == 1) stack = stackFor(sim::loadScenario(scenarios.front()));
 }
 
 std::vector<sim::Scenario> experimentScenarios(const ExperimentOptions& options,
@@ -118,6 +132,12 @@ int runExperiment(const std::string& name, const ExperimentOptions& options) {
     return 2;
   }
   std::filesystem::create_directories(options.out_dir);
+  // What the trials were flown with, every key (the built-in defaults where --config is silent):
+  // a result and the configuration that produced it stay together.
+  std::ofstream(std::filesystem::path(options.out_dir) / "stack.yaml")
+      << "# The stack params pcvpc_experiment " << name << " flew"
+      << (options.config_path.empty() ? "" : " (--config " + options.config_path + ")") << ".\n"
+      << params::toYaml(options.stack);
   const Campaign campaign = e->campaign(options);
   if (options.shard) {
     writeShard(*e, campaign, options, jobs);

@@ -3,17 +3,29 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "pcvpc/controller/reference_generator.hpp"
+#include "pcvpc/evaluation/plots.hpp"
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
-#include "pcvpc/experiments/plots.hpp"
 #include "pcvpc/experiments/success_rate.hpp"
 #include "pcvpc/model/camera.hpp"
+#include "pcvpc/params/params.hpp"
 
 namespace pcvpc::experiments {
+
+using evaluation::FlightEvaluator;
+using evaluation::maxDefined;
+using evaluation::num;
+using evaluation::Row;
+using evaluation::RowTally;
+using evaluation::runGnuplot;
+using evaluation::TrackPoint;
+using evaluation::writeColumns;
+
 namespace {
 
 /// From rest at the start of the arc to its middle at the largest tangential acceleration the
@@ -145,19 +157,40 @@ std::vector<FastestArcVariant> fastestArcVariants() {
   return {{0.0, false, 0.0}, {20.0, false, 0.0}, {0.0, true, 0.0}, {20.0, false, 3.0}};
 }
 
-runner::StackParams withCameraUptilt(runner::StackParams stack, double uptilt_deg) {
-  const double a = uptilt_deg * M_PI / 180.0;
-  stack.sim.camera_mount = model::tiltedUp(stack.sim.camera_mount, a);
-  stack.estimator.camera_mount = model::tiltedUp(stack.estimator.camera_mount, a);
-  stack.controller.camera_mount = model::tiltedUp(stack.controller.camera_mount, a);
-  return stack;
+sim::Scenario withCameraUptilt(const ExperimentOptions& opt, sim::Scenario scenario,
+                               double uptilt_deg) {
+  if (uptilt_deg == 0.0) return scenario;
+  sim::VehicleMountSpec& mount = scenario.vehicle.camera_mount;
+  mount.q_bc.reset();
+  mount.uptilt_rad = uptilt_deg * M_PI / 180.0;
+  // The row stands for this camera: a file that sets the mount would fly it with another one.
+  const std::string why = "the experiment flies this row with the camera tilted up " +
+                          num(uptilt_deg) + "° (its scenario's vehicle.camera_mount.uptilt_deg)";
+  for (const sim::VehicleSpec::Assignment& a : scenario.vehicle.assignments()) {
+    if (a.vehicle_key != "camera_mount.uptilt_deg") continue;
+    for (const auto& [node, text] : scenario.node_params) {
+      for (const std::string& leaf : params::leafKeys(text, scenario.source)) {
+        if (params::keysOverlap(node + "." + leaf, a.node_key)) {
+          throw params::ConfigError(scenario.source, node + "." + leaf, "sets the mount, but " + why);
+        }
+      }
+    }
+    for (const runner::ParamsLayer& l : opt.config_layers) {
+      for (const std::string& leaf : params::leafKeys(l.yaml, l.source)) {
+        const std::string key = (l.section.empty() ? "" : l.section + ".") + leaf;
+        if (params::keysOverlap(key, a.node_key)) {
+          throw params::ConfigError(l.source, key, "sets the mount, but " + why);
+        }
+      }
+    }
+  }
+  return scenario;
 }
 
 FastestArcRow fastestArcRow(const ExperimentOptions& opt, const FastestArcVariant& variant,
                             double margin, int passes, int trials) {
-  ExperimentOptions vehicle = opt;
-  vehicle.stack = withCameraUptilt(opt.stack, variant.uptilt_deg);
-  sim::Scenario s = sweptScenario(opt, "quarter_circle_thrust_limited");
+  sim::Scenario s = withCameraUptilt(opt, sweptScenario(opt, "quarter_circle_thrust_limited"),
+                                     variant.uptilt_deg);
   s.mission.speed_profile = "thrust_limited";
   // The margin is the tracking headroom under the collective the controller commands (c_max less
   // the reserve it holds back for the mixer); the point-mass bound keeps the vehicle's c_max.
@@ -171,9 +204,10 @@ FastestArcRow fastestArcRow(const ExperimentOptions& opt, const FastestArcVarian
   s.mission.reference_limits.tilt_rate_max_rad_s = variant.tilt_rate_max_rad_s;
   FastestArcRow row;
   row.mission = runner::missionFor(s.atSpeed(s.mission.speed_mps, passes),
-                                   vehicle.stack.controller.camera_mount);
+                                   opt.stackFor(s).controller.camera_mount);
+  // Each trial's stack is its scenario's: the tilted camera's rows fly its vehicle.
   for (int k = 0; k < trials; ++k)
-    row.trials.push_back(randomisedTrial(vehicle, row.mission, 100.0 + margin, true, k));
+    row.trials.push_back(randomisedTrial(opt, row.mission, 100.0 + margin, true, k));
   return row;
 }
 
@@ -222,14 +256,14 @@ int report(const ExperimentOptions& opt, const FastestArcTrials& t, const Campai
     for (int j = 0; j <= 2000; ++j)
       peak = std::max(peak, traj.sample(pass_s * j / 2000.0).v_w.norm());
     RowTally tally;
-    double lost = 0.0, rmse = 0.0;
+    std::optional<double> lost, rmse;
     std::size_t first_ok = out.size();
     for (int k = 0; k < t.trials; ++k) {
       const std::size_t idx = i * static_cast<std::size_t>(t.trials) + static_cast<std::size_t>(k);
       const auto& s = out[idx].summary;
       tally.add(s);
-      lost = std::max(lost, s.tag_lost_longest_s);
-      rmse = std::max(rmse, s.tracking_rmse_m);
+      lost = maxDefined(lost, s.tag_lost_longest_s);
+      rmse = maxDefined(rmse, s.tracking_rmse_m);
       if (s.success && first_ok == out.size()) first_ok = idx;
     }
     const int successes = tally.successes;

@@ -112,10 +112,10 @@ std::vector<FastestPointCase> fastestPointCases(const ExperimentOptions& opt, in
     s.mission.speed_mps = kCourseSpeedMps;
     s.mission.thrust_margin_m_s2 = kCourseMarginM_s2;
     s.deriveFromMission();
-    ExperimentOptions o = opt;
-    o.stack = withCameraUptilt(o.stack, kCourseUptiltDeg);
-    const runner::Mission m = runner::missionFor(courseFlight(s), o.stack.controller.camera_mount);
-    out.push_back(trajectoryCase("slalom_uptilt_10mps", randomisedTrial(o, m, 101.0, true, k), 1,
+    s = withCameraUptilt(opt, s, kCourseUptiltDeg);  // its vehicle; randomisedTrial flies it
+    const runner::Mission m =
+        runner::missionFor(courseFlight(s), opt.stackFor(s).controller.camera_mount);
+    out.push_back(trajectoryCase("slalom_uptilt_10mps", randomisedTrial(opt, m, 101.0, true, k), 1,
                                  after_fault_s));
   }
   {  // Gate reach 3, mid-approach.

@@ -6,15 +6,25 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <random>
 #include <tuple>
 
+#include "pcvpc/evaluation/plots.hpp"
 #include "pcvpc/experiments/fastest_points.hpp"
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
-#include "pcvpc/experiments/plots.hpp"
 
 namespace pcvpc::experiments {
+
+using evaluation::EvaluationSpec;
+using evaluation::FlightEvaluator;
+using evaluation::maxDefined;
+using evaluation::maxTiltFromDeg;
+using evaluation::num;
+using evaluation::Row;
+using evaluation::runGnuplot;
+
 namespace {
 
 constexpr double kRecoveryS = 1.0;         // after a fault's end, still excused [s]
@@ -162,11 +172,12 @@ struct CampaignScenario {
 /// The 8 m/s quarter circle, 3 passes (fault within the second pass), and gate reach 3 (fault
 /// 1.0–2.5 s into the mission, before it converges).
 std::vector<CampaignScenario> campaignScenarios(const ExperimentOptions& opt) {
-  const model::CameraMount& mount = opt.stack.controller.camera_mount;
   const sim::Scenario arc = sim::loadScenario("quarter_circle").atSpeed(8.0, 3);
+  const sim::Scenario gate = sim::loadScenario("gate_reach_3");
   const double pass_s = arc.trajectory()->duration() / 3.0;
-  std::vector<CampaignScenario> out = {{runner::missionFor(arc, mount), pass_s, 2.0 * pass_s},
-                                       {runner::loadMission("gate_reach_3", mount), 1.0, 2.5}};
+  std::vector<CampaignScenario> out = {
+      {runner::missionFor(arc, opt.stackFor(arc).controller.camera_mount), pass_s, 2.0 * pass_s},
+      {runner::missionFor(gate, opt.stackFor(gate).controller.camera_mount), 1.0, 2.5}};
   for (CampaignScenario& s : out) {
     // A failsafe landing must reach the ground to be judged (touchdown speed), not end the run at
     // the altitude bound; below 0.3 m outside the excused window still fails the evaluation.
@@ -229,7 +240,7 @@ runner::TrialConfig baseTrial(const ExperimentOptions& opt, const FaultTrials& t
     return c;
   }
   runner::TrialConfig c;
-  c.stack = opt.stack;
+  c.stack = opt.stackFor(sc.mission.scenario);
   c.mission = sc.mission;
   c.seed = t.seeds[i];
   return c;
@@ -358,14 +369,16 @@ std::tuple<bool, bool, double, double> badness(const runner::TrialOutcome& o, co
                                                double fault_s) {
   const auto& s = o.summary;
   return {!unsafeBecause(o, fault, fault_s).empty(), !s.success,
-          std::max(s.tracking_max_m, s.final_position_error_m), altitudeLoss(*o.evaluator)};
+          std::max(s.tracking_max_m.value_or(0.0), s.final_position_error_m.value_or(0.0)),
+          altitudeLoss(*o.evaluator)};
 }
 
 /// One row's tallies.
 struct RowStats {
   int successes = 0, safe = 0;
-  double max_err = 0, max_loss = 0, failsafe_s = 0;
-  double max_beyond_fov = 0;  ///< largest true-feature excess over the FOV bound [-]
+  std::optional<double> max_err;  ///< largest tracking error of the trials that define one [m]
+  double max_loss = 0, failsafe_s = 0;
+  std::optional<double> max_beyond_fov;  ///< largest true-feature excess over the FOV bound [-]
   double max_tilt_after_fault_deg = 0;  ///< from the fault's start on [deg]
   // The stops (trials that entered a failsafe after arming): how many, and their worst.
   int stops = 0;
@@ -391,9 +404,9 @@ RowStats rowStats(const FaultTrials& t, const FaultTrials::Cell& cell,
     r.safe += unsafeBecause(o, fault, t.fault_start_s[i]).empty();
     r.max_tilt_after_fault_deg =
         std::max(r.max_tilt_after_fault_deg, maxTiltFromDeg(*o.evaluator, t.fault_start_s[i]));
-    r.max_err = std::max(r.max_err, o.summary.tracking_max_m);
+    r.max_err = maxDefined(r.max_err, o.summary.tracking_max_m);
     r.max_loss = std::max(r.max_loss, altitudeLoss(*o.evaluator));
-    r.max_beyond_fov = std::max(r.max_beyond_fov, o.summary.max_true_fov_violation);
+    r.max_beyond_fov = maxDefined(r.max_beyond_fov, o.summary.max_true_fov_violation);
     r.failsafe_s =
         std::max(r.failsafe_s, o.summary.failsafe_commands / opt.stack.controller.playback_rate_hz);
     if (o.lateness_s) r.max_lateness_s = maxOf(r.max_lateness_s, *o.lateness_s);
@@ -439,7 +452,7 @@ std::vector<Row> summarise(const FaultTrials& t, const std::vector<runner::Trial
                        .set("safe", r.safe)
                        .set("success_target", t.faults[cell.fault].success_target)
                        .set("meets_targets", r.meets_targets)
-                       .set("max_tracking_error_m", trajectory ? r.max_err : NAN)
+                       .set("max_tracking_error_m", trajectory ? r.max_err : std::nullopt)
                        .set("max_altitude_loss_m", r.max_loss)
                        .set("failsafe_s", r.failsafe_s)
                        .set("max_true_fov_violation", r.max_beyond_fov)
@@ -478,7 +491,7 @@ void writeFaultCsv(const std::string& path, const FaultTrials& t,
     const bool down = st != nullptr && st->touched_down;
     f << i << "," << t.labels[i] << "," << t.fault_start_s[i] << "," << o.summary.success << ","
       << unsafe.empty() << "," << (o.touchdown ? o.touchdown->speed_mps : NAN) << ","
-      << o.summary.max_tilt_deg << "," << o.flood_messages << "," << o.restarts << ","
+      << csvCell(o.summary.max_tilt_deg) << "," << o.flood_messages << "," << o.restarts << ","
       << o.stops.size() << "," << clean(st ? st->entry_by : "") << "," << (st ? st->entry_s : NAN) << ","
       << (st ? st->entry_speed_mps : NAN) << "," << (st ? st->drift_m : NAN) << ","
       << (st ? st->brakingBoundM() : NAN) << "," << (down ? st->touchdown_horizontal_mps : NAN)

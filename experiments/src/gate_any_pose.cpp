@@ -4,11 +4,18 @@
 #include <cmath>
 #include <sstream>
 
+#include "pcvpc/evaluation/plots.hpp"
+#include "pcvpc/evaluation/verdict.hpp"
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
-#include "pcvpc/experiments/plots.hpp"
 
 namespace pcvpc::experiments {
+
+using evaluation::num;
+using evaluation::Row;
+using evaluation::runGnuplot;
+using evaluation::TrackPoint;
+
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
@@ -71,8 +78,8 @@ GateHold judgeGateHold(const std::vector<TrackPoint>& track, const model::Vec3& 
   }
   h.final_error_m = (track.back().p_w - goal_p_w).norm();
   const bool converged = last_outside < t_end;
-  h.time_to_converge_s = converged ? std::max(0.0, last_outside) : -1.0;
-  h.success = flight_success && converged && h.time_to_converge_s <= converge_time_limit_s &&
+  if (converged) h.time_to_converge_s = std::max(0.0, last_outside);
+  h.success = flight_success && converged && *h.time_to_converge_s <= converge_time_limit_s &&
               h.max_error_last_m < kHoldPositionM && h.max_yaw_error_last_deg <= kHoldYawDeg;
   return h;
 }
@@ -107,7 +114,7 @@ GateAnyPoseTrials gateAnyPoseTrials(const ExperimentOptions& opt) {
     for (const double yaw : yaws) {
       for (std::size_t i = 0; i < starts.size(); ++i) {
         const sim::Scenario s = yawedGate(starts[i], yaw * kDeg);
-        t.configs.push_back(gatePoseTrial(opt.stack, s, landmark, opt.seed));
+        t.configs.push_back(gatePoseTrial(opt.stackFor(s), s, landmark, opt.seed));
         t.labels.push_back(std::string(landmark ? "landmark_" : "paper_") + s.name);
         t.cells.push_back({yaw, static_cast<int>(i) + 1, landmark});
       }
@@ -157,7 +164,9 @@ int report(const ExperimentOptions& opt, const GateAnyPoseTrials& t, const Campa
   writeTrialsCsv(dirs.datum("trials.csv"), t.labels, r.outcomes);
   std::vector<Row> rows;
   int ours = 0, ours_ok = 0, paper_yawed = 0, paper_yawed_ok = 0;
-  double worst_err = 0, worst_yaw = 0, worst_ttc = 0, paper_min_yawed_err = 1e9;
+  double worst_err = 0, worst_yaw = 0;
+  std::optional<double> worst_ttc, paper_min_yawed_err;
+  int ours_unconverged = 0;
   for (std::size_t i = 0; i < t.cells.size(); ++i) {
     const auto& c = t.cells[i];
     const GateHold h = judgeGateHold(t.configs[i], r.outcomes[i]);
@@ -175,26 +184,31 @@ int report(const ExperimentOptions& opt, const GateAnyPoseTrials& t, const Campa
       ours_ok += h.success;
       worst_err = std::max(worst_err, h.max_error_last_m);
       worst_yaw = std::max(worst_yaw, h.max_yaw_error_last_deg);
-      worst_ttc = std::max(worst_ttc, h.time_to_converge_s < 0 ? 1e9 : h.time_to_converge_s);
+      worst_ttc = evaluation::maxDefined(worst_ttc, h.time_to_converge_s);
+      ours_unconverged += h.time_to_converge_s ? 0 : 1;
     } else if (c.gate_yaw_deg != 0.0) {
       ++paper_yawed;
       paper_yawed_ok += h.success;
-      paper_min_yawed_err = std::min(paper_min_yawed_err, h.final_error_m);
+      paper_min_yawed_err = evaluation::minDefined(paper_min_yawed_err, h.final_error_m);
     }
   }
-  writeSummary(dirs.out, "gate-any-pose", rows, r.wall_s,
-               "Gates at any pose: gate yaw × Table I start × formulation",
-               "Landmark-frame objective: " + std::to_string(ours_ok) + "/" + std::to_string(ours) +
-                   " succeed; over them the largest error over the last " + "3 s is " +
-                   num(worst_err, 3) + " m, the largest yaw error " + num(worst_yaw, 3) +
-                   "°, the latest convergence (< 0.10 m from then on) " + num(worst_ttc, 3) +
-                   " s. The paper's formulation with the matching reference " +
-                   "heading: " + std::to_string(paper_yawed_ok) + "/" +
-                   std::to_string(paper_yawed) + " of the yawed gates succeed, final error ≥ " +
-                   num(paper_min_yawed_err, 3) + " m. Goal: d* = 2 m along the gate normal; " +
-                   "success: within 0.10 m and 2° of it over the last 3 s, converged within " +
-                   "15 s, tag detected in every frame.",
-               opt, r.jobs);
+  writeSummary(
+      dirs.out, "gate-any-pose", rows, r.wall_s,
+      "Gates at any pose: gate yaw × Table I start × formulation",
+      "Landmark-frame objective: " + std::to_string(ours_ok) + "/" + std::to_string(ours) +
+          " succeed; over them the largest error over the last " + "3 s is " + num(worst_err, 3) +
+          " m, the largest yaw error " + num(worst_yaw, 3) +
+          "°, the latest convergence (< 0.10 m from then on) " + evaluation::text(worst_ttc) +
+          " s" +
+          (ours_unconverged > 0 ? " (" + std::to_string(ours_unconverged) + " never converged)"
+                                : std::string()) +
+          ". The paper's formulation with the matching reference " +
+          "heading: " + std::to_string(paper_yawed_ok) + "/" + std::to_string(paper_yawed) +
+          " of the yawed gates succeed, final error ≥ " + evaluation::text(paper_min_yawed_err) +
+          " m. Goal: d* = 2 m along the gate normal; " +
+          "success: within 0.10 m and 2° of it over the last 3 s, converged within " +
+          "15 s, tag detected in every frame.",
+      opt, r.jobs);
   plotPaths(dirs, t, r.outcomes, opt.stack.controller.camera_mount);
   return ours_ok == ours ? 0 : 1;
 }

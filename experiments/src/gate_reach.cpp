@@ -4,14 +4,23 @@
 #include <cmath>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <sstream>
 
+#include "pcvpc/evaluation/plots.hpp"
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
-#include "pcvpc/experiments/plots.hpp"
 #include "pcvpc/sim/renderer.hpp"
 
 namespace pcvpc::experiments {
+
+using evaluation::maxDefined;
+using evaluation::meanFinite;
+using evaluation::num;
+using evaluation::orNan;
+using evaluation::Row;
+using evaluation::runGnuplot;
+
 namespace {
 
 constexpr int kStarts = 5;  // Table I
@@ -39,10 +48,11 @@ GateReachTrials gateReachTrials(const ExperimentOptions& opt) {
   for (std::size_t i = 0; i < starts.size(); ++i) {
     const int start = static_cast<int>(i) + 1;
     // Judged in the goal frame of the formulation flown (the same point for the paper's gate).
-    const runner::Mission mission = runner::missionFor(starts[i], opt.stack.controller);
+    const runner::StackParams stack = opt.stackFor(starts[i]);  // its vehicle, under --config
+    const runner::Mission mission = runner::missionFor(starts[i], stack.controller);
     for (int k = 0; k < t.trials; ++k) {
       runner::TrialConfig c;
-      c.stack = opt.stack;
+      c.stack = stack;
       c.mission = mission;
       if (opt.quick) c.mission.scenario.duration_s = 6.0;
       c.seed = opt.seed + static_cast<std::uint64_t>(k);
@@ -64,18 +74,18 @@ GateReachSummary summarise(const GateReachTrials& t, const std::vector<runner::T
   GateReachSummary g;
   for (int start = 1; start <= t.starts; ++start) {
     int ok = 0;
-    double beyond = 0;
+    std::optional<double> beyond;
     std::vector<double> ttc, spd, fin;
     for (int k = 0; k < t.trials; ++k) {
       const auto& s = out[static_cast<std::size_t>((start - 1) * t.trials + k)].summary;
       ok += s.success;
-      if (s.time_to_converge_s >= 0) ttc.push_back(s.time_to_converge_s);
-      if (s.average_speed_mps > 0) {
-        spd.push_back(s.average_speed_mps);
-        g.speeds.push_back(s.average_speed_mps);
+      if (s.time_to_converge_s) ttc.push_back(*s.time_to_converge_s);
+      if (s.average_speed_mps) {
+        spd.push_back(*s.average_speed_mps);
+        g.speeds.push_back(*s.average_speed_mps);
       }
-      fin.push_back(s.final_position_error_m);
-      beyond = std::max(beyond, s.max_true_fov_violation);
+      fin.push_back(orNan(s.final_position_error_m));
+      beyond = maxDefined(beyond, s.max_true_fov_violation);
     }
     g.successes += ok;
     const auto& sc = t.first(start).mission.scenario;

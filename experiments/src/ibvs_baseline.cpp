@@ -4,15 +4,30 @@
 #include <cmath>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "pcvpc/controller/ibvs/ibvs_controller_node.hpp"
+#include "pcvpc/evaluation/plots.hpp"
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
-#include "pcvpc/experiments/plots.hpp"
 #include "pcvpc/params/params.hpp"
 
 namespace pcvpc::experiments {
+
+using evaluation::Fields;
+using evaluation::FlightEvaluator;
+using evaluation::ImageBounds;
+using evaluation::imageFrameGnuplot;
+using evaluation::jsonString;
+using evaluation::maxDefined;
+using evaluation::meanFinite;
+using evaluation::num;
+using evaluation::orNan;
+using evaluation::runGnuplot;
+using evaluation::writeColumns;
+using evaluation::writeMarkdownTable;
+
 namespace {
 
 using model::Vec3;
@@ -67,7 +82,7 @@ IbvsTrials ibvsTrials(const ExperimentOptions& opt, const controller::IbvsParams
     t.cells.push_back(c);
     for (int k = 0; k < t.trials; ++k) {
       runner::TrialConfig tc;
-      tc.stack = opt.stack;
+      tc.stack = opt.stackFor(mission.scenario);
       tc.mission = mission;
       tc.seed = opt.seed + static_cast<std::uint64_t>(k);
       if (c.controller == "ibvs") tc.controller_factory = ibvs_factory;
@@ -75,15 +90,17 @@ IbvsTrials ibvsTrials(const ExperimentOptions& opt, const controller::IbvsParams
       t.labels.push_back(c.label());
     }
   };
-  const auto& mount = opt.stack.controller.camera_mount;
+  // Each scenario's goal seen through the camera mount it flies with.
+  const auto mountOf = [&](const sim::Scenario& s) { return opt.stackFor(s).controller.camera_mount; };
   for (int s : t.starts) {
-    runner::Mission m = runner::loadMission("gate_reach_" + std::to_string(s), mount);
+    const sim::Scenario gate = sim::loadScenario("gate_reach_" + std::to_string(s));
+    runner::Mission m = runner::missionFor(gate, mountOf(gate));
     if (opt.quick) m.scenario.duration_s = 6.0;
     for (const char* ctrl : {"pcvpc", "ibvs"}) add(Cell{"gate_reach", s, 0.0, ctrl, 0}, m);
   }
   const sim::Scenario arc = sim::loadScenario("quarter_circle");
   for (double v : t.speeds) {
-    const runner::Mission m = runner::missionFor(arc.atSpeed(v, 1), mount);
+    const runner::Mission m = runner::missionFor(arc.atSpeed(v, 1), mountOf(arc));
     for (const char* ctrl : {"pcvpc", "ibvs"}) add(Cell{"quarter_circle", 0, v, ctrl, 0}, m);
   }
   return t;
@@ -105,11 +122,12 @@ void writeIbvsTrialsCsv(const std::string& path, const IbvsTrials& t,
     std::replace(reason.begin(), reason.end(), '"', '\'');
     f << i << "," << t.labels[i] << "," << (t.configs[i].controller_factory ? "ibvs" : "pcvpc")
       << "," << (s.success ? 1 : 0) << ",\"" << reason << "\"," << s.duration_s << ","
-      << s.time_to_converge_s << "," << s.average_speed_mps << "," << s.final_position_error_m
-      << "," << s.tracking_rmse_m << "," << s.tracking_max_m << "," << s.max_altitude_change_m
-      << "," << s.min_true_fov_margin << "," << s.tag_lost_total_s << "," << s.tag_lost_longest_s
-      << "," << s.frames << "," << s.detections << "," << s.failsafe_commands << ","
-      << out[i].sim_time_s << "," << out[i].wall_time_s << "\n";
+      << csvCell(s.time_to_converge_s) << "," << csvCell(s.average_speed_mps) << ","
+      << csvCell(s.final_position_error_m) << "," << csvCell(s.tracking_rmse_m) << ","
+      << csvCell(s.tracking_max_m) << "," << csvCell(s.max_altitude_change_m) << ","
+      << csvCell(s.min_true_fov_margin) << "," << csvCell(s.tag_lost_total_s) << ","
+      << csvCell(s.tag_lost_longest_s) << "," << s.frames << "," << s.detections << ","
+      << s.failsafe_commands << "," << out[i].sim_time_s << "," << out[i].wall_time_s << "\n";
   }
 }
 
@@ -121,20 +139,20 @@ Fields cellRow(const Cell& c, int trials, const std::vector<runner::TrialOutcome
   int ok = 0;
   std::string first_failure;
   std::vector<double> ttc, spd, fin, rmse, tmax, dz, margin, lost;
-  double beyond = 0;
+  std::optional<double> beyond;
   for (int k = 0; k < trials; ++k) {
     const auto& s = out[c.first + static_cast<std::size_t>(k)].summary;
     ok += s.success ? 1 : 0;
     if (!s.success && first_failure.empty()) first_failure = s.reason;
-    if (s.time_to_converge_s >= 0) ttc.push_back(s.time_to_converge_s);
-    if (s.average_speed_mps > 0) spd.push_back(s.average_speed_mps);
-    fin.push_back(s.final_position_error_m);
-    rmse.push_back(s.tracking_rmse_m);
-    tmax.push_back(s.tracking_max_m);
-    dz.push_back(s.max_altitude_change_m);
-    margin.push_back(s.min_true_fov_margin);
-    lost.push_back(s.tag_lost_longest_s);
-    beyond = std::max(beyond, s.max_true_fov_violation);
+    ttc.push_back(orNan(s.time_to_converge_s));
+    spd.push_back(orNan(s.average_speed_mps));
+    fin.push_back(orNan(s.final_position_error_m));
+    rmse.push_back(orNan(s.tracking_rmse_m));
+    tmax.push_back(orNan(s.tracking_max_m));
+    dz.push_back(orNan(s.max_altitude_change_m));
+    margin.push_back(orNan(s.min_true_fov_margin));
+    lost.push_back(orNan(s.tag_lost_longest_s));
+    beyond = maxDefined(beyond, s.max_true_fov_violation);
   }
   *successes = ok;
   Fields r;

@@ -4,14 +4,23 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <optional>
 
+#include "pcvpc/evaluation/plots.hpp"
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
-#include "pcvpc/experiments/plots.hpp"
 #include "pcvpc/experiments/success_rate.hpp"
 #include "pcvpc/params/params.hpp"
 
 namespace pcvpc::experiments {
+
+using evaluation::maxDefined;
+using evaluation::meanFinite;
+using evaluation::num;
+using evaluation::orNan;
+using evaluation::Row;
+using evaluation::runGnuplot;
+using evaluation::writeColumns;
 
 double orbitThrustSpeed(double r, double c_max, double g) {
   return std::sqrt(r * std::sqrt(std::max(0.0, c_max * c_max - g * g)));
@@ -106,7 +115,7 @@ OrbitTrials orbitTrials(const ExperimentOptions& opt) {
     row.speed_mps = v;
     row.thrust_margin_m_s2 = margin;
     row.omega_z_max_rad_s = omega_z;
-    row.mission = runner::missionFor(s.atSpeed(v, 1), opt.stack.controller.camera_mount);
+    row.mission = runner::missionFor(s.atSpeed(v, 1), opt.stackFor(s).controller.camera_mount);
     const model::Trajectory& traj = *row.mission.eval.trajectory;
     for (int j = 0; j <= 2000; ++j) {
       row.peak_speed_mps =
@@ -287,15 +296,16 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
     const OrbitRow& row = t.rows[i];
     int successes = 0;
-    double lost = 0.0, rmse = 0.0;
+    std::optional<double> lost;
+    std::vector<double> rmse;  // of the trials that define it
     double tags = 0.0;
     int frames = 0;
     for (int k = 0; k < t.trials; ++k) {
       const std::size_t idx = i * static_cast<std::size_t>(t.trials) + static_cast<std::size_t>(k);
       const auto& s = r.outcomes[idx].summary;
       successes += s.success;
-      lost = std::max(lost, s.tag_lost_longest_s);
-      rmse += s.tracking_rmse_m / t.trials;
+      lost = maxDefined(lost, s.tag_lost_longest_s);
+      rmse.push_back(orNan(s.tracking_rmse_m));
       for (const auto& e : r.kept[idx]) {
         tags += e[4];
         ++frames;
@@ -321,8 +331,9 @@ int report(const ExperimentOptions& opt, const OrbitTrials& t, const CampaignRes
             .set("trials", t.trials)
             .set("successes", successes)
             .set("landmark_lost_longest_s", lost)
-            .set("tracking_rmse_m", rmse)
-            .set("tags_used_mean", frames > 0 ? tags / frames : 0.0)
+            .set("tracking_rmse_m", meanFinite(rmse))
+            .set("tags_used_mean",
+                 frames > 0 ? std::optional<double>(tags / frames) : std::nullopt)
             .set("v_thrust_mps", v_thrust)
             .set("v_fov_mps", v_fov)
             .set("v_yaw_mps", row.v_yaw_mps)

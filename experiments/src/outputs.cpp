@@ -4,11 +4,19 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
-#include "pcvpc/experiments/plots.hpp"
+#include "pcvpc/evaluation/plots.hpp"
 
 namespace pcvpc::experiments {
+
+using evaluation::Fields;
+using evaluation::FlightEvaluator;
+using evaluation::num;
+using evaluation::Row;
+using evaluation::writeColumns;
+using evaluation::writeMarkdownTable;
 
 OutputDirs OutputDirs::of(const ExperimentOptions& options) {
   namespace fs = std::filesystem;
@@ -52,6 +60,13 @@ void writeSummary(const std::string& dir, const std::string& name, const std::ve
   if (!md_notes.empty()) m << "\n" << md_notes << "\n";
 }
 
+std::string csvCell(const std::optional<double>& v) {
+  if (!v || !std::isfinite(*v)) return "n/a";
+  std::ostringstream o;
+  o << *v;
+  return o.str();
+}
+
 void writeTrialsCsv(const std::string& path, const std::vector<std::string>& labels,
                     const std::vector<runner::TrialOutcome>& out) {
   std::ofstream f(path);
@@ -68,12 +83,14 @@ void writeTrialsCsv(const std::string& path, const std::vector<std::string>& lab
     std::replace(reason.begin(), reason.end(), ',', ';');
     std::replace(reason.begin(), reason.end(), '"', '\'');
     f << i << "," << labels[i] << "," << (s.success ? 1 : 0) << ",\"" << reason << "\","
-      << s.duration_s << "," << s.time_to_converge_s << "," << s.average_speed_mps << ","
-      << s.final_position_error_m << "," << s.tracking_rmse_m << "," << s.tracking_max_m << ","
-      << s.max_altitude_change_m << "," << s.min_plan_fov_margin << "," << s.min_true_fov_margin
-      << "," << s.tag_lost_total_s << "," << s.tag_lost_longest_s << "," << s.frames << ","
-      << s.detections << "," << s.solve_p50_ms << "," << s.solve_p99_ms << "," << s.solver_failures
-      << "," << s.mean_abs_s << "," << s.max_true_fov_violation << "," << s.max_tilt_deg << ","
+      << s.duration_s << "," << csvCell(s.time_to_converge_s) << "," << csvCell(s.average_speed_mps)
+      << "," << csvCell(s.final_position_error_m) << "," << csvCell(s.tracking_rmse_m) << ","
+      << csvCell(s.tracking_max_m) << "," << csvCell(s.max_altitude_change_m) << ","
+      << csvCell(s.min_plan_fov_margin) << "," << csvCell(s.min_true_fov_margin) << ","
+      << csvCell(s.tag_lost_total_s) << "," << csvCell(s.tag_lost_longest_s) << "," << s.frames
+      << "," << s.detections << "," << csvCell(s.solve_p50_ms) << "," << csvCell(s.solve_p99_ms)
+      << "," << s.solver_failures << "," << csvCell(s.mean_abs_s) << ","
+      << csvCell(s.max_true_fov_violation) << "," << csvCell(s.max_tilt_deg) << ","
       << out[i].sim_time_s << "," << out[i].wall_time_s << "\n";
   }
 }

@@ -15,6 +15,8 @@
 
 namespace pcvpc::experiments {
 
+using evaluation::FlightEvaluator;
+
 std::string formatDuration(double seconds) {
   const int t = static_cast<int>(std::round(std::max(0.0, seconds)));
   std::ostringstream o;
@@ -25,7 +27,8 @@ std::string formatDuration(double seconds) {
 
 namespace {
 
-/// Progress line: a bar on a terminal (rewritten in place), plain lines otherwise.
+/// Progress line: a bar on a terminal (rewritten in place), plain lines otherwise. `failed`
+/// counts the trials whose FlightSummary::success is false: the verdict the summaries count.
 std::string progressLine(const std::string& label, int done, int n, int failed, double elapsed_s,
                          bool tty, bool final) {
   const double eta = done > 0 ? elapsed_s / done * (n - done) : 0.0;
@@ -52,6 +55,8 @@ runner::TrialOutcome runGuarded(const runner::TrialConfig& config) {
     quiet.controller_log = false;
     r = runner::runTrial(quiet);
   } catch (const std::exception& e) {
+    r.summary.scenario = config.mission.eval.scenario;
+    r.summary.kind = config.mission.eval.kind;
     r.summary.success = false;
     r.summary.reason = std::string("trial threw: ") + e.what();
     r.evaluator = std::make_shared<FlightEvaluator>(config.mission.eval);

@@ -2,12 +2,22 @@
 
 #include <algorithm>
 #include <memory>
+#include <optional>
 
+#include "pcvpc/evaluation/plots.hpp"
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
-#include "pcvpc/experiments/plots.hpp"
 
 namespace pcvpc::experiments {
+
+using evaluation::ImageBounds;
+using evaluation::maxDefined;
+using evaluation::meanFinite;
+using evaluation::num;
+using evaluation::orNan;
+using evaluation::Row;
+using evaluation::runGnuplot;
+
 namespace {
 
 /// What to fly: `trials` flights at each speed, speed-major.
@@ -31,10 +41,10 @@ QuarterCircleTrials quarterCircleTrials(const ExperimentOptions& opt) {
   const sim::Scenario arc = sweptScenario(opt, "quarter_circle");
   for (double v : t.speeds) {
     const runner::Mission mission =
-        runner::missionFor(arc.atSpeed(v, 1), opt.stack.controller.camera_mount);
+        runner::missionFor(arc.atSpeed(v, 1), opt.stackFor(arc).controller.camera_mount);
     for (int k = 0; k < t.trials; ++k) {
       runner::TrialConfig c;
-      c.stack = opt.stack;
+      c.stack = opt.stackFor(arc);
       c.mission = mission;
       c.seed = opt.seed + static_cast<std::uint64_t>(k);
       t.configs.push_back(c);
@@ -51,16 +61,16 @@ std::vector<Row> summarise(const QuarterCircleTrials& t,
   *ok_up_to_9 = true;
   for (std::size_t i = 0; i < t.speeds.size(); ++i) {
     int ok = 0;
-    double beyond = 0;
+    std::optional<double> beyond;
     std::vector<double> rmse, dz, margin, lost;
     for (int k = 0; k < t.trials; ++k) {
       const auto& s = out[t.first(i) + static_cast<std::size_t>(k)].summary;
       ok += s.success;
-      rmse.push_back(s.tracking_rmse_m);
-      dz.push_back(s.max_altitude_change_m);
-      margin.push_back(s.min_true_fov_margin);
-      lost.push_back(s.tag_lost_longest_s);
-      beyond = std::max(beyond, s.max_true_fov_violation);
+      rmse.push_back(orNan(s.tracking_rmse_m));
+      dz.push_back(orNan(s.max_altitude_change_m));
+      margin.push_back(orNan(s.min_true_fov_margin));
+      lost.push_back(orNan(s.tag_lost_longest_s));
+      beyond = maxDefined(beyond, s.max_true_fov_violation);
     }
     if (t.speeds[i] <= 9.0 && ok < t.trials) *ok_up_to_9 = false;
     rows.push_back(Row()

@@ -17,6 +17,10 @@
 #include "pcvpc/sim/scenario.hpp"
 
 namespace pcvpc::experiments {
+
+using evaluation::EvaluationSpec;
+using evaluation::FlightEvaluator;
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -319,7 +323,7 @@ int mergeShards(const std::vector<std::string>& shard_dirs, const std::string& o
   ExperimentOptions opt = first.options;
   opt.out_dir = out_dir;
   opt.data_dir = data_dir;
-  opt.stack = params::loadParams<runner::StackParams>(opt.config_path);
+  opt.loadConfig(opt.config_path);
   const Campaign campaign = e->campaign(opt);
   const std::string fingerprint = campaignFingerprint(e->name, opt, campaign.size);
   if (fingerprint != first.fingerprint) {

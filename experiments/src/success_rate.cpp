@@ -6,11 +6,19 @@
 #include <memory>
 #include <random>
 
+#include "pcvpc/evaluation/plots.hpp"
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
-#include "pcvpc/experiments/plots.hpp"
 
 namespace pcvpc::experiments {
+
+using evaluation::imageFrameGnuplot;
+using evaluation::num;
+using evaluation::Row;
+using evaluation::RowTally;
+using evaluation::runGnuplot;
+using evaluation::writeColumns;
+
 namespace {
 
 /// Table II of the paper: speed [m/s] → (without, with) perception objective [%].
@@ -32,7 +40,7 @@ struct SuccessRateTrials {
 runner::TrialConfig randomisedTrial(const ExperimentOptions& opt, const runner::Mission& mission,
                                     double v, bool perception, int k) {
   runner::TrialConfig c;
-  c.stack = opt.stack;
+  c.stack = opt.stackFor(mission.scenario);  // the scenario's vehicle, under --config
   c.stack.controller.ocp.perception_objective = perception;
   c.mission = mission;
   const std::uint64_t seed = opt.seed + static_cast<std::uint64_t>(k) * 7919u +
@@ -62,7 +70,7 @@ SuccessRateTrials successRateTrials(const ExperimentOptions& opt) {
   const sim::Scenario arc = sweptScenario(opt, "quarter_circle");
   for (double v : t.speeds) {
     const runner::Mission mission =
-        runner::missionFor(arc.atSpeed(v, t.passes), opt.stack.controller.camera_mount);
+        runner::missionFor(arc.atSpeed(v, t.passes), opt.stackFor(arc).controller.camera_mount);
     for (int perception = 1; perception >= 0; --perception) {
       for (int k = 0; k < t.trials; ++k) {
         t.configs.push_back(randomisedTrial(opt, mission, v, perception == 1, k));

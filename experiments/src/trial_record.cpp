@@ -2,16 +2,22 @@
 
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <type_traits>
 #include <utility>
 
 #include "pcvpc/params/params.hpp"
 
 namespace pcvpc::experiments {
+
+using evaluation::FlightEvaluator;
+using evaluation::FlightSummary;
+using evaluation::TrackPoint;
+
 namespace {
 
 constexpr char kRecordMagic[] = "PCVPC-TRIAL-RECORD";
-constexpr std::uint32_t kRecordVersion = 3;
+constexpr std::uint32_t kRecordVersion = 4;
 constexpr std::uint32_t kByteOrderMark = 0x01020304u;
 
 class RecordWriter {
@@ -82,6 +88,7 @@ class RecordReader {
 template <class F>
 void summaryFields(FlightSummary& s, F&& f) {
   f(s.scenario);
+  f(s.kind);
   f(s.success);
   f(s.reason);
   f(s.duration_s);
@@ -90,6 +97,11 @@ void summaryFields(FlightSummary& s, F&& f) {
   f(s.final_position_error_m);
   f(s.tracking_rmse_m);
   f(s.tracking_max_m);
+  f(s.gates);
+  f(s.gates_inside);
+  f(s.crossings);
+  f(s.course_time_s);
+  f(s.blind_s_max);
   f(s.max_altitude_change_m);
   f(s.min_plan_fov_margin);
   f(s.min_true_fov_margin);
@@ -138,6 +150,19 @@ struct PutField {
   void operator()(bool b) const { w.put<std::uint8_t>(b ? 1 : 0); }
   void operator()(int v) const { w.put<std::int32_t>(v); }
   void operator()(double v) const { w.put(v); }
+  /// A presence byte, then the value when there is one.
+  void operator()(const std::optional<double>& v) const {
+    (*this)(v.has_value());
+    if (v) w.put(*v);
+  }
+  void operator()(evaluation::MissionKind k) const { w.put<std::int32_t>(static_cast<int>(k)); }
+  void operator()(const std::vector<evaluation::GateCrossing>& crossings) const {
+    w.put<std::uint64_t>(crossings.size());
+    for (const evaluation::GateCrossing& c : crossings) {
+      for (double v : {c.t_s, c.at_l.x(), c.at_l.y(), c.margin_m}) w.put(v);
+      (*this)(c.inside);
+    }
+  }
 };
 
 struct GetField {
@@ -151,6 +176,28 @@ struct GetField {
   void operator()(bool& b) const { b = r.get<std::uint8_t>() != 0; }
   void operator()(int& v) const { v = r.get<std::int32_t>(); }
   void operator()(double& v) const { v = r.get<double>(); }
+  void operator()(std::optional<double>& v) const {
+    bool present = false;
+    (*this)(present);
+    v.reset();
+    if (present) v = r.get<double>();
+  }
+  void operator()(evaluation::MissionKind& k) const {
+    const auto v = r.get<std::int32_t>();
+    if (v < 0 || v > static_cast<int>(evaluation::MissionKind::kOrbit))
+      r.fail("unknown mission kind");
+    k = static_cast<evaluation::MissionKind>(v);
+  }
+  void operator()(std::vector<evaluation::GateCrossing>& crossings) const {
+    crossings.resize(r.count(4 * sizeof(double) + 1));
+    for (evaluation::GateCrossing& c : crossings) {
+      c.t_s = r.get<double>();
+      c.at_l.x() = r.get<double>();
+      c.at_l.y() = r.get<double>();
+      c.margin_m = r.get<double>();
+      (*this)(c.inside);
+    }
+  }
 };
 
 }  // namespace

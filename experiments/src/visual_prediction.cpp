@@ -12,9 +12,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "pcvpc/evaluation/plots.hpp"
 #include "pcvpc/experiments/outputs.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
-#include "pcvpc/experiments/plots.hpp"
 #include "pcvpc/model/bearing.hpp"
 #include "pcvpc/model/interaction.hpp"
 #include "pcvpc/runner/log_io.hpp"
@@ -23,6 +23,11 @@
 #include "pcvpc/truth_t.hpp"
 
 namespace pcvpc::experiments {
+
+using evaluation::FlightEvaluator;
+using evaluation::num;
+using evaluation::runGnuplot;
+using evaluation::writeColumns;
 
 using model::Quat;
 using model::State;
@@ -242,11 +247,13 @@ struct Study {
 std::vector<runner::TrialConfig> predictionFlights(const ExperimentOptions& opt, double speed,
                                                    int flights, const OutputDirs& dirs) {
   std::vector<runner::TrialConfig> cfgs;
-  const runner::Mission mission = runner::missionFor(
-      sweptScenario(opt, "quarter_circle").atSpeed(speed, 1), opt.stack.controller.camera_mount);
+  const sim::Scenario arc = sweptScenario(opt, "quarter_circle");
+  const runner::StackParams stack = opt.stackFor(arc);
+  const runner::Mission mission =
+      runner::missionFor(arc.atSpeed(speed, 1), stack.controller.camera_mount);
   for (int k = 0; k < flights; ++k) {
     runner::TrialConfig c;
-    c.stack = opt.stack;
+    c.stack = stack;
     // Truth at up to 1 kHz (the physics grid) so that the interval mean of the true twist is exact
     // to the physics step; SIM_TRUTH feeds no flight node, so the flight itself is unchanged.
     c.stack.sim.sensors.truth_hz =

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 namespace pcvpc::params {
@@ -28,7 +29,8 @@ ParamReader::ParamReader(ParamReader&&) noexcept = default;
 ParamReader& ParamReader::operator=(ParamReader&&) noexcept = default;
 ParamReader::~ParamReader() = default;
 
-ParamReader ParamReader::fromString(const std::string& yaml, const std::string& source_name) {
+ParamReader ParamReader::fromString(const std::string& yaml, const std::string& source_name,
+                                    const std::string& prefix) {
   YAML::Node n;
   try {
     n = YAML::Load(yaml);
@@ -38,9 +40,10 @@ ParamReader ParamReader::fromString(const std::string& yaml, const std::string& 
                       std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
   if (!n.IsNull() && !n.IsMap()) {
-    throw ConfigError(source_name + ": top level must be a mapping of key: value");
+    if (prefix.empty()) throw ConfigError(source_name + ": top level must be a mapping of key: value");
+    throw ConfigError(source_name, prefix, "expected a mapping of key: value");
   }
-  return ParamReader(std::make_unique<YAML::Node>(n), source_name, "");
+  return ParamReader(std::make_unique<YAML::Node>(n), source_name, prefix);
 }
 
 ParamReader ParamReader::fromFile(const std::string& path) {
@@ -67,7 +70,7 @@ std::string ParamReader::qualified(const std::string& key) const {
 }
 
 void ParamReader::fail(const std::string& key, const std::string& problem) const {
-  throw ConfigError(source_ + ": key '" + qualified(key) + "': " + problem);
+  throw ConfigError(source_, qualified(key), problem);
 }
 
 bool ParamReader::has(const std::string& key) const {
@@ -282,7 +285,9 @@ void ParamReader::readQuaternion(const std::string& key, Eigen::Quaterniond& val
     fail(key,
          "quaternion [w, x, y, z] must have unit norm (within 1e-3), norm is " + fmt(wxyz.norm()));
   }
-  wxyz.normalize();
+  // A quaternion within rounding of unit norm is kept as written: normalising it again can move
+  // its last bits, and a struct written out (YamlWriter) must load back to itself.
+  if (std::abs(wxyz.norm() - 1.0) > 4.0 * std::numeric_limits<double>::epsilon()) wxyz.normalize();
   value = Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
 }
 
@@ -318,6 +323,14 @@ void ParamReader::sequence(const std::string& key,
   }
 }
 
+std::string ParamReader::yamlText(const std::string& key) {
+  const YAML::Node n = child(key);
+  if (!n.IsDefined() || n.IsNull()) return "";
+  YAML::Emitter out;
+  out << n;
+  return out.c_str();
+}
+
 void ParamReader::finish() {
   if (!node_->IsMap()) return;
   for (const auto& kv : *node_) {
@@ -337,7 +350,7 @@ std::string FieldValidator::qualified(const std::string& key) const {
 }
 
 void FieldValidator::fail(const std::string& key, const std::string& problem) const {
-  throw ConfigError(source_ + ": key '" + qualified(key) + "': " + problem);
+  throw ConfigError(source_, qualified(key), problem);
 }
 
 void FieldValidator::field(const char* key, const double& v, double min, double max, const char*) {
@@ -593,6 +606,70 @@ void YamlWriter::sectionText(const char* key, const char* doc, const std::string
   if (indent_ == 0 && !text_.empty()) text_ += "\n";
   if (doc != nullptr && doc[0] != '\0') text_ += commentBlock(lead, doc);
   text_ += lead + key + ":\n" + body;
+}
+
+std::string numberText(double v) { return exact(v); }
+
+namespace {
+void collectLeaves(const YAML::Node& n, const std::string& prefix, std::vector<std::string>* out) {
+  for (const auto& kv : n) {
+    const std::string key = prefix + kv.first.as<std::string>();
+    if (kv.second.IsMap() && kv.second.size() > 0) {
+      collectLeaves(kv.second, key + ".", out);
+    } else {
+      out->push_back(key);
+    }
+  }
+}
+
+YAML::Node parsed(const std::string& yaml, const std::string& source_name) {
+  YAML::Node n;
+  try {
+    n = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(source_name + ": YAML parse error at line " +
+                      std::to_string(e.mark.line + 1) + ", column " +
+                      std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  if (!n.IsNull() && !n.IsMap()) {
+    throw ConfigError(source_name + ": top level must be a mapping of key: value");
+  }
+  return n;
+}
+}  // namespace
+
+std::vector<std::string> leafKeys(const std::string& yaml, const std::string& source_name) {
+  std::vector<std::string> out;
+  const YAML::Node n = parsed(yaml, source_name);
+  if (n.IsMap()) collectLeaves(n, "", &out);
+  return out;
+}
+
+bool keysOverlap(const std::string& a, const std::string& b) {
+  const auto holds = [](const std::string& outer, const std::string& inner) {
+    return inner.size() > outer.size() && inner.compare(0, outer.size(), outer) == 0 &&
+           inner[outer.size()] == '.';
+  };
+  return a == b || holds(a, b) || holds(b, a);
+}
+
+std::optional<std::string> valueAt(const std::string& yaml, const std::string& key) {
+  YAML::Node n = parsed(yaml, "<yaml>");
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
+    if (!n.IsMap()) return std::nullopt;
+    const YAML::Node& map = n;  // const: looking a key up must not insert it
+    const YAML::Node next = map[part];
+    if (!next.IsDefined()) return std::nullopt;
+    n.reset(next);
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  YAML::Emitter out;
+  out << YAML::Flow << n;
+  return std::string(out.c_str());
 }
 
 int runOrExit2(const std::function<int()>& body) {

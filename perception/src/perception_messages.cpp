@@ -60,6 +60,8 @@ std::optional<ImageFrame> frameOf(const image_t& m) {
   f.cx_px = m.cx;
   f.cy_px = m.cy;
   for (int i = 0; i < 5; ++i) f.distortion[static_cast<std::size_t>(i)] = m.distortion[i];
+  f.distortion_model = m.distortion_model;
+  for (int i = 0; i < 8; ++i) f.distortion_ext[static_cast<std::size_t>(i)] = m.distortion_ext[i];
   return f;
 }
 
@@ -76,6 +78,8 @@ image_t toMessage(const ImageFrame& f) {
   m.cx = f.cx_px;
   m.cy = f.cy_px;
   for (int i = 0; i < 5; ++i) m.distortion[i] = f.distortion[static_cast<std::size_t>(i)];
+  m.distortion_model = static_cast<std::int8_t>(f.distortion_model);
+  for (int i = 0; i < 8; ++i) m.distortion_ext[i] = f.distortion_ext[static_cast<std::size_t>(i)];
   if (f.data != nullptr) m.data.assign(f.data, f.data + f.size_bytes);
   m.size = static_cast<std::int32_t>(m.data.size());
   return m;

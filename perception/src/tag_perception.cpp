@@ -106,7 +106,7 @@ double bundleWeight(const std::string& weighting, const TagMeasurement& t) {
 
 /// Cached undistortion maps of the last intrinsics seen, and the rectified frame.
 struct TagPerception::RectifyCache {
-  std::array<double, 11> key{};
+  std::array<double, 15> key{};
   std::array<double, 4> k_rect{};  // fx, fy, cx, cy of the rectified camera [px]
   cv::Mat map1, map2, image;
   std::unique_ptr<image_u8_t> view;
@@ -146,6 +146,23 @@ TagPerception::~TagPerception() {
   if (family_ != nullptr) family_destroy_(family_);
 }
 
+model::CameraIntrinsics intrinsicsOf(const ImageFrame& frame) {
+  model::CameraIntrinsics k;
+  k.width_px = frame.width_px;
+  k.height_px = frame.height_px;
+  k.fx_px = frame.fx_px;
+  k.fy_px = frame.fy_px;
+  k.cx_px = frame.cx_px;
+  k.cy_px = frame.cy_px;
+  const auto lens = static_cast<model::LensModel>(frame.distortion_model);
+  std::array<double, 8> c = frame.distortion_ext;
+  if (lens == model::LensModel::kPlumbBob) {
+    c.fill(0.0);
+    for (std::size_t i = 0; i < 5; ++i) c[i] = frame.distortion[i];
+  }
+  return model::withLens(k, lens, c);
+}
+
 TagRejection TagPerception::validateFrame(const ImageFrame& f) {
   if (f.format != PixelFormat::kMono8) return TagRejection::kBadFormat;
   if (f.width_px < kMinImageSidePx || f.height_px < kMinImageSidePx || f.stride_bytes < f.width_px)
@@ -161,6 +178,10 @@ TagRejection TagPerception::validateFrame(const ImageFrame& f) {
   for (double v : f.distortion) {
     if (!std::isfinite(v)) return TagRejection::kBadIntrinsics;
   }
+  for (double v : f.distortion_ext) {
+    if (!std::isfinite(v)) return TagRejection::kBadIntrinsics;
+  }
+  if (f.distortion_model < 0 || f.distortion_model > 2) return TagRejection::kBadIntrinsics;
   if (!(f.fx_px > 0.0) || !(f.fy_px > 0.0)) return TagRejection::kBadIntrinsics;
   return TagRejection::kNone;
 }
@@ -200,28 +221,38 @@ const image_u8_t* TagPerception::rectified(const ImageFrame& frame,
                                            const model::PinholeCamera& camera) {
   const model::CameraIntrinsics& k = camera.intrinsics();
   auto& rc = *rectify_;
-  const std::array<double, 11> key{double(frame.width_px),
+  const std::array<double, 8>& c = camera.lensCoefficients();
+  const std::array<double, 15> key{double(frame.width_px),
                                    double(frame.height_px),
                                    k.fx_px,
                                    k.fy_px,
                                    k.cx_px,
                                    k.cy_px,
-                                   k.distortion[0],
-                                   k.distortion[1],
-                                   k.distortion[2],
-                                   k.distortion[3],
-                                   k.distortion[4]};
+                                   double(camera.lensModel()),
+                                   c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]};
   if (rc.map1.empty() || key != rc.key) {
-    // Undistorted pinhole camera of the same size that still sees every pixel of the frame
-    // (alpha = 1; for barrel distortion its focal length is a little shorter).
     const cv::Matx33d K(k.fx_px, 0, k.cx_px, 0, k.fy_px, k.cy_px, 0, 0, 1);
-    const cv::Vec<double, 5> D(k.distortion[0], k.distortion[1], k.distortion[2], k.distortion[3],
-                               k.distortion[4]);
     const cv::Size size(frame.width_px, frame.height_px);
-    const cv::Mat K_rect = cv::getOptimalNewCameraMatrix(K, D, size, 1.0, size);
+    cv::Mat K_rect;
+    if (camera.lensModel() == model::LensModel::kEquidistant) {
+      // A pinhole cannot show a wide fisheye's whole field: balance 0 keeps the central part at
+      // the lens's own scale, where a tag far enough off the axis to fail on the frame is.
+      const cv::Vec4d D(c[0], c[1], c[2], c[3]);
+      cv::fisheye::estimateNewCameraMatrixForUndistortRectify(K, D, size, cv::Matx33d::eye(),
+                                                              K_rect, 0.0);
+      cv::fisheye::initUndistortRectifyMap(K, D, cv::Matx33d::eye(), K_rect, size, CV_16SC2,
+                                           rc.map1, rc.map2);
+    } else {
+      // Undistorted pinhole camera of the same size that still sees every pixel of the frame
+      // (alpha = 1; for barrel distortion its focal length is a little shorter).
+      const cv::Mat D = camera.lensModel() == model::LensModel::kPlumbBob
+                            ? cv::Mat(cv::Matx<double, 1, 5>(c.data()))
+                            : cv::Mat(cv::Matx<double, 1, 8>(c.data()));
+      K_rect = cv::getOptimalNewCameraMatrix(K, D, size, 1.0, size);
+      cv::initUndistortRectifyMap(K, D, cv::noArray(), K_rect, size, CV_16SC2, rc.map1, rc.map2);
+    }
     rc.k_rect = {K_rect.at<double>(0, 0), K_rect.at<double>(1, 1), K_rect.at<double>(0, 2),
                  K_rect.at<double>(1, 2)};
-    cv::initUndistortRectifyMap(K, D, cv::noArray(), K_rect, size, CV_16SC2, rc.map1, rc.map2);
     rc.key = key;
   }
   const cv::Mat src(frame.height_px, frame.width_px, CV_8U, const_cast<std::uint8_t*>(frame.data),
@@ -243,15 +274,7 @@ TagDetection TagPerception::process(const ImageFrame& frame, std::int64_t proces
   }
   ++counters_.received;
 
-  model::CameraIntrinsics k;
-  k.width_px = frame.width_px;
-  k.height_px = frame.height_px;
-  k.fx_px = frame.fx_px;
-  k.fy_px = frame.fy_px;
-  k.cx_px = frame.cx_px;
-  k.cy_px = frame.cy_px;
-  for (int i = 0; i < 5; ++i) k.distortion[i] = frame.distortion[i];
-  const model::PinholeCamera camera(k);
+  const model::PinholeCamera camera(intrinsicsOf(frame));
   const bool distorted = camera.hasDistortion();
   const int target = params_.targetId();
   // The ids whose measurement is the frame's feature: the target, or every tag of the bundle.

@@ -158,12 +158,56 @@ bool solveAprilTag(const std::array<Vec2, 4>& xy, double s, Vec3* t, Quat* q) {
 
 }  // namespace
 
+std::vector<Vec2> undistortPixels(const std::vector<Vec2>& px, const model::PinholeCamera& camera) {
+  std::vector<Vec2> out(px.size(), Vec2::Constant(std::numeric_limits<double>::quiet_NaN()));
+  if (px.empty()) return out;
+  const model::CameraIntrinsics& k = camera.intrinsics();
+  const cv::Matx33d K(k.fx_px, 0, k.cx_px, 0, k.fy_px, k.cy_px, 0, 0, 1);
+  const std::array<double, 8>& c = camera.lensCoefficients();
+  std::vector<cv::Point2d> src, dst;
+  src.reserve(px.size());
+  for (const Vec2& p : px) src.emplace_back(p.x(), p.y());
+  const cv::TermCriteria crit(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12);
+  switch (camera.lensModel()) {
+    case model::LensModel::kEquidistant:
+      cv::fisheye::undistortPoints(src, dst, K, cv::Vec4d(c[0], c[1], c[2], c[3]), cv::noArray(),
+                                   cv::noArray(), crit);
+      break;
+    case model::LensModel::kRationalPolynomial:
+      cv::undistortPoints(src, dst, K, cv::Matx<double, 1, 8>(c.data()), cv::noArray(),
+                          cv::noArray(), crit);
+      break;
+    case model::LensModel::kPlumbBob:
+      cv::undistortPoints(src, dst, K, cv::Matx<double, 1, 5>(c.data()), cv::noArray(),
+                          cv::noArray(), crit);
+      break;
+  }
+  const auto onto = [&](const Vec2& xy, const Vec2& p) {
+    return xy.allFinite() && (camera.normalisedToPixel(xy) - p).norm() < 1e-3;
+  };
+  for (std::size_t i = 0; i < px.size(); ++i) {
+    // OpenCV answers something for every pixel: keep only what maps back onto it (an equidistant
+    // point beyond 90°, or a barrel beyond its fold, does not). cv::undistortPoints' fixed-point
+    // iteration diverges near the corners of a strong barrel (k1 = −0.3 beyond r ≈ 1.3) where the
+    // lens is still invertible: there the camera model's Newton iteration answers.
+    const Vec2 xy(dst[i].x, dst[i].y);
+    if (onto(xy, px[i])) {
+      out[i] = xy;
+    } else if (const Vec2 n = camera.pixelToNormalised(px[i]); onto(n, px[i])) {
+      out[i] = n;
+    }
+  }
+  return out;
+}
+
 TagPose solveTagPose(const std::array<Vec2, 4>& corners_px, const model::PinholeCamera& camera,
                      double tag_size_m, PoseMethod method, bool refine_lm) {
   TagPose out;
   std::array<Vec2, 4> xy;
+  const std::vector<Vec2> und =
+      undistortPixels(std::vector<Vec2>(corners_px.begin(), corners_px.end()), camera);
   for (int i = 0; i < 4; ++i) {
-    xy[i] = camera.pixelToNormalised(corners_px[i]);
+    xy[i] = und[static_cast<std::size_t>(i)];
     if (!xy[i].allFinite()) return out;
   }
   if (!isProperQuad(xy)) return out;

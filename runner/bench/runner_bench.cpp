@@ -1,5 +1,6 @@
 // pcvpc_bench lockstep [--speed V] [--seconds S]: simulated seconds per wall second of a
 //   quarter-circle flight with rendering, detection, estimation and NMPC on one core.
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -30,7 +31,7 @@ PCVPC_REGISTER_BENCH(
       .add("sim_s", r.sim_time_s)
       .add("wall_s", r.wall_time_s);
   j.add("realtime_factor", r.sim_time_s / r.wall_time_s).add("solves", r.controller_solves);
-  j.add("solve_p50_ms", r.summary.solve_p50_ms).add("success", r.summary.success);
+  j.add("solve_p50_ms", r.summary.solve_p50_ms.value_or(NAN)).add("success", r.summary.success);
   j.print();
   return 0;
 }

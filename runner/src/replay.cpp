@@ -10,11 +10,11 @@
 #include "pcvpc/bench/bench.hpp"
 #include "pcvpc/controller/controller_node.hpp"
 #include "pcvpc/estimator/estimator_node.hpp"
+#include "pcvpc/evaluation/report.hpp"
 #include "pcvpc/model/bearing.hpp"
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/perception/perception_node.hpp"
 #include "pcvpc/runner/log_io.hpp"
-#include "pcvpc/experiments/report.hpp"
 #include "pcvpc/runner/trial.hpp"
 #include "pcvpc/transport/channels.hpp"
 #include "pcvpc/transport/flight.hpp"
@@ -22,7 +22,7 @@
 
 namespace pcvpc::runner {
 
-using experiments::num;
+using evaluation::num;
 
 namespace {
 

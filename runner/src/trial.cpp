@@ -8,6 +8,7 @@
 
 #include "pcvpc/controller/controller_node.hpp"
 #include "pcvpc/estimator/estimator_node.hpp"
+#include "pcvpc/evaluation/gate_course.hpp"
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/perception/perception_node.hpp"
 #include "pcvpc/reference_t.hpp"
@@ -49,9 +50,10 @@ Mission missionFor(const sim::Scenario& scenario, const model::CameraMount& moun
   m.scenario = scenario;
   m.mission = scenario.mission;  // landmark-relative: the controller's params take it as it is
   m.eval.scenario = scenario.name;
+  m.eval.camera_mount = mount;
   const sim::Mission& sm = scenario.mission;
   if (sm.type == "gate_reach") {
-    m.eval.kind = experiments::EvaluationSpec::Kind::kGateReach;
+    m.eval.kind = evaluation::MissionKind::kGateReach;
     // Body position at which a level camera on the reference heading (or facing the tag along
     // its normal) sees the tag centre at s*, distance d*.
     model::Quat goal_q_wb;
@@ -59,8 +61,15 @@ Mission missionFor(const sim::Scenario& scenario, const model::CameraMount& moun
     // Run length: the convergence limit plus time to show it stays converged.
     m.scenario.duration_s = std::max(m.scenario.duration_s, m.eval.converge_time_limit_s + 3.0);
   } else if (sm.type == "trajectory") {
-    m.eval.kind = experiments::EvaluationSpec::Kind::kTrajectory;
+    m.eval.kind = sm.trajectory == "gates"   ? evaluation::MissionKind::kGateCourse
+                  : sm.trajectory == "orbit" ? evaluation::MissionKind::kOrbit
+                                             : evaluation::MissionKind::kTrajectory;
     m.eval.trajectory = std::shared_ptr<const model::Trajectory>(scenario.trajectory().release());
+    if (m.eval.kind == evaluation::MissionKind::kGateCourse) {
+      const evaluation::CourseWorld course = evaluation::courseWorld(scenario);
+      m.eval.gates = course.gates;
+      m.eval.gate_tags_w = course.tags_w;
+    }
   } else {
     throw std::invalid_argument("scenario '" + scenario.name + "' has mission type '" + sm.type +
                                 "' that the runners cannot judge");
@@ -187,9 +196,11 @@ TrialOutcome runTrial(const TrialConfig& config) {
   for (const MessageFlood& f : config.floods) {
     runner.scheduleFlood(utimeAt(f.t0_s), utimeAt(f.t1_s), f.rate_hz, f.seed, f.bad_stamps);
   }
-  experiments::EvaluationSpec spec = config.mission.eval;
-  spec.image = experiments::ImageBounds::of(config.stack.sim.camera, cp.ocp);
-  auto evaluator = std::make_shared<experiments::FlightEvaluator>(spec);
+  evaluation::EvaluationSpec spec = config.mission.eval;
+  spec.image = evaluation::ImageBounds::of(config.stack.sim.camera, cp.ocp);
+  spec.camera_mount = config.stack.sim.camera_mount;  // the true camera's
+  spec.handover_distance_m = config.stack.estimator.handover_distance_m;
+  auto evaluator = std::make_shared<evaluation::FlightEvaluator>(spec);
   std::unique_ptr<LogWriter> log;
   if (!config.log_path.empty()) log = std::make_unique<LogWriter>(config.log_path);
   StopMonitor stop(kStartUtime, config.stack.sim.vehicle.ground_clearance_m);

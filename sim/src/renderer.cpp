@@ -304,7 +304,13 @@ void SceneRenderer::render(const Vec3& p_wc, const Quat& q_wc_in,
   img->fy = k_.fy_px;
   img->cx = k_.cx_px;
   img->cy = k_.cy_px;
-  for (int i = 0; i < 5; ++i) img->distortion[i] = k_.distortion[i];
+  // The lens: the model (LensModel's values are image_t's), its coefficients in OpenCV order, and
+  // the plumb-bob ones in distortion[5] (zero for the other models).
+  const std::array<double, 8>& lens = camera_.lensCoefficients();
+  img->distortion_model = static_cast<std::int8_t>(camera_.lensModel());
+  for (int i = 0; i < 5; ++i)
+    img->distortion[i] = camera_.lensModel() == model::LensModel::kPlumbBob ? lens[i] : 0.0;
+  for (int i = 0; i < 8; ++i) img->distortion_ext[i] = lens[i];
   img->size = W * H;
   img->data.resize(static_cast<std::size_t>(img->size));
   if (options.blank) {

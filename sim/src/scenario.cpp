@@ -11,6 +11,7 @@
 
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/sim/sensors.hpp"
+#include "pcvpc/sim/sim_params.hpp"
 
 namespace pcvpc::sim {
 
@@ -123,6 +124,47 @@ void readLandmarks(params::ParamReader& r, std::vector<Landmark>* out,
   for (const Landmark& l : landmarks) order->push_back(l.name);  // default order
 }
 
+/// The per-node sections as text: each a mapping, the sim's loading as the sim's own file would
+/// over the built-in defaults with the vehicle's keys, the controller's without a mission, none
+/// setting a node key that `vehicle` sets.
+void readNodeSections(params::ParamReader& r, const VehicleSpec& vehicle,
+                      std::map<std::string, std::string>* out) {
+  const std::string& file = r.sourceName();
+  const std::vector<VehicleSpec::Assignment> set_by_vehicle = vehicle.assignments();
+  for (const std::string& node : Scenario::nodeSections()) {
+    if (!r.has(node)) continue;
+    const std::string text = r.yamlText(node);
+    if (text.empty()) continue;
+    params::ParamReader::fromString(text, file, node);  // a mapping, or it names the key
+    if (node == "sim") {
+      SimParams base;
+      try {
+        base = params::overlayParamsFromString(SimParams(), vehicle.nodeYaml("sim"), file, "sim");
+      } catch (const params::ConfigError&) {
+        base = SimParams();  // the vehicle's own problem: runner::stackFor names its key
+      }
+      params::overlayParamsFromString(base, text, file, node);
+    }
+    for (const std::string& leaf : params::leafKeys(text, file)) {
+      const std::string key = node + "." + leaf;
+      if (node == "controller" && params::keysOverlap(leaf, "mission")) {
+        throw params::ConfigError(file, key,
+                                  "the controller's mission is the scenario's own (its mission: "
+                                  "section, relative to the landmark), not a node key");
+      }
+      for (const VehicleSpec::Assignment& a : set_by_vehicle) {
+        if (params::keysOverlap(key, a.node_key)) {
+          throw params::ConfigError(file, key,
+                                    "also set by 'vehicle." + a.vehicle_key +
+                                        "' (a vehicle key sets " + a.node_key +
+                                        " for every node that reads it): give it once");
+        }
+      }
+    }
+    (*out)[node] = text;
+  }
+}
+
 void readWindow(params::ParamReader& c, TimeWindow* w) {
   c.read("t0_s", w->t0_s, 0.0, 1e6);
   c.read("t1_s", w->t1_s, 0.0, 1e6);
@@ -206,6 +248,9 @@ void Scenario::load(params::ParamReader& r) {
   });
   r.section("bounds", [&](params::ParamReader& c) { params::readFields(c, bounds); });
   r.section("faults", [&](params::ParamReader& c) { faults.load(c); });
+  source = r.sourceName();
+  r.section("vehicle", [&](params::ParamReader& c) { vehicle.load(c); });
+  readNodeSections(r, vehicle, &node_params);
   if (initial.at_path_start && mission.type != "trajectory") {
     r.fail("initial.at_path_start", "needs a trajectory mission (mission.type: trajectory)");
   }
@@ -214,6 +259,11 @@ void Scenario::load(params::ParamReader& r) {
   } catch (const std::invalid_argument& e) {
     r.fail("mission", e.what());
   }
+}
+
+const std::vector<std::string>& Scenario::nodeSections() {
+  static const std::vector<std::string> kNodes = {"sim", "perception", "estimator", "controller"};
+  return kNodes;
 }
 
 const Landmark* Scenario::findLandmark(const std::string& landmark_name) const {
@@ -348,6 +398,20 @@ std::string flownScenarioYaml(const std::string& source_path, const Scenario& fl
   s["name"] = flown.name;
   s["mission"] = YAML::Load(params::toYaml(flown.mission));
   if (duration_s > 0.0) s["duration_s"] = duration_s;
+  // The vehicle and the node sections flown, which code may have set (an experiment's vehicle).
+  if (flown.vehicle.empty()) {
+    s.remove("vehicle");
+  } else {
+    s["vehicle"] = YAML::Load(params::toYaml(flown.vehicle));
+  }
+  for (const std::string& node : Scenario::nodeSections()) {
+    const auto it = flown.node_params.find(node);
+    if (it == flown.node_params.end()) {
+      s.remove(node);
+    } else {
+      s[node] = YAML::Load(it->second);
+    }
+  }
   const std::string text = header + YAML::Dump(s) + "\n";
 
   // The file must be the flight: every quantity the sim and the evaluation take from it, bit for
@@ -368,7 +432,9 @@ std::string flownScenarioYaml(const std::string& source_path, const Scenario& fl
       {"initial.q_wb", same_q(back.initial.q_wb, flown.initial.q_wb)},
       {"landmark.p_w", back.landmark.p_w == flown.landmark.p_w},
       {"landmark.q_wl", same_q(back.landmark.q_wl, flown.landmark.q_wl)},
-      {"mission", params::toYaml(back.mission) == params::toYaml(flown.mission)}};
+      {"mission", params::toYaml(back.mission) == params::toYaml(flown.mission)},
+      {"vehicle", params::toYaml(back.vehicle) == params::toYaml(flown.vehicle)},
+      {"node sections", back.node_params == flown.node_params}};
   for (const auto& [what, ok] : same) {
     if (!ok) {
       throw params::ConfigError(written_name + ": written scenario does not load back the same (" +

@@ -7,8 +7,10 @@
 #include <iostream>
 #include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include "pcvpc/params/params.hpp"
+#include "pcvpc/runner/trial.hpp"
 #include "pcvpc/sim/simulator.hpp"
 #include "pcvpc/sim/truth_channel.hpp"
 #include "pcvpc/transport/channels.hpp"
@@ -43,7 +45,9 @@ int main(int argc, char** argv) {
   bool no_camera = false;
   app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or udpm ttl=0)");
   app.add_option("--truth-lcm-url", truth_url, "LCM URL for SIM_TRUTH (default: --lcm-url)");
-  app.add_option("--config", config, "simulator params YAML (config/sim.yaml)");
+  app.add_option("--config", config,
+                 "simulator params YAML (config/sim.yaml): its keys override the scenario's "
+                 "vehicle: and sim: section");
   app.add_option(
          "--scenario", scenario_arg,
          "a name of config/scenarios/ (gate_reach_1..5, quarter_circle, ...) or a YAML file")
@@ -68,9 +72,15 @@ int main(int argc, char** argv) {
   return pcvpc::params::runOrExit2([&]() -> int {
     namespace sim = pcvpc::sim;
     namespace tr = pcvpc::transport;
-    const auto params = pcvpc::params::loadParams<sim::SimParams>(config);
     sim::Scenario scenario =
         sim::withOverrides(sim::loadScenario(scenario_arg), speed, passes, duration_s);
+    // The params every tool gives the sim of this flight (runner::stackFor): built-in defaults <
+    // the scenario's vehicle: and sim: section < --config (./pcvpc fly's holds every key flown).
+    std::vector<pcvpc::runner::ParamsLayer> layers;
+    if (!config.empty()) layers.push_back(pcvpc::runner::ParamsLayer::file("--config", config, "sim"));
+    const pcvpc::runner::StackParams defaults;
+    const pcvpc::runner::StackParams stack = pcvpc::runner::stackFor(scenario, defaults, layers);
+    const sim::SimParams& params = stack.sim;
     if (seed >= 0) scenario.seed = seed;
 
     const std::string url = tr::resolveLcmUrl(lcm_url);

@@ -1,16 +1,16 @@
 # Experiments (label `experiments`): the visual-prediction study against point kinematics, and
 # every experiment of pcvpc_experiment in a reduced form (outputs parse; a failing flight is reported
-# as failed), and campaign shards merged against the unsharded run (shards_test.sh). The flight
-# evaluator, gate passages and the latency analysis (label `core`) on hand-made streams; the
-# point-mass bounds against closed forms.
+# as failed), and campaign shards merged against the unsharded run (shards_test.sh). The latency
+# analysis (label `core`) on hand-made streams, trial records bit for bit; the point-mass bounds
+# against closed forms. The flight evaluator's own tests are in tests/evaluation/.
 pcvpc_add_test(NAME experiments_unit_tests LABEL experiments
   SOURCES visual_prediction_test.cpp
   LIBS pcvpc_experiments
   TIMEOUT 120)
 
 pcvpc_add_test(NAME experiments_evaluation_tests LABEL core
-  SOURCES evaluator_test.cpp latency_test.cpp fastest_arc_test.cpp trial_record_test.cpp
-    gate_crossing_test.cpp course_bound_test.cpp
+  SOURCES latency_test.cpp fastest_arc_test.cpp trial_record_test.cpp course_bound_test.cpp
+    experiment_stack_test.cpp
   LIBS pcvpc_experiments)
 
 # Gates at any pose (lockstep flights): the landmark-frame objective against the paper's.

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <set>
 #include <sstream>
@@ -240,9 +241,31 @@ TEST(Experiments, ThePaperConfigurationLoadsAndFliesTableII) {
                                         "--quick --trials 1 --speeds 8 --config '" +
                                             std::string(PCVPC_SOURCE_DIR) + "/config/paper.yaml'");
   EXPECT_EQ(r.rc, 0) << whatHappened(r);
+  // Every key the file sets is what the trials flew (the experiment's stack.yaml), so a --config
+  // that was ignored fails here: paper.yaml sets keys away from the defaults (the formulation's
+  // switches, solver settings).
+  const YAML::Node paper = YAML::LoadFile(std::string(PCVPC_SOURCE_DIR) + "/config/paper.yaml");
+  const YAML::Node flown = YAML::LoadFile((fs::path(r.dir) / "stack.yaml").string());
+  int keys = 0;
+  const std::function<void(const YAML::Node&, const YAML::Node&, const std::string&)> same =
+      [&](const YAML::Node& want, const YAML::Node& got, const std::string& key) {
+        if (want.IsMap()) {
+          for (const auto& kv : want) {
+            const std::string k = kv.first.as<std::string>();
+            ASSERT_TRUE(got.IsMap() && got[k]) << key + k << " missing from stack.yaml";
+            same(kv.second, got[k], key + k + ".");
+          }
+          return;
+        }
+        ++keys;
+        EXPECT_EQ(YAML::Dump(want), YAML::Dump(got)) << key << " is not what the trials flew";
+      };
+  same(paper, flown, "");
+  EXPECT_GT(keys, 100);
   const YAML::Node rows = checkSummary(r, "success-rate");
   ASSERT_EQ(rows.size(), 2u);
   for (const auto& row : rows) {  // the paper's 100 % with and 80 % without: one trial each
+    EXPECT_EQ(row["trials"].as<int>(), 1);
     EXPECT_EQ(row["successes"].as<int>(), row["trials"].as<int>())
         << (row["perception"].as<bool>() ? "with" : "without") << " the perception objective";
   }

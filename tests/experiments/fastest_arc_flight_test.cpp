@@ -10,6 +10,7 @@
 #include <cmath>
 #include <thread>
 
+#include "pcvpc/evaluation/verdict.hpp"
 #include "pcvpc/experiments/fastest_arc.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
 
@@ -28,16 +29,19 @@ TEST(FastestArc, TiltedCameraFliesWithinTenPercentOfThePointMassBound) {
 
   const int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const std::vector<runner::TrialOutcome> out = runTrials(row.trials, jobs, "fastest-arc");
-  RowTally row_tally;
+  evaluation::RowTally row_tally;
   for (std::size_t k = 0; k < out.size(); ++k) {
     row_tally.add(out[k].summary);
-    if (!out[k].summary.success) std::cout << "trial " << k << ": " << out[k].summary.reason << "\n";
+    if (!out[k].summary.success) {
+      std::cout << "trial " << k << ": " << evaluation::verdictLine(out[k].summary) << "\n";
+    }
   }
   std::cout << "pass " << pass << " s, bound " << bound << " s, ratio " << pass / bound << "; "
             << row_tally.successes << "/20 successes; true feature past the bound "
-            << row_tally.max_true_fov_violation_successful << "\n";
+            << evaluation::text(row_tally.max_true_fov_violation_successful, 3) << "\n";
   EXPECT_GE(row_tally.successes, 19);
-  EXPECT_LE(row_tally.max_true_fov_violation_successful, 0.02);
+  ASSERT_TRUE(row_tally.max_true_fov_violation_successful.has_value());
+  EXPECT_LE(*row_tally.max_true_fov_violation_successful, 0.02);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <string>
 
 #include "pcvpc/controller/reference_generator.hpp"
 #include "pcvpc/experiments/fastest_arc.hpp"
@@ -59,14 +61,34 @@ TEST(FovLimitedCruiseSpeed, PutsTheLandmarkOnTheBoundOfTheImage) {
 }
 
 
-TEST(CameraUptiltConfig, IsTheDefaultMountTiltedUpByTwentyDegreesInEveryComponent) {
-  const auto stack =
-      params::loadParams<runner::StackParams>(PCVPC_SOURCE_DIR "/config/camera_uptilt_20.yaml");
-  const runner::StackParams expected = withCameraUptilt(runner::StackParams(), 20.0);
+TEST(CameraUptiltVehicle, TheTiltedRowsFlyTheDefaultMountTiltedUpInEveryComponent) {
+  // The experiment's tilted-camera rows set the vehicle in their scenario: every component gets
+  // the forward mount turned up 20° about y_B, by hand R_y(−20°) ⊗ q_bc (the optical axis z_C,
+  // x_B when level, rises by 20°).
+  ExperimentOptions opt;
+  const sim::Scenario s = withCameraUptilt(opt, sim::loadScenario("quarter_circle"), 20.0);
+  const runner::StackParams stack = opt.stackFor(s);
+  const double a = 20.0 * M_PI / 180.0;
+  const model::Vec3 axis_b(std::cos(a), 0.0, std::sin(a));
   for (const model::CameraMount* m : {&stack.sim.camera_mount, &stack.estimator.camera_mount,
                                       &stack.controller.camera_mount}) {
-    EXPECT_LT(m->q_bc.angularDistance(expected.sim.camera_mount.q_bc), 1e-5);
+    EXPECT_LT((m->q_bc * model::Vec3::UnitZ() - axis_b).norm(), 1e-12);
+    EXPECT_LT((m->q_bc * model::Vec3::UnitX() - model::Vec3::UnitY() * -1.0).norm(), 1e-12);
     EXPECT_EQ(m->p_cb_b, model::CameraMount().p_cb_b);
+  }
+  // The level rows keep the scenario as it is.
+  EXPECT_TRUE(withCameraUptilt(opt, sim::loadScenario("quarter_circle"), 0.0).vehicle.empty());
+  // A --config that sets the mount would fly the tilted rows with another camera: refused,
+  // naming the file and the key.
+  const std::string path = PCVPC_BINARY_DIR "/tests/uptilt_mount_config.yaml";
+  std::ofstream(path) << "estimator:\n  camera_mount: {q_bc: [0.5, -0.5, 0.5, -0.5]}\n";
+  opt.loadConfig(path);
+  try {
+    withCameraUptilt(opt, sim::loadScenario("quarter_circle"), 20.0);
+    ADD_FAILURE() << "a --config mount was accepted for a tilted row";
+  } catch (const params::ConfigError& e) {
+    EXPECT_EQ(e.key(), "estimator.camera_mount.q_bc") << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
   }
 }
 

@@ -9,8 +9,11 @@
 #include <iterator>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 
+#include "pcvpc/evaluation/report.hpp"
+#include "pcvpc/evaluation/verdict.hpp"
 #include "pcvpc/experiments/gate_any_pose.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
 #include "pcvpc/model/quaternion.hpp"
@@ -65,19 +68,20 @@ TEST(GateAnyPose, LandmarkFrameHoldsTheGoalOnTheNormalForEveryGateYawAndStart) {
   }
   ASSERT_EQ(configs.size(), 35u);
   const std::vector<runner::TrialOutcome> out = runTrials(configs, jobs(), "gate-any-pose");
-  double worst_err = 0, worst_yaw = 0, worst_ttc = 0;
+  double worst_err = 0, worst_yaw = 0;
+  std::optional<double> worst_ttc;
   for (std::size_t i = 0; i < configs.size(); ++i) {
     const GateHold h = judgeGateHold(configs[i], out[i]);
     const std::string what = configs[i].mission.scenario.name + " (" + out[i].summary.reason + ")";
-    EXPECT_TRUE(h.success) << what << ": converged at " << h.time_to_converge_s
+    EXPECT_TRUE(h.success) << what << ": converged at " << evaluation::text(h.time_to_converge_s)
                            << " s, last 3 s error " << h.max_error_last_m << " m, yaw "
                            << h.max_yaw_error_last_deg << "°";
     worst_err = std::max(worst_err, h.max_error_last_m);
     worst_yaw = std::max(worst_yaw, h.max_yaw_error_last_deg);
-    worst_ttc = std::max(worst_ttc, h.time_to_converge_s);
+    worst_ttc = evaluation::maxDefined(worst_ttc, h.time_to_converge_s);
   }
   std::cout << "35 flights: max error over the last 3 s " << worst_err << " m, max yaw error "
-            << worst_yaw << " deg, latest convergence " << worst_ttc << " s\n";
+            << worst_yaw << " deg, latest convergence " << evaluation::text(worst_ttc) << " s\n";
 }
 
 TEST(GateAnyPose, PaperFormulationStopsAtTheWrongPlaceOnTheCircleOfAYawedGate) {

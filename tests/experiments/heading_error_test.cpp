@@ -18,6 +18,7 @@
 #include <sstream>
 #include <thread>
 
+#include "pcvpc/evaluation/verdict.hpp"
 #include "pcvpc/experiments/gate_any_pose.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
 #include "pcvpc/model/quaternion.hpp"
@@ -60,8 +61,8 @@ runner::TrialConfig flight(double gate_yaw_deg, bool landmark_objective, Heading
 std::string describe(const GateHold& h) {
   std::ostringstream o;
   o << "final error " << h.final_error_m << " m, last 3 s error ≤ " << h.max_error_last_m
-    << " m, yaw error ≤ " << h.max_yaw_error_last_deg << "°, converged at " << h.time_to_converge_s
-    << " s, success " << h.success;
+    << " m, yaw error ≤ " << h.max_yaw_error_last_deg << "°, converged at "
+    << evaluation::text(h.time_to_converge_s) << " s, success " << h.success;
   return o.str();
 }
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "pcvpc/experiments/evaluator.hpp"
+#include "pcvpc/evaluation/evaluator.hpp"
 #include "pcvpc/experiments/fastest_points.hpp"
 #include "pcvpc/runner/trial.hpp"
 
@@ -77,7 +77,7 @@ TEST_P(FeatureLostForGood, AtTheFastestPointTheVehicleBrakesAndLandsWithinTheBra
   EXPECT_LE(s.touchdown_vertical_mps, kMaxTouchdownVerticalMps);
   // From the loss on (the blind flight before the loss is declared, then the stop).
   EXPECT_LT(s.max_tilt_after_entry_deg, kMaxTiltDeg);
-  EXPECT_LT(maxTiltFromDeg(*o.evaluator, t0), kMaxTiltDeg);
+  EXPECT_LT(evaluation::maxTiltFromDeg(*o.evaluator, t0), kMaxTiltDeg);
   EXPECT_TRUE(s.descent_announced);
   EXPECT_GE(s.min_altitude_before_landing_m, kMinAltitudeBeforeLandingM);
   // The simulator's own record of the contact agrees with the truth stream's.

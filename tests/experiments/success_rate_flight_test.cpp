@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <thread>
 
+#include "pcvpc/evaluation/verdict.hpp"
 #include "pcvpc/experiments/parallel_trials.hpp"
 #include "pcvpc/experiments/success_rate.hpp"
 
@@ -26,17 +27,19 @@ TEST(SuccessRate, TenMetresPerSecondWithThePerceptionObjectiveKeepsTheTrueFeatur
 
   const int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const std::vector<runner::TrialOutcome> out = runTrials(trials, jobs, "success-rate");
-  RowTally row_tally;
+  evaluation::RowTally row_tally;
   for (std::size_t k = 0; k < out.size(); ++k) {
     const auto& s = out[k].summary;
     row_tally.add(s);
-    std::cout << "trial " << k << ": " << (s.success ? "success" : s.reason)
-              << ", true feature past the bound " << s.max_true_fov_violation << "\n";
+    std::cout << "trial " << k << ": " << evaluation::verdictLine(s)
+              << "; true feature past the bound " << evaluation::text(s.max_true_fov_violation, 3)
+              << "\n";
   }
   std::cout << row_tally.successes << "/" << kTrials << " successes; true feature past the bound "
-            << row_tally.max_true_fov_violation_successful << " (successful trials)\n";
+            << evaluation::text(row_tally.max_true_fov_violation_successful, 3) << " (successful trials)\n";
   EXPECT_GE(row_tally.successes, 19);
-  EXPECT_LE(row_tally.max_true_fov_violation_successful, 0.02);
+  ASSERT_TRUE(row_tally.max_true_fov_violation_successful.has_value());
+  EXPECT_LE(*row_tally.max_true_fov_violation_successful, 0.02);
 }
 
 }  // namespace

@@ -1,19 +1,27 @@
 // Trial records (what a campaign shard stores for the merge): every field of a flown trial comes
-// back bit for bit — the FlightSummary (checked against its own toJson, which lists every field),
-// the outcome's counters and touchdown, each track point and detection, the kept rows, NaN and
-// -0.0 included — and a record that is truncated, over-long, of another byte order or not a
-// record at all is refused with the source named.
+// back bit for bit — the FlightSummary (checked against its own toJson, which lists every field;
+// undefined values stay undefined), the outcome's counters and touchdown, each track point and
+// detection, the kept rows, NaN and -0.0 included — and a record that is truncated, over-long, of
+// another byte order or not a record at all is refused with the source named.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 #include "pcvpc/experiments/trial_record.hpp"
 #include "pcvpc/params/params.hpp"
 
 namespace pcvpc::experiments {
 namespace {
+
+using evaluation::EvaluationSpec;
+using evaluation::FlightEvaluator;
+using evaluation::FlightSummary;
+using evaluation::GateCrossing;
+using evaluation::MissionKind;
+using evaluation::TrackPoint;
 
 /// The bits of a double (NaN == NaN, -0.0 != 0.0).
 std::uint64_t bits(double v) {
@@ -27,19 +35,29 @@ runner::TrialOutcome sampleOutcome() {
   runner::TrialOutcome o;
   FlightSummary& s = o.summary;
   s.scenario = "quarter_circle \"8 m/s\"\nsecond line";
+  s.kind = MissionKind::kGateCourse;
   s.success = true;
   s.reason = "";
-  double v = 0.125;
-  for (double* f :
-       {&s.duration_s, &s.time_to_converge_s, &s.average_speed_mps, &s.final_position_error_m,
-        &s.tracking_rmse_m, &s.tracking_max_m, &s.max_altitude_change_m, &s.min_plan_fov_margin,
-        &s.min_true_fov_margin, &s.max_true_fov_violation, &s.tag_lost_total_s,
-        &s.tag_lost_longest_s, &s.judged_tag_lost_longest_s, &s.solve_p50_ms, &s.solve_p99_ms,
-        &s.solve_max_ms, &s.max_tilt_deg, &s.mean_abs_s}) {
+  s.duration_s = 0.125;
+  double v = 0.3;
+  for (std::optional<double>* f :
+       {&s.tracking_rmse_m, &s.tracking_max_m, &s.course_time_s, &s.blind_s_max,
+        &s.max_altitude_change_m, &s.min_plan_fov_margin, &s.min_true_fov_margin,
+        &s.max_true_fov_violation, &s.tag_lost_total_s, &s.tag_lost_longest_s,
+        &s.judged_tag_lost_longest_s, &s.solve_p50_ms, &s.solve_p99_ms, &s.solve_max_ms,
+        &s.max_tilt_deg, &s.mean_abs_s}) {
     *f = v;
     v = v * 1.7 + 1.0 / 3.0;
   }
+  // A gate course defines no convergence: those stay undefined, and must come back so.
+  s.time_to_converge_s.reset();
+  s.average_speed_mps.reset();
+  s.final_position_error_m.reset();
   s.min_plan_fov_margin = -0.0;
+  s.gates = 3;
+  s.gates_inside = 2;
+  s.crossings = {GateCrossing{1.25, model::Vec2(0.1, -0.2), true, 0.55},
+                 GateCrossing{2.5, model::Vec2(-0.9, 0.0), false, -0.15}};
   s.frames = 601;
   s.detections = 598;
   s.solver_failures = 3;
@@ -84,9 +102,21 @@ TEST(TrialRecord, EveryFieldComesBackBitForBit) {
   const TrialRecord r = readTrialRecord(bytes, "test");
   EXPECT_EQ(r.fingerprint, "0123456789abcdef");
   EXPECT_EQ(r.index, 42u);
-  EXPECT_EQ(r.outcome.summary.toJson(), o.summary.toJson());
-  EXPECT_EQ(bits(r.outcome.summary.min_plan_fov_margin), bits(-0.0));
-  EXPECT_EQ(bits(r.outcome.summary.solve_max_ms), bits(o.summary.solve_max_ms));
+  const FlightSummary& got = r.outcome.summary;
+  EXPECT_EQ(got.toJson(), o.summary.toJson());
+  EXPECT_EQ(got.kind, MissionKind::kGateCourse);
+  ASSERT_TRUE(got.min_plan_fov_margin.has_value());
+  EXPECT_EQ(bits(*got.min_plan_fov_margin), bits(-0.0));
+  EXPECT_EQ(bits(got.solve_max_ms.value_or(NAN)), bits(*o.summary.solve_max_ms));
+  EXPECT_FALSE(got.time_to_converge_s.has_value());
+  EXPECT_FALSE(got.final_position_error_m.has_value());
+  EXPECT_EQ(got.gates, 3);
+  EXPECT_EQ(got.gates_inside, 2);
+  ASSERT_EQ(got.crossings.size(), 2u);
+  EXPECT_EQ(bits(got.crossings[1].margin_m), bits(-0.15));
+  EXPECT_EQ(got.crossings[1].at_l, model::Vec2(-0.9, 0.0));
+  EXPECT_FALSE(got.crossings[1].inside);
+  EXPECT_TRUE(got.crossings[0].inside);
   EXPECT_EQ(bits(r.outcome.sim_time_s), bits(o.sim_time_s));
   EXPECT_EQ(r.outcome.controller_solves, o.controller_solves);
   EXPECT_EQ(r.outcome.restarts, 2);

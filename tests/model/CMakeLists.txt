@@ -7,6 +7,7 @@ pcvpc_add_test(NAME model_tests LABEL core
   SOURCES
     quaternion_bearing_test.cpp
     camera_test.cpp
+    lens_model_test.cpp
     model_jacobian_test.cpp
     model_geometry_test.cpp
     interaction_test.cpp

@@ -13,3 +13,13 @@ pcvpc_add_test(NAME perception_accuracy_tests LABEL perception
   SOURCES perception_accuracy_test.cpp multi_tag_test.cpp bundle_accuracy_test.cpp
   LIBS pcvpc_perception pcvpc_perception_synth pcvpc_sim
   TIMEOUT 300)
+
+# Perception through the lens models CAMERA carries: renders through a barrel and a fisheye lens,
+# a fisheye read as plumb-bob, and ViSP's AprilTag image (visp-images-data) distorted through
+# each lens and passed through the camera node.
+pcvpc_add_test(NAME lens_perception_tests LABEL perception
+  SOURCES lens_perception_test.cpp
+  LIBS pcvpc_perception pcvpc_perception_synth pcvpc_sim pcvpc_camera pcvpc_camera_calibration
+       opencv_calib3d opencv_imgcodecs opencv_imgproc
+  TIMEOUT 300)
+target_include_directories(lens_perception_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -2,10 +2,19 @@ pcvpc_add_test(NAME runner_tests LABEL integration SOURCES lockstep_test.cpp no_
   LIBS pcvpc_runner TIMEOUT 600)
 pcvpc_add_test(NAME runner_replay_tests LABEL integration SOURCES replay_test.cpp LIBS pcvpc_runner)
 pcvpc_add_test(NAME runner_mission_tests LABEL integration SOURCES mission_test.cpp LIBS pcvpc_runner)
+# A flight is one file: a scenario's vehicle: and node sections, the layers of a flight's params
+# (runner::stackFor, --explain), pcvpc_mission_config's files and refusals, a lockstep flight with
+# the tilted camera, and randomised scenarios written as flown and loaded back.
+pcvpc_add_test(NAME runner_stack_tests LABEL integration SOURCES stack_for_test.cpp
+  LIBS pcvpc_runner TIMEOUT 300)
+add_dependencies(runner_stack_tests pcvpc_mission_config pcvpc_lockstep)
 # The CONTROL-stream comparison of the tuning loop and the clock of a log recorded during a replay.
 pcvpc_add_test(NAME runner_compare_tests LABEL integration SOURCES control_compare_test.cpp
   LIBS pcvpc_runner)
 pcvpc_add_test(NAME runner_arming_tests LABEL integration SOURCES arming_test.cpp LIBS pcvpc_runner)
+# Lockstep flights of the default mission and Table I through a barrel and a fisheye lens.
+pcvpc_add_test(NAME runner_lens_tests LABEL integration SOURCES lens_flight_test.cpp
+  LIBS pcvpc_runner TIMEOUT 900)
 
 add_test(NAME integration.replay_and_jar
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_and_jar_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}

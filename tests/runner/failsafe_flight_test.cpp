@@ -342,9 +342,11 @@ TEST(FailsafeFlight, AnEstimatorRespawnedAtThePassStartResumesWithTheTagInView) 
     EXPECT_TRUE(o.stops.front().resumed);
     ASSERT_TRUE(o.lateness_s.has_value());
     EXPECT_GT(*o.lateness_s, 0.0);  // what the ramp gives up, reported
-    std::printf("estimator respawned at %.4f s: tracking max %.3f m, tilt max %.1f deg, "
-                "lateness %.3f s\n",
-                t0, o.summary.tracking_max_m, o.summary.max_tilt_deg, *o.lateness_s);
+    std::printf(
+        "estimator respawned at %.4f s: tracking max %.3f m, tilt max %.1f deg, "
+        "lateness %.3f s\n",
+        t0, o.summary.tracking_max_m.value_or(NAN), o.summary.max_tilt_deg.value_or(NAN),
+        *o.lateness_s);
   }
 }
 

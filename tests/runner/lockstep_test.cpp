@@ -1,5 +1,5 @@
 // Lockstep runner: determinism and latency modelling (the evaluator's own tests are in
-// tests/experiments/evaluator_test.cpp). The flights here (whole stack: simulator, camera,
+// tests/evaluation/). The flights here (whole stack: simulator, camera,
 // AprilTag, estimator, controller) also check that the true feature stays near the FOV bound the
 // controller flies.
 #include <gtest/gtest.h>
@@ -11,7 +11,7 @@
 
 #include "pcvpc/controller/controller_node.hpp"
 #include "pcvpc/estimator/estimator_node.hpp"
-#include "pcvpc/experiments/evaluator.hpp"
+#include "pcvpc/evaluation/evaluator.hpp"
 #include "pcvpc/model/camera.hpp"
 #include "pcvpc/perception/perception_node.hpp"
 #include "pcvpc/runner/log_io.hpp"
@@ -23,10 +23,10 @@
 namespace pcvpc::runner {
 namespace {
 
-using experiments::EvaluationSpec;
-using experiments::FlightEvaluator;
-using experiments::ImageBounds;
-using experiments::TrackPoint;
+using evaluation::EvaluationSpec;
+using evaluation::FlightEvaluator;
+using evaluation::ImageBounds;
+using evaluation::TrackPoint;
 
 // How far the true feature (SIM_TRUTH s_true) may pass the controller's FOV bound [-], measured
 // with the bound flown (|s_y| ≤ 0.65). The plan keeps the bound at its nodes; the real pitch still

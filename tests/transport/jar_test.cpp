@@ -30,7 +30,7 @@ TEST(LcmTypesJar, HoldsAClassForEveryType) {
     EXPECT_EQ(classes.count("pcvpc/" + type + ".class"), 1u) << type;
     ++types;
   }
-  EXPECT_EQ(types, 13);  // 12 channel types and detected_tag_t (inside TAG)
+  EXPECT_EQ(types, 14);  // 13 channel types and detected_tag_t (inside TAG)
 }
 
 }  // namespace

@@ -71,6 +71,8 @@ inline image_t sampleImage(int s) {
   m.data.resize(static_cast<std::size_t>(m.size));
   for (int i = 0; i < m.size; ++i)
     m.data[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>((i * 7 + s) & 0xff);
+  m.distortion_model = image_t::PLUMB_BOB;
+  fill(m.distortion_ext, s, 0);
   return m;
 }
 /// One entry of TAG's tags[] (id `id`).

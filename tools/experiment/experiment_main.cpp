@@ -51,11 +51,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 256));
   app.add_option("--seed", opt.seed, "base seed");
   app.add_option("--config", opt.config_path,
-                 "stack params YAML (sections sim, perception, estimator, controller, lockstep)");
+                 "stack params YAML (sections sim, perception, estimator, controller, lockstep): "
+                 "its keys override each scenario's vehicle: and node sections");
   app.add_option("--speeds", opt.speeds, "speed list [m/s]")->delimiter(',');
   app.add_option("--scenario", opt.scenarios,
                  "scenarios flown in place of the experiment's own (names of config/scenarios/ or "
-                 "YAML files): the gate reach's starts, or the trajectory a speed sweep flies")
+                 "YAML files): the gate reach's starts, or the trajectory a speed sweep flies; "
+                 "each flown with its own vehicle: and node sections")
       ->delimiter(',');
   app.add_flag("--quick", opt.quick, "reduced form (tests)");
   app.add_option("--shard", shard,
@@ -73,7 +75,7 @@ int main(int argc, char** argv) {
   }
   return pcvpc::params::runOrExit2([&] {
     if (!shard.empty()) opt.shard = ex::parseShard(shard);
-    opt.stack = pcvpc::params::loadParams<pcvpc::runner::StackParams>(opt.config_path);
+    opt.loadConfig(opt.config_path);  // each scenario's own params go under it (opt.stackFor)
     return ex::runExperiment(name, opt);
   });
 }

@@ -2,7 +2,7 @@ add_executable(pcvpc_lcm_selftest lcm_selftest.cpp)
 target_link_libraries(pcvpc_lcm_selftest PRIVATE pcvpc_transport)
 
 add_executable(pcvpc_lockstep lockstep_main.cpp)
-target_link_libraries(pcvpc_lockstep PRIVATE pcvpc_runner pcvpc_experiments)
+target_link_libraries(pcvpc_lockstep PRIVATE pcvpc_runner pcvpc_evaluation)
 
 add_executable(pcvpc_flight_report flight_report_main.cpp)
 target_link_libraries(pcvpc_flight_report PRIVATE pcvpc_experiments)

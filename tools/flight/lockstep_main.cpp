@@ -3,21 +3,23 @@
 //                [--wall-step T:S[,...]]
 // One flight of the whole stack on the lockstep runner (deterministic, faster than real time):
 // SCENARIO is a name of config/scenarios/ or a YAML file. Prints the summary; with --out writes
-// summary.json, plots and (with --log) flight.lcmlog. The controller flies the formulation its
-// mission chooses (controller::bestFormulation) where --config sets no switch of it, and a gate
-// reach is judged in the goal frame of the formulation flown (runner::goalFrameFor), a gate
-// sequence by its gates (experiments::judgeSequence; summary.json's `gate_sequence`). Exit code 0:
-// success, 3: the flight failed.
+// summary.json, plots and (with --log) flight.lcmlog. The stack's params are runner::stackFor's:
+// built-in defaults < the scenario's vehicle: and node sections < --config < the flags. The
+// controller flies the formulation its mission chooses (controller::bestFormulation) where
+// neither the scenario nor --config sets a switch of it, and a gate
+// reach is judged in the goal frame of the formulation flown (runner::goalFrameFor). The flight
+// evaluator judges it by its mission kind (docs/evaluation.md): the summary as JSON on stdout
+// (and summary.json), its verdict line last on stderr. Exit code 0: success, 3: the flight failed.
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <vector>
 
-#include "pcvpc/experiments/gate_sequence.hpp"
-#include "pcvpc/experiments/plots.hpp"
-#include "pcvpc/experiments/report.hpp"
+#include "pcvpc/evaluation/plots.hpp"
+#include "pcvpc/evaluation/verdict.hpp"
 #include "pcvpc/params/params.hpp"
 #include "pcvpc/runner/trial.hpp"
 
@@ -38,7 +40,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000));
   app.add_option("--seed", seed, "noise seed");
   app.add_option("--config", config,
-                 "stack params YAML (sections sim, perception, estimator, controller, lockstep)");
+                 "stack params YAML (sections sim, perception, estimator, controller, lockstep): "
+                 "its keys override the scenario's vehicle: and node sections");
   app.add_option("--out", out, "output directory (summary.json, plots)");
   app.add_flag("--no-perception-objective", no_perception, "switch the perception cost off");
   app.add_flag("--log", log, "write every message to DIR/flight.lcmlog");
@@ -55,17 +58,21 @@ int main(int argc, char** argv) {
 
   return pcvpc::params::runOrExit2([&] {
     pcvpc::runner::TrialConfig tc;
-    tc.stack = pcvpc::params::loadParams<pcvpc::runner::StackParams>(config);
+    const pcvpc::sim::Scenario flown_scenario =
+        pcvpc::sim::withOverrides(pcvpc::sim::loadScenario(scenario), speed, passes, 0.0);
+    // Built-in defaults < the scenario's vehicle: and node sections < --config < the flags.
+    std::vector<pcvpc::runner::ParamsLayer> layers;
+    if (!config.empty()) layers.push_back(pcvpc::runner::ParamsLayer::file("--config", config));
+    tc.stack = pcvpc::runner::stackFor(flown_scenario, pcvpc::runner::StackParams(), layers);
     if (no_perception) tc.stack.controller.ocp.perception_objective = false;
-    tc.mission = pcvpc::runner::missionFor(
-        pcvpc::sim::withOverrides(pcvpc::sim::loadScenario(scenario), speed, passes, 0.0),
-        tc.stack.controller);
+    tc.mission = pcvpc::runner::missionFor(flown_scenario, tc.stack.controller);
     {
       pcvpc::controller::ControllerParams flown = tc.stack.controller;
       flown.mission = tc.mission.mission;
       const pcvpc::controller::OcpParams ocp = pcvpc::controller::withMissionFormulation(flown).ocp;
       const auto said = [](const pcvpc::params::DerivedFlag& f) {
-        return std::string(f ? "true" : "false") + (f.isSet() ? " (--config)" : " (the mission's)");
+        return std::string(f ? "true" : "false") +
+               (f.isSet() ? " (the scenario's or --config)" : " (the mission's)");
       };
       std::cerr << "formulation: landmark_orientation_objective "
                 << said(ocp.landmark_orientation_objective) << ", heading_virtual_camera "
@@ -107,33 +114,18 @@ int main(int argc, char** argv) {
       if (log) tc.log_path = out + "/flight.lcmlog";
     }
     const auto r = pcvpc::runner::runTrial(tc);
-    // A gate sequence is judged by its gates (truth), as pcvpc_flight_report judges ./pcvpc fly:
-    // each opening crossed in order, the current tag out of view only in a bounded passage.
-    const bool gates =
-        tc.mission.mission.type == "trajectory" && tc.mission.mission.trajectory == "gates";
-    std::string json = r.summary.toJson();
-    bool success = r.summary.success;
-    if (gates) {
-      const pcvpc::experiments::SequenceJudgement seq = pcvpc::experiments::judgeSequence(
-          tc.mission.scenario, r.evaluator->track(), tc.stack.controller.camera_mount,
-          pcvpc::experiments::ImageBounds::of(tc.stack.sim.camera, tc.stack.controller.ocp),
-          r.summary.sim_state == "failed", tc.stack.estimator.handover_distance_m);
-      json.pop_back();  // '}'
-      json += ", \"gate_sequence\": {\"success\": " + std::string(seq.success ? "true" : "false") +
-              ", \"gates_inside\": " + std::to_string(seq.gates_inside) +
-              ", \"gates\": " + std::to_string(seq.crossings.size()) +
-              ", \"course_time_s\": " + pcvpc::experiments::num(seq.course_time_s, 6) +
-              ", \"blind_s_max\": " + pcvpc::experiments::num(seq.blind_s_max, 6) + "}}";
-      success = seq.success;
-    }
+    // The flight evaluator's verdict, as pcvpc_flight_report gives it for ./pcvpc fly.
+    const std::string json = r.summary.toJson();
     std::cout << json << std::endl;
     std::cerr << "simulated " << r.sim_time_s << " s in " << r.wall_time_s << " s wall ("
               << r.sim_time_s / r.wall_time_s << "x real time), " << r.controller_solves
               << " solves" << std::endl;
     if (!out.empty()) {
       std::ofstream(out + "/summary.json") << json << "\n";
-      pcvpc::experiments::writeFlightPlots(out, *r.evaluator, tc.mission.scenario.landmark.p_w);
+      pcvpc::evaluation::writeFlightPlots(out, *r.evaluator, tc.mission.scenario.landmark.p_w);
     }
+    std::cerr << pcvpc::evaluation::verdictLine(r.summary) << std::endl;
+    const bool success = r.summary.success;
     return success ? 0 : 3;
   });
 }

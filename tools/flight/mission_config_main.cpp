@@ -1,24 +1,32 @@
 // pcvpc_mission_config --scenario NAME|FILE [--speed V] [--passes N] [--duration S]
+//                      [--config STACK.yaml] [--schedule stamp|arrival]
 //                      [--base CONTROLLER.yaml] --out CONTROLLER.yaml [--scenario-out FILE]
+//                      [--sim-base SIM.yaml --sim-out FILE]
 //                      [--perception-base PERCEPTION.yaml --perception-out FILE]
-// Writes the configs of one flight from its scenario, the single description of a flight:
-// the controller params (the base controller YAML with its `mission:` section replaced by the
-// scenario's, which holds only landmark-relative quantities and the reference heading) and, with
-// --scenario-out, the scenario as flown (the command-line overrides applied), which the sim and
-// the flight report then read; with --perception-out, the perception params (the base file with,
-// for a scenario with a `landmarks:` list, its tags: runner::perceptionFor). Used by ./pcvpc fly so
-// that the run directory holds the exact configs flown. --schedule stamp sets stamp_schedule in
-// the controller and estimator params written (a real-time flight whose replay of its sensor
-// channels computes the same estimates and commands); arrival (default) leaves the base files'.
-// The formulation (ocp.landmark_orientation_objective, ocp.heading_virtual_camera) is the base
-// file's where it sets a switch, else the mission's choice (controller::bestFormulation), which
-// the controller derives from the `mission:` section written here; the header says which.
-#include <yaml-cpp/yaml.h>
+//                      [--estimator-base ESTIMATOR.yaml --estimator-out FILE] [--explain KEY ...]
+// Writes the configs of one flight from its scenario, the single description of a flight, as
+// runner::stackFor composes them: the base files (./pcvpc fly's config/*.yaml; the built-in
+// defaults without them) < the scenario's `vehicle:` and node sections < --config (only the keys
+// it holds) < --schedule stamp. Each node's file holds every key of its params as flown: the
+// controller's with the scenario's `mission:` section (only landmark-relative quantities and the
+// reference heading), perception's and the estimator's with what a `landmarks:` list fixes
+// (runner::perceptionFor, estimatorFor), the sim's with the vehicle. --scenario-out writes the
+// scenario as flown (the command-line overrides applied), which the sim and the flight report
+// then read. Used by ./pcvpc fly so that the run directory holds the exact configs flown.
+// --schedule stamp sets stamp_schedule in the controller and estimator params (a real-time flight
+// whose replay of its sensor channels computes the same estimates and commands). The formulation
+// (ocp.landmark_orientation_objective, ocp.heading_virtual_camera) is a layer's where one sets a
+// switch, else the mission's choice (controller::bestFormulation), which the controller derives
+// from the `mission:` section written; the header says which. --explain KEY (a stack key such as
+// controller.camera_mount.q_bc, or a vehicle key such as vehicle.mass_kg) prints what each layer
+// gives the key and which wins.
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/estimator/estimator_params.hpp"
@@ -29,19 +37,27 @@
 
 namespace {
 
-void writeYaml(const std::string& path, const std::string& header, const YAML::Node& root) {
+namespace params = pcvpc::params;
+
+/// Writes `p` (every key, as flown) to `path` and checks that the file loads back to it.
+template <class P>
+void writeParams(const std::string& path, const std::string& header, const P& p) {
   const auto dir = std::filesystem::path(path).parent_path();
   if (!dir.empty()) std::filesystem::create_directories(dir);
-  std::ofstream f(path);
-  f << header << YAML::Dump(root) << "\n";
+  std::ofstream(path) << header << params::toYaml(p);
+  if (params::toYaml(params::loadParams<P>(path)) != params::toYaml(p)) {
+    throw params::ConfigError(path + ": written params do not load back to the params flown");
+  }
+  std::cout << path << "\n";
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Write the controller params (and the scenario) of a flight"};
+  CLI::App app{"Write the params of every node (and the scenario) of a flight"};
   std::string scenario = "quarter_circle", base, out, scenario_out, perception_base, perception_out,
-              estimator_base, estimator_out;
+              estimator_base, estimator_out, sim_base, sim_out, config;
+  std::vector<std::string> explain;
   double speed = 0.0, duration = 0.0;
   int passes = 0;
   app.add_option("--scenario", scenario, "a name of config/scenarios/ or a YAML file")
@@ -52,8 +68,17 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1000));
   app.add_option("--duration", duration, "run length (0: the scenario's) [s]")
       ->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--config", config,
+                 "stack params YAML (sections sim, perception, estimator, controller): its keys "
+                 "override the scenario's and the base files'");
   app.add_option("--base", base, "base controller YAML");
-  app.add_option("--out", out, "controller YAML to write")->required();
+  app.add_option("--out", out, "controller YAML to write (required unless --explain)");
+  app.add_option("--sim-base", sim_base, "base simulator YAML");
+  app.add_option("--sim-out", sim_out, "simulator YAML to write (the vehicle, the sim: section)");
+  app.add_option("--explain", explain,
+                 "print what each layer (base, scenario vehicle: and node sections, --config, "
+                 "--schedule) gives KEY and which wins, e.g. controller.camera_mount.q_bc or "
+                 "vehicle.mass_kg");
   app.add_option("--scenario-out", scenario_out, "scenario YAML to write (as flown)");
   app.add_option("--perception-base", perception_base, "base perception YAML");
   app.add_option("--perception-out", perception_out,
@@ -74,36 +99,58 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;      // a bad flag is a bad config: exit 2
   }
   const bool stamp = schedule == "stamp";
-  namespace params = pcvpc::params;
   namespace sim = pcvpc::sim;
+  namespace runner = pcvpc::runner;
   return params::runOrExit2([&] {
-    // Validate the base file as the controller would, and the scenario as the sim would.
-    params::loadParams<pcvpc::controller::ControllerParams>(base);
+    if (out.empty() && explain.empty()) {
+      throw params::ConfigError("--out: required (the controller YAML to write) unless --explain");
+    }
+    // The base layer: the base files as each node would load them, else the built-in defaults.
+    runner::StackParams stack_base;
+    stack_base.sim = params::loadParams<sim::SimParams>(sim_base);
+    stack_base.perception = params::loadParams<pcvpc::perception::PerceptionParams>(perception_base);
+    stack_base.estimator = params::loadParams<pcvpc::estimator::EstimatorParams>(estimator_base);
+    stack_base.controller = params::loadParams<pcvpc::controller::ControllerParams>(base);
+    const bool any_base =
+        !(sim_base.empty() && perception_base.empty() && estimator_base.empty() && base.empty());
+    const std::string base_name = any_base ? "base files" : "default";
+    std::vector<runner::ParamsLayer> above;
+    if (!config.empty()) above.push_back(runner::ParamsLayer::file("--config", config));
+    if (stamp) {
+      above.push_back({"--schedule stamp", "--schedule stamp", "",
+                       "controller: {stamp_schedule: true}\nestimator: {stamp_schedule: true}\n"});
+    }
+    // The scenario as the sim would load it, with the command line's overrides.
     const std::string source = sim::scenarioPath(scenario);
     const sim::Scenario flown =
         sim::withOverrides(sim::loadScenario(source), speed, passes, duration);
-    const std::string header = "# Generated by pcvpc_mission_config from " + source + ".\n";
+    const runner::StackParams stack = runner::stackFor(flown, stack_base, above);
+    for (const std::string& key : explain) {
+      std::cout << runner::explanationText(
+          runner::explainKey(key, flown, stack_base, base_name, above));
+    }
 
-    YAML::Node root = base.empty() ? YAML::Node(YAML::NodeType::Map) : YAML::LoadFile(base);
-    if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-    root["mission"] = YAML::Load(params::toYaml(flown.mission));
-    if (stamp) root["stamp_schedule"] = true;
-    // Which formulation the controller will fly, and who chose it (the result loads).
-    pcvpc::controller::ControllerParams written =
-        params::loadParamsFromString<pcvpc::controller::ControllerParams>(YAML::Dump(root), out);
-    const auto said = [](const char* key, const params::DerivedFlag& f) {
-      return std::string(key) + " " + (f ? "true" : "false") +
-             (f.isSet() ? " (the base file's)" : " (the mission's)");
-    };
-    written = pcvpc::controller::withMissionFormulation(written);
-    writeYaml(
-        out,
-        header + "# Formulation: " +
-            said("ocp.landmark_orientation_objective", written.ocp.landmark_orientation_objective) +
-            ", " + said("ocp.heading_virtual_camera", written.ocp.heading_virtual_camera) + ".\n",
-        root);
-    params::loadParams<pcvpc::controller::ControllerParams>(out);  // the result loads
-
+    std::string layers = base_name;
+    if (!flown.vehicle.empty()) layers += " < scenario vehicle:";
+    for (const auto& [node, text] : flown.node_params) layers += " < scenario " + node + ":";
+    for (const runner::ParamsLayer& l : above) {
+      layers += " < " + l.name + (l.name == l.source ? "" : " " + l.source);
+    }
+    const std::string header = "# Generated by pcvpc_mission_config from " + source +
+                               ".\n# Layers, each over the last: " + layers + ".\n";
+    if (!out.empty()) {
+      // Which formulation the controller will fly, and who chose it.
+      std::string said;
+      for (const char* key :
+           {"controller.ocp.landmark_orientation_objective", "controller.ocp.heading_virtual_camera"}) {
+        const runner::KeyExplanation e =
+            runner::explainKey(key, flown, stack_base, base_name, above).front();
+        said += std::string(said.empty() ? "" : ", ") + (key + std::string("controller.").size()) +
+                " " + e.value + " (" +
+                (e.winner == "scenario mission:/landmarks:" ? "the mission's" : e.winner) + ")";
+      }
+      writeParams(out, header + "# Formulation: " + said + ".\n", stack.controller);
+    }
     if (!scenario_out.empty()) {
       // Throws unless the file loads back to the flight, bit for bit.
       const std::string text =
@@ -113,48 +160,10 @@ int main(int argc, char** argv) {
       std::ofstream(scenario_out) << text;
       std::cout << scenario_out << "\n";
     }
-    if (!perception_out.empty()) {
-      namespace perception = pcvpc::perception;
-      const auto pbase = params::loadParams<perception::PerceptionParams>(perception_base);
-      const perception::PerceptionParams flown_p = pcvpc::runner::perceptionFor(flown, pbase);
-      YAML::Node p = perception_base.empty() ? YAML::Node(YAML::NodeType::Map)
-                                             : YAML::LoadFile(perception_base);
-      if (p.IsNull()) p = YAML::Node(YAML::NodeType::Map);
-      if (!flown.landmarks.empty()) {
-        p["accepted_ids"] = flown_p.accepted_ids;
-        p["tag_sizes_m"] = flown_p.tag_sizes_m;
-        p["target_id"] = flown_p.target_id;
-        // A landmark measured as one from all its tags: their ids and poses in L.
-        p["bundle_ids"] = flown_p.bundle_ids;
-        p["bundle_poses_l"] = flown_p.bundle_poses_l;
-      }
-      writeYaml(perception_out, header, p);
-      const auto check = params::loadParams<perception::PerceptionParams>(perception_out);
-      if (params::toYaml(check) != params::toYaml(flown_p)) {
-        throw params::ConfigError(perception_out + ": written perception params do not load back");
-      }
-      std::cout << perception_out << "\n";
-    }
-    if (!estimator_out.empty()) {
-      namespace estimator = pcvpc::estimator;
-      const auto ebase = params::loadParams<estimator::EstimatorParams>(estimator_base);
-      const estimator::EstimatorParams flown_e = pcvpc::runner::estimatorFor(flown, ebase);
-      YAML::Node e =
-          estimator_base.empty() ? YAML::Node(YAML::NodeType::Map) : YAML::LoadFile(estimator_base);
-      if (e.IsNull()) e = YAML::Node(YAML::NodeType::Map);
-      if (!flown.landmarks.empty()) e["tag_size_m"] = flown_e.tag_size_m;
-      if (!flown_e.target_sequence.empty()) e["target_sequence"] = flown_e.target_sequence;
-      if (stamp) e["stamp_schedule"] = true;
-      writeYaml(estimator_out, header, e);
-      const auto check = params::loadParams<estimator::EstimatorParams>(estimator_out);
-      estimator::EstimatorParams expected = flown_e;
-      expected.stamp_schedule = flown_e.stamp_schedule || stamp;
-      if (params::toYaml(check) != params::toYaml(expected)) {
-        throw params::ConfigError(estimator_out + ": written estimator params do not load back");
-      }
-      std::cout << estimator_out << "\n";
-    }
-    std::cout << out << std::endl;
+    if (!sim_out.empty()) writeParams(sim_out, header, stack.sim);
+    if (!perception_out.empty()) writeParams(perception_out, header, stack.perception);
+    if (!estimator_out.empty()) writeParams(estimator_out, header, stack.estimator);
+    std::cout << std::flush;
     return 0;
   });
 }

@@ -62,6 +62,7 @@ bool allFinite(const velocity_t& m) { return fin(m.v_body) && fin(m.sigma); }
 bool allFinite(const heading_t& m) { return fin(m.yaw) && fin(m.sigma); }
 bool allFinite(const image_t& m) {
   return fin(m.fx) && fin(m.fy) && fin(m.cx) && fin(m.cy) && fin(m.distortion) &&
+         fin(m.distortion_ext) &&
          static_cast<std::size_t>(m.size) == m.data.size();
 }
 bool allFinite(const detected_tag_t& m) {
@@ -104,6 +105,10 @@ bool allFinite(const truth_t& m) {
 }
 bool allFinite(const sim_status_t& m) { return fin(m.progress); }
 bool allFinite(const node_health_t& m) { return fin(m.prepare_ms_last) && fin(m.prepare_ms_max); }
+bool allFinite(const autopilot_status_t& m) {
+  return fin(m.battery_scale) && fin(m.battery_v) && fin(m.timesync_uncertainty_s) &&
+         fin(m.timesync_rtt_s);
+}
 
 InputCounters& InputCounters::operator+=(const InputCounters& o) {
   received += o.received;

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <initializer_list>
 
+#include "pcvpc/autopilot_status_t.hpp"
 #include "pcvpc/control_cmd_t.hpp"
 #include "pcvpc/detected_tag_t.hpp"
 #include "pcvpc/heading_t.hpp"
@@ -70,10 +71,12 @@ class WireReader {
     pos_ += len;
     return true;
   }
-  /// A variable array of `count` elements of `elem_bytes`, count taken from the payload.
-  bool array(std::int64_t count, std::int64_t elem_bytes) {
+  /// A variable array of `count` elements of `elem_bytes`, count taken from the payload, followed
+  /// by `then_bytes` of fixed-size fields: an array that leaves no room for them is a lying length.
+  bool array(std::int64_t count, std::int64_t elem_bytes, std::int64_t then_bytes = 0) {
     if (err_ != WireError::kNone) return false;
-    if (count < 0 || count > (n_ - pos_) / elem_bytes) return fail(WireError::kLength);
+    if (count < 0 || count > (n_ - pos_ - then_bytes) / elem_bytes)
+      return fail(WireError::kLength);
     pos_ += count * elem_bytes;
     return true;
   }
@@ -166,7 +169,11 @@ WireError checkWire<image_t>(const void* d, int n) {
   r.string();                    // format
   r.fixed(4 * kF64 + 5 * kF64);  // fx fy cx cy, distortion[5]
   r.i32(&size);
-  r.array(size, 1);  // data[size]
+  // data[size], then distortion_model and distortion_ext[8]; an unknown model is perception's to
+  // reject (kBadIntrinsics), as a bad focal length is.
+  constexpr std::int64_t kLensBytes = kI8 + 8 * kF64;
+  r.array(size, 1, kLensBytes);
+  r.fixed(kLensBytes);
   constexpr std::int32_t kMax = WireLimits::kMaxImageSidePx;
   // Up to 4 bytes per pixel for formats other than mono8; data is exactly the rows.
   r.require(width >= 1 && width <= kMax && height >= 1 && height <= kMax && stride >= width &&
@@ -256,6 +263,27 @@ WireError checkWire<node_health_t>(const void* d, int n) {
   // message's size without its fixed prefix (fingerprint, utime, flight_id) and its empty string
   // (length + NUL).
   r.fixed(node_health_t().getEncodedSize() - 3 * kI64 - (kI32 + 1));
+  return r.finish();
+}
+
+template <>
+WireError checkWire<autopilot_status_t>(const void* d, int n) {
+  WireReader r(d, n);
+  r.fingerprint(autopilot_status_t::getHash());
+  r.fixed(2 * kI64);  // utime, flight_id
+  r.boolean();        // link_alive
+  r.fixed(kI64 + 3 * kI32);  // heartbeat_utime; autopilot, vehicle_type, system_status
+  r.boolean();               // armed
+  r.fixed(kI32 + kI64 + 2 * kI32);  // base_mode, custom_mode, px4_main_mode, px4_sub_mode
+  r.boolean();                      // offboard
+  // arm_request; setpoints_sent, setpoints_withheld, thrust_clamped; battery_scale, battery_v;
+  // last_ack_command, last_ack_result, last_ack_utime; last_statustext_severity
+  r.fixed(kI8 + 3 * kI64 + 2 * kF64 + 2 * kI32 + kI64 + kI32);
+  r.string();                // last_statustext
+  r.fixed(kI64);             // last_statustext_utime
+  r.boolean();               // timesync_valid
+  // timesync_offset_us, _uncertainty_s, _rtt_s, _samples; the 14 int64 link counters
+  r.fixed(kI64 + 2 * kF64 + kI64 + 14 * kI64);
   return r.finish();
 }
 

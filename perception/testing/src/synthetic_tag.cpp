@@ -213,7 +213,12 @@ image_t renderSyntheticTag(const SyntheticTagScene& s) {
   f.fy = k.fy_px;
   f.cx = k.cx_px;
   f.cy = k.cy_px;
-  for (int i = 0; i < 5; ++i) f.distortion[i] = k.distortion[i];
+  const model::PinholeCamera lens(k);
+  const std::array<double, 8>& c = lens.lensCoefficients();
+  f.distortion_model = static_cast<std::int8_t>(lens.lensModel());
+  for (int i = 0; i < 5; ++i)
+    f.distortion[i] = lens.lensModel() == model::LensModel::kPlumbBob ? c[i] : 0.0;
+  for (int i = 0; i < 8; ++i) f.distortion_ext[i] = c[i];
   f.size = k.width_px * k.height_px;
   f.data.assign(img.data, img.data + f.size);
   return f;

@@ -26,7 +26,7 @@ target_compile_options(pcvpc_wire_fuzz PUBLIC -O1 -g ${SAN} -fsanitize=fuzzer-no
 target_link_options(pcvpc_wire_fuzz PUBLIC ${SAN})
 
 set(PCVPC_FUZZ_TYPES imu_t velocity_t heading_t image_t tag_detection_t state_estimate_t
-    control_cmd_t mpc_plan_t reference_t truth_t sim_status_t node_health_t)
+    control_cmd_t mpc_plan_t reference_t truth_t sim_status_t node_health_t autopilot_status_t)
 foreach(type ${PCVPC_FUZZ_TYPES})
   add_executable(fuzz_${type} decode_fuzz.cpp)
   target_compile_definitions(fuzz_${type} PRIVATE PCVPC_FUZZ_MSG=${type})
@@ -37,3 +37,18 @@ endforeach()
 
 add_executable(make_seeds make_seeds.cpp)
 target_include_directories(make_seeds PRIVATE ${INCLUDES} ${PCVPC_SOURCE_DIR}/tests/transport)
+
+# The MAVLink parser (mavlink/): the codec's sources, instrumented, under the same sanitizers; its
+# seeds (frames of every message, garbage, a signed and an unknown frame) from mavlink_make_seeds.
+set(MAVLINK_CODEC ${PCVPC_SOURCE_DIR}/mavlink/src/message_def.cpp
+    ${PCVPC_SOURCE_DIR}/mavlink/src/codec.cpp ${PCVPC_SOURCE_DIR}/mavlink/src/parser.cpp)
+add_library(pcvpc_mavlink_fuzz STATIC ${MAVLINK_CODEC})
+target_include_directories(pcvpc_mavlink_fuzz PUBLIC ${PCVPC_SOURCE_DIR}/mavlink/include)
+target_compile_options(pcvpc_mavlink_fuzz PUBLIC -O1 -g ${SAN} -fsanitize=fuzzer-no-link)
+target_link_options(pcvpc_mavlink_fuzz PUBLIC ${SAN})
+add_executable(fuzz_mavlink_frames ${PCVPC_SOURCE_DIR}/mavlink/fuzz/parser_fuzz.cpp)
+target_compile_options(fuzz_mavlink_frames PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_mavlink_frames PRIVATE -fsanitize=fuzzer)
+target_link_libraries(fuzz_mavlink_frames PRIVATE pcvpc_mavlink_fuzz)
+add_executable(mavlink_make_seeds ${PCVPC_SOURCE_DIR}/mavlink/fuzz/make_seeds.cpp ${MAVLINK_CODEC})
+target_include_directories(mavlink_make_seeds PRIVATE ${PCVPC_SOURCE_DIR}/mavlink/include)

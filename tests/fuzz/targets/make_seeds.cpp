@@ -45,6 +45,43 @@ void writeType(const fs::path& out, const std::string& type, const std::vector<B
   std::cout << type << ": " << n << " seeds\n";
 }
 
+/// AUTOPILOT_STATUS as the MAVLink bridge writes it: every field set, a status text, utime
+/// inside the fuzz targets' clock window.
+pcvpc::autopilot_status_t sampleAutopilotStatus() {
+  pcvpc::autopilot_status_t m{};
+  m.utime = 7000;
+  m.flight_id = test::kSampleFlightId;
+  m.link_alive = true;
+  m.heartbeat_utime = 6500;
+  m.autopilot = 12;
+  m.vehicle_type = 2;
+  m.system_status = 4;
+  m.armed = true;
+  m.base_mode = 129;
+  m.custom_mode = 6 << 16;
+  m.px4_main_mode = 6;
+  m.px4_sub_mode = 0;
+  m.offboard = true;
+  m.arm_request = pcvpc::autopilot_status_t::ARM_REQUEST_DONE;
+  m.setpoints_sent = 1234;
+  m.battery_scale = 1.05;
+  m.battery_v = 15.2;
+  m.last_ack_command = 176;
+  m.last_ack_result = 0;
+  m.last_ack_utime = 6800;
+  m.last_statustext_severity = 6;
+  m.last_statustext = "Armed by external command";
+  m.last_statustext_utime = 6900;
+  m.timesync_valid = true;
+  m.timesync_offset_us = 1700000000000000;
+  m.timesync_uncertainty_s = 0.0004;
+  m.timesync_rtt_s = 0.0008;
+  m.timesync_samples = 12;
+  m.frames_received = 5000;
+  m.bad_crc = 3;
+  return m;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -83,5 +120,6 @@ int main(int argc, char** argv) {
   writeType(out, "truth_t", {encode(test::sampleTruth(1))});
   writeType(out, "sim_status_t", {encode(test::sampleStatus(1))});
   writeType(out, "node_health_t", {encode(test::sampleHealth(1))});
+  writeType(out, "autopilot_status_t", {encode(sampleAutopilotStatus())});
   return 0;
 }

@@ -390,6 +390,9 @@ struct ControllerParams {
   FailsafeParams failsafe;
   ArmingParams arming;
   model::CameraMount camera_mount;
+  /// The vehicle's camera (size, K, lens): the FOV bound ocp.s_min/s_max is clamped inside its
+  /// undistorted image (model::lensFovBound) when the controller is built.
+  model::CameraIntrinsics camera;
   double max_solve_rate_hz = 100.0;
   double playback_rate_hz = 20.0;
   double stale_timeout_s = 0.2;
@@ -421,6 +424,10 @@ struct ControllerParams {
               "When the mission clock starts: once the estimator has converged and the first "
               "cold solve succeeded; until then MODE_IDLE (the autopilot hovers).");
     v.section("camera_mount", camera_mount, "Must equal the estimator's / the vehicle's mount.");
+    v.section("camera", camera,
+              "The vehicle's camera and lens (must equal the sim's / the vehicle's camera): "
+              "ocp.s_min/s_max is clamped to the largest rectangle, centred as it is, inside the "
+              "undistorted image, with a warning line when it reaches outside.");
     v.field("max_solve_rate_hz", max_solve_rate_hz, 0.1, 1000.0,
             "solves at most this often (on STATE_ESTIMATE) [Hz]. 100: every estimate of the "
             "estimator's 100 Hz stream (a real-time iteration costs ~0.2 ms); each plan is flown "
@@ -523,6 +530,11 @@ struct ControllerParams {
   /// Throws params::ConfigError naming the key and range of a field outside visit()'s ranges.
   void validate() const;
 };
+
+/// `params` with ocp.s_min/s_max clamped to the largest rectangle, centred as they are, inside
+/// the undistorted image of `params.camera` (model::lensFovBound); unchanged for a camera without
+/// distortion. `warning` (optional) receives the line saying it was clamped, else "".
+ControllerParams withLensFovBound(const ControllerParams& params, std::string* warning = nullptr);
 
 /// `params` with each formulation switch that no file or code set taken from its mission
 /// (bestFormulation); set switches are kept. Precedence: built-in default < the mission's choice

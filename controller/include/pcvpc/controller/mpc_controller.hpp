@@ -74,6 +74,8 @@ struct SolveRequest {
 class MpcController {
  public:
   /// Uses `solver` when given (tests inject doubles), else the one selected by params.solver.
+  /// Builds the controller for `params` with its FOV bound clamped to the lens
+  /// (withLensFovBound).
   explicit MpcController(const ControllerParams& params,
                          std::unique_ptr<OcpSolver> solver = nullptr);
 
@@ -120,6 +122,9 @@ class MpcController {
   std::int64_t shiftedPlans() const { return shifted_plans_; }
   OcpProblem& problem() { return problem_; }
   const ReferenceGenerator& referenceGenerator() const { return refgen_; }
+  /// Empty, or the line saying that ocp.s_min/s_max reached outside the lens's undistorted image
+  /// and what they were clamped to (withLensFovBound).
+  const std::string& fovWarning() const { return fov_warning_; }
   OcpSolver& solver() { return *solver_; }
   /// The landmark frame the visual objective uses (ocp.landmark_orientation_objective, gate reach,
   /// once an estimate carried one); false while it uses the paper's world-aligned camera.
@@ -152,6 +157,7 @@ class MpcController {
   void useHeadingCamera(double mission_time_s);
   void fillPlan(const Eigen::VectorXd& U);
 
+  std::string fov_warning_;  // before params_: its initialiser writes it
   ControllerParams params_;
   OcpProblem problem_;
   ReferenceGenerator refgen_;

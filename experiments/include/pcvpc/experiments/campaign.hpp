@@ -41,7 +41,7 @@ struct Campaign {
       keep;
   /// Optional: the evaluation spec of trial i for an outcome read back from a shard, from what
   /// `keep` took; by default trial(i).mission.eval (give this when trial(i) is expensive).
-  std::function<EvaluationSpec(std::size_t i, const KeptData& kept)> evaluation;
+  std::function<pcvpc::evaluation::EvaluationSpec(std::size_t i, const KeptData& kept)> evaluation;
   /// (c) Writes summary.json, summary.md, the figures and the data; returns 0 when the
   /// experiment's check holds, 1 otherwise.
   std::function<int(const CampaignResults& results)> report;

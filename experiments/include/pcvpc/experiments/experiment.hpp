@@ -45,6 +45,9 @@ struct ExperimentOptions {
   std::uint64_t seed = 1;      ///< base seed; trial k of a row uses seed + k
   runner::StackParams stack;   ///< from --config (defaults otherwise)
   std::string config_path;     ///< the --config file `stack` came from; empty: the defaults
+  /// The --config file as a layer (runner::ParamsLayer), loaded again over each scenario's own
+  /// params by stackFor; empty without --config.
+  std::vector<runner::ParamsLayer> config_layers;
   std::vector<double> speeds;  ///< override of the speed list (trajectory experiments)
   /// Scenarios (names of config/scenarios/ or YAML files) flown in place of the experiment's own:
   /// the gate reach's starts, or the one trajectory a trajectory experiment sweeps. Empty: the
@@ -54,6 +57,17 @@ struct ExperimentOptions {
   /// Set: fly only this shard's trials and write them for `pcvpc_experiment merge` (shards.hpp)
   /// instead of the summary.
   std::optional<ShardSpec> shard;
+
+  /// The stack a flight of `scenario` gets: `stack` (the built-in defaults with --config, or what
+  /// code set), then the scenario's vehicle: and node sections, then --config again, so that the
+  /// precedence is runner::stackFor's (defaults < scenario < --config). `stack` itself for a
+  /// scenario that carries neither.
+  runner::StackParams stackFor(const sim::Scenario& scenario) const;
+  /// Sets config_path, config_layers and stack from the --config file `path` (empty: the
+  /// defaults); with one --scenario file (the trajectory a sweep flies), `stack` is that
+  /// scenario's (stackFor), so that everything the experiment derives from `stack` is the vehicle
+  /// it flies.
+  void loadConfig(const std::string& path);
 };
 
 /// The scenarios an experiment flies: options.scenarios, else `defaults`.

@@ -43,9 +43,14 @@ struct FastestArcVariant {
 /// reference's tilt rate within the OCP's roll and pitch rate bound.
 std::vector<FastestArcVariant> fastestArcVariants();
 
-/// `stack` with every component's camera mount (the vehicle's, the estimator's, the controller's
-/// model) tilted up by `uptilt_deg` (model::tiltedUp).
-runner::StackParams withCameraUptilt(runner::StackParams stack, double uptilt_deg);
+/// `scenario` flown by the vehicle with its camera tilted up by `uptilt_deg`: its `vehicle:` gets
+/// camera_mount.uptilt_deg (the forward-looking mount turned up about y_B, model::tiltedUp, for the
+/// sim, the estimator and the controller's model alike; runner::stackFor); 0 leaves it as it is.
+/// Throws params::ConfigError naming the file and key when the scenario's node sections or
+/// `options`' --config set a camera mount, which would fly the row with another camera than the
+/// one it stands for.
+sim::Scenario withCameraUptilt(const ExperimentOptions& options, sim::Scenario scenario,
+                               double uptilt_deg);
 
 /// One row of the experiment: the quarter circle (the scenario `quarter_circle_thrust_limited`
 /// or --scenario) with `passes` passes of the thrust-limited profile at `margin`, flown by

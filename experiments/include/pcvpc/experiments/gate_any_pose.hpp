@@ -8,9 +8,10 @@
 /// it and the true yaw within kHoldYawDeg of the gate normal over the last kHoldWindowS, having
 /// converged within the convergence limit (15 s), plus the paper's rules (tag in every frame).
 
+#include <optional>
 #include <vector>
 
-#include "pcvpc/experiments/evaluator.hpp"
+#include "pcvpc/evaluation/evaluator.hpp"
 #include "pcvpc/experiments/experiment.hpp"
 #include "pcvpc/runner/trial.hpp"
 
@@ -36,15 +37,17 @@ runner::TrialConfig gatePoseTrial(const runner::StackParams& base, const sim::Sc
 /// How a gate reach held the goal on the gate normal.
 struct GateHold {
   bool success = false;               ///< all of the below and the flight's own success
-  double time_to_converge_s = -1;     ///< from which on the error stays < kHoldPositionM [s]
+  /// From which on the error stays < kHoldPositionM; none when it never does [s].
+  std::optional<double> time_to_converge_s;
   double max_error_last_m = 0;        ///< max |p − goal| over the last kHoldWindowS [m]
   double max_yaw_error_last_deg = 0;  ///< max |yaw − gate normal| over the last window [deg]
   double final_error_m = 0;           ///< |p − goal| at the end [m]
 };
 /// Judges `track` against `goal_p_w` and the gate normal's heading `goal_yaw_rad` with the
 /// tolerances above; `flight_success` is FlightSummary::success of the flight.
-GateHold judgeGateHold(const std::vector<TrackPoint>& track, const model::Vec3& goal_p_w,
-                       double goal_yaw_rad, double converge_time_limit_s, bool flight_success);
+GateHold judgeGateHold(const std::vector<evaluation::TrackPoint>& track,
+                       const model::Vec3& goal_p_w, double goal_yaw_rad,
+                       double converge_time_limit_s, bool flight_success);
 /// judgeGateHold of a flown trial (goal and gate normal from its scenario).
 GateHold judgeGateHold(const runner::TrialConfig& config, const runner::TrialOutcome& outcome);
 

@@ -4,12 +4,13 @@
 /// CSV, flight tracks as plot columns and the gnuplot pieces every figure uses.
 
 #include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include "pcvpc/experiments/evaluator.hpp"
+#include "pcvpc/evaluation/evaluator.hpp"
+#include "pcvpc/evaluation/report.hpp"
 #include "pcvpc/experiments/experiment.hpp"
-#include "pcvpc/experiments/report.hpp"
 #include "pcvpc/model/camera.hpp"
 
 namespace pcvpc::experiments {
@@ -29,21 +30,27 @@ double secondsSince(std::chrono::steady_clock::time_point t0);
 
 /// summary.json ({experiment, wall_time_s, jobs, seed, quick, rows}) and summary.md (title, table
 /// of the rows, wall time, notes) in `dir`.
-void writeSummary(const std::string& dir, const std::string& name, const std::vector<Row>& rows,
-                  double wall_s, const std::string& md_title, const std::string& md_notes,
+void writeSummary(const std::string& dir, const std::string& name,
+                  const std::vector<evaluation::Row>& rows, double wall_s,
+                  const std::string& md_title, const std::string& md_notes,
                   const ExperimentOptions& opt, int jobs);
 
-/// One CSV line per trial with its label and every FlightSummary field.
+/// A CSV cell of a value the flight may not define: 6 significant digits, or n/a.
+std::string csvCell(const std::optional<double>& v);
+
+/// One CSV line per trial with its label and every FlightSummary field (n/a where the flight does
+/// not define it).
 void writeTrialsCsv(const std::string& path, const std::vector<std::string>& labels,
                     const std::vector<runner::TrialOutcome>& out);
 
 /// Track of one trial as plot columns: t x y z s_x s_y d yaw_deg err cam_dx cam_dy ref_x ref_y
 /// ref_z.
-void writeTrack(const std::string& path, const FlightEvaluator& e, const model::CameraMount& mount);
+void writeTrack(const std::string& path, const evaluation::FlightEvaluator& e,
+                const model::CameraMount& mount);
 
 /// Every `every`-th sample of a track, for camera-axis arrows (z_c and x_c in the x-y plane).
-void writeArrows(const std::string& path, const FlightEvaluator& e, const model::CameraMount& mount,
-                 int every);
+void writeArrows(const std::string& path, const evaluation::FlightEvaluator& e,
+                 const model::CameraMount& mount, int every);
 
 /// First lines of every figure: PNG terminal and grid.
 inline constexpr const char* kGnuplotHead =

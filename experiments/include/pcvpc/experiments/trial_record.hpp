@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "pcvpc/evaluation/evaluator.hpp"
 #include "pcvpc/experiments/campaign.hpp"
-#include "pcvpc/experiments/evaluator.hpp"
 #include "pcvpc/runner/trial.hpp"
 
 namespace pcvpc::experiments {
@@ -24,8 +24,8 @@ struct TrialRecord {
   /// The outcome without its evaluator: the merge restores that from `track` and `features` with
   /// the spec the campaign gives (FlightEvaluator::restored).
   runner::TrialOutcome outcome;
-  std::vector<TrackPoint> track;
-  std::vector<FlightEvaluator::FeaturePoint> features;
+  std::vector<evaluation::TrackPoint> track;
+  std::vector<evaluation::FlightEvaluator::FeaturePoint> features;
   KeptData kept;
 };
 

@@ -23,7 +23,14 @@
 /// numeric lists), `flag` (a bool, or a DerivedFlag), `choice`, `quaternion`, `degrees`, `section`
 /// (a nested params struct), `check` (a cross-field condition, evaluated where it stands in the
 /// list), `normalise` (stores a loaded direction as a unit vector) and `derive` (a DerivedFlag the
-/// file left unset takes its rule's value once loaded).
+/// file left unset takes its rule's value once loaded). A `std::optional` member given to `field`,
+/// `choice`, `quaternion` or `degrees` is a key that may be absent: loading sets it only where the file holds
+/// the key, validation checks it only when set, and writing leaves it out while unset (a section of
+/// a scenario that sets only the keys it names, sim::VehicleSpec).
+///
+/// Layers: `overlayParams` loads a file over a struct that already holds values (another file's,
+/// or code's): only the keys the file holds change, so files stack in order of precedence
+/// (runner::stackFor: built-in defaults < scenario < --config < command line).
 ///
 /// Unknown keys, wrong types, out-of-range or non-finite values throw `ConfigError`, whose message
 /// is one line naming the file, the dotted key and the allowed range. Binaries catch it with
@@ -35,6 +42,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -52,6 +60,19 @@ namespace pcvpc::params {
 class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+  /// "<source>: key '<key>': <problem>", its parts kept: a caller that loaded a key on behalf of
+  /// another (a scenario's vehicle key set on a node's key) names the key the user wrote.
+  ConfigError(const std::string& source, const std::string& key, const std::string& problem)
+      : std::runtime_error(source + ": key '" + key + "': " + problem),
+        key_(key),
+        problem_(problem) {}
+  /// The dotted key and the problem when the error names one key; empty otherwise.
+  const std::string& key() const { return key_; }
+  const std::string& problem() const { return problem_; }
+
+ private:
+  std::string key_;
+  std::string problem_;
 };
 
 /// A switch that a rule of its component chooses unless a file or the code sets it (the
@@ -88,8 +109,11 @@ class ParamReader {
  public:
   /// Parses `path`; throws ConfigError naming the file when it cannot be read or parsed.
   static ParamReader fromFile(const std::string& path);
-  /// Parses YAML text; `source_name` stands in for the file name in messages.
-  static ParamReader fromString(const std::string& yaml, const std::string& source_name);
+  /// Parses YAML text; `source_name` stands in for the file name in messages, and `prefix` (the
+  /// dotted key the text sits under in that file, e.g. "controller" for a scenario's section) is
+  /// put before every key they name.
+  static ParamReader fromString(const std::string& yaml, const std::string& source_name,
+                                const std::string& prefix = "");
   /// A reader with no keys: every field keeps its default.
   static ParamReader empty(const std::string& source_name = "<defaults>");
 
@@ -122,7 +146,9 @@ class ParamReader {
   /// Variable-length integer list, with element range and length range.
   void read(const std::string& key, std::vector<int>& value, int min, int max,
             std::size_t min_len = 0, std::size_t max_len = 1u << 20);
-  /// Quaternion given as [w, x, y, z]; must have norm within 1e-3 of one, is normalised.
+  /// Quaternion given as [w, x, y, z]; must have norm within 1e-3 of one, is normalised (one
+  /// within rounding of unit norm is kept as written, so that a written struct loads back to
+  /// itself).
   void readQuaternion(const std::string& key, Eigen::Quaterniond& value);
   /// Angle given in degrees under `key` (which should end in `_deg`), stored in radians.
   void readDegrees(const std::string& key, double& value_rad, double min_deg, double max_deg);
@@ -131,6 +157,9 @@ class ParamReader {
   void section(const std::string& key, const std::function<void(ParamReader&)>& fn);
   /// Sequence of mappings; calls `fn(index, child)` for each element.
   void sequence(const std::string& key, const std::function<void(std::size_t, ParamReader&)>& fn);
+  /// The YAML text of `key`'s value, consumed as it stands (a section that another component's
+  /// loader reads); empty when the key is absent or null.
+  std::string yamlText(const std::string& key);
 
   /// Throws ConfigError for a problem with `key` (cross-field checks in a params struct).
   [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
@@ -189,6 +218,14 @@ class FieldReader {
              std::size_t min_len = 0, std::size_t max_len = kMaxListLength) {
     r_.read(key, v, min, max, min_len, max_len);
   }
+  /// A key that may be absent: set only when the file holds it (read with T's ranges).
+  template <class T, class... Rest>
+  void field(const char* key, std::optional<T>& v, const Rest&... rest) {
+    if (!r_.has(key)) return;
+    T value = v ? *v : T();
+    field(key, value, rest...);
+    v = value;
+  }
   void flag(const char* key, bool& v, const char*) { r_.read(key, v); }
   /// Sets `v` only when the file holds `key`.
   void flag(const char* key, DerivedFlag& v, const char*, const char*) {
@@ -203,11 +240,32 @@ class FieldReader {
               const char*) {
     r_.read(key, v, allowed);
   }
+  /// A choice that may be absent: set only when the file holds it.
+  void choice(const char* key, std::optional<std::string>& v,
+              const std::vector<std::string>& allowed, const char* doc) {
+    if (!r_.has(key)) return;
+    std::string value = v ? *v : std::string();
+    choice(key, value, allowed, doc);
+    v = value;
+  }
   void quaternion(const char* key, Eigen::Quaterniond& q, const char*) {
     r_.readQuaternion(key, q);
   }
+  void quaternion(const char* key, std::optional<Eigen::Quaterniond>& q, const char* doc) {
+    if (!r_.has(key)) return;
+    Eigen::Quaterniond value = Eigen::Quaterniond::Identity();
+    quaternion(key, value, doc);
+    q = value;
+  }
   void degrees(const char* key, double& rad, double min_deg, double max_deg, const char*) {
     r_.readDegrees(key, rad, min_deg, max_deg);
+  }
+  void degrees(const char* key, std::optional<double>& rad, double min_deg, double max_deg,
+               const char* doc) {
+    if (!r_.has(key)) return;
+    double value = 0.0;
+    degrees(key, value, min_deg, max_deg, doc);
+    rad = value;
   }
   template <class S>
   void section(const char* key, S& s, const char*) {
@@ -256,13 +314,29 @@ class FieldValidator {
   }
   void field(const char* key, const std::vector<int>& v, int min, int max, const char*,
              std::size_t min_len = 0, std::size_t max_len = FieldReader::kMaxListLength);
+  /// An optional key: checked when set.
+  template <class T, class... Rest>
+  void field(const char* key, const std::optional<T>& v, const Rest&... rest) {
+    if (v) field(key, *v, rest...);
+  }
   void flag(const char*, const bool&, const char*) {}
   void flag(const char*, const DerivedFlag&, const char*, const char*) {}
   void derive(const DerivedFlag&, bool) {}
   void choice(const char* key, const std::string& v, const std::vector<std::string>& allowed,
               const char*);
+  void choice(const char* key, const std::optional<std::string>& v,
+              const std::vector<std::string>& allowed, const char* doc) {
+    if (v) choice(key, *v, allowed, doc);
+  }
   void quaternion(const char* key, const Eigen::Quaterniond& q, const char*);
+  void quaternion(const char* key, const std::optional<Eigen::Quaterniond>& q, const char* doc) {
+    if (q) quaternion(key, *q, doc);
+  }
   void degrees(const char* key, const double& rad, double min_deg, double max_deg, const char*);
+  void degrees(const char* key, const std::optional<double>& rad, double min_deg, double max_deg,
+               const char* doc) {
+    if (rad) degrees(key, *rad, min_deg, max_deg, doc);
+  }
   template <class S>
   void section(const char* key, S& s, const char*) {
     FieldValidator sub(source_, qualified(key));
@@ -312,6 +386,11 @@ class YamlWriter {
   }
   void field(const char* key, const std::vector<int>& v, int min, int max, const char* doc,
              std::size_t min_len = 0, std::size_t max_len = FieldReader::kMaxListLength);
+  /// An optional key: written when set, left out otherwise.
+  template <class T, class... Rest>
+  void field(const char* key, const std::optional<T>& v, const Rest&... rest) {
+    if (v) field(key, *v, rest...);
+  }
   void flag(const char* key, const bool& v, const char* doc);
   /// A set switch as a flag; an unset one as comment lines: `doc`, then the key with `unset_doc`
   /// (what chooses it) and no value.
@@ -319,12 +398,25 @@ class YamlWriter {
   void derive(const DerivedFlag&, bool) {}
   void choice(const char* key, const std::string& v, const std::vector<std::string>& allowed,
               const char* doc);
+  void choice(const char* key, const std::optional<std::string>& v,
+              const std::vector<std::string>& allowed, const char* doc) {
+    if (v) choice(key, *v, allowed, doc);
+  }
   void quaternion(const char* key, const Eigen::Quaterniond& q, const char* doc);
+  void quaternion(const char* key, const std::optional<Eigen::Quaterniond>& q, const char* doc) {
+    if (q) quaternion(key, *q, doc);
+  }
   void degrees(const char* key, const double& rad, double min_deg, double max_deg, const char* doc);
+  void degrees(const char* key, const std::optional<double>& rad, double min_deg, double max_deg,
+               const char* doc) {
+    if (rad) degrees(key, *rad, min_deg, max_deg, doc);
+  }
+  /// A section with nothing to write (every key of it optional and unset) is left out.
   template <class S>
   void section(const char* key, S& s, const char* doc) {
     YamlWriter sub(indent_ + 2);
     s.visit(sub);
+    if (sub.text().empty()) return;
     sectionText(key, doc, sub.text());
   }
   void check(const std::string&, bool, const std::string&) {}
@@ -414,6 +506,51 @@ Params loadParamsFromString(const std::string& yaml, const std::string& name = "
   r.finish();
   return p;
 }
+
+/// `base` with the keys `r` holds loaded over it, then unknown keys rejected: a key the file does
+/// not hold keeps base's value (a DerivedFlag base left unset stays unset), and the struct's
+/// checks run on the result. Files stack this way in order of precedence.
+template <class Params>
+Params overlayParams(Params base, ParamReader& r) {
+  detail::load(r, base);
+  r.finish();
+  return base;
+}
+
+/// overlayParams from the file at `path`; `base` unchanged when `path` is empty.
+template <class Params>
+Params overlayParams(Params base, const std::string& path) {
+  if (path.empty()) return base;
+  ParamReader r = ParamReader::fromFile(path);
+  return overlayParams(std::move(base), r);
+}
+
+/// overlayParams from YAML text; messages name `name` and put `prefix` before the keys (the
+/// dotted key the text sits under in that file).
+template <class Params>
+Params overlayParamsFromString(Params base, const std::string& yaml, const std::string& name,
+                               const std::string& prefix = "") {
+  ParamReader r = ParamReader::fromString(yaml, name, prefix);
+  return overlayParams(std::move(base), r);
+}
+
+/// The dotted key of every value in the YAML mapping `yaml` that is not itself a mapping (lists
+/// and scalars are values): the keys a file sets, e.g. {"camera_mount.q_bc", "ocp.q_p"} for
+/// `{camera_mount: {q_bc: [...]}, ocp: {q_p: 1}}`. Throws ConfigError naming `source_name` when
+/// the text is not a mapping.
+std::vector<std::string> leafKeys(const std::string& yaml, const std::string& source_name);
+
+/// True when dotted keys `a` and `b` name the same value or one holds the other
+/// ("camera_mount" and "camera_mount.q_bc"; not "camera" and "camera_mount").
+bool keysOverlap(const std::string& a, const std::string& b);
+
+/// The value at dotted `key` of the YAML mapping `yaml` as flow YAML text ("[1, 0, 0, 0]",
+/// "16.0"), or nullopt when the mapping does not hold it.
+std::optional<std::string> valueAt(const std::string& yaml, const std::string& key);
+
+/// The shortest decimal text that reads back to exactly `v` (what YamlWriter writes), so that a
+/// value passed on as YAML text arrives bit for bit.
+std::string numberText(double v);
 
 /// Runs `body`; a ConfigError prints "config error: <what>" to stderr and returns 2.
 /// Other exceptions print and return 1. Used by every binary's main().

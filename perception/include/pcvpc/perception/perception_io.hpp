@@ -39,9 +39,17 @@ struct ImageFrame {
   double fy_px = kUnset;               ///< focal length y [px]
   double cx_px = kUnset;               ///< principal point x [px]
   double cy_px = kUnset;               ///< principal point y [px]
-  /// Plumb-bob (k1, k2, p1, p2, k3) [-], OpenCV order.
+  /// Plumb-bob (k1, k2, p1, p2, k3) [-], OpenCV order (used when distortion_model is 0).
   std::array<double, 5> distortion{kUnset, kUnset, kUnset, kUnset, kUnset};
+  /// The lens: image_t's distortion_model (0 plumb-bob, 1 rational polynomial, 2 equidistant;
+  /// model::LensModel's values; another value is kBadIntrinsics) and, for models 1 and 2, the
+  /// coefficients in OpenCV order (image_t's distortion_ext).
+  int distortion_model = 0;
+  std::array<double, 8> distortion_ext{0, 0, 0, 0, 0, 0, 0, 0};
 };
+
+/// The intrinsics and lens of a frame (its size, K, model and coefficients).
+model::CameraIntrinsics intrinsicsOf(const ImageFrame& frame);
 
 /// Why a frame gave no detection (kNone: detected).
 enum class TagRejection {

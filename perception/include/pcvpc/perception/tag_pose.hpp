@@ -39,13 +39,23 @@ struct TagPose {
 
 /// Solves the tag pose from `corners_px` (distorted image pixels, OpenCV convention: the centre
 /// of the top-left pixel is (0, 0); AprilTag order) seen by `camera` (the frame's own
-/// intrinsics and distortion). The corners are undistorted with camera.pixelToNormalised() and
+/// intrinsics and lens). The corners are undistorted with undistortPixels() (OpenCV) and
 /// the reprojection error is computed through camera.project() (with distortion). `refine_lm`
 /// (kIppe only) polishes the IPPE pose with Levenberg–Marquardt on the normalised reprojection
 /// error.
 TagPose solveTagPose(const std::array<model::Vec2, 4>& corners_px,
                      const model::PinholeCamera& camera, double tag_size_m, PoseMethod method,
                      bool refine_lm = true);
+
+/// Undistorted normalised coordinates (x, y) of distorted pixels, through OpenCV for the lens of
+/// `camera`: cv::undistortPoints (plumb-bob with 5, rational with 8 coefficients) or
+/// cv::fisheye::undistortPoints (equidistant), iterated to 1e-12 (OpenCV's default five
+/// iterations leave ≈0.1 px at the corners of a strong barrel). Each result is checked by
+/// projecting it back through the camera; where OpenCV's fixed-point iteration did not converge
+/// (it diverges near the corners of a strong barrel) the camera model's Newton inversion answers.
+/// NaN for a pixel beyond the lens's reach (no ray in front of the camera).
+std::vector<model::Vec2> undistortPixels(const std::vector<model::Vec2>& px,
+                                         const model::PinholeCamera& camera);
 
 /// RMS pixel distance between `corners_px` and the projection of the tag corners at pose
 /// (p_c, q_ct) [px]; +inf when a corner is not in front of the camera.

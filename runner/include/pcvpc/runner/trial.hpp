@@ -10,10 +10,11 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "pcvpc/controller/controller_params.hpp"
 #include "pcvpc/estimator/estimator_params.hpp"
-#include "pcvpc/experiments/evaluator.hpp"
+#include "pcvpc/evaluation/evaluator.hpp"
 #include "pcvpc/perception/perception_params.hpp"
 #include "pcvpc/runner/lockstep.hpp"
 #include "pcvpc/runner/stop_monitor.hpp"
@@ -48,7 +49,7 @@ struct StackParams {
 struct Mission {
   sim::Scenario scenario;
   controller::MissionParams mission;
-  experiments::EvaluationSpec eval;
+  evaluation::EvaluationSpec eval;
 };
 /// Where a gate reach's goal point lies (the body position the evaluator judges convergence to).
 enum class GoalFrame {
@@ -61,7 +62,10 @@ enum class GoalFrame {
 };
 
 /// The flight of `scenario` (gate_reach or trajectory missions; a gate reach runs at least its
-/// convergence limit + 3 s). Throws std::invalid_argument for a mission the runners cannot judge.
+/// convergence limit + 3 s), judged as its kind: a gate reach, a gate course (trajectory: gates;
+/// its gates from the scenario's landmarks), an orbit (trajectory: orbit) or a trajectory.
+/// runTrial judges with the flown stack's camera and handover distance. Throws
+/// std::invalid_argument for a mission the runners cannot judge.
 Mission missionFor(const sim::Scenario& scenario,
                    const model::CameraMount& mount = model::CameraMount(),
                    GoalFrame goal_frame = GoalFrame::kReferenceHeading);
@@ -95,6 +99,65 @@ perception::PerceptionParams perceptionFor(const sim::Scenario& scenario,
 /// for a gate sequence (trajectory: gates) target_sequence becomes the course's tag ids in order.
 estimator::EstimatorParams estimatorFor(const sim::Scenario& scenario,
                                         estimator::EstimatorParams base);
+
+/// Params given above a flight's scenario: a --config stack file, one component's own file (a
+/// node's config, ./pcvpc fly's --sim-config), or what command-line flags set, as YAML text. Only
+/// the keys it holds override (params::overlayParams).
+struct ParamsLayer {
+  std::string name;     ///< how --explain names it: "--config", "--schedule stamp"
+  std::string source;   ///< what messages name: the file, or the flag
+  /// Empty: stack-shaped text (sections sim, perception, estimator, controller, lockstep); else
+  /// the component the text is a file of ("sim", "perception", "estimator", "controller").
+  std::string section;
+  std::string yaml;  ///< the keys it sets
+  /// The file at `path` as a layer; throws params::ConfigError naming it when it cannot be read.
+  static ParamsLayer file(const std::string& name, const std::string& path,
+                          const std::string& section = "");
+};
+
+/// The params every node of a flight of `scenario` gets, the one composition that pcvpc_lockstep,
+/// pcvpc_experiment, pcvpc_flight_report and pcvpc_mission_config (so ./pcvpc fly) use. Each layer
+/// is loaded over the one before (DESIGN §11: defaults < scenario < --config < command line):
+///   1. `base`: the built-in defaults, or a tool's base files (./pcvpc fly's config/*.yaml);
+///   2. the scenario's `vehicle:`, every key on each node key it sets
+///      (sim::VehicleSpec::assignments), loaded with that node's ranges and checks;
+///   3. the scenario's node sections (`sim:`, `perception:`, `estimator:`, `controller:`);
+///   4. `above`, in order (a --config file, then what command-line flags set);
+/// then what the scenario's landmarks and mission fix: perceptionFor, estimatorFor, the
+/// controller's mission (the `mission:` section) and the formulation it chooses where no layer
+/// set a switch (controller::withMissionFormulation). Throws params::ConfigError naming the file
+/// and the key for a value a node rejects (a vehicle key is named as written under `vehicle:`),
+/// and for a vehicle whose controller would plan with more collective thrust than its rotors
+/// give (ocp.thrust_max_m_s2 > 4 · motors.max_thrust_n / vehicle.mass_kg).
+StackParams stackFor(const sim::Scenario& scenario, const StackParams& base = StackParams(),
+                     const std::vector<ParamsLayer>& above = {});
+
+/// What one layer of stackFor gives one key (pcvpc_mission_config --explain).
+struct KeyLayer {
+  std::string layer;  ///< "default", "scenario vehicle:", "scenario controller:", "--config", ...
+  bool sets = false;  ///< the layer holds the key (the base always does)
+  std::string value;  ///< the key's value once the layer is applied, as YAML
+  std::string note;   ///< which key of the layer sets it (a vehicle key), or why it changed
+};
+/// How stackFor arrives at one stack key.
+struct KeyExplanation {
+  std::string key;              ///< dotted stack key, e.g. "controller.camera_mount.q_bc"
+  std::vector<KeyLayer> layers;  ///< lowest first
+  std::string winner;           ///< the last layer that sets it
+  std::string value;            ///< the value flown
+};
+/// The explanations of `key` for a flight of `scenario` with stackFor(scenario, base, above):
+/// one for a stack key ("controller.camera_mount.q_bc"), one per node key it sets for a vehicle
+/// key ("vehicle.mass_kg"). `base_name` names the base layer. Throws params::ConfigError naming
+/// --explain for a key neither the stack nor the vehicle schema has.
+std::vector<KeyExplanation> explainKey(const std::string& key, const sim::Scenario& scenario,
+                                       const StackParams& base, const std::string& base_name,
+                                       const std::vector<ParamsLayer>& above = {});
+/// The explanations as lines of text, e.g.
+///   controller.camera_mount.q_bc
+///     default               [0.5, -0.5, 0.5, -0.5]
+///     scenario vehicle:     [0.579…, …]  (vehicle.camera_mount.uptilt_deg)   <- wins
+std::string explanationText(const std::vector<KeyExplanation>& explanations);
 
 /// The controller params for a runner that models compute time as input delay (the lockstep
 /// runner, log replay): the node then already solves at the time its output appears, so the
@@ -170,8 +233,8 @@ struct Touchdown {
 };
 
 struct TrialOutcome {
-  experiments::FlightSummary summary;
-  std::shared_ptr<experiments::FlightEvaluator> evaluator;  ///< full tracks, for plots
+  evaluation::FlightSummary summary;
+  std::shared_ptr<evaluation::FlightEvaluator> evaluator;  ///< full tracks, for plots
   double sim_time_s = 0;                                    ///< simulated time [s]
   double wall_time_s = 0;                                   ///< wall time of the run [s]
   std::int64_t controller_solves = 0;  ///< of the controller running at the end

@@ -2,7 +2,7 @@
 /// @file
 /// Camera image renderer of the simulator (DESIGN §6): ground/sky split at the horizon, the square
 /// gate frame and the AprilTag at the landmark — or any number of gates and tags (SceneObject) —
-/// seen through the camera model (pinhole + plumb-bob).
+/// seen through the camera model (plumb-bob, rational polynomial or equidistant fisheye lens).
 ///
 /// **Landmark frame L** (DESIGN §2 only fixes "origin at the tag centre"; defined here, used by the
 /// whole stack):
@@ -32,7 +32,10 @@
 /// corners, precomputed once through the undistortion of the camera model) is cast onto the ground
 /// and landmark planes; pixels whose footprint lies in one constant-colour region take that colour,
 /// the others (edges) are supersampled with a 21-point Fibonacci lattice (area anti-aliasing). With
-/// distortion the same inverse map is exact for the distorted camera; pixels the distortion
+/// a lens the same inverse map is exact for it (each pixel corner unprojected by inverting the
+/// lens model: Newton on θ_d(θ) for the fisheye, so a fisheye images its whole field rather than
+/// a remapped pinhole's; rays at 90° or more off the axis have no normalised coordinates and are
+/// black); pixels the distortion
 /// polynomial cannot reach (strong barrel folds over beyond its maximum radius) are black. Only
 /// points with camera depth z_C > near_plane_m are drawn (nothing from behind the camera). The
 /// landmark is always drawn over the ground/sky (it never hides behind the ground).

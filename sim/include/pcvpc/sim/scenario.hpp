@@ -37,10 +37,18 @@
 ///     frame_drops: [{t0_s: 5, t1_s: 7, probability: 0.2, seed: 1}]   # frames inside a window
 ///     occlusions: [{t0_s: 5, t1_s: 5.5, mode: tag}]      # mode: tag (landmark hidden) | blank
 ///     dropouts: [{stream: velocity, t0_s: 8, t1_s: 9}]   # imu | velocity | heading | camera
+///   vehicle:                              # the vehicle, each key set once for every node that
+///     camera_mount: {uptilt_deg: 20}      # reads it (vehicle_spec.hpp: camera mount or uptilt,
+///     mass_kg: 1.5                        # camera intrinsics and lens, mass, thrust limits)
+///   controller: {ocp: {q_p: 0.5}}         # per-node overrides: any key of that node's params
+///   # estimator: {...}  perception: {...}  sim: {...}   (not a key the vehicle sets; no mission)
 ///
-/// Times in faults are seconds since the scenario start (measurement time).
+/// Times in faults are seconds since the scenario start (measurement time). A flight's params are
+/// built-in defaults < the scenario's vehicle: and node sections < --config < command-line flags
+/// (runner::stackFor, which every runner and tool calls).
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -49,6 +57,7 @@
 #include "pcvpc/model/mission.hpp"
 #include "pcvpc/model/quaternion.hpp"
 #include "pcvpc/model/trajectory.hpp"
+#include "pcvpc/sim/vehicle_spec.hpp"
 
 namespace pcvpc::params {
 class ParamReader;
@@ -213,6 +222,18 @@ struct Scenario {
   Mission mission;
   FailureBounds bounds;
   Faults faults;
+  /// The vehicle flown (`vehicle:`): each key set once, on every node key it maps to.
+  VehicleSpec vehicle;
+  /// Per-node overrides: the `sim:`, `perception:`, `estimator:` and `controller:` sections as
+  /// YAML text (a mapping; no entry when absent), loaded over the base params of that node by
+  /// runner::stackFor. Loading checks that the sim's loads, that the controller's holds no
+  /// `mission` (the mission is the `mission:` section) and that none sets a key the vehicle sets.
+  std::map<std::string, std::string> node_params;
+  /// The file the scenario was loaded from (what messages about it name); empty when built in code.
+  std::string source;
+
+  /// The node sections a scenario may carry, in the order runner::stackFor applies them.
+  static const std::vector<std::string>& nodeSections();
 
   /// Time after a trajectory's end that a derived duration adds (the vehicle comes to rest) [s].
   static constexpr double kSettleS = 2.0;
@@ -250,11 +271,12 @@ struct Scenario {
 Scenario withOverrides(const Scenario& scenario, double speed_mps, int passes, double duration_s);
 
 /// The text of the scenario file of a flight as flown: the scenario file `source_path` with its
-/// name and `mission:` section replaced by `flown`'s (the command line's overrides applied) and,
-/// when duration_s > 0, that run length; `header` (comment lines) first. What pcvpc_mission_config
-/// --scenario-out writes for the sim and the flight report. Throws params::ConfigError naming
-/// `written_name` when the text does not load back to `flown` (name, duration, seed, initial
-/// state, landmark, mission).
+/// name, `mission:`, `vehicle:` and node sections replaced by `flown`'s (the command line's
+/// overrides applied; a vehicle or section set in code included) and, when duration_s > 0, that
+/// run length; `header` (comment lines) first. What pcvpc_mission_config --scenario-out writes for
+/// the sim and the flight report. Throws params::ConfigError naming `written_name` when the text
+/// does not load back to `flown` (name, duration, seed, initial state, landmark, mission, vehicle,
+/// node sections).
 std::string flownScenarioYaml(const std::string& source_path, const Scenario& flown,
                               double duration_s, const std::string& header,
                               const std::string& written_name);

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "pcvpc/autopilot_status_t.hpp"
 #include "pcvpc/control_cmd_t.hpp"
 #include "pcvpc/heading_t.hpp"
 #include "pcvpc/image_t.hpp"
@@ -48,6 +49,7 @@ bool allFinite(const reference_t& m);
 bool allFinite(const truth_t& m);
 bool allFinite(const sim_status_t& m);
 bool allFinite(const node_health_t& m);
+bool allFinite(const autopilot_status_t& m);
 
 /// True when utime is more than kMaxClockSkewUs from now_utime (saturating: any stamp is safe).
 bool outsideSkew(std::int64_t utime, std::int64_t now_utime);

@@ -42,3 +42,9 @@ add_dependencies(pcvpc_lcmtypes pcvpc_lcmtypes_gen)
 # SYSTEM: lcm-gen's hash code for nested types compares a function pointer with void* (-Wpedantic).
 target_include_directories(pcvpc_lcmtypes SYSTEM INTERFACE ${CPP_OUT})
 target_link_libraries(pcvpc_lcmtypes INTERFACE PkgConfig::LCM)
+# lcm-gen 1.3.1's decoders write a double array through an int64_t pointer
+# (lcm_coretypes.h: __double_decode_array), which C++'s aliasing rules do not allow: at -O2 and
+# -O3, `imu_t m{}; m.decode(...)` leaves m.gyro and m.accel zero (LcmTypes.LcmGenDecodesDoubleArrays
+# fails without this flag). Everything that includes the generated headers is built without the
+# type-based aliasing assumption, as the Linux kernel is.
+target_compile_options(pcvpc_lcmtypes INTERFACE -fno-strict-aliasing)

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include <array>
 #include <map>
 
 #include "sample_messages.hpp"
@@ -32,6 +33,31 @@ void expectRoundTrip(lcm::LCM& lcm, Inbox& inbox, const std::string& channel, co
   EXPECT_EQ(c.received, 1);
   EXPECT_EQ(test::encode(*decoded), sent) << channel;
   EXPECT_EQ(decoded->utime, msg.utime);
+}
+
+// The decode as every lcm-gen user writes it: a local, decoded, its fields read. lcm-gen writes
+// the doubles through an int64_t pointer, so under the compiler's default strict aliasing at -O2
+// or -O3 the optimiser may take the local's fields as never written after the zero
+// initialisation (they came back all zero); pcvpc_lcmtypes builds its users with
+// -fno-strict-aliasing.
+std::array<double, 6> decodedImu(const std::vector<std::uint8_t>& bytes) {
+  imu_t m{};
+  m.decode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  return {m.accel[0], m.accel[1], m.accel[2], m.gyro[0], m.gyro[1], m.gyro[2]};
+}
+
+TEST(LcmTypes, LcmGenDecodesDoubleArrays) {
+  imu_t sent{};
+  sent.utime = 5;
+  for (int i = 0; i < 3; ++i) {
+    sent.accel[i] = 1.5 + i;
+    sent.gyro[i] = -0.25 * (i + 1);
+  }
+  const std::array<double, 6> got = decodedImu(test::encode(sent));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(got[i], 1.5 + i) << i;
+    EXPECT_EQ(got[3 + i], -0.25 * (i + 1)) << i;
+  }
 }
 
 TEST(LcmTypes, EveryTypeRoundTripsOverMemq) {

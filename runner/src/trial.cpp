@@ -22,6 +22,25 @@
 namespace pcvpc::runner {
 namespace {
 constexpr std::int64_t kStartUtime = 1'000'000'000;  // arbitrary, non-zero epoch of sim time
+
+/// A scenario that injects faults of its own is judged as the fault campaign judges a trial:
+/// outside each fault's window and the second after it (the tag may be lost, the vehicle leave
+/// the track while it recovers). The windows are in scenario time; the evaluator's clock starts
+/// at the first truth sample, one truth period (≤ 10 ms at the sim's rates) later, so each
+/// window opens 50 ms early. Random drops over the whole run (frame_drop_probability) publish no
+/// frame, so they never count as a missed detection and excuse nothing.
+constexpr double kOwnFaultRecoveryS = 1.0;
+constexpr double kOwnFaultLeadS = 0.05;
+
+void excuseOwnFaults(const sim::Faults& faults, evaluation::EvaluationSpec* eval) {
+  const auto excuse = [eval](const sim::TimeWindow& w) {
+    eval->excused.push_back({w.t0_s - kOwnFaultLeadS, w.t1_s + kOwnFaultRecoveryS});
+  };
+  for (const sim::Occlusion& o : faults.occlusions) excuse(o);
+  for (const sim::Dropout& d : faults.dropouts) excuse(d);
+  for (const sim::FrameDrops& f : faults.frame_drops) excuse(f);
+}
+
 }  // namespace
 
 void gateReachGoal(const sim::Scenario& scenario, const model::CameraMount& mount,
@@ -74,6 +93,7 @@ Mission missionFor(const sim::Scenario& scenario, const model::CameraMount& moun
     throw std::invalid_argument("scenario '" + scenario.name + "' has mission type '" + sm.type +
                                 "' that the runners cannot judge");
   }
+  excuseOwnFaults(scenario.faults, &m.eval);
   return m;
 }
 

@@ -184,19 +184,22 @@ TEST(DefaultFormulation, EveryNamedScenarioSucceedsWithTheDefaults) {
                                         seq["blind_s_max"].as<std::string>() + " s"
                                   : (reason.empty() ? "" : ", " + reason))
               << "\n";
-    if (names[i] == "gate_reach_3_faults" && f.summary.IsDefined()) {
-      // Judged by Table I's "tag detected in every frame", which the file's own injected faults
-      // break whatever the controller does: the tag hidden for 0.3 s and the camera black for
-      // 0.2 s are 9 + 6 frames at 30 Hz. The flight is held to everything else: that is the only
-      // reason, and it converges on the goal.
-      EXPECT_EQ(reason.rfind("tag missed in 15 of ", 0), 0u) << reason;
-      EXPECT_EQ(reason.find(';'), std::string::npos) << reason;
-      EXPECT_GE(f.summary["time_to_converge_s"].as<double>(), 0.0);
-      EXPECT_LE(f.summary["final_position_error_m"].as<double>(), 0.3);
-      continue;
-    }
+    // gate_reach_3_faults is judged outside its own injected faults and the second after each
+    // (runner::missionFor), as the fault campaign judges its trials: Table I's "tag detected in
+    // every frame" would otherwise fail it on the 9 + 6 frames its occlusion and black camera
+    // hide, whatever the controller does.
     EXPECT_EQ(f.rc, 0) << names[i] << ": " << reason;
   }
+}
+
+// The README's own example, a file no test wrote: it flies as the named ones do.
+TEST(DefaultFormulation, TheReadmeExampleScenarioSucceeds) {
+  const fs::path dir = outDir("readme_example");
+  fs::create_directories(dir);
+  const Flight f = fly(PCVPC_SOURCE_DIR "/docs/examples/my_gate.yaml", dir);
+  ASSERT_TRUE(f.summary.IsDefined()) << f.stderr_text;
+  EXPECT_EQ(f.rc, 0) << f.summary["reason"].as<std::string>();
+  EXPECT_LE(f.summary["final_position_error_m"].as<double>(), 0.05);
 }
 
 TEST(DefaultFormulation, TheFlyToolLeavesTheFormulationToTheMissionUnlessItsBaseSetsIt) {

@@ -490,13 +490,15 @@ void writeFaultCsv(const std::string& path, const FaultTrials& t,
     const runner::StopRecord* st = o.stops.empty() ? nullptr : &o.stops.front();
     const bool down = st != nullptr && st->touched_down;
     f << i << "," << t.labels[i] << "," << t.fault_start_s[i] << "," << o.summary.success << ","
-      << unsafe.empty() << "," << (o.touchdown ? o.touchdown->speed_mps : NAN) << ","
+      << unsafe.empty() << "," << csvCell(o.touchdown ? o.touchdown->speed_mps : NAN) << ","
       << csvCell(o.summary.max_tilt_deg) << "," << o.flood_messages << "," << o.restarts << ","
-      << o.stops.size() << "," << clean(st ? st->entry_by : "") << "," << (st ? st->entry_s : NAN) << ","
-      << (st ? st->entry_speed_mps : NAN) << "," << (st ? st->drift_m : NAN) << ","
-      << (st ? st->brakingBoundM() : NAN) << "," << (down ? st->touchdown_horizontal_mps : NAN)
-      << "," << (down ? st->touchdown_vertical_mps : NAN) << ","
-      << (st ? st->min_altitude_before_landing_m : NAN) << "," << o.lateness_s.value_or(NAN)
+      << o.stops.size() << "," << clean(st ? st->entry_by : "") << ","
+      << csvCell(st ? st->entry_s : NAN) << "," << csvCell(st ? st->entry_speed_mps : NAN) << ","
+      << csvCell(st ? st->drift_m : NAN) << "," << csvCell(st ? st->brakingBoundM() : NAN) << ","
+      << csvCell(down ? st->touchdown_horizontal_mps : NAN) << ","
+      << csvCell(down ? st->touchdown_vertical_mps : NAN) << ","
+      << csvCell(st ? st->min_altitude_before_landing_m : NAN) << ","
+      << csvCell(o.lateness_s.value_or(NAN))
       << "," << clean(o.summary.reason) << "," << clean(unsafe) << "\n";
   }
 }
